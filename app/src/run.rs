@@ -1,0 +1,436 @@
+//! `heliform run` and `heliform get`.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use clap::Args;
+use heliform_graph::{
+    Evaluation, Evaluator, FilePolicy, Graph, GraphFile, Progress, Registry, Request, Session,
+    Status,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{json, Value as Json};
+
+use crate::overrides::{parse_assert, parse_set, parse_sweep, sweep_runs, Assertion, Setting};
+use crate::{Outcome, UserError};
+
+#[derive(Args)]
+pub struct RunArgs {
+    /// The graph file.
+    file: PathBuf,
+    /// Set a param before running: ID.PARAM=VALUE (a JSON literal; a bare word is a string).
+    #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
+    set: Vec<String>,
+    /// Evaluate once per value, incrementally: ID.PARAM=V1,V2,... (several sweeps: every combination).
+    #[arg(long = "sweep", value_name = "ID.PARAM=V1,V2,...")]
+    sweep: Vec<String>,
+    /// Folder for the files nodes write (default: the graph's folder).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Write a JSON report of every run and node.
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+    /// Fail (exit 1) unless a scalar output meets a bound: "ID.PORT OP NUMBER", OP one of < <= > >= ==.
+    #[arg(long = "assert", value_name = "\"ID.PORT OP NUMBER\"")]
+    assert: Vec<String>,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    threads: Option<u16>,
+    /// Allow nodes to read or write this path outside the graph's and the output folder.
+    #[arg(long = "allow-path", value_name = "PATH")]
+    allow_path: Vec<PathBuf>,
+    /// Print only errors.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+pub struct GetArgs {
+    /// The graph file.
+    file: PathBuf,
+    /// The output to print, ID.PORT.
+    port: String,
+    /// Set a param before running: ID.PARAM=VALUE.
+    #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
+    set: Vec<String>,
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    threads: Option<u16>,
+    #[arg(long = "allow-path", value_name = "PATH")]
+    allow_path: Vec<PathBuf>,
+}
+
+/// Loads the file, applies `--set`, validates: every problem is an `Invalid` error naming it.
+fn load(file: &Path, sets: &[String], registry: &Registry) -> Result<Graph, UserError> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| UserError::invalid(format!("{}: cannot read: {e}", file.display())))?;
+    let at_file =
+        |e: &dyn std::fmt::Display| UserError::invalid(format!("{}: {e}", file.display()));
+    let mut parsed = GraphFile::parse(&text).map_err(|e| at_file(&e))?;
+    for arg in sets {
+        let s = parse_set(arg)?;
+        let ids: Vec<&str> = parsed.nodes.keys().map(|k| k.as_str()).collect();
+        let hint = heliform_graph::error::closest(&s.node, ids)
+            .map(|c| format!("; did you mean `{c}`?"))
+            .unwrap_or_default();
+        let node = parsed.nodes.get_mut(&s.node).ok_or_else(|| {
+            UserError::invalid(format!("--set {arg}: there is no node `{}`{hint}", s.node))
+        })?;
+        node.params.insert(s.param, s.value);
+    }
+    Graph::from_file(&parsed, registry).map_err(|e| at_file(&e))
+}
+
+fn session(
+    file: &Path,
+    out: Option<&Path>,
+    allow: &[PathBuf],
+    registry: Registry,
+) -> Result<Session, UserError> {
+    let graph_dir = file
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let absolute = |p: &Path| {
+        std::path::absolute(p).map_err(|e| UserError::invalid(format!("{}: {e}", p.display())))
+    };
+    let mut files = FilePolicy::new(absolute(graph_dir)?);
+    if let Some(out) = out {
+        std::fs::create_dir_all(out).map_err(|e| {
+            UserError::invalid(format!("--out {}: cannot create it: {e}", out.display()))
+        })?;
+        files.out_dir = absolute(out)?;
+    }
+    files.allowed = allow
+        .iter()
+        .map(|p| absolute(p))
+        .collect::<Result<_, _>>()?;
+    Ok(Session::new(Arc::new(registry), files))
+}
+
+/// Runs `f` on a pool of `threads` workers (or rayon's default pool).
+fn with_threads<T: Send>(
+    threads: Option<u16>,
+    f: impl FnOnce() -> T + Send,
+) -> Result<T, UserError> {
+    match threads {
+        None => Ok(f()),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n as usize)
+                .build()
+                .map_err(|e| UserError::invalid(format!("--threads {n}: {e}")))?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+/// A spinner on stderr naming the node being computed, when stderr is a terminal.
+fn progress_bar(session: &mut Session, quiet: bool) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed} {pos} computed  {wide_msg}")
+            .expect("a valid template"),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    let b = bar.clone();
+    session.progress = Some(Arc::new(move |p: &Progress| match p {
+        Progress::Started { node } => b.set_message(format!("`{node}`")),
+        Progress::Working {
+            node,
+            fraction,
+            message,
+        } => b.set_message(format!("`{node}` {:.0}% {message}", fraction * 100.0)),
+        Progress::Finished { .. } => b.inc(1),
+    }));
+    Some(bar)
+}
+
+pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
+    let mut graph = load(&args.file, &args.set, &registry)?;
+    let assertions: Vec<Assertion> = args
+        .assert
+        .iter()
+        .map(|a| parse_assert(a))
+        .collect::<Result<_, _>>()?;
+    for a in &assertions {
+        graph
+            .output_ref(&a.port)
+            .map_err(|e| UserError::invalid(format!("--assert `{}`: {e}", a.text)))?;
+    }
+    let sweeps: Vec<_> = args
+        .sweep
+        .iter()
+        .map(|s| parse_sweep(s))
+        .collect::<Result<_, _>>()?;
+    // Check every sweep value before the first run, so a typo does not surface after an hour.
+    for s in &sweeps {
+        for v in &s.values {
+            let mut probe = graph.clone();
+            probe
+                .set_param(&s.node, &s.param, Some(v.clone()))
+                .map_err(|e| UserError::invalid(format!("--sweep {}.{}: {e}", s.node, s.param)))?;
+        }
+    }
+    let mut session = session(&args.file, args.out.as_deref(), &args.allow_path, registry)?;
+    let bar = progress_bar(&mut session, args.quiet);
+    let runs = sweep_runs(&sweeps);
+
+    let mut evaluator = Evaluator::new();
+    let mut reports = Vec::new();
+    let mut outcome = Outcome::Success;
+    for (k, settings) in runs.iter().enumerate() {
+        for s in settings {
+            graph
+                .set_param(&s.node, &s.param, Some(s.value.clone()))
+                .map_err(UserError::invalid)?;
+        }
+        let start = Instant::now();
+        let evaluation = with_threads(args.threads, || {
+            evaluator.evaluate(&graph, &Request::All, &session)
+        })?;
+        let seconds = start.elapsed().as_secs_f64();
+        let checks: Vec<Check> = assertions.iter().map(|a| check(a, &evaluation)).collect();
+        let ok = evaluation.succeeded() && checks.iter().all(|c| c.passed);
+        if !ok {
+            outcome = Outcome::Failed;
+        }
+        if let Some(bar) = &bar {
+            bar.suspend(|| {
+                print_run(
+                    &graph,
+                    &evaluation,
+                    &checks,
+                    settings,
+                    seconds,
+                    runs.len() > 1,
+                    k,
+                    args.quiet,
+                )
+            });
+        } else {
+            print_run(
+                &graph,
+                &evaluation,
+                &checks,
+                settings,
+                seconds,
+                runs.len() > 1,
+                k,
+                args.quiet,
+            );
+        }
+        reports.push(run_report(&evaluation, &checks, settings, seconds, ok));
+    }
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    if let Some(path) = &args.report {
+        let report = json!({
+            "heliform_report": 1,
+            "file": args.file.display().to_string(),
+            "ok": outcome == Outcome::Success,
+            "runs": reports,
+        });
+        let text = serde_json::to_string_pretty(&report).expect("a report is plain JSON") + "\n";
+        heliform_graph::write_atomic(path, text.as_bytes()).map_err(|e| {
+            UserError::invalid(format!("--report {}: cannot write: {e}", path.display()))
+        })?;
+    }
+    Ok(outcome)
+}
+
+pub fn get(args: GetArgs, registry: Registry) -> Result<Outcome, UserError> {
+    let graph = load(&args.file, &args.set, &registry)?;
+    let request = Request::outputs(&graph, [args.port.as_str()])
+        .map_err(|e| UserError::invalid(format!("{}: {e}", args.file.display())))?;
+    let session = session(&args.file, None, &args.allow_path, registry)?;
+    let evaluation = with_threads(args.threads, || {
+        Evaluator::new().evaluate(&graph, &request, &session)
+    })?;
+    match evaluation.output(&args.port) {
+        Some(v) => {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&v.to_json()).expect("values are plain JSON")
+            );
+            Ok(Outcome::Success)
+        }
+        None => {
+            print_failures(&evaluation);
+            Err(UserError::failed(format!(
+                "`{}` was not computed",
+                args.port
+            )))
+        }
+    }
+}
+
+/// The result of one `--assert`.
+struct Check {
+    text: String,
+    value: Option<f64>,
+    passed: bool,
+    why: Option<String>,
+}
+
+fn check(a: &Assertion, evaluation: &Evaluation) -> Check {
+    let fail = |why: String| Check {
+        text: a.text.clone(),
+        value: None,
+        passed: false,
+        why: Some(why),
+    };
+    let Some(value) = evaluation.output(&a.port) else {
+        return fail(format!("`{}` was not computed", a.port));
+    };
+    let Some(x) = value
+        .as_number()
+        .or_else(|| value.as_bool().map(|b| b as u8 as f64))
+    else {
+        return fail(format!(
+            "`{}` is {}, not a number",
+            a.port,
+            value.port_type()
+        ));
+    };
+    let passed = a.op.holds(x, a.bound);
+    let why = (!passed).then(|| format!("`{}` is {x}, not {} {}", a.port, a.op.symbol(), a.bound));
+    Check {
+        text: a.text.clone(),
+        value: Some(x),
+        passed,
+        why,
+    }
+}
+
+fn print_failures(evaluation: &Evaluation) {
+    for n in evaluation.nodes() {
+        if matches!(n.status, Status::Failed | Status::Cancelled) {
+            eprintln!(
+                "error: node `{}` ({}) {}: {}",
+                n.id,
+                n.decl.type_name,
+                n.status.name(),
+                n.error.as_deref().unwrap_or("")
+            );
+        }
+    }
+    let blocked: Vec<&str> = evaluation
+        .nodes()
+        .filter(|n| n.status == Status::Blocked)
+        .map(|n| &**n.id)
+        .collect();
+    if !blocked.is_empty() {
+        eprintln!("       blocked by those failures: {}", blocked.join(", "));
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn print_run(
+    graph: &Graph,
+    evaluation: &Evaluation,
+    checks: &[Check],
+    settings: &[Setting],
+    seconds: f64,
+    sweep: bool,
+    k: usize,
+    quiet: bool,
+) {
+    print_failures(evaluation);
+    for c in checks.iter().filter(|c| !c.passed) {
+        eprintln!(
+            "error: assertion `{}` failed: {}",
+            c.text,
+            c.why.as_deref().unwrap_or("")
+        );
+    }
+    if quiet {
+        return;
+    }
+    if sweep {
+        let set: Vec<String> = settings
+            .iter()
+            .map(|s| format!("{}.{}={}", s.node, s.param, s.value))
+            .collect();
+        println!("run {}: {}", k + 1, set.join(" "));
+    }
+    // The results worth showing are the scalar outputs nobody reads further: the graph's ends.
+    let file = graph.to_file();
+    let read: std::collections::BTreeSet<&str> =
+        file.links.iter().map(|[from, _]| from.as_str()).collect();
+    for n in evaluation.nodes().filter(|n| n.status.is_ok()) {
+        for (i, out) in n.decl.outputs.iter().enumerate() {
+            let port = format!("{}.{}", n.id, out.name);
+            if read.contains(port.as_str()) {
+                continue;
+            }
+            if let Some(v) = &n.outputs[i] {
+                if let Some(x) = v.as_number() {
+                    println!("  {port} = {x}");
+                } else if let Some(b) = v.as_bool() {
+                    println!("  {port} = {b}");
+                }
+            }
+        }
+    }
+    for c in checks.iter().filter(|c| c.passed) {
+        println!("  assert {}: ok", c.text);
+    }
+    let count = |s| evaluation.count(s);
+    println!(
+        "{}: {} computed, {} cached, {} skipped, {} failed, {} blocked in {seconds:.3} s",
+        if evaluation.succeeded() && checks.iter().all(|c| c.passed) {
+            "ok"
+        } else {
+            "FAILED"
+        },
+        count(Status::Computed),
+        count(Status::Cached),
+        count(Status::Skipped),
+        count(Status::Failed) + count(Status::Cancelled),
+        count(Status::Blocked),
+    );
+}
+
+fn run_report(
+    evaluation: &Evaluation,
+    checks: &[Check],
+    settings: &[Setting],
+    seconds: f64,
+    ok: bool,
+) -> Json {
+    let set: serde_json::Map<String, Json> = settings
+        .iter()
+        .map(|s| (format!("{}.{}", s.node, s.param), s.value.clone()))
+        .collect();
+    let nodes: serde_json::Map<String, Json> = evaluation
+        .nodes()
+        .map(|n| {
+            let outputs: serde_json::Map<String, Json> = n
+                .decl
+                .outputs
+                .iter()
+                .zip(n.outputs.iter())
+                .filter_map(|(d, v)| v.as_ref().map(|v| (d.name.to_string(), v.summary())))
+                .collect();
+            let entry = json!({
+                "type": n.decl.type_name,
+                "status": n.status.name(),
+                "seconds": n.seconds,
+                "error": n.error,
+                "outputs": outputs,
+            });
+            (n.id.to_string(), entry)
+        })
+        .collect();
+    let assertions: Vec<Json> = checks
+        .iter()
+        .map(|c| json!({ "assert": c.text, "value": c.value, "passed": c.passed, "error": c.why }))
+        .collect();
+    json!({ "set": set, "ok": ok, "seconds": seconds, "nodes": nodes, "assertions": assertions })
+}

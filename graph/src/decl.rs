@@ -1,0 +1,375 @@
+//! Node declarations: the one place where a node type states its ports, params and docs.
+//!
+//! The evaluator, the file validator, `heliform nodes`, the generated docs and the editor all read
+//! a [`NodeDecl`]; none of them knows a node type by any other route.
+
+use serde::Serialize;
+use serde_json::Value as Json;
+
+use crate::value::PortType;
+
+/// What a node type declares about itself.
+#[derive(Clone, Debug, Serialize)]
+pub struct NodeDecl {
+    /// The name used in graph files, e.g. `"Relax"`.
+    #[serde(rename = "type")]
+    pub type_name: &'static str,
+    /// Bumped when the node's results change for the same inputs; part of every cache key.
+    pub version: u32,
+    pub category: &'static str,
+    pub doc: &'static str,
+    pub inputs: Vec<InputDecl>,
+    pub params: Vec<ParamDecl>,
+    pub outputs: Vec<OutputDecl>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct InputDecl {
+    pub name: &'static str,
+    #[serde(rename = "type", serialize_with = "ser_port_type")]
+    pub ty: PortType,
+    pub doc: &'static str,
+    /// Several links may feed this input; the node receives them in link order.
+    pub many: bool,
+    /// The graph is invalid while a required input has no link.
+    pub required: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct OutputDecl {
+    pub name: &'static str,
+    #[serde(rename = "type", serialize_with = "ser_port_type")]
+    pub ty: PortType,
+    pub doc: &'static str,
+}
+
+fn ser_port_type<S: serde::Serializer>(t: &PortType, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(t.name())
+}
+
+/// The kind of a param, with its admissible values.
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ParamKind {
+    Number {
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Integer {
+        min: Option<i64>,
+        max: Option<i64>,
+    },
+    Bool,
+    Text,
+    Choice {
+        choices: &'static [&'static str],
+    },
+    /// A file path, resolved relative to the graph's folder and confined to it.
+    Path {
+        extensions: &'static [&'static str],
+    },
+    /// A list of numbers.
+    Numbers,
+    /// Structured JSON; the node's [`crate::NodeType::validate`] checks its shape.
+    Json,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ParamDecl {
+    pub name: &'static str,
+    #[serde(flatten)]
+    pub kind: ParamKind,
+    /// SI unit, e.g. `"m"`, `"kN/m2"`; empty when dimensionless.
+    pub unit: &'static str,
+    /// `None`: the param must be given in the file.
+    pub default: Option<Json>,
+    pub doc: &'static str,
+}
+
+impl NodeDecl {
+    pub fn new(
+        type_name: &'static str,
+        version: u32,
+        category: &'static str,
+        doc: &'static str,
+    ) -> NodeDecl {
+        NodeDecl {
+            type_name,
+            version,
+            category,
+            doc,
+            inputs: vec![],
+            params: vec![],
+            outputs: vec![],
+        }
+    }
+
+    /// A required input fed by one link.
+    pub fn input(mut self, name: &'static str, ty: PortType, doc: &'static str) -> Self {
+        self.inputs.push(InputDecl {
+            name,
+            ty,
+            doc,
+            many: false,
+            required: true,
+        });
+        self
+    }
+
+    /// An input that may stay unlinked.
+    pub fn optional_input(mut self, name: &'static str, ty: PortType, doc: &'static str) -> Self {
+        self.inputs.push(InputDecl {
+            name,
+            ty,
+            doc,
+            many: false,
+            required: false,
+        });
+        self
+    }
+
+    /// An input that collects any number of links (zero included).
+    pub fn many_input(mut self, name: &'static str, ty: PortType, doc: &'static str) -> Self {
+        self.inputs.push(InputDecl {
+            name,
+            ty,
+            doc,
+            many: true,
+            required: false,
+        });
+        self
+    }
+
+    pub fn param(mut self, param: ParamDecl) -> Self {
+        self.params.push(param);
+        self
+    }
+
+    pub fn output(mut self, name: &'static str, ty: PortType, doc: &'static str) -> Self {
+        self.outputs.push(OutputDecl { name, ty, doc });
+        self
+    }
+
+    pub fn input_index(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|p| p.name == name)
+    }
+
+    pub fn output_index(&self, name: &str) -> Option<usize> {
+        self.outputs.iter().position(|p| p.name == name)
+    }
+
+    pub fn param_decl(&self, name: &str) -> Option<&ParamDecl> {
+        self.params.iter().find(|p| p.name == name)
+    }
+}
+
+impl ParamDecl {
+    fn new(name: &'static str, kind: ParamKind, default: Option<Json>) -> ParamDecl {
+        ParamDecl {
+            name,
+            kind,
+            unit: "",
+            default,
+            doc: "",
+        }
+    }
+
+    pub fn number(name: &'static str, default: f64) -> ParamDecl {
+        Self::new(
+            name,
+            ParamKind::Number {
+                min: None,
+                max: None,
+            },
+            Some(Json::from(default)),
+        )
+    }
+
+    pub fn integer(name: &'static str, default: i64) -> ParamDecl {
+        Self::new(
+            name,
+            ParamKind::Integer {
+                min: None,
+                max: None,
+            },
+            Some(Json::from(default)),
+        )
+    }
+
+    pub fn bool(name: &'static str, default: bool) -> ParamDecl {
+        Self::new(name, ParamKind::Bool, Some(Json::from(default)))
+    }
+
+    pub fn text(name: &'static str, default: &str) -> ParamDecl {
+        Self::new(name, ParamKind::Text, Some(Json::from(default)))
+    }
+
+    pub fn choice(
+        name: &'static str,
+        choices: &'static [&'static str],
+        default: &'static str,
+    ) -> ParamDecl {
+        debug_assert!(
+            choices.contains(&default),
+            "default of `{name}` is not among its choices"
+        );
+        Self::new(
+            name,
+            ParamKind::Choice { choices },
+            Some(Json::from(default)),
+        )
+    }
+
+    pub fn path(name: &'static str, extensions: &'static [&'static str]) -> ParamDecl {
+        Self::new(name, ParamKind::Path { extensions }, None)
+    }
+
+    pub fn numbers(name: &'static str, default: &[f64]) -> ParamDecl {
+        Self::new(name, ParamKind::Numbers, Some(Json::from(default.to_vec())))
+    }
+
+    pub fn json(name: &'static str, default: Option<Json>) -> ParamDecl {
+        Self::new(name, ParamKind::Json, default)
+    }
+
+    /// Inclusive bounds for a number or integer param.
+    pub fn range(mut self, lo: f64, hi: f64) -> Self {
+        match &mut self.kind {
+            ParamKind::Number { min, max } => (*min, *max) = (Some(lo), Some(hi)),
+            ParamKind::Integer { min, max } => (*min, *max) = (Some(lo as i64), Some(hi as i64)),
+            _ => debug_assert!(false, "range on a param that is not a number"),
+        }
+        self
+    }
+
+    pub fn min(mut self, lo: f64) -> Self {
+        match &mut self.kind {
+            ParamKind::Number { min, .. } => *min = Some(lo),
+            ParamKind::Integer { min, .. } => *min = Some(lo as i64),
+            _ => debug_assert!(false, "min on a param that is not a number"),
+        }
+        self
+    }
+
+    pub fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = unit;
+        self
+    }
+
+    pub fn doc(mut self, doc: &'static str) -> Self {
+        self.doc = doc;
+        self
+    }
+
+    /// Check a JSON value against this declaration. `Err` says what is wrong and what would fix it.
+    pub fn check(&self, v: &Json) -> Result<(), String> {
+        let type_err = |want: &str| Err(format!("expected {want}, found {}", describe(v)));
+        match &self.kind {
+            ParamKind::Number { min, max } => {
+                let Some(x) = v.as_f64() else {
+                    return type_err("a number");
+                };
+                check_bounds(x, *min, *max, self.unit)
+            }
+            ParamKind::Integer { min, max } => {
+                let Some(x) = v.as_i64() else {
+                    return type_err("an integer");
+                };
+                check_bounds(
+                    x as f64,
+                    min.map(|m| m as f64),
+                    max.map(|m| m as f64),
+                    self.unit,
+                )
+            }
+            ParamKind::Bool if v.is_boolean() => Ok(()),
+            ParamKind::Bool => type_err("true or false"),
+            ParamKind::Text if v.is_string() => Ok(()),
+            ParamKind::Text => type_err("a string"),
+            ParamKind::Choice { choices } => {
+                let Some(s) = v.as_str() else {
+                    return type_err(&format!("one of {}", list(choices)));
+                };
+                if choices.contains(&s) {
+                    return Ok(());
+                }
+                let mut msg = format!("`{s}` is not one of {}", list(choices));
+                if let Some(best) = crate::error::closest(s, choices.iter().copied()) {
+                    msg.push_str(&format!("; did you mean `{best}`?"));
+                }
+                Err(msg)
+            }
+            ParamKind::Path { extensions } => {
+                let Some(s) = v.as_str() else {
+                    return type_err("a file path (a string)");
+                };
+                if s.is_empty() {
+                    return Err("the path is empty".into());
+                }
+                let ok = extensions.is_empty()
+                    || extensions
+                        .iter()
+                        .any(|e| s.to_ascii_lowercase().ends_with(&format!(".{e}")));
+                if ok {
+                    Ok(())
+                } else {
+                    Err(format!("`{s}` does not end in {}", list(extensions)))
+                }
+            }
+            ParamKind::Numbers => {
+                let Some(items) = v.as_array() else {
+                    return type_err("a list of numbers");
+                };
+                match items.iter().position(|x| !x.is_number()) {
+                    Some(i) => Err(format!("item {i} is {}, not a number", describe(&items[i]))),
+                    None => Ok(()),
+                }
+            }
+            ParamKind::Json => Ok(()),
+        }
+    }
+}
+
+fn check_bounds(x: f64, min: Option<f64>, max: Option<f64>, unit: &str) -> Result<(), String> {
+    let unit = if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
+    if !x.is_finite() {
+        return Err(format!("{x} is not a finite number"));
+    }
+    if let Some(lo) = min.filter(|lo| x < *lo) {
+        return Err(format!("{x}{unit} is below the minimum {lo}{unit}"));
+    }
+    if let Some(hi) = max.filter(|hi| x > *hi) {
+        return Err(format!("{x}{unit} is above the maximum {hi}{unit}"));
+    }
+    Ok(())
+}
+
+fn list(items: &[&str]) -> String {
+    items
+        .iter()
+        .map(|c| format!("`{c}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `a number (3)`, `a string ("x")`, ... for error messages.
+pub(crate) fn describe(v: &Json) -> String {
+    let kind = match v {
+        Json::Null => return "null".into(),
+        Json::Bool(_) => "a boolean",
+        Json::Number(_) => "a number",
+        Json::String(_) => "a string",
+        Json::Array(_) => "a list",
+        Json::Object(_) => "an object",
+    };
+    let mut text = v.to_string();
+    if text.len() > 40 {
+        text.truncate(37);
+        text.push_str("...");
+    }
+    format!("{kind} ({text})")
+}

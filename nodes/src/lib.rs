@@ -1,0 +1,16 @@
+//! # heliform-nodes: the node library
+//!
+//! `kernels` holds the numerical kernels as plain functions on plain data, testable without the
+//! graph. Each node is a thin adapter, one file per node, that declares its ports and params and
+//! calls a kernel.
+
+pub mod general;
+
+use heliform_graph::Registry;
+
+/// Every node type Heliform ships.
+pub fn registry() -> Registry {
+    let mut r = Registry::new();
+    general::register(&mut r);
+    r
+}
