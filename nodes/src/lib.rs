@@ -4,7 +4,11 @@
 //! graph. Each node is a thin adapter, one file per node, that declares its ports and params and
 //! calls a kernel.
 
+mod adapt;
+pub mod data;
 pub mod general;
+pub mod kernels;
+pub mod site;
 
 use heliform_graph::Registry;
 
@@ -12,5 +16,6 @@ use heliform_graph::Registry;
 pub fn registry() -> Registry {
     let mut r = Registry::new();
     general::register(&mut r);
+    site::register(&mut r);
     r
 }

@@ -1,0 +1,33 @@
+//! Solar-position benchmarks: 8760 hourly instants of 2023 at 46.79 N, 7.60 E (Bern).
+use criterion::{criterion_group, criterion_main, Criterion};
+use heliform_nodes::kernels::sun::{
+    fast::fast_batch, spa_batch, spa_direct_many, Atmosphere, Site,
+};
+use heliform_nodes::kernels::time::unix_from_civil;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let site = Site {
+        latitude_deg: 46.79,
+        longitude_deg: 7.60,
+        elevation_m: 540.0,
+    };
+    let atm = Atmosphere::default();
+    let t0 = unix_from_civil(2023, 1, 1, 0, 0, 0.0);
+    let times: Vec<f64> = (0..8760).map(|h| t0 + h as f64 * 3600.0).collect();
+    let mut g = c.benchmark_group("sun_8760_hourly");
+    g.sample_size(20);
+    g.bench_function("spa_direct", |b| {
+        b.iter(|| spa_direct_many(black_box(&times), &site, &atm, 69.0).unwrap())
+    });
+    g.bench_function("spa_batch", |b| {
+        b.iter(|| spa_batch(black_box(&times), &site, &atm, 69.0).unwrap())
+    });
+    g.bench_function("fast_batch", |b| {
+        b.iter(|| fast_batch(black_box(&times), &site, &atm).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,24 @@
+//! Site and sun: everything a shell design starts from.
+
+mod footprint;
+mod mesh_export;
+mod mesh_import;
+mod sun_path;
+mod supports;
+mod topology;
+mod weather;
+
+use heliform_graph::Registry;
+
+pub fn register(r: &mut Registry) {
+    r.register(footprint::FootprintNode)
+        .register(topology::Topology)
+        .register(supports::SupportsNode)
+        .register(mesh_import::MeshImport)
+        .register(mesh_export::MeshExport)
+        .register(weather::WeatherNode)
+        .register(sun_path::SunPathNode);
+}
+
+/// The default bound on generated and imported meshes.
+pub const DEFAULT_MAX_VERTICES: i64 = 4_000_000;

@@ -1,0 +1,374 @@
+use heliform_graph::{
+    EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
+};
+use serde::Deserialize;
+
+use crate::data::{SunPath, WeatherData, SUN_PATH, WEATHER};
+use crate::kernels::sun::{
+    fast::fast_batch, spa_batch, Atmosphere, Site, SolarPosition, DEFAULT_DELTA_T_S,
+};
+use crate::kernels::time::{days_from_civil, parse_iso8601};
+
+/// Sun positions for a site over chosen instants.
+pub struct SunPathNode;
+
+/// The most instants one SunPath computes (a year at one-minute steps is 525,600).
+pub const MAX_INSTANTS: usize = 2_000_000;
+
+/// A span of days and hours in local standard time.
+#[derive(Deserialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Period {
+    pub year: i64,
+    /// First day, "MM-DD".
+    #[serde(default = "first_day")]
+    pub start: String,
+    /// Last day, "MM-DD", included.
+    #[serde(default = "last_day")]
+    pub end: String,
+    /// Local hours [from, to): instants from `from`:00 up to but excluding `to`:00.
+    #[serde(default = "all_day")]
+    pub hours: [f64; 2],
+    #[serde(default = "hourly")]
+    pub step_minutes: f64,
+    /// Where in each step the instant sits: 0 at its start, 30 at the middle of an hourly step.
+    #[serde(default)]
+    pub offset_minutes: f64,
+}
+
+fn first_day() -> String {
+    "01-01".into()
+}
+fn last_day() -> String {
+    "12-31".into()
+}
+fn all_day() -> [f64; 2] {
+    [0.0, 24.0]
+}
+fn hourly() -> f64 {
+    60.0
+}
+
+fn month_day(text: &str, year: i64) -> Result<i64, String> {
+    let bad = || format!("`{text}` is not a date: write \"MM-DD\", e.g. \"06-21\"");
+    let (m, d) = text.split_once('-').ok_or_else(bad)?;
+    let (m, d): (u32, u32) = (m.parse().map_err(|_| bad())?, d.parse().map_err(|_| bad())?);
+    if !(1..=12).contains(&m) || d < 1 || d > crate::kernels::time::days_in_month(year, m) {
+        return Err(format!("`{text}` is not a day of {year}"));
+    }
+    Ok(days_from_civil(year, m, d))
+}
+
+impl Period {
+    /// UTC instants of the period, for a site whose standard time is UTC + `utc_offset_h`.
+    pub fn instants(&self, utc_offset_h: f64) -> Result<Vec<f64>, String> {
+        if !(-2000..=6000).contains(&self.year) {
+            return Err(format!(
+                "year {} is outside -2000..6000, the range of the solar position algorithm",
+                self.year
+            ));
+        }
+        let (first, last) = (
+            month_day(&self.start, self.year)?,
+            month_day(&self.end, self.year)?,
+        );
+        if last < first {
+            return Err(format!(
+                "`end` {} is before `start` {}",
+                self.end, self.start
+            ));
+        }
+        let [from, to] = self.hours;
+        if !(0.0..=24.0).contains(&from) || !(0.0..=24.0).contains(&to) || to <= from {
+            return Err(format!(
+                "`hours` [{from}, {to}] must satisfy 0 <= from < to <= 24"
+            ));
+        }
+        if !(self.step_minutes.is_finite() && self.step_minutes >= 1.0 / 60.0) {
+            return Err(format!(
+                "`step_minutes` {} must be at least 1 s (1/60 min)",
+                self.step_minutes
+            ));
+        }
+        if !(0.0..self.step_minutes).contains(&self.offset_minutes) {
+            return Err(format!(
+                "`offset_minutes` {} must be in [0, step_minutes)",
+                self.offset_minutes
+            ));
+        }
+        let per_day = (((to - from) * 60.0 - self.offset_minutes) / self.step_minutes)
+            .ceil()
+            .max(0.0) as usize;
+        let days = (last - first + 1) as usize;
+        if per_day.saturating_mul(days) > MAX_INSTANTS {
+            return Err(format!(
+                "the period has {} instants, more than the limit {MAX_INSTANTS}; use a larger step",
+                per_day * days
+            ));
+        }
+        let epoch_day = days_from_civil(1970, 1, 1);
+        let mut out = Vec::with_capacity(per_day * days);
+        for day in first..=last {
+            let midnight_local = (day - epoch_day) as f64 * 86_400.0;
+            for k in 0..per_day {
+                let minutes = from * 60.0 + self.offset_minutes + k as f64 * self.step_minutes;
+                out.push(midnight_local + minutes * 60.0 - utc_offset_h * 3600.0);
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Where the instants come from.
+enum Times {
+    List(Vec<f64>),
+    Period(Period),
+    WeatherHours,
+}
+
+fn times(p: &Params) -> Result<Times, NodeError> {
+    let list: Option<Vec<String>> = p.parse("times")?;
+    let period: Option<Period> = p.parse("period")?;
+    match (list, period) {
+        (Some(_), Some(_)) => Err(NodeError::param(
+            "period",
+            "give either `times` or `period`, not both",
+        )),
+        (Some(list), None) => {
+            if list.len() > MAX_INSTANTS {
+                return Err(NodeError::param(
+                    "times",
+                    format!(
+                        "{} instants is more than the limit {MAX_INSTANTS}",
+                        list.len()
+                    ),
+                ));
+            }
+            let parsed = list
+                .iter()
+                .enumerate()
+                .map(|(i, t)| {
+                    parse_iso8601(t)
+                        .map_err(|e| NodeError::param("times", format!("item {i} `{t}`: {e}")))
+                })
+                .collect::<Result<_, _>>()?;
+            Ok(Times::List(parsed))
+        }
+        (None, Some(period)) => {
+            period
+                .instants(0.0)
+                .map_err(|e| NodeError::param("period", e))?;
+            Ok(Times::Period(period))
+        }
+        (None, None) => Ok(Times::WeatherHours),
+    }
+}
+
+fn check_choice_consistency(p: &Params) -> Result<(), NodeError> {
+    times(p)?;
+    Ok(())
+}
+
+impl NodeType for SunPathNode {
+    fn declare(&self) -> NodeDecl {
+        NodeDecl::new(
+            "SunPath",
+            1,
+            "Site",
+            "Sun positions seen from the site. The location is the linked weather file's (`location_from`: \
+             `weather`) or the params' (`params`). The instants are `times` (UTC ISO 8601, e.g. \
+             \"2003-10-17T19:30:30Z\"), or a `period` in local standard time ({\"year\": 2025, \"start\": \"06-21\", \
+             \"end\": \"06-21\", \"hours\": [6, 12], \"step_minutes\": 60, \"offset_minutes\": 30}), or, when neither is \
+             given, the weather file's hours at mid-hour, which also carry that hour's direct normal, diffuse and \
+             global horizontal irradiation. `algorithm`: `spa` is NREL's Solar Position Algorithm (Reda and Andreas \
+             2004, uncertainty 0.0003 degrees; evaluated in batch with daily knots of the geocentric terms, within \
+             1e-8 degrees of direct SPA); `fast` is the NOAA/Meeus low-precision algorithm, measured against SPA over \
+             2024 at latitudes 0 to 80: zenith error at most 0.013 degrees (RMS 0.005), azimuth at most 0.16 degrees \
+             with the sun near the zenith (RMS 0.011). Zenith is apparent (refraction corrected with pressure and \
+             temperature); azimuth is clockwise from north; `direction` is the unit vector toward the sun, x east, y \
+             north, z up. With `above_horizon_only` night instants are dropped (an hour whose middle is below the \
+             horizon is dropped with its, small, irradiation).",
+        )
+        .optional_input("weather", PortType::Data(WEATHER), "A weather file: its location, its hours, its irradiation.")
+        .param(ParamDecl::choice("location_from", &["weather", "params"], "weather").doc("Take the location from the linked weather file or from the params below."))
+        .param(ParamDecl::number("latitude_deg", 0.0).range(-90.0, 90.0).unit("deg").doc("Site latitude, north positive (with `location_from: params`)."))
+        .param(ParamDecl::number("longitude_deg", 0.0).range(-180.0, 180.0).unit("deg").doc("Site longitude, east positive."))
+        .param(ParamDecl::number("elevation_m", 0.0).range(-500.0, 9000.0).unit("m").doc("Site elevation (parallax)."))
+        .param(ParamDecl::number("utc_offset_h", 0.0).range(-12.0, 14.0).unit("h").doc("Local standard time minus UTC, for `period`."))
+        .param(ParamDecl::json("times", Some(serde_json::Value::Null)).doc("UTC instants, ISO 8601 strings."))
+        .param(ParamDecl::json("period", Some(serde_json::Value::Null)).doc("Days and hours in local standard time."))
+        .param(ParamDecl::choice("algorithm", &["spa", "fast"], "spa").doc("Accuracy/speed trade: see the node doc."))
+        .param(ParamDecl::number("pressure_hpa", 1013.25).range(1.0, 5000.0).unit("hPa").doc("Mean local pressure, for refraction."))
+        .param(ParamDecl::number("temperature_c", 12.0).range(-90.0, 60.0).unit("C").doc("Mean local temperature, for refraction."))
+        .param(ParamDecl::number("delta_t_s", DEFAULT_DELTA_T_S).range(-10000.0, 10000.0).unit("s").doc("TT - UT (about 69 s in the 2020s)."))
+        .param(ParamDecl::number("refraction_deg", 0.5667).range(0.0, 2.0).unit("deg").doc("Atmospheric refraction at sunrise and sunset."))
+        .param(ParamDecl::bool("above_horizon_only", true).doc("Drop instants with the sun below the horizon."))
+        .output("sun", PortType::Data(SUN_PATH), "The positions (and irradiation with weather hours).")
+        .output("count", PortType::Number, "Number of positions kept.")
+        .output("max_altitude_deg", PortType::Number, "Highest altitude over all instants (negative in polar night).")
+    }
+
+    fn validate(&self, params: &Params) -> Result<(), (String, String)> {
+        check_choice_consistency(params).map_err(|e| crate::adapt::param_error(e, "times"))
+    }
+
+    fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let p = ctx.params();
+        let weather: Option<&WeatherData> = match ctx.input("weather")? {
+            Some(_) => Some(ctx.data("weather")?),
+            None => None,
+        };
+        let (site, utc_offset_h) = match (p.text("location_from")?, weather) {
+            ("weather", Some(w)) => {
+                let l = &w.weather.location;
+                (Site { latitude_deg: l.latitude_deg, longitude_deg: l.longitude_deg, elevation_m: l.elevation_m }, l.utc_offset_h)
+            }
+            ("weather", None) => {
+                return Err(NodeError::param("location_from", "is `weather` but no weather is linked: link a Weather node, or set `location_from` to `params`"))
+            }
+            _ => {
+                let site = Site { latitude_deg: p.number("latitude_deg")?, longitude_deg: p.number("longitude_deg")?, elevation_m: p.number("elevation_m")? };
+                (site, p.number("utc_offset_h")?)
+            }
+        };
+        let (instants, irradiation) = match times(p)? {
+            Times::List(t) => (t, None),
+            Times::Period(period) => (
+                period
+                    .instants(utc_offset_h)
+                    .map_err(|e| NodeError::param("period", e))?,
+                None,
+            ),
+            Times::WeatherHours => {
+                let w = weather.ok_or_else(|| {
+                    NodeError::param(
+                        "times",
+                        "give `times` or a `period`, or link a weather file to use its hours",
+                    )
+                })?;
+                let t = w
+                    .weather
+                    .hour_mid_instants(w.timestamps, None)
+                    .map_err(|e| NodeError::input("weather", e))?;
+                let r = &w.weather.records;
+                let col = |c: &crate::kernels::epw::Column, name| {
+                    c.require(name)
+                        .map(|v| v.to_vec())
+                        .map_err(|e| NodeError::input("weather", e))
+                };
+                let irr = [
+                    col(&r.direct_normal_wh_m2, "direct normal irradiation")?,
+                    col(
+                        &r.diffuse_horizontal_wh_m2,
+                        "diffuse horizontal irradiation",
+                    )?,
+                    col(&r.global_horizontal_wh_m2, "global horizontal irradiation")?,
+                ];
+                (t, Some(irr))
+            }
+        };
+        let atm = Atmosphere {
+            pressure_hpa: p.number("pressure_hpa")?,
+            temperature_c: p.number("temperature_c")?,
+            atmos_refraction_deg: p.number("refraction_deg")?,
+        };
+        let algorithm = if p.text("algorithm")? == "fast" {
+            "fast"
+        } else {
+            "spa"
+        };
+        ctx.check_cancelled()?;
+        let positions: Vec<SolarPosition> = match algorithm {
+            "fast" => fast_batch(&instants, &site, &atm),
+            _ => spa_batch(&instants, &site, &atm, p.number("delta_t_s")?),
+        }
+        .map_err(|e| NodeError::failed(e))?;
+        let max_altitude = positions
+            .iter()
+            .map(|s| s.altitude_deg)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let keep_all = !p.bool("above_horizon_only")?;
+        let mut sun = SunPath {
+            algorithm,
+            latitude_deg: site.latitude_deg,
+            longitude_deg: site.longitude_deg,
+            time_utc_s: vec![],
+            zenith_deg: vec![],
+            altitude_deg: vec![],
+            azimuth_deg: vec![],
+            direction: vec![],
+            direct_normal_wh_m2: vec![],
+            diffuse_horizontal_wh_m2: vec![],
+            global_horizontal_wh_m2: vec![],
+        };
+        for (i, s) in positions.iter().enumerate() {
+            if !(keep_all || s.altitude_deg > 0.0) {
+                continue;
+            }
+            sun.time_utc_s.push(instants[i]);
+            sun.zenith_deg.push(s.zenith_deg);
+            sun.altitude_deg.push(s.altitude_deg);
+            sun.azimuth_deg.push(s.azimuth_deg);
+            sun.direction.push(s.direction_enu());
+            if let Some([dni, dhi, ghi]) = &irradiation {
+                sun.direct_normal_wh_m2.push(dni[i]);
+                sun.diffuse_horizontal_wh_m2.push(dhi[i]);
+                sun.global_horizontal_wh_m2.push(ghi[i]);
+            }
+        }
+        let max_altitude = if positions.is_empty() {
+            -90.0
+        } else {
+            max_altitude
+        };
+        Ok(Outputs::new()
+            .with("count", Value::number(sun.len() as f64))
+            .with("max_altitude_deg", Value::number(max_altitude))
+            .with("sun", Value::data(sun)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_period_lists_local_standard_time_instants() {
+        let p = Period {
+            year: 2025,
+            start: "06-21".into(),
+            end: "06-22".into(),
+            hours: [6.0, 12.0],
+            step_minutes: 60.0,
+            offset_minutes: 30.0,
+        };
+        let t = p.instants(1.0).unwrap();
+        assert_eq!(t.len(), 12);
+        // 2025-06-21 06:30 at UTC+1 is 05:30Z; checked with `date -u -d 2025-06-21T05:30:00Z +%s`.
+        assert_eq!(t[0], 1750483800.0);
+        assert_eq!(t[6] - t[0], 86_400.0);
+        assert!(Period {
+            end: "02-30".into(),
+            ..p.clone()
+        }
+        .instants(0.0)
+        .is_err());
+        assert!(Period {
+            hours: [12.0, 6.0],
+            ..p.clone()
+        }
+        .instants(0.0)
+        .is_err());
+        assert!(Period {
+            step_minutes: 0.02,
+            offset_minutes: 0.0,
+            start: "01-01".into(),
+            end: "12-31".into(),
+            hours: [0.0, 24.0],
+            ..p
+        }
+        .instants(0.0)
+        .unwrap_err()
+        .contains("limit"));
+    }
+}

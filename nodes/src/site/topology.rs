@@ -1,0 +1,95 @@
+use heliform_graph::{
+    EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
+};
+use serde::Deserialize;
+
+use crate::data::{FOOTPRINT, MESH};
+use crate::kernels::footprint::Footprint;
+use crate::kernels::mesh::MeshLimits;
+use crate::kernels::topology::{mesh_footprint, Pattern, Size};
+
+/// Discretises a footprint into the agents' initial mesh.
+pub struct Topology;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Divisions {
+    span: usize,
+    length: usize,
+}
+
+const PATTERNS: &[&str] = &["quad", "triangle", "hexagon", "rhombus"];
+
+fn settings(p: &Params) -> Result<(Pattern, Size, MeshLimits), NodeError> {
+    let pattern = match p.text("pattern")? {
+        "quad" => Pattern::Quad,
+        "triangle" => Pattern::Triangle,
+        "hexagon" => Pattern::Hexagon,
+        _ => Pattern::Rhombus,
+    };
+    let size = match p.parse::<Divisions>("divisions")? {
+        Some(d) if d.span == 0 || d.length == 0 => {
+            return Err(NodeError::param(
+                "divisions",
+                "both counts must be at least 1",
+            ))
+        }
+        Some(d) => Size::Divisions {
+            along_span: d.span,
+            along_length: d.length,
+        },
+        None => Size::EdgeLength(p.number("edge_length_m")?),
+    };
+    let limits = MeshLimits {
+        max_vertices: p.integer("max_vertices")? as usize,
+    };
+    Ok((pattern, size, limits))
+}
+
+impl NodeType for Topology {
+    fn declare(&self) -> NodeDecl {
+        NodeDecl::new(
+            "Topology",
+            1,
+            "Site",
+            "Meshes a footprint in its plane (z = 0) with one of the paper's four discretisations: `quad` (orthogonal \
+             grid along the footprint's axes), `triangle` (each quad split in two), `rhombus` (a diamond grid at 45 \
+             degrees) or `hexagon`. Cells are `edge_length_m` across, or `divisions` gives the counts across the span \
+             and along the length. On a rectangle the grid is exact (48 x 72 m at 2 m: 24 x 36 quads); on any other \
+             outline boundary vertices lie on the polygon and slivers are collapsed (see `min_angle_deg`). A request \
+             above `max_vertices` is refused before any memory is used.",
+        )
+        .input("footprint", PortType::Data(FOOTPRINT), "The outline to mesh.")
+        .param(ParamDecl::choice("pattern", PATTERNS, "quad").doc("Cell pattern."))
+        .param(ParamDecl::number("edge_length_m", 2.0).range(1e-3, 1e4).unit("m").doc("Target cell size."))
+        .param(ParamDecl::json("divisions", Some(serde_json::Value::Null)).doc("`{\"span\": 24, \"length\": 36}`: cell counts; overrides `edge_length_m`."))
+        .param(ParamDecl::integer("max_vertices", super::DEFAULT_MAX_VERTICES).range(3.0, 50e6).doc("Largest mesh allowed."))
+        .output("mesh", PortType::Data(MESH), "The mesh: vertices, faces (counter-clockwise from above), in the footprint plane.")
+        .output("vertex_count", PortType::Number, "Vertices (the agents).")
+        .output("face_count", PortType::Number, "Faces.")
+        .output("min_angle_deg", PortType::Number, "Smallest interior angle of any face: the sliver check.")
+    }
+
+    fn validate(&self, params: &Params) -> Result<(), (String, String)> {
+        settings(params)
+            .map(|_| ())
+            .map_err(|e| crate::adapt::param_error(e, "divisions"))
+    }
+
+    fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let (pattern, size, limits) = settings(ctx.params())?;
+        let fp: &Footprint = ctx.data("footprint")?;
+        let param = if matches!(size, Size::Divisions { .. }) {
+            "divisions"
+        } else {
+            "edge_length_m"
+        };
+        let report =
+            mesh_footprint(fp, pattern, size, &limits).map_err(|e| NodeError::param(param, e))?;
+        Ok(Outputs::new()
+            .with("vertex_count", Value::number(report.vertex_count as f64))
+            .with("face_count", Value::number(report.face_count as f64))
+            .with("min_angle_deg", Value::number(report.min_angle_deg))
+            .with("mesh", Value::data(report.mesh)))
+    }
+}
