@@ -6,9 +6,11 @@
 
 mod adapt;
 pub mod data;
+pub mod form;
 pub mod general;
 pub mod kernels;
 pub mod site;
+pub mod structure;
 
 use heliform_graph::Registry;
 
@@ -17,5 +19,7 @@ pub fn registry() -> Registry {
     let mut r = Registry::new();
     general::register(&mut r);
     site::register(&mut r);
+    form::register(&mut r);
+    structure::register(&mut r);
     r
 }

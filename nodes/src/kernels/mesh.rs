@@ -374,8 +374,16 @@ impl Mesh {
 
     /// Triangulation (see module docs for the rule). Deterministic.
     pub fn triangles(&self) -> Vec<[u32; 3]> {
+        self.triangles_with_faces().0
+    }
+
+    /// [`Mesh::triangles`] with, for each triangle, the face it came from (to map per-triangle
+    /// results back to faces).
+    pub fn triangles_with_faces(&self) -> (Vec<[u32; 3]>, Vec<u32>) {
         let mut out = Vec::with_capacity(self.face_indices.len());
+        let mut from = Vec::with_capacity(self.face_indices.len());
         for (fi, f) in self.faces().enumerate() {
+            let before = out.len();
             match f.len() {
                 3 => out.push([f[0], f[1], f[2]]),
                 4 => {
@@ -401,8 +409,10 @@ impl Mesh {
                     }
                 }
             }
+            from.resize(out.len(), fi as u32);
+            debug_assert!(out.len() > before);
         }
-        out
+        (out, from)
     }
 
     /// Set a per-vertex field (length checked: `components * vertex_count` finite values).

@@ -1,9 +1,11 @@
 //! Numerical kernels: plain functions on plain data, testable without the graph.
 
 pub mod epw;
+pub mod fe;
 pub mod footprint;
 pub mod mesh;
 pub mod meshio;
+pub mod relax;
 pub mod sun;
 pub mod supports;
 pub mod time;

@@ -1,0 +1,63 @@
+//! Criterion benches for the shell kernel: Scordelis-Lo 32x32 quarter model (vs CalculiX S4
+//! 0.39 s) and a ~100k-dof doubly curved shell (target: assembly + solve < 2 s on 2 cores).
+use criterion::{criterion_group, criterion_main, Criterion};
+use heliform_nodes::kernels::fe::{self, models, Loads, Material, ShellModel, SolverOptions};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let (roof, _) = models::scordelis_lo(32);
+    let roof_loads = Loads {
+        area_load_pa: 90.0,
+        ..Default::default()
+    };
+    let roof_model = ShellModel {
+        nodes: &roof.nodes,
+        triangles: &roof.triangles,
+        supports: &roof.supports,
+        thickness_m: 0.25,
+        material: Material {
+            youngs_modulus_pa: 4.32e8,
+            poisson_ratio: 0.0,
+            density_kg_m3: 0.0,
+        },
+        loads: &roof_loads,
+    };
+    let o = SolverOptions::default();
+    c.bench_function("scordelis32_assembly", |b| {
+        b.iter(|| black_box(fe::assemble(&roof_model, &o).unwrap()))
+    });
+    let sys = fe::assemble(&roof_model, &o).unwrap();
+    c.bench_function("scordelis32_solve", |b| {
+        b.iter(|| black_box(fe::solve_assembled(&sys).unwrap()))
+    });
+
+    let dome = models::doubly_curved_shell(128, 20.0, 3.0);
+    let dome_loads = Loads {
+        self_weight: true,
+        ..Default::default()
+    };
+    let dome_model = ShellModel {
+        nodes: &dome.nodes,
+        triangles: &dome.triangles,
+        supports: &dome.supports,
+        thickness_m: 0.08,
+        material: Material::c30_37(),
+        loads: &dome_loads,
+    };
+    let mut g = c.benchmark_group("shell_100k_dof");
+    g.sample_size(10);
+    g.bench_function("assembly", |b| {
+        b.iter(|| black_box(fe::assemble(&dome_model, &o).unwrap()))
+    });
+    let sys = fe::assemble(&dome_model, &o).unwrap();
+    g.bench_function("solve", |b| {
+        b.iter(|| black_box(fe::solve_assembled(&sys).unwrap()))
+    });
+    g.bench_function("assembly_plus_solve", |b| {
+        b.iter(|| black_box(fe::analyze_shell(&dome_model, &o).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

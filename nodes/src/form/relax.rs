@@ -1,0 +1,229 @@
+use heliform_graph::{
+    EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
+};
+
+use crate::data::{BehaviourSpec, BEHAVIOUR, MESH, SUPPORTS};
+use crate::kernels::mesh::{Field, Mesh};
+use crate::kernels::relax::{
+    dynamic_relaxation, force_density, tributary_areas, AreaLoad, Behaviour, Gravity, Network,
+    RelaxOptions, RelaxResult, Springs, SunAttraction,
+};
+use crate::kernels::supports::Supports;
+
+/// Finds the equilibrium shape of the agents: the shell's form.
+pub struct Relax;
+
+const METHODS: &[&str] = &["dynamic_relaxation", "force_density"];
+
+fn optional_number(p: &Params, name: &str) -> Result<Option<f64>, NodeError> {
+    let v: Option<f64> = p.parse(name)?;
+    match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(NodeError::param(
+            name,
+            format!("{x} must be a finite number > 0, or null"),
+        )),
+        other => Ok(other),
+    }
+}
+
+fn check(p: &Params) -> Result<(), NodeError> {
+    if optional_number(p, "force_density_kn_m")?.is_some() && p.number("rest_length_factor")? != 0.0
+    {
+        return Err(NodeError::param("force_density_kn_m", "force densities are zero-rest-length springs: leave `rest_length_factor` at 0, or use `stiffness_kn_m`"));
+    }
+    optional_number(p, "target_rise_m")?;
+    Ok(())
+}
+
+impl NodeType for Relax {
+    fn declare(&self) -> NodeDecl {
+        NodeDecl::new(
+            "Relax",
+            1,
+            "Form finding",
+            "Relaxes the mesh's vertices (the agents) to equilibrium under springs along the mesh edges, self-weight \
+             (density x g x thickness x tributary area of the initial mesh, downward), an area load, and the linked \
+             behaviours (Photophilic, Photophobic), with the support vertices held in place (whatever their fixity, \
+             which matters only to the structural analysis). The hanging form is mirrored about the support plane \
+             into a standing compression shell with `invert`, as Isler did with his hanging fabric models (the sun \
+             behaviours then act on the hanging form mirrored too, so the standing shell moves toward or away from \
+             the real sun). \
+             `method`: `dynamic_relaxation` (explicit, kinetic damping after Barnes, fictitious masses from the \
+             stiffnesses so it is stable for any stiffness ratio) or `force_density` (Schek 1974: one sparse Cholesky \
+             solve; iterated to a fixed point when behaviours or rest lengths depend on the shape). Springs: \
+             `stiffness_kn_m` per metre of extension with rest length `rest_length_factor` x initial length (0: a \
+             spring of stiffness k is exactly a force density q = k), or `force_density_kn_m` directly. Converged when \
+             the free vertices' residual is at most `tolerance` x the largest applied load; not converging within \
+             `max_iterations` is an error naming the residual, unless `allow_unconverged`. `target_rise_m` scales the \
+             loads to reach that rise. Vertices with no path to a support are an error (a mechanism).",
+        )
+        .input("mesh", PortType::Data(MESH), "The initial mesh (the agents and their connections).")
+        .input("supports", PortType::Data(SUPPORTS), "The support vertices, held in place.")
+        .many_input("behaviours", PortType::Data(BEHAVIOUR), "Extra behaviours (sun attraction or repulsion).")
+        .param(ParamDecl::choice("method", METHODS, "dynamic_relaxation").doc("Solver."))
+        .param(ParamDecl::number("stiffness_kn_m", 100.0).range(1e-12, 1e15).unit("kN/m").doc("Spring stiffness per metre of extension (the tension control)."))
+        .param(ParamDecl::number("rest_length_factor", 0.0).range(0.0, 10.0).doc("Rest length as a fraction of the initial edge length."))
+        .param(ParamDecl::json("force_density_kn_m", Some(serde_json::Value::Null)).unit("kN/m").doc("Force density q for every edge (zero rest length); overrides `stiffness_kn_m`."))
+        .param(ParamDecl::number("density_kg_m3", 2400.0).range(0.0, 1e6).unit("kg/m3").doc("Material density for the self-weight (25 kN/m3 is 2548 kg/m3)."))
+        .param(ParamDecl::number("thickness_m", 0.1).range(0.0, 100.0).unit("m").doc("Shell thickness for the self-weight."))
+        .param(ParamDecl::number("area_load_kn_m2", 0.0).range(-1e9, 1e9).unit("kN/m2").doc("Extra vertical load per area of the initial mesh, downward positive."))
+        .param(ParamDecl::number("tolerance", 1e-6).range(1e-15, 1.0).doc("Converged when the residual is at most this fraction of the largest load."))
+        .param(ParamDecl::integer("max_iterations", 100_000).range(1.0, 1e8).doc("Iteration limit (DR steps, or FD fixed-point solves)."))
+        .param(ParamDecl::bool("invert", true).doc("Mirror the hanging form into a standing shell."))
+        .param(ParamDecl::json("target_rise_m", Some(serde_json::Value::Null)).unit("m").doc("Scale the loads to reach this rise (null: as loaded)."))
+        .param(ParamDecl::bool("allow_unconverged", false).doc("Return the last shape instead of failing when not converged."))
+        .output("mesh", PortType::Data(MESH), "The equilibrium shape, with the vertex field `displacement_m` from the initial mesh.")
+        .output("converged", PortType::Bool, "Whether the tolerance was met.")
+        .output("iterations", PortType::Number, "Iterations used.")
+        .output("residual", PortType::Number, "Largest free-vertex residual as a fraction of the largest load.")
+        .output("residual_history", PortType::Numbers, "Relative residual per iteration (the convergence plot).")
+        .output("kinetic_energy_history", PortType::Numbers, "Kinetic energy per iteration (dynamic relaxation).")
+        .output("edge_forces_kn", PortType::Numbers, "Axial force per edge, kN, tension positive (compression in the inverted shell is negative).")
+        .output("rise_m", PortType::Number, "Largest height of the shell above (or depth below) the support plane.")
+    }
+
+    fn validate(&self, params: &Params) -> Result<(), (String, String)> {
+        check(params).map_err(|e| crate::adapt::param_error(e, "method"))
+    }
+
+    fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let p = ctx.params();
+        check(p)?;
+        let mesh: &Mesh = ctx.data("mesh")?;
+        let supports: &Supports = ctx.data("supports")?;
+        let edges = mesh.edges();
+        let mut fixed = vec![false; mesh.vertex_count()];
+        for (v, _) in &supports.entries {
+            fixed[*v as usize] = true;
+        }
+        let faces: Vec<Vec<u32>> = mesh.faces().map(|f| f.to_vec()).collect();
+        fn relax_err(
+            param: &'static str,
+        ) -> impl Fn(crate::kernels::relax::RelaxError) -> NodeError {
+            move |e| NodeError::param(param, e)
+        }
+        let areas = tributary_areas(&mesh.vertices, &faces).map_err(relax_err("mesh"))?;
+        let springs = match optional_number(p, "force_density_kn_m")? {
+            Some(q) => Springs::force_densities(&edges, &[q]),
+            None => Springs::new(
+                &mesh.vertices,
+                &edges,
+                &[p.number("stiffness_kn_m")?],
+                p.number("rest_length_factor")?,
+            ),
+        }
+        .map_err(relax_err("stiffness_kn_m"))?;
+        let gravity =
+            Gravity::nodal_load(&areas, p.number("density_kg_m3")?, p.number("thickness_m")?)
+                .map_err(relax_err("density_kg_m3"))?;
+        let area_load = AreaLoad::nodal_load(&areas, p.number("area_load_kn_m2")?)
+            .map_err(relax_err("area_load_kn_m2"))?;
+        // The hanging form is computed and then mirrored: so that the standing shell moves toward
+        // (or away from) the real sun, the attractors act mirrored about the support plane too.
+        let invert = p.bool("invert")?;
+        let support_z = supports
+            .entries
+            .iter()
+            .map(|(v, _)| mesh.vertices[*v as usize][2])
+            .sum::<f64>()
+            / supports.entries.len().max(1) as f64;
+        let mirror = |a: &[f64; 3]| {
+            if invert {
+                [a[0], a[1], 2.0 * support_z - a[2]]
+            } else {
+                *a
+            }
+        };
+        let sun: Vec<SunAttraction> = ctx
+            .inputs("behaviours")?
+            .iter()
+            .map(|v| {
+                let spec = v
+                    .downcast::<BehaviourSpec>()
+                    .ok_or_else(|| NodeError::input("behaviours", "is not a behaviour"))?;
+                let BehaviourSpec::Sun {
+                    response,
+                    attractors,
+                    strength_kn,
+                    threshold_m,
+                    weight,
+                } = spec;
+                Ok(SunAttraction {
+                    attractors: attractors.iter().map(mirror).collect(),
+                    response: *response,
+                    strength_kn: *strength_kn,
+                    threshold_m: *threshold_m,
+                    weight: *weight,
+                    agents: None,
+                })
+            })
+            .collect::<Result<_, NodeError>>()?;
+        let mut behaviours: Vec<&dyn Behaviour> = vec![&springs, &gravity, &area_load];
+        behaviours.extend(sun.iter().map(|s| s as &dyn Behaviour));
+        let net = Network {
+            positions: &mesh.vertices,
+            edges: &edges,
+            fixed: &fixed,
+            behaviours: &behaviours,
+        };
+        let opts = RelaxOptions {
+            tolerance: p.number("tolerance")?,
+            max_iterations: p.integer("max_iterations")? as usize,
+            invert,
+            target_rise_m: optional_number(p, "target_rise_m")?,
+            record_history: ctx.wants("residual_history") || ctx.wants("kinetic_energy_history"),
+        };
+        ctx.check_cancelled()?;
+        let result: RelaxResult = match p.text("method")? {
+            "force_density" => force_density(&net, &opts),
+            _ => dynamic_relaxation(&net, &opts),
+        }
+        .map_err(|e| NodeError::failed(e))?;
+        if !result.converged && !p.bool("allow_unconverged")? {
+            return Err(NodeError::failed(format!(
+                "not converged within {} iterations: residual {:.3e} of the load (tolerance {:.1e}); raise `max_iterations` or `tolerance`, or set `allow_unconverged`",
+                result.iterations,
+                result.residual_kn / result.load_scale_kn.max(f64::MIN_POSITIVE),
+                opts.tolerance
+            )));
+        }
+        let scale = result.load_scale_kn.max(f64::MIN_POSITIVE);
+        let mut shape = Mesh::from_csr(
+            result.positions.clone(),
+            mesh.face_offsets().to_vec(),
+            mesh.face_indices().to_vec(),
+        )
+        .map_err(|e| NodeError::failed(e))?;
+        let moved: Vec<f64> = result
+            .positions
+            .iter()
+            .zip(&mesh.vertices)
+            .flat_map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+            .collect();
+        shape
+            .set_vertex_field(
+                "displacement_m",
+                Field {
+                    components: 3,
+                    unit: "m".into(),
+                    values: moved,
+                },
+            )
+            .map_err(|e| NodeError::failed(e))?;
+        let residuals: Vec<f64> = result
+            .history
+            .iter()
+            .map(|h| h.residual_kn / scale)
+            .collect();
+        let kinetic: Vec<f64> = result.history.iter().map(|h| h.kinetic_energy).collect();
+        Ok(Outputs::new()
+            .with("converged", Value::bool(result.converged))
+            .with("iterations", Value::number(result.iterations as f64))
+            .with("residual", Value::number(result.residual_kn / scale))
+            .with("residual_history", Value::numbers(residuals))
+            .with("kinetic_energy_history", Value::numbers(kinetic))
+            .with("edge_forces_kn", Value::numbers(result.edge_forces_kn))
+            .with("rise_m", Value::number(result.rise_m))
+            .with("mesh", Value::data(shape)))
+    }
+}

@@ -1,0 +1,207 @@
+//! Mesh generators for the standard shell benchmarks (MacNeal & Harder 1985 and the
+//! Timoshenko plates) and a large doubly curved test shell. Used by tests, benches, examples.
+
+use std::f64::consts::PI;
+
+/// Owned mesh + supports; build a [`super::ShellModel`] from it.
+#[derive(Clone, Debug)]
+pub struct MeshData {
+    pub nodes: Vec<[f64; 3]>,
+    pub triangles: Vec<[u32; 3]>,
+    pub supports: Vec<(u32, [bool; 6])>,
+}
+
+/// Structured grid of `(n+1) x (m+1)` nodes (index `j*(n+1)+i`) mapped by `f(i, j)`; each quad
+/// `(i,j),(i+1,j),(i+1,j+1),(i,j+1)` is split along the diagonal (i,j)-(i+1,j+1), or with
+/// alternating diagonals ("union jack"-like criss pattern) when `alternate`.
+pub fn grid(
+    n: usize,
+    m: usize,
+    alternate: bool,
+    f: impl Fn(usize, usize) -> [f64; 3],
+) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut nodes = Vec::with_capacity((n + 1) * (m + 1));
+    for j in 0..=m {
+        for i in 0..=n {
+            nodes.push(f(i, j));
+        }
+    }
+    let mut tris = Vec::with_capacity(2 * n * m);
+    for j in 0..m {
+        for i in 0..n {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            if alternate && (i + j) % 2 == 1 {
+                tris.push([a, b, d]);
+                tris.push([b, c, d]);
+            } else {
+                tris.push([a, b, c]);
+                tris.push([a, c, d]);
+            }
+        }
+    }
+    (nodes, tris)
+}
+
+const T: bool = true;
+const F: bool = false;
+
+fn merge(s: &mut Vec<(u32, [bool; 6])>, node: u32, f: [bool; 6]) {
+    if let Some(e) = s.iter_mut().find(|e| e.0 == node) {
+        for k in 0..6 {
+            e.1[k] |= f[k];
+        }
+    } else {
+        s.push((node, f));
+    }
+}
+
+/// Scordelis-Lo roof quarter model, `n x n` quads (2 triangles each). Axis = y, vertical = z,
+/// `x = R sin a, z = R cos a`, a in [0, 40°], y in [0, L/2] (R = 25, L = 50). Boundary
+/// conditions as /work/shared/peers/scordelis_ccx.py: diaphragm y = 0: ux = uz = ry = 0;
+/// symmetry y = L/2: uy = rx = rz = 0; symmetry x = 0: ux = ry = rz = 0.
+/// Returns the mesh and the node at the middle of the free edge (a = 40°, y = L/2).
+pub fn scordelis_lo(n: usize) -> (MeshData, u32) {
+    let (r, l, phi) = (25.0, 50.0, 40f64.to_radians());
+    let (nodes, triangles) = grid(n, n, false, |i, j| {
+        let a = phi * i as f64 / n as f64;
+        [r * a.sin(), l / 2.0 * j as f64 / n as f64, r * a.cos()]
+    });
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut s = Vec::new();
+    for i in 0..=n {
+        merge(&mut s, id(i, 0), [T, F, T, F, T, F]);
+        merge(&mut s, id(i, n), [F, T, F, T, F, T]);
+    }
+    for j in 0..=n {
+        merge(&mut s, id(0, j), [T, F, F, F, T, T]);
+    }
+    (
+        MeshData {
+            nodes,
+            triangles,
+            supports: s,
+        },
+        id(n, n),
+    )
+}
+
+/// Pinched cylinder octant: R = 300, L = 600, axis y, y in [0, L/2], a in [0, 90°],
+/// `x = R sin a, z = R cos a`. Diaphragm y = 0: ux = uz = ry = 0; symmetry y = L/2:
+/// uy = rx = rz = 0; symmetry x = 0: ux = ry = rz = 0; symmetry z = 0: uz = rx = ry = 0.
+/// The load point is (0, L/2, R) (returned); apply P/4 in −z there.
+pub fn pinched_cylinder(n: usize) -> (MeshData, u32) {
+    let (r, l) = (300.0, 600.0);
+    let (nodes, triangles) = grid(n, n, false, |i, j| {
+        let a = PI / 2.0 * i as f64 / n as f64;
+        [r * a.sin(), l / 2.0 * j as f64 / n as f64, r * a.cos()]
+    });
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut s = Vec::new();
+    for i in 0..=n {
+        merge(&mut s, id(i, 0), [T, F, T, F, T, F]);
+        merge(&mut s, id(i, n), [F, T, F, T, F, T]);
+    }
+    for j in 0..=n {
+        merge(&mut s, id(0, j), [T, F, F, F, T, T]);
+        merge(&mut s, id(n, j), [F, F, T, T, T, F]);
+    }
+    (
+        MeshData {
+            nodes,
+            triangles,
+            supports: s,
+        },
+        id(0, n),
+    )
+}
+
+/// Pinched hemisphere with an 18° hole, quarter model: R = 10, polar angle θ in [18°, 90°]
+/// (i), azimuth φ in [0, 90°] (j). Symmetry y = 0 (φ = 0): uy = rx = rz = 0; symmetry x = 0
+/// (φ = 90°): ux = ry = rz = 0; uz fixed at the equator node midway (φ = 45°) to remove the
+/// vertical rigid translation (the loads are self-equilibrated). Returns the load nodes
+/// (R,0,0) [load +x] and (0,R,0) [load −y].
+pub fn pinched_hemisphere(n: usize) -> (MeshData, u32, u32) {
+    let r = 10.0;
+    let (t0, t1) = (18f64.to_radians(), PI / 2.0);
+    let (nodes, triangles) = grid(n, n, false, |i, j| {
+        let th = t0 + (t1 - t0) * i as f64 / n as f64;
+        let ph = PI / 2.0 * j as f64 / n as f64;
+        [
+            r * th.sin() * ph.cos(),
+            r * th.sin() * ph.sin(),
+            r * th.cos(),
+        ]
+    });
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut s = Vec::new();
+    for i in 0..=n {
+        merge(&mut s, id(i, 0), [F, T, F, T, F, T]);
+        merge(&mut s, id(i, n), [T, F, F, F, T, T]);
+    }
+    merge(&mut s, id(n, n / 2), [F, F, T, F, F, F]);
+    (
+        MeshData {
+            nodes,
+            triangles,
+            supports: s,
+        },
+        id(n, 0),
+        id(n, n),
+    )
+}
+
+/// Square plate `a x a` in the xy plane, `n x n` quads with alternating diagonals.
+/// `clamped`: uz = rx = ry = 0 on all edges, else simply supported (uz = 0). In-plane rigid
+/// motion is removed at two corners. Returns the mesh and the centre node (n even).
+pub fn square_plate(n: usize, a: f64, clamped: bool) -> (MeshData, u32) {
+    let (nodes, triangles) = grid(n, n, true, |i, j| {
+        [a * i as f64 / n as f64, a * j as f64 / n as f64, 0.0]
+    });
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let e = if clamped {
+        [F, F, T, T, T, F]
+    } else {
+        [F, F, T, F, F, F]
+    };
+    let mut s = Vec::new();
+    for k in 0..=n {
+        for node in [id(k, 0), id(k, n), id(0, k), id(n, k)] {
+            merge(&mut s, node, e);
+        }
+    }
+    merge(&mut s, id(0, 0), [T, T, F, F, F, F]);
+    merge(&mut s, id(n, 0), [F, T, F, F, F, F]);
+    (
+        MeshData {
+            nodes,
+            triangles,
+            supports: s,
+        },
+        id(n / 2, n / 2),
+    )
+}
+
+/// Doubly curved shell (elliptic paraboloid) over a `span x span` square,
+/// `z = rise (1 - (2x/span)^2)(1 - (2y/span)^2)`-like cap, `n x n` quads; pinned edges
+/// (ux = uy = uz = 0). `(n+1)^2` nodes; n = 128 gives 16641 nodes ≈ 100k dofs.
+pub fn doubly_curved_shell(n: usize, span: f64, rise: f64) -> MeshData {
+    let (nodes, triangles) = grid(n, n, true, |i, j| {
+        let x = span * (i as f64 / n as f64 - 0.5);
+        let y = span * (j as f64 / n as f64 - 0.5);
+        let z = rise * (1.0 - (2.0 * x / span).powi(2)) * (1.0 - (2.0 * y / span).powi(2));
+        [x, y, z]
+    });
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut s = Vec::new();
+    for k in 0..=n {
+        for node in [id(k, 0), id(k, n), id(0, k), id(n, k)] {
+            merge(&mut s, node, [T, T, T, F, F, F]);
+        }
+    }
+    MeshData {
+        nodes,
+        triangles,
+        supports: s,
+    }
+}

@@ -1,0 +1,357 @@
+//! Force density method (Schek 1974) with one sparse Cholesky factorisation per q.
+
+use super::{
+    drive, BehaviourKind, HistoryEntry, Network, Prepared, RelaxError, RelaxOptions, RelaxResult,
+    Springs,
+};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+const SUPERNODAL: SupernodalThreshold = SupernodalThreshold::AUTO;
+
+/// Solve the network with the force density method; see the module docs.
+///
+/// Requires at least one [`Springs`] behaviour (their `k` are the force densities for rest
+/// length 0). Deterministic (sequential faer).
+pub fn force_density(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, RelaxError> {
+    let prep = Prepared::new(*net, opts)?;
+    let springs: Vec<&Springs> = net
+        .behaviours
+        .iter()
+        .filter_map(|b| b.as_springs())
+        .collect();
+    if springs.is_empty() {
+        return Err(RelaxError::NoSprings);
+    }
+    let mut sys = System::new(&prep, &springs)?;
+    let linear = !prep.any_position_dependent;
+    drive(&prep, opts, linear, |s| sys.solve(&prep, &springs, opts, s))
+}
+
+struct System {
+    /// free index per vertex (usize::MAX for fixed)
+    fidx: Vec<usize>,
+    free: Vec<usize>,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    vals: Vec<f64>,
+    /// per spring (flattened over all Springs): slot of the off-diagonal entry, if both free
+    off_slot: Vec<usize>,
+    symbolic: Option<SymbolicCholesky<usize>>,
+    l_vals: Vec<f64>,
+    mem: MemBuffer,
+}
+
+impl System {
+    fn new(prep: &Prepared, springs: &[&Springs]) -> Result<Self, RelaxError> {
+        let n = prep.net.positions.len();
+        let mut fidx = vec![usize::MAX; n];
+        let mut free = Vec::new();
+        for (i, fi) in fidx.iter_mut().enumerate() {
+            if !prep.fixed[i] {
+                *fi = free.len();
+                free.push(i);
+            }
+        }
+        let nf = free.len();
+        // Lower-triangular pattern: (col, row) with row >= col.
+        let mut pairs: Vec<(usize, usize)> = (0..nf).map(|c| (c, c)).collect();
+        for s in springs {
+            for el in &s.el {
+                let (a, b) = (fidx[el.i as usize], fidx[el.j as usize]);
+                if a != usize::MAX && b != usize::MAX && a != b {
+                    pairs.push((a.min(b), a.max(b)));
+                }
+            }
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
+        let mut col_ptr = vec![0usize; nf + 1];
+        for &(c, _) in &pairs {
+            col_ptr[c + 1] += 1;
+        }
+        for c in 0..nf {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let row_idx: Vec<usize> = pairs.iter().map(|p| p.1).collect();
+        let mut off_slot = Vec::new();
+        for s in springs {
+            for el in &s.el {
+                let (a, b) = (fidx[el.i as usize], fidx[el.j as usize]);
+                if a != usize::MAX && b != usize::MAX && a != b {
+                    let (c, r) = (a.min(b), a.max(b));
+                    let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
+                    let k = rows.binary_search(&r).map_err(|_| {
+                        RelaxError::Factorization("internal: sparsity slot not found".into())
+                    })?;
+                    off_slot.push(col_ptr[c] + k);
+                } else {
+                    off_slot.push(usize::MAX);
+                }
+            }
+        }
+        let vals = vec![0.0; row_idx.len()];
+        let (symbolic, l_vals, mem) = if nf > 0 {
+            let a = SymbolicSparseColMatRef::new_checked(nf, nf, &col_ptr, None, &row_idx);
+            let sym = factorize_symbolic_cholesky(
+                a,
+                Side::Lower,
+                SymmetricOrdering::Amd,
+                CholeskySymbolicParams {
+                    supernodal_flop_ratio_threshold: SUPERNODAL,
+                    ..Default::default()
+                },
+            )
+            .map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
+            let req = StackReq::any_of(&[
+                sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+                sym.solve_in_place_scratch::<f64>(3, Par::Seq),
+            ]);
+            let mem =
+                MemBuffer::try_new(req).map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
+            let l = vec![0.0; sym.len_val()];
+            (Some(sym), l, mem)
+        } else {
+            (None, Vec::new(), MemBuffer::new(StackReq::empty()))
+        };
+        Ok(Self {
+            fidx,
+            free,
+            col_ptr,
+            row_idx,
+            vals,
+            off_slot,
+            symbolic,
+            l_vals,
+            mem,
+        })
+    }
+
+    /// Assemble C_N^T Q C_N (q per flattened spring element) and factorise numerically.
+    fn factorise(
+        &mut self,
+        ends: &[(usize, usize)],
+        q: &[f64],
+        reg: &[f64],
+        iteration: usize,
+    ) -> Result<(), RelaxError> {
+        let Some(sym) = &self.symbolic else {
+            return Ok(());
+        };
+        self.vals.iter_mut().for_each(|v| *v = 0.0);
+        for ((&(a, b), &slot), &qe) in ends.iter().zip(&self.off_slot).zip(q) {
+            if a == b {
+                continue; // self-loop: zero row of C
+            }
+            if a != usize::MAX {
+                self.vals[self.col_ptr[a]] += qe;
+            }
+            if b != usize::MAX {
+                self.vals[self.col_ptr[b]] += qe;
+            }
+            if slot != usize::MAX {
+                self.vals[slot] -= qe;
+            }
+        }
+        for (c, &d) in reg.iter().enumerate() {
+            self.vals[self.col_ptr[c]] += d;
+        }
+        let nf = self.free.len();
+        let a_sym =
+            SymbolicSparseColMatRef::new_checked(nf, nf, &self.col_ptr, None, &self.row_idx);
+        let a = SparseColMatRef::new(a_sym, &self.vals);
+        sym.factorize_numeric_llt::<f64>(
+            &mut self.l_vals,
+            a,
+            Side::Lower,
+            LltRegularization::default(),
+            Par::Seq,
+            MemStack::new(&mut self.mem),
+            Default::default(),
+        )
+        .map(|_| ())
+        .map_err(|_| RelaxError::NotPositiveDefinite { iteration })
+    }
+
+    /// Solve A X = rhs in place (column-major nf x 3).
+    fn solve_rhs(&mut self, rhs: &mut [f64]) {
+        let Some(sym) = &self.symbolic else { return };
+        let nf = self.free.len();
+        let llt = LltRef::new(sym, &self.l_vals);
+        let m = MatMut::from_column_major_slice_mut(rhs, nf, 3);
+        llt.solve_in_place_with_conj(Conj::No, m, Par::Seq, MemStack::new(&mut self.mem));
+    }
+
+    fn solve(
+        &mut self,
+        prep: &Prepared,
+        springs: &[&Springs],
+        opts: &RelaxOptions,
+        load_factor: f64,
+    ) -> Result<RelaxResult, RelaxError> {
+        let n = prep.net.positions.len();
+        let nf = self.free.len();
+        let mut x = prep.net.positions.to_vec();
+        let load_scale = prep.load_scale(load_factor);
+        let linear = !prep.any_position_dependent;
+        // Flattened spring elements.
+        let els: Vec<_> = springs.iter().flat_map(|s| s.el.iter().copied()).collect();
+        let ends: Vec<(usize, usize)> = els
+            .iter()
+            .map(|e| {
+                if e.i == e.j {
+                    (0, 0)
+                } else {
+                    (self.fidx[e.i as usize], self.fidx[e.j as usize])
+                }
+            })
+            .collect();
+        let any_rest = els.iter().any(|e| e.l0 > 0.0);
+        let qref = load_scale.max(f64::MIN_POSITIVE);
+        let mut q: Vec<f64> = els
+            .iter()
+            .map(|e| {
+                if e.l0 == 0.0 {
+                    e.k
+                } else {
+                    let l = len(&x, e.i, e.j);
+                    let q0 = e.k * (1.0 - e.l0 / l.max(f64::MIN_POSITIVE));
+                    if q0 > 0.0 && q0.is_finite() {
+                        q0
+                    } else {
+                        // slack start: tension of the order of the largest nodal load
+                        (qref / e.l0).min(e.k)
+                    }
+                }
+            })
+            .collect();
+        let mut loads = vec![[0.0; 3]; n];
+        let mut force = vec![[0.0; 3]; n];
+        let mut tmp = vec![[0.0; 3]; n];
+        let mut rhs = vec![0.0; 3 * nf];
+        let mut history = Vec::new();
+        let mut converged = false;
+        let mut iterations = 0;
+        let mut residual = f64::INFINITY;
+        if nf == 0 {
+            converged = true;
+            residual = 0.0;
+        }
+        let mut need_factor = true;
+        // Proximal diagonal D (per free vertex, kN/m) from the stiffness estimates of
+        // position-dependent loads: solve (A + D) x_new = p(x) + D x. The fixed point is
+        // unchanged; without it the plain iteration oscillates around attractor points.
+        let dyn_loads: Vec<_> = prep
+            .net
+            .behaviours
+            .iter()
+            .filter(|b| b.kind() == BehaviourKind::Load && b.is_position_dependent())
+            .copied()
+            .collect();
+        let mut reg = vec![0.0; nf];
+        let mut stiff = vec![0.0; n];
+        while !converged && iterations < opts.max_iterations {
+            iterations += 1;
+            loads.iter_mut().for_each(|f| *f = [0.0; 3]);
+            for b in prep.net.behaviours {
+                if b.kind() == BehaviourKind::Load {
+                    b.accumulate(&x, &mut loads, None);
+                }
+            }
+            if !dyn_loads.is_empty() {
+                stiff.iter_mut().for_each(|s| *s = 0.0);
+                for b in &dyn_loads {
+                    b.accumulate(&x, &mut tmp, Some(&mut stiff));
+                }
+                for (k, &v) in self.free.iter().enumerate() {
+                    reg[k] = load_factor.abs() * stiff[v];
+                }
+                need_factor = true;
+            }
+            if need_factor {
+                self.factorise(&ends, &q, &reg, iterations)?;
+                need_factor = any_rest;
+            }
+            for (k, &v) in self.free.iter().enumerate() {
+                for c in 0..3 {
+                    rhs[c * nf + k] = load_factor * loads[v][c] + reg[k] * x[v][c];
+                }
+            }
+            for ((e, &(a, b)), &qe) in els.iter().zip(&ends).zip(&q) {
+                if e.i == e.j {
+                    continue;
+                }
+                if a != usize::MAX && b == usize::MAX {
+                    let xf = x[e.j as usize];
+                    for c in 0..3 {
+                        rhs[c * nf + a] += qe * xf[c];
+                    }
+                } else if b != usize::MAX && a == usize::MAX {
+                    let xf = x[e.i as usize];
+                    for c in 0..3 {
+                        rhs[c * nf + b] += qe * xf[c];
+                    }
+                }
+            }
+            self.solve_rhs(&mut rhs);
+            if !rhs.iter().all(|v| v.is_finite()) {
+                return Err(RelaxError::NonFinite {
+                    iteration: iterations,
+                });
+            }
+            for (k, &v) in self.free.iter().enumerate() {
+                x[v] = [rhs[k], rhs[nf + k], rhs[2 * nf + k]];
+            }
+            if any_rest {
+                for (e, qe) in els.iter().zip(q.iter_mut()) {
+                    if e.l0 > 0.0 && e.i != e.j {
+                        let l = len(&x, e.i, e.j);
+                        let qn = e.k * *qe * l / (e.k * e.l0 + *qe * l);
+                        if qn.is_finite() && qn > 0.0 {
+                            *qe = qn;
+                        }
+                    }
+                }
+            }
+            prep.total_force(&x, load_factor, &mut force, &mut tmp);
+            residual = prep.max_free(&force);
+            if !residual.is_finite() {
+                return Err(RelaxError::NonFinite {
+                    iteration: iterations,
+                });
+            }
+            if opts.record_history {
+                history.push(HistoryEntry {
+                    residual_kn: residual,
+                    kinetic_energy: 0.0,
+                });
+            }
+            // Linear case: one exact direct solve.
+            converged = linear || residual <= opts.tolerance * load_scale;
+        }
+        let edge_forces_kn = prep.edge_forces(&x);
+        Ok(RelaxResult {
+            positions: x,
+            converged,
+            iterations,
+            residual_kn: residual,
+            load_scale_kn: load_scale,
+            history,
+            edge_forces_kn,
+            rise_m: 0.0,
+            load_factor,
+        })
+    }
+}
+
+fn len(x: &[[f64; 3]], i: u32, j: u32) -> f64 {
+    let (a, b) = (x[i as usize], x[j as usize]);
+    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+}

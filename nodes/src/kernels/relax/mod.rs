@@ -1,0 +1,594 @@
+//! Form finding of shells (Kangaroo-style particles + goal objects).
+//!
+//! Mesh vertices are particles joined by springs, loaded by gravity and other loads, held at
+//! supports, plus the paper's photophilic/photophobic "sun behaviours". Input is plain data:
+//! [`Network`] (positions in m with x east, y north, z up; edges; a fixed mask; behaviours).
+//!
+//! # Behaviours
+//! Every force is a [`Behaviour`] goal object ([`Springs`], [`NodalLoad`] built by [`Gravity::nodal_load`] or
+//! [`AreaLoad::nodal_load`], [`PointLoads`], [`Anchor`], [`SunAttraction`]). The solvers only call
+//! `accumulate`; a new behaviour is a new type. Forces are kN, lengths m, stiffness kN/m.
+//! Loads (`BehaviourKind::Load`) are multiplied by a load factor (1, or the value found for
+//! `target_rise_m`); springs are not.
+//!
+//! Tributary areas ([`tributary_areas`]) are 1/n of the area of each incident n-gon (1/3 of
+//! each incident triangle) of the INITIAL mesh; gravity does not follow the deformed area.
+//!
+//! # Solvers
+//! * [`force_density`] — Schek (1974), "The force density method for form finding and
+//!   computation of general networks", CMAME 3. Springs with rest length 0 give force
+//!   densities `q = k`; `(C_N^T Q C_N) x_N = p_N - C_N^T Q C_F x_F` is solved with one sparse
+//!   Cholesky factorisation (faer, AMD ordering, sequential so results are bit-reproducible)
+//!   reused for the x, y, z right-hand sides. Position-dependent behaviours make the method a
+//!   fixed-point iteration: loads are re-evaluated at the current shape; for springs with rest
+//!   length `L0` the force density is updated by the length-matching rule
+//!   `q <- k q L / (k L0 + q L)` whose fixed point is exactly `q L = k (L - L0)` (for `k -> inf`
+//!   it is Schek's `q <- q L / L0`; the plain update `q = k (1 - L0/L)` diverges for stiff
+//!   springs). Only the numeric factorisation is redone when q changes. Position-dependent
+//!   loads use a proximal step `(A + D) x_new = p(x) + D x` with `D` the behaviours' diagonal
+//!   stiffness estimates (same fixed point; the plain iteration oscillates around attractor
+//!   points). The fixed-point residual is checked like DR's; the linear case is one exact solve.
+//! * [`dynamic_relaxation`] — explicit leapfrog with kinetic damping (Barnes 1999, "Form
+//!   finding and analysis of tension structures by dynamic relaxation", IJSS 14; Day 1965).
+//!   dt = 1 and fictitious masses `m_i = 1.05 x (dt^2/2) x S_i` with `S_i` the sum of connected
+//!   spring stiffnesses plus behaviour stiffness estimates. By Gershgorin, `dt^2 lambda_max(M^-1 K)
+//!   <= 2 S_i/m_i < 4`, so the scheme is stable for ANY stiffness ratio (it only gets slow).
+//!   When the kinetic energy drops, the peak is taken half a step back (Barnes' correction
+//!   `x* = x - 1.5 dt v + dt^2 R / (2m)`), velocities are zeroed and masses recomputed.
+//!   Converged when the max free-vertex residual <= `tolerance x load scale`, evaluated at the
+//!   returned positions (the step taken after that evaluation is undone), so the returned shape
+//!   itself is in equilibrium to the tolerance whatever the velocities were; the history keeps
+//!   the kinetic energy for inspection but it is not a separate criterion.
+//!
+//! Load scale = max |applied nodal load| (loads at the initial shape, times the load factor);
+//! if all loads are zero, the max initial internal force; if that is zero too, the input is
+//! already in equilibrium.
+//!
+//! Both solvers first check that every free vertex has a path (through edges) to a fixed
+//! vertex; otherwise [`RelaxError::Mechanism`] lists them. Supports never move. Every iteration
+//! checks finiteness and loops are bounded by `max_iterations`; non-convergence is reported as
+//! `converged = false` with the residual ([`RelaxResult::into_converged`] turns it into
+//! [`RelaxError::NotConverged`]).
+//!
+//! # Inversion and rise
+//! `invert` mirrors the hanging form `z -> 2 z_s - z` about the support plane `z = z_s`
+//! (Isler's hanging-fabric inversion); supports must be coplanar and horizontal (else
+//! [`RelaxError::InvertNonPlanarSupports`]: use upward loads instead). Edge forces change sign
+//! (tension in the hanging form = compression in the shell). `rise_m = max_i |z_i - z_s|` with
+//! `z_s` the mean support height. `target_rise_m` scales all loads: for the linear FD case the
+//! rise is exactly proportional to the load factor (one extra solve), otherwise a secant
+//! iteration on the load factor (<= 30 solves).
+
+mod behaviours;
+mod dr;
+mod fd;
+#[cfg(test)]
+mod tests;
+
+pub use behaviours::{
+    Anchor, AreaLoad, Behaviour, BehaviourKind, Gravity, NodalLoad, PointLoads, Springs,
+    SunAttraction, SunResponse, G_M_PER_S2,
+};
+pub use dr::dynamic_relaxation;
+pub use fd::force_density;
+
+/// Errors of the relax kernel.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum RelaxError {
+    /// An array has the wrong length.
+    #[error("{what}: expected length {expected}, got {got}; give one entry per item")]
+    LengthMismatch {
+        /// which array
+        what: String,
+        /// expected length
+        expected: usize,
+        /// actual length
+        got: usize,
+    },
+    /// A vertex index is out of range.
+    #[error("{what}[{index}] refers to vertex {vertex}, but there are only {n_vertices} vertices; fix the index")]
+    VertexIndexOutOfRange {
+        /// which list
+        what: String,
+        /// position in the list
+        index: usize,
+        /// offending vertex index
+        vertex: usize,
+        /// vertex count
+        n_vertices: usize,
+    },
+    /// NaN or infinite input.
+    #[error("{what}[{index}] is NaN or infinite; give finite values")]
+    NonFiniteInput {
+        /// which input
+        what: String,
+        /// index
+        index: usize,
+    },
+    /// A parameter is out of its valid range.
+    #[error("parameter {name} = {value} is invalid: {reason}")]
+    InvalidParameter {
+        /// parameter name
+        name: String,
+        /// value given
+        value: f64,
+        /// valid range
+        reason: String,
+    },
+    /// A face has fewer than 3 vertices or repeats nothing usable.
+    #[error("face {face} has {n} vertices; faces need at least 3")]
+    DegenerateFace {
+        /// face index
+        face: usize,
+        /// its vertex count
+        n: usize,
+    },
+    /// Free vertices without a path to a support.
+    #[error("{count} free vertices have no path through edges to a fixed vertex (mechanism), first: {first:?}; fix them or connect them")]
+    Mechanism {
+        /// number of unsupported vertices
+        count: usize,
+        /// the first few indices
+        first: Vec<usize>,
+    },
+    /// The force-density method needs at least one `Springs` behaviour.
+    #[error(
+        "no Springs behaviour: the force-density method needs edge force densities (add Springs)"
+    )]
+    NoSprings,
+    /// `C_N^T Q C_N` is not positive definite (e.g. zero or slack force densities).
+    #[error("force-density matrix is not positive definite at iteration {iteration} (zero/negative force densities, e.g. slack springs with rest length); use positive stiffness or dynamic_relaxation")]
+    NotPositiveDefinite {
+        /// iteration at which the factorisation failed
+        iteration: usize,
+    },
+    /// Sparse linear algebra failure (memory).
+    #[error("sparse factorisation failed: {0}")]
+    Factorization(String),
+    /// NaN/inf appeared during the iteration.
+    #[error("non-finite positions or forces at iteration {iteration}; reduce loads/weights or stiffness contrast")]
+    NonFinite {
+        /// iteration
+        iteration: usize,
+    },
+    /// Not converged within `max_iterations`.
+    #[error("not converged after {iterations} iterations, max residual {residual} kN; raise max_iterations or tolerance")]
+    NotConverged {
+        /// iterations used
+        iterations: usize,
+        /// max free-vertex residual, kN
+        residual: f64,
+    },
+    /// `invert` with supports not on one horizontal plane.
+    #[error("invert needs supports on one horizontal plane, but they deviate by {max_deviation_m} m from z = {plane_z_m} m; use upward loads instead of invert")]
+    InvertNonPlanarSupports {
+        /// max deviation, m
+        max_deviation_m: f64,
+        /// mean support height, m
+        plane_z_m: f64,
+    },
+    /// `target_rise_m` cannot be reached.
+    #[error("target_rise_m = {target_m} cannot be reached: {reason}")]
+    RiseUnreachable {
+        /// requested rise
+        target_m: f64,
+        /// why
+        reason: String,
+    },
+}
+
+/// Plain-data input network.
+#[derive(Clone, Copy)]
+pub struct Network<'a> {
+    /// Initial positions (m): x east, y north, z up. Fixed vertices stay here.
+    pub positions: &'a [[f64; 3]],
+    /// Edges (vertex index pairs): topology used for the support-path check.
+    pub edges: &'a [[u32; 2]],
+    /// Fixed (support) mask, one per vertex. [`Anchor`] behaviours add to it.
+    pub fixed: &'a [bool],
+    /// Goal objects.
+    pub behaviours: &'a [&'a dyn Behaviour],
+}
+
+/// Solver options (shared by both solvers).
+#[derive(Clone, Debug)]
+pub struct RelaxOptions {
+    /// Relative residual tolerance (max free-vertex residual / load scale).
+    pub tolerance: f64,
+    /// Iteration bound (DR steps, or FD fixed-point solves).
+    pub max_iterations: usize,
+    /// Mirror the hanging form about the support plane.
+    pub invert: bool,
+    /// Scale the loads so that `rise_m` equals this (m).
+    pub target_rise_m: Option<f64>,
+    /// Record per-iteration (residual, kinetic energy).
+    pub record_history: bool,
+}
+
+impl Default for RelaxOptions {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-6,
+            max_iterations: 100_000,
+            invert: false,
+            target_rise_m: None,
+            record_history: true,
+        }
+    }
+}
+
+/// One iteration record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HistoryEntry {
+    /// Max free-vertex residual force (kN).
+    pub residual_kn: f64,
+    /// Kinetic energy (fictitious units; 0 for FD).
+    pub kinetic_energy: f64,
+}
+
+/// Result of a form-finding run.
+#[derive(Clone, Debug)]
+pub struct RelaxResult {
+    /// Final positions (m).
+    pub positions: Vec<[f64; 3]>,
+    /// Whether the tolerance was met (always true for the linear FD case, an exact solve).
+    pub converged: bool,
+    /// Iterations (DR steps or FD solves) of the last run.
+    pub iterations: usize,
+    /// Max free-vertex residual (kN) at `positions` (before inversion).
+    pub residual_kn: f64,
+    /// Load scale used for the relative tolerance (kN).
+    pub load_scale_kn: f64,
+    /// Per-iteration history of the last run.
+    pub history: Vec<HistoryEntry>,
+    /// Axial force per input `Springs` element (kN, tension positive; sign flipped by
+    /// `invert`), summed over all Springs behaviours that have the same edge count as
+    /// `Network::edges`, in that edge order.
+    pub edge_forces_kn: Vec<f64>,
+    /// max_i |z_i - z_s|, z_s = mean support height (m).
+    pub rise_m: f64,
+    /// Load factor applied (1 unless `target_rise_m`).
+    pub load_factor: f64,
+}
+
+impl RelaxResult {
+    /// `Ok(self)` if converged, else [`RelaxError::NotConverged`].
+    pub fn into_converged(self) -> Result<Self, RelaxError> {
+        if self.converged {
+            Ok(self)
+        } else {
+            Err(RelaxError::NotConverged {
+                iterations: self.iterations,
+                residual: self.residual_kn,
+            })
+        }
+    }
+}
+
+/// Tributary area (m^2) per vertex: 1/n of the area of every incident n-gon (1/3 of incident
+/// triangles), from `positions` (the initial mesh). Polygon area = |vector area|, exact for
+/// planar polygons.
+pub fn tributary_areas(positions: &[[f64; 3]], faces: &[Vec<u32>]) -> Result<Vec<f64>, RelaxError> {
+    let n = positions.len();
+    let mut a = vec![0.0; n];
+    for (f, face) in faces.iter().enumerate() {
+        if face.len() < 3 {
+            return Err(RelaxError::DegenerateFace {
+                face: f,
+                n: face.len(),
+            });
+        }
+        for (k, &v) in face.iter().enumerate() {
+            if v as usize >= n {
+                return Err(RelaxError::VertexIndexOutOfRange {
+                    what: format!("faces[{f}]"),
+                    index: k,
+                    vertex: v as usize,
+                    n_vertices: n,
+                });
+            }
+        }
+        let mut s = [0.0; 3];
+        let o = positions[face[0] as usize];
+        for w in 1..face.len() - 1 {
+            let p = positions[face[w] as usize];
+            let q = positions[face[w + 1] as usize];
+            let u = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+            let v = [q[0] - o[0], q[1] - o[1], q[2] - o[2]];
+            s[0] += u[1] * v[2] - u[2] * v[1];
+            s[1] += u[2] * v[0] - u[0] * v[2];
+            s[2] += u[0] * v[1] - u[1] * v[0];
+        }
+        let area = 0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+        let share = area / face.len() as f64;
+        for &v in face {
+            a[v as usize] += share;
+        }
+    }
+    Ok(a)
+}
+
+/// Validated problem shared by the solvers.
+pub(crate) struct Prepared<'a> {
+    pub net: Network<'a>,
+    pub fixed: Vec<bool>,
+    pub any_position_dependent: bool,
+}
+
+impl<'a> Prepared<'a> {
+    pub fn new(net: Network<'a>, opts: &RelaxOptions) -> Result<Self, RelaxError> {
+        let n = net.positions.len();
+        if !(opts.tolerance.is_finite() && opts.tolerance > 0.0) {
+            return Err(RelaxError::InvalidParameter {
+                name: "tolerance".into(),
+                value: opts.tolerance,
+                reason: "must be finite and > 0".into(),
+            });
+        }
+        if opts.max_iterations == 0 {
+            return Err(RelaxError::InvalidParameter {
+                name: "max_iterations".into(),
+                value: 0.0,
+                reason: "must be >= 1".into(),
+            });
+        }
+        if net.fixed.len() != n {
+            return Err(RelaxError::LengthMismatch {
+                what: "fixed (one per vertex)".into(),
+                expected: n,
+                got: net.fixed.len(),
+            });
+        }
+        for (i, p) in net.positions.iter().enumerate() {
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(RelaxError::NonFiniteInput {
+                    what: "positions".into(),
+                    index: i,
+                });
+            }
+        }
+        for (e, &[a, b]) in net.edges.iter().enumerate() {
+            for v in [a, b] {
+                if v as usize >= n {
+                    return Err(RelaxError::VertexIndexOutOfRange {
+                        what: "edges".into(),
+                        index: e,
+                        vertex: v as usize,
+                        n_vertices: n,
+                    });
+                }
+            }
+        }
+        let mut fixed = net.fixed.to_vec();
+        let mut any_pd = false;
+        for b in net.behaviours {
+            b.validate(n)?;
+            for &v in b.anchored_vertices() {
+                fixed[v as usize] = true;
+            }
+            any_pd |= b.is_position_dependent();
+        }
+        // Support-path check (BFS from all fixed vertices over the edges).
+        let mut deg = vec![0u32; n + 1];
+        for &[a, b] in net.edges {
+            deg[a as usize + 1] += 1;
+            deg[b as usize + 1] += 1;
+        }
+        for i in 0..n {
+            deg[i + 1] += deg[i];
+        }
+        let mut adj = vec![0u32; deg[n] as usize];
+        let mut fill = deg.clone();
+        for &[a, b] in net.edges {
+            adj[fill[a as usize] as usize] = b;
+            fill[a as usize] += 1;
+            adj[fill[b as usize] as usize] = a;
+            fill[b as usize] += 1;
+        }
+        let mut seen = fixed.clone();
+        let mut stack: Vec<u32> = (0..n as u32).filter(|&i| fixed[i as usize]).collect();
+        while let Some(v) = stack.pop() {
+            for &w in &adj[deg[v as usize] as usize..deg[v as usize + 1] as usize] {
+                if !seen[w as usize] {
+                    seen[w as usize] = true;
+                    stack.push(w);
+                }
+            }
+        }
+        let bad: Vec<usize> = (0..n).filter(|&i| !seen[i]).collect();
+        if !bad.is_empty() {
+            return Err(RelaxError::Mechanism {
+                count: bad.len(),
+                first: bad.into_iter().take(10).collect(),
+            });
+        }
+        Ok(Self {
+            net,
+            fixed,
+            any_position_dependent: any_pd,
+        })
+    }
+
+    /// Loads (scaled) + internal forces at x into `force` (zeroed first).
+    pub fn total_force(
+        &self,
+        x: &[[f64; 3]],
+        load_factor: f64,
+        force: &mut [[f64; 3]],
+        tmp: &mut [[f64; 3]],
+    ) {
+        force.iter_mut().for_each(|f| *f = [0.0; 3]);
+        tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
+        for b in self.net.behaviours {
+            match b.kind() {
+                BehaviourKind::Internal => b.accumulate(x, force, None),
+                BehaviourKind::Load => b.accumulate(x, tmp, None),
+            }
+        }
+        for (f, t) in force.iter_mut().zip(tmp.iter()) {
+            for c in 0..3 {
+                f[c] += load_factor * t[c];
+            }
+        }
+    }
+
+    /// Max |force| over free vertices.
+    pub fn max_free(&self, force: &[[f64; 3]]) -> f64 {
+        let mut m: f64 = 0.0;
+        for (f, &fx) in force.iter().zip(&self.fixed) {
+            if !fx {
+                let v = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+                if v > m || v.is_nan() {
+                    m = v;
+                }
+            }
+        }
+        m
+    }
+
+    /// Load scale (kN) at the initial shape, see module docs.
+    pub fn load_scale(&self, load_factor: f64) -> f64 {
+        let n = self.net.positions.len();
+        let mut tmp = vec![[0.0; 3]; n];
+        let mut internal = vec![[0.0; 3]; n];
+        for b in self.net.behaviours {
+            match b.kind() {
+                BehaviourKind::Load => b.accumulate(self.net.positions, &mut tmp, None),
+                BehaviourKind::Internal => b.accumulate(self.net.positions, &mut internal, None),
+            }
+        }
+        let s = self.max_free(&tmp) * load_factor.abs();
+        if s > 0.0 {
+            s
+        } else {
+            self.max_free(&internal)
+        }
+    }
+
+    /// Edge forces (kN, tension positive) at x, in `Network::edges` order.
+    pub fn edge_forces(&self, x: &[[f64; 3]]) -> Vec<f64> {
+        let mut out = vec![0.0; self.net.edges.len()];
+        for b in self.net.behaviours {
+            if let Some(s) = b.as_springs() {
+                if s.len() == out.len() {
+                    s.add_tensions(x, &mut out);
+                }
+            }
+        }
+        out
+    }
+
+    /// Mean support height and max deviation.
+    pub fn support_plane(&self) -> (f64, f64) {
+        let mut sum = 0.0;
+        let mut cnt = 0usize;
+        for (p, &f) in self.net.positions.iter().zip(&self.fixed) {
+            if f {
+                sum += p[2];
+                cnt += 1;
+            }
+        }
+        if cnt == 0 {
+            return (0.0, 0.0);
+        }
+        let z = sum / cnt as f64;
+        let dev = self
+            .net
+            .positions
+            .iter()
+            .zip(&self.fixed)
+            .filter(|(_, &f)| f)
+            .map(|(p, _)| (p[2] - z).abs())
+            .fold(0.0, f64::max);
+        (z, dev)
+    }
+}
+
+pub(crate) fn rise(x: &[[f64; 3]], z_s: f64) -> f64 {
+    x.iter().map(|p| (p[2] - z_s).abs()).fold(0.0, f64::max)
+}
+
+/// Shared driver: target rise by load scaling, then inversion.
+pub(crate) fn drive<F>(
+    prep: &Prepared,
+    opts: &RelaxOptions,
+    linear: bool,
+    mut solve: F,
+) -> Result<RelaxResult, RelaxError>
+where
+    F: FnMut(f64) -> Result<RelaxResult, RelaxError>,
+{
+    let (z_s, dev) = prep.support_plane();
+    if opts.invert {
+        let scale = prep
+            .net
+            .positions
+            .iter()
+            .flat_map(|p| p.iter())
+            .fold(1.0f64, |m, c| m.max(c.abs()));
+        if dev > 1e-9 * scale {
+            return Err(RelaxError::InvertNonPlanarSupports {
+                max_deviation_m: dev,
+                plane_z_m: z_s,
+            });
+        }
+    }
+    let mut res = solve(1.0)?;
+    res.rise_m = rise(&res.positions, z_s);
+    if let Some(target) = opts.target_rise_m {
+        if !(target.is_finite() && target > 0.0) {
+            return Err(RelaxError::InvalidParameter {
+                name: "target_rise_m".into(),
+                value: target,
+                reason: "must be finite and > 0".into(),
+            });
+        }
+        if res.rise_m.is_nan() || res.rise_m <= 0.0 {
+            return Err(RelaxError::RiseUnreachable {
+                target_m: target,
+                reason: "the rise at load factor 1 is zero (no loads?)".into(),
+            });
+        }
+        let (mut s0, mut r0) = (1.0, res.rise_m);
+        let mut s1 = target / r0;
+        let rtol = opts.tolerance.max(1e-12);
+        let mut ok = false;
+        for _ in 0..30 {
+            let mut r = solve(s1)?;
+            r.rise_m = rise(&r.positions, z_s);
+            let r1 = r.rise_m;
+            res = r;
+            if linear || (r1 - target).abs() <= rtol * target {
+                ok = true;
+                break;
+            }
+            let slope = (r1 - r0) / (s1 - s0);
+            if !(slope.is_finite() && slope != 0.0) {
+                break;
+            }
+            let s2 = s1 + (target - r1) / slope;
+            (s0, r0, s1) = (s1, r1, s2);
+            if !s1.is_finite() {
+                break;
+            }
+        }
+        if !ok {
+            return Err(RelaxError::RiseUnreachable {
+                target_m: target,
+                reason: format!(
+                    "secant iteration on the load factor stalled at rise {} m",
+                    res.rise_m
+                ),
+            });
+        }
+    }
+    if opts.invert {
+        for (p, &f) in res.positions.iter_mut().zip(&prep.fixed) {
+            if !f {
+                p[2] = 2.0 * z_s - p[2];
+            }
+        }
+        res.edge_forces_kn.iter_mut().for_each(|t| *t = -*t);
+    }
+    Ok(res)
+}

@@ -1,0 +1,777 @@
+use super::*;
+
+/// Square net of m x m intervals (spacing 1 m), boundary fixed at z = 0.
+pub(crate) fn grid(m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 2]>, Vec<bool>) {
+    let n = m + 1;
+    let id = |i: usize, j: usize| (i * n + j) as u32;
+    let mut pos = Vec::new();
+    let mut fixed = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            pos.push([j as f64, i as f64, 0.0]);
+            fixed.push(i == 0 || j == 0 || i == m || j == m);
+        }
+    }
+    let mut edges = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            if j + 1 < n {
+                edges.push([id(i, j), id(i, j + 1)]);
+            }
+            if i + 1 < n {
+                edges.push([id(i, j), id(i + 1, j)]);
+            }
+        }
+    }
+    (pos, edges, fixed)
+}
+
+/// Analytic series for the discrete membrane (eigen-expansion of the 5-point Laplacian),
+/// z_ij = (P/q)(4/m^2) sum_{odd k,l} sin(k pi i/m) sin(l pi j/m) cot(k pi/2m) cot(l pi/2m)
+///        / (4 - 2cos(k pi/m) - 2cos(l pi/m)), sag positive (downward load P).
+fn series_sag(m: usize, p_over_q: f64) -> Vec<f64> {
+    use std::f64::consts::PI;
+    let mf = m as f64;
+    let ks: Vec<usize> = (1..m).step_by(2).collect();
+    let s: Vec<Vec<f64>> = ks
+        .iter()
+        .map(|&k| {
+            (0..=m)
+                .map(|i| (k as f64 * PI * i as f64 / mf).sin())
+                .collect()
+        })
+        .collect();
+    let cot: Vec<f64> = ks
+        .iter()
+        .map(|&k| 1.0 / (k as f64 * PI / (2.0 * mf)).tan())
+        .collect();
+    let c: Vec<f64> = ks.iter().map(|&k| (k as f64 * PI / mf).cos()).collect();
+    let mut out = vec![0.0; (m + 1) * (m + 1)];
+    // coefficient matrix a_kl
+    let a: Vec<Vec<f64>> = (0..ks.len())
+        .map(|a| {
+            (0..ks.len())
+                .map(|b| cot[a] * cot[b] / (4.0 - 2.0 * c[a] - 2.0 * c[b]))
+                .collect()
+        })
+        .collect();
+    for i in 0..=m {
+        for j in 0..=m {
+            let mut z = 0.0;
+            for ka in 0..ks.len() {
+                let mut inner = 0.0;
+                for lb in 0..ks.len() {
+                    inner += s[lb][j] * a[ka][lb];
+                }
+                z += s[ka][i] * inner;
+            }
+            out[i * (m + 1) + j] = p_over_q * 4.0 / (mf * mf) * z;
+        }
+    }
+    out
+}
+
+fn net_solve(m: usize, q: f64, p: f64, dr: bool, tol: f64) -> RelaxResult {
+    let (pos, edges, fixed) = grid(m);
+    let springs = Springs::force_densities(&edges, &[q]).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -p]);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        tolerance: tol,
+        ..Default::default()
+    };
+    if dr {
+        dynamic_relaxation(&net, &opts).unwrap()
+    } else {
+        force_density(&net, &opts).unwrap()
+    }
+}
+
+#[test]
+fn fd_net_matches_series_m20_and_centre_values() {
+    // Reference centre sag 29.410684 P/q (m = 20), from the brief's series (independent).
+    let (p, q) = (2.0, 0.5);
+    let r = net_solve(20, q, p, false, 1e-9);
+    assert!(r.converged);
+    let centre = 10 * 21 + 10;
+    let sag = -r.positions[centre][2];
+    assert!(
+        (sag / (p / q) - 29.410684).abs() < 1e-6,
+        "{}",
+        sag / (p / q)
+    );
+    let s = series_sag(20, p / q);
+    for (k, x) in r.positions.iter().enumerate() {
+        assert!(
+            (-x[2] - s[k]).abs() < 1e-9 * (p / q) * 30.0,
+            "vertex {k}: {} vs {}",
+            -x[2],
+            s[k]
+        );
+    }
+    // interior equations q(4 z - sum of neighbours) = -P (P downward)
+    let n = 21;
+    for i in 1..20 {
+        for j in 1..20 {
+            let z = |a: usize, b: usize| r.positions[a * n + b][2];
+            let lhs = q * (4.0 * z(i, j) - z(i - 1, j) - z(i + 1, j) - z(i, j - 1) - z(i, j + 1));
+            assert!((lhs + p).abs() < 1e-9, "{lhs}");
+        }
+    }
+}
+
+#[test]
+fn fd_net_m100_centre_and_series() {
+    // Reference centre sag 736.655490 P/q for m = 100 (brief's series).
+    let r = net_solve(100, 1.0, 1.0, false, 1e-9);
+    let c = 50 * 101 + 50;
+    assert!(
+        (-r.positions[c][2] - 736.655490).abs() < 1e-5,
+        "{}",
+        r.positions[c][2]
+    );
+    let s = series_sag(100, 1.0);
+    for (k, x) in r.positions.iter().enumerate() {
+        assert!((-x[2] - s[k]).abs() < 1e-8 * 736.0, "vertex {k}");
+    }
+    // planar position unchanged (x, y equilibrium with uniform q on a regular grid)
+    assert!((r.positions[c][0] - 50.0).abs() < 1e-9 && (r.positions[c][1] - 50.0).abs() < 1e-9);
+    assert!((r.rise_m - 736.655490).abs() < 1e-5);
+}
+
+fn cable(nseg: usize, q: f64, p: f64) -> (Vec<[f64; 3]>, Vec<[u32; 2]>, Vec<bool>) {
+    let pos: Vec<[f64; 3]> = (0..=nseg).map(|i| [i as f64 * 2.0, 0.0, 0.0]).collect();
+    let edges: Vec<[u32; 2]> = (0..nseg as u32).map(|i| [i, i + 1]).collect();
+    let fixed: Vec<bool> = (0..=nseg).map(|i| i == 0 || i == nseg).collect();
+    let _ = (q, p);
+    (pos, edges, fixed)
+}
+
+#[test]
+fn cable_sag_pn2_over_8q() {
+    // Analytic: midspan sag P N^2 / (8 q), N even.
+    for (nseg, q, p) in [(10usize, 3.0, 1.5), (40, 0.2, 7.0)] {
+        let (pos, edges, fixed) = cable(nseg, q, p);
+        let s = Springs::force_densities(&edges, &[q]).unwrap();
+        let loads = PointLoads {
+            loads: (1..nseg as u32).map(|i| (i, [0.0, 0.0, -p])).collect(),
+        };
+        let bs: Vec<&dyn Behaviour> = vec![&s, &loads];
+        let net = Network {
+            positions: &pos,
+            edges: &edges,
+            fixed: &fixed,
+            behaviours: &bs,
+        };
+        let expect = p * (nseg * nseg) as f64 / (8.0 * q);
+        let fd = force_density(&net, &RelaxOptions::default()).unwrap();
+        assert!((-fd.positions[nseg / 2][2] - expect).abs() < 1e-10 * expect);
+        let dr = dynamic_relaxation(
+            &net,
+            &RelaxOptions {
+                tolerance: 1e-10,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(dr.converged);
+        assert!(
+            (-dr.positions[nseg / 2][2] - expect).abs() < 1e-6 * expect,
+            "{}",
+            dr.positions[nseg / 2][2]
+        );
+    }
+}
+
+/// Chain of N links of 12/N on a span of 10, lumped weight 12/N on each interior node (the
+/// end halves go straight into the supports). References from the brief: N = 10:
+/// H = 4.681667795, sag 2.938642493; N = 20: H = 4.691972043, sag 2.927214753 (checked
+/// independently by solving the discrete-chain equations for H by bisection).
+fn chain(nlinks: usize, dr: bool) -> (f64, f64, bool) {
+    let l0 = 12.0 / nlinks as f64;
+    // start: a V-shaped guess between the supports with the right link lengths is not needed;
+    // start from a shallow parabola
+    let pos: Vec<[f64; 3]> = (0..=nlinks)
+        .map(|i| {
+            let x = 10.0 * i as f64 / nlinks as f64;
+            [x, 0.0, -0.1 * x * (10.0 - x)]
+        })
+        .collect();
+    let edges: Vec<[u32; 2]> = (0..nlinks as u32).map(|i| [i, i + 1]).collect();
+    let fixed: Vec<bool> = (0..=nlinks).map(|i| i == 0 || i == nlinks).collect();
+    let k = 1e7;
+    let s = Springs::with_rest_lengths(&edges, &[k], &vec![l0; nlinks]).unwrap();
+    let loads = PointLoads {
+        loads: (1..nlinks as u32).map(|i| (i, [0.0, 0.0, -l0])).collect(),
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&s, &loads];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    // tolerance 1e-7: k x ulp(L) ~ 1e7 x 2e-16 makes 1e-9 of the load unreachable in f64
+    let opts = RelaxOptions {
+        tolerance: 1e-7,
+        max_iterations: 2_000_000,
+        ..Default::default()
+    };
+    let r = if dr {
+        dynamic_relaxation(&net, &opts)
+    } else {
+        force_density(&net, &opts)
+    }
+    .unwrap();
+    // H = horizontal component of the first link force
+    let p0 = r.positions[0];
+    let p1 = r.positions[1];
+    let l = ((p1[0] - p0[0]).powi(2) + (p1[2] - p0[2]).powi(2)).sqrt();
+    let h = r.edge_forces_kn[0] * (p1[0] - p0[0]) / l;
+    (h, -r.positions[nlinks / 2][2], r.converged)
+}
+
+#[test]
+fn chain_converges_to_discrete_catenary() {
+    for dr in [false, true] {
+        for (nl, h_ref, sag_ref) in [
+            (10, 4.681667795, 2.938642493),
+            (20, 4.691972043, 2.927214753),
+        ] {
+            let (h, sag, conv) = chain(nl, dr);
+            assert!(conv, "dr={dr} n={nl}");
+            // springs of k = 1e7 stretch by ~T/k ~ 1e-6 relative
+            assert!((h - h_ref).abs() < 2e-4 * h_ref, "dr={dr} n={nl} H={h}");
+            assert!(
+                (sag - sag_ref).abs() < 2e-4 * sag_ref,
+                "dr={dr} n={nl} sag={sag}"
+            );
+        }
+    }
+    // continuous catenary (a = 4.695415231, sag 2.923437976) is the N -> inf limit:
+    let (h20, s20, _) = chain(20, false);
+    let (h10, s10, _) = chain(10, false);
+    assert!((h20 - 4.695415231).abs() < (h10 - 4.695415231).abs());
+    assert!((s20 - 2.923437976).abs() < (s10 - 2.923437976).abs());
+}
+
+#[test]
+fn dr_equals_fd_zero_rest_length() {
+    // Theory: zero-rest springs k == force densities q = k; both solve the same equations.
+    let fd = net_solve(20, 1.0, 1.0, false, 1e-9);
+    let dr = net_solve(20, 1.0, 1.0, true, 1e-8);
+    assert!(dr.converged);
+    let zmax = 29.410684;
+    for (a, b) in fd.positions.iter().zip(&dr.positions) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() < 1e-5 * zmax, "{a:?} {b:?}");
+        }
+    }
+    for (a, b) in fd.edge_forces_kn.iter().zip(&dr.edge_forces_kn) {
+        assert!((a - b).abs() < 1e-4 * (1.0 + a.abs()));
+    }
+}
+
+fn sun_net(weight: f64, resp: SunResponse, dr: bool) -> (Vec<[f64; 3]>, [f64; 3]) {
+    let (pos, edges, fixed) = grid(10);
+    let springs = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -0.1]);
+    // attractor near vertex (3,3), slightly below the flat plane
+    let att = [3.0, 3.0, -1.0];
+    let sun = SunAttraction {
+        attractors: vec![att],
+        response: resp,
+        strength_kn: 0.5,
+        threshold_m: 3.0,
+        weight,
+        agents: None,
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &sun];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        tolerance: 1e-9,
+        ..Default::default()
+    };
+    let r = if dr {
+        dynamic_relaxation(&net, &opts)
+    } else {
+        force_density(&net, &opts)
+    }
+    .unwrap();
+    assert!(r.converged);
+    (r.positions, att)
+}
+
+fn pure_net(dr: bool) -> Vec<[f64; 3]> {
+    let (pos, edges, fixed) = grid(10);
+    let springs = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -0.1]);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        tolerance: 1e-9,
+        ..Default::default()
+    };
+    if dr {
+        dynamic_relaxation(&net, &opts)
+    } else {
+        force_density(&net, &opts)
+    }
+    .unwrap()
+    .positions
+}
+
+#[test]
+fn sun_weight_zero_is_bitwise_pure_and_signs_act() {
+    for dr in [false, true] {
+        let pure = pure_net(dr);
+        let (w0, _) = sun_net(0.0, SunResponse::Photophilic, dr);
+        assert_eq!(
+            pure, w0,
+            "weight 0 must reproduce the pure form bit for bit (dr={dr})"
+        );
+        let (phil, att) = sun_net(1.0, SunResponse::Photophilic, dr);
+        let (phob, _) = sun_net(1.0, SunResponse::Photophobic, dr);
+        let d = |p: [f64; 3]| {
+            ((p[0] - att[0]).powi(2) + (p[1] - att[1]).powi(2) + (p[2] - att[2]).powi(2)).sqrt()
+        };
+        let v = 3 * 11 + 3; // vertex under the attractor
+        assert!(d(phil[v]) < d(pure[v]) - 1e-3, "photophilic moves toward");
+        assert!(d(phob[v]) > d(pure[v]) + 1e-3, "photophobic moves away");
+        // far vertex (beyond threshold from attractor, but coupled): only small effect
+        let far = 8 * 11 + 8;
+        assert!((phil[far][2] - pure[far][2]).abs() < (phil[v][2] - pure[v][2]).abs());
+    }
+}
+
+#[test]
+fn sun_force_formula() {
+    // F = S/N * 4x(1 - x) * w toward A, x = d/t (hand computation).
+    let sun = SunAttraction {
+        attractors: vec![[0.0, 0.0, 2.0], [0.0, 0.0, -10.0]],
+        response: SunResponse::Photophilic,
+        strength_kn: 4.0,
+        threshold_m: 4.0,
+        weight: 0.5,
+        agents: None,
+    };
+    let x = vec![[0.0, 0.0, 0.0]];
+    let mut f = vec![[0.0; 3]];
+    sun.accumulate(&x, &mut f, None);
+    // only the first attractor within 4 m: x = 1/2, 4/2 * (4 * 1/2 * 1/2) * 0.5 = 1.0 kN upward
+    assert!((f[0][2] - 1.0).abs() < 1e-15 && f[0][0] == 0.0);
+    // at a quarter of the threshold: 4/2 * (4 * 1/4 * 3/4) * 0.5 = 0.75 kN
+    let mut f = vec![[0.0; 3]];
+    sun.accumulate(&[[0.0, 0.0, 1.0]], &mut f, None);
+    assert!((f[0][2] - 0.75).abs() < 1e-15);
+}
+
+#[test]
+fn mechanism_detected_before_solving() {
+    let (mut pos, mut edges, fixed) = grid(4);
+    let base = pos.len() as u32;
+    pos.push([10.0, 10.0, 0.0]);
+    pos.push([11.0, 10.0, 0.0]);
+    edges.push([base, base + 1]);
+    let mut fixed = fixed;
+    fixed.extend([false, false]);
+    let s = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let bs: Vec<&dyn Behaviour> = vec![&s];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    for r in [
+        force_density(&net, &RelaxOptions::default()),
+        dynamic_relaxation(&net, &RelaxOptions::default()),
+    ] {
+        match r {
+            Err(RelaxError::Mechanism { count, first }) => {
+                assert_eq!(count, 2);
+                assert_eq!(first, vec![base as usize, base as usize + 1]);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+#[test]
+fn loads_scale_linearly_over_extremes() {
+    // Linearity of FD: sag = 29.410684 P/q for any P (analytic series value).
+    for p in [1e-9, 1e9] {
+        let r = net_solve(20, 1.0, p, false, 1e-6);
+        assert!((-r.positions[220][2] / p - 29.410684).abs() < 1e-6);
+        let d = net_solve(20, 1.0, p, true, 1e-6);
+        assert!(d.converged);
+        assert!((-d.positions[220][2] / p - 29.410684).abs() < 1e-3 * 29.4);
+    }
+}
+
+#[test]
+#[allow(clippy::needless_range_loop)]
+fn stiffness_ratio_extremes_finite() {
+    let (pos, edges, fixed) = grid(20);
+    let q: Vec<f64> = (0..edges.len())
+        .map(|e| if e % 2 == 0 { 1e9 } else { 1e-6 })
+        .collect();
+    let s = Springs::force_densities(&edges, &q).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let bs: Vec<&dyn Behaviour> = vec![&s, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let fd = force_density(&net, &RelaxOptions::default()).unwrap();
+    assert!(fd.converged && fd.positions.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    // Independent equilibrium check at every free vertex: sum_e q_e (x_j - x_i) + p_i = 0,
+    // to 1e-4 of the unit load: with a 1e15 stiffness contrast the condition number is ~1e15,
+    // so in-plane round-off at soft vertices reaches ~1e-6 kN (backward-stable solve).
+    let mut f = vec![[0.0f64; 3]; pos.len()];
+    let mut mag = vec![0.0f64; pos.len()];
+    for (e, &[a, b]) in edges.iter().enumerate() {
+        let (a, b) = (a as usize, b as usize);
+        for c in 0..3 {
+            let t = q[e] * (fd.positions[b][c] - fd.positions[a][c]);
+            f[a][c] += t;
+            f[b][c] -= t;
+            mag[a] = mag[a].max(t.abs());
+            mag[b] = mag[b].max(t.abs());
+        }
+    }
+    for i in 0..pos.len() {
+        if !fixed[i] {
+            f[i][2] -= 1.0;
+            for c in 0..3 {
+                assert!(
+                    f[i][c].abs() <= 1e-4,
+                    "vertex {i}: {:?} (edge forces up to {})",
+                    f[i],
+                    mag[i]
+                );
+            }
+        }
+    }
+    let opts = RelaxOptions {
+        max_iterations: 20_000,
+        ..Default::default()
+    };
+    let dr = dynamic_relaxation(&net, &opts).unwrap();
+    assert!(
+        dr.residual_kn.is_finite() && dr.positions.iter().all(|p| p.iter().all(|c| c.is_finite()))
+    );
+    if !dr.converged {
+        assert_eq!(dr.iterations, 20_000);
+        assert!(matches!(
+            dr.into_converged(),
+            Err(RelaxError::NotConverged {
+                iterations: 20_000,
+                ..
+            })
+        ));
+    }
+}
+
+#[test]
+fn single_face_and_all_fixed() {
+    // one triangle, two supports, gravity on the tributary area 1/3 of 0.5 m^2
+    let pos = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let edges = vec![[0, 1], [1, 2], [2, 0]];
+    let faces = vec![vec![0u32, 1, 2]];
+    let a = tributary_areas(&pos, &faces).unwrap();
+    assert!(a.iter().all(|v| (v - 0.5 / 3.0).abs() < 1e-15));
+    let g = Gravity::nodal_load(&a, 2400.0, 0.1).unwrap();
+    // 2400 * 9.81 * 0.1 * (1/6) / 1000 kN
+    assert!((g.loads_kn[2][2] + 2400.0 * 9.81 * 0.1 / 6.0 / 1000.0).abs() < 1e-15);
+    let s = Springs::force_densities(&edges, &[2.0]).unwrap();
+    let fixed = vec![true, true, false];
+    let bs: Vec<&dyn Behaviour> = vec![&s, &g];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let fd = force_density(&net, &RelaxOptions::default()).unwrap();
+    // free vertex: 2q z = -W  => z = -W/(2q); x,y: q(2x - 0 - 1) = 0 => x = 0.5, y = 0.
+    let w = 2400.0 * 9.81 * 0.1 / 6.0 / 1000.0;
+    assert!((fd.positions[2][2] + w / 4.0).abs() < 1e-14);
+    assert!((fd.positions[2][0] - 0.5).abs() < 1e-14 && fd.positions[2][1].abs() < 1e-14);
+    assert_eq!(&fd.positions[..2], &pos[..2], "supports never move");
+    let dr = dynamic_relaxation(
+        &net,
+        &RelaxOptions {
+            tolerance: 1e-10,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!((dr.positions[2][2] + w / 4.0).abs() < 1e-9);
+    let all = vec![true; 3];
+    let net2 = Network { fixed: &all, ..net };
+    let r = force_density(&net2, &RelaxOptions::default()).unwrap();
+    assert!(r.converged && r.positions == pos);
+    let r = dynamic_relaxation(&net2, &RelaxOptions::default()).unwrap();
+    assert!(r.converged && r.positions == pos);
+}
+
+#[test]
+fn huge_sun_weight_is_finite_or_not_converged() {
+    let (pos, edges, fixed) = grid(10);
+    let springs = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let sun = SunAttraction {
+        attractors: vec![[3.0, 3.0, -1.0], [7.0, 6.0, 2.0]],
+        response: SunResponse::Photophobic,
+        strength_kn: 1.0,
+        threshold_m: 3.0,
+        weight: 1e6,
+        agents: None,
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &sun];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        max_iterations: 5000,
+        ..Default::default()
+    };
+    for r in [force_density(&net, &opts), dynamic_relaxation(&net, &opts)] {
+        match r {
+            Ok(r) => {
+                assert!(r.positions.iter().all(|p| p.iter().all(|c| c.is_finite())));
+                assert!(r.converged || r.iterations == 5000);
+            }
+            Err(e) => assert!(matches!(e, RelaxError::NonFinite { .. }), "{e}"),
+        }
+    }
+}
+
+#[test]
+fn invert_and_target_rise() {
+    let (pos, edges, fixed) = grid(20);
+    let springs = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        invert: true,
+        target_rise_m: Some(2.0),
+        ..Default::default()
+    };
+    let r = force_density(&net, &opts).unwrap();
+    // rise linear in P/q: load factor = 2 / 29.410684 (series value)
+    assert!((r.positions[220][2] - 2.0).abs() < 1e-9);
+    assert!((r.load_factor - 2.0 / 29.410684).abs() < 1e-8);
+    assert!(
+        r.edge_forces_kn.iter().all(|t| *t <= 1e-12),
+        "inverted: compression"
+    );
+    let d = dynamic_relaxation(
+        &net,
+        &RelaxOptions {
+            tolerance: 1e-8,
+            ..opts.clone()
+        },
+    )
+    .unwrap();
+    assert!(
+        (d.positions[220][2] - 2.0).abs() < 1e-5,
+        "{}",
+        d.positions[220][2]
+    );
+    // non-planar supports
+    let mut p2 = pos.clone();
+    p2[0][2] = 1.0;
+    let net2 = Network {
+        positions: &p2,
+        ..net
+    };
+    assert!(matches!(
+        force_density(&net2, &opts),
+        Err(RelaxError::InvertNonPlanarSupports { .. })
+    ));
+}
+
+#[test]
+fn rest_length_springs_fd_iterates_target_rise() {
+    // nonlinear FD: springs with rest length factor 0.5 => q = k(1 - L0/L) iterated; secant on rise
+    let (pos, edges, fixed) = grid(10);
+    let springs = Springs::new(&pos, &edges, &[5.0], 0.5).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        tolerance: 1e-9,
+        target_rise_m: Some(1.5),
+        ..Default::default()
+    };
+    let fd = force_density(&net, &opts).unwrap();
+    assert!(fd.converged && (fd.rise_m - 1.5).abs() < 1e-6);
+    let dr = dynamic_relaxation(&net, &opts).unwrap();
+    assert!(dr.converged && (dr.rise_m - 1.5).abs() < 1e-6);
+    for (a, b) in fd.positions.iter().zip(&dr.positions) {
+        assert!((a[2] - b[2]).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn bad_input_errors() {
+    let (pos, edges, fixed) = grid(2);
+    let s = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let bad = PointLoads {
+        loads: vec![(99, [0.0, 0.0, 1.0])],
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&s, &bad];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    assert!(matches!(
+        force_density(&net, &RelaxOptions::default()),
+        Err(RelaxError::VertexIndexOutOfRange { vertex: 99, .. })
+    ));
+    assert!(Springs::force_densities(&edges, &[f64::NAN]).is_err());
+    assert!(Springs::force_densities(&edges, &[1.0, 2.0]).is_err());
+    let bs: Vec<&dyn Behaviour> = vec![];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    assert!(matches!(
+        force_density(&net, &RelaxOptions::default()),
+        Err(RelaxError::NoSprings)
+    ));
+}
+
+#[test]
+#[ignore = "large: 1000 x 1000 FD (~1M unknowns)"]
+fn fd_1000_grid() {
+    let r = net_solve(1000, 1.0, 1.0, false, 1e-6);
+    assert!(r.converged && r.positions.iter().all(|p| p[2].is_finite()));
+    assert!(-r.positions[500 * 1001 + 500][2] > 0.0);
+}
+
+#[test]
+fn deterministic_across_runs_and_threads() {
+    // No rayon; faer runs with Par::Seq. Same bits on the main thread and on 2 worker threads.
+    let a = net_solve(30, 1.0, 1.0, true, 1e-7);
+    let b = net_solve(30, 1.0, 1.0, false, 1e-7);
+    let handles: Vec<_> = (0..2)
+        .map(|_| {
+            std::thread::spawn(|| {
+                (
+                    net_solve(30, 1.0, 1.0, true, 1e-7),
+                    net_solve(30, 1.0, 1.0, false, 1e-7),
+                )
+            })
+        })
+        .collect();
+    for h in handles {
+        let (da, db) = h.join().unwrap();
+        assert_eq!(a.positions, da.positions);
+        assert_eq!(b.positions, db.positions);
+        assert_eq!(a.history, da.history);
+    }
+}
+
+#[test]
+fn anchor_equals_fixed_mask_and_area_load_equals_gravity() {
+    let (pos, edges, fixed) = grid(6);
+    let faces: Vec<Vec<u32>> = (0..6u32)
+        .flat_map(|i| {
+            (0..6u32).map(move |j| {
+                vec![
+                    i * 7 + j,
+                    i * 7 + j + 1,
+                    (i + 1) * 7 + j + 1,
+                    (i + 1) * 7 + j,
+                ]
+            })
+        })
+        .collect();
+    let a = tributary_areas(&pos, &faces).unwrap();
+    // unit squares: interior vertex 4 x 1/4, edge vertex 2/4, corner 1/4 (hand count)
+    assert!(
+        (a[8] - 1.0).abs() < 1e-15 && (a[1] - 0.5).abs() < 1e-15 && (a[0] - 0.25).abs() < 1e-15
+    );
+    let g = Gravity::nodal_load(&a, 2500.0, 0.2).unwrap();
+    let w = AreaLoad::nodal_load(&a, 2500.0 * 9.81 * 0.2 / 1000.0).unwrap();
+    for (x, y) in g.loads_kn.iter().zip(&w.loads_kn) {
+        assert!((x[2] - y[2]).abs() < 1e-15);
+    }
+    let s = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let anchor = Anchor {
+        vertices: (0..pos.len() as u32)
+            .filter(|&i| fixed[i as usize])
+            .collect(),
+    };
+    let none = vec![false; pos.len()];
+    let b1: Vec<&dyn Behaviour> = vec![&s, &g];
+    let b2: Vec<&dyn Behaviour> = vec![&s, &g, &anchor];
+    let n1 = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &b1,
+    };
+    let n2 = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &none,
+        behaviours: &b2,
+    };
+    let o = RelaxOptions::default();
+    assert_eq!(
+        force_density(&n1, &o).unwrap().positions,
+        force_density(&n2, &o).unwrap().positions
+    );
+    assert_eq!(
+        dynamic_relaxation(&n1, &o).unwrap().positions,
+        dynamic_relaxation(&n2, &o).unwrap().positions
+    );
+    // without the anchor there is no support at all
+    let n3 = Network {
+        behaviours: &b1,
+        ..n2
+    };
+    assert!(matches!(
+        force_density(&n3, &o),
+        Err(RelaxError::Mechanism { count: 49, .. })
+    ));
+}

@@ -1,0 +1,227 @@
+use heliform_graph::{
+    EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
+};
+use serde::Deserialize;
+use serde_json::json;
+
+use crate::data::{MESH, SUPPORTS};
+use crate::kernels::fe::{analyze_shell, Loads, Material, ShellModel, SolverOptions};
+use crate::kernels::mesh::{Field, Mesh};
+use crate::kernels::supports::Supports;
+
+/// Linear-elastic shell analysis of a mesh on its supports.
+pub struct FeAnalysis;
+
+const MATERIALS: &[&str] = &["concrete_4000psi", "c30_37", "custom"];
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointLoad {
+    /// Applied at the vertex nearest this point, m.
+    at: [f64; 3],
+    force_kn: [f64; 3],
+}
+
+fn material(p: &Params) -> Result<Material, NodeError> {
+    Ok(match p.text("material")? {
+        "concrete_4000psi" => Material::concrete_4000psi(),
+        "c30_37" => Material::c30_37(),
+        _ => Material {
+            youngs_modulus_pa: p.number("youngs_modulus_pa")?,
+            poisson_ratio: p.number("poisson_ratio")?,
+            density_kg_m3: p.number("density_kg_m3")?,
+        },
+    })
+}
+
+fn nearest(mesh: &Mesh, at: [f64; 3]) -> u32 {
+    let d2 =
+        |v: &[f64; 3]| (v[0] - at[0]).powi(2) + (v[1] - at[1]).powi(2) + (v[2] - at[2]).powi(2);
+    (0..mesh.vertex_count())
+        .min_by(|&a, &b| d2(&mesh.vertices[a]).total_cmp(&d2(&mesh.vertices[b])))
+        .unwrap_or(0) as u32
+}
+
+impl NodeType for FeAnalysis {
+    fn declare(&self) -> NodeDecl {
+        NodeDecl::new(
+            "FEAnalysis",
+            1,
+            "Structure",
+            "Linear-elastic finite-element analysis of the shell, as the paper's structural-analysis agent (Karamba in \
+             Grasshopper): flat triangular shell elements (quads split along the shorter diagonal) combining DKT plate \
+             bending (Batoz, Bathe and Ho 1980) with Allman's membrane with drilling rotations (1984), six degrees of \
+             freedom per vertex, solved with a sparse Cholesky factorisation. Verified on the Scordelis-Lo roof, the \
+             pinched cylinder and hemisphere, and Timoshenko's plates (see docs/structure.md). Loads: self-weight \
+             (density x 9.81 x thickness per area of surface), a vertical area load, point loads at the vertices \
+             nearest given points. Supports fix the directions the Supports node chose. Von Mises stress is at the \
+             element centroid, at the top, middle and bottom fibres (sigma = N/t +- 6M/t^2, plane stress). An \
+             unsupported direction or part is an error naming the directions and vertices.",
+        )
+        .input("mesh", PortType::Data(MESH), "The shell's mid-surface.")
+        .input("supports", PortType::Data(SUPPORTS), "Supported vertices and their fixed directions.")
+        .param(ParamDecl::number("thickness_m", 0.1).range(1e-4, 10.0).unit("m").doc("Shell thickness (Heimberg: 100 mm)."))
+        .param(ParamDecl::choice("material", MATERIALS, "concrete_4000psi").doc("`concrete_4000psi`: E = 57000 sqrt(f'c) psi (ACI 318) = 24.9 GPa, nu 0.2, 2400 kg/m3; `c30_37`: Eurocode 2 Ecm 33 GPa, nu 0.2, 2500 kg/m3; `custom`: the three params below."))
+        .param(ParamDecl::number("youngs_modulus_pa", 30e9).range(1.0, 1e13).unit("Pa").doc("Young's modulus (custom material)."))
+        .param(ParamDecl::number("poisson_ratio", 0.2).range(-0.99, 0.49).doc("Poisson's ratio (custom material)."))
+        .param(ParamDecl::number("density_kg_m3", 2400.0).range(0.0, 1e6).unit("kg/m3").doc("Density (custom material)."))
+        .param(ParamDecl::bool("self_weight", true).doc("Include the self-weight."))
+        .param(ParamDecl::number("area_load_kn_m2", 0.0).range(-1e9, 1e9).unit("kN/m2").doc("Vertical load per area of surface, downward positive (e.g. snow, finishes, the insulation)."))
+        .param(ParamDecl::json("point_loads", Some(json!([]))).doc("`[{\"at\": [x, y, z], \"force_kn\": [fx, fy, fz]}]`, each at the nearest vertex."))
+        .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
+        .output("mesh", PortType::Data(MESH), "The mesh with fields `displacement_m`, `rotation_rad` (vertices) and `von_mises_{top,mid,bottom,max}_pa` (faces).")
+        .output("max_displacement_m", PortType::Number, "Largest translation.")
+        .output("max_displacement_vertex", PortType::Number, "Where it is.")
+        .output("min_von_mises_pa", PortType::Number, "Smallest von Mises stress over faces and fibres.")
+        .output("max_von_mises_pa", PortType::Number, "Largest von Mises stress over faces and fibres.")
+        .output("displacement_m", PortType::Numbers, "Translation magnitude per vertex.")
+        .output("von_mises_pa", PortType::Numbers, "Largest fibre von Mises stress per face.")
+        .output("reactions", PortType::Json, "Per support: vertex, force (N) and moment (N m).")
+        .output("reaction_sum_n", PortType::Numbers, "Sum of reaction forces Fx, Fy, Fz (N); balances the applied load.")
+        .output("applied_load_n", PortType::Numbers, "Sum of applied forces Fx, Fy, Fz (N).")
+        .output("strain_energy_j", PortType::Number, "Strain energy, J.")
+    }
+
+    fn validate(&self, params: &Params) -> Result<(), (String, String)> {
+        params
+            .parse::<Vec<PointLoad>>("point_loads")
+            .map(|_| ())
+            .map_err(|e| crate::adapt::param_error(e, "point_loads"))
+    }
+
+    fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let p = ctx.params();
+        let mesh: &Mesh = ctx.data("mesh")?;
+        let supports: &Supports = ctx.data("supports")?;
+        let point_loads: Vec<PointLoad> = p.parse("point_loads")?.unwrap_or_default();
+        let loads = Loads {
+            self_weight: p.bool("self_weight")?,
+            area_load_pa: p.number("area_load_kn_m2")? * 1000.0,
+            point_loads: point_loads
+                .iter()
+                .map(|l| (nearest(mesh, l.at), l.force_kn.map(|f| f * 1000.0)))
+                .collect(),
+        };
+        let (triangles, face_of) = mesh.triangles_with_faces();
+        let fixity: Vec<(u32, [bool; 6])> = supports
+            .entries
+            .iter()
+            .map(|(v, f)| (*v, f.as_array()))
+            .collect();
+        let model = ShellModel {
+            nodes: &mesh.vertices,
+            triangles: &triangles,
+            supports: &fixity,
+            thickness_m: p.number("thickness_m")?,
+            material: material(p)?,
+            loads: &loads,
+        };
+        ctx.check_cancelled()?;
+        let r = analyze_shell(
+            &model,
+            &SolverOptions {
+                drilling_alpha: p.number("drilling_alpha")?,
+            },
+        )
+        .map_err(|e| NodeError::failed(e))?;
+
+        // Per face: the largest of its triangles' stresses, fibre by fibre.
+        let mut fibres = vec![[0.0f64; 3]; mesh.face_count()];
+        for (t, e) in r.elements.iter().enumerate() {
+            let f = &mut fibres[face_of[t] as usize];
+            for k in 0..3 {
+                f[k] = f[k].max(e.von_mises_pa[k]);
+            }
+        }
+        let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
+        let magnitude: Vec<f64> = r
+            .displacements
+            .iter()
+            .map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt())
+            .collect();
+        let mut out = mesh.clone();
+        let field = |components, unit: &str, values| Field {
+            components,
+            unit: unit.into(),
+            values,
+        };
+        let set = |m: &mut Mesh, vertex: bool, name: &str, f: Field| {
+            if vertex {
+                m.set_vertex_field(name, f)
+            } else {
+                m.set_face_field(name, f)
+            }
+        };
+        let fields = [
+            (
+                true,
+                "displacement_m",
+                field(
+                    3,
+                    "m",
+                    r.displacements
+                        .iter()
+                        .flat_map(|d| [d[0], d[1], d[2]])
+                        .collect(),
+                ),
+            ),
+            (
+                true,
+                "rotation_rad",
+                field(
+                    3,
+                    "rad",
+                    r.displacements
+                        .iter()
+                        .flat_map(|d| [d[3], d[4], d[5]])
+                        .collect(),
+                ),
+            ),
+            (
+                false,
+                "von_mises_top_pa",
+                field(1, "Pa", fibres.iter().map(|f| f[0]).collect()),
+            ),
+            (
+                false,
+                "von_mises_mid_pa",
+                field(1, "Pa", fibres.iter().map(|f| f[1]).collect()),
+            ),
+            (
+                false,
+                "von_mises_bottom_pa",
+                field(1, "Pa", fibres.iter().map(|f| f[2]).collect()),
+            ),
+            (false, "von_mises_max_pa", field(1, "Pa", face_max.clone())),
+        ];
+        for (vertex, name, f) in fields {
+            set(&mut out, vertex, name, f).map_err(|e| NodeError::failed(e))?;
+        }
+        let reactions: Vec<serde_json::Value> = r
+            .reactions
+            .iter()
+            .map(|(v, f)| json!({ "vertex": v, "force_n": [f[0], f[1], f[2]], "moment_nm": [f[3], f[4], f[5]] }))
+            .collect();
+        Ok(Outputs::new()
+            .with("max_displacement_m", Value::number(r.max_displacement_m))
+            .with(
+                "max_displacement_vertex",
+                Value::number(r.max_displacement_node as f64),
+            )
+            .with("min_von_mises_pa", Value::number(r.von_mises_min_pa.0))
+            .with("max_von_mises_pa", Value::number(r.von_mises_max_pa.0))
+            .with("displacement_m", Value::numbers(magnitude))
+            .with("von_mises_pa", Value::numbers(face_max))
+            .with("reactions", Value::json(json!(reactions)))
+            .with(
+                "reaction_sum_n",
+                Value::numbers(r.reaction_sum[..3].to_vec()),
+            )
+            .with(
+                "applied_load_n",
+                Value::numbers(r.applied_load_sum[..3].to_vec()),
+            )
+            .with("strain_energy_j", Value::number(r.strain_energy_j))
+            .with("mesh", Value::data(out)))
+    }
+}

@@ -1,0 +1,309 @@
+//! Form finding and structural analysis through the engine, as graph files use them.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use heliform_graph::{
+    Evaluation, Evaluator, FilePolicy, Graph, GraphFile, Request, Session, Status,
+};
+use heliform_nodes::kernels::mesh::Mesh;
+use serde_json::{json, Value as Json};
+
+fn run(doc: Json) -> Evaluation {
+    let file = GraphFile::parse(&doc.to_string()).unwrap();
+    let session = Session::new(
+        Arc::new(heliform_nodes::registry()),
+        FilePolicy::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")),
+    );
+    let graph = Graph::from_file(&file, &session.registry).unwrap_or_else(|e| panic!("{e}"));
+    Evaluator::new().evaluate(&graph, &Request::All, &session)
+}
+
+fn number(e: &Evaluation, port: &str) -> f64 {
+    let node = port.split_once('.').unwrap().0;
+    let n = e.node(node).unwrap();
+    assert_eq!(n.status, Status::Computed, "{node}: {:?}", n.error);
+    e.output(port).unwrap().as_number().unwrap()
+}
+
+fn mesh<'a>(e: &'a Evaluation, port: &str) -> &'a Mesh {
+    e.output(port)
+        .unwrap_or_else(|| {
+            panic!(
+                "{port}: {:?}",
+                e.node(port.split('.').next().unwrap()).unwrap().error
+            )
+        })
+        .downcast()
+        .unwrap()
+}
+
+/// A square net of `m` x `m` intervals of 1 m, boundary fixed, relaxed by `method`.
+fn square_net(m: usize, method: &str, extra: Json) -> Json {
+    let mut relax = json!({ "method": method, "force_density_kn_m": 1.0, "density_kg_m3": 0.0, "area_load_kn_m2": 1.0, "invert": false, "tolerance": 1e-9 });
+    relax
+        .as_object_mut()
+        .unwrap()
+        .extend(extra.as_object().unwrap().clone());
+    json!({ "heliform": 1, "nodes": {
+        "f": { "type": "Footprint", "params": { "rectangle": { "span": m as f64, "length": m as f64 } } },
+        "t": { "type": "Topology", "params": { "divisions": { "span": m, "length": m } } },
+        "s": { "type": "Supports", "params": { "rules": [{ "select": "boundary", "fix": "pinned" }] } },
+        "r": { "type": "Relax", "params": relax } },
+        "links": [["f.footprint", "t.footprint"], ["t.mesh", "s.mesh"], ["t.mesh", "r.mesh"], ["s.supports", "r.supports"]] })
+}
+
+#[test]
+fn relax_matches_the_force_density_poisson_solution() {
+    // Unit area load on 1 m cells is P = 1 kN per interior vertex (tributary area 1 m2), q = 1:
+    // the centre sag of the 20 x 20 net is 29.410684 P/q (the issue's series solution of
+    // q (4 z_ij - sum of neighbours) = P).
+    for method in ["force_density", "dynamic_relaxation"] {
+        let e = run(square_net(20, method, json!({})));
+        assert!(
+            (number(&e, "r.rise_m") - 29.410684).abs() < 1e-4 * 29.410684,
+            "{method}: {}",
+            number(&e, "r.rise_m")
+        );
+        let shape = mesh(&e, "r.mesh");
+        assert!(
+            shape.vertices.iter().all(|v| v[2] <= 1e-12),
+            "hanging, not inverted"
+        );
+    }
+    let e = run(square_net(20, "force_density", json!({ "invert": true })));
+    let shape = mesh(&e, "r.mesh");
+    assert!(
+        shape.vertices.iter().all(|v| v[2] >= -1e-12),
+        "inverted: standing above the supports"
+    );
+    // The inverted net is in compression everywhere.
+    let forces = e.output("r.edge_forces_kn").unwrap().as_numbers().unwrap();
+    assert!(
+        forces.iter().all(|&f| f <= 1e-9),
+        "max edge force {}",
+        forces.iter().cloned().fold(f64::MIN, f64::max)
+    );
+}
+
+#[test]
+fn a_target_rise_scales_the_load() {
+    // Rise is linear in load for a force-density net: asking for 2 m gives exactly 2 m.
+    let e = run(square_net(
+        20,
+        "force_density",
+        json!({ "target_rise_m": 2.0 }),
+    ));
+    assert!((number(&e, "r.rise_m") - 2.0).abs() < 1e-9);
+}
+
+fn sun_case(behaviour: &str, weight: f64) -> Json {
+    let mut doc = square_net(
+        12,
+        "dynamic_relaxation",
+        json!({ "tolerance": 1e-7, "invert": true }),
+    );
+    let nodes = doc["nodes"].as_object_mut().unwrap();
+    nodes.insert("base".into(), nodes["r"].clone());
+    // One sun position low in the east, attracting within 28 m of a point 30 m from the centre:
+    // the eastern part of the net feels it, the western part does not.
+    nodes.insert(
+        "sun".into(),
+        json!({ "type": "SunPath", "params": { "location_from": "params", "latitude_deg": 0.0,
+        "times": ["2025-03-20T08:00:00Z"], "above_horizon_only": true } }),
+    );
+    nodes.insert("b".into(), json!({ "type": behaviour, "params": { "strength": 5.0, "weight": weight, "sphere_radius_m": 30.0, "threshold_m": 28.0 } }));
+    let links = doc["links"].as_array_mut().unwrap();
+    links.extend([
+        json!(["sun.sun", "b.sun"]),
+        json!(["t.mesh", "b.mesh"]),
+        json!(["b.behaviour", "r.behaviours"]),
+        json!(["t.mesh", "base.mesh"]),
+        json!(["s.supports", "base.supports"]),
+    ]);
+    doc
+}
+
+#[test]
+fn sun_behaviours_pull_or_push_and_weight_zero_is_the_pure_form() {
+    let e = run(sun_case("Photophilic", 0.0));
+    assert_eq!(
+        e.output("r.mesh").unwrap().content_hash(),
+        e.output("base.mesh").unwrap().content_hash(),
+        "weight 0 gives the pure form-found shape, bit for bit"
+    );
+    let base = mesh(&e, "base.mesh").vertices.clone();
+    let sun: &heliform_nodes::data::SunPath = e.output("sun.sun").unwrap().downcast().unwrap();
+    // Relax mirrors the attractor with the hanging form (invert), so compare in the hanging frame.
+    let attractor = [
+        sun.direction[0][0] * 30.0,
+        sun.direction[0][1] * 30.0,
+        -sun.direction[0][2] * 30.0,
+    ];
+    let dist = |p: &[f64; 3]| {
+        ((p[0] - attractor[0]).powi(2)
+            + (p[1] - attractor[1]).powi(2)
+            + (p[2] - attractor[2]).powi(2))
+        .sqrt()
+    };
+    for (behaviour, closer) in [("Photophilic", true), ("Photophobic", false)] {
+        let e = run(sun_case(behaviour, 1.0));
+        let moved: Vec<[f64; 3]> = mesh(&e, "r.mesh")
+            .vertices
+            .iter()
+            .map(|v| [v[0], v[1], -v[2]])
+            .collect();
+        let base: Vec<[f64; 3]> = base.iter().map(|v| [v[0], v[1], -v[2]]).collect();
+        // The free vertex nearest the attractor moves toward it (photophilic) or away (photophobic).
+        let near = (0..base.len())
+            .filter(|&i| base[i][2] < -1e-9)
+            .min_by(|&a, &b| dist(&base[a]).total_cmp(&dist(&base[b])))
+            .unwrap();
+        assert_eq!(
+            dist(&moved[near]) < dist(&base[near]),
+            closer,
+            "{behaviour}: {} -> {}",
+            dist(&base[near]),
+            dist(&moved[near])
+        );
+        assert_ne!(moved, base);
+    }
+}
+
+#[test]
+fn an_unsupported_part_is_a_mechanism_error() {
+    let doc = json!({ "heliform": 1, "nodes": {
+        "f": { "type": "Footprint", "params": { "rectangle": { "span": 10, "length": 10 } } },
+        "t": { "type": "Topology", "params": { "edge_length_m": 5 } },
+        "s": { "type": "Supports", "params": { "rules": [{ "select": { "indices": [0] }, "fix": "pinned" }] } },
+        "r": { "type": "Relax", "params": { "max_iterations": 50 } },
+        "fe": { "type": "FEAnalysis" } },
+        "links": [["f.footprint", "t.footprint"], ["t.mesh", "s.mesh"], ["t.mesh", "r.mesh"], ["s.supports", "r.supports"], ["t.mesh", "fe.mesh"], ["s.supports", "fe.supports"]] });
+    let e = run(doc);
+    // One pinned vertex: the net can still hang from it (it is connected), but not converge to a
+    // finite shape quickly; the FE model has free rigid-body rotations.
+    let fe = e.node("fe").unwrap();
+    assert_eq!(fe.status, Status::Failed);
+    assert!(
+        fe.error.as_deref().unwrap().contains("rotation"),
+        "{:?}",
+        fe.error
+    );
+    let r = e.node("r").unwrap();
+    assert_eq!(r.status, Status::Failed);
+    assert!(
+        r.error
+            .as_deref()
+            .unwrap()
+            .contains("not converged within 50 iterations"),
+        "{:?}",
+        r.error
+    );
+}
+
+/// A simply supported square plate (side 10 m, t = 0.1 m, E = 30 GPa, nu = 0.3) under 1 kN/m2.
+fn plate(fix: &str) -> Json {
+    json!({ "heliform": 1, "nodes": {
+        "f": { "type": "Footprint", "params": { "rectangle": { "span": 10, "length": 10 } } },
+        "t": { "type": "Topology", "params": { "divisions": { "span": 20, "length": 20 } } },
+        "s": { "type": "Supports", "params": { "rules": [
+            { "select": "boundary", "fix": if fix == "simple" { json!(["uz"]) } else { json!("fixed") } },
+            { "select": "corners", "fix": ["ux", "uy"] } ] } },
+        "fe": { "type": "FEAnalysis", "params": { "material": "custom", "youngs_modulus_pa": 30e9, "poisson_ratio": 0.3,
+            "thickness_m": 0.1, "self_weight": false, "area_load_kn_m2": 1.0 } } },
+        "links": [["f.footprint", "t.footprint"], ["t.mesh", "s.mesh"], ["t.mesh", "fe.mesh"], ["s.supports", "fe.supports"]] })
+}
+
+#[test]
+fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
+    // Timoshenko and Woinowsky-Krieger, Theory of Plates and Shells, tables 8 and 35:
+    // w_max = 0.00406235 q a^4 / D (simply supported), 0.0012653 q a^4 / D (clamped).
+    let d = 30e9 * 0.1f64.powi(3) / (12.0 * (1.0 - 0.09));
+    let qa4_d = 1000.0 * 10.0f64.powi(4) / d;
+    for (fix, coefficient) in [("simple", 0.00406235), ("clamped", 0.0012653)] {
+        let e = run(plate(fix));
+        let w = number(&e, "fe.max_displacement_m");
+        assert!(
+            (w / (coefficient * qa4_d) - 1.0).abs() < 0.02,
+            "{fix}: {w} vs {}",
+            coefficient * qa4_d
+        );
+        let applied = e
+            .output("fe.applied_load_n")
+            .unwrap()
+            .as_numbers()
+            .unwrap()
+            .to_vec();
+        let reactions = e
+            .output("fe.reaction_sum_n")
+            .unwrap()
+            .as_numbers()
+            .unwrap()
+            .to_vec();
+        // 1 kN/m2 on 100 m2.
+        assert!((applied[2] + 100_000.0).abs() < 1e-6);
+        for k in 0..3 {
+            assert!(
+                (applied[k] + reactions[k]).abs() <= 1e-9 * 100_000.0,
+                "{fix}: component {k}"
+            );
+        }
+        let shell = mesh(&e, "fe.mesh");
+        assert_eq!(shell.vertex_fields["displacement_m"].components, 3);
+        assert_eq!(
+            shell.face_fields["von_mises_max_pa"].values.len(),
+            shell.face_count()
+        );
+    }
+}
+
+#[test]
+fn the_heimberg_examples_run_and_the_photophilic_form_differs() {
+    let registry = heliform_nodes::registry();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let graph = Graph::load(&dir.join("heimberg_fe.json"), &registry).unwrap();
+    let mut session = Session::new(Arc::new(registry), FilePolicy::new(&dir));
+    session.files.out_dir =
+        std::env::temp_dir().join(format!("heliform-fe-{}", std::process::id()));
+    let e = Evaluator::new().evaluate(&graph, &Request::All, &session);
+    assert!(
+        e.succeeded(),
+        "{:?}",
+        e.nodes()
+            .filter(|n| n.error.is_some())
+            .map(|n| (n.id.to_string(), n.error.clone()))
+            .collect::<Vec<_>>()
+    );
+    assert_ne!(
+        e.output("form.mesh").unwrap().content_hash(),
+        e.output("form_base.mesh").unwrap().content_hash()
+    );
+    // Self-weight of 100 mm of 2400 kg/m3 concrete over the shell's area balances the reactions.
+    let shell = mesh(&e, "fe_base.mesh");
+    let area: f64 = shell
+        .triangles()
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| shell.vertices[i as usize]);
+            let (u, v) = (
+                [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+                [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+            );
+            0.5 * ((u[1] * v[2] - u[2] * v[1]).powi(2)
+                + (u[2] * v[0] - u[0] * v[2]).powi(2)
+                + (u[0] * v[1] - u[1] * v[0]).powi(2))
+            .sqrt()
+        })
+        .sum();
+    let weight = area * 0.1 * 2400.0 * 9.81;
+    let reactions = e
+        .output("fe_base.reaction_sum_n")
+        .unwrap()
+        .as_numbers()
+        .unwrap();
+    assert!(
+        (reactions[2] - weight).abs() < 1e-6 * weight,
+        "{} vs {weight}",
+        reactions[2]
+    );
+}
