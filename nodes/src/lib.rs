@@ -6,6 +6,7 @@
 
 mod adapt;
 pub mod data;
+pub mod environment;
 pub mod form;
 pub mod general;
 pub mod kernels;
@@ -21,5 +22,6 @@ pub fn registry() -> Registry {
     site::register(&mut r);
     form::register(&mut r);
     structure::register(&mut r);
+    environment::register(&mut r);
     r
 }

@@ -1,5 +1,7 @@
 //! Numerical kernels: plain functions on plain data, testable without the graph.
 
+pub mod enclosure;
+pub mod energy;
 pub mod epw;
 pub mod fe;
 pub mod footprint;

@@ -1,0 +1,296 @@
+use heliform_graph::{
+    EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
+};
+
+use crate::data::{WeatherData, MESH, WEATHER};
+use crate::kernels::enclosure::{enclosure, vertical_irradiance_isotropic};
+use crate::kernels::energy::programs::{office, school, sports_hall, UsageProgram};
+use crate::kernels::energy::{
+    simulate, u_value_from_layers, GlazedFacade, MassClass, OpaqueElement, SimOptions, SolarInput,
+    Zone, R_SE, R_SI_UPWARD,
+};
+use crate::kernels::mesh::Mesh;
+use crate::kernels::sun::{spa_batch, Atmosphere, Site, DEFAULT_DELTA_T_S};
+use crate::kernels::time::days_from_civil;
+
+/// Annual heating and cooling of the hall under the shell.
+pub struct Energy;
+
+const PROGRAMS: &[&str] = &["sports_hall", "school", "office"];
+const MASS: &[&str] = &["very_light", "light", "medium", "heavy", "very_heavy"];
+
+fn program(name: &str) -> UsageProgram {
+    match name {
+        "school" => school(),
+        "office" => office(),
+        _ => sports_hall(),
+    }
+}
+
+fn mass(name: &str) -> MassClass {
+    match name {
+        "very_light" => MassClass::VeryLight,
+        "light" => MassClass::Light,
+        "heavy" => MassClass::Heavy,
+        "very_heavy" => MassClass::VeryHeavy,
+        _ => MassClass::Medium,
+    }
+}
+
+fn roof_u(p: &Params) -> Result<f64, NodeError> {
+    let layers = [
+        (
+            p.number("concrete_thickness_m")?,
+            p.number("concrete_conductivity_w_mk")?,
+        ),
+        (
+            p.number("insulation_thickness_m")?,
+            p.number("insulation_conductivity_w_mk")?,
+        ),
+    ];
+    u_value_from_layers(&layers, R_SI_UPWARD, R_SE)
+        .map_err(|e| NodeError::param("insulation_thickness_m", e))
+}
+
+impl NodeType for Energy {
+    fn declare(&self) -> NodeDecl {
+        NodeDecl::new(
+            "Energy",
+            1,
+            "Environment",
+            "Annual heating and cooling energy of the hall under the shell, by the ISO 13790:2008 simple hourly \
+             method (5R1C: air, surface and mass nodes, Crank-Nicolson step, heating/cooling power from the 10 W/m2 \
+             test of Annex C), matched hour by hour against RC_BuildingSimulator. The zone comes from the shell: the \
+             floor is its plan, the volume the space under it, the roof its surface (U from the concrete and \
+             insulation layers by EN ISO 6946, R_si 0.10 upward, R_se 0.04: 0.66 W/m2K for 100 mm concrete at 2.0 \
+             W/mK on 50 mm EPS at 0.038), and the openings between its free edges and the ground are closed by \
+             curtain walls (`glazing_fraction` glazed, the rest opaque at `wall_u_w_m2k`). Solar gains through the \
+             glazing: isotropic-sky transposition (Liu and Jordan) of the weather's hourly direct normal, diffuse \
+             and global horizontal irradiation on each wall panel's orientation, sun positions by SPA at mid-hour, \
+             g-value and the ISO 13790 frame/dirt factor 0.9; the shell's own shading of the walls is not counted \
+             (an upper bound on gains). Solar absorbed by the opaque roof, the ground floor (adiabatic unless \
+             `floor_u_w_m2k` > 0, then with b = 0.5) and thermal bridges are not modelled. The program sets \
+             occupancy, lighting and equipment gains with hourly weekday/weekend schedules (see \
+             docs/environment.md for their sources). Measured against EnergyPlus on a glazed box hall: heating \
+             +66 %, cooling +29 % (single glazing's constant U and the surface-node solar split): use it to compare \
+             alternatives, not for absolute demand.",
+        )
+        .input("mesh", PortType::Data(MESH), "The shell (standing on the ground plane z = 0).")
+        .input("weather", PortType::Data(WEATHER), "Hourly dry bulb and irradiation.")
+        .param(ParamDecl::choice("program", PROGRAMS, "sports_hall").doc("Use of the space: internal gains and schedules."))
+        .param(ParamDecl::number("concrete_thickness_m", 0.1).range(0.0, 2.0).unit("m").doc("Roof concrete layer."))
+        .param(ParamDecl::number("concrete_conductivity_w_mk", 2.0).range(0.01, 10.0).unit("W/mK").doc("Concrete conductivity (EN ISO 10456: 2.0 plain, 2.3 reinforced with 1 % steel)."))
+        .param(ParamDecl::number("insulation_thickness_m", 0.05).range(0.0, 2.0).unit("m").doc("Roof insulation layer (Heimberg: 50 mm polystyrene)."))
+        .param(ParamDecl::number("insulation_conductivity_w_mk", 0.038).range(0.01, 1.0).unit("W/mK").doc("Insulation conductivity (EPS 0.035 to 0.040)."))
+        .param(ParamDecl::number("glazing_fraction", 1.0).range(0.0, 1.0).doc("Glazed share of the curtain walls."))
+        .param(ParamDecl::number("glazing_u_w_m2k", 5.8).range(0.1, 10.0).unit("W/m2K").doc("Glazing U (single glazing about 5.8, EN 673)."))
+        .param(ParamDecl::number("glazing_g", 0.85).range(0.0, 1.0).doc("Glazing total solar energy transmittance (single clear glazing about 0.85)."))
+        .param(ParamDecl::number("wall_u_w_m2k", 0.5).range(0.0, 10.0).unit("W/m2K").doc("U of the opaque part of the curtain walls."))
+        .param(ParamDecl::number("floor_u_w_m2k", 0.0).range(0.0, 10.0).unit("W/m2K").doc("Ground floor U (0: adiabatic floor)."))
+        .param(ParamDecl::number("infiltration_ach", 0.5).range(0.0, 50.0).unit("1/h").doc("Infiltration air changes."))
+        .param(ParamDecl::number("ventilation_ach", 0.0).range(0.0, 50.0).unit("1/h").doc("Mechanical ventilation air changes."))
+        .param(ParamDecl::number("heat_recovery", 0.0).range(0.0, 0.95).doc("Ventilation heat-recovery efficiency."))
+        .param(ParamDecl::choice("mass_class", MASS, "medium").doc("ISO 13790 Table 12 thermal mass class."))
+        .param(ParamDecl::number("heating_setpoint_c", 20.0).range(-50.0, 50.0).unit("C").doc("Heating set point."))
+        .param(ParamDecl::number("cooling_setpoint_c", 26.0).range(-50.0, 60.0).unit("C").doc("Cooling set point (above the heating one)."))
+        .param(ParamDecl::number("ground_reflectance", 0.2).range(0.0, 1.0).doc("Ground albedo for the walls' reflected irradiance."))
+        .output("heating_kwh", PortType::Number, "Annual heating energy.")
+        .output("cooling_kwh", PortType::Number, "Annual cooling energy.")
+        .output("total_kwh", PortType::Number, "Heating plus cooling.")
+        .output("total_kwh_m2", PortType::Number, "Per floor area.")
+        .output("monthly_heating_kwh", PortType::Numbers, "Heating by month (12).")
+        .output("monthly_cooling_kwh", PortType::Numbers, "Cooling by month (12).")
+        .output("hourly_heating_w", PortType::Numbers, "Heating power per hour (kept only when read).")
+        .output("hourly_cooling_w", PortType::Numbers, "Cooling power per hour (kept only when read).")
+        .output("hourly_air_temperature_c", PortType::Numbers, "Indoor air temperature per hour (kept only when read).")
+        .output("floor_area_m2", PortType::Number, "Floor under the shell.")
+        .output("volume_m3", PortType::Number, "Air volume under the shell.")
+        .output("glazing_area_m2", PortType::Number, "Curtain-wall glazing.")
+        .output("roof_u_w_m2k", PortType::Number, "Roof U-value from its layers.")
+    }
+
+    fn validate(&self, params: &Params) -> Result<(), (String, String)> {
+        roof_u(params)
+            .map(|_| ())
+            .map_err(|e| crate::adapt::param_error(e, "insulation_thickness_m"))?;
+        if params.number("cooling_setpoint_c").unwrap_or(0.0)
+            <= params.number("heating_setpoint_c").unwrap_or(0.0)
+        {
+            return Err((
+                "cooling_setpoint_c".into(),
+                "must be above `heating_setpoint_c`".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let p = ctx.params();
+        let mesh: &Mesh = ctx.data("mesh")?;
+        let w: &WeatherData = ctx.data("weather")?;
+        let r = &w.weather.records;
+        let weather_err = |e| NodeError::input("weather", e);
+        let temperature = r
+            .dry_bulb_c
+            .require("dry bulb temperature")
+            .map_err(weather_err)?;
+        let dni = r
+            .direct_normal_wh_m2
+            .require("direct normal irradiation")
+            .map_err(weather_err)?;
+        let dhi = r
+            .diffuse_horizontal_wh_m2
+            .require("diffuse horizontal irradiation")
+            .map_err(weather_err)?;
+        let ghi = r
+            .global_horizontal_wh_m2
+            .require("global horizontal irradiation")
+            .map_err(weather_err)?;
+        if w.weather.records_per_hour != 1 {
+            return Err(NodeError::input(
+                "weather",
+                "the 5R1C model steps hourly: give an hourly weather file",
+            ));
+        }
+        let n = temperature.len();
+
+        let ground_z = mesh
+            .bounds()
+            .map(|(lo, _)| lo[2])
+            .ok_or_else(|| NodeError::input("mesh", "is empty"))?;
+        let space = enclosure(mesh, ground_z);
+        if space.floor_area_m2 <= 0.0 || space.volume_m3 <= 0.0 {
+            return Err(NodeError::input(
+                "mesh",
+                "encloses no volume: link the standing (inverted) shell, above its supports",
+            ));
+        }
+        let glazing_fraction = p.number("glazing_fraction")?;
+        let mut other_opaque = vec![OpaqueElement {
+            area_m2: space.wall_area_m2() * (1.0 - glazing_fraction),
+            u_w_m2k: p.number("wall_u_w_m2k")?,
+            b_factor: 1.0,
+        }];
+        if p.number("floor_u_w_m2k")? > 0.0 {
+            other_opaque.push(OpaqueElement {
+                area_m2: space.floor_area_m2,
+                u_w_m2k: p.number("floor_u_w_m2k")?,
+                b_factor: 0.5,
+            });
+        }
+        let zone = Zone {
+            floor_area_m2: space.floor_area_m2,
+            volume_m3: space.volume_m3,
+            roof_area_m2: space.roof_area_m2,
+            roof_u_w_m2k: roof_u(p)?,
+            glazing_area_m2: space.wall_area_m2() * glazing_fraction,
+            glazing_u_w_m2k: p.number("glazing_u_w_m2k")?,
+            glazing_g_value: p.number("glazing_g")?,
+            other_opaque,
+            infiltration_ach: p.number("infiltration_ach")?,
+            ventilation_ach: p.number("ventilation_ach")?,
+            heat_recovery_efficiency: p.number("heat_recovery")?,
+            mass_class: mass(p.text("mass_class")?),
+            total_internal_area_m2: None,
+            heating_setpoint_c: p.number("heating_setpoint_c")?,
+            cooling_setpoint_c: p.number("cooling_setpoint_c")?,
+            max_heating_w: f64::INFINITY,
+            max_cooling_w: f64::INFINITY,
+        };
+
+        // Sun at each hour's middle, at the weather file's location.
+        let l = &w.weather.location;
+        let site = Site {
+            latitude_deg: l.latitude_deg,
+            longitude_deg: l.longitude_deg,
+            elevation_m: l.elevation_m,
+        };
+        let instants = w
+            .weather
+            .hour_mid_instants(w.timestamps, None)
+            .map_err(weather_err)?;
+        let sun = spa_batch(&instants, &site, &Atmosphere::default(), DEFAULT_DELTA_T_S)
+            .map_err(|e| NodeError::failed(e))?;
+        let rho = p.number("ground_reflectance")?;
+        let irradiance: Vec<Vec<f64>> = space
+            .walls
+            .iter()
+            .map(|wall| {
+                (0..n)
+                    .map(|h| {
+                        vertical_irradiance_isotropic(
+                            wall.normal,
+                            sun[h].direction_enu(),
+                            dni[h],
+                            dhi[h],
+                            ghi[h],
+                            rho,
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        let facades: Vec<GlazedFacade> = space
+            .walls
+            .iter()
+            .zip(&irradiance)
+            .map(|(wall, i)| GlazedFacade {
+                irradiance_w_m2: i,
+                glazing_area_m2: wall.area_m2 * glazing_fraction,
+            })
+            .collect();
+
+        let first_weekday = {
+            // 1970-01-01 was a Thursday (index 3 with Monday = 0).
+            let days = days_from_civil(r.year[0] as i64, r.month[0] as u32, r.day[0] as u32)
+                - days_from_civil(1970, 1, 1);
+            (days + 3).rem_euclid(7) as usize
+        };
+        let gains = program(p.text("program")?)
+            .hourly_internal_gains_w(space.floor_area_m2, n, first_weekday)
+            .map_err(|e| NodeError::param("program", e))?;
+        ctx.check_cancelled()?;
+        let result = simulate(
+            &zone,
+            temperature,
+            SolarInput::Irradiance(&facades),
+            &gains,
+            &SimOptions::default(),
+        )
+        .map_err(|e| NodeError::failed(e))?;
+
+        let mut out = Outputs::new()
+            .with("heating_kwh", Value::number(result.heating_kwh))
+            .with("cooling_kwh", Value::number(result.cooling_kwh))
+            .with("total_kwh", Value::number(result.total_kwh))
+            .with(
+                "total_kwh_m2",
+                Value::number(result.total_kwh / space.floor_area_m2),
+            )
+            .with(
+                "monthly_heating_kwh",
+                Value::numbers(result.monthly_heating_kwh.to_vec()),
+            )
+            .with(
+                "monthly_cooling_kwh",
+                Value::numbers(result.monthly_cooling_kwh.to_vec()),
+            )
+            .with("floor_area_m2", Value::number(space.floor_area_m2))
+            .with("volume_m3", Value::number(space.volume_m3))
+            .with("glazing_area_m2", Value::number(zone.glazing_area_m2))
+            .with("roof_u_w_m2k", Value::number(zone.roof_u_w_m2k));
+        if ctx.wants("hourly_heating_w") {
+            out.set("hourly_heating_w", Value::numbers(result.heating_w.clone()));
+        }
+        if ctx.wants("hourly_cooling_w") {
+            out.set("hourly_cooling_w", Value::numbers(result.cooling_w.clone()));
+        }
+        if ctx.wants("hourly_air_temperature_c") {
+            out.set(
+                "hourly_air_temperature_c",
+                Value::numbers(result.air_temperature_c.clone()),
+            );
+        }
+        Ok(out)
+    }
+}

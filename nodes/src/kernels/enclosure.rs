@@ -1,0 +1,171 @@
+//! The space a shell encloses: floor, volume, roof, and the openings between the shell's free
+//! edges and the ground that a hall closes with curtain walls.
+//!
+//! The ground is the plane `z = ground_z_m` (the support plane). The floor is the shell's plan
+//! projection; the volume is the integral of the height over it; each free (boundary) edge of the
+//! shell with its endpoints at heights h1, h2 above the ground bounds a vertical trapezoid of
+//! area L (h1 + h2) / 2, L the edge's plan length, facing outward.
+
+use crate::kernels::mesh::Mesh;
+
+/// One vertical wall panel under a free edge of the shell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wall {
+    pub area_m2: f64,
+    /// Outward horizontal unit normal (x east, y north).
+    pub normal: [f64; 2],
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Enclosure {
+    pub floor_area_m2: f64,
+    pub volume_m3: f64,
+    /// Area of the shell surface (its triangles).
+    pub roof_area_m2: f64,
+    pub walls: Vec<Wall>,
+}
+
+impl Enclosure {
+    pub fn wall_area_m2(&self) -> f64 {
+        self.walls.iter().map(|w| w.area_m2).sum()
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// The enclosure of `mesh` above the ground plane `z = ground_z_m`. Faces are taken as seen from
+/// above (counter-clockwise), as Topology makes them.
+pub fn enclosure(mesh: &Mesh, ground_z_m: f64) -> Enclosure {
+    let mut floor = 0.0;
+    let mut volume = 0.0;
+    let mut roof = 0.0;
+    for [a, b, c] in mesh.triangles() {
+        let [pa, pb, pc] = [a, b, c].map(|i| mesh.vertices[i as usize]);
+        let (u, v) = (sub(pb, pa), sub(pc, pa));
+        let cross = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        roof += 0.5 * (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
+        // Signed plan area: positive for counter-clockwise faces seen from above.
+        let plan = 0.5 * cross[2];
+        floor += plan;
+        let mean_height = (pa[2] + pb[2] + pc[2]) / 3.0 - ground_z_m;
+        volume += plan * mean_height;
+    }
+    let walls = mesh
+        .boundary_edges_directed()
+        .iter()
+        .filter_map(|&[a, b]| {
+            let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
+            let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
+            let length = (dx * dx + dy * dy).sqrt();
+            let height = ((pa[2] - ground_z_m).max(0.0) + (pb[2] - ground_z_m).max(0.0)) / 2.0;
+            // Counter-clockwise boundary: the outside is on the right, (dy, -dx).
+            (length > 0.0 && height > 0.0).then(|| Wall {
+                area_m2: length * height,
+                normal: [dy / length, -dx / length],
+            })
+        })
+        .collect();
+    Enclosure {
+        floor_area_m2: floor.abs(),
+        volume_m3: volume.abs(),
+        roof_area_m2: roof,
+        walls,
+    }
+}
+
+/// Irradiance on a vertical surface with outward normal `n` (horizontal), Wh/m2 over an hour,
+/// by the isotropic-sky transposition (Liu and Jordan 1963): beam `DNI max(0, n . s)`, half the
+/// diffuse sky (`DHI (1 + cos 90) / 2`) and half the ground-reflected `rho GHI (1 - cos 90) / 2`.
+pub fn vertical_irradiance_isotropic(
+    n: [f64; 2],
+    sun: [f64; 3],
+    dni: f64,
+    dhi: f64,
+    ghi: f64,
+    ground_reflectance: f64,
+) -> f64 {
+    let cos_incidence = n[0] * sun[0] + n[1] * sun[1];
+    let beam = if sun[2] > 0.0 {
+        dni * cos_incidence.max(0.0)
+    } else {
+        0.0
+    };
+    beam + dhi / 2.0 + ground_reflectance * ghi / 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_box_shaped_shell_encloses_a_box() {
+        // A flat roof 10 x 20 m at height 4 m: floor 200 m2, volume 800 m3, walls 2 (10 + 20) 4 = 240 m2.
+        let mesh = Mesh::new(
+            vec![
+                [0.0, 0.0, 4.0],
+                [10.0, 0.0, 4.0],
+                [10.0, 20.0, 4.0],
+                [0.0, 20.0, 4.0],
+            ],
+            &[vec![0, 1, 2, 3]],
+        )
+        .unwrap();
+        let e = enclosure(&mesh, 0.0);
+        assert!((e.floor_area_m2 - 200.0).abs() < 1e-12);
+        assert!((e.volume_m3 - 800.0).abs() < 1e-12);
+        assert!((e.roof_area_m2 - 200.0).abs() < 1e-12);
+        assert!((e.wall_area_m2() - 240.0).abs() < 1e-12);
+        // The south wall (y = 0) faces south.
+        let south = e.walls.iter().find(|w| w.normal[1] < -0.5).unwrap();
+        assert!((south.area_m2 - 40.0).abs() < 1e-12 && south.normal[0].abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_gable_roof_volume_is_its_prism() {
+        // A ridge at 6 m over a 10 m span, eaves at 2 m, 8 m long: cross-section (2 + 6) / 2 x 10 = 40 m2.
+        let v = vec![
+            [0.0, 0.0, 2.0],
+            [5.0, 0.0, 6.0],
+            [10.0, 0.0, 2.0],
+            [0.0, 8.0, 2.0],
+            [5.0, 8.0, 6.0],
+            [10.0, 8.0, 2.0],
+        ];
+        let mesh = Mesh::new(v, &[vec![0, 1, 4, 3], vec![1, 2, 5, 4]]).unwrap();
+        let e = enclosure(&mesh, 0.0);
+        assert!((e.volume_m3 - 320.0).abs() < 1e-9, "{}", e.volume_m3);
+        // Gable walls: 2 x 40 m2; side walls: 2 x 8 x 2 m2.
+        assert!((e.wall_area_m2() - (80.0 + 32.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn vertical_irradiance_by_hand() {
+        // Sun due south at 30 degrees altitude on a south wall: cos(30) of the beam.
+        let s = 30f64.to_radians();
+        let i = vertical_irradiance_isotropic(
+            [0.0, -1.0],
+            [0.0, -s.cos(), s.sin()],
+            800.0,
+            100.0,
+            500.0,
+            0.2,
+        );
+        assert!((i - (800.0 * s.cos() + 50.0 + 50.0)).abs() < 1e-9);
+        // The north wall gets no beam.
+        let i = vertical_irradiance_isotropic(
+            [0.0, 1.0],
+            [0.0, -s.cos(), s.sin()],
+            800.0,
+            100.0,
+            500.0,
+            0.2,
+        );
+        assert!((i - 100.0).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,814 @@
+//! Tests of the ISO 13790 5R1C kernel. Expected values come from analytic solutions of the network,
+//! EN ISO 6946 hand calculations, or RC_BuildingSimulator output (benches/peers/energy_rc.py).
+
+use super::programs::{office, school, sports_hall};
+use super::*;
+
+fn simple_zone() -> Zone {
+    Zone {
+        floor_area_m2: 100.0,
+        volume_m3: 300.0,
+        roof_area_m2: 100.0,
+        roof_u_w_m2k: 0.5,
+        glazing_area_m2: 20.0,
+        glazing_u_w_m2k: 2.0,
+        glazing_g_value: 0.6,
+        other_opaque: vec![],
+        infiltration_ach: 0.5,
+        ventilation_ach: 0.0,
+        heat_recovery_efficiency: 0.0,
+        mass_class: MassClass::Medium,
+        total_internal_area_m2: None,
+        heating_setpoint_c: 20.0,
+        cooling_setpoint_c: 26.0,
+        max_heating_w: f64::INFINITY,
+        max_cooling_w: f64::INFINITY,
+    }
+}
+
+fn no_warmup(tm0: f64) -> SimOptions {
+    SimOptions {
+        initial_mass_temperature_c: Some(tm0),
+        warmup_days: 0,
+        start_hour_of_year: 0,
+    }
+}
+
+#[test]
+fn roof_u_value_en_iso_6946() {
+    // EN ISO 6946 by hand: R = R_si + d1/l1 + d2/l2 + R_se = 0.10 + 0.1/2.0 + 0.05/0.035 + 0.04 = 1.6185714 m2K/W.
+    let u = u_value_from_layers(&[(0.10, 2.0), (0.05, 0.035)], R_SI_UPWARD, R_SE).unwrap();
+    assert!((u - 1.0 / 1.618_571_428_571_428_6).abs() < 1e-12, "{u}");
+    assert!((u - 0.6178).abs() < 1e-4);
+    // lambda_EPS = 0.040: R = 0.10 + 0.05 + 1.25 + 0.04 = 1.44 -> U = 0.69444.
+    let u40 = u_value_from_layers(&[(0.10, 2.0), (0.05, 0.040)], R_SI_UPWARD, R_SE).unwrap();
+    assert!((u40 - 1.0 / 1.44).abs() < 1e-12);
+    let e = u_value_from_layers(&[(0.1, 0.0)], R_SI_UPWARD, R_SE).unwrap_err();
+    assert!(e.to_string().contains("layer 0"), "{e}");
+}
+
+#[test]
+fn network_matches_iso_13790_hand_values() {
+    // Hand calculation for simple_zone():
+    // H_ve = 1200 * 300 * 0.5 / 3600 = 50 W/K; H_tr,w = 40; H_tr,op = 50; A_t = 450; A_m = 250;
+    // H_tr,is = 3.45 * 450 = 1552.5; H_tr,ms = 9.1 * 250 = 2275; H_tr,em = 1/(1/50 - 1/2275) = 51.1235955...
+    let n = network(&simple_zone()).unwrap();
+    assert!((n.h_ve - 50.0).abs() < 1e-12);
+    assert!((n.h_tr_w - 40.0).abs() < 1e-12);
+    assert!((n.h_tr_is - 1552.5).abs() < 1e-9);
+    assert!((n.h_tr_ms - 2275.0).abs() < 1e-9);
+    assert!(
+        (n.h_tr_em - 51.123_595_505_617_98).abs() < 1e-9,
+        "{}",
+        n.h_tr_em
+    );
+    assert!((n.c_m - 16.5e6).abs() < 1e-3);
+    // H_tr,em and H_tr,ms in series give back H_tr,op (eq. 63).
+    assert!((1.0 / (1.0 / n.h_tr_em + 1.0 / n.h_tr_ms) - 50.0).abs() < 1e-9);
+}
+
+#[test]
+fn steady_state_heating_equals_network_conductance() {
+    // Constant T_out = 0 °C, no gains, heating set point 20 °C on the air node, unlimited power.
+    // At steady state the mass branch carries H_tr,ms in series with H_tr,em = H_tr,op, so the loss from the air node is
+    // (H_ve + 1/(1/H_tr,is + 1/(H_tr,w + H_tr,op))) * 20 = (50 + 1/(1/1552.5 + 1/90)) * 20 W (hand value below).
+    let h_ss = 50.0 + 1.0 / (1.0 / 1552.5 + 1.0 / 90.0);
+    let z = simple_zone();
+    let n_h = 24 * 60; // 60 days >> tau (~ 47 h)
+    let te = vec![0.0; n_h];
+    let ig = vec![0.0; n_h];
+    let r = simulate(&z, &te, SolarInput::None, &ig, &no_warmup(0.0)).unwrap();
+    let last = r.heating_w[n_h - 1];
+    assert!(
+        (last - h_ss * 20.0).abs() < 1e-6 * h_ss * 20.0,
+        "{last} vs {}",
+        h_ss * 20.0
+    );
+    assert!((r.air_temperature_c[n_h - 1] - 20.0).abs() < 1e-9);
+    assert_eq!(r.cooling_kwh, 0.0);
+    assert!((r.network.steady_state_air_node_conductance_w_k() - h_ss).abs() < 1e-9);
+    // The monthly/ISO H_total = H_tr + H_ve = 140 W/K is larger: the 5R1C adds 1/H_tr,is in series (module docs).
+    assert!((r.network.h_total_w_k() - 140.0).abs() < 1e-12);
+    assert!(h_ss < 140.0);
+
+    // Same with limited power 1000 W: free steady state theta_air = T_out + P / H_ss.
+    let mut z2 = simple_zone();
+    z2.max_heating_w = 1000.0;
+    let r2 = simulate(&z2, &te, SolarInput::None, &ig, &no_warmup(0.0)).unwrap();
+    assert!((r2.heating_w[n_h - 1] - 1000.0).abs() < 1e-9);
+    assert!((r2.air_temperature_c[n_h - 1] - 1000.0 / h_ss).abs() < 1e-6);
+}
+
+#[test]
+fn steady_state_cooling() {
+    // T_out = 35, cooling set point 26: cooling = H_ss * 9 W (same network conductance as heating).
+    let h_ss = 50.0 + 1.0 / (1.0 / 1552.5 + 1.0 / 90.0);
+    let z = simple_zone();
+    let n_h = 24 * 60;
+    let r = simulate(
+        &z,
+        &vec![35.0; n_h],
+        SolarInput::None,
+        &vec![0.0; n_h],
+        &no_warmup(35.0),
+    )
+    .unwrap();
+    assert!((r.cooling_w[n_h - 1] - 9.0 * h_ss).abs() < 1e-6 * 9.0 * h_ss);
+    assert_eq!(r.heating_kwh, 0.0);
+}
+
+#[test]
+fn step_response_matches_exponential() {
+    // Free floating (no plant), no gains, mass in equilibrium at 20 °C, outdoor steps to 0 °C at t = 0.
+    // Continuous 5R1C: C_m dtheta_m/dt = -(H_tr,em + H_tr,3) theta_m -> tau = C_m / (H_tr,em + H_tr,3).
+    // Crank-Nicolson gives theta_m,n = 20 r^n with r = (1 - x/2)/(1 + x/2), x = 1 h / tau; |r - e^-x| <= x^3/12 per
+    // step, so |r^n - e^{-nx}| <= n x^3 / 12. The reported mass temperature is the mean of the two ends of the hour,
+    // compared with the exponential at mid-hour: the extra averaging error of a convex exponential is <= x^2/8.
+    let mut z = simple_zone();
+    z.max_heating_w = 0.0;
+    z.max_cooling_w = 0.0;
+    let n_h = 200;
+    let r = simulate(
+        &z,
+        &vec![0.0; n_h],
+        SolarInput::None,
+        &vec![0.0; n_h],
+        &no_warmup(20.0),
+    )
+    .unwrap();
+    let n = r.network;
+    let tau = n.c_m / 3600.0 / (n.h_tr_em + n.h_tr_3);
+    assert!((tau - n.mass_node_time_constant_h()).abs() < 1e-12);
+    let x = 1.0 / tau;
+    let cn = (1.0 - x / 2.0) / (1.0 + x / 2.0);
+    let mut worst = 0.0_f64;
+    for k in 1..=n_h {
+        let sim = r.mass_temperature_c[k - 1];
+        // exact discrete value
+        let disc = 20.0 * 0.5 * (cn.powi(k as i32) + cn.powi(k as i32 - 1));
+        assert!((sim - disc).abs() < 1e-10, "hour {k}: {sim} vs {disc}");
+        let cont = 20.0 * (-(k as f64 - 0.5) * x).exp();
+        let tol = 20.0 * (k as f64 * x.powi(3) / 12.0 + x * x / 8.0);
+        worst = worst.max((sim - cont).abs() / tol);
+        assert!(
+            (sim - cont).abs() <= tol,
+            "hour {k}: {sim} vs exp {cont} (tol {tol})"
+        );
+    }
+    assert!(worst > 0.0);
+    // ISO 13790 12.2.1.3 tau = C_m/(H_tr + H_ve) = 16.5e6/3600/140 = 32.74 h (hand value); the network's own mass-node
+    // constant differs because the mass also couples through H_tr,3 and H_tr,em (see module docs).
+    assert!((n.iso_time_constant_h() - 16.5e6 / 3600.0 / 140.0).abs() < 1e-9);
+}
+
+// RC_BuildingSimulator reference --------------------------------------------------------------------------------
+// Numbers below are copied from the output of `python benches/peers/energy_rc.py` (rcbsim 0.3b0, the PyPI fork of
+// RC_BuildingSimulator, ETH Zurich), same zone and inputs as `rc_zone()` / `rc_inputs()`.
+
+fn rc_zone() -> Zone {
+    Zone {
+        floor_area_m2: 200.0,
+        volume_m3: 600.0,
+        roof_area_m2: 200.0,
+        roof_u_w_m2k: 0.664,
+        glazing_area_m2: 80.0,
+        glazing_u_w_m2k: 5.8,
+        glazing_g_value: 0.85,
+        other_opaque: vec![],
+        infiltration_ach: 0.5,
+        ventilation_ach: 1.0,
+        heat_recovery_efficiency: 0.6,
+        mass_class: MassClass::Medium,
+        total_internal_area_m2: None,
+        heating_setpoint_c: 20.0,
+        cooling_setpoint_c: 26.0,
+        max_heating_w: 55.0 * 200.0,
+        max_cooling_w: 20.0 * 200.0,
+    }
+}
+
+fn rc_inputs() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    use std::f64::consts::PI;
+    let n = 72;
+    let te = (0..n)
+        .map(|h| {
+            let base = if h < 36 { 2.0 } else { 28.0 };
+            base + 6.0 * (2.0 * PI * (h as f64 - 9.0) / 24.0).sin()
+        })
+        .collect();
+    let sol = (0..n)
+        .map(|h| {
+            let d = h % 24;
+            if (6..18).contains(&d) {
+                8000.0 * (PI * (d as f64 - 6.0) / 12.0).sin()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let ig = (0..n)
+        .map(|h| {
+            if (8..18).contains(&(h % 24)) {
+                2000.0
+            } else {
+                200.0
+            }
+        })
+        .collect();
+    (te, sol, ig)
+}
+
+#[test]
+fn rc_buildingsimulator_reference() {
+    let (te, sol, ig) = rc_inputs();
+    let r = simulate(
+        &rc_zone(),
+        &te,
+        SolarInput::GainsW(&sol),
+        &ig,
+        &no_warmup(20.0),
+    )
+    .unwrap();
+    for h in 0..72 {
+        let tol = |v: f64| 1e-6 * v.abs().max(1.0);
+        assert!(
+            (r.heating_w[h] - RC_HEATING_W[h]).abs() <= tol(RC_HEATING_W[h]),
+            "h{h}: {} vs {}",
+            r.heating_w[h],
+            RC_HEATING_W[h]
+        );
+        assert!(
+            (r.cooling_w[h] - RC_COOLING_W[h]).abs() <= tol(RC_COOLING_W[h]),
+            "h{h}: {} vs {}",
+            r.cooling_w[h],
+            RC_COOLING_W[h]
+        );
+        assert!(
+            (r.air_temperature_c[h] - RC_T_AIR_C[h]).abs() <= 1e-9 * 30.0,
+            "h{h}"
+        );
+    }
+    // H_tr,em as printed by the script (ISO eq. 63 in Python).
+    assert!((r.network.h_tr_em - 136.792_538_259_530_94).abs() < 1e-9);
+}
+
+#[test]
+fn solar_input_irradiance_equals_gains() {
+    // Irradiance I on A m2 of glazing gives A * 0.9 * g * I W (ISO 13790 11.4.2, F_w = 0.9).
+    let z = rc_zone();
+    let (te, _, ig) = rc_inputs();
+    let irr: Vec<f64> = (0..72)
+        .map(|h| {
+            if (8..16).contains(&(h % 24)) {
+                300.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let half = [
+        GlazedFacade {
+            irradiance_w_m2: &irr,
+            glazing_area_m2: 30.0,
+        },
+        GlazedFacade {
+            irradiance_w_m2: &irr,
+            glazing_area_m2: 50.0,
+        },
+    ];
+    let gains: Vec<f64> = irr.iter().map(|i| 80.0 * 0.9 * 0.85 * i).collect();
+    let a = simulate(
+        &z,
+        &te,
+        SolarInput::Irradiance(&half),
+        &ig,
+        &no_warmup(20.0),
+    )
+    .unwrap();
+    let b = simulate(&z, &te, SolarInput::GainsW(&gains), &ig, &no_warmup(20.0)).unwrap();
+    for h in 0..72 {
+        assert!((a.heating_w[h] - b.heating_w[h]).abs() < 1e-7);
+        assert!((a.cooling_w[h] - b.cooling_w[h]).abs() < 1e-7);
+    }
+}
+
+#[test]
+fn monthly_sums_and_calendar() {
+    // Non-leap calendar: hour 743 is 31 Jan 23:00, hour 744 is 1 Feb 00:00, hour 8759 is 31 Dec 23:00.
+    assert_eq!(month_of_hour(743), 0);
+    assert_eq!(month_of_hour(744), 1);
+    assert_eq!(month_of_hour(8759), 11);
+    assert_eq!(month_of_hour(8760), 0);
+    let z = simple_zone();
+    let te: Vec<f64> = (0..8760)
+        .map(|h| 10.0 - 12.0 * (2.0 * std::f64::consts::PI * h as f64 / 8760.0).cos())
+        .collect();
+    let ig = vec![500.0; 8760];
+    let r = simulate(&z, &te, SolarInput::None, &ig, &SimOptions::default()).unwrap();
+    let mh: f64 = r.monthly_heating_kwh.iter().sum();
+    let mc: f64 = r.monthly_cooling_kwh.iter().sum();
+    assert!((mh - r.heating_kwh).abs() < 1e-6 * r.heating_kwh.max(1.0));
+    assert!((mc - r.cooling_kwh).abs() < 1e-6 * r.cooling_kwh.max(1.0));
+    assert!((r.total_kwh - r.heating_kwh - r.cooling_kwh).abs() < 1e-9);
+    // January (-2 °C mean) must need heating, July (~22 °C) none.
+    assert!(r.monthly_heating_kwh[0] > 0.0);
+    assert_eq!(r.monthly_heating_kwh[6], 0.0);
+    assert!(r
+        .heating_w
+        .iter()
+        .chain(&r.cooling_w)
+        .chain(&r.air_temperature_c)
+        .all(|v| v.is_finite()));
+}
+
+#[test]
+fn deterministic_bits() {
+    let z = rc_zone();
+    let (te, sol, ig) = rc_inputs();
+    let a = simulate(
+        &z,
+        &te,
+        SolarInput::GainsW(&sol),
+        &ig,
+        &SimOptions::default(),
+    )
+    .unwrap();
+    let b = simulate(
+        &z,
+        &te,
+        SolarInput::GainsW(&sol),
+        &ig,
+        &SimOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn validation_names_parameter() {
+    let te = vec![0.0; 24];
+    let ig = vec![0.0; 24];
+    let run = |z: &Zone| {
+        simulate(z, &te, SolarInput::None, &ig, &SimOptions::default())
+            .unwrap_err()
+            .to_string()
+    };
+    let mut z = simple_zone();
+    z.floor_area_m2 = -1.0;
+    assert!(run(&z).contains("floor_area_m2"));
+    let mut z = simple_zone();
+    z.glazing_g_value = 1.5;
+    assert!(run(&z).contains("glazing_g_value"));
+    let mut z = simple_zone();
+    z.cooling_setpoint_c = 15.0;
+    assert!(run(&z).contains("cooling_setpoint_c"));
+    let mut z = simple_zone();
+    z.infiltration_ach = 0.0;
+    assert!(run(&z).contains("infiltration_ach"));
+    let mut z = simple_zone();
+    z.roof_u_w_m2k = 100.0;
+    assert!(run(&z).contains("H_tr,op"));
+    let mut z = simple_zone();
+    z.max_heating_w = f64::NAN;
+    assert!(run(&z).contains("max_heating_w"));
+    let z = simple_zone();
+    let e = simulate(&z, &te, SolarInput::None, &ig[..10], &SimOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("internal_gains_w"), "{e}");
+    let mut bad = te.clone();
+    bad[5] = f64::NAN;
+    let e = simulate(&z, &bad, SolarInput::None, &ig, &SimOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("outdoor_temperature_c[5]"), "{e}");
+    let e = simulate(&z, &[], SolarInput::None, &[], &SimOptions::default()).unwrap_err();
+    assert_eq!(e, EnergyError::Empty);
+    let irr = vec![0.0; 3];
+    let f = [GlazedFacade {
+        irradiance_w_m2: &irr,
+        glazing_area_m2: 1.0,
+    }];
+    let e = simulate(
+        &z,
+        &te,
+        SolarInput::Irradiance(&f),
+        &ig,
+        &SimOptions::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("facade 0"), "{e}");
+}
+
+#[test]
+fn programs_weekend_and_totals() {
+    // Sports hall weekday 10:00 = occupants 100/20 + lighting 9 + equipment 1 = 15 W/m2 (table in programs.rs);
+    // a Saturday 10:00 = 0.5 * 5 + 9 + 1 = 12.5 W/m2; office Sunday 10:00 = standby 0.1 * 7 = 0.7 W/m2.
+    let g = sports_hall()
+        .hourly_internal_gains_w(100.0, 24 * 7, 0)
+        .unwrap();
+    assert!((g[10] - 1500.0).abs() < 1e-9);
+    assert!((g[5 * 24 + 10] - 1250.0).abs() < 1e-9);
+    let o = office().hourly_internal_gains_w(1.0, 24 * 7, 0).unwrap();
+    assert!((o[6 * 24 + 10] - 0.7).abs() < 1e-12);
+    let s = school().hourly_internal_gains_w(1.0, 24, 0).unwrap();
+    assert_eq!(s[3], 4.0 * 0.05);
+    assert!(office().hourly_internal_gains_w(1.0, 24, 7).is_err());
+}
+const RC_HEATING_W: [f64; 72] = [
+    8579.536495823382,
+    10284.708516427308,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    10622.008029099825,
+    8792.867589902064,
+    7060.980618326289,
+    5547.9707969242745,
+    4359.794400956784,
+    3579.6764094496943,
+    3262.5629677835504,
+    3431.475094672384,
+    4076.0175322077894,
+    6245.752181803771,
+    7345.572510779231,
+    8472.317060484078,
+    9610.837845848875,
+    10732.315486358417,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    11000.0,
+    10538.302237445261,
+    8441.99985712558,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+];
+const RC_COOLING_W: [f64; 72] = [
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    885.3419698603368,
+    2692.298543148416,
+    3611.0989051423558,
+    2678.3091540719656,
+    2557.1818426796917,
+    2204.7967844995483,
+    1678.9631352860074,
+    1042.2545599377672,
+    359.21804945688365,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    953.2041341472578,
+    2800.3558654896565,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+    4000.0,
+];
+const RC_T_AIR_C: [f64; 72] = [
+    20.000000000000004,
+    20.000000000000007,
+    19.67643003445311,
+    19.12171483022509,
+    18.67457040171279,
+    18.354162256635043,
+    18.171843095539757,
+    18.357597581819842,
+    19.378765112476138,
+    20.000000000000007,
+    19.999999999999986,
+    20.0,
+    20.0,
+    20.0,
+    20.0,
+    19.999999999999996,
+    20.0,
+    20.0,
+    20.0,
+    19.999999999999986,
+    20.0,
+    20.000000000000018,
+    20.000000000000007,
+    19.59022239459883,
+    19.037228810248767,
+    18.491984254185738,
+    17.988034522929212,
+    17.556374471461567,
+    17.223316579933567,
+    17.00868001474585,
+    16.924423494591007,
+    17.201093532649885,
+    18.306550426472125,
+    19.19981139483953,
+    19.999999999999986,
+    20.0,
+    21.810658341337774,
+    23.588963266705612,
+    25.155598734711617,
+    26.0,
+    26.000000000000007,
+    26.0,
+    25.999999999999982,
+    26.000000000000007,
+    26.0,
+    26.000000000000004,
+    26.0,
+    26.000000000000004,
+    25.842605461115053,
+    25.518345294269444,
+    25.21927397019757,
+    24.97756019447894,
+    24.820604744231662,
+    24.769235764590103,
+    24.836347415689538,
+    25.253353474473013,
+    26.0,
+    26.000000000000004,
+    26.34315664458998,
+    27.294154138850594,
+    28.2490389902267,
+    29.129741429930974,
+    29.864194279974747,
+    30.391175178882527,
+    30.664414782434697,
+    30.6556906056477,
+    29.796276166169324,
+    29.315925733231772,
+    28.73899634360782,
+    28.077413390045116,
+    27.3508676297044,
+    26.585327790817047,
+];
+
+// EnergyPlus comparison ------------------------------------------------------------------------------------------
+
+/// Isotropic-sky transposition (Liu & Jordan) of EPW GHI/DNI/DHI onto vertical facades with outward normals
+/// (east, north) components; ground reflectance 0.2. EPW hour h (1..24) covers (h-1, h] UTC (PVGIS), the sun
+/// position is taken at mid-interval. Solar position: Spencer (1971) declination and equation of time.
+fn vertical_irradiance(
+    epw_rows: &[(usize, usize, f64, f64, f64)],
+    lat_deg: f64,
+    lon_deg: f64,
+    normal: (f64, f64),
+) -> Vec<f64> {
+    use std::f64::consts::PI;
+    let phi = lat_deg.to_radians();
+    epw_rows
+        .iter()
+        .map(|&(doy, hour, ghi, dni, dhi)| {
+            let g = 2.0 * PI * (doy as f64 - 1.0) / 365.0;
+            let decl = 0.006918 - 0.399912 * g.cos() + 0.070257 * g.sin()
+                - 0.006758 * (2.0 * g).cos()
+                + 0.000907 * (2.0 * g).sin()
+                - 0.002697 * (3.0 * g).cos()
+                + 0.00148 * (3.0 * g).sin();
+            let eot_min = 229.18
+                * (0.000075 + 0.001868 * g.cos()
+                    - 0.032077 * g.sin()
+                    - 0.014615 * (2.0 * g).cos()
+                    - 0.040849 * (2.0 * g).sin());
+            let utc = hour as f64 - 0.5;
+            let solar_time = utc + lon_deg / 15.0 + eot_min / 60.0;
+            let omega = (15.0 * (solar_time - 12.0)).to_radians();
+            let s_e = -decl.cos() * omega.sin();
+            let s_n = decl.sin() * phi.cos() - decl.cos() * omega.cos() * phi.sin();
+            let s_u = decl.sin() * phi.sin() + decl.cos() * omega.cos() * phi.cos();
+            let cos_inc = (s_e * normal.0 + s_n * normal.1).max(0.0);
+            let beam = if s_u > 0.0 { dni * cos_inc } else { 0.0 };
+            beam + 0.5 * dhi + 0.2 * 0.5 * ghi
+        })
+        .collect()
+}
+
+#[test]
+#[ignore = "needs /work/shared/weather/tmy_45.000_8.000_2005_2023.epw; run with --ignored --nocapture"]
+fn eplus_box_hall_comparison() {
+    let path = std::env::var("HELIFORM_EPW")
+        .unwrap_or_else(|_| "/work/shared/weather/tmy_45.000_8.000_2005_2023.epw".into());
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        eprintln!("weather file {path} not found; skipping");
+        return;
+    };
+    const CUM: [usize; 12] = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334];
+    let mut te = Vec::new();
+    let mut rows = Vec::new();
+    for line in text.lines().skip(8) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() < 16 {
+            continue;
+        }
+        let month: usize = f[1].parse().unwrap();
+        let day: usize = f[2].parse().unwrap();
+        let hour: usize = f[3].parse().unwrap();
+        te.push(f[6].parse::<f64>().unwrap());
+        let p = |i: usize| f[i].parse::<f64>().unwrap();
+        rows.push((CUM[month - 1] + day, hour, p(13), p(14), p(15)));
+    }
+    assert_eq!(te.len(), 8760);
+    let (lx, ly, h) = (72.0, 48.0, 10.0);
+    // Same window areas as the EnergyPlus model (10 mm inset).
+    let (a_s, a_e) = ((lx - 0.02) * (h - 0.02), (ly - 0.02) * (h - 0.02));
+    let i_s = vertical_irradiance(&rows, 45.0, 8.0, (0.0, -1.0));
+    let i_n = vertical_irradiance(&rows, 45.0, 8.0, (0.0, 1.0));
+    let i_e = vertical_irradiance(&rows, 45.0, 8.0, (1.0, 0.0));
+    let i_w = vertical_irradiance(&rows, 45.0, 8.0, (-1.0, 0.0));
+    for (n, i) in [("S", &i_s), ("N", &i_n), ("E", &i_e), ("W", &i_w)] {
+        println!(
+            "isotropic incident on {n}: {:.1} kWh/m2a",
+            i.iter().sum::<f64>() / 1000.0
+        );
+    }
+    let facades = [
+        GlazedFacade {
+            irradiance_w_m2: &i_s,
+            glazing_area_m2: a_s,
+        },
+        GlazedFacade {
+            irradiance_w_m2: &i_n,
+            glazing_area_m2: a_s,
+        },
+        GlazedFacade {
+            irradiance_w_m2: &i_e,
+            glazing_area_m2: a_e,
+        },
+        GlazedFacade {
+            irradiance_w_m2: &i_w,
+            glazing_area_m2: a_e,
+        },
+    ];
+    let a_f = lx * ly;
+    let u_roof = u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_UPWARD, R_SE).unwrap();
+    let glass = 2.0 * (a_s + a_e);
+    let ig = sports_hall().hourly_internal_gains_w(a_f, 8760, 0).unwrap();
+    let sol = solar_gains_from_irradiance(&facades, 0.85, F_W_NON_SCATTERING, 8760).unwrap();
+    println!(
+        "transmitted solar (F_w g = 0.765): {:.0} kWh/a",
+        sol.iter().sum::<f64>() / 1000.0
+    );
+    println!("| variant | heating kWh | cooling kWh |");
+    let a_real = Some(2.0 * a_f + 2.0 * (lx + ly) * h);
+    for (label, mass, a_t, with_sun) in [
+        ("medium, A_t = 4.5 A_f", MassClass::Medium, None, true),
+        (
+            "very heavy, A_t = 4.5 A_f",
+            MassClass::VeryHeavy,
+            None,
+            true,
+        ),
+        (
+            "medium, A_t = real 9312 m2",
+            MassClass::Medium,
+            a_real,
+            true,
+        ),
+        (
+            "medium, A_t = 4.5 A_f, no solar",
+            MassClass::Medium,
+            None,
+            false,
+        ),
+        (
+            "medium, A_t = real 9312 m2, no solar",
+            MassClass::Medium,
+            a_real,
+            false,
+        ),
+    ] {
+        let zone = Zone {
+            floor_area_m2: a_f,
+            volume_m3: a_f * h,
+            roof_area_m2: a_f,
+            roof_u_w_m2k: u_roof,
+            glazing_area_m2: glass,
+            glazing_u_w_m2k: 5.8,
+            glazing_g_value: 0.85,
+            // 10 mm opaque frame strip around each window (roof construction, U of a wall: R_si 0.13).
+            other_opaque: vec![OpaqueElement {
+                area_m2: 2.0 * (lx + ly) * h - glass,
+                u_w_m2k: u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_HORIZONTAL, R_SE)
+                    .unwrap(),
+                b_factor: 1.0,
+            }],
+            infiltration_ach: 0.5,
+            ventilation_ach: 0.0,
+            heat_recovery_efficiency: 0.0,
+            mass_class: mass,
+            total_internal_area_m2: a_t,
+            heating_setpoint_c: 20.0,
+            cooling_setpoint_c: 26.0,
+            max_heating_w: f64::INFINITY,
+            max_cooling_w: f64::INFINITY,
+        };
+        let solar = if with_sun {
+            SolarInput::Irradiance(&facades)
+        } else {
+            SolarInput::None
+        };
+        let r = simulate(&zone, &te, solar, &ig, &SimOptions::default()).unwrap();
+        println!("| {label} | {:.0} | {:.0} |", r.heating_kwh, r.cooling_kwh);
+        println!(
+            "  monthly heating {:?}\n  monthly cooling {:?}",
+            r.monthly_heating_kwh.map(|v| v.round()),
+            r.monthly_cooling_kwh.map(|v| v.round())
+        );
+        println!(
+            "  H_ss = {:.0} W/K, H_total = {:.0} W/K",
+            r.network.steady_state_air_node_conductance_w_k(),
+            r.network.h_total_w_k()
+        );
+    }
+}
