@@ -20,8 +20,9 @@ use clap::{Parser, Subcommand};
     about = "Form finding of thin concrete shells, with the sun as a force: a node-graph dataflow tool"
 )]
 struct Cli {
+    /// With no command, the editor opens.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -43,6 +44,8 @@ enum Command {
         #[arg(long)]
         markdown: bool,
     },
+    /// Open the desktop editor (builds with `--features gui`).
+    Edit { file: Option<PathBuf> },
     /// Rewrite graph files in the canonical format.
     Fmt {
         #[arg(required = true)]
@@ -114,7 +117,8 @@ fn main() -> ExitCode {
 
 fn dispatch(cli: Cli) -> Result<Outcome, UserError> {
     let registry = heliform_nodes::registry();
-    match cli.command {
+    match cli.command.unwrap_or(Command::Edit { file: None }) {
+        Command::Edit { file } => edit(file),
         Command::Run(args) => run::run(args, registry),
         Command::Get(args) => run::get(args, registry),
         Command::Check { file } => {
@@ -135,6 +139,20 @@ fn dispatch(cli: Cli) -> Result<Outcome, UserError> {
         } => reference::print(&registry, node_type.as_deref(), json, markdown),
         Command::Fmt { files, check } => fmt(&files, check),
     }
+}
+
+#[cfg(feature = "gui")]
+fn edit(file: Option<PathBuf>) -> Result<Outcome, UserError> {
+    heliform_editor::run_editor(file).map_err(UserError::failed)?;
+    Ok(Outcome::Success)
+}
+
+#[cfg(not(feature = "gui"))]
+fn edit(_file: Option<PathBuf>) -> Result<Outcome, UserError> {
+    Err(UserError::invalid(
+        "this heliform was built without the editor; build it with `cargo run --release --features gui -- edit [FILE]` \
+         (or run `heliform --help` for the command-line tools)",
+    ))
 }
 
 fn fmt(files: &[PathBuf], check: bool) -> Result<Outcome, UserError> {

@@ -496,7 +496,7 @@ impl Weather {
         for i in 0..r.len() {
             let y = year.unwrap_or(r.year[i]);
             let (m, d) = (r.month[i] as u32, r.day[i] as u32);
-            if m == 2 && d == 29 && !is_leap(y) {
+            if m == 2 && d == 29 && !crate::kernels::time::is_leap_year(y as i64) {
                 return Err(EpwError::LeapDayInCommonYear {
                     line: self.first_data_line + i,
                     year: y,
@@ -510,18 +510,10 @@ impl Weather {
     }
 }
 
-fn is_leap(y: i32) -> bool {
-    (y % 4 == 0 && y % 100 != 0) || y % 400 == 0
-}
-
-/// Days of month `m` (1..=12); February has 29 if `leap`.
+/// Days in month `m` of a leap year (`leap`) or a common one.
 fn days_in_month(m: u8, leap: bool) -> u8 {
-    match m {
-        2 if leap => 29,
-        2 => 28,
-        4 | 6 | 9 | 11 => 30,
-        _ => 31,
-    }
+    // 2000 is a leap year, 2001 is not.
+    crate::kernels::time::days_in_month(if leap { 2000 } else { 2001 }, m as u32) as u8
 }
 
 /// Parse EPW bytes: UTF-8 (with optional BOM); header lines that are not UTF-8 are read as

@@ -1,0 +1,694 @@
+//! The editor window: menu bar, palette, canvas, inspector (3D view, plot), status bar, dialogs.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use egui::{Color32, Key, KeyboardShortcut, Modifiers, RichText, Ui};
+use egui_snarl::ui::{get_selected_nodes, SnarlStyle, SnarlWidget};
+use heliform_graph::Registry;
+use heliform_nodes::kernels::mesh::Mesh;
+use heliform_nodes::kernels::supports::Supports;
+
+use super::canvas::{self, Viewer};
+use super::state::Editor;
+use super::viewport::Viewport;
+
+/// What to do once unsaved changes are dealt with.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pending {
+    New,
+    Open(PathBuf),
+    Quit,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Dialog {
+    None,
+    Open {
+        path: String,
+        error: Option<String>,
+    },
+    SaveAs {
+        path: String,
+        error: Option<String>,
+        then: Option<Pending>,
+    },
+    /// Unsaved changes would be lost by `Pending`.
+    Confirm(Pending),
+    /// An autosave differs from the file just opened.
+    Recover(String),
+}
+
+pub struct EditorApp {
+    pub editor: Editor,
+    pub dialog: Dialog,
+    pub palette_query: String,
+    pub viewport: Viewport,
+    /// Set when the window may close.
+    pub quit_confirmed: bool,
+    pub frame_times: Vec<f32>,
+    title: String,
+    stats: FrameStats,
+}
+
+#[derive(Default)]
+struct FrameStats {
+    cpu: Vec<f32>,
+    wall: Vec<f32>,
+    last: Option<Instant>,
+}
+
+pub const SNARL_ID: &str = "heliform_canvas";
+
+impl EditorApp {
+    pub fn new(registry: Arc<Registry>) -> EditorApp {
+        EditorApp {
+            editor: Editor::new(registry),
+            dialog: Dialog::None,
+            palette_query: String::new(),
+            viewport: Viewport::default(),
+            quit_confirmed: false,
+            frame_times: vec![],
+            title: String::new(),
+            stats: FrameStats::default(),
+        }
+    }
+
+    /// Opens `path`, offering recovery when its autosave differs.
+    pub fn open(&mut self, path: PathBuf) -> Result<(), String> {
+        self.editor.open(&path)?;
+        if let Some(text) = Editor::recoverable(&path) {
+            self.dialog = Dialog::Recover(text);
+        }
+        Ok(())
+    }
+
+    /// Runs `action`, first asking when it would lose unsaved changes.
+    pub fn request(&mut self, action: Pending) {
+        if self.editor.core.is_dirty() {
+            self.dialog = Dialog::Confirm(action);
+        } else {
+            self.perform(action);
+        }
+    }
+
+    fn perform(&mut self, action: Pending) {
+        match action {
+            Pending::New => {
+                self.editor.new_graph();
+                self.dialog = Dialog::None;
+            }
+            Pending::Open(p) => {
+                self.dialog = Dialog::None;
+                if let Err(e) = self.open(p.clone()) {
+                    self.dialog = Dialog::Open {
+                        path: p.display().to_string(),
+                        error: Some(e),
+                    };
+                }
+            }
+            Pending::Quit => {
+                self.quit_confirmed = true;
+                self.dialog = Dialog::None;
+            }
+        }
+    }
+
+    pub fn save(&mut self, then: Option<Pending>) {
+        match self.editor.core.path.clone() {
+            Some(p) => {
+                if self.editor.save_as(&p).is_ok() {
+                    if let Some(a) = then {
+                        self.perform(a);
+                    }
+                }
+            }
+            None => {
+                self.dialog = Dialog::SaveAs {
+                    path: "untitled.json".into(),
+                    error: None,
+                    then,
+                }
+            }
+        }
+    }
+
+    pub fn selected(&self, ctx: &egui::Context) -> Vec<String> {
+        get_selected_nodes(egui::Id::new(SNARL_ID), ctx)
+            .into_iter()
+            .filter_map(|s| self.editor.snarl.get_node(s).map(|n| n.id.clone()))
+            .collect()
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        let typing = ctx.memory(|m| m.focused().is_some());
+        let cmd = |k| KeyboardShortcut::new(Modifiers::COMMAND, k);
+        if ctx.input_mut(|i| i.consume_shortcut(&cmd(Key::S))) {
+            self.save(None);
+        }
+        if ctx.input_mut(|i| i.consume_shortcut(&cmd(Key::O))) {
+            self.dialog = Dialog::Open {
+                path: String::new(),
+                error: None,
+            };
+        }
+        if typing {
+            return;
+        }
+        if ctx.input_mut(|i| {
+            i.consume_shortcut(&KeyboardShortcut::new(
+                Modifiers::COMMAND | Modifiers::SHIFT,
+                Key::Z,
+            ))
+        }) || ctx.input_mut(|i| i.consume_shortcut(&cmd(Key::Y)))
+        {
+            self.editor.redo();
+        }
+        if ctx.input_mut(|i| i.consume_shortcut(&cmd(Key::Z))) {
+            self.editor.undo();
+        }
+        if ctx.input_mut(|i| {
+            i.consume_key(Modifiers::NONE, Key::Delete)
+                || i.consume_key(Modifiers::NONE, Key::Backspace)
+        }) {
+            let sel = self.selected(ctx);
+            self.editor.remove_nodes(&sel);
+        }
+        if ctx.input_mut(|i| i.consume_key(Modifiers::NONE, Key::F)) {
+            self.editor.core.frame_request = true;
+        }
+        let (copy, paste) = ctx.input(|i| {
+            let mut copy = false;
+            let mut paste = None;
+            for e in &i.events {
+                match e {
+                    egui::Event::Copy => copy = true,
+                    egui::Event::Paste(t) => paste = Some(t.clone()),
+                    _ => {}
+                }
+            }
+            (copy, paste)
+        });
+        if copy {
+            let sel = self.selected(ctx);
+            if let Some(t) = self.editor.copy(&sel) {
+                ctx.copy_text(t);
+            }
+        }
+        if let Some(t) = paste {
+            // Text that is not a graph file: paste the internal clipboard instead.
+            let text = heliform_graph::GraphFile::parse(&t).is_ok().then_some(t);
+            if let Err(e) = self.editor.paste(text.as_deref()) {
+                self.editor.core.error(e);
+            }
+        }
+    }
+
+    fn menu_bar(&mut self, ui: &mut Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("New").clicked() {
+                    self.request(Pending::New);
+                    ui.close();
+                }
+                if ui.button("Open…").clicked() {
+                    self.dialog = Dialog::Open {
+                        path: String::new(),
+                        error: None,
+                    };
+                    ui.close();
+                }
+                if ui.button("Save").clicked() {
+                    self.save(None);
+                    ui.close();
+                }
+                if ui.button("Save as…").clicked() {
+                    let path = self
+                        .editor
+                        .core
+                        .path
+                        .as_ref()
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_default();
+                    self.dialog = Dialog::SaveAs {
+                        path,
+                        error: None,
+                        then: None,
+                    };
+                    ui.close();
+                }
+                if ui.button("Quit").clicked() {
+                    self.request(Pending::Quit);
+                    ui.close();
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                if ui
+                    .add_enabled(self.editor.core.can_undo(), egui::Button::new("Undo"))
+                    .clicked()
+                {
+                    self.editor.undo();
+                    ui.close();
+                }
+                if ui
+                    .add_enabled(self.editor.core.can_redo(), egui::Button::new("Redo"))
+                    .clicked()
+                {
+                    self.editor.redo();
+                    ui.close();
+                }
+                let sel = self.selected(ui.ctx());
+                if ui
+                    .add_enabled(!sel.is_empty(), egui::Button::new("Copy"))
+                    .clicked()
+                {
+                    if let Some(t) = self.editor.copy(&sel) {
+                        ui.ctx().copy_text(t);
+                    }
+                    ui.close();
+                }
+                if ui.button("Paste").clicked() {
+                    if let Err(e) = self.editor.paste(None) {
+                        self.editor.core.error(e);
+                    }
+                    ui.close();
+                }
+                if ui
+                    .add_enabled(!sel.is_empty(), egui::Button::new("Delete"))
+                    .clicked()
+                {
+                    self.editor.remove_nodes(&sel);
+                    ui.close();
+                }
+            });
+            ui.menu_button("View", |ui| {
+                if ui.button("Frame all (F)").clicked() {
+                    self.editor.core.frame_request = true;
+                    ui.close();
+                }
+            });
+            if ui
+                .add_enabled(self.editor.core.can_undo(), egui::Button::new("⟲ Undo"))
+                .clicked()
+            {
+                self.editor.undo();
+            }
+            if ui
+                .add_enabled(self.editor.core.can_redo(), egui::Button::new("⟳ Redo"))
+                .clicked()
+            {
+                self.editor.redo();
+            }
+            if ui.button("Frame all").clicked() {
+                self.editor.core.frame_request = true;
+            }
+        });
+    }
+
+    fn palette_panel(&mut self, ui: &mut Ui) {
+        ui.heading("Nodes");
+        ui.add(egui::TextEdit::singleline(&mut self.palette_query).hint_text("search nodes"));
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            let reg = self.editor.core.registry.clone();
+            if let Some(t) = canvas::palette(ui, &reg, &self.palette_query, "side") {
+                let n = self.editor.snarl.nodes().count() as f32;
+                let pos = self.editor.core.canvas_center()
+                    + egui::vec2(n * 12.0 % 120.0, n * 12.0 % 120.0);
+                if let Ok(id) = self.editor.add_node(&t, pos) {
+                    if let Some(sid) = self.editor.snarl_id(&id) {
+                        let _ = sid; // selection is owned by the canvas widget
+                    }
+                }
+            }
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            let core = &self.editor.core;
+            if core.worker.busy() {
+                ui.spinner();
+                let p = core
+                    .worker
+                    .progress
+                    .lock()
+                    .map(|p| p.clone())
+                    .unwrap_or_default();
+                let mut text = format!("evaluating… {} done", p.finished);
+                if let Some(n) = &p.node {
+                    text.push_str(&format!(", running `{n}`"));
+                }
+                if let Some(f) = p.fraction {
+                    text.push_str(&format!(" {:.0}% {}", f * 100.0, p.message));
+                }
+                ui.label(text);
+            } else if let Some(e) = &core.evaluation {
+                let failed = e.count(heliform_graph::Status::Failed)
+                    + e.count(heliform_graph::Status::Blocked);
+                let t = format!("evaluated in {:.3} s", core.eval_seconds);
+                if failed > 0 {
+                    ui.label(
+                        RichText::new(format!("{t}; {failed} node(s) failed or blocked"))
+                            .color(Color32::from_rgb(230, 140, 50)),
+                    );
+                } else {
+                    ui.label(t);
+                }
+            }
+            ui.separator();
+            if let Some(m) = &core.message {
+                let c = if m.error {
+                    Color32::from_rgb(240, 90, 80)
+                } else {
+                    ui.visuals().text_color()
+                };
+                ui.label(RichText::new(&m.text).color(c));
+            }
+        });
+    }
+
+    fn inspector(&mut self, ui: &mut Ui, selected: &[String]) {
+        let Some(id) = selected.first().cloned() else {
+            ui.label("Select a node to inspect it.");
+            return;
+        };
+        let core = &self.editor.core;
+        let links = core.links.clone();
+        let Some(n) = core.graph.node(&id) else {
+            return;
+        };
+        let decl = n.kind.decl.clone();
+        ui.heading(&id);
+        ui.label(RichText::new(decl.type_name).weak());
+        ui.label(decl.doc);
+        let eval = core.evaluation.clone();
+        let view = eval.as_ref().and_then(|e| e.node(&id));
+        if let Some(v) = &view {
+            ui.label(format!("{} in {:.3} s", v.status.name(), v.seconds));
+            if let Some(err) = &v.error {
+                ui.label(RichText::new(err).color(Color32::from_rgb(240, 90, 80)));
+            }
+        }
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            // Outputs: values, a plot for series, the 3D view for meshes.
+            let mut mesh: Option<(Arc<Mesh>, u128)> = None;
+            let mut supports: Option<Arc<Supports>> = None;
+            if let Some(v) = &view {
+                for (i, o) in decl.outputs.iter().enumerate() {
+                    let Some(val) = v.outputs[i].as_ref() else {
+                        continue;
+                    };
+                    ui.label(format!("{}: {}", o.name, canvas::short_value(val)));
+                    if mesh.is_none() {
+                        mesh = val.downcast_arc::<Mesh>().map(|m| (m, val.content_hash()));
+                    }
+                    if supports.is_none() {
+                        supports = val.downcast_arc::<Supports>();
+                    }
+                    if let (heliform_graph::PortType::Numbers, Some(xs)) = (o.ty, val.as_numbers())
+                    {
+                        let pts: Vec<[f64; 2]> =
+                            xs.iter().enumerate().map(|(i, y)| [i as f64, *y]).collect();
+                        egui_plot::Plot::new(("plot", &id, o.name))
+                            .height(180.0)
+                            .x_axis_label("index")
+                            .y_axis_label(o.name)
+                            .show(ui, |p| p.line(egui_plot::Line::new(o.name, pts)));
+                    }
+                }
+            }
+            // A node reading a mesh (Supports, Relax...): show its input mesh, and supports
+            // made downstream of a mesh.
+            if let Some(e) = &eval {
+                for [from, to] in &links {
+                    let (a, _) = from.split_once('.').unwrap_or(("", ""));
+                    let (b, _) = to.split_once('.').unwrap_or(("", ""));
+                    if mesh.is_none() && b == id {
+                        if let Some(val) = e.output(from) {
+                            mesh = val.downcast_arc::<Mesh>().map(|m| (m, val.content_hash()));
+                        }
+                    }
+                    if supports.is_none() && a == id {
+                        supports = e.node(b).and_then(|v| {
+                            v.outputs
+                                .iter()
+                                .flatten()
+                                .find_map(|x| x.downcast_arc::<Supports>())
+                        });
+                    }
+                }
+            }
+            if let Some((m, h)) = mesh {
+                ui.separator();
+                self.viewport.show(ui, &m, h, supports.as_deref());
+            }
+            ui.separator();
+            ui.label("Params");
+            canvas::param_widgets(&mut self.editor.core, &id, ui);
+        });
+    }
+
+    fn dialogs(&mut self, ctx: &egui::Context) {
+        let mut dialog = std::mem::replace(&mut self.dialog, Dialog::None);
+        let mut keep = true;
+        match &mut dialog {
+            Dialog::None => keep = false,
+            Dialog::Open { path, error } => {
+                egui::Window::new("Open")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.label("Graph file path:");
+                        let r = ui.text_edit_singleline(path);
+                        if let Some(e) = error {
+                            ui.label(
+                                RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
+                            );
+                        }
+                        ui.horizontal(|ui| {
+                            let enter = r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
+                            if ui.button("Open").clicked() || enter {
+                                let p = PathBuf::from(path.trim());
+                                if self.editor.core.is_dirty() {
+                                    self.dialog = Dialog::Confirm(Pending::Open(p));
+                                    keep = false;
+                                } else {
+                                    match self.open(p) {
+                                        Ok(()) => {
+                                            keep =
+                                                matches!(self.dialog, Dialog::Recover(_)) && false
+                                        }
+                                        Err(e) => *error = Some(e),
+                                    }
+                                }
+                            }
+                            if ui.button("Cancel").clicked() {
+                                keep = false;
+                            }
+                        });
+                    });
+                if keep && matches!(self.dialog, Dialog::Recover(_)) {
+                    keep = false;
+                }
+                if keep
+                    && self
+                        .editor
+                        .core
+                        .path
+                        .as_ref()
+                        .is_some_and(|p| p.display().to_string() == path.trim())
+                    && error.is_none()
+                {
+                    keep = false;
+                }
+            }
+            Dialog::SaveAs { path, error, then } => {
+                egui::Window::new("Save as")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.label("Save to path:");
+                        ui.text_edit_singleline(path);
+                        if let Some(e) = error {
+                            ui.label(
+                                RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
+                            );
+                        }
+                        ui.horizontal(|ui| {
+                            if ui.button("Save").clicked() {
+                                match self.editor.save_as(&PathBuf::from(path.trim())) {
+                                    Ok(()) => {
+                                        keep = false;
+                                        if let Some(a) = then.take() {
+                                            self.perform(a);
+                                        }
+                                    }
+                                    Err(e) => *error = Some(e),
+                                }
+                            }
+                            if ui.button("Cancel").clicked() {
+                                keep = false;
+                            }
+                        });
+                    });
+            }
+            Dialog::Confirm(action) => {
+                egui::Window::new("Unsaved changes")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.label("The graph has unsaved changes.");
+                        ui.horizontal(|ui| {
+                            if ui.button("Save").clicked() {
+                                keep = false;
+                                let a = action.clone();
+                                self.save(Some(a));
+                            }
+                            if ui.button("Discard").clicked() {
+                                keep = false;
+                                let a = action.clone();
+                                self.perform(a);
+                            }
+                            if ui.button("Cancel").clicked() {
+                                keep = false;
+                            }
+                        });
+                    });
+            }
+            Dialog::Recover(text) => {
+                egui::Window::new("Recover autosave?")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.label("An autosave of this file holds changes that were never saved.");
+                        ui.horizontal(|ui| {
+                            if ui.button("Recover").clicked() {
+                                let t = text.clone();
+                                if let Err(e) = self.editor.recover(&t) {
+                                    self.editor
+                                        .core
+                                        .error(format!("cannot recover the autosave: {e}"));
+                                }
+                                keep = false;
+                            }
+                            if ui.button("Discard autosave").clicked() {
+                                if let Some(p) = &self.editor.core.path {
+                                    let _ = std::fs::remove_file(Editor::autosave_path(p));
+                                }
+                                keep = false;
+                            }
+                        });
+                    });
+            }
+        }
+        if keep && self.dialog == Dialog::None {
+            self.dialog = dialog;
+        }
+    }
+
+    /// One frame of the whole editor inside `ui`.
+    pub fn show(&mut self, ui: &mut Ui) {
+        let start = Instant::now();
+        let ctx = ui.ctx().clone();
+        self.editor.core.worker.set_context(&ctx);
+        self.editor.core.poll();
+        if self.editor.core.worker.busy() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        self.shortcuts(&ctx);
+        let selected = self.selected(&ctx);
+
+        egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("palette")
+            .default_size(170.0)
+            .resizable(true)
+            .show(ui, |ui| self.palette_panel(ui));
+        egui::Panel::right("inspector")
+            .default_size(360.0)
+            .resizable(true)
+            .show(ui, |ui| self.inspector(ui, &selected));
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            self.editor.core.canvas_rect = ui.available_rect_before_wrap();
+            let mut style = SnarlStyle::new();
+            style.collapsible = Some(true);
+            let mut viewer = Viewer {
+                core: &mut self.editor.core,
+            };
+            SnarlWidget::new()
+                .id(egui::Id::new(SNARL_ID))
+                .style(style)
+                .show(&mut self.editor.snarl, &mut viewer, ui);
+        });
+        self.dialogs(&ctx);
+
+        // Layout and history settle once no button is held (a drag is one undo step).
+        if !ctx.input(|i| i.pointer.any_down()) {
+            self.editor.sync_positions();
+            self.editor.settle();
+        }
+        self.editor.autosave(false);
+
+        let title = format!(
+            "Heliform — {}{}",
+            self.editor
+                .core
+                .path
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or("untitled".into()),
+            if self.editor.core.is_dirty() {
+                " *"
+            } else {
+                ""
+            }
+        );
+        if title != self.title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
+        if ctx.input(|i| i.viewport().close_requested()) && !self.quit_confirmed {
+            if self.editor.core.is_dirty() {
+                ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+                self.dialog = Dialog::Confirm(Pending::Quit);
+            }
+        }
+        if self.quit_confirmed {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        self.frame_times.push(start.elapsed().as_secs_f32());
+        if self.frame_times.len() > 1000 {
+            self.frame_times.drain(..500);
+        }
+    }
+}
+
+impl eframe::App for EditorApp {
+    fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
+        self.show(ui);
+        // HELIFORM_FRAME_STATS=1: repaint continuously and print frame times every 120 frames.
+        if std::env::var_os("HELIFORM_FRAME_STATS").is_some() {
+            ui.ctx().request_repaint();
+            let now = Instant::now();
+            if let Some(cpu) = frame.info().cpu_usage {
+                self.stats.cpu.push(cpu);
+            }
+            if let Some(last) = self.stats.last.replace(now) {
+                self.stats.wall.push((now - last).as_secs_f32());
+            }
+            if self.stats.wall.len() >= 120 {
+                let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len().max(1) as f32 * 1e3;
+                let max = |v: &[f32]| v.iter().cloned().fold(0.0, f32::max) * 1e3;
+                let n = self.frame_times.len().min(120);
+                let ui_t = &self.frame_times[self.frame_times.len() - n..];
+                eprintln!(
+                    "frames: {} nodes; ui {:.2} ms mean {:.2} max; cpu (ui+tessellate+paint) {:.2} ms mean {:.2} max; wall {:.2} ms mean {:.2} max",
+                    self.editor.core.graph.len(), mean(ui_t), max(ui_t), mean(&self.stats.cpu), max(&self.stats.cpu),
+                    mean(&self.stats.wall), max(&self.stats.wall)
+                );
+                self.stats = FrameStats::default();
+            }
+        }
+    }
+
+    fn on_exit(&mut self, _gl: Option<&eframe::glow::Context>) {
+        self.editor.autosave(true);
+    }
+}

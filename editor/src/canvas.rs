@@ -1,0 +1,583 @@
+//! The graph canvas: an [`egui_snarl`] viewer over the engine graph.
+//!
+//! Node bodies are generated from the [`NodeDecl`]: one widget per param, chosen by its
+//! [`ParamKind`]. Links made on the canvas go to the engine first ([`super::state::connect`]);
+//! a refused link never appears and the engine's message goes to the status bar.
+
+use egui::{Color32, Pos2, Rect, RichText, Ui};
+use egui_snarl::ui::{PinInfo, SnarlPin, SnarlViewer};
+use egui_snarl::{InPin, NodeId, OutPin, Snarl};
+use heliform_graph::{NodeDecl, ParamDecl, ParamKind, PortType, Status, Value};
+use serde_json::{json, Value as Json};
+
+use super::state::{self, Core, EdNode};
+
+pub struct Viewer<'a> {
+    pub core: &'a mut Core,
+}
+
+/// The colour of a port type, for pins and wires.
+pub fn type_color(t: PortType) -> Color32 {
+    match t {
+        PortType::Number => Color32::from_rgb(110, 180, 255),
+        PortType::Numbers => Color32::from_rgb(60, 120, 230),
+        PortType::Bool => Color32::from_rgb(230, 120, 200),
+        PortType::Text => Color32::from_rgb(240, 200, 90),
+        PortType::Json => Color32::from_rgb(200, 160, 110),
+        PortType::Any => Color32::from_gray(200),
+        PortType::Data(name) => {
+            // A stable colour per domain type name.
+            let h = name
+                .bytes()
+                .fold(2166136261u32, |h, b| (h ^ b as u32).wrapping_mul(16777619));
+            let hue = (h % 360) as f32 / 360.0;
+            egui::ecolor::Hsva::new(hue, 0.55, 0.85, 1.0).into()
+        }
+    }
+}
+
+pub fn status_color(status: Option<Status>, busy: bool) -> Color32 {
+    match status {
+        _ if busy => Color32::from_rgb(230, 200, 60),
+        Some(Status::Computed) => Color32::from_rgb(80, 200, 100),
+        Some(Status::Cached) => Color32::from_rgb(70, 160, 150),
+        Some(Status::Failed) => Color32::from_rgb(230, 70, 60),
+        Some(Status::Blocked) => Color32::from_rgb(230, 140, 50),
+        Some(Status::Cancelled) | Some(Status::Skipped) | None => Color32::GRAY,
+    }
+}
+
+/// A one-line view of a value for an output pin.
+pub fn short_value(v: &Value) -> String {
+    if let Some(x) = v.as_number() {
+        return format!("{x}");
+    }
+    if let Some(b) = v.as_bool() {
+        return b.to_string();
+    }
+    if let Some(t) = v.as_text() {
+        let mut t: String = t.chars().take(24).collect();
+        if t.len() == 24 {
+            t.push('…');
+        }
+        return format!("{t:?}");
+    }
+    if let Some(xs) = v.as_numbers() {
+        return format!("[{} numbers]", xs.len());
+    }
+    let s = v.summary();
+    match s.get("type").and_then(Json::as_str) {
+        Some(t) => t.to_string(),
+        None => "…".into(),
+    }
+}
+
+impl Viewer<'_> {
+    fn decl(&self, snarl: &Snarl<EdNode>, node: NodeId) -> Option<std::sync::Arc<NodeDecl>> {
+        let id = &snarl.get_node(node)?.id;
+        Some(self.core.graph.node(id)?.kind.decl.clone())
+    }
+}
+
+fn fmt_seconds(s: f64) -> String {
+    if s < 1e-3 {
+        format!("{:.0} µs", s * 1e6)
+    } else if s < 1.0 {
+        format!("{:.0} ms", s * 1e3)
+    } else {
+        format!("{s:.2} s")
+    }
+}
+
+impl SnarlViewer<EdNode> for Viewer<'_> {
+    fn title(&mut self, node: &EdNode) -> String {
+        node.id.clone()
+    }
+
+    fn show_header(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<EdNode>,
+    ) {
+        let id = snarl[node].id.clone();
+        let Some(n) = self.core.graph.node(&id) else {
+            ui.label(&id);
+            return;
+        };
+        let type_name = n.type_name();
+        let doc = n.kind.decl.doc;
+        let outcome = self
+            .core
+            .evaluation
+            .as_ref()
+            .and_then(|e| e.node(&id).map(|v| (v.status, v.seconds, v.error.clone())));
+        let busy = self.core.worker.busy();
+        let color = status_color(outcome.as_ref().map(|o| o.0), busy);
+        let resp = ui
+            .horizontal(|ui| {
+                let (rect, _) =
+                    ui.allocate_exact_size(egui::vec2(10.0, 10.0), egui::Sense::hover());
+                ui.painter().circle_filled(rect.center(), 5.0, color);
+                ui.label(RichText::new(&id).strong());
+                ui.label(RichText::new(type_name).weak());
+                if let Some((status, secs, _)) = &outcome {
+                    let t = match status {
+                        Status::Computed => fmt_seconds(*secs),
+                        s => s.name().to_string(),
+                    };
+                    ui.label(RichText::new(t).small().color(color));
+                }
+            })
+            .response;
+        let hover = match &outcome {
+            Some((s, _, Some(err))) => format!("{}: {err}", s.name()),
+            Some((s, secs, None)) => format!("{} in {}\n{doc}", s.name(), fmt_seconds(*secs)),
+            None => doc.to_string(),
+        };
+        resp.on_hover_text(hover);
+    }
+
+    fn inputs(&mut self, node: &EdNode) -> usize {
+        self.core
+            .graph
+            .node(&node.id)
+            .map_or(0, |n| n.kind.decl.inputs.len())
+    }
+
+    fn outputs(&mut self, node: &EdNode) -> usize {
+        self.core
+            .graph
+            .node(&node.id)
+            .map_or(0, |n| n.kind.decl.outputs.len())
+    }
+
+    fn show_input(
+        &mut self,
+        pin: &InPin,
+        ui: &mut Ui,
+        snarl: &mut Snarl<EdNode>,
+    ) -> impl SnarlPin + 'static {
+        let Some(decl) = self.decl(snarl, pin.id.node) else {
+            return PinInfo::circle();
+        };
+        let Some(input) = decl.inputs.get(pin.id.input) else {
+            return PinInfo::circle();
+        };
+        let mut text = RichText::new(input.name);
+        if input.required && pin.remotes.is_empty() {
+            text = text.color(Color32::from_rgb(230, 140, 50));
+        }
+        ui.label(text).on_hover_text(format!(
+            "{}: {}{}{}",
+            input.ty,
+            input.doc,
+            if input.many { " (many links)" } else { "" },
+            if input.required { " (required)" } else { "" }
+        ));
+        let c = type_color(input.ty);
+        let pin = if input.many {
+            PinInfo::square()
+        } else {
+            PinInfo::circle()
+        };
+        pin.with_fill(c).with_wire_color(c)
+    }
+
+    fn show_output(
+        &mut self,
+        pin: &OutPin,
+        ui: &mut Ui,
+        snarl: &mut Snarl<EdNode>,
+    ) -> impl SnarlPin + 'static {
+        let Some(decl) = self.decl(snarl, pin.id.node) else {
+            return PinInfo::circle();
+        };
+        let Some(output) = decl.outputs.get(pin.id.output) else {
+            return PinInfo::circle();
+        };
+        let id = &snarl[pin.id.node].id;
+        let value = self
+            .core
+            .evaluation
+            .as_ref()
+            .and_then(|e| e.node(id)?.output(output.name).map(short_value));
+        let text = match value {
+            Some(v) => format!("{} = {v}", output.name),
+            None => output.name.to_string(),
+        };
+        ui.label(text)
+            .on_hover_text(format!("{}: {}", output.ty, output.doc));
+        let c = type_color(output.ty);
+        PinInfo::circle().with_fill(c).with_wire_color(c)
+    }
+
+    fn has_body(&mut self, node: &EdNode) -> bool {
+        self.core
+            .graph
+            .node(&node.id)
+            .is_some_and(|n| !n.kind.decl.params.is_empty())
+    }
+
+    fn show_body(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<EdNode>,
+    ) {
+        let id = snarl[node].id.clone();
+        param_widgets(self.core, &id, ui);
+    }
+
+    fn final_node_rect(
+        &mut self,
+        node: NodeId,
+        rect: Rect,
+        _ui: &mut Ui,
+        snarl: &mut Snarl<EdNode>,
+    ) {
+        self.core.node_rects.insert(snarl[node].id.clone(), rect);
+    }
+
+    fn connect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<EdNode>) {
+        let (Some(a), Some(b)) = (
+            self.core.out_port(snarl, from.id),
+            self.core.in_port(snarl, to.id),
+        ) else {
+            return;
+        };
+        let _ = state::connect(self.core, snarl, &a, &b);
+    }
+
+    fn disconnect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<EdNode>) {
+        state::disconnect(self.core, snarl, from.id, to.id);
+    }
+
+    fn drop_outputs(&mut self, pin: &OutPin, snarl: &mut Snarl<EdNode>) {
+        for to in pin.remotes.clone() {
+            state::disconnect(self.core, snarl, pin.id, to);
+        }
+    }
+
+    fn drop_inputs(&mut self, pin: &InPin, snarl: &mut Snarl<EdNode>) {
+        for from in pin.remotes.clone() {
+            state::disconnect(self.core, snarl, from, pin.id);
+        }
+    }
+
+    fn has_graph_menu(&mut self, _pos: Pos2, _snarl: &mut Snarl<EdNode>) -> bool {
+        true
+    }
+
+    fn show_graph_menu(&mut self, pos: Pos2, ui: &mut Ui, snarl: &mut Snarl<EdNode>) {
+        ui.label("Add node");
+        let key = ("".to_string(), "#menu_search".to_string());
+        let mut query = self.core.drafts.get(&key).cloned().unwrap_or_default();
+        ui.text_edit_singleline(&mut query).request_focus();
+        self.core.drafts.insert(key, query.clone());
+        if let Some(t) = palette(ui, &self.core.registry, &query, "menu") {
+            let _ = state::add_node(self.core, snarl, &t, pos);
+            ui.close();
+        }
+    }
+
+    fn has_node_menu(&mut self, _node: &EdNode) -> bool {
+        true
+    }
+
+    fn show_node_menu(
+        &mut self,
+        node: NodeId,
+        _inputs: &[InPin],
+        _outputs: &[OutPin],
+        ui: &mut Ui,
+        snarl: &mut Snarl<EdNode>,
+    ) {
+        if ui.button("Delete").clicked() {
+            let id = snarl[node].id.clone();
+            if self.core.graph.remove_node(&id) {
+                snarl.remove_node(node);
+                self.core.changed();
+            }
+            ui.close();
+        }
+    }
+
+    fn current_transform(
+        &mut self,
+        to_global: &mut egui::emath::TSTransform,
+        snarl: &mut Snarl<EdNode>,
+    ) {
+        // Frame once every node has been laid out (its size is known).
+        let sized = snarl
+            .nodes()
+            .all(|n| self.core.node_rects.contains_key(&n.id));
+        if self.core.frame_request && sized {
+            self.core.frame_request = false;
+            if let Some(t) = frame_transform(self.core, snarl) {
+                *to_global = t;
+            }
+        }
+        self.core.to_global = *to_global;
+    }
+}
+
+/// The transform that shows every node inside the canvas.
+fn frame_transform(core: &Core, snarl: &Snarl<EdNode>) -> Option<egui::emath::TSTransform> {
+    let mut bbox = Rect::NOTHING;
+    for (pos, node) in snarl.nodes_pos() {
+        let r = core
+            .node_rects
+            .get(&node.id)
+            .map(|r| Rect::from_min_size(pos, r.size()))
+            .unwrap_or_else(|| Rect::from_min_size(pos, egui::vec2(220.0, 140.0)));
+        bbox = bbox.union(r);
+    }
+    if !bbox.is_positive() {
+        return None;
+    }
+    let view = core.canvas_rect.shrink(20.0);
+    let scale = (view.width() / bbox.width())
+        .min(view.height() / bbox.height())
+        .clamp(0.1, 1.5);
+    let translation = view.center().to_vec2() - bbox.center().to_vec2() * scale;
+    Some(egui::emath::TSTransform::new(translation, scale))
+}
+
+/// The node types matching `query`, grouped by category; returns the clicked type.
+pub fn palette(
+    ui: &mut Ui,
+    registry: &heliform_graph::Registry,
+    query: &str,
+    salt: &str,
+) -> Option<String> {
+    let q = query.to_lowercase();
+    let mut by_cat: std::collections::BTreeMap<&str, Vec<&NodeDecl>> = Default::default();
+    for k in registry.kinds() {
+        let d = &*k.decl;
+        if q.is_empty()
+            || d.type_name.to_lowercase().contains(&q)
+            || d.category.to_lowercase().contains(&q)
+            || d.doc.to_lowercase().contains(&q)
+        {
+            by_cat.entry(d.category).or_default().push(d);
+        }
+    }
+    let mut chosen = None;
+    for (cat, decls) in by_cat {
+        egui::CollapsingHeader::new(cat)
+            .id_salt((salt, cat))
+            .default_open(true)
+            .open(if q.is_empty() { None } else { Some(true) })
+            .show(ui, |ui| {
+                for d in decls {
+                    if ui.button(d.type_name).on_hover_text(d.doc).clicked() {
+                        chosen = Some(d.type_name.to_string());
+                    }
+                }
+            });
+    }
+    chosen
+}
+
+fn numbers_text(v: &Json) -> String {
+    v.as_array()
+        .map(|xs| {
+            xs.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .unwrap_or_default()
+}
+
+/// One widget per declared param of node `id`.
+pub fn param_widgets(core: &mut Core, id: &str, ui: &mut Ui) {
+    let Some(n) = core.graph.node(id) else { return };
+    let decl = n.kind.decl.clone();
+    let params = n.params().clone();
+    ui.vertical(|ui| {
+        ui.set_max_width(260.0);
+        for p in &decl.params {
+            let current = params.get(p.name).cloned().unwrap_or(Json::Null);
+            ui.push_id(p.name, |ui| param_widget(core, id, p, &current, ui));
+            if let Some(err) = core.param_errors.get(&(id.to_string(), p.name.to_string())) {
+                ui.label(
+                    RichText::new(err)
+                        .color(Color32::from_rgb(230, 90, 80))
+                        .small(),
+                );
+            }
+        }
+    });
+}
+
+fn label(ui: &mut Ui, p: &ParamDecl) {
+    let r = ui.label(p.name);
+    if !p.doc.is_empty() {
+        r.on_hover_text(p.doc);
+    }
+}
+
+fn param_widget(core: &mut Core, id: &str, p: &ParamDecl, current: &Json, ui: &mut Ui) {
+    let unit = if p.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", p.unit)
+    };
+    let mut commit: Option<Json> = None;
+    match &p.kind {
+        ParamKind::Number { min, max } => {
+            let mut v = current.as_f64().unwrap_or(0.0);
+            ui.horizontal(|ui| {
+                label(ui, p);
+                let changed = match (min, max) {
+                    (Some(lo), Some(hi)) => ui
+                        .add(egui::Slider::new(&mut v, *lo..=*hi).suffix(&unit))
+                        .changed(),
+                    _ => {
+                        let mut dv = egui::DragValue::new(&mut v).suffix(&unit).speed(0.1);
+                        if let Some(lo) = min {
+                            dv = dv.range(*lo..=f64::MAX);
+                        }
+                        if let Some(hi) = max {
+                            dv = dv.range(f64::MIN..=*hi);
+                        }
+                        ui.add(dv).changed()
+                    }
+                };
+                if changed {
+                    commit = Some(json!(v));
+                }
+            });
+        }
+        ParamKind::Integer { min, max } => {
+            let mut v = current.as_i64().unwrap_or(0);
+            ui.horizontal(|ui| {
+                label(ui, p);
+                let changed = match (min, max) {
+                    (Some(lo), Some(hi)) => ui
+                        .add(egui::Slider::new(&mut v, *lo..=*hi).suffix(&unit))
+                        .changed(),
+                    _ => ui
+                        .add(
+                            egui::DragValue::new(&mut v)
+                                .suffix(&unit)
+                                .range(min.unwrap_or(i64::MIN)..=max.unwrap_or(i64::MAX)),
+                        )
+                        .changed(),
+                };
+                if changed {
+                    commit = Some(json!(v));
+                }
+            });
+        }
+        ParamKind::Bool => {
+            let mut v = current.as_bool().unwrap_or(false);
+            if ui.checkbox(&mut v, p.name).on_hover_text(p.doc).changed() {
+                commit = Some(json!(v));
+            }
+        }
+        ParamKind::Choice { choices } => {
+            let cur = current.as_str().unwrap_or("").to_string();
+            ui.horizontal(|ui| {
+                label(ui, p);
+                egui::ComboBox::from_id_salt((id, p.name))
+                    .selected_text(&cur)
+                    .show_ui(ui, |ui| {
+                        for c in *choices {
+                            if ui.selectable_label(cur == *c, *c).clicked() && cur != *c {
+                                commit = Some(json!(c));
+                            }
+                        }
+                    });
+            });
+        }
+        ParamKind::Text | ParamKind::Path { .. } | ParamKind::Numbers => {
+            let shown = match &p.kind {
+                ParamKind::Numbers => numbers_text(current),
+                _ => current.as_str().unwrap_or("").to_string(),
+            };
+            let key = (id.to_string(), p.name.to_string());
+            let mut text = core.drafts.get(&key).cloned().unwrap_or(shown.clone());
+            ui.horizontal(|ui| {
+                label(ui, p);
+                let r = ui.add(
+                    egui::TextEdit::singleline(&mut text)
+                        .desired_width(150.0)
+                        .hint_text(if matches!(p.kind, ParamKind::Numbers) {
+                            "1, 2.5, 3"
+                        } else {
+                            ""
+                        }),
+                );
+                if !unit.is_empty() {
+                    ui.label(unit.trim());
+                }
+                if r.changed() {
+                    core.drafts.insert(key.clone(), text.clone());
+                }
+                if r.lost_focus() {
+                    core.drafts.remove(&key);
+                    if text != shown {
+                        commit = Some(match &p.kind {
+                            ParamKind::Numbers => {
+                                match text
+                                    .split([',', ' ', ';'])
+                                    .filter(|s| !s.trim().is_empty())
+                                    .map(|s| s.trim().parse::<f64>().map(Json::from))
+                                    .collect::<Result<Vec<_>, _>>()
+                                {
+                                    Ok(xs) => Json::Array(xs),
+                                    Err(_) => Json::String(text.clone()),
+                                }
+                            }
+                            _ => Json::String(text.clone()),
+                        });
+                    }
+                }
+            });
+        }
+        ParamKind::Json => {
+            let shown = serde_json::to_string_pretty(current).unwrap_or_default();
+            let key = (id.to_string(), p.name.to_string());
+            let mut text = core.drafts.get(&key).cloned().unwrap_or(shown.clone());
+            label(ui, p);
+            let r = ui.add(
+                egui::TextEdit::multiline(&mut text)
+                    .code_editor()
+                    .desired_rows(3)
+                    .desired_width(240.0),
+            );
+            if r.changed() {
+                core.drafts.insert(key.clone(), text.clone());
+            }
+            let parsed = serde_json::from_str::<Json>(&text);
+            if let Err(e) = &parsed {
+                ui.label(
+                    RichText::new(format!("not valid JSON: {e}"))
+                        .color(Color32::from_rgb(230, 90, 80))
+                        .small(),
+                );
+            }
+            if r.lost_focus() {
+                match parsed {
+                    Ok(v) => {
+                        core.drafts.remove(&key);
+                        if &v != current {
+                            commit = Some(v);
+                        }
+                    }
+                    Err(e) => core.error(format!("`{id}.{}`: not valid JSON: {e}", p.name)),
+                }
+            }
+        }
+    }
+    if let Some(v) = commit {
+        let _ = core.set_param(id, p.name, Some(v));
+    }
+}

@@ -1,0 +1,42 @@
+//! # Heliform's desktop editor
+//!
+//! A node editor over the engine: the engine [`heliform_graph::Graph`] is the source of truth, the
+//! canvas (egui-snarl) mirrors it, and a background thread evaluates every edit incrementally.
+//! Entry point: [`run_editor`].
+//!
+//! Modules: `state` (graph, canvas sync, history, files), `worker` (background evaluation),
+//! `canvas` (node bodies from declarations), `viewport` (3D mesh view), `app` (the window).
+//! Inside modules, items are reached through `super::` so this folder can move as a whole into
+//! another crate.
+
+pub mod app;
+pub mod canvas;
+pub mod state;
+pub mod viewport;
+pub mod worker;
+
+#[cfg(test)]
+mod tests;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+pub use app::EditorApp;
+
+/// Opens the editor window, with `file` loaded if given. Blocks until the window closes.
+pub fn run_editor(file: Option<PathBuf>) -> Result<(), String> {
+    let registry = Arc::new(heliform_nodes::registry());
+    let mut app = EditorApp::new(registry);
+    if let Some(f) = file {
+        // A file that fails to load leaves an empty graph and shows the engine's message.
+        let _ = app.open(f);
+    }
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("Heliform")
+            .with_inner_size([1400.0, 850.0]),
+        ..Default::default()
+    };
+    eframe::run_native("Heliform", options, Box::new(|_cc| Ok(Box::new(app))))
+        .map_err(|e| format!("cannot start the editor window: {e}"))
+}

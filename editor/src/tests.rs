@@ -1,0 +1,325 @@
+//! Interaction tests (egui_kittest, no rendering) and model tests.
+//!
+//! Expected values come from arithmetic on the inputs (Add of x and x is 2x) or from the engine
+//! itself (its refusal message for a link, computed on a separate graph), never from the editor.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use egui_snarl::ui::SnarlViewer;
+use egui_snarl::{InPinId, OutPinId};
+use heliform_graph::{Graph, GraphFile};
+
+use super::app::EditorApp;
+use super::canvas::Viewer;
+use super::state::Editor;
+
+fn registry() -> Arc<heliform_graph::Registry> {
+    Arc::new(heliform_nodes::registry())
+}
+
+fn harness() -> Harness<'static, EditorApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(
+            |ui, app: &mut EditorApp| app.show(ui),
+            EditorApp::new(registry()),
+        )
+}
+
+/// Steps until the worker has no evaluation pending (at most 20 s).
+fn settle_eval(h: &mut Harness<'_, EditorApp>) {
+    let start = Instant::now();
+    loop {
+        h.step();
+        if !h.state().editor.core.worker.busy() && h.state().editor.core.evaluation.is_some() {
+            h.step();
+            h.step();
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "evaluation did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Links through the canvas viewer's `connect`, the path a wire drag takes.
+fn canvas_link(h: &mut Harness<'_, EditorApp>, from: (&str, usize), to: (&str, usize)) {
+    let app = h.state_mut();
+    let a = app
+        .editor
+        .snarl_id(from.0)
+        .expect("source node on the canvas");
+    let b = app
+        .editor
+        .snarl_id(to.0)
+        .expect("target node on the canvas");
+    let out = app.editor.snarl.out_pin(OutPinId {
+        node: a,
+        output: from.1,
+    });
+    let inp = app.editor.snarl.in_pin(InPinId {
+        node: b,
+        input: to.1,
+    });
+    let ed = &mut app.editor;
+    Viewer { core: &mut ed.core }.connect(&out, &inp, &mut ed.snarl);
+}
+
+fn click_palette(h: &mut Harness<'_, EditorApp>, type_name: &str) {
+    h.get_by_role_and_label(Role::Button, type_name).click();
+    h.run_steps(3);
+}
+
+#[test]
+fn palette_adds_a_node_with_an_id_from_the_graph() {
+    let mut h = harness();
+    h.run_steps(2);
+    click_palette(&mut h, "Number");
+    let app = h.state();
+    assert!(app.editor.core.graph.node("number").is_some());
+    assert_eq!(app.editor.snarl.nodes().count(), 1);
+    assert_eq!(app.editor.snarl.nodes().next().unwrap().id, "number");
+    // Searching narrows the palette: `Add` is found, `Topology` is not.
+    h.get_by_role(Role::TextInput).focus();
+    h.get_by_role(Role::TextInput).type_text("add");
+    h.run_steps(3);
+    assert!(h.query_by_role_and_label(Role::Button, "Add").is_some());
+    assert!(h
+        .query_by_role_and_label(Role::Button, "Topology")
+        .is_none());
+}
+
+#[test]
+fn link_edit_value_see_downstream_and_undo() {
+    let mut h = harness();
+    h.run_steps(2);
+    click_palette(&mut h, "Number");
+    click_palette(&mut h, "Add");
+    canvas_link(&mut h, ("number", 0), ("add", 0));
+    canvas_link(&mut h, ("number", 0), ("add", 1));
+    h.run_steps(2);
+    assert_eq!(h.state().editor.snarl.wires().count(), 2);
+    assert_eq!(h.state().editor.core.links.len(), 2);
+    settle_eval(&mut h);
+
+    // Pointer drags on widgets inside the canvas do not reach them in kittest (the canvas layer is
+    // transformed), so the edit goes through `Core::set_param`, the call the widget makes on change.
+    let drag = |h: &mut Harness<'_, EditorApp>, x: f64| -> f64 {
+        h.state_mut()
+            .editor
+            .core
+            .set_param("number", "value", Some(serde_json::json!(x)))
+            .unwrap();
+        h.run_steps(3);
+        settle_eval(h);
+        x
+    };
+    let x1 = drag(&mut h, 4.0);
+    assert!(x1 > 0.0, "the drag should raise the number, got {x1}");
+    let ev = h.state().editor.core.evaluation.clone().unwrap();
+    // Add(x, x) = 2x.
+    assert_eq!(
+        ev.output("add.value").and_then(|v| v.as_number()),
+        Some(2.0 * x1)
+    );
+    assert!(
+        h.query_by_label(&format!("value = {}", 2.0 * x1)).is_some(),
+        "Add's pin should show 2x"
+    );
+    let x2 = drag(&mut h, 7.0);
+    assert!(x2 > x1, "{x2} > {x1}");
+    let ev = h.state().editor.core.evaluation.clone().unwrap();
+    assert_eq!(
+        ev.output("add.value").and_then(|v| v.as_number()),
+        Some(2.0 * x2)
+    );
+
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    settle_eval(&mut h);
+    let ev = h.state().editor.core.evaluation.clone().unwrap();
+    // Undo restores the first drag's value, and the downstream result with it.
+    assert_eq!(
+        ev.output("add.value").and_then(|v| v.as_number()),
+        Some(2.0 * x1)
+    );
+    assert!(h.query_by_label(&format!("value = {}", 2.0 * x1)).is_some());
+    // The undo kept the links (the canvas was rebuilt from the graph).
+    assert_eq!(h.state().editor.snarl.wires().count(), 2);
+}
+
+#[test]
+fn incompatible_link_is_refused_with_the_engine_message() {
+    let mut h = harness();
+    h.run_steps(2);
+    click_palette(&mut h, "Topology");
+    click_palette(&mut h, "Add");
+    canvas_link(&mut h, ("topology", 0), ("add", 0));
+    h.run_steps(3);
+    // The engine's own message for the same link on a separate graph.
+    let reg = registry();
+    let mut g = Graph::new();
+    g.add_node("topology", "Topology", Default::default(), &reg)
+        .unwrap();
+    g.add_node("add", "Add", Default::default(), &reg).unwrap();
+    let expected = g.connect("topology.mesh", "add.a").unwrap_err().to_string();
+    assert!(expected.contains("Mesh"), "{expected}");
+    assert!(
+        h.query_by_label(&expected).is_some(),
+        "status bar should show: {expected}"
+    );
+    assert_eq!(h.state().editor.snarl.wires().count(), 0);
+    assert!(h.state().editor.core.graph.to_file().links.is_empty());
+}
+
+#[test]
+fn failed_open_keeps_the_graph_and_reports_the_engine_message() {
+    let dir = std::env::temp_dir().join(format!("heliform_editor_open_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.json");
+    std::fs::write(
+        &bad,
+        r#"{"heliform":1,"nodes":{"a":{"type":"Numbr"}},"links":[]}"#,
+    )
+    .unwrap();
+    let mut ed = Editor::new(registry());
+    ed.add_node("Number", egui::pos2(0.0, 0.0)).unwrap();
+    let expected = Graph::load(&bad, &registry()).err().unwrap().to_string();
+    assert_eq!(ed.open(&bad), Err(expected.clone()));
+    assert!(ed.core.graph.node("number").is_some());
+    assert_eq!(ed.core.message.as_ref().unwrap().text, expected);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn save_writes_layout_under_view_and_reloads() {
+    let dir = std::env::temp_dir().join(format!("heliform_editor_save_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("g.json");
+    let mut ed = Editor::new(registry());
+    ed.add_node("Number", egui::pos2(10.0, 20.0)).unwrap();
+    ed.add_node("Add", egui::pos2(300.0, 40.0)).unwrap();
+    ed.connect("number.value", "add.a").unwrap();
+    let sid = ed.snarl_id("add").unwrap();
+    ed.snarl.get_node_info_mut(sid).unwrap().pos = egui::pos2(333.4, 55.6);
+    ed.save_as(&path).unwrap();
+    assert!(!ed.core.is_dirty());
+    let file = GraphFile::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(file.view["add"], serde_json::json!({"x": 333.0, "y": 56.0}));
+    assert_eq!(
+        file.view["number"],
+        serde_json::json!({"x": 10.0, "y": 20.0})
+    );
+    assert_eq!(
+        file.links,
+        vec![["number.value".to_string(), "add.a".to_string()]]
+    );
+    let mut ed2 = Editor::new(registry());
+    ed2.open(&path).unwrap();
+    let p = ed2
+        .snarl
+        .get_node_info(ed2.snarl_id("add").unwrap())
+        .unwrap()
+        .pos;
+    assert_eq!(p, egui::pos2(333.0, 56.0));
+    assert_eq!(ed2.snarl.wires().count(), 1);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn autosave_is_offered_for_recovery() {
+    let dir = std::env::temp_dir().join(format!("heliform_editor_auto_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("g.json");
+    let mut ed = Editor::new(registry());
+    ed.add_node("Number", egui::pos2(0.0, 0.0)).unwrap();
+    ed.save_as(&path).unwrap();
+    assert!(Editor::recoverable(&path).is_none());
+    ed.core
+        .set_param("number", "value", Some(serde_json::json!(5.0)))
+        .unwrap();
+    ed.autosave(true);
+    let text = Editor::recoverable(&path).expect("autosave differs from the file");
+    let mut app = EditorApp::new(registry());
+    app.open(path.clone()).unwrap();
+    assert!(matches!(app.dialog, super::app::Dialog::Recover(_)));
+    app.editor.recover(&text).unwrap();
+    assert_eq!(
+        app.editor
+            .core
+            .graph
+            .node("number")
+            .unwrap()
+            .params()
+            .get("value"),
+        Some(&serde_json::json!(5.0))
+    );
+    assert!(app.editor.core.is_dirty());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn copy_paste_undo_redo_delete() {
+    let mut ed = Editor::new(registry());
+    ed.add_node("Number", egui::pos2(0.0, 0.0)).unwrap();
+    ed.settle();
+    ed.add_node("Add", egui::pos2(200.0, 0.0)).unwrap();
+    ed.settle();
+    ed.connect("number.value", "add.a").unwrap();
+    ed.settle();
+    ed.copy(&["number".into(), "add".into()]).unwrap();
+    let new = ed.paste(None).unwrap();
+    ed.settle();
+    assert_eq!(new, vec!["add_2".to_string(), "number_2".to_string()]);
+    assert!(ed
+        .core
+        .links
+        .contains(&["number_2.value".to_string(), "add_2.a".to_string()]));
+    assert_eq!(ed.snarl.nodes().count(), 4);
+    assert_eq!(ed.snarl.wires().count(), 2);
+    ed.remove_nodes(&["add".into()]);
+    ed.settle();
+    assert_eq!(ed.snarl.nodes().count(), 3);
+    assert_eq!(ed.snarl.wires().count(), 1);
+    ed.undo();
+    assert_eq!(ed.snarl.nodes().count(), 4);
+    ed.undo(); // the paste
+    assert_eq!(ed.snarl.nodes().count(), 2);
+    ed.redo();
+    assert_eq!(ed.snarl.nodes().count(), 4);
+    ed.undo();
+    ed.undo(); // the link
+    assert_eq!(ed.snarl.wires().count(), 0);
+}
+
+#[test]
+fn triangulation_fans_polygons() {
+    // A unit square and a pentagon: n - 2 triangles each.
+    let v = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [2.0, 0.5, 0.0],
+        [1.5, 1.5, 0.0],
+    ];
+    let mesh =
+        heliform_nodes::kernels::mesh::Mesh::new(v, &[vec![0, 1, 2, 3], vec![1, 4, 5, 2]]).unwrap();
+    let p = super::viewport::Prepared::new(&mesh, 0);
+    assert_eq!(p.triangle_count(), 4);
+    // Viridis end colours #440154 and #FDE725 (matplotlib's published table).
+    assert_eq!(
+        super::viewport::ramp(0.0),
+        egui::Color32::from_rgb(68, 1, 84)
+    );
+    assert_eq!(
+        super::viewport::ramp(1.0),
+        egui::Color32::from_rgb(253, 231, 37)
+    );
+}

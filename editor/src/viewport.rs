@@ -1,0 +1,369 @@
+//! A 3D view of a [`Mesh`], painted with egui's painter.
+//!
+//! Software projection and the painter's algorithm (triangles sorted far to near every frame):
+//! no depth buffer, so interpenetrating faces can show the wrong one in front, which is rare for
+//! a shell surface. Lambert shading with the light at the eye, on both sides of a face. A field
+//! colours the mesh through a perceptual ramp; vector fields use their magnitude.
+
+use std::sync::Arc;
+
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
+use heliform_nodes::kernels::mesh::Mesh;
+use heliform_nodes::kernels::supports::Supports;
+
+#[derive(Clone, Debug)]
+pub struct Camera {
+    /// Around the vertical (z) axis, radians.
+    pub yaw: f32,
+    /// Above the horizontal plane, radians.
+    pub pitch: f32,
+    pub distance: f32,
+    pub target: [f32; 3],
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            yaw: -0.8,
+            pitch: 0.6,
+            distance: 100.0,
+            target: [0.0; 3],
+        }
+    }
+}
+
+/// Triangles of a mesh, computed once per mesh value.
+pub struct Prepared {
+    pub hash: u128,
+    tris: Vec<[u32; 3]>,
+    /// The face of each triangle (for face fields).
+    tri_face: Vec<u32>,
+}
+
+impl Prepared {
+    pub fn new(mesh: &Mesh, hash: u128) -> Prepared {
+        let mut tris = vec![];
+        let mut tri_face = vec![];
+        for (f, face) in mesh.faces().enumerate() {
+            for k in 1..face.len().saturating_sub(1) {
+                tris.push([face[0], face[k], face[k + 1]]);
+                tri_face.push(f as u32);
+            }
+        }
+        Prepared {
+            hash,
+            tris,
+            tri_face,
+        }
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+}
+
+#[derive(Default)]
+pub struct Viewport {
+    pub camera: Camera,
+    pub field: Option<String>,
+    pub prepared: Option<Arc<Prepared>>,
+    fitted_for: u128,
+}
+
+/// Viridis-like ramp, `t` in [0, 1].
+pub fn ramp(t: f32) -> Color32 {
+    const STOPS: [[f32; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 4.0;
+    let i = (t.floor() as usize).min(3);
+    let f = t - i as f32;
+    let c = |k: usize| STOPS[i][k] + (STOPS[i + 1][k] - STOPS[i][k]) * f;
+    Color32::from_rgb(c(0) as u8, c(1) as u8, c(2) as u8)
+}
+
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn norm(a: [f32; 3]) -> [f32; 3] {
+    let l = dot(a, a).sqrt();
+    if l > 0.0 {
+        [a[0] / l, a[1] / l, a[2] / l]
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
+/// Per-item scalar of a field: its value, or the magnitude of a vector field.
+fn scalars(values: &[f64], components: usize) -> Vec<f32> {
+    let c = components.max(1);
+    values
+        .chunks(c)
+        .map(|ch| {
+            if c == 1 {
+                ch[0] as f32
+            } else {
+                ch.iter().map(|x| x * x).sum::<f64>().sqrt() as f32
+            }
+        })
+        .collect()
+}
+
+impl Viewport {
+    pub fn fit(&mut self, mesh: &Mesh) {
+        if let Some((lo, hi)) = mesh.bounds() {
+            let c = [
+                (lo[0] + hi[0]) as f32 / 2.0,
+                (lo[1] + hi[1]) as f32 / 2.0,
+                (lo[2] + hi[2]) as f32 / 2.0,
+            ];
+            let d = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2))
+                .sqrt() as f32;
+            self.camera.target = c;
+            self.camera.distance = (d * 1.2).max(1e-3);
+        }
+    }
+
+    /// Shows `mesh` (content hash `hash`) with optional support vertices.
+    pub fn show(&mut self, ui: &mut Ui, mesh: &Mesh, hash: u128, supports: Option<&Supports>) {
+        // Field choice.
+        let names: Vec<(String, bool)> = mesh
+            .vertex_fields
+            .keys()
+            .map(|k| (k.clone(), true))
+            .chain(mesh.face_fields.keys().map(|k| (k.clone(), false)))
+            .collect();
+        if self
+            .field
+            .as_ref()
+            .is_some_and(|f| !names.iter().any(|(n, _)| n == f))
+        {
+            self.field = None;
+        }
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_id_salt("viewport_field")
+                .selected_text(self.field.clone().unwrap_or_else(|| "shading".into()))
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.field, None, "shading");
+                    for (n, vertex) in &names {
+                        let label = format!("{n} ({})", if *vertex { "vertex" } else { "face" });
+                        ui.selectable_value(&mut self.field, Some(n.clone()), label);
+                    }
+                });
+            if ui.button("Fit").clicked() {
+                self.fit(mesh);
+            }
+            ui.label(format!(
+                "{} vertices, {} faces",
+                mesh.vertex_count(),
+                mesh.face_count()
+            ));
+        });
+        if self.prepared.as_ref().is_none_or(|p| p.hash != hash) {
+            self.prepared = Some(Arc::new(Prepared::new(mesh, hash)));
+        }
+        if self.fitted_for != hash {
+            self.fitted_for = hash;
+            self.fit(mesh);
+        }
+        let prep = self.prepared.clone().expect("prepared above");
+
+        let size = Vec2::new(
+            ui.available_width(),
+            ui.available_width().min(420.0).max(150.0),
+        );
+        let (rect, resp) = ui.allocate_exact_size(size, Sense::click_and_drag());
+        // Orbit (left), pan (right or shift), zoom (wheel), fit (double click).
+        let cam = &mut self.camera;
+        if resp.dragged() {
+            let d = resp.drag_delta();
+            let pan = resp.dragged_by(egui::PointerButton::Secondary)
+                || resp.dragged_by(egui::PointerButton::Middle)
+                || ui.input(|i| i.modifiers.shift);
+            if pan {
+                let (right, up, _) = basis(cam);
+                let s = cam.distance / rect.height().max(1.0);
+                for k in 0..3 {
+                    cam.target[k] -= (right[k] * d.x - up[k] * d.y) * s;
+                }
+            } else {
+                cam.yaw -= d.x * 0.01;
+                cam.pitch = (cam.pitch + d.y * 0.01).clamp(-1.55, 1.55);
+            }
+        }
+        if resp.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                cam.distance *= (-scroll * 0.002).exp();
+            }
+        }
+        if resp.double_clicked() {
+            self.fit(mesh);
+        }
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, Color32::from_gray(28));
+        let cam = self.camera.clone();
+        let (right, up, fwd) = basis(&cam);
+        let eye: [f32; 3] = std::array::from_fn(|k| cam.target[k] - fwd[k] * cam.distance);
+        let f = rect.height() / (2.0 * (0.4f32).tan()); // ~46° vertical field of view
+        let center = rect.center();
+        let verts: Vec<[f32; 3]> = mesh
+            .vertices
+            .iter()
+            .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
+            .collect();
+        let project = |p: [f32; 3]| -> (Pos2, f32) {
+            let r = sub(p, eye);
+            let z = dot(r, fwd).max(1e-3);
+            (
+                Pos2::new(
+                    center.x + f * dot(r, right) / z,
+                    center.y - f * dot(r, up) / z,
+                ),
+                z,
+            )
+        };
+        let screen: Vec<(Pos2, f32)> = verts.iter().map(|&p| project(p)).collect();
+
+        // Field values.
+        let field = self.field.as_ref().and_then(|n| {
+            mesh.vertex_fields
+                .get(n)
+                .map(|f| (true, f))
+                .or_else(|| mesh.face_fields.get(n).map(|f| (false, f)))
+        });
+        let values =
+            field.map(|(vertex, f)| (vertex, scalars(&f.values, f.components), f.unit.clone()));
+        let (lo, hi) = values
+            .as_ref()
+            .map(|(_, v, _)| {
+                v.iter()
+                    .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
+                        (a.min(x), b.max(x))
+                    })
+            })
+            .unwrap_or((0.0, 1.0));
+        let span = if hi > lo { hi - lo } else { 1.0 };
+
+        let mut order: Vec<(f32, u32)> = prep
+            .tris
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let z =
+                    (screen[t[0] as usize].1 + screen[t[1] as usize].1 + screen[t[2] as usize].1)
+                        / 3.0;
+                (z, i as u32)
+            })
+            .collect();
+        order.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut out = egui::epaint::Mesh::default();
+        let base = Color32::from_rgb(200, 200, 190);
+        for &(_, i) in &order {
+            let t = prep.tris[i as usize];
+            let [a, b, c] = t.map(|k| verts[k as usize]);
+            let n = norm(cross(sub(b, a), sub(c, a)));
+            let shade = 0.25 + 0.75 * dot(n, fwd).abs();
+            let colour = |k: usize| -> Color32 {
+                let c = match &values {
+                    Some((true, v, _)) => v
+                        .get(t[k] as usize)
+                        .map(|x| ramp((x - lo) / span))
+                        .unwrap_or(base),
+                    Some((false, v, _)) => v
+                        .get(prep.tri_face[i as usize] as usize)
+                        .map(|x| ramp((x - lo) / span))
+                        .unwrap_or(base),
+                    None => base,
+                };
+                let s = |x: u8| (x as f32 * shade) as u8;
+                Color32::from_rgb(s(c.r()), s(c.g()), s(c.b()))
+            };
+            let idx = out.vertices.len() as u32;
+            for k in 0..3 {
+                out.colored_vertex(screen[t[k] as usize].0, colour(k));
+            }
+            out.add_triangle(idx, idx + 1, idx + 2);
+        }
+        painter.add(egui::Shape::mesh(out));
+        if let Some(s) = supports {
+            for (v, _) in &s.entries {
+                if let Some(&(p, _)) = screen.get(*v as usize) {
+                    painter.circle(
+                        p,
+                        3.5,
+                        Color32::from_rgb(240, 80, 60),
+                        Stroke::new(1.0, Color32::WHITE),
+                    );
+                }
+            }
+        }
+        // Legend.
+        if let Some((_, _, unit)) = &values {
+            let bar = Rect::from_min_size(
+                rect.right_top() + Vec2::new(-40.0, 20.0),
+                Vec2::new(14.0, 150.0),
+            );
+            let steps = 32;
+            for s in 0..steps {
+                let t0 = s as f32 / steps as f32;
+                let r = Rect::from_min_max(
+                    Pos2::new(
+                        bar.left(),
+                        bar.bottom() - bar.height() * (t0 + 1.0 / steps as f32),
+                    ),
+                    Pos2::new(bar.right(), bar.bottom() - bar.height() * t0),
+                );
+                painter.rect_filled(r, 0.0, ramp(t0 + 0.5 / steps as f32));
+            }
+            let font = egui::FontId::proportional(11.0);
+            painter.text(
+                bar.left_top() - Vec2::new(4.0, 0.0),
+                egui::Align2::RIGHT_TOP,
+                format!("{hi:.4} {unit}"),
+                font.clone(),
+                Color32::WHITE,
+            );
+            painter.text(
+                bar.left_bottom() - Vec2::new(4.0, 0.0),
+                egui::Align2::RIGHT_BOTTOM,
+                format!("{lo:.4} {unit}"),
+                font,
+                Color32::WHITE,
+            );
+        }
+    }
+}
+
+/// Camera right, up and forward unit vectors (z up).
+fn basis(cam: &Camera) -> ([f32; 3], [f32; 3], [f32; 3]) {
+    let (cy, sy, cp, sp) = (
+        cam.yaw.cos(),
+        cam.yaw.sin(),
+        cam.pitch.cos(),
+        cam.pitch.sin(),
+    );
+    // Forward points from the eye to the target; the eye sits above the plane at `pitch`.
+    let fwd = [-cp * cy, -cp * sy, -sp];
+    let right = norm(cross(fwd, [0.0, 0.0, 1.0]));
+    let up = cross(right, fwd);
+    (right, up, fwd)
+}
