@@ -90,8 +90,11 @@ def run_ccx(ccx, gen, elt, n, reps, keep):
         shutil.rmtree(work, ignore_errors=True)
 
 
-def run_heliform(cargo_args):
-    cmd = ["cargo", "run", "--release", "-p", "heliform-nodes", "--example", "fe_scordelis"] + cargo_args
+def run_heliform(binary=None):
+    if binary:
+        cmd = [binary]
+    else:
+        cmd = ["cargo", "run", "--release", "-p", "heliform-nodes", "--example", "fe_scordelis"]
     print("# running: %s (in %s)" % (" ".join(cmd), REPO), file=sys.stderr)
     p = subprocess.run(cmd, cwd=REPO, stdout=subprocess.PIPE, universal_newlines=True)
     if p.returncode != 0:
@@ -123,6 +126,7 @@ def main():
     ap.add_argument("--keep", help="copy each CalculiX run directory here")
     ap.add_argument("--heliform-n", default="",
                     help="only show these heliform n (default: all rows the example prints, 4 ... 128)")
+    ap.add_argument("--heliform-bin", help="run this already built fe_scordelis binary instead of `cargo run`")
     ap.add_argument("--no-heliform", action="store_true", help="skip the heliform run")
     ap.add_argument("--no-ccx", action="store_true", help="skip the CalculiX runs")
     args = ap.parse_args()
@@ -148,9 +152,12 @@ def main():
                     rows.append(row(label, elt, n, w, t))
     if not args.no_heliform:
         keep_n = {int(x) for x in args.heliform_n.split(",") if x.strip()}
-        for n, dofs, w, t in run_heliform([]):
-            if not keep_n or n in keep_n:
-                rows.append(row("heliform", "DKT+Allman T3 x2", n, w, t))
+        try:
+            for n, dofs, w, t in run_heliform(args.heliform_bin):
+                if not keep_n or n in keep_n:
+                    rows.append(row("heliform", "DKT+Allman T3 x2", n, w, t))
+        except (OSError, RuntimeError) as e:
+            print("# heliform side failed: %s" % e, file=sys.stderr)
 
     print("| solver | element | N | w_mid (ft) | err vs 0.3024 | err vs 0.3006 | time (s) |")
     print("|---|---|---|---|---|---|---|")

@@ -10,7 +10,6 @@ use crate::kernels::energy::{
     Zone, R_SE, R_SI_UPWARD,
 };
 use crate::kernels::mesh::Mesh;
-use crate::kernels::sun::{spa_batch, Atmosphere, Site, DEFAULT_DELTA_T_S};
 use crate::kernels::time::days_from_civil;
 
 /// Annual heating and cooling of the hall under the shell.
@@ -199,18 +198,7 @@ impl NodeType for Energy {
         };
 
         // Sun at each hour's middle, at the weather file's location.
-        let l = &w.weather.location;
-        let site = Site {
-            latitude_deg: l.latitude_deg,
-            longitude_deg: l.longitude_deg,
-            elevation_m: l.elevation_m,
-        };
-        let instants = w
-            .weather
-            .hour_mid_instants(w.timestamps, None)
-            .map_err(weather_err)?;
-        let sun = spa_batch(&instants, &site, &Atmosphere::default(), DEFAULT_DELTA_T_S)
-            .map_err(|e| NodeError::failed(e))?;
+        let sun = super::shared::weather_sun(w)?;
         let rho = p.number("ground_reflectance")?;
         let irradiance: Vec<Vec<f64>> = space
             .walls

@@ -1,9 +1,14 @@
-//! Environmental analysis: energy (and, next, radiation and daylight).
+//! Environmental analysis: radiation on and under the shell, daylight factor, annual energy.
 
+mod daylight;
 mod energy;
+mod radiation;
+mod shared;
 
 use heliform_graph::Registry;
 
 pub fn register(r: &mut Registry) {
-    r.register(energy::Energy);
+    r.register(energy::Energy)
+        .register(radiation::Radiation)
+        .register(daylight::Daylight);
 }

@@ -1,5 +1,7 @@
 //! Numerical kernels: plain functions on plain data, testable without the graph.
 
+pub mod bvh;
+pub mod daylight;
 pub mod enclosure;
 pub mod energy;
 pub mod epw;
@@ -7,7 +9,9 @@ pub mod fe;
 pub mod footprint;
 pub mod mesh;
 pub mod meshio;
+pub mod radiation;
 pub mod relax;
+pub mod sky;
 pub mod sun;
 pub mod supports;
 pub mod time;

@@ -675,10 +675,15 @@ fn vertical_irradiance(
 }
 
 #[test]
-#[ignore = "needs /work/shared/weather/tmy_45.000_8.000_2005_2023.epw; run with --ignored --nocapture"]
+#[ignore = "prints the EnergyPlus comparison table; run with --ignored --nocapture"]
 fn eplus_box_hall_comparison() {
-    let path = std::env::var("HELIFORM_EPW")
-        .unwrap_or_else(|_| "/work/shared/weather/tmy_45.000_8.000_2005_2023.epw".into());
+    let path = std::env::var("HELIFORM_EPW").unwrap_or_else(|_| {
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"
+        )
+        .into()
+    });
     let Ok(text) = std::fs::read_to_string(&path) else {
         eprintln!("weather file {path} not found; skipping");
         return;

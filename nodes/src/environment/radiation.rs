@@ -1,0 +1,206 @@
+use heliform_graph::{
+    EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
+};
+
+use super::shared::{grid_params, series, sky, weather_sun, Scene, SKIES};
+use crate::data::{WeatherData, MESH, WEATHER};
+use crate::kernels::mesh::{Field, Mesh};
+use crate::kernels::radiation::{face_samples, irradiation_at, Enclosure, RayOptions};
+use crate::kernels::sky::{cumulative_sky, DirectMode, HourlyInput, SkyOptions};
+use crate::kernels::time::days_from_civil;
+
+/// Annual solar irradiation on the shell and on the floor under it.
+pub struct Radiation;
+
+impl NodeType for Radiation {
+    fn declare(&self) -> NodeDecl {
+        let mut d = NodeDecl::new(
+            "Radiation",
+            1,
+            "Environment",
+            "Irradiation over the weather file's year from a cumulative sky: the dome divided into patches (`sky`: \
+             `tregenza`, 145, or `reinhart` MF:2, 577: a speed/accuracy trade), each hour's diffuse radiance \
+             distributed with the Perez all-weather model (Perez, Seals and Michalsky 1993, as Radiance's gendaymtx) \
+             and normalised to the hour's diffuse horizontal value; the direct part either spread to the patches \
+             nearest the sun (`direct: patches`, as gendaymtx) or traced to each hour's true sun position (`direct: \
+             sun`); ground-reflected radiation with `ground_reflectance` (isotropic, not shaded). Occlusion by the \
+             shell itself and any `context` meshes by ray casting against a bounding volume hierarchy. On the shell: \
+             per face at its centroid, facing up (outward). Under the shell: a horizontal grid at `height_m` with \
+             spacing `grid_m` inside the shell's plan outline, seen through the curtain-walled sides with \
+             transmittance `side_transmittance`. Checked against the EPW's global horizontal sum (within 0.3 % with \
+             `sun`), the analytic view factor under a plate (0.4459) and pvlib's Perez transposition (within 0.6 %).",
+        )
+        .input("mesh", PortType::Data(MESH), "The shell.")
+        .input("weather", PortType::Data(WEATHER), "Hourly direct normal, diffuse and global horizontal irradiation.")
+        .many_input("context", PortType::Data(MESH), "Other meshes that cast shadows (neighbouring buildings, terrain).")
+        .param(ParamDecl::choice("sky", SKIES, "tregenza").doc("Sky subdivision: `tregenza` (145 patches, faster) or `reinhart` (577)."))
+        .param(ParamDecl::choice("direct", &["patches", "sun"], "patches").doc("Direct radiation by sky patch (fast) or by the true sun positions (accurate shadows)."))
+        .param(ParamDecl::number("ground_reflectance", 0.2).range(0.0, 1.0).doc("Ground albedo."))
+        .param(ParamDecl::integer("rays_per_patch", 1).range(1.0, 16.0).doc("Rays per patch axis (1: one ray through each patch centre)."));
+        for g in grid_params() {
+            d = d.param(g);
+        }
+        d.output(
+            "on_shell_kwh",
+            PortType::Number,
+            "Annual irradiation incident on the shell's outer surface.",
+        )
+        .output(
+            "on_shell_kwh_m2",
+            PortType::Number,
+            "The same per square metre of shell.",
+        )
+        .output(
+            "below_shell_kwh",
+            PortType::Number,
+            "Annual irradiation on the grid under the shell, times the floor area it covers.",
+        )
+        .output(
+            "below_shell_kwh_m2",
+            PortType::Number,
+            "Mean annual irradiation on the grid under the shell.",
+        )
+        .output(
+            "mesh",
+            PortType::Data(MESH),
+            "The shell with the face field `irradiation_kwh_m2`.",
+        )
+        .output(
+            "below_grid_kwh_m2",
+            PortType::Numbers,
+            "Per grid point under the shell.",
+        )
+        .output(
+            "below_grid_points",
+            PortType::Json,
+            "The grid points, [x, y, z] in m.",
+        )
+    }
+
+    fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let p = ctx.params();
+        let w: &WeatherData = ctx.data("weather")?;
+        let r = &w.weather.records;
+        let (dni, dhi, ghi) = (
+            series(&r.direct_normal_wh_m2, "direct normal irradiation")?,
+            series(
+                &r.diffuse_horizontal_wh_m2,
+                "diffuse horizontal irradiation",
+            )?,
+            series(&r.global_horizontal_wh_m2, "global horizontal irradiation")?,
+        );
+        let sun = weather_sun(w)?;
+        let sun_dirs: Vec<[f64; 3]> = sun.iter().map(|s| s.direction_enu()).collect();
+        let zenith: Vec<f64> = sun.iter().map(|s| s.zenith_deg).collect();
+        let day_of_year: Vec<u32> = (0..r.len())
+            .map(|i| {
+                (days_from_civil(r.year[i] as i64, r.month[i] as u32, r.day[i] as u32)
+                    - days_from_civil(r.year[i] as i64, 1, 1)
+                    + 1) as u32
+            })
+            .collect();
+        let direct = if p.text("direct")? == "sun" {
+            DirectMode::Sun
+        } else {
+            DirectMode::Patches { nearest: 1 }
+        };
+        let options = SkyOptions {
+            subdivision: sky(p.text("sky")?),
+            direct,
+            ground_reflectance: p.number("ground_reflectance")?,
+            ..SkyOptions::default()
+        };
+        let input = HourlyInput {
+            sun_dirs: &sun_dirs,
+            dni_wh_m2: dni,
+            dhi_wh_m2: dhi,
+            ghi_wh_m2: ghi,
+            day_of_year: &day_of_year,
+            zenith_deg: &zenith,
+        };
+        let cumulative =
+            cumulative_sky(&input, &options).map_err(|e| NodeError::input("weather", e))?;
+        ctx.check_cancelled()?;
+
+        let scene = Scene::new(ctx)?;
+        let rays = RayOptions {
+            rays_per_patch_axis: p.integer("rays_per_patch")? as usize,
+            ..RayOptions::default()
+        };
+        let mesh: &Mesh = ctx.data("mesh")?;
+        let (tris, face_of) = mesh.triangles_with_faces();
+        let samples =
+            face_samples(&mesh.vertices, &tris).map_err(|e| NodeError::input("mesh", e))?;
+        let on_tris = irradiation_at(
+            &samples.centroids,
+            &samples.normals,
+            Some(&scene.bvh),
+            &cumulative,
+            &rays,
+            None,
+        )
+        .map_err(NodeError::failed)?;
+        ctx.progress(0.5, "grid under the shell");
+        ctx.check_cancelled()?;
+        // Per face: area-weighted over its triangles, kWh/m2.
+        let mut face_wh = vec![0.0; mesh.face_count()];
+        let mut face_area = vec![0.0; mesh.face_count()];
+        for (t, &f) in face_of.iter().enumerate() {
+            face_wh[f as usize] += on_tris[t] * samples.areas_m2[t];
+            face_area[f as usize] += samples.areas_m2[t];
+        }
+        let shell_area: f64 = face_area.iter().sum();
+        let on_shell_kwh = face_wh.iter().sum::<f64>() / 1000.0;
+        let per_face: Vec<f64> = face_wh
+            .iter()
+            .zip(&face_area)
+            .map(|(e, a)| if *a > 0.0 { e / a / 1000.0 } else { 0.0 })
+            .collect();
+
+        let points = scene.grid(ctx)?;
+        let up = vec![[0.0, 0.0, 1.0]; points.len()];
+        let enclosure = Enclosure::from_shell(
+            &scene.outline,
+            &mesh.vertices,
+            p.number("side_transmittance")?,
+        );
+        let below = irradiation_at(
+            &points,
+            &up,
+            Some(&scene.bvh),
+            &cumulative,
+            &rays,
+            Some(&enclosure),
+        )
+        .map_err(NodeError::failed)?;
+        let below_kwh_m2: Vec<f64> = below.iter().map(|e| e / 1000.0).collect();
+        let mean_below = below_kwh_m2.iter().sum::<f64>() / below_kwh_m2.len() as f64;
+        let floor = crate::kernels::enclosure::enclosure(mesh, scene.ground_z).floor_area_m2;
+
+        let mut shaded = mesh.clone();
+        shaded
+            .set_face_field(
+                "irradiation_kwh_m2",
+                Field {
+                    components: 1,
+                    unit: "kWh/m2".into(),
+                    values: per_face,
+                },
+            )
+            .map_err(NodeError::failed)?;
+        let mut out = Outputs::new()
+            .with("on_shell_kwh", Value::number(on_shell_kwh))
+            .with(
+                "on_shell_kwh_m2",
+                Value::number(on_shell_kwh / shell_area.max(f64::MIN_POSITIVE)),
+            )
+            .with("below_shell_kwh", Value::number(mean_below * floor))
+            .with("below_shell_kwh_m2", Value::number(mean_below))
+            .with("below_grid_kwh_m2", Value::numbers(below_kwh_m2))
+            .with("mesh", Value::data(shaded));
+        if ctx.wants("below_grid_points") {
+            out.set("below_grid_points", Value::json(serde_json::json!(points)));
+        }
+        Ok(out)
+    }
+}

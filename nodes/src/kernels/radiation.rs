@@ -1,0 +1,451 @@
+//! Cumulative irradiation on points by ray casting a cumulative sky.
+//!
+//! For each point `p` with unit normal `n`:
+//! ```text
+//! E = sum_cells v_c max(0, n.d_c) V(p + offset n, d_c) T(d_c)
+//!   + sum_suns DNI_s max(0, n.s) V(p + offset n, s) T(s) + rho GHI (1 - n_z) / 2
+//! ```
+//! where the cells are the sky patches split into `rays_per_patch_axis^2` sub-cells (1 = one
+//! ray through each patch centre; the patch value is shared by solid angle, i.e. radiance is
+//! taken uniform within a patch), `V` is 1 when the occluder BVH is not hit, and `T` is the
+//! side (curtain wall) transmittance of an optional [`Enclosure`]. The ground term is not
+//! occluded (see [`crate::kernels::sky`]). Sums run in a fixed order per point and points are
+//! processed in parallel with rayon into an ordered `Vec`, so results are bit-identical for any
+//! thread count.
+//!
+//! # Enclosure (curtain walls) model
+//! The shell stands on a footprint polygon; its open sides are closed by vertical glazing of
+//! transmittance `side_transmittance`. A ray that hits the shell is blocked. A ray that escapes
+//! is traced in plan to where it leaves the footprint's vertical prism; if it leaves below
+//! `side_height_m` (default: the highest shell vertex, so any sideways exit under the roof
+//! counts) it went through the curtain wall and is multiplied by `side_transmittance`. Rays that
+//! leave above (through an oculus) or never cross the prism wall (vertical rays, points
+//! outside the footprint) are not attenuated. Glazing transmittance is taken angle-independent.
+//!
+//! # Speed / accuracy
+//! Grid of upward points at 0.8 m under the bench vault (`benches/radiation.rs`: 40 x 40 m,
+//! edge 3 m, crown 10 m, 9,800 triangles, curtain walls tau = 0.7), annual sky of the test EPW.
+//! Errors of the mean and point-wise RMS (relative to the reference mean) against the finest
+//! setting, Reinhart MF:4 + Sun + 2x2 rays per patch (`cargo run --release --example grid_timing`,
+//! 625 points). Times: criterion, 10,000 points, on the shared 2-core test machine under a load
+//! average of ~4-5 (other builds running), so wall times are inflated ~2x; CPU time of the
+//! Reinhart MF:2 / Patches case measured with `perf stat` was ~1.7 CPU-s.
+//!
+//! | sky / direct                | rays/pt   | mean err | RMS err | 10k pts (wall, loaded) |
+//! |-----------------------------|----------:|---------:|--------:|-----------------------:|
+//! | Tregenza, Patches(1)        |       145 |  -1.92 % | 10.6 %  | 0.45-0.51 s |
+//! | Tregenza, Sun               | 145+3462  |  +0.86 % |  3.4 %  | 12.0 s      |
+//! | Reinhart MF:2, Patches(1)   |       577 |  +1.31 % |  4.3 %  | 1.63-2.66 s |
+//! | Reinhart MF:2, Patches(3)   |       577 |  +1.43 % |  4.8 %  |  -          |
+//! | Reinhart MF:2, Sun          | 577+3462  |  +1.16 % |  1.6 %  | 16.2 s      |
+//! | Reinhart MF:2, Sun merged 1 deg | 577+1225 | +1.18 % | 1.7 % | 4.5 s      |
+//! | Reinhart MF:2, Sun, 2x2     | 2308+3462 |  -0.15 % |  0.45 % |  -          |
+//!
+//! BVH build of the 9,800-triangle vault: 2.1-3.4 ms.
+//!
+//! Unshaded horizontal vs the EPW GHI sum (1435.9 kWh/m2): Sun -0.11 % (Tregenza) / -0.27 %
+//! (MF:2), Patches(1) -0.44 % / -0.33 %; of this, -0.33 % is the closure gap of the data with the
+//! test sun position (sum DNI cos z + DHI = 1431.1). Isotropic sky under a 10 x 10 m plate at
+//! 5 m (analytic 0.4459): MF:2 1 ray 0.4463, MF:2 4x4 0.4474, Tregenza 8x8 0.4459.
+//! Tilted planes vs pvlib Perez: within 0.6 % (south vertical, 30 deg south, east vertical).
+
+use crate::kernels::bvh::Bvh;
+use crate::kernels::sky::CumulativeSky;
+use rayon::prelude::*;
+use thiserror::Error;
+
+/// Errors of the radiation kernels.
+#[derive(Debug, Error, PartialEq)]
+pub enum RadiationError {
+    #[error("points has {points} entries but normals has {normals}; give one normal per point")]
+    LengthMismatch { points: usize, normals: usize },
+    #[error("point {index} = {value:?} is not finite")]
+    BadPoint { index: usize, value: [f64; 3] },
+    #[error("normal {index} = {value:?} is not a unit vector; normalise it")]
+    BadNormal { index: usize, value: [f64; 3] },
+    #[error("`{name}` = {value} is out of range ({hint})")]
+    BadOption {
+        name: &'static str,
+        value: f64,
+        hint: &'static str,
+    },
+    #[error("footprint needs at least 3 finite corners, got {0}")]
+    BadFootprint(usize),
+    #[error("triangle {tri} is invalid ({why}); fix or remove it")]
+    BadTriangle { tri: usize, why: &'static str },
+    #[error("grid of {n} points exceeds the limit {max}; increase grid_m")]
+    GridTooLarge { n: usize, max: usize },
+    #[error("sky has {values} patch values for {patches} patches")]
+    BadSky { values: usize, patches: usize },
+}
+
+/// Ray casting options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayOptions {
+    /// Sub-rays per patch axis (1 = one ray per patch centre), 1..=16.
+    pub rays_per_patch_axis: usize,
+    /// Origin offset along the normal, m (avoids self-hits), default 1e-3 m.
+    pub offset_m: f64,
+}
+
+impl Default for RayOptions {
+    fn default() -> Self {
+        RayOptions {
+            rays_per_patch_axis: 1,
+            offset_m: 1e-3,
+        }
+    }
+}
+
+/// Curtain-wall enclosure of the space under the shell (see module doc).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Enclosure {
+    /// Footprint polygon corners (x, y), m, either orientation, not self-intersecting.
+    pub footprint: Vec<[f64; 2]>,
+    /// Height below which a sideways exit passes the curtain wall, m.
+    pub side_height_m: f64,
+    /// Transmittance of the side glazing, 0..=1.
+    pub side_transmittance: f64,
+}
+
+impl Enclosure {
+    /// Enclosure whose side height is the highest vertex of the shell.
+    pub fn from_shell(
+        footprint: &[[f64; 2]],
+        shell_vertices: &[[f64; 3]],
+        side_transmittance: f64,
+    ) -> Self {
+        let h = shell_vertices
+            .iter()
+            .map(|v| v[2])
+            .fold(f64::NEG_INFINITY, f64::max);
+        Enclosure {
+            footprint: footprint.to_vec(),
+            side_height_m: h,
+            side_transmittance,
+        }
+    }
+
+    fn validate(&self) -> Result<(), RadiationError> {
+        if self.footprint.len() < 3
+            || !self
+                .footprint
+                .iter()
+                .all(|c| c[0].is_finite() && c[1].is_finite())
+        {
+            return Err(RadiationError::BadFootprint(self.footprint.len()));
+        }
+        if !(0.0..=1.0).contains(&self.side_transmittance) {
+            return Err(RadiationError::BadOption {
+                name: "side_transmittance",
+                value: self.side_transmittance,
+                hint: "use 0..=1",
+            });
+        }
+        if !self.side_height_m.is_finite() {
+            return Err(RadiationError::BadOption {
+                name: "side_height_m",
+                value: self.side_height_m,
+                hint: "finite",
+            });
+        }
+        Ok(())
+    }
+
+    /// Transmittance factor for an escaping ray from `o` along unit `d`.
+    fn factor(&self, o: [f64; 3], d: [f64; 3]) -> f64 {
+        let dh = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        if dh < 1e-12 {
+            return 1.0;
+        }
+        let mut t_exit = f64::INFINITY;
+        let n = self.footprint.len();
+        for i in 0..n {
+            let a = self.footprint[i];
+            let b = self.footprint[(i + 1) % n];
+            let e = [b[0] - a[0], b[1] - a[1]];
+            let den = d[0] * e[1] - d[1] * e[0];
+            if den.abs() < 1e-300 {
+                continue;
+            }
+            let w = [a[0] - o[0], a[1] - o[1]];
+            let t = (w[0] * e[1] - w[1] * e[0]) / den;
+            let s = (w[0] * d[1] - w[1] * d[0]) / den;
+            if t > 0.0 && (0.0..=1.0).contains(&s) && t < t_exit {
+                t_exit = t;
+            }
+        }
+        if t_exit.is_finite() && o[2] + t_exit * d[2] < self.side_height_m {
+            self.side_transmittance
+        } else {
+            1.0
+        }
+    }
+}
+
+/// Ray directions and weights (Wh/m2 at normal incidence) of a sky, fixed order.
+pub fn sky_rays(
+    sky: &CumulativeSky,
+    rays_per_patch_axis: usize,
+) -> Result<Vec<([f64; 3], f64)>, RadiationError> {
+    if sky.patch_wh_m2.len() != sky.patches.len() {
+        return Err(RadiationError::BadSky {
+            values: sky.patch_wh_m2.len(),
+            patches: sky.patches.len(),
+        });
+    }
+    if !(1..=16).contains(&rays_per_patch_axis) {
+        return Err(RadiationError::BadOption {
+            name: "rays_per_patch_axis",
+            value: rays_per_patch_axis as f64,
+            hint: "use 1..=16",
+        });
+    }
+    let mut rays = Vec::new();
+    for (p, &v) in sky.patches.iter().zip(&sky.patch_wh_m2) {
+        if v > 0.0 {
+            for (d, o) in p.cells(rays_per_patch_axis) {
+                rays.push((d, v * o / p.solid_angle_sr));
+            }
+        }
+    }
+    for s in &sky.suns {
+        if s.dni_wh_m2 > 0.0 {
+            rays.push((s.dir, s.dni_wh_m2));
+        }
+    }
+    Ok(rays)
+}
+
+/// Irradiation (Wh/m2 over the sky's period) at each point; see the module doc.
+pub fn irradiation_at(
+    points: &[[f64; 3]],
+    normals: &[[f64; 3]],
+    occluders: Option<&Bvh>,
+    sky: &CumulativeSky,
+    opts: &RayOptions,
+    enclosure: Option<&Enclosure>,
+) -> Result<Vec<f64>, RadiationError> {
+    if points.len() != normals.len() {
+        return Err(RadiationError::LengthMismatch {
+            points: points.len(),
+            normals: normals.len(),
+        });
+    }
+    if !(opts.offset_m.is_finite() && opts.offset_m >= 0.0) {
+        return Err(RadiationError::BadOption {
+            name: "offset_m",
+            value: opts.offset_m,
+            hint: "finite, >= 0",
+        });
+    }
+    for (i, (p, n)) in points.iter().zip(normals).enumerate() {
+        if !p.iter().all(|x| x.is_finite()) {
+            return Err(RadiationError::BadPoint {
+                index: i,
+                value: *p,
+            });
+        }
+        let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if !(l.is_finite() && (l - 1.0).abs() < 1e-6) {
+            return Err(RadiationError::BadNormal {
+                index: i,
+                value: *n,
+            });
+        }
+    }
+    if let Some(e) = enclosure {
+        e.validate()?;
+    }
+    let rays = sky_rays(sky, opts.rays_per_patch_axis)?;
+    let off = opts.offset_m;
+    Ok(points
+        .par_iter()
+        .zip(normals.par_iter())
+        .map(|(p, n)| {
+            let o = [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]];
+            let mut e = 0.0;
+            let mut hint = 0u32;
+            for &(d, v) in &rays {
+                let c = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+                if c <= 0.0 {
+                    continue;
+                }
+                if let Some(b) = occluders {
+                    if b.any_hit_hint(o, d, f64::INFINITY, &mut hint) {
+                        continue;
+                    }
+                }
+                let t = enclosure.map_or(1.0, |en| en.factor(o, d));
+                e += v * c * t;
+            }
+            e + sky.ground_on(*n)
+        })
+        .collect())
+}
+
+/// Per-face sample: centroid, unit outward normal (right-hand winding), area m2.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaceSamples {
+    pub centroids: Vec<[f64; 3]>,
+    pub normals: Vec<[f64; 3]>,
+    pub areas_m2: Vec<f64>,
+}
+
+/// Centroids, outward normals (counter-clockwise winding seen from outside) and areas of faces.
+pub fn face_samples(
+    vertices: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+) -> Result<FaceSamples, RadiationError> {
+    let mut out = FaceSamples {
+        centroids: vec![],
+        normals: vec![],
+        areas_m2: vec![],
+    };
+    for (t, tri) in triangles.iter().enumerate() {
+        let mut v = [[0.0; 3]; 3];
+        for k in 0..3 {
+            v[k] = *vertices
+                .get(tri[k] as usize)
+                .ok_or(RadiationError::BadTriangle {
+                    tri: t,
+                    why: "vertex index out of range",
+                })?;
+        }
+        let e1 = [v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]];
+        let e2 = [v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]];
+        let c = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let l = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        if !(l.is_finite() && l > 1e-300) {
+            return Err(RadiationError::BadTriangle {
+                tri: t,
+                why: "zero area or non-finite vertices",
+            });
+        }
+        out.centroids.push([
+            (v[0][0] + v[1][0] + v[2][0]) / 3.0,
+            (v[0][1] + v[1][1] + v[2][1]) / 3.0,
+            (v[0][2] + v[1][2] + v[2][2]) / 3.0,
+        ]);
+        out.normals.push([c[0] / l, c[1] / l, c[2] / l]);
+        out.areas_m2.push(0.5 * l);
+    }
+    Ok(out)
+}
+
+/// Irradiation of every face of a mesh (its outer side), the mesh occluding itself.
+pub fn mesh_face_irradiation(
+    vertices: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    bvh: &Bvh,
+    sky: &CumulativeSky,
+    opts: &RayOptions,
+) -> Result<Vec<f64>, RadiationError> {
+    let f = face_samples(vertices, triangles)?;
+    irradiation_at(&f.centroids, &f.normals, Some(bvh), sky, opts, None)
+}
+
+/// Even-odd point-in-polygon test.
+pub fn point_in_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
+    let mut inside = false;
+    let n = poly.len();
+    for i in 0..n {
+        let a = poly[i];
+        let b = poly[(i + n - 1) % n];
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
+        {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// Maximum grid size accepted by [`grid_points`].
+pub const MAX_GRID_POINTS: usize = 4_000_000;
+
+/// Grid of points at `height_m`, cell centres of a `grid_m` lattice anchored at the footprint's
+/// bounding-box minimum corner, kept when inside the footprint. Row-major (y outer, x inner).
+pub fn grid_points(
+    footprint: &[[f64; 2]],
+    height_m: f64,
+    grid_m: f64,
+) -> Result<Vec<[f64; 3]>, RadiationError> {
+    if footprint.len() < 3
+        || !footprint
+            .iter()
+            .all(|c| c[0].is_finite() && c[1].is_finite())
+    {
+        return Err(RadiationError::BadFootprint(footprint.len()));
+    }
+    if !(grid_m.is_finite() && grid_m > 0.0) {
+        return Err(RadiationError::BadOption {
+            name: "grid_m",
+            value: grid_m,
+            hint: "finite, > 0",
+        });
+    }
+    if !height_m.is_finite() {
+        return Err(RadiationError::BadOption {
+            name: "height_m",
+            value: height_m,
+            hint: "finite",
+        });
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for c in footprint {
+        for k in 0..2 {
+            lo[k] = lo[k].min(c[k]);
+            hi[k] = hi[k].max(c[k]);
+        }
+    }
+    let nx = ((hi[0] - lo[0]) / grid_m).ceil().max(1.0);
+    let ny = ((hi[1] - lo[1]) / grid_m).ceil().max(1.0);
+    if nx * ny > MAX_GRID_POINTS as f64 {
+        return Err(RadiationError::GridTooLarge {
+            n: (nx * ny).min(usize::MAX as f64) as usize,
+            max: MAX_GRID_POINTS,
+        });
+    }
+    let (nx, ny) = (nx as usize, ny as usize);
+    let mut out = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            let p = [
+                lo[0] + (i as f64 + 0.5) * grid_m,
+                lo[1] + (j as f64 + 0.5) * grid_m,
+            ];
+            if point_in_polygon(p, footprint) {
+                out.push([p[0], p[1], height_m]);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Irradiation on upward-facing grid points under a shell with curtain walls.
+/// Returns `(points, Wh/m2)`.
+#[allow(clippy::too_many_arguments)]
+pub fn grid_irradiation(
+    shell_vertices: &[[f64; 3]],
+    bvh: &Bvh,
+    footprint: &[[f64; 2]],
+    height_m: f64,
+    grid_m: f64,
+    side_transmittance: f64,
+    sky: &CumulativeSky,
+    opts: &RayOptions,
+) -> Result<(Vec<[f64; 3]>, Vec<f64>), RadiationError> {
+    let pts = grid_points(footprint, height_m, grid_m)?;
+    let normals = vec![[0.0, 0.0, 1.0]; pts.len()];
+    let enc = Enclosure::from_shell(footprint, shell_vertices, side_transmittance);
+    let e = irradiation_at(&pts, &normals, Some(bvh), sky, opts, Some(&enc))?;
+    Ok((pts, e))
+}
+
+#[cfg(test)]
+mod tests;

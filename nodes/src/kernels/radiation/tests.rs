@@ -1,0 +1,414 @@
+//! Tests of the radiation kernels against analytic values, the EPW's published sums and pvlib.
+use super::*;
+use crate::kernels::bvh::Bvh;
+use crate::kernels::sky::*;
+
+const EPW: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"
+);
+const LAT_DEG: f64 = 45.0;
+const LON_DEG: f64 = 8.0;
+
+/// Test-only EPW reader: (day of year, hour 1..24, GHI, DNI, DHI) from fields 2, 3, 4, 14, 15, 16
+/// (1-based) after the 8 header lines.
+fn read_epw() -> Vec<(u32, u32, f64, f64, f64)> {
+    const CUM: [u32; 12] = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334];
+    let text = std::fs::read_to_string(EPW).expect("weather file");
+    text.lines()
+        .skip(8)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let m: usize = f[1].trim().parse().unwrap();
+            let d: u32 = f[2].trim().parse().unwrap();
+            let h: u32 = f[3].trim().parse().unwrap();
+            (
+                CUM[m - 1] + d,
+                h,
+                f[13].parse().unwrap(),
+                f[14].parse().unwrap(),
+                f[15].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// Test-only sun position: Spencer (1971) declination and equation of time (as in Iqbal 1983),
+/// hour angle from UTC (the PVGIS EPW is UTC) at the interval mid-point (hour - 0.5).
+/// Accuracy ~0.1-0.2 deg, no refraction. Returns (unit vector ENU, zenith deg).
+fn sun(doy: u32, hour: u32) -> ([f64; 3], f64) {
+    let utc = hour as f64 - 0.5;
+    let g = 2.0 * std::f64::consts::PI * (doy as f64 - 1.0 + (utc - 12.0) / 24.0) / 365.0;
+    let decl = 0.006918 - 0.399912 * g.cos() + 0.070257 * g.sin() - 0.006758 * (2.0 * g).cos()
+        + 0.000907 * (2.0 * g).sin()
+        - 0.002697 * (3.0 * g).cos()
+        + 0.00148 * (3.0 * g).sin();
+    let eot_min = 229.18
+        * (0.000075 + 0.001868 * g.cos()
+            - 0.032077 * g.sin()
+            - 0.014615 * (2.0 * g).cos()
+            - 0.040849 * (2.0 * g).sin());
+    let solar_time = utc + LON_DEG / 15.0 + eot_min / 60.0;
+    let h = (15.0 * (solar_time - 12.0)).to_radians();
+    let phi = LAT_DEG.to_radians();
+    let v = [
+        -decl.cos() * h.sin(),
+        decl.sin() * phi.cos() - decl.cos() * phi.sin() * h.cos(),
+        decl.sin() * phi.sin() + decl.cos() * phi.cos() * h.cos(),
+    ];
+    (v, v[2].clamp(-1.0, 1.0).acos().to_degrees())
+}
+
+struct Weather {
+    dirs: Vec<[f64; 3]>,
+    zen: Vec<f64>,
+    doy: Vec<u32>,
+    ghi: Vec<f64>,
+    dni: Vec<f64>,
+    dhi: Vec<f64>,
+}
+
+fn weather() -> Weather {
+    let rows = read_epw();
+    assert_eq!(rows.len(), 8760);
+    let mut w = Weather {
+        dirs: vec![],
+        zen: vec![],
+        doy: vec![],
+        ghi: vec![],
+        dni: vec![],
+        dhi: vec![],
+    };
+    for (doy, h, g, b, d) in rows {
+        let (v, z) = sun(doy, h);
+        w.dirs.push(v);
+        w.zen.push(z);
+        w.doy.push(doy);
+        w.ghi.push(g);
+        w.dni.push(b);
+        w.dhi.push(d);
+    }
+    w
+}
+
+fn sky(w: &Weather, subdivision: SkySubdivision, direct: DirectMode) -> CumulativeSky {
+    let input = HourlyInput {
+        sun_dirs: &w.dirs,
+        dni_wh_m2: &w.dni,
+        dhi_wh_m2: &w.dhi,
+        ghi_wh_m2: &w.ghi,
+        day_of_year: &w.doy,
+        zenith_deg: &w.zen,
+    };
+    cumulative_sky(
+        &input,
+        &SkyOptions {
+            subdivision,
+            direct,
+            ground_reflectance: 0.2,
+            perez_samples: 3,
+            sun_merge_deg: 0.0,
+        },
+    )
+    .unwrap()
+}
+
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    [v[0] / l, v[1] / l, v[2] / l]
+}
+
+const R2: SkySubdivision = SkySubdivision::Reinhart { mf: 2 };
+
+#[test]
+fn unshaded_horizontal_receives_ghi_sum() {
+    // Reference: the file's published GHI sum 1435.9 kWh/m2 (weather README, PVGIS).
+    let w = weather();
+    let o = RayOptions::default();
+    // Closure of the data with the test sun model: sum(DNI max(0, cos z)) + DHI (what an exact
+    // model would give); its gap to GHI is the sun-position / data inconsistency, not our error.
+    let closure: f64 = (0..w.dni.len())
+        .map(|h| w.dni[h] * w.dirs[h][2].max(0.0) + w.dhi[h])
+        .sum::<f64>()
+        / 1000.0;
+    eprintln!(
+        "closure DNI cos z + DHI = {closure:.1} kWh/m2 ({:+.2} % vs GHI)",
+        100.0 * (closure / 1435.9 - 1.0)
+    );
+    for (sub, mode, tol) in [
+        (R2, DirectMode::Sun, 0.005),
+        (SkySubdivision::Tregenza, DirectMode::Sun, 0.005),
+        (
+            SkySubdivision::Tregenza,
+            DirectMode::Patches { nearest: 1 },
+            0.01,
+        ),
+        (R2, DirectMode::Patches { nearest: 1 }, 0.01),
+        (R2, DirectMode::Patches { nearest: 3 }, 0.01),
+    ] {
+        let s = sky(&w, sub, mode);
+        let e = irradiation_at(&[[0.0; 3]], &[[0.0, 0.0, 1.0]], None, &s, &o, None).unwrap()[0]
+            / 1000.0;
+        let err = e / 1435.9 - 1.0;
+        eprintln!(
+            "horizontal {sub:?} {mode:?}: {e:.1} kWh/m2, error {:+.2} %",
+            100.0 * err
+        );
+        assert!(err.abs() < tol, "{sub:?} {mode:?}: {e}");
+    }
+}
+
+#[test]
+fn perez_patches_integrate_to_dhi_and_are_positive() {
+    // Reference: the file's DHI sum 570.9 kWh/m2 (README); normalisation must reproduce it
+    // (the file value is rounded to 0.1 kWh/m2).
+    let w = weather();
+    for sub in [SkySubdivision::Tregenza, R2] {
+        let s = sky(&w, sub, DirectMode::Sun);
+        let h: f64 = s
+            .patches
+            .iter()
+            .zip(&s.patch_wh_m2)
+            .map(|(p, v)| p.mean_cos_z() * v)
+            .sum();
+        assert!((h / 1000.0 - 570.9).abs() < 0.06, "{h}");
+        let dhi: f64 = w.dhi.iter().sum();
+        assert!((h - dhi).abs() < 1e-9 * dhi);
+        assert!(s.patch_wh_m2.iter().all(|&v| v > 0.0));
+    }
+    // Relative radiance positive over the sky for every clearness bin / brightness / zenith.
+    for eps in [1.0, 1.1, 1.3, 1.7, 2.0, 3.0, 5.0, 8.0, 11.0] {
+        for delta in [0.01, 0.1, 0.3, 0.6] {
+            for z in [0.1f64, 0.6, 1.0, 1.5] {
+                let p = perez_parameters(z, eps, delta);
+                for zeta in [0.0f64, 0.5, 1.0, 1.5] {
+                    for gamma in [0.0f64, 0.3, 1.0, 2.0, 3.0] {
+                        assert!(perez_relative(&p, zeta, gamma) >= 0.0);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn tilted_planes_match_pvlib_perez() {
+    // References: pvlib 0.16.1 Perez (1990) transposition, albedo 0.2, printed by
+    // benches/peers/radiation_pvlib.py for this weather file:
+    //   south vertical 1249.1, 30 deg tilt south 1729.6, east vertical 806.5 kWh/m2.
+    // Tolerance 4 %: the all-weather luminance distribution discretised into patches is a
+    // different model from Perez's three-component transposition (horizon band, circumsolar disc).
+    let w = weather();
+    let t30 = 30f64.to_radians();
+    let cases = [
+        ("south vertical", [0.0, -1.0, 0.0], 1249.1),
+        ("30 deg south", unit([0.0, -t30.sin(), t30.cos()]), 1729.6),
+        ("east vertical", [1.0, 0.0, 0.0], 806.5),
+    ];
+    let o = RayOptions {
+        rays_per_patch_axis: 2,
+        offset_m: 1e-3,
+    };
+    for mode in [DirectMode::Sun, DirectMode::Patches { nearest: 3 }] {
+        let s = sky(&w, R2, mode);
+        let pts = vec![[0.0; 3]; 3];
+        let ns: Vec<[f64; 3]> = cases.iter().map(|c| c.1).collect();
+        let e = irradiation_at(&pts, &ns, None, &s, &o, None).unwrap();
+        for (c, got) in cases.iter().zip(&e) {
+            let err = got / 1000.0 / c.2 - 1.0;
+            eprintln!(
+                "{} {mode:?}: {:.1} kWh/m2 vs pvlib {} ({:+.2} %)",
+                c.0,
+                got / 1000.0,
+                c.2,
+                100.0 * err
+            );
+            assert!(err.abs() < 0.04, "{} {mode:?}", c.0);
+        }
+    }
+}
+
+fn plate(z: f64, h: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    (
+        vec![[-h, -h, z], [h, -h, z], [h, h, z], [-h, h, z]],
+        vec![[0, 1, 2], [0, 2, 3]],
+    )
+}
+
+#[test]
+fn point_under_plate_sees_one_minus_view_factor() {
+    // Analytic: view factor from a horizontal differential area to a parallel coaxial square
+    // (side 2a at distance c): F = (2/pi) [ X/sqrt(1+X^2) atan(Y/sqrt(1+X^2)) + (same with X<->Y) ]
+    // with X = Y = a/c = 1 -> F = 0.5541, so an isotropic sky gives 1 - F = 0.4459.
+    let x: f64 = 1.0;
+    let s = (1.0 + x * x).sqrt();
+    let f = 2.0 / std::f64::consts::PI * 2.0 * (x / s * (x / s).atan());
+    assert!((f - 0.5541).abs() < 1e-4);
+    let (v, t) = plate(5.0, 5.0);
+    let b = Bvh::build(&v, &t).unwrap();
+    for (sub, k, tol) in [
+        (R2, 4, 0.01),
+        (SkySubdivision::Tregenza, 8, 0.01),
+        (R2, 1, 0.03),
+    ] {
+        let sky = uniform_sky(sub, 1.0).unwrap();
+        let o = RayOptions {
+            rays_per_patch_axis: k,
+            offset_m: 1e-3,
+        };
+        let e =
+            irradiation_at(&[[0.0; 3]], &[[0.0, 0.0, 1.0]], Some(&b), &sky, &o, None).unwrap()[0];
+        let e0 = irradiation_at(&[[0.0; 3]], &[[0.0, 0.0, 1.0]], None, &sky, &o, None).unwrap()[0];
+        eprintln!(
+            "plate {sub:?} k={k}: {:.4} (unobstructed {:.5})",
+            e / e0,
+            e0
+        );
+        assert!(
+            (e / e0 / (1.0 - f) - 1.0).abs() < tol,
+            "{sub:?} {k}: {}",
+            e / e0
+        );
+        assert!((e0 - 1.0).abs() < 0.01);
+    }
+}
+
+#[test]
+fn curtain_walls_scale_escaping_rays() {
+    // Under a plate covering the whole footprint every unblocked ray leaves through the side
+    // walls below roof height, so the result is exactly tau times the open-sided one.
+    let (v, t) = plate(3.0, 5.0);
+    let b = Bvh::build(&v, &t).unwrap();
+    let sky = uniform_sky(R2, 1.0).unwrap();
+    let o = RayOptions::default();
+    let fp = [[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]];
+    let (pts, e) = grid_irradiation(&v, &b, &fp, 0.0, 2.5, 0.4, &sky, &o).unwrap();
+    assert_eq!(pts.len(), 16);
+    let up = vec![[0.0, 0.0, 1.0]; pts.len()];
+    let open = irradiation_at(&pts, &up, Some(&b), &sky, &o, None).unwrap();
+    for (a, b) in e.iter().zip(&open) {
+        assert!((a - 0.4 * b).abs() < 1e-12);
+        assert!(*b > 0.0);
+    }
+    // A roof with an oculus: rays up through the hole exit above the side height -> not attenuated.
+    let sky_z = CumulativeSky {
+        patch_wh_m2: sky
+            .patches
+            .iter()
+            .map(|p| if p.is_cap { 1.0 } else { 0.0 })
+            .collect(),
+        ..sky
+    };
+    let enc = Enclosure::from_shell(&fp, &[[0.0, 0.0, 3.0]], 0.4);
+    let e = irradiation_at(
+        &[[0.0; 3]],
+        &[[0.0, 0.0, 1.0]],
+        None,
+        &sky_z,
+        &o,
+        Some(&enc),
+    )
+    .unwrap()[0];
+    assert_eq!(e, 1.0);
+}
+
+#[test]
+fn grid_and_faces_and_errors() {
+    // 10 x 10 footprint, 1 m grid: 100 cell centres; right triangle of legs 10: the 45 cells
+    // strictly below the diagonal (cell centres on the diagonal are excluded by the even-odd rule).
+    let sq = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+    assert_eq!(grid_points(&sq, 1.0, 1.0).unwrap().len(), 100);
+    let tri = [[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]];
+    let n = grid_points(&tri, 1.0, 1.0).unwrap().len();
+    assert!((45..=55).contains(&n), "{n}");
+    assert!(matches!(
+        grid_points(&sq, 1.0, 0.0),
+        Err(RadiationError::BadOption { name: "grid_m", .. })
+    ));
+    let (v, t) = plate(3.0, 5.0);
+    let f = face_samples(&v, &t).unwrap();
+    assert_eq!(f.normals, vec![[0.0, 0.0, 1.0]; 2]);
+    assert!((f.areas_m2.iter().sum::<f64>() - 100.0).abs() < 1e-12);
+    let sky = uniform_sky(R2, 1.0).unwrap();
+    let err = irradiation_at(
+        &[[0.0; 3]],
+        &[[0.0, 0.0, 2.0]],
+        None,
+        &sky,
+        &RayOptions::default(),
+        None,
+    )
+    .unwrap_err();
+    assert_eq!(
+        err,
+        RadiationError::BadNormal {
+            index: 0,
+            value: [0.0, 0.0, 2.0]
+        }
+    );
+}
+
+#[test]
+fn deterministic_across_thread_counts() {
+    let w = weather();
+    let s = sky(&w, SkySubdivision::Tregenza, DirectMode::Sun);
+    let (v, t) = plate(3.0, 5.0);
+    let b = Bvh::build(&v, &t).unwrap();
+    let pts: Vec<[f64; 3]> = (0..200)
+        .map(|i| {
+            [
+                (i % 20) as f64 * 0.7 - 7.0,
+                (i / 20) as f64 * 1.3 - 6.0,
+                0.0,
+            ]
+        })
+        .collect();
+    let ns = vec![unit([0.2, -0.3, 1.0]); pts.len()];
+    let run = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| {
+                irradiation_at(&pts, &ns, Some(&b), &s, &RayOptions::default(), None).unwrap()
+            })
+    };
+    let a = run(1);
+    let c = run(3);
+    assert!(a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()));
+}
+
+#[test]
+fn merged_suns_keep_unobstructed_cosine_sums() {
+    // Merging along the DNI-weighted vector sum is exact (linearity of n.d) for planes facing
+    // all merged suns; horizontal and 30 deg south planes face every sun-up hour's sun except
+    // very low suns behind the tilted plane, so compare the horizontal exactly.
+    let w = weather();
+    let input = HourlyInput {
+        sun_dirs: &w.dirs,
+        dni_wh_m2: &w.dni,
+        dhi_wh_m2: &w.dhi,
+        ghi_wh_m2: &w.ghi,
+        day_of_year: &w.doy,
+        zenith_deg: &w.zen,
+    };
+    let base = SkyOptions {
+        subdivision: SkySubdivision::Tregenza,
+        direct: DirectMode::Sun,
+        ..Default::default()
+    };
+    let a = cumulative_sky(&input, &base).unwrap();
+    let b = cumulative_sky(
+        &input,
+        &SkyOptions {
+            sun_merge_deg: 1.0,
+            ..base
+        },
+    )
+    .unwrap();
+    eprintln!("suns: {} -> {} merged at 1 deg", a.suns.len(), b.suns.len());
+    assert!(b.suns.len() < a.suns.len());
+    let h = |s: &CumulativeSky| s.suns.iter().map(|x| x.dni_wh_m2 * x.dir[2]).sum::<f64>();
+    assert!((h(&a) - h(&b)).abs() < 1e-9 * h(&a));
+}
