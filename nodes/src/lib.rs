@@ -6,6 +6,7 @@
 
 mod adapt;
 pub mod data;
+pub mod design;
 pub mod environment;
 pub mod form;
 pub mod general;
@@ -23,5 +24,6 @@ pub fn registry() -> Registry {
     form::register(&mut r);
     structure::register(&mut r);
     environment::register(&mut r);
+    design::register(&mut r);
     r
 }
