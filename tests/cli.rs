@@ -297,3 +297,21 @@ fn the_node_reference_comes_from_the_declarations() {
         "docs/nodes.md is stale: run `cargo run -q -- nodes --markdown > docs/nodes.md`"
     );
 }
+
+#[test]
+fn the_readme_try_command_works() {
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/heimberg_fe.json");
+    let out = scratch("readme");
+    let o = heliform(&[
+        "run",
+        example.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "photophilic.weight=0.5",
+        "--assert",
+        "fe_base.max_displacement_m < 0.05",
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+}

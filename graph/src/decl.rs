@@ -41,6 +41,8 @@ pub struct OutputDecl {
     #[serde(rename = "type", serialize_with = "ser_port_type")]
     pub ty: PortType,
     pub doc: &'static str,
+    /// The node may leave it out even when it is wanted (its doc says when).
+    pub optional: bool,
 }
 
 fn ser_port_type<S: serde::Serializer>(t: &PortType, s: S) -> Result<S::Ok, S::Error> {
@@ -146,7 +148,23 @@ impl NodeDecl {
     }
 
     pub fn output(mut self, name: &'static str, ty: PortType, doc: &'static str) -> Self {
-        self.outputs.push(OutputDecl { name, ty, doc });
+        self.outputs.push(OutputDecl {
+            name,
+            ty,
+            doc,
+            optional: false,
+        });
+        self
+    }
+
+    /// An output the node produces only in some configurations (its doc says which).
+    pub fn optional_output(mut self, name: &'static str, ty: PortType, doc: &'static str) -> Self {
+        self.outputs.push(OutputDecl {
+            name,
+            ty,
+            doc,
+            optional: true,
+        });
         self
     }
 

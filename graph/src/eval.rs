@@ -160,6 +160,7 @@ impl Evaluation {
     }
 }
 
+#[derive(Clone)]
 struct CacheEntry {
     id: NodeId,
     key: ContentHash,
@@ -168,15 +169,16 @@ struct CacheEntry {
 
 /// Evaluates graphs, keeping each node's last results to evaluate the next run incrementally.
 /// One evaluator per graph being edited; a node that runs an embedded graph many times (a
-/// design loop) owns an evaluator of its own for it.
-#[derive(Default)]
+/// design loop) owns an evaluator of its own for it. Cloning is cheap (the cached values are
+/// shared): a warm evaluator cloned per parallel run computes the shared part once.
+#[derive(Default, Clone)]
 pub struct Evaluator {
     cache: Cache,
 }
 
 /// Last results by node index (the fast path), each entry naming its node so that a graph whose
 /// indices differ (a reloaded file) can never hit the wrong entry.
-#[derive(Default)]
+#[derive(Default, Clone)]
 struct Cache {
     entries: Vec<Option<CacheEntry>>,
     /// The id table of the graph the entries are laid out for.
@@ -642,7 +644,9 @@ fn check_outputs(
         }
         outputs[i] = Some(value);
     }
-    if let Some(i) = (0..outputs.len()).find(|&i| wanted[i] && outputs[i].is_none()) {
+    if let Some(i) =
+        (0..outputs.len()).find(|&i| wanted[i] && outputs[i].is_none() && !decl.outputs[i].optional)
+    {
         return Err(NodeError::failed(format!(
             "internal error: wanted output `{}` was not produced",
             decl.outputs[i].name

@@ -179,15 +179,34 @@ impl FilePolicy {
     /// Resolves a path written by a node; refuses one that leaves the output folder.
     pub fn resolve_write(&self, path: &str) -> Result<PathBuf, String> {
         let full = normalize(&self.out_dir.join(path));
-        if full.starts_with(normalize(&self.out_dir)) || self.allowed_by_user(&full) {
-            Ok(full)
-        } else {
-            Err(format!(
+        if self.allowed_by_user(&full) {
+            return Ok(full);
+        }
+        let outside = || {
+            format!(
                 "`{path}` is outside the output folder `{}`; use a relative path, or allow it on \
                  the command line (--allow-path)",
                 self.out_dir.display()
-            ))
+            )
+        };
+        if !full.starts_with(normalize(&self.out_dir)) {
+            return Err(outside());
         }
+        // A symbolic link inside the output folder could still lead out: compare the real path of
+        // the deepest part that exists.
+        let existing = full.ancestors().find(|a| a.exists());
+        if let (Some(existing), Ok(base)) = (existing, self.out_dir.canonicalize()) {
+            let real = existing
+                .canonicalize()
+                .map_err(|e| format!("`{path}`: {e}"))?;
+            if !real.starts_with(&base) && !self.allowed_by_user(&real) {
+                return Err(format!(
+                    "`{path}` goes through a link to `{}`, outside the output folder",
+                    real.display()
+                ));
+            }
+        }
+        Ok(full)
     }
 }
 

@@ -278,6 +278,17 @@ fn file_paths_stay_inside_the_graph_folder_unless_allowed() {
     assert!(policy.resolve_read("/etc/passwd").is_err());
     assert!(policy.resolve_write("out/mesh.obj").is_ok());
     assert!(policy.resolve_write("../../x.obj").is_err());
+    // A link inside the folder that leads out is refused for writing too.
+    let outside =
+        std::env::temp_dir().join(format!("heliform-policy-outside-{}", std::process::id()));
+    std::fs::create_dir_all(&outside).unwrap();
+    std::os::unix::fs::symlink(&outside, dir.join("lnk")).unwrap();
+    assert!(policy
+        .resolve_write("lnk/x.obj")
+        .unwrap_err()
+        .contains("outside the output folder"));
+    assert!(policy.resolve_read("lnk").is_err());
+    std::fs::remove_dir_all(&outside).unwrap();
     policy.allowed.push("/etc/passwd".into());
     assert!(policy.resolve_read("/etc/passwd").is_ok());
     std::fs::remove_dir_all(&dir).unwrap();

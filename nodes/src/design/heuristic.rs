@@ -95,7 +95,7 @@ pub fn score(s: &Scores, t: &Targets) -> Result<Terms, (&'static str, String)> {
         100.0 * (s.radiation_kwh_m2 - s.base_radiation_kwh_m2) / s.base_radiation_kwh_m2;
     let targets_met = -energy_change_pct >= t.energy_reduction_pct
         && radiation_change_pct >= t.radiation_increase_pct
-        && s.displacement_m <= t.allowable_displacement_m
+        && (t.allowable_displacement_m <= 0.0 || s.displacement_m <= t.allowable_displacement_m)
         && (t.allowable_von_mises_pa <= 0.0 || s.max_von_mises_pa <= t.allowable_von_mises_pa)
         && s.agents_out == 0.0;
     Ok(Terms {
@@ -155,7 +155,7 @@ impl NodeType for Heuristic {
         .optional_input("mesh", PortType::Data(MESH), "The alternative's shell, for the agent penalty.")
         .optional_input("footprint", PortType::Data(FOOTPRINT), "The footprint the agents should stay over.")
         .param(ParamDecl::number("weight_scale", 1.0).range(0.0, 1e9).doc("The weight that a score of 1 (the base case) gives."))
-        .param(ParamDecl::number("allowable_displacement_m", 0.05).range(0.0, 100.0).unit("m").doc("Allowable maximum displacement (paper: 5 cm)."))
+        .param(ParamDecl::number("allowable_displacement_m", 0.05).range(0.0, 100.0).unit("m").doc("Allowable maximum displacement (paper: 5 cm; 0: no limit)."))
         .param(ParamDecl::number("allowable_von_mises_pa", 0.0).range(0.0, 1e12).unit("Pa").doc("Allowable von Mises stress (0: no limit)."))
         .param(ParamDecl::number("agent_penalty", 1.0).range(0.0, 1e6).doc("Penalty per unit share of misplaced agents."))
         .param(ParamDecl::number("target_energy_reduction_pct", 0.0).range(-1000.0, 100.0).unit("%").doc("Target reduction of annual energy."))

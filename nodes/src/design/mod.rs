@@ -1,11 +1,12 @@
 //! The design loop: the heuristic that turns analysis results into a behaviour weight.
 
 mod heuristic;
+mod loop_node;
 
 use heliform_graph::Registry;
 
 pub fn register(r: &mut Registry) {
-    r.register(heuristic::Heuristic);
+    r.register(heuristic::Heuristic).register(loop_node::Loop);
 }
 
 pub use heuristic::{score, Scores, Targets, Terms};

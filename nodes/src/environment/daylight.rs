@@ -2,7 +2,7 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use super::shared::{grid_params, sky, Scene, SKIES};
+use super::shared::{check_ray_budget, grid_params, patch_count, sky, Scene, SKIES};
 use crate::data::MESH;
 use crate::kernels::daylight::{daylight_factor, DaylightParams};
 
@@ -61,6 +61,12 @@ impl NodeType for Daylight {
         let p = ctx.params();
         let scene = Scene::new(ctx)?;
         let points = scene.grid(ctx)?;
+        check_ray_budget(
+            points.len(),
+            patch_count(p.text("sky")?),
+            p.integer("rays_per_patch")? as usize,
+            "grid_m",
+        )?;
         let params = DaylightParams {
             subdivision: sky(p.text("sky")?),
             rays_per_patch_axis: p.integer("rays_per_patch")? as usize,

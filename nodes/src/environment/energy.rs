@@ -74,7 +74,7 @@ impl NodeType for Energy {
              +66 %, cooling +29 % (single glazing's constant U and the surface-node solar split): use it to compare \
              alternatives, not for absolute demand.",
         )
-        .input("mesh", PortType::Data(MESH), "The shell (standing on the ground plane z = 0).")
+        .input("mesh", PortType::Data(MESH), "The standing shell; the ground is the plane of its lowest boundary vertex (its supports).")
         .input("weather", PortType::Data(WEATHER), "Hourly dry bulb and irradiation.")
         .param(ParamDecl::choice("program", PROGRAMS, "sports_hall").doc("Use of the space: internal gains and schedules."))
         .param(ParamDecl::number("concrete_thickness_m", 0.1).range(0.0, 2.0).unit("m").doc("Roof concrete layer."))
@@ -153,15 +153,15 @@ impl NodeType for Energy {
         }
         let n = temperature.len();
 
-        let ground_z = mesh
-            .bounds()
-            .map(|(lo, _)| lo[2])
-            .ok_or_else(|| NodeError::input("mesh", "is empty"))?;
+        let ground_z = super::shared::ground_z(mesh)?;
         let space = enclosure(mesh, ground_z);
-        if space.floor_area_m2 <= 0.0 || space.volume_m3 <= 0.0 {
+        let finite = space.floor_area_m2.is_finite()
+            && space.volume_m3.is_finite()
+            && space.roof_area_m2.is_finite();
+        if !finite || space.floor_area_m2 <= 0.0 || space.volume_m3 <= 0.0 {
             return Err(NodeError::input(
                 "mesh",
-                "encloses no volume: link the standing (inverted) shell, above its supports",
+                "encloses no finite volume: link the standing (inverted) shell, above its supports",
             ));
         }
         let glazing_fraction = p.number("glazing_fraction")?;
@@ -236,7 +236,7 @@ impl NodeType for Energy {
         };
         let gains = program(p.text("program")?)
             .hourly_internal_gains_w(space.floor_area_m2, n, first_weekday)
-            .map_err(|e| NodeError::param("program", e))?;
+            .map_err(|e| NodeError::input("mesh", e))?;
         ctx.check_cancelled()?;
         let result = simulate(
             &zone,

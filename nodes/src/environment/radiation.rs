@@ -2,7 +2,9 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use super::shared::{grid_params, series, sky, weather_sun, Scene, SKIES};
+use super::shared::{
+    check_ray_budget, grid_params, patch_count, series, sky, weather_sun, Scene, SKIES,
+};
 use crate::data::{WeatherData, MESH, WEATHER};
 use crate::kernels::mesh::{Field, Mesh};
 use crate::kernels::radiation::{face_samples, irradiation_at, Enclosure, RayOptions};
@@ -158,6 +160,12 @@ impl NodeType for Radiation {
             .collect();
 
         let points = scene.grid(ctx)?;
+        check_ray_budget(
+            points.len() + tris.len(),
+            patch_count(p.text("sky")?),
+            rays.rays_per_patch_axis,
+            "grid_m",
+        )?;
         let up = vec![[0.0, 0.0, 1.0]; points.len()];
         let enclosure = Enclosure::from_shell(
             &scene.outline,

@@ -14,6 +14,15 @@ pub const MAX_GRID_POINTS: usize = 2_000_000;
 
 pub const SKIES: &[&str] = &["tregenza", "reinhart"];
 
+/// Patches of a sky subdivision.
+pub fn patch_count(name: &str) -> usize {
+    if name == "tregenza" {
+        145
+    } else {
+        577
+    }
+}
+
 pub fn sky(name: &str) -> SkySubdivision {
     if name == "tregenza" {
         SkySubdivision::Tregenza
@@ -69,7 +78,7 @@ impl Scene {
         if outline.len() < 3 {
             return Err(NodeError::input("mesh", "has no boundary: the analysis grid lies under the shell's outline, so the shell must be open"));
         }
-        let ground_z = mesh.bounds().map(|(lo, _)| lo[2]).unwrap_or(0.0);
+        let ground_z = ground_z(mesh)?;
         Ok(Scene {
             vertices,
             triangles,
@@ -109,6 +118,17 @@ impl Scene {
                 "no grid point falls inside the shell's outline: use a finer grid",
             ));
         }
+        // The grid is the floor under the shell: most points must have the shell above them.
+        let covered = points
+            .iter()
+            .filter(|q| self.bvh.any_hit(**q, [0.0, 0.0, 1.0], f64::INFINITY))
+            .count();
+        if 2 * covered < points.len() {
+            return Err(NodeError::param(
+                "height_m",
+                format!("only {covered} of {} grid points have the shell above them: the work plane must lie under the shell (link the standing shell, lower `height_m`)", points.len()),
+            ));
+        }
         Ok(points)
     }
 }
@@ -140,4 +160,53 @@ pub fn series<'a>(
     column
         .require(name)
         .map_err(|e| NodeError::input("weather", e))
+}
+
+/// The ground of a standing shell: the plane of its lowest boundary vertex (where it stands on its
+/// supports). A vertex below it means a hanging or misplaced shell, which encloses nothing.
+pub fn ground_z(mesh: &Mesh) -> Result<f64, NodeError> {
+    let boundary = mesh.boundary_vertices();
+    let ground = mesh
+        .vertices
+        .iter()
+        .zip(&boundary)
+        .filter(|(_, b)| **b)
+        .map(|(v, _)| v[2])
+        .fold(f64::INFINITY, f64::min);
+    if !ground.is_finite() {
+        return Err(NodeError::input(
+            "mesh",
+            "has no boundary: a closed mesh encloses no hall",
+        ));
+    }
+    let lowest = mesh
+        .vertices
+        .iter()
+        .map(|v| v[2])
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = 1e-6
+        * mesh
+            .bounds()
+            .map_or(1.0, |(lo, hi)| (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0));
+    if lowest < ground - tolerance {
+        return Err(NodeError::input("mesh", format!("dips {:.3} m below its edges: link the standing (inverted) shell, not the hanging form", ground - lowest)));
+    }
+    Ok(ground)
+}
+
+/// The most ray casts one analysis may make, so that a legal but extreme combination of grid,
+/// sky and rays is a clear error rather than hours of work.
+pub const MAX_RAY_CASTS: f64 = 5e10;
+
+pub fn check_ray_budget(
+    points: usize,
+    patches: usize,
+    rays_per_patch: usize,
+    param: &str,
+) -> Result<(), NodeError> {
+    let casts = points as f64 * patches as f64 * (rays_per_patch * rays_per_patch) as f64;
+    if casts > MAX_RAY_CASTS {
+        return Err(NodeError::param(param, format!("{points} points x {patches} patches x {} rays is {casts:.1e} ray casts, above the limit {MAX_RAY_CASTS:.0e}: use a coarser grid, fewer rays or the tregenza sky", rays_per_patch * rays_per_patch)));
+    }
+    Ok(())
 }

@@ -68,7 +68,7 @@ impl NodeType for Relax {
         .param(ParamDecl::number("thickness_m", 0.1).range(0.0, 100.0).unit("m").doc("Shell thickness for the self-weight."))
         .param(ParamDecl::number("area_load_kn_m2", 0.0).range(-1e9, 1e9).unit("kN/m2").doc("Extra vertical load per area of the initial mesh, downward positive."))
         .param(ParamDecl::number("tolerance", 1e-6).range(1e-15, 1.0).doc("Converged when the residual is at most this fraction of the largest load."))
-        .param(ParamDecl::integer("max_iterations", 100_000).range(1.0, 1e8).doc("Iteration limit (DR steps, or FD fixed-point solves)."))
+        .param(ParamDecl::integer("max_iterations", 100_000).range(1.0, 1e6).doc("Iteration limit (DR steps, or FD fixed-point solves)."))
         .param(ParamDecl::bool("invert", true).doc("Mirror the hanging form into a standing shell."))
         .param(ParamDecl::json("target_rise_m", Some(serde_json::Value::Null)).unit("m").doc("Scale the loads to reach this rise (null: as loaded)."))
         .param(ParamDecl::bool("allow_unconverged", false).doc("Return the last shape instead of failing when not converged."))
@@ -94,7 +94,10 @@ impl NodeType for Relax {
         let edges = mesh.edges();
         let mut fixed = vec![false; mesh.vertex_count()];
         for (v, _) in &supports.entries {
-            fixed[*v as usize] = true;
+            let slot = fixed.get_mut(*v as usize).ok_or_else(|| {
+                NodeError::input("supports", format!("names vertex {v}, but the mesh has {} vertices: make the supports from this mesh", mesh.vertex_count()))
+            })?;
+            *slot = true;
         }
         let faces: Vec<Vec<u32>> = mesh.faces().map(|f| f.to_vec()).collect();
         fn relax_err(

@@ -177,6 +177,13 @@ pub enum EpwError {
         text: String,
         kind: &'static str,
     },
+    #[error("line {line}, field {field_number} '{field}': {value} is negative; radiation and illuminance cannot be")]
+    Negative {
+        line: usize,
+        field_number: usize,
+        field: &'static str,
+        value: f64,
+    },
     #[error("line {line}, field {field_number} '{field}': value {value} is outside {range}")]
     OutOfRange {
         line: usize,
@@ -704,6 +711,16 @@ pub fn parse_epw(text: &str) -> Result<Weather, EpwError> {
                 f64::NAN
             } else {
                 let v = parse_f64(t, line_no, fi)?;
+                // Radiation and illuminance (fields 11 to 19) are never negative (-0, as PVGIS
+                // writes it, is fine); a negative one is a corrupt file, not a value to compute with.
+                if (10..=18).contains(&fi) && v < 0.0 {
+                    return Err(EpwError::Negative {
+                        line: line_no,
+                        field_number: fi + 1,
+                        field: FIELD_NAMES[fi],
+                        value: v,
+                    });
+                }
                 if v >= miss {
                     f64::NAN
                 } else {

@@ -85,7 +85,7 @@ pub enum TopologyError {
         along_span: usize,
         along_length: usize,
     },
-    #[error("requested mesh needs about {requested} vertices, more than the limit of {limit}; increase the edge length or raise MeshLimits::max_vertices")]
+    #[error("requested mesh needs about {requested} vertices, more than the limit of {limit}; increase the edge length or raise the `max_vertices` param")]
     TooManyVertices { requested: usize, limit: usize },
     #[error("meshing failed: {0}; try a smaller edge length (the footprint may have parts narrower than one cell)")]
     Invalid(String),

@@ -68,6 +68,7 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::bool("self_weight", true).doc("Include the self-weight."))
         .param(ParamDecl::number("area_load_kn_m2", 0.0).range(-1e9, 1e9).unit("kN/m2").doc("Vertical load per area of surface, downward positive (e.g. snow, finishes, the insulation)."))
         .param(ParamDecl::json("point_loads", Some(json!([]))).doc("`[{\"at\": [x, y, z], \"force_kn\": [fx, fy, fz]}]`, each at the nearest vertex."))
+        .param(ParamDecl::integer("max_dofs", 3_000_000).range(6.0, 1e8).doc("Largest model (6 per vertex) analysed; a sparse factorisation needs roughly 2 kB per degree of freedom."))
         .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
         .output("mesh", PortType::Data(MESH), "The mesh with fields `displacement_m`, `rotation_rad` (vertices) and `von_mises_{top,mid,bottom,max}_pa` (faces).")
         .output("max_displacement_m", PortType::Number, "Largest translation.")
@@ -102,6 +103,11 @@ impl NodeType for FeAnalysis {
                 .map(|l| (nearest(mesh, l.at), l.force_kn.map(|f| f * 1000.0)))
                 .collect(),
         };
+        let dofs = 6 * mesh.vertex_count();
+        let max_dofs = p.integer("max_dofs")? as usize;
+        if dofs > max_dofs {
+            return Err(NodeError::param("max_dofs", format!("the mesh has {} vertices, {dofs} degrees of freedom, above the limit {max_dofs}: coarsen the mesh or raise `max_dofs`", mesh.vertex_count())));
+        }
         let (triangles, face_of) = mesh.triangles_with_faces();
         let fixity: Vec<(u32, [bool; 6])> = supports
             .entries

@@ -822,3 +822,18 @@ fn parse_is_deterministic() {
         assert_eq!(ba, bb);
     }
 }
+
+#[test]
+fn negative_irradiation_is_an_error_with_its_line() {
+    // EnergyPlus data dictionary: radiation fields are >= 0. Field 14 (global horizontal) of line 12.
+    let text = real_text();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut fields: Vec<String> = lines[11].split(',').map(String::from).collect();
+    fields[13] = "-500".into();
+    lines[11] = fields.join(",");
+    let err = parse_epw(&lines.join("\n")).unwrap_err().to_string();
+    assert!(
+        err.contains("line 12, field 14") && err.contains("negative"),
+        "{err}"
+    );
+}

@@ -1,0 +1,486 @@
+//! `Loop`: evaluates an embedded graph (its body) many times with the engine's incremental
+//! evaluator, iterating a feedback (the heuristic's weight feeds the behaviour) or sweeping values.
+
+use std::collections::BTreeMap;
+
+use heliform_graph::{
+    EvalContext, Evaluator, Graph, GraphFile, NodeDecl, NodeError, NodeType, Outputs, ParamDecl,
+    Params, PortType, Request, Value,
+};
+use rayon::prelude::*;
+use serde::Deserialize;
+use serde_json::{json, Value as Json};
+
+use crate::data::MESH;
+
+pub struct Loop;
+
+/// A body param the loop sets: `node.param`.
+#[derive(Deserialize, Clone, Debug)]
+#[serde(deny_unknown_fields)]
+struct Feedback {
+    /// Body output read after each run, `node.port`.
+    from: String,
+    /// Body param it sets for the next run, `node.param`.
+    to: String,
+}
+
+struct Settings {
+    mode: String,
+    variable: (String, String),
+    base: Json,
+    values: Vec<Json>,
+    feedback: Option<Feedback>,
+    stop_when: Option<String>,
+    max_iterations: usize,
+    tolerance: f64,
+    relaxation: f64,
+    metrics: Vec<String>,
+    rank_by: Option<String>,
+    maximize: bool,
+    mesh_port: Option<String>,
+}
+
+fn port(text: &str, param: &str) -> Result<(String, String), NodeError> {
+    match text.split_once('.') {
+        Some((n, p)) if !n.is_empty() && !p.is_empty() => Ok((n.to_string(), p.to_string())),
+        _ => Err(NodeError::param(
+            param,
+            format!("`{text}` is not `node.port`"),
+        )),
+    }
+}
+
+fn settings(
+    p: &Params,
+    registry: &heliform_graph::Registry,
+) -> Result<(Settings, Graph), NodeError> {
+    let body_json = p.get("body").cloned().unwrap_or(Json::Null);
+    let body = GraphFile::parse(&body_json.to_string()).map_err(|e| NodeError::param("body", e))?;
+    let graph = Graph::from_file(&body, registry).map_err(|e| NodeError::param("body", e))?;
+    let mode = p.text("mode")?.to_string();
+    let variable = port(p.text("variable")?, "variable")?;
+    graph
+        .node(&variable.0)
+        .and_then(|n| n.kind.decl.param_decl(&variable.1))
+        .ok_or_else(|| {
+            NodeError::param(
+                "variable",
+                format!("the body has no param `{}.{}`", variable.0, variable.1),
+            )
+        })?;
+    let values: Vec<Json> = p.parse("values")?.unwrap_or_default();
+    let feedback: Option<Feedback> = p.parse("feedback")?;
+    let metrics: Vec<String> = p.parse("metrics")?.unwrap_or_default();
+    let check_output = |text: &str, param: &str| {
+        graph
+            .output_ref(text)
+            .map(|_| ())
+            .map_err(|e| NodeError::param(param, e))
+    };
+    for m in &metrics {
+        check_output(m, "metrics")?;
+    }
+    if let Some(f) = &feedback {
+        check_output(&f.from, "feedback")?;
+        let to = port(&f.to, "feedback")?;
+        if to != variable {
+            return Err(NodeError::param(
+                "feedback",
+                format!(
+                    "`to` must be the loop variable `{}.{}`",
+                    variable.0, variable.1
+                ),
+            ));
+        }
+    }
+    let stop_when: Option<String> = p.parse("stop_when")?;
+    if let Some(s) = &stop_when {
+        check_output(s, "stop_when")?;
+    }
+    let rank_by: Option<String> = p.parse("rank_by")?;
+    if let Some(r) = &rank_by {
+        check_output(r, "rank_by")?;
+    }
+    let mesh_port: Option<String> = p.parse("mesh_port")?;
+    if let Some(m) = &mesh_port {
+        check_output(m, "mesh_port")?;
+    }
+    match mode.as_str() {
+        "sweep" if values.is_empty() => {
+            return Err(NodeError::param(
+                "values",
+                "a sweep needs at least one value",
+            ))
+        }
+        "iterate" if feedback.is_none() => {
+            return Err(NodeError::param(
+                "feedback",
+                "iterate mode needs `{\"from\": \"node.port\", \"to\": \"node.param\"}`",
+            ))
+        }
+        _ => {}
+    }
+    let s = Settings {
+        mode,
+        variable,
+        base: p.get("base").cloned().unwrap_or(Json::Null),
+        values,
+        feedback,
+        stop_when,
+        max_iterations: p.integer("max_iterations")? as usize,
+        tolerance: p.number("tolerance")?,
+        relaxation: p.number("relaxation")?,
+        metrics,
+        rank_by,
+        maximize: p.text("rank_order")? == "max",
+        mesh_port,
+    };
+    Ok((s, graph))
+}
+
+/// One evaluated alternative.
+struct Run {
+    value: Json,
+    metrics: BTreeMap<String, Json>,
+    mesh: Option<Value>,
+    feedback: Option<f64>,
+    stop: bool,
+    rank: Option<f64>,
+}
+
+fn evaluate_one(
+    s: &Settings,
+    graph: &mut Graph,
+    evaluator: &mut Evaluator,
+    value: &Json,
+    ctx: &EvalContext,
+) -> Result<Run, NodeError> {
+    graph
+        .set_param(&s.variable.0, &s.variable.1, Some(value.clone()))
+        .map_err(|e| NodeError::param("values", e))?;
+    let e = evaluator.evaluate(graph, &Request::All, ctx.session());
+    if let Some(failed) = e.nodes().find(|n| n.error.is_some()) {
+        return Err(NodeError::failed(format!(
+            "body node `{}` ({}) with {}.{} = {value}: {}",
+            failed.id,
+            failed.decl.type_name,
+            s.variable.0,
+            s.variable.1,
+            failed.error.as_deref().unwrap_or("")
+        )));
+    }
+    let number = |port: &str| {
+        e.output(port).and_then(|v| {
+            v.as_number()
+                .or_else(|| v.as_bool().map(|b| b as u8 as f64))
+        })
+    };
+    let metrics = s
+        .metrics
+        .iter()
+        .map(|m| {
+            (
+                m.clone(),
+                e.output(m).map(|v| v.summary()).unwrap_or(Json::Null),
+            )
+        })
+        .collect();
+    Ok(Run {
+        value: value.clone(),
+        metrics,
+        mesh: s.mesh_port.as_ref().and_then(|m| e.output(m).cloned()),
+        feedback: s.feedback.as_ref().and_then(|f| number(&f.from)),
+        stop: s
+            .stop_when
+            .as_ref()
+            .and_then(|p| number(p))
+            .is_some_and(|x| x != 0.0),
+        rank: s.rank_by.as_ref().and_then(|p| number(p)),
+    })
+}
+
+/// The alternatives as CSV: one row per run, the loop value then each metric (scalars only).
+fn csv(s: &Settings, runs: &[Run]) -> String {
+    let mut out = format!("run,{}.{}", s.variable.0, s.variable.1);
+    for m in &s.metrics {
+        out.push(',');
+        out.push_str(m);
+    }
+    out.push_str(",targets_met\n");
+    for (i, r) in runs.iter().enumerate() {
+        out.push_str(&format!(
+            "{},{}",
+            if i == 0 {
+                "base".to_string()
+            } else {
+                i.to_string()
+            },
+            r.value
+        ));
+        for m in &s.metrics {
+            let cell = r
+                .metrics
+                .get(m)
+                .filter(|v| v.is_number() || v.is_boolean())
+                .map(|v| v.to_string())
+                .unwrap_or_default();
+            out.push(',');
+            out.push_str(&cell);
+        }
+        out.push_str(&format!(",{}\n", r.stop));
+    }
+    out
+}
+
+/// The paper's Figure 8: one vertical axis per metric, the base case in blue, the alternatives in
+/// red, the best one highlighted.
+fn parallel_coordinates_svg(s: &Settings, runs: &[Run], best: Option<usize>) -> String {
+    let axes: Vec<&String> = s
+        .metrics
+        .iter()
+        .filter(|m| {
+            runs.iter()
+                .all(|r| r.metrics.get(*m).is_some_and(|v| v.is_number()))
+        })
+        .collect();
+    let (w, h, pad) = (160.0 * axes.len().max(2) as f64, 420.0, 50.0);
+    let x = |i: usize| pad + i as f64 * (w - 2.0 * pad) / (axes.len().max(2) - 1) as f64;
+    let mut svg = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
+    );
+    svg.push_str(&format!(r#"<rect width="{w}" height="{h}" fill="white"/>"#));
+    let ranges: Vec<(f64, f64)> = axes
+        .iter()
+        .map(|m| {
+            let vals = runs.iter().filter_map(|r| r.metrics[*m].as_f64());
+            vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+        })
+        .collect();
+    let y = |k: usize, v: f64| {
+        let (lo, hi) = ranges[k];
+        let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+        h - pad - t * (h - 2.0 * pad)
+    };
+    for (k, m) in axes.iter().enumerate() {
+        let (lo, hi) = ranges[k];
+        svg.push_str(&format!(
+            r#"<line x1="{0}" y1="{pad}" x2="{0}" y2="{1}" stroke="black"/>"#,
+            x(k),
+            h - pad
+        ));
+        svg.push_str(&format!(
+            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            x(k),
+            pad - 25.0,
+            xml(m)
+        ));
+        svg.push_str(&format!(
+            r#"<text x="{}" y="{}" text-anchor="middle">{hi:.4}</text>"#,
+            x(k),
+            pad - 8.0
+        ));
+        svg.push_str(&format!(
+            r#"<text x="{}" y="{}" text-anchor="middle">{lo:.4}</text>"#,
+            x(k),
+            h - pad + 16.0
+        ));
+    }
+    let order: Vec<usize> = (1..runs.len())
+        .filter(|&i| Some(i) != best)
+        .chain(best)
+        .chain(std::iter::once(0))
+        .collect();
+    for i in order {
+        let points: Vec<String> = axes
+            .iter()
+            .enumerate()
+            .filter_map(|(k, m)| {
+                runs[i].metrics[*m]
+                    .as_f64()
+                    .map(|v| format!("{:.2},{:.2}", x(k), y(k, v)))
+            })
+            .collect();
+        let (colour, width) = if i == 0 {
+            ("#1f5fbf", 3.0)
+        } else if Some(i) == best {
+            ("#d62728", 3.5)
+        } else {
+            ("#f4a3a3", 1.2)
+        };
+        svg.push_str(&format!(
+            r#"<polyline fill="none" stroke="{colour}" stroke-width="{width}" points="{}"/>"#,
+            points.join(" ")
+        ));
+    }
+    svg.push_str(&format!(r##"<text x="{pad}" y="{}" fill="#1f5fbf">base case</text><text x="{}" y="{}" fill="#d62728">best alternative</text>"##, h - 10.0, pad + 90.0, h - 10.0));
+    svg.push_str("</svg>\n");
+    svg
+}
+
+fn xml(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+impl NodeType for Loop {
+    fn declare(&self) -> NodeDecl {
+        NodeDecl::new(
+            "Loop",
+            1,
+            "Design loop",
+            "Runs an embedded graph, its `body` (a graph file in the same format), many times with the engine's \
+             incremental evaluator: what does not depend on the loop `variable` (a body param, `node.param`) is \
+             computed once. The first run uses `base` (the base case, e.g. weight 0). `mode: sweep` then runs each of \
+             `values`, in parallel, deterministically (each run starts from the evaluator warmed by the base case). \
+             `mode: iterate` feeds the body output `feedback.from` back into the variable for the next run \
+             (under-relaxed by `relaxation` after the first), until \
+             `max_iterations`, until the body output `stop_when` is true (e.g. the heuristic's `targets_met`), or \
+             until the fed-back value changes by less than `tolerance`. Outputs the `alternatives` table (base case \
+             first; the variable and every `metrics` port per run), the best run by `rank_by`, and its mesh \
+             (`mesh_port`); with `csv_path`, `json_path` or `svg_path` set, also the table as CSV and JSON and the \
+             parallel-coordinates plot of the paper's Figure 8 (base case in blue, alternatives in red, the best \
+             highlighted), written inside the output folder.",
+        )
+        .param(ParamDecl::json("body", None).doc("The embedded graph: a graph file's JSON."))
+        .param(ParamDecl::choice("mode", &["iterate", "sweep"], "iterate").doc("Feedback iteration or a parameter sweep."))
+        .param(ParamDecl::text("variable", "").doc("The body param the loop sets, `node.param`."))
+        .param(ParamDecl::json("base", Some(json!(0.0))).doc("The variable's value for the base case (the first run)."))
+        .param(ParamDecl::json("values", Some(json!([]))).doc("Sweep values."))
+        .param(ParamDecl::json("feedback", Some(Json::Null)).doc("`{\"from\": \"heuristic.weight\", \"to\": \"photophilic.weight\"}` for iterate mode."))
+        .param(ParamDecl::json("stop_when", Some(Json::Null)).doc("A body Bool output that ends the iteration when true."))
+        .param(ParamDecl::integer("max_iterations", 10).range(1.0, 10_000.0).doc("Most runs after the base case."))
+        .param(ParamDecl::number("tolerance", 1e-3).range(0.0, 1e9).doc("Stop when the fed-back value changes less than this."))
+        .param(ParamDecl::number("relaxation", 1.0).range(1e-3, 1.0).doc("Under-relaxation of the feedback: next = (1 - r) current + r fed-back (1: take the fed-back value; smaller damps oscillation)."))
+        .param(ParamDecl::json("metrics", Some(json!([]))).doc("Body outputs to tabulate, `node.port`."))
+        .param(ParamDecl::json("rank_by", Some(Json::Null)).doc("The body output that ranks the alternatives."))
+        .param(ParamDecl::choice("rank_order", &["max", "min"], "max").doc("Whether the best alternative maximises or minimises `rank_by`."))
+        .param(ParamDecl::json("mesh_port", Some(Json::Null)).doc("The body output whose value is each alternative's mesh."))
+        .param(ParamDecl::json("csv_path", Some(Json::Null)).doc("Write the alternatives as CSV here (in the output folder)."))
+        .param(ParamDecl::json("json_path", Some(Json::Null)).doc("Write the alternatives as JSON here."))
+        .param(ParamDecl::json("svg_path", Some(Json::Null)).doc("Write the parallel-coordinates plot here."))
+        .output("alternatives", PortType::Json, "One row per run, the base case first.")
+        .output("count", PortType::Number, "Runs, the base case included.")
+        .output("best_index", PortType::Number, "Row of the best alternative (the base case is 0).")
+        .optional_output("best_mesh", PortType::Data(MESH), "The best alternative's mesh (only when `mesh_port` is set).")
+    }
+
+    fn validate(&self, params: &Params) -> Result<(), (String, String)> {
+        // The body is checked against the full registry when the node runs; here only its shape.
+        let body = params.get("body").cloned().unwrap_or(Json::Null);
+        GraphFile::parse(&body.to_string())
+            .map(|_| ())
+            .map_err(|e| ("body".to_string(), e.to_string()))
+    }
+
+    fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let (s, mut graph) = settings(ctx.params(), &ctx.session().registry)?;
+        let mut evaluator = Evaluator::new();
+        let mut runs = vec![evaluate_one(&s, &mut graph, &mut evaluator, &s.base, ctx)?];
+        if s.mode == "sweep" {
+            let warm = (graph.clone(), evaluator.clone());
+            let more: Vec<Result<Run, NodeError>> = s
+                .values
+                .par_iter()
+                .map(|v| {
+                    let (mut g, mut ev) = warm.clone();
+                    evaluate_one(&s, &mut g, &mut ev, v, ctx)
+                })
+                .collect();
+            for r in more {
+                runs.push(r?);
+            }
+        } else {
+            let mut value = s.base.clone();
+            for k in 0..s.max_iterations {
+                ctx.check_cancelled()?;
+                ctx.progress(k as f32 / s.max_iterations as f32, "iterating");
+                let last = runs.last().expect("the base case ran");
+                let Some(next) = last.feedback else {
+                    return Err(NodeError::param(
+                        "feedback",
+                        format!(
+                            "`{}` is not a number",
+                            s.feedback.as_ref().expect("iterate has feedback").from
+                        ),
+                    ));
+                };
+                let current = value.as_f64().unwrap_or(0.0);
+                let next = if k == 0 {
+                    next
+                } else {
+                    (1.0 - s.relaxation) * current + s.relaxation * next
+                };
+                if k > 0 && (last.stop || (current - next).abs() <= s.tolerance) {
+                    break;
+                }
+                value = json!(next);
+                runs.push(evaluate_one(&s, &mut graph, &mut evaluator, &value, ctx)?);
+            }
+        }
+        let best = s.rank_by.as_ref().map(|_| {
+            let ranked = runs
+                .iter()
+                .enumerate()
+                .skip(1)
+                .filter_map(|(i, r)| r.rank.map(|v| (i, v)));
+            let pick = if s.maximize {
+                ranked.max_by(|a, b| a.1.total_cmp(&b.1))
+            } else {
+                ranked.min_by(|a, b| a.1.total_cmp(&b.1))
+            };
+            pick.map_or(0, |(i, _)| i)
+        });
+        let table: Vec<Json> = runs
+            .iter()
+            .enumerate()
+            .map(|(i, r)| json!({ "run": i, "base_case": i == 0, "variable": r.value, "metrics": r.metrics, "stop": r.stop, "best": Some(i) == best }))
+            .collect();
+        let table = json!({ "variable": format!("{}.{}", s.variable.0, s.variable.1), "mode": s.mode, "runs": table });
+        let p = ctx.params();
+        if p.parse::<String>("csv_path")?.is_some() {
+            write(ctx, "csv_path", csv(&s, &runs).as_bytes())?;
+        }
+        if p.parse::<String>("json_path")?.is_some() {
+            write(
+                ctx,
+                "json_path",
+                (serde_json::to_string_pretty(&table).expect("plain JSON") + "\n").as_bytes(),
+            )?;
+        }
+        if p.parse::<String>("svg_path")?.is_some() {
+            write(
+                ctx,
+                "svg_path",
+                parallel_coordinates_svg(&s, &runs, best).as_bytes(),
+            )?;
+        }
+        let mut out = Outputs::new()
+            .with("count", Value::number(runs.len() as f64))
+            .with("best_index", Value::number(best.unwrap_or(0) as f64))
+            .with("alternatives", Value::json(table));
+        if let Some(mesh) = runs[best.unwrap_or(0)]
+            .mesh
+            .clone()
+            .filter(|_| ctx.wants("best_mesh"))
+        {
+            out.set("best_mesh", mesh);
+        }
+        Ok(out)
+    }
+}
+
+/// Writes a file named by a JSON path param (the path params here are optional, so they are JSON).
+fn write(ctx: &EvalContext, param: &str, bytes: &[u8]) -> Result<(), NodeError> {
+    let rel: String = ctx.params().parse(param)?.expect("checked by the caller");
+    let path = ctx
+        .session()
+        .files
+        .resolve_write(&rel)
+        .map_err(|e| NodeError::param(param, e))?;
+    heliform_graph::write_atomic(&path, bytes)
+        .map_err(|e| NodeError::param(param, format!("cannot write `{}`: {e}", path.display())))
+}

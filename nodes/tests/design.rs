@@ -1,0 +1,148 @@
+//! The design loop: sweeps and feedback iteration over an embedded graph.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use heliform_graph::{
+    Evaluation, Evaluator, FilePolicy, Graph, GraphFile, Request, Session, Status,
+};
+use serde_json::{json, Value as Json};
+
+fn run_with(doc: &Json, threads: usize) -> Evaluation {
+    let session = Session::new(
+        Arc::new(heliform_nodes::registry()),
+        FilePolicy::new(std::env::temp_dir()),
+    );
+    let graph = Graph::from_file(
+        &GraphFile::parse(&doc.to_string()).unwrap(),
+        &session.registry,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| Evaluator::new().evaluate(&graph, &Request::All, &session))
+}
+
+fn metric(e: &Evaluation, row: usize, port: &str) -> f64 {
+    let t = e.output("loop.alternatives").unwrap().as_json().unwrap();
+    t["runs"][row]["metrics"][port].as_f64().unwrap()
+}
+
+#[test]
+fn a_sweep_tabulates_every_value_after_the_base_case_whatever_the_thread_count() {
+    // body: m = v * 3
+    let body = json!({ "heliform": 1, "nodes": { "v": { "type": "Number" }, "k": { "type": "Number", "params": { "value": 3 } }, "m": { "type": "Multiply" } },
+        "links": [["k.value", "m.b"], ["v.value", "m.a"]] });
+    let doc = json!({ "heliform": 1, "nodes": { "loop": { "type": "Loop", "params": {
+        "body": body, "mode": "sweep", "variable": "v.value", "base": 0, "values": [1, 2, 3, -1],
+        "metrics": ["m.value"], "rank_by": "m.value", "rank_order": "max" } } } });
+    let e = run_with(&doc, 2);
+    assert_eq!(
+        e.node("loop").unwrap().status,
+        Status::Computed,
+        "{:?}",
+        e.node("loop").unwrap().error
+    );
+    assert_eq!(e.output("loop.count").unwrap().as_number(), Some(5.0));
+    let column: Vec<f64> = (0..5).map(|i| metric(&e, i, "m.value")).collect();
+    assert_eq!(column, [0.0, 3.0, 6.0, 9.0, -3.0]);
+    assert_eq!(e.output("loop.best_index").unwrap().as_number(), Some(3.0));
+    let one = run_with(&doc, 1);
+    assert_eq!(
+        one.output("loop.alternatives").unwrap().content_hash(),
+        e.output("loop.alternatives").unwrap().content_hash()
+    );
+}
+
+fn iterate(max_iterations: u32, tolerance: f64) -> Json {
+    // body: next = v / 2 + 1, whose fixed point is v = 2; from v = 0: 1, 1.5, 1.75, 1.875, ...
+    let body = json!({ "heliform": 1, "nodes": {
+        "v": { "type": "Number" }, "half": { "type": "Number", "params": { "value": 0.5 } }, "one": { "type": "Number", "params": { "value": 1 } },
+        "m": { "type": "Multiply" }, "next": { "type": "Add" } },
+        "links": [["half.value", "m.b"], ["m.value", "next.a"], ["one.value", "next.b"], ["v.value", "m.a"]] });
+    json!({ "heliform": 1, "nodes": { "loop": { "type": "Loop", "params": {
+        "body": body, "mode": "iterate", "variable": "v.value", "base": 0,
+        "feedback": { "from": "next.value", "to": "v.value" }, "max_iterations": max_iterations, "tolerance": tolerance,
+        "metrics": ["next.value"] } } } })
+}
+
+#[test]
+fn iteration_stops_at_max_iterations_or_when_the_feedback_settles() {
+    let e = run_with(&iterate(3, 0.0), 2);
+    assert_eq!(
+        e.node("loop").unwrap().status,
+        Status::Computed,
+        "{:?}",
+        e.node("loop").unwrap().error
+    );
+    // Base (v = 0) then three runs: v = 1, 1.5, 1.75.
+    assert_eq!(e.output("loop.count").unwrap().as_number(), Some(4.0));
+    let t = e
+        .output("loop.alternatives")
+        .unwrap()
+        .as_json()
+        .unwrap()
+        .clone();
+    let vs: Vec<f64> = (0..4)
+        .map(|i| t["runs"][i]["variable"].as_f64().unwrap())
+        .collect();
+    assert_eq!(vs, [0.0, 1.0, 1.5, 1.75]);
+    // With a tolerance of 0.1 the change 1.875 -> 1.9375 (0.0625) stops it after v = 1.875.
+    let e = run_with(&iterate(100, 0.1), 2);
+    let t = e
+        .output("loop.alternatives")
+        .unwrap()
+        .as_json()
+        .unwrap()
+        .clone();
+    let last = t["runs"].as_array().unwrap().last().unwrap()["variable"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(last, 1.875);
+}
+
+#[test]
+fn loop_errors_name_the_param() {
+    let mut doc = iterate(3, 0.0);
+    doc["nodes"]["loop"]["params"]["variable"] = json!("v.nope");
+    let e = run_with(&doc, 1);
+    assert!(e
+        .node("loop")
+        .unwrap()
+        .error
+        .as_deref()
+        .unwrap()
+        .contains("param `variable`"));
+    let mut doc = iterate(3, 0.0);
+    doc["nodes"]["loop"]["params"]["metrics"] = json!(["next.nope"]);
+    let e = run_with(&doc, 1);
+    assert!(e
+        .node("loop")
+        .unwrap()
+        .error
+        .as_deref()
+        .unwrap()
+        .contains("param `metrics`"));
+}
+
+#[test]
+fn the_heimberg_loop_example_writes_its_table_and_plot() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let registry = heliform_nodes::registry();
+    let graph = Graph::load(&dir.join("heimberg_photophilic.json"), &registry).unwrap();
+    let mut session = Session::new(Arc::new(registry), FilePolicy::new(&dir));
+    let out = std::env::temp_dir().join(format!("heliform-loop-{}", std::process::id()));
+    session.files.out_dir = out.clone();
+    let e = Evaluator::new().evaluate(&graph, &Request::All, &session);
+    assert!(e.succeeded(), "{:?}", e.node("loop").unwrap().error);
+    let csv = std::fs::read_to_string(out.join("heimberg_alternatives.csv")).unwrap();
+    assert!(
+        csv.lines().nth(1).unwrap().starts_with("base,0.0,"),
+        "{csv}"
+    );
+    let svg = std::fs::read_to_string(out.join("heimberg_alternatives.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("polyline"));
+    std::fs::remove_dir_all(&out).unwrap();
+}
