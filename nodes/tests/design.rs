@@ -49,6 +49,14 @@ fn a_sweep_tabulates_every_value_after_the_base_case_whatever_the_thread_count()
     let column: Vec<f64> = (0..5).map(|i| metric(&e, i, "m.value")).collect();
     assert_eq!(column, [0.0, 3.0, 6.0, 9.0, -3.0]);
     assert_eq!(e.output("loop.best_index").unwrap().as_number(), Some(3.0));
+    // The loop-invariant `k` is computed once, for the base case; `v` and `m` once per run.
+    let counts = e
+        .output("loop.body_computations")
+        .unwrap()
+        .as_json()
+        .unwrap()
+        .clone();
+    assert_eq!(counts, json!({ "k": 1, "m": 5, "v": 5 }));
     let one = run_with(&doc, 1);
     assert_eq!(
         one.output("loop.alternatives").unwrap().content_hash(),

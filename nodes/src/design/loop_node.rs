@@ -142,6 +142,8 @@ fn settings(
 /// One evaluated alternative.
 struct Run {
     value: Json,
+    /// Body nodes computed (not cached) in this run.
+    computed: Vec<String>,
     metrics: BTreeMap<String, Json>,
     mesh: Option<Value>,
     feedback: Option<f64>,
@@ -186,8 +188,14 @@ fn evaluate_one(
             )
         })
         .collect();
+    let computed = e
+        .nodes()
+        .filter(|n| n.status == heliform_graph::Status::Computed)
+        .map(|n| n.id.to_string())
+        .collect();
     Ok(Run {
         value: value.clone(),
+        computed,
         metrics,
         mesh: s.mesh_port.as_ref().and_then(|m| e.output(m).cloned()),
         feedback: s.feedback.as_ref().and_then(|f| number(&f.from)),
@@ -364,6 +372,7 @@ impl NodeType for Loop {
         .param(ParamDecl::json("svg_path", Some(Json::Null)).doc("Write the parallel-coordinates plot here."))
         .output("alternatives", PortType::Json, "One row per run, the base case first.")
         .output("count", PortType::Number, "Runs, the base case included.")
+        .output("body_computations", PortType::Json, "How many times each body node was computed over all runs (loop-invariant nodes: once).")
         .output("best_index", PortType::Number, "Row of the best alternative (the base case is 0).")
         .optional_output("best_mesh", PortType::Data(MESH), "The best alternative's mesh (only when `mesh_port` is set).")
     }
@@ -458,7 +467,12 @@ impl NodeType for Loop {
                 parallel_coordinates_svg(&s, &runs, best).as_bytes(),
             )?;
         }
+        let mut computations: BTreeMap<&str, u64> = BTreeMap::new();
+        for id in runs.iter().flat_map(|r| &r.computed) {
+            *computations.entry(id).or_default() += 1;
+        }
         let mut out = Outputs::new()
+            .with("body_computations", Value::json(json!(computations)))
             .with("count", Value::number(runs.len() as f64))
             .with("best_index", Value::number(best.unwrap_or(0) as f64))
             .with("alternatives", Value::json(table));
