@@ -315,3 +315,89 @@ fn the_readme_try_command_works() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
 }
+
+/// A report's runs without the timings, which differ between runs.
+fn runs_without_times(path: &Path) -> serde_json::Value {
+    let mut r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    for run in r["runs"].as_array_mut().unwrap() {
+        run.as_object_mut().unwrap().remove("seconds");
+        for node in run["nodes"].as_object_mut().unwrap().values_mut() {
+            node.as_object_mut().unwrap().remove("seconds");
+            node.as_object_mut().unwrap().remove("status"); // cached in one process, computed in another
+        }
+    }
+    r["runs"].clone()
+}
+
+#[test]
+fn shards_merge_to_the_unsharded_table() {
+    let dir = scratch("shards");
+    let f = write(&dir, "g.json", SUM);
+    let sweep = [
+        "--sweep",
+        "a.value=1,2,3,4,5",
+        "--sweep",
+        "b.value=10,20",
+        "-q",
+    ];
+    let whole = dir.join("whole.json");
+    assert_eq!(
+        heliform(
+            &[
+                &["run", &f, "--report", whole.to_str().unwrap()][..],
+                &sweep
+            ]
+            .concat()
+        )
+        .status
+        .code(),
+        Some(0)
+    );
+    let mut parts = vec![];
+    for i in 0..3 {
+        let p = dir.join(format!("shard{i}.json"));
+        let shard = format!("{i}/3");
+        assert_eq!(
+            heliform(
+                &[
+                    &[
+                        "run",
+                        &f,
+                        "--shard",
+                        &shard,
+                        "--report",
+                        p.to_str().unwrap()
+                    ][..],
+                    &sweep
+                ]
+                .concat()
+            )
+            .status
+            .code(),
+            Some(0)
+        );
+        parts.push(p);
+    }
+    let merged = dir.join("merged.json");
+    let mut args = vec!["merge".to_string()];
+    args.extend(parts.iter().map(|p| p.to_string_lossy().into_owned()));
+    args.extend(["--out".to_string(), merged.to_string_lossy().into_owned()]);
+    let o = heliform(&args.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    assert_eq!(runs_without_times(&merged), runs_without_times(&whole));
+    // A missing shard is an error naming the missing run.
+    let o = heliform(&[
+        "merge",
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("run 2 is missing"), "{}", text(&o).1);
+    assert_eq!(
+        heliform(&["run", &f, "--shard", "3/3"]).status.code(),
+        Some(2)
+    );
+}

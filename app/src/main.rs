@@ -46,6 +46,15 @@ enum Command {
     },
     /// Open the desktop editor (builds with `--features gui`).
     Edit { file: Option<PathBuf> },
+    /// Join the `--report` files of a sharded sweep (`run --shard I/N`) into one report.
+    Merge {
+        /// The shards' reports.
+        #[arg(required = true)]
+        reports: Vec<PathBuf>,
+        /// The merged report to write.
+        #[arg(long, short)]
+        out: PathBuf,
+    },
     /// Rewrite graph files in the canonical format.
     Fmt {
         #[arg(required = true)]
@@ -138,6 +147,7 @@ fn dispatch(cli: Cli) -> Result<Outcome, UserError> {
             markdown,
         } => reference::print(&registry, node_type.as_deref(), json, markdown),
         Command::Fmt { files, check } => fmt(&files, check),
+        Command::Merge { reports, out } => run::merge(&reports, &out),
     }
 }
 

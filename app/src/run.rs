@@ -41,6 +41,10 @@ pub struct RunArgs {
     /// Allow nodes to read or write this path outside the graph's and the output folder.
     #[arg(long = "allow-path", value_name = "PATH")]
     allow_path: Vec<PathBuf>,
+    /// Evaluate only every N-th run of the sweep, starting at run I (0-based): I/N. Join the
+    /// shards' reports with `heliform merge`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
     /// Print only errors.
     #[arg(long, short)]
     quiet: bool,
@@ -107,6 +111,87 @@ fn session(
         .map(|p| absolute(p))
         .collect::<Result<_, _>>()?;
     Ok(Session::new(Arc::new(registry), files))
+}
+
+/// `I/N` with 0 <= I < N; none is the single shard 0/1.
+fn parse_shard(text: Option<&str>) -> Result<(usize, usize), UserError> {
+    let Some(text) = text else { return Ok((0, 1)) };
+    let bad = || {
+        UserError::invalid(format!(
+            "--shard {text}: write I/N with 0 <= I < N, e.g. --shard 0/4"
+        ))
+    };
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+/// `heliform merge`: joins the reports of the shards of one sweep into one report, runs in order.
+pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, UserError> {
+    let mut file: Option<Json> = None;
+    let mut runs: Vec<Json> = Vec::new();
+    let mut shards = std::collections::BTreeSet::new();
+    for path in reports {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| UserError::invalid(format!("{}: cannot read: {e}", path.display())))?;
+        let r: Json = serde_json::from_str(&text)
+            .map_err(|e| UserError::invalid(format!("{}: not a report: {e}", path.display())))?;
+        if r.get("heliform_report").is_none() {
+            return Err(UserError::invalid(format!(
+                "{}: not a heliform report (no `heliform_report`)",
+                path.display()
+            )));
+        }
+        match &file {
+            Some(f) if *f != r["file"] => {
+                return Err(UserError::invalid(format!(
+                    "{}: a report of {} , not of {f}",
+                    path.display(),
+                    r["file"]
+                )))
+            }
+            _ => file = Some(r["file"].clone()),
+        }
+        let shard = (r["shard"][0].as_u64(), r["shard"][1].as_u64());
+        if !shards.insert(shard) {
+            return Err(UserError::invalid(format!(
+                "{}: shard {:?} given twice",
+                path.display(),
+                shard
+            )));
+        }
+        runs.extend(r["runs"].as_array().cloned().unwrap_or_default());
+    }
+    runs.sort_by_key(|r| r["run"].as_u64());
+    let indices: Vec<u64> = runs.iter().filter_map(|r| r["run"].as_u64()).collect();
+    if let Some(k) = (0..indices.len() as u64).find(|k| !indices.contains(k)) {
+        return Err(UserError::invalid(format!(
+            "run {k} is missing: merge the reports of every shard"
+        )));
+    }
+    let ok = runs.iter().all(|r| r["ok"] == true);
+    let merged =
+        json!({ "heliform_report": 1, "file": file, "ok": ok, "shard": [0, 1], "runs": runs });
+    let text = serde_json::to_string_pretty(&merged).expect("a report is plain JSON") + "\n";
+    heliform_graph::write_atomic(out, text.as_bytes())
+        .map_err(|e| UserError::invalid(format!("{}: cannot write: {e}", out.display())))?;
+    println!(
+        "{}: {} runs from {} shards",
+        out.display(),
+        indices.len(),
+        shards.len()
+    );
+    Ok(if ok {
+        Outcome::Success
+    } else {
+        Outcome::Failed
+    })
 }
 
 /// Runs `f` on a pool of `threads` workers (or rayon's default pool).
@@ -178,12 +263,19 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
     }
     let mut session = session(&args.file, args.out.as_deref(), &args.allow_path, registry)?;
     let bar = progress_bar(&mut session, args.quiet);
-    let runs = sweep_runs(&sweeps);
+    let all_runs = sweep_runs(&sweeps);
+    let (shard, shards) = parse_shard(args.shard.as_deref())?;
+    let runs: Vec<(usize, Vec<Setting>)> = all_runs
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| k % shards == shard)
+        .collect();
 
     let mut evaluator = Evaluator::new();
     let mut reports = Vec::new();
     let mut outcome = Outcome::Success;
-    for (k, settings) in runs.iter().enumerate() {
+    for (k, settings) in runs.iter() {
+        let k = *k;
         for s in settings {
             graph
                 .set_param(&s.node, &s.param, Some(s.value.clone()))
@@ -224,7 +316,9 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
                 args.quiet,
             );
         }
-        reports.push(run_report(&evaluation, &checks, settings, seconds, ok));
+        let mut report = run_report(&evaluation, &checks, settings, seconds, ok);
+        report["run"] = json!(k);
+        reports.push(report);
     }
     if let Some(bar) = bar {
         bar.finish_and_clear();
@@ -233,6 +327,7 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
         let report = json!({
             "heliform_report": 1,
             "file": args.file.display().to_string(),
+            "shard": [shard, shards],
             "ok": outcome == Outcome::Success,
             "runs": reports,
         });
