@@ -154,3 +154,43 @@ fn the_heimberg_loop_example_writes_its_table_and_plot() {
     assert!(svg.starts_with("<svg") && svg.contains("polyline"));
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn iteration_stops_when_the_targets_are_met() {
+    // body: energy = v, and the heuristic's target is a 10 % cut from the base's 100 kWh; the
+    // feedback lowers v by 4 each run (next = v + (-4)): 100, 96, 92, 88 -> 12 % below: stop.
+    let body = json!({ "heliform": 1, "nodes": {
+        "v": { "type": "Number" }, "step": { "type": "Number", "params": { "value": -4 } }, "next": { "type": "Add" },
+        "base_e": { "type": "Number", "params": { "value": 100 } }, "one": { "type": "Number", "params": { "value": 1 } },
+        "h": { "type": "Heuristic", "params": { "target_energy_reduction_pct": 10.0, "allowable_displacement_m": 2.0 } } },
+        "links": [["base_e.value", "h.base_energy_kwh"], ["one.value", "h.base_displacement_m"], ["one.value", "h.base_radiation_kwh_m2"],
+                  ["one.value", "h.displacement_m"], ["one.value", "h.radiation_kwh_m2"], ["step.value", "next.b"], ["v.value", "h.energy_kwh"], ["v.value", "next.a"]] });
+    let doc = json!({ "heliform": 1, "nodes": { "loop": { "type": "Loop", "params": {
+        "body": body, "mode": "iterate", "variable": "v.value", "base": 100,
+        "feedback": { "from": "next.value", "to": "v.value" }, "stop_when": "h.targets_met", "max_iterations": 50, "tolerance": 0.0,
+        "metrics": ["h.energy_change_pct"] } } } });
+    let e = run_with(&doc, 1);
+    assert_eq!(
+        e.node("loop").unwrap().status,
+        Status::Computed,
+        "{:?}",
+        e.node("loop").unwrap().error
+    );
+    let t = e
+        .output("loop.alternatives")
+        .unwrap()
+        .as_json()
+        .unwrap()
+        .clone();
+    let vs: Vec<f64> = t["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["variable"].as_f64().unwrap())
+        .collect();
+    assert_eq!(vs, [100.0, 96.0, 92.0, 88.0]);
+    assert_eq!(t["runs"][3]["stop"], true);
+    // Every run's full values on demand.
+    let results = e.output("loop.results").unwrap().as_json().unwrap().clone();
+    assert_eq!(results[3]["h.energy_change_pct"], json!(-12.0));
+}

@@ -142,6 +142,8 @@ fn settings(
 /// One evaluated alternative.
 struct Run {
     value: Json,
+    /// Full values of the `metrics` ports (for the `results` output).
+    full: BTreeMap<String, Value>,
     /// Body nodes computed (not cached) in this run.
     computed: Vec<String>,
     metrics: BTreeMap<String, Json>,
@@ -193,8 +195,14 @@ fn evaluate_one(
         .filter(|n| n.status == heliform_graph::Status::Computed)
         .map(|n| n.id.to_string())
         .collect();
+    let full = s
+        .metrics
+        .iter()
+        .filter_map(|m| e.output(m).map(|v| (m.clone(), v.clone())))
+        .collect();
     Ok(Run {
         value: value.clone(),
+        full,
         computed,
         metrics,
         mesh: s.mesh_port.as_ref().and_then(|m| e.output(m).cloned()),
@@ -372,6 +380,7 @@ impl NodeType for Loop {
         .param(ParamDecl::json("svg_path", Some(Json::Null)).doc("Write the parallel-coordinates plot here."))
         .output("alternatives", PortType::Json, "One row per run, the base case first.")
         .output("count", PortType::Number, "Runs, the base case included.")
+        .output("results", PortType::Json, "Every run's full value of each `metrics` port (meshes, series), made only when read, e.g. by `heliform get FILE loop.results`.")
         .output("body_computations", PortType::Json, "How many times each body node was computed over all runs (loop-invariant nodes: once).")
         .output("best_index", PortType::Number, "Row of the best alternative (the base case is 0).")
         .optional_output("best_mesh", PortType::Data(MESH), "The best alternative's mesh (only when `mesh_port` is set).")
@@ -476,6 +485,20 @@ impl NodeType for Loop {
             .with("count", Value::number(runs.len() as f64))
             .with("best_index", Value::number(best.unwrap_or(0) as f64))
             .with("alternatives", Value::json(table));
+        if ctx.wants("results") {
+            let results: Vec<Json> = runs
+                .iter()
+                .map(|r| {
+                    Json::Object(
+                        r.full
+                            .iter()
+                            .map(|(k, v)| (k.clone(), v.to_json()))
+                            .collect(),
+                    )
+                })
+                .collect();
+            out.set("results", Value::json(Json::Array(results)));
+        }
         if let Some(mesh) = runs[best.unwrap_or(0)]
             .mesh
             .clone()
