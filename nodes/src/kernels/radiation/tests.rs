@@ -7,59 +7,6 @@ const EPW: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"
 );
-const LAT_DEG: f64 = 45.0;
-const LON_DEG: f64 = 8.0;
-
-/// Test-only EPW reader: (day of year, hour 1..24, GHI, DNI, DHI) from fields 2, 3, 4, 14, 15, 16
-/// (1-based) after the 8 header lines.
-fn read_epw() -> Vec<(u32, u32, f64, f64, f64)> {
-    const CUM: [u32; 12] = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334];
-    let text = std::fs::read_to_string(EPW).expect("weather file");
-    text.lines()
-        .skip(8)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            let m: usize = f[1].trim().parse().unwrap();
-            let d: u32 = f[2].trim().parse().unwrap();
-            let h: u32 = f[3].trim().parse().unwrap();
-            (
-                CUM[m - 1] + d,
-                h,
-                f[13].parse().unwrap(),
-                f[14].parse().unwrap(),
-                f[15].parse().unwrap(),
-            )
-        })
-        .collect()
-}
-
-/// Test-only sun position: Spencer (1971) declination and equation of time (as in Iqbal 1983),
-/// hour angle from UTC (the PVGIS EPW is UTC) at the interval mid-point (hour - 0.5).
-/// Accuracy ~0.1-0.2 deg, no refraction. Returns (unit vector ENU, zenith deg).
-fn sun(doy: u32, hour: u32) -> ([f64; 3], f64) {
-    let utc = hour as f64 - 0.5;
-    let g = 2.0 * std::f64::consts::PI * (doy as f64 - 1.0 + (utc - 12.0) / 24.0) / 365.0;
-    let decl = 0.006918 - 0.399912 * g.cos() + 0.070257 * g.sin() - 0.006758 * (2.0 * g).cos()
-        + 0.000907 * (2.0 * g).sin()
-        - 0.002697 * (3.0 * g).cos()
-        + 0.00148 * (3.0 * g).sin();
-    let eot_min = 229.18
-        * (0.000075 + 0.001868 * g.cos()
-            - 0.032077 * g.sin()
-            - 0.014615 * (2.0 * g).cos()
-            - 0.040849 * (2.0 * g).sin());
-    let solar_time = utc + LON_DEG / 15.0 + eot_min / 60.0;
-    let h = (15.0 * (solar_time - 12.0)).to_radians();
-    let phi = LAT_DEG.to_radians();
-    let v = [
-        -decl.cos() * h.sin(),
-        decl.sin() * phi.cos() - decl.cos() * phi.sin() * h.cos(),
-        decl.sin() * phi.sin() + decl.cos() * phi.cos() * h.cos(),
-    ];
-    (v, v[2].clamp(-1.0, 1.0).acos().to_degrees())
-}
-
 struct Weather {
     dirs: Vec<[f64; 3]>,
     zen: Vec<f64>,
@@ -69,27 +16,37 @@ struct Weather {
     dhi: Vec<f64>,
 }
 
+/// The shipped weather year, with the sun at each hour's middle by SPA (the file's clock is UTC).
 fn weather() -> Weather {
-    let rows = read_epw();
-    assert_eq!(rows.len(), 8760);
-    let mut w = Weather {
-        dirs: vec![],
-        zen: vec![],
-        doy: vec![],
-        ghi: vec![],
-        dni: vec![],
-        dhi: vec![],
+    use crate::kernels::epw::{parse_epw, Timestamps};
+    use crate::kernels::sun::{spa_batch, Atmosphere, Site, DEFAULT_DELTA_T_S};
+    let epw = parse_epw(&std::fs::read_to_string(EPW).expect("weather file")).unwrap();
+    let r = &epw.records;
+    assert_eq!(r.len(), 8760);
+    let l = &epw.location;
+    let site = Site {
+        latitude_deg: l.latitude_deg,
+        longitude_deg: l.longitude_deg,
+        elevation_m: l.elevation_m,
     };
-    for (doy, h, g, b, d) in rows {
-        let (v, z) = sun(doy, h);
-        w.dirs.push(v);
-        w.zen.push(z);
-        w.doy.push(doy);
-        w.ghi.push(g);
-        w.dni.push(b);
-        w.dhi.push(d);
+    let instants = epw.hour_mid_instants(Timestamps::Utc, None).unwrap();
+    let sun = spa_batch(&instants, &site, &Atmosphere::default(), DEFAULT_DELTA_T_S).unwrap();
+    let doy = (0..r.len())
+        .map(|i| {
+            let (y, m, d) = (r.year[i] as i64, r.month[i] as u32, r.day[i] as u32);
+            (crate::kernels::time::days_from_civil(y, m, d)
+                - crate::kernels::time::days_from_civil(y, 1, 1)
+                + 1) as u32
+        })
+        .collect();
+    Weather {
+        dirs: sun.iter().map(|s| s.direction_enu()).collect(),
+        zen: sun.iter().map(|s| s.zenith_deg).collect(),
+        doy,
+        ghi: r.global_horizontal_wh_m2.values.clone(),
+        dni: r.direct_normal_wh_m2.values.clone(),
+        dhi: r.diffuse_horizontal_wh_m2.values.clone(),
     }
-    w
 }
 
 fn sky(w: &Weather, subdivision: SkySubdivision, direct: DirectMode) -> CumulativeSky {
