@@ -401,3 +401,58 @@ fn shards_merge_to_the_unsharded_table() {
         Some(2)
     );
 }
+
+#[test]
+fn a_loop_sweep_shards_and_merges_to_the_whole_table() {
+    let dir = scratch("loopshards");
+    let body = serde_json::json!({ "heliform": 1, "nodes": { "v": { "type": "Number" }, "k": { "type": "Number", "params": { "value": 3 } }, "m": { "type": "Multiply" } },
+        "links": [["k.value", "m.b"], ["v.value", "m.a"]] });
+    let doc = serde_json::json!({ "heliform": 1, "nodes": { "loop": { "type": "Loop", "params": {
+        "body": body, "mode": "sweep", "variable": "v.value", "base": 0, "values": [1, 2, 3, -1, 5],
+        "metrics": ["m.value"], "rank_by": "m.value", "rank_order": "max" } } } });
+    let f = write(&dir, "g.json", &doc.to_string());
+    let table = |path: &Path| -> serde_json::Value {
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let mut t = r["runs"][0]["nodes"]["loop"]["outputs"]["alternatives"].clone();
+        t.as_object_mut().unwrap().remove("shard");
+        t
+    };
+    let whole = dir.join("whole.json");
+    assert_eq!(
+        heliform(&["run", &f, "-q", "--report", whole.to_str().unwrap()])
+            .status
+            .code(),
+        Some(0)
+    );
+    let parts: Vec<PathBuf> = (0..2).map(|i| dir.join(format!("s{i}.json"))).collect();
+    for (i, p) in parts.iter().enumerate() {
+        let shard = format!("{i}/2");
+        assert_eq!(
+            heliform(&[
+                "run",
+                &f,
+                "-q",
+                "--shard",
+                &shard,
+                "--report",
+                p.to_str().unwrap()
+            ])
+            .status
+            .code(),
+            Some(0)
+        );
+    }
+    // Shard 1 holds the base case and the values at positions 1 and 3 only.
+    assert_eq!(table(&parts[1])["runs"].as_array().unwrap().len(), 3);
+    let merged = dir.join("merged.json");
+    let o = heliform(&[
+        "merge",
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    assert_eq!(table(&merged), table(&whole));
+}

@@ -168,6 +168,31 @@ pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, User
         }
         runs.extend(r["runs"].as_array().cloned().unwrap_or_default());
     }
+    if reports.len() > 1 && runs.iter().all(|r| r["run"] == 0) {
+        // No command-line sweep: each shard ran the graph once, and its Loop nodes' sweeps were
+        // sharded. Join their alternatives tables.
+        let first = runs[0].clone();
+        let mut merged_run = first.clone();
+        for (id, node) in first["nodes"].as_object().cloned().unwrap_or_default() {
+            if node["outputs"]["alternatives"]["runs"].is_array() {
+                let tables: Vec<Json> = runs
+                    .iter()
+                    .map(|r| r["nodes"][&id]["outputs"]["alternatives"].clone())
+                    .collect();
+                let joined = join_alternatives(&tables);
+                let best = joined["runs"]
+                    .as_array()
+                    .and_then(|rows| rows.iter().find(|r| r["best"] == true))
+                    .map(|r| r["run"].clone());
+                let outputs = &mut merged_run["nodes"][&id]["outputs"];
+                outputs["count"] = json!(joined["runs"].as_array().map_or(0, |r| r.len()));
+                outputs["best_index"] = best.unwrap_or(json!(0));
+                outputs["alternatives"] = joined;
+            }
+        }
+        merged_run["ok"] = json!(runs.iter().all(|r| r["ok"] == true));
+        runs = vec![merged_run];
+    }
     runs.sort_by_key(|r| r["run"].as_u64());
     let indices: Vec<u64> = runs.iter().filter_map(|r| r["run"].as_u64()).collect();
     if let Some(k) = (0..indices.len() as u64).find(|k| !indices.contains(k)) {
@@ -192,6 +217,37 @@ pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, User
     } else {
         Outcome::Failed
     })
+}
+
+/// The union of sharded Loop tables: rows by run number (the base case once), best recomputed by
+/// each row's rank and the table's rank order.
+fn join_alternatives(tables: &[Json]) -> Json {
+    let mut rows: std::collections::BTreeMap<u64, Json> = std::collections::BTreeMap::new();
+    for t in tables {
+        for row in t["runs"].as_array().cloned().unwrap_or_default() {
+            if let Some(k) = row["run"].as_u64() {
+                rows.entry(k).or_insert(row);
+            }
+        }
+    }
+    let maximize = tables.first().is_none_or(|t| t["rank_order"] != "min");
+    let ranked = rows
+        .iter()
+        .filter(|(k, _)| **k > 0)
+        .filter_map(|(k, r)| r["rank"].as_f64().map(|v| (*k, v)));
+    let best = if maximize {
+        ranked.max_by(|a, b| a.1.total_cmp(&b.1))
+    } else {
+        ranked.min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+    .map(|(k, _)| k);
+    for (k, row) in rows.iter_mut() {
+        row["best"] = json!(Some(*k) == best);
+    }
+    let mut joined = tables.first().cloned().unwrap_or(json!({}));
+    joined["shard"] = json!([0, 1]);
+    joined["runs"] = Json::Array(rows.into_values().collect());
+    joined
 }
 
 /// Runs `f` on a pool of `threads` workers (or rayon's default pool).
@@ -265,10 +321,20 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
     let bar = progress_bar(&mut session, args.quiet);
     let all_runs = sweep_runs(&sweeps);
     let (shard, shards) = parse_shard(args.shard.as_deref())?;
+    // With a command-line sweep its runs are sharded; without one, the design sweeps inside
+    // the graph (Loop nodes) are.
+    let (cli_shard, cli_shards) = if sweeps.is_empty() {
+        (0, 1)
+    } else {
+        (shard, shards)
+    };
+    if sweeps.is_empty() {
+        session.shard = (shard, shards);
+    }
     let runs: Vec<(usize, Vec<Setting>)> = all_runs
         .into_iter()
         .enumerate()
-        .filter(|(k, _)| k % shards == shard)
+        .filter(|(k, _)| k % cli_shards == cli_shard)
         .collect();
 
     let mut evaluator = Evaluator::new();

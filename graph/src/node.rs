@@ -258,6 +258,9 @@ pub struct Session {
     pub files: FilePolicy,
     pub cancel: CancelToken,
     pub progress: Option<Arc<ProgressFn>>,
+    /// `(i, n)`: a node that evaluates many independent alternatives (a design sweep) evaluates
+    /// only those whose index is `i` modulo `n`, so a batch of machines can share the work.
+    pub shard: (usize, usize),
 }
 
 impl Session {
@@ -266,6 +269,7 @@ impl Session {
             registry,
             files,
             cancel: CancelToken::new(),
+            shard: (0, 1),
             progress: None,
         }
     }

@@ -141,6 +141,8 @@ fn settings(
 
 /// One evaluated alternative.
 struct Run {
+    /// Row in the whole design space: 0 the base case, then the runs in order.
+    index: usize,
     value: Json,
     /// Full values of the `metrics` ports (for the `results` output).
     full: BTreeMap<String, Value>,
@@ -201,6 +203,7 @@ fn evaluate_one(
         .filter_map(|m| e.output(m).map(|v| (m.clone(), v.clone())))
         .collect();
     Ok(Run {
+        index: 0,
         value: value.clone(),
         full,
         computed,
@@ -351,7 +354,8 @@ impl NodeType for Loop {
             "Runs an embedded graph, its `body` (a graph file in the same format), many times with the engine's \
              incremental evaluator: what does not depend on the loop `variable` (a body param, `node.param`) is \
              computed once. The first run uses `base` (the base case, e.g. weight 0). `mode: sweep` then runs each of \
-             `values`, in parallel, deterministically (each run starts from the evaluator warmed by the base case). \
+             `values`, in parallel, deterministically (each run starts from the evaluator warmed by the base case; with \
+             `heliform run --shard I/N` only every N-th value, starting at I, and `heliform merge` joins the shards). \
              `mode: iterate` feeds the body output `feedback.from` back into the variable for the next run \
              (under-relaxed by `relaxation` after the first), until \
              `max_iterations`, until the body output `stop_when` is true (e.g. the heuristic's `targets_met`), or \
@@ -382,7 +386,7 @@ impl NodeType for Loop {
         .output("count", PortType::Number, "Runs, the base case included.")
         .output("results", PortType::Json, "Every run's full value of each `metrics` port (meshes, series), made only when read, e.g. by `heliform get FILE loop.results`.")
         .output("body_computations", PortType::Json, "How many times each body node was computed over all runs (loop-invariant nodes: once).")
-        .output("best_index", PortType::Number, "Row of the best alternative (the base case is 0).")
+        .output("best_index", PortType::Number, "Run number of the best alternative (the base case is 0).")
         .optional_output("best_mesh", PortType::Data(MESH), "The best alternative's mesh (only when `mesh_port` is set).")
     }
 
@@ -400,12 +404,21 @@ impl NodeType for Loop {
         let mut runs = vec![evaluate_one(&s, &mut graph, &mut evaluator, &s.base, ctx)?];
         if s.mode == "sweep" {
             let warm = (graph.clone(), evaluator.clone());
-            let more: Vec<Result<Run, NodeError>> = s
+            let (shard, shards) = ctx.session().shard;
+            let mine: Vec<(usize, &Json)> = s
                 .values
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| j % shards.max(1) == shard)
+                .collect();
+            let more: Vec<Result<Run, NodeError>> = mine
                 .par_iter()
-                .map(|v| {
+                .map(|(j, v)| {
                     let (mut g, mut ev) = warm.clone();
-                    evaluate_one(&s, &mut g, &mut ev, v, ctx)
+                    evaluate_one(&s, &mut g, &mut ev, v, ctx).map(|mut r| {
+                        r.index = j + 1;
+                        r
+                    })
                 })
                 .collect();
             for r in more {
@@ -436,7 +449,9 @@ impl NodeType for Loop {
                     break;
                 }
                 value = json!(next);
-                runs.push(evaluate_one(&s, &mut graph, &mut evaluator, &value, ctx)?);
+                let mut run = evaluate_one(&s, &mut graph, &mut evaluator, &value, ctx)?;
+                run.index = runs.len();
+                runs.push(run);
             }
         }
         let best = s.rank_by.as_ref().map(|_| {
@@ -455,9 +470,10 @@ impl NodeType for Loop {
         let table: Vec<Json> = runs
             .iter()
             .enumerate()
-            .map(|(i, r)| json!({ "run": i, "base_case": i == 0, "variable": r.value, "metrics": r.metrics, "stop": r.stop, "best": Some(i) == best }))
+            .map(|(i, r)| json!({ "run": r.index, "base_case": r.index == 0, "variable": r.value, "metrics": r.metrics, "stop": r.stop, "rank": r.rank, "best": Some(i) == best }))
             .collect();
-        let table = json!({ "variable": format!("{}.{}", s.variable.0, s.variable.1), "mode": s.mode, "runs": table });
+        let shard = ctx.session().shard;
+        let table = json!({ "variable": format!("{}.{}", s.variable.0, s.variable.1), "mode": s.mode, "rank_order": if s.maximize { "max" } else { "min" }, "shard": [shard.0, shard.1], "runs": table });
         let p = ctx.params();
         if p.parse::<String>("csv_path")?.is_some() {
             write(ctx, "csv_path", csv(&s, &runs).as_bytes())?;
@@ -483,7 +499,10 @@ impl NodeType for Loop {
         let mut out = Outputs::new()
             .with("body_computations", Value::json(json!(computations)))
             .with("count", Value::number(runs.len() as f64))
-            .with("best_index", Value::number(best.unwrap_or(0) as f64))
+            .with(
+                "best_index",
+                Value::number(runs[best.unwrap_or(0)].index as f64),
+            )
             .with("alternatives", Value::json(table));
         if ctx.wants("results") {
             let results: Vec<Json> = runs
