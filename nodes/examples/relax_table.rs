@@ -4,24 +4,7 @@
 use heliform_nodes::kernels::relax::*;
 use std::time::Instant;
 
-fn grid(m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 2]>, Vec<bool>) {
-    let n = m + 1;
-    let id = |i: usize, j: usize| (i * n + j) as u32;
-    let (mut pos, mut fixed, mut edges) = (vec![], vec![], vec![]);
-    for i in 0..n {
-        for j in 0..n {
-            pos.push([j as f64, i as f64, 0.0]);
-            fixed.push(i == 0 || j == 0 || i == m || j == m);
-            if j + 1 < n {
-                edges.push([id(i, j), id(i, j + 1)]);
-            }
-            if i + 1 < n {
-                edges.push([id(i, j), id(i + 1, j)]);
-            }
-        }
-    }
-    (pos, edges, fixed)
-}
+use heliform_nodes::kernels::relax::square_net as grid;
 
 fn best_of<F: FnMut() -> RelaxResult>(reps: usize, mut f: F) -> (f64, RelaxResult) {
     let mut best = f64::INFINITY;

@@ -268,6 +268,27 @@ impl RelaxResult {
 /// Tributary area (m^2) per vertex: 1/n of the area of every incident n-gon (1/3 of incident
 /// triangles), from `positions` (the initial mesh). Polygon area = |vector area|, exact for
 /// planar polygons.
+/// The classic force-density benchmark net: `m` x `m` unit cells in the plane z = 0 (vertex
+/// (i, j) at x = j, y = i), its boundary vertices fixed. Returns positions, edges, fixed flags.
+pub fn square_net(m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 2]>, Vec<bool>) {
+    let n = m + 1;
+    let id = |i: usize, j: usize| (i * n + j) as u32;
+    let (mut pos, mut fixed, mut edges) = (vec![], vec![], vec![]);
+    for i in 0..n {
+        for j in 0..n {
+            pos.push([j as f64, i as f64, 0.0]);
+            fixed.push(i == 0 || j == 0 || i == m || j == m);
+            if j + 1 < n {
+                edges.push([id(i, j), id(i, j + 1)]);
+            }
+            if i + 1 < n {
+                edges.push([id(i, j), id(i + 1, j)]);
+            }
+        }
+    }
+    (pos, edges, fixed)
+}
+
 pub fn tributary_areas(positions: &[[f64; 3]], faces: &[Vec<u32>]) -> Result<Vec<f64>, RelaxError> {
     let n = positions.len();
     let mut a = vec![0.0; n];

@@ -1,30 +1,7 @@
 use super::*;
 
 /// Square net of m x m intervals (spacing 1 m), boundary fixed at z = 0.
-pub(crate) fn grid(m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 2]>, Vec<bool>) {
-    let n = m + 1;
-    let id = |i: usize, j: usize| (i * n + j) as u32;
-    let mut pos = Vec::new();
-    let mut fixed = Vec::new();
-    for i in 0..n {
-        for j in 0..n {
-            pos.push([j as f64, i as f64, 0.0]);
-            fixed.push(i == 0 || j == 0 || i == m || j == m);
-        }
-    }
-    let mut edges = Vec::new();
-    for i in 0..n {
-        for j in 0..n {
-            if j + 1 < n {
-                edges.push([id(i, j), id(i, j + 1)]);
-            }
-            if i + 1 < n {
-                edges.push([id(i, j), id(i + 1, j)]);
-            }
-        }
-    }
-    (pos, edges, fixed)
-}
+pub(crate) use super::square_net as grid;
 
 /// Analytic series for the discrete membrane (eigen-expansion of the 5-point Laplacian),
 /// z_ij = (P/q)(4/m^2) sum_{odd k,l} sin(k pi i/m) sin(l pi j/m) cot(k pi/2m) cot(l pi/2m)
