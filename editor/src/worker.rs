@@ -180,12 +180,9 @@ fn run(
             }
             w();
         };
-        let session = Session {
-            registry: registry.clone(),
-            files: FilePolicy::new(job.graph_dir.clone()),
-            cancel: job.cancel.clone(),
-            progress: Some(Arc::new(listener)),
-        };
+        let mut session = Session::new(registry.clone(), FilePolicy::new(job.graph_dir.clone()));
+        session.cancel = job.cancel.clone();
+        session.progress = Some(Arc::new(listener));
         let start = Instant::now();
         let evaluation = evaluator.evaluate(&job.graph, &Request::All, &session);
         let _ = done.send(Done {
