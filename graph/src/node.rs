@@ -398,7 +398,17 @@ impl<'a> EvalContext<'a> {
 
     /// Writes a file (atomically) at the path named by a path param, inside the output folder.
     pub fn write_file(&self, param: &str, bytes: &[u8]) -> Result<PathBuf, NodeError> {
-        let rel = self.params.text(param)?;
+        self.write_file_at(param, self.params.text(param)?, bytes)
+    }
+
+    /// Writes a file (atomically) at `rel`, inside the output folder; errors name `param`. For
+    /// nodes whose path param is optional (JSON null when unset).
+    pub fn write_file_at(
+        &self,
+        param: &str,
+        rel: &str,
+        bytes: &[u8],
+    ) -> Result<PathBuf, NodeError> {
         let path = self
             .session
             .files

@@ -532,11 +532,5 @@ impl NodeType for Loop {
 /// Writes a file named by a JSON path param (the path params here are optional, so they are JSON).
 fn write(ctx: &EvalContext, param: &str, bytes: &[u8]) -> Result<(), NodeError> {
     let rel: String = ctx.params().parse(param)?.expect("checked by the caller");
-    let path = ctx
-        .session()
-        .files
-        .resolve_write(&rel)
-        .map_err(|e| NodeError::param(param, e))?;
-    heliform_graph::write_atomic(&path, bytes)
-        .map_err(|e| NodeError::param(param, format!("cannot write `{}`: {e}", path.display())))
+    ctx.write_file_at(param, &rel, bytes).map(|_| ())
 }
