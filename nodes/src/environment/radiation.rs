@@ -96,9 +96,11 @@ impl NodeType for Radiation {
         let zenith: Vec<f64> = sun.iter().map(|s| s.zenith_deg).collect();
         let day_of_year: Vec<u32> = (0..r.len())
             .map(|i| {
-                (days_from_civil(r.year[i] as i64, r.month[i] as u32, r.day[i] as u32)
-                    - days_from_civil(r.year[i] as i64, 1, 1)
-                    + 1) as u32
+                crate::kernels::time::day_of_year(
+                    r.year[i] as i64,
+                    r.month[i] as u32,
+                    r.day[i] as u32,
+                )
             })
             .collect();
         let direct = if p.text("direct")? == "sun" {

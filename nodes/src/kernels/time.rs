@@ -68,6 +68,11 @@ pub fn days_from_civil(y: i64, m: u32, d: u32) -> i64 {
     era * 146_097 + doe - 719_468
 }
 
+/// Day of the year, 1 for 1 January.
+pub fn day_of_year(y: i64, m: u32, d: u32) -> u32 {
+    (days_from_civil(y, m, d) - days_from_civil(y, 1, 1) + 1) as u32
+}
+
 /// Inverse of [`days_from_civil`]: (year, month 1..=12, day 1..=31).
 pub fn civil_from_days(z: i64) -> (i64, u32, u32) {
     let z = z + 719_468;

@@ -34,9 +34,7 @@ fn weather() -> Weather {
     let doy = (0..r.len())
         .map(|i| {
             let (y, m, d) = (r.year[i] as i64, r.month[i] as u32, r.day[i] as u32);
-            (crate::kernels::time::days_from_civil(y, m, d)
-                - crate::kernels::time::days_from_civil(y, 1, 1)
-                + 1) as u32
+            crate::kernels::time::day_of_year(y, m, d)
         })
         .collect();
     Weather {
