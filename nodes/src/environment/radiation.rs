@@ -9,7 +9,6 @@ use crate::data::{WeatherData, MESH, WEATHER};
 use crate::kernels::mesh::{Field, Mesh};
 use crate::kernels::radiation::{face_samples, irradiation_at, Enclosure, RayOptions};
 use crate::kernels::sky::{cumulative_sky, DirectMode, HourlyInput, SkyOptions};
-use crate::kernels::time::day_of_year;
 
 /// Annual solar irradiation on the shell and on the floor under it.
 pub struct Radiation;
