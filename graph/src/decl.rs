@@ -6,6 +6,7 @@
 use serde::Serialize;
 use serde_json::Value as Json;
 
+use crate::choice::Choice;
 use crate::value::PortType;
 
 /// What a node type declares about itself.
@@ -225,19 +226,15 @@ impl ParamDecl {
         Self::new(name, ParamKind::Text, Some(Json::from(default)))
     }
 
-    pub fn choice(
-        name: &'static str,
-        choices: &'static [&'static str],
-        default: &'static str,
-    ) -> ParamDecl {
-        debug_assert!(
-            choices.contains(&default),
-            "default of `{name}` is not among its choices"
-        );
+    /// A choice among the variants of `T` (their serde names), `default` when not given; the node
+    /// reads it back with [`crate::Params::choice`].
+    pub fn choice<T: Choice>(name: &'static str, default: T) -> ParamDecl {
         Self::new(
             name,
-            ParamKind::Choice { choices },
-            Some(Json::from(default)),
+            ParamKind::Choice {
+                choices: T::names(),
+            },
+            Some(Json::from(default.name())),
         )
     }
 

@@ -17,6 +17,7 @@
 // never in the evaluator's hot loop, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod choice;
 pub mod decl;
 pub mod error;
 pub mod eval;
@@ -26,6 +27,7 @@ pub mod node;
 pub mod registry;
 pub mod value;
 
+pub use choice::Choice;
 pub use decl::{InputDecl, NodeDecl, OutputDecl, ParamDecl, ParamKind};
 pub use error::{FileError, GraphError, NodeError};
 pub use eval::{Evaluation, Evaluator, NodeOutcome, NodeView, Request, Status};

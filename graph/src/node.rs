@@ -73,6 +73,17 @@ impl Params {
         serde_json::from_value(self.need(name)?.clone()).map_err(|e| NodeError::param(name, e))
     }
 
+    /// A choice param as its enum (declared with [`crate::ParamDecl::choice`]).
+    pub fn choice<T: crate::Choice>(&self, name: &str) -> Result<T, NodeError> {
+        let v = self.need(name)?;
+        serde_json::from_value(v.clone()).map_err(|_| {
+            NodeError::param(
+                name,
+                format!("`{v}` is not one of {}", T::names().join(", ")),
+            )
+        })
+    }
+
     /// Deserialize a structured param (absent or null gives `None`).
     pub fn parse<T: serde::de::DeserializeOwned>(
         &self,

@@ -1,7 +1,7 @@
 //! Solar-position benchmarks: 8760 hourly instants of 2023 at 46.79 N, 7.60 E (Bern).
 use criterion::{criterion_group, criterion_main, Criterion};
 use heliform_nodes::kernels::sun::{
-    fast::fast_batch, spa_batch, spa_direct_many, Atmosphere, Site,
+    noaa::noaa_batch, spa_batch, spa_direct_many, Atmosphere, Site,
 };
 use heliform_nodes::kernels::time::unix_from_civil;
 use std::hint::black_box;
@@ -23,8 +23,8 @@ fn bench(c: &mut Criterion) {
     g.bench_function("spa_batch", |b| {
         b.iter(|| spa_batch(black_box(&times), &site, &atm, 69.0).unwrap())
     });
-    g.bench_function("fast_batch", |b| {
-        b.iter(|| fast_batch(black_box(&times), &site, &atm).unwrap())
+    g.bench_function("noaa_batch", |b| {
+        b.iter(|| noaa_batch(black_box(&times), &site, &atm).unwrap())
     });
     g.finish();
 }

@@ -2,9 +2,10 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use super::shared::{check_ray_budget, grid_params, patch_count, sky, Scene, SKIES};
+use super::shared::{grid, grid_params, scene, Sky};
 use crate::data::MESH;
 use crate::kernels::daylight::{daylight_factor, DaylightParams};
+use crate::kernels::scene::check_ray_budget;
 
 /// Daylight factor under the shell.
 pub struct Daylight;
@@ -27,7 +28,7 @@ impl NodeType for Daylight {
         )
         .input("mesh", PortType::Data(MESH), "The shell.")
         .many_input("context", PortType::Data(MESH), "Other meshes that obstruct the sky.")
-        .param(ParamDecl::choice("sky", SKIES, "reinhart").doc("Sky subdivision."))
+        .param(ParamDecl::choice("sky", Sky::Reinhart).doc("Sky subdivision."))
         .param(ParamDecl::integer("rays_per_patch", 4).range(1.0, 16.0).doc("Rays per patch axis for the sky component."))
         .param(ParamDecl::number("shell_reflectance", 0.5).range(0.0, 0.99).doc("Reflectance of the shell's underside (light concrete about 0.5)."))
         .param(ParamDecl::number("floor_reflectance", 0.2).range(0.0, 0.99).doc("Floor reflectance."))
@@ -59,16 +60,16 @@ impl NodeType for Daylight {
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
         let p = ctx.params();
-        let scene = Scene::new(ctx)?;
-        let points = scene.grid(ctx)?;
+        let scene = scene(ctx)?;
+        let points = grid(ctx, &scene)?;
         check_ray_budget(
             points.len(),
-            patch_count(p.text("sky")?),
+            p.choice::<Sky>("sky")?.patch_count(),
             p.integer("rays_per_patch")? as usize,
-            "grid_m",
-        )?;
+        )
+        .map_err(|e| NodeError::param("grid_m", e))?;
         let params = DaylightParams {
-            subdivision: sky(p.text("sky")?),
+            subdivision: p.choice::<Sky>("sky")?.subdivision(),
             rays_per_patch_axis: p.integer("rays_per_patch")? as usize,
             side_transmittance: p.number("side_transmittance")?,
             shell_reflectance: p.number("shell_reflectance")?,

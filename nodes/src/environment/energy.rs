@@ -2,42 +2,36 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
 };
 
+use serde::{Deserialize, Serialize};
+
 use crate::data::{WeatherData, MESH, WEATHER};
-use crate::kernels::enclosure::{enclosure, vertical_irradiance_isotropic};
-use crate::kernels::energy::programs::{office, school, sports_hall, UsageProgram};
-use crate::kernels::energy::{
-    opaque_solar_gains_w, simulate, solar_gains_from_irradiance, u_value_from_layers, GlazedFacade,
-    MassClass, OpaqueElement, OpaqueSolar, SimOptions, SolarInput, Zone, F_W_NON_SCATTERING, R_SE,
-    R_SI_UPWARD,
+use crate::kernels::enclosure::ground_z;
+use crate::kernels::energy::hall::{
+    hall_energy, Climate, Construction, HallError, HallInputs, Operation,
 };
+use crate::kernels::energy::programs::{office, school, sports_hall, UsageProgram};
+use crate::kernels::energy::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
 use crate::kernels::mesh::Mesh;
-use crate::kernels::sky::WeatherSky;
-use crate::kernels::time::days_from_civil;
 
 /// Annual heating and cooling of the hall under the shell.
 pub struct Energy;
 
-/// Hemispherical emissivity of uncoated soda-lime glass (EN 673).
-const GLASS_EMISSIVITY: f64 = 0.837;
-
-const PROGRAMS: &[&str] = &["sports_hall", "school", "office"];
-const MASS: &[&str] = &["very_light", "light", "medium", "heavy", "very_heavy"];
-
-fn program(name: &str) -> UsageProgram {
-    match name {
-        "school" => school(),
-        "office" => office(),
-        _ => sports_hall(),
-    }
+/// The `program` param: the use of the space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Program {
+    SportsHall,
+    School,
+    Office,
 }
 
-fn mass(name: &str) -> MassClass {
-    match name {
-        "very_light" => MassClass::VeryLight,
-        "light" => MassClass::Light,
-        "heavy" => MassClass::Heavy,
-        "very_heavy" => MassClass::VeryHeavy,
-        _ => MassClass::Medium,
+impl Program {
+    fn usage(self) -> UsageProgram {
+        match self {
+            Program::SportsHall => sports_hall(),
+            Program::School => school(),
+            Program::Office => office(),
+        }
     }
 }
 
@@ -90,7 +84,7 @@ impl NodeType for Energy {
         .input("weather", PortType::Data(WEATHER), "Hourly dry bulb and irradiation.")
         .optional_input("wall_irradiance_w_m2", PortType::Numbers, "Hourly irradiance on the curtain walls, W/m2, one value per weather hour: link Radiation's `wall_irradiance_w_m2` (same shell, same weather) for gains shaded by the shell; unlinked, the walls are taken unshaded under an isotropic sky.")
         .optional_input("roof_irradiance_w_m2", PortType::Numbers, "Hourly irradiance on the shell's outer surface, W/m2, one value per weather hour: link Radiation's `roof_irradiance_w_m2`; unlinked, the weather's global horizontal irradiation.")
-        .param(ParamDecl::choice("program", PROGRAMS, "sports_hall").doc("Use of the space: internal gains and schedules."))
+        .param(ParamDecl::choice("program", Program::SportsHall).doc("Use of the space: internal gains and schedules."))
         .param(ParamDecl::number("concrete_thickness_m", 0.1).range(0.0, 2.0).unit("m").doc("Roof concrete layer."))
         .param(ParamDecl::number("concrete_conductivity_w_mk", 2.0).range(0.01, 10.0).unit("W/mK").doc("Concrete conductivity (EN ISO 10456: 2.0 plain, 2.3 reinforced with 1 % steel)."))
         .param(ParamDecl::number("insulation_thickness_m", 0.05).range(0.0, 2.0).unit("m").doc("Roof insulation layer (Heimberg: 50 mm polystyrene)."))
@@ -107,7 +101,7 @@ impl NodeType for Energy {
         .param(ParamDecl::number("infiltration_ach", 0.5).range(0.0, 50.0).unit("1/h").doc("Infiltration air changes."))
         .param(ParamDecl::number("ventilation_ach", 0.0).range(0.0, 50.0).unit("1/h").doc("Mechanical ventilation air changes."))
         .param(ParamDecl::number("heat_recovery", 0.0).range(0.0, 0.95).doc("Ventilation heat-recovery efficiency."))
-        .param(ParamDecl::choice("mass_class", MASS, "medium").doc("ISO 13790 Table 12 thermal mass class."))
+        .param(ParamDecl::choice("mass_class", MassClass::Medium).doc("ISO 13790 Table 12 thermal mass class."))
         .param(ParamDecl::number("heating_setpoint_c", 20.0).range(-50.0, 50.0).unit("C").doc("Heating set point."))
         .param(ParamDecl::number("cooling_setpoint_c", 26.0).range(-50.0, 60.0).unit("C").doc("Cooling set point (above the heating one)."))
         .param(ParamDecl::number("ground_reflectance", 0.2).range(0.0, 1.0).doc("Ground albedo for the walls' reflected irradiance when `wall_irradiance_w_m2` is unlinked (linked, the Radiation node's `ground_reflectance` applies)."))
@@ -148,204 +142,48 @@ impl NodeType for Energy {
         let p = ctx.params();
         let mesh: &Mesh = ctx.data("mesh")?;
         let w: &WeatherData = ctx.data("weather")?;
-        let r = &w.weather.records;
-        let weather_err = |e| NodeError::input("weather", e);
-        let temperature = r
-            .dry_bulb_c
-            .require("dry bulb temperature")
-            .map_err(weather_err)?;
-        let dni = r
-            .direct_normal_wh_m2
-            .require("direct normal irradiation")
-            .map_err(weather_err)?;
-        let dhi = r
-            .diffuse_horizontal_wh_m2
-            .require("diffuse horizontal irradiation")
-            .map_err(weather_err)?;
-        let ghi = r
-            .global_horizontal_wh_m2
-            .require("global horizontal irradiation")
-            .map_err(weather_err)?;
-        if w.weather.records_per_hour != 1 {
-            return Err(NodeError::input(
-                "weather",
-                "the 5R1C model steps hourly: give an hourly weather file",
-            ));
-        }
-        let n = temperature.len();
-
-        let ground_z = super::shared::ground_z(mesh)?;
-        let space = enclosure(mesh, ground_z);
-        let finite = space.floor_area_m2.is_finite()
-            && space.volume_m3.is_finite()
-            && space.roof_area_m2.is_finite();
-        if !finite || space.floor_area_m2 <= 0.0 || space.volume_m3 <= 0.0 {
-            return Err(NodeError::input(
-                "mesh",
-                "encloses no finite volume: link the standing (inverted) shell, above its supports",
-            ));
-        }
-        let glazing_fraction = p.number("glazing_fraction")?;
-        let mut other_opaque = vec![OpaqueElement {
-            area_m2: space.wall_area_m2() * (1.0 - glazing_fraction),
-            u_w_m2k: p.number("wall_u_w_m2k")?,
-            b_factor: 1.0,
-        }];
-        if p.number("floor_u_w_m2k")? > 0.0 {
-            other_opaque.push(OpaqueElement {
-                area_m2: space.floor_area_m2,
-                u_w_m2k: p.number("floor_u_w_m2k")?,
-                b_factor: 0.5,
-            });
-        }
-        let zone = Zone {
-            floor_area_m2: space.floor_area_m2,
-            volume_m3: space.volume_m3,
-            roof_area_m2: space.roof_area_m2,
-            roof_u_w_m2k: roof_u(p)?,
-            glazing_area_m2: space.wall_area_m2() * glazing_fraction,
-            glazing_u_w_m2k: p.number("glazing_u_w_m2k")?,
-            glazing_g_value: p.number("glazing_g")?,
-            other_opaque,
-            infiltration_ach: p.number("infiltration_ach")?,
-            ventilation_ach: p.number("ventilation_ach")?,
-            heat_recovery_efficiency: p.number("heat_recovery")?,
-            mass_class: mass(p.text("mass_class")?),
-            total_internal_area_m2: None,
-            heating_setpoint_c: p.number("heating_setpoint_c")?,
-            cooling_setpoint_c: p.number("cooling_setpoint_c")?,
-            max_heating_w: f64::INFINITY,
-            max_cooling_w: f64::INFINITY,
-        };
-
-        let linked = ctx.input("wall_irradiance_w_m2")?;
-        let irradiance: Vec<Vec<f64>> = if let Some(v) = linked {
-            vec![hourly_input(v, "wall_irradiance_w_m2", n)?.to_vec()]
-        } else {
-            // Sun at each hour's middle, at the weather file's location.
-            let sun = WeatherSky::from_weather(&w.weather, w.timestamps)
-                .map_err(|e| NodeError::input("weather", e))?
-                .sun_dirs;
-            let rho = p.number("ground_reflectance")?;
-            space
-                .walls
-                .iter()
-                .map(|wall| {
-                    (0..n)
-                        .map(|h| {
-                            vertical_irradiance_isotropic(
-                                wall.normal,
-                                sun[h],
-                                dni[h],
-                                dhi[h],
-                                ghi[h],
-                                rho,
-                            )
-                        })
-                        .collect()
-                })
-                .collect()
-        };
-        // Linked: one mean irradiance over all the glazing; unlinked: one series per wall.
-        let areas: Vec<f64> = if linked.is_some() {
-            vec![space.wall_area_m2()]
-        } else {
-            space.walls.iter().map(|wall| wall.area_m2).collect()
-        };
-        let facades: Vec<GlazedFacade> = areas
-            .iter()
-            .zip(&irradiance)
-            .map(|(area, i)| GlazedFacade {
-                irradiance_w_m2: i,
-                glazing_area_m2: area * glazing_fraction,
-            })
-            .collect();
-
-        let first_weekday = {
-            // 1970-01-01 was a Thursday (index 3 with Monday = 0).
-            let days = days_from_civil(r.year[0] as i64, r.month[0] as u32, r.day[0] as u32)
-                - days_from_civil(1970, 1, 1);
-            (days + 3).rem_euclid(7) as usize
-        };
-        let gains = program(p.text("program")?)
-            .hourly_internal_gains_w(space.floor_area_m2, n, first_weekday)
-            .map_err(|e| NodeError::input("mesh", e))?;
-        ctx.check_cancelled()?;
-        let glazing_solar =
-            solar_gains_from_irradiance(&facades, zone.glazing_g_value, F_W_NON_SCATTERING, n)
-                .map_err(NodeError::failed)?;
-        let roof_irradiance = match ctx.input("roof_irradiance_w_m2")? {
-            Some(v) => hourly_input(v, "roof_irradiance_w_m2", n)?,
-            None => ghi,
-        };
-        let roof_solar = opaque_solar_gains_w(
-            &OpaqueSolar {
-                area_m2: space.roof_area_m2,
-                u_w_m2k: zone.roof_u_w_m2k,
-                absorptance: p.number("roof_absorptance")?,
-                emissivity: p.number("roof_emissivity")?,
-                sky_form_factor: space.roof_sky_form_factor,
+        let ground_z_m = ground_z(mesh).map_err(|e| NodeError::input("mesh", e))?;
+        let input = HallInputs {
+            shell: mesh,
+            ground_z_m,
+            construction: Construction {
+                roof_u_w_m2k: roof_u(p)?,
+                roof_absorptance: p.number("roof_absorptance")?,
+                opaque_emissivity: p.number("roof_emissivity")?,
+                glazing_fraction: p.number("glazing_fraction")?,
+                glazing_u_w_m2k: p.number("glazing_u_w_m2k")?,
+                glazing_g: p.number("glazing_g")?,
+                wall_u_w_m2k: p.number("wall_u_w_m2k")?,
+                wall_absorptance: p.number("wall_absorptance")?,
+                floor_u_w_m2k: p.number("floor_u_w_m2k")?,
+            },
+            operation: Operation {
+                program: p.choice::<Program>("program")?.usage(),
+                infiltration_ach: p.number("infiltration_ach")?,
+                ventilation_ach: p.number("ventilation_ach")?,
+                heat_recovery: p.number("heat_recovery")?,
+                mass_class: p.choice("mass_class")?,
+                heating_setpoint_c: p.number("heating_setpoint_c")?,
+                cooling_setpoint_c: p.number("cooling_setpoint_c")?,
+            },
+            climate: Climate {
+                weather: &w.weather,
+                timestamps: w.timestamps,
                 sky_temperature_difference_k: p.number("sky_temperature_difference_k")?,
+                ground_reflectance: p.number("ground_reflectance")?,
+                wall_irradiance_w_m2: series(ctx, "wall_irradiance_w_m2")?,
+                roof_irradiance_w_m2: series(ctx, "roof_irradiance_w_m2")?,
             },
-            roof_irradiance,
-        )
-        .map_err(|e| NodeError::input("roof_irradiance_w_m2", e))?;
-        // The curtain walls (ISO 13790 11.4.6, F_r 0.5 for vertical elements): the glazing's and
-        // the opaque part's long-wave loss to the sky, and the solar the opaque part absorbs, on
-        // the walls' area-weighted mean irradiance.
-        let wall_area: f64 = areas.iter().sum();
-        let wall_mean: Vec<f64> = (0..n)
-            .map(|h| {
-                let s: f64 = areas.iter().zip(&irradiance).map(|(a, i)| a * i[h]).sum();
-                if wall_area > 0.0 {
-                    s / wall_area
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let sky_dt = p.number("sky_temperature_difference_k")?;
-        let glass_sky = opaque_solar_gains_w(
-            &OpaqueSolar {
-                area_m2: zone.glazing_area_m2,
-                u_w_m2k: zone.glazing_u_w_m2k,
-                absorptance: 0.0,
-                emissivity: GLASS_EMISSIVITY,
-                sky_form_factor: 0.5,
-                sky_temperature_difference_k: sky_dt,
-            },
-            &wall_mean,
-        )
-        .map_err(|e| NodeError::input("wall_irradiance_w_m2", e))?;
-        let opaque_wall = opaque_solar_gains_w(
-            &OpaqueSolar {
-                area_m2: wall_area * (1.0 - glazing_fraction),
-                u_w_m2k: p.number("wall_u_w_m2k")?,
-                absorptance: p.number("wall_absorptance")?,
-                emissivity: p.number("roof_emissivity")?,
-                sky_form_factor: 0.5,
-                sky_temperature_difference_k: sky_dt,
-            },
-            &wall_mean,
-        )
-        .map_err(|e| NodeError::input("wall_irradiance_w_m2", e))?;
-        let wall_solar: Vec<f64> = glass_sky
-            .iter()
-            .zip(&opaque_wall)
-            .map(|(a, b)| a + b)
-            .collect();
-        let solar: Vec<f64> = (0..n)
-            .map(|h| glazing_solar[h] + roof_solar[h] + wall_solar[h])
-            .collect();
-        let result = simulate(
-            &zone,
-            temperature,
-            SolarInput::GainsW(&solar),
-            &gains,
-            &SimOptions::default(),
-        )
-        .map_err(NodeError::failed)?;
-
+        };
+        ctx.check_cancelled()?;
+        let hall = hall_energy(&input).map_err(|e| match e {
+            HallError::Weather(m) => NodeError::input("weather", m),
+            HallError::NoVolume => NodeError::input("mesh", e),
+            HallError::WallIrradiance(m) => NodeError::input("wall_irradiance_w_m2", m),
+            HallError::RoofIrradiance(m) => NodeError::input("roof_irradiance_w_m2", m),
+            HallError::Model(m) => NodeError::failed(m),
+        })?;
+        let (result, space) = (&hall.simulation, &hall.enclosure);
         let mut out = Outputs::new()
             .with("heating_kwh", Value::number(result.heating_kwh))
             .with("cooling_kwh", Value::number(result.cooling_kwh))
@@ -362,22 +200,16 @@ impl NodeType for Energy {
                 "monthly_cooling_kwh",
                 Value::numbers(result.monthly_cooling_kwh.to_vec()),
             )
-            .with(
-                "glazing_solar_kwh",
-                Value::number(glazing_solar.iter().sum::<f64>() / 1000.0),
-            )
-            .with(
-                "roof_solar_kwh",
-                Value::number(roof_solar.iter().sum::<f64>() / 1000.0),
-            )
-            .with(
-                "wall_solar_kwh",
-                Value::number(wall_solar.iter().sum::<f64>() / 1000.0),
-            )
+            .with("glazing_solar_kwh", Value::number(hall.glazing_solar_kwh))
+            .with("roof_solar_kwh", Value::number(hall.roof_solar_kwh))
+            .with("wall_solar_kwh", Value::number(hall.wall_solar_kwh))
             .with("floor_area_m2", Value::number(space.floor_area_m2))
             .with("volume_m3", Value::number(space.volume_m3))
-            .with("glazing_area_m2", Value::number(zone.glazing_area_m2))
-            .with("roof_u_w_m2k", Value::number(zone.roof_u_w_m2k));
+            .with("glazing_area_m2", Value::number(hall.glazing_area_m2))
+            .with(
+                "roof_u_w_m2k",
+                Value::number(input.construction.roof_u_w_m2k),
+            );
         if ctx.wants("hourly_heating_w") {
             out.set("hourly_heating_w", Value::numbers(result.heating_w.clone()));
         }
@@ -394,16 +226,12 @@ impl NodeType for Energy {
     }
 }
 
-/// An hourly series on input `name`, one value per weather hour.
-fn hourly_input<'a>(v: &'a Value, name: &str, hours: usize) -> Result<&'a [f64], NodeError> {
-    let series = v
-        .as_numbers()
-        .ok_or_else(|| NodeError::input(name, "is not a list of numbers"))?;
-    if series.len() != hours {
-        return Err(NodeError::input(
-            name,
-            format!("has {} hours but the weather has {hours}: link a Radiation node that reads the same weather file", series.len()),
-        ));
-    }
-    Ok(series)
+/// A linked list of numbers on an optional input.
+fn series<'a>(ctx: &'a EvalContext, name: &str) -> Result<Option<&'a [f64]>, NodeError> {
+    ctx.input(name)?
+        .map(|v| {
+            v.as_numbers()
+                .ok_or_else(|| NodeError::input(name, "is not a list of numbers"))
+        })
+        .transpose()
 }

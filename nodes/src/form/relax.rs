@@ -13,7 +13,13 @@ use crate::kernels::supports::Supports;
 /// Finds the equilibrium shape of the agents: the shell's form.
 pub struct Relax;
 
-const METHODS: &[&str] = &["dynamic_relaxation", "force_density"];
+/// The `method` param: the equilibrium solver.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Method {
+    DynamicRelaxation,
+    ForceDensity,
+}
 
 fn optional_number(p: &Params, name: &str) -> Result<Option<f64>, NodeError> {
     let v: Option<f64> = p.parse(name)?;
@@ -60,7 +66,7 @@ impl NodeType for Relax {
         .input("mesh", PortType::Data(MESH), "The initial mesh (the agents and their connections).")
         .input("supports", PortType::Data(SUPPORTS), "The support vertices, held in place.")
         .many_input("behaviours", PortType::Data(BEHAVIOUR), "Extra behaviours (sun attraction or repulsion).")
-        .param(ParamDecl::choice("method", METHODS, "dynamic_relaxation").doc("Solver."))
+        .param(ParamDecl::choice("method", Method::DynamicRelaxation).doc("Solver."))
         .param(ParamDecl::number("stiffness_kn_m", 100.0).range(1e-12, 1e15).unit("kN/m").doc("Spring stiffness per metre of extension (the tension control)."))
         .param(ParamDecl::number("rest_length_factor", 0.0).range(0.0, 10.0).doc("Rest length as a fraction of the initial edge length."))
         .param(ParamDecl::json("force_density_kn_m", Some(serde_json::Value::Null)).unit("kN/m").doc("Force density q for every edge (zero rest length); overrides `stiffness_kn_m`."))
@@ -177,9 +183,9 @@ impl NodeType for Relax {
             record_history: ctx.wants("residual_history") || ctx.wants("kinetic_energy_history"),
         };
         ctx.check_cancelled()?;
-        let result: RelaxResult = match p.text("method")? {
-            "force_density" => force_density(&net, &opts),
-            _ => dynamic_relaxation(&net, &opts),
+        let result: RelaxResult = match p.choice("method")? {
+            Method::ForceDensity => force_density(&net, &opts),
+            Method::DynamicRelaxation => dynamic_relaxation(&net, &opts),
         }
         .map_err(NodeError::failed)?;
         if !result.converged && !p.bool("allow_unconverged")? {

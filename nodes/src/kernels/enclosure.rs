@@ -76,6 +76,46 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
+/// Why a mesh stands on no ground.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GroundError {
+    #[error("has no boundary: a closed mesh encloses no hall")]
+    NoBoundary,
+    #[error(
+        "dips {0:.3} m below its edges: link the standing (inverted) shell, not the hanging form"
+    )]
+    BelowEdges(f64),
+}
+
+/// The ground of a standing shell: the plane of its lowest boundary vertex (where it stands on its
+/// supports). A vertex below it means a hanging or misplaced shell, which encloses nothing.
+pub fn ground_z(mesh: &Mesh) -> Result<f64, GroundError> {
+    let boundary = mesh.boundary_vertices();
+    let ground = mesh
+        .vertices
+        .iter()
+        .zip(&boundary)
+        .filter(|(_, b)| **b)
+        .map(|(v, _)| v[2])
+        .fold(f64::INFINITY, f64::min);
+    if !ground.is_finite() {
+        return Err(GroundError::NoBoundary);
+    }
+    let lowest = mesh
+        .vertices
+        .iter()
+        .map(|v| v[2])
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = 1e-6
+        * mesh
+            .bounds()
+            .map_or(1.0, |(lo, hi)| (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0));
+    if lowest < ground - tolerance {
+        return Err(GroundError::BelowEdges(ground - lowest));
+    }
+    Ok(ground)
+}
+
 /// Whether the mesh's faces run counter-clockwise seen from above overall (signed plan area >= 0),
 /// as Topology makes them: then their right-hand normals point up and out of a standing shell.
 pub fn faces_up(mesh: &Mesh) -> bool {

@@ -441,7 +441,8 @@ pub struct ColumnSummary {
 }
 
 /// Clock of the file's hour labels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Timestamps {
     /// Local standard time at the `LOCATION` UTC offset (the EPW convention).
     Local,

@@ -646,5 +646,7 @@ pub fn hourly_irradiance(
     Ok(acc.finish())
 }
 
+pub mod shell;
+
 #[cfg(test)]
 mod tests;

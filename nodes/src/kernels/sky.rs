@@ -57,6 +57,12 @@ pub enum SkySubdivision {
 }
 
 impl SkySubdivision {
+    /// Patches of the subdivision: 144 MF^2 + 1 (Reinhart), 145 for Tregenza (MF:1).
+    pub fn patch_count(self) -> Result<usize, SkyError> {
+        let mf = self.mf()? as usize;
+        Ok(144 * mf * mf + 1)
+    }
+
     fn mf(self) -> Result<u32, SkyError> {
         match self {
             SkySubdivision::Tregenza => Ok(1),

@@ -68,6 +68,12 @@ pub fn days_from_civil(y: i64, m: u32, d: u32) -> i64 {
     era * 146_097 + doe - 719_468
 }
 
+/// Day of the week of a proleptic Gregorian date, 0 = Monday ... 6 = Sunday.
+pub fn weekday(y: i64, m: u32, d: u32) -> usize {
+    // 1970-01-01, day 0, was a Thursday (3 with Monday = 0).
+    (days_from_civil(y, m, d) + 3).rem_euclid(7) as usize
+}
+
 /// Day of the year, 1 for 1 January.
 pub fn day_of_year(y: i64, m: u32, d: u32) -> u32 {
     (days_from_civil(y, m, d) - days_from_civil(y, 1, 1) + 1) as u32
@@ -309,6 +315,16 @@ pub fn parse_iso8601(s: &str) -> Result<f64, TimeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn weekdays_of_known_dates() {
+        // 2000-01-01 was a Saturday, 2024-01-01 a Monday, 1582-10-15 (the first Gregorian day) a
+        // Friday, 1969-12-31 a Wednesday (before the epoch: negative day numbers).
+        assert_eq!(weekday(2000, 1, 1), 5);
+        assert_eq!(weekday(2024, 1, 1), 0);
+        assert_eq!(weekday(1582, 10, 15), 4);
+        assert_eq!(weekday(1969, 12, 31), 2);
+    }
 
     #[test]
     fn hinnant_reference_days() {

@@ -44,7 +44,7 @@ use thiserror::Error;
 use crate::kernels::footprint::{seg_dist, signed_area, Footprint, REL_TOL};
 use crate::kernels::mesh::{tri_min_angle, Mesh, MeshError, MeshLimits};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Pattern {
     Quad,

@@ -9,6 +9,14 @@ use crate::kernels::meshio::{write_obj, write_ply_with, PlyFormat, PlyOptions, P
 /// Writes a mesh, with its result fields, for Rhino, Blender or MeshLab.
 pub struct MeshExport;
 
+/// The `ply_encoding` param.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum PlyEncoding {
+    Ascii,
+    Binary,
+}
+
 impl NodeType for MeshExport {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new(
@@ -21,7 +29,7 @@ impl NodeType for MeshExport {
         )
         .input("mesh", PortType::Data(MESH), "The mesh to write.")
         .param(ParamDecl::output_path("path", &["obj", "ply"]).doc("Output file, relative to the output folder."))
-        .param(ParamDecl::choice("ply_encoding", &["ascii", "binary"], "binary").doc("PLY encoding (binary little-endian is smaller and exact)."))
+        .param(ParamDecl::choice("ply_encoding", PlyEncoding::Binary).doc("PLY encoding (binary little-endian is smaller and exact)."))
         .output("file", PortType::Text, "The path written.")
         .output("bytes", PortType::Number, "Size of the file written.")
     }
@@ -32,10 +40,9 @@ impl NodeType for MeshExport {
         let bytes = if path.to_ascii_lowercase().ends_with(".obj") {
             write_obj(mesh).into_bytes()
         } else {
-            let format = if ctx.params().text("ply_encoding")? == "ascii" {
-                PlyFormat::Ascii
-            } else {
-                PlyFormat::BinaryLittleEndian
+            let format = match ctx.params().choice("ply_encoding")? {
+                PlyEncoding::Ascii => PlyFormat::Ascii,
+                PlyEncoding::Binary => PlyFormat::BinaryLittleEndian,
             };
             write_ply_with(
                 mesh,

@@ -1,16 +1,33 @@
 use heliform_graph::{
-    EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
+    Choice, EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
 };
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::data::{SunPath, WeatherData, SUN_PATH, WEATHER};
 use crate::kernels::sun::{
-    fast::fast_batch, spa_batch, Atmosphere, Site, SolarPosition, DEFAULT_DELTA_T_S,
+    noaa::noaa_batch, spa_batch, Atmosphere, Site, SolarPosition, DEFAULT_DELTA_T_S,
 };
 use crate::kernels::time::{days_from_civil, parse_iso8601};
 
 /// Sun positions for a site over chosen instants.
 pub struct SunPathNode;
+
+/// The `location_from` param.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum LocationFrom {
+    Weather,
+    Params,
+}
+
+/// The `algorithm` param: NREL's SPA, or the NOAA/Meeus low-precision algorithm (`fast`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum SunAlgorithm {
+    Spa,
+    #[serde(rename = "fast")]
+    Noaa,
+}
 
 /// The most instants one SunPath computes (a year at one-minute steps is 525,600).
 pub const MAX_INSTANTS: usize = 2_000_000;
@@ -190,14 +207,14 @@ impl NodeType for SunPathNode {
              horizon is dropped with its, small, irradiation).",
         )
         .optional_input("weather", PortType::Data(WEATHER), "A weather file: its location, its hours, its irradiation.")
-        .param(ParamDecl::choice("location_from", &["weather", "params"], "weather").doc("Take the location from the linked weather file or from the params below."))
+        .param(ParamDecl::choice("location_from", LocationFrom::Weather).doc("Take the location from the linked weather file or from the params below."))
         .param(ParamDecl::number("latitude_deg", 0.0).range(-90.0, 90.0).unit("deg").doc("Site latitude, north positive (with `location_from: params`)."))
         .param(ParamDecl::number("longitude_deg", 0.0).range(-180.0, 180.0).unit("deg").doc("Site longitude, east positive."))
         .param(ParamDecl::number("elevation_m", 0.0).range(-500.0, 9000.0).unit("m").doc("Site elevation (parallax)."))
         .param(ParamDecl::number("utc_offset_h", 0.0).range(-12.0, 14.0).unit("h").doc("Local standard time minus UTC, for `period`."))
         .param(ParamDecl::json("times", Some(serde_json::Value::Null)).doc("UTC instants, ISO 8601 strings."))
         .param(ParamDecl::json("period", Some(serde_json::Value::Null)).doc("Days and hours in local standard time."))
-        .param(ParamDecl::choice("algorithm", &["spa", "fast"], "spa").doc("Accuracy/speed trade: see the node doc."))
+        .param(ParamDecl::choice("algorithm", SunAlgorithm::Spa).doc("Accuracy/speed trade: see the node doc."))
         .param(ParamDecl::number("pressure_hpa", 1013.25).range(1.0, 5000.0).unit("hPa").doc("Mean local pressure, for refraction."))
         .param(ParamDecl::number("temperature_c", 12.0).range(-90.0, 60.0).unit("C").doc("Mean local temperature, for refraction."))
         .param(ParamDecl::number("delta_t_s", DEFAULT_DELTA_T_S).range(-10000.0, 10000.0).unit("s").doc("TT - UT (about 69 s in the 2020s)."))
@@ -218,15 +235,15 @@ impl NodeType for SunPathNode {
             Some(_) => Some(ctx.data("weather")?),
             None => None,
         };
-        let (site, utc_offset_h) = match (p.text("location_from")?, weather) {
-            ("weather", Some(w)) => {
+        let (site, utc_offset_h) = match (p.choice("location_from")?, weather) {
+            (LocationFrom::Weather, Some(w)) => {
                 let l = &w.weather.location;
                 (Site { latitude_deg: l.latitude_deg, longitude_deg: l.longitude_deg, elevation_m: l.elevation_m }, l.utc_offset_h)
             }
-            ("weather", None) => {
+            (LocationFrom::Weather, None) => {
                 return Err(NodeError::param("location_from", "is `weather` but no weather is linked: link a Weather node, or set `location_from` to `params`"))
             }
-            _ => {
+            (LocationFrom::Params, _) => {
                 let site = Site { latitude_deg: p.number("latitude_deg")?, longitude_deg: p.number("longitude_deg")?, elevation_m: p.number("elevation_m")? };
                 (site, p.number("utc_offset_h")?)
             }
@@ -279,15 +296,11 @@ impl NodeType for SunPathNode {
             temperature_c: p.number("temperature_c")?,
             atmos_refraction_deg: p.number("refraction_deg")?,
         };
-        let algorithm = if p.text("algorithm")? == "fast" {
-            "fast"
-        } else {
-            "spa"
-        };
+        let algorithm: SunAlgorithm = p.choice("algorithm")?;
         ctx.check_cancelled()?;
         let positions: Vec<SolarPosition> = match algorithm {
-            "fast" => fast_batch(&instants, &site, &atm),
-            _ => spa_batch(&instants, &site, &atm, p.number("delta_t_s")?),
+            SunAlgorithm::Noaa => noaa_batch(&instants, &site, &atm),
+            SunAlgorithm::Spa => spa_batch(&instants, &site, &atm, p.number("delta_t_s")?),
         }
         .map_err(NodeError::failed)?;
         let max_altitude = positions
@@ -296,7 +309,7 @@ impl NodeType for SunPathNode {
             .fold(f64::NEG_INFINITY, f64::max);
         let keep_all = !p.bool("above_horizon_only")?;
         let mut sun = SunPath {
-            algorithm,
+            algorithm: algorithm.name(),
             latitude_deg: site.latitude_deg,
             longitude_deg: site.longitude_deg,
             time_utc_s: vec![],

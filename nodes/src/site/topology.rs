@@ -18,15 +18,8 @@ struct Divisions {
     length: usize,
 }
 
-const PATTERNS: &[&str] = &["quad", "triangle", "hexagon", "rhombus"];
-
 fn settings(p: &Params) -> Result<(Pattern, Size, MeshLimits), NodeError> {
-    let pattern = match p.text("pattern")? {
-        "quad" => Pattern::Quad,
-        "triangle" => Pattern::Triangle,
-        "hexagon" => Pattern::Hexagon,
-        _ => Pattern::Rhombus,
-    };
+    let pattern: Pattern = p.choice("pattern")?;
     let size = match p.parse::<Divisions>("divisions")? {
         Some(d) if d.span == 0 || d.length == 0 => {
             return Err(NodeError::param(
@@ -60,7 +53,7 @@ impl NodeType for Topology {
              above `max_vertices` is refused before any memory is used.",
         )
         .input("footprint", PortType::Data(FOOTPRINT), "The outline to mesh.")
-        .param(ParamDecl::choice("pattern", PATTERNS, "quad").doc("Cell pattern."))
+        .param(ParamDecl::choice("pattern", Pattern::Quad).doc("Cell pattern."))
         .param(ParamDecl::number("edge_length_m", 2.0).range(1e-3, 1e4).unit("m").doc("Target cell size."))
         .param(ParamDecl::json("divisions", Some(serde_json::Value::Null)).doc("`{\"span\": 24, \"length\": 36}`: cell counts; overrides `edge_length_m`."))
         .param(ParamDecl::integer("max_vertices", super::DEFAULT_MAX_VERTICES).range(3.0, 50e6).doc("Largest mesh allowed."))

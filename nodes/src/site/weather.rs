@@ -23,7 +23,7 @@ impl NodeType for WeatherNode {
              for them. The path is relative to the graph file.",
         )
         .param(ParamDecl::path("path", &["epw"]).doc("The EPW file, relative to the graph file."))
-        .param(ParamDecl::choice("timestamps", &["local", "utc"], "local").doc("How to read the file's clock: local standard time (EPW) or UTC (PVGIS)."))
+        .param(ParamDecl::choice("timestamps", Timestamps::Local).doc("How to read the file's clock: local standard time (EPW) or UTC (PVGIS)."))
         .output("weather", PortType::Data(WEATHER), "Location and hourly series.")
         .output("latitude_deg", PortType::Number, "Latitude from the LOCATION line, degrees north.")
         .output("longitude_deg", PortType::Number, "Longitude from the LOCATION line, degrees east.")
@@ -35,11 +35,7 @@ impl NodeType for WeatherNode {
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
-        let timestamps = if ctx.params().text("timestamps")? == "utc" {
-            Timestamps::Utc
-        } else {
-            Timestamps::Local
-        };
+        let timestamps: Timestamps = ctx.params().choice("timestamps")?;
         let (path, bytes) = ctx.read_file("path")?;
         let weather = parse_epw_bytes(&bytes)
             .map_err(|e| NodeError::param("path", format!("{}: {e}", path.display())))?;

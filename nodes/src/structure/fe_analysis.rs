@@ -1,7 +1,7 @@
 use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
 };
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::data::{MESH, SUPPORTS};
@@ -12,7 +12,16 @@ use crate::kernels::supports::Supports;
 /// Linear-elastic shell analysis of a mesh on its supports.
 pub struct FeAnalysis;
 
-const MATERIALS: &[&str] = &["concrete_4000psi", "c30_37", "custom"];
+/// The `material` param.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+enum MaterialChoice {
+    #[serde(rename = "concrete_4000psi")]
+    Concrete4000Psi,
+    #[serde(rename = "c30_37")]
+    C30_37,
+    #[serde(rename = "custom")]
+    Custom,
+}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -23,10 +32,10 @@ struct PointLoad {
 }
 
 fn material(p: &Params) -> Result<Material, NodeError> {
-    Ok(match p.text("material")? {
-        "concrete_4000psi" => Material::concrete_4000psi(),
-        "c30_37" => Material::c30_37(),
-        _ => Material {
+    Ok(match p.choice("material")? {
+        MaterialChoice::Concrete4000Psi => Material::concrete_4000psi(),
+        MaterialChoice::C30_37 => Material::c30_37(),
+        MaterialChoice::Custom => Material {
             youngs_modulus_pa: p.number("youngs_modulus_pa")?,
             poisson_ratio: p.number("poisson_ratio")?,
             density_kg_m3: p.number("density_kg_m3")?,
@@ -61,7 +70,7 @@ impl NodeType for FeAnalysis {
         .input("mesh", PortType::Data(MESH), "The shell's mid-surface.")
         .input("supports", PortType::Data(SUPPORTS), "Supported vertices and their fixed directions.")
         .param(ParamDecl::number("thickness_m", 0.1).range(1e-4, 10.0).unit("m").doc("Shell thickness (Heimberg: 100 mm)."))
-        .param(ParamDecl::choice("material", MATERIALS, "concrete_4000psi").doc("`concrete_4000psi`: E = 57000 sqrt(f'c) psi (ACI 318) = 24.9 GPa, nu 0.2, 2400 kg/m3; `c30_37`: Eurocode 2 Ecm 33 GPa, nu 0.2, 2500 kg/m3; `custom`: the three params below."))
+        .param(ParamDecl::choice("material", MaterialChoice::Concrete4000Psi).doc("`concrete_4000psi`: E = 57000 sqrt(f'c) psi (ACI 318) = 24.9 GPa, nu 0.2, 2400 kg/m3; `c30_37`: Eurocode 2 Ecm 33 GPa, nu 0.2, 2500 kg/m3; `custom`: the three params below."))
         .param(ParamDecl::number("youngs_modulus_pa", 30e9).range(1.0, 1e13).unit("Pa").doc("Young's modulus (custom material)."))
         .param(ParamDecl::number("poisson_ratio", 0.2).range(-0.99, 0.49).doc("Poisson's ratio (custom material)."))
         .param(ParamDecl::number("density_kg_m3", 2400.0).range(0.0, 1e6).unit("kg/m3").doc("Density (custom material)."))

@@ -99,6 +99,7 @@
 //! ~0.39 ms per year for the hall incl. 7 warm-up days (2-core shared machine). RC_BuildingSimulator (Python): 0.26 s
 //! per year, EnergyPlus: 1.7–1.9 s for the box hall.
 
+pub mod hall;
 pub mod programs;
 
 #[cfg(test)]
@@ -174,7 +175,8 @@ pub enum EnergyError {
 }
 
 /// ISO 13790:2008 Table 12 thermal mass classes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum MassClass {
     VeryLight,
     Light,

@@ -11,7 +11,7 @@
 //!   Stated uncertainty of SPA: ±0.0003° for years -2000..6000.
 //! * [`spa_batch`] — the same algorithm for many instants at one site, fast (see below);
 //!   agrees with [`spa`] to < 5e-9° (bound derived below; measured 7e-10°, tested < 1e-8°).
-//! * [`fast`] — the NOAA solar-calculator algorithm (low-precision Meeus), cheaper and
+//! * [`noaa`] — the NOAA solar-calculator algorithm (low-precision Meeus), cheaper and
 //!   accurate to ~0.01°; see its module doc for the error table against SPA.
 //!
 //! # Conventions and defaults
@@ -64,7 +64,7 @@
 //! value is computed independently of the thread split, so results are bit-identical for
 //! any thread count.
 
-pub mod fast;
+pub mod noaa;
 mod tables;
 #[cfg(test)]
 mod tests;

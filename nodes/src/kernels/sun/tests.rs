@@ -1,4 +1,4 @@
-use super::fast::{fast, fast_batch};
+use super::noaa::{noaa, noaa_batch};
 use super::*;
 use crate::kernels::time::{parse_iso8601, unix_from_civil};
 
@@ -430,7 +430,7 @@ fn validation_errors_name_parameter() {
             value: 1e20
         }
     );
-    assert!(fast(
+    assert!(noaa(
         1e9,
         &Site {
             latitude_deg: -95.0,
@@ -439,7 +439,7 @@ fn validation_errors_name_parameter() {
         &atm
     )
     .is_err());
-    assert!(fast_batch(&[f64::NAN], &site, &atm).is_err());
+    assert!(noaa_batch(&[f64::NAN], &site, &atm).is_err());
     // Poles are valid and give finite results.
     for lat in [-90.0, 90.0] {
         let p = spa(
@@ -466,7 +466,7 @@ fn fast_errors(lat: f64) -> (usize, f64, f64, f64, f64) {
     let t0 = unix_from_civil(2024, 1, 1, 0, 0, 0.0);
     let times: Vec<f64> = (0..8784).map(|h| t0 + h as f64 * 3600.0).collect();
     let s = spa_batch(&times, &site, &atm, 69.0).unwrap();
-    let f = fast_batch(&times, &site, &atm).unwrap();
+    let f = noaa_batch(&times, &site, &atm).unwrap();
     let (mut n, mut zmax, mut zss, mut amax, mut ass) = (0usize, 0.0f64, 0.0, 0.0f64, 0.0);
     for (a, b) in s.iter().zip(f.iter()) {
         if a.altitude_deg <= 0.0 {
@@ -504,10 +504,10 @@ fn fast_is_close_to_spa() {
     }
 }
 
-/// Prints the fast-vs-SPA error table for the module doc of `fast`.
+/// Prints the fast-vs-SPA error table for the module doc of `noaa`.
 #[test]
 #[ignore]
-fn fast_error_table() {
+fn noaa_error_table() {
     println!("| latitude | n    | zenith max | zenith RMS | azimuth max | azimuth RMS |");
     for lat in [0.0, 45.0, 80.0, -45.0, -80.0] {
         let (n, zmax, zrms, amax, arms) = fast_errors(lat);

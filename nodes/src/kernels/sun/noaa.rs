@@ -17,7 +17,7 @@
 //! (multiple angles of M and L0 and the small rotations by C and the nutation term are done
 //! algebraically). That is about the same per-instant cost as the topocentric step of
 //! [`crate::kernels::sun::spa_batch`] (which does the expensive SPA series only at knots), so
-//! `fast_batch` is NOT several times faster than `spa_batch`; it is ~25x faster than direct
+//! `noaa_batch` is NOT several times faster than `spa_batch`; it is ~25x faster than direct
 //! SPA and needs no knot set-up, which matters for few instants. (Polynomial replacements
 //! for libm were tried and were slower here: libm dispatches to FMA code, the crate is
 //! built for baseline x86-64 without FMA.) Instants run in fixed chunks with rayon; each is
@@ -25,8 +25,8 @@
 //!
 //! # Error against SPA
 //!
-//! Measured by `fast_error_table` (run `cargo test --release -- --ignored --nocapture
-//! fast_error_table`): hourly instants of 2024, 1013.25 hPa, 12 °C, elevation 0, ΔT = 69 s,
+//! Measured by `noaa_error_table` (run `cargo test --release -- --ignored --nocapture
+//! noaa_error_table`): hourly instants of 2024, 1013.25 hPa, 12 °C, elevation 0, ΔT = 69 s,
 //! only instants with the SPA sun above the horizon (altitude > 0). Degrees.
 //!
 //! | latitude | n    | zenith max | zenith RMS | azimuth max | azimuth RMS |
@@ -66,7 +66,7 @@ fn small_sin_cos(x: f64) -> (f64, f64) {
 }
 
 #[inline]
-fn noaa(t: f64, p: &Pre) -> SolarPosition {
+fn position(t: f64, p: &Pre) -> SolarPosition {
     #[inline(always)]
     fn sin_cos(x: f64) -> (f64, f64) {
         x.sin_cos()
@@ -170,31 +170,31 @@ fn pre(site: &Site, atm: &Atmosphere) -> Pre {
 
 /// NOAA solar position at instant `t` (Unix s). `site.elevation_m` is validated but unused
 /// (no parallax). Valid inputs as for [`crate::kernels::sun::spa`].
-pub fn fast(t: f64, site: &Site, atm: &Atmosphere) -> Result<SolarPosition, SunError> {
+pub fn noaa(t: f64, site: &Site, atm: &Atmosphere) -> Result<SolarPosition, SunError> {
     validate(site, atm, 0.0)?;
     check_time(0, t)?;
-    Ok(noaa(t, &pre(site, atm)))
+    Ok(position(t, &pre(site, atm)))
 }
 
-/// [`fast`] for many instants (any order), parallel in fixed chunks.
-pub fn fast_batch(
+/// [`noaa`] for many instants (any order), parallel in fixed chunks.
+pub fn noaa_batch(
     times: &[f64],
     site: &Site,
     atm: &Atmosphere,
 ) -> Result<Vec<SolarPosition>, SunError> {
-    fast_batch_impl(times, site, atm, true)
+    noaa_batch_impl(times, site, atm, true)
 }
 
-/// [`fast_batch`] on the calling thread only (bit-identical results).
-pub fn fast_batch_serial(
+/// [`noaa_batch`] on the calling thread only (bit-identical results).
+pub fn noaa_batch_serial(
     times: &[f64],
     site: &Site,
     atm: &Atmosphere,
 ) -> Result<Vec<SolarPosition>, SunError> {
-    fast_batch_impl(times, site, atm, false)
+    noaa_batch_impl(times, site, atm, false)
 }
 
-fn fast_batch_impl(
+fn noaa_batch_impl(
     times: &[f64],
     site: &Site,
     atm: &Atmosphere,
@@ -206,7 +206,7 @@ fn fast_batch_impl(
     }
     let p = pre(site, atm);
     if !parallel {
-        return Ok(times.iter().map(|&t| noaa(t, &p)).collect());
+        return Ok(times.iter().map(|&t| position(t, &p)).collect());
     }
     const CHUNK: usize = 1024;
     let mut out = vec![p.zero(); times.len()];
@@ -214,7 +214,7 @@ fn fast_batch_impl(
         .zip(times.par_chunks(CHUNK))
         .for_each(|(o, t)| {
             for (oi, &ti) in o.iter_mut().zip(t) {
-                *oi = noaa(ti, &p);
+                *oi = position(ti, &p);
             }
         });
     Ok(out)

@@ -1,0 +1,395 @@
+//! The year's irradiation on a shell and under it: per face on its outer surface, on the work
+//! plane's grid under it (seen through the curtain walls), and, when asked for, the hourly series
+//! on the curtain walls and on the roof, all from one pass over the weather's hourly skies.
+
+use thiserror::Error;
+
+use super::{
+    face_samples, irradiation_at, Enclosure, HourlyAccumulator, RadiationError, RayOptions,
+    WeightedSamples,
+};
+use crate::kernels::enclosure::{enclosure, faces_up};
+use crate::kernels::mesh::Mesh;
+use crate::kernels::monitor::{Cancelled, Monitor};
+use crate::kernels::scene::{check_ray_budget, GridError, RayBudgetError, Scene};
+use crate::kernels::sky::{cumulative_sky_visiting, HourlyInput, SkyError, SkyOptions};
+
+/// What to compute and how finely.
+#[derive(Debug, Clone, Copy)]
+pub struct ShellRadiationOptions {
+    pub sky: SkyOptions,
+    pub rays: RayOptions,
+    /// Spacing of the grid under the shell and of the curtain-wall samples, m.
+    pub grid_m: f64,
+    /// Height of the work plane above the ground, m.
+    pub height_m: f64,
+    /// Transmittance of the curtain walls closing the sides.
+    pub side_transmittance: f64,
+    /// Compute the hourly series on the curtain walls.
+    pub wall_series: bool,
+    /// Compute the hourly series on the roof.
+    pub roof_series: bool,
+}
+
+/// The year's irradiation on and under the shell.
+#[derive(Debug, Clone)]
+pub struct ShellRadiation {
+    /// Per face of the shell, kWh/m2 (area-weighted over its triangles).
+    pub face_kwh_m2: Vec<f64>,
+    /// On the whole outer surface, kWh.
+    pub on_shell_kwh: f64,
+    pub shell_area_m2: f64,
+    /// The grid points under the shell, m.
+    pub grid_points: Vec<[f64; 3]>,
+    /// Per grid point, kWh/m2.
+    pub grid_kwh_m2: Vec<f64>,
+    /// Mean over the grid, kWh/m2.
+    pub mean_below_kwh_m2: f64,
+    /// The floor the grid stands for, m2.
+    pub floor_area_m2: f64,
+    /// Hourly area-weighted irradiance on the curtain walls, W/m2 (zero when there are none).
+    pub wall_irradiance_w_m2: Option<Vec<f64>>,
+    /// Hourly area-weighted irradiance on the roof, W/m2.
+    pub roof_irradiance_w_m2: Option<Vec<f64>>,
+}
+
+/// Why the analysis could not run, by what fixes it.
+#[derive(Debug, Error)]
+pub enum ShellRadiationError {
+    /// The shell's faces.
+    #[error("{0}")]
+    Mesh(RadiationError),
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    #[error(transparent)]
+    RayBudget(#[from] RayBudgetError),
+    /// The weather's hourly sky.
+    #[error("{0}")]
+    Weather(SkyError),
+    #[error(transparent)]
+    Model(#[from] RadiationError),
+    #[error(transparent)]
+    Cancelled(#[from] Cancelled),
+}
+
+/// Irradiation on and under the shell of `scene` (whose first triangles are `shell`'s) over the
+/// hours of `input`.
+pub fn analyse(
+    scene: &Scene,
+    shell: &Mesh,
+    input: &HourlyInput,
+    options: &ShellRadiationOptions,
+    monitor: &dyn Monitor,
+) -> Result<ShellRadiation, ShellRadiationError> {
+    let rays = &options.rays;
+    let (tris, face_of) = shell.triangles_with_faces();
+    let mut samples = face_samples(&shell.vertices, &tris).map_err(ShellRadiationError::Mesh)?;
+    // The outer side faces up, whichever way the file's faces run.
+    if !faces_up(shell) {
+        for n in &mut samples.normals {
+            *n = n.map(|c| -c);
+        }
+    }
+    let patches = options
+        .sky
+        .subdivision
+        .patch_count()
+        .map_err(RadiationError::from)?;
+    // The cheap checks first: the grid under the shell and the ray budget of the whole analysis
+    // (grid, shell faces, and the roof's hourly series if asked for: its samples trace the
+    // patches again and, with the sun traced, one beam per sun hour).
+    let points = scene.grid(options.grid_m, options.height_m)?;
+    let roof_points = if options.roof_series {
+        hourly_ray_points(tris.len() as f64, input, patches, rays)
+    } else {
+        0
+    };
+    check_ray_budget(
+        points.len() + tris.len() + roof_points,
+        patches,
+        rays.rays_per_patch_axis,
+    )?;
+    let space = enclosure(shell, scene.ground_z);
+    let walls = if options.wall_series {
+        Some(wall_samples(
+            scene,
+            &space.walls,
+            options.grid_m,
+            input,
+            patches,
+            rays,
+        )?)
+    } else {
+        None
+    };
+    let mut wall_hours = match &walls {
+        Some(w) if !w.points.is_empty() => Some(HourlyAccumulator::new(
+            w.as_samples(),
+            Some(&scene.bvh),
+            &options.sky,
+            rays,
+        )?),
+        _ => None,
+    };
+    monitor.checkpoint()?;
+    let roof_area: f64 = samples.areas_m2.iter().sum();
+    let roof_weights: Vec<f64> = samples
+        .areas_m2
+        .iter()
+        .map(|a| a / roof_area.max(f64::MIN_POSITIVE))
+        .collect();
+    let mut roof_hours = if options.roof_series {
+        let roof = WeightedSamples {
+            points: &samples.centroids,
+            normals: &samples.normals,
+            weights: &roof_weights,
+        };
+        Some(HourlyAccumulator::new(
+            roof,
+            Some(&scene.bvh),
+            &options.sky,
+            rays,
+        )?)
+    } else {
+        None
+    };
+    let cumulative = cumulative_sky_visiting(input, &options.sky, |h| {
+        for acc in [wall_hours.as_mut(), roof_hours.as_mut()]
+            .into_iter()
+            .flatten()
+        {
+            acc.add(h);
+        }
+    })
+    .map_err(ShellRadiationError::Weather)?;
+    monitor.checkpoint()?;
+    let on_tris = irradiation_at(
+        &samples.centroids,
+        &samples.normals,
+        Some(&scene.bvh),
+        &cumulative,
+        rays,
+        None,
+    )?;
+    monitor.progress(0.5, "grid under the shell");
+    monitor.checkpoint()?;
+    // Per face: area-weighted over its triangles, kWh/m2.
+    let mut face_wh = vec![0.0; shell.face_count()];
+    let mut face_area = vec![0.0; shell.face_count()];
+    for (t, &f) in face_of.iter().enumerate() {
+        face_wh[f as usize] += on_tris[t] * samples.areas_m2[t];
+        face_area[f as usize] += samples.areas_m2[t];
+    }
+    let shell_area_m2: f64 = face_area.iter().sum();
+    let face_kwh_m2 = face_wh
+        .iter()
+        .zip(&face_area)
+        .map(|(e, a)| if *a > 0.0 { e / a / 1000.0 } else { 0.0 })
+        .collect();
+
+    let up = vec![[0.0, 0.0, 1.0]; points.len()];
+    let sides = Enclosure::from_shell(&scene.outline, &shell.vertices, options.side_transmittance);
+    let below = irradiation_at(
+        &points,
+        &up,
+        Some(&scene.bvh),
+        &cumulative,
+        rays,
+        Some(&sides),
+    )?;
+    let grid_kwh_m2: Vec<f64> = below.iter().map(|e| e / 1000.0).collect();
+    let mean_below_kwh_m2 = grid_kwh_m2.iter().sum::<f64>() / grid_kwh_m2.len() as f64;
+    let wall_irradiance_w_m2 = if walls.is_some() {
+        monitor.progress(0.9, "curtain walls, hour by hour");
+        monitor.checkpoint()?;
+        // No walls (no free edge above the ground): nothing on them.
+        Some(wall_hours.map_or_else(|| vec![0.0; input.ghi_wh_m2.len()], |acc| acc.finish()))
+    } else {
+        None
+    };
+    Ok(ShellRadiation {
+        face_kwh_m2,
+        on_shell_kwh: face_wh.iter().sum::<f64>() / 1000.0,
+        shell_area_m2,
+        grid_points: points,
+        grid_kwh_m2,
+        mean_below_kwh_m2,
+        floor_area_m2: space.floor_area_m2,
+        wall_irradiance_w_m2,
+        roof_irradiance_w_m2: roof_hours.map(|acc| acc.finish()),
+    })
+}
+
+/// Sample points on the curtain walls, weighted by their share of the wall area (so the hourly
+/// sum is the area-weighted mean irradiance, W/m2).
+struct WallSamples {
+    points: Vec<[f64; 3]>,
+    normals: Vec<[f64; 3]>,
+    weights: Vec<f64>,
+}
+
+impl WallSamples {
+    fn as_samples(&self) -> WeightedSamples<'_> {
+        WeightedSamples {
+            points: &self.points,
+            normals: &self.normals,
+            weights: &self.weights,
+        }
+    }
+}
+
+fn wall_samples(
+    scene: &Scene,
+    walls: &[crate::kernels::enclosure::Wall],
+    spacing_m: f64,
+    input: &HourlyInput,
+    patches: usize,
+    rays: &RayOptions,
+) -> Result<WallSamples, RayBudgetError> {
+    let total_area: f64 = walls.iter().map(|w| w.area_m2).sum();
+    let mut out = WallSamples {
+        points: Vec::new(),
+        normals: Vec::new(),
+        weights: Vec::new(),
+    };
+    if walls.is_empty() || total_area <= 0.0 {
+        return Ok(out);
+    }
+    let count: f64 = walls.iter().map(|w| w.sample_count(spacing_m)).sum();
+    check_ray_budget(
+        hourly_ray_points(count, input, patches, rays),
+        patches,
+        rays.rays_per_patch_axis,
+    )?;
+    for w in walls {
+        for (q, a) in w.samples(scene.ground_z, spacing_m) {
+            out.points.push(q);
+            out.normals.push([w.normal[0], w.normal[1], 0.0]);
+            out.weights.push(a / total_area);
+        }
+    }
+    Ok(out)
+}
+
+/// How many grid points cost as many ray casts as `samples` samples of an hourly series: each
+/// traces every patch ray once and, with the sun traced, one beam per sun hour.
+fn hourly_ray_points(
+    samples: f64,
+    input: &HourlyInput,
+    patches: usize,
+    rays: &RayOptions,
+) -> usize {
+    let sun_hours = input.dni_wh_m2.iter().filter(|v| **v > 0.0).count();
+    let per_point = (patches * rays.rays_per_patch_axis.pow(2)).max(1);
+    (samples * (1 + sun_hours.div_ceil(per_point)) as f64).min(usize::MAX as f64) as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels::epw::{parse_epw, Timestamps};
+    use crate::kernels::monitor::Unmonitored;
+    use crate::kernels::sky::{DirectMode, SkySubdivision, WeatherSky};
+
+    const EPW: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"
+    );
+
+    /// A 20 x 20 m roof at 4 m standing on its four corners.
+    fn tent() -> Mesh {
+        let vertices = (0..25)
+            .map(|k| {
+                let (i, j) = (k % 5, k / 5);
+                let corner = (i == 0 || i == 4) && (j == 0 || j == 4);
+                [
+                    5.0 * i as f64,
+                    5.0 * j as f64,
+                    if corner { 0.0 } else { 4.0 },
+                ]
+            })
+            .collect();
+        let faces: Vec<Vec<u32>> = (0..16)
+            .map(|k| {
+                let a = 5 * (k / 4) + k % 4;
+                vec![a, a + 1, a + 6, a + 5]
+            })
+            .collect();
+        Mesh::new(vertices, &faces).unwrap()
+    }
+
+    fn options(direct: DirectMode) -> ShellRadiationOptions {
+        ShellRadiationOptions {
+            sky: SkyOptions {
+                subdivision: SkySubdivision::Tregenza,
+                direct,
+                ..SkyOptions::default()
+            },
+            rays: RayOptions::default(),
+            grid_m: 2.0,
+            height_m: 1.0,
+            side_transmittance: 0.8,
+            wall_series: true,
+            roof_series: true,
+        }
+    }
+
+    #[test]
+    fn the_roof_series_sums_to_the_annual_roof_irradiation() {
+        // Both come from the same hourly skies: the area-weighted hourly roof series summed over
+        // the year is the annual irradiation per m2 of shell (to rounding), for either direct mode.
+        let epw = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
+        let shell = tent();
+        let scene = Scene::new(&shell, &[]).unwrap();
+        for direct in [DirectMode::Sun, DirectMode::Patches { nearest: 1 }] {
+            let r = analyse(&scene, &shell, &sky.input(), &options(direct), &Unmonitored).unwrap();
+            let annual = r.on_shell_kwh / r.shell_area_m2;
+            let hourly = r.roof_irradiance_w_m2.unwrap().iter().sum::<f64>() / 1000.0;
+            assert!(
+                (annual - hourly).abs() < 1e-9 * annual,
+                "{annual} vs {hourly}"
+            );
+            assert_eq!(r.grid_kwh_m2.len(), r.grid_points.len());
+            assert!((r.floor_area_m2 - 400.0).abs() < 1e-9);
+            assert_eq!(r.wall_irradiance_w_m2.unwrap().len(), 8760);
+        }
+    }
+
+    #[test]
+    fn a_work_plane_above_the_shell_names_height() {
+        let epw = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
+        let shell = tent();
+        let scene = Scene::new(&shell, &[]).unwrap();
+        let mut o = options(DirectMode::Sun);
+        o.height_m = 5.0;
+        let e = analyse(&scene, &shell, &sky.input(), &o, &Unmonitored).unwrap_err();
+        assert!(
+            matches!(&e, ShellRadiationError::Grid(g) if g.param() == "height_m"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_cancelled_analysis_stops() {
+        struct Stop;
+        impl Monitor for Stop {
+            fn cancelled(&self) -> bool {
+                true
+            }
+        }
+        let epw = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
+        let shell = tent();
+        let scene = Scene::new(&shell, &[]).unwrap();
+        let e = analyse(
+            &scene,
+            &shell,
+            &sky.input(),
+            &options(DirectMode::Sun),
+            &Stop,
+        );
+        assert!(matches!(e, Err(ShellRadiationError::Cancelled(_))));
+    }
+}
