@@ -10,6 +10,7 @@ use heliform_graph::{
     Evaluation, Evaluator, FilePolicy, Graph, GraphFile, Progress, Registry, Request, Session,
     Status,
 };
+use heliform_nodes::design::alternatives::AlternativesTable;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Value as Json};
 
@@ -175,19 +176,24 @@ pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, User
         let mut merged_run = first.clone();
         for (id, node) in first["nodes"].as_object().cloned().unwrap_or_default() {
             if node["outputs"]["alternatives"]["runs"].is_array() {
-                let tables: Vec<Json> = runs
+                let tables = runs
                     .iter()
-                    .map(|r| r["nodes"][&id]["outputs"]["alternatives"].clone())
-                    .collect();
-                let joined = join_alternatives(&tables);
-                let best = joined["runs"]
-                    .as_array()
-                    .and_then(|rows| rows.iter().find(|r| r["best"] == true))
-                    .map(|r| r["run"].clone());
+                    .map(|r| {
+                        AlternativesTable::from_json(&r["nodes"][&id]["outputs"]["alternatives"])
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+                    .map_err(|e| {
+                        UserError::invalid(format!(
+                            "node `{id}`: its alternatives table is not one: {e}"
+                        ))
+                    })?;
+                let Some(joined) = AlternativesTable::join(&tables) else {
+                    continue;
+                };
                 let outputs = &mut merged_run["nodes"][&id]["outputs"];
-                outputs["count"] = json!(joined["runs"].as_array().map_or(0, |r| r.len()));
-                outputs["best_index"] = best.unwrap_or(json!(0));
-                outputs["alternatives"] = joined;
+                outputs["count"] = json!(joined.runs.len());
+                outputs["best_index"] = json!(joined.best_run().unwrap_or(0));
+                outputs["alternatives"] = joined.to_json();
             }
         }
         merged_run["ok"] = json!(runs.iter().all(|r| r["ok"] == true));
@@ -217,37 +223,6 @@ pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, User
     } else {
         Outcome::Failed
     })
-}
-
-/// The union of sharded Loop tables: rows by run number (the base case once), best recomputed by
-/// each row's rank and the table's rank order.
-fn join_alternatives(tables: &[Json]) -> Json {
-    let mut rows: std::collections::BTreeMap<u64, Json> = std::collections::BTreeMap::new();
-    for t in tables {
-        for row in t["runs"].as_array().cloned().unwrap_or_default() {
-            if let Some(k) = row["run"].as_u64() {
-                rows.entry(k).or_insert(row);
-            }
-        }
-    }
-    let maximize = tables.first().is_none_or(|t| t["rank_order"] != "min");
-    let ranked = rows
-        .iter()
-        .filter(|(k, _)| **k > 0)
-        .filter_map(|(k, r)| r["rank"].as_f64().map(|v| (*k, v)));
-    let best = if maximize {
-        ranked.max_by(|a, b| a.1.total_cmp(&b.1))
-    } else {
-        ranked.min_by(|a, b| a.1.total_cmp(&b.1))
-    }
-    .map(|(k, _)| k);
-    for (k, row) in rows.iter_mut() {
-        row["best"] = json!(Some(*k) == best);
-    }
-    let mut joined = tables.first().cloned().unwrap_or(json!({}));
-    joined["shard"] = json!([0, 1]);
-    joined["runs"] = Json::Array(rows.into_values().collect());
-    joined
 }
 
 /// Runs `f` on a pool of `threads` workers (or rayon's default pool).

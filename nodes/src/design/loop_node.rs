@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use serde::Deserialize;
 use serde_json::{json, Value as Json};
 
+use super::alternatives::{Alternative, AlternativesTable, Mode, RankOrder};
 use crate::data::MESH;
 
 pub struct Loop;
@@ -26,7 +27,7 @@ struct Feedback {
 }
 
 struct Settings {
-    mode: String,
+    mode: Mode,
     variable: (String, String),
     base: Json,
     values: Vec<Json>,
@@ -37,7 +38,7 @@ struct Settings {
     relaxation: f64,
     metrics: Vec<String>,
     rank_by: Option<String>,
-    maximize: bool,
+    rank_order: RankOrder,
     mesh_port: Option<String>,
 }
 
@@ -58,7 +59,7 @@ fn settings(
     let body_json = p.get("body").cloned().unwrap_or(Json::Null);
     let body = GraphFile::parse(&body_json.to_string()).map_err(|e| NodeError::param("body", e))?;
     let graph = Graph::from_file(&body, registry).map_err(|e| NodeError::param("body", e))?;
-    let mode = p.text("mode")?.to_string();
+    let mode: Mode = p.choice("mode")?;
     let variable = port(p.text("variable")?, "variable")?;
     graph
         .node(&variable.0)
@@ -106,14 +107,14 @@ fn settings(
     if let Some(m) = &mesh_port {
         check_output(m, "mesh_port")?;
     }
-    match mode.as_str() {
-        "sweep" if values.is_empty() => {
+    match mode {
+        Mode::Sweep if values.is_empty() => {
             return Err(NodeError::param(
                 "values",
                 "a sweep needs at least one value",
             ))
         }
-        "iterate" if feedback.is_none() => {
+        Mode::Iterate if feedback.is_none() => {
             return Err(NodeError::param(
                 "feedback",
                 "iterate mode needs `{\"from\": \"node.port\", \"to\": \"node.param\"}`",
@@ -133,7 +134,7 @@ fn settings(
         relaxation: p.number("relaxation")?,
         metrics,
         rank_by,
-        maximize: p.text("rank_order")? == "max",
+        rank_order: p.choice("rank_order")?,
         mesh_port,
     };
     Ok((s, graph))
@@ -219,132 +220,6 @@ fn evaluate_one(
     })
 }
 
-/// The alternatives as CSV: one row per run, the loop value then each metric (scalars only).
-fn csv(s: &Settings, runs: &[Run]) -> String {
-    let mut out = format!("run,{}.{}", s.variable.0, s.variable.1);
-    for m in &s.metrics {
-        out.push(',');
-        out.push_str(m);
-    }
-    out.push_str(",targets_met\n");
-    for (i, r) in runs.iter().enumerate() {
-        out.push_str(&format!(
-            "{},{}",
-            if i == 0 {
-                "base".to_string()
-            } else {
-                i.to_string()
-            },
-            r.value
-        ));
-        for m in &s.metrics {
-            let cell = r
-                .metrics
-                .get(m)
-                .filter(|v| v.is_number() || v.is_boolean())
-                .map(|v| v.to_string())
-                .unwrap_or_default();
-            out.push(',');
-            out.push_str(&cell);
-        }
-        out.push_str(&format!(",{}\n", r.stop));
-    }
-    out
-}
-
-/// The paper's Figure 8: one vertical axis per metric, the base case in blue, the alternatives in
-/// red, the best one highlighted.
-fn parallel_coordinates_svg(s: &Settings, runs: &[Run], best: Option<usize>) -> String {
-    let axes: Vec<&String> = s
-        .metrics
-        .iter()
-        .filter(|m| {
-            runs.iter()
-                .all(|r| r.metrics.get(*m).is_some_and(|v| v.is_number()))
-        })
-        .collect();
-    let (w, h, pad) = (160.0 * axes.len().max(2) as f64, 420.0, 50.0);
-    let x = |i: usize| pad + i as f64 * (w - 2.0 * pad) / (axes.len().max(2) - 1) as f64;
-    let mut svg = format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
-    );
-    svg.push_str(&format!(r#"<rect width="{w}" height="{h}" fill="white"/>"#));
-    let ranges: Vec<(f64, f64)> = axes
-        .iter()
-        .map(|m| {
-            let vals = runs.iter().filter_map(|r| r.metrics[*m].as_f64());
-            vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            })
-        })
-        .collect();
-    let y = |k: usize, v: f64| {
-        let (lo, hi) = ranges[k];
-        let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
-        h - pad - t * (h - 2.0 * pad)
-    };
-    for (k, m) in axes.iter().enumerate() {
-        let (lo, hi) = ranges[k];
-        svg.push_str(&format!(
-            r#"<line x1="{0}" y1="{pad}" x2="{0}" y2="{1}" stroke="black"/>"#,
-            x(k),
-            h - pad
-        ));
-        svg.push_str(&format!(
-            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-            x(k),
-            pad - 25.0,
-            xml(m)
-        ));
-        svg.push_str(&format!(
-            r#"<text x="{}" y="{}" text-anchor="middle">{hi:.4}</text>"#,
-            x(k),
-            pad - 8.0
-        ));
-        svg.push_str(&format!(
-            r#"<text x="{}" y="{}" text-anchor="middle">{lo:.4}</text>"#,
-            x(k),
-            h - pad + 16.0
-        ));
-    }
-    let order: Vec<usize> = (1..runs.len())
-        .filter(|&i| Some(i) != best)
-        .chain(best)
-        .chain(std::iter::once(0))
-        .collect();
-    for i in order {
-        let points: Vec<String> = axes
-            .iter()
-            .enumerate()
-            .filter_map(|(k, m)| {
-                runs[i].metrics[*m]
-                    .as_f64()
-                    .map(|v| format!("{:.2},{:.2}", x(k), y(k, v)))
-            })
-            .collect();
-        let (colour, width) = if i == 0 {
-            ("#1f5fbf", 3.0)
-        } else if Some(i) == best {
-            ("#d62728", 3.5)
-        } else {
-            ("#f4a3a3", 1.2)
-        };
-        svg.push_str(&format!(
-            r#"<polyline fill="none" stroke="{colour}" stroke-width="{width}" points="{}"/>"#,
-            points.join(" ")
-        ));
-    }
-    svg.push_str(&format!(r##"<text x="{pad}" y="{}" fill="#1f5fbf">base case</text><text x="{}" y="{}" fill="#d62728">best alternative</text>"##, h - 10.0, pad + 90.0, h - 10.0));
-    svg.push_str("</svg>\n");
-    svg
-}
-
-fn xml(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
 impl NodeType for Loop {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new(
@@ -366,7 +241,7 @@ impl NodeType for Loop {
              highlighted), written inside the output folder.",
         )
         .param(ParamDecl::json("body", None).doc("The embedded graph: a graph file's JSON."))
-        .param(ParamDecl::choice("mode", &["iterate", "sweep"], "iterate").doc("Feedback iteration or a parameter sweep."))
+        .param(ParamDecl::choice("mode", Mode::Iterate).doc("Feedback iteration or a parameter sweep."))
         .param(ParamDecl::text("variable", "").doc("The body param the loop sets, `node.param`."))
         .param(ParamDecl::json("base", Some(json!(0.0))).doc("The variable's value for the base case (the first run)."))
         .param(ParamDecl::json("values", Some(json!([]))).doc("Sweep values."))
@@ -377,7 +252,7 @@ impl NodeType for Loop {
         .param(ParamDecl::number("relaxation", 1.0).range(1e-3, 1.0).doc("Under-relaxation of the feedback: next = (1 - r) current + r fed-back (1: take the fed-back value; smaller damps oscillation)."))
         .param(ParamDecl::json("metrics", Some(json!([]))).doc("Body outputs to tabulate, `node.port`."))
         .param(ParamDecl::json("rank_by", Some(Json::Null)).doc("The body output that ranks the alternatives."))
-        .param(ParamDecl::choice("rank_order", &["max", "min"], "max").doc("Whether the best alternative maximises or minimises `rank_by`."))
+        .param(ParamDecl::choice("rank_order", RankOrder::Max).doc("Whether the best alternative maximises or minimises `rank_by`."))
         .param(ParamDecl::json("mesh_port", Some(Json::Null)).doc("The body output whose value is each alternative's mesh."))
         .param(ParamDecl::json("csv_path", Some(Json::Null)).doc("Write the alternatives as CSV here (in the output folder)."))
         .param(ParamDecl::json("json_path", Some(Json::Null)).doc("Write the alternatives as JSON here."))
@@ -402,7 +277,7 @@ impl NodeType for Loop {
         let (s, mut graph) = settings(ctx.params(), &ctx.session().registry)?;
         let mut evaluator = Evaluator::new();
         let mut runs = vec![evaluate_one(&s, &mut graph, &mut evaluator, &s.base, ctx)?];
-        if s.mode == "sweep" {
+        if s.mode == Mode::Sweep {
             let warm = (graph.clone(), evaluator.clone());
             let (shard, shards) = ctx.session().shard;
             let mine: Vec<(usize, &Json)> = s
@@ -454,43 +329,42 @@ impl NodeType for Loop {
                 runs.push(run);
             }
         }
-        let best = s.rank_by.as_ref().map(|_| {
-            let ranked = runs
-                .iter()
-                .enumerate()
-                .skip(1)
-                .filter_map(|(i, r)| r.rank.map(|v| (i, v)));
-            let pick = if s.maximize {
-                ranked.max_by(|a, b| a.1.total_cmp(&b.1))
-            } else {
-                ranked.min_by(|a, b| a.1.total_cmp(&b.1))
-            };
-            pick.map_or(0, |(i, _)| i)
-        });
-        let table: Vec<Json> = runs
-            .iter()
-            .enumerate()
-            .map(|(i, r)| json!({ "run": r.index, "base_case": r.index == 0, "variable": r.value, "metrics": r.metrics, "stop": r.stop, "rank": r.rank, "best": Some(i) == best }))
-            .collect();
         let shard = ctx.session().shard;
-        let table = json!({ "variable": format!("{}.{}", s.variable.0, s.variable.1), "mode": s.mode, "rank_order": if s.maximize { "max" } else { "min" }, "shard": [shard.0, shard.1], "metrics": s.metrics, "runs": table });
+        let mut table = AlternativesTable {
+            variable: format!("{}.{}", s.variable.0, s.variable.1),
+            mode: s.mode,
+            rank_order: s.rank_order,
+            shard: [shard.0, shard.1],
+            metrics: s.metrics.clone(),
+            runs: runs
+                .iter()
+                .map(|r| Alternative {
+                    run: r.index,
+                    base_case: r.index == 0,
+                    variable: r.value.clone(),
+                    metrics: r.metrics.clone(),
+                    stop: r.stop,
+                    rank: r.rank,
+                    best: false,
+                })
+                .collect(),
+        };
+        table.mark_best();
+        let best = table.runs.iter().position(|r| r.best);
         let p = ctx.params();
         if p.parse::<String>("csv_path")?.is_some() {
-            write(ctx, "csv_path", csv(&s, &runs).as_bytes())?;
+            write(ctx, "csv_path", table.to_csv().as_bytes())?;
         }
         if p.parse::<String>("json_path")?.is_some() {
             write(
                 ctx,
                 "json_path",
-                (serde_json::to_string_pretty(&table).expect("plain JSON") + "\n").as_bytes(),
+                (serde_json::to_string_pretty(&table.to_json()).expect("plain JSON") + "\n")
+                    .as_bytes(),
             )?;
         }
         if p.parse::<String>("svg_path")?.is_some() {
-            write(
-                ctx,
-                "svg_path",
-                parallel_coordinates_svg(&s, &runs, best).as_bytes(),
-            )?;
+            write(ctx, "svg_path", table.parallel_coordinates_svg().as_bytes())?;
         }
         let mut computations: BTreeMap<&str, u64> = BTreeMap::new();
         for id in runs.iter().flat_map(|r| &r.computed) {
@@ -503,7 +377,7 @@ impl NodeType for Loop {
                 "best_index",
                 Value::number(runs[best.unwrap_or(0)].index as f64),
             )
-            .with("alternatives", Value::json(table));
+            .with("alternatives", Value::json(table.to_json()));
         if ctx.wants("results") {
             let results: Vec<Json> = runs
                 .iter()

@@ -1,5 +1,7 @@
-//! The design loop: the heuristic that turns analysis results into a behaviour weight.
+//! The design loop: the heuristic that turns analysis results into a behaviour weight, the Loop
+//! that runs a body graph over alternatives, and the table of those alternatives.
 
+pub mod alternatives;
 mod heuristic;
 mod loop_node;
 

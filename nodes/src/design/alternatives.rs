@@ -1,0 +1,414 @@
+//! The alternatives table of a design loop: one row per evaluated alternative, the base case
+//! first. The Loop builds it, `heliform merge` joins the tables of sharded runs, and the CLI and
+//! the editor read it; all of them through this type, its ranking and its reports (CSV and the
+//! parallel-coordinates plot of the paper's Figure 8).
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value as Json;
+
+/// How the Loop produces its alternatives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Feeds a body output back into the variable.
+    Iterate,
+    /// Runs a list of values.
+    Sweep,
+}
+
+/// Whether the best alternative has the largest or the smallest rank.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RankOrder {
+    Max,
+    Min,
+}
+
+/// One evaluated alternative.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Alternative {
+    /// Row in the whole design space: 0 the base case, then the runs in order.
+    pub run: usize,
+    pub base_case: bool,
+    /// The loop variable's value.
+    pub variable: Json,
+    /// Each metric's summary (numbers as numbers; series and meshes as summaries).
+    pub metrics: BTreeMap<String, Json>,
+    /// The body's `stop_when` output was true.
+    pub stop: bool,
+    /// The body's `rank_by` output.
+    pub rank: Option<f64>,
+    pub best: bool,
+}
+
+/// The alternatives of one loop.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AlternativesTable {
+    /// The loop variable, `node.param`.
+    pub variable: String,
+    pub mode: Mode,
+    pub rank_order: RankOrder,
+    /// `[I, N]`: the runs of shard I of N (`[0, 1]`: all of them).
+    pub shard: [usize; 2],
+    /// The metrics' ports, `node.port`, in the order the loop lists them.
+    pub metrics: Vec<String>,
+    pub runs: Vec<Alternative>,
+}
+
+fn number(v: &Json) -> Option<f64> {
+    v.as_f64()
+        .or_else(|| v.as_bool().map(|b| b as u8 as f64))
+        .filter(|x| x.is_finite())
+}
+
+impl AlternativesTable {
+    /// Reads a table from the Loop's `alternatives` output or a report.
+    pub fn from_json(j: &Json) -> Result<AlternativesTable, serde_json::Error> {
+        AlternativesTable::deserialize(j)
+    }
+
+    pub fn to_json(&self) -> Json {
+        serde_json::to_value(self).expect("a table is plain JSON")
+    }
+
+    /// The run number of the best alternative: the ranked run other than the base case with the
+    /// largest (or smallest) rank; none when no run is ranked. On a tie the last of the equal
+    /// runs wins for `max`, the first for `min` (Rust's `max_by` and `min_by`).
+    pub fn best_run(&self) -> Option<usize> {
+        let ranked = self
+            .runs
+            .iter()
+            .filter(|r| !r.base_case)
+            .filter_map(|r| r.rank.filter(|v| !v.is_nan()).map(|v| (r.run, v)));
+        let pick = match self.rank_order {
+            RankOrder::Max => ranked.max_by(|a, b| a.1.total_cmp(&b.1)),
+            RankOrder::Min => ranked.min_by(|a, b| a.1.total_cmp(&b.1)),
+        };
+        pick.map(|(run, _)| run)
+    }
+
+    /// Marks the best alternative (see [`AlternativesTable::best_run`]).
+    pub fn mark_best(&mut self) {
+        let best = self.best_run();
+        for r in &mut self.runs {
+            r.best = Some(r.run) == best;
+        }
+    }
+
+    /// The union of the tables of one loop's shards: rows by run number (the base case once),
+    /// the best marked again over all of them.
+    pub fn join(tables: &[AlternativesTable]) -> Option<AlternativesTable> {
+        let mut rows: BTreeMap<usize, Alternative> = BTreeMap::new();
+        for t in tables {
+            for r in &t.runs {
+                rows.entry(r.run).or_insert_with(|| r.clone());
+            }
+        }
+        let mut joined = tables.first()?.clone();
+        joined.shard = [0, 1];
+        joined.runs = rows.into_values().collect();
+        joined.mark_best();
+        Some(joined)
+    }
+
+    /// The table as CSV: a row per run, the loop value, then each metric (scalars only; other
+    /// values leave the cell empty), then whether the run met the stop condition.
+    pub fn to_csv(&self) -> String {
+        let mut out = format!("run,{}", csv_cell(&self.variable));
+        for m in &self.metrics {
+            out.push(',');
+            out.push_str(&csv_cell(m));
+        }
+        out.push_str(",targets_met\n");
+        for r in &self.runs {
+            let label = if r.base_case {
+                "base".to_string()
+            } else {
+                r.run.to_string()
+            };
+            out.push_str(&format!("{label},{}", csv_cell(&r.variable.to_string())));
+            for m in &self.metrics {
+                let cell = r
+                    .metrics
+                    .get(m)
+                    .filter(|v| v.is_number() || v.is_boolean())
+                    .map(|v| v.to_string())
+                    .unwrap_or_default();
+                out.push(',');
+                out.push_str(&cell);
+            }
+            out.push_str(&format!(",{}\n", r.stop));
+        }
+        out
+    }
+
+    /// The numeric columns: the loop variable when it is a number in every run, then every
+    /// metric that is a number in every run (a series or a mesh has no place on an axis).
+    pub fn axes(&self) -> Axes {
+        let mut names = vec![];
+        let mut columns: Vec<Vec<f64>> = vec![];
+        let variable: Option<Vec<f64>> = self.runs.iter().map(|r| number(&r.variable)).collect();
+        if let Some(v) = variable.filter(|v| !v.is_empty()) {
+            names.push(self.variable.clone());
+            columns.push(v);
+        }
+        for m in &self.metrics {
+            let column: Option<Vec<f64>> = self
+                .runs
+                .iter()
+                .map(|r| r.metrics.get(m).and_then(number))
+                .collect();
+            if let Some(c) = column.filter(|c| !c.is_empty()) {
+                names.push(m.clone());
+                columns.push(c);
+            }
+        }
+        let ranges = columns
+            .iter()
+            .map(|c| {
+                c.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        (lo.min(*v), hi.max(*v))
+                    })
+            })
+            .collect();
+        Axes {
+            names,
+            columns,
+            ranges,
+        }
+    }
+
+    /// The paper's Figure 8 as SVG: one vertical axis per numeric column, the base case in blue,
+    /// the alternatives in red, the best one highlighted.
+    pub fn parallel_coordinates_svg(&self) -> String {
+        let axes = self.axes();
+        let n = axes.names.len();
+        // A side margin wide enough for the outer axes' labels.
+        let (w, h, pad, side) = (160.0 * n.max(2) as f64, 440.0, 60.0, 90.0);
+        let x = |i: usize| side + i as f64 * (w - 2.0 * side) / (n.max(2) - 1) as f64;
+        let y = |k: usize, v: f64| h - pad - axes.position(k, v) * (h - 2.0 * pad);
+        let mut svg = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
+        );
+        svg.push_str(&format!(r#"<rect width="{w}" height="{h}" fill="white"/>"#));
+        for (k, name) in axes.names.iter().enumerate() {
+            let (lo, hi) = axes.ranges[k];
+            svg.push_str(&format!(
+                r#"<line x1="{0}" y1="{pad}" x2="{0}" y2="{1}" stroke="black"/>"#,
+                x(k),
+                h - pad
+            ));
+            // Long port names wrap at the dot so that neighbouring labels never overlap.
+            let (node, port) = name.split_once('.').unwrap_or(("", name));
+            for (line, text) in [node, port].iter().filter(|t| !t.is_empty()).enumerate() {
+                svg.push_str(&format!(
+                    r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+                    x(k),
+                    pad - 38.0 + 13.0 * line as f64,
+                    xml(text)
+                ));
+            }
+            svg.push_str(&format!(
+                r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+                x(k),
+                pad - 8.0,
+                significant(hi)
+            ));
+            svg.push_str(&format!(
+                r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+                x(k),
+                h - pad + 16.0,
+                significant(lo)
+            ));
+        }
+        let best = self.runs.iter().position(|r| r.best);
+        let base = self.runs.iter().position(|r| r.base_case);
+        // The others first, then the best, the base case on top.
+        let order: Vec<usize> = (0..self.runs.len())
+            .filter(|&i| Some(i) != best && Some(i) != base)
+            .chain(best)
+            .chain(base)
+            .collect();
+        for i in order {
+            let points: Vec<String> = (0..n)
+                .map(|k| format!("{:.2},{:.2}", x(k), y(k, axes.columns[k][i])))
+                .collect();
+            let (colour, width) = if Some(i) == base {
+                ("#1f5fbf", 3.0)
+            } else if Some(i) == best {
+                ("#d62728", 3.5)
+            } else {
+                ("#f4a3a3", 1.2)
+            };
+            svg.push_str(&format!(
+                r#"<polyline fill="none" stroke="{colour}" stroke-width="{width}" points="{}"/>"#,
+                points.join(" ")
+            ));
+        }
+        svg.push_str(&format!(r##"<text x="{pad}" y="{}" fill="#1f5fbf">base case</text><text x="{}" y="{}" fill="#d62728">best alternative</text>"##, h - 10.0, pad + 90.0, h - 10.0));
+        svg.push_str("</svg>\n");
+        svg
+    }
+}
+
+/// The numeric columns of a table, one value per run, with their ranges.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axes {
+    pub names: Vec<String>,
+    /// Per axis, one value per run in the table's order.
+    pub columns: Vec<Vec<f64>>,
+    /// Per axis, the smallest and largest value.
+    pub ranges: Vec<(f64, f64)>,
+}
+
+impl Axes {
+    /// Where `v` falls on axis `k`, 0 at its smallest value and 1 at its largest (0.5 when all
+    /// runs have the same value).
+    pub fn position(&self, k: usize, v: f64) -> f64 {
+        let (lo, hi) = self.ranges[k];
+        if hi > lo {
+            (v - lo) / (hi - lo)
+        } else {
+            0.5
+        }
+    }
+}
+
+/// A number rounded to three significant digits, without trailing zeros.
+pub fn significant(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let magnitude = v.abs().log10().floor() as i32;
+    if !(-3..6).contains(&magnitude) {
+        let text = format!("{v:.2e}");
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
+    let decimals = (2 - magnitude).max(0) as usize;
+    let step = 10f64.powi(magnitude - 2);
+    let rounded = (v / step).round() * step;
+    let text = format!("{rounded:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
+fn xml(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// A CSV field, quoted when it holds a separator, a quote or a line break (RFC 4180).
+fn csv_cell(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn row(run: usize, variable: f64, energy: f64, rank: Option<f64>) -> Alternative {
+        Alternative {
+            run,
+            base_case: run == 0,
+            variable: json!(variable),
+            metrics: BTreeMap::from([("energy.total_kwh".to_string(), json!(energy))]),
+            stop: false,
+            rank,
+            best: false,
+        }
+    }
+
+    fn table(order: RankOrder, runs: Vec<Alternative>) -> AlternativesTable {
+        AlternativesTable {
+            variable: "photophilic.weight".into(),
+            mode: Mode::Sweep,
+            rank_order: order,
+            shard: [0, 1],
+            metrics: vec!["energy.total_kwh".into()],
+            runs,
+        }
+    }
+
+    #[test]
+    fn the_best_run_is_ranked_and_never_the_base_case() {
+        let runs = vec![
+            row(0, 0.0, 10.0, Some(100.0)),
+            row(1, 0.5, 9.0, Some(3.0)),
+            row(2, 1.0, 8.0, Some(7.0)),
+            row(3, 2.0, 8.5, Some(7.0)),
+            row(4, 3.0, 9.5, None),
+        ];
+        assert_eq!(table(RankOrder::Max, runs.clone()).best_run(), Some(3));
+        assert_eq!(table(RankOrder::Min, runs.clone()).best_run(), Some(1));
+        let unranked: Vec<_> = runs
+            .into_iter()
+            .map(|r| Alternative { rank: None, ..r })
+            .collect();
+        assert_eq!(table(RankOrder::Max, unranked).best_run(), None);
+    }
+
+    #[test]
+    fn shards_join_by_run_number_with_the_best_marked_again() {
+        let a = table(
+            RankOrder::Min,
+            vec![row(0, 0.0, 10.0, Some(10.0)), row(2, 1.0, 8.0, Some(8.0))],
+        );
+        let b = table(
+            RankOrder::Min,
+            vec![row(0, 0.0, 10.0, Some(10.0)), row(1, 0.5, 9.0, Some(2.0))],
+        );
+        let joined = AlternativesTable::join(&[a, b]).unwrap();
+        let runs: Vec<usize> = joined.runs.iter().map(|r| r.run).collect();
+        assert_eq!(runs, [0, 1, 2]);
+        assert_eq!(joined.shard, [0, 1]);
+        assert!(joined.runs[1].best && !joined.runs[0].best && !joined.runs[2].best);
+        assert_eq!(
+            AlternativesTable::from_json(&joined.to_json()).unwrap(),
+            joined
+        );
+    }
+
+    #[test]
+    fn csv_rows_and_axes() {
+        let mut t = table(
+            RankOrder::Max,
+            vec![row(0, 0.0, 10.0, None), row(1, 0.5, 9.0, None)],
+        );
+        t.runs[1]
+            .metrics
+            .insert("x.series".into(), json!({ "type": "Numbers" }));
+        t.metrics.push("x.series".into());
+        assert_eq!(
+            t.to_csv(),
+            "run,photophilic.weight,energy.total_kwh,x.series,targets_met\nbase,0.0,10.0,,false\n1,0.5,9.0,,false\n"
+        );
+        let axes = t.axes();
+        assert_eq!(axes.names, ["photophilic.weight", "energy.total_kwh"]);
+        assert_eq!(axes.ranges, [(0.0, 0.5), (9.0, 10.0)]);
+        assert_eq!(axes.position(1, 9.5), 0.5);
+    }
+
+    #[test]
+    fn three_significant_digits() {
+        assert_eq!(significant(340303.4), "340000");
+        assert_eq!(significant(3.46e7), "3.46e7");
+        assert_eq!(significant(0.0123456), "0.0123");
+        assert_eq!(significant(-1.5), "-1.5");
+        assert_eq!(significant(12.0), "12");
+        assert_eq!(significant(1.234e-7), "1.23e-7");
+    }
+}
