@@ -12,6 +12,8 @@
 //! a configurable `offset_m`). The build is fully deterministic (no parallelism, stable ordering).
 //! Coordinates in metres.
 
+use nalgebra::Vector3;
+
 use thiserror::Error;
 
 /// Smallest accepted hit distance, m (rejects the origin's own surface at exactly t = 0).
@@ -51,9 +53,9 @@ struct Node {
 
 #[derive(Clone, Copy, Debug)]
 struct Tri {
-    v0: [f64; 3],
-    e1: [f64; 3],
-    e2: [f64; 3],
+    v0: Vector3<f64>,
+    e1: Vector3<f64>,
+    e2: Vector3<f64>,
 }
 
 /// A static BVH over a triangle soup.
@@ -63,23 +65,6 @@ pub struct Bvh {
     tris: Vec<Tri>,
     /// Original triangle index of each entry of `tris`.
     order: Vec<u32>,
-}
-
-#[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[derive(Clone, Copy)]
@@ -110,7 +95,7 @@ impl Aabb {
         if self.min[0] > self.max[0] {
             return 0.0;
         }
-        let d = sub(self.max, self.min);
+        let d: [f64; 3] = (Vector3::from(self.max) - Vector3::from(self.min)).into();
         2.0 * (d[0] * d[1] + d[1] * d[2] + d[2] * d[0])
     }
 }
@@ -169,11 +154,11 @@ impl Bvh {
             .iter()
             .map(|&t| {
                 let [a, b, c] = triangles[t as usize];
-                let v0 = vertices[a as usize];
+                let v0 = Vector3::from(vertices[a as usize]);
                 Tri {
                     v0,
-                    e1: sub(vertices[b as usize], v0),
-                    e2: sub(vertices[c as usize], v0),
+                    e1: Vector3::from(vertices[b as usize]) - v0,
+                    e2: Vector3::from(vertices[c as usize]) - v0,
                 }
             })
             .collect();
@@ -329,24 +314,26 @@ fn slab(n: &Node, o: [f32; 3], inv: [f32; 3], t_max: f32) -> Option<f32> {
 
 #[inline]
 fn intersect(tr: &Tri, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<f64> {
+    // Moller and Trumbore (1997).
     const EDGE_TOL: f64 = 1e-10;
-    let p = cross(d, tr.e2);
-    let det = dot(tr.e1, p);
+    let (o, d) = (Vector3::from(o), Vector3::from(d));
+    let p = d.cross(&tr.e2);
+    let det = tr.e1.dot(&p);
     if det.abs() < 1e-300 {
         return None;
     }
     let inv = 1.0 / det;
-    let s = sub(o, tr.v0);
-    let u = dot(s, p) * inv;
+    let s = o - tr.v0;
+    let u = s.dot(&p) * inv;
     if !(-EDGE_TOL..=1.0 + EDGE_TOL).contains(&u) {
         return None;
     }
-    let q = cross(s, tr.e1);
-    let v = dot(d, q) * inv;
+    let q = s.cross(&tr.e1);
+    let v = d.dot(&q) * inv;
     if v < -EDGE_TOL || u + v > 1.0 + EDGE_TOL {
         return None;
     }
-    let t = dot(tr.e2, q) * inv;
+    let t = tr.e2.dot(&q) * inv;
     (t > T_MIN_M && t < t_max).then_some(t)
 }
 
@@ -371,7 +358,7 @@ fn build_rec(prims: &mut [Prim], offset: usize, nodes: &mut Vec<Node>, depth: us
     // Binned SAH.
     let mut best: Option<(f64, usize, f64)> = None; // (cost, axis, split coordinate)
                                                     // Bin only along the axis of largest centroid extent (3x cheaper build, near-equal trees).
-    let ext3 = sub(cb.max, cb.min);
+    let ext3: [f64; 3] = (Vector3::from(cb.max) - Vector3::from(cb.min)).into();
     let big = if ext3[0] >= ext3[1] && ext3[0] >= ext3[2] {
         0
     } else if ext3[1] >= ext3[2] {
@@ -496,11 +483,11 @@ mod tests {
         let tris: Vec<Tri> = t
             .iter()
             .map(|tr| {
-                let v0 = v[tr[0] as usize];
+                let v0 = Vector3::from(v[tr[0] as usize]);
                 Tri {
                     v0,
-                    e1: sub(v[tr[1] as usize], v0),
-                    e2: sub(v[tr[2] as usize], v0),
+                    e1: Vector3::from(v[tr[1] as usize]) - v0,
+                    e2: Vector3::from(v[tr[2] as usize]) - v0,
                 }
             })
             .collect();

@@ -6,6 +6,8 @@
 //! shell with its endpoints at heights h1, h2 above the ground bounds a vertical trapezoid of
 //! area L (h1 + h2) / 2, L the edge's plan length, facing outward.
 
+use nalgebra::Vector3;
+
 use crate::kernels::mesh::Mesh;
 
 /// One vertical wall panel under a free edge of the shell.
@@ -72,10 +74,6 @@ impl Enclosure {
     }
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
 /// Why a mesh stands on no ground.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GroundError {
@@ -134,13 +132,9 @@ pub fn enclosure(mesh: &Mesh, ground_z_m: f64) -> Enclosure {
     let mut roof = 0.0;
     for [a, b, c] in mesh.triangles() {
         let [pa, pb, pc] = [a, b, c].map(|i| mesh.vertices[i as usize]);
-        let (u, v) = (sub(pb, pa), sub(pc, pa));
-        let cross = [
-            u[1] * v[2] - u[2] * v[1],
-            u[2] * v[0] - u[0] * v[2],
-            u[0] * v[1] - u[1] * v[0],
-        ];
-        roof += 0.5 * (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
+        let a = Vector3::from(pa);
+        let cross = (Vector3::from(pb) - a).cross(&(Vector3::from(pc) - a));
+        roof += 0.5 * cross.norm();
         // Signed plan area: positive for counter-clockwise faces seen from above.
         let plan = 0.5 * cross[2];
         floor += plan;

@@ -16,6 +16,8 @@
 //! so degenerate that no ear exists). Areas and normals use Newell's vector area, exact for
 //! planar polygons and the natural "projected" area for slightly warped ones.
 
+use nalgebra::Vector3;
+
 use std::collections::BTreeMap;
 
 /// Upper bounds applied by everything that creates a mesh.
@@ -340,18 +342,14 @@ impl Mesh {
 
     /// Unit normal of face `f` (Newell); `[0, 0, 0]` for a zero-area face.
     pub fn face_normal(&self, f: usize) -> [f64; 3] {
-        let n = self.newell(f);
-        let l = norm(n);
-        if l > 0.0 {
-            [n[0] / l, n[1] / l, n[2] / l]
-        } else {
-            [0.0; 3]
-        }
+        Vector3::from(self.newell(f))
+            .try_normalize(0.0)
+            .map_or([0.0; 3], Into::into)
     }
 
     /// Area of face `f` in m^2 (magnitude of the Newell vector area).
     pub fn face_area(&self, f: usize) -> f64 {
-        0.5 * norm(self.newell(f))
+        0.5 * Vector3::from(self.newell(f)).norm()
     }
 
     /// Total area in m^2.
@@ -474,44 +472,25 @@ pub(crate) fn newell(pts: impl Iterator<Item = [f64; 3]> + Clone) -> [f64; 3] {
     n
 }
 
-fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-
 fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
 }
 
 /// 2D coordinates in a plane perpendicular to `n` (right-handed, so CCW about `n` stays CCW).
 fn project_to_plane(p: [f64; 3], n: [f64; 3]) -> [f64; 2] {
-    let l = norm(n);
-    if l == 0.0 {
+    let Some(n) = Vector3::from(n).try_normalize(0.0) else {
         return [p[0], p[1]];
-    }
-    let n = [n[0] / l, n[1] / l, n[2] / l];
-    // pick a helper axis not parallel to n
-    let h = if n[2].abs() < 0.9 {
-        [0.0, 0.0, 1.0]
-    } else {
-        [1.0, 0.0, 0.0]
     };
-    let e1 = cross(h, n);
-    let l1 = norm(e1);
-    let e1 = [e1[0] / l1, e1[1] / l1, e1[2] / l1];
-    let e2 = cross(n, e1);
-    [dot(p, e1), dot(p, e2)]
-}
-
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    // A helper axis not parallel to n.
+    let h = if n.z.abs() < 0.9 {
+        Vector3::z()
+    } else {
+        Vector3::x()
+    };
+    let e1 = h.cross(&n).normalize();
+    let e2 = n.cross(&e1);
+    let p = Vector3::from(p);
+    [p.dot(&e1), p.dot(&e2)]
 }
 
 fn cross2(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
