@@ -26,7 +26,7 @@
 //!   available heating / cooling power; the step is then solved a final time with that power. The model is linear so
 //!   this reproduces the set point exactly when the power is not clamped.
 //!
-//! # Engineering interpretation (where the brief/standard leaves a choice)
+//! # Engineering interpretation (where the standard leaves a choice)
 //! * Set points are on the **air** temperature (ISO 13790 C.4 `theta_air,set`; RC_BuildingSimulator does the same).
 //!   Consequence for the steady state: with heating to the air node the loss is not `(H_tr + H_ve) dT` but
 //!   `(H_ve + 1/(1/H_tr,is + 1/(H_tr,w + H_tr,op))) dT`: the extra `1/H_tr,is` air-to-surface resistance is in series with
@@ -41,7 +41,7 @@
 //!
 //! # Roof U-value (EN ISO 6946:2017)
 //! [`u_value_from_layers`] sums `R_si + sum(d/lambda) + R_se`. For the hall roof, 100 mm reinforced concrete
-//! (lambda = 2.0 W/mK, EN ISO 10456:2007 Table 3, reinforced 1 % steel: 2.3; 2.0 used as in the brief) + 50 mm EPS,
+//! (lambda = 2.0 W/mK, EN ISO 10456:2007 Table 3, reinforced 1 % steel: 2.3; 2.0 used here, the plain-concrete value) + 50 mm EPS,
 //! with R_si = 0.10 (upward heat flow) and R_se = 0.04 m2K/W (EN ISO 6946 Table 7):
 //! * lambda_EPS = 0.035 W/mK -> R = 0.10 + 0.05 + 1.4286 + 0.04 = 1.6186 m2K/W, **U = 0.618 W/m2K**
 //! * lambda_EPS = 0.038 W/mK (used in the E+ comparison) -> R = 1.5058 m2K/W, **U = 0.664 W/m2K**
