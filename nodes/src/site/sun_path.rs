@@ -7,7 +7,7 @@ use crate::data::{SunPath, WeatherData, SUN_PATH, WEATHER};
 use crate::kernels::sun::{
     noaa::noaa_batch, spa_batch, Atmosphere, Site, SolarPosition, DEFAULT_DELTA_T_S,
 };
-use crate::kernels::time::{days_from_civil, parse_iso8601};
+use crate::kernels::time::{parse_iso8601, Period};
 
 /// Sun positions for a site over chosen instants.
 pub struct SunPathNode;
@@ -31,110 +31,6 @@ enum SunAlgorithm {
 
 /// The most instants one SunPath computes (a year at one-minute steps is 525,600).
 pub const MAX_INSTANTS: usize = 2_000_000;
-
-/// A span of days and hours in local standard time.
-#[derive(Deserialize, Debug, Clone, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct Period {
-    pub year: i64,
-    /// First day, "MM-DD".
-    #[serde(default = "first_day")]
-    pub start: String,
-    /// Last day, "MM-DD", included.
-    #[serde(default = "last_day")]
-    pub end: String,
-    /// Local hours [from, to): instants from `from`:00 up to but excluding `to`:00.
-    #[serde(default = "all_day")]
-    pub hours: [f64; 2],
-    #[serde(default = "hourly")]
-    pub step_minutes: f64,
-    /// Where in each step the instant sits: 0 at its start, 30 at the middle of an hourly step.
-    #[serde(default)]
-    pub offset_minutes: f64,
-}
-
-fn first_day() -> String {
-    "01-01".into()
-}
-fn last_day() -> String {
-    "12-31".into()
-}
-fn all_day() -> [f64; 2] {
-    [0.0, 24.0]
-}
-fn hourly() -> f64 {
-    60.0
-}
-
-fn month_day(text: &str, year: i64) -> Result<i64, String> {
-    let bad = || format!("`{text}` is not a date: write \"MM-DD\", e.g. \"06-21\"");
-    let (m, d) = text.split_once('-').ok_or_else(bad)?;
-    let (m, d): (u32, u32) = (m.parse().map_err(|_| bad())?, d.parse().map_err(|_| bad())?);
-    if !(1..=12).contains(&m) || d < 1 || d > crate::kernels::time::days_in_month(year, m) {
-        return Err(format!("`{text}` is not a day of {year}"));
-    }
-    Ok(days_from_civil(year, m, d))
-}
-
-impl Period {
-    /// UTC instants of the period, for a site whose standard time is UTC + `utc_offset_h`.
-    pub fn instants(&self, utc_offset_h: f64) -> Result<Vec<f64>, String> {
-        if !(-2000..=6000).contains(&self.year) {
-            return Err(format!(
-                "year {} is outside -2000..6000, the range of the solar position algorithm",
-                self.year
-            ));
-        }
-        let (first, last) = (
-            month_day(&self.start, self.year)?,
-            month_day(&self.end, self.year)?,
-        );
-        if last < first {
-            return Err(format!(
-                "`end` {} is before `start` {}",
-                self.end, self.start
-            ));
-        }
-        let [from, to] = self.hours;
-        if !(0.0..=24.0).contains(&from) || !(0.0..=24.0).contains(&to) || to <= from {
-            return Err(format!(
-                "`hours` [{from}, {to}] must satisfy 0 <= from < to <= 24"
-            ));
-        }
-        if !(self.step_minutes.is_finite() && self.step_minutes >= 1.0 / 60.0) {
-            return Err(format!(
-                "`step_minutes` {} must be at least 1 s (1/60 min)",
-                self.step_minutes
-            ));
-        }
-        if !(0.0..self.step_minutes).contains(&self.offset_minutes) {
-            return Err(format!(
-                "`offset_minutes` {} must be in [0, step_minutes)",
-                self.offset_minutes
-            ));
-        }
-        let per_day = (((to - from) * 60.0 - self.offset_minutes) / self.step_minutes)
-            .ceil()
-            .max(0.0) as usize;
-        let days = (last - first + 1) as usize;
-        if per_day.saturating_mul(days) > MAX_INSTANTS {
-            return Err(format!(
-                "the period has {} instants, more than the limit {MAX_INSTANTS}; use a larger step",
-                per_day * days
-            ));
-        }
-        let epoch_day = days_from_civil(1970, 1, 1);
-        let mut out = Vec::with_capacity(per_day * days);
-        for day in first..=last {
-            let midnight_local = (day - epoch_day) as f64 * 86_400.0;
-            for k in 0..per_day {
-                let minutes = from * 60.0 + self.offset_minutes + k as f64 * self.step_minutes;
-                out.push(midnight_local + minutes * 60.0 - utc_offset_h * 3600.0);
-            }
-        }
-        Ok(out)
-    }
-}
 
 /// Where the instants come from.
 enum Times {
@@ -173,7 +69,7 @@ fn times(p: &Params) -> Result<Times, NodeError> {
         }
         (None, Some(period)) => {
             period
-                .instants(0.0)
+                .count(MAX_INSTANTS)
                 .map_err(|e| NodeError::param("period", e))?;
             Ok(Times::Period(period))
         }
@@ -252,7 +148,7 @@ impl NodeType for SunPathNode {
             Times::List(t) => (t, None),
             Times::Period(period) => (
                 period
-                    .instants(utc_offset_h)
+                    .instants(utc_offset_h, MAX_INSTANTS)
                     .map_err(|e| NodeError::param("period", e))?,
                 None,
             ),
@@ -340,50 +236,5 @@ impl NodeType for SunPathNode {
             .with("count", Value::number(sun.len() as f64))
             .with("max_altitude_deg", Value::number(max_altitude))
             .with("sun", Value::data(sun)))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_period_lists_local_standard_time_instants() {
-        let p = Period {
-            year: 2025,
-            start: "06-21".into(),
-            end: "06-22".into(),
-            hours: [6.0, 12.0],
-            step_minutes: 60.0,
-            offset_minutes: 30.0,
-        };
-        let t = p.instants(1.0).unwrap();
-        assert_eq!(t.len(), 12);
-        // 2025-06-21 06:30 at UTC+1 is 05:30Z; checked with `date -u -d 2025-06-21T05:30:00Z +%s`.
-        assert_eq!(t[0], 1750483800.0);
-        assert_eq!(t[6] - t[0], 86_400.0);
-        assert!(Period {
-            end: "02-30".into(),
-            ..p.clone()
-        }
-        .instants(0.0)
-        .is_err());
-        assert!(Period {
-            hours: [12.0, 6.0],
-            ..p.clone()
-        }
-        .instants(0.0)
-        .is_err());
-        assert!(Period {
-            step_minutes: 0.02,
-            offset_minutes: 0.0,
-            start: "01-01".into(),
-            end: "12-31".into(),
-            hours: [0.0, 24.0],
-            ..p
-        }
-        .instants(0.0)
-        .unwrap_err()
-        .contains("limit"));
     }
 }
