@@ -6,6 +6,7 @@
 use serde::Serialize;
 use serde_json::Value as Json;
 
+use crate::json::describe;
 use crate::value::PortType;
 
 /// What a node type declares about itself.
@@ -265,6 +266,21 @@ impl ParamDecl {
         )
     }
 
+    /// A file the node may write, relative to the output folder; `null` (the default) writes none.
+    pub fn optional_output_path(
+        name: &'static str,
+        extensions: &'static [&'static str],
+    ) -> ParamDecl {
+        Self::new(
+            name,
+            ParamKind::Path {
+                extensions,
+                output: true,
+            },
+            Some(Json::Null),
+        )
+    }
+
     pub fn numbers(name: &'static str, default: &[f64]) -> ParamDecl {
         Self::new(name, ParamKind::Numbers, Some(Json::from(default.to_vec())))
     }
@@ -340,6 +356,7 @@ impl ParamDecl {
                 }
                 Err(msg)
             }
+            ParamKind::Path { .. } if v.is_null() && self.default == Some(Json::Null) => Ok(()),
             ParamKind::Path { extensions, .. } => {
                 let Some(s) = v.as_str() else {
                     return type_err("a file path (a string)");
@@ -347,11 +364,7 @@ impl ParamDecl {
                 if s.is_empty() {
                     return Err("the path is empty".into());
                 }
-                let ok = extensions.is_empty()
-                    || extensions
-                        .iter()
-                        .any(|e| s.to_ascii_lowercase().ends_with(&format!(".{e}")));
-                if ok {
+                if crate::files::has_extension(s, extensions) {
                     Ok(())
                 } else {
                     Err(format!("`{s}` does not end in {}", list(extensions)))
@@ -389,28 +402,10 @@ fn check_bounds(x: f64, min: Option<f64>, max: Option<f64>, unit: &str) -> Resul
     Ok(())
 }
 
-fn list(items: &[&str]) -> String {
+pub(crate) fn list(items: &[&str]) -> String {
     items
         .iter()
         .map(|c| format!("`{c}`"))
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-/// `a number (3)`, `a string ("x")`, ... for error messages.
-pub(crate) fn describe(v: &Json) -> String {
-    let kind = match v {
-        Json::Null => return "null".into(),
-        Json::Bool(_) => "a boolean",
-        Json::Number(_) => "a number",
-        Json::String(_) => "a string",
-        Json::Array(_) => "a list",
-        Json::Object(_) => "an object",
-    };
-    let mut text = v.to_string();
-    if text.len() > 40 {
-        text.truncate(37);
-        text.push_str("...");
-    }
-    format!("{kind} ({text})")
 }

@@ -86,6 +86,8 @@ pub enum GraphError {
         type_name: String,
         input: String,
     },
+    #[error("graph too large: more than {limit} {what}")]
+    TooMany { what: &'static str, limit: usize },
     #[error("graph too large: {what} is {found}, the limit is {limit}")]
     TooLarge {
         what: &'static str,

@@ -140,7 +140,7 @@ impl Evaluation {
 
     /// The value of `node.port`, if it was produced.
     pub fn output(&self, port: &str) -> Option<&Value> {
-        let (node, out) = port.split_once('.')?;
+        let (node, out) = crate::port::PortRef::split(port).ok()?;
         self.node(node)?.output(out)
     }
 
@@ -238,12 +238,20 @@ impl Evaluator {
         // 1. Demand.
         let demand = demand(graph, request);
         self.cache.align(graph);
+        // No node may overwrite a file a node of this graph reads.
+        for &ix in graph.topological_order() {
+            for path in graph.node_at(ix).read_paths() {
+                session.files.protect_read(path);
+            }
+        }
         // 2-3. Schedule and settle, starting from the needed nodes that read from no needed node.
+        let inner = session.nested();
         let run = Run {
             graph,
             demand: &demand,
             previous: &self.cache,
-            session,
+            session: &inner,
+            refusal: session.admit().err(),
         };
         let roots: Vec<NodeIndex> = graph
             .topological_order()
@@ -335,7 +343,10 @@ struct Run<'a> {
     graph: &'a Graph,
     demand: &'a Demand,
     previous: &'a Cache,
+    /// The session the nodes see (one level deeper than the evaluation's).
     session: &'a Session,
+    /// Why this evaluation may compute nothing (a nesting or evaluation limit), if so.
+    refusal: Option<String>,
 }
 
 /// How a ready node can be settled without running it, or that it must run.
@@ -546,7 +557,10 @@ impl<'a> Run<'a> {
             p(&Progress::Started { node: &node.id });
         }
         let start = Instant::now();
-        let result = catch_unwind(AssertUnwindSafe(|| node.kind.imp.evaluate(&ctx)));
+        let result = match &self.refusal {
+            Some(why) => Ok(Err(NodeError::failed(why))),
+            None => catch_unwind(AssertUnwindSafe(|| node.kind.imp.evaluate(&ctx))),
+        };
         let seconds = start.elapsed().as_secs_f64();
         let checked = match result {
             Ok(Ok(outputs)) => check_outputs(decl, wanted, outputs.0),

@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value as Json;
 
 use crate::error::GraphError;
+use crate::json::{census, inline, json_string, parse_strict, write_pretty, LINE_WIDTH};
 
 /// The format version this build writes.
 pub const FORMAT_VERSION: u64 = 1;
@@ -31,6 +32,8 @@ pub const FORMAT_VERSION: u64 = 1;
 pub const MAX_FILE_BYTES: usize = 64 << 20;
 pub const MAX_NODES: usize = 200_000;
 pub const MAX_LINKS: usize = 1_000_000;
+/// JSON values of any kind in one file, embedded graphs included (about 32 bytes each in memory).
+pub const MAX_JSON_VALUES: usize = 8_000_000;
 
 /// A graph file as written on disk, before validation against the node registry.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -78,8 +81,22 @@ impl GraphFile {
                 limit: MAX_FILE_BYTES,
             });
         }
-        let doc: Json =
-            serde_json::from_str(text).map_err(|e| GraphError::Syntax(e.to_string()))?;
+        // Count first, building nothing: the nodes of embedded graphs (Loop bodies) count too.
+        if let Err(c) = census(text, MAX_NODES, MAX_JSON_VALUES) {
+            if c.nodes > MAX_NODES {
+                return Err(GraphError::TooMany {
+                    what: "nodes (those of embedded graphs such as Loop bodies included)",
+                    limit: MAX_NODES,
+                });
+            }
+            if c.values > MAX_JSON_VALUES {
+                return Err(GraphError::TooMany {
+                    what: "JSON values",
+                    limit: MAX_JSON_VALUES,
+                });
+            }
+        }
+        let doc = parse_strict(text).map_err(|e| GraphError::Syntax(e.to_string()))?;
         let doc = migrate(doc, current, migrations)?;
         GraphFile::from_json(doc)
     }
@@ -141,7 +158,7 @@ impl GraphFile {
                 GraphError::Format(format!(
                     "link {} is {}; a link is [\"from.port\", \"to.port\"]",
                     i + 1,
-                    crate::decl::describe(&link)
+                    crate::json::describe(&link)
                 ))
             })?;
             file.links.push(pair);
@@ -238,79 +255,4 @@ fn migrate(mut doc: Json, current: u64, migrations: &[Migration]) -> Result<Json
         doc["heliform"] = Json::from(v + 1);
     }
     Ok(doc)
-}
-
-/// The widest a value may be to stay on one line, counting its indentation and key.
-const LINE_WIDTH: usize = 100;
-
-fn json_string(s: &str) -> String {
-    serde_json::to_string(s).expect("a string serializes")
-}
-
-/// JSON on one line with the spacing of the canonical format: `{ "a": 1, "b": [1, 2] }`.
-fn inline(v: &Json) -> String {
-    match v {
-        Json::Array(items) => format!(
-            "[{}]",
-            items.iter().map(inline).collect::<Vec<_>>().join(", ")
-        ),
-        Json::Object(map) if map.is_empty() => "{}".into(),
-        Json::Object(map) => {
-            let fields: Vec<String> = sorted(map)
-                .into_iter()
-                .map(|(k, v)| format!("{}: {}", json_string(k), inline(v)))
-                .collect();
-            format!("{{ {} }}", fields.join(", "))
-        }
-        scalar => scalar.to_string(),
-    }
-}
-
-/// Object fields in key order, whatever map type serde_json was built with.
-fn sorted(map: &serde_json::Map<String, Json>) -> Vec<(&String, &Json)> {
-    let mut fields: Vec<_> = map.iter().collect();
-    fields.sort_by(|a, b| a.0.cmp(b.0));
-    fields
-}
-
-/// Canonical JSON text of any value (sorted keys, canonical spacing); used for hashing params.
-pub fn canonical_json(v: &Json) -> String {
-    let mut out = String::new();
-    write_pretty(&mut out, v, 0, 0);
-    out
-}
-
-/// Writes `v` at `indent`, `used` columns already taken on the current line: on one line when
-/// it fits, else one item per line.
-fn write_pretty(out: &mut String, v: &Json, indent: usize, used: usize) {
-    let one_line = inline(v);
-    let is_container = matches!(v, Json::Array(a) if !a.is_empty())
-        || matches!(v, Json::Object(o) if !o.is_empty());
-    if !is_container || used + one_line.len() <= LINE_WIDTH {
-        out.push_str(&one_line);
-        return;
-    }
-    let pad = " ".repeat(indent + 2);
-    match v {
-        Json::Array(items) => {
-            out.push('[');
-            for (i, item) in items.iter().enumerate() {
-                out.push_str(if i == 0 { "\n" } else { ",\n" });
-                out.push_str(&pad);
-                write_pretty(out, item, indent + 2, indent + 2);
-            }
-            out.push_str(&format!("\n{}]", " ".repeat(indent)));
-        }
-        Json::Object(map) => {
-            out.push('{');
-            for (i, (k, item)) in sorted(map).into_iter().enumerate() {
-                out.push_str(if i == 0 { "\n" } else { ",\n" });
-                let key = format!("{pad}{}: ", json_string(k));
-                out.push_str(&key);
-                write_pretty(out, item, indent + 2, key.len());
-            }
-            out.push_str(&format!("\n{}}}", " ".repeat(indent)));
-        }
-        _ => unreachable!("scalars are written inline"),
-    }
 }

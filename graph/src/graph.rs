@@ -14,9 +14,11 @@ use serde_json::Value as Json;
 use xxhash_rust::xxh3::xxh3_128;
 
 use crate::error::{FileError, GraphError};
-use crate::file::{canonical_json, GraphFile, NodeEntry};
-use crate::node::{write_atomic, Params};
-use crate::registry::{NodeKind, Registry};
+use crate::file::{GraphFile, NodeEntry};
+use crate::files::write_atomic;
+use crate::json::canonical_json;
+use crate::node::{NodeKind, Params, Registry};
+use crate::port::PortRef;
 use crate::value::{ContentHash, PortType};
 
 pub type NodeId = Arc<str>;
@@ -108,14 +110,6 @@ pub struct Graph {
     ids: Arc<BTreeMap<NodeId, NodeIndex>>,
     view: BTreeMap<String, Json>,
     structure: Arc<Structure>,
-}
-
-/// Parses `node.port`.
-pub fn split_port(text: &str) -> Result<(&str, &str), GraphError> {
-    match text.split_once('.') {
-        Some((n, p)) if !n.is_empty() && !p.is_empty() => Ok((n, p)),
-        _ => Err(GraphError::BadPortRef { text: text.into() }),
-    }
 }
 
 fn check_node_id(id: &str) -> Result<(), GraphError> {
@@ -245,23 +239,17 @@ impl Graph {
             path: path.to_path_buf(),
             error,
         };
-        let meta = std::fs::metadata(path).map_err(|e| {
+        let bytes =
+            crate::files::read_regular(path, crate::file::MAX_FILE_BYTES as u64).map_err(|e| {
+                err(GraphError::Io {
+                    path: path.to_path_buf(),
+                    message: e.to_string(),
+                })
+            })?;
+        let text = String::from_utf8(bytes).map_err(|e| {
             err(GraphError::Io {
                 path: path.to_path_buf(),
-                message: e.to_string(),
-            })
-        })?;
-        if meta.len() > crate::file::MAX_FILE_BYTES as u64 {
-            return Err(err(GraphError::TooLarge {
-                what: "the file (bytes)",
-                found: meta.len() as usize,
-                limit: crate::file::MAX_FILE_BYTES,
-            }));
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            err(GraphError::Io {
-                path: path.to_path_buf(),
-                message: e.to_string(),
+                message: format!("not UTF-8 text: {e}"),
             })
         })?;
         let file = GraphFile::parse(&text).map_err(err)?;
@@ -365,7 +353,7 @@ impl Graph {
 
     /// Looks up `node.port` as an output.
     pub fn output_ref(&self, text: &str) -> Result<(NodeIndex, usize), GraphError> {
-        let (node, port) = split_port(text)?;
+        let (node, port) = PortRef::split(text)?;
         let ix = self.existing(text, node)?;
         let n = &self.dag[ix];
         let i = n
@@ -377,7 +365,7 @@ impl Graph {
     }
 
     fn input_ref(&self, text: &str) -> Result<(NodeIndex, usize), GraphError> {
-        let (node, port) = split_port(text)?;
+        let (node, port) = PortRef::split(text)?;
         let ix = self.existing(text, node)?;
         let n = &self.dag[ix];
         let i = n

@@ -8,6 +8,7 @@
 //! - [`NodeDecl`]: what a node type declares (ports, params, docs), in one place.
 //! - [`NodeType`]: a declaration plus a pure `evaluate` function.
 //! - [`Registry`]: the node types a graph may use.
+//! - [`PortRef`]: a `node.port` reference.
 //! - [`GraphFile`]: a graph file as JSON; canonical when written.
 //! - [`Graph`]: a validated, acyclic graph; links are type-checked when made.
 //! - [`Evaluator`]: evaluates a graph, caching by content so only what changed recomputes.
@@ -21,21 +22,25 @@ pub mod decl;
 pub mod error;
 pub mod eval;
 pub mod file;
+pub mod files;
 pub mod graph;
+pub mod json;
 pub mod node;
-pub mod registry;
+pub mod port;
 pub mod value;
 
 pub use decl::{InputDecl, NodeDecl, OutputDecl, ParamDecl, ParamKind};
 pub use error::{FileError, GraphError, NodeError};
 pub use eval::{Evaluation, Evaluator, NodeOutcome, NodeView, Request, Status};
 pub use file::{GraphFile, NodeEntry, FORMAT_VERSION};
+pub use files::{read_regular, write_atomic, FilePolicy};
 pub use graph::{Graph, NodeId, NodeInstance};
+pub use json::canonical_json;
 pub use node::{
-    write_atomic, CancelToken, EvalContext, FilePolicy, NodeType, Outputs, Params, Progress,
-    ProgressFn, Session,
+    CancelToken, EvalContext, Limits, NodeKind, NodeType, Outputs, Params, Progress, ProgressFn,
+    Registry, Session,
 };
-pub use registry::{NodeKind, Registry};
+pub use port::PortRef;
 pub use value::{ContentHash, Data, PortType, Value};
 /// The hasher domain values feed in [`Data::hash_content`].
 pub use xxhash_rust::xxh3::Xxh3 as Hasher;

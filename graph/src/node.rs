@@ -4,15 +4,15 @@
 //! Grasshopper's `RegisterInputParams` / `SolveInstance`.
 
 use std::collections::BTreeMap;
-use std::path::{Component, Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 
 use serde_json::Value as Json;
 
-use crate::decl::NodeDecl;
+use crate::decl::{NodeDecl, ParamKind};
 use crate::error::NodeError;
-use crate::registry::Registry;
+use crate::files::{has_extension, read_regular, write_atomic, FilePolicy};
 use crate::value::Value;
 
 /// A node type: one declaration and one pure evaluation function.
@@ -120,155 +120,92 @@ pub enum Progress<'a> {
 
 pub type ProgressFn = dyn Fn(&Progress) + Send + Sync;
 
-/// Where nodes may read and write files. Graph files are shared between people, so a path in a
-/// graph is confined to the graph's folder (reads) and the output folder (writes) unless the user
-/// allowed it explicitly (on the command line).
-#[derive(Clone, Debug)]
-pub struct FilePolicy {
-    /// The graph file's folder: relative input paths resolve here.
-    pub graph_dir: PathBuf,
-    /// Where outputs go (`--out`, else the graph's folder).
-    pub out_dir: PathBuf,
-    /// Extra paths (files or folders) the user allowed outside those two.
-    pub allowed: Vec<PathBuf>,
-    /// The largest file a node may read, bytes.
-    pub max_read_bytes: u64,
+/// A node type with its declaration, read once.
+#[derive(Clone)]
+pub struct NodeKind {
+    pub decl: Arc<NodeDecl>,
+    pub imp: Arc<dyn NodeType>,
 }
 
-impl FilePolicy {
-    pub fn new(graph_dir: impl Into<PathBuf>) -> FilePolicy {
-        let graph_dir = graph_dir.into();
-        FilePolicy {
-            out_dir: graph_dir.clone(),
-            graph_dir,
-            allowed: vec![],
-            max_read_bytes: 512 << 20,
-        }
+#[derive(Clone, Default)]
+pub struct Registry {
+    kinds: BTreeMap<&'static str, NodeKind>,
+}
+
+impl Registry {
+    pub fn new() -> Registry {
+        Registry::default()
     }
 
-    fn allowed_by_user(&self, path: &Path) -> bool {
-        self.allowed.iter().any(|a| path.starts_with(normalize(a)))
-    }
-
-    /// Size and modification time of a file a node reads (zeros when it cannot be resolved or
-    /// read: the node then fails with the reason when it runs), for the cache key.
-    pub fn stamp(&self, path: &str) -> [u8; 24] {
-        let mut out = [0u8; 24];
-        let meta = self
-            .resolve_read(path)
-            .ok()
-            .and_then(|p| std::fs::metadata(p).ok());
-        if let Some(m) = meta {
-            out[..8].copy_from_slice(&m.len().to_le_bytes());
-            let modified = m
-                .modified()
-                .ok()
-                .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-                .map_or(0, |d| d.as_nanos());
-            out[8..].copy_from_slice(&modified.to_le_bytes()[..16]);
+    /// Adds a node type. Panics on a duplicate name or an inconsistent declaration: both are
+    /// programming errors in the node library, caught by its tests.
+    pub fn register(&mut self, imp: impl NodeType + 'static) -> &mut Self {
+        let decl = imp.declare();
+        let name = decl.type_name;
+        assert!(
+            !self.kinds.contains_key(name),
+            "node type `{name}` registered twice"
+        );
+        let mut seen = std::collections::HashSet::new();
+        for n in decl
+            .inputs
+            .iter()
+            .map(|p| p.name)
+            .chain(decl.params.iter().map(|p| p.name))
+        {
+            assert!(seen.insert(n), "node type `{name}` declares `{n}` twice");
         }
-        out
-    }
-
-    /// Resolves a path read by a node; refuses one that leaves the graph's folder.
-    pub fn resolve_read(&self, path: &str) -> Result<PathBuf, String> {
-        let full = normalize(&self.graph_dir.join(path));
-        let inside = full.starts_with(normalize(&self.graph_dir));
-        if !(inside || self.allowed_by_user(&full)) {
-            return Err(format!(
-                "`{path}` is outside the graph's folder `{}`; move the file next to the graph, \
-                 or allow it on the command line (--allow-path)",
-                self.graph_dir.display()
-            ));
-        }
-        // Symlinks could still lead out; compare the real paths when the file exists.
-        if let (Ok(real), Ok(base)) = (full.canonicalize(), self.graph_dir.canonicalize()) {
-            if !real.starts_with(&base)
-                && !self.allowed_by_user(&real)
-                && !self.allowed_by_user(&full)
-            {
-                return Err(format!(
-                    "`{path}` is a link to `{}`, outside the graph's folder",
-                    real.display()
-                ));
+        for p in &decl.params {
+            if let Some(d) = &p.default {
+                if let Err(e) = p.check(d) {
+                    panic!(
+                        "node type `{name}`: default of `{}` is invalid: {e}",
+                        p.name
+                    );
+                }
             }
         }
-        Ok(full)
+        self.kinds.insert(
+            name,
+            NodeKind {
+                decl: Arc::new(decl),
+                imp: Arc::new(imp),
+            },
+        );
+        self
     }
 
-    /// Resolves a path written by a node; refuses one that leaves the output folder.
-    pub fn resolve_write(&self, path: &str) -> Result<PathBuf, String> {
-        let full = normalize(&self.out_dir.join(path));
-        if self.allowed_by_user(&full) {
-            return Ok(full);
-        }
-        let outside = || {
-            format!(
-                "`{path}` is outside the output folder `{}`; use a relative path, or allow it on \
-                 the command line (--allow-path)",
-                self.out_dir.display()
-            )
-        };
-        if !full.starts_with(normalize(&self.out_dir)) {
-            return Err(outside());
-        }
-        // A symbolic link inside the output folder could still lead out: compare the real path of
-        // the deepest part that exists.
-        let existing = full.ancestors().find(|a| a.exists());
-        if let (Some(existing), Ok(base)) = (existing, self.out_dir.canonicalize()) {
-            let real = existing
-                .canonicalize()
-                .map_err(|e| format!("`{path}`: {e}"))?;
-            if !real.starts_with(&base) && !self.allowed_by_user(&real) {
-                return Err(format!(
-                    "`{path}` goes through a link to `{}`, outside the output folder",
-                    real.display()
-                ));
-            }
-        }
-        Ok(full)
+    pub fn get(&self, type_name: &str) -> Option<&NodeKind> {
+        self.kinds.get(type_name)
+    }
+
+    /// All node types, sorted by name.
+    pub fn kinds(&self) -> impl Iterator<Item = &NodeKind> {
+        self.kinds.values()
+    }
+
+    /// The registered name closest to a mistyped one.
+    pub fn suggest(&self, type_name: &str) -> Option<String> {
+        crate::error::closest(type_name, self.kinds.keys().copied())
     }
 }
 
-/// Lexical normalisation: resolves `.` and `..` without touching the file system.
-fn normalize(path: &Path) -> PathBuf {
-    let mut out = PathBuf::new();
-    for c in path.components() {
-        match c {
-            Component::ParentDir => {
-                out.pop();
-            }
-            Component::CurDir => {}
-            other => out.push(other.as_os_str()),
-        }
-    }
-    out
+/// Bounds on the work a graph may ask for, so a small file cannot run for hours: embedded graphs
+/// (a Loop's body) nest at most `max_nesting` deep, and one evaluation of the top-level graph
+/// evaluates embedded graphs at most `max_evaluations` times, nested ones included.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    pub max_nesting: usize,
+    pub max_evaluations: u64,
 }
 
-/// Writes a file atomically: a temporary file in the same folder, flushed, then renamed over the
-/// target. A failure at any point leaves the old file as it was.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits {
+            max_nesting: 4,
+            max_evaluations: 100_000,
+        }
     }
-    result
 }
 
 /// The shared settings of one evaluation.
@@ -281,6 +218,11 @@ pub struct Session {
     /// `(i, n)`: a node that evaluates many independent alternatives (a design sweep) evaluates
     /// only those whose index is `i` modulo `n`, so a batch of machines can share the work.
     pub shard: (usize, usize),
+    pub limits: Limits,
+    /// How many embedded graphs enclose the graph this session evaluates (0: the top level).
+    pub(crate) depth: usize,
+    /// Embedded-graph evaluations so far in this top-level evaluation.
+    pub(crate) evaluations: Arc<AtomicU64>,
 }
 
 impl Session {
@@ -291,7 +233,48 @@ impl Session {
             cancel: CancelToken::new(),
             shard: (0, 1),
             progress: None,
+            limits: Limits::default(),
+            depth: 0,
+            evaluations: Default::default(),
         }
+    }
+
+    /// How many embedded graphs enclose the graph being evaluated (0: the top level).
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// The session the nodes of a graph evaluated with `self` see: one level deeper, and a fresh
+    /// evaluation count when `self` is the top level.
+    pub(crate) fn nested(&self) -> Session {
+        let mut inner = self.clone();
+        inner.depth += 1;
+        if self.depth == 0 {
+            inner.evaluations = Default::default();
+        }
+        inner
+    }
+
+    /// Counts one evaluation of an embedded graph; `Err` says which limit it would pass.
+    pub(crate) fn admit(&self) -> Result<(), String> {
+        if self.depth == 0 {
+            return Ok(());
+        }
+        if self.depth > self.limits.max_nesting {
+            return Err(format!(
+                "embedded graphs (Loop bodies) are nested {} deep; the limit is {}: flatten the loops",
+                self.depth, self.limits.max_nesting
+            ));
+        }
+        let used = self.evaluations.fetch_add(1, Ordering::Relaxed) + 1;
+        if used > self.limits.max_evaluations {
+            return Err(format!(
+                "more than {} evaluations of embedded graphs (Loop bodies, nested ones included) \
+                 in one run: sweep fewer values, or split the sweep with --shard I/N",
+                self.limits.max_evaluations
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -388,7 +371,38 @@ impl<'a> EvalContext<'a> {
         }
     }
 
-    /// Reads the file named by a path param, confined by the session's file policy.
+    /// For a node that evaluates an embedded graph `runs` times (a Loop): refuses, naming
+    /// `param`, when that would nest embedded graphs too deep or pass the session's evaluation
+    /// limit, before any of the work is done.
+    pub fn plan_evaluations(&self, param: &str, runs: u64) -> Result<(), NodeError> {
+        let s = self.session;
+        if s.depth > s.limits.max_nesting {
+            return Err(NodeError::param(
+                "body",
+                format!(
+                    "this node's body would nest embedded graphs {} deep; the limit is {}: \
+                     flatten the loops",
+                    s.depth, s.limits.max_nesting
+                ),
+            ));
+        }
+        let used = s.evaluations.load(Ordering::Relaxed);
+        if used.saturating_add(runs) > s.limits.max_evaluations {
+            return Err(NodeError::param(
+                param,
+                format!(
+                    "{runs} runs of the body (after {used} already in this run) pass the limit of \
+                     {} evaluations of embedded graphs per run: use fewer values, or split the \
+                     sweep with --shard I/N",
+                    s.limits.max_evaluations
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reads the file named by a path param, confined by the session's file policy. Only a
+    /// regular file is read.
     pub fn read_file(&self, param: &str) -> Result<(PathBuf, Vec<u8>), NodeError> {
         let rel = self.params.text(param)?;
         let path = self
@@ -396,21 +410,7 @@ impl<'a> EvalContext<'a> {
             .files
             .resolve_read(rel)
             .map_err(|e| NodeError::param(param, e))?;
-        let meta = std::fs::metadata(&path).map_err(|e| {
-            NodeError::param(param, format!("cannot read `{}`: {e}", path.display()))
-        })?;
-        let limit = self.session.files.max_read_bytes;
-        if meta.len() > limit {
-            return Err(NodeError::param(
-                param,
-                format!(
-                    "`{}` is {} bytes; the limit is {limit}",
-                    path.display(),
-                    meta.len()
-                ),
-            ));
-        }
-        let bytes = std::fs::read(&path).map_err(|e| {
+        let bytes = read_regular(&path, self.session.files.max_read_bytes).map_err(|e| {
             NodeError::param(param, format!("cannot read `{}`: {e}", path.display()))
         })?;
         Ok((path, bytes))
@@ -422,13 +422,24 @@ impl<'a> EvalContext<'a> {
     }
 
     /// Writes a file (atomically) at `rel`, inside the output folder; errors name `param`. For
-    /// nodes whose path param is optional (JSON null when unset).
+    /// nodes whose path param is optional (JSON null when unset). `rel` must end in one of the
+    /// param's declared extensions, and may not be the graph file or a file a node reads.
     pub fn write_file_at(
         &self,
         param: &str,
         rel: &str,
         bytes: &[u8],
     ) -> Result<PathBuf, NodeError> {
+        if let Some(ParamKind::Path { extensions, .. }) =
+            self.decl.param_decl(param).map(|d| &d.kind)
+        {
+            if !has_extension(rel, extensions) {
+                return Err(NodeError::param(
+                    param,
+                    format!("`{rel}` does not end in {}", crate::decl::list(extensions)),
+                ));
+            }
+        }
         let path = self
             .session
             .files

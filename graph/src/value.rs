@@ -144,7 +144,7 @@ impl Value {
     }
 
     pub fn json(v: serde_json::Value) -> Value {
-        let hash = hash_bytes(5, crate::file::canonical_json(&v).as_bytes());
+        let hash = hash_bytes(5, crate::json::canonical_json(&v).as_bytes());
         Value {
             kind: Kind::Json(Arc::new(v)),
             hash,

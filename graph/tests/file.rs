@@ -320,3 +320,54 @@ fn a_failed_atomic_write_leaves_the_old_file_intact() {
     assert!(leftovers.is_empty(), "no temporary file is left behind");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn duplicate_node_ids_params_and_fields_are_refused_with_their_line() {
+    let cases = [
+        // Node ids.
+        "{\n \"heliform\": 1,\n \"nodes\": {\n  \"a\": { \"type\": \"Const\" },\n  \"a\": { \"type\": \"Const\" }\n }\n}",
+        // Params.
+        "{\n \"heliform\": 1,\n \"nodes\": {\n  \"a\": { \"type\": \"Const\",\n   \"params\": { \"value\": 1, \"value\": 2 } }\n }\n}",
+        // Top-level fields.
+        "{\n \"heliform\": 1,\n \"nodes\": {},\n \"links\": [],\n \"links\": [] }",
+    ];
+    for (text, line) in cases.iter().zip([5, 5, 5]) {
+        let e = GraphFile::parse(text).unwrap_err().to_string();
+        assert!(e.contains("appears twice"), "{e}");
+        assert!(e.contains(&format!("line {line}")), "{e}");
+    }
+}
+
+#[test]
+fn a_long_multibyte_value_in_an_error_does_not_panic() {
+    // 'é' is two bytes, so a message cut at a fixed byte count would split one.
+    let text = format!(
+        r#"{{ "heliform": 1, "nodes": {{ "a": {{ "type": "Const", "params": {{ "value": "a{}" }} }} }} }}"#,
+        "é".repeat(40)
+    );
+    let e = err_of(&text);
+    assert!(e.contains("expected a number, found a string (\"aé"), "{e}");
+    assert!(e.ends_with("...)"), "{e}");
+}
+
+#[test]
+fn nodes_of_embedded_graphs_count_toward_the_size_limit_before_anything_is_built() {
+    // Two bodies of just over half the limit each: neither alone is too large, together they are.
+    let half = file::MAX_NODES / 2 + 1;
+    let body: String = (0..half)
+        .map(|i| format!(r#""n{i}": {{"type": "Const"}}"#))
+        .collect::<Vec<_>>()
+        .join(",");
+    let text = format!(
+        r#"{{"heliform": 1, "nodes": {{"a": {{"type": "Const", "params": {{"x": {{"heliform": 1, "nodes": {{{body}}}}}}}}},
+             "b": {{"type": "Const", "params": {{"x": {{"heliform": 1, "nodes": {{{body}}}}}}}}}}}}}"#
+    );
+    let e = GraphFile::parse(&text).unwrap_err();
+    assert_eq!(
+        e,
+        GraphError::TooMany {
+            what: "nodes (those of embedded graphs such as Loop bodies included)",
+            limit: file::MAX_NODES
+        }
+    );
+}
