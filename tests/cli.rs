@@ -456,3 +456,389 @@ fn a_loop_sweep_shards_and_merges_to_the_whole_table() {
     assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
     assert_eq!(table(&merged), table(&whole));
 }
+
+// ----- Untrusted files: each test below reproduces a defect found by fuzzing or review. -------
+
+/// Runs the binary, killing it after `seconds` (a hang guard, not a speed target): `None` if it
+/// had to be killed.
+fn heliform_within(args: &[&str], seconds: u64) -> Option<Output> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_heliform"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(seconds);
+    while std::time::Instant::now() < deadline {
+        if child.try_wait().unwrap().is_some() {
+            return Some(child.wait_with_output().unwrap());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+fn loop_graph(body: serde_json::Value, extra: serde_json::Value) -> String {
+    let mut params = serde_json::json!({ "body": body, "mode": "sweep", "variable": "v.value",
+        "values": [1, 2] });
+    for (k, v) in extra.as_object().unwrap() {
+        params[k] = v.clone();
+    }
+    serde_json::json!({ "heliform": 1, "nodes": { "loop": { "type": "Loop", "params": params } } })
+        .to_string()
+}
+
+fn small_body() -> serde_json::Value {
+    serde_json::json!({ "heliform": 1, "nodes": { "v": { "type": "Number" } } })
+}
+
+#[test]
+fn a_loop_writes_only_files_of_its_kind_and_never_the_graph_or_an_input() {
+    let dir = scratch("loopwrites");
+    // A CSV path that is not a CSV file is refused when the file is loaded.
+    let f = write(
+        &dir,
+        "g.json",
+        &loop_graph(small_body(), serde_json::json!({ "csv_path": "config" })),
+    );
+    let o = heliform(&["check", &f]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o)
+            .1
+            .contains("param `csv_path`: `config` does not end in `csv`"),
+        "{}",
+        text(&o).1
+    );
+    // The graph file itself, under the right extension, is refused when the node writes.
+    let before = loop_graph(small_body(), serde_json::json!({ "json_path": "g.json" }));
+    let f = write(&dir, "g.json", &before);
+    let o = heliform(&["run", &f]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).1.contains("is the graph file"), "{}", text(&o).1);
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), before);
+    // A hidden folder such as .git is refused.
+    let f = write(
+        &dir,
+        "g.json",
+        &loop_graph(
+            small_body(),
+            serde_json::json!({ "csv_path": ".git/x.csv" }),
+        ),
+    );
+    let o = heliform(&["run", &f]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).1.contains("hidden"), "{}", text(&o).1);
+    assert!(!dir.join(".git").exists());
+}
+
+#[test]
+fn mesh_export_cannot_overwrite_the_mesh_a_node_reads() {
+    let dir = scratch("ownput");
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    write(&dir, "shell.obj", obj);
+    let f = write(
+        &dir,
+        "g.json",
+        r#"{ "heliform": 1, "nodes": {
+            "imp": { "type": "MeshImport", "params": { "path": "shell.obj" } },
+            "exp": { "type": "MeshExport", "params": { "path": "shell.obj" } } },
+            "links": [["imp.mesh", "exp.mesh"]] }"#,
+    );
+    let o = heliform(&["run", &f]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).1.contains("a file a node reads"), "{}", text(&o).1);
+    assert_eq!(std::fs::read_to_string(dir.join("shell.obj")).unwrap(), obj);
+}
+
+#[test]
+fn a_long_multibyte_override_is_an_error_not_a_panic() {
+    let dir = scratch("utf8");
+    let f = write(&dir, "g.json", SUM);
+    let set = format!("a.value=a{}", "é".repeat(40));
+    let o = heliform(&["run", &f, "--set", &set]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(!err.contains("internal error"), "{err}");
+    assert!(err.contains("param `value`: expected a number"), "{err}");
+}
+
+#[test]
+fn sweeps_beyond_the_run_limits_are_refused_before_they_start() {
+    let dir = scratch("sweeplimits");
+    let f = write(&dir, "g.json", SUM);
+    let values: Vec<String> = (0..3000).map(|i| i.to_string()).collect();
+    let a = format!("a.value={}", values.join(","));
+    let b = format!("b.value={}", values.join(","));
+    let o = heliform(&["run", &f, "-q", "--sweep", &a, "--sweep", &b]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("3000 x 3000 runs"), "{}", text(&o).1);
+    // The same param swept twice would ignore the first sweep.
+    let o = heliform(&["run", &f, "--sweep", "a.value=1,2", "--sweep", "a.value=3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("given twice"), "{}", text(&o).1);
+    // A Loop sweep of a million values.
+    let million: Vec<u32> = (0..1_000_000).collect();
+    let f = write(
+        &dir,
+        "loop.json",
+        &loop_graph(small_body(), serde_json::json!({ "values": million })),
+    );
+    let o = heliform(&["run", &f, "-q"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o)
+            .1
+            .contains("param `values`: 1000001 runs of the body"),
+        "{}",
+        text(&o).1
+    );
+}
+
+#[test]
+fn nested_loops_stop_at_the_nesting_limit() {
+    let dir = scratch("nested");
+    // 20 Loops, each sweeping two values of the next: 3^20 body runs without a limit.
+    let mut body = small_body();
+    for _ in 0..20 {
+        let inner = serde_json::json!({ "heliform": 1, "nodes": {
+            "v": { "type": "Number" },
+            "inner": { "type": "Loop", "params": { "body": body, "mode": "sweep",
+                "variable": "v.value", "values": [1, 2] } } } });
+        body = inner;
+    }
+    let f = write(&dir, "g.json", &loop_graph(body, serde_json::json!({})));
+    let o = heliform_within(&["run", &f, "-q"], 120).expect("refused, not run for hours");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o)
+            .1
+            .contains("would nest embedded graphs 5 deep; the limit is 4"),
+        "{}",
+        text(&o).1
+    );
+}
+
+#[test]
+fn a_huge_loop_body_is_refused_before_it_is_built() {
+    let dir = scratch("bigbody");
+    let nodes: serde_json::Map<String, serde_json::Value> = (0..200_006)
+        .map(|i| (format!("n{i}"), serde_json::json!({ "type": "Number" })))
+        .collect();
+    let body = serde_json::json!({ "heliform": 1, "nodes": nodes });
+    let f = write(&dir, "g.json", &loop_graph(body, serde_json::json!({})));
+    let o = heliform(&["check", &f]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o)
+            .1
+            .contains("graph too large: more than 200000 nodes (those of embedded graphs"),
+        "{}",
+        text(&o).1
+    );
+}
+
+#[cfg(unix)]
+fn mkfifo(path: &Path) {
+    let status = Command::new("mkfifo").arg(path).status().unwrap();
+    assert!(status.success());
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_given_as_a_file_is_refused_not_waited_on() {
+    let dir = scratch("fifo");
+    mkfifo(&dir.join("w.epw"));
+    let f = write(
+        &dir,
+        "g.json",
+        r#"{ "heliform": 1, "nodes": { "w": { "type": "Weather", "params": { "path": "w.epw" } } } }"#,
+    );
+    let o = heliform_within(&["run", &f, "-q"], 60).expect("no hang on a FIFO input");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).1.contains("not a regular file"), "{}", text(&o).1);
+    let graph_fifo = dir.join("fifo.json");
+    mkfifo(&graph_fifo);
+    for cmd in ["check", "run", "fmt"] {
+        let o = heliform_within(&[cmd, graph_fifo.to_str().unwrap()], 60)
+            .expect("no hang on a FIFO graph file");
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        assert!(text(&o).1.contains("not a regular file"), "{}", text(&o).1);
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn fmt_keeps_the_mode_refuses_links_and_leaves_invalid_graphs_alone() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("fmtsafe");
+    let messy = SUM.replace("  ", "    ");
+    let f = write(&dir, "g.json", &messy);
+    std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o600)).unwrap();
+    assert_eq!(heliform(&["fmt", &f]).status.code(), Some(0));
+    let mode = std::fs::metadata(&f).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600, "a private file stays private");
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), SUM);
+    // A link is not replaced by a regular file.
+    let target = write(&dir, "target.json", &messy);
+    let link = dir.join("link.json");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let o = heliform(&["fmt", link.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("symbolic link"), "{}", text(&o).1);
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), messy);
+    // A graph that `check` rejects is not rewritten.
+    let invalid = messy.replace("\"Add\"", "\"Ad\"");
+    let g = write(&dir, "bad.json", &invalid);
+    let o = heliform(&["fmt", &g]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).1.contains("unknown node type `Ad`"),
+        "{}",
+        text(&o).1
+    );
+    assert_eq!(std::fs::read_to_string(&g).unwrap(), invalid);
+}
+
+#[test]
+fn fmt_removes_temporary_files_left_by_an_interrupted_write() {
+    let dir = scratch("stale");
+    let f = write(&dir, "g.json", &SUM.replace("  ", "   "));
+    // A pid above the kernel's maximum (4194304) belongs to no live process.
+    let stale = dir.join(".g.json.tmp-4194999");
+    std::fs::write(&stale, vec![b'x'; 4096]).unwrap();
+    assert_eq!(heliform(&["fmt", &f]).status.code(), Some(0));
+    assert!(!stale.exists());
+}
+
+#[test]
+fn duplicate_keys_are_refused_with_their_line() {
+    let dir = scratch("dupkeys");
+    let f = write(
+        &dir,
+        "g.json",
+        "{\n  \"heliform\": 1,\n  \"nodes\": {\n    \"a\": { \"type\": \"Number\" },\n    \"a\": { \"type\": \"Add\" }\n  }\n}\n",
+    );
+    for cmd in ["check", "fmt"] {
+        let o = heliform(&[cmd, &f]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        let err = text(&o).1;
+        assert!(
+            err.contains("`a` appears twice") && err.contains("line 5"),
+            "{err}"
+        );
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_io_error() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = scratch("pipes");
+    let f = write(&dir, "g.json", SUM);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_heliform"))
+        .args(["get", &f, "sum.value"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader is gone before anything is printed
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.is_empty(), "{err}");
+    assert!(o.status.code() == Some(0) || o.status.signal() == Some(13));
+    if Path::new("/dev/full").exists() {
+        let o = Command::new(env!("CARGO_BIN_EXE_heliform"))
+            .args(["get", &f, "sum.value"])
+            .stdout(std::fs::File::create("/dev/full").unwrap())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains("cannot write to standard output") && !err.contains("internal error"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn merge_refuses_shards_of_different_sweeps_or_shard_counts() {
+    let dir = scratch("mergeid");
+    let f = write(&dir, "g.json", SUM);
+    let report = |name: &str, args: &[&str]| -> String {
+        let p = dir.join(name).to_string_lossy().into_owned();
+        let o = heliform(&[&["run", &f, "-q", "--report", &p][..], args].concat());
+        assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+        p
+    };
+    let out = dir.join("merged.json").to_string_lossy().into_owned();
+    let merge = |parts: &[&str]| heliform(&[&["merge"][..], parts, &["--out", &out]].concat());
+    let a0 = report("a0.json", &["--sweep", "a.value=1,2,3,4", "--shard", "0/2"]);
+    let b1 = report("b1.json", &["--sweep", "a.value=5,6,7,8", "--shard", "1/2"]);
+    let o = merge(&[&a0, &b1]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).1.contains("they differ in sweep"),
+        "{}",
+        text(&o).1
+    );
+    // Shard 0 of 2 and shard 1 of 3 cover runs 0, 1 and 2 of four but are not one sweep.
+    let c1 = report("c1.json", &["--sweep", "a.value=1,2,3,4", "--shard", "1/3"]);
+    let o = merge(&[&a0, &c1]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).1.contains("they differ in shards"),
+        "{}",
+        text(&o).1
+    );
+    // The graph file changed between the shards.
+    let a1 = report("a1.json", &["--sweep", "a.value=1,2,3,4", "--shard", "1/2"]);
+    write(&dir, "g.json", &SUM.replace("3.0", "4.0"));
+    let a1_changed = report(
+        "a1c.json",
+        &["--sweep", "a.value=1,2,3,4", "--shard", "1/2"],
+    );
+    let o = merge(&[&a0, &a1_changed]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("graph_hash"), "{}", text(&o).1);
+    assert_eq!(merge(&[&a0, &a1]).status.code(), Some(0));
+    // A Loop sweep sharded in two: one shard alone is not the whole table.
+    let lf = write(
+        &dir,
+        "loop.json",
+        &loop_graph(small_body(), serde_json::json!({})),
+    );
+    let p = dir.join("l0.json").to_string_lossy().into_owned();
+    let o = heliform(&["run", &lf, "-q", "--shard", "0/2", "--report", &p]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    let o = merge(&[&p]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("missing: 1/2"), "{}", text(&o).1);
+}
+
+#[test]
+fn get_writes_a_report_and_help_help_exits_0() {
+    let dir = scratch("getreport");
+    let f = write(&dir, "g.json", SUM);
+    let r = dir.join("r.json");
+    let o = heliform(&["get", &f, "sum.value", "--report", r.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    assert_eq!(report["ok"], true);
+    assert_eq!(report["runs"][0]["nodes"]["sum"]["outputs"]["value"], 5.0);
+    // `get` evaluates only what the output needs; the report says what ran.
+    assert_eq!(report["runs"][0]["nodes"]["a"]["status"], "computed");
+    let o = heliform(&["help", "--help"]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    let o = heliform(&["help", "run"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(text(&o).0.contains("--sweep"));
+}

@@ -4,6 +4,21 @@
 //! Exit codes: 0 success; 1 a node failed or an assertion failed; 2 the file or the arguments
 //! are invalid.
 
+/// `println!` for the command's output: a full disk or a closed stream is an error for the user,
+/// never a panic.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!`, with the same handling as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!($($arg)*))
+    };
+}
+
 mod overrides;
 mod reference;
 mod run;
@@ -11,13 +26,28 @@ mod run;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
+
+/// Writes to standard output; when that fails (a full disk), says so and exits 1. A closed pipe
+/// (`heliform get ... | head`) ends the process quietly by SIGPIPE, as Unix tools do.
+pub fn write_stdout(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout.write_fmt(args).and_then(|()| stdout.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to standard output: {e}");
+        std::process::exit(Outcome::Failed as i32);
+    }
+}
 
 #[derive(Parser)]
 #[command(
     name = "heliform",
     version,
-    about = "Form finding of thin concrete shells, with the sun as a force: a node-graph dataflow tool"
+    about = "Form finding of thin concrete shells, with the sun as a force: a node-graph dataflow tool",
+    disable_help_subcommand = true
 )]
 struct Cli {
     /// With no command, the editor opens.
@@ -55,7 +85,12 @@ enum Command {
         #[arg(long, short)]
         out: PathBuf,
     },
-    /// Rewrite graph files in the canonical format.
+    /// Print this help, or the help of a command.
+    Help {
+        /// The command.
+        command: Option<String>,
+    },
+    /// Rewrite graph files in the canonical format; a file that `check` rejects is left as it is.
     Fmt {
         #[arg(required = true)]
         files: Vec<PathBuf>,
@@ -98,6 +133,12 @@ impl UserError {
 }
 
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    // SAFETY: restores the default action for SIGPIPE (Rust ignores it at start-up), before any
+    // thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // Node panics are caught by the evaluator and reported as failures of that node; the default
     // hook would print a backtrace notice on top of that.
     std::panic::set_hook(Box::new(|_| {}));
@@ -134,7 +175,7 @@ fn dispatch(cli: Cli) -> Result<Outcome, UserError> {
             let graph =
                 heliform_graph::Graph::load(&file, &registry).map_err(UserError::invalid)?;
             let links = graph.to_file().links.len();
-            println!(
+            outln!(
                 "{}: ok ({} nodes, {links} links)",
                 file.display(),
                 graph.len()
@@ -146,7 +187,8 @@ fn dispatch(cli: Cli) -> Result<Outcome, UserError> {
             json,
             markdown,
         } => reference::print(&registry, node_type.as_deref(), json, markdown),
-        Command::Fmt { files, check } => fmt(&files, check),
+        Command::Fmt { files, check } => fmt(&files, check, &registry),
+        Command::Help { command } => help(command.as_deref()),
         Command::Merge { reports, out } => run::merge(&reports, &out),
     }
 }
@@ -165,20 +207,42 @@ fn edit(_file: Option<PathBuf>) -> Result<Outcome, UserError> {
     ))
 }
 
-fn fmt(files: &[PathBuf], check: bool) -> Result<Outcome, UserError> {
+fn help(command: Option<&str>) -> Result<Outcome, UserError> {
+    let mut cli = Cli::command();
+    cli.build();
+    let cmd = match command {
+        None => &mut cli,
+        Some(name) => cli.find_subcommand_mut(name).ok_or_else(|| {
+            UserError::invalid(format!(
+                "there is no command `{name}`; `heliform help` lists them"
+            ))
+        })?,
+    };
+    outln!("{}", cmd.render_help());
+    Ok(Outcome::Success)
+}
+
+fn fmt(
+    files: &[PathBuf],
+    check: bool,
+    registry: &heliform_graph::Registry,
+) -> Result<Outcome, UserError> {
     let mut outcome = Outcome::Success;
     for path in files {
         let err =
             |e: &dyn std::fmt::Display| UserError::invalid(format!("{}: {e}", path.display()));
-        let text = std::fs::read_to_string(path).map_err(|e| err(&e))?;
-        let canonical = heliform_graph::GraphFile::parse(&text)
-            .map_err(|e| err(&e))?
-            .to_canonical_string();
+        let bytes = heliform_graph::read_regular(path, heliform_graph::file::MAX_FILE_BYTES as u64)
+            .map_err(|e| err(&e))?;
+        let text = String::from_utf8(bytes).map_err(|e| err(&e))?;
+        let parsed = heliform_graph::GraphFile::parse(&text).map_err(|e| err(&e))?;
+        // Only a valid graph is rewritten: formatting an invalid one could lose what is wrong.
+        heliform_graph::Graph::from_file(&parsed, registry).map_err(|e| err(&e))?;
+        let canonical = parsed.to_canonical_string();
         if canonical == text {
             continue;
         }
         if check {
-            println!(
+            outln!(
                 "{}: not canonical (run `heliform fmt {}`)",
                 path.display(),
                 path.display()
@@ -186,7 +250,7 @@ fn fmt(files: &[PathBuf], check: bool) -> Result<Outcome, UserError> {
             outcome = Outcome::Failed;
         } else {
             heliform_graph::write_atomic(path, canonical.as_bytes()).map_err(|e| err(&e))?;
-            println!("{}: formatted", path.display());
+            outln!("{}: formatted", path.display());
         }
     }
     Ok(outcome)

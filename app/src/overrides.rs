@@ -1,6 +1,7 @@
 //! Command-line overrides: `--set ID.PARAM=VALUE`, `--sweep ID.PARAM=V1,V2,...` and
 //! `--assert "ID.PORT OP NUMBER"`.
 
+use heliform_graph::PortRef;
 use serde_json::Value as Json;
 
 use crate::UserError;
@@ -20,10 +21,7 @@ fn split_target(arg: &str, flag: &str) -> Result<(String, String, String), UserE
         ))
     };
     let (target, value) = arg.split_once('=').ok_or_else(usage)?;
-    let (node, param) = target.trim().split_once('.').ok_or_else(usage)?;
-    if node.is_empty() || param.is_empty() {
-        return Err(usage());
-    }
+    let (node, param) = PortRef::split(target.trim()).map_err(|_| usage())?;
     Ok((
         node.to_string(),
         param.to_string(),
@@ -154,10 +152,7 @@ pub fn parse_assert(arg: &str) -> Result<Assertion, UserError> {
         .ok_or_else(|| usage("no comparison operator"))?;
     let port = arg[..pos].trim();
     let bound_text = arg[pos + sym.len()..].trim();
-    if port
-        .split_once('.')
-        .is_none_or(|(n, p)| n.is_empty() || p.is_empty())
-    {
+    if PortRef::split(port).is_err() {
         return Err(usage("the left side must be an output, `node.port`"));
     }
     let bound: f64 = bound_text

@@ -28,24 +28,24 @@ pub fn print(
         None => registry.kinds().map(|k| &*k.decl).collect(),
     };
     if json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&decls).expect("declarations are plain JSON")
         );
     } else if markdown || node_type.is_some() {
-        print!("{}", markdown_reference(&decls, node_type.is_none()));
+        out!("{}", markdown_reference(&decls, node_type.is_none()));
     } else {
         let mut categories: Vec<&str> = decls.iter().map(|d| d.category).collect();
         categories.dedup();
         categories.sort();
         categories.dedup();
         for c in categories {
-            println!("{c}");
+            outln!("{c}");
             for d in decls.iter().filter(|d| d.category == c) {
-                println!("  {:<18} {}", d.type_name, first_sentence(d.doc));
+                outln!("  {:<18} {}", d.type_name, first_sentence(d.doc));
             }
         }
-        println!("\n`heliform nodes TYPE` shows one node's ports and params.");
+        outln!("\n`heliform nodes TYPE` shows one node's ports and params.");
     }
     Ok(Outcome::Success)
 }

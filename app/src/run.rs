@@ -63,12 +63,28 @@ pub struct GetArgs {
     threads: Option<u16>,
     #[arg(long = "allow-path", value_name = "PATH")]
     allow_path: Vec<PathBuf>,
+    /// Write a JSON report of the run, as `run --report` does.
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+}
+
+/// The most runs the command-line sweeps may ask for (the product of their value counts).
+const MAX_SWEEP_RUNS: usize = 100_000;
+
+/// A graph file as loaded: the validated graph and the hash of the file's bytes.
+struct Loaded {
+    graph: Graph,
+    /// xxh3-128 of the file's bytes, hex: identifies the file in reports.
+    hash: String,
 }
 
 /// Loads the file, applies `--set`, validates: every problem is an `Invalid` error naming it.
-fn load(file: &Path, sets: &[String], registry: &Registry) -> Result<Graph, UserError> {
-    let text = std::fs::read_to_string(file)
+fn load(file: &Path, sets: &[String], registry: &Registry) -> Result<Loaded, UserError> {
+    let bytes = heliform_graph::read_regular(file, heliform_graph::file::MAX_FILE_BYTES as u64)
         .map_err(|e| UserError::invalid(format!("{}: cannot read: {e}", file.display())))?;
+    let hash = format!("{:032x}", xxhash_rust::xxh3::xxh3_128(&bytes));
+    let text = String::from_utf8(bytes)
+        .map_err(|e| UserError::invalid(format!("{}: not UTF-8 text: {e}", file.display())))?;
     let at_file =
         |e: &dyn std::fmt::Display| UserError::invalid(format!("{}: {e}", file.display()));
     let mut parsed = GraphFile::parse(&text).map_err(|e| at_file(&e))?;
@@ -83,7 +99,8 @@ fn load(file: &Path, sets: &[String], registry: &Registry) -> Result<Graph, User
         })?;
         node.params.insert(s.param, s.value);
     }
-    Graph::from_file(&parsed, registry).map_err(|e| at_file(&e))
+    let graph = Graph::from_file(&parsed, registry).map_err(|e| at_file(&e))?;
+    Ok(Loaded { graph, hash })
 }
 
 fn session(
@@ -100,6 +117,8 @@ fn session(
         std::path::absolute(p).map_err(|e| UserError::invalid(format!("{}: {e}", p.display())))
     };
     let mut files = FilePolicy::new(absolute(graph_dir)?);
+    // No node may overwrite the graph file.
+    files.protect(&absolute(file)?);
     if let Some(out) = out {
         std::fs::create_dir_all(out).map_err(|e| {
             UserError::invalid(format!("--out {}: cannot create it: {e}", out.display()))
@@ -135,11 +154,13 @@ fn parse_shard(text: Option<&str>) -> Result<(usize, usize), UserError> {
 /// `heliform merge`: joins the reports of the shards of one sweep into one report, runs in order.
 pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, UserError> {
     let mut file: Option<Json> = None;
+    let mut identity: Option<Json> = None;
     let mut runs: Vec<Json> = Vec::new();
     let mut shards = std::collections::BTreeSet::new();
     for path in reports {
-        let text = std::fs::read_to_string(path)
+        let bytes = heliform_graph::read_regular(path, MAX_REPORT_BYTES)
             .map_err(|e| UserError::invalid(format!("{}: cannot read: {e}", path.display())))?;
+        let text = String::from_utf8_lossy(&bytes);
         let r: Json = serde_json::from_str(&text)
             .map_err(|e| UserError::invalid(format!("{}: not a report: {e}", path.display())))?;
         if r.get("heliform_report").is_none() {
@@ -157,6 +178,32 @@ pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, User
                 )))
             }
             _ => file = Some(r["file"].clone()),
+        }
+        // Shards join only when they are parts of one sweep: the same graph file (by content),
+        // the same --set and --sweep options, and the same number of shards.
+        let id = &r["sweep"];
+        if !id.is_object() {
+            return Err(UserError::invalid(format!(
+                "{}: the report does not say which sweep it belongs to (no `sweep`); write it \
+                 again with this version of heliform",
+                path.display()
+            )));
+        }
+        match &identity {
+            Some(first) if first != id => {
+                let differs = ["graph_hash", "set", "sweep", "shards"]
+                    .into_iter()
+                    .filter(|k| first[k] != id[k])
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                return Err(UserError::invalid(format!(
+                    "{}: a shard of another sweep than {} (they differ in {differs}); merge \
+                     the shards of one `heliform run --shard I/N` sweep",
+                    path.display(),
+                    reports[0].display()
+                )));
+            }
+            _ => identity = Some(id.clone()),
         }
         let shard = (r["shard"][0].as_u64(), r["shard"][1].as_u64());
         if !shards.insert(shard) {
@@ -200,13 +247,27 @@ pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, User
             "run {k} is missing: merge the reports of every shard"
         )));
     }
+    let n = identity
+        .as_ref()
+        .and_then(|i| i["shards"].as_u64())
+        .unwrap_or(1);
+    let missing: Vec<String> = (0..n)
+        .filter(|i| !shards.contains(&(Some(*i), Some(n))))
+        .map(|i| format!("{i}/{n}"))
+        .collect();
+    if !missing.is_empty() || shards.len() as u64 != n {
+        return Err(UserError::invalid(format!(
+            "the sweep has {n} shards and these are missing: {}; merge the reports of every shard",
+            missing.join(", ")
+        )));
+    }
     let ok = runs.iter().all(|r| r["ok"] == true);
-    let merged =
-        json!({ "heliform_report": 1, "file": file, "ok": ok, "shard": [0, 1], "runs": runs });
-    let text = serde_json::to_string_pretty(&merged).expect("a report is plain JSON") + "\n";
-    heliform_graph::write_atomic(out, text.as_bytes())
-        .map_err(|e| UserError::invalid(format!("{}: cannot write: {e}", out.display())))?;
-    println!(
+    let mut identity = identity.unwrap_or(Json::Null);
+    identity["shards"] = json!(1);
+    let merged = json!({ "heliform_report": 1, "file": file, "sweep": identity, "ok": ok,
+                         "shard": [0, 1], "runs": runs });
+    write_report(out, &merged, "merge --out")?;
+    outln!(
         "{}: {} runs from {} shards",
         out.display(),
         indices.len(),
@@ -291,8 +352,24 @@ fn progress_bar(session: &mut Session, quiet: bool) -> Option<ProgressBar> {
     Some(bar)
 }
 
+/// The largest report `merge` reads, bytes.
+const MAX_REPORT_BYTES: u64 = 1 << 30;
+
+/// Writes a report atomically; errors name `option` and the file.
+fn write_report(path: &Path, report: &Json, option: &str) -> Result<(), UserError> {
+    let text = serde_json::to_string_pretty(report).expect("a report is plain JSON") + "\n";
+    heliform_graph::write_atomic(path, text.as_bytes())
+        .map_err(|e| UserError::failed(format!("{option} {}: cannot write: {e}", path.display())))
+}
+
+/// What identifies a sweep, recorded in each shard's report so `merge` joins only parts of one:
+/// the graph file's content hash, the `--set` and `--sweep` options, and the number of shards.
+fn sweep_identity(hash: &str, set: &[String], sweep: &[String], shards: usize) -> Json {
+    json!({ "graph_hash": hash, "set": set, "sweep": sweep, "shards": shards })
+}
+
 pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
-    let mut graph = load(&args.file, &args.set, &registry)?;
+    let Loaded { mut graph, hash } = load(&args.file, &args.set, &registry)?;
     let assertions: Vec<Assertion> = args
         .assert
         .iter()
@@ -308,6 +385,7 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
         .iter()
         .map(|s| parse_sweep(s))
         .collect::<Result<_, _>>()?;
+    check_sweeps(&sweeps)?;
     // Check every sweep value before the first run, so a typo does not surface after an hour.
     for s in &sweeps {
         for v in &s.values {
@@ -393,29 +471,69 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
         let report = json!({
             "heliform_report": 1,
             "file": args.file.display().to_string(),
+            "sweep": sweep_identity(&hash, &args.set, &args.sweep, shards),
             "shard": [shard, shards],
             "ok": outcome == Outcome::Success,
             "runs": reports,
         });
-        let text = serde_json::to_string_pretty(&report).expect("a report is plain JSON") + "\n";
-        heliform_graph::write_atomic(path, text.as_bytes()).map_err(|e| {
-            UserError::invalid(format!("--report {}: cannot write: {e}", path.display()))
-        })?;
+        write_report(path, &report, "--report")?;
     }
     Ok(outcome)
 }
 
+/// Refuses two sweeps of one param (the first would be ignored) and more runs than
+/// [`MAX_SWEEP_RUNS`], before anything is allocated for them.
+fn check_sweeps(sweeps: &[crate::overrides::Sweep]) -> Result<(), UserError> {
+    let mut seen = std::collections::BTreeSet::new();
+    for s in sweeps {
+        if !seen.insert((&s.node, &s.param)) {
+            return Err(UserError::invalid(format!(
+                "--sweep {}.{} is given twice; give all its values in one --sweep",
+                s.node, s.param
+            )));
+        }
+    }
+    let runs = sweeps
+        .iter()
+        .try_fold(1usize, |n, s| n.checked_mul(s.values.len()));
+    if runs.is_none_or(|n| n > MAX_SWEEP_RUNS) {
+        let counts: Vec<String> = sweeps.iter().map(|s| s.values.len().to_string()).collect();
+        return Err(UserError::invalid(format!(
+            "--sweep: {} runs are more than the {MAX_SWEEP_RUNS} one command may make; sweep \
+             fewer values (a sweep's runs are the product of its options' value counts)",
+            counts.join(" x ")
+        )));
+    }
+    Ok(())
+}
+
 pub fn get(args: GetArgs, registry: Registry) -> Result<Outcome, UserError> {
-    let graph = load(&args.file, &args.set, &registry)?;
+    let Loaded { graph, hash } = load(&args.file, &args.set, &registry)?;
     let request = Request::outputs(&graph, [args.port.as_str()])
         .map_err(|e| UserError::invalid(format!("{}: {e}", args.file.display())))?;
     let session = session(&args.file, None, &args.allow_path, registry)?;
+    let start = Instant::now();
     let evaluation = with_threads(args.threads, || {
         Evaluator::new().evaluate(&graph, &request, &session)
     })?;
+    if let Some(path) = &args.report {
+        let seconds = start.elapsed().as_secs_f64();
+        let ok = evaluation.output(&args.port).is_some();
+        let mut run = run_report(&evaluation, &[], &[], seconds, ok);
+        run["run"] = json!(0);
+        let report = json!({
+            "heliform_report": 1,
+            "file": args.file.display().to_string(),
+            "sweep": sweep_identity(&hash, &args.set, &[], 1),
+            "shard": [0, 1],
+            "ok": ok,
+            "runs": [run],
+        });
+        write_report(path, &report, "--report")?;
+    }
     match evaluation.output(&args.port) {
         Some(v) => {
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&v.to_json()).expect("values are plain JSON")
             );
@@ -518,7 +636,7 @@ fn print_run(
             .iter()
             .map(|s| format!("{}.{}={}", s.node, s.param, s.value))
             .collect();
-        println!("run {}: {}", k + 1, set.join(" "));
+        outln!("run {}: {}", k + 1, set.join(" "));
     }
     // The results worth showing are the scalar outputs nobody reads further: the graph's ends.
     let file = graph.to_file();
@@ -532,18 +650,18 @@ fn print_run(
             }
             if let Some(v) = &n.outputs[i] {
                 if let Some(x) = v.as_number() {
-                    println!("  {port} = {x}");
+                    outln!("  {port} = {x}");
                 } else if let Some(b) = v.as_bool() {
-                    println!("  {port} = {b}");
+                    outln!("  {port} = {b}");
                 }
             }
         }
     }
     for c in checks.iter().filter(|c| c.passed) {
-        println!("  assert {}: ok", c.text);
+        outln!("  assert {}: ok", c.text);
     }
     let count = |s| evaluation.count(s);
-    println!(
+    outln!(
         "{}: {} computed, {} cached, {} skipped, {} failed, {} blocked in {seconds:.3} s",
         if evaluation.succeeded() && checks.iter().all(|c| c.passed) {
             "ok"

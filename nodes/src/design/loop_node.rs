@@ -379,9 +379,9 @@ impl NodeType for Loop {
         .param(ParamDecl::json("rank_by", Some(Json::Null)).doc("The body output that ranks the alternatives."))
         .param(ParamDecl::choice("rank_order", &["max", "min"], "max").doc("Whether the best alternative maximises or minimises `rank_by`."))
         .param(ParamDecl::json("mesh_port", Some(Json::Null)).doc("The body output whose value is each alternative's mesh."))
-        .param(ParamDecl::json("csv_path", Some(Json::Null)).doc("Write the alternatives as CSV here (in the output folder)."))
-        .param(ParamDecl::json("json_path", Some(Json::Null)).doc("Write the alternatives as JSON here."))
-        .param(ParamDecl::json("svg_path", Some(Json::Null)).doc("Write the parallel-coordinates plot here."))
+        .param(ParamDecl::optional_output_path("csv_path", &["csv"]).doc("Write the alternatives as CSV here (in the output folder)."))
+        .param(ParamDecl::optional_output_path("json_path", &["json"]).doc("Write the alternatives as JSON here."))
+        .param(ParamDecl::optional_output_path("svg_path", &["svg"]).doc("Write the parallel-coordinates plot here."))
         .output("alternatives", PortType::Json, "One row per run, the base case first.")
         .output("count", PortType::Number, "Runs, the base case included.")
         .output("results", PortType::Json, "Every run's full value of each `metrics` port (meshes, series), made only when read, e.g. by `heliform get FILE loop.results`.")
@@ -399,6 +399,15 @@ impl NodeType for Loop {
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        // The session's nesting and evaluation limits, checked before the body is built.
+        let p = ctx.params();
+        let (param, runs) = if p.text("mode")? == "sweep" {
+            let values = p.get("values").and_then(Json::as_array).map_or(0, Vec::len);
+            ("values", values.div_ceil(ctx.session().shard.1.max(1)))
+        } else {
+            ("max_iterations", p.integer("max_iterations")? as usize)
+        };
+        ctx.plan_evaluations(param, 1 + runs as u64)?;
         let (s, mut graph) = settings(ctx.params(), &ctx.session().registry)?;
         let mut evaluator = Evaluator::new();
         let mut runs = vec![evaluate_one(&s, &mut graph, &mut evaluator, &s.base, ctx)?];

@@ -124,6 +124,10 @@ pub fn read_obj(text: &str, limits: &MeshLimits) -> Result<Mesh, ObjError> {
         }
     }
     let nv = vertices.len();
+    // A face given twice (same vertices, in any order) would count its area, load and stiffness
+    // twice: refused, naming both lines.
+    let mut seen: std::collections::HashMap<Vec<u32>, usize> =
+        std::collections::HashMap::with_capacity(faces.len());
     for (f, &line) in faces.iter().zip(&face_lines) {
         for &i in f {
             if i as usize >= nv {
@@ -142,6 +146,12 @@ pub fn read_obj(text: &str, limits: &MeshLimits) -> Result<Mesh, ObjError> {
             return Err(perr(
                 line,
                 format!("face uses vertex {} twice", w[0] as u64 + 1),
+            ));
+        }
+        if let Some(first) = seen.insert(s, line) {
+            return Err(perr(
+                line,
+                format!("face repeats the face of line {first} (the same vertices); remove one"),
             ));
         }
     }
@@ -369,6 +379,20 @@ mod tests {
         assert!(read_obj(crlf, &lim()).is_err());
         let ok = "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n";
         assert_eq!(read_obj(ok, &lim()).unwrap().face_count(), 1);
+    }
+
+    #[test]
+    fn a_face_given_twice_is_refused_naming_both_lines() {
+        // The same triangle, the second time rotated and reversed: still the same face.
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\nf 3 2 1\n";
+        let e = read_obj(text, &lim()).unwrap_err();
+        assert_eq!(
+            e,
+            ObjError::Parse {
+                line: 7,
+                msg: "face repeats the face of line 5 (the same vertices); remove one".into()
+            }
+        );
     }
 
     fn err_line(text: &str) -> usize {
