@@ -7,8 +7,8 @@ use std::time::Instant;
 
 use clap::Args;
 use heliform_graph::{
-    Evaluation, Evaluator, FilePolicy, Graph, GraphFile, Progress, Registry, Request, Session,
-    Status,
+    Evaluation, Evaluator, FilePolicy, Graph, GraphFile, PortRef, Progress, Registry, Request,
+    Session, Status,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Value as Json};
@@ -644,7 +644,7 @@ fn print_run(
         file.links.iter().map(|[from, _]| from.as_str()).collect();
     for n in evaluation.nodes().filter(|n| n.status.is_ok()) {
         for (i, out) in n.decl.outputs.iter().enumerate() {
-            let port = format!("{}.{}", n.id, out.name);
+            let port = PortRef::new(&**n.id, out.name).to_string();
             if read.contains(port.as_str()) {
                 continue;
             }
@@ -685,7 +685,7 @@ fn run_report(
 ) -> Json {
     let set: serde_json::Map<String, Json> = settings
         .iter()
-        .map(|s| (format!("{}.{}", s.node, s.param), s.value.clone()))
+        .map(|s| (PortRef::new(&s.node, &s.param).to_string(), s.value.clone()))
         .collect();
     let nodes: serde_json::Map<String, Json> = evaluation
         .nodes()

@@ -22,11 +22,18 @@ fuzz_target!(|data: &[u8]| {
     };
     let canonical = file.to_canonical_string();
     let again = GraphFile::parse(&canonical).expect("canonical text parses");
-    assert_eq!(again.to_canonical_string(), canonical, "canonical text is stable");
+    assert_eq!(
+        again.to_canonical_string(),
+        canonical,
+        "canonical text is stable"
+    );
     if let Ok(graph) = Graph::from_file(&file, registry()) {
         let saved = graph.to_file().to_canonical_string();
-        let reloaded = Graph::from_file(&GraphFile::parse(&saved).expect("saved text parses"), registry())
-            .expect("a saved valid graph is valid");
+        let reloaded = Graph::from_file(
+            &GraphFile::parse(&saved).expect("saved text parses"),
+            registry(),
+        )
+        .expect("a saved valid graph is valid");
         assert_eq!(reloaded.to_file().to_canonical_string(), saved);
     }
 });

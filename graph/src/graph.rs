@@ -284,8 +284,8 @@ impl Graph {
                 let (s, t) = (&self.dag[e.source()], &self.dag[e.target()]);
                 let w = e.weight();
                 [
-                    format!("{}.{}", s.id, s.kind.decl.outputs[w.output].name),
-                    format!("{}.{}", t.id, t.kind.decl.inputs[w.input].name),
+                    PortRef::new(&*s.id, s.kind.decl.outputs[w.output].name).to_string(),
+                    PortRef::new(&*t.id, t.kind.decl.inputs[w.input].name).to_string(),
                 ]
             })
             .collect();
@@ -484,7 +484,7 @@ impl Graph {
         value: Option<Json>,
     ) -> Result<(), GraphError> {
         let ix = self.index(id).ok_or_else(|| GraphError::UnknownNode {
-            link: format!("{id}.{param}"),
+            link: PortRef::new(id, param).to_string(),
             node: id.into(),
             suggestion: crate::error::closest(id, self.ids.keys().map(|k| &**k)),
         })?;
@@ -542,7 +542,8 @@ impl Graph {
         if !in_decl.many {
             if let Some(e) = feeding.next() {
                 let s = &self.dag[e.source()];
-                let existing = format!("{}.{}", s.id, s.kind.decl.outputs[e.weight().output].name);
+                let existing =
+                    PortRef::new(&*s.id, s.kind.decl.outputs[e.weight().output].name).to_string();
                 return Err(GraphError::InputTaken {
                     to: to.into(),
                     existing,
