@@ -5,24 +5,21 @@
 //! i.e. the same layout as the global `[ux, uy, uz, rx, ry, rz]`, so the element rotation is
 //! the block-diagonal repetition of the 3x3 frame matrix.
 
-/// 3x3 rotation (rows = local axes expressed in global coordinates).
-pub(crate) type Frame = [[f64; 3]; 3];
+use nalgebra::{Matrix3, SMatrix, Vector3};
 
-pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-pub(crate) fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
+/// 3x3 rotation (rows = local axes expressed in global coordinates), so `local = R global`.
+pub(crate) type Frame = Matrix3<f64>;
+/// Strain-displacement matrix of one field (membrane or plate): 3 strains x 9 dofs.
+pub(crate) type B9 = SMatrix<f64, 3, 9>;
+/// Stiffness of one field (membrane or plate), 9 x 9.
+pub(crate) type K9 = SMatrix<f64, 9, 9>;
+/// Element stiffness, 18 x 18 (3 nodes x 6 dofs).
+pub(crate) type K18 = SMatrix<f64, 18, 18>;
+/// Element dof vector, 18.
+pub(crate) type U18 = SMatrix<f64, 18, 1>;
+
+pub(crate) fn v3(p: [f64; 3]) -> Vector3<f64> {
+    Vector3::from(p)
 }
 
 /// Geometry of one triangle in its local frame.
@@ -36,21 +33,21 @@ pub(crate) struct LocalTriangle {
 
 /// Returns `None` for a degenerate (zero-area or non-finite) triangle.
 pub(crate) fn local_triangle(p: [[f64; 3]; 3]) -> Option<LocalTriangle> {
-    let a = sub(p[1], p[0]);
-    let b = sub(p[2], p[0]);
-    let n = cross(a, b);
-    let two_area = norm(n);
-    let la = norm(a);
+    let a = v3(p[1]) - v3(p[0]);
+    let b = v3(p[2]) - v3(p[0]);
+    let n = a.cross(&b);
+    let two_area = n.norm();
+    let la = a.norm();
     // Relative degeneracy test: 2A compared to the product of two edge lengths.
-    let scale = la * norm(b);
+    let scale = la * b.norm();
     if !(two_area.is_finite() && scale.is_finite()) || two_area <= 1e-12 * scale || la == 0.0 {
         return None;
     }
-    let e1 = [a[0] / la, a[1] / la, a[2] / la];
-    let e3 = [n[0] / two_area, n[1] / two_area, n[2] / two_area];
-    let e2 = cross(e3, e1);
-    let frame = [e1, e2, e3];
-    let xy = [[0.0, 0.0], [la, 0.0], [dot(b, e1), dot(b, e2)]];
+    let e1 = a / la;
+    let e3 = n / two_area;
+    let e2 = e3.cross(&e1);
+    let frame = Matrix3::from_rows(&[e1.transpose(), e2.transpose(), e3.transpose()]);
+    let xy = [[0.0, 0.0], [la, 0.0], [b.dot(&e1), b.dot(&e2)]];
     Some(LocalTriangle {
         frame,
         xy,
@@ -59,13 +56,19 @@ pub(crate) fn local_triangle(p: [[f64; 3]; 3]) -> Option<LocalTriangle> {
 }
 
 /// Plane-stress constitutive matrix `E/(1-ν²) [[1,ν,0],[ν,1,0],[0,0,(1-ν)/2]]` (Pa).
-pub(crate) fn plane_stress(e: f64, nu: f64) -> [[f64; 3]; 3] {
+pub(crate) fn plane_stress(e: f64, nu: f64) -> Matrix3<f64> {
     let c = e / (1.0 - nu * nu);
-    [
-        [c, c * nu, 0.0],
-        [c * nu, c, 0.0],
-        [0.0, 0.0, c * (1.0 - nu) / 2.0],
-    ]
+    Matrix3::new(
+        c,
+        c * nu,
+        0.0,
+        c * nu,
+        c,
+        0.0,
+        0.0,
+        0.0,
+        c * (1.0 - nu) / 2.0,
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -80,7 +83,7 @@ pub(crate) fn plane_stress(e: f64, nu: f64) -> [[f64; 3]; 3] {
 
 /// Membrane strain-displacement matrix of the Allman element at area coordinates `l`.
 /// Returns B (3 x 9), dofs `[u1 v1 θ1 u2 v2 θ2 u3 v3 θ3]`.
-pub(crate) fn allman_b(tri: &LocalTriangle, l: [f64; 3]) -> [[f64; 9]; 3] {
+pub(crate) fn allman_b(tri: &LocalTriangle, l: [f64; 3]) -> B9 {
     let [[x1, y1], [x2, y2], [x3, y3]] = tri.xy;
     let two_a = 2.0 * tri.area_m2;
     let bx = [(y2 - y3) / two_a, (y3 - y1) / two_a, (y1 - y2) / two_a]; // dL_i/dx
@@ -98,14 +101,14 @@ pub(crate) fn allman_b(tri: &LocalTriangle, l: [f64; 3]) -> [[f64; 9]; 3] {
         dny[3 + k] = 4.0 * (l[i] * by[j] + l[j] * by[i]);
     }
     // LST B (3 x 12) then multiply by the Allman transformation T (12 x 9).
-    let mut b = [[0.0; 9]; 3];
+    let mut b = B9::zeros();
     let xy = tri.xy;
     // corner contributions
     for i in 0..3 {
-        b[0][3 * i] += dnx[i];
-        b[1][3 * i + 1] += dny[i];
-        b[2][3 * i] += dny[i];
-        b[2][3 * i + 1] += dnx[i];
+        b[(0, 3 * i)] += dnx[i];
+        b[(1, 3 * i + 1)] += dny[i];
+        b[(2, 3 * i)] += dny[i];
+        b[(2, 3 * i + 1)] += dnx[i];
     }
     for (k, &(i, j)) in edges.iter().enumerate() {
         let m = 3 + k;
@@ -114,14 +117,14 @@ pub(crate) fn allman_b(tri: &LocalTriangle, l: [f64; 3]) -> [[f64; 9]; 3] {
         let cv = (xy[i][0] - xy[j][0]) / 8.0;
         for &(n, s) in &[(i, -1.0), (j, 1.0)] {
             // translations
-            b[0][3 * n] += 0.5 * dnx[m];
-            b[1][3 * n + 1] += 0.5 * dny[m];
-            b[2][3 * n] += 0.5 * dny[m];
-            b[2][3 * n + 1] += 0.5 * dnx[m];
+            b[(0, 3 * n)] += 0.5 * dnx[m];
+            b[(1, 3 * n + 1)] += 0.5 * dny[m];
+            b[(2, 3 * n)] += 0.5 * dny[m];
+            b[(2, 3 * n + 1)] += 0.5 * dnx[m];
             // rotation
-            b[0][3 * n + 2] += s * cu * dnx[m];
-            b[1][3 * n + 2] += s * cv * dny[m];
-            b[2][3 * n + 2] += s * (cu * dny[m] + cv * dnx[m]);
+            b[(0, 3 * n + 2)] += s * cu * dnx[m];
+            b[(1, 3 * n + 2)] += s * cv * dny[m];
+            b[(2, 3 * n + 2)] += s * (cu * dny[m] + cv * dnx[m]);
         }
     }
     b
@@ -131,13 +134,13 @@ pub(crate) fn allman_b(tri: &LocalTriangle, l: [f64; 3]) -> [[f64; 9]; 3] {
 pub(crate) const MIDSIDE: [[f64; 3]; 3] = [[0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]];
 
 /// Allman membrane stiffness (9x9) with drilling stabilisation `alpha` (dimensionless, times G t A).
-pub(crate) fn allman_k(tri: &LocalTriangle, e: f64, nu: f64, t: f64, alpha: f64) -> [[f64; 9]; 9] {
+pub(crate) fn allman_k(tri: &LocalTriangle, e: f64, nu: f64, t: f64, alpha: f64) -> K9 {
     let c = plane_stress(e, nu);
-    let mut k = [[0.0; 9]; 9];
+    let mut k = K9::zeros();
     let w = tri.area_m2 / 3.0 * t;
     for l in MIDSIDE {
         let b = allman_b(tri, l);
-        add_btdb(&mut k, &b, &c, w);
+        k += b.transpose() * (c * b) * w;
     }
     // Stabilisation: ½ α G t A (θ̄ - ω)², ω = ½(v,x - u,y) of the corner-linear field.
     let g = e / (2.0 * (1.0 + nu));
@@ -145,34 +148,15 @@ pub(crate) fn allman_k(tri: &LocalTriangle, e: f64, nu: f64, t: f64, alpha: f64)
     let two_a = 2.0 * tri.area_m2;
     let bx = [(y2 - y3) / two_a, (y3 - y1) / two_a, (y1 - y2) / two_a];
     let by = [(x3 - x2) / two_a, (x1 - x3) / two_a, (x2 - x1) / two_a];
-    let mut gv = [0.0; 9];
+    let mut gv = SMatrix::<f64, 9, 1>::zeros();
     for i in 0..3 {
         gv[3 * i] = 0.5 * by[i];
         gv[3 * i + 1] = -0.5 * bx[i];
         gv[3 * i + 2] = 1.0 / 3.0;
     }
     let ks = alpha * g * t * tri.area_m2;
-    for i in 0..9 {
-        for j in 0..9 {
-            k[i][j] += ks * gv[i] * gv[j];
-        }
-    }
+    k += gv * gv.transpose() * ks;
     k
-}
-
-fn add_btdb<const N: usize>(k: &mut [[f64; N]; N], b: &[[f64; N]; 3], d: &[[f64; 3]; 3], w: f64) {
-    // db = D B (3 x N)
-    let mut db = [[0.0; N]; 3];
-    for r in 0..3 {
-        for c in 0..N {
-            db[r][c] = d[r][0] * b[0][c] + d[r][1] * b[1][c] + d[r][2] * b[2][c];
-        }
-    }
-    for i in 0..N {
-        for j in 0..N {
-            k[i][j] += w * (b[0][i] * db[0][j] + b[1][i] * db[1][j] + b[2][i] * db[2][j]);
-        }
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -256,34 +240,28 @@ fn dkt_dh(tri: &LocalTriangle, xi: f64, eta: f64) -> ([[f64; 9]; 2], [[f64; 9]; 
 }
 
 /// DKT curvature matrix B (3 x 9) at (ξ, η); dofs `[w1 θx1 θy1 w2 ...]`.
-pub(crate) fn dkt_b(tri: &LocalTriangle, xi: f64, eta: f64) -> [[f64; 9]; 3] {
+pub(crate) fn dkt_b(tri: &LocalTriangle, xi: f64, eta: f64) -> B9 {
     let [[x1, y1], [x2, y2], [x3, y3]] = tri.xy;
     let (x31, y31, x12, y12) = (x3 - x1, y3 - y1, x1 - x2, y1 - y2);
     let two_a = 2.0 * tri.area_m2;
     let (hx, hy) = dkt_dh(tri, xi, eta);
-    let mut b = [[0.0; 9]; 3];
+    let mut b = B9::zeros();
     for j in 0..9 {
-        b[0][j] = (y31 * hx[0][j] + y12 * hx[1][j]) / two_a;
-        b[1][j] = (-x31 * hy[0][j] - x12 * hy[1][j]) / two_a;
-        b[2][j] = (-x31 * hx[0][j] - x12 * hx[1][j] + y31 * hy[0][j] + y12 * hy[1][j]) / two_a;
+        b[(0, j)] = (y31 * hx[0][j] + y12 * hx[1][j]) / two_a;
+        b[(1, j)] = (-x31 * hy[0][j] - x12 * hy[1][j]) / two_a;
+        b[(2, j)] = (-x31 * hx[0][j] - x12 * hx[1][j] + y31 * hy[0][j] + y12 * hy[1][j]) / two_a;
     }
     b
 }
 
 /// DKT bending stiffness (9x9), exact 3-point mid-side integration (B is linear).
-pub(crate) fn dkt_k(tri: &LocalTriangle, e: f64, nu: f64, t: f64) -> [[f64; 9]; 9] {
-    let mut db = plane_stress(e, nu);
-    let f = t * t * t / 12.0;
-    for r in db.iter_mut() {
-        for v in r.iter_mut() {
-            *v *= f;
-        }
-    }
-    let mut k = [[0.0; 9]; 9];
+pub(crate) fn dkt_k(tri: &LocalTriangle, e: f64, nu: f64, t: f64) -> K9 {
+    let db = plane_stress(e, nu) * (t * t * t / 12.0);
+    let mut k = K9::zeros();
     // (ξ, η) of the mid-side points
     for (xi, eta) in [(0.5, 0.0), (0.5, 0.5), (0.0, 0.5)] {
         let b = dkt_b(tri, xi, eta);
-        add_btdb(&mut k, &b, &db, tri.area_m2 / 3.0);
+        k += b.transpose() * (db * b) * (tri.area_m2 / 3.0);
     }
     k
 }
@@ -294,78 +272,49 @@ pub(crate) const MEMB_DOF: [usize; 9] = [0, 1, 5, 6, 7, 11, 12, 13, 17];
 pub(crate) const PLATE_DOF: [usize; 9] = [2, 3, 4, 8, 9, 10, 14, 15, 16];
 
 /// Full local shell stiffness 18x18.
-pub(crate) fn shell_k_local(
-    tri: &LocalTriangle,
-    e: f64,
-    nu: f64,
-    t: f64,
-    alpha: f64,
-) -> [[f64; 18]; 18] {
+pub(crate) fn shell_k_local(tri: &LocalTriangle, e: f64, nu: f64, t: f64, alpha: f64) -> K18 {
     let km = allman_k(tri, e, nu, t, alpha);
     let kb = dkt_k(tri, e, nu, t);
-    let mut k = [[0.0; 18]; 18];
+    let mut k = K18::zeros();
     for i in 0..9 {
         for j in 0..9 {
-            k[MEMB_DOF[i]][MEMB_DOF[j]] = km[i][j];
-            k[PLATE_DOF[i]][PLATE_DOF[j]] = kb[i][j];
+            k[(MEMB_DOF[i], MEMB_DOF[j])] = km[(i, j)];
+            k[(PLATE_DOF[i], PLATE_DOF[j])] = kb[(i, j)];
         }
     }
     k
 }
 
-/// Global element stiffness: T^T K_local T with T = blockdiag(R) (six 3x3 blocks).
-pub(crate) fn shell_k_global(
-    tri: &LocalTriangle,
-    e: f64,
-    nu: f64,
-    t: f64,
-    alpha: f64,
-) -> [[f64; 18]; 18] {
+/// Global element stiffness: T^T K_local T with T = blockdiag(R) (six 3x3 blocks), block by block.
+pub(crate) fn shell_k_global(tri: &LocalTriangle, e: f64, nu: f64, t: f64, alpha: f64) -> K18 {
     let kl = shell_k_local(tri, e, nu, t, alpha);
     let r = tri.frame;
-    // K T: (18x18)(18x18), T block-diagonal
-    let mut kt = [[0.0; 18]; 18];
-    for i in 0..18 {
-        for bj in 0..6 {
-            for c in 0..3 {
-                let mut s = 0.0;
-                for a in 0..3 {
-                    s += kl[i][3 * bj + a] * r[a][c];
-                }
-                kt[i][3 * bj + c] = s;
-            }
-        }
-    }
-    let mut kg = [[0.0; 18]; 18];
+    let rt = r.transpose();
+    let mut kg = K18::zeros();
     for bi in 0..6 {
-        for rr in 0..3 {
-            for j in 0..18 {
-                let mut s = 0.0;
-                for a in 0..3 {
-                    s += r[a][rr] * kt[3 * bi + a][j];
-                }
-                kg[3 * bi + rr][j] = s;
-            }
+        for bj in 0..6 {
+            let blk: Matrix3<f64> = kl.fixed_view::<3, 3>(3 * bi, 3 * bj).into_owned();
+            kg.fixed_view_mut::<3, 3>(3 * bi, 3 * bj)
+                .copy_from(&(rt * blk * r));
         }
     }
     // enforce exact symmetry (roundoff) so the assembled matrix is symmetric bit-for-bit
     for i in 0..18 {
         for j in 0..i {
-            let m = 0.5 * (kg[i][j] + kg[j][i]);
-            kg[i][j] = m;
-            kg[j][i] = m;
+            let m = 0.5 * (kg[(i, j)] + kg[(j, i)]);
+            kg[(i, j)] = m;
+            kg[(j, i)] = m;
         }
     }
     kg
 }
 
 /// Global 18-vector -> local 18-vector.
-pub(crate) fn to_local(frame: &Frame, ug: &[f64; 18]) -> [f64; 18] {
-    let mut ul = [0.0; 18];
+pub(crate) fn to_local(frame: &Frame, ug: &U18) -> U18 {
+    let mut ul = U18::zeros();
     for b in 0..6 {
-        for a in 0..3 {
-            ul[3 * b + a] = dot(frame[a], [ug[3 * b], ug[3 * b + 1], ug[3 * b + 2]]);
-        }
+        let g: Vector3<f64> = ug.fixed_rows::<3>(3 * b).into_owned();
+        ul.fixed_rows_mut::<3>(3 * b).copy_from(&(frame * g));
     }
     ul
 }
@@ -374,30 +323,17 @@ pub(crate) fn to_local(frame: &Frame, ug: &[f64; 18]) -> [f64; 18] {
 /// from local element displacements.
 pub(crate) fn centroid_resultants(
     tri: &LocalTriangle,
-    ul: &[f64; 18],
+    ul: &U18,
     e: f64,
     nu: f64,
     t: f64,
-) -> ([f64; 3], [f64; 3]) {
+) -> (Vector3<f64>, Vector3<f64>) {
     let c = plane_stress(e, nu);
     let bm = allman_b(tri, [1.0 / 3.0; 3]);
     let bb = dkt_b(tri, 1.0 / 3.0, 1.0 / 3.0);
-    let mut eps = [0.0; 3];
-    let mut kap = [0.0; 3];
-    for r in 0..3 {
-        for j in 0..9 {
-            eps[r] += bm[r][j] * ul[MEMB_DOF[j]];
-            kap[r] += bb[r][j] * ul[PLATE_DOF[j]];
-        }
-    }
-    let mut n = [0.0; 3];
-    let mut m = [0.0; 3];
-    let f = t * t * t / 12.0;
-    for r in 0..3 {
-        for s in 0..3 {
-            n[r] += t * c[r][s] * eps[s];
-            m[r] += f * c[r][s] * kap[s];
-        }
-    }
-    (n, m)
+    let um = SMatrix::<f64, 9, 1>::from_fn(|j, _| ul[MEMB_DOF[j]]);
+    let up = SMatrix::<f64, 9, 1>::from_fn(|j, _| ul[PLATE_DOF[j]]);
+    let eps = bm * um;
+    let kap = bb * up;
+    (c * eps * t, c * kap * (t * t * t / 12.0))
 }

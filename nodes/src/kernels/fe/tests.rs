@@ -6,6 +6,13 @@ use super::*;
 use faer::prelude::*;
 use faer::Mat;
 
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    v3(a).cross(&v3(b)).into()
+}
+fn norm(a: [f64; 3]) -> f64 {
+    v3(a).norm()
+}
+
 fn tri3(p: [[f64; 3]; 3]) -> LocalTriangle {
     local_triangle(p).unwrap()
 }
@@ -33,7 +40,7 @@ fn dkt_reproduces_constant_curvature_exactly() {
     for (xi, eta) in [(0.2, 0.1), (0.6, 0.3), (0.1, 0.8), (1.0 / 3.0, 1.0 / 3.0)] {
         let bm = dkt_b(&g, xi, eta);
         let k: Vec<f64> = (0..3)
-            .map(|r| (0..9).map(|j| bm[r][j] * u[j]).sum())
+            .map(|r| (0..9).map(|j| bm[(r, j)] * u[j]).sum())
             .collect();
         let exact = [-2.0 * a, -2.0 * c, -2.0 * b];
         for r in 0..3 {
@@ -56,7 +63,7 @@ fn allman_reproduces_constant_strain_exactly_and_stabilisation_vanishes() {
     for l in [[0.2, 0.3, 0.5], [0.6, 0.3, 0.1], [1.0 / 3.0; 3]] {
         let b = allman_b(&g, l);
         for (r, ex) in [a1, b2, a2 + b1].iter().enumerate() {
-            let s: f64 = (0..9).map(|j| b[r][j] * d[j]).sum();
+            let s: f64 = (0..9).map(|j| b[(r, j)] * d[j]).sum();
             assert!((s - ex).abs() < 1e-12);
         }
     }
@@ -64,8 +71,8 @@ fn allman_reproduces_constant_strain_exactly_and_stabilisation_vanishes() {
     let k1 = allman_k(&g, 1.0, 0.25, 1.0, 1e-3);
     let k2 = allman_k(&g, 1.0, 0.25, 1.0, 10.0);
     for i in 0..9 {
-        let f1: f64 = (0..9).map(|j| k1[i][j] * d[j]).sum();
-        let f2: f64 = (0..9).map(|j| k2[i][j] * d[j]).sum();
+        let f1: f64 = (0..9).map(|j| k1[(i, j)] * d[j]).sum();
+        let f2: f64 = (0..9).map(|j| k2[(i, j)] * d[j]).sum();
         assert!((f1 - f2).abs() < 1e-12);
     }
 }
@@ -75,7 +82,7 @@ fn free_element_has_exactly_six_zero_energy_modes() {
     // Rigid-body motions (3 translations + 3 rotations) must be the only zero-energy modes.
     let g = tri3(skew_tri());
     let k = shell_k_global(&g, 2.0e10, 0.2, 0.1, 1e-3);
-    let m = Mat::<f64>::from_fn(18, 18, |i, j| k[i][j]);
+    let m = Mat::<f64>::from_fn(18, 18, |i, j| k[(i, j)]);
     let ev = m.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
     let max = ev.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
     let zeros = ev.iter().filter(|v| v.abs() < 1e-9 * max).count();
@@ -90,7 +97,7 @@ fn free_element_has_exactly_six_zero_energy_modes() {
         u[6 * n..6 * n + 3].copy_from_slice(&r);
         u[6 * n + 3..6 * n + 6].copy_from_slice(&w);
     }
-    for row in k.iter() {
+    for row in k.row_iter() {
         let f: f64 = (0..18).map(|j| row[j] * u[j]).sum();
         assert!(f.abs() < 1e-9 * max);
     }
@@ -153,7 +160,7 @@ fn patch_test(field: impl Fn([f64; 2]) -> [f64; 6]) -> (Vec<[f64; 6]>, Vec<[f64;
             for b in 0..3 {
                 for i in 0..6 {
                     for j in 0..6 {
-                        k[t[a] * 6 + i][t[b] * 6 + j] += ke[a * 6 + i][b * 6 + j];
+                        k[t[a] * 6 + i][t[b] * 6 + j] += ke[(a * 6 + i, b * 6 + j)];
                     }
                 }
             }

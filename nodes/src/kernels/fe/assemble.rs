@@ -1,0 +1,241 @@
+//! Dof numbering, sparsity pattern and assembly of the stiffness matrix and load vector.
+
+use super::element::{local_triangle, shell_k_global, LocalTriangle, K18};
+use super::model::{check_inputs, FeError, ShellModel, SolverOptions, GRAVITY_M_S2};
+use super::restraint::check_rigid_body_restraint;
+use rayon::prelude::*;
+
+/// Elements per rayon chunk: bounds the transient memory of element matrices.
+const CHUNK: usize = 2048;
+
+/// Assembled, not yet factorised system (exposed so callers and benches can time the phases).
+pub struct AssembledSystem {
+    pub(super) n_nodes: usize,
+    pub(super) nodes: Vec<[f64; 3]>,
+    pub(super) triangles: Vec<[u32; 3]>,
+    pub(super) geoms: Vec<LocalTriangle>,
+    pub(super) e: f64,
+    pub(super) nu: f64,
+    pub(super) t: f64,
+    pub(super) alpha: f64,
+    /// global dof (node*6+k) -> free dof index or usize::MAX.
+    pub(super) dof_map: Vec<usize>,
+    pub(super) n_free: usize,
+    pub(super) col_ptr: Vec<usize>,
+    pub(super) row_idx: Vec<usize>,
+    pub(super) values: Vec<f64>,
+    /// full global load vector (node*6+k).
+    pub(super) f: Vec<f64>,
+    pub(super) supports: Vec<(u32, [bool; 6])>,
+    pub(super) unused_nodes: Vec<u32>,
+}
+
+impl AssembledSystem {
+    /// Number of free (unknown) dofs.
+    pub fn free_dofs(&self) -> usize {
+        self.n_free
+    }
+    /// Stored nonzeros of the upper triangle.
+    pub fn nonzeros(&self) -> usize {
+        self.values.len()
+    }
+}
+
+/// Checks inputs, builds the dof numbering and sparsity pattern and assembles K and f.
+pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<AssembledSystem, FeError> {
+    check_inputs(model, options)?;
+    let n_nodes = model.nodes.len();
+    let tris = model.triangles;
+    // Element geometry (parallel, order-preserving collect).
+    let geoms: Vec<Option<LocalTriangle>> = tris
+        .par_iter()
+        .map(|t| {
+            local_triangle([
+                model.nodes[t[0] as usize],
+                model.nodes[t[1] as usize],
+                model.nodes[t[2] as usize],
+            ])
+        })
+        .collect();
+    let mut geo = Vec::with_capacity(tris.len());
+    for (i, g) in geoms.into_iter().enumerate() {
+        match g {
+            Some(g) => geo.push(g),
+            None => {
+                return Err(FeError::DegenerateTriangle {
+                    triangle: i,
+                    nodes: tris[i],
+                })
+            }
+        }
+    }
+    let mut used = vec![false; n_nodes];
+    for t in tris {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    let unused_nodes: Vec<u32> = (0..n_nodes as u32).filter(|&i| !used[i as usize]).collect();
+    for (i, (node, _)) in model.loads.point_loads.iter().enumerate() {
+        if !used[*node as usize] {
+            return Err(FeError::PointLoadNode {
+                index: i,
+                node: *node,
+                reason: "is used by no triangle (it has no stiffness)",
+            });
+        }
+    }
+    // Merge supports (OR), keep first-appearance order.
+    let mut fixed = vec![false; n_nodes * 6];
+    let mut supports: Vec<(u32, [bool; 6])> = Vec::new();
+    let mut sup_pos = vec![usize::MAX; n_nodes];
+    for &(node, f) in model.supports {
+        let ni = node as usize;
+        if sup_pos[ni] == usize::MAX {
+            sup_pos[ni] = supports.len();
+            supports.push((node, [false; 6]));
+        }
+        for k in 0..6 {
+            if f[k] {
+                fixed[ni * 6 + k] = true;
+                supports[sup_pos[ni]].1[k] = true;
+            }
+        }
+    }
+    // Support sufficiency per connected part (clear error instead of a failed pivot).
+    check_rigid_body_restraint(model.nodes, tris, &used, &fixed)?;
+
+    // Dof numbering: used nodes in index order, free dofs only.
+    let mut dof_map = vec![usize::MAX; n_nodes * 6];
+    let mut n_free = 0usize;
+    for i in 0..n_nodes {
+        if used[i] {
+            for k in 0..6 {
+                if !fixed[i * 6 + k] {
+                    dof_map[i * 6 + k] = n_free;
+                    n_free += 1;
+                }
+            }
+        }
+    }
+    // Node adjacency (including self), sorted.
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n_nodes];
+    for t in tris {
+        for &a in t {
+            for &b in t {
+                adj[a as usize].push(b);
+            }
+        }
+    }
+    adj.par_iter_mut().for_each(|v| {
+        v.sort_unstable();
+        v.dedup();
+    });
+    // CSC upper pattern: column j (node b, comp k): rows = free dofs of neighbours a <= b.
+    let mut col_ptr = Vec::with_capacity(n_free + 1);
+    col_ptr.push(0usize);
+    let mut row_idx = Vec::new();
+    for b in 0..n_nodes {
+        if !used[b] {
+            continue;
+        }
+        for k in 0..6 {
+            let j = dof_map[b * 6 + k];
+            if j == usize::MAX {
+                continue;
+            }
+            for &a in &adj[b] {
+                let a = a as usize;
+                if a > b {
+                    break;
+                }
+                for kk in 0..6 {
+                    let r = dof_map[a * 6 + kk];
+                    if r != usize::MAX && r <= j {
+                        row_idx.push(r);
+                    }
+                }
+            }
+            col_ptr.push(row_idx.len());
+        }
+    }
+    drop(adj);
+    let mut values = vec![0.0f64; row_idx.len()];
+    let (e, nu, t) = (
+        model.material.youngs_modulus_pa,
+        model.material.poisson_ratio,
+        model.thickness_m,
+    );
+    let alpha = options.drilling_alpha;
+    // Element matrices in parallel chunks, scattered in element order (deterministic).
+    for (ci, chunk) in geo.chunks(CHUNK).enumerate() {
+        let kes: Vec<K18> = chunk
+            .par_iter()
+            .map(|g| shell_k_global(g, e, nu, t, alpha))
+            .collect();
+        for (li, ke) in kes.iter().enumerate() {
+            let tri = tris[ci * CHUNK + li];
+            let mut dofs = [usize::MAX; 18];
+            for (p, &v) in tri.iter().enumerate() {
+                for k in 0..6 {
+                    dofs[p * 6 + k] = dof_map[v as usize * 6 + k];
+                }
+            }
+            for (q, &cj) in dofs.iter().enumerate() {
+                if cj == usize::MAX {
+                    continue;
+                }
+                let (s, eidx) = (col_ptr[cj], col_ptr[cj + 1]);
+                let rows = &row_idx[s..eidx];
+                for (p, &ri) in dofs.iter().enumerate() {
+                    if ri == usize::MAX || ri > cj {
+                        continue;
+                    }
+                    // pattern built from the same adjacency: the entry exists
+                    if let Ok(pos) = rows.binary_search(&ri) {
+                        values[s + pos] += ke[(p, q)];
+                    }
+                }
+            }
+        }
+    }
+    // Load vector (full).
+    let mut f = vec![0.0f64; n_nodes * 6];
+    let q_area = model.loads.area_load_pa
+        + if model.loads.self_weight {
+            model.material.density_kg_m3 * GRAVITY_M_S2 * t
+        } else {
+            0.0
+        };
+    if q_area != 0.0 {
+        for (tri, g) in tris.iter().zip(&geo) {
+            let fz = -q_area * g.area_m2 / 3.0;
+            for &v in tri {
+                f[v as usize * 6 + 2] += fz;
+            }
+        }
+    }
+    for (node, p) in &model.loads.point_loads {
+        for k in 0..3 {
+            f[*node as usize * 6 + k] += p[k];
+        }
+    }
+    Ok(AssembledSystem {
+        n_nodes,
+        nodes: model.nodes.to_vec(),
+        triangles: tris.to_vec(),
+        geoms: geo,
+        e,
+        nu,
+        t,
+        alpha,
+        dof_map,
+        n_free,
+        col_ptr,
+        row_idx,
+        values,
+        f,
+        supports,
+        unused_nodes,
+    })
+}

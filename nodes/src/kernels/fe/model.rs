@@ -1,0 +1,255 @@
+//! Model and result types of the shell kernel, its errors, and the input checks.
+
+/// Standard gravity (m/s²) used for self-weight.
+pub const GRAVITY_M_S2: f64 = 9.81;
+
+/// Isotropic linear-elastic material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    pub youngs_modulus_pa: f64,
+    pub poisson_ratio: f64,
+    pub density_kg_m3: f64,
+}
+
+impl Material {
+    /// Normal-weight concrete, f'c = 4000 psi: ACI 318-19 §19.2.2.1(b) `Ec = 57000 √f'c` (psi)
+    /// = 3.605e6 psi = 24.86 GPa; ν = 0.2 (ACI 318 commentary / typical); 2400 kg/m³ (plain
+    /// normal-weight concrete).
+    pub fn concrete_4000psi() -> Self {
+        let ec_psi = 57000.0 * 4000f64.sqrt();
+        Material {
+            youngs_modulus_pa: ec_psi * 6894.757293168,
+            poisson_ratio: 0.2,
+            density_kg_m3: 2400.0,
+        }
+    }
+    /// Eurocode 2 (EN 1992-1-1) Table 3.1, class C30/37: Ecm = 33 GPa; ν = 0.2 (§3.1.3(4));
+    /// 2500 kg/m³ for reinforced concrete (EN 1991-1-1 Annex A).
+    pub fn c30_37() -> Self {
+        Material {
+            youngs_modulus_pa: 33.0e9,
+            poisson_ratio: 0.2,
+            density_kg_m3: 2500.0,
+        }
+    }
+}
+
+/// Load case.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Loads {
+    /// Self-weight `ρ g t` per unit area, downward (−z).
+    pub self_weight: bool,
+    /// Vertical area load in Pa per unit shell-surface area; positive = downward (−z).
+    pub area_load_pa: f64,
+    /// `(node index, [Fx, Fy, Fz] in N, global)`.
+    pub point_loads: Vec<(u32, [f64; 3])>,
+}
+
+/// Plain-data shell model.
+#[derive(Clone, Copy, Debug)]
+pub struct ShellModel<'a> {
+    /// Node coordinates (m).
+    pub nodes: &'a [[f64; 3]],
+    /// Triangles as node indices; the winding defines the element normal (top side).
+    pub triangles: &'a [[u32; 3]],
+    /// `(node, [ux, uy, uz, rx, ry, rz] fixed)`; repeated nodes are OR-ed.
+    pub supports: &'a [(u32, [bool; 6])],
+    pub thickness_m: f64,
+    pub material: Material,
+    pub loads: &'a Loads,
+}
+
+/// Solver options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// Drilling stabilisation α (dimensionless, multiplies G t A). Default 1e-3.
+    pub drilling_alpha: f64,
+}
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            drilling_alpha: 1e-3,
+        }
+    }
+}
+
+/// Element results at the centroid, in the element frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElementResult {
+    /// Rows: local axes e1, e2, e3 in global coordinates.
+    pub frame: [[f64; 3]; 3],
+    /// `[Nx, Ny, Nxy]` (N/m).
+    pub membrane_forces_n_per_m: [f64; 3],
+    /// `[Mx, My, Mxy]` (N·m/m).
+    pub moments_nm_per_m: [f64; 3],
+    /// von Mises stress at `[top (+e3), middle, bottom]` fibres (Pa).
+    pub von_mises_pa: [f64; 3],
+}
+
+/// Analysis results.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShellResults {
+    /// Per node `[ux, uy, uz (m), rx, ry, rz (rad)]`, global.
+    pub displacements: Vec<[f64; 6]>,
+    /// Largest translation magnitude (m) and its node.
+    pub max_displacement_m: f64,
+    pub max_displacement_node: u32,
+    pub elements: Vec<ElementResult>,
+    /// Smallest / largest von Mises stress over all elements and fibres (Pa), with the element.
+    pub von_mises_min_pa: (f64, u32),
+    pub von_mises_max_pa: (f64, u32),
+    /// Per support node (in input order, merged): `[Fx, Fy, Fz (N), Mx, My, Mz (N·m)]`.
+    pub reactions: Vec<(u32, [f64; 6])>,
+    /// Sum of reactions: forces and moments about the global origin.
+    pub reaction_sum: [f64; 6],
+    /// Sum of applied loads: forces and moments about the global origin.
+    pub applied_load_sum: [f64; 6],
+    /// ½ uᵀ K u (J).
+    pub strain_energy_j: f64,
+    /// Nodes referenced by no triangle (no dofs; zero displacement reported).
+    pub unused_nodes: Vec<u32>,
+}
+
+/// Errors of the shell kernel.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum FeError {
+    #[error("triangles is empty: give at least one triangle")]
+    NoTriangles,
+    #[error("nodes[{index}] has a non-finite coordinate {coord:?}: give finite coordinates in m")]
+    NonFiniteNode { index: usize, coord: [f64; 3] },
+    #[error("triangles[{triangle}] refers to node {node}, but only {count} nodes exist: use indices < {count}")]
+    TriangleNodeOutOfRange {
+        triangle: usize,
+        node: u32,
+        count: usize,
+    },
+    #[error("triangles[{triangle}] = {nodes:?} is degenerate (zero area or repeated vertex): remove it or fix its vertices")]
+    DegenerateTriangle { triangle: usize, nodes: [u32; 3] },
+    #[error("thickness_m = {value} is invalid: give a finite thickness > 0 m")]
+    InvalidThickness { value: f64 },
+    #[error("material.{parameter} = {value} is invalid: {hint}")]
+    InvalidMaterial {
+        parameter: &'static str,
+        value: f64,
+        hint: &'static str,
+    },
+    #[error("supports[{index}] refers to node {node}, but only {count} nodes exist")]
+    SupportNodeOutOfRange {
+        index: usize,
+        node: u32,
+        count: usize,
+    },
+    #[error("loads.point_loads[{index}] refers to node {node}, which {reason}: move the load to a node of the mesh")]
+    PointLoadNode {
+        index: usize,
+        node: u32,
+        reason: &'static str,
+    },
+    #[error("{parameter} = {value} is not finite: give finite load values")]
+    NonFiniteLoad { parameter: String, value: f64 },
+    #[error("options.drilling_alpha = {value} is invalid: give a finite value > 0 (default 1e-3)")]
+    InvalidDrillingAlpha { value: f64 },
+    #[error("the structure is a mechanism: mesh part with {vertex_count} vertices (first: {vertices:?}) can move freely by {directions}; add supports restraining these motions")]
+    Mechanism {
+        directions: String,
+        vertex_count: usize,
+        vertices: Vec<u32>,
+    },
+    #[error("stiffness matrix is singular or indefinite at node {node} dof {dof} (non-positive Cholesky pivot): a local mechanism (e.g. a hinge line or a part joined at a single vertex) or an extreme stiffness ratio; add supports near node {node}")]
+    Singular { node: u32, dof: &'static str },
+    #[error("sparse solver failed: {0}")]
+    Solver(String),
+    #[error("the solution is not finite (overflow): check units of E, thickness and loads")]
+    NonFiniteSolution,
+}
+
+pub(super) fn check_inputs(m: &ShellModel, o: &SolverOptions) -> Result<(), FeError> {
+    if m.triangles.is_empty() {
+        return Err(FeError::NoTriangles);
+    }
+    for (i, p) in m.nodes.iter().enumerate() {
+        if !p.iter().all(|c| c.is_finite()) {
+            return Err(FeError::NonFiniteNode {
+                index: i,
+                coord: *p,
+            });
+        }
+    }
+    let n = m.nodes.len();
+    for (ti, t) in m.triangles.iter().enumerate() {
+        for &v in t {
+            if v as usize >= n {
+                return Err(FeError::TriangleNodeOutOfRange {
+                    triangle: ti,
+                    node: v,
+                    count: n,
+                });
+            }
+        }
+    }
+    if !(m.thickness_m.is_finite() && m.thickness_m > 0.0) {
+        return Err(FeError::InvalidThickness {
+            value: m.thickness_m,
+        });
+    }
+    let mat = m.material;
+    if !(mat.youngs_modulus_pa.is_finite() && mat.youngs_modulus_pa > 0.0) {
+        return Err(FeError::InvalidMaterial {
+            parameter: "youngs_modulus_pa",
+            value: mat.youngs_modulus_pa,
+            hint: "give a finite value > 0 Pa",
+        });
+    }
+    if !(mat.poisson_ratio.is_finite() && mat.poisson_ratio > -1.0 && mat.poisson_ratio < 0.5) {
+        return Err(FeError::InvalidMaterial {
+            parameter: "poisson_ratio",
+            value: mat.poisson_ratio,
+            hint: "give a value in (-1, 0.5)",
+        });
+    }
+    if !(mat.density_kg_m3.is_finite() && mat.density_kg_m3 >= 0.0) {
+        return Err(FeError::InvalidMaterial {
+            parameter: "density_kg_m3",
+            value: mat.density_kg_m3,
+            hint: "give a finite value >= 0 kg/m3",
+        });
+    }
+    if !(o.drilling_alpha.is_finite() && o.drilling_alpha > 0.0) {
+        return Err(FeError::InvalidDrillingAlpha {
+            value: o.drilling_alpha,
+        });
+    }
+    for (i, s) in m.supports.iter().enumerate() {
+        if s.0 as usize >= n {
+            return Err(FeError::SupportNodeOutOfRange {
+                index: i,
+                node: s.0,
+                count: n,
+            });
+        }
+    }
+    if !m.loads.area_load_pa.is_finite() {
+        return Err(FeError::NonFiniteLoad {
+            parameter: "loads.area_load_pa".into(),
+            value: m.loads.area_load_pa,
+        });
+    }
+    for (i, (node, f)) in m.loads.point_loads.iter().enumerate() {
+        if *node as usize >= n {
+            return Err(FeError::PointLoadNode {
+                index: i,
+                node: *node,
+                reason: "does not exist",
+            });
+        }
+        for (k, v) in f.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(FeError::NonFiniteLoad {
+                    parameter: format!("loads.point_loads[{i}].1[{k}]"),
+                    value: *v,
+                });
+            }
+        }
+    }
+    Ok(())
+}

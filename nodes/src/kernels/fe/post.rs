@@ -1,0 +1,172 @@
+//! Result recovery: element forces, stresses, strain energy, reactions and load sums.
+
+use super::assemble::AssembledSystem;
+use super::element::{centroid_resultants, shell_k_global, to_local, v3, U18};
+use super::model::{ElementResult, FeError, ShellResults};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use std::ops::SubAssign;
+
+/// Element displacement vector with the element's rigid-body motion removed (translation of
+/// vertex 1 and the mean rotation vector). K_e annihilates rigid motion analytically, so this
+/// changes nothing but the roundoff: internal forces are then computed from the (small)
+/// deformation rather than from large rigid displacements, which keeps the reaction balance
+/// at ~1e-12 even for very flexible shells.
+fn element_deformation(nodes: &[[f64; 3]], tri: &[u32; 3], u: &[f64]) -> U18 {
+    let mut ue = U18::zeros();
+    for (p, &v) in tri.iter().enumerate() {
+        ue.fixed_rows_mut::<6>(p * 6)
+            .copy_from_slice(&u[v as usize * 6..v as usize * 6 + 6]);
+    }
+    let mut w = Vector3::zeros();
+    for p in 0..3 {
+        w += ue.fixed_rows::<3>(p * 6 + 3) / 3.0;
+    }
+    let t0: Vector3<f64> = ue.fixed_rows::<3>(0).into_owned();
+    let x0 = v3(nodes[tri[0] as usize]);
+    for (p, &v) in tri.iter().enumerate() {
+        let r = w.cross(&(v3(nodes[v as usize]) - x0));
+        ue.fixed_rows_mut::<3>(p * 6).sub_assign(t0 + r);
+        ue.fixed_rows_mut::<3>(p * 6 + 3).sub_assign(w);
+    }
+    ue
+}
+
+fn von_mises(s: Vector3<f64>) -> f64 {
+    (s[0] * s[0] - s[0] * s[1] + s[1] * s[1] + 3.0 * s[2] * s[2])
+        .max(0.0)
+        .sqrt()
+}
+
+pub(super) type ElementPass = (Vec<f64>, f64, Vec<ElementResult>);
+
+/// Internal forces (global, full), strain energy and element results for displacements `u`.
+pub(super) fn element_pass(sys: &AssembledSystem, u: &[f64]) -> ElementPass {
+    let (e, nu, t, alpha) = (sys.e, sys.nu, sys.t, sys.alpha);
+    // Per element: internal force vector (global), energy, resultants.
+    let per_elem: Vec<(U18, f64, ElementResult)> = sys
+        .geoms
+        .par_iter()
+        .zip(sys.triangles.par_iter())
+        .map(|(g, tri)| {
+            let ue = element_deformation(&sys.nodes, tri, u);
+            let ke = shell_k_global(g, e, nu, t, alpha);
+            let fe = ke * ue;
+            let en = 0.5 * ue.dot(&fe);
+            let ul = to_local(&g.frame, &ue);
+            let (nf, m) = centroid_resultants(g, &ul, e, nu, t);
+            let vm = [1.0, 0.0, -1.0].map(|side| von_mises(nf / t + m * (side * 6.0 / (t * t))));
+            (
+                fe,
+                en,
+                ElementResult {
+                    frame: std::array::from_fn(|r| std::array::from_fn(|c| g.frame[(r, c)])),
+                    membrane_forces_n_per_m: nf.into(),
+                    moments_nm_per_m: m.into(),
+                    von_mises_pa: vm,
+                },
+            )
+        })
+        .collect();
+    let mut fint = vec![0.0f64; sys.n_nodes * 6];
+    let mut energy = 0.0;
+    let mut elements = Vec::with_capacity(per_elem.len());
+    for ((fe, en, er), tri) in per_elem.into_iter().zip(&sys.triangles) {
+        for (p, &v) in tri.iter().enumerate() {
+            for k in 0..6 {
+                fint[v as usize * 6 + k] += fe[p * 6 + k];
+            }
+        }
+        energy += en;
+        elements.push(er);
+    }
+    (fint, energy, elements)
+}
+
+pub(super) fn postprocess(
+    sys: &AssembledSystem,
+    u: &[f64],
+    pass: ElementPass,
+) -> Result<ShellResults, FeError> {
+    let (fint, energy, elements) = pass;
+    let mut vmin = (f64::INFINITY, 0u32);
+    let mut vmax = (f64::NEG_INFINITY, 0u32);
+    for (i, er) in elements.iter().enumerate() {
+        for &v in &er.von_mises_pa {
+            if v < vmin.0 {
+                vmin = (v, i as u32);
+            }
+            if v > vmax.0 {
+                vmax = (v, i as u32);
+            }
+        }
+    }
+    let mut reactions = Vec::with_capacity(sys.supports.len());
+    for &(node, flags) in &sys.supports {
+        let mut r = [0.0; 6];
+        for k in 0..6 {
+            if flags[k] {
+                let g = node as usize * 6 + k;
+                r[k] = fint[g] - sys.f[g];
+            }
+        }
+        reactions.push((node, r));
+    }
+    let mut displacements = Vec::with_capacity(sys.n_nodes);
+    let mut umax = (0.0f64, 0u32);
+    for i in 0..sys.n_nodes {
+        let mut d = [0.0; 6];
+        d.copy_from_slice(&u[i * 6..i * 6 + 6]);
+        let m = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if m > umax.0 {
+            umax = (m, i as u32);
+        }
+        displacements.push(d);
+    }
+    if !(energy.is_finite() && umax.0.is_finite()) {
+        return Err(FeError::NonFiniteSolution);
+    }
+    Ok(ShellResults {
+        displacements,
+        max_displacement_m: umax.0,
+        max_displacement_node: umax.1,
+        elements,
+        von_mises_min_pa: vmin,
+        von_mises_max_pa: vmax,
+        reactions,
+        reaction_sum: [0.0; 6],
+        applied_load_sum: [0.0; 6],
+        strain_energy_j: energy,
+        unused_nodes: sys.unused_nodes.clone(),
+    })
+    .map(|mut r| {
+        let (rs, ls) = sys.sums(&r.reactions);
+        r.reaction_sum = rs;
+        r.applied_load_sum = ls;
+        r
+    })
+}
+
+impl AssembledSystem {
+    /// Resultant (forces, moments about the origin) of reactions and of applied loads.
+    fn sums(&self, reactions: &[(u32, [f64; 6])]) -> ([f64; 6], [f64; 6]) {
+        let pos = &self.nodes;
+        let acc = |node: usize, v: &[f64], out: &mut [f64; 6]| {
+            let fv = Vector3::new(v[0], v[1], v[2]);
+            let m = v3(pos[node]).cross(&fv);
+            for k in 0..3 {
+                out[k] += fv[k];
+                out[3 + k] += m[k] + v[3 + k];
+            }
+        };
+        let mut rs = [0.0; 6];
+        for (node, r) in reactions {
+            acc(*node as usize, r, &mut rs);
+        }
+        let mut ls = [0.0; 6];
+        for i in 0..self.n_nodes {
+            acc(i, &self.f[i * 6..i * 6 + 6], &mut ls);
+        }
+        (rs, ls)
+    }
+}

@@ -1,0 +1,162 @@
+//! Sparse Cholesky factorisation (faer), solve with iterative refinement.
+
+use super::assemble::AssembledSystem;
+use super::model::{FeError, ShellResults};
+use super::post::{element_pass, postprocess};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
+/// Fixed parallelism of the factorisation so the bits do not depend on the pool size.
+const FACTOR_THREADS: usize = 2;
+
+/// y += A x for the symmetric matrix stored as its upper triangle.
+fn sym_upper_matvec(col_ptr: &[usize], row_idx: &[usize], vals: &[f64], x: &[f64], y: &mut [f64]) {
+    for j in 0..x.len() {
+        let mut acc = 0.0;
+        for p in col_ptr[j]..col_ptr[j + 1] {
+            let i = row_idx[p];
+            let a = vals[p];
+            acc += a * x[i];
+            if i != j {
+                y[i] += a * x[j];
+            }
+        }
+        y[j] += acc;
+    }
+}
+
+/// Factorises and solves an assembled system and recovers all results.
+pub fn solve_assembled(sys: &AssembledSystem) -> Result<ShellResults, FeError> {
+    let n = sys.n_free;
+    let mut u_free = vec![0.0f64; n];
+    if n > 0 {
+        let a_sym = SymbolicSparseColMatRef::new_checked(n, n, &sys.col_ptr, None, &sys.row_idx);
+        let a = SparseColMatRef::new(a_sym, &sys.values);
+        let symbolic: SymbolicCholesky<usize> = factorize_symbolic_cholesky(
+            a_sym,
+            Side::Upper,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| FeError::Solver(format!("{e:?}")))?;
+        let par = Par::rayon(FACTOR_THREADS);
+        let mut l_values = vec![0.0f64; symbolic.len_val()];
+        let mut mem = MemBuffer::try_new(
+            symbolic
+                .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+                .or(symbolic.solve_in_place_scratch::<f64>(1, par)),
+        )
+        .map_err(|e| FeError::Solver(format!("{e:?}")))?;
+        let stack = MemStack::new(&mut mem);
+        let res = symbolic.factorize_numeric_llt::<f64>(
+            &mut l_values,
+            a,
+            Side::Upper,
+            LltRegularization::default(),
+            par,
+            stack,
+            Default::default(),
+        );
+        match res {
+            Ok(_) => {}
+            Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
+                let orig = symbolic
+                    .perm()
+                    .map(|p| p.arrays().0[index])
+                    .unwrap_or(index);
+                let g = sys.dof_map.iter().position(|&d| d == orig).unwrap_or(0);
+                return Err(FeError::Singular {
+                    node: (g / 6) as u32,
+                    dof: DOF_NAMES[g % 6],
+                });
+            }
+        }
+        let llt = LltRef::<usize, f64>::new(&symbolic, &l_values);
+        let mut rhs = vec![0.0f64; n];
+        for g in 0..sys.n_nodes * 6 {
+            let d = sys.dof_map[g];
+            if d != usize::MAX {
+                rhs[d] = sys.f[g];
+            }
+        }
+        u_free.copy_from_slice(&rhs);
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut u_free, n, 1),
+            par,
+            stack,
+        );
+        // Iterative refinement (at most 3 steps): r = f - K u, u += K⁻¹ r.
+        let fnorm = rhs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut ku = vec![0.0f64; n];
+        for _ in 0..3 {
+            ku.iter_mut().for_each(|v| *v = 0.0);
+            sym_upper_matvec(&sys.col_ptr, &sys.row_idx, &sys.values, &u_free, &mut ku);
+            let mut r: Vec<f64> = rhs.iter().zip(&ku).map(|(f, k)| f - k).collect();
+            let rnorm = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if rnorm.is_nan() || rnorm <= 1e-15 * fnorm {
+                break;
+            }
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut r, n, 1),
+                par,
+                stack,
+            );
+            for (u, d) in u_free.iter_mut().zip(&r) {
+                *u += d;
+            }
+        }
+        if !u_free.iter().all(|v| v.is_finite()) {
+            return Err(FeError::NonFiniteSolution);
+        }
+        // Element-based refinement: the residual from deformation-only element forces is far
+        // more accurate than K u with large rigid displacements (flexible shells), so this
+        // is what makes reactions balance the loads to ~1e-12.
+        let fsum: f64 = rhs.iter().map(|v| v.abs()).sum();
+        for _ in 0..2 {
+            let u = expand(sys, &u_free);
+            let pass = element_pass(sys, &u);
+            let mut r = vec![0.0f64; n];
+            for g in 0..sys.n_nodes * 6 {
+                let d = sys.dof_map[g];
+                if d != usize::MAX {
+                    r[d] = sys.f[g] - pass.0[g];
+                }
+            }
+            let rmax = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if rmax.is_nan() || rmax <= 1e-14 * fsum {
+                return postprocess(sys, &u, pass);
+            }
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut r, n, 1),
+                par,
+                stack,
+            );
+            for (u, d) in u_free.iter_mut().zip(&r) {
+                *u += d;
+            }
+        }
+    }
+    let u = expand(sys, &u_free);
+    let pass = element_pass(sys, &u);
+    postprocess(sys, &u, pass)
+}
+
+fn expand(sys: &AssembledSystem, u_free: &[f64]) -> Vec<f64> {
+    let mut u = vec![0.0f64; sys.n_nodes * 6];
+    for g in 0..sys.n_nodes * 6 {
+        let d = sys.dof_map[g];
+        if d != usize::MAX {
+            u[g] = u_free[d];
+        }
+    }
+    u
+}
