@@ -22,15 +22,15 @@ pub(super) fn check_rigid_body_restraint(
         x
     }
     for t in tris {
-        let a = find(&mut parent, t[0] as usize);
         for &v in &t[1..] {
+            // Both roots looked up afresh: the first vertex's root changes once it is joined.
+            let a = find(&mut parent, t[0] as usize);
             let b = find(&mut parent, v as usize);
             if a != b {
                 let (lo, hi) = if a < b { (a, b) } else { (b, a) };
                 parent[hi] = lo;
             }
         }
-        let _ = a;
     }
     let mut comps: Vec<Vec<usize>> = Vec::new();
     let mut comp_of = vec![usize::MAX; n];
@@ -76,7 +76,11 @@ pub(super) fn check_rigid_body_restraint(
         let mut free_dirs = Vec::new();
         for (k, &lam) in eig.eigenvalues.iter().enumerate() {
             if lam <= tol {
-                free_dirs.push(describe_mode(&eig.eigenvectors.column(k).into_owned(), c));
+                free_dirs.push(describe_mode(
+                    &eig.eigenvectors.column(k).into_owned(),
+                    c,
+                    size,
+                ));
             }
         }
         if !free_dirs.is_empty() {
@@ -90,32 +94,142 @@ pub(super) fn check_rigid_body_restraint(
     Ok(())
 }
 
-fn describe_mode(v: &Vector6<f64>, c: Vector3<f64>) -> String {
-    let t = v.fixed_rows::<3>(0).into_owned();
-    let r = v.fixed_rows::<3>(3).into_owned();
-    let (tn, rn) = (t.norm(), r.norm());
+/// Names a rigid-body motion `u(x) = t + ω × (x − c)`, given as `[t, ω · size]`: a translation,
+/// or a rotation about the axis through `c + ω × t / |ω|²` (where the motion is along ω).
+fn describe_mode(v: &Vector6<f64>, c: Vector3<f64>, size: f64) -> String {
+    let t: Vector3<f64> = v.fixed_rows::<3>(0).into_owned();
+    let w: Vector3<f64> = v.fixed_rows::<3>(3).into_owned() / size;
+    // Printed to 3 decimals, without "-0.000" for roundoff.
+    let r = |x: f64| if x.abs() < 5e-4 { 0.0 } else { x };
     let fmt = |a: Vector3<f64>| {
         let a = a / a.norm();
-        format!("({:.3}, {:.3}, {:.3})", a[0] + 0.0, a[1] + 0.0, a[2] + 0.0)
+        format!("({:.3}, {:.3}, {:.3})", r(a[0]), r(a[1]), r(a[2]))
     };
+    let (tn, rn) = (t.norm(), w.norm() * size);
     if rn < 1e-6 * tn.max(1e-300) || rn < 1e-9 {
-        format!("translation along {}", fmt(t))
-    } else if tn < 1e-6 {
-        format!(
-            "rotation about axis {} through ({:.3}, {:.3}, {:.3})",
-            fmt(r),
-            c[0],
-            c[1],
-            c[2]
-        )
+        return format!("translation along {}", fmt(t));
+    }
+    let p = c + w.cross(&t) / w.norm_squared();
+    let along = t.dot(&w) / w.norm();
+    let at = format!("({:.3}, {:.3}, {:.3})", r(p[0]), r(p[1]), r(p[2]));
+    if along.abs() < 1e-6 * (tn + rn) {
+        format!("rotation about axis {} through {at}", fmt(w))
     } else {
-        format!(
-            "rigid motion (translation {} combined with rotation about {} near ({:.3}, {:.3}, {:.3}))",
-            fmt(t),
-            fmt(r),
-            c[0],
-            c[1],
-            c[2]
-        )
+        format!("screw motion about axis {} through {at}", fmt(w))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::models::{doubly_curved_shell, grid, square_plate};
+    use super::super::{analyze_shell, FeError, Loads, Material, ShellModel, SolverOptions};
+
+    const PIN: [bool; 6] = [true, true, true, false, false, false];
+
+    fn analyse(
+        nodes: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        supports: &[(u32, [bool; 6])],
+    ) -> Result<f64, FeError> {
+        let loads = Loads {
+            self_weight: true,
+            ..Default::default()
+        };
+        let model = ShellModel {
+            nodes,
+            triangles,
+            supports,
+            thickness_m: 0.1,
+            material: Material::c30_37(),
+            loads: &loads,
+        };
+        analyze_shell(&model, &SolverOptions::default()).map(|r| r.max_displacement_m)
+    }
+
+    /// Doubly curved 10 m cap, `n x n` quads each split along one diagonal, so the corners
+    /// (n, 0) and (0, n) each sit in a single triangle; pinned on the boundary vertices within
+    /// `footing_m` of a corner (the way footings hold a shell).
+    fn corner_footings(
+        n: usize,
+        footing_m: f64,
+    ) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<(u32, [bool; 6])>) {
+        let shell = doubly_curved_shell(n, 10.0, 2.0);
+        let (_, tris) = grid(n, n, false, |i, j| shell.nodes[j * (n + 1) + i]);
+        let corners = [[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]];
+        let supports = shell
+            .supports
+            .iter()
+            .filter(|(v, _)| {
+                let p = shell.nodes[*v as usize];
+                corners
+                    .iter()
+                    .any(|c| (p[0] - c[0]).hypot(p[1] - c[1]) <= footing_m + 1e-9)
+            })
+            .map(|&(v, _)| (v, PIN))
+            .collect();
+        (shell.nodes, tris, supports)
+    }
+
+    #[test]
+    fn corner_vertex_in_one_fully_pinned_triangle_is_not_a_mechanism() {
+        // Corner (n, 0) is the only free-standing vertex of triangle [(n-1,0), (n,0), (n,1)],
+        // all three pinned: its rotations are held by that triangle's bending stiffness.
+        let n = 8;
+        let (nodes, tris, supports) = corner_footings(n, 10.0 / n as f64);
+        let corner = n as u32;
+        assert_eq!(tris.iter().filter(|t| t.contains(&corner)).count(), 1);
+        let d = analyse(&nodes, &tris, &supports).unwrap();
+        assert!(d.is_finite() && d > 0.0);
+    }
+
+    #[test]
+    fn corner_segment_supports_are_not_a_mechanism() {
+        for n in [8, 16, 20] {
+            let (nodes, tris, supports) = corner_footings(n, 1.0);
+            let d = analyse(&nodes, &tris, &supports).unwrap_or_else(|e| panic!("n = {n}: {e}"));
+            assert!(d.is_finite() && d > 0.0);
+        }
+    }
+
+    #[test]
+    fn pins_on_one_straight_edge_are_a_hinge() {
+        // Rigid rotation about the pinned edge y = 0 (the x axis) is free: a true mechanism.
+        let (mesh, _) = square_plate(4, 1.0, false);
+        let supports: Vec<(u32, [bool; 6])> = (0..=4).map(|i| (i as u32, PIN)).collect();
+        match analyse(&mesh.nodes, &mesh.triangles, &supports) {
+            Err(FeError::Mechanism {
+                directions,
+                vertex_count,
+                ..
+            }) => {
+                assert_eq!(vertex_count, 25);
+                assert_eq!(directions.matches(" and ").count(), 0, "{directions}");
+                // the hinge is the pinned edge y = z = 0
+                assert!(
+                    directions.starts_with("rotation about axis (1.000, 0.000, 0.000) through (")
+                        || directions
+                            .starts_with("rotation about axis (-1.000, 0.000, 0.000) through ("),
+                    "{directions}"
+                );
+                assert!(directions.ends_with(", 0.000, 0.000)"), "{directions}");
+            }
+            other => panic!("expected a mechanism, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn vertex_in_one_triangle_listed_first_by_a_higher_index_is_in_the_part() {
+        // Vertex 2 is only in the first triangle, listed after 3 and before 0: the part
+        // {0, 1, 2, 3} is one, pinned at three corners, so it is no mechanism.
+        let nodes = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.1],
+            [0.0, 1.0, 0.1],
+            [1.0, 1.0, 0.0],
+        ];
+        let tris = [[3, 2, 0], [0, 1, 3]];
+        let supports: Vec<(u32, [bool; 6])> = [0, 1, 3].iter().map(|&v| (v, PIN)).collect();
+        let d = analyse(&nodes, &tris, &supports).unwrap();
+        assert!(d.is_finite() && d > 0.0);
     }
 }
