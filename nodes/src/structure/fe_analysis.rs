@@ -5,7 +5,9 @@ use serde::Deserialize;
 use serde_json::json;
 
 use crate::data::{MESH, SUPPORTS};
-use crate::kernels::fe::{analyze_shell, Loads, Material, ShellModel, SolverOptions};
+use crate::kernels::fe::{
+    analyze_shell, available_memory_bytes, FeError, Loads, Material, ShellModel, SolverOptions,
+};
 use crate::kernels::mesh::{Field, Mesh};
 use crate::kernels::supports::Supports;
 
@@ -69,6 +71,8 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::number("area_load_kn_m2", 0.0).range(-1e9, 1e9).unit("kN/m2").doc("Vertical load per area of surface, downward positive (e.g. snow, finishes, the insulation)."))
         .param(ParamDecl::json("point_loads", Some(json!([]))).doc("`[{\"at\": [x, y, z], \"force_kn\": [fx, fy, fz]}]`, each at the nearest vertex."))
         .param(ParamDecl::integer("max_dofs", 3_000_000).range(6.0, 1e8).doc("Largest model (6 per vertex) analysed; a sparse factorisation needs roughly 2 kB per degree of freedom."))
+        .param(ParamDecl::choice("load_lumping", &["third_area", "dual_cell"], "third_area").doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
+        .param(ParamDecl::number("max_memory_gb", 0.0).range(0.0, 1e6).unit("GB").doc("Largest memory the assembly and the sparse factorisation may take, checked against an estimate before either allocates; 0: 80 % of the memory available when the analysis starts."))
         .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
         .output("mesh", PortType::Data(MESH), "The mesh with fields `displacement_m`, `rotation_rad` (vertices) and `von_mises_{top,mid,bottom,max}_pa` (faces).")
         .output("max_displacement_m", PortType::Number, "Largest translation.")
@@ -123,13 +127,29 @@ impl NodeType for FeAnalysis {
             loads: &loads,
         };
         ctx.check_cancelled()?;
-        let r = analyze_shell(
-            &model,
-            &SolverOptions {
-                drilling_alpha: p.number("drilling_alpha")?,
-            },
-        )
-        .map_err(NodeError::failed)?;
+        let max_memory_gb = p.number("max_memory_gb")?;
+        let memory_limit_bytes = if max_memory_gb > 0.0 {
+            Some(max_memory_gb * 1e9)
+        } else {
+            available_memory_bytes().map(|b| 0.8 * b)
+        };
+        let options = SolverOptions {
+            drilling_alpha: p.number("drilling_alpha")?,
+            memory_limit_bytes,
+            load_lumping: p.parse("load_lumping")?.unwrap_or_default(),
+        };
+        let r = analyze_shell(&model, &options).map_err(|e| match e {
+            FeError::MemoryLimit {
+                stage,
+                needed_gb,
+                limit_gb,
+                free_dofs,
+            } => NodeError::param(
+                "max_memory_gb",
+                format!("the {stage} needs about {needed_gb:.2} GB for {free_dofs} free degrees of freedom, above the limit of {limit_gb:.2} GB: coarsen the mesh or raise `max_memory_gb` (0 = 80 % of the available memory)"),
+            ),
+            e => NodeError::failed(e),
+        })?;
 
         // Per face: the largest of its triangles' stresses, fibre by fibre.
         let mut fibres = vec![[0.0f64; 3]; mesh.face_count()];

@@ -1,7 +1,9 @@
 //! Dof numbering, sparsity pattern and assembly of the stiffness matrix and load vector.
 
 use super::element::{local_triangle, shell_k_global, LocalTriangle, K18};
-use super::model::{check_inputs, FeError, ShellModel, SolverOptions, GRAVITY_M_S2};
+use super::model::{
+    check_inputs, check_memory, FeError, LoadLumping, ShellModel, SolverOptions, GRAVITY_M_S2,
+};
 use super::restraint::check_rigid_body_restraint;
 use rayon::prelude::*;
 
@@ -28,6 +30,23 @@ pub struct AssembledSystem {
     pub(super) f: Vec<f64>,
     pub(super) supports: Vec<(u32, [bool; 6])>,
     pub(super) unused_nodes: Vec<u32>,
+    /// Estimated memory of this system (bytes), see [`system_bytes`].
+    pub(super) assembled_bytes: f64,
+    pub(super) memory_limit_bytes: Option<f64>,
+}
+
+/// Memory of an assembled system (bytes): the upper-triangle pattern and values (16 bytes per
+/// entry), column pointers, the dof map and load vector (6 per node), the element geometry and
+/// one chunk of element matrices.
+pub(super) fn system_bytes(
+    nonzeros: usize,
+    free_dofs: usize,
+    nodes: usize,
+    triangles: usize,
+) -> f64 {
+    let geometry = std::mem::size_of::<LocalTriangle>() + 12;
+    (16 * nonzeros + 8 * free_dofs + 6 * 16 * nodes + 2 * 24 * nodes + geometry * triangles) as f64
+        + (CHUNK * std::mem::size_of::<K18>()) as f64
 }
 
 impl AssembledSystem {
@@ -131,10 +150,37 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         v.sort_unstable();
         v.dedup();
     });
+    // Memory of the pattern and values (8 + 8 bytes per stored entry), counted before allocating.
+    let free_of = |a: usize| (0..6).filter(|&k| dof_map[a * 6 + k] != usize::MAX).count();
+    let nonzeros: usize = (0..n_nodes)
+        .filter(|&b| used[b])
+        .map(|b| {
+            let fb = free_of(b);
+            adj[b]
+                .iter()
+                .map(|&a| a as usize)
+                .take_while(|&a| a <= b)
+                .map(|a| {
+                    if a == b {
+                        fb * (fb + 1) / 2
+                    } else {
+                        fb * free_of(a)
+                    }
+                })
+                .sum::<usize>()
+        })
+        .sum();
+    let assembled_bytes = system_bytes(nonzeros, n_free, n_nodes, tris.len());
+    check_memory(
+        "assembly",
+        assembled_bytes,
+        n_free,
+        options.memory_limit_bytes,
+    )?;
     // CSC upper pattern: column j (node b, comp k): rows = free dofs of neighbours a <= b.
     let mut col_ptr = Vec::with_capacity(n_free + 1);
     col_ptr.push(0usize);
-    let mut row_idx = Vec::new();
+    let mut row_idx = Vec::with_capacity(nonzeros);
     for b in 0..n_nodes {
         if !used[b] {
             continue;
@@ -209,9 +255,12 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         };
     if q_area != 0.0 {
         for (tri, g) in tris.iter().zip(&geo) {
-            let fz = -q_area * g.area_m2 / 3.0;
-            for &v in tri {
-                f[v as usize * 6 + 2] += fz;
+            let shares = match options.load_lumping {
+                LoadLumping::DualCell => dual_cell_areas(g),
+                LoadLumping::ThirdArea => [g.area_m2 / 3.0; 3],
+            };
+            for (&v, a) in tri.iter().zip(shares) {
+                f[v as usize * 6 + 2] -= q_area * a;
             }
         }
     }
@@ -237,5 +286,39 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         f,
         supports,
         unused_nodes,
+        assembled_bytes,
+        memory_limit_bytes: options.memory_limit_bytes,
+    })
+}
+
+/// The parts of a triangle's area in its vertices' dual cells: the "mixed" Voronoi areas of
+/// Meyer, Desbrun, Schröder and Barr (2003, "Discrete differential-geometry operators for
+/// triangulated 2-manifolds", Fig. 4): `(|e_ij|² cot γ_k + |e_ik|² cot γ_j) / 8` for vertex i
+/// of a non-obtuse triangle (γ the angle opposite), else A/2 at the obtuse vertex and A/4 at
+/// the others. They sum to A. Under a uniform membrane stress N, the nodal forces of flat
+/// facets are N times the cotangent Laplacian of the positions, which is 2 H n times exactly
+/// these areas; so loads lumped with them are carried in membrane action at a vertex of any
+/// valence, where A/3 lumping over- or under-loads vertices whose dual cell differs from A/3
+/// per triangle (a valence-8 vertex of a union-jack grid: 4/3 h² instead of h²).
+pub(super) fn dual_cell_areas(g: &LocalTriangle) -> [f64; 3] {
+    let p = g.xy;
+    let edge = |i: usize, j: usize| [p[j][0] - p[i][0], p[j][1] - p[i][1]];
+    let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+    // cos-sign of the angle at vertex i, and its cotangent (2A = |cross| of the two edges).
+    let two_a = 2.0 * g.area_m2;
+    let angle = |i: usize| {
+        let (a, b) = (edge(i, (i + 1) % 3), edge(i, (i + 2) % 3));
+        (dot(a, b), dot(a, b) / two_a)
+    };
+    let (c, cot): (Vec<f64>, Vec<f64>) = (0..3).map(angle).unzip();
+    if let Some(obtuse) = (0..3).find(|&i| c[i] < 0.0) {
+        let mut a = [g.area_m2 / 4.0; 3];
+        a[obtuse] = g.area_m2 / 2.0;
+        return a;
+    }
+    let len2 = |i: usize, j: usize| dot(edge(i, j), edge(i, j));
+    std::array::from_fn(|i| {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        (len2(i, j) * cot[k] + len2(i, k) * cot[j]) / 8.0
     })
 }

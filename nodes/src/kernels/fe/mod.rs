@@ -80,7 +80,8 @@ mod tests;
 
 pub use assemble::{assemble, AssembledSystem};
 pub use model::{
-    ElementResult, FeError, Loads, Material, ShellModel, ShellResults, SolverOptions, GRAVITY_M_S2,
+    available_memory_bytes, ElementResult, FeError, LoadLumping, Loads, Material, ShellModel,
+    ShellResults, SolverOptions, GRAVITY_M_S2,
 };
 pub use solve::solve_assembled;
 

@@ -64,11 +64,30 @@ pub struct ShellModel<'a> {
 pub struct SolverOptions {
     /// Drilling stabilisation α (dimensionless, multiplies G t A). Default 1e-3.
     pub drilling_alpha: f64,
+    /// Largest memory the assembly and factorisation may take (bytes), checked against an
+    /// estimate before each allocates; `None`: no limit.
+    pub memory_limit_bytes: Option<f64>,
+    /// How area loads (self-weight, `area_load_pa`) are shared among a triangle's vertices.
+    pub load_lumping: LoadLumping,
+}
+
+/// Sharing of a triangle's area load among its three vertices (forces only).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadLumping {
+    /// By the vertices' dual (mixed Voronoi) cells, so that the lumped load is in equilibrium
+    /// with the membrane state at any vertex valence (see `assemble::dual_cell_areas`).
+    DualCell,
+    /// A/3 per vertex, the consistent load of linear shape functions.
+    #[default]
+    ThirdArea,
 }
 impl Default for SolverOptions {
     fn default() -> Self {
         SolverOptions {
             drilling_alpha: 1e-3,
+            memory_limit_bytes: None,
+            load_lumping: LoadLumping::ThirdArea,
         }
     }
 }
@@ -149,6 +168,15 @@ pub enum FeError {
     NonFiniteLoad { parameter: String, value: f64 },
     #[error("options.drilling_alpha = {value} is invalid: give a finite value > 0 (default 1e-3)")]
     InvalidDrillingAlpha { value: f64 },
+    #[error("options.memory_limit_bytes = {value} is invalid: give a finite value > 0 bytes or no limit")]
+    InvalidMemoryLimit { value: f64 },
+    #[error("the {stage} needs about {needed_gb:.2} GB for {free_dofs} free degrees of freedom, above the memory limit of {limit_gb:.2} GB: coarsen the mesh or raise the memory limit")]
+    MemoryLimit {
+        stage: &'static str,
+        needed_gb: f64,
+        limit_gb: f64,
+        free_dofs: usize,
+    },
     #[error("the structure is a mechanism: mesh part with {vertex_count} vertices (first: {vertices:?}) can move freely by {directions}; add supports restraining these motions")]
     Mechanism {
         directions: String,
@@ -219,6 +247,11 @@ pub(super) fn check_inputs(m: &ShellModel, o: &SolverOptions) -> Result<(), FeEr
             value: o.drilling_alpha,
         });
     }
+    if let Some(v) = o.memory_limit_bytes {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(FeError::InvalidMemoryLimit { value: v });
+        }
+    }
     for (i, s) in m.supports.iter().enumerate() {
         if s.0 as usize >= n {
             return Err(FeError::SupportNodeOutOfRange {
@@ -252,4 +285,31 @@ pub(super) fn check_inputs(m: &ShellModel, o: &SolverOptions) -> Result<(), FeEr
         }
     }
     Ok(())
+}
+
+/// Refuses a stage whose memory estimate is above the limit.
+pub(super) fn check_memory(
+    stage: &'static str,
+    needed_bytes: f64,
+    free_dofs: usize,
+    limit_bytes: Option<f64>,
+) -> Result<(), FeError> {
+    match limit_bytes {
+        Some(limit) if needed_bytes > limit => Err(FeError::MemoryLimit {
+            stage,
+            needed_gb: needed_bytes / 1e9,
+            limit_gb: limit / 1e9,
+            free_dofs,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Memory the operating system can give without swapping (Linux `MemAvailable`), bytes;
+/// `None` where it cannot be read.
+pub fn available_memory_bytes() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024.0)
 }

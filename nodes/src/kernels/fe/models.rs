@@ -205,3 +205,39 @@ pub fn doubly_curved_shell(n: usize, span: f64, rise: f64) -> MeshData {
         supports: s,
     }
 }
+
+/// Shallow spherical dome of `benches/peers/dome_calculix.py`: sphere radius 20 m, cap
+/// half-angle 20° (plan radius 6.840 m, rise 1.206 m). An `n x n` grid on [-1, 1]² is mapped
+/// onto the unit disc by `u = x sqrt(1 - y²/2)`, `v = y sqrt(1 - x²/2)`, scaled to the plan
+/// radius and lifted onto the sphere (z = 0 on the rim); the quads are split with alternating
+/// diagonals ("union jack"), so the apex (n even) has 8 triangles around it. Rim pinned
+/// (ux = uy = uz = 0). Returns the mesh and the apex node.
+pub fn shallow_dome(n: usize) -> (MeshData, u32) {
+    let (r, half) = (20.0f64, 20f64.to_radians());
+    let (a, z0) = (r * half.sin(), r * half.cos());
+    let (nodes, triangles) = grid(n, n, true, |i, j| {
+        let x = -1.0 + 2.0 * i as f64 / n as f64;
+        let y = -1.0 + 2.0 * j as f64 / n as f64;
+        let (u, v) = (
+            x * (1.0 - y * y / 2.0).sqrt(),
+            y * (1.0 - x * x / 2.0).sqrt(),
+        );
+        let (px, py) = (a * u, a * v);
+        [px, py, (r * r - px * px - py * py).sqrt() - z0]
+    });
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut s = Vec::new();
+    for k in 0..=n {
+        for node in [id(k, 0), id(k, n), id(0, k), id(n, k)] {
+            merge(&mut s, node, [T, T, T, F, F, F]);
+        }
+    }
+    (
+        MeshData {
+            nodes,
+            triangles,
+            supports: s,
+        },
+        id(n / 2, n / 2),
+    )
+}

@@ -1,7 +1,7 @@
 //! Sparse Cholesky factorisation (faer), solve with iterative refinement.
 
 use super::assemble::AssembledSystem;
-use super::model::{FeError, ShellResults};
+use super::model::{check_memory, FeError, ShellResults};
 use super::post::{element_pass, postprocess};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -46,13 +46,19 @@ pub fn solve_assembled(sys: &AssembledSystem) -> Result<ShellResults, FeError> {
         )
         .map_err(|e| FeError::Solver(format!("{e:?}")))?;
         let par = Par::rayon(FACTOR_THREADS);
+        let scratch = symbolic
+            .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, par));
+        // The factor, its scratch and the solve's six n-vectors come on top of the system.
+        let factor_bytes = (8 * symbolic.len_val() + scratch.size_bytes() + 6 * 8 * n) as f64;
+        check_memory(
+            "factorisation",
+            sys.assembled_bytes + factor_bytes,
+            n,
+            sys.memory_limit_bytes,
+        )?;
         let mut l_values = vec![0.0f64; symbolic.len_val()];
-        let mut mem = MemBuffer::try_new(
-            symbolic
-                .factorize_numeric_llt_scratch::<f64>(par, Default::default())
-                .or(symbolic.solve_in_place_scratch::<f64>(1, par)),
-        )
-        .map_err(|e| FeError::Solver(format!("{e:?}")))?;
+        let mut mem = MemBuffer::try_new(scratch).map_err(|e| FeError::Solver(format!("{e:?}")))?;
         let stack = MemStack::new(&mut mem);
         let res = symbolic.factorize_numeric_llt::<f64>(
             &mut l_values,

@@ -255,6 +255,7 @@ fn run(mesh: &MeshData, t: f64, mat: Material, loads: &Loads, alpha: f64) -> She
         &model,
         &SolverOptions {
             drilling_alpha: alpha,
+            ..Default::default()
         },
     )
     .unwrap()
@@ -733,7 +734,8 @@ fn bad_inputs_give_errors_not_nan() {
         analyze_shell(
             &base,
             &SolverOptions {
-                drilling_alpha: 0.0
+                drilling_alpha: 0.0,
+                ..Default::default()
             }
         ),
         Err(FeError::InvalidDrillingAlpha { .. })
@@ -813,4 +815,117 @@ fn deterministic_across_thread_counts() {
     let b = p2.install(go);
     assert_eq!(a, b);
     assert_equilibrium(&a, &mesh.nodes);
+}
+
+#[test]
+fn memory_limit_refuses_before_allocating() {
+    let (mesh, _) = scordelis_lo(16);
+    let loads = Loads {
+        area_load_pa: 90.0,
+        ..Default::default()
+    };
+    let model = ShellModel {
+        nodes: &mesh.nodes,
+        triangles: &mesh.triangles,
+        supports: &mesh.supports,
+        thickness_m: 0.25,
+        material: mat(4.32e8, 0.0),
+        loads: &loads,
+    };
+    let sys = assemble(&model, &SolverOptions::default()).unwrap();
+    // The estimate covers what the system holds: 16 bytes per stored entry at least.
+    assert!(sys.assembled_bytes >= 16.0 * sys.nonzeros() as f64);
+    let limited = |bytes: f64| SolverOptions {
+        memory_limit_bytes: Some(bytes),
+        ..Default::default()
+    };
+    match analyze_shell(&model, &limited(1e3)) {
+        Err(FeError::MemoryLimit {
+            stage, free_dofs, ..
+        }) => {
+            assert_eq!(stage, "assembly");
+            assert_eq!(free_dofs, sys.free_dofs());
+        }
+        other => panic!("expected a memory error, got {other:?}"),
+    }
+    // Enough for the system, not for its factor.
+    match analyze_shell(&model, &limited(sys.assembled_bytes * 1.001)) {
+        Err(FeError::MemoryLimit { stage, .. }) => assert_eq!(stage, "factorisation"),
+        other => panic!("expected a memory error, got {other:?}"),
+    }
+    assert!(analyze_shell(&model, &limited(1e9)).is_ok());
+    assert!(matches!(
+        analyze_shell(&model, &limited(f64::NAN)),
+        Err(FeError::InvalidMemoryLimit { .. })
+    ));
+}
+
+#[test]
+fn dual_cell_areas_partition_the_triangle() {
+    // Right isosceles triangle: circumcentre at the hypotenuse midpoint, so the right-angle
+    // vertex's Voronoi part is A/2 and the others A/4 (Meyer et al. 2003); an equilateral
+    // triangle gives A/3 each; an obtuse one A/2 at the obtuse vertex.
+    let right = tri3([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+    let a = super::assemble::dual_cell_areas(&right);
+    for (got, want) in a.iter().zip([0.25, 0.125, 0.125]) {
+        assert!((got - want).abs() < 1e-15, "{a:?}");
+    }
+    let h = 3f64.sqrt() / 2.0;
+    let equi = tri3([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.5, h, 1.0]]);
+    for got in super::assemble::dual_cell_areas(&equi) {
+        assert!((got - equi.area_m2 / 3.0).abs() < 1e-15);
+    }
+    let obtuse = tri3([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 0.2, 0.3]]);
+    let a = super::assemble::dual_cell_areas(&obtuse);
+    assert!((a[2] - obtuse.area_m2 / 2.0).abs() < 1e-15, "{a:?}");
+    assert!((a.iter().sum::<f64>() - obtuse.area_m2).abs() < 1e-15);
+    // An irregular acute triangle: the parts sum to the area.
+    let g = tri3([[0.1, 0.0, 0.0], [1.3, 0.2, 0.4], [0.5, 1.1, -0.2]]);
+    let a = super::assemble::dual_cell_areas(&g);
+    assert!(a.iter().all(|&v| v > 0.0));
+    assert!((a.iter().sum::<f64>() - g.area_m2).abs() < 1e-14 * g.area_m2);
+}
+
+/// Apex deflection of `models::shallow_dome` (R 20 m, 20° cap, t 0.05 m, E 30 GPa, ν 0.2,
+/// 2500 kg/m³, self-weight, pinned rim).
+fn dome_apex(n: usize, lumping: LoadLumping) -> f64 {
+    let (mesh, apex) = shallow_dome(n);
+    let loads = Loads {
+        self_weight: true,
+        ..Default::default()
+    };
+    let model = ShellModel {
+        nodes: &mesh.nodes,
+        triangles: &mesh.triangles,
+        supports: &mesh.supports,
+        thickness_m: 0.05,
+        material: Material {
+            youngs_modulus_pa: 30e9,
+            poisson_ratio: 0.2,
+            density_kg_m3: 2500.0,
+        },
+        loads: &loads,
+    };
+    let options = SolverOptions {
+        load_lumping: lumping,
+        ..Default::default()
+    };
+    let r = analyze_shell(&model, &options).unwrap();
+    assert_equilibrium(&r, &mesh.nodes);
+    -r.displacements[apex as usize][2]
+}
+
+#[test]
+fn union_jack_dome_apex_with_dual_cell_loads() {
+    // Reference: CalculiX 2.20, S8R on the O-grid of benches/peers/dome_calculix.py with
+    // m = 16 (1280 elements): 1.562710e-4 m (m = 8 gives 1.562647e-4, 0.004 % less).
+    let reference = 1.562710e-4;
+    let err = |w: f64| (w - reference) / reference;
+    let dual_16 = err(dome_apex(16, LoadLumping::DualCell));
+    let third_16 = err(dome_apex(16, LoadLumping::ThirdArea));
+    // The apex has 8 triangles: A/3 lumping loads it with 4/3 of its dual cell, which the
+    // membrane cannot carry there; the dual-cell share more than halves the error.
+    assert!(dual_16.abs() < 0.5 * third_16.abs(), "{dual_16} {third_16}");
+    let dual_32 = err(dome_apex(32, LoadLumping::DualCell));
+    assert!(dual_32.abs() < 0.01, "{dual_32}");
 }

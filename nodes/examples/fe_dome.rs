@@ -1,0 +1,49 @@
+//! Apex displacement of the union-jack shallow dome (`models::shallow_dome`) under self-weight,
+//! for both load lumpings (prints markdown; `benches/peers/dome_calculix.py` runs it).
+//! usage: cargo run --release -p heliform-nodes --example fe_dome
+use heliform_nodes::kernels::fe::{
+    self, models, LoadLumping, Loads, Material, ShellModel, SolverOptions,
+};
+use std::time::Instant;
+
+fn main() {
+    println!("| n | lumping | w_apex m | time s |");
+    println!("|---|---|---|---|");
+    let loads = Loads {
+        self_weight: true,
+        ..Default::default()
+    };
+    for n in [8usize, 16, 32, 64, 128] {
+        let (mesh, apex) = models::shallow_dome(n);
+        let model = ShellModel {
+            nodes: &mesh.nodes,
+            triangles: &mesh.triangles,
+            supports: &mesh.supports,
+            thickness_m: 0.05,
+            material: Material {
+                youngs_modulus_pa: 30e9,
+                poisson_ratio: 0.2,
+                density_kg_m3: 2500.0,
+            },
+            loads: &loads,
+        };
+        for (name, lumping) in [
+            ("dual-cell", LoadLumping::DualCell),
+            ("A/3", LoadLumping::ThirdArea),
+        ] {
+            let options = SolverOptions {
+                load_lumping: lumping,
+                ..Default::default()
+            };
+            let mut best = f64::INFINITY;
+            let mut w = 0.0;
+            for _ in 0..if n > 32 { 3 } else { 10 } {
+                let t0 = Instant::now();
+                let r = fe::analyze_shell(&model, &options).expect("dome analysis");
+                best = best.min(t0.elapsed().as_secs_f64());
+                w = -r.displacements[apex as usize][2];
+            }
+            println!("| {n} | {name} | {w:.6e} | {best:.4} |");
+        }
+    }
+}
