@@ -7,8 +7,9 @@ use std::time::Instant;
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, RichText, Ui};
 use egui_snarl::ui::{get_selected_nodes, SnarlStyle, SnarlWidget};
 use heliform_graph::Registry;
-use heliform_nodes::data::{BehaviourSpec, SunPath};
+use heliform_nodes::data::SunPath;
 use heliform_nodes::kernels::mesh::Mesh;
+use heliform_nodes::kernels::relax::SunAttraction;
 use heliform_nodes::kernels::supports::Supports;
 
 use super::alternatives::{self, AltMesh, PlotState, Rerun, Table};
@@ -768,14 +769,9 @@ pub fn overlays(e: &heliform_graph::Evaluation) -> Overlays {
         if let Some(s) = v.downcast_arc::<SunPath>() {
             o.sun.push(s);
         }
-        if let Some(b) = v.downcast::<BehaviourSpec>() {
-            let BehaviourSpec::Sun {
-                response,
-                attractors,
-                ..
-            } = b;
+        if let Some(b) = v.downcast::<SunAttraction>() {
             o.attractors
-                .extend(attractors.iter().map(|a| (*a, *response)));
+                .extend(b.attractors.iter().map(|a| (*a, b.response)));
         }
     }
     o

@@ -6,7 +6,7 @@ use serde_json::{json, Value as Json};
 use crate::kernels::epw::{Timestamps, Weather};
 use crate::kernels::footprint::Footprint;
 use crate::kernels::mesh::{Field, Mesh};
-use crate::kernels::relax::SunResponse;
+use crate::kernels::relax::SunAttraction;
 use crate::kernels::supports::Supports;
 use crate::kernels::time::format_iso8601_utc;
 
@@ -347,55 +347,34 @@ impl Data for SunPath {
 
 pub const BEHAVIOUR: &str = "Behaviour";
 
-/// A behaviour made upstream of Relax: a description the solver instantiates on its mesh.
-#[derive(Debug, Clone, PartialEq)]
-pub enum BehaviourSpec {
-    /// The paper's sun behaviour: attractor points (m) on a sphere around the footprint.
-    Sun {
-        response: SunResponse,
-        attractors: Vec<[f64; 3]>,
-        strength_kn: f64,
-        threshold_m: f64,
-        weight: f64,
-    },
-}
-
-impl Data for BehaviourSpec {
+/// The value on `Behaviour` ports is the relax kernel's own [`SunAttraction`] (one type from the
+/// Photophilic / Photophobic nodes to the solver).
+impl Data for SunAttraction {
     fn type_name(&self) -> &'static str {
         BEHAVIOUR
     }
     fn hash_content(&self, h: &mut Hasher) {
-        let BehaviourSpec::Sun {
-            response,
-            attractors,
-            strength_kn,
-            threshold_m,
-            weight,
-        } = self;
-        h.update(&[*response as u8]);
-        hash_f64s(h, attractors.as_flattened());
-        hash_f64s(h, &[*strength_kn, *threshold_m, *weight]);
+        h.update(&[self.response as u8]);
+        hash_f64s(h, self.attractors.as_flattened());
+        hash_f64s(h, &[self.strength_kn, self.threshold_m, self.weight]);
+        if let Some(agents) = &self.agents {
+            h.update(&(agents.len() as u64).to_le_bytes());
+            for a in agents {
+                h.update(&a.to_le_bytes());
+            }
+        }
     }
     fn summary(&self) -> Json {
-        let BehaviourSpec::Sun {
-            response,
-            attractors,
-            strength_kn,
-            threshold_m,
-            weight,
-        } = self;
-        json!({ "type": BEHAVIOUR, "response": format!("{response:?}"), "attractors": attractors.len(),
-                "strength_kn": strength_kn, "threshold_m": threshold_m, "weight": weight })
+        json!({ "type": BEHAVIOUR, "response": format!("{:?}", self.response), "attractors": self.attractors.len(),
+                "strength_kn": self.strength_kn, "threshold_m": self.threshold_m, "weight": self.weight })
     }
     fn to_json(&self) -> Json {
-        let BehaviourSpec::Sun { attractors, .. } = self;
         let mut out = self.summary();
-        out["attractor_points_m"] = json!(attractors);
+        out["attractor_points_m"] = json!(self.attractors);
         out
     }
     fn check_finite(&self) -> Result<(), String> {
-        let BehaviourSpec::Sun { attractors, .. } = self;
-        match first_non_finite(attractors.as_flattened()) {
+        match first_non_finite(self.attractors.as_flattened()) {
             Some(i) => Err(format!("attractor {} is not finite", i / 3)),
             None => Ok(()),
         }

@@ -307,3 +307,40 @@ fn the_heimberg_examples_run_and_the_photophilic_form_differs() {
         reactions[2]
     );
 }
+
+fn error_of(e: &Evaluation, node: &str) -> String {
+    e.node(node)
+        .unwrap()
+        .error
+        .clone()
+        .unwrap_or_else(|| panic!("{node} should fail"))
+        .to_string()
+}
+
+#[test]
+fn force_density_notes_its_hand_over_and_a_long_solve_is_refused_up_front() {
+    // Rest length twice the initial edge: force density's fixed point stalls, dynamic
+    // relaxation finishes and the notes say so.
+    let e = run(square_net(
+        5,
+        "force_density",
+        json!({ "force_density_kn_m": null, "stiffness_kn_m": 100.0, "rest_length_factor": 2.0, "tolerance": 1e-6 }),
+    ));
+    assert!(e.output("r.converged").unwrap().as_bool().unwrap());
+    let notes = e.output("r.notes").unwrap();
+    assert!(
+        format!("{notes:?}").contains("solved by dynamic relaxation"),
+        "{notes:?}"
+    );
+    // 16 free vertices x 1e5 iterations = 1.6e6 vertex-iterations, over a limit of 1e6.
+    let e = run(square_net(
+        5,
+        "dynamic_relaxation",
+        json!({ "max_vertex_iterations": 1e6 }),
+    ));
+    let err = error_of(&e, "r");
+    assert!(
+        err.contains("max_vertex_iterations") && err.contains("1.60e6"),
+        "{err}"
+    );
+}

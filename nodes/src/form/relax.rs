@@ -2,11 +2,14 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
 };
 
-use crate::data::{BehaviourSpec, BEHAVIOUR, MESH, SUPPORTS};
+use serde::Deserialize;
+
+use crate::data::{BEHAVIOUR, MESH, SUPPORTS};
 use crate::kernels::mesh::{Field, Mesh};
 use crate::kernels::relax::{
-    dynamic_relaxation, force_density, tributary_areas, AreaLoad, Behaviour, Gravity, Network,
-    RelaxOptions, RelaxResult, Springs, SunAttraction,
+    dynamic_relaxation, force_density, tributary_areas, AreaLoad, Behaviour, Cancel, Gravity,
+    Network, RelaxError, RelaxOptions, RelaxResult, ShapeGuard, Springs, SunAttraction,
+    DEFAULT_MAX_VERTEX_ITERATIONS,
 };
 use crate::kernels::supports::Supports;
 
@@ -14,6 +17,18 @@ use crate::kernels::supports::Supports;
 pub struct Relax;
 
 const METHODS: &[&str] = &["dynamic_relaxation", "force_density"];
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+enum Method {
+    DynamicRelaxation,
+    ForceDensity,
+}
+
+fn method(p: &Params) -> Result<Method, NodeError> {
+    p.parse::<Method>("method")?
+        .ok_or_else(|| NodeError::param("method", "choose dynamic_relaxation or force_density"))
+}
 
 fn optional_number(p: &Params, name: &str) -> Result<Option<f64>, NodeError> {
     let v: Option<f64> = p.parse(name)?;
@@ -32,6 +47,8 @@ fn check(p: &Params) -> Result<(), NodeError> {
         return Err(NodeError::param("force_density_kn_m", "force densities are zero-rest-length springs: leave `rest_length_factor` at 0, or use `stiffness_kn_m`"));
     }
     optional_number(p, "target_rise_m")?;
+    optional_number(p, "max_outside_footprint_m")?;
+    method(p)?;
     Ok(())
 }
 
@@ -53,9 +70,15 @@ impl NodeType for Relax {
              solve; iterated to a fixed point when behaviours or rest lengths depend on the shape). Springs: \
              `stiffness_kn_m` per metre of extension with rest length `rest_length_factor` x initial length (0: a \
              spring of stiffness k is exactly a force density q = k), or `force_density_kn_m` directly. Converged when \
-             the free vertices' residual is at most `tolerance` x the largest applied load; not converging within \
-             `max_iterations` is an error naming the residual, unless `allow_unconverged`. `target_rise_m` scales the \
-             loads to reach that rise. Vertices with no path to a support are an error (a mechanism).",
+             the free vertices' residual, measured after the last step, is at most `tolerance` x the largest applied \
+             load (with no load: x the largest spring force of the initial mesh, said in `notes`); not converging \
+             within `max_iterations` is an error naming the residual, unless `allow_unconverged`. When force \
+             density's fixed-point iteration stalls (strong behaviours, rest lengths far from 1, tiny loads) dynamic \
+             relaxation finishes the solve, said in `notes`. `target_rise_m` scales the loads to reach that rise. \
+             Refused before solving: vertices with no path to a support (a mechanism), and a worst case of more than \
+             `max_vertex_iterations` (free vertices x `max_iterations`). A converged shape whose faces collapse \
+             below `min_face_area_fraction` of their area, or (when set) whose vertices leave the initial mesh's plan \
+             outline by more than `max_outside_footprint_m`, is an error naming the behaviours and their weights.",
         )
         .input("mesh", PortType::Data(MESH), "The initial mesh (the agents and their connections).")
         .input("supports", PortType::Data(SUPPORTS), "The support vertices, held in place.")
@@ -72,6 +95,9 @@ impl NodeType for Relax {
         .param(ParamDecl::bool("invert", true).doc("Mirror the hanging form into a standing shell."))
         .param(ParamDecl::json("target_rise_m", Some(serde_json::Value::Null)).unit("m").doc("Scale the loads to reach this rise (null: as loaded)."))
         .param(ParamDecl::bool("allow_unconverged", false).doc("Return the last shape instead of failing when not converged."))
+        .param(ParamDecl::number("max_vertex_iterations", DEFAULT_MAX_VERTEX_ITERATIONS).range(1.0, 1e15).doc("Work limit: free vertices x `max_iterations` above this is refused before solving (2e9 is some 15 to 50 s of dynamic relaxation)."))
+        .param(ParamDecl::number("min_face_area_fraction", 0.01).range(0.0, 1.0).doc("A face shrinking below this fraction of its initial area is a degenerate shape (0: no check)."))
+        .param(ParamDecl::json("max_outside_footprint_m", Some(serde_json::Value::Null)).unit("m").doc("Largest plan distance a vertex may end up outside the initial mesh's outline (null: no check)."))
         .output("mesh", PortType::Data(MESH), "The equilibrium shape, with the vertex field `displacement_m` from the initial mesh.")
         .output("converged", PortType::Bool, "Whether the tolerance was met.")
         .output("iterations", PortType::Number, "Iterations used.")
@@ -80,6 +106,7 @@ impl NodeType for Relax {
         .output("kinetic_energy_history", PortType::Numbers, "Kinetic energy per iteration (dynamic relaxation).")
         .output("edge_forces_kn", PortType::Numbers, "Axial force per edge, kN, tension positive (compression in the inverted shell is negative).")
         .output("rise_m", PortType::Number, "Largest height of the shell above (or depth below) the support plane.")
+        .output("notes", PortType::Text, "How the result was reached when it is not the plain case (a hand-over from force density to dynamic relaxation, the residual's scale without loads), one per line; empty otherwise.")
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
@@ -121,70 +148,55 @@ impl NodeType for Relax {
                 .map_err(relax_err("density_kg_m3"))?;
         let area_load = AreaLoad::nodal_load(&areas, p.number("area_load_kn_m2")?)
             .map_err(relax_err("area_load_kn_m2"))?;
-        // The hanging form is computed and then mirrored: so that the standing shell moves toward
-        // (or away from) the real sun, the attractors act mirrored about the support plane too.
-        let invert = p.bool("invert")?;
-        let support_z = supports
-            .entries
-            .iter()
-            .map(|(v, _)| mesh.vertices[*v as usize][2])
-            .sum::<f64>()
-            / supports.entries.len().max(1) as f64;
-        let mirror = |a: &[f64; 3]| {
-            if invert {
-                [a[0], a[1], 2.0 * support_z - a[2]]
-            } else {
-                *a
-            }
-        };
-        let sun: Vec<SunAttraction> = ctx
+        let sun: Vec<&SunAttraction> = ctx
             .inputs("behaviours")?
             .iter()
             .map(|v| {
-                let spec = v
-                    .downcast::<BehaviourSpec>()
-                    .ok_or_else(|| NodeError::input("behaviours", "is not a behaviour"))?;
-                let BehaviourSpec::Sun {
-                    response,
-                    attractors,
-                    strength_kn,
-                    threshold_m,
-                    weight,
-                } = spec;
-                Ok(SunAttraction {
-                    attractors: attractors.iter().map(mirror).collect(),
-                    response: *response,
-                    strength_kn: *strength_kn,
-                    threshold_m: *threshold_m,
-                    weight: *weight,
-                    agents: None,
-                })
+                v.downcast::<SunAttraction>()
+                    .ok_or_else(|| NodeError::input("behaviours", "is not a behaviour"))
             })
             .collect::<Result<_, NodeError>>()?;
         let mut behaviours: Vec<&dyn Behaviour> = vec![&springs, &gravity, &area_load];
-        behaviours.extend(sun.iter().map(|s| s as &dyn Behaviour));
+        behaviours.extend(sun.iter().map(|s| *s as &dyn Behaviour));
         let net = Network {
             positions: &mesh.vertices,
             edges: &edges,
             fixed: &fixed,
             behaviours: &behaviours,
         };
+        let cancelled = || ctx.check_cancelled().is_err();
         let opts = RelaxOptions {
             tolerance: p.number("tolerance")?,
             max_iterations: p.integer("max_iterations")? as usize,
-            invert,
+            invert: p.bool("invert")?,
             target_rise_m: optional_number(p, "target_rise_m")?,
             record_history: ctx.wants("residual_history") || ctx.wants("kinetic_energy_history"),
+            max_vertex_iterations: p.number("max_vertex_iterations")?,
+            cancel: Cancel(Some(&cancelled)),
+            shape_guard: Some(ShapeGuard {
+                faces: &faces,
+                min_face_area_fraction: p.number("min_face_area_fraction")?,
+                max_outside_footprint_m: optional_number(p, "max_outside_footprint_m")?
+                    .unwrap_or(f64::INFINITY),
+            }),
         };
         ctx.check_cancelled()?;
-        let result: RelaxResult = match p.text("method")? {
-            "force_density" => force_density(&net, &opts),
-            _ => dynamic_relaxation(&net, &opts),
+        let result: RelaxResult = match method(p)? {
+            Method::ForceDensity => force_density(&net, &opts),
+            Method::DynamicRelaxation => dynamic_relaxation(&net, &opts),
         }
-        .map_err(NodeError::failed)?;
+        .map_err(|e| match e {
+            RelaxError::Cancelled { .. } => NodeError::Cancelled,
+            RelaxError::WorkLimit { .. } => NodeError::param("max_vertex_iterations", e),
+            e => NodeError::failed(e),
+        })?;
         if !result.converged && !p.bool("allow_unconverged")? {
+            let mut why = result.notes.join("; ");
+            if !why.is_empty() {
+                why = format!(" ({why})");
+            }
             return Err(NodeError::failed(format!(
-                "not converged within {} iterations: residual {:.3e} of the load (tolerance {:.1e}); raise `max_iterations` or `tolerance`, or set `allow_unconverged`",
+                "not converged within {} iterations: residual {:.3e} of the load (tolerance {:.1e}){why}; raise `max_iterations` or `tolerance`, or set `allow_unconverged`",
                 result.iterations,
                 result.residual_kn / result.load_scale_kn.max(f64::MIN_POSITIVE),
                 opts.tolerance
@@ -227,6 +239,7 @@ impl NodeType for Relax {
             .with("kinetic_energy_history", Value::numbers(kinetic))
             .with("edge_forces_kn", Value::numbers(result.edge_forces_kn))
             .with("rise_m", Value::number(result.rise_m))
+            .with("notes", Value::text(result.notes.join("\n")))
             .with("mesh", Value::data(shape)))
     }
 }

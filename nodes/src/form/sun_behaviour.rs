@@ -4,9 +4,9 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use crate::data::{BehaviourSpec, SunPath, BEHAVIOUR, MESH, SUN_PATH};
+use crate::data::{SunPath, BEHAVIOUR, MESH, SUN_PATH};
 use crate::kernels::mesh::Mesh;
-use crate::kernels::relax::SunResponse;
+use crate::kernels::relax::{SunAttraction, SunResponse};
 
 pub struct SunBehaviour {
     name: &'static str,
@@ -81,12 +81,13 @@ impl NodeType for SunBehaviour {
             })
             .collect();
         let count = attractors.len();
-        let spec = BehaviourSpec::Sun {
+        let spec = SunAttraction {
             response: self.response,
             attractors,
             strength_kn: p.number("strength")?,
             threshold_m: p.number("threshold_m")?,
             weight: p.number("weight")?,
+            agents: None,
         };
         Ok(Outputs::new()
             .with("attractor_count", Value::number(count as f64))

@@ -48,6 +48,17 @@ pub trait Behaviour: Send + Sync {
     fn as_springs(&self) -> Option<&Springs> {
         None
     }
+    /// Name and strength for messages (the degenerate-shape guard names who pulled).
+    fn describe(&self) -> String {
+        self.name().to_string()
+    }
+    /// How the behaviour acts on the hanging form when the result is mirrored about the
+    /// support plane `z = plane_z_m` (`invert`). `None`: unchanged (the loads that make the
+    /// hanging form). A behaviour placed for the standing shell (sun attractors) returns its
+    /// mirror image, so the standing shell moves toward or away from the real positions.
+    fn mirrored(&self, _plane_z_m: f64) -> Option<Box<dyn Behaviour>> {
+        None
+    }
 }
 
 fn check_index(what: &str, index: usize, vertex: u32, n: usize) -> Result<(), RelaxError> {
@@ -221,6 +232,19 @@ impl Springs {
     /// True when some spring has a nonzero rest length (nonlinear in the positions).
     pub fn has_rest_length(&self) -> bool {
         self.any_rest_length
+    }
+
+    /// Largest |tension| (kN) of any spring at positions `x`.
+    pub fn max_abs_tension(&self, x: &[[f64; 3]]) -> f64 {
+        self.el
+            .iter()
+            .map(|s| {
+                let (a, b) = (x[s.i as usize], x[s.j as usize]);
+                let l =
+                    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+                (s.k * (l - s.l0)).abs()
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Tension (kN, tension positive) of every spring at positions `x`, in the caller's edge
@@ -506,7 +530,11 @@ pub enum SunResponse {
 /// and overshoots, and a net whose springs are weaker than the pull is dragged onto the point
 /// and oscillates there without converging. The forces of all attractors add. `weight == 0` contributes nothing
 /// at all (the behaviour is skipped), so the pure form is reproduced bit for bit.
-#[derive(Clone, Debug)]
+///
+/// This is also the value the Photophilic and Photophobic nodes send to Relax. The attractors
+/// are placed for the standing shell; with `invert` the solver mirrors them onto the hanging
+/// form ([`Behaviour::mirrored`]).
+#[derive(Clone, Debug, PartialEq)]
 pub struct SunAttraction {
     /// Attractor points A_j (m), computed by the caller.
     pub attractors: Vec<[f64; 3]>,
@@ -554,7 +582,26 @@ impl SunAttraction {
 
 impl Behaviour for SunAttraction {
     fn name(&self) -> &str {
-        "SunAttraction"
+        match self.response {
+            SunResponse::Photophilic => "Photophilic",
+            SunResponse::Photophobic => "Photophobic",
+        }
+    }
+    fn describe(&self) -> String {
+        format!(
+            "{} (weight {}, strength {} kN, {} attractors)",
+            self.name(),
+            self.weight,
+            self.strength_kn,
+            self.attractors.len()
+        )
+    }
+    fn mirrored(&self, plane_z_m: f64) -> Option<Box<dyn Behaviour>> {
+        let mut m = self.clone();
+        for a in &mut m.attractors {
+            a[2] = 2.0 * plane_z_m - a[2];
+        }
+        Some(Box::new(m))
     }
     fn validate(&self, n: usize) -> Result<(), RelaxError> {
         for (k, a) in self.attractors.iter().enumerate() {

@@ -13,6 +13,7 @@ const MASS_SAFETY: f64 = 1.05;
 /// in vertex-sorted order. `converged = false` with the residual after `max_iterations`.
 pub fn dynamic_relaxation(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, RelaxError> {
     let prep = Prepared::new(*net, opts)?;
+    prep.check_work(opts)?;
     drive(&prep, opts, false, |s| run(&prep, opts, s))
 }
 
@@ -24,7 +25,7 @@ fn masses(
     mass: &mut [f64],
 ) {
     stiff.iter_mut().for_each(|s| *s = 0.0);
-    for b in prep.net.behaviours {
+    for b in prep.behaviours() {
         b.accumulate(x, tmp, Some(stiff));
     }
     let smax = stiff.iter().cloned().fold(0.0, f64::max);
@@ -37,35 +38,32 @@ fn masses(
     }
 }
 
-fn run(prep: &Prepared, opts: &RelaxOptions, load_factor: f64) -> Result<RelaxResult, RelaxError> {
+/// One dynamic-relaxation solve at `load_factor` (also the force-density fallback).
+pub(crate) fn run(
+    prep: &Prepared,
+    opts: &RelaxOptions,
+    load_factor: f64,
+) -> Result<RelaxResult, RelaxError> {
     let n = prep.net.positions.len();
     let fixed = &prep.fixed;
     let mut x = prep.net.positions.to_vec();
-    let load_scale = prep.load_scale(load_factor);
+    let (load_scale, scale_note) = prep.load_scale(load_factor);
     let tol_abs = opts.tolerance * load_scale;
 
     let internal: Vec<_> = prep
-        .net
-        .behaviours
-        .iter()
+        .behaviours()
         .filter(|b| b.kind() == BehaviourKind::Internal)
-        .copied()
         .collect();
     let dyn_loads: Vec<_> = prep
-        .net
-        .behaviours
-        .iter()
+        .behaviours()
         .filter(|b| b.kind() == BehaviourKind::Load && b.is_position_dependent())
-        .copied()
         .collect();
-    let stiffness_varies = prep
-        .net
-        .behaviours
-        .iter()
-        .any(|b| b.is_position_dependent());
+    let stiffness_varies = prep.behaviours().any(|b| b.is_position_dependent());
+    // Poll the cancel flag about every 2^20 vertex-updates (a few ms), at least every step.
+    let cancel_every = ((1usize << 20) / n.max(1)).max(1);
     // Static loads once, scaled.
     let mut p_static = vec![[0.0; 3]; n];
-    for b in prep.net.behaviours {
+    for b in prep.behaviours() {
         if b.kind() == BehaviourKind::Load && !b.is_position_dependent() {
             b.accumulate(&x, &mut p_static, None);
         }
@@ -103,6 +101,11 @@ fn run(prep: &Prepared, opts: &RelaxOptions, load_factor: f64) -> Result<RelaxRe
         residual = 0.0;
     }
     while !converged && iterations < opts.max_iterations {
+        if iterations % cancel_every == 0 && opts.cancel.requested() {
+            return Err(RelaxError::Cancelled {
+                iteration: iterations,
+            });
+        }
         iterations += 1;
         force.copy_from_slice(&p_static);
         for b in &internal {
@@ -210,6 +213,7 @@ fn run(prep: &Prepared, opts: &RelaxOptions, load_factor: f64) -> Result<RelaxRe
         edge_forces_kn,
         rise_m: 0.0,
         load_factor,
+        notes: scale_note.into_iter().collect(),
     })
 }
 

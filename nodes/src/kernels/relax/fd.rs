@@ -1,8 +1,8 @@
 //! Force density method (Schek 1974) with one sparse Cholesky factorisation per q.
 
 use super::{
-    drive, BehaviourKind, HistoryEntry, Network, Prepared, RelaxError, RelaxOptions, RelaxResult,
-    Springs,
+    dr, drive, BehaviourKind, HistoryEntry, Network, Prepared, RelaxError, RelaxOptions,
+    RelaxResult, Springs,
 };
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -16,23 +16,56 @@ use faer::{Conj, MatMut, Par, Side};
 
 const SUPERNODAL: SupernodalThreshold = SupernodalThreshold::AUTO;
 
+/// Fixed-point solves tried before the iteration is handed to dynamic relaxation.
+const MAX_SOLVES: usize = 500;
+/// The fixed-point iteration has stalled when its best residual has not dropped by
+/// `STALL_DROP` within this many solves.
+const STALL_WINDOW: usize = 30;
+const STALL_DROP: f64 = 0.9;
+/// Residual-correction solves in the linear case (round-off at large stiffness contrasts).
+const REFINEMENTS: usize = 4;
+
+/// How one force-density solve ended.
+enum Outcome {
+    Done(RelaxResult),
+    /// The fixed-point iteration cannot finish (why): dynamic relaxation takes over.
+    Stalled(String),
+}
+
 /// Solve the network with the force density method; see the module docs.
 ///
 /// Requires at least one [`Springs`] behaviour (their `k` are the force densities for rest
-/// length 0). Deterministic (sequential faer).
+/// length 0). Deterministic (sequential faer). When the fixed-point iteration of a
+/// shape-dependent network stalls, diverges or loses positive definiteness, the solve is
+/// handed to [`super::dynamic_relaxation`] from the initial shape, with a note in the result.
 pub fn force_density(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, RelaxError> {
     let prep = Prepared::new(*net, opts)?;
-    let springs: Vec<&Springs> = net
-        .behaviours
-        .iter()
-        .filter_map(|b| b.as_springs())
-        .collect();
+    let springs: Vec<&Springs> = prep.behaviours().filter_map(|b| b.as_springs()).collect();
     if springs.is_empty() {
         return Err(RelaxError::NoSprings);
     }
-    let mut sys = System::new(&prep, &springs)?;
     let linear = !prep.any_position_dependent;
-    drive(&prep, opts, linear, |s| sys.solve(&prep, &springs, opts, s))
+    if !linear {
+        // it may hand over to dynamic relaxation: the same worst case
+        prep.check_work(opts)?;
+    }
+    let mut sys = System::new(&prep, &springs)?;
+    let mut handed_over: Option<String> = None;
+    drive(&prep, opts, linear, |s| {
+        if handed_over.is_none() {
+            match sys.solve(&prep, &springs, opts, s)? {
+                Outcome::Done(r) => return Ok(r),
+                Outcome::Stalled(why) => {
+                    handed_over = Some(format!(
+                        "force density {why}: solved by dynamic relaxation from the initial shape instead"
+                    ))
+                }
+            }
+        }
+        let mut r = dr::run(&prep, opts, s)?;
+        r.notes.extend(handed_over.clone());
+        Ok(r)
+    })
 }
 
 struct System {
@@ -195,11 +228,12 @@ impl System {
         springs: &[&Springs],
         opts: &RelaxOptions,
         load_factor: f64,
-    ) -> Result<RelaxResult, RelaxError> {
+    ) -> Result<Outcome, RelaxError> {
         let n = prep.net.positions.len();
         let nf = self.free.len();
         let mut x = prep.net.positions.to_vec();
-        let load_scale = prep.load_scale(load_factor);
+        let (load_scale, scale_note) = prep.load_scale(load_factor);
+        let tol_abs = opts.tolerance * load_scale;
         let linear = !prep.any_position_dependent;
         // Flattened spring elements.
         let els: Vec<_> = springs.iter().flat_map(|s| s.el.iter().copied()).collect();
@@ -237,30 +271,87 @@ impl System {
         let mut tmp = vec![[0.0; 3]; n];
         let mut rhs = vec![0.0; 3 * nf];
         let mut history = Vec::new();
-        let mut converged = false;
         let mut iterations = 0;
-        let mut residual = f64::INFINITY;
-        if nf == 0 {
-            converged = true;
-            residual = 0.0;
-        }
+        // The initial shape may already be the equilibrium (e.g. no loads).
+        prep.total_force(&x, load_factor, &mut force, &mut tmp);
+        let mut residual = if nf == 0 { 0.0 } else { prep.max_free(&force) };
+        let mut converged = residual <= tol_abs;
         let mut need_factor = true;
         // Proximal diagonal D (per free vertex, kN/m) from the stiffness estimates of
         // position-dependent loads: solve (A + D) x_new = p(x) + D x. The fixed point is
         // unchanged; without it the plain iteration oscillates around attractor points.
         let dyn_loads: Vec<_> = prep
-            .net
-            .behaviours
-            .iter()
+            .behaviours()
             .filter(|b| b.kind() == BehaviourKind::Load && b.is_position_dependent())
-            .copied()
             .collect();
         let mut reg = vec![0.0; nf];
         let mut stiff = vec![0.0; n];
-        while !converged && iterations < opts.max_iterations {
+        let (mut best, mut best_at) = (residual, 0usize);
+        let max_solves = if linear {
+            opts.max_iterations.min(1 + REFINEMENTS)
+        } else {
+            opts.max_iterations.min(MAX_SOLVES)
+        };
+        while !converged && iterations < max_solves {
+            if opts.cancel.requested() {
+                return Err(RelaxError::Cancelled {
+                    iteration: iterations,
+                });
+            }
             iterations += 1;
+            if linear {
+                // The linear network solved as corrections from the current shape,
+                // A dx = r(x) with r the free vertices' residual: the first is the exact
+                // solve (A x = p + b in increments from the initial shape, so coordinates
+                // already in equilibrium stay exactly as they are), the next ones remove
+                // round-off at large stiffness contrasts.
+                if need_factor {
+                    self.factorise(&ends, &q, &reg, iterations)?;
+                    need_factor = false;
+                }
+                for (k, &v) in self.free.iter().enumerate() {
+                    for c in 0..3 {
+                        rhs[c * nf + k] = force[v][c];
+                    }
+                }
+                self.solve_rhs(&mut rhs);
+                if !rhs.iter().all(|v| v.is_finite()) {
+                    return Err(RelaxError::NonFinite {
+                        iteration: iterations,
+                    });
+                }
+                let previous: Vec<[f64; 3]> = self.free.iter().map(|&v| x[v]).collect();
+                for (k, &v) in self.free.iter().enumerate() {
+                    for c in 0..3 {
+                        x[v][c] += rhs[c * nf + k];
+                    }
+                }
+                prep.total_force(&x, load_factor, &mut force, &mut tmp);
+                let r = prep.max_free(&force);
+                if !r.is_finite() {
+                    return Err(RelaxError::NonFinite {
+                        iteration: iterations,
+                    });
+                }
+                if iterations > 1 && r >= residual {
+                    // round-off floor reached: keep the better shape
+                    for (k, &v) in self.free.iter().enumerate() {
+                        x[v] = previous[k];
+                    }
+                    break;
+                }
+                residual = r;
+                if opts.record_history {
+                    history.push(HistoryEntry {
+                        residual_kn: residual,
+                        kinetic_energy: 0.0,
+                    });
+                }
+                converged = residual <= tol_abs;
+                continue;
+            }
             loads.iter_mut().for_each(|f| *f = [0.0; 3]);
-            for b in prep.net.behaviours {
+            for b in prep.behaviours() {
                 if b.kind() == BehaviourKind::Load {
                     b.accumulate(&x, &mut loads, None);
                 }
@@ -276,7 +367,15 @@ impl System {
                 need_factor = true;
             }
             if need_factor {
-                self.factorise(&ends, &q, &reg, iterations)?;
+                match self.factorise(&ends, &q, &reg, iterations) {
+                    Ok(()) => {}
+                    Err(RelaxError::NotPositiveDefinite { iteration }) if !linear => {
+                        return Ok(Outcome::Stalled(format!(
+                            "lost positive definiteness at fixed-point solve {iteration} (slack springs)"
+                        )));
+                    }
+                    Err(e) => return Err(e),
+                }
                 need_factor = any_rest;
             }
             for (k, &v) in self.free.iter().enumerate() {
@@ -302,9 +401,14 @@ impl System {
             }
             self.solve_rhs(&mut rhs);
             if !rhs.iter().all(|v| v.is_finite()) {
-                return Err(RelaxError::NonFinite {
-                    iteration: iterations,
-                });
+                if linear {
+                    return Err(RelaxError::NonFinite {
+                        iteration: iterations,
+                    });
+                }
+                return Ok(Outcome::Stalled(format!(
+                    "diverged (non-finite positions) at fixed-point solve {iterations}"
+                )));
             }
             for (k, &v) in self.free.iter().enumerate() {
                 x[v] = [rhs[k], rhs[nf + k], rhs[2 * nf + k]];
@@ -323,9 +427,14 @@ impl System {
             prep.total_force(&x, load_factor, &mut force, &mut tmp);
             residual = prep.max_free(&force);
             if !residual.is_finite() {
-                return Err(RelaxError::NonFinite {
-                    iteration: iterations,
-                });
+                if linear {
+                    return Err(RelaxError::NonFinite {
+                        iteration: iterations,
+                    });
+                }
+                return Ok(Outcome::Stalled(format!(
+                    "diverged (non-finite forces) at fixed-point solve {iterations}"
+                )));
             }
             if opts.record_history {
                 history.push(HistoryEntry {
@@ -333,11 +442,40 @@ impl System {
                     kinetic_energy: 0.0,
                 });
             }
-            // Linear case: one exact direct solve.
-            converged = linear || residual <= opts.tolerance * load_scale;
+            // The residual test after the last step, the linear case included.
+            converged = residual <= tol_abs;
+            if !linear && !converged {
+                if residual < STALL_DROP * best {
+                    (best, best_at) = (residual, iterations);
+                } else if iterations - best_at >= STALL_WINDOW {
+                    return Ok(Outcome::Stalled(format!(
+                        "stalled at relative residual {:.3e} after {iterations} fixed-point solves",
+                        residual / qref
+                    )));
+                }
+            }
+        }
+        if !converged && !linear {
+            return Ok(Outcome::Stalled(format!(
+                "did not converge in {iterations} fixed-point solves (relative residual {:.3e})",
+                residual / qref
+            )));
+        }
+        let mut notes: Vec<String> = scale_note.into_iter().collect();
+        if !converged {
+            let forces = springs
+                .iter()
+                .map(|s| s.max_abs_tension(&x))
+                .fold(0.0, f64::max);
+            notes.push(format!(
+                "the linear solve and {} residual corrections end at a residual of {residual:.3e} kN: spring forces up to {forces:.3e} kN are {:.1e} times the load scale, beyond what double precision resolves at tolerance {}",
+                iterations.saturating_sub(1),
+                forces / qref,
+                opts.tolerance
+            ));
         }
         let edge_forces_kn = prep.edge_forces(&x);
-        Ok(RelaxResult {
+        Ok(Outcome::Done(RelaxResult {
             positions: x,
             converged,
             iterations,
@@ -347,7 +485,8 @@ impl System {
             edge_forces_kn,
             rise_m: 0.0,
             load_factor,
-        })
+            notes,
+        }))
     }
 }
 

@@ -27,7 +27,12 @@
 //!   springs). Only the numeric factorisation is redone when q changes. Position-dependent
 //!   loads use a proximal step `(A + D) x_new = p(x) + D x` with `D` the behaviours' diagonal
 //!   stiffness estimates (same fixed point; the plain iteration oscillates around attractor
-//!   points). The fixed-point residual is checked like DR's; the linear case is one exact solve.
+//!   points). The fixed-point residual is checked like DR's. The linear case is solved as
+//!   corrections from the initial shape, `A dx = r(x)` (the exact solve, then up to four
+//!   residual corrections against round-off) and is converged only if its residual passes the
+//!   same test. A fixed-point iteration that stalls (best residual not down 10 % in 30 solves),
+//!   runs 500 solves, loses positive definiteness or diverges is handed to dynamic relaxation
+//!   from the initial shape, with a note in [`RelaxResult::notes`].
 //! * [`dynamic_relaxation`] — explicit leapfrog with kinetic damping (Barnes 1999, "Form
 //!   finding and analysis of tension structures by dynamic relaxation", IJSS 14; Day 1965).
 //!   dt = 1 and fictitious masses `m_i = 1.05 x (dt^2/2) x S_i` with `S_i` the sum of connected
@@ -41,8 +46,14 @@
 //!   the kinetic energy for inspection but it is not a separate criterion.
 //!
 //! Load scale = max |applied nodal load| (loads at the initial shape, times the load factor);
-//! if all loads are zero, the max initial internal force; if that is zero too, the input is
-//! already in equilibrium.
+//! if all loads are zero, the largest spring force |T| of the initial shape (noted in the
+//! result); if that is zero too, the input is already in equilibrium. Both solvers return an
+//! initial shape already within tolerance unchanged.
+//!
+//! Before iterating, a worst case of free vertices x `max_iterations` above
+//! `max_vertex_iterations` is refused ([`RelaxError::WorkLimit`]); while iterating the solvers
+//! poll [`RelaxOptions::cancel`]. A [`ShapeGuard`] fails a converged shape whose faces collapsed
+//! or whose vertices left the footprint ([`RelaxError::DegenerateShape`]).
 //!
 //! Both solvers first check that every free vertex has a path (through edges) to a fixed
 //! vertex; otherwise [`RelaxError::Mechanism`] lists them. Supports never move. Every iteration
@@ -52,16 +63,20 @@
 //!
 //! # Inversion and rise
 //! `invert` mirrors the hanging form `z -> 2 z_s - z` about the support plane `z = z_s`
-//! (Isler's hanging-fabric inversion); supports must be coplanar and horizontal (else
+//! (Isler's hanging-fabric inversion), computed once from the held vertices; behaviours placed
+//! for the standing shell act mirrored on the hanging form ([`Behaviour::mirrored`]); supports
+//! must be coplanar and horizontal (else
 //! [`RelaxError::InvertNonPlanarSupports`]: use upward loads instead). Edge forces change sign
 //! (tension in the hanging form = compression in the shell). `rise_m = max_i |z_i - z_s|` with
 //! `z_s` the mean support height. `target_rise_m` scales all loads: for the linear FD case the
 //! rise is exactly proportional to the load factor (one extra solve), otherwise a secant
-//! iteration on the load factor (<= 30 solves).
+//! iteration on the load factor (<= 30 solves); a solve that does not converge ends the search
+//! and is returned as such.
 
 mod behaviours;
 mod dr;
 mod fd;
+mod guard;
 #[cfg(test)]
 mod tests;
 
@@ -167,6 +182,34 @@ pub enum RelaxError {
         /// mean support height, m
         plane_z_m: f64,
     },
+    /// The caller asked to stop.
+    #[error("cancelled at iteration {iteration}")]
+    Cancelled {
+        /// iteration reached
+        iteration: usize,
+    },
+    /// The worst-case work of the solve exceeds the limit.
+    #[error("{vertices} free vertices x max_iterations {iterations} = {work:.2e} vertex-iterations, more than the limit {limit:.2e} (about {seconds:.0} s or more if it does not converge early); lower max_iterations, coarsen the mesh, use force_density for a linear network, or raise max_vertex_iterations")]
+    WorkLimit {
+        /// free vertices
+        vertices: usize,
+        /// iteration bound
+        iterations: usize,
+        /// their product
+        work: f64,
+        /// the limit
+        limit: f64,
+        /// time estimate at the measured speed, s
+        seconds: f64,
+    },
+    /// The solved shape collapsed or left its footprint.
+    #[error("the shape degenerated: {what}; acting: {behaviours}. Lower the weight or strength of the shape-dependent behaviours (or loosen min_face_area_fraction / max_outside_footprint_m)")]
+    DegenerateShape {
+        /// what was found
+        what: String,
+        /// the behaviours acting, with their weights
+        behaviours: String,
+    },
     /// `target_rise_m` cannot be reached.
     #[error("target_rise_m = {target_m} cannot be reached: {reason}")]
     RiseUnreachable {
@@ -190,9 +233,48 @@ pub struct Network<'a> {
     pub behaviours: &'a [&'a dyn Behaviour],
 }
 
+/// A cancellation query the solvers poll while iterating (true = stop). The kernel stays free
+/// of the engine: the caller passes whatever flag it has.
+#[derive(Clone, Copy, Default)]
+pub struct Cancel<'a>(pub Option<&'a dyn Fn() -> bool>);
+
+impl Cancel<'_> {
+    /// Whether the caller asked to stop.
+    pub fn requested(&self) -> bool {
+        self.0.is_some_and(|f| f())
+    }
+}
+
+impl std::fmt::Debug for Cancel<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Cancel(set)"
+        } else {
+            "Cancel(none)"
+        })
+    }
+}
+
+/// The degenerate-shape guard: limits the solved shape must respect, checked before inversion
+/// (mirroring changes neither areas nor plan positions).
+#[derive(Clone, Copy, Debug)]
+pub struct ShapeGuard<'a> {
+    /// Faces of the initial mesh (vertex indices, at least 3 each).
+    pub faces: &'a [Vec<u32>],
+    /// A face whose area falls below this fraction of its initial area has collapsed (0 = off).
+    pub min_face_area_fraction: f64,
+    /// Largest plan distance (m) a vertex may end up outside the initial mesh's plan outline
+    /// (`f64::INFINITY` = off).
+    pub max_outside_footprint_m: f64,
+}
+
+/// Default work limit, vertex-iterations (about 15 to 50 s of dynamic relaxation at the
+/// measured 7 to 25 ns per vertex-iteration).
+pub const DEFAULT_MAX_VERTEX_ITERATIONS: f64 = 2e9;
+
 /// Solver options (shared by both solvers).
 #[derive(Clone, Debug)]
-pub struct RelaxOptions {
+pub struct RelaxOptions<'a> {
     /// Relative residual tolerance (max free-vertex residual / load scale).
     pub tolerance: f64,
     /// Iteration bound (DR steps, or FD fixed-point solves).
@@ -203,9 +285,16 @@ pub struct RelaxOptions {
     pub target_rise_m: Option<f64>,
     /// Record per-iteration (residual, kinetic energy).
     pub record_history: bool,
+    /// Refuse an iterative solve whose worst case, free vertices x `max_iterations`, exceeds
+    /// this (checked before any iteration).
+    pub max_vertex_iterations: f64,
+    /// Polled between iterations; a request ends the solve with [`RelaxError::Cancelled`].
+    pub cancel: Cancel<'a>,
+    /// Degenerate-shape limits checked on the solved shape (`None` = no check).
+    pub shape_guard: Option<ShapeGuard<'a>>,
 }
 
-impl Default for RelaxOptions {
+impl Default for RelaxOptions<'_> {
     fn default() -> Self {
         Self {
             tolerance: 1e-6,
@@ -213,6 +302,9 @@ impl Default for RelaxOptions {
             invert: false,
             target_rise_m: None,
             record_history: true,
+            max_vertex_iterations: DEFAULT_MAX_VERTEX_ITERATIONS,
+            cancel: Cancel::default(),
+            shape_guard: None,
         }
     }
 }
@@ -249,6 +341,9 @@ pub struct RelaxResult {
     pub rise_m: f64,
     /// Load factor applied (1 unless `target_rise_m`).
     pub load_factor: f64,
+    /// What the caller should know about how the result was reached (a fallback to dynamic
+    /// relaxation, the scale the residual is measured against when there are no loads, ...).
+    pub notes: Vec<String>,
 }
 
 impl RelaxResult {
@@ -334,6 +429,11 @@ pub(crate) struct Prepared<'a> {
     pub net: Network<'a>,
     pub fixed: Vec<bool>,
     pub any_position_dependent: bool,
+    /// Mean height of the supports (m): the plane the inverted form is mirrored about.
+    pub support_z_m: f64,
+    /// Per input behaviour, the copy acting on the hanging form when `invert` (see
+    /// [`Behaviour::mirrored`]); `None` = the behaviour itself.
+    mirrored: Vec<Option<Box<dyn Behaviour>>>,
 }
 
 impl<'a> Prepared<'a> {
@@ -423,11 +523,73 @@ impl<'a> Prepared<'a> {
                 first: bad.into_iter().take(10).collect(),
             });
         }
+        // The support plane, once: inversion mirrors about it, the rise is measured from it.
+        let supports: Vec<f64> = (0..n)
+            .filter(|&i| fixed[i])
+            .map(|i| net.positions[i][2])
+            .collect();
+        let support_z_m = if supports.is_empty() {
+            0.0
+        } else {
+            supports.iter().sum::<f64>() / supports.len() as f64
+        };
+        let mirrored = if opts.invert {
+            let dev = supports
+                .iter()
+                .map(|z| (z - support_z_m).abs())
+                .fold(0.0, f64::max);
+            let scale = net
+                .positions
+                .iter()
+                .flat_map(|p| p.iter())
+                .fold(1.0f64, |m, c| m.max(c.abs()));
+            if dev > 1e-9 * scale {
+                return Err(RelaxError::InvertNonPlanarSupports {
+                    max_deviation_m: dev,
+                    plane_z_m: support_z_m,
+                });
+            }
+            net.behaviours
+                .iter()
+                .map(|b| b.mirrored(support_z_m))
+                .collect()
+        } else {
+            net.behaviours.iter().map(|_| None).collect()
+        };
         Ok(Self {
             net,
             fixed,
             any_position_dependent: any_pd,
+            support_z_m,
+            mirrored,
         })
+    }
+
+    /// The behaviours as they act on the computed (hanging, when inverted) form.
+    pub fn behaviours(&self) -> impl Iterator<Item = &dyn Behaviour> + '_ {
+        self.net
+            .behaviours
+            .iter()
+            .zip(&self.mirrored)
+            .map(|(b, m)| m.as_deref().unwrap_or(*b))
+    }
+
+    /// Refuse an iterative solve whose worst case (free vertices x `max_iterations`) exceeds
+    /// `max_vertex_iterations`, before any work is done.
+    pub fn check_work(&self, opts: &RelaxOptions) -> Result<(), RelaxError> {
+        let vertices = self.fixed.iter().filter(|f| !**f).count();
+        let work = vertices as f64 * opts.max_iterations as f64;
+        if work > opts.max_vertex_iterations {
+            return Err(RelaxError::WorkLimit {
+                vertices,
+                iterations: opts.max_iterations,
+                work,
+                limit: opts.max_vertex_iterations,
+                // 7.5 ns per vertex-iteration in cache (the 101 x 101 benchmark), the low end
+                seconds: work * 7.5e-9,
+            });
+        }
+        Ok(())
     }
 
     /// Loads (scaled) + internal forces at x into `force` (zeroed first).
@@ -440,7 +602,7 @@ impl<'a> Prepared<'a> {
     ) {
         force.iter_mut().for_each(|f| *f = [0.0; 3]);
         tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
-        for b in self.net.behaviours {
+        for b in self.behaviours() {
             match b.kind() {
                 BehaviourKind::Internal => b.accumulate(x, force, None),
                 BehaviourKind::Load => b.accumulate(x, tmp, None),
@@ -467,29 +629,37 @@ impl<'a> Prepared<'a> {
         m
     }
 
-    /// Load scale (kN) at the initial shape, see module docs.
-    pub fn load_scale(&self, load_factor: f64) -> f64 {
+    /// Load scale (kN) at the initial shape, see module docs, with a note when it is not the
+    /// applied load. Zero only when there are neither loads nor spring forces.
+    pub fn load_scale(&self, load_factor: f64) -> (f64, Option<String>) {
         let n = self.net.positions.len();
         let mut tmp = vec![[0.0; 3]; n];
-        let mut internal = vec![[0.0; 3]; n];
-        for b in self.net.behaviours {
-            match b.kind() {
-                BehaviourKind::Load => b.accumulate(self.net.positions, &mut tmp, None),
-                BehaviourKind::Internal => b.accumulate(self.net.positions, &mut internal, None),
+        for b in self.behaviours() {
+            if b.kind() == BehaviourKind::Load {
+                b.accumulate(self.net.positions, &mut tmp, None);
             }
         }
         let s = self.max_free(&tmp) * load_factor.abs();
         if s > 0.0 {
-            s
-        } else {
-            self.max_free(&internal)
+            return (s, None);
         }
+        let springs = self
+            .behaviours()
+            .filter_map(|b| b.as_springs())
+            .map(|sp| sp.max_abs_tension(self.net.positions))
+            .fold(0.0, f64::max);
+        let note = if springs > 0.0 {
+            format!("no applied load: the residual is measured against the largest spring force of the initial shape, {springs:.3e} kN")
+        } else {
+            "no applied load and no spring force: the initial shape is the equilibrium".into()
+        };
+        (springs, Some(note))
     }
 
     /// Edge forces (kN, tension positive) at x, in `Network::edges` order.
     pub fn edge_forces(&self, x: &[[f64; 3]]) -> Vec<f64> {
         let mut out = vec![0.0; self.net.edges.len()];
-        for b in self.net.behaviours {
+        for b in self.behaviours() {
             if let Some(s) = b.as_springs() {
                 if s.len() == out.len() {
                     s.add_tensions(x, &mut out);
@@ -498,38 +668,15 @@ impl<'a> Prepared<'a> {
         }
         out
     }
-
-    /// Mean support height and max deviation.
-    pub fn support_plane(&self) -> (f64, f64) {
-        let mut sum = 0.0;
-        let mut cnt = 0usize;
-        for (p, &f) in self.net.positions.iter().zip(&self.fixed) {
-            if f {
-                sum += p[2];
-                cnt += 1;
-            }
-        }
-        if cnt == 0 {
-            return (0.0, 0.0);
-        }
-        let z = sum / cnt as f64;
-        let dev = self
-            .net
-            .positions
-            .iter()
-            .zip(&self.fixed)
-            .filter(|(_, &f)| f)
-            .map(|(p, _)| (p[2] - z).abs())
-            .fold(0.0, f64::max);
-        (z, dev)
-    }
 }
 
 pub(crate) fn rise(x: &[[f64; 3]], z_s: f64) -> f64 {
     x.iter().map(|p| (p[2] - z_s).abs()).fold(0.0, f64::max)
 }
 
-/// Shared driver: target rise by load scaling, then inversion.
+/// Shared driver: target rise by load scaling, the shape guard, then inversion. A solve that
+/// does not converge ends the rise search (its result is returned, `converged = false`, with a
+/// note), so an inner failure is never reported as a rise that could not be reached.
 pub(crate) fn drive<F>(
     prep: &Prepared,
     opts: &RelaxOptions,
@@ -539,22 +686,17 @@ pub(crate) fn drive<F>(
 where
     F: FnMut(f64) -> Result<RelaxResult, RelaxError>,
 {
-    let (z_s, dev) = prep.support_plane();
-    if opts.invert {
-        let scale = prep
-            .net
-            .positions
-            .iter()
-            .flat_map(|p| p.iter())
-            .fold(1.0f64, |m, c| m.max(c.abs()));
-        if dev > 1e-9 * scale {
-            return Err(RelaxError::InvertNonPlanarSupports {
-                max_deviation_m: dev,
-                plane_z_m: z_s,
-            });
+    let z_s = prep.support_z_m;
+    let mut notes: Vec<String> = Vec::new();
+    fn keep(notes: &mut Vec<String>, res: &mut RelaxResult) {
+        for n in res.notes.drain(..) {
+            if !notes.contains(&n) {
+                notes.push(n);
+            }
         }
     }
     let mut res = solve(1.0)?;
+    keep(&mut notes, &mut res);
     res.rise_m = rise(&res.positions, z_s);
     if let Some(target) = opts.target_rise_m {
         if !(target.is_finite() && target > 0.0) {
@@ -563,6 +705,13 @@ where
                 value: target,
                 reason: "must be finite and > 0".into(),
             });
+        }
+        if !res.converged {
+            res.notes = notes;
+            res.notes.push(format!(
+                "the solve at load factor 1, the start of the search for target_rise_m = {target} m, did not converge"
+            ));
+            return Ok(res);
         }
         if res.rise_m.is_nan() || res.rise_m <= 0.0 {
             return Err(RelaxError::RiseUnreachable {
@@ -576,9 +725,17 @@ where
         let mut ok = false;
         for _ in 0..30 {
             let mut r = solve(s1)?;
+            keep(&mut notes, &mut r);
             r.rise_m = rise(&r.positions, z_s);
             let r1 = r.rise_m;
             res = r;
+            if !res.converged {
+                res.notes = notes;
+                res.notes.push(format!(
+                    "while scaling the loads to target_rise_m = {target} m, the solve at load factor {s1:.6e} did not converge"
+                ));
+                return Ok(res);
+            }
             if linear || (r1 - target).abs() <= rtol * target {
                 ok = true;
                 break;
@@ -602,6 +759,11 @@ where
                 ),
             });
         }
+    }
+    res.notes = notes;
+    // A converged shape is checked (an unconverged one is reported as such already).
+    if let (Some(guard), true) = (&opts.shape_guard, res.converged) {
+        guard::check_shape(prep, &res.positions, guard)?;
     }
     if opts.invert {
         for (p, &f) in res.positions.iter_mut().zip(&prep.fixed) {

@@ -419,7 +419,14 @@ fn stiffness_ratio_extremes_finite() {
         behaviours: &bs,
     };
     let fd = force_density(&net, &RelaxOptions::default()).unwrap();
-    assert!(fd.converged && fd.positions.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    // The flag means what it says: a 1e15 contrast leaves a round-off residual of about 2e-6 kN
+    // (the soft edges' forces are below what one ulp of a stiff edge's end resolves), more than
+    // the 1e-6 tolerance, so the solve is reported unconverged, with the reason in the notes.
+    assert!(fd.positions.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    assert_eq!(fd.converged, fd.residual_kn <= 1e-6 * fd.load_scale_kn);
+    if !fd.converged {
+        assert!(fd.notes.iter().any(|n| n.contains("double precision")));
+    }
     // Independent equilibrium check at every free vertex: sum_e q_e (x_j - x_i) + p_i = 0,
     // to 1e-4 of the unit load: with a 1e15 stiffness contrast the condition number is ~1e15,
     // so in-plane round-off at soft vertices reaches ~1e-6 kN (backward-stable solve).
@@ -751,4 +758,309 @@ fn anchor_equals_fixed_mask_and_area_load_equals_gravity() {
         force_density(&n3, &o),
         Err(RelaxError::Mechanism { count: 49, .. })
     ));
+}
+
+// ---- Extremes: a convergence flag that means what it says ----
+
+/// Square net of m x m 1 m cells, boundary fixed, the given springs and a uniform downward
+/// nodal load `p` (kN), solved by both methods.
+fn extreme_net(
+    m: usize,
+    springs: impl Fn(&[[f64; 3]], &[[u32; 2]]) -> Springs,
+    p: f64,
+    opts: &RelaxOptions,
+) -> (Vec<[f64; 3]>, [Result<RelaxResult, RelaxError>; 2]) {
+    let (pos, edges, fixed) = grid(m);
+    let s = springs(&pos, &edges);
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -p]);
+    let bs: Vec<&dyn Behaviour> = vec![&s, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let out = [force_density(&net, opts), dynamic_relaxation(&net, opts)];
+    (pos, out)
+}
+
+fn flag_is_honest(r: &RelaxResult, tol: f64) {
+    assert!(r.load_scale_kn > 0.0 || r.residual_kn == 0.0);
+    assert_eq!(
+        r.converged,
+        r.residual_kn <= tol * r.load_scale_kn,
+        "residual {} kN, scale {} kN",
+        r.residual_kn,
+        r.load_scale_kn
+    );
+}
+
+#[test]
+fn stiffness_1e15_converges_to_the_series_or_says_it_did_not() {
+    // q = 1e15 kN/m, P = 1 kN: sag 29.410684 P/q (the series above). The in-plane grid is in
+    // equilibrium, so only z moves; the residual test is applied to the linear solve too.
+    let opts = RelaxOptions::default();
+    let (_, [fd, dr]) = extreme_net(
+        20,
+        |_, e| Springs::force_densities(e, &[1e15]).unwrap(),
+        1.0,
+        &opts,
+    );
+    let fd = fd.unwrap();
+    flag_is_honest(&fd, opts.tolerance);
+    assert!(fd.converged, "{:?}", fd.notes);
+    assert!((-fd.positions[220][2] * 1e15 - 29.410684).abs() < 1e-5);
+    let dr = dr.unwrap();
+    flag_is_honest(&dr, opts.tolerance);
+}
+
+#[test]
+fn zero_load_is_measured_against_the_spring_forces() {
+    // No load on a uniform grid: the initial net is the equilibrium (every interior vertex is
+    // pulled equally from both sides). Before, the scale was 0 and the relative residual 1e295.
+    let opts = RelaxOptions::default();
+    for factor in [0.0, 0.9] {
+        let (pos, out) = extreme_net(
+            8,
+            |p, e| Springs::new(p, e, &[10.0], factor).unwrap(),
+            0.0,
+            &opts,
+        );
+        for r in out {
+            let r = r.unwrap();
+            flag_is_honest(&r, opts.tolerance);
+            assert!(
+                r.converged && r.positions == pos,
+                "factor {factor}: {:?}",
+                r.notes
+            );
+            // the largest spring force of the initial net: k (1 - factor) x 1 m
+            assert!((r.load_scale_kn - 10.0 * (1.0 - factor)).abs() < 1e-12);
+            assert!(r.notes.iter().any(|n| n.contains("no applied load")));
+        }
+    }
+    // Not in equilibrium without load (an interior vertex displaced): both find the same net.
+    let (mut pos, edges, fixed) = grid(6);
+    pos[3 * 7 + 3] = [3.4, 2.7, 0.5];
+    let s = Springs::force_densities(&edges, &[2.0]).unwrap();
+    let bs: Vec<&dyn Behaviour> = vec![&s];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let fd = force_density(&net, &opts).unwrap();
+    let dr = dynamic_relaxation(&net, &opts).unwrap();
+    flag_is_honest(&fd, opts.tolerance);
+    flag_is_honest(&dr, opts.tolerance);
+    assert!(fd.converged && dr.converged);
+    // the unloaded uniform-q net's equilibrium is the regular grid (discrete harmonic map)
+    let (grid_pos, _, _) = grid(6);
+    for (a, b) in fd.positions.iter().zip(&grid_pos) {
+        assert!((a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9 && a[2].abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_rise_search_reports_the_inner_non_convergence() {
+    let (pos, edges, fixed) = grid(20);
+    let springs = Springs::new(&pos, &edges, &[5.0], 0.5).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        max_iterations: 40,
+        target_rise_m: Some(3.0),
+        ..Default::default()
+    };
+    let r = dynamic_relaxation(&net, &opts).unwrap();
+    assert!(!r.converged);
+    assert!(
+        r.notes.iter().any(|n| n.contains("did not converge")),
+        "{:?}",
+        r.notes
+    );
+}
+
+// ---- Extremes: force density as robust as dynamic relaxation, bounded ----
+
+#[test]
+fn force_density_hands_hard_cases_to_dynamic_relaxation() {
+    let opts = RelaxOptions::default();
+    for (factor, p) in [(2.0, 1.0), (0.9, 1e-9), (10.0, 1.0)] {
+        let (_, [fd, dr]) = extreme_net(
+            5,
+            |pos, e| Springs::new(pos, e, &[100.0], factor).unwrap(),
+            p,
+            &opts,
+        );
+        let (fd, dr) = (fd.unwrap(), dr.unwrap());
+        flag_is_honest(&fd, opts.tolerance);
+        flag_is_honest(&dr, opts.tolerance);
+        // Before, force density ran out of its 100000 solves (88 s for factor 10) or failed.
+        assert!(
+            fd.converged && dr.converged,
+            "factor {factor}, load {p}: {:?}",
+            fd.notes
+        );
+        assert_eq!(
+            fd.positions, dr.positions,
+            "the hand-over is dynamic relaxation itself"
+        );
+        assert!(fd
+            .notes
+            .iter()
+            .any(|n| n.contains("solved by dynamic relaxation")));
+    }
+    // A photophilic pull of weight 1e6 (attractor below the net's centre).
+    let (pos, edges, fixed) = grid(10);
+    let springs = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let sun = SunAttraction {
+        attractors: vec![[5.0, 5.0, -3.0]],
+        response: SunResponse::Photophilic,
+        strength_kn: 1.0,
+        threshold_m: 6.0,
+        weight: 1e6,
+        agents: None,
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &sun];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let fd = force_density(&net, &opts).unwrap();
+    let dr = dynamic_relaxation(&net, &opts).unwrap();
+    // Here force density's proximal iteration converges while dynamic relaxation does not
+    // within 1e5 steps: each flag says so.
+    flag_is_honest(&fd, opts.tolerance);
+    flag_is_honest(&dr, opts.tolerance);
+    assert!(fd.converged);
+    // ... but the converged shape has agents dragged onto the attractor: the guard names it.
+    let faces: Vec<Vec<u32>> = (0..10u32)
+        .flat_map(|i| {
+            (0..10u32).map(move |j| {
+                vec![
+                    i * 11 + j,
+                    i * 11 + j + 1,
+                    (i + 1) * 11 + j + 1,
+                    (i + 1) * 11 + j,
+                ]
+            })
+        })
+        .collect();
+    let guarded = RelaxOptions {
+        shape_guard: Some(ShapeGuard {
+            faces: &faces,
+            min_face_area_fraction: 0.01,
+            max_outside_footprint_m: f64::INFINITY,
+        }),
+        ..Default::default()
+    };
+    match force_density(&net, &guarded) {
+        Err(RelaxError::DegenerateShape { what, behaviours }) => {
+            assert!(what.contains("faces shrank"), "{what}");
+            assert!(
+                behaviours.contains("Photophilic (weight 1000000, strength 1 kN"),
+                "{behaviours}"
+            );
+        }
+        other => panic!("expected a degenerate shape, got {other:?}"),
+    }
+    // A guard the shape meets changes nothing.
+    let weak = SunAttraction {
+        weight: 1.0,
+        ..sun.clone()
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &weak];
+    let net = Network {
+        behaviours: &bs,
+        ..net
+    };
+    let plain = force_density(&net, &opts).unwrap();
+    let checked = force_density(&net, &guarded).unwrap();
+    assert!(plain.converged && plain.positions == checked.positions);
+}
+
+#[test]
+fn a_net_of_a_million_vertices_is_refused_before_solving() {
+    // 1001 x 1001 vertices x 1e5 iterations = 1e11 vertex-iterations (about 55 min measured):
+    // refused before any iteration; a lower max_iterations or a raised limit passes the check.
+    let (pos, edges, fixed) = grid(1000);
+    let s = Springs::force_densities(&edges, &[1.0]).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let bs: Vec<&dyn Behaviour> = vec![&s, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    match dynamic_relaxation(&net, &RelaxOptions::default()) {
+        Err(RelaxError::WorkLimit { vertices, work, .. }) => {
+            assert_eq!(vertices, 999 * 999);
+            assert!((work - 999.0 * 999.0 * 1e5).abs() < 1.0);
+        }
+        other => panic!(
+            "expected the work limit, got {:?}",
+            other.map(|r| r.iterations)
+        ),
+    }
+    let r = dynamic_relaxation(
+        &net,
+        &RelaxOptions {
+            max_iterations: 3,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(!r.converged && r.iterations == 3);
+}
+
+#[test]
+fn a_cancel_request_stops_both_solvers_between_iterations() {
+    use std::cell::Cell;
+    let (pos, edges, fixed) = grid(10);
+    let springs = Springs::new(&pos, &edges, &[5.0], 0.5).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    // The flag turns true at its third poll.
+    let polls = Cell::new(0usize);
+    let flag = || {
+        polls.set(polls.get() + 1);
+        polls.get() >= 3
+    };
+    let opts = RelaxOptions {
+        cancel: Cancel(Some(&flag)),
+        ..Default::default()
+    };
+    // 121 vertices: dynamic relaxation polls every 2^20 / 121 = 8665 steps (a tolerance it
+    // cannot reach keeps it iterating)
+    let tight = RelaxOptions {
+        tolerance: 1e-15,
+        ..opts.clone()
+    };
+    match dynamic_relaxation(&net, &tight) {
+        Err(RelaxError::Cancelled { iteration }) => assert_eq!(iteration, 2 * 8665),
+        other => panic!("{:?}", other.map(|r| r.iterations)),
+    }
+    polls.set(0);
+    match force_density(&net, &opts) {
+        Err(RelaxError::Cancelled { iteration }) => assert_eq!(iteration, 2),
+        other => panic!("{:?}", other.map(|r| r.iterations)),
+    }
 }
