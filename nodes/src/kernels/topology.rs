@@ -32,9 +32,16 @@
 //! than ~h/2 are what limit the triangle angles; on the tested pentagons the minimum angle is
 //! then >= 18 deg for quads and triangles). The report gives the minimum interior angle.
 //!
+//! A collapse never leaves a vertex outside the footprint: a candidate mesh with a vertex
+//! farther than the welding tolerance outside is rejected like an invalid one (the clipped
+//! mesh, the last resort, is inside by construction). Slivers the outline itself forces (a
+//! spike, consecutive vertices of a finely sampled curve) can remain; `min_angle_deg` reports
+//! them.
+//!
 //! Limits: cost is O(cells x footprint corners). Footprint parts narrower than a cell can give
-//! a cell whose clip is disconnected; that is detected and reported as an error asking for a
-//! smaller edge length.
+//! a cell whose clip is disconnected; that is detected and reported as an error naming the
+//! narrowest part's width and the edge length it needs, or, when that size would exceed
+//! `max_vertices`, saying so. A refused size names the vertex count of the whole grid.
 
 use std::collections::HashMap;
 
@@ -87,7 +94,7 @@ pub enum TopologyError {
     },
     #[error("requested mesh needs about {requested} vertices, more than the limit of {limit}; increase the edge length or raise the `max_vertices` param")]
     TooManyVertices { requested: usize, limit: usize },
-    #[error("meshing failed: {0}; try a smaller edge length (the footprint may have parts narrower than one cell)")]
+    #[error("meshing failed: {0}")]
     Invalid(String),
     #[error(transparent)]
     Mesh(#[from] MeshError),
@@ -140,10 +147,13 @@ pub fn mesh_footprint(
     };
     match pattern {
         Pattern::Quad | Pattern::Triangle => {
+            // The grid has (lines along u) x (lines along v) vertices: when one axis alone is
+            // refused, the estimate is still the product of both counts.
+            let grid_estimate = ((w / hu).round() + 1.0) * ((l / hv).round() + 1.0);
             let us = breakpoints(&local, 0, lo[0], hi[0], hu, limits.max_vertices)
-                .ok_or_else(|| limit_err((w / hu).round() + 1.0))?;
+                .ok_or_else(|| limit_err(grid_estimate))?;
             let vs = breakpoints(&local, 1, lo[1], hi[1], hv, limits.max_vertices)
-                .ok_or_else(|| limit_err((l / hv).round() + 1.0))?;
+                .ok_or_else(|| limit_err(grid_estimate))?;
             let requested = us.len() as f64 * vs.len() as f64;
             if requested > limits.max_vertices as f64 {
                 return Err(limit_err(requested));
@@ -153,6 +163,7 @@ pub fn mesh_footprint(
             }
             let lat = Lattice::Tensor { us, vs };
             general(fp, &local, &lat, pattern == Pattern::Triangle, limits)
+                .map_err(|e| advise(e, &local, hu.min(hv), requested, limits))
         }
         Pattern::Rhombus => {
             let nx = (w / hu).round().max(1.0);
@@ -170,6 +181,7 @@ pub fn mesh_footprint(
                 ny,
             };
             general(fp, &local, &lat, false, limits)
+                .map_err(|e| advise(e, &local, hu.min(hv), requested, limits))
         }
         Pattern::Hexagon => {
             let nx = (w / hu).round().max(1.0);
@@ -187,7 +199,67 @@ pub fn mesh_footprint(
                 ny,
             };
             general(fp, &local, &lat, false, limits)
+                .map_err(|e| advise(e, &local, hu.min(hv), requested, limits))
         }
+    }
+}
+
+/// Narrowest part of the outline (m): the smallest distance from a corner to an edge not
+/// touching it (a slit's width, a neck's waist).
+fn narrowest(local: &[[f64; 2]]) -> f64 {
+    let n = local.len();
+    let mut w = f64::INFINITY;
+    for c in 0..n {
+        for e in 0..n {
+            if e == c || (e + 1) % n == c {
+                continue;
+            }
+            w = w.min(seg_dist(local[c], local[e], local[(e + 1) % n]).0);
+        }
+    }
+    w
+}
+
+/// A meshing failure's advice: the edge length that resolves the narrowest part (half its
+/// width) and the vertices that needs; when that is over `max_vertices` the advice says so
+/// instead of suggesting a size the limit would refuse.
+fn advise(
+    e: TopologyError,
+    local: &[[f64; 2]],
+    spacing_m: f64,
+    requested: f64,
+    limits: &MeshLimits,
+) -> TopologyError {
+    match e {
+        TopologyError::Invalid(why) => {
+            let h = 0.5 * narrowest(local);
+            let needed = requested * (spacing_m / h).powi(2);
+            TopologyError::Invalid(if needed > limits.max_vertices as f64 {
+                format!(
+                    "{why}; the narrowest part of the footprint is {:.3e} m wide, and cells of half that need about {needed:.2e} vertices, more than max_vertices = {}: widen or remove the narrow part of the footprint, or raise max_vertices",
+                    2.0 * h,
+                    limits.max_vertices
+                )
+            } else {
+                format!(
+                    "{why}; the narrowest part of the footprint is {:.3e} m wide: try an edge length of at most {h:.3e} m (about {needed:.2e} vertices)",
+                    2.0 * h
+                )
+            })
+        }
+        e => e,
+    }
+}
+
+/// `Err` naming the first vertex (local frame) farther than the welding tolerance outside the
+/// footprint: a collapse may slide a boundary vertex past a corner.
+fn inside_footprint(fp: &Footprint, pts: &[[f64; 2]]) -> Result<(), String> {
+    match pts.iter().position(|&p| !fp.contains(fp.to_world(p))) {
+        Some(i) => Err(format!(
+            "vertex {i} lies {:.3e} m outside the footprint",
+            fp.distance_to_boundary(fp.to_world(pts[i]))
+        )),
+        None => Ok(()),
     }
 }
 
@@ -573,7 +645,7 @@ fn general(
     for &snap in &[0.45, 0.3, 0.15, 0.0] {
         let (vp, fs) = collapse(&pts, &class, &faces, snap * h_min, n, min_area);
         let fs = if tri { triangulate(&vp, &fs) } else { fs };
-        match validate(&vp, &fs, target_area, min_area) {
+        match validate(&vp, &fs, target_area, min_area).and_then(|()| inside_footprint(fp, &vp)) {
             Ok(()) => {
                 let min_angle = fs
                     .iter()

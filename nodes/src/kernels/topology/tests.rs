@@ -365,3 +365,90 @@ fn size_and_pattern_deserialize() {
     let p: Pattern = serde_json::from_str(r#""hexagon""#).unwrap();
     assert_eq!(p, Pattern::Hexagon);
 }
+
+// ---- Extremes ----
+
+#[test]
+fn the_size_estimate_counts_both_axes() {
+    // 10 km square at 1 mm: (1e7 + 1)^2 = 1.0e14 vertices, not the 1e7 + 1 of one axis.
+    let fp = Footprint::rectangle(10_000.0, 10_000.0, 0.0).unwrap();
+    match mesh_footprint(
+        &fp,
+        Pattern::Quad,
+        Size::EdgeLength(1e-3),
+        &MeshLimits::default(),
+    ) {
+        Err(TopologyError::TooManyVertices { requested, .. }) => {
+            assert_eq!(requested, 10_000_001usize * 10_000_001)
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn no_vertex_outside_a_footprint_with_a_tiny_spike() {
+    // A 48 x 72 m rectangle with a 1e-6 m outward spike on its east side.
+    let fp = Footprint::polygon(
+        vec![
+            [0.0, 0.0],
+            [48.0, 0.0],
+            [48.0, 30.0],
+            [48.000001, 30.5],
+            [48.0, 31.0],
+            [48.0, 72.0],
+            [0.0, 72.0],
+        ],
+        0.0,
+    )
+    .unwrap();
+    for pattern in [
+        Pattern::Hexagon,
+        Pattern::Rhombus,
+        Pattern::Quad,
+        Pattern::Triangle,
+    ] {
+        let r = mesh_footprint(&fp, pattern, Size::EdgeLength(2.0), &MeshLimits::default())
+            .unwrap_or_else(|e| panic!("{pattern:?}: {e}"));
+        let tol = crate::kernels::footprint::REL_TOL * fp.size();
+        for (i, v) in r.mesh.vertices.iter().enumerate() {
+            assert!(
+                fp.contains([v[0], v[1]]),
+                "{pattern:?}: vertex {i} at {v:?} is {} m outside (tolerance {tol})",
+                fp.distance_to_boundary([v[0], v[1]])
+            );
+        }
+    }
+}
+
+#[test]
+fn a_slit_narrower_than_any_allowed_cell_says_so() {
+    // A 1 cm slit, 20 m deep, into a 48 x 72 m rectangle: cells of 5 mm would need about
+    // 925 x (2 / 0.005)^2 = 1.5e8 vertices, over the 4e6 limit, so the error must not advise
+    // a smaller edge length alone.
+    let fp = Footprint::polygon(
+        vec![
+            [0.0, 0.0],
+            [24.0, 0.0],
+            [24.0, 20.0],
+            [24.01, 20.0],
+            [24.01, 0.0],
+            [48.0, 0.0],
+            [48.0, 72.0],
+            [0.0, 72.0],
+        ],
+        0.0,
+    )
+    .unwrap();
+    let lim = MeshLimits::default();
+    let e = mesh_footprint(&fp, Pattern::Quad, Size::EdgeLength(2.0), &lim).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("1.000e-2 m wide") && msg.contains("raise max_vertices"),
+        "{msg}"
+    );
+    // ... and the size it names is indeed refused by the limit.
+    assert!(matches!(
+        mesh_footprint(&fp, Pattern::Quad, Size::EdgeLength(0.005), &lim),
+        Err(TopologyError::TooManyVertices { .. })
+    ));
+}
