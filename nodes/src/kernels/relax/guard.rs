@@ -5,8 +5,8 @@
 
 use super::{BehaviourKind, Prepared, RelaxError, ShapeGuard};
 
-/// Vector area (m^2) of a polygon face.
-fn face_area(x: &[[f64; 3]], face: &[u32]) -> f64 {
+/// |Vector area| (m^2) of a polygon face (at least 3 vertices): exact for planar polygons.
+pub(crate) fn face_area(x: &[[f64; 3]], face: &[u32]) -> f64 {
     let o = x[face[0] as usize];
     let mut s = [0.0; 3];
     for w in 1..face.len() - 1 {

@@ -404,18 +404,7 @@ pub fn tributary_areas(positions: &[[f64; 3]], faces: &[Vec<u32>]) -> Result<Vec
                 });
             }
         }
-        let mut s = [0.0; 3];
-        let o = positions[face[0] as usize];
-        for w in 1..face.len() - 1 {
-            let p = positions[face[w] as usize];
-            let q = positions[face[w + 1] as usize];
-            let u = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-            let v = [q[0] - o[0], q[1] - o[1], q[2] - o[2]];
-            s[0] += u[1] * v[2] - u[2] * v[1];
-            s[1] += u[2] * v[0] - u[0] * v[2];
-            s[2] += u[0] * v[1] - u[1] * v[0];
-        }
-        let area = 0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+        let area = guard::face_area(positions, face);
         let share = area / face.len() as f64;
         for &v in face {
             a[v as usize] += share;
