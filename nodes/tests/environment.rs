@@ -65,7 +65,7 @@ fn tent_folder() -> std::path::PathBuf {
             obj += &format!("f {} {} {} {}\n", a, a + 1, a + 6, a + 5);
         }
     }
-    std::fs::write(dir.join("tent.obj"), &obj).unwrap();
+    write_whole(&dir.join("tent.obj"), obj.as_bytes());
     // The same tent with every face the other way round (clockwise seen from above).
     let reversed: String = obj
         .lines()
@@ -74,16 +74,26 @@ fn tent_folder() -> std::path::PathBuf {
             None => format!("{l}\n"),
         })
         .collect();
-    std::fs::write(dir.join("tent_cw.obj"), reversed).unwrap();
+    write_whole(&dir.join("tent_cw.obj"), reversed.as_bytes());
     // A canopy 2 m wide all round at 4.05 m (a frame of four quads outside the roof).
     let canopy = "v -2 -2 4.05\nv 22 -2 4.05\nv 22 22 4.05\nv -2 22 4.05\n\
                   v 0 0 4.05\nv 20 0 4.05\nv 20 20 4.05\nv 0 20 4.05\n\
                   f 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
-    std::fs::write(dir.join("canopy.obj"), canopy).unwrap();
+    write_whole(&dir.join("canopy.obj"), canopy.as_bytes());
     let epw = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../examples/weather/tmy_45.000_8.000_2005_2023.epw");
-    std::fs::copy(epw, dir.join("weather.epw")).unwrap();
+    write_whole(&dir.join("weather.epw"), &std::fs::read(epw).unwrap());
     dir
+}
+
+/// Writes a whole file under its name at once (a temporary file renamed over it), so that tests
+/// running at the same time, which share the folder, never read it half written.
+fn write_whole(path: &Path, bytes: &[u8]) {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = path.with_extension(format!("part{}-{n}", std::process::id()));
+    std::fs::write(&tmp, bytes).unwrap();
+    std::fs::rename(&tmp, path).unwrap();
 }
 
 fn run_in(dir: &Path, doc: serde_json::Value) -> heliform_graph::Evaluation {
