@@ -1,9 +1,7 @@
 //! Apex displacement of the union-jack shallow dome (`models::shallow_dome`) under self-weight,
 //! for both load lumpings (prints markdown; `benches/peers/dome_calculix.py` runs it).
 //! usage: cargo run --release -p heliform-nodes --example fe_dome
-use heliform_nodes::kernels::fe::{
-    self, models, LoadLumping, Loads, Material, ShellModel, SolverOptions,
-};
+use heliform_nodes::kernels::fe::{self, models, LoadLumping, Loads, ShellModel, SolverOptions};
 use std::time::Instant;
 
 fn main() {
@@ -19,12 +17,8 @@ fn main() {
             nodes: &mesh.nodes,
             triangles: &mesh.triangles,
             supports: &mesh.supports,
-            thickness_m: 0.05,
-            material: Material {
-                youngs_modulus_pa: 30e9,
-                poisson_ratio: 0.2,
-                density_kg_m3: 2500.0,
-            },
+            thickness_m: models::SHALLOW_DOME_THICKNESS_M,
+            material: models::SHALLOW_DOME_MATERIAL,
             loads: &loads,
         };
         for (name, lumping) in [

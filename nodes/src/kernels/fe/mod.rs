@@ -20,8 +20,11 @@
 //! * **Frames**: element frame origin at vertex 1, `e1` along edge 1→2, `e3` along
 //!   `(p2−p1)×(p3−p1)` (so the vertex winding decides which side is "top"), `e2 = e3×e1`.
 //! * **Loads**: self-weight (`ρ g t` per area, g = 9.81 m/s², −z) and the area load (Pa per
-//!   area of shell surface, positive = downward −z) are lumped as A/3 per vertex (forces only);
-//!   point loads are global force components at nodes (N).
+//!   area of shell surface, positive = downward −z) are lumped as forces, A/3 per vertex or by
+//!   the vertices' dual cells ([`LoadLumping`]); point loads are global force components at
+//!   nodes (N).
+//! * **Memory**: the system's and the factor's memory are estimated before each is allocated
+//!   and checked against [`SolverOptions::memory_limit_bytes`] ([`FeError::MemoryLimit`]).
 //! * **Assembly**: element matrices are computed in parallel with rayon in fixed-size chunks and
 //!   scattered into a precomputed CSC pattern (upper triangle of the free dofs) in element
 //!   order, so the result is bit-identical for any thread count.
@@ -38,6 +41,9 @@
 //!   element by element.
 //! * Nodes referenced by no triangle carry no dofs: they are listed in
 //!   [`ShellResults::unused_nodes`] with zero displacement.
+//!
+//! Files: `model.rs` (types, checks), `assemble.rs`, `solve.rs`, `post.rs` (results),
+//! `restraint.rs` (support sufficiency), `element.rs` (DKT + Allman), `models.rs` (benchmarks).
 //!
 //! # Verification (see `tests.rs`)
 //! Scordelis-Lo roof, pinched cylinder, pinched hemisphere (MacNeal & Harder 1985, Finite

@@ -1,6 +1,7 @@
 //! Mesh generators for the standard shell benchmarks (MacNeal & Harder 1985 and the
 //! Timoshenko plates) and a large doubly curved test shell. Used by tests, benches, examples.
 
+use super::Material;
 use std::f64::consts::PI;
 
 /// Owned mesh + supports; build a [`super::ShellModel`] from it.
@@ -192,17 +193,10 @@ pub fn doubly_curved_shell(n: usize, span: f64, rise: f64) -> MeshData {
         let z = rise * (1.0 - (2.0 * x / span).powi(2)) * (1.0 - (2.0 * y / span).powi(2));
         [x, y, z]
     });
-    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    let mut s = Vec::new();
-    for k in 0..=n {
-        for node in [id(k, 0), id(k, n), id(0, k), id(n, k)] {
-            merge(&mut s, node, [T, T, T, F, F, F]);
-        }
-    }
     MeshData {
         nodes,
         triangles,
-        supports: s,
+        supports: pinned_grid_boundary(n),
     }
 }
 
@@ -225,6 +219,26 @@ pub fn shallow_dome(n: usize) -> (MeshData, u32) {
         let (px, py) = (a * u, a * v);
         [px, py, (r * r - px * px - py * py).sqrt() - z0]
     });
+    (
+        MeshData {
+            nodes,
+            triangles,
+            supports: pinned_grid_boundary(n),
+        },
+        (n / 2 * (n + 1) + n / 2) as u32,
+    )
+}
+
+/// Material and thickness of [`shallow_dome`], as in `benches/peers/dome_calculix.py`.
+pub const SHALLOW_DOME_MATERIAL: Material = Material {
+    youngs_modulus_pa: 30e9,
+    poisson_ratio: 0.2,
+    density_kg_m3: 2500.0,
+};
+pub const SHALLOW_DOME_THICKNESS_M: f64 = 0.05;
+
+/// Pins (ux = uy = uz = 0) on the boundary of an `n x n` [`grid`].
+fn pinned_grid_boundary(n: usize) -> Vec<(u32, [bool; 6])> {
     let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
     let mut s = Vec::new();
     for k in 0..=n {
@@ -232,12 +246,5 @@ pub fn shallow_dome(n: usize) -> (MeshData, u32) {
             merge(&mut s, node, [T, T, T, F, F, F]);
         }
     }
-    (
-        MeshData {
-            nodes,
-            triangles,
-            supports: s,
-        },
-        id(n / 2, n / 2),
-    )
+    s
 }

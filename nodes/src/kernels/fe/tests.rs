@@ -898,12 +898,8 @@ fn dome_apex(n: usize, lumping: LoadLumping) -> f64 {
         nodes: &mesh.nodes,
         triangles: &mesh.triangles,
         supports: &mesh.supports,
-        thickness_m: 0.05,
-        material: Material {
-            youngs_modulus_pa: 30e9,
-            poisson_ratio: 0.2,
-            density_kg_m3: 2500.0,
-        },
+        thickness_m: SHALLOW_DOME_THICKNESS_M,
+        material: SHALLOW_DOME_MATERIAL,
         loads: &loads,
     };
     let options = SolverOptions {
