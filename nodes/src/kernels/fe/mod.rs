@@ -71,8 +71,6 @@
 
 // Small dense element kernels read clearer with index loops.
 #![allow(clippy::needless_range_loop)]
-// Small dense element kernels read clearer with index loops.
-#![allow(clippy::needless_range_loop)]
 
 mod assemble;
 mod element;

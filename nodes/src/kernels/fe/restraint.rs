@@ -125,6 +125,7 @@ mod tests {
     use super::super::{analyze_shell, FeError, Loads, Material, ShellModel, SolverOptions};
 
     const PIN: [bool; 6] = [true, true, true, false, false, false];
+    type Supports = Vec<(u32, [bool; 6])>;
 
     fn analyse(
         nodes: &[[f64; 3]],
@@ -149,10 +150,7 @@ mod tests {
     /// Doubly curved 10 m cap, `n x n` quads each split along one diagonal, so the corners
     /// (n, 0) and (0, n) each sit in a single triangle; pinned on the boundary vertices within
     /// `footing_m` of a corner (the way footings hold a shell).
-    fn corner_footings(
-        n: usize,
-        footing_m: f64,
-    ) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<(u32, [bool; 6])>) {
+    fn corner_footings(n: usize, footing_m: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Supports) {
         let shell = doubly_curved_shell(n, 10.0, 2.0);
         let (_, tris) = grid(n, n, false, |i, j| shell.nodes[j * (n + 1) + i]);
         let corners = [[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]];
