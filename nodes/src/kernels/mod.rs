@@ -16,5 +16,7 @@ pub mod scene;
 pub mod sky;
 pub mod sun;
 pub mod supports;
+#[cfg(test)]
+pub(crate) mod test_support;
 pub mod time;
 pub mod topology;

@@ -333,34 +333,7 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
 mod tests {
     use super::*;
     use crate::kernels::energy::programs::sports_hall;
-    use crate::kernels::epw::parse_epw;
-
-    const EPW: &str = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"
-    );
-
-    /// A 20 x 20 m roof at 4 m standing on its four corners, quads counter-clockwise from above.
-    fn tent() -> Mesh {
-        let vertices = (0..25)
-            .map(|k| {
-                let (i, j) = (k % 5, k / 5);
-                let corner = (i == 0 || i == 4) && (j == 0 || j == 4);
-                [
-                    5.0 * i as f64,
-                    5.0 * j as f64,
-                    if corner { 0.0 } else { 4.0 },
-                ]
-            })
-            .collect();
-        let faces: Vec<Vec<u32>> = (0..16)
-            .map(|k| {
-                let a = 5 * (k / 4) + k % 4;
-                vec![a, a + 1, a + 6, a + 5]
-            })
-            .collect();
-        Mesh::new(vertices, &faces).unwrap()
-    }
+    use crate::kernels::test_support::{shipped_weather, tent};
 
     fn inputs<'a>(shell: &'a Mesh, weather: &'a Weather) -> HallInputs<'a> {
         HallInputs {
@@ -402,7 +375,7 @@ mod tests {
         // Each of the 16 boundary edges (5 m) spans a corner (height 0) and an edge vertex (4 m)
         // or two edge vertices: 8 trapezoids of 5 (0 + 4) / 2 = 10 m2 and 8 rectangles of 20 m2,
         // 240 m2 of wall, 80 % glazed. The floor is the 20 x 20 m plan.
-        let weather = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let weather = shipped_weather();
         let shell = tent();
         let hall = hall_energy(&inputs(&shell, &weather)).unwrap();
         assert!((hall.enclosure.floor_area_m2 - 400.0).abs() < 1e-9);
@@ -416,7 +389,7 @@ mod tests {
         // The glazing's gain and the walls' flows are linear in irradiance times area, so the
         // area-weighted mean of the walls' own isotropic series, given as the walls' series,
         // must give the same year as the unshaded per-wall transposition.
-        let weather = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let weather = shipped_weather();
         let shell = tent();
         let plain = hall_energy(&inputs(&shell, &weather)).unwrap();
         let r = &weather.records;
@@ -462,7 +435,7 @@ mod tests {
 
     #[test]
     fn a_series_of_another_length_names_its_input() {
-        let weather = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let weather = shipped_weather();
         let shell = tent();
         let short = vec![0.0; 24];
         let mut given = inputs(&shell, &weather);

@@ -287,36 +287,10 @@ fn hourly_ray_points(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernels::epw::{parse_epw, Timestamps};
+    use crate::kernels::epw::Timestamps;
     use crate::kernels::monitor::Unmonitored;
     use crate::kernels::sky::{DirectMode, SkySubdivision, WeatherSky};
-
-    const EPW: &str = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"
-    );
-
-    /// A 20 x 20 m roof at 4 m standing on its four corners.
-    fn tent() -> Mesh {
-        let vertices = (0..25)
-            .map(|k| {
-                let (i, j) = (k % 5, k / 5);
-                let corner = (i == 0 || i == 4) && (j == 0 || j == 4);
-                [
-                    5.0 * i as f64,
-                    5.0 * j as f64,
-                    if corner { 0.0 } else { 4.0 },
-                ]
-            })
-            .collect();
-        let faces: Vec<Vec<u32>> = (0..16)
-            .map(|k| {
-                let a = 5 * (k / 4) + k % 4;
-                vec![a, a + 1, a + 6, a + 5]
-            })
-            .collect();
-        Mesh::new(vertices, &faces).unwrap()
-    }
+    use crate::kernels::test_support::{shipped_weather, tent};
 
     fn options(direct: DirectMode) -> ShellRadiationOptions {
         ShellRadiationOptions {
@@ -338,7 +312,7 @@ mod tests {
     fn the_roof_series_sums_to_the_annual_roof_irradiation() {
         // Both come from the same hourly skies: the area-weighted hourly roof series summed over
         // the year is the annual irradiation per m2 of shell (to rounding), for either direct mode.
-        let epw = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let epw = shipped_weather();
         let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
         let shell = tent();
         let scene = Scene::new(&shell, &[]).unwrap();
@@ -358,7 +332,7 @@ mod tests {
 
     #[test]
     fn a_work_plane_above_the_shell_names_height() {
-        let epw = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let epw = shipped_weather();
         let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
         let shell = tent();
         let scene = Scene::new(&shell, &[]).unwrap();
@@ -379,7 +353,7 @@ mod tests {
                 true
             }
         }
-        let epw = parse_epw(&std::fs::read_to_string(EPW).unwrap()).unwrap();
+        let epw = shipped_weather();
         let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
         let shell = tent();
         let scene = Scene::new(&shell, &[]).unwrap();
