@@ -127,11 +127,11 @@ impl From<WeatherSkyError> for HallError {
 }
 
 /// An hourly series given for `what`, one value per weather hour.
-fn hourly<'a>(
-    series: &'a [f64],
+fn hourly(
+    series: &[f64],
     hours: usize,
     what: fn(String) -> HallError,
-) -> Result<&'a [f64], HallError> {
+) -> Result<&[f64], HallError> {
     if series.len() != hours {
         return Err(what(format!(
             "has {} hours but the weather has {hours}: link a Radiation node that reads the same weather file",
