@@ -2,7 +2,7 @@
 from pvlib's Perez (1990) transposition model for the test weather file.
 
 Run:  python3 benches/peers/radiation_pvlib.py [path/to/epw]
-(pvlib 0.16.1 was used for the numbers in src/kernels/radiation/tests.rs.)
+(pvlib 0.16.1 was used for the numbers in src/kernels/analysis/radiation/tests.rs.)
 
 Timestamps: the PVGIS EPW is in UTC (see /work/shared/weather/README.md); row k (0-based) covers
 [k, k+1) h UTC of a non-leap year, so the sun is evaluated at the interval mid-point k + 0.5 h.

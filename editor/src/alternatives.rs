@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
 use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Registry, Request, Session, Value};
-use heliform_nodes::kernels::mesh::Mesh;
+use heliform_nodes::kernels::geometry::mesh::Mesh;
 use serde_json::Value as Json;
 
 /// One run of the loop.

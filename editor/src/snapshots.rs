@@ -3,8 +3,8 @@
 //! change of the look, `UPDATE_SNAPSHOTS=1 cargo test -p heliform-editor snapshot` rewrites them.
 
 use egui_kittest::Harness;
-use heliform_nodes::kernels::mesh::{Field, Mesh};
-use heliform_nodes::kernels::supports::Supports;
+use heliform_nodes::kernels::geometry::mesh::{Field, Mesh};
+use heliform_nodes::kernels::site::supports::Supports;
 
 use super::alternatives::{self, PlotState};
 use super::app::EditorApp;

@@ -309,8 +309,11 @@ fn triangulation_fans_polygons() {
         [2.0, 0.5, 0.0],
         [1.5, 1.5, 0.0],
     ];
-    let mesh =
-        heliform_nodes::kernels::mesh::Mesh::new(v, &[vec![0, 1, 2, 3], vec![1, 4, 5, 2]]).unwrap();
+    let mesh = heliform_nodes::kernels::geometry::mesh::Mesh::new(
+        v,
+        &[vec![0, 1, 2, 3], vec![1, 4, 5, 2]],
+    )
+    .unwrap();
     let p = super::viewport::Prepared::new(&mesh, 0);
     assert_eq!(p.triangle_count(), 4);
     // Viridis end colours #440154 and #FDE725 (matplotlib's published table).
@@ -569,11 +572,11 @@ fn overlays_place_sun_arcs_through_the_attractors() {
     assert!(o
         .attractors
         .iter()
-        .all(|(_, r)| *r == heliform_nodes::kernels::relax::SunResponse::Photophilic));
+        .all(|(_, r)| *r == heliform_nodes::kernels::form::relax::SunResponse::Photophilic));
     let mesh = e
         .output("mesh.mesh")
         .unwrap()
-        .downcast_arc::<heliform_nodes::kernels::mesh::Mesh>()
+        .downcast_arc::<heliform_nodes::kernels::geometry::mesh::Mesh>()
         .unwrap();
     // The dome is the attractor sphere: centred on the plan centre at the lowest vertex, with
     // the behaviour's radius.

@@ -2,7 +2,7 @@
 //! NaN or infinity among the values it calls present.
 #![no_main]
 
-use heliform_nodes::kernels::epw::parse_epw_bytes;
+use heliform_nodes::kernels::climate::epw::parse_epw_bytes;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

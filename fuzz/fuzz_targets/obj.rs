@@ -2,8 +2,8 @@
 //! back from its own OBJ text is the same mesh.
 #![no_main]
 
-use heliform_nodes::kernels::mesh::MeshLimits;
-use heliform_nodes::kernels::meshio::{read_obj, write_obj};
+use heliform_nodes::kernels::geometry::mesh::MeshLimits;
+use heliform_nodes::kernels::geometry::meshio::{read_obj, write_obj};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

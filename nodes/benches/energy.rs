@@ -1,7 +1,7 @@
 //! Criterion benchmark: one year (8760 h) of the ISO 13790 5R1C kernel for the 48 x 72 m glass sports hall.
 //! Target: < 1 ms per year (RC_BuildingSimulator in Python: ~0.26 s, EnergyPlus: ~1.6 s for the same box).
 use criterion::{criterion_group, criterion_main, Criterion};
-use heliform_nodes::kernels::energy::{
+use heliform_nodes::kernels::analysis::energy::{
     programs, simulate, MassClass, SimOptions, SolarInput, Zone,
 };
 use std::hint::black_box;

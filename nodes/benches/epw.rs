@@ -1,5 +1,5 @@
 use criterion::{criterion_group, criterion_main, Criterion};
-use heliform_nodes::kernels::epw::{parse_epw, parse_epw_bytes, Timestamps};
+use heliform_nodes::kernels::climate::epw::{parse_epw, parse_epw_bytes, Timestamps};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

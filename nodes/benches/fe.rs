@@ -1,7 +1,9 @@
 //! Criterion benches for the shell kernel: Scordelis-Lo 32x32 quarter model (vs CalculiX S4
 //! 0.39 s) and a ~100k-dof doubly curved shell (target: assembly + solve < 2 s on 2 cores).
 use criterion::{criterion_group, criterion_main, Criterion};
-use heliform_nodes::kernels::fe::{self, models, Loads, Material, ShellModel, SolverOptions};
+use heliform_nodes::kernels::analysis::fe::{
+    self, models, Loads, Material, ShellModel, SolverOptions,
+};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

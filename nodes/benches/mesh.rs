@@ -1,7 +1,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
-use heliform_nodes::kernels::footprint::Footprint;
-use heliform_nodes::kernels::mesh::MeshLimits;
-use heliform_nodes::kernels::topology::{mesh_footprint, Pattern, Size};
+use heliform_nodes::kernels::geometry::mesh::MeshLimits;
+use heliform_nodes::kernels::site::footprint::Footprint;
+use heliform_nodes::kernels::site::topology::{mesh_footprint, Pattern, Size};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

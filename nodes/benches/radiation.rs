@@ -1,12 +1,12 @@
 //! Radiation kernel benchmarks: 10,000 upward points under a ~10,000-triangle vault.
 //! Sky from the test EPW (Perez, Reinhart MF:2 = 577 patches or Tregenza 145), Patches vs Sun.
 use criterion::{criterion_group, criterion_main, Criterion};
-use heliform_nodes::kernels::bvh::Bvh;
-use heliform_nodes::kernels::epw::{parse_epw, Timestamps};
-use heliform_nodes::kernels::radiation::{grid_irradiation, RayOptions};
-use heliform_nodes::kernels::sky::{
+use heliform_nodes::kernels::analysis::radiation::{grid_irradiation, RayOptions};
+use heliform_nodes::kernels::climate::epw::{parse_epw, Timestamps};
+use heliform_nodes::kernels::climate::sky::{
     cumulative_sky, CumulativeSky, DirectMode, SkyOptions, SkySubdivision, WeatherSky,
 };
+use heliform_nodes::kernels::geometry::bvh::Bvh;
 use std::hint::black_box;
 
 #[path = "common/vault.rs"]

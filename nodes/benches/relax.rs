@@ -1,10 +1,10 @@
 //! 101 x 101 vertex net (q = 1, P = 1 downward, boundary fixed): FD and DR to 1e-6 of the load;
 //! 1001 x 1001 vertex net FD.
 use criterion::{criterion_group, criterion_main, Criterion};
-use heliform_nodes::kernels::relax::*;
+use heliform_nodes::kernels::form::relax::*;
 use std::hint::black_box;
 
-use heliform_nodes::kernels::relax::square_net as grid;
+use heliform_nodes::kernels::form::relax::square_net as grid;
 
 fn bench(c: &mut Criterion) {
     for (m, label) in [(100usize, "101x101"), (1000, "1001x1001")] {

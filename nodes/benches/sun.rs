@@ -1,9 +1,9 @@
 //! Solar-position benchmarks: 8760 hourly instants of 2023 at 46.79 N, 7.60 E (Bern).
 use criterion::{criterion_group, criterion_main, Criterion};
-use heliform_nodes::kernels::sun::{
+use heliform_nodes::kernels::climate::sun::{
     noaa::noaa_batch, spa_batch, spa_direct_many, Atmosphere, Site,
 };
-use heliform_nodes::kernels::time::unix_from_civil;
+use heliform_nodes::kernels::climate::time::unix_from_civil;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

@@ -1,7 +1,9 @@
 //! Apex displacement of the union-jack shallow dome (`models::shallow_dome`) under self-weight,
 //! for both load lumpings (prints markdown; `benches/peers/dome_calculix.py` runs it).
 //! usage: cargo run --release -p heliform-nodes --example fe_dome
-use heliform_nodes::kernels::fe::{self, models, LoadLumping, Loads, ShellModel, SolverOptions};
+use heliform_nodes::kernels::analysis::fe::{
+    self, models, LoadLumping, Loads, ShellModel, SolverOptions,
+};
 use std::time::Instant;
 
 fn main() {

@@ -1,6 +1,8 @@
 //! ~100k-dof doubly curved shell (129 x 129 nodes), one analysis; run under
 //! `/usr/bin/time -v` for peak memory.
-use heliform_nodes::kernels::fe::{self, models, Loads, Material, ShellModel, SolverOptions};
+use heliform_nodes::kernels::analysis::fe::{
+    self, models, Loads, Material, ShellModel, SolverOptions,
+};
 use std::time::Instant;
 
 fn main() {

@@ -1,6 +1,8 @@
 //! Accuracy/speed table for the Scordelis-Lo roof (prints markdown).
 //! usage: cargo run --release --example fe_scordelis [alternate]
-use heliform_nodes::kernels::fe::{self, models, Loads, Material, ShellModel, SolverOptions};
+use heliform_nodes::kernels::analysis::fe::{
+    self, models, Loads, Material, ShellModel, SolverOptions,
+};
 use std::time::Instant;
 
 fn main() {

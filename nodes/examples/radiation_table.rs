@@ -7,14 +7,14 @@
 //! finest setting (Reinhart MF:4, direct by sun, 2 x 2 rays per patch); the grid table compares
 //! the mean against a 0.4 m grid. Times are one wall-clock run each on this machine (not a
 //! benchmark: criterion figures are in `benches/radiation.rs`).
-use heliform_nodes::kernels::bvh::Bvh;
-use heliform_nodes::kernels::epw::{parse_epw, Timestamps};
-use heliform_nodes::kernels::radiation::{
+use heliform_nodes::kernels::analysis::radiation::{
     grid_irradiation, hourly_irradiance, RayOptions, WeightedSamples,
 };
-use heliform_nodes::kernels::sky::{
+use heliform_nodes::kernels::climate::epw::{parse_epw, Timestamps};
+use heliform_nodes::kernels::climate::sky::{
     cumulative_sky, DirectMode, SkyOptions, SkySubdivision, WeatherSky,
 };
+use heliform_nodes::kernels::geometry::bvh::Bvh;
 use std::time::Instant;
 
 #[path = "../benches/common/vault.rs"]
@@ -97,7 +97,7 @@ fn main() {
         };
         println!(
             "| {name} | {}{suns} | {:+.2} % | {:.1} % | {seconds:.2} s |",
-            heliform_nodes::kernels::sky::sky_patches(sub)
+            heliform_nodes::kernels::climate::sky::sky_patches(sub)
                 .unwrap()
                 .len(),
             100.0 * (mean(&e) / ref_mean - 1.0),

@@ -1,10 +1,10 @@
 //! Accuracy/speed table for the docs: 101 x 101 vertex net (m = 100), q = 1, P = 1 downward,
 //! boundary fixed. Reference centre sag 736.655490 P/q (analytic series).
 //! Run: cargo run --release --example relax_table
-use heliform_nodes::kernels::relax::*;
+use heliform_nodes::kernels::form::relax::*;
 use std::time::Instant;
 
-use heliform_nodes::kernels::relax::square_net as grid;
+use heliform_nodes::kernels::form::relax::square_net as grid;
 
 fn best_of<F: FnMut() -> RelaxResult>(reps: usize, mut f: F) -> (f64, RelaxResult) {
     let mut best = f64::INFINITY;

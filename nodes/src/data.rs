@@ -3,12 +3,12 @@
 use heliform_graph::{Data, Hasher};
 use serde_json::{json, Value as Json};
 
-use crate::kernels::epw::{Timestamps, Weather};
-use crate::kernels::footprint::Footprint;
-use crate::kernels::mesh::{Field, Mesh};
-use crate::kernels::relax::SunAttraction;
-use crate::kernels::supports::Supports;
-use crate::kernels::time::format_iso8601_utc;
+use crate::kernels::climate::epw::{Timestamps, Weather};
+use crate::kernels::climate::time::format_iso8601_utc;
+use crate::kernels::form::relax::SunAttraction;
+use crate::kernels::geometry::mesh::{Field, Mesh};
+use crate::kernels::site::footprint::Footprint;
+use crate::kernels::site::supports::Supports;
 
 pub const FOOTPRINT: &str = "Footprint";
 pub const MESH: &str = "Mesh";

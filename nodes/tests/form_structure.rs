@@ -6,7 +6,7 @@ use std::sync::Arc;
 use heliform_graph::{
     Evaluation, Evaluator, FilePolicy, Graph, GraphFile, Request, Session, Status,
 };
-use heliform_nodes::kernels::mesh::Mesh;
+use heliform_nodes::kernels::geometry::mesh::Mesh;
 use serde_json::{json, Value as Json};
 
 fn run(doc: Json) -> Evaluation {

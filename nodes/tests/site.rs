@@ -7,7 +7,7 @@ use heliform_graph::{
     Evaluation, Evaluator, FilePolicy, Graph, GraphFile, Request, Session, Status,
 };
 use heliform_nodes::data::SunPath;
-use heliform_nodes::kernels::mesh::Mesh;
+use heliform_nodes::kernels::geometry::mesh::Mesh;
 use serde_json::{json, Value as Json};
 
 fn examples() -> PathBuf {

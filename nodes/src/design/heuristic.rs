@@ -16,8 +16,8 @@ use heliform_graph::{
 };
 
 use crate::data::{FOOTPRINT, MESH};
-use crate::kernels::footprint::Footprint;
-use crate::kernels::mesh::Mesh;
+use crate::kernels::geometry::mesh::Mesh;
+use crate::kernels::site::footprint::Footprint;
 
 /// One alternative's results and the base case's.
 #[derive(Debug, Clone, Copy, PartialEq)]

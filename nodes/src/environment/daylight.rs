@@ -4,8 +4,8 @@ use heliform_graph::{
 
 use super::shared::{grid, grid_params, scene, Sky};
 use crate::data::MESH;
-use crate::kernels::daylight::{daylight_factor, DaylightParams};
-use crate::kernels::scene::check_ray_budget;
+use crate::kernels::analysis::daylight::{daylight_factor, DaylightParams};
+use crate::kernels::analysis::scene::check_ray_budget;
 
 /// Daylight factor under the shell.
 pub struct Daylight;

@@ -5,13 +5,13 @@ use heliform_graph::{
 use serde::{Deserialize, Serialize};
 
 use crate::data::{WeatherData, MESH, WEATHER};
-use crate::kernels::enclosure::ground_z;
-use crate::kernels::energy::hall::{
+use crate::kernels::analysis::enclosure::ground_z;
+use crate::kernels::analysis::energy::hall::{
     hall_energy, Climate, Construction, HallError, HallInputs, Operation,
 };
-use crate::kernels::energy::programs::{office, school, sports_hall, UsageProgram};
-use crate::kernels::energy::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
-use crate::kernels::mesh::Mesh;
+use crate::kernels::analysis::energy::programs::{office, school, sports_hall, UsageProgram};
+use crate::kernels::analysis::energy::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
+use crate::kernels::geometry::mesh::Mesh;
 
 /// Annual heating and cooling of the hall under the shell.
 pub struct Energy;

@@ -6,10 +6,12 @@ use super::shared::{grid_error, grid_params, scene, Sky};
 use serde::{Deserialize, Serialize};
 
 use crate::data::{WeatherData, MESH, WEATHER};
-use crate::kernels::mesh::{Field, Mesh};
-use crate::kernels::radiation::shell::{analyse, ShellRadiationError, ShellRadiationOptions};
-use crate::kernels::radiation::RayOptions;
-use crate::kernels::sky::{DirectMode, SkyOptions, WeatherSky};
+use crate::kernels::analysis::radiation::shell::{
+    analyse, ShellRadiationError, ShellRadiationOptions,
+};
+use crate::kernels::analysis::radiation::RayOptions;
+use crate::kernels::climate::sky::{DirectMode, SkyOptions, WeatherSky};
+use crate::kernels::geometry::mesh::{Field, Mesh};
 
 /// Annual solar irradiation on the shell and on the floor under it.
 pub struct Radiation;

@@ -4,9 +4,9 @@
 use heliform_graph::{EvalContext, NodeError, ParamDecl};
 use serde::{Deserialize, Serialize};
 
-use crate::kernels::mesh::Mesh;
-use crate::kernels::scene::{GridError, Scene};
-use crate::kernels::sky::SkySubdivision;
+use crate::kernels::analysis::scene::{GridError, Scene};
+use crate::kernels::climate::sky::SkySubdivision;
+use crate::kernels::geometry::mesh::Mesh;
 
 /// The `sky` param of Radiation and Daylight.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

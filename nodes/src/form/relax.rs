@@ -3,13 +3,13 @@ use heliform_graph::{
 };
 
 use crate::data::{BEHAVIOUR, MESH, SUPPORTS};
-use crate::kernels::mesh::{Field, Mesh};
-use crate::kernels::relax::{
+use crate::kernels::form::relax::{
     dynamic_relaxation, force_density, tributary_areas, AreaLoad, Behaviour, Cancel, Gravity,
     Network, RelaxError, RelaxOptions, RelaxResult, ShapeGuard, Springs, SunAttraction,
     DEFAULT_MAX_VERTEX_ITERATIONS,
 };
-use crate::kernels::supports::Supports;
+use crate::kernels::geometry::mesh::{Field, Mesh};
+use crate::kernels::site::supports::Supports;
 
 /// Finds the equilibrium shape of the agents: the shell's form.
 pub struct Relax;
@@ -121,7 +121,7 @@ impl NodeType for Relax {
         let faces: Vec<Vec<u32>> = mesh.faces().map(|f| f.to_vec()).collect();
         fn relax_err(
             param: &'static str,
-        ) -> impl Fn(crate::kernels::relax::RelaxError) -> NodeError {
+        ) -> impl Fn(crate::kernels::form::relax::RelaxError) -> NodeError {
             move |e| NodeError::param(param, e)
         }
         let areas = tributary_areas(&mesh.vertices, &faces).map_err(relax_err("mesh"))?;

@@ -5,8 +5,8 @@ use heliform_graph::{
 };
 
 use crate::data::{SunPath, BEHAVIOUR, MESH, SUN_PATH};
-use crate::kernels::mesh::Mesh;
-use crate::kernels::relax::{SunAttraction, SunResponse};
+use crate::kernels::form::relax::{SunAttraction, SunResponse};
+use crate::kernels::geometry::mesh::Mesh;
 
 pub struct SunBehaviour {
     name: &'static str,

@@ -1,22 +1,14 @@
 //! Numerical kernels: plain functions on plain data, testable without the graph.
+//!
+//! Foundations first (geometry, climate), then what a design is made of (site, form), then the
+//! analyses that judge it. A kernel may use any folder above its own in this list, never the
+//! graph engine.
 
-pub mod bvh;
-pub mod daylight;
-pub mod enclosure;
-pub mod energy;
-pub mod epw;
-pub mod fe;
-pub mod footprint;
-pub mod mesh;
-pub mod meshio;
+pub mod analysis;
+pub mod climate;
+pub mod form;
+pub mod geometry;
 pub mod monitor;
-pub mod radiation;
-pub mod relax;
-pub mod scene;
-pub mod sky;
-pub mod sun;
-pub mod supports;
+pub mod site;
 #[cfg(test)]
 pub(crate) mod test_support;
-pub mod time;
-pub mod topology;

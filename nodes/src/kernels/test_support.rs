@@ -1,7 +1,7 @@
 //! Shapes and data the kernels' tests share.
 
-use crate::kernels::epw::{parse_epw, Weather};
-use crate::kernels::mesh::Mesh;
+use crate::kernels::climate::epw::{parse_epw, Weather};
+use crate::kernels::geometry::mesh::Mesh;
 
 /// The shipped weather year (examples/weather, its clock UTC).
 pub fn shipped_weather() -> Weather {

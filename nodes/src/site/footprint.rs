@@ -4,7 +4,7 @@ use heliform_graph::{
 use serde::Deserialize;
 
 use crate::data::FOOTPRINT;
-use crate::kernels::footprint::Footprint;
+use crate::kernels::site::footprint::Footprint;
 
 /// The outline of the building on the ground.
 pub struct FootprintNode;

@@ -3,8 +3,10 @@ use heliform_graph::{
 };
 
 use crate::data::MESH;
-use crate::kernels::mesh::Mesh;
-use crate::kernels::meshio::{write_obj, write_ply_with, PlyFormat, PlyOptions, PlyScalar};
+use crate::kernels::geometry::mesh::Mesh;
+use crate::kernels::geometry::meshio::{
+    write_obj, write_ply_with, PlyFormat, PlyOptions, PlyScalar,
+};
 
 /// Writes a mesh, with its result fields, for Rhino, Blender or MeshLab.
 pub struct MeshExport;

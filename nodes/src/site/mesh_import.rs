@@ -3,8 +3,8 @@ use heliform_graph::{
 };
 
 use crate::data::MESH;
-use crate::kernels::mesh::MeshLimits;
-use crate::kernels::meshio::read_obj;
+use crate::kernels::geometry::mesh::MeshLimits;
+use crate::kernels::geometry::meshio::read_obj;
 
 /// Reads a mesh modelled elsewhere.
 pub struct MeshImport;

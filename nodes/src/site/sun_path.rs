@@ -4,10 +4,10 @@ use heliform_graph::{
 use serde::{Deserialize, Serialize};
 
 use crate::data::{SunPath, WeatherData, SUN_PATH, WEATHER};
-use crate::kernels::sun::{
+use crate::kernels::climate::sun::{
     noaa::noaa_batch, spa_batch, Atmosphere, Site, SolarPosition, DEFAULT_DELTA_T_S,
 };
-use crate::kernels::time::{parse_iso8601, Period};
+use crate::kernels::climate::time::{parse_iso8601, Period};
 
 /// Sun positions for a site over chosen instants.
 pub struct SunPathNode;
@@ -164,7 +164,7 @@ impl NodeType for SunPathNode {
                     .hour_mid_instants(w.timestamps, None)
                     .map_err(|e| NodeError::input("weather", e))?;
                 let r = &w.weather.records;
-                let col = |c: &crate::kernels::epw::Column, name| {
+                let col = |c: &crate::kernels::climate::epw::Column, name| {
                     c.require(name)
                         .map(|v| v.to_vec())
                         .map_err(|e| NodeError::input("weather", e))

@@ -3,8 +3,8 @@ use heliform_graph::{
 };
 
 use crate::data::{MESH, SUPPORTS};
-use crate::kernels::mesh::Mesh;
-use crate::kernels::supports::{resolve_supports, SupportRule};
+use crate::kernels::geometry::mesh::Mesh;
+use crate::kernels::site::supports::{resolve_supports, SupportRule};
 
 /// Chooses the supported vertices and what each support holds.
 pub struct SupportsNode;

@@ -4,9 +4,9 @@ use heliform_graph::{
 use serde::Deserialize;
 
 use crate::data::{FOOTPRINT, MESH};
-use crate::kernels::footprint::Footprint;
-use crate::kernels::mesh::MeshLimits;
-use crate::kernels::topology::{mesh_footprint, Pattern, Size};
+use crate::kernels::geometry::mesh::MeshLimits;
+use crate::kernels::site::footprint::Footprint;
+use crate::kernels::site::topology::{mesh_footprint, Pattern, Size};
 
 /// Discretises a footprint into the agents' initial mesh.
 pub struct Topology;

@@ -3,7 +3,7 @@ use heliform_graph::{
 };
 
 use crate::data::{WeatherData, WEATHER};
-use crate::kernels::epw::{parse_epw_bytes, Timestamps};
+use crate::kernels::climate::epw::{parse_epw_bytes, Timestamps};
 
 /// Reads an EnergyPlus weather file.
 pub struct WeatherNode;
@@ -70,8 +70,9 @@ impl NodeType for WeatherNode {
             source,
             weather,
         };
-        let sum =
-            |c: &crate::kernels::epw::Column| Value::number(WeatherData::sum_kwh_m2(&c.values));
+        let sum = |c: &crate::kernels::climate::epw::Column| {
+            Value::number(WeatherData::sum_kwh_m2(&c.values))
+        };
         let r = &data.weather.records;
         let out = Outputs::new()
             .with(

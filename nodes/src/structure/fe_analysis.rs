@@ -5,12 +5,12 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::data::{MESH, SUPPORTS};
-use crate::kernels::fe::{
+use crate::kernels::analysis::fe::{
     analyze_shell, available_memory_bytes, FeError, LoadLumping, Loads, Material, ShellModel,
     SolverOptions,
 };
-use crate::kernels::mesh::{Field, Mesh};
-use crate::kernels::supports::Supports;
+use crate::kernels::geometry::mesh::{Field, Mesh};
+use crate::kernels::site::supports::Supports;
 
 /// Linear-elastic shell analysis of a mesh on its supports.
 pub struct FeAnalysis;

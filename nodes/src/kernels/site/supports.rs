@@ -23,7 +23,7 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::kernels::mesh::Mesh;
+use crate::kernels::geometry::mesh::Mesh;
 
 /// Set of fixed degrees of freedom (bit set over ux uy uz rx ry rz).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -422,9 +422,9 @@ fn along_long_edges(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernels::footprint::Footprint;
-    use crate::kernels::mesh::MeshLimits;
-    use crate::kernels::topology::{mesh_footprint, Pattern, Size};
+    use crate::kernels::geometry::mesh::MeshLimits;
+    use crate::kernels::site::footprint::Footprint;
+    use crate::kernels::site::topology::{mesh_footprint, Pattern, Size};
 
     fn heimberg() -> Mesh {
         let fp = Footprint::rectangle(48.0, 72.0, 0.0).unwrap();

@@ -8,7 +8,7 @@
 
 use nalgebra::Vector3;
 
-use crate::kernels::mesh::Mesh;
+use crate::kernels::geometry::mesh::Mesh;
 
 /// One vertical wall panel under a free edge of the shell.
 #[derive(Debug, Clone, Copy, PartialEq)]

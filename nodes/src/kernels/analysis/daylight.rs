@@ -5,7 +5,7 @@
 //! * Sky component SC: horizontal illuminance at the point from the visible patches of the CIE
 //!   overcast sky `L = Lz (1 + 2 sin alt) / 3`, rays escaping through the curtain walls
 //!   multiplied by the glazing transmittance (the [`Enclosure`] model of
-//!   [`crate::kernels::radiation`]), divided by the unobstructed horizontal illuminance of the
+//!   [`crate::kernels::analysis::radiation`]), divided by the unobstructed horizontal illuminance of the
 //!   same discretised sky (so an unobstructed point gives exactly 100 %).
 //! * Internally reflected component: BRE split-flux formula (Hopkinson, Longmore & Petherbridge;
 //!   BRE Digest 309/310): `IRC = 0.85 W / (A (1 - R)) (C R_fw + 5 R_cw)` percent, multiplied by the
@@ -29,9 +29,9 @@
 //! * The ground is not part of the sky component (the CIE SC counts sky only); externally
 //!   reflected light from the ground enters only through `C`.
 
-use crate::kernels::bvh::Bvh;
-use crate::kernels::radiation::{irradiation_at, Enclosure, RadiationError, RayOptions};
-use crate::kernels::sky::{cie_overcast_sky, SkyError, SkySubdivision};
+use crate::kernels::analysis::radiation::{irradiation_at, Enclosure, RadiationError, RayOptions};
+use crate::kernels::climate::sky::{cie_overcast_sky, SkyError, SkySubdivision};
+use crate::kernels::geometry::bvh::Bvh;
 use thiserror::Error;
 
 /// Errors of the daylight kernel.

@@ -1,6 +1,6 @@
 use super::noaa::{noaa, noaa_batch};
 use super::*;
-use crate::kernels::time::{parse_iso8601, unix_from_civil};
+use crate::kernels::climate::time::{parse_iso8601, unix_from_civil};
 
 fn spa_site() -> (Site, Atmosphere) {
     (
@@ -283,7 +283,7 @@ fn far_dates_obliquity_and_noon_relation() {
         };
         let p = spa_batch(&times, &site, &Atmosphere::default(), dt).unwrap();
         let dmax = p.iter().map(|x| x.declination_deg).fold(f64::MIN, f64::max);
-        let jd = crate::kernels::time::julian_day(t_sol + 11.0 * 86400.0);
+        let jd = crate::kernels::climate::time::julian_day(t_sol + 11.0 * 86400.0);
         let tc = (jd - 2451545.0) / 36525.0;
         let eps = (84381.448 - 46.815 * tc - 0.00059 * tc * tc + 0.001813 * tc * tc * tc) / 3600.0;
         close(&format!("max decl {year}"), dmax, eps, 0.004);

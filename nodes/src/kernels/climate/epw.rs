@@ -52,7 +52,7 @@
 //!
 //! Input larger than [`MAX_INPUT_BYTES`] is refused before parsing.
 
-use crate::kernels::time::unix_from_civil;
+use crate::kernels::climate::time::unix_from_civil;
 use std::fmt;
 
 /// Largest accepted input (64 MiB; a one-year file at 1-minute resolution is about 60 MB).
@@ -504,7 +504,7 @@ impl Weather {
         for i in 0..r.len() {
             let y = year.unwrap_or(r.year[i]);
             let (m, d) = (r.month[i] as u32, r.day[i] as u32);
-            if m == 2 && d == 29 && !crate::kernels::time::is_leap_year(y as i64) {
+            if m == 2 && d == 29 && !crate::kernels::climate::time::is_leap_year(y as i64) {
                 return Err(EpwError::LeapDayInCommonYear {
                     line: self.first_data_line + i,
                     year: y,
@@ -521,7 +521,7 @@ impl Weather {
 /// Days in month `m` of a leap year (`leap`) or a common one.
 fn days_in_month(m: u8, leap: bool) -> u8 {
     // 2000 is a leap year, 2001 is not.
-    crate::kernels::time::days_in_month(if leap { 2000 } else { 2001 }, m as u32) as u8
+    crate::kernels::climate::time::days_in_month(if leap { 2000 } else { 2001 }, m as u32) as u8
 }
 
 /// Parse EPW bytes: UTF-8 (with optional BOM); header lines that are not UTF-8 are read as

@@ -8,7 +8,7 @@
 //! 46.815" T..., declination, and the Smart equation of time). NOAA quotes ~1' accuracy
 //! for 1800-2100. As in the spreadsheet, UT is used (no ΔT) and parallax is ignored.
 //!
-//! **Refraction:** the same SPA refraction model as [`crate::kernels::sun::spa`] (pressure,
+//! **Refraction:** the same SPA refraction model as [`crate::kernels::climate::sun::spa`] (pressure,
 //! temperature, applied above `-(0.26667° + atmos_refraction_deg)`), not NOAA's own
 //! piecewise Bennett-type fit, so that the error table below measures the ephemeris and
 //! parallax simplifications only and the atmosphere inputs mean the same thing.
@@ -16,7 +16,7 @@
 //! **Speed:** per instant it costs 5 sin/cos pairs and 4 inverse trigonometric calls
 //! (multiple angles of M and L0 and the small rotations by C and the nutation term are done
 //! algebraically). That is about the same per-instant cost as the topocentric step of
-//! [`crate::kernels::sun::spa_batch`] (which does the expensive SPA series only at knots), so
+//! [`crate::kernels::climate::sun::spa_batch`] (which does the expensive SPA series only at knots), so
 //! `noaa_batch` is NOT several times faster than `spa_batch`; it is ~25x faster than direct
 //! SPA and needs no knot set-up, which matters for few instants. (Polynomial replacements
 //! for libm were tried and were slower here: libm dispatches to FMA code, the crate is
@@ -169,7 +169,7 @@ fn pre(site: &Site, atm: &Atmosphere) -> Pre {
 }
 
 /// NOAA solar position at instant `t` (Unix s). `site.elevation_m` is validated but unused
-/// (no parallax). Valid inputs as for [`crate::kernels::sun::spa`].
+/// (no parallax). Valid inputs as for [`crate::kernels::climate::sun::spa`].
 pub fn noaa(t: f64, site: &Site, atm: &Atmosphere) -> Result<SolarPosition, SunError> {
     validate(site, atm, 0.0)?;
     check_time(0, t)?;

@@ -9,7 +9,7 @@
 //! ray through each patch centre; the patch value is shared by solid angle, i.e. radiance is
 //! taken uniform within a patch), `V` is 1 when the occluder BVH is not hit, and `T` is the
 //! side (curtain wall) transmittance of an optional [`Enclosure`]. The ground term is not
-//! occluded (see [`crate::kernels::sky`]). Sums run in a fixed order per point and points are
+//! occluded (see [`crate::kernels::climate::sky`]). Sums run in a fixed order per point and points are
 //! processed in parallel with rayon into an ordered `Vec`, so results are bit-identical for any
 //! thread count.
 //!
@@ -49,11 +49,11 @@
 //! 5 m (analytic 0.4459): MF:2 1 ray 0.4463, MF:2 4x4 0.4474, Tregenza 8x8 0.4459.
 //! Tilted planes vs pvlib Perez: within 0.6 % (south vertical, 30 deg south, east vertical).
 
-use crate::kernels::bvh::Bvh;
-use crate::kernels::sky::{
+use crate::kernels::climate::sky::{
     sky_hours, sky_patches, CumulativeSky, HourlyInput, SkyError, SkyHour, SkyOptions, SkyPatch,
     SunRay,
 };
+use crate::kernels::geometry::bvh::Bvh;
 use rayon::prelude::*;
 use thiserror::Error;
 
@@ -555,7 +555,7 @@ pub fn patch_response(
 }
 
 /// Hour-by-hour weighted irradiance of samples, fed one [`SkyHour`] at a time (from
-/// [`sky_hours`] or [`crate::kernels::sky::cumulative_sky_visiting`]); see [`hourly_irradiance`].
+/// [`sky_hours`] or [`crate::kernels::climate::sky::cumulative_sky_visiting`]); see [`hourly_irradiance`].
 pub struct HourlyAccumulator<'a> {
     samples: WeightedSamples<'a>,
     occluders: Option<&'a Bvh>,

@@ -4,10 +4,10 @@
 
 use thiserror::Error;
 
-use crate::kernels::bvh::Bvh;
-use crate::kernels::enclosure::{ground_z, plan_outline, GroundError};
-use crate::kernels::mesh::Mesh;
-use crate::kernels::radiation::grid_points;
+use crate::kernels::analysis::enclosure::{ground_z, plan_outline, GroundError};
+use crate::kernels::analysis::radiation::grid_points;
+use crate::kernels::geometry::bvh::Bvh;
+use crate::kernels::geometry::mesh::Mesh;
 
 /// The most grid points an analysis uses, so that a tiny grid spacing is a clear error.
 pub const MAX_GRID_POINTS: usize = 2_000_000;

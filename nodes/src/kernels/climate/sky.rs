@@ -265,9 +265,9 @@ pub struct HourlyInput<'a> {
 #[derive(Debug, Error)]
 pub enum WeatherSkyError {
     #[error(transparent)]
-    Weather(#[from] crate::kernels::epw::EpwError),
+    Weather(#[from] crate::kernels::climate::epw::EpwError),
     #[error(transparent)]
-    Sun(#[from] crate::kernels::sun::SunError),
+    Sun(#[from] crate::kernels::climate::sun::SunError),
     #[error("has {0} records per hour; the Perez sky takes hourly irradiation (W/m2 means of each hour): give an hourly weather file")]
     SubHourly(u32),
 }
@@ -288,10 +288,10 @@ impl WeatherSky {
     /// From a parsed hourly weather file whose clock is `timestamps`; every irradiation row must
     /// be present.
     pub fn from_weather(
-        w: &crate::kernels::epw::Weather,
-        timestamps: crate::kernels::epw::Timestamps,
+        w: &crate::kernels::climate::epw::Weather,
+        timestamps: crate::kernels::climate::epw::Timestamps,
     ) -> Result<WeatherSky, WeatherSkyError> {
-        use crate::kernels::sun::{spa_batch, Atmosphere, Site, DEFAULT_DELTA_T_S};
+        use crate::kernels::climate::sun::{spa_batch, Atmosphere, Site, DEFAULT_DELTA_T_S};
         if w.records_per_hour != 1 {
             return Err(WeatherSkyError::SubHourly(w.records_per_hour));
         }
@@ -320,7 +320,7 @@ impl WeatherSky {
             zenith_deg: sun.iter().map(|s| s.zenith_deg).collect(),
             day_of_year: (0..r.len())
                 .map(|i| {
-                    crate::kernels::time::day_of_year(
+                    crate::kernels::climate::time::day_of_year(
                         r.year[i] as i64,
                         r.month[i] as u32,
                         r.day[i] as u32,
@@ -791,7 +791,7 @@ mod tests {
     fn sub_hourly_weather_is_refused_for_the_perez_sky() {
         // Perez's clearness and brightness take hourly means (W/m2); a half-hourly file's
         // Wh/m2 per record would halve the brightness.
-        use crate::kernels::epw::{parse_epw, Timestamps};
+        use crate::kernels::climate::epw::{parse_epw, Timestamps};
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"

@@ -1,4 +1,4 @@
-//! Standard usage programs (internal gains schedules and set points) for [`crate::kernels::energy::simulate`].
+//! Standard usage programs (internal gains schedules and set points) for [`crate::kernels::analysis::energy::simulate`].
 //!
 //! Internal gains per floor area = occupancy x profile + lighting x profile + equipment x profile (sensible heat only).
 //! Hours are local clock hours 0..23 (value of hour `h` applies to the interval h..h+1).

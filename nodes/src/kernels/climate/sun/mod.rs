@@ -16,7 +16,7 @@
 //!
 //! # Conventions and defaults
 //!
-//! Instants are Unix seconds (UTC, see [`crate::kernels::time`]); the solar geometry treats
+//! Instants are Unix seconds (UTC, see [`crate::kernels::climate::time`]); the solar geometry treats
 //! them as UT1 (|UT1-UTC| < 0.9 s, i.e. < 0.004° of hour angle). ΔT = TT - UT is an explicit
 //! input in seconds; [`DEFAULT_DELTA_T_S`] = 67 s is the SPA paper's value for 2003 (about
 //! 69 s in 2024; 2 s of ΔT moves the sun by ~2e-5°). Defaults of [`Atmosphere`]: 1013.25 hPa,

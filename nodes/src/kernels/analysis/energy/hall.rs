@@ -10,11 +10,11 @@ use super::{
     MassClass, OpaqueElement, OpaqueSolar, SimOptions, SimResult, SolarInput, Zone,
     F_W_NON_SCATTERING,
 };
-use crate::kernels::enclosure::{enclosure, vertical_irradiance_isotropic, Enclosure};
-use crate::kernels::epw::{EpwError, Timestamps, Weather};
-use crate::kernels::mesh::Mesh;
-use crate::kernels::sky::{WeatherSky, WeatherSkyError};
-use crate::kernels::time::weekday;
+use crate::kernels::analysis::enclosure::{enclosure, vertical_irradiance_isotropic, Enclosure};
+use crate::kernels::climate::epw::{EpwError, Timestamps, Weather};
+use crate::kernels::climate::sky::{WeatherSky, WeatherSkyError};
+use crate::kernels::climate::time::weekday;
+use crate::kernels::geometry::mesh::Mesh;
 
 /// Hemispherical emissivity of uncoated soda-lime glass (EN 673).
 pub const GLASS_EMISSIVITY: f64 = 0.837;
@@ -332,7 +332,7 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernels::energy::programs::sports_hall;
+    use crate::kernels::analysis::energy::programs::sports_hall;
     use crate::kernels::test_support::{shipped_weather, tent};
 
     fn inputs<'a>(shell: &'a Mesh, weather: &'a Weather) -> HallInputs<'a> {

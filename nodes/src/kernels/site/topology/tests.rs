@@ -409,7 +409,7 @@ fn no_vertex_outside_a_footprint_with_a_tiny_spike() {
     ] {
         let r = mesh_footprint(&fp, pattern, Size::EdgeLength(2.0), &MeshLimits::default())
             .unwrap_or_else(|e| panic!("{pattern:?}: {e}"));
-        let tol = crate::kernels::footprint::REL_TOL * fp.size();
+        let tol = crate::kernels::site::footprint::REL_TOL * fp.size();
         for (i, v) in r.mesh.vertices.iter().enumerate() {
             assert!(
                 fp.contains([v[0], v[1]]),

@@ -16,7 +16,7 @@
 
 use thiserror::Error;
 
-use crate::kernels::mesh::{Mesh, MeshError, MeshLimits};
+use crate::kernels::geometry::mesh::{Mesh, MeshError, MeshLimits};
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ObjError {
@@ -354,9 +354,9 @@ pub fn write_ply_with(mesh: &Mesh, opt: PlyOptions) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernels::footprint::Footprint;
-    use crate::kernels::mesh::Field;
-    use crate::kernels::topology::{mesh_footprint, Pattern, Size};
+    use crate::kernels::geometry::mesh::Field;
+    use crate::kernels::site::footprint::Footprint;
+    use crate::kernels::site::topology::{mesh_footprint, Pattern, Size};
 
     fn lim() -> MeshLimits {
         MeshLimits::default()

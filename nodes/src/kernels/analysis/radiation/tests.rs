@@ -1,7 +1,7 @@
 //! Tests of the radiation kernels against analytic values, the EPW's published sums and pvlib.
 use super::*;
-use crate::kernels::bvh::Bvh;
-use crate::kernels::sky::*;
+use crate::kernels::climate::sky::*;
+use crate::kernels::geometry::bvh::Bvh;
 
 const EPW: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -9,7 +9,7 @@ const EPW: &str = concat!(
 );
 /// The shipped weather year, with the sun at each hour's middle by SPA (the file's clock is UTC).
 fn weather() -> WeatherSky {
-    use crate::kernels::epw::{parse_epw, Timestamps};
+    use crate::kernels::climate::epw::{parse_epw, Timestamps};
     let epw = parse_epw(&std::fs::read_to_string(EPW).expect("weather file")).unwrap();
     assert_eq!(epw.records.len(), 8760);
     WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap()

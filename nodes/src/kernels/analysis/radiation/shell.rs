@@ -8,11 +8,11 @@ use super::{
     face_samples, irradiation_at, Enclosure, HourlyAccumulator, RadiationError, RayOptions,
     WeightedSamples,
 };
-use crate::kernels::enclosure::{enclosure, faces_up};
-use crate::kernels::mesh::Mesh;
+use crate::kernels::analysis::enclosure::{enclosure, faces_up};
+use crate::kernels::analysis::scene::{check_ray_budget, GridError, RayBudgetError, Scene};
+use crate::kernels::climate::sky::{cumulative_sky_visiting, HourlyInput, SkyError, SkyOptions};
+use crate::kernels::geometry::mesh::Mesh;
 use crate::kernels::monitor::{Cancelled, Monitor};
-use crate::kernels::scene::{check_ray_budget, GridError, RayBudgetError, Scene};
-use crate::kernels::sky::{cumulative_sky_visiting, HourlyInput, SkyError, SkyOptions};
 
 /// What to compute and how finely.
 #[derive(Debug, Clone, Copy)]
@@ -240,7 +240,7 @@ impl WallSamples {
 
 fn wall_samples(
     scene: &Scene,
-    walls: &[crate::kernels::enclosure::Wall],
+    walls: &[crate::kernels::analysis::enclosure::Wall],
     spacing_m: f64,
     input: &HourlyInput,
     patches: usize,
@@ -287,9 +287,9 @@ fn hourly_ray_points(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernels::epw::Timestamps;
+    use crate::kernels::climate::epw::Timestamps;
+    use crate::kernels::climate::sky::{DirectMode, SkySubdivision, WeatherSky};
     use crate::kernels::monitor::Unmonitored;
-    use crate::kernels::sky::{DirectMode, SkySubdivision, WeatherSky};
     use crate::kernels::test_support::{shipped_weather, tent};
 
     fn options(direct: DirectMode) -> ShellRadiationOptions {

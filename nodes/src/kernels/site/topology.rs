@@ -1,7 +1,7 @@
 //! Flat (z = 0) meshing of a [`Footprint`] with quad, triangle, rhombus or hexagon cells.
 //!
 //! Method. All work happens in the footprint's local frame (u = span axis, v = long axis,
-//! see [`crate::kernels::footprint`]), so grids follow the footprint's orientation.
+//! see [`crate::kernels::site::footprint`]), so grids follow the footprint's orientation.
 //!
 //! * Quad / Triangle: a tensor-product grid whose lines pass through every corner coordinate
 //!   of the footprint (breakpoints closer than half a cell are dropped), each interval split
@@ -48,8 +48,8 @@ use std::collections::HashMap;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::kernels::footprint::{seg_dist, signed_area, Footprint, REL_TOL};
-use crate::kernels::mesh::{tri_min_angle, Mesh, MeshError, MeshLimits};
+use crate::kernels::geometry::mesh::{tri_min_angle, Mesh, MeshError, MeshLimits};
+use crate::kernels::site::footprint::{seg_dist, signed_area, Footprint, REL_TOL};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -697,7 +697,7 @@ fn collapse(
         for f in faces {
             for k in 0..f.len() {
                 let (a, b) = (f[k], f[(k + 1) % f.len()]);
-                let d = crate::kernels::footprint::dist(pts[a as usize], pts[b as usize]);
+                let d = crate::kernels::site::footprint::dist(pts[a as usize], pts[b as usize]);
                 if d < len {
                     cand.push((d, a.min(b), a.max(b)));
                 }
@@ -711,7 +711,7 @@ fn collapse(
                 continue;
             }
             let (ca, cb) = (class[ra as usize], class[rb as usize]);
-            if crate::kernels::footprint::dist(pts[ra as usize], pts[rb as usize]) >= len {
+            if crate::kernels::site::footprint::dist(pts[ra as usize], pts[rb as usize]) >= len {
                 continue;
             }
             // winner keeps its position
@@ -790,7 +790,7 @@ fn triangulate(pts: &[[f64; 2]], faces: &[Vec<u32>]) -> Vec<Vec<u32>> {
             }
             _ => {
                 let lp: Vec<[f64; 2]> = f.iter().map(|&i| pts[i as usize]).collect();
-                for [a, b, c] in crate::kernels::mesh::triangulate_polygon(&lp) {
+                for [a, b, c] in crate::kernels::geometry::mesh::triangulate_polygon(&lp) {
                     out.push(vec![f[a], f[b], f[c]]);
                 }
             }
@@ -816,7 +816,7 @@ fn validate(
         if f.len() > 3 {
             let lp: Vec<[f64; 2]> = f.iter().map(|&i| pts[i as usize]).collect();
             let mut s = 0.0;
-            for [x, y, z] in crate::kernels::mesh::ear_clip(&lp) {
+            for [x, y, z] in crate::kernels::geometry::mesh::ear_clip(&lp) {
                 let t = signed_area(&[lp[x], lp[y], lp[z]]);
                 if t <= 0.0 {
                     return Err(format!("face {fi} is not a simple polygon"));

@@ -1,0 +1,9 @@
+//! Analyses that judge a shell: structure, solar radiation, daylight and energy, and the
+//! scenes and enclosures they share.
+
+pub mod daylight;
+pub mod enclosure;
+pub mod energy;
+pub mod fe;
+pub mod radiation;
+pub mod scene;

@@ -1,0 +1,3 @@
+//! Form finding: the agents' relaxation under gravity, springs and the sun.
+
+pub mod relax;
