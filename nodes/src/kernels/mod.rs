@@ -1,8 +1,9 @@
 //! Numerical kernels: plain functions on plain data, testable without the graph.
 //!
 //! Foundations first (geometry, climate), then what a design is made of (site, form), then the
-//! analyses that judge it. A kernel may use any folder above its own in this list, never the
-//! graph engine.
+//! analyses that judge it. A kernel uses only folders before its own in that order (tests may
+//! build their inputs from any), and never the graph
+//! engine.
 
 pub mod analysis;
 pub mod climate;
