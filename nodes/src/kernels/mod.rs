@@ -2,8 +2,7 @@
 //!
 //! Foundations first (geometry, climate), then what a design is made of (site, form), then the
 //! analyses that judge it. A kernel uses only folders before its own in that order (tests may
-//! build their inputs from any), and never the graph
-//! engine.
+//! build their inputs from any), and never the graph engine.
 
 pub mod analysis;
 pub mod climate;
