@@ -7,10 +7,10 @@ use std::time::Instant;
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, RichText, Ui};
 use egui_snarl::ui::{get_selected_nodes, SnarlStyle, SnarlWidget};
 use heliform_graph::Registry;
-use heliform_nodes::data::SunPath;
 use heliform_nodes::kernels::form::relax::SunAttraction;
 use heliform_nodes::kernels::geometry::mesh::Mesh;
 use heliform_nodes::kernels::site::supports::Supports;
+use heliform_nodes::values::SunPath;
 
 use super::alternatives::{self, AltMesh, PlotState, Rerun, Table};
 use super::canvas::{self, Viewer};

@@ -8,10 +8,10 @@
 use std::sync::Arc;
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
-use heliform_nodes::data::SunPath;
 use heliform_nodes::kernels::form::relax::SunResponse;
 use heliform_nodes::kernels::geometry::mesh::Mesh;
 use heliform_nodes::kernels::site::supports::Supports;
+use heliform_nodes::values::SunPath;
 
 /// What the viewport draws in place over the mesh: the supports on their vertices, the sun path
 /// as arcs on a dome around the footprint, and the attractor points of the sun behaviours.

@@ -4,8 +4,7 @@
 //! graph. Each node is a thin adapter, one file per node, that declares its ports and params and
 //! calls a kernel.
 
-mod adapt;
-pub mod data;
+mod adapter;
 pub mod design;
 pub mod environment;
 pub mod form;
@@ -13,6 +12,7 @@ pub mod general;
 pub mod kernels;
 pub mod site;
 pub mod structure;
+pub mod values;
 
 use heliform_graph::Registry;
 

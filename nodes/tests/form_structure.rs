@@ -133,7 +133,7 @@ fn sun_behaviours_pull_or_push_and_weight_zero_is_the_pure_form() {
         "weight 0 gives the pure form-found shape, bit for bit"
     );
     let base = mesh(&e, "base.mesh").vertices.clone();
-    let sun: &heliform_nodes::data::SunPath = e.output("sun.sun").unwrap().downcast().unwrap();
+    let sun: &heliform_nodes::values::SunPath = e.output("sun.sun").unwrap().downcast().unwrap();
     // Relax mirrors the attractor with the hanging form (invert), so compare in the hanging frame.
     let attractor = [
         sun.direction[0][0] * 30.0,

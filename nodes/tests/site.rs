@@ -6,8 +6,8 @@ use std::sync::Arc;
 use heliform_graph::{
     Evaluation, Evaluator, FilePolicy, Graph, GraphFile, Request, Session, Status,
 };
-use heliform_nodes::data::SunPath;
 use heliform_nodes::kernels::geometry::mesh::Mesh;
+use heliform_nodes::values::SunPath;
 use serde_json::{json, Value as Json};
 
 fn examples() -> PathBuf {

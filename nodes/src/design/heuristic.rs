@@ -15,9 +15,9 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use crate::data::{FOOTPRINT, MESH};
 use crate::kernels::geometry::mesh::Mesh;
 use crate::kernels::site::footprint::Footprint;
+use crate::values::{FOOTPRINT, MESH};
 
 /// One alternative's results and the base case's.
 #[derive(Debug, Clone, Copy, PartialEq)]

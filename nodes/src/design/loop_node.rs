@@ -12,7 +12,7 @@ use serde::Deserialize;
 use serde_json::{json, Value as Json};
 
 use super::alternatives::{Alternative, AlternativesTable, Mode, RankOrder};
-use crate::data::MESH;
+use crate::values::MESH;
 
 pub struct Loop;
 

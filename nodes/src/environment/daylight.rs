@@ -2,10 +2,10 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use super::shared::{grid, grid_params, scene, Sky};
-use crate::data::MESH;
+use super::scene_params::{grid, grid_params, scene, Sky};
 use crate::kernels::analysis::daylight::{daylight_factor, DaylightParams};
 use crate::kernels::analysis::scene::check_ray_budget;
+use crate::values::MESH;
 
 /// Daylight factor under the shell.
 pub struct Daylight;

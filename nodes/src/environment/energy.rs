@@ -4,7 +4,6 @@ use heliform_graph::{
 
 use serde::{Deserialize, Serialize};
 
-use crate::data::{WeatherData, MESH, WEATHER};
 use crate::kernels::analysis::enclosure::ground_z;
 use crate::kernels::analysis::energy::hall::{
     hall_energy, Climate, Construction, HallError, HallInputs, Operation,
@@ -12,6 +11,7 @@ use crate::kernels::analysis::energy::hall::{
 use crate::kernels::analysis::energy::programs::{office, school, sports_hall, UsageProgram};
 use crate::kernels::analysis::energy::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
 use crate::kernels::geometry::mesh::Mesh;
+use crate::values::{WeatherData, MESH, WEATHER};
 
 /// Annual heating and cooling of the hall under the shell.
 pub struct Energy;
@@ -126,7 +126,7 @@ impl NodeType for Energy {
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
         roof_u(params)
             .map(|_| ())
-            .map_err(|e| crate::adapt::param_error(e, "insulation_thickness_m"))?;
+            .map_err(|e| crate::adapter::param_error(e, "insulation_thickness_m"))?;
         if params.number("cooling_setpoint_c").unwrap_or(0.0)
             <= params.number("heating_setpoint_c").unwrap_or(0.0)
         {

@@ -3,7 +3,7 @@
 mod daylight;
 mod energy;
 mod radiation;
-mod shared;
+mod scene_params;
 
 use heliform_graph::Registry;
 

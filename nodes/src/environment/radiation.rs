@@ -2,16 +2,16 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use super::shared::{grid_error, grid_params, scene, Sky};
+use super::scene_params::{grid_error, grid_params, scene, Sky};
 use serde::{Deserialize, Serialize};
 
-use crate::data::{WeatherData, MESH, WEATHER};
 use crate::kernels::analysis::radiation::shell::{
     analyse, ShellRadiationError, ShellRadiationOptions,
 };
 use crate::kernels::analysis::radiation::RayOptions;
 use crate::kernels::climate::sky::{DirectMode, SkyOptions, WeatherSky};
 use crate::kernels::geometry::mesh::{Field, Mesh};
+use crate::values::{WeatherData, MESH, WEATHER};
 
 /// Annual solar irradiation on the shell and on the floor under it.
 pub struct Radiation;

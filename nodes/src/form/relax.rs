@@ -2,7 +2,6 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
 };
 
-use crate::data::{BEHAVIOUR, MESH, SUPPORTS};
 use crate::kernels::form::relax::{
     dynamic_relaxation, force_density, tributary_areas, AreaLoad, Behaviour, Cancel, Gravity,
     Network, RelaxError, RelaxOptions, RelaxResult, ShapeGuard, Springs, SunAttraction,
@@ -10,6 +9,7 @@ use crate::kernels::form::relax::{
 };
 use crate::kernels::geometry::mesh::{Field, Mesh};
 use crate::kernels::site::supports::Supports;
+use crate::values::{BEHAVIOUR, MESH, SUPPORTS};
 
 /// Finds the equilibrium shape of the agents: the shell's form.
 pub struct Relax;
@@ -102,7 +102,7 @@ impl NodeType for Relax {
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
-        check(params).map_err(|e| crate::adapt::param_error(e, "method"))
+        check(params).map_err(|e| crate::adapter::param_error(e, "method"))
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {

@@ -4,9 +4,9 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use crate::data::{SunPath, BEHAVIOUR, MESH, SUN_PATH};
 use crate::kernels::form::relax::{SunAttraction, SunResponse};
 use crate::kernels::geometry::mesh::Mesh;
+use crate::values::{SunPath, BEHAVIOUR, MESH, SUN_PATH};
 
 pub struct SunBehaviour {
     name: &'static str,

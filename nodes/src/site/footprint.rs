@@ -3,11 +3,11 @@ use heliform_graph::{
 };
 use serde::Deserialize;
 
-use crate::data::FOOTPRINT;
-use crate::kernels::site::footprint::Footprint;
+use crate::kernels::site::footprint;
+use crate::values::FOOTPRINT;
 
 /// The outline of the building on the ground.
-pub struct FootprintNode;
+pub struct Footprint;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -16,16 +16,15 @@ struct Rectangle {
     length: f64,
 }
 
-fn shape(params: &Params) -> Result<Footprint, NodeError> {
+fn shape(params: &Params) -> Result<footprint::Footprint, NodeError> {
     let orientation = params.number("orientation_deg")?;
     let rectangle: Option<Rectangle> = params.parse("rectangle")?;
     let polygon: Option<Vec<[f64; 2]>> = params.parse("polygon")?;
     match (rectangle, polygon) {
-        (Some(r), None) => Footprint::rectangle(r.span, r.length, orientation)
+        (Some(r), None) => footprint::Footprint::rectangle(r.span, r.length, orientation)
             .map_err(|e| NodeError::param("rectangle", e)),
-        (None, Some(p)) => {
-            Footprint::polygon(p, orientation).map_err(|e| NodeError::param("polygon", e))
-        }
+        (None, Some(p)) => footprint::Footprint::polygon(p, orientation)
+            .map_err(|e| NodeError::param("polygon", e)),
         (Some(_), Some(_)) => Err(NodeError::param(
             "polygon",
             "give either `rectangle` or `polygon`, not both",
@@ -37,7 +36,7 @@ fn shape(params: &Params) -> Result<Footprint, NodeError> {
     }
 }
 
-impl NodeType for FootprintNode {
+impl NodeType for Footprint {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new(
             "Footprint",
@@ -58,7 +57,7 @@ impl NodeType for FootprintNode {
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
         shape(params)
             .map(|_| ())
-            .map_err(|e| crate::adapt::param_error(e, "rectangle"))
+            .map_err(|e| crate::adapter::param_error(e, "rectangle"))
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {

@@ -2,11 +2,11 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use crate::data::MESH;
 use crate::kernels::geometry::mesh::Mesh;
 use crate::kernels::geometry::meshio::{
     write_obj, write_ply_with, PlyFormat, PlyOptions, PlyScalar,
 };
+use crate::values::MESH;
 
 /// Writes a mesh, with its result fields, for Rhino, Blender or MeshLab.
 pub struct MeshExport;

@@ -2,9 +2,9 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use crate::data::MESH;
 use crate::kernels::geometry::mesh::MeshLimits;
 use crate::kernels::geometry::meshio::read_obj;
+use crate::values::MESH;
 
 /// Reads a mesh modelled elsewhere.
 pub struct MeshImport;

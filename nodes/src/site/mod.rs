@@ -11,13 +11,13 @@ mod weather;
 use heliform_graph::Registry;
 
 pub fn register(r: &mut Registry) {
-    r.register(footprint::FootprintNode)
+    r.register(footprint::Footprint)
         .register(topology::Topology)
-        .register(supports::SupportsNode)
+        .register(supports::Supports)
         .register(mesh_import::MeshImport)
         .register(mesh_export::MeshExport)
-        .register(weather::WeatherNode)
-        .register(sun_path::SunPathNode);
+        .register(weather::Weather)
+        .register(sun_path::SunPath);
 }
 
 /// The default bound on generated and imported meshes.

@@ -3,14 +3,14 @@ use heliform_graph::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::data::{SunPath, WeatherData, SUN_PATH, WEATHER};
 use crate::kernels::climate::sun::{
     noaa::noaa_batch, spa_batch, Atmosphere, Site, SolarPosition, DEFAULT_DELTA_T_S,
 };
 use crate::kernels::climate::time::{parse_iso8601, Period};
+use crate::values::{self, WeatherData, SUN_PATH, WEATHER};
 
 /// Sun positions for a site over chosen instants.
-pub struct SunPathNode;
+pub struct SunPath;
 
 /// The `location_from` param.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -82,7 +82,7 @@ fn check_choice_consistency(p: &Params) -> Result<(), NodeError> {
     Ok(())
 }
 
-impl NodeType for SunPathNode {
+impl NodeType for SunPath {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new(
             "SunPath",
@@ -122,7 +122,7 @@ impl NodeType for SunPathNode {
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
-        check_choice_consistency(params).map_err(|e| crate::adapt::param_error(e, "times"))
+        check_choice_consistency(params).map_err(|e| crate::adapter::param_error(e, "times"))
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
@@ -204,7 +204,7 @@ impl NodeType for SunPathNode {
             .map(|s| s.altitude_deg)
             .fold(f64::NEG_INFINITY, f64::max);
         let keep_all = !p.bool("above_horizon_only")?;
-        let mut sun = SunPath {
+        let mut sun = values::SunPath {
             algorithm: algorithm.name(),
             latitude_deg: site.latitude_deg,
             longitude_deg: site.longitude_deg,

@@ -2,12 +2,12 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType, Value,
 };
 
-use crate::data::{MESH, SUPPORTS};
 use crate::kernels::geometry::mesh::Mesh;
 use crate::kernels::site::supports::{resolve_supports, SupportRule};
+use crate::values::{MESH, SUPPORTS};
 
 /// Chooses the supported vertices and what each support holds.
-pub struct SupportsNode;
+pub struct Supports;
 
 fn rules(p: &Params) -> Result<Vec<SupportRule>, NodeError> {
     let rules: Vec<SupportRule> = p.parse("rules")?.unwrap_or_default();
@@ -20,7 +20,7 @@ fn rules(p: &Params) -> Result<Vec<SupportRule>, NodeError> {
     Ok(rules)
 }
 
-impl NodeType for SupportsNode {
+impl NodeType for Supports {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new(
             "Supports",
@@ -44,7 +44,7 @@ impl NodeType for SupportsNode {
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
         rules(params)
             .map(|_| ())
-            .map_err(|e| crate::adapt::param_error(e, "rules"))
+            .map_err(|e| crate::adapter::param_error(e, "rules"))
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {

@@ -3,10 +3,10 @@ use heliform_graph::{
 };
 use serde::Deserialize;
 
-use crate::data::{FOOTPRINT, MESH};
 use crate::kernels::geometry::mesh::MeshLimits;
 use crate::kernels::site::footprint::Footprint;
 use crate::kernels::site::topology::{mesh_footprint, Pattern, Size};
+use crate::values::{FOOTPRINT, MESH};
 
 /// Discretises a footprint into the agents' initial mesh.
 pub struct Topology;
@@ -66,7 +66,7 @@ impl NodeType for Topology {
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
         settings(params)
             .map(|_| ())
-            .map_err(|e| crate::adapt::param_error(e, "divisions"))
+            .map_err(|e| crate::adapter::param_error(e, "divisions"))
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {

@@ -2,13 +2,13 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use crate::data::{WeatherData, WEATHER};
 use crate::kernels::climate::epw::{parse_epw_bytes, Timestamps};
+use crate::values::{WeatherData, WEATHER};
 
 /// Reads an EnergyPlus weather file.
-pub struct WeatherNode;
+pub struct Weather;
 
-impl NodeType for WeatherNode {
+impl NodeType for Weather {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new(
             "Weather",

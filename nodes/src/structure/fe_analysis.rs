@@ -4,13 +4,13 @@ use heliform_graph::{
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use crate::data::{MESH, SUPPORTS};
 use crate::kernels::analysis::fe::{
     analyze_shell, available_memory_bytes, FeError, LoadLumping, Loads, Material, ShellModel,
     SolverOptions,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh};
 use crate::kernels::site::supports::Supports;
+use crate::values::{MESH, SUPPORTS};
 
 /// Linear-elastic shell analysis of a mesh on its supports.
 pub struct FeAnalysis;
@@ -101,7 +101,7 @@ impl NodeType for FeAnalysis {
         params
             .parse::<Vec<PointLoad>>("point_loads")
             .map(|_| ())
-            .map_err(|e| crate::adapt::param_error(e, "point_loads"))
+            .map_err(|e| crate::adapter::param_error(e, "point_loads"))
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
