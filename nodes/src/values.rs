@@ -5,7 +5,7 @@ use serde_json::{json, Value as Json};
 
 use crate::kernels::climate::epw::{Timestamps, Weather};
 use crate::kernels::climate::time::format_iso8601_utc;
-use crate::kernels::form::relax::SunAttraction;
+use crate::kernels::form::relax::{Behaviour, EdgeLift, SunAttraction, SunRays};
 use crate::kernels::geometry::mesh::{Field, Mesh};
 use crate::kernels::site::footprint::Footprint;
 use crate::kernels::site::supports::Supports;
@@ -253,6 +253,8 @@ pub struct SunPath {
     pub algorithm: &'static str,
     pub latitude_deg: f64,
     pub longitude_deg: f64,
+    /// Local standard time minus UTC of the period the path was made for, hours.
+    pub utc_offset_h: f64,
     /// UTC instants, seconds since 1970-01-01T00:00:00Z.
     pub time_utc_s: Vec<f64>,
     /// Apparent (refracted) topocentric zenith, degrees.
@@ -269,6 +271,29 @@ pub struct SunPath {
 }
 
 impl SunPath {
+    /// The positions `keep(i)` accepts, in order.
+    pub fn select(&self, keep: impl Fn(usize) -> bool) -> SunPath {
+        let pick =
+            |v: &[f64]| -> Vec<f64> { (0..v.len()).filter(|&i| keep(i)).map(|i| v[i]).collect() };
+        SunPath {
+            algorithm: self.algorithm,
+            latitude_deg: self.latitude_deg,
+            longitude_deg: self.longitude_deg,
+            utc_offset_h: self.utc_offset_h,
+            time_utc_s: pick(&self.time_utc_s),
+            zenith_deg: pick(&self.zenith_deg),
+            altitude_deg: pick(&self.altitude_deg),
+            azimuth_deg: pick(&self.azimuth_deg),
+            direction: (0..self.direction.len())
+                .filter(|&i| keep(i))
+                .map(|i| self.direction[i])
+                .collect(),
+            direct_normal_wh_m2: pick(&self.direct_normal_wh_m2),
+            diffuse_horizontal_wh_m2: pick(&self.diffuse_horizontal_wh_m2),
+            global_horizontal_wh_m2: pick(&self.global_horizontal_wh_m2),
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.time_utc_s.len()
     }
@@ -286,7 +311,10 @@ impl Data for SunPath {
     }
     fn hash_content(&self, h: &mut Hasher) {
         h.update(self.algorithm.as_bytes());
-        hash_f64s(h, &[self.latitude_deg, self.longitude_deg]);
+        hash_f64s(
+            h,
+            &[self.latitude_deg, self.longitude_deg, self.utc_offset_h],
+        );
         for v in [
             &self.time_utc_s,
             &self.zenith_deg,
@@ -347,8 +375,23 @@ impl Data for SunPath {
 
 pub const BEHAVIOUR: &str = "Behaviour";
 
-/// The value on `Behaviour` ports is the relax kernel's own [`SunAttraction`] (one type from the
-/// Photophilic / Photophobic nodes to the solver).
+/// The value on a `Behaviour` port as the relax kernel's goal object: one of the kernel's
+/// behaviour types, each a `Data` of its own (the nodes make them, Relax sums them).
+pub fn behaviour(v: &heliform_graph::Value) -> Option<&dyn Behaviour> {
+    None.or_else(|| v.downcast::<SunAttraction>().map(|b| b as &dyn Behaviour))
+        .or_else(|| v.downcast::<SunRays>().map(|b| b as &dyn Behaviour))
+        .or_else(|| v.downcast::<EdgeLift>().map(|b| b as &dyn Behaviour))
+}
+
+fn hash_agents(h: &mut Hasher, agents: &Option<Vec<u32>>) {
+    if let Some(agents) = agents {
+        h.update(&(agents.len() as u64).to_le_bytes());
+        for a in agents {
+            h.update(&a.to_le_bytes());
+        }
+    }
+}
+
 impl Data for SunAttraction {
     fn type_name(&self) -> &'static str {
         BEHAVIOUR
@@ -357,16 +400,12 @@ impl Data for SunAttraction {
         h.update(&[self.response as u8]);
         hash_f64s(h, self.attractors.as_flattened());
         hash_f64s(h, &[self.strength_kn, self.threshold_m, self.weight]);
-        if let Some(agents) = &self.agents {
-            h.update(&(agents.len() as u64).to_le_bytes());
-            for a in agents {
-                h.update(&a.to_le_bytes());
-            }
-        }
+        hash_agents(h, &self.agents);
     }
     fn summary(&self) -> Json {
-        json!({ "type": BEHAVIOUR, "response": format!("{:?}", self.response), "attractors": self.attractors.len(),
-                "strength_kn": self.strength_kn, "threshold_m": self.threshold_m, "weight": self.weight })
+        json!({ "type": BEHAVIOUR, "behaviour": "sun_attractors", "response": format!("{:?}", self.response), "attractors": self.attractors.len(),
+                "strength_kn": self.strength_kn, "threshold_m": self.threshold_m, "weight": self.weight,
+                "agents": self.agents.as_ref().map(|a| a.len()) })
     }
     fn to_json(&self) -> Json {
         let mut out = self.summary();
@@ -376,6 +415,72 @@ impl Data for SunAttraction {
     fn check_finite(&self) -> Result<(), String> {
         match first_non_finite(self.attractors.as_flattened()) {
             Some(i) => Err(format!("attractor {} is not finite", i / 3)),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Data for SunRays {
+    fn type_name(&self) -> &'static str {
+        BEHAVIOUR
+    }
+    fn hash_content(&self, h: &mut Hasher) {
+        h.update(&[self.response as u8, self.exposure as u8]);
+        hash_f64s(h, self.directions.as_flattened());
+        hash_f64s(h, &[self.strength_kn, self.weight, self.upper_side]);
+        hash_f64s(h, &self.areas_m2);
+        for f in &self.faces {
+            h.update(&(f.len() as u64).to_le_bytes());
+            for v in f {
+                h.update(&v.to_le_bytes());
+            }
+        }
+        hash_agents(h, &self.agents);
+    }
+    fn summary(&self) -> Json {
+        json!({ "type": BEHAVIOUR, "behaviour": "sun_rays", "response": format!("{:?}", self.response), "directions": self.directions.len(),
+                "exposure": self.exposure, "strength_kn": self.strength_kn, "weight": self.weight,
+                "agents": self.agents.as_ref().map(|a| a.len()) })
+    }
+    fn to_json(&self) -> Json {
+        let mut out = self.summary();
+        out["directions"] = json!(self.directions);
+        out
+    }
+    fn check_finite(&self) -> Result<(), String> {
+        match first_non_finite(self.directions.as_flattened()) {
+            Some(i) => Err(format!("sun direction {} is not finite", i / 3)),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Data for EdgeLift {
+    fn type_name(&self) -> &'static str {
+        BEHAVIOUR
+    }
+    fn hash_content(&self, h: &mut Hasher) {
+        hash_agents(h, &Some(self.vertices.clone()));
+        hash_f64s(h, &self.target_z_m);
+        hash_f64s(h, &[self.stiffness_kn_per_m, self.weight]);
+    }
+    fn summary(&self) -> Json {
+        json!({ "type": BEHAVIOUR, "behaviour": "edge_lift", "vertices": self.vertices.len(),
+                "stiffness_kn_m": self.stiffness_kn_per_m, "weight": self.weight,
+                "highest_target_m": self.target_z_m.iter().cloned().fold(f64::NEG_INFINITY, f64::max) })
+    }
+    fn to_json(&self) -> Json {
+        let mut out = self.summary();
+        out["vertex_targets"] = json!(self
+            .vertices
+            .iter()
+            .zip(&self.target_z_m)
+            .collect::<Vec<_>>());
+        out
+    }
+    fn check_finite(&self) -> Result<(), String> {
+        match first_non_finite(&self.target_z_m) {
+            Some(i) => Err(format!("target height {i} is not finite")),
             None => Ok(()),
         }
     }

@@ -4,7 +4,7 @@ use heliform_graph::{
 
 use crate::kernels::form::relax::{
     dynamic_relaxation, force_density, tributary_areas, AreaLoad, Behaviour, Cancel, Gravity,
-    Network, RelaxError, RelaxOptions, RelaxResult, ShapeGuard, Springs, SunAttraction,
+    Network, RelaxError, RelaxOptions, RelaxResult, RiseScaling, ShapeGuard, Springs,
     DEFAULT_MAX_VERTEX_ITERATIONS,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh};
@@ -41,6 +41,7 @@ fn check(p: &Params) -> Result<(), NodeError> {
     optional_number(p, "target_rise_m")?;
     optional_number(p, "max_outside_footprint_m")?;
     p.choice::<Method>("method")?;
+    p.choice::<RiseScaling>("rise_scaling")?;
     Ok(())
 }
 
@@ -66,7 +67,12 @@ impl NodeType for Relax {
              load (with no load: x the largest spring force of the initial mesh, said in `notes`); not converging \
              within `max_iterations` is an error naming the residual, unless `allow_unconverged`. When force \
              density's fixed-point iteration stalls (strong behaviours, rest lengths far from 1, tiny loads) dynamic \
-             relaxation finishes the solve, said in `notes`. `target_rise_m` scales the loads to reach that rise. \
+             relaxation finishes the solve, said in `notes`. `target_rise_m` scales the loads to reach that rise, \
+             each solve of the search starting from the last one's shape; `rise_scaling` says which: `all_loads` \
+             (the sun behaviours too, so their share is scaled with the self-weight), `form_loads` (self-weight \
+             and area load only: the sun keeps its magnitude and the rise is the target) or `base_form` (the \
+             factor that gives the pure form the target rise, kept when the sun behaviours are added: the rise is \
+             then theirs, to compare with the pure form at that rise). \
              Refused before solving: vertices with no path to a support (a mechanism), and a worst case of more than \
              `max_vertex_iterations` (free vertices x `max_iterations`). A converged shape whose faces collapse \
              below `min_face_area_fraction` of their area, or (when set) whose vertices leave the initial mesh's plan \
@@ -86,6 +92,7 @@ impl NodeType for Relax {
         .param(ParamDecl::integer("max_iterations", 100_000).range(1.0, 1e6).doc("Iteration limit (DR steps, or FD fixed-point solves)."))
         .param(ParamDecl::bool("invert", true).doc("Mirror the hanging form into a standing shell."))
         .param(ParamDecl::json("target_rise_m", Some(serde_json::Value::Null)).unit("m").doc("Scale the loads to reach this rise (null: as loaded)."))
+        .param(ParamDecl::choice("rise_scaling", RiseScaling::AllLoads).doc("Which loads `target_rise_m` scales: `all_loads`, `form_loads` (not the sun behaviours), `base_form` (the pure form's factor; the sun then changes the rise)."))
         .param(ParamDecl::bool("allow_unconverged", false).doc("Return the last shape instead of failing when not converged."))
         .param(ParamDecl::number("max_vertex_iterations", DEFAULT_MAX_VERTEX_ITERATIONS).range(1.0, 1e15).doc("Work limit: free vertices x `max_iterations` above this is refused before solving (2e9 is some 15 to 50 s of dynamic relaxation)."))
         .param(ParamDecl::number("min_face_area_fraction", 0.01).range(0.0, 1.0).doc("A face shrinking below this fraction of its initial area is a degenerate shape (0: no check)."))
@@ -140,16 +147,13 @@ impl NodeType for Relax {
                 .map_err(relax_err("density_kg_m3"))?;
         let area_load = AreaLoad::nodal_load(&areas, p.number("area_load_kn_m2")?)
             .map_err(relax_err("area_load_kn_m2"))?;
-        let sun: Vec<&SunAttraction> = ctx
-            .inputs("behaviours")?
-            .iter()
-            .map(|v| {
-                v.downcast::<SunAttraction>()
-                    .ok_or_else(|| NodeError::input("behaviours", "is not a behaviour"))
-            })
-            .collect::<Result<_, NodeError>>()?;
         let mut behaviours: Vec<&dyn Behaviour> = vec![&springs, &gravity, &area_load];
-        behaviours.extend(sun.iter().map(|s| *s as &dyn Behaviour));
+        for v in ctx.inputs("behaviours")? {
+            behaviours.push(
+                crate::values::behaviour(v)
+                    .ok_or_else(|| NodeError::input("behaviours", "is not a behaviour"))?,
+            );
+        }
         let net = Network {
             positions: &mesh.vertices,
             edges: &edges,
@@ -162,6 +166,8 @@ impl NodeType for Relax {
             max_iterations: p.integer("max_iterations")? as usize,
             invert: p.bool("invert")?,
             target_rise_m: optional_number(p, "target_rise_m")?,
+            rise_scaling: p.choice("rise_scaling")?,
+            warm_start: true,
             record_history: ctx.wants("residual_history") || ctx.wants("kinetic_energy_history"),
             max_vertex_iterations: p.number("max_vertex_iterations")?,
             cancel: Cancel(Some(&cancelled)),

@@ -3,6 +3,7 @@
 mod footprint;
 mod mesh_export;
 mod mesh_import;
+mod sun_filter;
 mod sun_path;
 mod supports;
 mod topology;
@@ -17,7 +18,8 @@ pub fn register(r: &mut Registry) {
         .register(mesh_import::MeshImport)
         .register(mesh_export::MeshExport)
         .register(weather::Weather)
-        .register(sun_path::SunPath);
+        .register(sun_path::SunPath)
+        .register(sun_filter::SunFilter);
 }
 
 /// The default bound on generated and imported meshes.

@@ -208,6 +208,7 @@ impl NodeType for SunPath {
             algorithm: algorithm.name(),
             latitude_deg: site.latitude_deg,
             longitude_deg: site.longitude_deg,
+            utc_offset_h,
             time_utc_s: vec![],
             zenith_deg: vec![],
             altitude_deg: vec![],

@@ -65,6 +65,7 @@
 //! any thread count.
 
 pub mod noaa;
+pub mod selection;
 mod tables;
 #[cfg(test)]
 mod tests;

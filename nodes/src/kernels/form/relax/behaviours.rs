@@ -3,15 +3,17 @@
 
 use super::RelaxError;
 
-/// Whether a behaviour is part of the structure (not scaled by the load factor) or a load
-/// (scaled by the load factor used by `target_rise_m`).
+/// Whether a behaviour is part of the structure (never scaled), a load that makes the form, or
+/// a steering behaviour; the last two are scaled by the [`super::LoadFactors`] that
+/// `target_rise_m` finds (1 unless it is set).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BehaviourKind {
-    /// Internal forces of the network (springs). Never scaled.
+    /// Internal forces of the network (springs) and soft constraints. Never scaled.
     Internal,
-    /// External loads (gravity, area loads, point loads, sun attraction). Scaled by the
-    /// solver's load factor (1 unless `target_rise_m` is set).
+    /// The loads that make the form: gravity, area loads, point loads.
     Load,
+    /// Forces that steer the form away from the pure form (the sun behaviours).
+    Steering,
 }
 
 /// A goal object acting on the particles.
@@ -61,7 +63,12 @@ pub trait Behaviour: Send + Sync {
     }
 }
 
-fn check_index(what: &str, index: usize, vertex: u32, n: usize) -> Result<(), RelaxError> {
+pub(crate) fn check_index(
+    what: &str,
+    index: usize,
+    vertex: u32,
+    n: usize,
+) -> Result<(), RelaxError> {
     if (vertex as usize) < n {
         Ok(())
     } else {
@@ -74,7 +81,7 @@ fn check_index(what: &str, index: usize, vertex: u32, n: usize) -> Result<(), Re
     }
 }
 
-fn check_finite(what: &str, index: usize, v: f64) -> Result<(), RelaxError> {
+pub(crate) fn check_finite(what: &str, index: usize, v: f64) -> Result<(), RelaxError> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -508,157 +515,5 @@ impl Behaviour for Anchor {
     }
     fn anchored_vertices(&self) -> &[u32] {
         &self.vertices
-    }
-}
-
-/// Photophilic (toward the attractors) or photophobic (away).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SunResponse {
-    /// sign +1: pulled toward the attractor points.
-    Photophilic,
-    /// sign -1: pushed away from the attractor points.
-    Photophobic,
-}
-
-/// The paper's sun behaviour. Every agent vertex within `threshold_m` of attractor `A_j` gets
-/// `F = sign x S / N x D x w` along the unit vector from the agent toward `A_j`, with
-/// `N` = number of attractor points, `S = strength_kn`, `w = weight` and the distance factor
-/// `D = 4 x (1 - x)`, `x = d / threshold_m` (d = agent-attractor distance): continuous, bounded
-/// by 1 (at half the threshold), zero at and beyond the threshold AND at the attractor itself.
-/// Vanishing at the attractor is what makes an equilibrium exist: with a factor that is largest
-/// at the attractor (such as `1 - x`) an attracted agent is pulled ever harder as it approaches
-/// and overshoots, and a net whose springs are weaker than the pull is dragged onto the point
-/// and oscillates there without converging. The forces of all attractors add. `weight == 0` contributes nothing
-/// at all (the behaviour is skipped), so the pure form is reproduced bit for bit.
-///
-/// This is also the value the Photophilic and Photophobic nodes send to Relax. The attractors
-/// are placed for the standing shell; with `invert` the solver mirrors them onto the hanging
-/// form ([`Behaviour::mirrored`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct SunAttraction {
-    /// Attractor points A_j (m), computed by the caller.
-    pub attractors: Vec<[f64; 3]>,
-    /// Toward or away.
-    pub response: SunResponse,
-    /// S, kN.
-    pub strength_kn: f64,
-    /// Influence radius, m (> 0).
-    pub threshold_m: f64,
-    /// w, dimensionless (>= 0).
-    pub weight: f64,
-    /// Agent vertices; `None` = every vertex (fixed ones are ignored by the solvers).
-    pub agents: Option<Vec<u32>>,
-}
-
-impl SunAttraction {
-    #[inline]
-    fn add_one(&self, i: usize, p: [f64; 3], force: &mut [[f64; 3]], st: &mut Option<&mut [f64]>) {
-        let n = self.attractors.len() as f64;
-        let sign = match self.response {
-            SunResponse::Photophilic => 1.0,
-            SunResponse::Photophobic => -1.0,
-        };
-        let base = self.strength_kn / n * self.weight;
-        for a in &self.attractors {
-            let d = [a[0] - p[0], a[1] - p[1], a[2] - p[2]];
-            let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            if dist >= self.threshold_m || dist <= 0.0 {
-                continue;
-            }
-            let x = dist / self.threshold_m;
-            let mag = base * 4.0 * x * (1.0 - x);
-            let s = sign * mag / dist;
-            force[i][0] += s * d[0];
-            force[i][1] += s * d[1];
-            force[i][2] += s * d[2];
-            if let Some(st) = st.as_deref_mut() {
-                // radial |dF/dd| = 4 base |1 - 2x| / threshold and tangential |F| / d =
-                // 4 base (1 - x) / threshold are both at most 4 base / threshold.
-                st[i] += 8.0 * base.abs() / self.threshold_m;
-            }
-        }
-    }
-}
-
-impl Behaviour for SunAttraction {
-    fn name(&self) -> &str {
-        match self.response {
-            SunResponse::Photophilic => "Photophilic",
-            SunResponse::Photophobic => "Photophobic",
-        }
-    }
-    fn describe(&self) -> String {
-        format!(
-            "{} (weight {}, strength {} kN, {} attractors)",
-            self.name(),
-            self.weight,
-            self.strength_kn,
-            self.attractors.len()
-        )
-    }
-    fn mirrored(&self, plane_z_m: f64) -> Option<Box<dyn Behaviour>> {
-        let mut m = self.clone();
-        for a in &mut m.attractors {
-            a[2] = 2.0 * plane_z_m - a[2];
-        }
-        Some(Box::new(m))
-    }
-    fn validate(&self, n: usize) -> Result<(), RelaxError> {
-        for (k, a) in self.attractors.iter().enumerate() {
-            for &c in a {
-                check_finite("SunAttraction attractors", k, c)?;
-            }
-        }
-        for (name, v, ok) in [
-            (
-                "strength_kn",
-                self.strength_kn,
-                self.strength_kn.is_finite(),
-            ),
-            (
-                "threshold_m",
-                self.threshold_m,
-                self.threshold_m.is_finite() && self.threshold_m > 0.0,
-            ),
-            (
-                "weight",
-                self.weight,
-                self.weight.is_finite() && self.weight >= 0.0,
-            ),
-        ] {
-            if !ok {
-                return Err(RelaxError::InvalidParameter {
-                    name: format!("SunAttraction {name}"),
-                    value: v,
-                    reason: "strength finite, threshold_m > 0, weight >= 0".into(),
-                });
-            }
-        }
-        if let Some(ag) = &self.agents {
-            for (k, v) in ag.iter().enumerate() {
-                check_index("SunAttraction agents", k, *v, n)?;
-            }
-        }
-        Ok(())
-    }
-    fn accumulate(&self, x: &[[f64; 3]], force: &mut [[f64; 3]], mut st: Option<&mut [f64]>) {
-        if self.weight == 0.0 || self.attractors.is_empty() || self.strength_kn == 0.0 {
-            return;
-        }
-        match &self.agents {
-            Some(ag) => {
-                for &i in ag {
-                    self.add_one(i as usize, x[i as usize], force, &mut st);
-                }
-            }
-            None => {
-                for (i, &p) in x.iter().enumerate() {
-                    self.add_one(i, p, force, &mut st);
-                }
-            }
-        }
-    }
-    fn is_position_dependent(&self) -> bool {
-        !(self.weight == 0.0 || self.attractors.is_empty() || self.strength_kn == 0.0)
     }
 }

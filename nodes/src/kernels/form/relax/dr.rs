@@ -1,7 +1,8 @@
 //! Dynamic relaxation with kinetic damping (Barnes 1999; Day 1965).
 
 use super::{
-    drive, BehaviourKind, HistoryEntry, Network, Prepared, RelaxError, RelaxOptions, RelaxResult,
+    drive, BehaviourKind, HistoryEntry, LoadFactors, Network, Prepared, RelaxError, RelaxOptions,
+    RelaxResult,
 };
 
 /// Mass safety factor over the Gershgorin stability limit m = dt^2/2 x S.
@@ -14,11 +15,12 @@ const MASS_SAFETY: f64 = 1.05;
 pub fn dynamic_relaxation(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, RelaxError> {
     let prep = Prepared::new(*net, opts)?;
     prep.check_work(opts)?;
-    drive(&prep, opts, false, |s| run(&prep, opts, s))
+    drive(&prep, opts, false, |lf, start| run(&prep, opts, lf, start))
 }
 
 fn masses(
     prep: &Prepared,
+    lf: LoadFactors,
     x: &[[f64; 3]],
     tmp: &mut [[f64; 3]],
     stiff: &mut [f64],
@@ -26,7 +28,10 @@ fn masses(
 ) {
     stiff.iter_mut().for_each(|s| *s = 0.0);
     for b in prep.behaviours() {
-        b.accumulate(x, tmp, Some(stiff));
+        // a behaviour switched off (factor 0) adds no stiffness: the same masses as without it
+        if lf.of(b.kind()) != 0.0 {
+            b.accumulate(x, tmp, Some(stiff));
+        }
     }
     let smax = stiff.iter().cloned().fold(0.0, f64::max);
     let floor = if smax > 0.0 { smax } else { 1.0 };
@@ -38,48 +43,48 @@ fn masses(
     }
 }
 
-/// One dynamic-relaxation solve at `load_factor` (also the force-density fallback).
+/// One dynamic-relaxation solve at the load factors `lf` from `start` (the initial mesh when
+/// `None`; also the force-density fallback).
 pub(crate) fn run(
     prep: &Prepared,
     opts: &RelaxOptions,
-    load_factor: f64,
+    lf: LoadFactors,
+    start: Option<&[[f64; 3]]>,
 ) -> Result<RelaxResult, RelaxError> {
     let n = prep.net.positions.len();
     let fixed = &prep.fixed;
-    let mut x = prep.net.positions.to_vec();
-    let (load_scale, scale_note) = prep.load_scale(load_factor);
+    let mut x = start.unwrap_or(prep.net.positions).to_vec();
+    let (load_scale, scale_note) = prep.load_scale(lf);
     let tol_abs = opts.tolerance * load_scale;
 
     let internal: Vec<_> = prep
         .behaviours()
         .filter(|b| b.kind() == BehaviourKind::Internal)
         .collect();
-    let dyn_loads: Vec<_> = prep
-        .behaviours()
-        .filter(|b| b.kind() == BehaviourKind::Load && b.is_position_dependent())
-        .collect();
+    let dyn_loads = prep.load_groups(lf, |b| b.is_position_dependent());
     let stiffness_varies = prep.behaviours().any(|b| b.is_position_dependent());
     // Poll the cancel flag about every 2^20 vertex-updates (a few ms), at least every step.
     let cancel_every = ((1usize << 20) / n.max(1)).max(1);
     // Static loads once, scaled.
     let mut p_static = vec![[0.0; 3]; n];
-    for b in prep.behaviours() {
-        if b.kind() == BehaviourKind::Load && !b.is_position_dependent() {
-            b.accumulate(&x, &mut p_static, None);
+    let mut dyn_buf = vec![[0.0; 3]; n];
+    for (factor, group) in prep.load_groups(lf, |b| !b.is_position_dependent()) {
+        dyn_buf.iter_mut().for_each(|f| *f = [0.0; 3]);
+        for b in group {
+            b.accumulate(&x, &mut dyn_buf, None);
         }
-    }
-    for p in p_static.iter_mut() {
-        for c in p.iter_mut() {
-            *c *= load_factor;
+        for (p, d) in p_static.iter_mut().zip(&dyn_buf) {
+            for c in 0..3 {
+                p[c] += factor * d[c];
+            }
         }
     }
     let mut force = vec![[0.0; 3]; n];
-    let mut dyn_buf = vec![[0.0; 3]; n];
     let mut stiff = vec![0.0; n];
     let mut mass = vec![0.0; n];
     let mut inv_m = vec![0.0; n];
     let mut v = vec![[0.0; 3]; n];
-    masses(prep, &x, &mut dyn_buf, &mut stiff, &mut mass);
+    masses(prep, lf, &x, &mut dyn_buf, &mut stiff, &mut mass);
     for (im, &m) in inv_m.iter_mut().zip(&mass) {
         *im = 1.0 / m;
     }
@@ -111,15 +116,15 @@ pub(crate) fn run(
         for b in &internal {
             b.accumulate(&x, &mut force, None);
         }
-        if !dyn_loads.is_empty() {
+        for (factor, group) in &dyn_loads {
             dyn_buf.iter_mut().for_each(|f| *f = [0.0; 3]);
-            for b in &dyn_loads {
+            for b in group {
                 b.accumulate(&x, &mut dyn_buf, None);
             }
             for (f, d) in force.iter_mut().zip(&dyn_buf) {
-                f[0] += load_factor * d[0];
-                f[1] += load_factor * d[1];
-                f[2] += load_factor * d[2];
+                f[0] += factor * d[0];
+                f[1] += factor * d[1];
+                f[2] += factor * d[2];
             }
         }
         // Supports: zero their force so the vertex loop below is branch-free (their velocity
@@ -193,7 +198,7 @@ pub(crate) fn run(
             ke_prev = 0.0;
             restart = true;
             if stiffness_varies {
-                masses(prep, &x, &mut dyn_buf, &mut stiff, &mut mass);
+                masses(prep, lf, &x, &mut dyn_buf, &mut stiff, &mut mass);
                 for (im, &m) in inv_m.iter_mut().zip(&mass) {
                     *im = 1.0 / m;
                 }
@@ -212,7 +217,8 @@ pub(crate) fn run(
         history,
         edge_forces_kn,
         rise_m: 0.0,
-        load_factor,
+        load_factor: lf.form,
+        steering_factor: lf.steering,
         notes: scale_note.into_iter().collect(),
     })
 }

@@ -1,8 +1,8 @@
 //! Force density method (Schek 1974) with one sparse Cholesky factorisation per q.
 
 use super::{
-    dr, drive, BehaviourKind, HistoryEntry, Network, Prepared, RelaxError, RelaxOptions,
-    RelaxResult, Springs,
+    dr, drive, HistoryEntry, LoadFactors, Network, Prepared, RelaxError, RelaxOptions, RelaxResult,
+    Springs,
 };
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -51,9 +51,11 @@ pub fn force_density(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, 
     }
     let mut sys = System::new(&prep, &springs)?;
     let mut handed_over: Option<String> = None;
-    drive(&prep, opts, linear, |s| {
+    drive(&prep, opts, linear, |lf, start| {
+        // the linear network's exact solve needs no start (and keeps converged coordinates)
+        let start = if linear { None } else { start };
         if handed_over.is_none() {
-            match sys.solve(&prep, &springs, opts, s)? {
+            match sys.solve(&prep, &springs, opts, lf, start)? {
                 Outcome::Done(r) => return Ok(r),
                 Outcome::Stalled(why) => {
                     handed_over = Some(format!(
@@ -62,7 +64,7 @@ pub fn force_density(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, 
                 }
             }
         }
-        let mut r = dr::run(&prep, opts, s)?;
+        let mut r = dr::run(&prep, opts, lf, start)?;
         r.notes.extend(handed_over.clone());
         Ok(r)
     })
@@ -227,12 +229,13 @@ impl System {
         prep: &Prepared,
         springs: &[&Springs],
         opts: &RelaxOptions,
-        load_factor: f64,
+        lf: LoadFactors,
+        start: Option<&[[f64; 3]]>,
     ) -> Result<Outcome, RelaxError> {
         let n = prep.net.positions.len();
         let nf = self.free.len();
-        let mut x = prep.net.positions.to_vec();
-        let (load_scale, scale_note) = prep.load_scale(load_factor);
+        let mut x = start.unwrap_or(prep.net.positions).to_vec();
+        let (load_scale, scale_note) = prep.load_scale(lf);
         let tol_abs = opts.tolerance * load_scale;
         let linear = !prep.any_position_dependent;
         // Flattened spring elements.
@@ -273,19 +276,17 @@ impl System {
         let mut history = Vec::new();
         let mut iterations = 0;
         // The initial shape may already be the equilibrium (e.g. no loads).
-        prep.total_force(&x, load_factor, &mut force, &mut tmp);
+        prep.total_force(&x, lf, &mut force, &mut tmp);
         let mut residual = if nf == 0 { 0.0 } else { prep.max_free(&force) };
         let mut converged = residual <= tol_abs;
         let mut need_factor = true;
         // Proximal diagonal D (per free vertex, kN/m) from the stiffness estimates of
         // position-dependent loads: solve (A + D) x_new = p(x) + D x. The fixed point is
         // unchanged; without it the plain iteration oscillates around attractor points.
-        let dyn_loads: Vec<_> = prep
-            .behaviours()
-            .filter(|b| b.kind() == BehaviourKind::Load && b.is_position_dependent())
-            .collect();
+        let dyn_loads = prep.load_groups(lf, |b| b.is_position_dependent());
         let mut reg = vec![0.0; nf];
         let mut stiff = vec![0.0; n];
+        let mut group_stiff = vec![0.0; n];
         let (mut best, mut best_at) = (residual, 0usize);
         let max_solves = if linear {
             opts.max_iterations.min(1 + REFINEMENTS)
@@ -326,7 +327,7 @@ impl System {
                         x[v][c] += rhs[c * nf + k];
                     }
                 }
-                prep.total_force(&x, load_factor, &mut force, &mut tmp);
+                prep.total_force(&x, lf, &mut force, &mut tmp);
                 let r = prep.max_free(&force);
                 if !r.is_finite() {
                     return Err(RelaxError::NonFinite {
@@ -350,19 +351,32 @@ impl System {
                 converged = residual <= tol_abs;
                 continue;
             }
+            // the scaled loads at x
             loads.iter_mut().for_each(|f| *f = [0.0; 3]);
-            for b in prep.behaviours() {
-                if b.kind() == BehaviourKind::Load {
-                    b.accumulate(&x, &mut loads, None);
+            for (factor, group) in prep.load_groups(lf, |_| true) {
+                tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
+                for b in group {
+                    b.accumulate(&x, &mut tmp, None);
+                }
+                for (l, t) in loads.iter_mut().zip(&tmp) {
+                    for c in 0..3 {
+                        l[c] += factor * t[c];
+                    }
                 }
             }
             if !dyn_loads.is_empty() {
                 stiff.iter_mut().for_each(|s| *s = 0.0);
-                for b in &dyn_loads {
-                    b.accumulate(&x, &mut tmp, Some(&mut stiff));
+                for (factor, group) in &dyn_loads {
+                    group_stiff.iter_mut().for_each(|s| *s = 0.0);
+                    for b in group {
+                        b.accumulate(&x, &mut tmp, Some(&mut group_stiff));
+                    }
+                    for (s, g) in stiff.iter_mut().zip(&group_stiff) {
+                        *s += factor.abs() * g;
+                    }
                 }
                 for (k, &v) in self.free.iter().enumerate() {
-                    reg[k] = load_factor.abs() * stiff[v];
+                    reg[k] = stiff[v];
                 }
                 need_factor = true;
             }
@@ -380,7 +394,7 @@ impl System {
             }
             for (k, &v) in self.free.iter().enumerate() {
                 for c in 0..3 {
-                    rhs[c * nf + k] = load_factor * loads[v][c] + reg[k] * x[v][c];
+                    rhs[c * nf + k] = loads[v][c] + reg[k] * x[v][c];
                 }
             }
             for ((e, &(a, b)), &qe) in els.iter().zip(&ends).zip(&q) {
@@ -424,7 +438,7 @@ impl System {
                     }
                 }
             }
-            prep.total_force(&x, load_factor, &mut force, &mut tmp);
+            prep.total_force(&x, lf, &mut force, &mut tmp);
             residual = prep.max_free(&force);
             if !residual.is_finite() {
                 if linear {
@@ -484,7 +498,8 @@ impl System {
             history,
             edge_forces_kn,
             rise_m: 0.0,
-            load_factor,
+            load_factor: lf.form,
+            steering_factor: lf.steering,
             notes,
         }))
     }

@@ -144,13 +144,16 @@ pub(crate) fn check_shape(
     }
     let acting: Vec<String> = prep
         .behaviours()
-        .filter(|b| b.kind() == BehaviourKind::Load && b.is_position_dependent())
+        .filter(|b| {
+            b.kind() == BehaviourKind::Steering
+                || (b.kind() == BehaviourKind::Load && b.is_position_dependent())
+        })
         .map(|b| b.describe())
         .collect();
     Err(RelaxError::DegenerateShape {
         what: findings.join("; "),
         behaviours: if acting.is_empty() {
-            "no shape-dependent behaviour (springs and loads only: check the rest lengths and loads)".into()
+            "no steering or shape-dependent behaviour (springs and loads only: check the rest lengths and loads)".into()
         } else {
             acting.join(", ")
         },

@@ -8,8 +8,9 @@
 //! Every force is a [`Behaviour`] goal object ([`Springs`], [`NodalLoad`] built by [`Gravity::nodal_load`] or
 //! [`AreaLoad::nodal_load`], [`PointLoads`], [`Anchor`], [`SunAttraction`]). The solvers only call
 //! `accumulate`; a new behaviour is a new type. Forces are kN, lengths m, stiffness kN/m.
-//! Loads (`BehaviourKind::Load`) are multiplied by a load factor (1, or the value found for
-//! `target_rise_m`); springs are not.
+//! The loads that make the form (`BehaviourKind::Load`) and the steering behaviours
+//! (`BehaviourKind::Steering`, the sun) are multiplied by [`LoadFactors`] (1, or the values
+//! found for `target_rise_m`, see [`RiseScaling`]); springs are not.
 //!
 //! Tributary areas ([`tributary_areas`]) are 1/n of the area of each incident n-gon (1/3 of
 //! each incident triangle) of the INITIAL mesh; gravity does not follow the deformed area.
@@ -68,24 +69,30 @@
 //! must be coplanar and horizontal (else
 //! [`RelaxError::InvertNonPlanarSupports`]: use upward loads instead). Edge forces change sign
 //! (tension in the hanging form = compression in the shell). `rise_m = max_i |z_i - z_s|` with
-//! `z_s` the mean support height. `target_rise_m` scales all loads: for the linear FD case the
-//! rise is exactly proportional to the load factor (one extra solve), otherwise a secant
-//! iteration on the load factor (<= 30 solves); a solve that does not converge ends the search
-//! and is returned as such.
+//! `z_s` the mean support height. `target_rise_m` scales the loads as [`RiseScaling`] says
+//! (all of them; only the form loads, the sun keeping its magnitude; or the pure form's factor,
+//! the sun then changing the rise): for the linear FD case the rise is exactly proportional to
+//! the load factor (one extra solve), otherwise a secant iteration on the load factor (<= 30
+//! solves), each solve starting from the last one's shape ([`RelaxOptions::warm_start`]); a
+//! solve that does not converge ends the search and is returned as such, and a search that
+//! stalls is [`RelaxError::RiseUnreachable`] with the rise it reached.
 
 mod behaviours;
 mod dr;
+mod edge_lift;
 mod fd;
 mod guard;
+mod sun;
 #[cfg(test)]
 mod tests;
 
 pub use behaviours::{
-    Anchor, AreaLoad, Behaviour, BehaviourKind, Gravity, NodalLoad, PointLoads, Springs,
-    SunAttraction, SunResponse, G_M_PER_S2,
+    Anchor, AreaLoad, Behaviour, BehaviourKind, Gravity, NodalLoad, PointLoads, Springs, G_M_PER_S2,
 };
 pub use dr::dynamic_relaxation;
+pub use edge_lift::EdgeLift;
 pub use fd::force_density;
+pub use sun::{Exposure, SunAttraction, SunRays, SunResponse};
 
 /// Errors of the relax kernel.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -268,6 +275,51 @@ pub struct ShapeGuard<'a> {
     pub max_outside_footprint_m: f64,
 }
 
+/// What `target_rise_m` scales.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RiseScaling {
+    /// Every load, the sun behaviours included: the rise is the target, and the sun's share of
+    /// the loads is scaled with the self-weight.
+    #[default]
+    AllLoads,
+    /// Only the loads that make the form (self-weight, area and point loads); the sun behaviours
+    /// keep their own magnitude, so they are not scaled away. The rise is the target.
+    FormLoads,
+    /// The load factor that gives the pure form (no sun behaviours) the target rise, kept when
+    /// the sun behaviours are added at their own magnitude: the rise is then whatever they make
+    /// it, so an alternative can be compared with the pure form at its own rise.
+    BaseForm,
+}
+
+/// The factors the loads of one solve are multiplied by.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadFactors {
+    /// On [`BehaviourKind::Load`]: self-weight, area and point loads.
+    pub form: f64,
+    /// On [`BehaviourKind::Steering`]: the sun behaviours.
+    pub steering: f64,
+}
+
+impl LoadFactors {
+    /// The same factor on every load.
+    pub fn uniform(factor: f64) -> Self {
+        Self {
+            form: factor,
+            steering: factor,
+        }
+    }
+
+    /// The factor on a behaviour of this kind (springs and constraints are never scaled).
+    pub fn of(&self, kind: BehaviourKind) -> f64 {
+        match kind {
+            BehaviourKind::Internal => 1.0,
+            BehaviourKind::Load => self.form,
+            BehaviourKind::Steering => self.steering,
+        }
+    }
+}
+
 /// Default work limit, vertex-iterations (about 15 to 50 s of dynamic relaxation at the
 /// measured 7 to 25 ns per vertex-iteration).
 pub const DEFAULT_MAX_VERTEX_ITERATIONS: f64 = 2e9;
@@ -283,6 +335,11 @@ pub struct RelaxOptions<'a> {
     pub invert: bool,
     /// Scale the loads so that `rise_m` equals this (m).
     pub target_rise_m: Option<f64>,
+    /// Which loads `target_rise_m` scales.
+    pub rise_scaling: RiseScaling,
+    /// Start each solve of the rise search from the previous solve's shape (false: from the
+    /// initial mesh every time; the same equilibrium to the tolerance, more iterations).
+    pub warm_start: bool,
     /// Record per-iteration (residual, kinetic energy).
     pub record_history: bool,
     /// Refuse an iterative solve whose worst case, free vertices x `max_iterations`, exceeds
@@ -301,6 +358,8 @@ impl Default for RelaxOptions<'_> {
             max_iterations: 100_000,
             invert: false,
             target_rise_m: None,
+            rise_scaling: RiseScaling::AllLoads,
+            warm_start: true,
             record_history: true,
             max_vertex_iterations: DEFAULT_MAX_VERTEX_ITERATIONS,
             cancel: Cancel::default(),
@@ -339,8 +398,10 @@ pub struct RelaxResult {
     pub edge_forces_kn: Vec<f64>,
     /// max_i |z_i - z_s|, z_s = mean support height (m).
     pub rise_m: f64,
-    /// Load factor applied (1 unless `target_rise_m`).
+    /// Load factor applied to the form loads (1 unless `target_rise_m`).
     pub load_factor: f64,
+    /// Load factor applied to the steering (sun) behaviours.
+    pub steering_factor: f64,
     /// What the caller should know about how the result was reached (a fallback to dynamic
     /// relaxation, the scale the residual is measured against when there are no loads, ...).
     pub notes: Vec<String>,
@@ -581,25 +642,64 @@ impl<'a> Prepared<'a> {
         Ok(())
     }
 
+    /// The load behaviours (form loads and steering) that `keep` accepts, grouped by the
+    /// factor they are multiplied by: one group when the factors are equal, none for a factor
+    /// of 0 (a behaviour switched off contributes nothing, not even its stiffness).
+    pub fn load_groups(
+        &self,
+        lf: LoadFactors,
+        keep: impl Fn(&dyn Behaviour) -> bool,
+    ) -> Vec<(f64, Vec<&dyn Behaviour>)> {
+        let kinds: &[BehaviourKind] = if lf.form == lf.steering {
+            &[BehaviourKind::Load]
+        } else {
+            &[BehaviourKind::Load, BehaviourKind::Steering]
+        };
+        kinds
+            .iter()
+            .filter(|&&k| lf.of(k) != 0.0)
+            .map(|&k| {
+                let members = self
+                    .behaviours()
+                    .filter(|b| b.kind() != BehaviourKind::Internal)
+                    .filter(|b| kinds.len() == 1 || b.kind() == k)
+                    .filter(|b| keep(*b))
+                    .collect::<Vec<_>>();
+                (lf.of(k), members)
+            })
+            .filter(|(_, m)| !m.is_empty())
+            .collect()
+    }
+
+    /// Whether some behaviour steers the form (its load factor may differ from the loads').
+    pub fn has_steering(&self) -> bool {
+        self.behaviours()
+            .any(|b| b.kind() == BehaviourKind::Steering)
+    }
+
     /// Loads (scaled) + internal forces at x into `force` (zeroed first).
     pub fn total_force(
         &self,
         x: &[[f64; 3]],
-        load_factor: f64,
+        lf: LoadFactors,
         force: &mut [[f64; 3]],
         tmp: &mut [[f64; 3]],
     ) {
         force.iter_mut().for_each(|f| *f = [0.0; 3]);
-        tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
         for b in self.behaviours() {
-            match b.kind() {
-                BehaviourKind::Internal => b.accumulate(x, force, None),
-                BehaviourKind::Load => b.accumulate(x, tmp, None),
+            if b.kind() == BehaviourKind::Internal {
+                b.accumulate(x, force, None);
             }
         }
-        for (f, t) in force.iter_mut().zip(tmp.iter()) {
-            for c in 0..3 {
-                f[c] += load_factor * t[c];
+        for (factor, group) in self.load_groups(lf, |_| true) {
+            tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
+            for b in group {
+                b.accumulate(x, tmp, None);
+            }
+            for (f, t) in force.iter_mut().zip(tmp.iter()) {
+                for c in 0..3 {
+                    f[c] += factor * t[c];
+                }
             }
         }
     }
@@ -620,15 +720,30 @@ impl<'a> Prepared<'a> {
 
     /// Load scale (kN) at the initial shape, see module docs, with a note when it is not the
     /// applied load. Zero only when there are neither loads nor spring forces.
-    pub fn load_scale(&self, load_factor: f64) -> (f64, Option<String>) {
+    pub fn load_scale(&self, lf: LoadFactors) -> (f64, Option<String>) {
         let n = self.net.positions.len();
         let mut tmp = vec![[0.0; 3]; n];
-        for b in self.behaviours() {
-            if b.kind() == BehaviourKind::Load {
+        let groups = self.load_groups(lf, |_| true);
+        let s = if let [(factor, group)] = groups.as_slice() {
+            for b in group {
                 b.accumulate(self.net.positions, &mut tmp, None);
             }
-        }
-        let s = self.max_free(&tmp) * load_factor.abs();
+            self.max_free(&tmp) * factor.abs()
+        } else {
+            let mut total = vec![[0.0; 3]; n];
+            for (factor, group) in &groups {
+                tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
+                for b in group {
+                    b.accumulate(self.net.positions, &mut tmp, None);
+                }
+                for (f, t) in total.iter_mut().zip(&tmp) {
+                    for c in 0..3 {
+                        f[c] += factor * t[c];
+                    }
+                }
+            }
+            self.max_free(&total)
+        };
         if s > 0.0 {
             return (s, None);
         }
@@ -665,7 +780,8 @@ pub(crate) fn rise(x: &[[f64; 3]], z_s: f64) -> f64 {
 
 /// Shared driver: target rise by load scaling, the shape guard, then inversion. A solve that
 /// does not converge ends the rise search (its result is returned, `converged = false`, with a
-/// note), so an inner failure is never reported as a rise that could not be reached.
+/// note), so an inner failure is never reported as a rise that could not be reached. `solve`
+/// takes the load factors and the shape to start from (`None`: the initial mesh).
 pub(crate) fn drive<F>(
     prep: &Prepared,
     opts: &RelaxOptions,
@@ -673,7 +789,7 @@ pub(crate) fn drive<F>(
     mut solve: F,
 ) -> Result<RelaxResult, RelaxError>
 where
-    F: FnMut(f64) -> Result<RelaxResult, RelaxError>,
+    F: FnMut(LoadFactors, Option<&[[f64; 3]]>) -> Result<RelaxResult, RelaxError>,
 {
     let z_s = prep.support_z_m;
     let mut notes: Vec<String> = Vec::new();
@@ -684,72 +800,123 @@ where
             }
         }
     }
-    let mut res = solve(1.0)?;
+    let Some(target) = opts.target_rise_m else {
+        let mut res = solve(LoadFactors::uniform(1.0), None)?;
+        res.rise_m = rise(&res.positions, z_s);
+        return finish(prep, opts, res);
+    };
+    if !(target.is_finite() && target > 0.0) {
+        return Err(RelaxError::InvalidParameter {
+            name: "target_rise_m".into(),
+            value: target,
+            reason: "must be finite and > 0".into(),
+        });
+    }
+    let scaling = if prep.has_steering() {
+        opts.rise_scaling
+    } else {
+        RiseScaling::AllLoads
+    };
+    let factors = |s: f64| match scaling {
+        RiseScaling::AllLoads => LoadFactors::uniform(s),
+        RiseScaling::FormLoads => LoadFactors {
+            form: s,
+            steering: 1.0,
+        },
+        RiseScaling::BaseForm => LoadFactors {
+            form: s,
+            steering: 0.0,
+        },
+    };
+    let mut res = solve(factors(1.0), None)?;
     keep(&mut notes, &mut res);
     res.rise_m = rise(&res.positions, z_s);
-    if let Some(target) = opts.target_rise_m {
-        if !(target.is_finite() && target > 0.0) {
-            return Err(RelaxError::InvalidParameter {
-                name: "target_rise_m".into(),
-                value: target,
-                reason: "must be finite and > 0".into(),
-            });
-        }
+    if !res.converged {
+        res.notes = notes;
+        res.notes.push(format!(
+            "the solve at load factor 1, the start of the search for target_rise_m = {target} m, did not converge"
+        ));
+        return Ok(res);
+    }
+    if res.rise_m.is_nan() || res.rise_m <= 0.0 {
+        return Err(RelaxError::RiseUnreachable {
+            target_m: target,
+            reason: "the rise at load factor 1 is zero (no loads?)".into(),
+        });
+    }
+    let (mut s0, mut r0) = (1.0, res.rise_m);
+    let mut s1 = target / r0;
+    let rtol = opts.tolerance.max(1e-12);
+    let mut solves = 1;
+    let mut why_stopped = None;
+    while why_stopped.is_none() {
+        let start = opts.warm_start.then_some(res.positions.as_slice());
+        let mut r = solve(factors(s1), start)?;
+        solves += 1;
+        keep(&mut notes, &mut r);
+        r.rise_m = rise(&r.positions, z_s);
+        let r1 = r.rise_m;
+        res = r;
         if !res.converged {
             res.notes = notes;
             res.notes.push(format!(
-                "the solve at load factor 1, the start of the search for target_rise_m = {target} m, did not converge"
+                "while scaling the loads to target_rise_m = {target} m, the solve at load factor {s1:.6e} did not converge"
             ));
             return Ok(res);
         }
-        if res.rise_m.is_nan() || res.rise_m <= 0.0 {
-            return Err(RelaxError::RiseUnreachable {
-                target_m: target,
-                reason: "the rise at load factor 1 is zero (no loads?)".into(),
-            });
+        // A linear network's rise is proportional to a common factor on all its loads.
+        let proportional = linear && scaling != RiseScaling::FormLoads;
+        if proportional || (r1 - target).abs() <= rtol * target {
+            break;
         }
-        let (mut s0, mut r0) = (1.0, res.rise_m);
-        let mut s1 = target / r0;
-        let rtol = opts.tolerance.max(1e-12);
-        let mut ok = false;
-        for _ in 0..30 {
-            let mut r = solve(s1)?;
-            keep(&mut notes, &mut r);
-            r.rise_m = rise(&r.positions, z_s);
-            let r1 = r.rise_m;
-            res = r;
-            if !res.converged {
-                res.notes = notes;
-                res.notes.push(format!(
-                    "while scaling the loads to target_rise_m = {target} m, the solve at load factor {s1:.6e} did not converge"
-                ));
-                return Ok(res);
-            }
-            if linear || (r1 - target).abs() <= rtol * target {
-                ok = true;
-                break;
-            }
-            let slope = (r1 - r0) / (s1 - s0);
-            if !(slope.is_finite() && slope != 0.0) {
-                break;
-            }
-            let s2 = s1 + (target - r1) / slope;
-            (s0, r0, s1) = (s1, r1, s2);
-            if !s1.is_finite() {
-                break;
-            }
-        }
-        if !ok {
-            return Err(RelaxError::RiseUnreachable {
-                target_m: target,
-                reason: format!(
-                    "secant iteration on the load factor stalled at rise {} m",
-                    res.rise_m
-                ),
-            });
-        }
+        let slope = (r1 - r0) / (s1 - s0);
+        let s2 = s1 + (target - r1) / slope;
+        why_stopped = if !(slope.is_finite() && slope != 0.0) {
+            Some("the rise no longer changes with the load factor")
+        } else if !s2.is_finite() {
+            Some("the next load factor is not finite")
+        } else if solves > 30 {
+            Some("30 solves did not reach it")
+        } else {
+            None
+        };
+        (s0, r0, s1) = (s1, r1, s2);
+    }
+    if let Some(why) = why_stopped {
+        return Err(RelaxError::RiseUnreachable {
+            target_m: target,
+            reason: format!(
+                "the secant search on the load factor stalled after {solves} solves at rise {:.4} m, load factor {:.4e}: {why}. Lower the sun behaviours' weights, use rise_scaling `form_loads` or `base_form`, or leave target_rise_m null",
+                res.rise_m, res.load_factor
+            ),
+        });
+    }
+    if scaling == RiseScaling::BaseForm {
+        let pure_rise = res.rise_m;
+        let lf = LoadFactors {
+            form: res.load_factor,
+            steering: 1.0,
+        };
+        let start = opts.warm_start.then_some(res.positions.as_slice());
+        res = solve(lf, start)?;
+        keep(&mut notes, &mut res);
+        res.rise_m = rise(&res.positions, z_s);
+        notes.push(format!(
+            "rise_scaling base_form: load factor {:.6e} gives the pure form the rise {pure_rise:.4} m; with the sun behaviours at their own magnitude the rise is {:.4} m",
+            lf.form, res.rise_m
+        ));
     }
     res.notes = notes;
+    finish(prep, opts, res)
+}
+
+/// The shape guard on a converged shape, then the inversion.
+fn finish(
+    prep: &Prepared,
+    opts: &RelaxOptions,
+    mut res: RelaxResult,
+) -> Result<RelaxResult, RelaxError> {
+    let z_s = prep.support_z_m;
     // A converged shape is checked (an unconverged one is reported as such already).
     if let (Some(guard), true) = (&opts.shape_guard, res.converged) {
         guard::check_shape(prep, &res.positions, guard)?;

@@ -1064,3 +1064,272 @@ fn a_cancel_request_stops_both_solvers_between_iterations() {
         other => panic!("{:?}", other.map(|r| r.iterations)),
     }
 }
+
+/// One free vertex (index 0) at the origin joined to four fixed vertices at (+-1, 0, 0) and
+/// (0, +-1, 0) by force-density springs q, so the spring force on it is exactly -4 q x.
+fn star(
+    q: f64,
+) -> (
+    Vec<[f64; 3]>,
+    Vec<[u32; 2]>,
+    Vec<bool>,
+    Springs,
+    Vec<Vec<u32>>,
+) {
+    let pos = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, -1.0, 0.0],
+    ];
+    let edges = vec![[0, 1], [0, 2], [0, 3], [0, 4]];
+    let fixed = vec![false, true, true, true, true];
+    let springs = Springs::force_densities(&edges, &[q]).unwrap();
+    let faces = vec![vec![0, 1, 2], vec![0, 2, 3], vec![0, 3, 4], vec![0, 4, 1]];
+    (pos, edges, fixed, springs, faces)
+}
+
+fn rays(direction: [f64; 3], exposure: Exposure, response: SunResponse) -> SunRays {
+    SunRays {
+        directions: vec![direction],
+        response,
+        strength_kn: 6.0,
+        weight: 0.5,
+        exposure,
+        // only the agent's share matters: it is the only free vertex
+        areas_m2: vec![0.5; 5],
+        faces: vec![vec![0, 1, 2], vec![0, 2, 3], vec![0, 3, 4], vec![0, 4, 1]],
+        agents: Some(vec![0]),
+        upper_side: 1.0,
+    }
+}
+
+#[test]
+fn a_single_agent_under_parallel_sun_rays_moves_by_the_force_over_its_springs() {
+    // F = S w d = 3 kN along d, equilibrium x = F / (4 q)
+    let q = 10.0;
+    let (pos, edges, fixed, springs, _) = star(q);
+    let d = [0.6, 0.0, 0.8];
+    for (exposure, response, sign) in [
+        (Exposure::Uniform, SunResponse::Photophilic, 1.0),
+        (Exposure::Uniform, SunResponse::Photophobic, -1.0),
+    ] {
+        let sun = rays(d, exposure, response);
+        let bs: Vec<&dyn Behaviour> = vec![&springs, &sun];
+        let net = Network {
+            positions: &pos,
+            edges: &edges,
+            fixed: &fixed,
+            behaviours: &bs,
+        };
+        for r in [
+            force_density(&net, &RelaxOptions::default()).unwrap(),
+            dynamic_relaxation(
+                &net,
+                &RelaxOptions {
+                    tolerance: 1e-10,
+                    ..Default::default()
+                },
+            )
+            .unwrap(),
+        ] {
+            for c in 0..3 {
+                let expected = sign * 3.0 * d[c] / (4.0 * q);
+                assert!(
+                    (r.positions[0][c] - expected).abs() < 1e-8,
+                    "{exposure:?} {c}: {:?}",
+                    r.positions[0]
+                );
+            }
+        }
+    }
+    // lit exposure: straight down on a flat star the normal stays vertical by symmetry, e = 1
+    let sun = rays([0.0, 0.0, 1.0], Exposure::Lit, SunResponse::Photophilic);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &sun];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let r = dynamic_relaxation(
+        &net,
+        &RelaxOptions {
+            tolerance: 1e-10,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        (r.positions[0][2] - 3.0 / (4.0 * q)).abs() < 1e-8,
+        "{:?}",
+        r.positions[0]
+    );
+    // grazing sun on a flat star: cos(incidence) = 0, the agent is not lit and stays
+    let sun = rays([1.0, 0.0, 0.0], Exposure::Lit, SunResponse::Photophilic);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &sun];
+    let r = dynamic_relaxation(
+        &Network {
+            behaviours: &bs,
+            ..net
+        },
+        &RelaxOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(r.positions[0], [0.0, 0.0, 0.0]);
+}
+
+#[test]
+fn an_edge_vertex_between_two_supports_is_lifted_to_the_spring_balance() {
+    // one free vertex between supports at x = +-1, springs q, weight W down, lift k toward h:
+    // -2 q z - W + k (h - z) = 0, z = (k h - W) / (2 q + k); inverted (hanging form, target
+    // mirrored to -h, then mirrored back): z = (k h + W) / (2 q + k)
+    let (q, w, k, h) = (5.0, 2.0, 400.0, 1.5);
+    let pos = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]];
+    let edges = vec![[0, 1], [0, 2]];
+    let fixed = vec![false, true, true];
+    let springs = Springs::force_densities(&edges, &[q]).unwrap();
+    let load = NodalLoad::new("W", vec![[0.0, 0.0, -w], [0.0; 3], [0.0; 3]]);
+    let lift = EdgeLift {
+        vertices: vec![0],
+        target_z_m: vec![h],
+        stiffness_kn_per_m: k,
+        weight: 1.0,
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &lift];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    for (invert, expected) in [
+        (false, (k * h - w) / (2.0 * q + k)),
+        (true, (k * h + w) / (2.0 * q + k)),
+    ] {
+        let opts = RelaxOptions {
+            invert,
+            tolerance: 1e-10,
+            ..Default::default()
+        };
+        for r in [
+            force_density(&net, &opts).unwrap(),
+            dynamic_relaxation(&net, &opts).unwrap(),
+        ] {
+            assert!(
+                (r.positions[0][2] - expected).abs() < 1e-8,
+                "invert {invert}: {} vs {expected}",
+                r.positions[0][2]
+            );
+        }
+    }
+}
+
+#[test]
+fn rise_scaling_modes_against_the_linear_solution() {
+    // star, weight W down, uniform rays with vertical force f = 3 x 0.8 = 2.4 kN up (no
+    // inversion): z = (-s W + sigma f) / (4 q), s the form factor, sigma the steering factor.
+    let (q, w, target) = (10.0, 12.0, 0.5);
+    let (pos, edges, fixed, springs, _) = star(q);
+    let load = NodalLoad::new(
+        "W",
+        vec![[0.0, 0.0, -w], [0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]],
+    );
+    let sun = rays([0.6, 0.0, 0.8], Exposure::Uniform, SunResponse::Photophilic);
+    let f = 2.4;
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &sun];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = |rise_scaling| RelaxOptions {
+        target_rise_m: Some(target),
+        rise_scaling,
+        tolerance: 1e-11,
+        ..Default::default()
+    };
+    // The rise is max |z| over all vertices: the free one.
+    for solver in [force_density, dynamic_relaxation] {
+        // all loads: s = sigma, s (W - f) = 4 q R
+        let r = solver(&net, &opts(RiseScaling::AllLoads)).unwrap();
+        let s = 4.0 * q * target / (w - f);
+        assert!(
+            (r.load_factor - s).abs() < 1e-7 && (r.steering_factor - s).abs() < 1e-7,
+            "{} {}",
+            r.load_factor,
+            r.steering_factor
+        );
+        // form loads: sigma = 1, s W - f = 4 q R
+        let r = solver(&net, &opts(RiseScaling::FormLoads)).unwrap();
+        assert!(
+            (r.load_factor - (4.0 * q * target + f) / w).abs() < 1e-7,
+            "{}",
+            r.load_factor
+        );
+        assert_eq!(r.steering_factor, 1.0);
+        assert!((r.rise_m - target).abs() < 1e-8);
+        // base form: s = 4 q R / W from the pure form, then rise R - f / (4 q)
+        let r = solver(&net, &opts(RiseScaling::BaseForm)).unwrap();
+        assert!(
+            (r.load_factor - 4.0 * q * target / w).abs() < 1e-7,
+            "{}",
+            r.load_factor
+        );
+        assert!(
+            (r.rise_m - (target - f / (4.0 * q))).abs() < 1e-7,
+            "{}",
+            r.rise_m
+        );
+        assert!(
+            r.notes.iter().any(|n| n.contains("base_form")),
+            "{:?}",
+            r.notes
+        );
+    }
+}
+
+#[test]
+fn warm_started_rise_search_finds_the_cold_started_shape() {
+    let (pos, edges, fixed) = grid(12);
+    let springs = Springs::new(&pos, &edges, &[20.0], 0.5).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let sun = SunAttraction {
+        attractors: vec![[3.0, 6.0, 8.0]],
+        response: SunResponse::Photophilic,
+        strength_kn: 5.0,
+        threshold_m: 20.0,
+        weight: 1.0,
+        agents: None,
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &sun];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = |warm_start| RelaxOptions {
+        invert: true,
+        target_rise_m: Some(3.0),
+        tolerance: 1e-9,
+        warm_start,
+        ..Default::default()
+    };
+    for solver in [force_density, dynamic_relaxation] {
+        let warm = solver(&net, &opts(true)).unwrap();
+        let cold = solver(&net, &opts(false)).unwrap();
+        assert!(warm.converged && cold.converged);
+        let gap = warm
+            .positions
+            .iter()
+            .zip(&cold.positions)
+            .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        // both are equilibria to 1e-9 of the load; the rise search stops at 1e-9 of the target
+        assert!(gap < 1e-6, "warm and cold shapes differ by {gap} m");
+        assert!((warm.load_factor - cold.load_factor).abs() < 1e-6 * cold.load_factor);
+    }
+}

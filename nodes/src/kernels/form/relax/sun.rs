@@ -1,0 +1,372 @@
+//! The sun behaviours: point attractors along the sun directions (the paper's), and a force
+//! field parallel to the sun's rays.
+
+use super::behaviours::{check_finite, check_index, Behaviour, BehaviourKind};
+use super::RelaxError;
+
+/// Photophilic (toward the attractors) or photophobic (away).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SunResponse {
+    /// sign +1: pulled toward the attractor points.
+    Photophilic,
+    /// sign -1: pushed away from the attractor points.
+    Photophobic,
+}
+
+/// The paper's sun behaviour. Every agent vertex within `threshold_m` of attractor `A_j` gets
+/// `F = sign x S / N x D x w` along the unit vector from the agent toward `A_j`, with
+/// `N` = number of attractor points, `S = strength_kn`, `w = weight` and the distance factor
+/// `D = 4 x (1 - x)`, `x = d / threshold_m` (d = agent-attractor distance): continuous, bounded
+/// by 1 (at half the threshold), zero at and beyond the threshold AND at the attractor itself.
+/// Vanishing at the attractor is what makes an equilibrium exist: with a factor that is largest
+/// at the attractor (such as `1 - x`) an attracted agent is pulled ever harder as it approaches
+/// and overshoots, and a net whose springs are weaker than the pull is dragged onto the point
+/// and oscillates there without converging. The forces of all attractors add. `weight == 0` contributes nothing
+/// at all (the behaviour is skipped), so the pure form is reproduced bit for bit.
+///
+/// This is also the value the Photophilic and Photophobic nodes send to Relax. The attractors
+/// are placed for the standing shell; with `invert` the solver mirrors them onto the hanging
+/// form ([`Behaviour::mirrored`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SunAttraction {
+    /// Attractor points A_j (m), computed by the caller.
+    pub attractors: Vec<[f64; 3]>,
+    /// Toward or away.
+    pub response: SunResponse,
+    /// S, kN.
+    pub strength_kn: f64,
+    /// Influence radius, m (> 0).
+    pub threshold_m: f64,
+    /// w, dimensionless (>= 0).
+    pub weight: f64,
+    /// Agent vertices; `None` = every vertex (fixed ones are ignored by the solvers).
+    pub agents: Option<Vec<u32>>,
+}
+
+impl SunAttraction {
+    #[inline]
+    fn add_one(&self, i: usize, p: [f64; 3], force: &mut [[f64; 3]], st: &mut Option<&mut [f64]>) {
+        let n = self.attractors.len() as f64;
+        let sign = match self.response {
+            SunResponse::Photophilic => 1.0,
+            SunResponse::Photophobic => -1.0,
+        };
+        let base = self.strength_kn / n * self.weight;
+        for a in &self.attractors {
+            let d = [a[0] - p[0], a[1] - p[1], a[2] - p[2]];
+            let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            if dist >= self.threshold_m || dist <= 0.0 {
+                continue;
+            }
+            let x = dist / self.threshold_m;
+            let mag = base * 4.0 * x * (1.0 - x);
+            let s = sign * mag / dist;
+            force[i][0] += s * d[0];
+            force[i][1] += s * d[1];
+            force[i][2] += s * d[2];
+            if let Some(st) = st.as_deref_mut() {
+                // radial |dF/dd| = 4 base |1 - 2x| / threshold and tangential |F| / d =
+                // 4 base (1 - x) / threshold are both at most 4 base / threshold.
+                st[i] += 8.0 * base.abs() / self.threshold_m;
+            }
+        }
+    }
+}
+
+impl Behaviour for SunAttraction {
+    fn kind(&self) -> BehaviourKind {
+        BehaviourKind::Steering
+    }
+    fn name(&self) -> &str {
+        match self.response {
+            SunResponse::Photophilic => "Photophilic",
+            SunResponse::Photophobic => "Photophobic",
+        }
+    }
+    fn describe(&self) -> String {
+        format!(
+            "{} (weight {}, strength {} kN, {} attractors)",
+            self.name(),
+            self.weight,
+            self.strength_kn,
+            self.attractors.len()
+        )
+    }
+    fn mirrored(&self, plane_z_m: f64) -> Option<Box<dyn Behaviour>> {
+        let mut m = self.clone();
+        for a in &mut m.attractors {
+            a[2] = 2.0 * plane_z_m - a[2];
+        }
+        Some(Box::new(m))
+    }
+    fn validate(&self, n: usize) -> Result<(), RelaxError> {
+        for (k, a) in self.attractors.iter().enumerate() {
+            for &c in a {
+                check_finite("SunAttraction attractors", k, c)?;
+            }
+        }
+        for (name, v, ok) in [
+            (
+                "strength_kn",
+                self.strength_kn,
+                self.strength_kn.is_finite(),
+            ),
+            (
+                "threshold_m",
+                self.threshold_m,
+                self.threshold_m.is_finite() && self.threshold_m > 0.0,
+            ),
+            (
+                "weight",
+                self.weight,
+                self.weight.is_finite() && self.weight >= 0.0,
+            ),
+        ] {
+            if !ok {
+                return Err(RelaxError::InvalidParameter {
+                    name: format!("SunAttraction {name}"),
+                    value: v,
+                    reason: "strength finite, threshold_m > 0, weight >= 0".into(),
+                });
+            }
+        }
+        if let Some(ag) = &self.agents {
+            for (k, v) in ag.iter().enumerate() {
+                check_index("SunAttraction agents", k, *v, n)?;
+            }
+        }
+        Ok(())
+    }
+    fn accumulate(&self, x: &[[f64; 3]], force: &mut [[f64; 3]], mut st: Option<&mut [f64]>) {
+        if self.weight == 0.0 || self.attractors.is_empty() || self.strength_kn == 0.0 {
+            return;
+        }
+        match &self.agents {
+            Some(ag) => {
+                for &i in ag {
+                    self.add_one(i as usize, x[i as usize], force, &mut st);
+                }
+            }
+            None => {
+                for (i, &p) in x.iter().enumerate() {
+                    self.add_one(i, p, force, &mut st);
+                }
+            }
+        }
+    }
+    fn is_position_dependent(&self) -> bool {
+        !(self.weight == 0.0 || self.attractors.is_empty() || self.strength_kn == 0.0)
+    }
+}
+
+/// How much of the parallel field an agent feels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Exposure {
+    /// Every agent the same, whatever its orientation: a constant load (linear in the shape).
+    #[default]
+    Uniform,
+    /// In proportion to the cosine of incidence on the shell's upper side at the agent,
+    /// `max(0, n . s)`, as irradiance is: only lit agents move, and the force follows the shape.
+    Lit,
+}
+
+/// A solar force field parallel to the sun's rays (the sun is far: every agent sees the same
+/// direction). With `N` sun directions `s_j` (unit, toward the sun), agent `i` of tributary
+/// area `A_i` (of the initial mesh; `A` the agents' total) gets
+/// `F_i = sign x w x S x (A_i / A) x (1/N) sum_j e_ij s_j`,
+/// `e_ij = 1` ([`Exposure::Uniform`]) or `max(0, n_i . s_j)` ([`Exposure::Lit`]) with `n_i` the
+/// unit normal of the upper side at the agent's current position (the area-weighted mean of its
+/// faces' normals, oriented up in the standing shell). For uniform exposure the forces add up
+/// to `sign x w x S x` the mean sun direction: `S` is the total force at full weight (kN).
+/// Photophilic (+1) pulls the agents toward the sun, photophobic (-1) pushes them away.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SunRays {
+    /// Unit vectors toward the sun, in the frame of the standing shell.
+    pub directions: Vec<[f64; 3]>,
+    /// Toward or away.
+    pub response: SunResponse,
+    /// S, kN.
+    pub strength_kn: f64,
+    /// w, dimensionless (>= 0).
+    pub weight: f64,
+    /// Uniform or by the cosine of incidence.
+    pub exposure: Exposure,
+    /// Tributary area per vertex of the mesh the behaviour acts on, m2.
+    pub areas_m2: Vec<f64>,
+    /// The faces (vertex indices), for the normals of lit exposure.
+    pub faces: Vec<Vec<u32>>,
+    /// Agent vertices; `None` = every vertex (fixed ones are ignored by the solvers).
+    pub agents: Option<Vec<u32>>,
+    /// +1 when `z` up is the upper side (the standing shell), -1 on the mirrored hanging form.
+    pub upper_side: f64,
+}
+
+impl SunRays {
+    fn sign(&self) -> f64 {
+        match self.response {
+            SunResponse::Photophilic => 1.0,
+            SunResponse::Photophobic => -1.0,
+        }
+    }
+
+    fn agent_list(&self) -> Vec<u32> {
+        match &self.agents {
+            Some(a) => a.clone(),
+            None => (0..self.areas_m2.len() as u32).collect(),
+        }
+    }
+
+    fn is_off(&self) -> bool {
+        self.weight == 0.0 || self.strength_kn == 0.0 || self.directions.is_empty()
+    }
+
+    /// Unit upper-side normal per vertex at `x` (zero where no face touches a vertex).
+    fn normals(&self, x: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        let mut n = vec![[0.0; 3]; x.len()];
+        for face in &self.faces {
+            // Newell's vector area: exact for planar polygons, the mean plane otherwise.
+            let mut a = [0.0; 3];
+            for (k, &v) in face.iter().enumerate() {
+                let p = x[v as usize];
+                let q = x[face[(k + 1) % face.len()] as usize];
+                a[0] += (p[1] - q[1]) * (p[2] + q[2]);
+                a[1] += (p[2] - q[2]) * (p[0] + q[0]);
+                a[2] += (p[0] - q[0]) * (p[1] + q[1]);
+            }
+            for &v in face {
+                for c in 0..3 {
+                    n[v as usize][c] += a[c];
+                }
+            }
+        }
+        for v in &mut n {
+            let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if len > 0.0 {
+                let s = if v[2] * self.upper_side < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                } / len;
+                v.iter_mut().for_each(|c| *c *= s);
+            }
+        }
+        n
+    }
+}
+
+impl Behaviour for SunRays {
+    fn kind(&self) -> BehaviourKind {
+        BehaviourKind::Steering
+    }
+    fn name(&self) -> &str {
+        match self.response {
+            SunResponse::Photophilic => "Photophilic (sun rays)",
+            SunResponse::Photophobic => "Photophobic (sun rays)",
+        }
+    }
+    fn describe(&self) -> String {
+        format!(
+            "{} (weight {}, strength {} kN, {} sun directions)",
+            self.name(),
+            self.weight,
+            self.strength_kn,
+            self.directions.len()
+        )
+    }
+    fn mirrored(&self, _plane_z_m: f64) -> Option<Box<dyn Behaviour>> {
+        let mut m = self.clone();
+        for d in &mut m.directions {
+            d[2] = -d[2];
+        }
+        m.upper_side = -self.upper_side;
+        Some(Box::new(m))
+    }
+    fn validate(&self, n: usize) -> Result<(), RelaxError> {
+        if self.areas_m2.len() != n {
+            return Err(RelaxError::LengthMismatch {
+                what: "SunRays areas_m2 (one per vertex: link the mesh that Relax relaxes)".into(),
+                expected: n,
+                got: self.areas_m2.len(),
+            });
+        }
+        for (k, d) in self.directions.iter().enumerate() {
+            for &c in d {
+                check_finite("SunRays directions", k, c)?;
+            }
+        }
+        for (k, a) in self.areas_m2.iter().enumerate() {
+            check_finite("SunRays areas_m2", k, *a)?;
+        }
+        for (name, v, ok) in [
+            (
+                "strength_kn",
+                self.strength_kn,
+                self.strength_kn.is_finite(),
+            ),
+            (
+                "weight",
+                self.weight,
+                self.weight.is_finite() && self.weight >= 0.0,
+            ),
+        ] {
+            if !ok {
+                return Err(RelaxError::InvalidParameter {
+                    name: format!("SunRays {name}"),
+                    value: v,
+                    reason: "strength finite, weight >= 0".into(),
+                });
+            }
+        }
+        for (f, face) in self.faces.iter().enumerate() {
+            for (k, &v) in face.iter().enumerate() {
+                check_index(&format!("SunRays faces[{f}]"), k, v, n)?;
+            }
+        }
+        if let Some(ag) = &self.agents {
+            for (k, v) in ag.iter().enumerate() {
+                check_index("SunRays agents", k, *v, n)?;
+            }
+        }
+        Ok(())
+    }
+    fn accumulate(&self, x: &[[f64; 3]], force: &mut [[f64; 3]], stiffness: Option<&mut [f64]>) {
+        if self.is_off() {
+            return;
+        }
+        let agents = self.agent_list();
+        let total: f64 = agents.iter().map(|&i| self.areas_m2[i as usize]).sum();
+        if total <= 0.0 {
+            return;
+        }
+        let per_area = self.sign() * self.weight * self.strength_kn / total;
+        let per_sun = 1.0 / self.directions.len() as f64;
+        let normals = (self.exposure == Exposure::Lit).then(|| self.normals(x));
+        for &i in &agents {
+            let i = i as usize;
+            let scale = per_area * self.areas_m2[i] * per_sun;
+            for d in &self.directions {
+                let e = match &normals {
+                    None => 1.0,
+                    Some(n) => (n[i][0] * d[0] + n[i][1] * d[1] + n[i][2] * d[2]).max(0.0),
+                };
+                for c in 0..3 {
+                    force[i][c] += scale * e * d[c];
+                }
+            }
+        }
+        if let (Some(st), true) = (stiffness, normals.is_some()) {
+            // Turning an agent's normal by an angle t changes its force by at most |F| t; a
+            // displacement u turns it by about u / h, h = sqrt(A_i) the agent's size.
+            for &i in &agents {
+                let a = self.areas_m2[i as usize];
+                if a > 0.0 {
+                    st[i as usize] += 2.0 * (per_area * a).abs() / a.sqrt();
+                }
+            }
+        }
+    }
+    fn is_position_dependent(&self) -> bool {
+        !self.is_off() && self.exposure == Exposure::Lit
+    }
+}
