@@ -344,3 +344,116 @@ fn force_density_notes_its_hand_over_and_a_long_solve_is_refused_up_front() {
         "{err}"
     );
 }
+
+/// An 8 x 8 m net of 1 m cells held at its four corners, hung under 1 kN/m2 and inverted, with
+/// the nodes of the aimed sun behaviours around it.
+fn aimed_case(extra_nodes: Json, extra_links: Json) -> Json {
+    let mut doc = square_net(
+        8,
+        "dynamic_relaxation",
+        json!({ "invert": true, "tolerance": 1e-9 }),
+    );
+    doc["nodes"]["s"]["params"] = json!({ "rules": [{ "select": "corners", "fix": "pinned" }] });
+    let nodes = doc["nodes"].as_object_mut().unwrap();
+    nodes.extend(extra_nodes.as_object().unwrap().clone());
+    let links = doc["links"].as_array_mut().unwrap();
+    links.extend(extra_links.as_array().unwrap().iter().cloned());
+    doc
+}
+
+/// The initial mesh's vertices on the line y = -4 (the south edge; the footprint is centred).
+fn south_edge(initial: &Mesh) -> Vec<usize> {
+    (0..initial.vertex_count())
+        .filter(|&i| (initial.vertices[i][1] + 4.0).abs() < 1e-9)
+        .collect()
+}
+
+#[test]
+fn an_edge_lift_raises_the_south_edge_to_its_arch() {
+    // With a lift stiffness 1e6 times the force densities the edge vertices reach their targets
+    // to about (the other forces at a vertex) / k, a few 1e-6 m here.
+    let lift = |weight: f64| {
+        aimed_case(
+            json!({ "lift": { "type": "EdgeLift", "params": { "side": "south", "arch_height_m": 2.0, "stiffness_kn_m": 1e6, "weight": weight } } }),
+            json!([
+                ["t.mesh", "lift.mesh"],
+                ["s.supports", "lift.supports"],
+                ["lift.behaviour", "r.behaviours"]
+            ]),
+        )
+    };
+    let e = run(lift(1.0));
+    assert_eq!(
+        number(&e, "lift.vertex_count"),
+        7.0,
+        "the south edge between its corners"
+    );
+    let (initial, shape) = (mesh(&e, "t.mesh"), mesh(&e, "r.mesh"));
+    let south = south_edge(initial);
+    assert_eq!(south.len(), 9);
+    for &i in &south {
+        let s = (initial.vertices[i][0] + 4.0) / 8.0;
+        let target = 2.0 * 4.0 * s * (1.0 - s);
+        let z = shape.vertices[i][2];
+        assert!(
+            (z - target).abs() < 1e-4,
+            "vertex {i}: {z} vs arch height {target}"
+        );
+    }
+    // without the lift the hanging edge finds its own height (far from the arch: the lift, not
+    // the form, put the crown at 2 m)
+    let crown = south[4];
+    let free = mesh(&run(lift(0.0)), "r.mesh").vertices[crown][2];
+    assert!(
+        (free - 2.0).abs() > 1.0,
+        "without the lift the south crown is at {free} m"
+    );
+}
+
+#[test]
+fn sun_rays_on_the_south_strip_from_the_morning_sun() {
+    // Eight winter-solstice hours at 46.8 N, 0 E, 08:30 to 15:30 UTC (solar noon is 11:58 UTC):
+    // the morning window 90 to 180 degrees keeps 08:30 to 11:30.
+    let times: Vec<String> = (8..16)
+        .map(|h| format!("2025-12-21T{h:02}:30:00Z"))
+        .collect();
+    let doc = |weight: f64| {
+        aimed_case(
+            json!({
+                "sun": { "type": "SunPath", "params": { "location_from": "params", "latitude_deg": 46.8, "times": times } },
+                "morning": { "type": "SunFilter", "params": { "azimuth_from_deg": 90.0, "azimuth_to_deg": 180.0 } },
+                "strip": { "type": "Agents", "params": { "region": "side", "side": "south", "depth_m": 0.0 } },
+                "rays": { "type": "Photophilic", "params": { "field": "rays", "strength": 2.0, "weight": weight } }
+            }),
+            json!([
+                ["sun.sun", "morning.sun"],
+                ["morning.sun", "rays.sun"],
+                ["t.mesh", "strip.mesh"],
+                ["t.mesh", "rays.mesh"],
+                ["strip.agents", "rays.agents"],
+                ["rays.behaviour", "r.behaviours"]
+            ]),
+        )
+    };
+    let e = run(doc(1.0));
+    assert_eq!(number(&e, "sun.count"), 8.0);
+    assert_eq!(number(&e, "morning.count"), 4.0);
+    assert_eq!(number(&e, "strip.count"), 9.0, "the south row");
+    let moved = mesh(&e, "r.mesh").vertices.clone();
+    let pure = mesh(&run(doc(0.0)), "r.mesh").vertices.clone();
+    // the morning sun is low in the south-east: the strip's middle vertex moves toward it
+    // (south and east, and up in the standing shell)
+    let i = south_edge(mesh(&e, "t.mesh"))[4];
+    let d: Vec<f64> = (0..3).map(|c| moved[i][c] - pure[i][c]).collect();
+    assert!(d[0] > 0.0 && d[1] < 0.0 && d[2] > 0.0, "{d:?}");
+    // an empty region is an error naming the param
+    let mut bad = doc(1.0);
+    bad["nodes"]["strip"]["params"] =
+        json!({ "region": "polygon", "polygon": [[100.0, 100.0], [101.0, 100.0], [101.0, 101.0]] });
+    let e = run(bad);
+    let err = e.node("strip").unwrap().error.clone().unwrap_or_default();
+    assert!(
+        err.contains("polygon") && err.contains("selects no vertex"),
+        "{err}"
+    );
+}
