@@ -4,7 +4,7 @@ use heliform_graph::{
 
 use crate::kernels::form::relax::{
     dynamic_relaxation, force_density, tributary_areas, AreaLoad, Behaviour, Cancel, Gravity,
-    Network, RelaxError, RelaxOptions, RelaxResult, RiseScaling, ShapeGuard, Springs,
+    Network, NodalLoad, RelaxError, RelaxOptions, RelaxResult, RiseScaling, ShapeGuard, Springs,
     DEFAULT_MAX_VERTEX_ITERATIONS,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh};
@@ -126,27 +126,7 @@ impl NodeType for Relax {
             *slot = true;
         }
         let faces: Vec<Vec<u32>> = mesh.faces().map(|f| f.to_vec()).collect();
-        fn relax_err(
-            param: &'static str,
-        ) -> impl Fn(crate::kernels::form::relax::RelaxError) -> NodeError {
-            move |e| NodeError::param(param, e)
-        }
-        let areas = tributary_areas(&mesh.vertices, &faces).map_err(relax_err("mesh"))?;
-        let springs = match optional_number(p, "force_density_kn_m")? {
-            Some(q) => Springs::force_densities(&edges, &[q]),
-            None => Springs::new(
-                &mesh.vertices,
-                &edges,
-                &[p.number("stiffness_kn_m")?],
-                p.number("rest_length_factor")?,
-            ),
-        }
-        .map_err(relax_err("stiffness_kn_m"))?;
-        let gravity =
-            Gravity::nodal_load(&areas, p.number("density_kg_m3")?, p.number("thickness_m")?)
-                .map_err(relax_err("density_kg_m3"))?;
-        let area_load = AreaLoad::nodal_load(&areas, p.number("area_load_kn_m2")?)
-            .map_err(relax_err("area_load_kn_m2"))?;
+        let (springs, gravity, area_load) = network_loads(p, mesh, &edges, &faces)?;
         let mut behaviours: Vec<&dyn Behaviour> = vec![&springs, &gravity, &area_load];
         for v in ctx.inputs("behaviours")? {
             behaviours.push(
@@ -200,44 +180,76 @@ impl NodeType for Relax {
                 opts.tolerance
             )));
         }
-        let scale = result.load_scale_kn.max(f64::MIN_POSITIVE);
-        let mut shape = Mesh::from_csr(
-            result.positions.clone(),
-            mesh.face_offsets().to_vec(),
-            mesh.face_indices().to_vec(),
+        outputs(mesh, result)
+    }
+}
+
+/// The springs along the edges and the self-weight and area load on the initial mesh's
+/// tributary areas.
+fn network_loads(
+    p: &Params,
+    mesh: &Mesh,
+    edges: &[[u32; 2]],
+    faces: &[Vec<u32>],
+) -> Result<(Springs, NodalLoad, NodalLoad), NodeError> {
+    let relax_err = |param: &'static str| move |e: RelaxError| NodeError::param(param, e);
+    let areas = tributary_areas(&mesh.vertices, faces).map_err(relax_err("mesh"))?;
+    let springs = match optional_number(p, "force_density_kn_m")? {
+        Some(q) => Springs::force_densities(edges, &[q]),
+        None => Springs::new(
+            &mesh.vertices,
+            edges,
+            &[p.number("stiffness_kn_m")?],
+            p.number("rest_length_factor")?,
+        ),
+    }
+    .map_err(relax_err("stiffness_kn_m"))?;
+    let gravity = Gravity::nodal_load(&areas, p.number("density_kg_m3")?, p.number("thickness_m")?)
+        .map_err(relax_err("density_kg_m3"))?;
+    let area_load = AreaLoad::nodal_load(&areas, p.number("area_load_kn_m2")?)
+        .map_err(relax_err("area_load_kn_m2"))?;
+    Ok((springs, gravity, area_load))
+}
+
+/// The relaxed mesh (with its displacement field) and the convergence record.
+fn outputs(mesh: &Mesh, result: RelaxResult) -> Result<Outputs, NodeError> {
+    let scale = result.load_scale_kn.max(f64::MIN_POSITIVE);
+    let mut shape = Mesh::from_csr(
+        result.positions.clone(),
+        mesh.face_offsets().to_vec(),
+        mesh.face_indices().to_vec(),
+    )
+    .map_err(NodeError::failed)?;
+    let moved: Vec<f64> = result
+        .positions
+        .iter()
+        .zip(&mesh.vertices)
+        .flat_map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+        .collect();
+    shape
+        .set_vertex_field(
+            "displacement_m",
+            Field {
+                components: 3,
+                unit: "m".into(),
+                values: moved,
+            },
         )
         .map_err(NodeError::failed)?;
-        let moved: Vec<f64> = result
-            .positions
-            .iter()
-            .zip(&mesh.vertices)
-            .flat_map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
-            .collect();
-        shape
-            .set_vertex_field(
-                "displacement_m",
-                Field {
-                    components: 3,
-                    unit: "m".into(),
-                    values: moved,
-                },
-            )
-            .map_err(NodeError::failed)?;
-        let residuals: Vec<f64> = result
-            .history
-            .iter()
-            .map(|h| h.residual_kn / scale)
-            .collect();
-        let kinetic: Vec<f64> = result.history.iter().map(|h| h.kinetic_energy).collect();
-        Ok(Outputs::new()
-            .with("converged", Value::bool(result.converged))
-            .with("iterations", Value::number(result.iterations as f64))
-            .with("residual", Value::number(result.residual_kn / scale))
-            .with("residual_history", Value::numbers(residuals))
-            .with("kinetic_energy_history", Value::numbers(kinetic))
-            .with("edge_forces_kn", Value::numbers(result.edge_forces_kn))
-            .with("rise_m", Value::number(result.rise_m))
-            .with("notes", Value::text(result.notes.join("\n")))
-            .with("mesh", Value::data(shape)))
-    }
+    let residuals: Vec<f64> = result
+        .history
+        .iter()
+        .map(|h| h.residual_kn / scale)
+        .collect();
+    let kinetic: Vec<f64> = result.history.iter().map(|h| h.kinetic_energy).collect();
+    Ok(Outputs::new()
+        .with("converged", Value::bool(result.converged))
+        .with("iterations", Value::number(result.iterations as f64))
+        .with("residual", Value::number(result.residual_kn / scale))
+        .with("residual_history", Value::numbers(residuals))
+        .with("kinetic_energy_history", Value::numbers(kinetic))
+        .with("edge_forces_kn", Value::numbers(result.edge_forces_kn))
+        .with("rise_m", Value::number(result.rise_m))
+        .with("notes", Value::text(result.notes.join("\n")))
+        .with("mesh", Value::data(shape)))
 }

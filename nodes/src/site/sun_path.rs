@@ -131,55 +131,8 @@ impl NodeType for SunPath {
             Some(_) => Some(ctx.data("weather")?),
             None => None,
         };
-        let (site, utc_offset_h) = match (p.choice("location_from")?, weather) {
-            (LocationFrom::Weather, Some(w)) => {
-                let l = &w.weather.location;
-                (Site { latitude_deg: l.latitude_deg, longitude_deg: l.longitude_deg, elevation_m: l.elevation_m }, l.utc_offset_h)
-            }
-            (LocationFrom::Weather, None) => {
-                return Err(NodeError::param("location_from", "is `weather` but no weather is linked: link a Weather node, or set `location_from` to `params`"))
-            }
-            (LocationFrom::Params, _) => {
-                let site = Site { latitude_deg: p.number("latitude_deg")?, longitude_deg: p.number("longitude_deg")?, elevation_m: p.number("elevation_m")? };
-                (site, p.number("utc_offset_h")?)
-            }
-        };
-        let (instants, irradiation) = match times(p)? {
-            Times::List(t) => (t, None),
-            Times::Period(period) => (
-                period
-                    .instants(utc_offset_h, MAX_INSTANTS)
-                    .map_err(|e| NodeError::param("period", e))?,
-                None,
-            ),
-            Times::WeatherHours => {
-                let w = weather.ok_or_else(|| {
-                    NodeError::param(
-                        "times",
-                        "give `times` or a `period`, or link a weather file to use its hours",
-                    )
-                })?;
-                let t = w
-                    .weather
-                    .hour_mid_instants(w.timestamps, None)
-                    .map_err(|e| NodeError::input("weather", e))?;
-                let r = &w.weather.records;
-                let col = |c: &crate::kernels::climate::epw::Column, name| {
-                    c.require(name)
-                        .map(|v| v.to_vec())
-                        .map_err(|e| NodeError::input("weather", e))
-                };
-                let irr = [
-                    col(&r.direct_normal_wh_m2, "direct normal irradiation")?,
-                    col(
-                        &r.diffuse_horizontal_wh_m2,
-                        "diffuse horizontal irradiation",
-                    )?,
-                    col(&r.global_horizontal_wh_m2, "global horizontal irradiation")?,
-                ];
-                (t, Some(irr))
-            }
-        };
+        let (site, utc_offset_h) = site(p, weather)?;
+        let (instants, irradiation) = instants(p, weather, utc_offset_h)?;
         if instants.is_empty() {
             // Nothing to compute, and no highest altitude to report.
             return Err(NodeError::param(
@@ -238,4 +191,68 @@ impl NodeType for SunPath {
             .with("max_altitude_deg", Value::number(max_altitude))
             .with("sun", Value::data(sun)))
     }
+}
+
+/// The site and the local clock's offset from UTC: the weather file's or the params'.
+fn site(p: &Params, weather: Option<&WeatherData>) -> Result<(Site, f64), NodeError> {
+    Ok(match (p.choice("location_from")?, weather) {
+            (LocationFrom::Weather, Some(w)) => {
+                let l = &w.weather.location;
+                (Site { latitude_deg: l.latitude_deg, longitude_deg: l.longitude_deg, elevation_m: l.elevation_m }, l.utc_offset_h)
+            }
+            (LocationFrom::Weather, None) => {
+                return Err(NodeError::param("location_from", "is `weather` but no weather is linked: link a Weather node, or set `location_from` to `params`"))
+            }
+            (LocationFrom::Params, _) => {
+                let site = Site { latitude_deg: p.number("latitude_deg")?, longitude_deg: p.number("longitude_deg")?, elevation_m: p.number("elevation_m")? };
+                (site, p.number("utc_offset_h")?)
+            }
+        })
+}
+
+/// The instants (UTC, s) and, for the weather file's hours, their direct normal, diffuse and
+/// global horizontal irradiation.
+type Instants = (Vec<f64>, Option<[Vec<f64>; 3]>);
+
+fn instants(
+    p: &Params,
+    weather: Option<&WeatherData>,
+    utc_offset_h: f64,
+) -> Result<Instants, NodeError> {
+    Ok(match times(p)? {
+        Times::List(t) => (t, None),
+        Times::Period(period) => (
+            period
+                .instants(utc_offset_h, MAX_INSTANTS)
+                .map_err(|e| NodeError::param("period", e))?,
+            None,
+        ),
+        Times::WeatherHours => {
+            let w = weather.ok_or_else(|| {
+                NodeError::param(
+                    "times",
+                    "give `times` or a `period`, or link a weather file to use its hours",
+                )
+            })?;
+            let t = w
+                .weather
+                .hour_mid_instants(w.timestamps, None)
+                .map_err(|e| NodeError::input("weather", e))?;
+            let r = &w.weather.records;
+            let col = |c: &crate::kernels::climate::epw::Column, name| {
+                c.require(name)
+                    .map(|v| v.to_vec())
+                    .map_err(|e| NodeError::input("weather", e))
+            };
+            let irr = [
+                col(&r.direct_normal_wh_m2, "direct normal irradiation")?,
+                col(
+                    &r.diffuse_horizontal_wh_m2,
+                    "diffuse horizontal irradiation",
+                )?,
+                col(&r.global_horizontal_wh_m2, "global horizontal irradiation")?,
+            ];
+            (t, Some(irr))
+        }
+    })
 }

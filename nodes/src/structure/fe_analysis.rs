@@ -5,10 +5,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::kernels::analysis::fe::{
-    analyze_shell, available_memory_bytes, FeError, LoadLumping, Loads, Material, ShellModel,
-    SolverOptions,
+    analyze_shell, available_memory_bytes, face_von_mises, FeError, LoadLumping, Loads, Material,
+    ShellModel, ShellResults, SolverOptions,
 };
-use crate::kernels::geometry::mesh::{Field, Mesh};
+use crate::kernels::geometry::mesh::{Field, Mesh, MeshError};
 use crate::kernels::site::supports::Supports;
 use crate::values::{MESH, SUPPORTS};
 
@@ -137,15 +137,9 @@ impl NodeType for FeAnalysis {
             loads: &loads,
         };
         ctx.check_cancelled()?;
-        let max_memory_gb = p.number("max_memory_gb")?;
-        let memory_limit_bytes = if max_memory_gb > 0.0 {
-            Some(max_memory_gb * 1e9)
-        } else {
-            available_memory_bytes().map(|b| 0.8 * b)
-        };
         let options = SolverOptions {
             drilling_alpha: p.number("drilling_alpha")?,
-            memory_limit_bytes,
+            memory_limit_bytes: memory_limit(p.number("max_memory_gb")?),
             load_lumping: p.choice("load_lumping")?,
         };
         let r = analyze_shell(&model, &options).map_err(|e| match e {
@@ -160,79 +154,14 @@ impl NodeType for FeAnalysis {
             ),
             e => NodeError::failed(e),
         })?;
-
-        // Per face: the largest of its triangles' stresses, fibre by fibre.
-        let mut fibres = vec![[0.0f64; 3]; mesh.face_count()];
-        for (t, e) in r.elements.iter().enumerate() {
-            let f = &mut fibres[face_of[t] as usize];
-            for (fk, vk) in f.iter_mut().zip(e.von_mises_pa) {
-                *fk = fk.max(vk);
-            }
-        }
+        let fibres = face_von_mises(&r.elements, &face_of, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
         let magnitude: Vec<f64> = r
             .displacements
             .iter()
             .map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt())
             .collect();
-        let mut out = mesh.clone();
-        let field = |components, unit: &str, values| Field {
-            components,
-            unit: unit.into(),
-            values,
-        };
-        let set = |m: &mut Mesh, vertex: bool, name: &str, f: Field| {
-            if vertex {
-                m.set_vertex_field(name, f)
-            } else {
-                m.set_face_field(name, f)
-            }
-        };
-        let fields = [
-            (
-                true,
-                "displacement_m",
-                field(
-                    3,
-                    "m",
-                    r.displacements
-                        .iter()
-                        .flat_map(|d| [d[0], d[1], d[2]])
-                        .collect(),
-                ),
-            ),
-            (
-                true,
-                "rotation_rad",
-                field(
-                    3,
-                    "rad",
-                    r.displacements
-                        .iter()
-                        .flat_map(|d| [d[3], d[4], d[5]])
-                        .collect(),
-                ),
-            ),
-            (
-                false,
-                "von_mises_top_pa",
-                field(1, "Pa", fibres.iter().map(|f| f[0]).collect()),
-            ),
-            (
-                false,
-                "von_mises_mid_pa",
-                field(1, "Pa", fibres.iter().map(|f| f[1]).collect()),
-            ),
-            (
-                false,
-                "von_mises_bottom_pa",
-                field(1, "Pa", fibres.iter().map(|f| f[2]).collect()),
-            ),
-            (false, "von_mises_max_pa", field(1, "Pa", face_max.clone())),
-        ];
-        for (vertex, name, f) in fields {
-            set(&mut out, vertex, name, f).map_err(NodeError::failed)?;
-        }
+        let out = result_mesh(mesh, &r, &fibres, &face_max).map_err(NodeError::failed)?;
         let reactions: Vec<serde_json::Value> = r
             .reactions
             .iter()
@@ -260,4 +189,46 @@ impl NodeType for FeAnalysis {
             .with("strain_energy_j", Value::number(r.strain_energy_j))
             .with("mesh", Value::data(out)))
     }
+}
+
+/// The memory limit of `max_memory_gb` (0: 80 % of the memory available now), bytes.
+fn memory_limit(max_memory_gb: f64) -> Option<f64> {
+    if max_memory_gb > 0.0 {
+        Some(max_memory_gb * 1e9)
+    } else {
+        available_memory_bytes().map(|b| 0.8 * b)
+    }
+}
+
+/// The analysed mesh: displacements and rotations per vertex, von Mises stresses per face.
+fn result_mesh(
+    mesh: &Mesh,
+    r: &ShellResults,
+    fibres: &[[f64; 3]],
+    face_max: &[f64],
+) -> Result<Mesh, MeshError> {
+    let mut out = mesh.clone();
+    let per_vertex = |range: std::ops::Range<usize>| -> Vec<f64> {
+        r.displacements
+            .iter()
+            .flat_map(|d| d[range.clone()].to_vec())
+            .collect()
+    };
+    out.set_vertex_field("displacement_m", Field::new(3, "m", per_vertex(0..3)))?;
+    out.set_vertex_field("rotation_rad", Field::new(3, "rad", per_vertex(3..6)))?;
+    for (k, name) in [
+        "von_mises_top_pa",
+        "von_mises_mid_pa",
+        "von_mises_bottom_pa",
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        out.set_face_field(
+            name,
+            Field::new(1, "Pa", fibres.iter().map(|f| f[k]).collect()),
+        )?;
+    }
+    out.set_face_field("von_mises_max_pa", Field::new(1, "Pa", face_max.to_vec()))?;
+    Ok(out)
 }

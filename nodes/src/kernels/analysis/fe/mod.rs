@@ -87,6 +87,7 @@ pub use model::{
     available_memory_bytes, ElementResult, FeError, LoadLumping, Loads, Material, ShellModel,
     ShellResults, SolverOptions, GRAVITY_M_S2,
 };
+pub use post::face_von_mises;
 pub use solve::solve_assembled;
 
 /// Assemble + solve.

@@ -170,3 +170,15 @@ impl AssembledSystem {
         (rs, ls)
     }
 }
+
+/// Per polygon face of a mesh split into triangles (`face_of[t]` = the face of triangle `t`):
+/// the largest von Mises stress of its triangles at each fibre `[top, middle, bottom]` (Pa).
+pub fn face_von_mises(elements: &[ElementResult], face_of: &[u32], faces: usize) -> Vec<[f64; 3]> {
+    let mut fibres = vec![[0.0f64; 3]; faces];
+    for (e, &f) in elements.iter().zip(face_of) {
+        for (fk, vk) in fibres[f as usize].iter_mut().zip(e.von_mises_pa) {
+            *fk = fk.max(vk);
+        }
+    }
+    fibres
+}
