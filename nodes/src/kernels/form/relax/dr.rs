@@ -1,8 +1,8 @@
 //! Dynamic relaxation with kinetic damping (Barnes 1999; Day 1965).
 
 use super::{
-    drive, BehaviourKind, HistoryEntry, LoadFactors, Network, Prepared, RelaxError, RelaxOptions,
-    RelaxResult,
+    add_scaled, drive, BehaviourKind, HistoryEntry, LoadFactors, Network, Prepared, RelaxError,
+    RelaxOptions, RelaxResult,
 };
 
 /// Mass safety factor over the Gershgorin stability limit m = dt^2/2 x S.
@@ -69,15 +69,7 @@ pub(crate) fn run(
     let mut p_static = vec![[0.0; 3]; n];
     let mut dyn_buf = vec![[0.0; 3]; n];
     for (factor, group) in prep.load_groups(lf, |b| !b.is_position_dependent()) {
-        dyn_buf.iter_mut().for_each(|f| *f = [0.0; 3]);
-        for b in group {
-            b.accumulate(&x, &mut dyn_buf, None);
-        }
-        for (p, d) in p_static.iter_mut().zip(&dyn_buf) {
-            for c in 0..3 {
-                p[c] += factor * d[c];
-            }
-        }
+        add_scaled(&group, factor, &x, &mut p_static, &mut dyn_buf);
     }
     let mut force = vec![[0.0; 3]; n];
     let mut stiff = vec![0.0; n];
@@ -117,15 +109,7 @@ pub(crate) fn run(
             b.accumulate(&x, &mut force, None);
         }
         for (factor, group) in &dyn_loads {
-            dyn_buf.iter_mut().for_each(|f| *f = [0.0; 3]);
-            for b in group {
-                b.accumulate(&x, &mut dyn_buf, None);
-            }
-            for (f, d) in force.iter_mut().zip(&dyn_buf) {
-                f[0] += factor * d[0];
-                f[1] += factor * d[1];
-                f[2] += factor * d[2];
-            }
+            add_scaled(group, *factor, &x, &mut force, &mut dyn_buf);
         }
         // Supports: zero their force so the vertex loop below is branch-free (their velocity
         // stays exactly 0 and their positions are never changed).

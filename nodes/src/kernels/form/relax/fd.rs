@@ -1,8 +1,8 @@
 //! Force density method (Schek 1974) with one sparse Cholesky factorisation per q.
 
 use super::{
-    dr, drive, HistoryEntry, LoadFactors, Network, Prepared, RelaxError, RelaxOptions, RelaxResult,
-    Springs,
+    add_scaled, dr, drive, HistoryEntry, LoadFactors, Network, Prepared, RelaxError, RelaxOptions,
+    RelaxResult, Springs,
 };
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -354,15 +354,7 @@ impl System {
             // the scaled loads at x
             loads.iter_mut().for_each(|f| *f = [0.0; 3]);
             for (factor, group) in prep.load_groups(lf, |_| true) {
-                tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
-                for b in group {
-                    b.accumulate(&x, &mut tmp, None);
-                }
-                for (l, t) in loads.iter_mut().zip(&tmp) {
-                    for c in 0..3 {
-                        l[c] += factor * t[c];
-                    }
-                }
+                add_scaled(&group, factor, &x, &mut loads, &mut tmp);
             }
             if !dyn_loads.is_empty() {
                 stiff.iter_mut().for_each(|s| *s = 0.0);

@@ -692,15 +692,7 @@ impl<'a> Prepared<'a> {
             }
         }
         for (factor, group) in self.load_groups(lf, |_| true) {
-            tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
-            for b in group {
-                b.accumulate(x, tmp, None);
-            }
-            for (f, t) in force.iter_mut().zip(tmp.iter()) {
-                for c in 0..3 {
-                    f[c] += factor * t[c];
-                }
-            }
+            add_scaled(&group, factor, x, force, tmp);
         }
     }
 
@@ -732,15 +724,7 @@ impl<'a> Prepared<'a> {
         } else {
             let mut total = vec![[0.0; 3]; n];
             for (factor, group) in &groups {
-                tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
-                for b in group {
-                    b.accumulate(self.net.positions, &mut tmp, None);
-                }
-                for (f, t) in total.iter_mut().zip(&tmp) {
-                    for c in 0..3 {
-                        f[c] += factor * t[c];
-                    }
-                }
+                add_scaled(group, *factor, self.net.positions, &mut total, &mut tmp);
             }
             self.max_free(&total)
         };
@@ -771,6 +755,25 @@ impl<'a> Prepared<'a> {
             }
         }
         out
+    }
+}
+
+/// Adds `factor` x the forces of `group` at `x` into `out`; `tmp` is scratch.
+pub(crate) fn add_scaled(
+    group: &[&dyn Behaviour],
+    factor: f64,
+    x: &[[f64; 3]],
+    out: &mut [[f64; 3]],
+    tmp: &mut [[f64; 3]],
+) {
+    tmp.iter_mut().for_each(|f| *f = [0.0; 3]);
+    for b in group {
+        b.accumulate(x, tmp, None);
+    }
+    for (o, t) in out.iter_mut().zip(tmp.iter()) {
+        for c in 0..3 {
+            o[c] += factor * t[c];
+        }
     }
 }
 
