@@ -46,9 +46,6 @@ impl NodeInstance {
     pub fn params(&self) -> &Params {
         &self.params
     }
-    pub fn explicit_params(&self) -> &BTreeMap<String, Json> {
-        &self.explicit
-    }
     pub fn param_hash(&self) -> ContentHash {
         self.param_hash
     }

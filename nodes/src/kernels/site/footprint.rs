@@ -183,12 +183,6 @@ impl Footprint {
         [s, c]
     }
 
-    /// Unit vector of the span (local u) axis in world xy: (cos t, -sin t).
-    pub fn span_axis_direction(&self) -> [f64; 2] {
-        let (s, c) = sin_cos_deg(self.orientation_deg);
-        [c, -s]
-    }
-
     /// World -> local (u, v).
     pub fn to_local(&self, p: [f64; 2]) -> [f64; 2] {
         let (s, c) = sin_cos_deg(self.orientation_deg);

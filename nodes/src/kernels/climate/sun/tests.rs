@@ -1,4 +1,4 @@
-use super::noaa::{noaa, noaa_batch};
+use super::noaa::{noaa, noaa_batch, noaa_batch_serial};
 use super::*;
 use crate::kernels::climate::time::{parse_iso8601, unix_from_civil};
 
@@ -515,4 +515,23 @@ fn noaa_error_table() {
             "| {lat:>8} | {n:>4} | {zmax:>10.5} | {zrms:>10.5} | {amax:>11.5} | {arms:>11.5} |"
         );
     }
+}
+
+#[test]
+fn batches_give_the_same_bits_on_one_thread_or_many() {
+    // a year of hours at a mid latitude: enough instants to be split across threads
+    let (site, atm) = spa_site();
+    let t0 = unix_from_civil(2025, 1, 1, 0, 30, 0.0);
+    let times: Vec<f64> = (0..8760).map(|h| t0 + 3600.0 * h as f64).collect();
+    let bits = |v: &[SolarPosition]| -> Vec<[u64; 2]> {
+        v.iter()
+            .map(|p| [p.zenith_deg.to_bits(), p.azimuth_deg.to_bits()])
+            .collect()
+    };
+    let spa = spa_batch(&times, &site, &atm, 67.0).unwrap();
+    let spa1 = spa_batch_serial(&times, &site, &atm, 67.0).unwrap();
+    assert_eq!(bits(&spa), bits(&spa1));
+    let noaa_many = noaa_batch(&times, &site, &atm).unwrap();
+    let noaa_one = noaa_batch_serial(&times, &site, &atm).unwrap();
+    assert_eq!(bits(&noaa_many), bits(&noaa_one));
 }

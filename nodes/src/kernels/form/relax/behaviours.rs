@@ -236,11 +236,6 @@ impl Springs {
         self.n_edges == 0
     }
 
-    /// True when some spring has a nonzero rest length (nonlinear in the positions).
-    pub fn has_rest_length(&self) -> bool {
-        self.any_rest_length
-    }
-
     /// Largest |tension| (kN) of any spring at positions `x`.
     pub fn max_abs_tension(&self, x: &[[f64; 3]]) -> f64 {
         self.el
