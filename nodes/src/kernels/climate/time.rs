@@ -134,15 +134,24 @@ pub fn julian_day(t: f64) -> f64 {
     t / SECONDS_PER_DAY + JD_UNIX_EPOCH
 }
 
-/// `YYYY-MM-DDThh:mm:ssZ`, rounded to the nearest whole second (half-seconds round
-/// away from zero, so 12:00:00.5 prints as 12:00:01). Years outside 0..=9999 are
-/// printed with a sign (`-0044`, `+12000`). Non-finite input prints `"invalid"`.
+/// `YYYY-MM-DDThh:mm:ss[.fff]Z` to the nearest millisecond, the fraction only when there is
+/// one (12:00:00.5 prints as `12:00:00.5Z`, the instant a position is computed for). Years
+/// outside 0..=9999 are printed with a sign (`-0044`, `+12000`), as [`parse_iso8601`] reads
+/// them. Non-finite input prints `"invalid"`.
 pub fn format_iso8601_utc(t: f64) -> String {
     if !t.is_finite() {
         return "invalid".to_string();
     }
-    let (y, m, d, hh, mm, ss) = civil_from_unix(t.round());
+    let ms = (t * 1000.0).round();
+    let whole = (ms / 1000.0).floor();
+    let fraction = (ms - whole * 1000.0) as u32;
+    let (y, m, d, hh, mm, ss) = civil_from_unix(whole);
     let ss = ss.round() as u32;
+    let fraction = if fraction == 0 {
+        String::new()
+    } else {
+        format!(".{fraction:03}").trim_end_matches('0').to_string()
+    };
     let year = if (0..=9999).contains(&y) {
         format!("{y:04}")
     } else if y < 0 {
@@ -150,7 +159,7 @@ pub fn format_iso8601_utc(t: f64) -> String {
     } else {
         format!("+{y}")
     };
-    format!("{year}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}Z")
+    format!("{year}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}{fraction}Z")
 }
 
 fn syntax(input: &str, reason: impl Into<String>) -> TimeError {
@@ -201,13 +210,35 @@ fn expect(s: &str, b: &[u8], pos: &mut usize, c: u8, what: &str) -> Result<(), T
 /// Parses an ISO 8601 date-time with a UTC offset into Unix seconds.
 ///
 /// Examples: `2003-10-17T19:30:30Z`, `2003-10-17 12:30:30-07:00`,
-/// `2024-03-20T03:06:00.25+00:00`. Fields are range-checked (month 1..=12, day within
-/// the month, hour 0..=23, minute 0..=59, second 0..<60, offset within ±18:00).
+/// `2024-03-20T03:06:00.25+00:00`, `-0500-06-21T12:00:00Z` (ISO 8601's expanded years: a sign,
+/// then four or more digits, year 0 being 1 BC). Fields are range-checked (month 1..=12, day
+/// within the month, hour 0..=23, minute 0..=59, second 0..<60, offset within ±18:00).
 pub fn parse_iso8601(s: &str) -> Result<f64, TimeError> {
     let st = s.trim();
     let b = st.as_bytes();
     let mut p = 0usize;
-    let year = digits(st, b, &mut p, 4, "year (YYYY)")? as i64;
+    let year = match b.first() {
+        Some(&c @ (b'+' | b'-')) => {
+            p = 1;
+            let start = p;
+            while p < b.len() && b[p].is_ascii_digit() && p - start < 6 {
+                p += 1;
+            }
+            if p - start < 4 {
+                return Err(syntax(
+                    st,
+                    "expected four to six digits after the sign of an expanded year (e.g. -0500)",
+                ));
+            }
+            let v: i64 = st[start..p].parse().unwrap_or(0);
+            if c == b'-' {
+                -v
+            } else {
+                v
+            }
+        }
+        _ => digits(st, b, &mut p, 4, "year (YYYY)")? as i64,
+    };
     expect(st, b, &mut p, b'-', "after the year")?;
     let month = digits(st, b, &mut p, 2, "month (MM)")?;
     expect(st, b, &mut p, b'-', "after the month")?;
@@ -578,15 +609,40 @@ mod tests {
     #[test]
     fn format_round_trip() {
         assert_eq!(format_iso8601_utc(1e9), "2001-09-09T01:46:40Z");
-        assert_eq!(format_iso8601_utc(1e9 + 0.4), "2001-09-09T01:46:40Z");
-        assert_eq!(format_iso8601_utc(1e9 + 0.6), "2001-09-09T01:46:41Z");
+        // the label is the instant itself, to the millisecond, not a rounded second
+        assert_eq!(format_iso8601_utc(1e9 + 0.4), "2001-09-09T01:46:40.4Z");
+        assert_eq!(format_iso8601_utc(1e9 + 0.6), "2001-09-09T01:46:40.6Z");
+        assert_eq!(format_iso8601_utc(1e9 + 0.0004), "2001-09-09T01:46:40Z");
         assert_eq!(format_iso8601_utc(-1.0), "1969-12-31T23:59:59Z");
-        assert_eq!(format_iso8601_utc(86_399.7), "1970-01-02T00:00:00Z");
+        assert_eq!(format_iso8601_utc(-0.25), "1969-12-31T23:59:59.75Z");
+        assert_eq!(format_iso8601_utc(86_399.7), "1970-01-01T23:59:59.7Z");
+        assert_eq!(format_iso8601_utc(86_399.9996), "1970-01-02T00:00:00Z");
         assert_eq!(format_iso8601_utc(f64::NAN), "invalid");
         let t = parse_iso8601("1600-02-29T23:59:59Z").unwrap();
         assert_eq!(format_iso8601_utc(t), "1600-02-29T23:59:59Z");
         let (y, m, d, hh, mm, ss) = civil_from_unix(t + 0.5);
         assert_eq!((y, m, d, hh, mm), (1600, 2, 29, 23, 59));
         assert!((ss - 59.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn expanded_years_round_trip() {
+        for text in [
+            "-0500-06-21T12:00:00Z",
+            "+12000-01-01T00:00:00Z",
+            "-0044-03-15T11:00:00Z",
+        ] {
+            let t = parse_iso8601(text).unwrap();
+            assert_eq!(format_iso8601_utc(t), text);
+        }
+        // proleptic Gregorian: 2400 years are six 400-year cycles of 146,097 days
+        let a = parse_iso8601("-0430-03-01T00:00:00Z").unwrap();
+        let b = parse_iso8601("1970-03-01T00:00:00Z").unwrap();
+        assert_eq!((b - a) / 86_400.0, 6.0 * 146_097.0);
+        assert_eq!(
+            parse_iso8601("0000-01-01T00:00:00Z").unwrap(),
+            parse_iso8601("+0000-01-01T00:00:00Z").unwrap()
+        );
+        assert!(parse_iso8601("-05-01-01T00:00:00Z").is_err());
     }
 }
