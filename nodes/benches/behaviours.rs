@@ -16,7 +16,8 @@ fn bench(c: &mut Criterion) {
     let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(&dir));
     let base = Graph::from_file(&file, &session.registry).unwrap();
     let request = Request::outputs(&base, ["form.mesh"]).unwrap();
-    let cases: [(&str, &[(&str, &str, serde_json::Value)]); 4] = [
+    type Sets<'a> = &'a [(&'a str, &'a str, serde_json::Value)];
+    let cases: [(&str, Sets); 4] = [
         ("pure_form", &[]),
         ("rays_uniform", &[("photophilic", "weight", json!(1.0))]),
         (

@@ -616,7 +616,7 @@ mod tests {
         assert_eq!(format_iso8601_utc(-1.0), "1969-12-31T23:59:59Z");
         assert_eq!(format_iso8601_utc(-0.25), "1969-12-31T23:59:59.75Z");
         assert_eq!(format_iso8601_utc(86_399.7), "1970-01-01T23:59:59.7Z");
-        assert_eq!(format_iso8601_utc(86_399.9996), "1970-01-02T00:00:00Z");
+        assert_eq!(format_iso8601_utc(86_399.999_6), "1970-01-02T00:00:00Z");
         assert_eq!(format_iso8601_utc(f64::NAN), "invalid");
         let t = parse_iso8601("1600-02-29T23:59:59Z").unwrap();
         assert_eq!(format_iso8601_utc(t), "1600-02-29T23:59:59Z");

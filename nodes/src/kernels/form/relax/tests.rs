@@ -1067,15 +1067,15 @@ fn a_cancel_request_stops_both_solvers_between_iterations() {
 
 /// One free vertex (index 0) at the origin joined to four fixed vertices at (+-1, 0, 0) and
 /// (0, +-1, 0) by force-density springs q, so the spring force on it is exactly -4 q x.
-fn star(
-    q: f64,
-) -> (
+type Star = (
     Vec<[f64; 3]>,
     Vec<[u32; 2]>,
     Vec<bool>,
     Springs,
     Vec<Vec<u32>>,
-) {
+);
+
+fn star(q: f64) -> Star {
     let pos = vec![
         [0.0, 0.0, 0.0],
         [1.0, 0.0, 0.0],
@@ -1134,8 +1134,8 @@ fn a_single_agent_under_parallel_sun_rays_moves_by_the_force_over_its_springs() 
             )
             .unwrap(),
         ] {
-            for c in 0..3 {
-                let expected = sign * 3.0 * d[c] / (4.0 * q);
+            for (c, dc) in d.iter().enumerate() {
+                let expected = sign * 3.0 * dc / (4.0 * q);
                 assert!(
                     (r.positions[0][c] - expected).abs() < 1e-8,
                     "{exposure:?} {c}: {:?}",
