@@ -244,3 +244,167 @@ fn the_walls_and_the_roof_do_not_depend_on_the_faces_winding() {
         );
     }
 }
+
+/// A 20 x 20 m shell on a 5 m grid of vertices (triangles written out, so the test knows them),
+/// 4 m high inside, standing on its four corners and on the middles of its south and north edges,
+/// its west edge a low arch 0.8 m high: next to the mid-edge supports and along the west edge it
+/// lies below a 1 m work plane. Interior vertices are moved a little in plan so that no grid
+/// point falls on an edge of a triangle. Returns the folder and the triangles.
+fn dipping_shell_folder() -> (std::path::PathBuf, Vec<[[f64; 3]; 3]>) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("dipping_shell");
+    std::fs::create_dir_all(&dir).unwrap();
+    let vertex = |i: usize, j: usize| {
+        let edge = i == 0 || i == 4 || j == 0 || j == 4;
+        let support = (i == 0 || i == 4 || i == 2) && (j == 0 || j == 4);
+        let z = if support {
+            0.0
+        } else if i == 0 {
+            0.8
+        } else {
+            4.0
+        };
+        let (dx, dy) = if edge {
+            (0.0, 0.0)
+        } else {
+            (0.13 * j as f64, 0.07 * i as f64)
+        };
+        [5.0 * i as f64 + dx, 5.0 * j as f64 + dy, z]
+    };
+    let mut obj = String::new();
+    let mut tris = Vec::new();
+    for j in 0..5 {
+        for i in 0..5 {
+            let v = vertex(i, j);
+            obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+        }
+    }
+    for j in 0..4 {
+        for i in 0..4 {
+            let a = 5 * j + i + 1;
+            obj += &format!("f {} {} {}\nf {} {} {}\n", a, a + 1, a + 6, a, a + 6, a + 5);
+            tris.push([vertex(i, j), vertex(i + 1, j), vertex(i + 1, j + 1)]);
+            tris.push([vertex(i, j), vertex(i + 1, j + 1), vertex(i, j + 1)]);
+        }
+    }
+    write_whole(&dir.join("dipping.obj"), obj.as_bytes());
+    let epw = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/weather/tmy_45.000_8.000_2005_2023.epw");
+    write_whole(&dir.join("weather.epw"), &std::fs::read(epw).unwrap());
+    (dir, tris)
+}
+
+/// The shell's height over the plan point `(x, y)`, if a triangle lies over it.
+fn height_over(tris: &[[[f64; 3]; 3]], x: f64, y: f64) -> Option<f64> {
+    tris.iter().find_map(|[a, b, c]| {
+        let det = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1]);
+        let l1 = ((b[1] - c[1]) * (x - c[0]) + (c[0] - b[0]) * (y - c[1])) / det;
+        let l2 = ((c[1] - a[1]) * (x - c[0]) + (a[0] - c[0]) * (y - c[1])) / det;
+        let l3 = 1.0 - l1 - l2;
+        (l1 >= 0.0 && l2 >= 0.0 && l3 >= 0.0).then(|| l1 * a[2] + l2 * b[2] + l3 * c[2])
+    })
+}
+
+#[test]
+fn no_grid_point_outside_the_shells_plan_cover_enters_radiation_or_daylight() {
+    let (dir, tris) = dipping_shell_folder();
+    let doc = json!({ "heliform": 1, "nodes": {
+        "m": { "type": "MeshImport", "params": { "path": "dipping.obj" } },
+        "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+        "r": { "type": "Radiation", "params": { "grid_m": 1.0, "height_m": 1.0 } },
+        "d": { "type": "Daylight", "params": { "grid_m": 1.0, "height_m": 1.0, "sky": "tregenza", "rays_per_patch": 1 } } },
+        "links": [["m.mesh", "r.mesh"], ["w.weather", "r.weather"], ["m.mesh", "d.mesh"]] });
+    let e = run_in(&dir, doc);
+    for n in ["r", "d"] {
+        let s = e.node(n).unwrap();
+        assert_eq!(s.status, Status::Computed, "{n}: {:?}", s.error);
+    }
+    // By hand: the 400 cell centres of the 20 x 20 m square at 1 m, the shell's height over each
+    // from its triangles; those where it is not above the 1 m work plane are outside its cover.
+    let centres: Vec<[f64; 2]> = (0..20)
+        .flat_map(|j| (0..20).map(move |i| [i as f64 + 0.5, j as f64 + 0.5]))
+        .collect();
+    let covered: Vec<[f64; 2]> = centres
+        .iter()
+        .copied()
+        .filter(|c| height_over(&tris, c[0], c[1]).is_some_and(|z| z > 1.0))
+        .collect();
+    let outside = centres.len() - covered.len();
+    assert!(outside > 0, "the shell must dip below the work plane");
+    let number = |port: &str| e.output(port).unwrap().as_number().unwrap();
+    assert_eq!(number("r.uncovered_points") as usize, outside);
+    assert_eq!(number("d.uncovered_points") as usize, outside);
+    // The points Radiation measured are exactly the covered ones...
+    let points = e.output("r.below_grid_points").unwrap();
+    let points: Vec<[f64; 3]> = serde_json::from_value(points.as_json().unwrap().clone()).unwrap();
+    assert_eq!(points.len(), covered.len());
+    for (p, c) in points.iter().zip(&covered) {
+        assert!(
+            (p[0] - c[0]).abs() < 1e-9 && (p[1] - c[1]).abs() < 1e-9,
+            "{p:?} vs {c:?}"
+        );
+    }
+    // ... and its metrics are made of them alone.
+    let grid = e.output("r.below_grid_kwh_m2").unwrap();
+    let grid = grid.as_numbers().unwrap();
+    assert_eq!(grid.len(), covered.len());
+    let mean = grid.iter().sum::<f64>() / grid.len() as f64;
+    assert!((number("r.below_shell_kwh_m2") - mean).abs() < 1e-9 * mean);
+    assert!((number("r.below_area_m2") - covered.len() as f64).abs() < 1e-9);
+    assert!((number("r.below_shell_kwh") - mean * covered.len() as f64).abs() < 1e-6 * mean);
+    let df = e.output("d.df_percent").unwrap();
+    let df = df.as_numbers().unwrap();
+    assert_eq!(df.len(), covered.len());
+    let df_mean = df.iter().sum::<f64>() / df.len() as f64;
+    assert!((number("d.df_mean_percent") - df_mean).abs() < 1e-9 * df_mean);
+    // An uncovered point would see open sky (1436 kWh/m2, DF 100 %) through the walls' glass:
+    // none is left.
+    assert!(grid.iter().all(|v| *v < 0.8 * 1435.9), "{grid:?}");
+    // Both nodes say so, and that the low west edge (0.8 m) is below the 1 m work plane.
+    for n in ["r", "d"] {
+        let notes = e.output(&format!("{n}.notes")).unwrap();
+        let notes = notes.as_text().unwrap();
+        assert!(notes.contains(&format!("{outside} of 400")), "{notes}");
+        assert!(
+            notes.contains("`height_m` = 1 m") && notes.contains("0.80 m"),
+            "{notes}"
+        );
+    }
+}
+
+#[test]
+fn the_per_side_means_split_the_grid_by_the_side_it_is_nearest() {
+    // The tent (20 x 20 m, 4 m high) at a 2 m grid, strips 4 m deep: the core is the 6 x 6
+    // points 5 to 15 m from both edges (which side the others are on: `scene::zones`' tests).
+    let dir = tent_folder();
+    let doc = json!({ "heliform": 1, "nodes": {
+        "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
+        "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+        "r": { "type": "Radiation", "params": { "grid_m": 2.0, "height_m": 1.0, "strip_width_m": 4.0 } },
+        "direct": { "type": "Radiation", "params": { "grid_m": 2.0, "height_m": 1.0, "strip_width_m": 4.0, "interreflection": false } } },
+        "links": [["m.mesh", "r.mesh"], ["w.weather", "r.weather"], ["m.mesh", "direct.mesh"], ["w.weather", "direct.weather"]] });
+    let e = run_in(&dir, doc);
+    let number = |port: &str| e.output(port).unwrap().as_number().unwrap();
+    let grid = e.output("r.below_grid_kwh_m2").unwrap();
+    let grid = grid.as_numbers().unwrap().to_vec();
+    assert_eq!(grid.len(), 100);
+    // Points 1, 3 m from an edge are in its strip; the core is 5..15 m: 6 x 6 = 36 points.
+    let at = |i: usize, j: usize| grid[j * 10 + i];
+    let core: f64 = (2..8)
+        .flat_map(|j| (2..8).map(move |i| (i, j)))
+        .map(|(i, j)| at(i, j))
+        .sum::<f64>()
+        / 36.0;
+    assert!((number("r.below_core_kwh_m2") - core).abs() < 1e-9 * core);
+    // The sides are brighter than the core, and the reflected part lights the core.
+    for side in ["north", "east", "south", "west"] {
+        assert!(number(&format!("r.below_{side}_kwh_m2")) > core, "{side}");
+    }
+    let reflected = number("r.below_reflected_kwh_m2");
+    assert!(reflected > 0.0);
+    assert_eq!(number("direct.below_reflected_kwh_m2"), 0.0);
+    assert!(
+        (number("r.below_shell_kwh_m2") - number("direct.below_shell_kwh_m2") - reflected).abs()
+            < 1e-9 * reflected.max(1.0)
+    );
+    assert!(number("r.below_core_kwh_m2") > number("direct.below_core_kwh_m2"));
+}

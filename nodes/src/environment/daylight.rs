@@ -2,13 +2,24 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use super::scene_params::{grid, grid_params, scene, Sky};
+use super::scene_params::{
+    declare_zone_outputs, grid, grid_notes, grid_params, scene, set_zone_outputs, Sky,
+};
 use crate::kernels::analysis::daylight::{daylight_factor, DaylightParams};
 use crate::kernels::analysis::scene::check_ray_budget;
 use crate::values::MESH;
 
 /// Daylight factor under the shell.
 pub struct Daylight;
+
+/// The per-side outputs.
+const DF_BY_SIDE: [&str; 5] = [
+    "df_north_percent",
+    "df_east_percent",
+    "df_south_percent",
+    "df_west_percent",
+    "df_core_percent",
+];
 
 impl NodeType for Daylight {
     fn declare(&self) -> NodeDecl {
@@ -23,6 +34,8 @@ impl NodeType for Daylight {
              R_cw) with W the side openings' area, A all internal surfaces, R their area-weighted reflectance, R_fw \
              floor and lower half of the openings, R_cw the shell and upper half, C from the obstruction angle (BRE \
              table, as tabulated by the BRE and reproduced by two independent open daylight calculators), times the glazing transmittance; it is one value for the whole space. \
+             Only grid points with the shell straight above them count (the others, under holes or where the shell \
+             dips below the work plane next to a support, are left out and counted in `uncovered_points`). \
              Checked: the sky component 5 m under a black 10 x 10 m plate is 36.35 % with `reinhart` and 4 x 4 rays \
              (numerical integration 36.2 %, Radiance 36.13 %).",
         )
@@ -36,7 +49,7 @@ impl NodeType for Daylight {
         for g in grid_params() {
             d = d.param(g);
         }
-        d.output(
+        let d = d.output(
             "df_mean_percent",
             PortType::Number,
             "Mean daylight factor on the grid.",
@@ -56,12 +69,24 @@ impl NodeType for Daylight {
             PortType::Number,
             "The internally reflected component (the same at every point).",
         )
+        .output(
+            "uncovered_points",
+            PortType::Number,
+            "Grid points inside the outline without the shell above them, left out of every metric.",
+        )
+        .output(
+            "notes",
+            PortType::Text,
+            "What the metrics leave out, one per line: uncovered grid points, a work plane above the lowest free edge, a side strip without points; empty otherwise.",
+        );
+        declare_zone_outputs(d, DF_BY_SIDE, PortType::Number)
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
         let p = ctx.params();
         let scene = scene(ctx)?;
-        let points = grid(ctx, &scene)?;
+        let grid = grid(ctx, &scene)?;
+        let points = &grid.points;
         check_ray_budget(
             points.len(),
             p.choice::<Sky>("sky")?.patch_count(),
@@ -80,7 +105,7 @@ impl NodeType for Daylight {
         };
         let shell = &scene.triangles[..scene.shell_triangles];
         let r = daylight_factor(
-            &points,
+            points,
             &scene.vertices,
             shell,
             &scene.bvh,
@@ -88,10 +113,22 @@ impl NodeType for Daylight {
             &params,
         )
         .map_err(NodeError::failed)?;
-        Ok(Outputs::new()
+        let mut notes = grid_notes(ctx, "Daylight", &scene, grid.uncovered, points.len())?;
+        let mut out = Outputs::new()
             .with("df_mean_percent", Value::number(r.mean_df_percent))
             .with("df_min_percent", Value::number(r.min_df_percent))
             .with("irc_percent", Value::number(r.irc_percent))
+            .with("uncovered_points", Value::number(grid.uncovered as f64));
+        notes.extend(set_zone_outputs(
+            ctx,
+            &mut out,
+            &scene,
+            points,
+            &r.df_percent,
+            DF_BY_SIDE,
+        )?);
+        Ok(out
+            .with("notes", Value::text(notes.join("\n")))
             .with("df_percent", Value::numbers(r.df_percent)))
     }
 }

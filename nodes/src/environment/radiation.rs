@@ -2,9 +2,12 @@ use heliform_graph::{
     EvalContext, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, PortType, Value,
 };
 
-use super::scene_params::{grid_error, grid_params, scene, Sky};
+use super::scene_params::{
+    declare_zone_outputs, grid_error, grid_notes, grid_params, scene, set_zone_outputs, Sky,
+};
 use serde::{Deserialize, Serialize};
 
+use crate::kernels::analysis::radiation::interreflection::Reflectances;
 use crate::kernels::analysis::radiation::shell::{
     analyse, ShellRadiationError, ShellRadiationOptions,
 };
@@ -15,6 +18,15 @@ use crate::values::{WeatherData, MESH, WEATHER};
 
 /// Annual solar irradiation on the shell and on the floor under it.
 pub struct Radiation;
+
+/// The per-side outputs of the grid under the shell.
+const BELOW_BY_SIDE: [&str; 5] = [
+    "below_north_kwh_m2",
+    "below_east_kwh_m2",
+    "below_south_kwh_m2",
+    "below_west_kwh_m2",
+    "below_core_kwh_m2",
+];
 
 /// How the direct beam reaches the points.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,7 +53,13 @@ impl NodeType for Radiation {
              shell itself and any `context` meshes by ray casting against a bounding volume hierarchy. On the shell: \
              per face at its centroid, facing up (outward). Under the shell: a horizontal grid at `height_m` with \
              spacing `grid_m` inside the shell's plan outline, seen through the curtain-walled sides with \
-             transmittance `side_transmittance`. Checked against the EPW's global horizontal sum (within 0.3 % with \
+             transmittance `side_transmittance`; only grid points with the shell straight above them count (the \
+             others, under holes or where the shell dips below the work plane next to a support, are left out and \
+             counted in `uncovered_points`). With `interreflection`, the light the shell's underside reflects onto \
+             the grid is added: the underside (`underside_reflectance`, Lambertian) receives the sky through the \
+             walls and what the floor (`floor_reflectance`) reflects of its own direct light, and one reflection \
+             of that reaches each point (shell-to-shell and wall reflections left out, so a lower bound; checked \
+             against the view factor of a point to a parallel rectangle, Howell B-3). Checked against the EPW's global horizontal sum (within 0.3 % with \
              `sun`), the analytic view factor under a plate (0.4459) and pvlib's Perez transposition (within 0.6 %).",
         )
         .input("mesh", PortType::Data(MESH), "The shell.")
@@ -50,11 +68,14 @@ impl NodeType for Radiation {
         .param(ParamDecl::choice("sky", Sky::Tregenza).doc("Sky subdivision: `tregenza` (145 patches, faster) or `reinhart` (577)."))
         .param(ParamDecl::choice("direct", Direct::Patches).doc("Direct radiation by sky patch (fast) or by the true sun positions (accurate shadows)."))
         .param(ParamDecl::number("ground_reflectance", 0.2).range(0.0, 1.0).doc("Ground albedo."))
-        .param(ParamDecl::integer("rays_per_patch", 1).range(1.0, 16.0).doc("Rays per patch axis (1: one ray through each patch centre)."));
+        .param(ParamDecl::integer("rays_per_patch", 1).range(1.0, 16.0).doc("Rays per patch axis (1: one ray through each patch centre)."))
+        .param(ParamDecl::bool("interreflection", true).doc("Add the light the shell's underside reflects onto the grid (off: the direct sky only, through the walls)."))
+        .param(ParamDecl::number("floor_reflectance", 0.2).range(0.0, 0.99).doc("Solar reflectance of the floor for the interreflection (0.2: the floor value of the ASHRAE/IES Advanced Energy Design Guides, the low end of the 0.2 to 0.4 range EN 12464-1 4.2.2 recommends)."))
+        .param(ParamDecl::number("underside_reflectance", 0.5).range(0.0, 0.99).doc("Reflectance of the shell's underside for the interreflection (light unpainted concrete about 0.5, as Daylight's `shell_reflectance`)."));
         for g in grid_params() {
             d = d.param(g);
         }
-        d.output(
+        let d = d.output(
             "on_shell_kwh",
             PortType::Number,
             "Annual irradiation incident on the shell's outer surface.",
@@ -67,12 +88,32 @@ impl NodeType for Radiation {
         .output(
             "below_shell_kwh",
             PortType::Number,
-            "Annual irradiation on the grid under the shell, times the floor area it covers.",
+            "Annual irradiation on the grid under the shell, times the plan area of its points (`below_area_m2`).",
         )
         .output(
             "below_shell_kwh_m2",
             PortType::Number,
-            "Mean annual irradiation on the grid under the shell.",
+            "Mean annual irradiation on the grid under the shell (direct plus, with `interreflection`, reflected).",
+        )
+        .output(
+            "below_reflected_kwh_m2",
+            PortType::Number,
+            "The part of `below_shell_kwh_m2` the underside reflects (0 without `interreflection`).",
+        )
+        .output(
+            "below_area_m2",
+            PortType::Number,
+            "Plan area the grid points under the shell stand for (their cells).",
+        )
+        .output(
+            "uncovered_points",
+            PortType::Number,
+            "Grid points inside the outline without the shell above them, left out of every metric.",
+        )
+        .output(
+            "notes",
+            PortType::Text,
+            "What the metrics leave out, one per line: uncovered grid points, a work plane above the lowest free edge, a side strip without points; empty otherwise.",
         )
         .output(
             "mesh",
@@ -82,7 +123,7 @@ impl NodeType for Radiation {
         .output(
             "below_grid_kwh_m2",
             PortType::Numbers,
-            "Per grid point under the shell.",
+            "Per grid point under the shell (direct plus reflected).",
         )
         .output(
             "below_grid_points",
@@ -110,10 +151,19 @@ impl NodeType for Radiation {
             PortType::Number,
             "Annual irradiation on the curtain walls per square metre of wall (the sum of \
              `wall_irradiance_w_m2`). Computed only when read.",
-        )
+        );
+        declare_zone_outputs(d, BELOW_BY_SIDE, PortType::Number)
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let interreflection = if ctx.params().bool("interreflection")? {
+            Some(Reflectances {
+                floor: ctx.params().number("floor_reflectance")?,
+                underside: ctx.params().number("underside_reflectance")?,
+            })
+        } else {
+            None
+        };
         let p = ctx.params();
         let w: &WeatherData = ctx.data("weather")?;
         let hours = WeatherSky::from_weather(&w.weather, w.timestamps)
@@ -138,6 +188,7 @@ impl NodeType for Radiation {
             side_transmittance: p.number("side_transmittance")?,
             wall_series: ctx.wants("wall_irradiance_w_m2") || ctx.wants("wall_kwh_m2"),
             roof_series: ctx.wants("roof_irradiance_w_m2"),
+            interreflection,
         };
         let mesh: &Mesh = ctx.data("mesh")?;
         let scene = scene(ctx)?;
@@ -160,6 +211,17 @@ impl NodeType for Radiation {
                 },
             )
             .map_err(NodeError::failed)?;
+        let mut notes = grid_notes(
+            ctx,
+            "Radiation",
+            &scene,
+            r.uncovered_points,
+            r.grid_points.len(),
+        )?;
+        let reflected = r
+            .reflected_kwh_m2
+            .as_ref()
+            .map_or(0.0, |v| v.iter().sum::<f64>() / v.len() as f64);
         let mut out = Outputs::new()
             .with("on_shell_kwh", Value::number(r.on_shell_kwh))
             .with(
@@ -168,9 +230,22 @@ impl NodeType for Radiation {
             )
             .with(
                 "below_shell_kwh",
-                Value::number(r.mean_below_kwh_m2 * r.floor_area_m2),
+                Value::number(r.mean_below_kwh_m2 * r.covered_area_m2),
             )
             .with("below_shell_kwh_m2", Value::number(r.mean_below_kwh_m2))
+            .with("below_reflected_kwh_m2", Value::number(reflected))
+            .with("below_area_m2", Value::number(r.covered_area_m2))
+            .with("uncovered_points", Value::number(r.uncovered_points as f64));
+        notes.extend(set_zone_outputs(
+            ctx,
+            &mut out,
+            &scene,
+            &r.grid_points,
+            &r.grid_kwh_m2,
+            BELOW_BY_SIDE,
+        )?);
+        let mut out = out
+            .with("notes", Value::text(notes.join("\n")))
             .with("below_grid_kwh_m2", Value::numbers(r.grid_kwh_m2))
             .with("mesh", Value::data(shaded));
         if let Some(hourly) = r.wall_irradiance_w_m2 {

@@ -1,10 +1,11 @@
 //! What the Radiation and Daylight nodes share: the sky choice, the grid params, and the scene
 //! and grid read from their inputs and params.
 
-use heliform_graph::{EvalContext, NodeError, ParamDecl};
+use heliform_graph::{EvalContext, NodeDecl, NodeError, Outputs, ParamDecl, PortType, Value};
 use serde::{Deserialize, Serialize};
 
-use crate::kernels::analysis::scene::{GridError, Scene};
+use crate::kernels::analysis::enclosure::lowest_free_edge;
+use crate::kernels::analysis::scene::{zone_means, Grid, GridError, Scene, Zone};
 use crate::kernels::climate::sky::SkySubdivision;
 use crate::kernels::geometry::mesh::Mesh;
 
@@ -34,7 +35,7 @@ impl Sky {
 }
 
 /// The grid params both nodes declare, with the same names, units and ranges.
-pub fn grid_params() -> [ParamDecl; 3] {
+pub fn grid_params() -> [ParamDecl; 4] {
     [
         ParamDecl::number("grid_m", 2.0)
             .range(0.05, 100.0)
@@ -47,7 +48,87 @@ pub fn grid_params() -> [ParamDecl; 3] {
         ParamDecl::number("side_transmittance", 0.8)
             .range(0.0, 1.0)
             .doc("Transmittance of the curtain walls closing the sides (0: opaque, 1: open)."),
+        ParamDecl::number("strip_width_m", STRIP_WIDTH_M)
+            .range(0.0, 1000.0)
+            .unit("m")
+            .doc("Depth of the side strips of the per-side outputs: grid points nearer the outline than this belong to the side their nearest edge faces (north, east, south, west by the outward normal, y north), the others to the core. Default 4.57 m, the 15 ft perimeter-zone depth of ASHRAE 90.1 Appendix G (Table G3.1, thermal blocks)."),
     ]
+}
+
+/// Default depth of the side strips, m: 15 ft, the perimeter zones of ASHRAE 90.1 Appendix G.
+pub const STRIP_WIDTH_M: f64 = 4.572;
+
+/// Boundary vertices within this of the ground stand on it (they end a free edge), m.
+const ON_GROUND_M: f64 = 0.01;
+
+/// Declares the per-side outputs `names` (north, east, south, west, core).
+pub fn declare_zone_outputs(mut d: NodeDecl, names: [&'static str; 5], ty: PortType) -> NodeDecl {
+    const DOCS: [&str; 5] = [
+        "Mean over the grid points of the north side's strip (`strip_width_m` deep); unset when none falls in it.",
+        "Mean over the east side's strip; unset when no grid point falls in it.",
+        "Mean over the south side's strip; unset when no grid point falls in it.",
+        "Mean over the west side's strip; unset when no grid point falls in it.",
+        "Mean over the core (grid points at least `strip_width_m` from the outline); unset when none falls in it.",
+    ];
+    for (name, doc) in names.into_iter().zip(DOCS) {
+        d = d.optional_output(name, ty, doc);
+    }
+    d
+}
+
+/// Sets the per-side means of `values` (one per point of `points`) on `names`, leaving a side
+/// without points unset; returns a note for each such side.
+pub fn set_zone_outputs(
+    ctx: &EvalContext,
+    out: &mut Outputs,
+    scene: &Scene,
+    points: &[[f64; 3]],
+    values: &[f64],
+    names: [&'static str; 5],
+) -> Result<Vec<String>, NodeError> {
+    let strip = ctx.params().number("strip_width_m")?;
+    let zones = scene.zones(points, strip);
+    let mut notes = Vec::new();
+    for ((zone, (mean, _)), name) in Zone::ALL.iter().zip(zone_means(&zones, values)).zip(names) {
+        match mean {
+            Some(m) => out.set(name, Value::number(m)),
+            None => notes.push(format!(
+                "no grid point falls in the {} zone (`strip_width_m` = {strip} m): `{name}` is unset",
+                zone.name()
+            )),
+        }
+    }
+    Ok(notes)
+}
+
+/// What the node `node` should say about its grid: points left out, and a work plane above the
+/// lowest free edge.
+pub fn grid_notes(
+    ctx: &EvalContext,
+    node: &str,
+    scene: &Scene,
+    uncovered: usize,
+    covered: usize,
+) -> Result<Vec<String>, NodeError> {
+    let mesh: &Mesh = ctx.data("mesh")?;
+    let height = ctx.params().number("height_m")?;
+    let mut notes = Vec::new();
+    if uncovered > 0 {
+        notes.push(format!(
+            "{node}: {} of {} grid points inside the outline have no shell above them (under a hole, or where the shell dips below the work plane next to a support) and are left out of every metric (`uncovered_points`)",
+            uncovered,
+            uncovered + covered
+        ));
+    }
+    if let Some((top, at)) = lowest_free_edge(mesh, scene.ground_z, ON_GROUND_M) {
+        if height > top {
+            notes.push(format!(
+                "{node}: the work plane (`height_m` = {height} m) is above the lowest free edge, which rises only {top:.2} m above the ground at ({:.1}, {:.1}): that opening lies wholly below the work plane; lower `height_m` under {top:.2} m to see it",
+                at[0], at[1]
+            ));
+        }
+    }
+    Ok(notes)
 }
 
 /// The scene of the linked shell and `context` meshes.
@@ -67,7 +148,7 @@ pub fn scene(ctx: &EvalContext) -> Result<Scene, NodeError> {
 }
 
 /// The grid under the shell from the grid params.
-pub fn grid(ctx: &EvalContext, scene: &Scene) -> Result<Vec<[f64; 3]>, NodeError> {
+pub fn grid(ctx: &EvalContext, scene: &Scene) -> Result<Grid, NodeError> {
     let p = ctx.params();
     scene
         .grid(p.number("grid_m")?, p.number("height_m")?)

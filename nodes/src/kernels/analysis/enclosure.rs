@@ -196,8 +196,9 @@ pub fn vertical_irradiance_isotropic(
     beam + dhi / 2.0 + ground_reflectance * ghi / 2.0
 }
 
-/// The plan outline of a mesh: its longest boundary loop projected on the ground, counter-clockwise.
-pub fn plan_outline(mesh: &Mesh) -> Vec<[f64; 2]> {
+/// The boundary loops of a mesh, as vertex indices in the direction of its directed boundary
+/// edges.
+fn boundary_loops(mesh: &Mesh) -> Vec<Vec<u32>> {
     use std::collections::BTreeMap;
     let next: BTreeMap<u32, u32> = mesh
         .boundary_edges_directed()
@@ -205,7 +206,7 @@ pub fn plan_outline(mesh: &Mesh) -> Vec<[f64; 2]> {
         .map(|[a, b]| (a, b))
         .collect();
     let mut seen = std::collections::BTreeSet::new();
-    let mut best: Vec<u32> = vec![];
+    let mut loops = Vec::new();
     for &start in next.keys() {
         if seen.contains(&start) {
             continue;
@@ -220,6 +221,15 @@ pub fn plan_outline(mesh: &Mesh) -> Vec<[f64; 2]> {
             lp.push(n);
             cur = n;
         }
+        loops.push(lp);
+    }
+    loops
+}
+
+/// The plan outline of a mesh: its longest boundary loop projected on the ground, counter-clockwise.
+pub fn plan_outline(mesh: &Mesh) -> Vec<[f64; 2]> {
+    let mut best: Vec<u32> = vec![];
+    for lp in boundary_loops(mesh) {
         if lp.len() > best.len() {
             best = lp;
         }
@@ -238,6 +248,53 @@ pub fn plan_outline(mesh: &Mesh) -> Vec<[f64; 2]> {
         outline.reverse();
     }
     outline
+}
+
+/// The lowest free edge: each free edge runs along the boundary between two vertices standing
+/// on the ground (within `tolerance_m`), or round a whole loop that never touches it (a hole's
+/// rim); its height is its highest point above the ground. Returns the lowest of those heights
+/// and the plan position of that highest point, or `None` when no boundary vertex is off the
+/// ground.
+pub fn lowest_free_edge(mesh: &Mesh, ground_z_m: f64, tolerance_m: f64) -> Option<(f64, [f64; 2])> {
+    let mut lowest: Option<(f64, [f64; 2])> = None;
+    let mut close = |top: Option<(f64, [f64; 2])>| {
+        if let Some(t) = top {
+            if lowest.is_none_or(|l| t.0 < l.0) {
+                lowest = Some(t);
+            }
+        }
+    };
+    for lp in boundary_loops(mesh) {
+        let height = |k: usize| mesh.vertices[lp[k % lp.len()] as usize][2] - ground_z_m;
+        // Start at a support so that no free edge is split by the loop's start.
+        let start = (0..lp.len()).find(|&k| height(k) <= tolerance_m);
+        let Some(start) = start else {
+            let top =
+                (0..lp.len())
+                    .map(|k| (height(k), lp[k]))
+                    .fold(None, |m: Option<(f64, u32)>, x| match m {
+                        Some(m) if m.0 >= x.0 => Some(m),
+                        _ => Some(x),
+                    });
+            close(top.map(|(h, v)| (h, plan(mesh, v))));
+            continue;
+        };
+        let mut top: Option<(f64, [f64; 2])> = None;
+        for k in start + 1..=start + lp.len() {
+            let h = height(k);
+            if h <= tolerance_m {
+                close(top.take());
+            } else if top.is_none_or(|t| h > t.0) {
+                top = Some((h, plan(mesh, lp[k % lp.len()])));
+            }
+        }
+    }
+    lowest
+}
+
+fn plan(mesh: &Mesh, v: u32) -> [f64; 2] {
+    let p = mesh.vertices[v as usize];
+    [p[0], p[1]]
 }
 
 #[cfg(test)]

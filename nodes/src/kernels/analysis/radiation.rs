@@ -282,24 +282,35 @@ pub fn irradiation_at(
         .zip(normals.par_iter())
         .map(|(p, n)| {
             let o = [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]];
-            let mut e = 0.0;
-            let mut hint = 0u32;
-            for &(d, v) in &rays {
-                let c = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
-                if c <= 0.0 {
-                    continue;
-                }
-                if let Some(b) = occluders {
-                    if b.any_hit_hint(o, d, f64::INFINITY, &mut hint) {
-                        continue;
-                    }
-                }
-                let t = enclosure.map_or(1.0, |en| en.factor(o, d));
-                e += v * c * t;
-            }
-            e + sky.ground_on(*n)
+            sky_seen(o, *n, &rays, occluders, enclosure) + sky.ground_on(*n)
         })
         .collect())
+}
+
+/// `sum_rays v max(0, n.d) V(o, d) T(d)`: the sky part of [`irradiation_at`] at origin `o`.
+fn sky_seen(
+    o: [f64; 3],
+    n: [f64; 3],
+    rays: &[([f64; 3], f64)],
+    occluders: Option<&Bvh>,
+    enclosure: Option<&Enclosure>,
+) -> f64 {
+    let mut e = 0.0;
+    let mut hint = 0u32;
+    for &(d, v) in rays {
+        let c = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+        if c <= 0.0 {
+            continue;
+        }
+        if let Some(b) = occluders {
+            if b.any_hit_hint(o, d, f64::INFINITY, &mut hint) {
+                continue;
+            }
+        }
+        let t = enclosure.map_or(1.0, |en| en.factor(o, d));
+        e += v * c * t;
+    }
+    e
 }
 
 /// Per-face sample: centroid, unit outward normal (right-hand winding), area m2.
@@ -386,29 +397,100 @@ pub fn point_in_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
 /// Maximum grid size accepted by [`grid_points`].
 pub const MAX_GRID_POINTS: usize = 4_000_000;
 
-/// Grid of points at `height_m`: the centres of equal cells, at most `grid_m` on a side, that
-/// exactly tile the footprint's bounding box (the midpoint rule, so a coarse grid still weighs
-/// the strips along the sides as much as the middle), kept when inside the footprint.
-/// Row-major (y outer, x inner).
+/// The cells of an analysis grid: equal cells, at most `grid_m` on a side, that exactly tile a
+/// footprint's bounding box (the midpoint rule, so a coarse grid still weighs the strips along
+/// the sides as much as the middle).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridLayout {
+    /// Lower-left corner of the bounding box (x, y), m.
+    pub lo: [f64; 2],
+    /// Cell size (x, y), m.
+    pub cell: [f64; 2],
+    /// Cells along x and y.
+    pub n: [usize; 2],
+}
+
+impl GridLayout {
+    pub fn new(footprint: &[[f64; 2]], grid_m: f64) -> Result<GridLayout, RadiationError> {
+        if footprint.len() < 3
+            || !footprint
+                .iter()
+                .all(|c| c[0].is_finite() && c[1].is_finite())
+        {
+            return Err(RadiationError::BadFootprint(footprint.len()));
+        }
+        if !(grid_m.is_finite() && grid_m > 0.0) {
+            return Err(RadiationError::BadOption {
+                name: "grid_m",
+                value: grid_m,
+                hint: "finite, > 0",
+            });
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for c in footprint {
+            for k in 0..2 {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
+            }
+        }
+        let nx = ((hi[0] - lo[0]) / grid_m).ceil().max(1.0);
+        let ny = ((hi[1] - lo[1]) / grid_m).ceil().max(1.0);
+        if nx * ny > MAX_GRID_POINTS as f64 {
+            return Err(RadiationError::GridTooLarge {
+                n: (nx * ny).min(usize::MAX as f64) as usize,
+                max: MAX_GRID_POINTS,
+            });
+        }
+        Ok(GridLayout {
+            lo,
+            cell: [(hi[0] - lo[0]) / nx, (hi[1] - lo[1]) / ny],
+            n: [nx as usize, ny as usize],
+        })
+    }
+
+    /// Plan area of one cell, m2.
+    pub fn cell_area_m2(&self) -> f64 {
+        self.cell[0] * self.cell[1]
+    }
+
+    /// Centre of cell `(i, j)`.
+    pub fn centre(&self, i: usize, j: usize) -> [f64; 2] {
+        [
+            self.lo[0] + (i as f64 + 0.5) * self.cell[0],
+            self.lo[1] + (j as f64 + 0.5) * self.cell[1],
+        ]
+    }
+
+    /// Row-major index (y outer, x inner) of the cell holding `p`, if it lies in the box.
+    pub fn cell_of(&self, p: [f64; 2]) -> Option<usize> {
+        let i = ((p[0] - self.lo[0]) / self.cell[0]).floor();
+        let j = ((p[1] - self.lo[1]) / self.cell[1]).floor();
+        let inside = (0.0..self.n[0] as f64).contains(&i) && (0.0..self.n[1] as f64).contains(&j);
+        inside.then(|| j as usize * self.n[0] + i as usize)
+    }
+}
+
+/// Grid of points at `height_m`: the centres of the cells of [`GridLayout`] kept when inside
+/// the footprint. Row-major (y outer, x inner).
 pub fn grid_points(
     footprint: &[[f64; 2]],
     height_m: f64,
     grid_m: f64,
 ) -> Result<Vec<[f64; 3]>, RadiationError> {
-    if footprint.len() < 3
-        || !footprint
-            .iter()
-            .all(|c| c[0].is_finite() && c[1].is_finite())
-    {
-        return Err(RadiationError::BadFootprint(footprint.len()));
-    }
-    if !(grid_m.is_finite() && grid_m > 0.0) {
-        return Err(RadiationError::BadOption {
-            name: "grid_m",
-            value: grid_m,
-            hint: "finite, > 0",
-        });
-    }
+    Ok(grid_cells(footprint, height_m, grid_m)?
+        .1
+        .into_iter()
+        .map(|(_, p)| p)
+        .collect())
+}
+
+/// [`grid_points`] with the layout and each point's row-major cell index.
+pub fn grid_cells(
+    footprint: &[[f64; 2]],
+    height_m: f64,
+    grid_m: f64,
+) -> Result<(GridLayout, Vec<(usize, [f64; 3])>), RadiationError> {
+    let layout = GridLayout::new(footprint, grid_m)?;
     if !height_m.is_finite() {
         return Err(RadiationError::BadOption {
             name: "height_m",
@@ -416,33 +498,16 @@ pub fn grid_points(
             hint: "finite",
         });
     }
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for c in footprint {
-        for k in 0..2 {
-            lo[k] = lo[k].min(c[k]);
-            hi[k] = hi[k].max(c[k]);
-        }
-    }
-    let nx = ((hi[0] - lo[0]) / grid_m).ceil().max(1.0);
-    let ny = ((hi[1] - lo[1]) / grid_m).ceil().max(1.0);
-    if nx * ny > MAX_GRID_POINTS as f64 {
-        return Err(RadiationError::GridTooLarge {
-            n: (nx * ny).min(usize::MAX as f64) as usize,
-            max: MAX_GRID_POINTS,
-        });
-    }
-    let (dx, dy) = ((hi[0] - lo[0]) / nx, (hi[1] - lo[1]) / ny);
-    let (nx, ny) = (nx as usize, ny as usize);
     let mut out = Vec::new();
-    for j in 0..ny {
-        for i in 0..nx {
-            let p = [lo[0] + (i as f64 + 0.5) * dx, lo[1] + (j as f64 + 0.5) * dy];
+    for j in 0..layout.n[1] {
+        for i in 0..layout.n[0] {
+            let p = layout.centre(i, j);
             if point_in_polygon(p, footprint) {
-                out.push([p[0], p[1], height_m]);
+                out.push((j * layout.n[0] + i, [p[0], p[1], height_m]));
             }
         }
     }
-    Ok(out)
+    Ok((layout, out))
 }
 
 /// Irradiation on upward-facing grid points under a shell with curtain walls.
@@ -646,6 +711,7 @@ pub fn hourly_irradiance(
     Ok(acc.finish())
 }
 
+pub mod interreflection;
 pub mod shell;
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 
 use thiserror::Error;
 
+use super::interreflection::{ray_count, reflected_on_points, Reflectances, Underside};
 use super::{
     face_samples, irradiation_at, Enclosure, HourlyAccumulator, RadiationError, RayOptions,
     WeightedSamples,
@@ -29,6 +30,8 @@ pub struct ShellRadiationOptions {
     pub wall_series: bool,
     /// Compute the hourly series on the roof.
     pub roof_series: bool,
+    /// Add the light the shell's underside reflects onto the grid (`None`: direct only).
+    pub interreflection: Option<Reflectances>,
 }
 
 /// The year's irradiation on and under the shell.
@@ -39,14 +42,18 @@ pub struct ShellRadiation {
     /// On the whole outer surface, kWh.
     pub on_shell_kwh: f64,
     pub shell_area_m2: f64,
-    /// The grid points under the shell, m.
+    /// The grid points with the shell above them, m.
     pub grid_points: Vec<[f64; 3]>,
-    /// Per grid point, kWh/m2.
+    /// Per grid point, kWh/m2: direct plus, with interreflection, reflected.
     pub grid_kwh_m2: Vec<f64>,
+    /// Per grid point, the part the underside reflects, kWh/m2 (with interreflection).
+    pub reflected_kwh_m2: Option<Vec<f64>>,
     /// Mean over the grid, kWh/m2.
     pub mean_below_kwh_m2: f64,
-    /// The floor the grid stands for, m2.
-    pub floor_area_m2: f64,
+    /// The plan area the grid points stand for (their cells), m2.
+    pub covered_area_m2: f64,
+    /// Grid points inside the outline without the shell above them, left out.
+    pub uncovered_points: usize,
     /// Hourly area-weighted irradiance on the curtain walls, W/m2 (zero when there are none).
     pub wall_irradiance_w_m2: Option<Vec<f64>>,
     /// Hourly area-weighted irradiance on the roof, W/m2.
@@ -83,13 +90,10 @@ pub fn analyse(
 ) -> Result<ShellRadiation, ShellRadiationError> {
     let rays = &options.rays;
     let (tris, face_of) = shell.triangles_with_faces();
-    let mut samples = face_samples(&shell.vertices, &tris).map_err(ShellRadiationError::Mesh)?;
-    // The outer side faces up, whichever way the file's faces run.
-    if !faces_up(shell) {
-        for n in &mut samples.normals {
-            *n = n.map(|c| -c);
-        }
-    }
+    // The scene's shell triangles are `tris` wound with the outer side up, whichever way the
+    // file's faces run.
+    let samples = face_samples(&scene.vertices, &scene.triangles[..scene.shell_triangles])
+        .map_err(ShellRadiationError::Mesh)?;
     let patches = options
         .sky
         .subdivision
@@ -98,14 +102,27 @@ pub fn analyse(
     // The cheap checks first: the grid under the shell and the ray budget of the whole analysis
     // (grid, shell faces, and the roof's hourly series if asked for: its samples trace the
     // patches again and, with the sun traced, one beam per sun hour).
-    let points = scene.grid(options.grid_m, options.height_m)?;
+    let grid = scene.grid(options.grid_m, options.height_m)?;
+    let points = grid.points;
     let roof_points = if options.roof_series {
         hourly_ray_points(tris.len() as f64, input, patches, rays)
     } else {
         0
     };
+    // The reflected part, in grid points' worth of sky rays: the floor cells (about the grid's
+    // points) and the triangles trace the sky again, the triangles and points the gather rays.
+    let sky_rays_per_point = (patches * rays.rays_per_patch_axis.pow(2)).max(1);
+    let reflected_points = if options.interreflection.is_some() {
+        let floor_cells = points.len() + grid.uncovered;
+        let casts = ray_count(points.len(), floor_cells, tris.len(), sky_rays_per_point);
+        (casts / sky_rays_per_point as f64)
+            .ceil()
+            .min(usize::MAX as f64) as usize
+    } else {
+        0
+    };
     check_ray_budget(
-        points.len() + tris.len() + roof_points,
+        points.len() + tris.len() + roof_points + reflected_points,
         patches,
         rays.rays_per_patch_axis,
     )?;
@@ -197,7 +214,42 @@ pub fn analyse(
         rays,
         Some(&sides),
     )?;
-    let grid_kwh_m2: Vec<f64> = below.iter().map(|e| e / 1000.0).collect();
+    let reflected_kwh_m2 = match options.interreflection {
+        Some(reflectance) => {
+            monitor.progress(0.7, "light reflected by the underside");
+            monitor.checkpoint()?;
+            let faces = face_centres(shell, &scene.vertices, &scene.triangles, &face_of);
+            let underside = Underside {
+                bvh: &scene.bvh,
+                shell_triangles: scene.shell_triangles,
+                centroids: &faces.0,
+                outward_normals: &faces.1,
+                sample_of: &face_of,
+                outline: &scene.outline,
+                ground_z: scene.ground_z,
+            };
+            let r = reflected_on_points(
+                &underside,
+                &points,
+                &cumulative,
+                rays,
+                &sides,
+                options.grid_m,
+                reflectance,
+            )?;
+            Some(
+                r.on_points_wh_m2
+                    .iter()
+                    .map(|e| e / 1000.0)
+                    .collect::<Vec<f64>>(),
+            )
+        }
+        None => None,
+    };
+    let grid_kwh_m2: Vec<f64> = match &reflected_kwh_m2 {
+        Some(r) => below.iter().zip(r).map(|(e, r)| e / 1000.0 + r).collect(),
+        None => below.iter().map(|e| e / 1000.0).collect(),
+    };
     let mean_below_kwh_m2 = grid_kwh_m2.iter().sum::<f64>() / grid_kwh_m2.len() as f64;
     let wall_irradiance_w_m2 = if walls.is_some() {
         monitor.progress(0.9, "curtain walls, hour by hour");
@@ -211,13 +263,69 @@ pub fn analyse(
         face_kwh_m2,
         on_shell_kwh: face_wh.iter().sum::<f64>() / 1000.0,
         shell_area_m2,
+        covered_area_m2: points.len() as f64 * grid.cell_area_m2,
         grid_points: points,
         grid_kwh_m2,
+        reflected_kwh_m2,
         mean_below_kwh_m2,
-        floor_area_m2: space.floor_area_m2,
+        uncovered_points: grid.uncovered,
         wall_irradiance_w_m2,
         roof_irradiance_w_m2: roof_hours.map(|acc| acc.finish()),
     })
+}
+
+/// Per face of `shell`: a point on it over its vertices' mean in plan (on whichever of its
+/// triangles, in the scene's `triangles`, lies there) and its outward (upper) unit normal. Both
+/// depend on the face alone, not on how it was split into triangles (for a planar face).
+fn face_centres(
+    shell: &Mesh,
+    vertices: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    face_of: &[u32],
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let sign = if faces_up(shell) { 1.0 } else { -1.0 };
+    let mut centres = Vec::with_capacity(shell.face_count());
+    let mut normals = Vec::with_capacity(shell.face_count());
+    let mut first = 0;
+    for f in 0..shell.face_count() {
+        let face = shell.face(f);
+        let k = face.len() as f64;
+        let mut c = [0.0; 3];
+        for &v in face {
+            for (ci, vi) in c.iter_mut().zip(vertices[v as usize]) {
+                *ci += vi / k;
+            }
+        }
+        // The face's triangles are consecutive in `triangles`.
+        let mut last = first;
+        while last < face_of.len() && face_of[last] as usize == f {
+            last += 1;
+        }
+        if let Some(z) = triangles[first..last]
+            .iter()
+            .find_map(|t| height_in(t.map(|i| vertices[i as usize]), c[0], c[1]))
+        {
+            c[2] = z;
+        }
+        first = last;
+        centres.push(c);
+        normals.push(shell.face_normal(f).map(|x| sign * x));
+    }
+    (centres, normals)
+}
+
+/// The height of triangle `t` over the plan point `(x, y)`, if it lies over it.
+fn height_in(t: [[f64; 3]; 3], x: f64, y: f64) -> Option<f64> {
+    let [a, b, c] = t;
+    let det = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1]);
+    if det == 0.0 {
+        return None;
+    }
+    let l1 = ((b[1] - c[1]) * (x - c[0]) + (c[0] - b[0]) * (y - c[1])) / det;
+    let l2 = ((c[1] - a[1]) * (x - c[0]) + (a[0] - c[0]) * (y - c[1])) / det;
+    let l3 = 1.0 - l1 - l2;
+    let tol = -1e-9;
+    (l1 >= tol && l2 >= tol && l3 >= tol).then(|| l1 * a[2] + l2 * b[2] + l3 * c[2])
 }
 
 /// Sample points on the curtain walls, weighted by their share of the wall area (so the hourly
@@ -305,6 +413,7 @@ mod tests {
             side_transmittance: 0.8,
             wall_series: true,
             roof_series: true,
+            interreflection: None,
         }
     }
 
@@ -325,7 +434,9 @@ mod tests {
                 "{annual} vs {hourly}"
             );
             assert_eq!(r.grid_kwh_m2.len(), r.grid_points.len());
-            assert!((r.floor_area_m2 - 400.0).abs() < 1e-9);
+            // The tent's 4 m roof covers the whole 20 x 20 m floor at 1 m.
+            assert!((r.covered_area_m2 - 400.0).abs() < 1e-9);
+            assert_eq!(r.uncovered_points, 0);
             assert_eq!(r.wall_irradiance_w_m2.unwrap().len(), 8760);
         }
     }
