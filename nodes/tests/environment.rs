@@ -408,3 +408,31 @@ fn the_per_side_means_split_the_grid_by_the_side_it_is_nearest() {
     );
     assert!(number("r.below_core_kwh_m2") > number("direct.below_core_kwh_m2"));
 }
+
+#[test]
+fn energy_per_area_and_the_operation_modes_through_the_graph() {
+    let dir = tent_folder();
+    let graph = |params: serde_json::Value| {
+        json!({ "heliform": 1, "nodes": {
+            "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
+            "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+            "e": { "type": "Energy", "params": params } },
+            "links": [["m.mesh", "e.mesh"], ["w.weather", "e.weather"]] })
+    };
+    let get = |e: &heliform_graph::Evaluation, o: &str| e.output(o).unwrap().as_number().unwrap();
+    let both = run_in(&dir, graph(json!({})));
+    let total = get(&both, "e.total_kwh");
+    assert!(
+        (get(&both, "e.total_kwh_per_glazing_m2") - total / get(&both, "e.glazing_area_m2")).abs()
+            < 1e-9 * total
+    );
+    assert!((get(&both, "e.total_kwh_m2") - total / 400.0).abs() < 1e-9 * total);
+    let free = run_in(&dir, graph(json!({ "conditioning": "unconditioned" })));
+    assert_eq!(get(&free, "e.total_kwh"), 0.0);
+    assert!(get(&free, "e.hours_above_cooling_setpoint") > 0.0);
+    assert!(get(&free, "e.degree_hours_below_k_h") > 0.0);
+    // ISO 13370 for the tent's 20 x 20 m floor (P 80 m): 0.4728 W/m2K (kernel test by hand).
+    let slab = run_in(&dir, graph(json!({ "floor": "ground_slab" })));
+    assert!((get(&slab, "e.floor_u_w_m2k") - 0.472802).abs() < 1e-6);
+    assert!(get(&slab, "e.heating_kwh") > get(&both, "e.heating_kwh"));
+}

@@ -3,7 +3,7 @@ use heliform_graph::{
 };
 
 use super::scene_params::{
-    declare_zone_outputs, grid, grid_notes, grid_params, scene, set_zone_outputs, Sky,
+    declare_grid_outputs, grid, grid_notes, grid_params, scene, set_zone_outputs, Sky,
 };
 use crate::kernels::analysis::daylight::{daylight_factor, DaylightParams};
 use crate::kernels::analysis::scene::check_ray_budget;
@@ -49,37 +49,28 @@ impl NodeType for Daylight {
         for g in grid_params() {
             d = d.param(g);
         }
-        let d = d.output(
-            "df_mean_percent",
-            PortType::Number,
-            "Mean daylight factor on the grid.",
-        )
-        .output(
-            "df_min_percent",
-            PortType::Number,
-            "Smallest daylight factor on the grid.",
-        )
-        .output(
-            "df_percent",
-            PortType::Numbers,
-            "Daylight factor per grid point.",
-        )
-        .output(
-            "irc_percent",
-            PortType::Number,
-            "The internally reflected component (the same at every point).",
-        )
-        .output(
-            "uncovered_points",
-            PortType::Number,
-            "Grid points inside the outline without the shell above them, left out of every metric.",
-        )
-        .output(
-            "notes",
-            PortType::Text,
-            "What the metrics leave out, one per line: uncovered grid points, a work plane above the lowest free edge, a side strip without points; empty otherwise.",
-        );
-        declare_zone_outputs(d, DF_BY_SIDE, PortType::Number)
+        let d = d
+            .output(
+                "df_mean_percent",
+                PortType::Number,
+                "Mean daylight factor on the grid.",
+            )
+            .output(
+                "df_min_percent",
+                PortType::Number,
+                "Smallest daylight factor on the grid.",
+            )
+            .output(
+                "df_percent",
+                PortType::Numbers,
+                "Daylight factor per grid point.",
+            )
+            .output(
+                "irc_percent",
+                PortType::Number,
+                "The internally reflected component (the same at every point).",
+            );
+        declare_grid_outputs(d, DF_BY_SIDE)
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {

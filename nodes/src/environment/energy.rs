@@ -5,8 +5,9 @@ use heliform_graph::{
 use serde::{Deserialize, Serialize};
 
 use crate::kernels::analysis::enclosure::ground_z;
+use crate::kernels::analysis::energy::ground::{GroundSlab, GROUND_CONDUCTIVITY_W_MK};
 use crate::kernels::analysis::energy::hall::{
-    hall_energy, Climate, Construction, HallError, HallInputs, Operation,
+    hall_energy, Climate, Conditioning, Construction, HallError, HallInputs, Operation,
 };
 use crate::kernels::analysis::energy::programs::{office, school, sports_hall, UsageProgram};
 use crate::kernels::analysis::energy::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
@@ -33,6 +34,16 @@ impl Program {
             Program::Office => office(),
         }
     }
+}
+
+/// The `floor` param: how the ground floor loses heat.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Floor {
+    /// `floor_u_w_m2k` with ISO 13790's b = 0.5 to the outdoor air (0: adiabatic).
+    UValue,
+    /// A slab on the ground by ISO 13370.
+    GroundSlab,
 }
 
 fn roof_u(p: &Params) -> Result<f64, NodeError> {
@@ -73,8 +84,14 @@ impl NodeType for Energy {
              I from `roof_irradiance_w_m2` when linked (Radiation's hourly Perez sky on the shell's faces, with \
              its self-shading), else the weather's global horizontal irradiation. The curtain walls' glazing \
              and opaque part lose long-wave heat to the sky the same way (F_r 0.5), and the opaque part absorbs \
-             `wall_absorptance` of the walls' mean irradiance. Not modelled: the ground floor (adiabatic unless \
-             `floor_u_w_m2k` > 0, then with b = 0.5) and thermal bridges. The program sets \
+             `wall_absorptance` of the walls' mean irradiance. The ground floor: `floor: u_value` takes \
+             `floor_u_w_m2k` with b = 0.5 (0: adiabatic); `floor: ground_slab` is a slab on the ground by ISO \
+             13370:2007 9.1 (B' = A / (P/2) from the shell's plan and outline, d_t = w + lambda (R_si + R_f + R_se), \
+             U = 2 lambda / (pi B' + d_t) ln(pi B' / d_t + 1), or lambda / (0.457 B' + d_t) when d_t >= B'), coupled \
+             to the annual mean outdoor temperature (the standard's steady-state part; the seasonal part is left \
+             out). `conditioning` chooses heating and cooling, heating only, or neither (free-running: then \
+             energy is 0 and the hours and degree hours of operative temperature outside the set points say \
+             how the hall fares). Not modelled: thermal bridges. The program sets \
              occupancy, lighting and equipment gains with hourly weekday/weekend schedules (see \
              docs/environment.md for their sources). Measured against EnergyPlus on a glazed box hall: heating \
              +68 %, cooling +26 % (single glazing's constant U and the surface-node solar split): use it to compare \
@@ -97,7 +114,12 @@ impl NodeType for Energy {
         .param(ParamDecl::number("glazing_u_w_m2k", 5.8).range(0.1, 10.0).unit("W/m2K").doc("Glazing U (single glazing about 5.8, EN 673)."))
         .param(ParamDecl::number("glazing_g", 0.85).range(0.0, 1.0).doc("Glazing total solar energy transmittance (single clear glazing about 0.85)."))
         .param(ParamDecl::number("wall_u_w_m2k", 0.5).range(0.0, 10.0).unit("W/m2K").doc("U of the opaque part of the curtain walls."))
-        .param(ParamDecl::number("floor_u_w_m2k", 0.0).range(0.0, 10.0).unit("W/m2K").doc("Ground floor U (0: adiabatic floor)."))
+        .param(ParamDecl::choice("conditioning", Conditioning::HeatingAndCooling).doc("`heating_and_cooling` to both set points, `heating_only`, or `unconditioned` (free-running: no energy; see the hours outside the set points)."))
+        .param(ParamDecl::choice("floor", Floor::UValue).doc("Ground floor: `u_value` (`floor_u_w_m2k`, b = 0.5; 0 adiabatic) or `ground_slab` (ISO 13370 slab on the ground, from `ground_conductivity_w_mk`, `floor_insulation_r_m2k_w`, `wall_thickness_m`)."))
+        .param(ParamDecl::number("floor_u_w_m2k", 0.0).range(0.0, 10.0).unit("W/m2K").doc("Ground floor U with `floor: u_value` (0: adiabatic floor)."))
+        .param(ParamDecl::number("ground_conductivity_w_mk", GROUND_CONDUCTIVITY_W_MK).range(0.1, 10.0).unit("W/mK").doc("Ground conductivity for `floor: ground_slab` (ISO 13370 Table 7: clay or silt 1.5, sand or gravel 2.0 (also when unknown), homogeneous rock 3.5)."))
+        .param(ParamDecl::number("floor_insulation_r_m2k_w", 0.0).range(0.0, 20.0).unit("m2K/W").doc("Thermal resistance of the slab and its insulation for `floor: ground_slab` (0: bare concrete slab, whose own resistance is negligible)."))
+        .param(ParamDecl::number("wall_thickness_m", 0.3).range(0.0, 5.0).unit("m").doc("Thickness of the walls or foundation at the floor's edge for `floor: ground_slab` (ISO 13370's w)."))
         .param(ParamDecl::number("infiltration_ach", 0.5).range(0.0, 50.0).unit("1/h").doc("Infiltration air changes."))
         .param(ParamDecl::number("ventilation_ach", 0.0).range(0.0, 50.0).unit("1/h").doc("Mechanical ventilation air changes."))
         .param(ParamDecl::number("heat_recovery", 0.0).range(0.0, 0.95).doc("Ventilation heat-recovery efficiency."))
@@ -108,7 +130,13 @@ impl NodeType for Energy {
         .output("heating_kwh", PortType::Number, "Annual heating energy.")
         .output("cooling_kwh", PortType::Number, "Annual cooling energy.")
         .output("total_kwh", PortType::Number, "Heating plus cooling.")
-        .output("total_kwh_m2", PortType::Number, "Per floor area.")
+        .output("total_kwh_m2", PortType::Number, "Heating plus cooling per floor area (kWh/m2): compare halls of different size by this, not by `total_kwh`.")
+        .optional_output("total_kwh_per_glazing_m2", PortType::Number, "Heating plus cooling per m2 of curtain-wall glazing (unset when the hall has none).")
+        .output("hours_below_heating_setpoint", PortType::Number, "Hours of the year whose operative temperature (0.3 air + 0.7 surface, ISO 13790 C.12) is below the heating set point (about 0 when heated).")
+        .output("hours_above_cooling_setpoint", PortType::Number, "Hours whose operative temperature is above the cooling set point.")
+        .output("degree_hours_below_k_h", PortType::Number, "Sum over the year of the degrees the operative temperature is below the heating set point, K h.")
+        .output("degree_hours_above_k_h", PortType::Number, "Sum over the year of the degrees the operative temperature is above the cooling set point, K h.")
+        .output("floor_u_w_m2k", PortType::Number, "The ground floor's U (ISO 13370 with `floor: ground_slab`).")
         .output("monthly_heating_kwh", PortType::Numbers, "Heating by month (12).")
         .output("monthly_cooling_kwh", PortType::Numbers, "Cooling by month (12).")
         .output("hourly_heating_w", PortType::Numbers, "Heating power per hour (kept only when read).")
@@ -156,6 +184,14 @@ impl NodeType for Energy {
                 wall_u_w_m2k: p.number("wall_u_w_m2k")?,
                 wall_absorptance: p.number("wall_absorptance")?,
                 floor_u_w_m2k: p.number("floor_u_w_m2k")?,
+                ground_slab: match p.choice("floor")? {
+                    Floor::UValue => None,
+                    Floor::GroundSlab => Some(GroundSlab {
+                        ground_conductivity_w_mk: p.number("ground_conductivity_w_mk")?,
+                        floor_resistance_m2k_w: p.number("floor_insulation_r_m2k_w")?,
+                        wall_thickness_m: p.number("wall_thickness_m")?,
+                    }),
+                },
             },
             operation: Operation {
                 program: p.choice::<Program>("program")?.usage(),
@@ -165,6 +201,7 @@ impl NodeType for Energy {
                 mass_class: p.choice("mass_class")?,
                 heating_setpoint_c: p.number("heating_setpoint_c")?,
                 cooling_setpoint_c: p.number("cooling_setpoint_c")?,
+                conditioning: p.choice("conditioning")?,
             },
             climate: Climate {
                 weather: &w.weather,
@@ -203,6 +240,23 @@ impl NodeType for Energy {
             .with("glazing_solar_kwh", Value::number(hall.glazing_solar_kwh))
             .with("roof_solar_kwh", Value::number(hall.roof_solar_kwh))
             .with("wall_solar_kwh", Value::number(hall.wall_solar_kwh))
+            .with(
+                "hours_below_heating_setpoint",
+                Value::number(hall.comfort.hours_below_heating_setpoint),
+            )
+            .with(
+                "hours_above_cooling_setpoint",
+                Value::number(hall.comfort.hours_above_cooling_setpoint),
+            )
+            .with(
+                "degree_hours_below_k_h",
+                Value::number(hall.comfort.degree_hours_below_k_h),
+            )
+            .with(
+                "degree_hours_above_k_h",
+                Value::number(hall.comfort.degree_hours_above_k_h),
+            )
+            .with("floor_u_w_m2k", Value::number(hall.floor_u_w_m2k))
             .with("floor_area_m2", Value::number(space.floor_area_m2))
             .with("volume_m3", Value::number(space.volume_m3))
             .with("glazing_area_m2", Value::number(hall.glazing_area_m2))
@@ -210,6 +264,12 @@ impl NodeType for Energy {
                 "roof_u_w_m2k",
                 Value::number(input.construction.roof_u_w_m2k),
             );
+        if hall.glazing_area_m2 > 0.0 {
+            out.set(
+                "total_kwh_per_glazing_m2",
+                Value::number(result.total_kwh / hall.glazing_area_m2),
+            );
+        }
         if ctx.wants("hourly_heating_w") {
             out.set("hourly_heating_w", Value::numbers(result.heating_w.clone()));
         }

@@ -3,7 +3,7 @@ use heliform_graph::{
 };
 
 use super::scene_params::{
-    declare_zone_outputs, grid_error, grid_notes, grid_params, scene, set_zone_outputs, Sky,
+    declare_grid_outputs, grid_error, grid_notes, grid_params, scene, set_zone_outputs, Sky,
 };
 use serde::{Deserialize, Serialize};
 
@@ -105,16 +105,7 @@ impl NodeType for Radiation {
             PortType::Number,
             "Plan area the grid points under the shell stand for (their cells).",
         )
-        .output(
-            "uncovered_points",
-            PortType::Number,
-            "Grid points inside the outline without the shell above them, left out of every metric.",
-        )
-        .output(
-            "notes",
-            PortType::Text,
-            "What the metrics leave out, one per line: uncovered grid points, a work plane above the lowest free edge, a side strip without points; empty otherwise.",
-        )
+
         .output(
             "mesh",
             PortType::Data(MESH),
@@ -152,7 +143,7 @@ impl NodeType for Radiation {
             "Annual irradiation on the curtain walls per square metre of wall (the sum of \
              `wall_irradiance_w_m2`). Computed only when read.",
         );
-        declare_zone_outputs(d, BELOW_BY_SIDE, PortType::Number)
+        declare_grid_outputs(d, BELOW_BY_SIDE)
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {

@@ -61,8 +61,19 @@ pub const STRIP_WIDTH_M: f64 = 4.572;
 /// Boundary vertices within this of the ground stand on it (they end a free edge), m.
 const ON_GROUND_M: f64 = 0.01;
 
-/// Declares the per-side outputs `names` (north, east, south, west, core).
-pub fn declare_zone_outputs(mut d: NodeDecl, names: [&'static str; 5], ty: PortType) -> NodeDecl {
+/// Declares what both nodes say about their grid: `uncovered_points`, `notes` and the per-side
+/// outputs `names` (north, east, south, west, core).
+pub fn declare_grid_outputs(d: NodeDecl, names: [&'static str; 5]) -> NodeDecl {
+    let mut d = d        .output(
+            "uncovered_points",
+            PortType::Number,
+            "Grid points inside the outline without the shell above them, left out of every metric.",
+        )
+        .output(
+            "notes",
+            PortType::Text,
+            "What the metrics leave out, one per line: uncovered grid points, a work plane above the lowest free edge, a side strip without points; empty otherwise.",
+        );
     const DOCS: [&str; 5] = [
         "Mean over the grid points of the north side's strip (`strip_width_m` deep); unset when none falls in it.",
         "Mean over the east side's strip; unset when no grid point falls in it.",
@@ -71,7 +82,7 @@ pub fn declare_zone_outputs(mut d: NodeDecl, names: [&'static str; 5], ty: PortT
         "Mean over the core (grid points at least `strip_width_m` from the outline); unset when none falls in it.",
     ];
     for (name, doc) in names.into_iter().zip(DOCS) {
-        d = d.optional_output(name, ty, doc);
+        d = d.optional_output(name, PortType::Number, doc);
     }
     d
 }

@@ -4,13 +4,16 @@
 
 use thiserror::Error;
 
+use super::ground::{slab_u_value, GroundSlab};
 use super::programs::UsageProgram;
 use super::{
     opaque_solar_gains_w, simulate, solar_gains_from_irradiance, EnergyError, GlazedFacade,
-    MassClass, OpaqueElement, OpaqueSolar, SimOptions, SimResult, SolarInput, Zone,
+    GroundCoupling, MassClass, OpaqueElement, OpaqueSolar, SimOptions, SimResult, SolarInput, Zone,
     F_W_NON_SCATTERING,
 };
-use crate::kernels::analysis::enclosure::{enclosure, vertical_irradiance_isotropic, Enclosure};
+use crate::kernels::analysis::enclosure::{
+    enclosure, plan_outline, vertical_irradiance_isotropic, Enclosure,
+};
 use crate::kernels::climate::epw::{EpwError, Timestamps, Weather};
 use crate::kernels::climate::sky::{WeatherSky, WeatherSkyError};
 use crate::kernels::climate::time::weekday;
@@ -41,8 +44,25 @@ pub struct Construction {
     pub wall_u_w_m2k: f64,
     /// Solar absorptance of the curtain walls' opaque part.
     pub wall_absorptance: f64,
-    /// Ground floor U; 0 is an adiabatic floor.
+    /// Ground floor U with ISO 13790's b = 0.5 to the outdoor air; 0 is an adiabatic floor.
+    /// Ignored when `ground_slab` is given.
     pub floor_u_w_m2k: f64,
+    /// A slab on the ground by ISO 13370 (U from the floor's size, the ground and the slab's
+    /// resistance; to the annual mean outdoor temperature).
+    pub ground_slab: Option<GroundSlab>,
+}
+
+/// Which of heating and cooling the hall has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Conditioning {
+    /// Heated to the heating and cooled to the cooling set point.
+    HeatingAndCooling,
+    /// Heated only: above the heating set point it floats.
+    HeatingOnly,
+    /// Neither (free-running): the temperatures float and the set points only bound the
+    /// hours counted as too cold or too warm.
+    Unconditioned,
 }
 
 /// How the hall is used and conditioned.
@@ -55,6 +75,7 @@ pub struct Operation {
     pub mass_class: MassClass,
     pub heating_setpoint_c: f64,
     pub cooling_setpoint_c: f64,
+    pub conditioning: Conditioning,
 }
 
 /// The climate the hall stands in.
@@ -97,6 +118,43 @@ pub struct HallEnergy {
     pub roof_solar_kwh: f64,
     /// Annual net flow through the walls besides the transmitted solar.
     pub wall_solar_kwh: f64,
+    /// The ground floor's U (ISO 13370 for a slab, else as given), W/m2K.
+    pub floor_u_w_m2k: f64,
+    /// Hours whose operative temperature is outside the set points.
+    pub comfort: Comfort,
+}
+
+/// How long and how far the operative temperature (ISO 13790 C.12) leaves the set points: what
+/// an unconditioned or partly conditioned hall can report in place of energy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comfort {
+    pub hours_below_heating_setpoint: f64,
+    pub hours_above_cooling_setpoint: f64,
+    /// Sum over the hours of the degrees below the heating set point, K h.
+    pub degree_hours_below_k_h: f64,
+    /// Sum over the hours of the degrees above the cooling set point, K h.
+    pub degree_hours_above_k_h: f64,
+}
+
+impl Comfort {
+    fn of(operative_c: &[f64], heating_c: f64, cooling_c: f64) -> Comfort {
+        let mut c = Comfort {
+            hours_below_heating_setpoint: 0.0,
+            hours_above_cooling_setpoint: 0.0,
+            degree_hours_below_k_h: 0.0,
+            degree_hours_above_k_h: 0.0,
+        };
+        for &t in operative_c {
+            if t < heating_c {
+                c.hours_below_heating_setpoint += 1.0;
+                c.degree_hours_below_k_h += heating_c - t;
+            } else if t > cooling_c {
+                c.hours_above_cooling_setpoint += 1.0;
+                c.degree_hours_above_k_h += t - cooling_c;
+            }
+        }
+        c
+    }
 }
 
 /// What is wrong with the inputs, by the input it concerns.
@@ -174,13 +232,46 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         u_w_m2k: c.wall_u_w_m2k,
         b_factor: 1.0,
     }];
-    if c.floor_u_w_m2k > 0.0 {
-        other_opaque.push(OpaqueElement {
-            area_m2: space.floor_area_m2,
-            u_w_m2k: c.floor_u_w_m2k,
-            b_factor: FLOOR_B_FACTOR,
-        });
-    }
+    let mut ground = None;
+    let floor_u_w_m2k = match &c.ground_slab {
+        Some(slab) => {
+            let perimeter = {
+                let o = plan_outline(input.shell);
+                (0..o.len())
+                    .map(|i| {
+                        let (a, b) = (o[i], o[(i + 1) % o.len()]);
+                        (b[0] - a[0]).hypot(b[1] - a[1])
+                    })
+                    .sum::<f64>()
+            };
+            let u = slab_u_value(slab, space.floor_area_m2, perimeter)?;
+            other_opaque.push(OpaqueElement {
+                area_m2: space.floor_area_m2,
+                u_w_m2k: u,
+                b_factor: 1.0,
+            });
+            ground = Some(GroundCoupling {
+                h_g_w_k: u * space.floor_area_m2,
+                temperature_c: temperature.iter().sum::<f64>() / n as f64,
+            });
+            u
+        }
+        None => {
+            if c.floor_u_w_m2k > 0.0 {
+                other_opaque.push(OpaqueElement {
+                    area_m2: space.floor_area_m2,
+                    u_w_m2k: c.floor_u_w_m2k,
+                    b_factor: FLOOR_B_FACTOR,
+                });
+            }
+            c.floor_u_w_m2k
+        }
+    };
+    let (max_heating_w, max_cooling_w) = match op.conditioning {
+        Conditioning::HeatingAndCooling => (f64::INFINITY, f64::INFINITY),
+        Conditioning::HeatingOnly => (f64::INFINITY, 0.0),
+        Conditioning::Unconditioned => (0.0, 0.0),
+    };
     let zone = Zone {
         floor_area_m2: space.floor_area_m2,
         volume_m3: space.volume_m3,
@@ -197,8 +288,8 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         total_internal_area_m2: None,
         heating_setpoint_c: op.heating_setpoint_c,
         cooling_setpoint_c: op.cooling_setpoint_c,
-        max_heating_w: f64::INFINITY,
-        max_cooling_w: f64::INFINITY,
+        max_heating_w,
+        max_cooling_w,
     };
 
     // Given: one mean irradiance over all the glazing; else one series per wall, unshaded.
@@ -316,7 +407,10 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         temperature,
         SolarInput::GainsW(&solar),
         &gains,
-        &SimOptions::default(),
+        &SimOptions {
+            ground,
+            ..SimOptions::default()
+        },
     )?;
     let kwh = |series: &[f64]| series.iter().sum::<f64>() / 1000.0;
     Ok(HallEnergy {
@@ -324,6 +418,12 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         glazing_solar_kwh: kwh(&glazing_solar),
         roof_solar_kwh: kwh(&roof_solar),
         wall_solar_kwh: kwh(&wall_solar),
+        floor_u_w_m2k,
+        comfort: Comfort::of(
+            &simulation.operative_temperature_c,
+            op.heating_setpoint_c,
+            op.cooling_setpoint_c,
+        ),
         simulation,
         enclosure: space,
     })
@@ -349,6 +449,7 @@ mod tests {
                 wall_u_w_m2k: 0.5,
                 wall_absorptance: 0.6,
                 floor_u_w_m2k: 0.0,
+                ground_slab: None,
             },
             operation: Operation {
                 program: sports_hall(),
@@ -358,6 +459,7 @@ mod tests {
                 mass_class: MassClass::Medium,
                 heating_setpoint_c: 18.0,
                 cooling_setpoint_c: 26.0,
+                conditioning: Conditioning::HeatingAndCooling,
             },
             climate: Climate {
                 weather,
@@ -431,6 +533,64 @@ mod tests {
             linked.simulation.cooling_kwh,
             plain.simulation.cooling_kwh
         ));
+    }
+
+    #[test]
+    fn heating_only_and_unconditioned_halls() {
+        // The same tent hall. Heated only, it is never cooled, so it is at least as warm as the
+        // conditioned hall at every hour (the network is linear with positive couplings) and
+        // needs at most its heating; free running, it uses no energy and its hours outside the
+        // set points are counted.
+        let weather = shipped_weather();
+        let shell = tent();
+        let both = hall_energy(&inputs(&shell, &weather)).unwrap();
+        let mut heating = inputs(&shell, &weather);
+        heating.operation.conditioning = Conditioning::HeatingOnly;
+        let heating = hall_energy(&heating).unwrap();
+        let mut free = inputs(&shell, &weather);
+        free.operation.conditioning = Conditioning::Unconditioned;
+        let free = hall_energy(&free).unwrap();
+        assert!(both.simulation.cooling_kwh > 0.0);
+        assert_eq!(heating.simulation.cooling_kwh, 0.0);
+        assert!(heating.simulation.heating_kwh <= both.simulation.heating_kwh + 1e-9);
+        assert_eq!(free.simulation.total_kwh, 0.0);
+        let c = free.comfort;
+        assert!(c.hours_below_heating_setpoint > 0.0 && c.hours_above_cooling_setpoint > 0.0);
+        // Counted by hand from the hourly operative temperature.
+        let t = &free.simulation.operative_temperature_c;
+        let above = t.iter().filter(|x| **x > 26.0).count() as f64;
+        let below_kh: f64 = t.iter().map(|x| (18.0 - x).max(0.0)).sum();
+        assert_eq!(c.hours_above_cooling_setpoint, above);
+        assert!((c.degree_hours_below_k_h - below_kh).abs() < 1e-9 * below_kh);
+        // Heated only: never too cold, to the 10 W/m2 test's exactness.
+        assert!(heating
+            .simulation
+            .air_temperature_c
+            .iter()
+            .all(|x| *x > 18.0 - 1e-6));
+    }
+
+    #[test]
+    fn a_slab_on_the_ground_loses_heat_by_iso_13370() {
+        // The tent's 20 x 20 m floor (P 80 m, B' = 10 m), 0.3 m walls, sand, uninsulated:
+        // d_t = 0.72 m, U = 4 / (10 pi + 0.72) ln(10 pi / 0.72 + 1) = 4 / 32.1359 x 3.79852
+        //   = 0.472802 W/m2K (by hand).
+        let weather = shipped_weather();
+        let shell = tent();
+        let mut slab = inputs(&shell, &weather);
+        slab.construction.ground_slab = Some(GroundSlab {
+            ground_conductivity_w_mk: 2.0,
+            floor_resistance_m2k_w: 0.0,
+            wall_thickness_m: 0.3,
+        });
+        let on_ground = hall_energy(&slab).unwrap();
+        let b = 10.0 * std::f64::consts::PI;
+        let u = 4.0 / (b + 0.72) * (b / 0.72 + 1.0).ln();
+        assert!((u - 0.472802).abs() < 1e-6, "{u}");
+        assert!((on_ground.floor_u_w_m2k - u).abs() < 1e-12);
+        // It adds a loss in the heating season: more heating than on an adiabatic floor.
+        let adiabatic = hall_energy(&inputs(&shell, &weather)).unwrap();
+        assert!(on_ground.simulation.heating_kwh > adiabatic.simulation.heating_kwh);
     }
 
     #[test]

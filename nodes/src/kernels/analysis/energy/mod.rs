@@ -99,6 +99,7 @@
 //! ~0.39 ms per year for the hall incl. 7 warm-up days (2-core shared machine). RC_BuildingSimulator (Python): 0.26 s
 //! per year, EnergyPlus: 1.7–1.9 s for the box hall.
 
+pub mod ground;
 pub mod hall;
 pub mod programs;
 
@@ -641,6 +642,23 @@ pub struct SimOptions {
     pub warmup_days: usize,
     /// Hour of the (non-leap) year of the first input value, for the monthly sums (0 = 1 Jan 00:00).
     pub start_hour_of_year: usize,
+    /// A floor coupled to the ground at a constant temperature (its conductance is one of the
+    /// zone's `other_opaque` with b = 1); none: every opaque element sees the outdoor air.
+    pub ground: Option<GroundCoupling>,
+}
+
+/// An opaque element of the zone that sees the ground, not the outdoor air.
+///
+/// The 5R1C joins all opaque elements in one path, outdoor air -> `H_tr,em` -> mass node; with
+/// the floor's `h_g_w_k` of `H_tr,op` seeing `temperature_c` instead, the path's outside
+/// temperature is `theta_e + h_g / H_tr,op (theta_g - theta_e)`, which is the same as adding
+/// `H_tr,em h_g / H_tr,op (theta_g - theta_e)` to the mass node's gains each hour.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundCoupling {
+    /// The floor's conductance, W/K, at most the zone's opaque conductance `H_tr,op`.
+    pub h_g_w_k: f64,
+    /// The ground's temperature, °C (ISO 13370's steady-state part: the annual mean outdoors).
+    pub temperature_c: f64,
 }
 
 impl Default for SimOptions {
@@ -649,6 +667,7 @@ impl Default for SimOptions {
             initial_mass_temperature_c: None,
             warmup_days: 7,
             start_hour_of_year: 0,
+            ground: None,
         }
     }
 }
@@ -856,16 +875,40 @@ pub fn simulate(
         });
     }
 
+    let ground = match options.ground {
+        Some(g) => {
+            let fits = g.h_g_w_k >= 0.0 && g.h_g_w_k <= net.h_tr_op * (1.0 + 1e-9);
+            if !(g.h_g_w_k.is_finite() && fits) {
+                return Err(EnergyError::InvalidParameter {
+                    name: "ground.h_g_w_k",
+                    value: g.h_g_w_k,
+                    expected:
+                        "must be within 0..=H_tr,op (the floor is one of the opaque elements)",
+                });
+            }
+            if !(g.temperature_c.is_finite() && (-90.0..=70.0).contains(&g.temperature_c)) {
+                return Err(EnergyError::InvalidParameter {
+                    name: "ground.temperature_c",
+                    value: g.temperature_c,
+                    expected: "must be finite and within -90..=70 °C",
+                });
+            }
+            Some((net.h_tr_em * g.h_g_w_k / net.h_tr_op, g.temperature_c))
+        }
+        None => None,
+    };
     let st = Stepper::new(net);
     let f_m = net.a_m / net.a_t;
     let f_st = 1.0 - f_m - net.h_tr_w / (H_MS_W_M2K * net.a_t);
     let gains = |h: usize| {
         let half_int = 0.5 * internal_gains_w[h];
         let sg = half_int + solar_w[h];
+        let from_ground =
+            ground.map_or(0.0, |(h_eff, t_g)| h_eff * (t_g - outdoor_temperature_c[h]));
         NodeGains {
             phi_ia: half_int,
             phi_st: f_st * sg,
-            phi_m: f_m * sg,
+            phi_m: f_m * sg + from_ground,
         }
     };
     let p10 = TEST_POWER_W_M2 * zone.floor_area_m2;

@@ -31,6 +31,7 @@ fn no_warmup(tm0: f64) -> SimOptions {
         initial_mass_temperature_c: Some(tm0),
         warmup_days: 0,
         start_hour_of_year: 0,
+        ground: None,
     }
 }
 
@@ -97,6 +98,55 @@ fn steady_state_heating_equals_network_conductance() {
     let r2 = simulate(&z2, &te, SolarInput::None, &ig, &no_warmup(0.0)).unwrap();
     assert!((r2.heating_w[n_h - 1] - 1000.0).abs() < 1e-9);
     assert!((r2.air_temperature_c[n_h - 1] - 1000.0 / h_ss).abs() < 1e-6);
+}
+
+#[test]
+fn a_floor_on_the_ground_at_steady_state() {
+    // simple_zone() plus a 100 m2 floor of U 0.3 (b = 1, H_g = 30 W/K, so H_tr,op = 80) on the
+    // ground at 10 °C, outdoors 0 °C, air held at 20 °C. At steady state the opaque path's
+    // outside end is at theta_x = 0 + 30/80 (10 - 0) = 3.75 °C (module docs of GroundCoupling),
+    // the surface node at theta_s = (H_is 20 + H_w 0 + H_op theta_x) / (H_is + H_w + H_op) and
+    // the heating is H_ve 20 + H_is (20 - theta_s).
+    let mut z = simple_zone();
+    z.other_opaque.push(OpaqueElement {
+        area_m2: 100.0,
+        u_w_m2k: 0.3,
+        b_factor: 1.0,
+    });
+    let (h_ve, h_is, h_w, h_op) = (50.0, 1552.5, 40.0, 80.0);
+    let theta_x = 30.0 / 80.0 * 10.0;
+    let theta_s = (h_is * 20.0 + h_op * theta_x) / (h_is + h_w + h_op);
+    let expected = h_ve * 20.0 + h_is * (20.0 - theta_s);
+    let n_h = 24 * 60;
+    let te = vec![0.0; n_h];
+    let ig = vec![0.0; n_h];
+    let ground = |temperature_c| SimOptions {
+        ground: Some(GroundCoupling {
+            h_g_w_k: 30.0,
+            temperature_c,
+        }),
+        ..no_warmup(0.0)
+    };
+    let r = simulate(&z, &te, SolarInput::None, &ig, &ground(10.0)).unwrap();
+    let last = r.heating_w[n_h - 1];
+    assert!(
+        (last - expected).abs() < 1e-6 * expected,
+        "{last} vs {expected}"
+    );
+    // Ground at the outdoor temperature: the plain b = 1 element, to rounding.
+    let plain = simulate(&z, &te, SolarInput::None, &ig, &no_warmup(0.0)).unwrap();
+    let same = simulate(&z, &te, SolarInput::None, &ig, &ground(0.0)).unwrap();
+    assert_eq!(plain.heating_w, same.heating_w);
+    // A floor larger than the opaque path it is part of is refused.
+    let too_big = SimOptions {
+        ground: Some(GroundCoupling {
+            h_g_w_k: 81.0,
+            temperature_c: 10.0,
+        }),
+        ..no_warmup(0.0)
+    };
+    let e = simulate(&z, &te, SolarInput::None, &ig, &too_big).unwrap_err();
+    assert!(e.to_string().contains("ground.h_g_w_k"), "{e}");
 }
 
 #[test]
