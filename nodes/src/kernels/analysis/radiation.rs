@@ -484,12 +484,15 @@ pub fn grid_points(
         .collect())
 }
 
+/// Grid points with their row-major cell index in a [`GridLayout`].
+pub type GridCells = Vec<(usize, [f64; 3])>;
+
 /// [`grid_points`] with the layout and each point's row-major cell index.
 pub fn grid_cells(
     footprint: &[[f64; 2]],
     height_m: f64,
     grid_m: f64,
-) -> Result<(GridLayout, Vec<(usize, [f64; 3])>), RadiationError> {
+) -> Result<(GridLayout, GridCells), RadiationError> {
     let layout = GridLayout::new(footprint, grid_m)?;
     if !height_m.is_finite() {
         return Err(RadiationError::BadOption {
