@@ -5,6 +5,7 @@
 
 use std::collections::BTreeMap;
 
+use heliform_graph::PortRef;
 use serde::{Deserialize, Serialize};
 use serde_json::Value as Json;
 
@@ -202,7 +203,7 @@ impl AlternativesTable {
                 h - pad
             ));
             // Long port names wrap at the dot so that neighbouring labels never overlap.
-            let (node, port) = name.split_once('.').unwrap_or(("", name));
+            let (node, port) = PortRef::split(name).unwrap_or(("", name));
             for (line, text) in [node, port].iter().filter(|t| !t.is_empty()).enumerate() {
                 svg.push_str(&format!(
                     r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
@@ -268,12 +269,16 @@ impl Axes {
     /// Where `v` falls on axis `k`, 0 at its smallest value and 1 at its largest (0.5 when all
     /// runs have the same value).
     pub fn position(&self, k: usize, v: f64) -> f64 {
-        let (lo, hi) = self.ranges[k];
-        if hi > lo {
-            (v - lo) / (hi - lo)
-        } else {
-            0.5
-        }
+        position_on_axis(self.ranges[k], v)
+    }
+}
+
+/// Where `v` falls on an axis spanning `(lo, hi)`: 0 at `lo`, 1 at `hi`, 0.5 when `lo == hi`.
+pub fn position_on_axis((lo, hi): (f64, f64), v: f64) -> f64 {
+    if hi > lo {
+        (v - lo) / (hi - lo)
+    } else {
+        0.5
     }
 }
 

@@ -4,14 +4,15 @@
 use std::collections::BTreeMap;
 
 use heliform_graph::{
-    EvalContext, Evaluator, Graph, GraphFile, NodeDecl, NodeError, NodeType, Outputs, ParamDecl,
-    Params, PortType, Request, Value,
+    EvalContext, Evaluator, GraphFile, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params,
+    PortRef, PortType, Request, Status, Value,
 };
 use rayon::prelude::*;
 use serde::Deserialize;
 use serde_json::{json, Value as Json};
 
 use super::alternatives::{Alternative, AlternativesTable, Mode, RankOrder};
+use super::loop_body::LoopBody;
 use crate::values::MESH;
 
 pub struct Loop;
@@ -28,7 +29,6 @@ struct Feedback {
 
 struct Settings {
     mode: Mode,
-    variable: (String, String),
     base: Json,
     values: Vec<Json>,
     feedback: Option<Feedback>,
@@ -42,39 +42,18 @@ struct Settings {
     mesh_port: Option<String>,
 }
 
-fn port(text: &str, param: &str) -> Result<(String, String), NodeError> {
-    match text.split_once('.') {
-        Some((n, p)) if !n.is_empty() && !p.is_empty() => Ok((n.to_string(), p.to_string())),
-        _ => Err(NodeError::param(
-            param,
-            format!("`{text}` is not `node.port`"),
-        )),
-    }
-}
-
 fn settings(
     p: &Params,
     registry: &heliform_graph::Registry,
-) -> Result<(Settings, Graph), NodeError> {
+) -> Result<(Settings, LoopBody), NodeError> {
     let body_json = p.get("body").cloned().unwrap_or(Json::Null);
-    let body = GraphFile::parse(&body_json.to_string()).map_err(|e| NodeError::param("body", e))?;
-    let graph = Graph::from_file(&body, registry).map_err(|e| NodeError::param("body", e))?;
+    let body = LoopBody::new(&body_json, p.text("variable")?, registry)?;
     let mode: Mode = p.choice("mode")?;
-    let variable = port(p.text("variable")?, "variable")?;
-    graph
-        .node(&variable.0)
-        .and_then(|n| n.kind.decl.param_decl(&variable.1))
-        .ok_or_else(|| {
-            NodeError::param(
-                "variable",
-                format!("the body has no param `{}.{}`", variable.0, variable.1),
-            )
-        })?;
     let values: Vec<Json> = p.parse("values")?.unwrap_or_default();
     let feedback: Option<Feedback> = p.parse("feedback")?;
     let metrics: Vec<String> = p.parse("metrics")?.unwrap_or_default();
     let check_output = |text: &str, param: &str| {
-        graph
+        body.graph()
             .output_ref(text)
             .map(|_| ())
             .map_err(|e| NodeError::param(param, e))
@@ -84,28 +63,25 @@ fn settings(
     }
     if let Some(f) = &feedback {
         check_output(&f.from, "feedback")?;
-        let to = port(&f.to, "feedback")?;
-        if to != variable {
+        let to = PortRef::parse(&f.to).map_err(|e| NodeError::param("feedback", e))?;
+        if &to != body.variable() {
             return Err(NodeError::param(
                 "feedback",
-                format!(
-                    "`to` must be the loop variable `{}.{}`",
-                    variable.0, variable.1
-                ),
+                format!("`to` must be the loop variable `{}`", body.variable()),
             ));
         }
     }
     let stop_when: Option<String> = p.parse("stop_when")?;
-    if let Some(s) = &stop_when {
-        check_output(s, "stop_when")?;
-    }
     let rank_by: Option<String> = p.parse("rank_by")?;
-    if let Some(r) = &rank_by {
-        check_output(r, "rank_by")?;
-    }
     let mesh_port: Option<String> = p.parse("mesh_port")?;
-    if let Some(m) = &mesh_port {
-        check_output(m, "mesh_port")?;
+    for (port, param) in [
+        (&stop_when, "stop_when"),
+        (&rank_by, "rank_by"),
+        (&mesh_port, "mesh_port"),
+    ] {
+        if let Some(port) = port {
+            check_output(port, param)?;
+        }
     }
     match mode {
         Mode::Sweep if values.is_empty() => {
@@ -124,7 +100,6 @@ fn settings(
     }
     let s = Settings {
         mode,
-        variable,
         base: p.get("base").cloned().unwrap_or(Json::Null),
         values,
         feedback,
@@ -137,7 +112,7 @@ fn settings(
         rank_order: p.choice("rank_order")?,
         mesh_port,
     };
-    Ok((s, graph))
+    Ok((s, body))
 }
 
 /// One evaluated alternative.
@@ -156,27 +131,17 @@ struct Run {
     rank: Option<f64>,
 }
 
+/// Runs the body for `value` (the code path the editor's re-run of an alternative shares) and
+/// reads what the loop keeps of it.
 fn evaluate_one(
     s: &Settings,
-    graph: &mut Graph,
+    body: &mut LoopBody,
     evaluator: &mut Evaluator,
+    index: usize,
     value: &Json,
     ctx: &EvalContext,
 ) -> Result<Run, NodeError> {
-    graph
-        .set_param(&s.variable.0, &s.variable.1, Some(value.clone()))
-        .map_err(|e| NodeError::param("values", e))?;
-    let e = evaluator.evaluate(graph, &Request::All, ctx.session());
-    if let Some(failed) = e.nodes().find(|n| n.error.is_some()) {
-        return Err(NodeError::failed(format!(
-            "body node `{}` ({}) with {}.{} = {value}: {}",
-            failed.id,
-            failed.decl.type_name,
-            s.variable.0,
-            s.variable.1,
-            failed.error.as_deref().unwrap_or("")
-        )));
-    }
+    let e = body.run(evaluator, value, &Request::All, ctx.session())?;
     let number = |port: &str| {
         e.output(port).and_then(|v| {
             v.as_number()
@@ -195,7 +160,7 @@ fn evaluate_one(
         .collect();
     let computed = e
         .nodes()
-        .filter(|n| n.status == heliform_graph::Status::Computed)
+        .filter(|n| n.status == Status::Computed)
         .map(|n| n.id.to_string())
         .collect();
     let full = s
@@ -204,7 +169,7 @@ fn evaluate_one(
         .filter_map(|m| e.output(m).map(|v| (m.clone(), v.clone())))
         .collect();
     Ok(Run {
-        index: 0,
+        index,
         value: value.clone(),
         full,
         computed,
@@ -218,6 +183,139 @@ fn evaluate_one(
             .is_some_and(|x| x != 0.0),
         rank: s.rank_by.as_ref().and_then(|p| number(p)),
     })
+}
+
+/// The sweep after the base case: this shard's values in parallel, each from a clone of the
+/// body and evaluator the base case warmed.
+fn sweep(
+    s: &Settings,
+    body: &LoopBody,
+    evaluator: &Evaluator,
+    ctx: &EvalContext,
+) -> Result<Vec<Run>, NodeError> {
+    let (shard, shards) = ctx.session().shard;
+    let mine: Vec<(usize, &Json)> = s
+        .values
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| j % shards.max(1) == shard)
+        .collect();
+    let runs: Vec<Result<Run, NodeError>> = mine
+        .par_iter()
+        .map(|(j, v)| {
+            let (mut body, mut ev) = (body.clone(), evaluator.clone());
+            evaluate_one(s, &mut body, &mut ev, j + 1, v, ctx)
+        })
+        .collect();
+    // In order, so a failing sweep reports its first failing value whatever the thread count.
+    runs.into_iter().collect()
+}
+
+/// The iteration after the base case: the fed-back value, under-relaxed after the first step,
+/// until `max_iterations`, `stop_when` or a change below `tolerance`.
+fn iterate(
+    s: &Settings,
+    body: &mut LoopBody,
+    evaluator: &mut Evaluator,
+    runs: &mut Vec<Run>,
+    ctx: &EvalContext,
+) -> Result<(), NodeError> {
+    let mut value = s.base.clone();
+    for k in 0..s.max_iterations {
+        ctx.check_cancelled()?;
+        ctx.progress(k as f32 / s.max_iterations as f32, "iterating");
+        let last = runs.last().expect("the base case ran");
+        let Some(next) = last.feedback else {
+            return Err(NodeError::param(
+                "feedback",
+                format!(
+                    "`{}` is not a number",
+                    s.feedback.as_ref().expect("iterate has feedback").from
+                ),
+            ));
+        };
+        let current = value.as_f64().unwrap_or(0.0);
+        let next = if k == 0 {
+            next
+        } else {
+            (1.0 - s.relaxation) * current + s.relaxation * next
+        };
+        if k > 0 && (last.stop || (current - next).abs() <= s.tolerance) {
+            break;
+        }
+        value = json!(next);
+        let run = evaluate_one(s, body, evaluator, runs.len(), &value, ctx)?;
+        runs.push(run);
+    }
+    Ok(())
+}
+
+/// The runs as the typed alternatives table, the best one marked.
+fn table(s: &Settings, body: &LoopBody, runs: &[Run], shard: (usize, usize)) -> AlternativesTable {
+    let mut table = AlternativesTable {
+        variable: body.variable().to_string(),
+        mode: s.mode,
+        rank_order: s.rank_order,
+        shard: [shard.0, shard.1],
+        metrics: s.metrics.clone(),
+        runs: runs
+            .iter()
+            .map(|r| Alternative {
+                run: r.index,
+                base_case: r.index == 0,
+                variable: r.value.clone(),
+                metrics: r.metrics.clone(),
+                stop: r.stop,
+                rank: r.rank,
+                best: false,
+            })
+            .collect(),
+    };
+    table.mark_best();
+    table
+}
+
+/// The optional reports: the table as CSV and JSON and the parallel-coordinates plot.
+fn write_reports(ctx: &EvalContext, table: &AlternativesTable) -> Result<(), NodeError> {
+    let reports: [(&str, fn(&AlternativesTable) -> String); 3] = [
+        ("csv_path", AlternativesTable::to_csv),
+        ("json_path", |t| {
+            serde_json::to_string_pretty(&t.to_json()).expect("plain JSON") + "\n"
+        }),
+        ("svg_path", AlternativesTable::parallel_coordinates_svg),
+    ];
+    for (param, report) in reports {
+        // The path params are optional, so they are JSON.
+        if let Some(rel) = ctx.params().parse::<String>(param)? {
+            ctx.write_file_at(param, &rel, report(table).as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+/// Every run's full value of each `metrics` port.
+fn results(runs: &[Run]) -> Value {
+    let rows = runs
+        .iter()
+        .map(|r| {
+            Json::Object(
+                r.full
+                    .iter()
+                    .map(|(k, v)| (k.clone(), v.to_json()))
+                    .collect(),
+            )
+        })
+        .collect();
+    Value::json(Json::Array(rows))
+}
+
+/// How many times each body node was computed over all runs.
+fn body_computations(runs: &[Run]) -> Value {
+    let mut computations: BTreeMap<&str, u64> = BTreeMap::new();
+    for id in runs.iter().flat_map(|r| &r.computed) {
+        *computations.entry(id).or_default() += 1;
+    }
+    Value::json(json!(computations))
 }
 
 impl NodeType for Loop {
@@ -276,144 +374,42 @@ impl NodeType for Loop {
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
         // The session's nesting and evaluation limits, checked before the body is built.
         let p = ctx.params();
-        let (param, runs) = if p.text("mode")? == "sweep" {
-            let values = p.get("values").and_then(Json::as_array).map_or(0, Vec::len);
-            ("values", values.div_ceil(ctx.session().shard.1.max(1)))
-        } else {
-            ("max_iterations", p.integer("max_iterations")? as usize)
+        let (param, runs) = match p.choice::<Mode>("mode")? {
+            Mode::Sweep => {
+                let values = p.get("values").and_then(Json::as_array).map_or(0, Vec::len);
+                ("values", values.div_ceil(ctx.session().shard.1.max(1)))
+            }
+            Mode::Iterate => ("max_iterations", p.integer("max_iterations")? as usize),
         };
         ctx.plan_evaluations(param, 1 + runs as u64)?;
-        let (s, mut graph) = settings(ctx.params(), &ctx.session().registry)?;
+        let (s, mut body) = settings(p, &ctx.session().registry)?;
         let mut evaluator = Evaluator::new();
-        let mut runs = vec![evaluate_one(&s, &mut graph, &mut evaluator, &s.base, ctx)?];
-        if s.mode == Mode::Sweep {
-            let warm = (graph.clone(), evaluator.clone());
-            let (shard, shards) = ctx.session().shard;
-            let mine: Vec<(usize, &Json)> = s
-                .values
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| j % shards.max(1) == shard)
-                .collect();
-            let more: Vec<Result<Run, NodeError>> = mine
-                .par_iter()
-                .map(|(j, v)| {
-                    let (mut g, mut ev) = warm.clone();
-                    evaluate_one(&s, &mut g, &mut ev, v, ctx).map(|mut r| {
-                        r.index = j + 1;
-                        r
-                    })
-                })
-                .collect();
-            for r in more {
-                runs.push(r?);
-            }
-        } else {
-            let mut value = s.base.clone();
-            for k in 0..s.max_iterations {
-                ctx.check_cancelled()?;
-                ctx.progress(k as f32 / s.max_iterations as f32, "iterating");
-                let last = runs.last().expect("the base case ran");
-                let Some(next) = last.feedback else {
-                    return Err(NodeError::param(
-                        "feedback",
-                        format!(
-                            "`{}` is not a number",
-                            s.feedback.as_ref().expect("iterate has feedback").from
-                        ),
-                    ));
-                };
-                let current = value.as_f64().unwrap_or(0.0);
-                let next = if k == 0 {
-                    next
-                } else {
-                    (1.0 - s.relaxation) * current + s.relaxation * next
-                };
-                if k > 0 && (last.stop || (current - next).abs() <= s.tolerance) {
-                    break;
-                }
-                value = json!(next);
-                let mut run = evaluate_one(&s, &mut graph, &mut evaluator, &value, ctx)?;
-                run.index = runs.len();
-                runs.push(run);
-            }
+        let mut runs = vec![evaluate_one(
+            &s,
+            &mut body,
+            &mut evaluator,
+            0,
+            &s.base,
+            ctx,
+        )?];
+        match s.mode {
+            Mode::Sweep => runs.extend(sweep(&s, &body, &evaluator, ctx)?),
+            Mode::Iterate => iterate(&s, &mut body, &mut evaluator, &mut runs, ctx)?,
         }
-        let shard = ctx.session().shard;
-        let mut table = AlternativesTable {
-            variable: format!("{}.{}", s.variable.0, s.variable.1),
-            mode: s.mode,
-            rank_order: s.rank_order,
-            shard: [shard.0, shard.1],
-            metrics: s.metrics.clone(),
-            runs: runs
-                .iter()
-                .map(|r| Alternative {
-                    run: r.index,
-                    base_case: r.index == 0,
-                    variable: r.value.clone(),
-                    metrics: r.metrics.clone(),
-                    stop: r.stop,
-                    rank: r.rank,
-                    best: false,
-                })
-                .collect(),
-        };
-        table.mark_best();
-        let best = table.runs.iter().position(|r| r.best);
-        let p = ctx.params();
-        if p.parse::<String>("csv_path")?.is_some() {
-            write(ctx, "csv_path", table.to_csv().as_bytes())?;
-        }
-        if p.parse::<String>("json_path")?.is_some() {
-            write(
-                ctx,
-                "json_path",
-                (serde_json::to_string_pretty(&table.to_json()).expect("plain JSON") + "\n")
-                    .as_bytes(),
-            )?;
-        }
-        if p.parse::<String>("svg_path")?.is_some() {
-            write(ctx, "svg_path", table.parallel_coordinates_svg().as_bytes())?;
-        }
-        let mut computations: BTreeMap<&str, u64> = BTreeMap::new();
-        for id in runs.iter().flat_map(|r| &r.computed) {
-            *computations.entry(id).or_default() += 1;
-        }
+        let table = table(&s, &body, &runs, ctx.session().shard);
+        write_reports(ctx, &table)?;
+        let best = &runs[table.runs.iter().position(|r| r.best).unwrap_or(0)];
         let mut out = Outputs::new()
-            .with("body_computations", Value::json(json!(computations)))
+            .with("body_computations", body_computations(&runs))
             .with("count", Value::number(runs.len() as f64))
-            .with(
-                "best_index",
-                Value::number(runs[best.unwrap_or(0)].index as f64),
-            )
+            .with("best_index", Value::number(best.index as f64))
             .with("alternatives", Value::json(table.to_json()));
         if ctx.wants("results") {
-            let results: Vec<Json> = runs
-                .iter()
-                .map(|r| {
-                    Json::Object(
-                        r.full
-                            .iter()
-                            .map(|(k, v)| (k.clone(), v.to_json()))
-                            .collect(),
-                    )
-                })
-                .collect();
-            out.set("results", Value::json(Json::Array(results)));
+            out.set("results", results(&runs));
         }
-        if let Some(mesh) = runs[best.unwrap_or(0)]
-            .mesh
-            .clone()
-            .filter(|_| ctx.wants("best_mesh"))
-        {
+        if let Some(mesh) = best.mesh.clone().filter(|_| ctx.wants("best_mesh")) {
             out.set("best_mesh", mesh);
         }
         Ok(out)
     }
-}
-
-/// Writes a file named by a JSON path param (the path params here are optional, so they are JSON).
-fn write(ctx: &EvalContext, param: &str, bytes: &[u8]) -> Result<(), NodeError> {
-    let rel: String = ctx.params().parse(param)?.expect("checked by the caller");
-    ctx.write_file_at(param, &rel, bytes).map(|_| ())
 }

@@ -1,8 +1,10 @@
 //! The design loop: the heuristic that turns analysis results into a behaviour weight, the Loop
-//! that runs a body graph over alternatives, and the table of those alternatives.
+//! that runs a body graph over alternatives, the body it runs (shared with the editor's re-run of
+//! a chosen alternative), and the table of those alternatives.
 
 pub mod alternatives;
 mod heuristic;
+mod loop_body;
 mod loop_node;
 
 use heliform_graph::Registry;
@@ -12,3 +14,4 @@ pub fn register(r: &mut Registry) {
 }
 
 pub use heuristic::{score, Scores, Targets, Terms};
+pub use loop_body::LoopBody;
