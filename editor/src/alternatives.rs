@@ -1,18 +1,20 @@
 //! The Loop's alternatives as a parallel-coordinates plot, and the mesh of a chosen alternative.
 //!
-//! [`Table`] reads the Loop's `alternatives` output; [`layout`] turns a table and the brushes into
+//! [`PlotTable`] puts the Loop's typed alternatives table on the plot's axes; [`layout`] turns a table and the brushes into
 //! positioned, coloured polylines (a pure function, so tests check it without a window); [`show`]
 //! paints that layout and turns drags on an axis into brushes and clicks on a line into a
-//! selection. The Loop keeps only the best run's mesh, so [`AltMesh`] re-evaluates the Loop's body
-//! with the chosen run's variable value on a thread of its own (one evaluator shared across
-//! choices, so the loop-invariant nodes compute once).
+//! selection. The Loop keeps only the best run's mesh, so [`AlternativeMesh`] re-evaluates the Loop's body
+//! with the chosen run's variable value through the Loop's own [`LoopBody::run`], on a thread of
+//! its own (one evaluator shared across choices, so the loop-invariant nodes compute once).
 
 use std::path::PathBuf;
 use std::sync::mpsc::{channel, Receiver};
 use std::sync::{Arc, Mutex};
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
-use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Registry, Request, Session, Value};
+use heliform_graph::{Evaluator, FilePolicy, PortRef, Registry, Request, Session, Value};
+use heliform_nodes::design::alternatives::{position_on_axis, AlternativesTable};
+use heliform_nodes::design::LoopBody;
 use heliform_nodes::kernels::geometry::mesh::Mesh;
 use serde_json::Value as Json;
 
@@ -28,10 +30,10 @@ pub struct Row {
     pub best: bool,
 }
 
-/// The numeric columns of the alternatives table: the loop variable, then every metric that is a
-/// number in every run (a series or a mesh has no single position on an axis).
+/// The Loop's alternatives table as the plot draws it: the table's numeric axes (the loop
+/// variable, then every metric that is a number in every run), one row of values per run.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Table {
+pub struct PlotTable {
     pub variable: String,
     pub axes: Vec<String>,
     pub rows: Vec<Row>,
@@ -39,87 +41,30 @@ pub struct Table {
     pub ranges: Vec<(f64, f64)>,
 }
 
-fn number(v: &Json) -> Option<f64> {
-    v.as_f64()
-        .or_else(|| v.as_bool().map(|b| b as u8 as f64))
-        .filter(|x| x.is_finite())
-}
-
-impl Table {
-    /// Reads the Loop's `alternatives` JSON (`{"variable": .., "runs": [{"run", "variable",
-    /// "metrics": {..}, "base_case", "best"}]}`); `None` when it has no runs.
-    pub fn from_json(j: &Json) -> Option<Table> {
-        let runs = j.get("runs")?.as_array()?;
-        if runs.is_empty() {
+impl PlotTable {
+    /// The rows of `table` on its numeric axes; `None` when it has no runs.
+    pub fn new(table: &AlternativesTable) -> Option<PlotTable> {
+        if table.runs.is_empty() {
             return None;
         }
-        let variable = j
-            .get("variable")
-            .and_then(|v| v.as_str())
-            .unwrap_or("variable")
-            .to_string();
-        let metric = |r: &Json, m: &str| r.get("metrics").and_then(|ms| ms.get(m)).and_then(number);
-        let mut axes = vec![];
-        if runs
-            .iter()
-            .all(|r| r.get("variable").and_then(number).is_some())
-        {
-            axes.push(variable.clone());
-        }
-        // Metric names in the Loop's `metrics` order (the table lists them); else the first run's
-        // keys (serde_json keeps object keys sorted).
-        let listed: Option<Vec<String>> = j.get("metrics").and_then(|m| m.as_array()).map(|a| {
-            a.iter()
-                .filter_map(|n| n.as_str().map(String::from))
-                .collect()
-        });
-        let names = listed.or_else(|| {
-            runs[0]
-                .get("metrics")
-                .and_then(|m| m.as_object())
-                .map(|ms| ms.keys().cloned().collect())
-        });
-        for name in names.unwrap_or_default() {
-            if runs.iter().all(|r| metric(r, &name).is_some()) {
-                axes.push(name);
-            }
-        }
-        let rows: Vec<Row> = runs
+        let axes = table.axes();
+        let rows = table
+            .runs
             .iter()
             .enumerate()
             .map(|(i, r)| Row {
-                run: r.get("run").and_then(|x| x.as_u64()).unwrap_or(i as u64) as usize,
-                variable: r.get("variable").cloned().unwrap_or(Json::Null),
-                values: axes
-                    .iter()
-                    .map(|a| {
-                        if *a == variable && r.get("metrics").and_then(|m| m.get(a)).is_none() {
-                            r.get("variable").and_then(number).unwrap_or(0.0)
-                        } else {
-                            metric(r, a).unwrap_or(0.0)
-                        }
-                    })
-                    .collect(),
-                base: r
-                    .get("base_case")
-                    .and_then(|b| b.as_bool())
-                    .unwrap_or(i == 0),
-                best: r.get("best").and_then(|b| b.as_bool()).unwrap_or(false),
+                run: r.run,
+                variable: r.variable.clone(),
+                values: axes.columns.iter().map(|c| c[i]).collect(),
+                base: r.base_case,
+                best: r.best,
             })
             .collect();
-        let ranges = (0..axes.len())
-            .map(|k| {
-                rows.iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-                        (lo.min(r.values[k]), hi.max(r.values[k]))
-                    })
-            })
-            .collect();
-        Some(Table {
-            variable,
-            axes,
+        Some(PlotTable {
+            variable: table.variable.clone(),
+            axes: axes.names,
             rows,
-            ranges,
+            ranges: axes.ranges,
         })
     }
 
@@ -175,14 +120,13 @@ pub struct Layout {
 
 impl Layout {
     /// Screen y of `v` on axis `k`.
-    pub fn y(&self, table: &Table, k: usize, v: f64) -> f32 {
-        let (lo, hi) = table.ranges[k];
-        let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+    pub fn y(&self, table: &PlotTable, k: usize, v: f64) -> f32 {
+        let t = position_on_axis(table.ranges[k], v);
         self.bottom - t as f32 * (self.bottom - self.top)
     }
 
     /// The value on axis `k` at screen height `y` (clamped to the axis).
-    pub fn value(&self, table: &Table, k: usize, y: f32) -> f64 {
+    pub fn value(&self, table: &PlotTable, k: usize, y: f32) -> f64 {
         let (lo, hi) = table.ranges[k];
         let t = ((self.bottom - y) / (self.bottom - self.top).max(1.0)).clamp(0.0, 1.0) as f64;
         lo + t * (hi - lo)
@@ -235,7 +179,7 @@ const SIDE: f32 = 40.0;
 
 /// Where every line goes in `rect`, given the brushes and the selected row.
 pub fn layout(
-    table: &Table,
+    table: &PlotTable,
     brush: &[Option<(f64, f64)>],
     selected: Option<usize>,
     rect: Rect,
@@ -302,11 +246,11 @@ pub struct PlotState {
     drag: Option<(usize, f64)>,
     pub selected: Option<usize>,
     /// The table these belong to; a different table resets them.
-    table: Option<Table>,
+    table: Option<PlotTable>,
 }
 
 impl PlotState {
-    fn reset_for(&mut self, table: &Table) {
+    fn reset_for(&mut self, table: &PlotTable) {
         if self.table.as_ref() != Some(table) {
             // Brushes set before the first table (or kept from one with the same axes) stay.
             let same_axes = self
@@ -326,7 +270,7 @@ impl PlotState {
 }
 
 /// Paints the plot; returns the row clicked this frame.
-pub fn show(ui: &mut Ui, table: &Table, state: &mut PlotState, height: f32) -> Option<usize> {
+pub fn show(ui: &mut Ui, table: &PlotTable, state: &mut PlotState, height: f32) -> Option<usize> {
     state.reset_for(table);
     let size = Vec2::new(ui.available_width().max(200.0), height);
     let (rect, resp) = ui.allocate_exact_size(size, Sense::click_and_drag());
@@ -370,7 +314,7 @@ pub fn show(ui: &mut Ui, table: &Table, state: &mut PlotState, height: f32) -> O
     clicked
 }
 
-fn paint(ui: &Ui, table: &Table, brush: &[Option<(f64, f64)>], lay: &Layout, rect: Rect) {
+fn paint(ui: &Ui, table: &PlotTable, brush: &[Option<(f64, f64)>], lay: &Layout, rect: Rect) {
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 0.0, Color32::from_gray(24));
     let text = Color32::from_gray(220);
@@ -397,7 +341,7 @@ fn paint(ui: &Ui, table: &Table, brush: &[Option<(f64, f64)>], lay: &Layout, rec
             );
         }
         // Long port names: the node id on one line, the port under it.
-        let (node, port) = name.split_once('.').unwrap_or(("", name));
+        let (node, port) = PortRef::split(name).unwrap_or(("", name));
         painter.text(
             Pos2::new(x, rect.top() + 2.0),
             egui::Align2::CENTER_TOP,
@@ -456,7 +400,7 @@ type MeshResult = Result<(Arc<Mesh>, u128), String>;
 
 /// The mesh of a chosen alternative, computed off the UI thread.
 #[derive(Default)]
-pub struct AltMesh {
+pub struct AlternativeMesh {
     evaluator: Arc<Mutex<Evaluator>>,
     /// The body the evaluator's cache belongs to.
     body: Option<Json>,
@@ -465,7 +409,7 @@ pub struct AltMesh {
     pub result: Option<(Rerun, MeshResult)>,
 }
 
-impl AltMesh {
+impl AlternativeMesh {
     /// Asks for the mesh of `job` (nothing new when it is the one already asked for).
     pub fn request(&mut self, job: Rerun, registry: Arc<Registry>, ctx: &egui::Context) {
         if self.want.as_ref() == Some(&job) {
@@ -511,26 +455,14 @@ impl AltMesh {
 }
 
 fn rerun(job: &Rerun, registry: Arc<Registry>, evaluator: &Mutex<Evaluator>) -> MeshResult {
-    let file = GraphFile::parse(&job.body.to_string()).map_err(|e| e.to_string())?;
-    let mut graph = Graph::from_file(&file, &registry).map_err(|e| e.to_string())?;
-    let (node, param) = job
-        .variable
-        .split_once('.')
-        .ok_or_else(|| format!("`{}` is not `node.param`", job.variable))?;
-    graph
-        .set_param(node, param, Some(job.value.clone()))
-        .map_err(|e| e.to_string())?;
-    let request = Request::outputs(&graph, [job.mesh_port.as_str()]).map_err(|e| e.to_string())?;
+    let mut body = LoopBody::new(&job.body, &job.variable, &registry).map_err(|e| e.to_string())?;
+    let request =
+        Request::outputs(body.graph(), [job.mesh_port.as_str()]).map_err(|e| e.to_string())?;
     let session = Session::new(registry, FilePolicy::new(job.graph_dir.clone()));
     let mut ev = evaluator.lock().unwrap_or_else(|e| e.into_inner());
-    let e = ev.evaluate(&graph, &request, &session);
-    if let Some(failed) = e.nodes().find(|n| n.error.is_some()) {
-        return Err(format!(
-            "body node `{}`: {}",
-            failed.id,
-            failed.error.as_deref().unwrap_or("")
-        ));
-    }
+    let e = body
+        .run(&mut ev, &job.value, &request, &session)
+        .map_err(|e| e.to_string())?;
     let v: &Value = e
         .output(&job.mesh_port)
         .ok_or_else(|| format!("`{}` has no value", job.mesh_port))?;

@@ -7,14 +7,15 @@ use std::time::Instant;
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, RichText, Ui};
 use egui_snarl::ui::{get_selected_nodes, SnarlStyle, SnarlWidget};
 use heliform_graph::Registry;
+use heliform_nodes::design::alternatives::AlternativesTable;
 use heliform_nodes::kernels::form::relax::SunAttraction;
 use heliform_nodes::kernels::geometry::mesh::Mesh;
 use heliform_nodes::kernels::site::supports::Supports;
 use heliform_nodes::values::SunPath;
 
-use super::alternatives::{self, AltMesh, PlotState, Rerun, Table};
+use super::alternatives::{self, AlternativeMesh, PlotState, PlotTable, Rerun};
 use super::canvas::{self, Viewer};
-use super::state::Editor;
+use super::state::{self, Editor};
 use super::viewport::{Overlays, Viewport};
 
 /// What to do once unsaved changes are dealt with.
@@ -49,8 +50,8 @@ pub struct EditorApp {
     pub palette_query: String,
     pub viewport: Viewport,
     /// The parallel-coordinates plot of the inspected Loop's alternatives.
-    pub alt_plot: PlotState,
-    pub alt_mesh: AltMesh,
+    pub alternatives_plot: PlotState,
+    pub alternative_mesh: AlternativeMesh,
     /// Set when the window may close.
     pub quit_confirmed: bool,
     pub frame_times: Vec<f32>,
@@ -74,8 +75,8 @@ impl EditorApp {
             dialog: Dialog::None,
             palette_query: String::new(),
             viewport: Viewport::default(),
-            alt_plot: PlotState::default(),
-            alt_mesh: AltMesh::default(),
+            alternatives_plot: PlotState::default(),
+            alternative_mesh: AlternativeMesh::default(),
             quit_confirmed: false,
             frame_times: vec![],
             title: String::new(),
@@ -94,7 +95,7 @@ impl EditorApp {
 
     /// Runs `action`, first asking when it would lose unsaved changes.
     pub fn request(&mut self, action: Pending) {
-        if self.editor.core.is_dirty() {
+        if self.editor.model.document.is_dirty() {
             self.dialog = Dialog::Confirm(action);
         } else {
             self.perform(action);
@@ -124,7 +125,7 @@ impl EditorApp {
     }
 
     pub fn save(&mut self, then: Option<Pending>) {
-        match self.editor.core.path.clone() {
+        match self.editor.model.document.path.clone() {
             Some(p) => {
                 if self.editor.save_as(&p).is_ok() {
                     if let Some(a) = then {
@@ -156,10 +157,12 @@ impl EditorApp {
         if !selected.is_empty() {
             return selected;
         }
-        let core = &self.editor.core;
-        core.inspected
+        let model = &self.editor.model;
+        model
+            .ui
+            .inspected
             .iter()
-            .filter(|id| core.graph.node(id).is_some())
+            .filter(|id| model.document.graph.node(id).is_some())
             .cloned()
             .collect()
     }
@@ -199,7 +202,7 @@ impl EditorApp {
             self.editor.remove_nodes(&sel);
         }
         if ctx.input_mut(|i| i.consume_key(Modifiers::NONE, Key::F)) {
-            self.editor.core.frame_request = true;
+            self.editor.model.ui.frame_request = true;
         }
         let (copy, paste) = ctx.input(|i| {
             let mut copy = false;
@@ -223,7 +226,7 @@ impl EditorApp {
             // Text that is not a graph file: paste the internal clipboard instead.
             let text = heliform_graph::GraphFile::parse(&t).is_ok().then_some(t);
             if let Err(e) = self.editor.paste(text.as_deref()) {
-                self.editor.core.error(e);
+                self.editor.model.error(e);
             }
         }
     }
@@ -249,7 +252,8 @@ impl EditorApp {
                 if ui.button("Save as…").clicked() {
                     let path = self
                         .editor
-                        .core
+                        .model
+                        .document
                         .path
                         .as_ref()
                         .map(|p| p.display().to_string())
@@ -268,14 +272,20 @@ impl EditorApp {
             });
             ui.menu_button("Edit", |ui| {
                 if ui
-                    .add_enabled(self.editor.core.can_undo(), egui::Button::new("Undo"))
+                    .add_enabled(
+                        self.editor.model.document.can_undo(),
+                        egui::Button::new("Undo"),
+                    )
                     .clicked()
                 {
                     self.editor.undo();
                     ui.close();
                 }
                 if ui
-                    .add_enabled(self.editor.core.can_redo(), egui::Button::new("Redo"))
+                    .add_enabled(
+                        self.editor.model.document.can_redo(),
+                        egui::Button::new("Redo"),
+                    )
                     .clicked()
                 {
                     self.editor.redo();
@@ -293,7 +303,7 @@ impl EditorApp {
                 }
                 if ui.button("Paste").clicked() {
                     if let Err(e) = self.editor.paste(None) {
-                        self.editor.core.error(e);
+                        self.editor.model.error(e);
                     }
                     ui.close();
                 }
@@ -306,26 +316,32 @@ impl EditorApp {
                 }
             });
             ui.menu_button("View", |ui| {
-                ui.checkbox(&mut self.editor.core.show_times, "Node times");
+                ui.checkbox(&mut self.editor.model.ui.show_times, "Node times");
                 if ui.button("Frame all (F)").clicked() {
-                    self.editor.core.frame_request = true;
+                    self.editor.model.ui.frame_request = true;
                     ui.close();
                 }
             });
             if ui
-                .add_enabled(self.editor.core.can_undo(), egui::Button::new("⟲ Undo"))
+                .add_enabled(
+                    self.editor.model.document.can_undo(),
+                    egui::Button::new("⟲ Undo"),
+                )
                 .clicked()
             {
                 self.editor.undo();
             }
             if ui
-                .add_enabled(self.editor.core.can_redo(), egui::Button::new("⟳ Redo"))
+                .add_enabled(
+                    self.editor.model.document.can_redo(),
+                    egui::Button::new("⟳ Redo"),
+                )
                 .clicked()
             {
                 self.editor.redo();
             }
             if ui.button("Frame all").clicked() {
-                self.editor.core.frame_request = true;
+                self.editor.model.ui.frame_request = true;
             }
         });
     }
@@ -334,10 +350,10 @@ impl EditorApp {
         ui.heading("Nodes");
         ui.add(egui::TextEdit::singleline(&mut self.palette_query).hint_text("search nodes"));
         egui::ScrollArea::vertical().show(ui, |ui| {
-            let reg = self.editor.core.registry.clone();
+            let reg = self.editor.model.registry.clone();
             if let Some(t) = canvas::palette(ui, &reg, &self.palette_query, "side") {
                 let n = self.editor.snarl.nodes().count() as f32;
-                let pos = self.editor.core.canvas_center()
+                let pos = self.editor.model.canvas_center()
                     + egui::vec2(n * 12.0 % 120.0, n * 12.0 % 120.0);
                 if let Ok(id) = self.editor.add_node(&t, pos) {
                     if let Some(sid) = self.editor.snarl_id(&id) {
@@ -350,10 +366,11 @@ impl EditorApp {
 
     fn status_bar(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
-            let core = &self.editor.core;
-            if core.worker.busy() {
+            let model = &self.editor.model;
+            if model.evaluation.worker.busy() {
                 ui.spinner();
-                let p = core
+                let p = model
+                    .evaluation
                     .worker
                     .progress
                     .lock()
@@ -367,10 +384,10 @@ impl EditorApp {
                     text.push_str(&format!(" {:.0}% {}", f * 100.0, p.message));
                 }
                 ui.label(text);
-            } else if let Some(e) = &core.evaluation {
+            } else if let Some(e) = &model.evaluation.last {
                 let failed = e.count(heliform_graph::Status::Failed)
                     + e.count(heliform_graph::Status::Blocked);
-                let t = format!("evaluated in {:.3} s", core.eval_seconds);
+                let t = format!("evaluated in {:.3} s", model.evaluation.seconds);
                 if failed > 0 {
                     ui.label(
                         RichText::new(format!("{t}; {failed} node(s) failed or blocked"))
@@ -381,7 +398,7 @@ impl EditorApp {
                 }
             }
             ui.separator();
-            if let Some(m) = &core.message {
+            if let Some(m) = &model.evaluation.message {
                 let c = if m.error {
                     Color32::from_rgb(240, 90, 80)
                 } else {
@@ -397,16 +414,16 @@ impl EditorApp {
             ui.label("Select a node to inspect it.");
             return;
         };
-        let core = &self.editor.core;
-        let links = core.links.clone();
-        let Some(n) = core.graph.node(&id) else {
+        let model = &self.editor.model;
+        let links = model.document.links.clone();
+        let Some(n) = model.document.graph.node(&id) else {
             return;
         };
         let decl = n.kind.decl.clone();
         ui.heading(&id);
         ui.label(RichText::new(decl.type_name).weak());
         ui.label(decl.doc);
-        let eval = core.evaluation.clone();
+        let eval = model.evaluation.last.clone();
         let view = eval.as_ref().and_then(|e| e.node(&id));
         if let Some(v) = &view {
             ui.label(format!("{} in {:.3} s", v.status.name(), v.seconds));
@@ -447,8 +464,7 @@ impl EditorApp {
             // made downstream of a mesh.
             if let Some(e) = &eval {
                 for [from, to] in &links {
-                    let (a, _) = from.split_once('.').unwrap_or(("", ""));
-                    let (b, _) = to.split_once('.').unwrap_or(("", ""));
+                    let (a, b) = (state::node_of(from), state::node_of(to));
                     if mesh.is_none() && b == id {
                         if let Some(val) = e.output(from) {
                             mesh = val.downcast_arc::<Mesh>().map(|m| (m, val.content_hash()));
@@ -466,7 +482,8 @@ impl EditorApp {
             }
             if let Some(t) = view.as_ref().and_then(|v| {
                 let i = decl.outputs.iter().position(|o| o.name == "alternatives")?;
-                Table::from_json(v.outputs[i].as_ref()?.as_json()?)
+                let table = AlternativesTable::from_json(v.outputs[i].as_ref()?.as_json()?).ok()?;
+                PlotTable::new(&table)
             }) {
                 if let Some(m) = self.alternatives(ui, &id, &t) {
                     mesh = Some(m);
@@ -480,20 +497,23 @@ impl EditorApp {
             }
             ui.separator();
             ui.label("Params");
-            canvas::param_widgets(&mut self.editor.core, &id, ui);
+            canvas::param_widgets(&mut self.editor.model, &id, ui);
         });
     }
 
     /// The alternatives plot of Loop `id` and the chosen run's values; returns that run's mesh
     /// once the body has been rerun for it.
-    fn alternatives(&mut self, ui: &mut Ui, id: &str, t: &Table) -> Option<(Arc<Mesh>, u128)> {
+    fn alternatives(&mut self, ui: &mut Ui, id: &str, t: &PlotTable) -> Option<(Arc<Mesh>, u128)> {
         ui.separator();
         ui.label(format!(
             "Alternatives: {} runs. Drag along an axis to brush, click a line to show that run.",
             t.rows.len()
         ));
-        alternatives::show(ui, t, &mut self.alt_plot, 260.0);
-        let row = self.alt_plot.selected.and_then(|i| t.rows.get(i))?;
+        alternatives::show(ui, t, &mut self.alternatives_plot, 260.0);
+        let row = self
+            .alternatives_plot
+            .selected
+            .and_then(|i| t.rows.get(i))?;
         ui.label(RichText::new(format!(
             "{} {} = {}{}",
             if row.base { "Base case" } else { "Run" },
@@ -510,8 +530,8 @@ impl EditorApp {
                     ui.end_row();
                 }
             });
-        let core = &self.editor.core;
-        let params = core.graph.node(id)?.params().clone();
+        let model = &self.editor.model;
+        let params = model.document.graph.node(id)?.params().clone();
         let Some(mesh_port) = params.get("mesh_port").and_then(|m| m.as_str()) else {
             ui.label(RichText::new("Set the Loop's `mesh_port` to see each run's mesh.").weak());
             return None;
@@ -525,18 +545,19 @@ impl EditorApp {
                 .to_string(),
             mesh_port: mesh_port.to_string(),
             value: row.variable.clone(),
-            graph_dir: core.graph_dir(),
+            graph_dir: model.document.graph_dir(),
         };
-        let registry = core.registry.clone();
-        self.alt_mesh.request(job.clone(), registry, ui.ctx());
-        if self.alt_mesh.busy() {
+        let registry = model.registry.clone();
+        self.alternative_mesh
+            .request(job.clone(), registry, ui.ctx());
+        if self.alternative_mesh.busy() {
             ui.horizontal(|ui| {
                 ui.spinner();
                 ui.label("rerunning the body for this run…");
             });
             return None;
         }
-        match self.alt_mesh.mesh_for(&job)? {
+        match self.alternative_mesh.mesh_for(&job)? {
             Ok(m) => Some(m.clone()),
             Err(e) => {
                 ui.label(RichText::new(e).color(Color32::from_rgb(240, 90, 80)));
@@ -565,7 +586,7 @@ impl EditorApp {
                             let enter = r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
                             if ui.button("Open").clicked() || enter {
                                 let p = PathBuf::from(path.trim());
-                                if self.editor.core.is_dirty() {
+                                if self.editor.model.document.is_dirty() {
                                     self.dialog = Dialog::Confirm(Pending::Open(p));
                                     keep = false;
                                 } else {
@@ -589,7 +610,8 @@ impl EditorApp {
                 if keep
                     && self
                         .editor
-                        .core
+                        .model
+                        .document
                         .path
                         .as_ref()
                         .is_some_and(|p| p.display().to_string() == path.trim())
@@ -659,13 +681,13 @@ impl EditorApp {
                                 let t = text.clone();
                                 if let Err(e) = self.editor.recover(&t) {
                                     self.editor
-                                        .core
+                                        .model
                                         .error(format!("cannot recover the autosave: {e}"));
                                 }
                                 keep = false;
                             }
                             if ui.button("Discard autosave").clicked() {
-                                if let Some(p) = &self.editor.core.path {
+                                if let Some(p) = &self.editor.model.document.path {
                                     let _ = std::fs::remove_file(Editor::autosave_path(p));
                                 }
                                 keep = false;
@@ -683,9 +705,9 @@ impl EditorApp {
     pub fn show(&mut self, ui: &mut Ui) {
         let start = Instant::now();
         let ctx = ui.ctx().clone();
-        self.editor.core.worker.set_context(&ctx);
-        self.editor.core.poll();
-        if self.editor.core.worker.busy() {
+        self.editor.model.evaluation.worker.set_context(&ctx);
+        self.editor.model.poll();
+        if self.editor.model.evaluation.worker.busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         self.shortcuts(&ctx);
@@ -702,13 +724,13 @@ impl EditorApp {
             .resizable(true)
             .show(ui, |ui| self.inspector(ui, &selected));
         egui::CentralPanel::no_frame().show(ui, |ui| {
-            self.editor.core.canvas_rect = ui.available_rect_before_wrap();
+            self.editor.model.ui.canvas_rect = ui.available_rect_before_wrap();
             let mut style = SnarlStyle::new();
             style.collapsible = Some(true);
             // On the frame edge: inside, a pin covers the end of a long output label.
             style.pin_placement = Some(egui_snarl::ui::PinPlacement::Edge);
             let mut viewer = Viewer {
-                core: &mut self.editor.core,
+                model: &mut self.editor.model,
             };
             SnarlWidget::new()
                 .id(egui::Id::new(SNARL_ID))
@@ -727,12 +749,13 @@ impl EditorApp {
         let title = format!(
             "Heliform — {}{}",
             self.editor
-                .core
+                .model
+                .document
                 .path
                 .as_ref()
                 .map(|p| p.display().to_string())
                 .unwrap_or("untitled".into()),
-            if self.editor.core.is_dirty() {
+            if self.editor.model.document.is_dirty() {
                 " *"
             } else {
                 ""
@@ -743,7 +766,7 @@ impl EditorApp {
             self.title = title;
         }
         if ctx.input(|i| i.viewport().close_requested()) && !self.quit_confirmed {
-            if self.editor.core.is_dirty() {
+            if self.editor.model.document.is_dirty() {
                 ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
                 self.dialog = Dialog::Confirm(Pending::Quit);
             }
@@ -814,7 +837,7 @@ impl eframe::App for EditorApp {
                 let ui_t = &self.frame_times[self.frame_times.len() - n..];
                 eprintln!(
                     "frames: {} nodes; ui {:.2} ms mean {:.2} max; cpu (ui+tessellate+paint) {:.2} ms mean {:.2} max; wall {:.2} ms mean {:.2} max",
-                    self.editor.core.graph.len(), mean(ui_t), max(ui_t), mean(&self.stats.cpu), max(&self.stats.cpu),
+                    self.editor.model.document.graph.len(), mean(ui_t), max(ui_t), mean(&self.stats.cpu), max(&self.stats.cpu),
                     mean(&self.stats.wall), max(&self.stats.wall)
                 );
                 self.stats = FrameStats::default();

@@ -10,10 +10,10 @@ use egui_snarl::{InPin, NodeId, OutPin, Snarl};
 use heliform_graph::{NodeDecl, ParamDecl, ParamKind, PortType, Status, Value};
 use serde_json::{json, Value as Json};
 
-use super::state::{self, Core, EdNode};
+use super::state::{self, CanvasNode, Model};
 
 pub struct Viewer<'a> {
-    pub core: &'a mut Core,
+    pub model: &'a mut Model,
 }
 
 /// The colour of a port type, for pins and wires.
@@ -73,9 +73,9 @@ pub fn short_value(v: &Value) -> String {
 }
 
 impl Viewer<'_> {
-    fn decl(&self, snarl: &Snarl<EdNode>, node: NodeId) -> Option<std::sync::Arc<NodeDecl>> {
+    fn decl(&self, snarl: &Snarl<CanvasNode>, node: NodeId) -> Option<std::sync::Arc<NodeDecl>> {
         let id = &snarl.get_node(node)?.id;
-        Some(self.core.graph.node(id)?.kind.decl.clone())
+        Some(self.model.document.graph.node(id)?.kind.decl.clone())
     }
 }
 
@@ -89,8 +89,8 @@ fn fmt_seconds(s: f64) -> String {
     }
 }
 
-impl SnarlViewer<EdNode> for Viewer<'_> {
-    fn title(&mut self, node: &EdNode) -> String {
+impl SnarlViewer<CanvasNode> for Viewer<'_> {
+    fn title(&mut self, node: &CanvasNode) -> String {
         node.id.clone()
     }
 
@@ -100,21 +100,22 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         _inputs: &[InPin],
         _outputs: &[OutPin],
         ui: &mut Ui,
-        snarl: &mut Snarl<EdNode>,
+        snarl: &mut Snarl<CanvasNode>,
     ) {
         let id = snarl[node].id.clone();
-        let Some(n) = self.core.graph.node(&id) else {
+        let Some(n) = self.model.document.graph.node(&id) else {
             ui.label(&id);
             return;
         };
         let type_name = n.type_name();
         let doc = n.kind.decl.doc;
         let outcome = self
-            .core
+            .model
             .evaluation
+            .last
             .as_ref()
             .and_then(|e| e.node(&id).map(|v| (v.status, v.seconds, v.error.clone())));
-        let busy = self.core.worker.busy();
+        let busy = self.model.evaluation.worker.busy();
         let color = status_color(outcome.as_ref().map(|o| o.0), busy);
         let resp = ui
             .horizontal(|ui| {
@@ -128,12 +129,12 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
                         .sense(egui::Sense::click()),
                 );
                 if title.clicked() {
-                    self.core.inspected = Some(id.clone());
+                    self.model.ui.inspected = Some(id.clone());
                 }
                 ui.label(RichText::new(type_name).weak());
                 if let Some((status, secs, _)) = &outcome {
                     let t = match status {
-                        Status::Computed if self.core.show_times => fmt_seconds(*secs),
+                        Status::Computed if self.model.ui.show_times => fmt_seconds(*secs),
                         s => s.name().to_string(),
                     };
                     ui.label(RichText::new(t).small().color(color));
@@ -148,15 +149,17 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         resp.on_hover_text(hover);
     }
 
-    fn inputs(&mut self, node: &EdNode) -> usize {
-        self.core
+    fn inputs(&mut self, node: &CanvasNode) -> usize {
+        self.model
+            .document
             .graph
             .node(&node.id)
             .map_or(0, |n| n.kind.decl.inputs.len())
     }
 
-    fn outputs(&mut self, node: &EdNode) -> usize {
-        self.core
+    fn outputs(&mut self, node: &CanvasNode) -> usize {
+        self.model
+            .document
             .graph
             .node(&node.id)
             .map_or(0, |n| n.kind.decl.outputs.len())
@@ -166,7 +169,7 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         &mut self,
         pin: &InPin,
         ui: &mut Ui,
-        snarl: &mut Snarl<EdNode>,
+        snarl: &mut Snarl<CanvasNode>,
     ) -> impl SnarlPin + 'static {
         let Some(decl) = self.decl(snarl, pin.id.node) else {
             return PinInfo::circle();
@@ -198,7 +201,7 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         &mut self,
         pin: &OutPin,
         ui: &mut Ui,
-        snarl: &mut Snarl<EdNode>,
+        snarl: &mut Snarl<CanvasNode>,
     ) -> impl SnarlPin + 'static {
         let Some(decl) = self.decl(snarl, pin.id.node) else {
             return PinInfo::circle();
@@ -208,8 +211,9 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         };
         let id = &snarl[pin.id.node].id;
         let value = self
-            .core
+            .model
             .evaluation
+            .last
             .as_ref()
             .and_then(|e| e.node(id)?.output(output.name).map(short_value));
         let text = match value {
@@ -223,8 +227,9 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         PinInfo::circle().with_fill(c).with_wire_color(c)
     }
 
-    fn has_body(&mut self, node: &EdNode) -> bool {
-        self.core
+    fn has_body(&mut self, node: &CanvasNode) -> bool {
+        self.model
+            .document
             .graph
             .node(&node.id)
             .is_some_and(|n| !n.kind.decl.params.is_empty())
@@ -236,10 +241,10 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         _inputs: &[InPin],
         _outputs: &[OutPin],
         ui: &mut Ui,
-        snarl: &mut Snarl<EdNode>,
+        snarl: &mut Snarl<CanvasNode>,
     ) {
         let id = snarl[node].id.clone();
-        param_widgets(self.core, &id, ui);
+        param_widgets(self.model, &id, ui);
     }
 
     fn final_node_rect(
@@ -247,54 +252,57 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         node: NodeId,
         rect: Rect,
         _ui: &mut Ui,
-        snarl: &mut Snarl<EdNode>,
+        snarl: &mut Snarl<CanvasNode>,
     ) {
-        self.core.node_rects.insert(snarl[node].id.clone(), rect);
+        self.model
+            .ui
+            .node_rects
+            .insert(snarl[node].id.clone(), rect);
     }
 
-    fn connect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<EdNode>) {
+    fn connect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<CanvasNode>) {
         let (Some(a), Some(b)) = (
-            self.core.out_port(snarl, from.id),
-            self.core.in_port(snarl, to.id),
+            self.model.out_port(snarl, from.id),
+            self.model.in_port(snarl, to.id),
         ) else {
             return;
         };
-        let _ = state::connect(self.core, snarl, &a, &b);
+        let _ = state::connect(self.model, snarl, &a, &b);
     }
 
-    fn disconnect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<EdNode>) {
-        state::disconnect(self.core, snarl, from.id, to.id);
+    fn disconnect(&mut self, from: &OutPin, to: &InPin, snarl: &mut Snarl<CanvasNode>) {
+        state::disconnect(self.model, snarl, from.id, to.id);
     }
 
-    fn drop_outputs(&mut self, pin: &OutPin, snarl: &mut Snarl<EdNode>) {
+    fn drop_outputs(&mut self, pin: &OutPin, snarl: &mut Snarl<CanvasNode>) {
         for to in pin.remotes.clone() {
-            state::disconnect(self.core, snarl, pin.id, to);
+            state::disconnect(self.model, snarl, pin.id, to);
         }
     }
 
-    fn drop_inputs(&mut self, pin: &InPin, snarl: &mut Snarl<EdNode>) {
+    fn drop_inputs(&mut self, pin: &InPin, snarl: &mut Snarl<CanvasNode>) {
         for from in pin.remotes.clone() {
-            state::disconnect(self.core, snarl, from, pin.id);
+            state::disconnect(self.model, snarl, from, pin.id);
         }
     }
 
-    fn has_graph_menu(&mut self, _pos: Pos2, _snarl: &mut Snarl<EdNode>) -> bool {
+    fn has_graph_menu(&mut self, _pos: Pos2, _snarl: &mut Snarl<CanvasNode>) -> bool {
         true
     }
 
-    fn show_graph_menu(&mut self, pos: Pos2, ui: &mut Ui, snarl: &mut Snarl<EdNode>) {
+    fn show_graph_menu(&mut self, pos: Pos2, ui: &mut Ui, snarl: &mut Snarl<CanvasNode>) {
         ui.label("Add node");
         let key = ("".to_string(), "#menu_search".to_string());
-        let mut query = self.core.drafts.get(&key).cloned().unwrap_or_default();
+        let mut query = self.model.ui.drafts.get(&key).cloned().unwrap_or_default();
         ui.text_edit_singleline(&mut query).request_focus();
-        self.core.drafts.insert(key, query.clone());
-        if let Some(t) = palette(ui, &self.core.registry, &query, "menu") {
-            let _ = state::add_node(self.core, snarl, &t, pos);
+        self.model.ui.drafts.insert(key, query.clone());
+        if let Some(t) = palette(ui, &self.model.registry, &query, "menu") {
+            let _ = state::add_node(self.model, snarl, &t, pos);
             ui.close();
         }
     }
 
-    fn has_node_menu(&mut self, _node: &EdNode) -> bool {
+    fn has_node_menu(&mut self, _node: &CanvasNode) -> bool {
         true
     }
 
@@ -304,13 +312,13 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
         _inputs: &[InPin],
         _outputs: &[OutPin],
         ui: &mut Ui,
-        snarl: &mut Snarl<EdNode>,
+        snarl: &mut Snarl<CanvasNode>,
     ) {
         if ui.button("Delete").clicked() {
             let id = snarl[node].id.clone();
-            if self.core.graph.remove_node(&id) {
+            if self.model.document.graph.remove_node(&id) {
                 snarl.remove_node(node);
-                self.core.changed();
+                self.model.changed();
             }
             ui.close();
         }
@@ -319,27 +327,28 @@ impl SnarlViewer<EdNode> for Viewer<'_> {
     fn current_transform(
         &mut self,
         to_global: &mut egui::emath::TSTransform,
-        snarl: &mut Snarl<EdNode>,
+        snarl: &mut Snarl<CanvasNode>,
     ) {
         // Frame once every node has been laid out (its size is known).
         let sized = snarl
             .nodes()
-            .all(|n| self.core.node_rects.contains_key(&n.id));
-        if self.core.frame_request && sized {
-            self.core.frame_request = false;
-            if let Some(t) = frame_transform(self.core, snarl) {
+            .all(|n| self.model.ui.node_rects.contains_key(&n.id));
+        if self.model.ui.frame_request && sized {
+            self.model.ui.frame_request = false;
+            if let Some(t) = frame_transform(self.model, snarl) {
                 *to_global = t;
             }
         }
-        self.core.to_global = *to_global;
+        self.model.ui.to_global = *to_global;
     }
 }
 
 /// The transform that shows every node inside the canvas.
-fn frame_transform(core: &Core, snarl: &Snarl<EdNode>) -> Option<egui::emath::TSTransform> {
+fn frame_transform(model: &Model, snarl: &Snarl<CanvasNode>) -> Option<egui::emath::TSTransform> {
     let mut bbox = Rect::NOTHING;
     for (pos, node) in snarl.nodes_pos() {
-        let r = core
+        let r = model
+            .ui
             .node_rects
             .get(&node.id)
             .map(|r| Rect::from_min_size(pos, r.size()))
@@ -349,7 +358,7 @@ fn frame_transform(core: &Core, snarl: &Snarl<EdNode>) -> Option<egui::emath::TS
     if !bbox.is_positive() {
         return None;
     }
-    let view = core.canvas_rect.shrink(20.0);
+    let view = model.ui.canvas_rect.shrink(20.0);
     let scale = (view.width() / bbox.width())
         .min(view.height() / bbox.height())
         .clamp(0.1, 1.5);
@@ -405,16 +414,22 @@ fn numbers_text(v: &Json) -> String {
 }
 
 /// One widget per declared param of node `id`.
-pub fn param_widgets(core: &mut Core, id: &str, ui: &mut Ui) {
-    let Some(n) = core.graph.node(id) else { return };
+pub fn param_widgets(model: &mut Model, id: &str, ui: &mut Ui) {
+    let Some(n) = model.document.graph.node(id) else {
+        return;
+    };
     let decl = n.kind.decl.clone();
     let params = n.params().clone();
     ui.vertical(|ui| {
         ui.set_max_width(260.0);
         for p in &decl.params {
             let current = params.get(p.name).cloned().unwrap_or(Json::Null);
-            ui.push_id(p.name, |ui| param_widget(core, id, p, &current, ui));
-            if let Some(err) = core.param_errors.get(&(id.to_string(), p.name.to_string())) {
+            ui.push_id(p.name, |ui| param_widget(model, id, p, &current, ui));
+            if let Some(err) = model
+                .ui
+                .param_errors
+                .get(&(id.to_string(), p.name.to_string()))
+            {
                 ui.label(
                     RichText::new(err)
                         .color(Color32::from_rgb(230, 90, 80))
@@ -432,7 +447,7 @@ fn label(ui: &mut Ui, p: &ParamDecl) {
     }
 }
 
-fn param_widget(core: &mut Core, id: &str, p: &ParamDecl, current: &Json, ui: &mut Ui) {
+fn param_widget(model: &mut Model, id: &str, p: &ParamDecl, current: &Json, ui: &mut Ui) {
     let unit = if p.unit.is_empty() {
         String::new()
     } else {
@@ -512,7 +527,7 @@ fn param_widget(core: &mut Core, id: &str, p: &ParamDecl, current: &Json, ui: &m
                 _ => current.as_str().unwrap_or("").to_string(),
             };
             let key = (id.to_string(), p.name.to_string());
-            let mut text = core.drafts.get(&key).cloned().unwrap_or(shown.clone());
+            let mut text = model.ui.drafts.get(&key).cloned().unwrap_or(shown.clone());
             ui.horizontal(|ui| {
                 label(ui, p);
                 let r = ui.add(
@@ -528,10 +543,10 @@ fn param_widget(core: &mut Core, id: &str, p: &ParamDecl, current: &Json, ui: &m
                     ui.label(unit.trim());
                 }
                 if r.changed() {
-                    core.drafts.insert(key.clone(), text.clone());
+                    model.ui.drafts.insert(key.clone(), text.clone());
                 }
                 if r.lost_focus() {
-                    core.drafts.remove(&key);
+                    model.ui.drafts.remove(&key);
                     if text != shown {
                         commit = Some(match &p.kind {
                             ParamKind::Numbers => {
@@ -554,7 +569,7 @@ fn param_widget(core: &mut Core, id: &str, p: &ParamDecl, current: &Json, ui: &m
         ParamKind::Json => {
             let shown = serde_json::to_string_pretty(current).unwrap_or_default();
             let key = (id.to_string(), p.name.to_string());
-            let mut text = core.drafts.get(&key).cloned().unwrap_or(shown.clone());
+            let mut text = model.ui.drafts.get(&key).cloned().unwrap_or(shown.clone());
             label(ui, p);
             let r = ui.add(
                 egui::TextEdit::multiline(&mut text)
@@ -563,7 +578,7 @@ fn param_widget(core: &mut Core, id: &str, p: &ParamDecl, current: &Json, ui: &m
                     .desired_width(240.0),
             );
             if r.changed() {
-                core.drafts.insert(key.clone(), text.clone());
+                model.ui.drafts.insert(key.clone(), text.clone());
             }
             let parsed = serde_json::from_str::<Json>(&text);
             if let Err(e) = &parsed {
@@ -576,17 +591,17 @@ fn param_widget(core: &mut Core, id: &str, p: &ParamDecl, current: &Json, ui: &m
             if r.lost_focus() {
                 match parsed {
                     Ok(v) => {
-                        core.drafts.remove(&key);
+                        model.ui.drafts.remove(&key);
                         if &v != current {
                             commit = Some(v);
                         }
                     }
-                    Err(e) => core.error(format!("`{id}.{}`: not valid JSON: {e}", p.name)),
+                    Err(e) => model.error(format!("`{id}.{}`: not valid JSON: {e}", p.name)),
                 }
             }
         }
     }
     if let Some(v) = commit {
-        let _ = core.set_param(id, p.name, Some(v));
+        let _ = model.set_param(id, p.name, Some(v));
     }
 }

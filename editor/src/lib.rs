@@ -4,8 +4,10 @@
 //! canvas (egui-snarl) mirrors it, and a background thread evaluates every edit incrementally.
 //! Entry point: [`run_editor`].
 //!
-//! Modules: `state` (graph, canvas sync, history, files), `worker` (background evaluation),
-//! `canvas` (node bodies from declarations), `viewport` (3D mesh view), `alternatives` (the Loop's parallel-coordinates plot), `app` (the
+//! Modules: `document` (the graph, its file, history, autosave, clipboard), `state` (the
+//! editor's model: document, evaluation state and UI state, with the canvas kept in step; edits,
+//! files, undo), `worker` (background evaluation), `canvas` (node bodies from declarations),
+//! `viewport` (3D mesh view), `alternatives` (the Loop's parallel-coordinates plot), `app` (the
 //! window).
 //! Inside modules, items are reached through `super::` so this folder can move as a whole into
 //! another crate.
@@ -13,6 +15,7 @@
 pub mod alternatives;
 pub mod app;
 pub mod canvas;
+pub mod document;
 pub mod state;
 pub mod viewport;
 pub mod worker;

@@ -17,7 +17,7 @@ fn snapshot_canvas_with_a_small_graph() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/sum.json");
     app.open(path).unwrap();
     // Compute times differ from run to run.
-    app.editor.core.show_times = false;
+    app.editor.model.ui.show_times = false;
     let mut h = Harness::builder()
         .with_size(egui::vec2(1000.0, 560.0))
         .wgpu()
@@ -138,7 +138,7 @@ fn frame_time_100k_triangles() {
     let mut mesh = Mesh::new(v, &faces).unwrap();
     mesh.set_vertex_field("displacement_m", Field::new(1, "m", field))
         .unwrap();
-    let tris = super::viewport::Prepared::new(&mesh, 0).triangle_count();
+    let tris = super::viewport::MeshTriangles::new(&mesh, 0).triangle_count();
     let mut vp = Viewport::default();
     vp.field = Some("displacement_m".into());
     let overlays = super::viewport::Overlays::default();

@@ -12,6 +12,7 @@ use egui_kittest::Harness;
 use egui_snarl::ui::SnarlViewer;
 use egui_snarl::{InPinId, OutPinId};
 use heliform_graph::{Graph, GraphFile};
+use heliform_nodes::design::alternatives::AlternativesTable;
 
 use super::app::EditorApp;
 use super::canvas::Viewer;
@@ -35,7 +36,9 @@ pub(crate) fn settle_eval(h: &mut Harness<'_, EditorApp>) {
     let start = Instant::now();
     loop {
         h.step();
-        if !h.state().editor.core.worker.busy() && h.state().editor.core.evaluation.is_some() {
+        if !h.state().editor.model.evaluation.worker.busy()
+            && h.state().editor.model.evaluation.last.is_some()
+        {
             h.step();
             h.step();
             return;
@@ -68,7 +71,10 @@ fn canvas_link(h: &mut Harness<'_, EditorApp>, from: (&str, usize), to: (&str, u
         input: to.1,
     });
     let ed = &mut app.editor;
-    Viewer { core: &mut ed.core }.connect(&out, &inp, &mut ed.snarl);
+    Viewer {
+        model: &mut ed.model,
+    }
+    .connect(&out, &inp, &mut ed.snarl);
 }
 
 fn click_palette(h: &mut Harness<'_, EditorApp>, type_name: &str) {
@@ -82,7 +88,7 @@ fn palette_adds_a_node_with_an_id_from_the_graph() {
     h.run_steps(2);
     click_palette(&mut h, "Number");
     let app = h.state();
-    assert!(app.editor.core.graph.node("number").is_some());
+    assert!(app.editor.model.document.graph.node("number").is_some());
     assert_eq!(app.editor.snarl.nodes().count(), 1);
     assert_eq!(app.editor.snarl.nodes().next().unwrap().id, "number");
     // Searching narrows the palette: `Add` is found, `Topology` is not.
@@ -105,15 +111,15 @@ fn link_edit_value_see_downstream_and_undo() {
     canvas_link(&mut h, ("number", 0), ("add", 1));
     h.run_steps(2);
     assert_eq!(h.state().editor.snarl.wires().count(), 2);
-    assert_eq!(h.state().editor.core.links.len(), 2);
+    assert_eq!(h.state().editor.model.document.links.len(), 2);
     settle_eval(&mut h);
 
     // Pointer drags on widgets inside the canvas do not reach them in kittest (the canvas layer is
-    // transformed), so the edit goes through `Core::set_param`, the call the widget makes on change.
+    // transformed), so the edit goes through `Model::set_param`, the call the widget makes on change.
     let drag = |h: &mut Harness<'_, EditorApp>, x: f64| -> f64 {
         h.state_mut()
             .editor
-            .core
+            .model
             .set_param("number", "value", Some(serde_json::json!(x)))
             .unwrap();
         h.run_steps(3);
@@ -122,7 +128,7 @@ fn link_edit_value_see_downstream_and_undo() {
     };
     let x1 = drag(&mut h, 4.0);
     assert!(x1 > 0.0, "the drag should raise the number, got {x1}");
-    let ev = h.state().editor.core.evaluation.clone().unwrap();
+    let ev = h.state().editor.model.evaluation.last.clone().unwrap();
     // Add(x, x) = 2x.
     assert_eq!(
         ev.output("add.value").and_then(|v| v.as_number()),
@@ -134,7 +140,7 @@ fn link_edit_value_see_downstream_and_undo() {
     );
     let x2 = drag(&mut h, 7.0);
     assert!(x2 > x1, "{x2} > {x1}");
-    let ev = h.state().editor.core.evaluation.clone().unwrap();
+    let ev = h.state().editor.model.evaluation.last.clone().unwrap();
     assert_eq!(
         ev.output("add.value").and_then(|v| v.as_number()),
         Some(2.0 * x2)
@@ -143,7 +149,7 @@ fn link_edit_value_see_downstream_and_undo() {
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run_steps(2);
     settle_eval(&mut h);
-    let ev = h.state().editor.core.evaluation.clone().unwrap();
+    let ev = h.state().editor.model.evaluation.last.clone().unwrap();
     // Undo restores the first drag's value, and the downstream result with it.
     assert_eq!(
         ev.output("add.value").and_then(|v| v.as_number()),
@@ -175,7 +181,15 @@ fn incompatible_link_is_refused_with_the_engine_message() {
         "status bar should show: {expected}"
     );
     assert_eq!(h.state().editor.snarl.wires().count(), 0);
-    assert!(h.state().editor.core.graph.to_file().links.is_empty());
+    assert!(h
+        .state()
+        .editor
+        .model
+        .document
+        .graph
+        .to_file()
+        .links
+        .is_empty());
 }
 
 #[test]
@@ -192,8 +206,8 @@ fn failed_open_keeps_the_graph_and_reports_the_engine_message() {
     ed.add_node("Number", egui::pos2(0.0, 0.0)).unwrap();
     let expected = Graph::load(&bad, &registry()).err().unwrap().to_string();
     assert_eq!(ed.open(&bad), Err(expected.clone()));
-    assert!(ed.core.graph.node("number").is_some());
-    assert_eq!(ed.core.message.as_ref().unwrap().text, expected);
+    assert!(ed.model.document.graph.node("number").is_some());
+    assert_eq!(ed.model.evaluation.message.as_ref().unwrap().text, expected);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -209,7 +223,7 @@ fn save_writes_layout_under_view_and_reloads() {
     let sid = ed.snarl_id("add").unwrap();
     ed.snarl.get_node_info_mut(sid).unwrap().pos = egui::pos2(333.4, 55.6);
     ed.save_as(&path).unwrap();
-    assert!(!ed.core.is_dirty());
+    assert!(!ed.model.document.is_dirty());
     let file = GraphFile::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(file.view["add"], serde_json::json!({"x": 333.0, "y": 56.0}));
     assert_eq!(
@@ -241,7 +255,7 @@ fn autosave_is_offered_for_recovery() {
     ed.add_node("Number", egui::pos2(0.0, 0.0)).unwrap();
     ed.save_as(&path).unwrap();
     assert!(Editor::recoverable(&path).is_none());
-    ed.core
+    ed.model
         .set_param("number", "value", Some(serde_json::json!(5.0)))
         .unwrap();
     ed.autosave(true);
@@ -252,7 +266,8 @@ fn autosave_is_offered_for_recovery() {
     app.editor.recover(&text).unwrap();
     assert_eq!(
         app.editor
-            .core
+            .model
+            .document
             .graph
             .node("number")
             .unwrap()
@@ -260,7 +275,7 @@ fn autosave_is_offered_for_recovery() {
             .get("value"),
         Some(&serde_json::json!(5.0))
     );
-    assert!(app.editor.core.is_dirty());
+    assert!(app.editor.model.document.is_dirty());
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -278,7 +293,8 @@ fn copy_paste_undo_redo_delete() {
     ed.settle();
     assert_eq!(new, vec!["add_2".to_string(), "number_2".to_string()]);
     assert!(ed
-        .core
+        .model
+        .document
         .links
         .contains(&["number_2.value".to_string(), "add_2.a".to_string()]));
     assert_eq!(ed.snarl.nodes().count(), 4);
@@ -314,7 +330,7 @@ fn triangulation_fans_polygons() {
         &[vec![0, 1, 2, 3], vec![1, 4, 5, 2]],
     )
     .unwrap();
-    let p = super::viewport::Prepared::new(&mesh, 0);
+    let p = super::viewport::MeshTriangles::new(&mesh, 0);
     assert_eq!(p.triangle_count(), 4);
     // Viridis end colours #440154 and #FDE725 (matplotlib's published table).
     assert_eq!(
@@ -355,7 +371,7 @@ fn sweep_loop_graph() -> String {
     .to_string()
 }
 
-pub(crate) fn alternatives_table() -> super::alternatives::Table {
+pub(crate) fn alternatives_table() -> super::alternatives::PlotTable {
     let reg = registry();
     let file = GraphFile::parse(&sweep_loop_graph()).unwrap();
     let g = Graph::from_file(&file, &reg).unwrap();
@@ -365,7 +381,8 @@ pub(crate) fn alternatives_table() -> super::alternatives::Table {
     );
     let e = heliform_graph::Evaluator::new().evaluate(&g, &heliform_graph::Request::All, &session);
     let v = e.output("loop.alternatives").expect("the loop ran");
-    super::alternatives::Table::from_json(v.as_json().unwrap()).unwrap()
+    let table = AlternativesTable::from_json(v.as_json().unwrap()).unwrap();
+    super::alternatives::PlotTable::new(&table).unwrap()
 }
 
 #[test]
@@ -489,7 +506,7 @@ fn parallel_coordinates_brush_drag_and_click_select() {
 
 #[test]
 fn chosen_alternative_reruns_the_body_for_its_mesh() {
-    use super::alternatives::{AltMesh, Rerun};
+    use super::alternatives::{AlternativeMesh, Rerun};
     let t = alternatives_table();
     let file: serde_json::Value = serde_json::from_str(&sweep_loop_graph()).unwrap();
     let body = file["nodes"]["loop"]["params"]["body"].clone();
@@ -499,7 +516,7 @@ fn chosen_alternative_reruns_the_body_for_its_mesh() {
         .position(|a| a == "mesh.vertex_count")
         .unwrap();
     let ctx = egui::Context::default();
-    let mut alt = AltMesh::default();
+    let mut alt = AlternativeMesh::default();
     for row in [3, 1] {
         let job = Rerun {
             body: body.clone(),
@@ -618,8 +635,9 @@ fn select_on_canvas_then_drag_the_inspector_value_changes_downstream() {
     let sum = |h: &Harness<'_, EditorApp>| {
         h.state()
             .editor
-            .core
+            .model
             .evaluation
+            .last
             .as_ref()
             .and_then(|e| e.output("sum.value")?.as_number())
     };
@@ -627,8 +645,8 @@ fn select_on_canvas_then_drag_the_inspector_value_changes_downstream() {
 
     // Select node `a` with egui-snarl's gesture, shift+click inside its frame, off its widgets
     // and labels (labels take the click for text selection), through the canvas transform.
-    let core = &h.state().editor.core;
-    let r = core.to_global * core.node_rects["a"];
+    let model = &h.state().editor.model;
+    let r = model.ui.to_global * model.ui.node_rects["a"];
     let p = egui::pos2(r.left() + 14.0, r.bottom() - 14.0);
     h.hover_at(p);
     h.run_steps(1);
@@ -655,7 +673,7 @@ fn select_on_canvas_then_drag_the_inspector_value_changes_downstream() {
         .map(|n| n.rect())
         .max_by(|a, b| a.center().x.total_cmp(&b.center().x))
         .unwrap();
-    assert!(w.left() > h.state().editor.core.canvas_rect.right());
+    assert!(w.left() > h.state().editor.model.ui.canvas_rect.right());
     let from = w.center();
     h.hover_at(from);
     h.run_steps(1);
@@ -671,7 +689,8 @@ fn select_on_canvas_then_drag_the_inspector_value_changes_downstream() {
     let a = h
         .state()
         .editor
-        .core
+        .model
+        .document
         .graph
         .node("a")
         .unwrap()
@@ -697,8 +716,8 @@ fn a_plain_click_on_a_node_title_inspects_it() {
     assert!(h.state().inspected(&ctx).is_empty());
     // The label `b` in the top strip of node b's frame (sum's input pin is also labelled `b`).
     // The canvas is a transformed layer: its widgets report graph-space rects.
-    let core = &h.state().editor.core;
-    let (frame, to_global) = (core.node_rects["b"], core.to_global);
+    let model = &h.state().editor.model;
+    let (frame, to_global) = (model.ui.node_rects["b"], model.ui.to_global);
     let title = h
         .get_all_by_label("b")
         .map(|n| n.rect())
@@ -721,9 +740,9 @@ fn a_plain_click_on_a_node_title_inspects_it() {
     // The inspector now has b's value widget, to the right of the canvas.
     assert!(h
         .get_all_by_role(Role::SpinButton)
-        .any(|n| n.rect().left() > h.state().editor.core.canvas_rect.right()));
+        .any(|n| n.rect().left() > h.state().editor.model.ui.canvas_rect.right()));
     // The title still drags the node: 60 points to the right moves its frame.
-    let before = h.state().editor.core.node_rects["b"];
+    let before = h.state().editor.model.ui.node_rects["b"];
     h.drag_at(title.center());
     h.run_steps(1);
     for k in 1..=6 {
@@ -732,7 +751,7 @@ fn a_plain_click_on_a_node_title_inspects_it() {
     }
     h.drop_at(title.center() + egui::vec2(60.0, 0.0));
     h.run_steps(2);
-    let after = h.state().editor.core.node_rects["b"];
+    let after = h.state().editor.model.ui.node_rects["b"];
     assert!(
         after.left() > before.left() + 20.0,
         "{before:?} -> {after:?}"

@@ -87,15 +87,15 @@ impl Default for Camera {
 }
 
 /// Triangles of a mesh, computed once per mesh value.
-pub struct Prepared {
+pub struct MeshTriangles {
     pub hash: u128,
     tris: Vec<[u32; 3]>,
     /// The face of each triangle (for face fields).
     tri_face: Vec<u32>,
 }
 
-impl Prepared {
-    pub fn new(mesh: &Mesh, hash: u128) -> Prepared {
+impl MeshTriangles {
+    pub fn new(mesh: &Mesh, hash: u128) -> MeshTriangles {
         let mut tris = vec![];
         let mut tri_face = vec![];
         for (f, face) in mesh.faces().enumerate() {
@@ -104,7 +104,7 @@ impl Prepared {
                 tri_face.push(f as u32);
             }
         }
-        Prepared {
+        MeshTriangles {
             hash,
             tris,
             tri_face,
@@ -120,7 +120,7 @@ impl Prepared {
 pub struct Viewport {
     pub camera: Camera,
     pub field: Option<String>,
-    pub prepared: Option<Arc<Prepared>>,
+    pub triangles: Option<Arc<MeshTriangles>>,
     fitted_for: u128,
     /// Whether the overlays are drawn.
     pub hide_overlays: bool,
@@ -216,7 +216,42 @@ impl Viewport {
 
     /// Shows `mesh` (content hash `hash`) with `overlays` in place.
     pub fn show(&mut self, ui: &mut Ui, mesh: &Mesh, hash: u128, overlays: &Overlays) {
-        // Field choice.
+        self.toolbar(ui, mesh, overlays);
+        let prep = self.prepare(mesh, hash, overlays);
+        let size = Vec2::new(
+            ui.available_width(),
+            ui.available_width().min(420.0).max(150.0),
+        );
+        let (rect, resp) = ui.allocate_exact_size(size, Sense::click_and_drag());
+        self.camera_input(ui, &resp, rect, mesh, overlays);
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, Color32::from_gray(28));
+        let projection = Projection::new(&self.camera, rect);
+        let verts: Vec<[f32; 3]> = mesh
+            .vertices
+            .iter()
+            .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
+            .collect();
+        let screen: Vec<(Pos2, f32)> = verts.iter().map(|&p| projection.project(p)).collect();
+        let colours = FieldColours::new(mesh, self.field.as_deref());
+        paint_mesh(
+            &painter,
+            &prep,
+            &verts,
+            &screen,
+            projection.fwd,
+            colours.as_ref(),
+        );
+        if !self.hide_overlays {
+            paint_overlays(&painter, &projection, &screen, mesh, overlays);
+        }
+        if let Some(colours) = &colours {
+            paint_legend(&painter, rect, colours);
+        }
+    }
+
+    /// The row above the view: field choice, Fit, the overlays toggle and the mesh's size.
+    fn toolbar(&mut self, ui: &mut Ui, mesh: &Mesh, overlays: &Overlays) {
         let names: Vec<(String, bool)> = mesh
             .vertex_fields
             .keys()
@@ -258,21 +293,29 @@ impl Viewport {
                 mesh.face_count()
             ));
         });
-        if self.prepared.as_ref().is_none_or(|p| p.hash != hash) {
-            self.prepared = Some(Arc::new(Prepared::new(mesh, hash)));
+    }
+
+    /// The triangles of `mesh`, made again only for a new mesh value, which is also framed.
+    fn prepare(&mut self, mesh: &Mesh, hash: u128, overlays: &Overlays) -> Arc<MeshTriangles> {
+        if self.triangles.as_ref().is_none_or(|p| p.hash != hash) {
+            self.triangles = Some(Arc::new(MeshTriangles::new(mesh, hash)));
         }
         if self.fitted_for != hash {
             self.fitted_for = hash;
             self.fit(mesh, overlays);
         }
-        let prep = self.prepared.clone().expect("prepared above");
+        self.triangles.clone().expect("made above")
+    }
 
-        let size = Vec2::new(
-            ui.available_width(),
-            ui.available_width().min(420.0).max(150.0),
-        );
-        let (rect, resp) = ui.allocate_exact_size(size, Sense::click_and_drag());
-        // Orbit (left), pan (right or shift), zoom (wheel), fit (double click).
+    /// Orbit (left), pan (right or shift), zoom (wheel), fit (double click).
+    fn camera_input(
+        &mut self,
+        ui: &Ui,
+        resp: &egui::Response,
+        rect: Rect,
+        mesh: &Mesh,
+        overlays: &Overlays,
+    ) {
         let cam = &mut self.camera;
         if resp.dragged() {
             let d = resp.drag_delta();
@@ -299,182 +342,240 @@ impl Viewport {
         if resp.double_clicked() {
             self.fit(mesh, overlays);
         }
-        let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 0.0, Color32::from_gray(28));
-        let cam = self.camera.clone();
-        let (right, up, fwd) = basis(&cam);
-        let eye: [f32; 3] = std::array::from_fn(|k| cam.target[k] - fwd[k] * cam.distance);
-        let f = rect.height() / (2.0 * (0.4f32).tan()); // ~46° vertical field of view
-        let center = rect.center();
-        let verts: Vec<[f32; 3]> = mesh
-            .vertices
-            .iter()
-            .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
-            .collect();
-        let project = |p: [f32; 3]| -> (Pos2, f32) {
-            let r = sub(p, eye);
-            let z = dot(r, fwd).max(1e-3);
-            (
-                Pos2::new(
-                    center.x + f * dot(r, right) / z,
-                    center.y - f * dot(r, up) / z,
-                ),
-                z,
-            )
-        };
-        let screen: Vec<(Pos2, f32)> = verts.iter().map(|&p| project(p)).collect();
+    }
+}
 
-        // Field values.
-        let field = self.field.as_ref().and_then(|n| {
-            mesh.vertex_fields
-                .get(n)
-                .map(|f| (true, f))
-                .or_else(|| mesh.face_fields.get(n).map(|f| (false, f)))
-        });
-        let values =
-            field.map(|(vertex, f)| (vertex, scalars(&f.values, f.components), f.unit.clone()));
-        let (lo, hi) = values
-            .as_ref()
-            .map(|(_, v, _)| {
-                v.iter()
-                    .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
-                        (a.min(x), b.max(x))
-                    })
-            })
-            .unwrap_or((0.0, 1.0));
-        let span = if hi > lo { hi - lo } else { 1.0 };
+/// The camera's perspective onto a screen rectangle.
+struct Projection {
+    right: [f32; 3],
+    up: [f32; 3],
+    fwd: [f32; 3],
+    eye: [f32; 3],
+    /// Focal length, pixels.
+    focal: f32,
+    center: Pos2,
+}
 
-        let mut order: Vec<(f32, u32)> = prep
-            .tris
-            .iter()
-            .enumerate()
-            .map(|(i, t)| {
-                let z =
-                    (screen[t[0] as usize].1 + screen[t[1] as usize].1 + screen[t[2] as usize].1)
-                        / 3.0;
-                (z, i as u32)
-            })
-            .collect();
-        order.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut out = egui::epaint::Mesh::default();
-        let base = Color32::from_rgb(200, 200, 190);
-        for &(_, i) in &order {
-            let t = prep.tris[i as usize];
-            let [a, b, c] = t.map(|k| verts[k as usize]);
-            let n = norm(cross(sub(b, a), sub(c, a)));
-            let shade = 0.25 + 0.75 * dot(n, fwd).abs();
-            let colour = |k: usize| -> Color32 {
-                let c = match &values {
-                    Some((true, v, _)) => v
-                        .get(t[k] as usize)
-                        .map(|x| ramp((x - lo) / span))
-                        .unwrap_or(base),
-                    Some((false, v, _)) => v
-                        .get(prep.tri_face[i as usize] as usize)
-                        .map(|x| ramp((x - lo) / span))
-                        .unwrap_or(base),
-                    None => base,
-                };
-                let s = |x: u8| (x as f32 * shade) as u8;
-                Color32::from_rgb(s(c.r()), s(c.g()), s(c.b()))
-            };
-            let idx = out.vertices.len() as u32;
-            for k in 0..3 {
-                out.colored_vertex(screen[t[k] as usize].0, colour(k));
-            }
-            out.add_triangle(idx, idx + 1, idx + 2);
-        }
-        painter.add(egui::Shape::mesh(out));
-        if !self.hide_overlays {
-            // Points behind the eye have no place on screen.
-            let visible = |p: [f64; 3]| {
-                let (s, z) = project([p[0] as f32, p[1] as f32, p[2] as f32]);
-                (z > 1e-2).then_some(s)
-            };
-            if let Some((c, r)) = dome(mesh, &overlays.attractors) {
-                let sun = Color32::from_rgb(255, 170, 40);
-                if !overlays.sun.is_empty() {
-                    // The horizon circle the arcs stand on.
-                    let horizon: Vec<Pos2> = (0..=64)
-                        .filter_map(|k| {
-                            let a = k as f64 / 64.0 * std::f64::consts::TAU;
-                            visible([c[0] + r * a.cos(), c[1] + r * a.sin(), c[2]])
-                        })
-                        .collect();
-                    painter.add(egui::Shape::line(
-                        horizon,
-                        Stroke::new(1.0, Color32::from_gray(90)),
-                    ));
-                }
-                for path in &overlays.sun {
-                    for arc in sun_arcs(path, c, r) {
-                        let pts: Vec<Pos2> = arc.iter().filter_map(|&p| visible(p)).collect();
-                        if pts.len() > 1 {
-                            painter.add(egui::Shape::line(pts.clone(), Stroke::new(1.5, sun)));
-                        }
-                        for p in pts {
-                            painter.circle_filled(p, 2.0, sun);
-                        }
-                    }
-                }
-            }
-            for (a, response) in &overlays.attractors {
-                if let Some(p) = visible(*a) {
-                    let fill = match response {
-                        SunResponse::Photophilic => Color32::from_rgb(255, 230, 80),
-                        SunResponse::Photophobic => Color32::from_rgb(90, 160, 255),
-                    };
-                    painter.circle(p, 4.5, fill, Stroke::new(1.0, Color32::BLACK));
-                }
-            }
-            if let Some(s) = &overlays.supports {
-                for (v, _) in &s.entries {
-                    if let Some(&(p, _)) = screen.get(*v as usize) {
-                        painter.circle(
-                            p,
-                            3.5,
-                            Color32::from_rgb(240, 80, 60),
-                            Stroke::new(1.0, Color32::WHITE),
-                        );
-                    }
-                }
-            }
-        }
-        // Legend.
-        if let Some((_, _, unit)) = &values {
-            let bar = Rect::from_min_size(
-                rect.right_top() + Vec2::new(-40.0, 20.0),
-                Vec2::new(14.0, 150.0),
-            );
-            let steps = 32;
-            for s in 0..steps {
-                let t0 = s as f32 / steps as f32;
-                let r = Rect::from_min_max(
-                    Pos2::new(
-                        bar.left(),
-                        bar.bottom() - bar.height() * (t0 + 1.0 / steps as f32),
-                    ),
-                    Pos2::new(bar.right(), bar.bottom() - bar.height() * t0),
-                );
-                painter.rect_filled(r, 0.0, ramp(t0 + 0.5 / steps as f32));
-            }
-            let font = egui::FontId::proportional(11.0);
-            painter.text(
-                bar.left_top() - Vec2::new(4.0, 0.0),
-                egui::Align2::RIGHT_TOP,
-                format!("{hi:.4} {unit}"),
-                font.clone(),
-                Color32::WHITE,
-            );
-            painter.text(
-                bar.left_bottom() - Vec2::new(4.0, 0.0),
-                egui::Align2::RIGHT_BOTTOM,
-                format!("{lo:.4} {unit}"),
-                font,
-                Color32::WHITE,
-            );
+impl Projection {
+    fn new(cam: &Camera, rect: Rect) -> Projection {
+        let (right, up, fwd) = basis(cam);
+        Projection {
+            right,
+            up,
+            fwd,
+            eye: std::array::from_fn(|k| cam.target[k] - fwd[k] * cam.distance),
+            focal: rect.height() / (2.0 * (0.4f32).tan()), // ~46° vertical field of view
+            center: rect.center(),
         }
     }
+
+    /// Screen position and depth along the view direction (at least 1e-3) of a model point.
+    fn project(&self, p: [f32; 3]) -> (Pos2, f32) {
+        let r = sub(p, self.eye);
+        let z = dot(r, self.fwd).max(1e-3);
+        (
+            Pos2::new(
+                self.center.x + self.focal * dot(r, self.right) / z,
+                self.center.y - self.focal * dot(r, self.up) / z,
+            ),
+            z,
+        )
+    }
+
+    /// Where a model point shows, if it lies in front of the eye.
+    fn visible(&self, p: [f64; 3]) -> Option<Pos2> {
+        let (s, z) = self.project([p[0] as f32, p[1] as f32, p[2] as f32]);
+        (z > 1e-2).then_some(s)
+    }
+}
+
+/// A field's per-item scalars and their range, for colouring and the legend.
+struct FieldColours {
+    /// Per vertex (true) or per face.
+    vertex: bool,
+    values: Vec<f32>,
+    unit: String,
+    lo: f32,
+    hi: f32,
+}
+
+impl FieldColours {
+    /// The chosen field of `mesh`; none for plain shading.
+    fn new(mesh: &Mesh, field: Option<&str>) -> Option<FieldColours> {
+        let name = field?;
+        let (vertex, f) = mesh
+            .vertex_fields
+            .get(name)
+            .map(|f| (true, f))
+            .or_else(|| mesh.face_fields.get(name).map(|f| (false, f)))?;
+        let values = scalars(&f.values, f.components);
+        let (lo, hi) = values
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        Some(FieldColours {
+            vertex,
+            values,
+            unit: f.unit.clone(),
+            lo,
+            hi,
+        })
+    }
+
+    /// The ramp colour of item `i`, if it has a value.
+    fn colour(&self, i: usize) -> Option<Color32> {
+        let span = if self.hi > self.lo {
+            self.hi - self.lo
+        } else {
+            1.0
+        };
+        self.values.get(i).map(|x| ramp((x - self.lo) / span))
+    }
+}
+
+/// The triangles far to near (the painter's algorithm), shaded, coloured by the field if any.
+fn paint_mesh(
+    painter: &egui::Painter,
+    prep: &MeshTriangles,
+    verts: &[[f32; 3]],
+    screen: &[(Pos2, f32)],
+    fwd: [f32; 3],
+    colours: Option<&FieldColours>,
+) {
+    let mut order: Vec<(f32, u32)> = prep
+        .tris
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let z =
+                (screen[t[0] as usize].1 + screen[t[1] as usize].1 + screen[t[2] as usize].1) / 3.0;
+            (z, i as u32)
+        })
+        .collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut out = egui::epaint::Mesh::default();
+    let base = Color32::from_rgb(200, 200, 190);
+    for &(_, i) in &order {
+        let t = prep.tris[i as usize];
+        let [a, b, c] = t.map(|k| verts[k as usize]);
+        let n = norm(cross(sub(b, a), sub(c, a)));
+        let shade = 0.25 + 0.75 * dot(n, fwd).abs();
+        let colour = |k: usize| -> Color32 {
+            let c = colours
+                .and_then(|f| {
+                    let item = if f.vertex {
+                        t[k]
+                    } else {
+                        prep.tri_face[i as usize]
+                    };
+                    f.colour(item as usize)
+                })
+                .unwrap_or(base);
+            let s = |x: u8| (x as f32 * shade) as u8;
+            Color32::from_rgb(s(c.r()), s(c.g()), s(c.b()))
+        };
+        let idx = out.vertices.len() as u32;
+        for k in 0..3 {
+            out.colored_vertex(screen[t[k] as usize].0, colour(k));
+        }
+        out.add_triangle(idx, idx + 1, idx + 2);
+    }
+    painter.add(egui::Shape::mesh(out));
+}
+
+/// The sun path on its dome, the attractor points and the supports.
+fn paint_overlays(
+    painter: &egui::Painter,
+    projection: &Projection,
+    screen: &[(Pos2, f32)],
+    mesh: &Mesh,
+    overlays: &Overlays,
+) {
+    if let Some((c, r)) = dome(mesh, &overlays.attractors) {
+        let sun = Color32::from_rgb(255, 170, 40);
+        if !overlays.sun.is_empty() {
+            // The horizon circle the arcs stand on.
+            let horizon: Vec<Pos2> = (0..=64)
+                .filter_map(|k| {
+                    let a = k as f64 / 64.0 * std::f64::consts::TAU;
+                    projection.visible([c[0] + r * a.cos(), c[1] + r * a.sin(), c[2]])
+                })
+                .collect();
+            painter.add(egui::Shape::line(
+                horizon,
+                Stroke::new(1.0, Color32::from_gray(90)),
+            ));
+        }
+        for path in &overlays.sun {
+            for arc in sun_arcs(path, c, r) {
+                let pts: Vec<Pos2> = arc.iter().filter_map(|&p| projection.visible(p)).collect();
+                if pts.len() > 1 {
+                    painter.add(egui::Shape::line(pts.clone(), Stroke::new(1.5, sun)));
+                }
+                for p in pts {
+                    painter.circle_filled(p, 2.0, sun);
+                }
+            }
+        }
+    }
+    for (a, response) in &overlays.attractors {
+        if let Some(p) = projection.visible(*a) {
+            let fill = match response {
+                SunResponse::Photophilic => Color32::from_rgb(255, 230, 80),
+                SunResponse::Photophobic => Color32::from_rgb(90, 160, 255),
+            };
+            painter.circle(p, 4.5, fill, Stroke::new(1.0, Color32::BLACK));
+        }
+    }
+    if let Some(s) = &overlays.supports {
+        for (v, _) in &s.entries {
+            if let Some(&(p, _)) = screen.get(*v as usize) {
+                painter.circle(
+                    p,
+                    3.5,
+                    Color32::from_rgb(240, 80, 60),
+                    Stroke::new(1.0, Color32::WHITE),
+                );
+            }
+        }
+    }
+}
+
+/// The field's colour bar with its range, at the view's top right.
+fn paint_legend(painter: &egui::Painter, rect: Rect, colours: &FieldColours) {
+    let (lo, hi, unit) = (colours.lo, colours.hi, &colours.unit);
+    let bar = Rect::from_min_size(
+        rect.right_top() + Vec2::new(-40.0, 20.0),
+        Vec2::new(14.0, 150.0),
+    );
+    let steps = 32;
+    for s in 0..steps {
+        let t0 = s as f32 / steps as f32;
+        let r = Rect::from_min_max(
+            Pos2::new(
+                bar.left(),
+                bar.bottom() - bar.height() * (t0 + 1.0 / steps as f32),
+            ),
+            Pos2::new(bar.right(), bar.bottom() - bar.height() * t0),
+        );
+        painter.rect_filled(r, 0.0, ramp(t0 + 0.5 / steps as f32));
+    }
+    let font = egui::FontId::proportional(11.0);
+    painter.text(
+        bar.left_top() - Vec2::new(4.0, 0.0),
+        egui::Align2::RIGHT_TOP,
+        format!("{hi:.4} {unit}"),
+        font.clone(),
+        Color32::WHITE,
+    );
+    painter.text(
+        bar.left_bottom() - Vec2::new(4.0, 0.0),
+        egui::Align2::RIGHT_BOTTOM,
+        format!("{lo:.4} {unit}"),
+        font,
+        Color32::WHITE,
+    );
 }
 
 /// Camera right, up and forward unit vectors (z up).
