@@ -63,6 +63,15 @@ impl Document {
         self.unsettled = true;
     }
 
+    /// The graph as it is now is the whole history and counts as saved (after open or new).
+    pub fn start_history(&mut self) {
+        let text = self.canonical_text();
+        self.history = vec![text.clone()];
+        self.hist_pos = 0;
+        self.unsettled = false;
+        self.saved_text = text;
+    }
+
     pub fn is_dirty(&self) -> bool {
         self.unsettled || self.history[self.hist_pos] != self.saved_text
     }

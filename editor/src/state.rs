@@ -354,12 +354,8 @@ impl Editor {
         let graph = graph_lenient(&file, &self.model.registry).map_err(|e| e.to_string())?;
         self.model.document.path = path;
         self.replace_graph(graph);
-        let text = self.model.document.canonical_text();
-        self.model.document.history = vec![text.clone()];
-        self.model.document.hist_pos = 0;
-        self.model.document.unsettled = false;
-        self.model.document.saved_text = text.clone();
-        self.model.document.autosaved_text = text;
+        self.model.document.start_history();
+        self.model.document.autosaved_text = self.model.document.saved_text.clone();
         self.model.ui.frame_request = true;
         Ok(())
     }
@@ -400,12 +396,8 @@ impl Editor {
         };
         self.model.document.path = Some(path.to_path_buf());
         self.replace_graph(graph);
-        let text = self.model.document.canonical_text();
-        self.model.document.history = vec![text.clone()];
-        self.model.document.hist_pos = 0;
-        self.model.document.unsettled = false;
-        self.model.document.saved_text = text.clone();
-        self.model.document.autosaved_text = text;
+        self.model.document.start_history();
+        self.model.document.autosaved_text = self.model.document.saved_text.clone();
         self.model.ui.frame_request = true;
         match note {
             Some(n) => self
@@ -419,11 +411,7 @@ impl Editor {
     pub fn new_graph(&mut self) {
         self.model.document.path = None;
         self.replace_graph(Graph::new());
-        let text = self.model.document.canonical_text();
-        self.model.document.history = vec![text.clone()];
-        self.model.document.hist_pos = 0;
-        self.model.document.unsettled = false;
-        self.model.document.saved_text = text;
+        self.model.document.start_history();
     }
 
     /// The autosave file of a graph file.
