@@ -54,6 +54,7 @@ use crate::kernels::climate::sky::{
     SunRay,
 };
 use crate::kernels::geometry::bvh::Bvh;
+use crate::kernels::site::footprint::point_in_polygon;
 use rayon::prelude::*;
 use thiserror::Error;
 
@@ -364,34 +365,6 @@ pub fn face_samples(
         out.areas_m2.push(0.5 * l);
     }
     Ok(out)
-}
-
-/// Irradiation of every face of a mesh (its outer side), the mesh occluding itself.
-pub fn mesh_face_irradiation(
-    vertices: &[[f64; 3]],
-    triangles: &[[u32; 3]],
-    bvh: &Bvh,
-    sky: &CumulativeSky,
-    opts: &RayOptions,
-) -> Result<Vec<f64>, RadiationError> {
-    let f = face_samples(vertices, triangles)?;
-    irradiation_at(&f.centroids, &f.normals, Some(bvh), sky, opts, None)
-}
-
-/// Even-odd point-in-polygon test.
-pub fn point_in_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
-    let mut inside = false;
-    let n = poly.len();
-    for i in 0..n {
-        let a = poly[i];
-        let b = poly[(i + n - 1) % n];
-        if (a[1] > p[1]) != (b[1] > p[1])
-            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
-        {
-            inside = !inside;
-        }
-    }
-    inside
 }
 
 /// Maximum grid size accepted by [`grid_points`].

@@ -7,6 +7,7 @@
 //! (plan distance) of that side's boundary edges.
 
 use crate::kernels::geometry::mesh::Mesh;
+use crate::kernels::site::footprint::{point_in_polygon, seg_dist};
 
 /// A side of the hall, by the direction its boundary faces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -79,15 +80,7 @@ fn plan(mesh: &Mesh, v: u32) -> [f64; 2] {
 
 /// Plan distance from p to the segment a-b.
 fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (cx, cy) = (a[0] + t * dx, a[1] + t * dy);
-    ((p[0] - cx).powi(2) + (p[1] - cy).powi(2)).sqrt()
+    seg_dist(p, a, b).0
 }
 
 /// Whether the outward boundary edge a -> b faces `side` (within 45 degrees).
@@ -122,22 +115,11 @@ fn near_edges(mesh: &Mesh, edges: &[[u32; 2]], within_m: f64) -> Vec<u32> {
         .collect()
 }
 
-/// Point in polygon by the even-odd rule (a point on an edge counts as inside).
+/// Point in polygon by the even-odd rule, a point on an edge counting as inside.
 fn inside(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
-    let mut c = false;
-    for k in 0..poly.len() {
-        let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
-        if segment_distance(p, a, b) <= 1e-9 {
-            return true;
-        }
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-            if p[0] < x {
-                c = !c;
-            }
-        }
-    }
-    c
+    let on_edge =
+        (0..poly.len()).any(|k| segment_distance(p, poly[k], poly[(k + 1) % poly.len()]) <= 1e-9);
+    on_edge || point_in_polygon(p, poly)
 }
 
 /// The vertices of `mesh` in `region`, ascending.

@@ -162,19 +162,7 @@ impl Footprint {
         if self.distance_to_boundary(p) <= tol {
             return true;
         }
-        let n = self.corners.len();
-        let mut inside = false;
-        for i in 0..n {
-            let a = self.corners[i];
-            let b = self.corners[(i + 1) % n];
-            if (a[1] > p[1]) != (b[1] > p[1]) {
-                let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-                if p[0] < x {
-                    inside = !inside;
-                }
-            }
-        }
-        inside
+        point_in_polygon(p, &self.corners)
     }
 
     /// Unit vector of the long (local v) axis in world xy: (sin t, cos t).
@@ -298,6 +286,23 @@ pub(crate) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 
 pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Even-odd test: whether `p` lies inside the polygon `corners` (either orientation; a point on
+/// an edge may fall either way).
+pub(crate) fn point_in_polygon(p: [f64; 2], corners: &[[f64; 2]]) -> bool {
+    let n = corners.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (corners[i], corners[(i + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if p[0] < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
 }
 
 /// Distance from p to segment ab and the closest point.

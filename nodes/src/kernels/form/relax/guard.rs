@@ -4,6 +4,7 @@
 //! naming the behaviours that act.
 
 use super::{BehaviourKind, Prepared, RelaxError, ShapeGuard};
+use crate::kernels::site::footprint::seg_dist;
 
 /// |Vector area| (m^2) of a polygon face (at least 3 vertices): exact for planar polygons.
 pub(crate) fn face_area(x: &[[f64; 3]], face: &[u32]) -> f64 {
@@ -19,18 +20,6 @@ pub(crate) fn face_area(x: &[[f64; 3]], face: &[u32]) -> f64 {
         s[2] += u[0] * v[1] - u[1] * v[0];
     }
     0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt()
-}
-
-/// Plan distance (m) from `p` to the segment a-b.
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l2 = d[0] * d[0] + d[1] * d[1];
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ((p[0] - a[0] - t * d[0]).powi(2) + (p[1] - a[1] - t * d[1]).powi(2)).sqrt()
 }
 
 /// How far (m) the plan point `p` lies outside the plan region bounded by `boundary`
@@ -51,7 +40,7 @@ fn outside_distance(p: [f64; 2], boundary: &[([f64; 2], [f64; 2])]) -> f64 {
     }
     boundary
         .iter()
-        .map(|&(a, b)| segment_distance(p, a, b))
+        .map(|&(a, b)| seg_dist(p, a, b).0)
         .fold(f64::INFINITY, f64::min)
 }
 
