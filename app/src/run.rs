@@ -222,7 +222,7 @@ pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, User
         let first = runs[0].clone();
         let mut merged_run = first.clone();
         for (id, node) in first["nodes"].as_object().cloned().unwrap_or_default() {
-            if node["outputs"]["alternatives"]["runs"].is_array() {
+            if node["type"] == "Loop" && !node["outputs"]["alternatives"].is_null() {
                 let tables = runs
                     .iter()
                     .map(|r| {
