@@ -22,8 +22,15 @@ METRICS = {
     "rise_m": ("form", "rise_m"),
     "energy_kwh": ("energy", "total_kwh"),
     "below_kwh_m2": ("radiation", "below_shell_kwh_m2"),
+    "north": ("radiation", "below_north_kwh_m2"),
+    "east": ("radiation", "below_east_kwh_m2"),
+    "south": ("radiation", "below_south_kwh_m2"),
+    "west": ("radiation", "below_west_kwh_m2"),
+    "core": ("radiation", "below_core_kwh_m2"),
+    "df_percent": ("daylight", "df_mean_percent"),
     "displacement_m": ("fe", "max_displacement_m"),
 }
+SIDES = ["north", "east", "south", "west", "core"]
 
 
 def run(sets, sweeps):
@@ -63,24 +70,30 @@ def main():
         ("rays, lit, south strip", ["lift.weight=0", "photophilic.exposure=lit"], "photophilic.weight=0.5,1,2"),
         ("edge lift south", ["photophilic.weight=0", "lift.weight=1"], "lift.arch_height_m=2.5,3,4,5"),
     ]
-    print("| alternative | rise m | energy MWh | vs family % | below kWh/m2 | vs family % | displacement mm | family mm |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| alternative | rise m | energy MWh (vs family) | under kWh/m2 (vs family) | N / E / S / W / core kWh/m2 | daylight % (vs family) | displacement mm (family) |")
+    print("|---|---|---|---|---|---|---|")
+
+    def row(label, r, family_rows):
+        e = interpolate(family_rows, r["rise_m"], "energy_kwh")
+        b = interpolate(family_rows, r["rise_m"], "below_kwh_m2")
+        df = interpolate(family_rows, r["rise_m"], "df_percent")
+        d = interpolate(family_rows, r["rise_m"], "displacement_m")
+        sides = " / ".join(f"{r[k]:.0f}" for k in SIDES)
+        print(f"| {label} | {r['rise_m']:.2f} | {r['energy_kwh'] / 1000:.1f} ({100 * (r['energy_kwh'] / e - 1):+.1f} %) | "
+              f"{r['below_kwh_m2']:.1f} ({100 * (r['below_kwh_m2'] / b - 1):+.1f} %) | {sides} | "
+              f"{r['df_percent']:.2f} ({100 * (r['df_percent'] / df - 1):+.1f} %) | {r['displacement_m'] * 1000:.1f} ({d * 1000:.1f}) |")
+
     for f in family:
-        print(f"| pure form, target {f['set']} | {f['rise_m']:.2f} | {f['energy_kwh'] / 1000:.1f} | 0 | "
-              f"{f['below_kwh_m2']:.1f} | 0 | {f['displacement_m'] * 1000:.1f} | {f['displacement_m'] * 1000:.1f} |")
+        row(f"pure form, target {f['set']['form.target_rise_m']} m", f, family)
     for label, sets, sweep in studies:
         try:
             rows = run(sets, [sweep])
         except subprocess.CalledProcessError as e:
-            print(f"| {label}: failed ({e}) | | | | | | | |")
+            print(f"| {label}: failed ({e}) | | | | | | |")
             continue
         for r in rows:
-            e = interpolate(family, r["rise_m"], "energy_kwh")
-            b = interpolate(family, r["rise_m"], "below_kwh_m2")
-            d = interpolate(family, r["rise_m"], "displacement_m")
-            print(f"| {label} {r['set']} | {r['rise_m']:.2f} | {r['energy_kwh'] / 1000:.1f} | "
-                  f"{100 * (r['energy_kwh'] / e - 1):+.1f} | {r['below_kwh_m2']:.1f} | {100 * (r['below_kwh_m2'] / b - 1):+.1f} | "
-                  f"{r['displacement_m'] * 1000:.1f} | {d * 1000:.1f} |")
+            (key, value), = r["set"].items()
+            row(f"{label}, {key.split('.')[1]} {value}", r, family)
 
 
 if __name__ == "__main__":
