@@ -120,7 +120,7 @@ impl NodeType for Energy {
         .param(ParamDecl::number("ground_conductivity_w_mk", GROUND_CONDUCTIVITY_W_MK).range(0.1, 10.0).unit("W/mK").doc("Ground conductivity for `floor: ground_slab` (ISO 13370 Table 7: clay or silt 1.5, sand or gravel 2.0 (also when unknown), homogeneous rock 3.5)."))
         .param(ParamDecl::number("floor_insulation_r_m2k_w", 0.0).range(0.0, 20.0).unit("m2K/W").doc("Thermal resistance of the slab and its insulation for `floor: ground_slab` (0: bare concrete slab, whose own resistance is negligible)."))
         .param(ParamDecl::number("wall_thickness_m", 0.3).range(0.0, 5.0).unit("m").doc("Thickness of the walls or foundation at the floor's edge for `floor: ground_slab` (ISO 13370's w)."))
-        .param(ParamDecl::number("infiltration_ach", 0.5).range(0.0, 50.0).unit("1/h").doc("Infiltration air changes."))
+        .param(ParamDecl::number("infiltration_ach", 0.5).range(0.0, 50.0).unit("1/h").doc("Infiltration air changes. 0 is accepted only with mechanical ventilation (`ventilation_ach` above 0 without full heat recovery): the 5R1C network needs some air exchange (ISO 13790 eq. C.5 divides by the ventilation conductance)."))
         .param(ParamDecl::number("ventilation_ach", 0.0).range(0.0, 50.0).unit("1/h").doc("Mechanical ventilation air changes."))
         .param(ParamDecl::number("heat_recovery", 0.0).range(0.0, 0.95).doc("Ventilation heat-recovery efficiency."))
         .param(ParamDecl::choice("mass_class", MassClass::Medium).doc("ISO 13790 Table 12 thermal mass class."))
