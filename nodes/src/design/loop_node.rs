@@ -277,7 +277,8 @@ fn table(s: &Settings, body: &LoopBody, runs: &[Run], shard: (usize, usize)) -> 
 
 /// The optional reports: the table as CSV and JSON and the parallel-coordinates plot.
 fn write_reports(ctx: &EvalContext, table: &AlternativesTable) -> Result<(), NodeError> {
-    let reports: [(&str, fn(&AlternativesTable) -> String); 3] = [
+    type Report = fn(&AlternativesTable) -> String;
+    let reports: [(&str, Report); 3] = [
         ("csv_path", AlternativesTable::to_csv),
         ("json_path", |t| {
             serde_json::to_string_pretty(&t.to_json()).expect("plain JSON") + "\n"

@@ -69,16 +69,13 @@ impl NodeType for Agents {
             }
             RegionKind::Vertices => {
                 let list = p.numbers("vertices")?;
-                let mut out = Vec::with_capacity(list.len());
-                for x in list {
-                    if !(x.fract() == 0.0 && (0.0..u32::MAX as f64).contains(&x)) {
-                        return Err(NodeError::param(
+                let out = crate::adapter::whole_numbers(&list, 0.0, u32::MAX as f64 - 1.0)
+                    .map_err(|x| {
+                        NodeError::param(
                             "vertices",
                             format!("{x} is not a vertex index: give whole numbers from 0"),
-                        ));
-                    }
-                    out.push(x as u32);
-                }
+                        )
+                    })?;
                 (Region::Vertices(out), "vertices")
             }
         };

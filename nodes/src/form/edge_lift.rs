@@ -40,12 +40,7 @@ impl NodeType for EdgeLift {
         let p = ctx.params();
         let mesh: &Mesh = ctx.data("mesh")?;
         let supports: &Supports = ctx.data("supports")?;
-        let mut fixed = vec![false; mesh.vertex_count()];
-        for (v, _) in &supports.entries {
-            if let Some(slot) = fixed.get_mut(*v as usize) {
-                *slot = true;
-            }
-        }
+        let fixed = crate::adapter::support_mask(supports, mesh)?;
         let side: Side = p.choice("side")?;
         let (vertices, target_z_m) =
             free_edge_arches(mesh, &fixed, side, p.number("arch_height_m")?)

@@ -118,13 +118,7 @@ impl NodeType for Relax {
         let mesh: &Mesh = ctx.data("mesh")?;
         let supports: &Supports = ctx.data("supports")?;
         let edges = mesh.edges();
-        let mut fixed = vec![false; mesh.vertex_count()];
-        for (v, _) in &supports.entries {
-            let slot = fixed.get_mut(*v as usize).ok_or_else(|| {
-                NodeError::input("supports", format!("names vertex {v}, but the mesh has {} vertices: make the supports from this mesh", mesh.vertex_count()))
-            })?;
-            *slot = true;
-        }
+        let fixed = crate::adapter::support_mask(supports, mesh)?;
         let faces: Vec<Vec<u32>> = mesh.faces().map(|f| f.to_vec()).collect();
         let (springs, gravity, area_load) = network_loads(p, mesh, &edges, &faces)?;
         let mut behaviours: Vec<&dyn Behaviour> = vec![&springs, &gravity, &area_load];

@@ -62,17 +62,10 @@ fn agents(ctx: &EvalContext, vertex_count: Option<usize>) -> Result<Option<Vec<u
     let list = v
         .as_numbers()
         .ok_or_else(|| NodeError::input("agents", "is not a list of vertex indices"))?;
-    list.iter()
-        .map(|&x| {
-            let ok = x.fract() == 0.0 && x >= 0.0 && vertex_count.is_none_or(|n| x < n as f64);
-            if ok {
-                Ok(x as u32)
-            } else {
-                Err(NodeError::input("agents", format!("{x} is not a vertex of the linked mesh: make the agents from the mesh Relax relaxes (an Agents node)")))
-            }
-        })
-        .collect::<Result<Vec<u32>, NodeError>>()
+    let last = vertex_count.map_or(u32::MAX as f64, |n| n as f64 - 1.0);
+    crate::adapter::whole_numbers(list, 0.0, last)
         .map(Some)
+        .map_err(|x| NodeError::input("agents", format!("{x} is not a vertex of the linked mesh: make the agents from the mesh Relax relaxes (an Agents node)")))
 }
 
 impl NodeType for SunBehaviour {

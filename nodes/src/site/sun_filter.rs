@@ -10,19 +10,8 @@ use crate::values::{SunPath, SUN_PATH};
 pub struct SunFilter;
 
 fn whole_numbers(values: Vec<f64>, name: &str, lo: u32, hi: u32) -> Result<Vec<u32>, NodeError> {
-    values
-        .into_iter()
-        .map(|x| {
-            if x.fract() == 0.0 && x >= lo as f64 && x <= hi as f64 {
-                Ok(x as u32)
-            } else {
-                Err(NodeError::param(
-                    name,
-                    format!("{x} is not a whole number from {lo} to {hi}"),
-                ))
-            }
-        })
-        .collect()
+    crate::adapter::whole_numbers(&values, lo as f64, hi as f64)
+        .map_err(|x| NodeError::param(name, format!("{x} is not a whole number from {lo} to {hi}")))
 }
 
 impl NodeType for SunFilter {

@@ -144,6 +144,18 @@ pub struct Supports {
     pub entries: Vec<(u32, FixSet)>,
 }
 
+impl Supports {
+    /// `true` for every supported vertex of a mesh of `vertex_count` vertices; `Err` gives the
+    /// first support that is not a vertex of it.
+    pub fn fixed_mask(&self, vertex_count: usize) -> Result<Vec<bool>, u32> {
+        let mut fixed = vec![false; vertex_count];
+        for &(v, _) in &self.entries {
+            *fixed.get_mut(v as usize).ok_or(v)? = true;
+        }
+        Ok(fixed)
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SupportsError {
     #[error(

@@ -210,11 +210,13 @@ impl SunRays {
         }
     }
 
-    fn agent_list(&self) -> Vec<u32> {
-        match &self.agents {
-            Some(a) => a.clone(),
-            None => (0..self.areas_m2.len() as u32).collect(),
-        }
+    /// The agent vertices, without copying the list (the solvers call this every step).
+    fn agent_indices(&self) -> impl Iterator<Item = usize> + '_ {
+        let (listed, all): (&[u32], usize) = match &self.agents {
+            Some(a) => (a, 0),
+            None => (&[], self.areas_m2.len()),
+        };
+        listed.iter().map(|&i| i as usize).chain(0..all)
     }
 
     fn is_off(&self) -> bool {
@@ -334,16 +336,14 @@ impl Behaviour for SunRays {
         if self.is_off() {
             return;
         }
-        let agents = self.agent_list();
-        let total: f64 = agents.iter().map(|&i| self.areas_m2[i as usize]).sum();
+        let total: f64 = self.agent_indices().map(|i| self.areas_m2[i]).sum();
         if total <= 0.0 {
             return;
         }
         let per_area = self.sign() * self.weight * self.strength_kn / total;
         let per_sun = 1.0 / self.directions.len() as f64;
         let normals = (self.exposure == Exposure::Lit).then(|| self.normals(x));
-        for &i in &agents {
-            let i = i as usize;
+        for i in self.agent_indices() {
             let scale = per_area * self.areas_m2[i] * per_sun;
             for d in &self.directions {
                 let e = match &normals {
@@ -358,10 +358,10 @@ impl Behaviour for SunRays {
         if let (Some(st), true) = (stiffness, normals.is_some()) {
             // Turning an agent's normal by an angle t changes its force by at most |F| t; a
             // displacement u turns it by about u / h, h = sqrt(A_i) the agent's size.
-            for &i in &agents {
-                let a = self.areas_m2[i as usize];
+            for i in self.agent_indices() {
+                let a = self.areas_m2[i];
                 if a > 0.0 {
-                    st[i as usize] += 2.0 * (per_area * a).abs() / a.sqrt();
+                    st[i] += 2.0 * (per_area * a).abs() / a.sqrt();
                 }
             }
         }
