@@ -613,7 +613,8 @@ fn print_run(
             .collect();
         outln!("run {}: {}", k + 1, set.join(" "));
     }
-    // The results worth showing are the scalar outputs nobody reads further: the graph's ends.
+    // The results worth showing are the scalar and text outputs nobody reads further: the
+    // graph's ends.
     let file = graph.to_file();
     let read: std::collections::BTreeSet<&str> =
         file.links.iter().map(|[from, _]| from.as_str()).collect();
@@ -628,6 +629,11 @@ fn print_run(
                     outln!("  {port} = {x}");
                 } else if let Some(b) = v.as_bool() {
                     outln!("  {port} = {b}");
+                } else if let Some(t) = v.as_text().filter(|t| !t.is_empty()) {
+                    // Notes (what a result leaves out) and written paths: one line each.
+                    for line in t.lines() {
+                        outln!("  {port}: {line}");
+                    }
                 }
             }
         }

@@ -49,8 +49,11 @@ impl NodeType for Topology {
              grid along the footprint's axes), `triangle` (each quad split in two), `rhombus` (a diamond grid at 45 \
              degrees) or `hexagon`. Cells are `edge_length_m` across, or `divisions` gives the counts across the span \
              and along the length. On a rectangle the grid is exact (48 x 72 m at 2 m: 24 x 36 quads); on any other \
-             outline boundary vertices lie on the polygon and slivers are collapsed (see `min_angle_deg`). A request \
-             above `max_vertices` is refused before any memory is used.",
+             outline boundary vertices lie on the polygon, no vertex lies outside it, and cut cells shorter than \
+             about half a cell are collapsed into their neighbours. Slivers the outline itself forces (a spike, \
+             corners closer than a cell along a finely sampled curve) cannot be collapsed without changing the \
+             outline: `min_angle_deg` gives the smallest angle and `notes` says where faces under 10 degrees are and \
+             what removes them. A request above `max_vertices` is refused before any memory is used.",
         )
         .input("footprint", PortType::Data(FOOTPRINT), "The outline to mesh.")
         .param(ParamDecl::choice("pattern", Pattern::Quad).doc("Cell pattern."))
@@ -61,6 +64,7 @@ impl NodeType for Topology {
         .output("vertex_count", PortType::Number, "Vertices (the agents).")
         .output("face_count", PortType::Number, "Faces.")
         .output("min_angle_deg", PortType::Number, "Smallest interior angle of any face: the sliver check.")
+        .output("notes", PortType::Text, "Faces with an angle under 10 degrees: how many, where the worst is, and whether the outline forces it or the cell pattern does; empty otherwise.")
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
@@ -83,6 +87,10 @@ impl NodeType for Topology {
             .with("vertex_count", Value::number(report.vertex_count as f64))
             .with("face_count", Value::number(report.face_count as f64))
             .with("min_angle_deg", Value::number(report.min_angle_deg))
+            .with(
+                "notes",
+                Value::text(report.slivers.map(|s| s.to_string()).unwrap_or_default()),
+            )
             .with("mesh", Value::data(report.mesh)))
     }
 }

@@ -81,6 +81,72 @@ pub struct MeshReport {
     pub face_count: usize,
     /// Sliver-collapse fraction of the cell size that was used (0 = none needed/possible).
     pub snap_fraction: f64,
+    /// Faces the collapse could not make well shaped; `None` when every angle is at least
+    /// [`SLIVER_ANGLE_DEG`].
+    pub slivers: Option<Slivers>,
+}
+
+/// An interior angle under which a face counts as a sliver, degrees. Shell and plate elements
+/// lose accuracy well before that (their error grows with 1 / sin of the smallest angle), and
+/// the relaxation's tributary areas of such a face are near zero.
+pub const SLIVER_ANGLE_DEG: f64 = 10.0;
+
+/// The faces with an interior angle under [`SLIVER_ANGLE_DEG`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slivers {
+    pub count: usize,
+    /// The face with the smallest angle.
+    pub worst_face: usize,
+    /// That face's centroid in the footprint plane (world x, y, m).
+    pub worst_at: [f64; 2],
+    /// Every vertex of that face lies on the outline: the outline itself forces it (a spike,
+    /// consecutive corners of a finely sampled curve), so a smaller edge length does not
+    /// remove it; simplifying the outline does.
+    pub on_outline: bool,
+}
+
+impl std::fmt::Display for Slivers {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} face(s) have an angle under {SLIVER_ANGLE_DEG} deg; the worst, face {} at ({:.3}, {:.3}) m, ",
+            self.count, self.worst_face, self.worst_at[0], self.worst_at[1]
+        )?;
+        if self.on_outline {
+            write!(f, "has all its vertices on the outline, which forces it (a spike or closely spaced corners): simplify the outline there")
+        } else {
+            write!(
+                f,
+                "comes from the cell pattern: use a smaller edge length or cells closer to square"
+            )
+        }
+    }
+}
+
+/// The sliver statement of a mesh from its faces' smallest angles; `corners(f)` gives face f's
+/// corners in the footprint plane (world x, y) and `on_outline` whether a point lies on the
+/// footprint's outline.
+fn slivers(
+    angles: &[f64],
+    corners: impl Fn(usize) -> Vec<[f64; 2]>,
+    on_outline: impl Fn([f64; 2]) -> bool,
+) -> Option<Slivers> {
+    let count = angles.iter().filter(|&&a| a < SLIVER_ANGLE_DEG).count();
+    if count == 0 {
+        return None;
+    }
+    let worst_face = (0..angles.len()).min_by(|&a, &b| angles[a].total_cmp(&angles[b]))?;
+    let pts = corners(worst_face);
+    let n = pts.len() as f64;
+    let worst_at = pts
+        .iter()
+        .fold([0.0; 2], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
+    Some(Slivers {
+        count,
+        worst_face,
+        worst_at,
+        on_outline: pts.iter().all(|&p| on_outline(p)),
+    })
 }
 
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -333,7 +399,7 @@ fn structured(fp: &Footprint, us: &[f64], vs: &[f64], tri: bool) -> MeshReport {
     let mut offsets = Vec::with_capacity(nf + 1);
     let mut indices = Vec::with_capacity(cx * cy * if tri { 6 } else { 4 });
     offsets.push(0u32);
-    let mut min_angle = 90.0f64;
+    let mut angles = Vec::with_capacity(nf);
     for j in 0..cy {
         for i in 0..cx {
             let a = (j * nu + i) as u32;
@@ -342,7 +408,8 @@ fn structured(fp: &Footprint, us: &[f64], vs: &[f64], tri: bool) -> MeshReport {
             let d = a + nu as u32;
             if tri {
                 let (du, dv) = (us[i + 1] - us[i], vs[j + 1] - vs[j]);
-                min_angle = min_angle.min((du.min(dv) / du.max(dv)).atan().to_degrees());
+                let angle = (du.min(dv) / du.max(dv)).atan().to_degrees();
+                angles.extend([angle, angle]);
                 // Both diagonals have equal length in a rectangle: tie rule = diagonal a-c.
                 indices.extend_from_slice(&[a, b, c]);
                 offsets.push(indices.len() as u32);
@@ -351,11 +418,21 @@ fn structured(fp: &Footprint, us: &[f64], vs: &[f64], tri: bool) -> MeshReport {
             } else {
                 indices.extend_from_slice(&[a, b, c, d]);
                 offsets.push(indices.len() as u32);
+                angles.push(90.0);
             }
         }
     }
+    let min_angle = angles.iter().copied().fold(90.0f64, f64::min);
     let mesh = Mesh::from_parts_unchecked(vertices, offsets, indices);
+    let corners = |f: usize| {
+        let v = &mesh.vertices;
+        mesh.face(f)
+            .iter()
+            .map(|&i| [v[i as usize][0], v[i as usize][1]])
+            .collect()
+    };
     MeshReport {
+        slivers: slivers(&angles, corners, |_| false),
         vertex_count: mesh.vertex_count(),
         face_count: mesh.face_count(),
         mesh,
@@ -647,19 +724,15 @@ fn general(
         let fs = if tri { triangulate(&vp, &fs) } else { fs };
         match validate(&vp, &fs, target_area, min_area).and_then(|()| inside_footprint(fp, &vp)) {
             Ok(()) => {
-                let min_angle = fs
-                    .iter()
-                    .map(|f| min_interior_angle(&vp, f))
-                    .fold(180.0f64, f64::min);
-                let vertices: Vec<[f64; 3]> = vp
-                    .iter()
-                    .map(|&p| {
-                        let w = fp.to_world(p);
-                        [w[0], w[1], 0.0]
-                    })
-                    .collect();
+                let angles: Vec<f64> = fs.iter().map(|f| min_interior_angle(&vp, f)).collect();
+                let min_angle = angles.iter().copied().fold(180.0f64, f64::min);
+                let plan: Vec<[f64; 2]> = vp.iter().map(|&p| fp.to_world(p)).collect();
+                let corners = |f: usize| fs[f].iter().map(|&i| plan[i as usize]).collect();
+                let slivers = slivers(&angles, corners, |p| fp.distance_to_boundary(p) <= tol);
+                let vertices: Vec<[f64; 3]> = plan.iter().map(|w| [w[0], w[1], 0.0]).collect();
                 let mesh = Mesh::new_limited(vertices, &fs, limits)?;
                 return Ok(MeshReport {
+                    slivers,
                     vertex_count: mesh.vertex_count(),
                     face_count: mesh.face_count(),
                     mesh,

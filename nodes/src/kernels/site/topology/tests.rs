@@ -417,6 +417,14 @@ fn no_vertex_outside_a_footprint_with_a_tiny_spike() {
                 fp.distance_to_boundary([v[0], v[1]])
             );
         }
+        // The bump turns the outline by 2 atan(1e-6 / 0.5) = 2.3e-4 deg: it forces no small
+        // angle, so any sliver would be the mesher's own.
+        assert!(
+            r.slivers.is_none() && r.min_angle_deg > SLIVER_ANGLE_DEG,
+            "{pattern:?}: {} {:?}",
+            r.min_angle_deg,
+            r.slivers
+        );
     }
 }
 
@@ -451,4 +459,62 @@ fn a_slit_narrower_than_any_allowed_cell_says_so() {
         mesh_footprint(&fp, Pattern::Quad, Size::EdgeLength(0.005), &lim),
         Err(TopologyError::TooManyVertices { .. })
     ));
+}
+
+#[test]
+fn slivers_the_outline_forces_are_reported_as_such() {
+    // A 1000-gon of radius 30 m: corners 0.19 m apart, so at 2 m cells some faces join three
+    // consecutive corners. Such a triangle's angles at the two outer corners are half the
+    // turning angle, 360 / 1000 / 2 = 0.18 deg, the smallest any face on this outline can have.
+    let n = 1000;
+    let corners: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let t = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+            [30.0 * t.cos(), 30.0 * t.sin()]
+        })
+        .collect();
+    let fp = Footprint::polygon(corners, 0.0).unwrap();
+    let r = mesh_footprint(
+        &fp,
+        Pattern::Triangle,
+        Size::EdgeLength(2.0),
+        &MeshLimits::default(),
+    )
+    .unwrap();
+    check_valid(&r, &fp);
+    let s = r.slivers.as_ref().expect("slivers are reported");
+    assert!(r.min_angle_deg < SLIVER_ANGLE_DEG && r.min_angle_deg >= 0.18 - 1e-9);
+    assert!(s.on_outline, "{s}");
+    assert!(s.count >= 1);
+    assert!(
+        (s.worst_at[0].hypot(s.worst_at[1]) - 30.0).abs() < 0.5,
+        "{s}"
+    );
+    assert!(s.to_string().contains("simplify the outline"), "{s}");
+}
+
+#[test]
+fn slivers_from_stretched_cells_are_reported_as_the_pattern() {
+    // A 1 x 100 m rectangle in 1 x 1 divisions, triangulated: both triangles have the angle
+    // atan(1 / 100) = 0.573 deg.
+    let fp = Footprint::rectangle(1.0, 100.0, 0.0).unwrap();
+    let size = Size::Divisions {
+        along_span: 1,
+        along_length: 1,
+    };
+    let r = mesh_footprint(&fp, Pattern::Triangle, size, &MeshLimits::default()).unwrap();
+    assert!((r.min_angle_deg - (0.01f64).atan().to_degrees()).abs() < 1e-9);
+    let s = r.slivers.expect("slivers are reported");
+    assert_eq!(s.count, 2);
+    assert!(!s.on_outline);
+    assert!(s.to_string().contains("smaller edge length"), "{s}");
+    // The same rectangle in 1 m quads has right angles only: nothing to report.
+    let quads = mesh_footprint(
+        &fp,
+        Pattern::Quad,
+        Size::EdgeLength(1.0),
+        &MeshLimits::default(),
+    )
+    .unwrap();
+    assert_eq!(quads.slivers, None);
 }
