@@ -7,7 +7,7 @@ use super::scene_params::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::kernels::analysis::radiation::interreflection::Reflectances;
+use crate::kernels::analysis::radiation::interreflection::{GatherDirections, Reflection};
 use crate::kernels::analysis::radiation::shell::{
     analyse, ShellRadiationError, ShellRadiationOptions,
 };
@@ -71,7 +71,8 @@ impl NodeType for Radiation {
         .param(ParamDecl::integer("rays_per_patch", 1).range(1.0, 16.0).doc("Rays per patch axis (1: one ray through each patch centre)."))
         .param(ParamDecl::bool("interreflection", true).doc("Add the light the shell's underside reflects onto the grid (off: the direct sky only, through the walls)."))
         .param(ParamDecl::number("floor_reflectance", 0.2).range(0.0, 0.99).doc("Solar reflectance of the floor for the interreflection (0.2: the floor value of the ASHRAE/IES Advanced Energy Design Guides, the low end of the 0.2 to 0.4 range EN 12464-1 4.2.2 recommends)."))
-        .param(ParamDecl::number("underside_reflectance", 0.5).range(0.0, 0.99).doc("Reflectance of the shell's underside for the interreflection (light unpainted concrete about 0.5, as Daylight's `shell_reflectance`)."));
+        .param(ParamDecl::number("underside_reflectance", 0.5).range(0.0, 0.99).doc("Reflectance of the shell's underside for the interreflection (light unpainted concrete about 0.5, as Daylight's `shell_reflectance`)."))
+        .param(ParamDecl::choice("reflection_directions", GatherDirections::Standard).doc("How finely the interreflection's gather directions sample the sphere, the one accuracy knob of its cost: `coarse` (592 per hemisphere, about 4x faster), `standard` (2,320) or `fine` (9,232, about 4x slower); the error of each on the Heimberg hall is in docs/environment.md."));
         for g in grid_params() {
             d = d.param(g);
         }
@@ -148,9 +149,10 @@ impl NodeType for Radiation {
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
         let interreflection = if ctx.params().bool("interreflection")? {
-            Some(Reflectances {
+            Some(Reflection {
                 floor: ctx.params().number("floor_reflectance")?,
                 underside: ctx.params().number("underside_reflectance")?,
+                directions: ctx.params().choice("reflection_directions")?,
             })
         } else {
             None

@@ -23,38 +23,60 @@
 //! Not counted: the underside lighting itself (shell to shell), light the curtain walls reflect,
 //! a second floor reflection, the context's reflections: `E_r` is a lower bound of the
 //! reflected light. The directions of steps 2 and 3 are the Reinhart MF:2 sky's patches split
-//! 2 x 2 (2,308 per hemisphere), mirrored below the horizon, each weighted by its solid angle
+//! 2 x 2 (2,320 per hemisphere), mirrored below the horizon, each weighted by its solid angle
 //! (their cosine-weighted sum is pi to 0.1 % on a horizontal plane).
 
 use rayon::prelude::*;
 
 use super::{grid_cells, sky_rays, sky_seen, Enclosure, GridLayout, RadiationError, RayOptions};
+use serde::{Deserialize, Serialize};
+
 use crate::kernels::climate::sky::{sky_patches, CumulativeSky, SkySubdivision};
 use crate::kernels::geometry::bvh::Bvh;
 
-/// Reflectances of the surfaces that bounce light onto the work plane.
+/// The reflection that brings light onto the work plane: the surfaces' reflectances and how
+/// finely the directions gathering it sample the sphere.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reflectances {
+pub struct Reflection {
     /// Floor, 0..1.
     pub floor: f64,
     /// The shell's underside, 0..1.
     pub underside: f64,
+    pub directions: GatherDirections,
 }
 
-/// Sub-cells per patch axis of the gather directions: 2 x 2 per Reinhart MF:2 patch, 2,308 per
-/// hemisphere (cells of about 3 degrees, so a lit floor cell's edge is resolved to a few per
-/// cent of its view factor).
-const GATHER_RAYS_PER_PATCH_AXIS: usize = 2;
+/// The gather directions per hemisphere: Reinhart patches split 2 x 2. The cost of the
+/// reflection is proportional to their number; the accuracy trade is measured in
+/// docs/environment.md.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GatherDirections {
+    /// MF:1, 592 directions (cells of about 6 degrees).
+    Coarse,
+    /// MF:2, 2,320 directions (cells of about 3 degrees, so a lit floor cell's edge is resolved
+    /// to a few per cent of its view factor).
+    #[default]
+    Standard,
+    /// MF:4, 9,232 directions (cells of about 1.5 degrees).
+    Fine,
+}
 
-/// The gather directions over the whole sphere: Reinhart MF:2 cells and their mirror images,
-/// `(unit direction, solid angle sr)`.
-pub fn sphere_directions() -> Vec<([f64; 3], f64)> {
-    let patches =
-        sky_patches(SkySubdivision::Reinhart { mf: 2 }).expect("MF:2 is a valid subdivision");
-    let up: Vec<([f64; 3], f64)> = patches
-        .iter()
-        .flat_map(|p| p.cells(GATHER_RAYS_PER_PATCH_AXIS))
-        .collect();
+impl GatherDirections {
+    fn subdivision(self) -> SkySubdivision {
+        let mf = match self {
+            GatherDirections::Coarse => 1,
+            GatherDirections::Standard => 2,
+            GatherDirections::Fine => 4,
+        };
+        SkySubdivision::Reinhart { mf }
+    }
+}
+
+/// The gather directions over the whole sphere: the cells of `directions` and their mirror
+/// images, `(unit direction, solid angle sr)`.
+pub fn sphere_directions(directions: GatherDirections) -> Vec<([f64; 3], f64)> {
+    let patches = sky_patches(directions.subdivision()).expect("MF 1, 2, 4 are valid");
+    let up: Vec<([f64; 3], f64)> = patches.iter().flat_map(|p| p.cells(2)).collect();
     let down = up.iter().map(|&(d, w)| ([d[0], d[1], -d[2]], w));
     up.iter().copied().chain(down).collect()
 }
@@ -89,8 +111,14 @@ pub struct Reflected {
 
 /// How many rays [`reflected_on_points`] casts for `points` points, `floor_cells` floor cells
 /// and `triangles` shell triangles under a sky of `sky_rays` rays.
-pub fn ray_count(points: usize, floor_cells: usize, triangles: usize, sky_rays: usize) -> f64 {
-    let gather = sphere_directions().len() as f64 / 2.0;
+pub fn ray_count(
+    points: usize,
+    floor_cells: usize,
+    triangles: usize,
+    sky_rays: usize,
+    directions: GatherDirections,
+) -> f64 {
+    let gather = sphere_directions(directions).len() as f64 / 2.0;
     (floor_cells + triangles) as f64 * sky_rays as f64 + (triangles + points) as f64 * gather
 }
 
@@ -103,7 +131,7 @@ pub fn reflected_on_points(
     opts: &RayOptions,
     sides: &Enclosure,
     grid_m: f64,
-    reflectance: Reflectances,
+    reflectance: Reflection,
 ) -> Result<Reflected, RadiationError> {
     for (name, value) in [
         ("floor_reflectance", reflectance.floor),
@@ -130,7 +158,9 @@ pub fn reflected_on_points(
         .collect();
     let floor = Floor::new(layout, &cells, &floor_wh_m2, reflectance.floor);
     let outside = sky.ground_on([0.0, 0.0, -1.0]) / std::f64::consts::PI;
-    let from_ground = underside_from_ground(shell, off, |x| floor.radiance(x), outside, sides);
+    let dirs = sphere_directions(reflectance.directions);
+    let from_ground =
+        underside_from_ground(shell, &dirs, off, |x| floor.radiance(x), outside, sides);
     let underside_wh_m2: Vec<f64> = shell
         .centroids
         .par_iter()
@@ -145,6 +175,7 @@ pub fn reflected_on_points(
     Ok(Reflected {
         on_points_wh_m2: gather_from_underside(
             shell,
+            &dirs,
             points,
             off,
             &underside_wh_m2,
@@ -161,12 +192,12 @@ pub fn reflected_on_points(
 /// `outside` times the curtain walls' transmittance on the way out.
 pub fn underside_from_ground(
     shell: &Underside,
+    dirs: &[([f64; 3], f64)],
     offset_m: f64,
     floor: impl Fn([f64; 2]) -> Option<f64> + Sync,
     outside: f64,
     sides: &Enclosure,
 ) -> Vec<f64> {
-    let dirs = sphere_directions();
     shell
         .centroids
         .par_iter()
@@ -179,7 +210,7 @@ pub fn underside_from_ground(
                 c[2] + offset_m * n[2],
             ];
             let mut e = 0.0;
-            for &(d, w) in &dirs {
+            for &(d, w) in dirs {
                 let cos = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
                 if cos <= 0.0 || d[2] >= 0.0 {
                     continue;
@@ -201,19 +232,19 @@ pub fn underside_from_ground(
 /// reflecting `reflectance` of its sample's `underside_wh_m2` diffusely.
 pub fn gather_from_underside(
     shell: &Underside,
+    dirs: &[([f64; 3], f64)],
     points: &[[f64; 3]],
     offset_m: f64,
     underside_wh_m2: &[f64],
     reflectance: f64,
 ) -> Vec<f64> {
-    let dirs = sphere_directions();
     let rho = reflectance / std::f64::consts::PI;
     points
         .par_iter()
         .map(|p| {
             let o = [p[0], p[1], p[2] + offset_m];
             let mut e = 0.0;
-            for &(d, w) in &dirs {
+            for &(d, w) in dirs {
                 if d[2] <= 0.0 {
                     continue;
                 }
@@ -295,22 +326,37 @@ mod tests {
 
     #[test]
     fn the_gather_directions_integrate_the_cosine_to_pi() {
-        // A uniform radiance L on a hemisphere gives pi L on the plane facing it. On a vertical
-        // plane the cells along its horizon lie half behind it (cut off at cos = 0): 0.5 %.
-        let dirs = sphere_directions();
-        for (n, tolerance) in [
-            ([0.0, 0.0, 1.0], 1e-3),
-            ([0.0, 0.0, -1.0], 1e-3),
-            ([1.0, 0.0, 0.0], 5e-3),
+        // A uniform radiance L on a hemisphere gives pi L on the plane facing it. Reinhart MF:m
+        // has 144 m^2 patches and a cap; split 2 x 2 (the cap 8 x 2) that is 576 m^2 + 16
+        // directions per hemisphere. Each cell is one midpoint in altitude, a second-order rule:
+        // halving the cells (MF:1 -> 2 -> 4) divides the error on the horizontal plane by
+        // about 4. On a vertical plane the cells along its horizon lie half behind it (cut off
+        // at cos = 0): bounded by 1 % for the coarse cells, 0.5 % for the others.
+        let mut horizontal_errors = Vec::new();
+        for (directions, count, vertical) in [
+            (GatherDirections::Coarse, 592, 1e-2),
+            (GatherDirections::Standard, 2320, 5e-3),
+            (GatherDirections::Fine, 9232, 5e-3),
         ] {
-            let s: f64 = dirs
-                .iter()
-                .map(|(d, w)| (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]).max(0.0) * w)
-                .sum();
-            assert!(
-                (s / std::f64::consts::PI - 1.0).abs() < tolerance,
-                "{n:?}: {s}"
-            );
+            let dirs = sphere_directions(directions);
+            assert_eq!(dirs.len(), 2 * count, "{directions:?}");
+            let error = |n: [f64; 3]| {
+                let s: f64 = dirs
+                    .iter()
+                    .map(|(d, w)| (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]).max(0.0) * w)
+                    .sum();
+                s / std::f64::consts::PI - 1.0
+            };
+            let (up, down) = (error([0.0, 0.0, 1.0]), error([0.0, 0.0, -1.0]));
+            assert!((up - down).abs() < 1e-12, "{directions:?}: {up} {down}");
+            let side = error([1.0, 0.0, 0.0]);
+            assert!(side.abs() < vertical, "{directions:?}: {side}");
+            horizontal_errors.push(up.abs());
+        }
+        assert!(horizontal_errors[1] < 1e-3, "{horizontal_errors:?}");
+        for w in horizontal_errors.windows(2) {
+            let ratio = w[0] / w[1];
+            assert!((3.5..4.5).contains(&ratio), "{horizontal_errors:?}");
         }
     }
 
@@ -332,8 +378,10 @@ mod tests {
             outline: &[[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]],
             ground_z: 0.0,
         };
+        let dirs = sphere_directions(GatherDirections::Standard);
         let e = gather_from_underside(
             &shell,
+            &dirs,
             &[[0.0, 0.0, 0.0], [3.0, 1.0, 2.0]],
             1e-3,
             &[1000.0; 2],
@@ -352,7 +400,7 @@ mod tests {
             500.0 * f2
         );
         // Seen from above (the outer side), the plate reflects nothing onto a point.
-        let e = gather_from_underside(&shell, &[[0.0, 0.0, 6.0]], 1e-3, &[1000.0; 2], 0.5);
+        let e = gather_from_underside(&shell, &dirs, &[[0.0, 0.0, 6.0]], 1e-3, &[1000.0; 2], 0.5);
         assert_eq!(e[0], 0.0);
     }
 
@@ -381,7 +429,15 @@ mod tests {
         let lit = |x: [f64; 2]| {
             (x[0].abs() < 4.0 && x[1].abs() < 4.0).then_some(100.0 / std::f64::consts::PI)
         };
-        let e = underside_from_ground(&shell, 1e-3, |x| Some(lit(x).unwrap_or(0.0)), 0.0, &sides);
+        let dirs = sphere_directions(GatherDirections::Standard);
+        let e = underside_from_ground(
+            &shell,
+            &dirs,
+            1e-3,
+            |x| Some(lit(x).unwrap_or(0.0)),
+            0.0,
+            &sides,
+        );
         for (c, e) in centroids.iter().zip(&e) {
             let f = view_factor(-4.0 - c[0], 4.0 - c[0], -4.0 - c[1], 4.0 - c[1], 4.0);
             // The directions' cells straddle the square's edges: 2 % with 3 degree cells.
@@ -394,7 +450,8 @@ mod tests {
         // Off the floor everywhere: the ground outside, through the walls where the ray leaves
         // below the shell's edge (here every downward ray leaves through them or meets the
         // floor inside): a uniform outside radiance L with no floor gives tau pi L F_outside.
-        let e = underside_from_ground(&shell, 1e-3, |_| None, 1.0, &sides);
+        let dirs = sphere_directions(GatherDirections::Standard);
+        let e = underside_from_ground(&shell, &dirs, 1e-3, |_| None, 1.0, &sides);
         assert!(
             (e[0] / (0.8 * std::f64::consts::PI) - 1.0).abs() < 3e-3,
             "{}",

@@ -4,7 +4,7 @@
 
 use thiserror::Error;
 
-use super::interreflection::{ray_count, reflected_on_points, Reflectances, Underside};
+use super::interreflection::{ray_count, reflected_on_points, Reflection, Underside};
 use super::{
     face_samples, irradiation_at, Enclosure, HourlyAccumulator, RadiationError, RayOptions,
     WeightedSamples,
@@ -31,7 +31,7 @@ pub struct ShellRadiationOptions {
     /// Compute the hourly series on the roof.
     pub roof_series: bool,
     /// Add the light the shell's underside reflects onto the grid (`None`: direct only).
-    pub interreflection: Option<Reflectances>,
+    pub interreflection: Option<Reflection>,
 }
 
 /// The year's irradiation on and under the shell.
@@ -112,9 +112,15 @@ pub fn analyse(
     // The reflected part, in grid points' worth of sky rays: the floor cells (about the grid's
     // points) and the triangles trace the sky again, the triangles and points the gather rays.
     let sky_rays_per_point = (patches * rays.rays_per_patch_axis.pow(2)).max(1);
-    let reflected_points = if options.interreflection.is_some() {
+    let reflected_points = if let Some(reflection) = &options.interreflection {
         let floor_cells = points.len() + grid.uncovered;
-        let casts = ray_count(points.len(), floor_cells, tris.len(), sky_rays_per_point);
+        let casts = ray_count(
+            points.len(),
+            floor_cells,
+            tris.len(),
+            sky_rays_per_point,
+            reflection.directions,
+        );
         (casts / sky_rays_per_point as f64)
             .ceil()
             .min(usize::MAX as f64) as usize
