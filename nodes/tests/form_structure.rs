@@ -254,6 +254,14 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
             shell.face_fields["von_mises_max_pa"].values.len(),
             shell.face_count()
         );
+        // 0.5 m squares split in two: right isosceles triangles, 45 deg and an aspect ratio of
+        // (sqrt 2 + 1) / sqrt 3; every interior vertex joins four quads; the edge is supported
+        // along its length: nothing for the notes.
+        assert!((number(&e, "fe.min_angle_deg") - 45.0).abs() < 1e-9);
+        let ratio = (2f64.sqrt() + 1.0) / 3f64.sqrt();
+        assert!((number(&e, "fe.max_aspect_ratio") - ratio).abs() < 1e-9);
+        assert_eq!(number(&e, "fe.irregular_vertices"), 0.0);
+        assert_eq!(e.output("fe.notes").unwrap().as_text(), Some(""), "{fix}");
     }
 }
 
@@ -295,6 +303,12 @@ fn the_heimberg_examples_run_and_the_photophilic_form_differs() {
             .sqrt()
         })
         .sum();
+    // Its ten supports (five along each long edge) are single vertices, which the notes say.
+    let notes = e.output("fe_base.notes").unwrap().as_text().unwrap();
+    assert!(
+        notes.starts_with("10 support(s) hold a single vertex each"),
+        "{notes}"
+    );
     let weight = area * 0.1 * 2400.0 * 9.81;
     let reactions = e
         .output("fe_base.reaction_sum_n")

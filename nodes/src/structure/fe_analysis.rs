@@ -9,6 +9,7 @@ use crate::kernels::analysis::fe::{
     ShellModel, ShellResults, SolverOptions,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh, MeshError};
+use crate::kernels::geometry::quality::{mesh_quality, MeshQuality};
 use crate::kernels::site::supports::Supports;
 use crate::values::{MESH, SUPPORTS};
 
@@ -95,6 +96,10 @@ impl NodeType for FeAnalysis {
         .output("reaction_sum_n", PortType::Numbers, "Sum of reaction forces Fx, Fy, Fz (N); balances the applied load.")
         .output("applied_load_n", PortType::Numbers, "Sum of applied forces Fx, Fy, Fz (N).")
         .output("strain_energy_j", PortType::Number, "Strain energy, J.")
+        .output("min_angle_deg", PortType::Number, "Smallest angle of the analysed triangles (quads split), degrees.")
+        .output("max_aspect_ratio", PortType::Number, "Largest aspect ratio of the analysed triangles (Verdict's: 1 for an equilateral triangle; over about 5 the element is stiffer than the surface it stands for).")
+        .output("irregular_vertices", PortType::Number, "Interior vertices not surrounded as in a regular grid (neither four quads nor six triangles), where the facets misrepresent the curvature.")
+        .output("notes", PortType::Text, "Where the result is likely to depend on the mesh, one per line: supports that hold a single vertex (a point support is a singularity: its displacement and stress grow as the mesh is refined), irregular vertices, triangles of poor shape; empty otherwise.")
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
@@ -154,6 +159,13 @@ impl NodeType for FeAnalysis {
             ),
             e => NodeError::failed(e),
         })?;
+        let quality = mesh_quality(
+            &mesh.vertices,
+            &triangles,
+            mesh.faces(),
+            &mesh.boundary_vertices(),
+        );
+        let notes = mesh_notes(mesh, supports, &quality);
         let fibres = face_von_mises(&r.elements, &face_of, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
         let magnitude: Vec<f64> = r
@@ -187,8 +199,59 @@ impl NodeType for FeAnalysis {
                 Value::numbers(r.applied_load_sum[..3].to_vec()),
             )
             .with("strain_energy_j", Value::number(r.strain_energy_j))
+            .with("min_angle_deg", Value::number(quality.min_angle_deg))
+            .with("max_aspect_ratio", Value::number(quality.max_aspect_ratio))
+            .with(
+                "irregular_vertices",
+                Value::number(quality.irregular_vertices.len() as f64),
+            )
+            .with("notes", Value::text(notes.join("\n")))
             .with("mesh", Value::data(out)))
     }
+}
+
+/// An aspect ratio above which a flat shell triangle is noted as poorly shaped: its bending
+/// and membrane stiffness then depend on the direction of the split more than on the surface.
+const POOR_ASPECT_RATIO: f64 = 5.0;
+
+/// What makes this analysis's numbers depend on the mesh (see the `notes` output).
+fn mesh_notes(mesh: &Mesh, supports: &Supports, quality: &MeshQuality) -> Vec<String> {
+    let mut notes = Vec::new();
+    let supported: std::collections::HashSet<u32> =
+        supports.entries.iter().map(|(v, _)| *v).collect();
+    let mut has_supported_neighbour = vec![false; mesh.vertex_count()];
+    for [a, b] in mesh.edges() {
+        has_supported_neighbour[a as usize] |= supported.contains(&b);
+        has_supported_neighbour[b as usize] |= supported.contains(&a);
+    }
+    let points: Vec<u32> = supports
+        .entries
+        .iter()
+        .map(|(v, _)| *v)
+        .filter(|&v| !has_supported_neighbour[v as usize])
+        .collect();
+    if !points.is_empty() {
+        let listed: Vec<String> = points.iter().take(10).map(|v| v.to_string()).collect();
+        notes.push(format!(
+            "{} support(s) hold a single vertex each (vertices {}{}): a point support is a singularity, so the displacement and stress next to it grow as the mesh is refined; support a patch of vertices the size of the footing",
+            points.len(),
+            listed.join(", "),
+            if points.len() > 10 { ", ..." } else { "" }
+        ));
+    }
+    if let Some(&v) = quality.irregular_vertices.first() {
+        notes.push(format!(
+            "{} interior vertex(es) are irregular (first: {v}): results there converge more slowly with the mesh",
+            quality.irregular_vertices.len()
+        ));
+    }
+    if quality.max_aspect_ratio > POOR_ASPECT_RATIO {
+        notes.push(format!(
+            "the worst analysed triangle ({}) has an aspect ratio of {:.3e}, the smallest angle of any is {:.3e} deg: results near such triangles depend on the mesh",
+            quality.worst_triangle, quality.max_aspect_ratio, quality.min_angle_deg
+        ));
+    }
+    notes
 }
 
 /// The memory limit of `max_memory_gb` (0: 80 % of the memory available now), bytes.
