@@ -9,6 +9,7 @@ pub mod climate;
 pub mod form;
 pub mod geometry;
 pub mod monitor;
+pub mod optimise;
 pub mod site;
 #[cfg(test)]
 pub(crate) mod test_support;
