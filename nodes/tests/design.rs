@@ -194,3 +194,121 @@ fn iteration_stops_when_the_targets_are_met() {
     let results = e.output("loop.results").unwrap().as_json().unwrap().clone();
     assert_eq!(results[3]["h.energy_change_pct"], json!(-12.0));
 }
+
+/// Schaffer's first problem (Schaffer 1985; Deb et al. 2002, Table I, SCH) as a body:
+/// f1 = x^2, f2 = (x - 2)^2, whose Pareto set is x in [0, 2].
+fn schaffer(params: Json) -> Json {
+    let body = json!({ "heliform": 1, "nodes": {
+        "x": { "type": "Number", "params": { "value": 5.0 } }, "two": { "type": "Number", "params": { "value": 2 } },
+        "d": { "type": "Subtract" }, "f1": { "type": "Multiply" }, "f2": { "type": "Multiply" } },
+        "links": [["d.value", "f2.a"], ["d.value", "f2.b"], ["two.value", "d.b"], ["x.value", "d.a"], ["x.value", "f1.a"], ["x.value", "f1.b"]] });
+    let mut p = json!({ "body": body,
+        "variables": [{ "param": "x.value", "lower": -10, "upper": 10 }],
+        "objectives": [{ "output": "f1.value", "sense": "minimise" }, { "output": "f2.value", "sense": "minimise" }],
+        "population": 20, "max_evaluations": 400, "seed": 5 });
+    for (k, v) in params.as_object().unwrap() {
+        p[k] = v.clone();
+    }
+    json!({ "heliform": 1, "nodes": { "opt": { "type": "Optimize", "params": p } } })
+}
+
+fn pareto_x(e: &Evaluation) -> Vec<f64> {
+    let p = e
+        .output("opt.pareto")
+        .unwrap_or_else(|| panic!("{:?}", e.node("opt").unwrap().error));
+    p.as_json()
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["variables"][0].as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn optimize_finds_schaffers_pareto_set_the_same_on_one_and_two_threads() {
+    // Budget and tolerance fixed beforehand: 400 evaluations; every Pareto point within 0.05
+    // of [0, 2], and at least 10 of them.
+    let doc = schaffer(json!({}));
+    let e = run_with(&doc, 2);
+    let xs = pareto_x(&e);
+    assert!(xs.len() >= 10, "{xs:?}");
+    assert!(xs.iter().all(|x| (-0.05..=2.05).contains(x)), "{xs:?}");
+    assert_eq!(e.output("opt.count").unwrap().as_number(), Some(400.0));
+    let one = run_with(&doc, 1);
+    assert_eq!(
+        one.output("opt.table").unwrap().content_hash(),
+        e.output("opt.table").unwrap().content_hash()
+    );
+    // The history's hypervolume never falls.
+    let h = e.output("opt.history").unwrap().as_json().unwrap().clone();
+    let hv: Vec<f64> = h
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["hypervolume"].as_f64().unwrap())
+        .collect();
+    assert!(
+        hv.windows(2).all(|w| w[1] >= w[0]) && hv.len() == 20,
+        "{hv:?}"
+    );
+}
+
+#[test]
+fn optimize_constraints_and_integers_and_nelder_mead() {
+    // f1 <= 1 leaves x in [-1, 1]; its Pareto set is then x in [0, 1].
+    let e = run_with(
+        &schaffer(json!({ "constraints": [{ "output": "f1.value", "at_most": 1.0 }] })),
+        2,
+    );
+    let xs = pareto_x(&e);
+    assert!(
+        !xs.is_empty() && xs.iter().all(|x| (-0.05..=1.0).contains(x)),
+        "{xs:?}"
+    );
+    // Integers only: the Pareto set is exactly {0, 1, 2}.
+    let e = run_with(
+        &schaffer(
+            json!({ "variables": [{ "param": "x.value", "lower": -10, "upper": 10, "kind": "integer" }] }),
+        ),
+        2,
+    );
+    let mut xs = pareto_x(&e);
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    assert_eq!(xs, [0.0, 1.0, 2.0]);
+    // Nelder-Mead on f2 alone from the body's own x = 5: the minimum 0 at x = 2, within 1e-4
+    // in 200 evaluations.
+    let e = run_with(
+        &schaffer(json!({ "algorithm": "nelder_mead", "max_evaluations": 200,
+        "objectives": [{ "output": "f2.value", "sense": "minimise" }] })),
+        2,
+    );
+    let best = e.output("opt.best").unwrap().as_json().unwrap().clone();
+    assert!(
+        (best[0]["variables"][0].as_f64().unwrap() - 2.0).abs() < 1e-4,
+        "{best}"
+    );
+}
+
+#[test]
+fn optimize_errors_name_the_param() {
+    let error = |params: Json| {
+        let e = run_with(&schaffer(params), 1);
+        e.node("opt").unwrap().error.clone().unwrap_or_default()
+    };
+    assert!(
+        error(json!({ "variables": [{ "param": "x.nope", "lower": 0, "upper": 1 }] }))
+            .contains("variables")
+    );
+    assert!(
+        error(json!({ "variables": [{ "param": "x.value", "lower": 1, "upper": 0 }] }))
+            .contains("lower")
+    );
+    assert!(
+        error(json!({ "objectives": [{ "output": "f9.value", "sense": "minimise" }] }))
+            .contains("objectives")
+    );
+    assert!(error(json!({ "algorithm": "nelder_mead" })).contains("one objective"));
+    assert!(error(json!({ "population": 7 })).contains("population"));
+}

@@ -126,11 +126,10 @@ pub fn minimise<F: Evaluate>(
                 .map(|(c, w)| (c + t * (c - w)).clamp(0.0, 1.0))
                 .collect()
         };
-        let mut one =
-            |rec: &mut Recorder<F>, u: Vec<f64>| -> Result<Vertex, SearchError<F::Error>> {
-                let scored = rec.batch(vec![to_x(&u)], generation)?.remove(0);
-                Ok(Vertex { u, scored })
-            };
+        let one = |rec: &mut Recorder<F>, u: Vec<f64>| -> Result<Vertex, SearchError<F::Error>> {
+            let scored = rec.batch(vec![to_x(&u)], generation)?.remove(0);
+            Ok(Vertex { u, scored })
+        };
         let reflected = one(&mut rec, along(1.0))?;
         let accepted = if order(&reflected, &simplex[0]) == Ordering::Less {
             if rec.remaining() == 0 {

@@ -1,0 +1,291 @@
+//! The table of an optimisation: every evaluated point (its variables, objectives, constraints,
+//! whether it is feasible and on the Pareto set), the convergence history, and its reports: CSV
+//! in Design Explorer's convention (`in:` and `out:` column prefixes), JSON, and the SVG scatter
+//! of two objectives with the front.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value as Json;
+
+use super::alternatives::{significant, xml};
+
+/// Whether an objective is minimised or maximised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sense {
+    Minimise,
+    Maximise,
+}
+
+/// One evaluated point, in the body's own units (maximised objectives are not negated).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub index: usize,
+    pub generation: usize,
+    /// The variables' values as the body params received them.
+    pub variables: Vec<Json>,
+    pub objectives: Vec<f64>,
+    /// Each constraint's body output (a Bool as 1 or 0).
+    pub constraints: Vec<f64>,
+    pub feasible: bool,
+    pub pareto: bool,
+}
+
+/// After each generation: the best feasible value of each objective so far and the hypervolume.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HistoryRow {
+    pub generation: usize,
+    pub evaluations: usize,
+    pub best: Vec<Option<f64>>,
+    pub hypervolume: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OptimizationTable {
+    /// Labels: the body params (`node.param`), outputs (`node.port`), each with its unit if given.
+    pub variables: Vec<String>,
+    pub objectives: Vec<String>,
+    pub senses: Vec<Sense>,
+    pub constraints: Vec<String>,
+    /// The body as given (its own param values), evaluated before the search.
+    pub baseline: Row,
+    pub rows: Vec<Row>,
+    /// The hypervolume's reference point (in the minimised sense: maximised objectives negated).
+    pub reference: Vec<f64>,
+    pub history: Vec<HistoryRow>,
+}
+
+impl OptimizationTable {
+    pub fn to_json(&self) -> Json {
+        serde_json::to_value(self).expect("a table is plain JSON")
+    }
+
+    /// One row per evaluation, the baseline first (marked `in:baseline` 1): variables as `in:`,
+    /// objectives, constraints, feasibility and Pareto membership as `out:` columns.
+    pub fn to_csv(&self) -> String {
+        let mut head: Vec<String> = vec!["in:baseline".into()];
+        head.extend(self.variables.iter().map(|v| format!("in:{v}")));
+        head.extend(self.objectives.iter().map(|v| format!("out:{v}")));
+        head.extend(self.constraints.iter().map(|v| format!("out:{v}")));
+        head.push("out:feasible".into());
+        head.push("out:pareto".into());
+        let mut out = head.iter().map(|h| cell(h)).collect::<Vec<_>>().join(",") + "\n";
+        let rows =
+            std::iter::once((true, &self.baseline)).chain(self.rows.iter().map(|r| (false, r)));
+        for (baseline, r) in rows {
+            let mut cells = vec![(baseline as u8).to_string()];
+            cells.extend(r.variables.iter().map(|v| match v {
+                Json::String(s) => cell(s),
+                v => v.to_string(),
+            }));
+            cells.extend(
+                r.objectives
+                    .iter()
+                    .chain(&r.constraints)
+                    .map(|v| format!("{v}")),
+            );
+            cells.push((r.feasible as u8).to_string());
+            cells.push((r.pareto as u8).to_string());
+            out.push_str(&cells.join(","));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The first two objectives against each other: every evaluation (infeasible ones hollow),
+    /// the Pareto set joined as the front, and the baseline. Ticks at three significant digits,
+    /// the axis labels (with units) wrapped to fit.
+    pub fn scatter_svg(&self) -> String {
+        let (w, h) = (720.0, 520.0);
+        let (left, right, top, bottom) = (96.0, 24.0, 24.0, 84.0);
+        let mut svg = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12"><rect width="{w}" height="{h}" fill="white"/>"#
+        );
+        if self.objectives.len() < 2 {
+            svg.push_str(&format!(
+                r#"<text x="{left}" y="{}">one objective: no scatter to draw</text></svg>"#,
+                h / 2.0
+            ));
+            return svg + "\n";
+        }
+        let all: Vec<&Row> = std::iter::once(&self.baseline).chain(&self.rows).collect();
+        let range = |k: usize| {
+            let (lo, hi) = all
+                .iter()
+                .map(|r| r.objectives[k])
+                .filter(|v| v.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, v| {
+                    (a.0.min(v), a.1.max(v))
+                });
+            if hi > lo {
+                let pad = 0.05 * (hi - lo);
+                (lo - pad, hi + pad)
+            } else {
+                (lo - 1.0, hi + 1.0)
+            }
+        };
+        let (xr, yr) = (range(0), range(1));
+        let (pw, ph) = (w - left - right, h - top - bottom);
+        let px = |v: f64| left + (v - xr.0) / (xr.1 - xr.0) * pw;
+        let py = |v: f64| top + ph - (v - yr.0) / (yr.1 - yr.0) * ph;
+        svg.push_str(&format!(
+            r##"<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="#888"/>"##
+        ));
+        for t in ticks(xr) {
+            let x = px(t);
+            svg.push_str(&format!(
+                r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#888"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
+                top + ph,
+                top + ph + 5.0,
+                top + ph + 18.0,
+                significant(t)
+            ));
+        }
+        for t in ticks(yr) {
+            let y = py(t);
+            svg.push_str(&format!(
+                r##"<line x1="{:.1}" y1="{y:.1}" x2="{left}" y2="{y:.1}" stroke="#888"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
+                left - 5.0,
+                left - 8.0,
+                y + 4.0,
+                significant(t)
+            ));
+        }
+        // Labels wrapped at about 7 px a character: the x label under the ticks, the y label
+        // turned along the axis left of them.
+        for (k, line) in wrap(&self.objectives[0], (pw / 7.0) as usize)
+            .iter()
+            .enumerate()
+        {
+            svg.push_str(&format!(
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                left + pw / 2.0,
+                top + ph + 38.0 + 15.0 * k as f64,
+                xml(line)
+            ));
+        }
+        let ylines = wrap(&self.objectives[1], (ph / 7.0) as usize);
+        for (k, line) in ylines.iter().enumerate() {
+            let x = 18.0 + 15.0 * k as f64;
+            let y = top + ph / 2.0;
+            svg.push_str(&format!(
+                r#"<text x="{x:.1}" y="{y:.1}" text-anchor="middle" transform="rotate(-90 {x:.1} {y:.1})">{}</text>"#,
+                xml(line)
+            ));
+        }
+        for r in &self.rows {
+            let (x, y) = (px(r.objectives[0]), py(r.objectives[1]));
+            if !(x.is_finite() && y.is_finite()) {
+                continue;
+            }
+            let fill = if r.feasible { "#9aa5b1" } else { "none" };
+            svg.push_str(&format!(
+                r##"<circle cx="{x:.1}" cy="{y:.1}" r="3" fill="{fill}" stroke="#9aa5b1"/>"##
+            ));
+        }
+        let mut front: Vec<&Row> = self.rows.iter().filter(|r| r.pareto).collect();
+        front.sort_by(|a, b| a.objectives[0].total_cmp(&b.objectives[0]));
+        let points: Vec<String> = front
+            .iter()
+            .map(|r| format!("{:.1},{:.1}", px(r.objectives[0]), py(r.objectives[1])))
+            .collect();
+        svg.push_str(&format!(
+            r##"<polyline points="{}" fill="none" stroke="#d62728" stroke-width="1.5"/>"##,
+            points.join(" ")
+        ));
+        for p in &points {
+            let (x, y) = p.split_once(',').unwrap_or(("0", "0"));
+            svg.push_str(&format!(
+                r##"<circle cx="{x}" cy="{y}" r="4" fill="#d62728"/>"##
+            ));
+        }
+        let b = &self.baseline;
+        svg.push_str(&format!(
+            r##"<rect x="{:.1}" y="{:.1}" width="9" height="9" fill="#1f5fbf"/>"##,
+            px(b.objectives[0]) - 4.5,
+            py(b.objectives[1]) - 4.5
+        ));
+        svg.push_str(&format!(
+            r##"<text x="{left}" y="{}" fill="#1f5fbf">■ baseline</text><text x="{}" y="{}" fill="#d62728">● Pareto set</text><text x="{}" y="{}" fill="#6b7682">● feasible ○ infeasible evaluations</text></svg>"##,
+            h - 8.0,
+            left + 100.0,
+            h - 8.0,
+            left + 210.0,
+            h - 8.0
+        ));
+        svg + "\n"
+    }
+}
+
+/// About five round tick values inside `(lo, hi)`.
+fn ticks((lo, hi): (f64, f64)) -> Vec<f64> {
+    let raw = (hi - lo) / 5.0;
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * magnitude);
+    let mut t = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while t <= hi + 1e-9 * step && out.len() < 20 {
+        out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
+        t += step;
+    }
+    out
+}
+
+/// `text` in lines of at most `width` characters, broken after `.`, `_`, `/` or a space.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let width = width.max(8);
+    let mut lines = vec![String::new()];
+    let mut word = String::new();
+    let flush = |lines: &mut Vec<String>, word: &mut String| {
+        let last = lines.last_mut().expect("one line");
+        if !last.is_empty() && last.chars().count() + word.chars().count() > width {
+            lines.push(std::mem::take(word));
+        } else {
+            last.push_str(word);
+            word.clear();
+        }
+    };
+    for c in text.chars() {
+        word.push(c);
+        if matches!(c, '.' | '_' | '/' | ' ') {
+            flush(&mut lines, &mut word);
+        }
+    }
+    flush(&mut lines, &mut word);
+    lines
+}
+
+fn cell(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_round_and_inside() {
+        let t = ticks((0.0, 1.0));
+        assert_eq!(t.len(), 6);
+        for (v, want) in t.iter().zip([0.0, 0.2, 0.4, 0.6, 0.8, 1.0]) {
+            assert!((v - want).abs() < 1e-12, "{t:?}");
+        }
+        let t = ticks((-0.03, 0.47));
+        assert_eq!(t.first().copied(), Some(0.0));
+        assert!(t.iter().all(|v| (-0.03..=0.47).contains(v)));
+    }
+
+    #[test]
+    fn long_labels_wrap_at_separators() {
+        let lines = wrap("energy.annual_heating_and_cooling_kwh", 16);
+        assert!(lines.iter().all(|l| l.chars().count() <= 16), "{lines:?}");
+        assert_eq!(lines.concat(), "energy.annual_heating_and_cooling_kwh");
+    }
+}
