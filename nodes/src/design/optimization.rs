@@ -268,6 +268,8 @@ fn cell(text: &str) -> String {
 
 #[cfg(test)]
 mod tests {
+    use serde_json::json;
+
     use super::*;
 
     #[test]
@@ -280,6 +282,53 @@ mod tests {
         let t = ticks((-0.03, 0.47));
         assert_eq!(t.first().copied(), Some(0.0));
         assert!(t.iter().all(|v| (-0.03..=0.47).contains(v)));
+    }
+
+    fn row(index: usize, x: f64, objectives: [f64; 2], feasible: bool, pareto: bool) -> Row {
+        Row {
+            index,
+            generation: index / 2,
+            variables: vec![json!(x), json!("reinhart")],
+            objectives: objectives.to_vec(),
+            constraints: vec![0.01],
+            feasible,
+            pareto,
+        }
+    }
+
+    #[test]
+    fn csv_in_design_explorers_convention_and_the_scatter() {
+        let t = OptimizationTable {
+            variables: vec!["rise.value (m)".into(), "sky.sky".into()],
+            objectives: vec![
+                "energy.annual_kwh (kWh)".into(),
+                "radiation.under (kWh/m2)".into(),
+            ],
+            senses: vec![Sense::Minimise, Sense::Maximise],
+            constraints: vec!["fe.max_displacement_m (m)".into()],
+            baseline: row(0, 3.0, [10.0, 5.0], true, false),
+            rows: vec![
+                row(1, 2.0, [8.0, 4.0], true, true),
+                row(2, 4.0, [12.0, 7.0], true, true),
+                row(3, 5.0, [20.0, 1.0], false, false),
+            ],
+            reference: vec![22.0, -0.4],
+            history: vec![],
+        };
+        let csv = t.to_csv();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(
+            lines[0],
+            "in:baseline,in:rise.value (m),in:sky.sky,out:energy.annual_kwh (kWh),\
+             out:radiation.under (kWh/m2),out:fe.max_displacement_m (m),out:feasible,out:pareto"
+        );
+        assert_eq!(lines[1], "1,3.0,reinhart,10,5,0.01,1,0");
+        assert_eq!(lines[4], "0,5.0,reinhart,20,1,0.01,0,0");
+        let svg = t.scatter_svg();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        // Two front points, the front line, the axis labels with their units.
+        assert_eq!(svg.matches(r##"r="4" fill="#d62728""##).count(), 2);
+        assert!(svg.contains("energy.annual_kwh (kWh)") && svg.contains("kWh/m2"));
     }
 
     #[test]
