@@ -5,7 +5,8 @@
 //! [`LoopBody::run_all`], so a re-run computes exactly what the loop computed for those values.
 
 use heliform_graph::{
-    Evaluation, Evaluator, Graph, GraphFile, NodeError, PortRef, Registry, Request, Session,
+    EvalContext, Evaluation, Evaluator, Graph, GraphFile, NodeError, Params, PortRef, Registry,
+    Request, Session,
 };
 use serde_json::Value as Json;
 
@@ -131,4 +132,31 @@ impl LoopBody {
         }
         Ok(e)
     }
+}
+
+/// A design loop's `validate`: the body's shape only (it is checked against the full registry
+/// when the node runs).
+pub(super) fn validate_body(params: &Params) -> Result<(), (String, String)> {
+    let body = params.get("body").cloned().unwrap_or(Json::Null);
+    GraphFile::parse(&body.to_string())
+        .map(|_| ())
+        .map_err(|e| ("body".to_string(), e.to_string()))
+}
+
+/// A report of a design loop's table, written when its (optional) path param is set.
+pub(super) type Report<T> = (&'static str, fn(&T) -> String);
+
+/// Writes each report whose path param is set, inside the output folder.
+pub(super) fn write_reports<T>(
+    ctx: &EvalContext,
+    table: &T,
+    reports: &[Report<T>],
+) -> Result<(), NodeError> {
+    for (param, report) in reports {
+        // The path params are optional, so they are JSON.
+        if let Some(rel) = ctx.params().parse::<String>(param)? {
+            ctx.write_file_at(param, &rel, report(table).as_bytes())?;
+        }
+    }
+    Ok(())
 }

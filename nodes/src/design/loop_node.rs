@@ -4,15 +4,15 @@
 use std::collections::BTreeMap;
 
 use heliform_graph::{
-    EvalContext, Evaluator, GraphFile, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params,
-    PortRef, PortType, Request, Status, Value,
+    EvalContext, Evaluator, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortRef,
+    PortType, Request, Status, Value,
 };
 use rayon::prelude::*;
 use serde::Deserialize;
 use serde_json::{json, Value as Json};
 
 use super::alternatives::{Alternative, AlternativesTable, Mode, RankOrder};
-use super::loop_body::LoopBody;
+use super::loop_body::{validate_body, write_reports, LoopBody};
 use crate::values::MESH;
 
 pub struct Loop;
@@ -276,22 +276,18 @@ fn table(s: &Settings, body: &LoopBody, runs: &[Run], shard: (usize, usize)) -> 
 }
 
 /// The optional reports: the table as CSV and JSON and the parallel-coordinates plot.
-fn write_reports(ctx: &EvalContext, table: &AlternativesTable) -> Result<(), NodeError> {
-    type Report = fn(&AlternativesTable) -> String;
-    let reports: [(&str, Report); 3] = [
-        ("csv_path", AlternativesTable::to_csv),
-        ("json_path", |t| {
-            serde_json::to_string_pretty(&t.to_json()).expect("plain JSON") + "\n"
-        }),
-        ("svg_path", AlternativesTable::parallel_coordinates_svg),
-    ];
-    for (param, report) in reports {
-        // The path params are optional, so they are JSON.
-        if let Some(rel) = ctx.params().parse::<String>(param)? {
-            ctx.write_file_at(param, &rel, report(table).as_bytes())?;
-        }
-    }
-    Ok(())
+fn write_table_reports(ctx: &EvalContext, table: &AlternativesTable) -> Result<(), NodeError> {
+    write_reports(
+        ctx,
+        table,
+        &[
+            ("csv_path", AlternativesTable::to_csv),
+            ("json_path", |t| {
+                serde_json::to_string_pretty(&t.to_json()).expect("plain JSON") + "\n"
+            }),
+            ("svg_path", AlternativesTable::parallel_coordinates_svg),
+        ],
+    )
 }
 
 /// Every run's full value of each `metrics` port.
@@ -365,11 +361,7 @@ impl NodeType for Loop {
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
-        // The body is checked against the full registry when the node runs; here only its shape.
-        let body = params.get("body").cloned().unwrap_or(Json::Null);
-        GraphFile::parse(&body.to_string())
-            .map(|_| ())
-            .map_err(|e| ("body".to_string(), e.to_string()))
+        validate_body(params)
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
@@ -398,7 +390,7 @@ impl NodeType for Loop {
             Mode::Iterate => iterate(&s, &mut body, &mut evaluator, &mut runs, ctx)?,
         }
         let table = table(&s, &body, &runs, ctx.session().shard);
-        write_reports(ctx, &table)?;
+        write_table_reports(ctx, &table)?;
         let best = &runs[table.runs.iter().position(|r| r.best).unwrap_or(0)];
         let mut out = Outputs::new()
             .with("body_computations", body_computations(&runs))

@@ -6,14 +6,14 @@
 use std::time::{Duration, Instant};
 
 use heliform_graph::{
-    EvalContext, Evaluator, GraphFile, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params,
-    PortType, Request, Value,
+    EvalContext, Evaluator, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType,
+    Request, Value,
 };
 use rayon::prelude::*;
 use serde::Deserialize;
 use serde_json::{json, Value as Json};
 
-use super::loop_body::LoopBody;
+use super::loop_body::{validate_body, write_reports, LoopBody};
 use super::optimization::{HistoryRow, OptimizationTable, Row, Sense};
 use crate::kernels::optimise::pareto::{history, pareto_set, reference_point};
 use crate::kernels::optimise::{
@@ -359,10 +359,7 @@ impl NodeType for Optimize {
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
-        let body = params.get("body").cloned().unwrap_or(Json::Null);
-        GraphFile::parse(&body.to_string())
-            .map(|_| ())
-            .map_err(|e| ("body".to_string(), e.to_string()))
+        validate_body(params)
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
@@ -437,18 +434,17 @@ impl NodeType for Optimize {
             SearchError::Problem(m) => NodeError::param("variables", m),
         })?;
         let table = table(&s, &search.evaluations, &outcomes, own, base);
-        for (param, text) in [
-            ("csv_path", table.to_csv()),
-            (
-                "json_path",
-                serde_json::to_string_pretty(&table.to_json()).expect("plain JSON") + "\n",
-            ),
-            ("svg_path", table.scatter_svg()),
-        ] {
-            if let Some(rel) = ctx.params().parse::<String>(param)? {
-                ctx.write_file_at(param, &rel, text.as_bytes())?;
-            }
-        }
+        write_reports(
+            ctx,
+            &table,
+            &[
+                ("csv_path", OptimizationTable::to_csv),
+                ("json_path", |t| {
+                    serde_json::to_string_pretty(&t.to_json()).expect("plain JSON") + "\n"
+                }),
+                ("svg_path", OptimizationTable::scatter_svg),
+            ],
+        )?;
         let rows = |f: &dyn Fn(&Row) -> bool| {
             Json::Array(
                 table
