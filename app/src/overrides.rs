@@ -6,13 +6,7 @@ use serde_json::Value as Json;
 
 use crate::UserError;
 
-/// `ID.PARAM=VALUE`: VALUE is a JSON literal; a bare word is taken as a string.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Setting {
-    pub node: String,
-    pub param: String,
-    pub value: Json,
-}
+pub use heliform_graph::sweep::{sweep_runs, Setting, Sweep};
 
 fn split_target(arg: &str, flag: &str) -> Result<(String, String, String), UserError> {
     let usage = || {
@@ -43,14 +37,6 @@ pub fn parse_set(arg: &str) -> Result<Setting, UserError> {
     })
 }
 
-/// A sweep over the values of one param.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Sweep {
-    pub node: String,
-    pub param: String,
-    pub values: Vec<Json>,
-}
-
 /// `ID.PARAM=V1,V2,...`; a JSON list (`ID.PARAM=[[1,2],[3,4]]`) sweeps its items, so values
 /// that contain commas can be swept too.
 pub fn parse_sweep(arg: &str) -> Result<Sweep, UserError> {
@@ -69,28 +55,6 @@ pub fn parse_sweep(arg: &str) -> Result<Sweep, UserError> {
         param,
         values,
     })
-}
-
-/// The runs of a set of sweeps: their Cartesian product, first sweep outermost.
-pub fn sweep_runs(sweeps: &[Sweep]) -> Vec<Vec<Setting>> {
-    let mut runs: Vec<Vec<Setting>> = vec![vec![]];
-    for s in sweeps {
-        runs = runs
-            .into_iter()
-            .flat_map(|run| {
-                s.values.iter().map(move |v| {
-                    let mut r = run.clone();
-                    r.push(Setting {
-                        node: s.node.clone(),
-                        param: s.param.clone(),
-                        value: v.clone(),
-                    });
-                    r
-                })
-            })
-            .collect();
-    }
-    runs
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

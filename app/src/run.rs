@@ -468,9 +468,7 @@ fn check_sweeps(sweeps: &[crate::overrides::Sweep]) -> Result<(), UserError> {
             )));
         }
     }
-    let runs = sweeps
-        .iter()
-        .try_fold(1usize, |n, s| n.checked_mul(s.values.len()));
+    let runs = heliform_graph::sweep::run_count(sweeps);
     if runs.is_none_or(|n| n > MAX_SWEEP_RUNS) {
         let counts: Vec<String> = sweeps.iter().map(|s| s.values.len().to_string()).collect();
         return Err(UserError::invalid(format!(

@@ -28,6 +28,7 @@ pub mod graph;
 pub mod json;
 pub mod node;
 pub mod port;
+pub mod sweep;
 pub mod value;
 
 pub use choice::Choice;
