@@ -5,9 +5,8 @@ every field travels as user strings on the mesh, so Rhino (and ``rhino3dm``) can
 ``heliform.field.NAME`` holds the values as JSON, ``heliform.unit.NAME`` its SI unit and
 ``heliform.legend`` the coloured field with its range.
 
-Inside a Rhino 8 Grasshopper Python component (CPython 3) the same :func:`to_rhino` gives a
-``Rhino.Geometry.Mesh`` after ``Rhino.Geometry.Mesh.FromOpenNURBS``-free decoding; see
-docs/python.md for the component's code.
+Inside a Rhino 8 Grasshopper Python component (CPython 3), ``heliform.rhino.grasshopper_mesh``
+decodes the same mesh into a ``Rhino.Geometry.Mesh`` (docs/python.md has the component's code).
 """
 
 from __future__ import annotations
@@ -115,6 +114,18 @@ def write_3dm(path, meshes: Sequence, colour_by: Optional[str] = None, legend=No
         if os.path.exists(tmp):
             os.remove(tmp)
     return path
+
+
+def grasshopper_mesh(mesh, colour_by: Optional[str] = None, legend=None):
+    """The mesh as a ``Rhino.Geometry.Mesh`` inside Rhino 8, for a Grasshopper component's
+    output: the rhino3dm mesh is encoded (OpenNURBS JSON) and decoded by RhinoCommon, so fields
+    and colours arrive as :func:`to_rhino` made them. Outside Rhino it returns the encoded dict."""
+    encoded = to_rhino(mesh, colour_by, legend).Encode()
+    try:
+        import Rhino  # only inside Rhino
+    except ImportError:
+        return encoded
+    return Rhino.Runtime.CommonObject.FromJSON(encoded)
 
 
 def read_fields(rhino_mesh) -> dict:

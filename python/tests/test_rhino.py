@@ -93,3 +93,14 @@ def test_compas_mesh(mesh):
     assert c.number_of_vertices() == len(m.vertices)
     assert c.number_of_faces() == len(m.faces)
     assert c.vertex_attribute(3, "height_m") == pytest.approx(m.vertex_fields["height_m"][3])
+
+
+def test_the_grasshopper_code_outside_rhino(mesh):
+    """The component's code path without Rhino: the encoding RhinoCommon would decode decodes
+    in rhino3dm to the same mesh and fields."""
+    m = field_mesh(mesh)
+    encoded = hr.grasshopper_mesh(m, colour_by="index")
+    back = rhino3dm.CommonObject.Decode(encoded)
+    assert len(back.Vertices) == len(m.vertices)
+    assert back.VertexColors.Count == len(m.vertices)
+    assert np.array_equal(hr.read_fields(back)["index"], m.face_fields["index"])
