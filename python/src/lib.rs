@@ -678,8 +678,16 @@ impl PyGraph {
             let file = GraphFile::parse(text).map_err(|e| graph_error(py, &e, context))?;
             Graph::from_file(&file, &registry).map_err(|e| graph_error(py, &e, context))
         };
-        if let Ok(d) = source.cast::<PyDict>() {
-            let text = to_json(d.as_any())?.to_string();
+        // A dict or the file's JSON text: files resolve against the current folder.
+        let text = match source.cast::<PyDict>() {
+            Ok(d) => Some(to_json(d.as_any())?.to_string()),
+            Err(_) => source
+                .cast::<PyString>()
+                .ok()
+                .map(|s| s.to_string())
+                .filter(|s| s.trim_start().starts_with('{')),
+        };
+        if let Some(text) = text {
             let graph = parse(&text, "")?;
             return PyGraph::with_graph(
                 py,
@@ -690,21 +698,6 @@ impl PyGraph {
                 allow_paths,
                 threads,
             );
-        }
-        if let Ok(s) = source.cast::<PyString>() {
-            let s = s.to_string();
-            if s.trim_start().starts_with('{') {
-                let graph = parse(&s, "")?;
-                return PyGraph::with_graph(
-                    py,
-                    graph,
-                    Path::new("."),
-                    None,
-                    out_dir,
-                    allow_paths,
-                    threads,
-                );
-            }
         }
         let path: PathBuf = source.extract().map_err(|_| {
             PyTypeError::new_err("Graph(source): give a path, a dict or the graph's JSON text")
