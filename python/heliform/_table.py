@@ -22,11 +22,6 @@ def sweep_runs(variables: Variables) -> int:
     return math.prod(len(v) for _, v in _pairs(variables))
 
 
-def _cell(value: Any) -> Any:
-    # A summary that is a number or a bool goes in as it is; a series or a mesh summary is a dict.
-    return value
-
-
 def sweep_frame(rows: Iterable[Mapping[str, Any]], variables: Variables, metrics: Sequence[str]):
     """The sweep's table: one row per run in run order, columns ``run``, each variable
     (``node.param``), each metric (``node.port``, its report summary) and ``ok``; the values
@@ -40,7 +35,8 @@ def sweep_frame(rows: Iterable[Mapping[str, Any]], variables: Variables, metrics
         for n in names:
             record[n] = row["set"][n]
         for m in metrics:
-            record[m] = _cell(row["metrics"][m])
+            # A number or a bool as it is; a series' or a mesh's summary as its dict.
+            record[m] = row["metrics"][m]
         record["ok"] = row["ok"]
         records.append(record)
     return pd.DataFrame.from_records(records, columns=["run", *names, *metrics, "ok"])

@@ -46,8 +46,7 @@ def _warm(source: tuple, key: Any, threads: Optional[int]):
     with _WARM_LOCK:
         entry = _WARM.get((source, key))
         if entry is None:
-            kind, value = source
-            g = Graph(value, threads=threads)
+            g = Graph(source[1], threads=threads)
             entry = (threading.Lock(), g)
             _WARM[(source, key)] = entry
     return entry

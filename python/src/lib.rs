@@ -14,7 +14,7 @@ use heliform_graph::{
 };
 use heliform_nodes::design::alternatives::AlternativesTable;
 use heliform_nodes::kernels::geometry::mesh::{Field, Mesh};
-use heliform_nodes::values::{SunPath, WeatherData};
+use heliform_nodes::values::SunPath;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyTypeError, PyValueError};
@@ -343,9 +343,7 @@ fn to_python<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
         d.set_item("direction", dirs)?;
         return Ok(d);
     }
-    if v.downcast::<WeatherData>().is_some() {
-        return from_json(py, &v.to_json(), true);
-    }
+    // Weather and the other domain values: their JSON form, number lists as arrays.
     from_json(py, &v.to_json(), true)
 }
 
