@@ -91,6 +91,8 @@ pub struct NodeOutcome {
     /// Wall time spent computing (0 when cached or skipped), seconds.
     pub seconds: f64,
     pub error: Option<String>,
+    /// The param the failure names, when the node refused one of its params.
+    pub failed_param: Option<String>,
     /// By output index; `None` when not wanted or not available.
     pub outputs: Arc<[Option<Value>]>,
     key: ContentHash,
@@ -435,6 +437,7 @@ impl<'a> Run<'a> {
             status,
             seconds,
             error,
+            failed_param: None,
             outputs,
             key,
         }
@@ -579,13 +582,19 @@ impl<'a> Run<'a> {
                 self.nothing(ix),
                 seconds,
             ),
-            Err(e) => self.outcome(
-                Status::Failed,
-                Some(e.to_string()),
-                0,
-                self.nothing(ix),
-                seconds,
-            ),
+            Err(e) => NodeOutcome {
+                failed_param: match &e {
+                    NodeError::Param { param, .. } => Some(param.clone()),
+                    _ => None,
+                },
+                ..self.outcome(
+                    Status::Failed,
+                    Some(e.to_string()),
+                    0,
+                    self.nothing(ix),
+                    seconds,
+                )
+            },
         };
         if let Some(p) = &self.session.progress {
             p(&Progress::Finished {
@@ -628,6 +637,7 @@ fn with_skipped(graph: &Graph, mut out: Vec<Option<NodeOutcome>>) -> Vec<Option<
                 status: Status::Skipped,
                 seconds: 0.0,
                 error: None,
+                failed_param: None,
                 outputs,
                 key: 0,
             });

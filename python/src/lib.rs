@@ -89,12 +89,6 @@ fn graph_error(py: Python<'_>, e: &heliform_graph::GraphError, context: &str) ->
     error::<GraphError>(py, node, param, message)
 }
 
-/// The param a node error names: the engine writes a param error as "param `NAME`: message".
-fn failed_param(message: &str) -> Option<&str> {
-    let rest = message.strip_prefix("param `")?;
-    rest.find('`').map(|end| &rest[..end])
-}
-
 /// A `NodeError` for the failed or cancelled node behind `port` (or the first one), when the
 /// evaluation did not produce what was asked.
 fn node_failure(py: Python<'_>, evaluation: &Evaluation, wanted: Option<&str>) -> PyErr {
@@ -113,7 +107,7 @@ fn node_failure(py: Python<'_>, evaluation: &Evaluation, wanted: Option<&str>) -
             error::<NodeError>(
                 py,
                 Some(n.id),
-                failed_param(&message),
+                n.failed_param.as_deref(),
                 format!(
                     "node `{}` ({}) {}: {message}{blocked}",
                     n.id,
