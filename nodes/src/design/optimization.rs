@@ -216,6 +216,158 @@ impl OptimizationTable {
     }
 }
 
+impl OptimizationTable {
+    /// The Pareto set in parallel coordinates: one vertical axis per variable, then per
+    /// objective, each from its smallest to its largest value over the Pareto set and the
+    /// baseline; the Pareto set in red, the baseline in blue. A choice variable's axis spaces its
+    /// values (sorted) evenly; numeric axes carry round ticks at three significant digits. Labels
+    /// (with units) wrap to the spacing of the axes, so neighbours never overlap.
+    pub fn parallel_coordinates_svg(&self) -> String {
+        let pareto: Vec<&Row> = self.rows.iter().filter(|r| r.pareto).collect();
+        let lines: Vec<&Row> = std::iter::once(&self.baseline)
+            .chain(pareto.iter().copied())
+            .collect();
+        // Per axis: its label, and each drawn row's position on it (0 bottom, 1 top), and the
+        // tick labels with their positions.
+        struct Axis {
+            label: String,
+            at: Vec<f64>,
+            ticks: Vec<(f64, String)>,
+        }
+        let numeric = |label: &str, values: Vec<f64>| {
+            let (lo, hi) = values
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+                    (a.0.min(v), a.1.max(v))
+                });
+            let (lo, hi) = if hi > lo {
+                (lo, hi)
+            } else if lo.is_finite() {
+                let d = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+                (lo - d, lo + d)
+            } else {
+                (0.0, 1.0)
+            };
+            Axis {
+                label: label.to_string(),
+                at: values.iter().map(|v| (v - lo) / (hi - lo)).collect(),
+                ticks: ticks((lo, hi))
+                    .into_iter()
+                    .map(|t| ((t - lo) / (hi - lo), significant(t)))
+                    .collect(),
+            }
+        };
+        let mut axes: Vec<Axis> = Vec::new();
+        for (k, label) in self.variables.iter().enumerate() {
+            let values: Vec<&Json> = lines.iter().map(|r| &r.variables[k]).collect();
+            if let Some(numbers) = values
+                .iter()
+                .map(|v| v.as_f64())
+                .collect::<Option<Vec<_>>>()
+            {
+                axes.push(numeric(label, numbers));
+            } else {
+                let text = |v: &Json| match v {
+                    Json::String(s) => s.clone(),
+                    v => v.to_string(),
+                };
+                let mut names: Vec<String> = values.iter().map(|v| text(v)).collect();
+                names.sort();
+                names.dedup();
+                let place = |i: usize| {
+                    if names.len() > 1 {
+                        i as f64 / (names.len() - 1) as f64
+                    } else {
+                        0.5
+                    }
+                };
+                axes.push(Axis {
+                    label: label.clone(),
+                    at: values
+                        .iter()
+                        .map(|v| place(names.iter().position(|n| *n == text(v)).unwrap_or(0)))
+                        .collect(),
+                    ticks: names
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| (place(i), n.clone()))
+                        .collect(),
+                });
+            }
+        }
+        for (k, label) in self.objectives.iter().enumerate() {
+            axes.push(numeric(
+                label,
+                lines.iter().map(|r| r.objectives[k]).collect(),
+            ));
+        }
+        let n = axes.len();
+        let spacing = 150.0;
+        let (side, top, bottom) = (70.0, 96.0, 56.0);
+        let (w, h) = (2.0 * side + spacing * (n.max(2) - 1) as f64, 480.0);
+        let ph = h - top - bottom;
+        let x = |i: usize| side + spacing * i as f64;
+        let y = |t: f64| top + ph - t.clamp(0.0, 1.0) * ph;
+        let mut svg = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11"><rect width="{w}" height="{h}" fill="white"/>"#
+        );
+        // About 6 px a character at 11 px: a label line never reaches the next axis's.
+        let width = ((spacing - 10.0) / 6.0) as usize;
+        for (k, a) in axes.iter().enumerate() {
+            let xk = x(k);
+            svg.push_str(&format!(
+                r##"<line x1="{xk:.1}" y1="{top}" x2="{xk:.1}" y2="{:.1}" stroke="#444"/>"##,
+                top + ph
+            ));
+            let label = wrap(&a.label, width);
+            let first = top - 14.0 - 13.0 * (label.len() as f64 - 1.0);
+            for (i, line) in label.iter().enumerate() {
+                svg.push_str(&format!(
+                    r#"<text x="{xk:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                    first + 13.0 * i as f64,
+                    xml(line)
+                ));
+            }
+            for (t, text) in &a.ticks {
+                let yt = y(*t);
+                svg.push_str(&format!(
+                    r##"<line x1="{:.1}" y1="{yt:.1}" x2="{xk:.1}" y2="{yt:.1}" stroke="#444"/><text x="{:.1}" y="{:.1}" text-anchor="end" fill="#444">{}</text>"##,
+                    xk - 4.0,
+                    xk - 6.0,
+                    yt + 4.0,
+                    xml(text)
+                ));
+            }
+        }
+        // The Pareto set first, the baseline on top.
+        for i in (1..lines.len()).chain([0]) {
+            let points: Vec<String> = axes
+                .iter()
+                .enumerate()
+                .map(|(k, a)| format!("{:.1},{:.1}", x(k), y(a.at[i])))
+                .collect();
+            let (colour, width) = if i == 0 {
+                ("#1f5fbf", 3.0)
+            } else {
+                ("#d62728", 1.5)
+            };
+            svg.push_str(&format!(
+                r#"<polyline fill="none" stroke="{colour}" stroke-width="{width}" points="{}"/>"#,
+                points.join(" ")
+            ));
+        }
+        svg.push_str(&format!(
+            r##"<text x="{side}" y="{}" fill="#1f5fbf">baseline</text><text x="{}" y="{}" fill="#d62728">Pareto set ({} points)</text></svg>"##,
+            h - 14.0,
+            side + 80.0,
+            h - 14.0,
+            pareto.len()
+        ));
+        svg + "\n"
+    }
+}
+
 /// About five round tick values inside `(lo, hi)`.
 fn ticks((lo, hi): (f64, f64)) -> Vec<f64> {
     let raw = (hi - lo) / 5.0;
@@ -329,6 +481,42 @@ mod tests {
         // Two front points, the front line, the axis labels with their units.
         assert_eq!(svg.matches(r##"r="4" fill="#d62728""##).count(), 2);
         assert!(svg.contains("energy.annual_kwh (kWh)") && svg.contains("kWh/m2"));
+    }
+
+    #[test]
+    fn parallel_coordinates_of_the_pareto_set() {
+        let mut t = OptimizationTable {
+            variables: vec!["rise.value (m)".into(), "sky.sky".into()],
+            objectives: vec![
+                "energy.annual_kwh (kWh)".into(),
+                "radiation.under (kWh/m2)".into(),
+            ],
+            senses: vec![Sense::Minimise, Sense::Maximise],
+            constraints: vec![],
+            baseline: row(0, 3.0, [10.0, 5.0], true, false),
+            rows: vec![
+                row(1, 2.0, [8.0, 4.0], true, true),
+                row(2, 4.0, [12.0, 7.0], true, true),
+                row(3, 5.0, [20.0, 1.0], false, false),
+            ],
+            reference: vec![],
+            history: vec![],
+        };
+        t.rows[1].variables[1] = json!("tregenza");
+        let svg = t.parallel_coordinates_svg();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        // The baseline and the two Pareto points, each a line across the four axes; the
+        // infeasible point is not drawn.
+        assert_eq!(svg.matches("<polyline").count(), 3);
+        assert_eq!(svg.matches(r##"stroke="#d62728""##).count(), 2);
+        // The rise axis spans 2 to 4 m (the drawn rows): ticks 2, 2.5, .., 4; the choice axis
+        // names its values; labels keep their units.
+        for tick in [">2<", ">2.5<", ">4<", ">reinhart<", ">tregenza<", "kWh/"] {
+            assert!(svg.contains(tick), "{tick} in {svg}");
+        }
+        // The rise of the Pareto point at 4 m is at the top of its axis (y = 96), the one at
+        // 2 m at the bottom (y = 480 - 56 = 424).
+        assert!(svg.contains(r#"points="70.0,424.0"#), "{svg}");
     }
 
     #[test]

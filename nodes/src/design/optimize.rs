@@ -334,8 +334,9 @@ impl NodeType for Optimize {
              body runs or `max_seconds` (0: no time limit; a time limit makes the result depend on the machine). \
              With a `seed`, the result is the same on any number of threads. Outputs every evaluation, the Pareto \
              set, the best feasible point of each objective and the history (best values and hypervolume per \
-             generation); with `csv_path` (Design Explorer's `in:`/`out:` columns), `json_path` or `svg_path` (the \
-             first two objectives' scatter with the front and the baseline) set, writes them in the output folder.",
+             generation); with `csv_path` (Design Explorer's `in:`/`out:` columns), `json_path`, `svg_path` (the \
+             first two objectives' scatter with the front and the baseline) or `pareto_svg_path` (the Pareto set \
+             and the baseline in parallel coordinates) set, writes them in the output folder.",
         )
         .param(ParamDecl::json("body", None).doc("The embedded graph: a graph file's JSON."))
         .param(ParamDecl::json("variables", Some(json!([]))).doc("The body params searched, with their bounds or choices."))
@@ -350,6 +351,7 @@ impl NodeType for Optimize {
         .param(ParamDecl::optional_output_path("csv_path", &["csv"]).doc("Write every evaluation as CSV here (in the output folder)."))
         .param(ParamDecl::optional_output_path("json_path", &["json"]).doc("Write the whole table (evaluations, history) as JSON here."))
         .param(ParamDecl::optional_output_path("svg_path", &["svg"]).doc("Write the scatter of the first two objectives here."))
+        .param(ParamDecl::optional_output_path("pareto_svg_path", &["svg"]).doc("Write the Pareto set in parallel coordinates (variables and objectives as axes) here."))
         .output("evaluations", PortType::Json, "Every evaluation: variables, objectives, constraints, feasible, generation, pareto.")
         .output("pareto", PortType::Json, "The feasible evaluations no other feasible one dominates.")
         .output("best", PortType::Json, "Per objective, the best feasible evaluation (null when none is feasible).")
@@ -443,6 +445,10 @@ impl NodeType for Optimize {
                     serde_json::to_string_pretty(&t.to_json()).expect("plain JSON") + "\n"
                 }),
                 ("svg_path", OptimizationTable::scatter_svg),
+                (
+                    "pareto_svg_path",
+                    OptimizationTable::parallel_coordinates_svg,
+                ),
             ],
         )?;
         let rows = |f: &dyn Fn(&Row) -> bool| {
