@@ -14,14 +14,8 @@ pub fn print(
 ) -> Result<Outcome, UserError> {
     let decls: Vec<&NodeDecl> = match node_type {
         Some(name) => {
-            let kind = registry.get(name).ok_or_else(|| {
-                let hint = registry
-                    .suggest(name)
-                    .map(|s| format!("; did you mean `{s}`?"))
-                    .unwrap_or_default();
-                UserError::invalid(format!(
-                    "unknown node type `{name}`{hint} (`heliform nodes` lists them)"
-                ))
+            let kind = registry.lookup(name).map_err(|message| {
+                UserError::invalid(format!("{message} (`heliform nodes` lists them)"))
             })?;
             vec![&*kind.decl]
         }

@@ -96,7 +96,7 @@ pub enum GraphError {
     },
 }
 
-fn hint(suggestion: &Option<String>) -> String {
+pub(crate) fn hint(suggestion: &Option<String>) -> String {
     match suggestion {
         Some(s) => format!("; did you mean `{s}`?"),
         None => String::new(),

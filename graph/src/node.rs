@@ -199,6 +199,14 @@ impl Registry {
     pub fn suggest(&self, type_name: &str) -> Option<String> {
         crate::error::closest(type_name, self.kinds.keys().copied())
     }
+
+    /// The node type `type_name`, or a message that names the closest registered one.
+    pub fn lookup(&self, type_name: &str) -> Result<&NodeKind, String> {
+        self.get(type_name).ok_or_else(|| {
+            let hint = crate::error::hint(&self.suggest(type_name));
+            format!("unknown node type `{type_name}`{hint}")
+        })
+    }
 }
 
 /// Bounds on the work a graph may ask for, so a small file cannot run for hours: embedded graphs

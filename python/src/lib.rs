@@ -927,13 +927,7 @@ fn nodes<'py>(py: Python<'py>, type_name: Option<&str>) -> PyResult<Bound<'py, P
     let registry = registry();
     let decls: Vec<Json> = match type_name {
         Some(name) => {
-            let kind = registry.get(name).ok_or_else(|| {
-                let hint = registry
-                    .suggest(name)
-                    .map(|s| format!("; did you mean `{s}`?"))
-                    .unwrap_or_default();
-                PyValueError::new_err(format!("unknown node type `{name}`{hint}"))
-            })?;
+            let kind = registry.lookup(name).map_err(PyValueError::new_err)?;
             vec![serde_json::to_value(&*kind.decl).expect("declarations are plain JSON")]
         }
         None => registry

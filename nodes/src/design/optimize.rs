@@ -353,7 +353,7 @@ impl NodeType for Optimize {
         .param(ParamDecl::optional_output_path("svg_path", &["svg"]).doc("Write the scatter of the first two objectives here."))
         .param(ParamDecl::optional_output_path("pareto_svg_path", &["svg"]).doc("Write the Pareto set in parallel coordinates (variables and objectives as axes) here."))
         .output("evaluations", PortType::Json, "Every evaluation: variables, objectives, constraints, feasible, generation, pareto.")
-        .output("pareto", PortType::Json, "The feasible evaluations no other feasible one dominates.")
+        .output("pareto", PortType::Json, "The feasible evaluations no other feasible one dominates, each design once.")
         .output("best", PortType::Json, "Per objective, the best feasible evaluation (null when none is feasible).")
         .output("history", PortType::Json, "Per generation: evaluations so far, the best feasible value of each objective and the hypervolume.")
         .output("count", PortType::Number, "Body runs of the search (the baseline not counted).")
@@ -498,9 +498,13 @@ fn table(
     base: Outcome,
 ) -> OptimizationTable {
     let scored: Vec<&Scored> = evaluations.iter().map(|e| &e.scored).collect();
+    // NSGA-II can breed a design it has already evaluated: the set lists each design once, at
+    // its first evaluation.
     let mut pareto = vec![false; evaluations.len()];
+    let mut designs = std::collections::HashSet::new();
     for i in pareto_set(&scored) {
-        pareto[i] = true;
+        let bits: Vec<u64> = evaluations[i].x.iter().map(|v| v.to_bits()).collect();
+        pareto[i] = designs.insert(bits);
     }
     let m = s.objectives.len();
     let reference = s
