@@ -495,6 +495,48 @@ fn small_body() -> serde_json::Value {
 }
 
 #[test]
+fn the_end_of_a_run_names_the_best_alternative_and_where_the_files_went() {
+    let dir = scratch("endofrun");
+    // The body doubles the loop value; the loop ranks by the doubled value, so the largest
+    // value (3) is the best, against the base case 1: 6 vs 2, +200 %.
+    let body = serde_json::json!({ "heliform": 1,
+        "nodes": { "v": { "type": "Number" }, "twice": { "type": "Add" } },
+        "links": [["v.value", "twice.a"], ["v.value", "twice.b"]] });
+    let f = write(
+        &dir,
+        "g.json",
+        &loop_graph(
+            body,
+            serde_json::json!({ "base": 1, "values": [2, 3], "metrics": ["twice.value"],
+                "rank_by": "twice.value", "csv_path": "alternatives.csv", "svg_path": "plot.svg" }),
+        ),
+    );
+    let out_dir = dir.join("out");
+    let o = heliform(&["run", &f, "--out", out_dir.to_str().unwrap()]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        out.contains("loop.summary: best: run 2 of 3 (v.value = 3)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("loop.summary: twice.value = 6 (base case 2, +200.0 %)"),
+        "{out}"
+    );
+    let written = format!(
+        "wrote 2 files in {}: alternatives.csv, plot.svg",
+        out_dir.display()
+    );
+    assert!(out.contains(&written), "{out}");
+    assert!(out_dir.join("alternatives.csv").is_file() && out_dir.join("plot.svg").is_file());
+    // The summary line comes last.
+    assert!(
+        out.trim_end().lines().last().unwrap().starts_with("ok: "),
+        "{out}"
+    );
+}
+
+#[test]
 fn a_loop_writes_only_files_of_its_kind_and_never_the_graph_or_an_input() {
     let dir = scratch("loopwrites");
     // A CSV path that is not a CSV file is refused when the file is loaded.

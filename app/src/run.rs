@@ -371,7 +371,7 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
         }
     }
     let mut session = session(&args.file, args.out.as_deref(), &args.allow_path, registry)?;
-    let bar = progress_bar(&mut session, args.quiet);
+    let mut bar = progress_bar(&mut session, args.quiet);
     let all_runs = sweep_runs(&sweeps);
     let (shard, shards) = parse_shard(args.shard.as_deref())?;
     // With a command-line sweep its runs are sharded; without one, the design sweeps inside
@@ -393,7 +393,7 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
     let mut evaluator = Evaluator::new();
     let mut reports = Vec::new();
     let mut outcome = Outcome::Success;
-    for (k, settings) in runs.iter() {
+    for (i, (k, settings)) in runs.iter().enumerate() {
         let k = *k;
         for s in settings {
             graph
@@ -401,6 +401,7 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
                 .map_err(UserError::invalid)?;
         }
         let start = Instant::now();
+        session.clear_written_files();
         let evaluation = with_threads(args.threads, || {
             evaluator.evaluate(&graph, &Request::All, &session)
         })?;
@@ -410,30 +411,29 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
         if !ok {
             outcome = Outcome::Failed;
         }
-        if let Some(bar) = &bar {
-            bar.suspend(|| {
-                print_run(
-                    &graph,
-                    &evaluation,
-                    &checks,
-                    settings,
-                    seconds,
-                    runs.len() > 1,
-                    k,
-                    args.quiet,
-                )
-            });
-        } else {
+        // After the last run the spinner goes before the summary, so nothing redraws below it.
+        if i + 1 == runs.len() {
+            if let Some(bar) = bar.take() {
+                bar.finish_and_clear();
+            }
+        }
+        let written = session.written_files();
+        let print = || {
             print_run(
                 &graph,
                 &evaluation,
                 &checks,
                 settings,
+                &written,
                 seconds,
                 runs.len() > 1,
                 k,
                 args.quiet,
-            );
+            )
+        };
+        match &bar {
+            Some(bar) => bar.suspend(print),
+            None => print(),
         }
         let mut report = run_report(&evaluation, &checks, settings, seconds, ok);
         report["run"] = json!(k);
@@ -588,6 +588,7 @@ fn print_run(
     evaluation: &Evaluation,
     checks: &[Check],
     settings: &[Setting],
+    written: &[PathBuf],
     seconds: f64,
     sweep: bool,
     k: usize,
@@ -639,6 +640,7 @@ fn print_run(
     for c in checks.iter().filter(|c| c.passed) {
         outln!("  assert {}: ok", c.text);
     }
+    print_written(written);
     let count = |s| evaluation.count(s);
     outln!(
         "{}: {} computed, {} cached, {} skipped, {} failed, {} blocked in {seconds:.3} s",
@@ -654,6 +656,36 @@ fn print_run(
         count(Status::Blocked),
     );
 }
+
+/// Where the files went: per folder, the names written, at most [`MAX_LISTED_FILES`] of them.
+fn print_written(written: &[PathBuf]) {
+    let mut folders: std::collections::BTreeMap<&Path, Vec<String>> = Default::default();
+    for path in written {
+        let folder = path.parent().unwrap_or(Path::new(""));
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        folders.entry(folder).or_default().push(name);
+    }
+    for (folder, names) in folders {
+        let shown = names.len().min(MAX_LISTED_FILES);
+        let more = match names.len() - shown {
+            0 => String::new(),
+            n => format!(" and {n} more"),
+        };
+        outln!(
+            "  wrote {} file{} in {}: {}{more}",
+            names.len(),
+            if names.len() == 1 { "" } else { "s" },
+            folder.display(),
+            names[..shown].join(", ")
+        );
+    }
+}
+
+/// The most file names the end of a run lists per folder.
+const MAX_LISTED_FILES: usize = 8;
 
 fn run_report(
     evaluation: &Evaluation,

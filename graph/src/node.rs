@@ -3,10 +3,10 @@
 //! Declaration ([`NodeType::declare`]) and execution ([`NodeType::evaluate`]) are separate, as in
 //! Grasshopper's `RegisterInputParams` / `SolveInstance`.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use serde_json::Value as Json;
 
@@ -242,6 +242,9 @@ pub struct Session {
     pub(crate) depth: usize,
     /// Embedded-graph evaluations so far in this top-level evaluation.
     pub(crate) evaluations: Arc<AtomicU64>,
+    /// The files nodes wrote through this session and the sessions nested in it, so a front end
+    /// can say where the results went. Sorted, so the list does not depend on thread timing.
+    written: Arc<Mutex<BTreeSet<PathBuf>>>,
 }
 
 impl Session {
@@ -255,7 +258,22 @@ impl Session {
             limits: Limits::default(),
             depth: 0,
             evaluations: Default::default(),
+            written: Default::default(),
         }
+    }
+
+    /// The files written so far through this session (nested sessions included), each once.
+    pub fn written_files(&self) -> Vec<PathBuf> {
+        let written = self.written.lock().unwrap_or_else(|e| e.into_inner());
+        written.iter().cloned().collect()
+    }
+
+    /// Forgets the files written so far, before an evaluation whose files are to be listed.
+    pub fn clear_written_files(&self) {
+        self.written
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clear();
     }
 
     /// How many embedded graphs enclose the graph being evaluated (0: the top level).
@@ -467,6 +485,12 @@ impl<'a> EvalContext<'a> {
         write_atomic(&path, bytes).map_err(|e| {
             NodeError::param(param, format!("cannot write `{}`: {e}", path.display()))
         })?;
+        let mut written = self
+            .session
+            .written
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        written.insert(path.clone());
         Ok(path)
     }
 }

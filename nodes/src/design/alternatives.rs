@@ -114,6 +114,44 @@ impl AlternativesTable {
         Some(joined)
     }
 
+    /// The best alternative's figures beside the base case's, for the end of a run: a line
+    /// naming the run and its loop value, then a line per scalar metric with the change from the
+    /// base case in percent. Says so when no run is ranked.
+    pub fn summary(&self) -> String {
+        let Some(best) = self.runs.iter().find(|r| r.best) else {
+            return format!(
+                "no alternative ranked ({} runs): set `rank_by` to pick the best",
+                self.runs.len()
+            );
+        };
+        let base = self.runs.iter().find(|r| r.base_case);
+        // Four digits: enough to tell alternatives a few tenths of a percent apart.
+        let four = |x: f64| significant_digits(x, 4);
+        let value = |v: &Json| number(v).map_or_else(|| v.to_string(), four);
+        let mut out = format!(
+            "best: run {} of {} ({} = {})",
+            best.run,
+            self.runs.len(),
+            self.variable,
+            value(&best.variable)
+        );
+        for m in &self.metrics {
+            let Some(x) = best.metrics.get(m).and_then(number) else {
+                continue;
+            };
+            out.push_str(&format!("\n{m} = {}", four(x)));
+            if let Some(b) = base.and_then(|b| b.metrics.get(m)).and_then(number) {
+                let change = if b != 0.0 {
+                    format!(", {:+.1} %", 100.0 * (x - b) / b.abs())
+                } else {
+                    String::new()
+                };
+                out.push_str(&format!(" (base case {}{change})", four(b)));
+            }
+        }
+        out
+    }
+
     /// The table as CSV: a row per run, the loop value, then each metric (scalars only; other
     /// values leave the cell empty), then whether the run met the stop condition.
     pub fn to_csv(&self) -> String {
@@ -282,20 +320,32 @@ pub fn position_on_axis((lo, hi): (f64, f64), v: f64) -> f64 {
     }
 }
 
-/// A number rounded to three significant digits, without trailing zeros.
+/// A number rounded to three significant digits, without trailing zeros (plot ticks).
 pub fn significant(v: f64) -> String {
+    significant_digits(v, 3)
+}
+
+/// A number rounded to `digits` (1 to 15) significant digits, without trailing zeros; in
+/// scientific notation below 1e-3 and from 1e6 on.
+pub fn significant_digits(v: f64, digits: usize) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
+    let digits = digits.clamp(1, 15) as i32;
     let magnitude = v.abs().log10().floor() as i32;
     if !(-3..6).contains(&magnitude) {
-        let text = format!("{v:.2e}");
+        let precision = (digits - 1) as usize;
+        let text = format!("{v:.precision$e}");
         let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
-        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        let mantissa = if mantissa.contains('.') {
+            mantissa.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            mantissa
+        };
         return format!("{mantissa}e{exponent}");
     }
-    let decimals = (2 - magnitude).max(0) as usize;
-    let step = 10f64.powi(magnitude - 2);
+    let decimals = (digits - 1 - magnitude).max(0) as usize;
+    let step = 10f64.powi(magnitude + 1 - digits);
     let rounded = (v / step).round() * step;
     let text = format!("{rounded:.decimals$}");
     if text.contains('.') {
@@ -408,6 +458,43 @@ mod tests {
     }
 
     #[test]
+    fn summary_names_the_best_run_and_its_change_from_the_base_case() {
+        let row = |run: usize, base_case: bool, weight: f64, energy: f64, best: bool| Alternative {
+            run,
+            base_case,
+            variable: json!(weight),
+            metrics: BTreeMap::from([("energy.annual_kwh".to_string(), json!(energy))]),
+            stop: false,
+            rank: Some(-energy),
+            best,
+        };
+        let mut table = AlternativesTable {
+            variable: "sun.weight".into(),
+            mode: Mode::Sweep,
+            rank_order: RankOrder::Max,
+            shard: [0, 1],
+            metrics: vec!["energy.annual_kwh".into()],
+            runs: vec![
+                row(0, true, 0.0, 200_000.0, false),
+                row(1, false, 0.5, 190_000.0, false),
+                row(2, false, 1.0, 210_000.0, false),
+            ],
+        };
+        table.mark_best();
+        // 190 000 against 200 000 is 5 % less.
+        assert_eq!(
+            table.summary(),
+            "best: run 1 of 3 (sun.weight = 0.5)\nenergy.annual_kwh = 190000 (base case 200000, -5.0 %)"
+        );
+        for r in &mut table.runs {
+            r.best = false;
+        }
+        assert!(table
+            .summary()
+            .starts_with("no alternative ranked (3 runs)"));
+    }
+
+    #[test]
     fn three_significant_digits() {
         assert_eq!(significant(340303.4), "340000");
         assert_eq!(significant(3.46e7), "3.46e7");
@@ -415,5 +502,10 @@ mod tests {
         assert_eq!(significant(-1.5), "-1.5");
         assert_eq!(significant(12.0), "12");
         assert_eq!(significant(1.234e-7), "1.23e-7");
+        assert_eq!(significant_digits(339_249.0, 4), "339200");
+        assert_eq!(significant_digits(0.047_849, 4), "0.04785");
+        assert_eq!(significant_digits(2.8176e7, 4), "2.818e7");
+        assert_eq!(significant_digits(5.0, 4), "5");
+        assert_eq!(significant_digits(-0.25, 1), "-0.3");
     }
 }

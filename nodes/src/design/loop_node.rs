@@ -358,6 +358,7 @@ impl NodeType for Loop {
         .output("body_computations", PortType::Json, "How many times each body node was computed over all runs (loop-invariant nodes: once).")
         .output("best_index", PortType::Number, "Run number of the best alternative (the base case is 0).")
         .optional_output("best_mesh", PortType::Data(MESH), "The best alternative's mesh (only when `mesh_port` is set).")
+        .output("summary", PortType::Text, "The best alternative's run, loop value and scalar metrics, each with its change from the base case.")
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
@@ -396,6 +397,7 @@ impl NodeType for Loop {
             .with("body_computations", body_computations(&runs))
             .with("count", Value::number(runs.len() as f64))
             .with("best_index", Value::number(best.index as f64))
+            .with("summary", Value::text(table.summary()))
             .with("alternatives", Value::json(table.to_json()));
         if ctx.wants("results") {
             out.set("results", results(&runs));
