@@ -348,10 +348,13 @@ impl EditorApp {
 
     fn palette_panel(&mut self, ui: &mut Ui) {
         ui.heading("Nodes");
-        ui.add(egui::TextEdit::singleline(&mut self.palette_query).hint_text("search nodes"));
+        let field = ui
+            .add(egui::TextEdit::singleline(&mut self.palette_query).hint_text("search nodes"))
+            .on_hover_text("Names first, then descriptions; Enter adds the first match.");
+        let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
         egui::ScrollArea::vertical().show(ui, |ui| {
             let reg = self.editor.model.registry.clone();
-            if let Some(t) = canvas::palette(ui, &reg, &self.palette_query, "side") {
+            if let Some(t) = canvas::palette(ui, &reg, &self.palette_query, enter, "side") {
                 let n = self.editor.snarl.nodes().count() as f32;
                 let pos = self.editor.model.canvas_center()
                     + egui::vec2(n * 12.0 % 120.0, n * 12.0 % 120.0);

@@ -294,9 +294,11 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         ui.label("Add node");
         let key = ("".to_string(), "#menu_search".to_string());
         let mut query = self.model.ui.drafts.get(&key).cloned().unwrap_or_default();
-        ui.text_edit_singleline(&mut query).request_focus();
+        let field = ui.text_edit_singleline(&mut query);
+        let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+        field.request_focus();
         self.model.ui.drafts.insert(key, query.clone());
-        if let Some(t) = palette(ui, &self.model.registry, &query, "menu") {
+        if let Some(t) = palette(ui, &self.model.registry, &query, enter, "menu") {
             let _ = state::add_node(self.model, snarl, &t, pos);
             ui.close();
         }
@@ -366,31 +368,80 @@ fn frame_transform(model: &Model, snarl: &Snarl<CanvasNode>) -> Option<egui::ema
     Some(egui::emath::TSTransform::new(translation, scale))
 }
 
-/// The node types matching `query`, grouped by category; returns the clicked type.
+/// The node types matching `query` (case-insensitive), best first: the name equal to it, then
+/// names starting with it, names containing it, categories containing it, and last the
+/// descriptions that mention it; alphabetical within each rank. Empty query: none.
+pub fn palette_matches<'r>(
+    registry: &'r heliform_graph::Registry,
+    query: &str,
+) -> Vec<&'r NodeDecl> {
+    let q = query.trim().to_lowercase();
+    if q.is_empty() {
+        return vec![];
+    }
+    let rank = |d: &NodeDecl| {
+        let name = d.type_name.to_lowercase();
+        if name == q {
+            Some(0)
+        } else if name.starts_with(&q) {
+            Some(1)
+        } else if name.contains(&q) {
+            Some(2)
+        } else if d.category.to_lowercase().contains(&q) {
+            Some(3)
+        } else if d.doc.to_lowercase().contains(&q) {
+            Some(4)
+        } else {
+            None
+        }
+    };
+    let mut found: Vec<(u8, &NodeDecl)> = registry
+        .kinds()
+        .filter_map(|k| rank(&k.decl).map(|r| (r, &*k.decl)))
+        .collect();
+    found.sort_by(|a, b| (a.0, a.1.type_name).cmp(&(b.0, b.1.type_name)));
+    found.into_iter().map(|(_, d)| d).collect()
+}
+
+/// The palette: every node type by category, or with a query the matches best first (the top
+/// one marked: `enter` adds it). Returns the type to add.
 pub fn palette(
     ui: &mut Ui,
     registry: &heliform_graph::Registry,
     query: &str,
+    enter: bool,
     salt: &str,
 ) -> Option<String> {
-    let q = query.to_lowercase();
+    let mut chosen = None;
+    if !query.trim().is_empty() {
+        let matches = palette_matches(registry, query);
+        if matches.is_empty() {
+            ui.weak("no node type matches");
+        }
+        for (i, d) in matches.iter().enumerate() {
+            let button = egui::Button::new(d.type_name).selected(i == 0);
+            let hover = if i == 0 {
+                format!("{} (Enter adds it)", d.doc)
+            } else {
+                d.doc.to_string()
+            };
+            if ui.add(button).on_hover_text(hover).clicked() {
+                chosen = Some(d.type_name.to_string());
+            }
+        }
+        if enter && chosen.is_none() {
+            chosen = matches.first().map(|d| d.type_name.to_string());
+        }
+        return chosen;
+    }
     let mut by_cat: std::collections::BTreeMap<&str, Vec<&NodeDecl>> = Default::default();
     for k in registry.kinds() {
-        let d = &*k.decl;
-        if q.is_empty()
-            || d.type_name.to_lowercase().contains(&q)
-            || d.category.to_lowercase().contains(&q)
-            || d.doc.to_lowercase().contains(&q)
-        {
-            by_cat.entry(d.category).or_default().push(d);
-        }
+        by_cat.entry(k.decl.category).or_default().push(&k.decl);
     }
-    let mut chosen = None;
     for (cat, decls) in by_cat {
         egui::CollapsingHeader::new(cat)
             .id_salt((salt, cat))
             .default_open(true)
-            .open(if q.is_empty() { None } else { Some(true) })
             .show(ui, |ui| {
                 for d in decls {
                     if ui.button(d.type_name).on_hover_text(d.doc).clicked() {

@@ -272,6 +272,31 @@ pub fn graph_lenient(
 }
 
 /// A canvas showing `graph`.
+/// The per-user folder of autosaves: `HELIFORM_AUTOSAVE_DIR` if set, else the platform's state
+/// folder (`$XDG_STATE_HOME` or `~/.local/state` on Linux, `%LOCALAPPDATA%` on Windows,
+/// `~/Library/Application Support` on macOS) under `heliform/autosave`, else the temporary
+/// folder.
+pub fn autosave_dir() -> PathBuf {
+    if let Some(dir) = std::env::var_os("HELIFORM_AUTOSAVE_DIR").filter(|d| !d.is_empty()) {
+        return PathBuf::from(dir);
+    }
+    let var = |name: &str| {
+        std::env::var_os(name)
+            .filter(|d| !d.is_empty())
+            .map(PathBuf::from)
+    };
+    let base = if cfg!(windows) {
+        var("LOCALAPPDATA")
+    } else if cfg!(target_os = "macos") {
+        var("HOME").map(|h| h.join("Library/Application Support"))
+    } else {
+        var("XDG_STATE_HOME").or_else(|| var("HOME").map(|h| h.join(".local/state")))
+    };
+    base.unwrap_or_else(std::env::temp_dir)
+        .join("heliform")
+        .join("autosave")
+}
+
 pub fn snarl_from_graph(graph: &Graph, links: &[[String; 2]]) -> Snarl<CanvasNode> {
     let auto = auto_layout(graph, links);
     let mut snarl = Snarl::new();
@@ -354,6 +379,8 @@ impl Editor {
         let graph = graph_lenient(&file, &self.model.registry).map_err(|e| e.to_string())?;
         self.model.document.path = path;
         self.replace_graph(graph);
+        // The automatic layout of nodes without a `view` is the file's own: not an edit.
+        self.sync_positions();
         self.model.document.start_history();
         self.model.document.autosaved_text = self.model.document.saved_text.clone();
         self.model.ui.frame_request = true;
@@ -396,6 +423,7 @@ impl Editor {
         };
         self.model.document.path = Some(path.to_path_buf());
         self.replace_graph(graph);
+        self.sync_positions();
         self.model.document.start_history();
         self.model.document.autosaved_text = self.model.document.saved_text.clone();
         self.model.ui.frame_request = true;
@@ -415,10 +443,17 @@ impl Editor {
     }
 
     /// The autosave file of a graph file.
+    /// Where the autosave of `path` goes: the per-user folder [`autosave_dir`], never beside the
+    /// file (a shared or read-only folder, or a repository, gets no stray files). The name keeps
+    /// the file's for the user to recognise it, and adds a hash of its absolute path so two
+    /// `main.json` files in different folders do not share one.
     pub fn autosave_path(path: &Path) -> PathBuf {
-        let mut s = path.as_os_str().to_os_string();
-        s.push(".autosave");
-        PathBuf::from(s)
+        let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+        let hash = xxhash_rust::xxh3::xxh3_64(absolute.as_os_str().as_encoded_bytes());
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "graph".into(), |s| s.to_string_lossy());
+        autosave_dir().join(format!("{stem}-{hash:016x}.json"))
     }
 
     /// An autosave of `path` that differs from the file and parses: worth offering.
@@ -459,7 +494,8 @@ impl Editor {
         }
     }
 
-    /// Writes `<file>.autosave` when the graph changed since the last save or autosave.
+    /// Writes the autosave ([`Editor::autosave_path`]) when the graph changed since the last save
+    /// or autosave.
     pub fn autosave(&mut self, force: bool) {
         let Some(path) = self.model.document.path.clone() else {
             return;
@@ -474,7 +510,11 @@ impl Editor {
         if text == self.model.document.autosaved_text || text == self.model.document.saved_text {
             return;
         }
-        if heliform_graph::write_atomic(&Self::autosave_path(&path), text.as_bytes()).is_ok() {
+        let auto = Self::autosave_path(&path);
+        let folder = auto.parent().map(std::fs::create_dir_all);
+        if folder.is_some_and(|r| r.is_ok())
+            && heliform_graph::write_atomic(&auto, text.as_bytes()).is_ok()
+        {
             self.model.document.autosaved_text = text;
         }
     }

@@ -102,6 +102,71 @@ fn palette_adds_a_node_with_an_id_from_the_graph() {
 }
 
 #[test]
+fn palette_ranks_names_before_descriptions_and_enter_adds_the_first() {
+    let reg = registry();
+    let names = |q: &str| -> Vec<&str> {
+        super::canvas::palette_matches(&reg, q)
+            .iter()
+            .map(|d| d.type_name)
+            .collect()
+    };
+    // "num" names Number; Daylight only mentions it in its description.
+    let num = names("num");
+    assert_eq!(num.first(), Some(&"Number"), "{num:?}");
+    if let Some(daylight) = num.iter().position(|n| *n == "Daylight") {
+        assert!(daylight > 0);
+    }
+    // An exact name comes before names that merely start with it.
+    assert_eq!(names("loop").first(), Some(&"Loop"));
+    assert!(names("zzzz-no-such-node").is_empty());
+
+    let mut h = harness();
+    h.run_steps(2);
+    h.get_by_role(Role::TextInput).focus();
+    h.get_by_role(Role::TextInput).type_text("num");
+    h.run_steps(2);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    let graph = &h.state().editor.model.document.graph;
+    assert!(graph.node("number").is_some(), "Enter adds the top hit");
+    assert_eq!(graph.ids().count(), 1);
+}
+
+#[test]
+fn opening_a_graph_without_a_layout_leaves_it_unmodified() {
+    // The examples carry no `view`: the editor lays them out, which is not an edit.
+    let dir = std::env::temp_dir().join(format!("heliform_editor_open_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("site.json");
+    let example =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/heimberg_site.json");
+    std::fs::copy(&example, &path).unwrap();
+    let before = std::fs::read(&path).unwrap();
+    let mut h = harness();
+    h.state_mut().open(path.clone()).unwrap();
+    h.run_steps(5);
+    let app = h.state_mut();
+    assert!(!app.editor.model.document.is_dirty());
+    assert!(matches!(app.dialog, super::app::Dialog::None));
+    app.editor.autosave(true);
+    assert!(
+        !Editor::autosave_path(&path).exists(),
+        "nothing to autosave"
+    );
+    assert_eq!(std::fs::read(&path).unwrap(), before);
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        names,
+        vec![std::ffi::OsString::from("site.json")],
+        "nothing written beside it"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn link_edit_value_see_downstream_and_undo() {
     let mut h = harness();
     h.run_steps(2);
@@ -259,6 +324,10 @@ fn autosave_is_offered_for_recovery() {
         .set_param("number", "value", Some(serde_json::json!(5.0)))
         .unwrap();
     ed.autosave(true);
+    // The autosave lives in the per-user folder, not beside the file.
+    assert!(Editor::autosave_path(&path).exists());
+    assert!(!dir.join("g.json.autosave").exists());
+    assert_ne!(Editor::autosave_path(&path).parent(), Some(dir.as_path()));
     let text = Editor::recoverable(&path).expect("autosave differs from the file");
     let mut app = EditorApp::new(registry());
     app.open(path.clone()).unwrap();
@@ -276,6 +345,7 @@ fn autosave_is_offered_for_recovery() {
         Some(&serde_json::json!(5.0))
     );
     assert!(app.editor.model.document.is_dirty());
+    std::fs::remove_file(Editor::autosave_path(&path)).ok();
     std::fs::remove_dir_all(&dir).ok();
 }
 
