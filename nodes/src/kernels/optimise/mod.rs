@@ -1,14 +1,16 @@
 //! Optimisation: search a box of design variables for the best values of one or more objectives
 //! under constraints. The methods are written here rather than taken from a crate (see
 //! docs/optimisation.md for the crates weighed and why): a derivative-free simplex for one
-//! objective ([`nelder_mead`]), an evolutionary method for a Pareto set ([`nsga2`]), and the
-//! Pareto utilities they share ([`pareto`]).
+//! objective ([`nelder_mead`]), an evolutionary method for a Pareto set ([`nsga2`]), efficient
+//! global optimisation on a Gaussian-process surrogate for one expensive objective ([`ego`]),
+//! and the Pareto utilities they share ([`pareto`]).
 //!
 //! Every method minimises; a caller negates an objective to maximise it. Every method asks for
 //! its points in batches (a generation, a simplex) through one evaluation function, so a caller
 //! may evaluate a batch in parallel; the random numbers are all drawn on the calling thread in a
 //! fixed order, so a seed gives the same search whatever evaluates the batches.
 
+pub mod ego;
 pub mod nelder_mead;
 pub mod nsga2;
 pub mod pareto;

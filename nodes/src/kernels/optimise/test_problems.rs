@@ -14,6 +14,39 @@ pub fn sphere(x: &[f64], c: &[f64]) -> f64 {
     x.iter().zip(c).map(|(a, b)| (a - b).powi(2)).sum()
 }
 
+/// Branin (Branin 1972; Dixon and Szego 1978, "The global optimization problem: an
+/// introduction"; as in Jones, Schonlau and Welch 1998) on [-5, 10] x [0, 15]: minimum 0.397887
+/// at (-pi, 12.275), (pi, 2.275) and (9.42478, 2.475).
+pub fn branin(x: &[f64]) -> f64 {
+    use std::f64::consts::PI;
+    let (b, c, t) = (5.1 / (4.0 * PI * PI), 5.0 / PI, 1.0 / (8.0 * PI));
+    (x[1] - b * x[0] * x[0] + c * x[0] - 6.0).powi(2) + 10.0 * (1.0 - t) * x[0].cos() + 10.0
+}
+
+/// Hartmann-3 (Hartman 1973; Dixon and Szego 1978) on [0, 1]^3: minimum -3.86278 at
+/// (0.114614, 0.555649, 0.852547).
+pub fn hartmann3(x: &[f64]) -> f64 {
+    const ALPHA: [f64; 4] = [1.0, 1.2, 3.0, 3.2];
+    const A: [[f64; 3]; 4] = [
+        [3.0, 10.0, 30.0],
+        [0.1, 10.0, 35.0],
+        [3.0, 10.0, 30.0],
+        [0.1, 10.0, 35.0],
+    ];
+    const P: [[f64; 3]; 4] = [
+        [0.3689, 0.1170, 0.2673],
+        [0.4699, 0.4387, 0.7470],
+        [0.1091, 0.8732, 0.5547],
+        [0.0381, 0.5743, 0.8828],
+    ];
+    -(0..4)
+        .map(|i| {
+            let s: f64 = (0..3).map(|j| A[i][j] * (x[j] - P[i][j]).powi(2)).sum();
+            ALPHA[i] * (-s).exp()
+        })
+        .sum::<f64>()
+}
+
 /// An evaluation function for one unconstrained objective, point by point.
 pub fn unconstrained(
     f: impl Fn(&[f64]) -> f64,
