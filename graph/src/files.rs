@@ -283,6 +283,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     result
 }
 
+/// Opens an existing regular file to append to, never through a link (`O_NOFOLLOW`): for a log
+/// that grows one record at a time, created (atomically) by [`write_atomic`] first.
+pub fn append_regular(path: &Path) -> io::Result<File> {
+    let mut options = OpenOptions::new();
+    options.append(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NOFOLLOW);
+    }
+    let file = options.open(path)?;
+    if !file.metadata()?.is_file() {
+        return Err(invalid(format!(
+            "`{}` is not a regular file",
+            path.display()
+        )));
+    }
+    Ok(file)
+}
+
 fn temporary_prefix(name: &OsStr) -> String {
     format!(".{}.tmp-", name.to_string_lossy())
 }

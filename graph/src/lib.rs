@@ -36,7 +36,7 @@ pub use decl::{InputDecl, NodeDecl, OutputDecl, ParamDecl, ParamKind};
 pub use error::{FileError, GraphError, NodeError};
 pub use eval::{Evaluation, Evaluator, NodeOutcome, NodeView, Request, Status};
 pub use file::{GraphFile, NodeEntry, FORMAT_VERSION};
-pub use files::{read_regular, write_atomic, FilePolicy};
+pub use files::{append_regular, has_extension, read_regular, write_atomic, FilePolicy};
 pub use graph::{Graph, NodeId, NodeInstance};
 pub use json::canonical_json;
 pub use node::{

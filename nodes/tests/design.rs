@@ -9,10 +9,12 @@ use heliform_graph::{
 use serde_json::{json, Value as Json};
 
 fn run_with(doc: &Json, threads: usize) -> Evaluation {
-    let session = Session::new(
-        Arc::new(heliform_nodes::registry()),
-        FilePolicy::new(std::env::temp_dir()),
-    );
+    run_in(doc, threads, &std::env::temp_dir())
+}
+
+/// Runs `doc` with its files (read and written) in `dir`.
+fn run_in(doc: &Json, threads: usize, dir: &Path) -> Evaluation {
+    let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(dir));
     let graph = Graph::from_file(
         &GraphFile::parse(&doc.to_string()).unwrap(),
         &session.registry,
@@ -311,4 +313,110 @@ fn optimize_errors_name_the_param() {
     );
     assert!(error(json!({ "algorithm": "nelder_mead" })).contains("one objective"));
     assert!(error(json!({ "population": 7 })).contains("population"));
+}
+
+fn table_of(e: &Evaluation) -> Json {
+    e.output("opt.table")
+        .unwrap_or_else(|| panic!("{:?}", e.node("opt").unwrap().error))
+        .as_json()
+        .unwrap()
+        .clone()
+}
+
+#[test]
+fn optimize_ego_finds_a_constrained_minimum_the_same_on_one_and_two_threads() {
+    // Minimise f2 = (x - 2)^2 subject to f1 = x^2 <= 1 over [-10, 10]: the minimum is 1 at
+    // x = 1. Budget and tolerance fixed beforehand: 40 evaluations (a Latin hypercube of 10,
+    // then batches of 2), the best feasible value within 1e-2 of 1.
+    let doc = schaffer(
+        json!({ "algorithm": "ego", "max_evaluations": 40, "initial_points": 10, "batch": 2,
+        "objectives": [{ "output": "f2.value", "sense": "minimise" }],
+        "constraints": [{ "output": "f1.value", "at_most": 1.0 }] }),
+    );
+    let e = run_with(&doc, 2);
+    let best = e.output("opt.best").unwrap().as_json().unwrap().clone();
+    let f = best[0]["objectives"][0].as_f64().unwrap();
+    assert!((f - 1.0).abs() <= 1e-2, "{best}");
+    assert_eq!(best[0]["feasible"], true);
+    assert_eq!(e.output("opt.count").unwrap().as_number(), Some(40.0));
+    let one = run_with(&doc, 1);
+    assert_eq!(table_of(&one), table_of(&e));
+}
+
+/// A fresh folder under the temporary one for a test's files.
+fn folder(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("heliform-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs `params` on Schaffer's body for `n` evaluations, then resumes it to `2 n` from its
+/// results file, and again from a copy cut as an interrupted run leaves it (part of the runs,
+/// the last line half written); both must end as a straight run of `2 n` does.
+fn resumes_as_if_never_stopped(name: &str, params: Json, n: usize) {
+    let dir = folder(name);
+    let with = |extra: Json| {
+        let mut p = params.clone();
+        for (k, v) in extra.as_object().unwrap() {
+            p[k] = v.clone();
+        }
+        schaffer(p)
+    };
+    let straight = table_of(&run_in(&with(json!({ "max_evaluations": 2 * n })), 2, &dir));
+    run_in(
+        &with(json!({ "max_evaluations": n, "results_path": "a.jsonl" })),
+        2,
+        &dir,
+    );
+    let first = std::fs::read_to_string(dir.join("a.jsonl")).unwrap();
+    assert_eq!(first.lines().count(), 1 + n, "a header and a line per run");
+    let resumed = run_in(
+        &with(json!({ "max_evaluations": 2 * n, "results_path": "a.jsonl", "resume": true })),
+        1,
+        &dir,
+    );
+    assert_eq!(table_of(&resumed), straight);
+    let file = std::fs::read_to_string(dir.join("a.jsonl")).unwrap();
+    assert_eq!(file.lines().count(), 1 + 2 * n);
+    // Interrupted: the header, the first runs, and half of the next line.
+    let lines: Vec<&str> = file.lines().collect();
+    let keep = n / 2 + 1;
+    let cut = lines[..1 + keep].join("\n") + "\n" + &lines[1 + keep][..10];
+    std::fs::write(dir.join("b.jsonl"), cut).unwrap();
+    let resumed = run_in(
+        &with(json!({ "max_evaluations": 2 * n, "results_path": "b.jsonl", "resume": true })),
+        2,
+        &dir,
+    );
+    assert_eq!(table_of(&resumed), straight);
+    // Another seed is another search: refused, naming the param and what differs.
+    let e = run_in(
+        &with(
+            json!({ "max_evaluations": 2 * n, "results_path": "a.jsonl", "resume": true, "seed": 99 }),
+        ),
+        1,
+        &dir,
+    );
+    let error = e.node("opt").unwrap().error.clone().unwrap_or_default();
+    assert!(
+        error.contains("resume") && error.contains("seed"),
+        "{error}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn optimize_nsga2_resumes_from_its_results_file() {
+    resumes_as_if_never_stopped("resume-nsga2", json!({}), 100);
+}
+
+#[test]
+fn optimize_ego_resumes_from_its_results_file() {
+    resumes_as_if_never_stopped(
+        "resume-ego",
+        json!({ "algorithm": "ego", "initial_points": 6, "batch": 2,
+            "objectives": [{ "output": "f2.value", "sense": "minimise" }] }),
+        13,
+    );
 }

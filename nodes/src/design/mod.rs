@@ -9,6 +9,7 @@ mod loop_body;
 mod loop_node;
 pub mod optimization;
 mod optimize;
+mod optimize_results;
 
 use heliform_graph::Registry;
 

@@ -6,18 +6,19 @@
 use std::time::{Duration, Instant};
 
 use heliform_graph::{
-    EvalContext, Evaluator, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params, PortType,
-    Request, Value,
+    Choice, EvalContext, Evaluator, NodeDecl, NodeError, NodeType, Outputs, ParamDecl, Params,
+    PortType, Request, Value,
 };
 use rayon::prelude::*;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Value as Json};
 
 use super::loop_body::{validate_body, write_reports, LoopBody};
 use super::optimization::{HistoryRow, OptimizationTable, Row, Sense};
+use super::optimize_results::{identity, ResultsFile};
 use crate::kernels::optimise::pareto::{history, pareto_set, reference_point};
 use crate::kernels::optimise::{
-    nelder_mead, nsga2, Budget, Evaluation, Problem, Scored, SearchError,
+    ego, nelder_mead, nsga2, Budget, Evaluation, Problem, Scored, SearchError,
 };
 
 pub struct Optimize;
@@ -86,6 +87,8 @@ enum Algorithm {
     Nsga2,
     /// The Nelder-Mead simplex: one objective, from the body's own values.
     NelderMead,
+    /// Efficient global optimisation: one expensive objective, on a Gaussian-process surrogate.
+    Ego,
 }
 
 struct Settings {
@@ -95,6 +98,9 @@ struct Settings {
     algorithm: Algorithm,
     seed: u64,
     population: usize,
+    batch: usize,
+    initial_points: usize,
+    resume: bool,
     max_evaluations: usize,
     max_seconds: f64,
     reference: Option<Vec<f64>>,
@@ -175,10 +181,13 @@ fn settings(
         check_output(&c.output, "constraints")?;
     }
     let algorithm: Algorithm = p.choice("algorithm")?;
-    if algorithm == Algorithm::NelderMead && objectives.len() != 1 {
+    if algorithm != Algorithm::Nsga2 && objectives.len() != 1 {
         return Err(NodeError::param(
             "algorithm",
-            "nelder_mead minimises one objective: list one, or use nsga2",
+            format!(
+                "{} minimises one objective: list one, or use nsga2 for several",
+                algorithm.name()
+            ),
         ));
     }
     let population = p.integer("population")? as usize;
@@ -202,6 +211,9 @@ fn settings(
         algorithm,
         seed: p.integer("seed")? as u64,
         population,
+        batch: p.integer("batch")? as usize,
+        initial_points: p.integer("initial_points")? as usize,
+        resume: p.bool("resume")?,
         max_evaluations: p.integer("max_evaluations")? as usize,
         max_seconds: p.number("max_seconds")?,
         reference,
@@ -225,6 +237,21 @@ impl Settings {
                 .map(|v| v.kind != Kind::Continuous)
                 .collect(),
         }
+    }
+
+    /// What decides the points a method asks, beyond the variables, objectives and seed: the
+    /// results file's header records it.
+    fn method_identity(&self) -> Vec<(&'static str, Json)> {
+        let mut id = vec![("algorithm", json!(self.algorithm))];
+        match self.algorithm {
+            Algorithm::Nsga2 => id.push(("population", json!(self.population))),
+            Algorithm::NelderMead => {}
+            Algorithm::Ego => {
+                id.push(("batch", json!(self.batch)));
+                id.push(("initial_points", json!(self.initial_points)));
+            }
+        }
+        id
     }
 
     /// The body param values of a point of the search box.
@@ -254,7 +281,8 @@ impl Settings {
 }
 
 /// What one body run gave: objectives and constraint outputs in the body's units.
-struct Outcome {
+#[derive(Serialize, Deserialize, Clone, Debug)]
+pub(super) struct Outcome {
     objectives: Vec<f64>,
     constraints: Vec<f64>,
     violation: f64,
@@ -306,6 +334,26 @@ fn run_point(
     })
 }
 
+/// A run as the kernels see it: the objectives minimised, the violation, and each bound's
+/// signed margin (at most 0 where it holds; a Bool that must be true: 1/2 - its value).
+fn scored_of(s: &Settings, o: &Outcome) -> Scored {
+    let mut margins = Vec::new();
+    for (c, &v) in s.constraints.iter().zip(&o.constraints) {
+        match (c.at_most, c.at_least) {
+            (None, None) => margins.push(0.5 - v),
+            (hi, lo) => {
+                margins.extend(hi.map(|hi| v - hi));
+                margins.extend(lo.map(|lo| lo - v));
+            }
+        }
+    }
+    Scored {
+        objectives: minimised(s, &o.objectives),
+        violation: o.violation,
+        margins,
+    }
+}
+
 /// The objectives as the kernels minimise them.
 fn minimised(s: &Settings, objectives: &[f64]) -> Vec<f64> {
     s.objectives
@@ -328,7 +376,9 @@ impl NodeType for Optimize {
              `constraints` (`{\"output\": \"fe.max_displacement_m\", \"at_most\": 0.05}`, `at_least`, or a Bool output \
              alone, which must be true; a point breaking them is infeasible and ranked by how far it breaks them, \
              Deb's rules). `algorithm: nsga2` (NSGA-II, Deb et al. 2002) finds a Pareto set; `nelder_mead` \
-             minimises one objective from the body's own values. The body first runs as given (the baseline); \
+             minimises one objective from the body's own values; `ego` (efficient global optimisation, Jones et al. \
+             1998) minimises one objective whose runs are expensive, on a Gaussian-process model of the runs so far, \
+             `batch` points a step after a Latin hypercube of `initial_points`. The body first runs as given (the baseline); \
              each generation's points then run in parallel, each from a clone of the evaluator the baseline warmed, \
              so what does not depend on the variables computes once. The search stops after `max_evaluations` \
              body runs or `max_seconds` (0: no time limit; a time limit makes the result depend on the machine). \
@@ -336,15 +386,19 @@ impl NodeType for Optimize {
              set, the best feasible point of each objective and the history (best values and hypervolume per \
              generation); with `csv_path` (Design Explorer's `in:`/`out:` columns), `json_path`, `svg_path` (the \
              first two objectives' scatter with the front and the baseline) or `pareto_svg_path` (the Pareto set \
-             and the baseline in parallel coordinates) set, writes them in the output folder.",
+             and the baseline in parallel coordinates) set, writes them in the output folder. With `results_path` \
+             set, every run is appended to that file as it completes, and `resume: true` continues an interrupted \
+             search from it without running again what it holds.",
         )
         .param(ParamDecl::json("body", None).doc("The embedded graph: a graph file's JSON."))
         .param(ParamDecl::json("variables", Some(json!([]))).doc("The body params searched, with their bounds or choices."))
         .param(ParamDecl::json("objectives", Some(json!([]))).doc("The body outputs minimised or maximised."))
         .param(ParamDecl::json("constraints", Some(json!([]))).doc("Bounds on body outputs, or Bool outputs that must be true."))
-        .param(ParamDecl::choice("algorithm", Algorithm::Nsga2).doc("NSGA-II for a Pareto set, or the Nelder-Mead simplex for one objective."))
+        .param(ParamDecl::choice("algorithm", Algorithm::Nsga2).doc("NSGA-II for a Pareto set, the Nelder-Mead simplex for one objective, or EGO for one expensive objective."))
         .param(ParamDecl::integer("seed", 1).range(0.0, 9.0e15).doc("Seeds the search's random numbers."))
         .param(ParamDecl::integer("population", 20).range(4.0, 10_000.0).doc("NSGA-II: points per generation (even)."))
+        .param(ParamDecl::integer("batch", 2).range(1.0, 1000.0).doc("EGO: points per step, run in parallel (after the first, each on the model's own prediction at the points before it: the kriging believer)."))
+        .param(ParamDecl::integer("initial_points", 10).range(2.0, 100_000.0).doc("EGO: points of the Latin hypercube evaluated before the model is first fitted."))
         .param(ParamDecl::integer("max_evaluations", 200).range(1.0, 1.0e7).doc("Most body runs of the search (the baseline not counted)."))
         .param(ParamDecl::number("max_seconds", 0.0).range(0.0, 1.0e7).doc("Time limit of the search in seconds, checked between generations (0: none)."))
         .param(ParamDecl::json("reference", Some(Json::Null)).doc("The hypervolume's reference point, one value per objective in its units; by default the worst feasible values plus a tenth of their range."))
@@ -352,6 +406,8 @@ impl NodeType for Optimize {
         .param(ParamDecl::optional_output_path("json_path", &["json"]).doc("Write the whole table (evaluations, history) as JSON here."))
         .param(ParamDecl::optional_output_path("svg_path", &["svg"]).doc("Write the scatter of the first two objectives here."))
         .param(ParamDecl::optional_output_path("pareto_svg_path", &["svg"]).doc("Write the Pareto set in parallel coordinates (variables and objectives as axes) here."))
+        .param(ParamDecl::optional_output_path("results_path", &["jsonl"]).doc("Append every body run here (JSON Lines) as it completes, after a header naming the search."))
+        .param(ParamDecl::bool("resume", false).doc("Continue the search recorded in `results_path`: its runs are taken from the file, not run again, and the search ends as an uninterrupted one would (raise `max_evaluations` to search further). The file must be this search's (same body, variables, objectives, constraints, algorithm and its settings, seed)."))
         .output("evaluations", PortType::Json, "Every evaluation: variables, objectives, constraints, feasible, generation, pareto.")
         .output("pareto", PortType::Json, "The feasible evaluations no other feasible one dominates, each design once.")
         .output("best", PortType::Json, "Per objective, the best feasible evaluation (null when none is feasible).")
@@ -392,6 +448,7 @@ impl NodeType for Optimize {
             evaluations: s.max_evaluations,
             deadline,
         };
+        let results = ResultsFile::open(ctx, &identity(ctx, &s.method_identity()), s.resume)?;
         let mut outcomes: Vec<Outcome> = Vec::new();
         let mut evaluate = |points: &[Vec<f64>]| -> Result<Vec<Scored>, NodeError> {
             ctx.check_cancelled()?;
@@ -399,20 +456,28 @@ impl NodeType for Optimize {
                 outcomes.len() as f32 / s.max_evaluations.max(1) as f32,
                 "optimising",
             );
+            let offset = outcomes.len();
             let runs: Vec<Result<Outcome, NodeError>> = points
                 .par_iter()
-                .map(|x| {
+                .enumerate()
+                .map(|(k, x)| {
+                    if let Some(r) = &results {
+                        if let Some(o) = r.recorded(offset + k, x)? {
+                            return Ok(o);
+                        }
+                    }
                     let (mut body, mut ev) = (body.clone(), evaluator.clone());
-                    run_point(&s, &mut body, &mut ev, &s.values(x), ctx)
+                    let o = run_point(&s, &mut body, &mut ev, &s.values(x), ctx)?;
+                    if let Some(r) = &results {
+                        r.append(offset + k, x, &o)?;
+                    }
+                    Ok(o)
                 })
                 .collect();
             let mut scored = Vec::with_capacity(runs.len());
             for r in runs {
                 let o = r?;
-                scored.push(Scored {
-                    objectives: minimised(&s, &o.objectives),
-                    violation: o.violation,
-                });
+                scored.push(scored_of(&s, &o));
                 outcomes.push(o);
             }
             Ok(scored)
@@ -429,6 +494,16 @@ impl NodeType for Optimize {
                     ..nelder_mead::Settings::default()
                 };
                 nelder_mead::minimise(&problem, &settings, budget, &mut evaluate)
+            }
+            Algorithm::Ego => {
+                let mut settings = ego::Settings::new(s.seed, s.initial_points, s.batch);
+                // The baseline has run: the model starts with it.
+                settings.known = start
+                    .clone()
+                    .map(|x| (x, scored_of(&s, &base)))
+                    .into_iter()
+                    .collect();
+                ego::minimise(&problem, &settings, budget, &mut evaluate)
             }
         }
         .map_err(|e| match e {

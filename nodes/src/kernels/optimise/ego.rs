@@ -17,12 +17,15 @@
 //! - A batch of `batch` points per step, for a parallel pool, by the kriging believer
 //!   (Ginsbourger, Le Riche and Carraro 2010): after each point is chosen, the model takes its
 //!   own prediction there as data (same length scales), and the next point is chosen on it.
-//! - Constraints: the total violation is kriged too. Until a feasible point is found the search
-//!   minimises the violation (the expected improvement of the violation: Deb's rule that
-//!   feasibility comes first); after, the expected improvement of the objective is weighted by
-//!   the probability that the kriged violation is at most zero. The violation is zero throughout
-//!   the feasible region, so that probability is about 1/2 there and falls towards 0 where the
-//!   model predicts a violation: it steers away from infeasible regions, not more.
+//! - Constraints by the probability of feasibility (Schonlau, Welch and Jones 1998): each
+//!   constraint's signed margin (at most 0 where it holds) is kriged on its own, and the
+//!   expected improvement over the best feasible value is weighted by the probability that every
+//!   margin is at most 0. Until a feasible point is found the search maximises that probability
+//!   alone (feasibility first, as in Deb's rules). When the runs give only the total violation,
+//!   it is kriged instead: until a point is feasible the search minimises it (its expected
+//!   improvement), after, the weight is the probability that it is at most 0, which is about 1/2
+//!   throughout the feasible region (the violation is 0 there): a weaker model, which steers
+//!   away from infeasible regions but does not find the boundary as well.
 //!
 //! Every random number is drawn on the calling thread, so a seed gives the same search whatever
 //! evaluates the batches. The choices made for a batch do not depend on the budget left (a
@@ -188,6 +191,7 @@ impl Kriging {
                         objectives: vec![Kriging::fit(sites, values, p, correlation)
                             .map_or(1e300, |k| k.objective)],
                         violation: 0.0,
+                        margins: Vec::new(),
                     })
                     .collect())
             };
@@ -312,6 +316,16 @@ impl Model {
     }
 }
 
+/// How the constraints are modelled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Constraints {
+    None,
+    /// Each constraint's signed margin, kriged on its own.
+    Margins,
+    /// The total violation, kriged (when the runs give no margins).
+    Violation,
+}
+
 /// Minimises the single objective `f` gives over `problem`'s box.
 pub fn minimise<F: Evaluate>(
     problem: &Problem,
@@ -393,115 +407,157 @@ pub fn minimise<F: Evaluate>(
         data.push(s);
     }
 
-    let mut last_objective: Option<Vec<f64>> = None;
-    let mut last_violation: Option<Vec<f64>> = None;
+    // The last fits' length scales: the objective's, then each constraint model's.
+    let mut last: Vec<Option<Vec<f64>>> = Vec::new();
     let mut generation = 0;
     let stop = loop {
         if let Some(stop) = rec.exhausted() {
             break stop;
         }
         generation += 1;
-        let starts = |last: &Option<Vec<f64>>, rng: &mut Rng| {
-            let (lo, hi) = (LENGTH_BOUNDS.0.ln(), LENGTH_BOUNDS.1.ln());
-            let mut s = vec![last.clone().unwrap_or_else(|| vec![0.2f64.ln(); n])];
-            for _ in 0..settings.likelihood_starts {
-                s.push((0..n).map(|_| lo + rng.uniform() * (hi - lo)).collect());
+        // What is kriged: the objective, then each constraint's margin when every run gives
+        // them, else the total violation once some run broke a constraint.
+        let margins = data[0].margins.len();
+        let mut series: Vec<Vec<f64>> = vec![data.iter().map(|s| s.objectives[0]).collect()];
+        let by_margin = margins > 0 && data.iter().all(|s| s.margins.len() == margins);
+        if by_margin {
+            for j in 0..margins {
+                series.push(data.iter().map(|s| s.margins[j]).collect());
             }
-            s
-        };
-        let objective_values: Vec<f64> = data.iter().map(|s| s.objectives[0]).collect();
-        let violations: Vec<f64> = data.iter().map(|s| s.violation).collect();
-        let s_obj = starts(&last_objective, &mut rng);
-        let s_vio = starts(&last_violation, &mut rng);
-        let mut objective = Model::train(&sites, &objective_values, settings.correlation, &s_obj);
-        let constrained = violations.iter().any(|v| *v > 0.0);
-        let mut violation = if constrained {
-            Model::train(&sites, &violations, settings.correlation, &s_vio)
+        } else if data.iter().any(|s| s.violation > 0.0) {
+            series.push(data.iter().map(|s| s.violation).collect());
+        }
+        last.resize(series.len(), None);
+        let (lo, hi) = (LENGTH_BOUNDS.0.ln(), LENGTH_BOUNDS.1.ln());
+        let mut models: Vec<Option<Model>> = Vec::new();
+        for (values, last) in series.iter().zip(last.iter_mut()) {
+            let mut starts = vec![last.clone().unwrap_or_else(|| vec![0.2f64.ln(); n])];
+            for _ in 0..settings.likelihood_starts {
+                starts.push((0..n).map(|_| lo + rng.uniform() * (hi - lo)).collect());
+            }
+            let m = Model::train(&sites, values, settings.correlation, &starts);
+            *last = m.as_ref().map(|m| m.kriging.log_length.clone());
+            models.push(m);
+        }
+        // A constraint model that could not be fitted counts as no information (probability 1).
+        let constraint_kind = if by_margin {
+            Constraints::Margins
+        } else if series.len() > 1 {
+            Constraints::Violation
         } else {
-            None
+            Constraints::None
         };
-        last_objective = objective.as_ref().map(|m| m.kriging.log_length.clone());
-        last_violation = violation.as_ref().map(|m| m.kriging.log_length.clone());
 
-        // The believer's data: the sites and scaled values the models are refitted on.
+        // The believer's data: the sites, and each series scaled as its model sees it.
         let mut b_sites = sites.clone();
-        let mut b_obj: Vec<f64> = match &objective {
-            Some(m) => objective_values.iter().map(|v| m.scale.to(*v)).collect(),
-            None => Vec::new(),
-        };
-        let mut b_vio: Vec<f64> = match &violation {
-            Some(m) => violations.iter().map(|v| m.scale.to(*v)).collect(),
-            None => Vec::new(),
-        };
+        let mut b_values: Vec<Vec<f64>> = series
+            .iter()
+            .zip(&models)
+            .map(|(v, m)| match m {
+                Some(m) => v.iter().map(|x| m.scale.to(*x)).collect(),
+                None => Vec::new(),
+            })
+            .collect();
         let mut feasible_best: Option<f64> = data
             .iter()
             .filter(|s| s.feasible())
             .map(|s| s.objectives[0])
             .min_by(f64::total_cmp);
-        let mut least_violation = violations.iter().copied().fold(f64::INFINITY, f64::min);
+        let mut least_violation = data
+            .iter()
+            .map(|s| s.violation)
+            .fold(f64::INFINITY, f64::min);
 
         let mut batch: Vec<Vec<f64>> = Vec::new();
         for _ in 0..settings.batch {
+            // The probability that every constraint holds at u (1 without constraint models).
+            let feasible_probability = |u: &[f64]| -> f64 {
+                models[1..]
+                    .iter()
+                    .flatten()
+                    .map(|m| {
+                        let (mean, sd) = m.kriging.predict(u);
+                        let zero = m.scale.to(0.0);
+                        if sd <= 1e-12 {
+                            (mean <= zero) as u8 as f64
+                        } else {
+                            normal_cdf((zero - mean) / sd)
+                        }
+                    })
+                    .product()
+            };
             let acquisition = |u: &[f64]| -> (f64, f64) {
                 let u = snapped(u);
-                let feasible_probability = |m: &Model| {
-                    let (mean, sd) = m.kriging.predict(&u);
-                    let zero = m.scale.to(0.0);
-                    if sd <= 1e-12 {
-                        (mean <= zero) as u8 as f64
-                    } else {
-                        normal_cdf((zero - mean) / sd)
-                    }
-                };
-                match (&objective, &violation, feasible_best) {
-                    (Some(o), v, Some(best)) => {
+                let objective = models[0].as_ref();
+                let sd = objective.map_or(0.0, |o| o.kriging.predict(&u).1);
+                match (objective, feasible_best, constraint_kind) {
+                    (Some(o), Some(best), _) => {
                         let (mean, sd) = o.kriging.predict(&u);
                         let ei = expected_improvement(o.scale.to(best), mean, sd);
-                        (ei * v.as_ref().map_or(1.0, feasible_probability), sd)
+                        (ei * feasible_probability(&u), sd)
                     }
-                    (_, Some(v), None) => {
-                        let (mean, sd) = v.kriging.predict(&u);
-                        (
-                            expected_improvement(v.scale.to(least_violation), mean, sd),
-                            sd,
-                        )
-                    }
-                    _ => (0.0, 0.0),
+                    // Nothing feasible yet: feasibility first (Deb's rule).
+                    (_, None, Constraints::Margins) => (feasible_probability(&u), sd),
+                    (_, None, Constraints::Violation) => match &models[1] {
+                        Some(v) => {
+                            let (mean, sd) = v.kriging.predict(&u);
+                            (
+                                expected_improvement(v.scale.to(least_violation), mean, sd),
+                                sd,
+                            )
+                        }
+                        None => (0.0, sd),
+                    },
+                    _ => (0.0, sd),
                 }
             };
-            let taken: Vec<Vec<f64>> = b_sites.clone();
             let chosen = maximise(
                 n,
                 settings,
                 &mut rng,
                 &acquisition,
                 &snapped,
-                &taken,
+                &b_sites,
                 &sites,
             );
             let u = snapped(&chosen);
-            // The kriging believer: the model's own predictions at the chosen point become data.
-            if let Some(o) = &objective {
-                let (mean, _) = o.kriging.predict(&u);
-                b_obj.push(mean);
-                let feasible = violation
-                    .as_ref()
-                    .is_none_or(|v| v.kriging.predict(&u).0 <= v.scale.to(0.0));
-                if feasible && feasible_best.is_some() {
-                    let raw = o.scale.mean + o.scale.sd * mean;
-                    feasible_best = feasible_best.map(|b| b.min(raw));
+            // The kriging believer: the models' own predictions at the chosen point become data.
+            let predicted: Vec<Option<f64>> = models
+                .iter()
+                .map(|m| m.as_ref().map(|m| m.kriging.predict(&u).0))
+                .collect();
+            let raw = |k: usize| {
+                let m = models[k].as_ref()?;
+                Some(m.scale.mean + m.scale.sd * predicted[k]?)
+            };
+            let believed_feasible = match constraint_kind {
+                Constraints::None => true,
+                Constraints::Margins => (1..models.len()).all(|k| raw(k).is_none_or(|g| g <= 0.0)),
+                Constraints::Violation => raw(1).is_none_or(|v| v <= 0.0),
+            };
+            if constraint_kind == Constraints::Violation {
+                if let Some(v) = raw(1) {
+                    least_violation = least_violation.min(v.max(0.0));
                 }
             }
-            if let Some(v) = &violation {
-                let (mean, _) = v.kriging.predict(&u);
-                b_vio.push(mean);
-                least_violation = least_violation.min(v.scale.mean + v.scale.sd * mean);
+            if believed_feasible {
+                if let (Some(f), Some(best)) = (raw(0), feasible_best) {
+                    feasible_best = Some(best.min(f));
+                }
+            }
+            for (values, p) in b_values.iter_mut().zip(&predicted) {
+                if let Some(p) = p {
+                    values.push(*p);
+                }
             }
             b_sites.push(u.clone());
             batch.push(to_x(&u));
             if batch.len() < settings.batch {
-                objective = objective.and_then(|o| o.refit(&b_sites, &b_obj));
-                violation = violation.and_then(|v| v.refit(&b_sites, &b_vio));
+                models = models
+                    .into_iter()
+                    .zip(&b_values)
+                    .map(|(m, v)| m.and_then(|m| m.refit(&b_sites, v)))
+                    .collect();
             }
         }
         batch.truncate(rec.remaining());
@@ -576,6 +632,7 @@ fn maximise(
                 .map(|u| Scored {
                     objectives: vec![if is_taken(u) { 0.0 } else { -acquisition(u).0 }],
                     violation: 0.0,
+                    margins: Vec::new(),
                 })
                 .collect())
         };
@@ -690,25 +747,32 @@ mod tests {
     #[test]
     fn a_constraint_moves_the_minimum_to_its_boundary() {
         // Minimise x^2 + y^2 subject to x + y >= 1 in [-3, 3]^2: 1/2 at (1/2, 1/2) (Lagrange).
-        // Budget and tolerance fixed beforehand: 40 evaluations, feasible, within 2e-2.
-        let mut f = |pts: &[Vec<f64>]| -> Result<Vec<Scored>, ()> {
-            Ok(pts
-                .iter()
-                .map(|x| Scored {
-                    objectives: vec![x[0] * x[0] + x[1] * x[1]],
-                    violation: (1.0 - x[0] - x[1]).max(0.0),
-                })
-                .collect())
-        };
-        let search = minimise(
-            &Problem::continuous(vec![-3.0; 2], vec![3.0; 2]),
-            &Settings::new(4, 10, 1),
-            Budget::evaluations(40),
-            &mut f,
-        )
-        .unwrap();
-        let b = best(&search);
-        assert!((b - 0.5).abs() <= 2e-2, "best {b}");
+        // Budget and tolerance fixed beforehand: 40 evaluations, feasible, within 2e-2; with
+        // the constraint's margin kriged, and with only the total violation.
+        for with_margin in [true, false] {
+            let mut f = |pts: &[Vec<f64>]| -> Result<Vec<Scored>, ()> {
+                Ok(pts
+                    .iter()
+                    .map(|x| {
+                        let margin = 1.0 - x[0] - x[1];
+                        Scored {
+                            objectives: vec![x[0] * x[0] + x[1] * x[1]],
+                            violation: margin.max(0.0),
+                            margins: if with_margin { vec![margin] } else { vec![] },
+                        }
+                    })
+                    .collect())
+            };
+            let search = minimise(
+                &Problem::continuous(vec![-3.0; 2], vec![3.0; 2]),
+                &Settings::new(4, 10, 1),
+                Budget::evaluations(40),
+                &mut f,
+            )
+            .unwrap();
+            let b = best(&search);
+            assert!((b - 0.5).abs() <= 2e-2, "margin {with_margin}: best {b}");
+        }
     }
 
     #[test]

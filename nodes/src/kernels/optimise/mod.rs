@@ -84,6 +84,10 @@ impl Problem {
 pub struct Scored {
     pub objectives: Vec<f64>,
     pub violation: f64,
+    /// Each constraint's signed margin, at most 0 where it holds (e.g. the output minus its
+    /// upper bound), for a method that models the constraints one by one (EGO); empty when the
+    /// caller gives only the violation.
+    pub margins: Vec<f64>,
 }
 
 impl Scored {
@@ -218,7 +222,7 @@ impl<'a, F: Evaluate> Recorder<'a, F> {
                     self.objectives
                 )));
             }
-            if s.objectives.iter().any(|v| v.is_nan()) || s.violation.is_nan() {
+            if s.objectives.iter().chain(&s.margins).any(|v| v.is_nan()) || s.violation.is_nan() {
                 return Err(SearchError::Problem(
                     "an evaluation gave NaN (not a number)".into(),
                 ));

@@ -276,6 +276,7 @@ mod tests {
                 .map(|x| Scored {
                     objectives: vec![x[0] * x[0] + x[1] * x[1]],
                     violation: (1.0 - x[0] - x[1]).max(0.0),
+                    margins: Vec::new(),
                 })
                 .collect())
         };

@@ -257,6 +257,7 @@ mod tests {
                 .map(|x| Scored {
                     objectives: zdt(x, second).to_vec(),
                     violation: 0.0,
+                    margins: Vec::new(),
                 })
                 .collect())
         }

@@ -250,6 +250,7 @@ mod tests {
         Scored {
             objectives: o.to_vec(),
             violation,
+            margins: Vec::new(),
         }
     }
 

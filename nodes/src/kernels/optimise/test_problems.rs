@@ -57,6 +57,7 @@ pub fn unconstrained(
             .map(|x| Scored {
                 objectives: vec![f(x)],
                 violation: 0.0,
+                margins: Vec::new(),
             })
             .collect())
     }
@@ -84,6 +85,7 @@ pub fn constr(x: &[f64]) -> Scored {
     Scored {
         objectives: vec![x[0], (1.0 + x[1]) / x[0]],
         violation: (-g1).max(0.0) + (-g2).max(0.0),
+        margins: Vec::new(),
     }
 }
 
