@@ -312,6 +312,8 @@ fn optimize_errors_name_the_param() {
             .contains("objectives")
     );
     assert!(error(json!({ "algorithm": "nelder_mead" })).contains("one objective"));
+    assert!(error(json!({ "algorithm": "ego" })).contains("ego minimises one objective"));
+    assert!(error(json!({ "resume": true })).contains("results_path"));
     assert!(error(json!({ "population": 7 })).contains("population"));
 }
 
@@ -403,6 +405,21 @@ fn resumes_as_if_never_stopped(name: &str, params: Json, n: usize) {
         error.contains("resume") && error.contains("seed"),
         "{error}"
     );
+    // The results file is never written through a link.
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(dir.join("b.jsonl"), dir.join("c.jsonl")).unwrap();
+        let e = run_in(
+            &with(json!({ "max_evaluations": n, "results_path": "c.jsonl" })),
+            1,
+            &dir,
+        );
+        let error = e.node("opt").unwrap().error.clone().unwrap_or_default();
+        assert!(
+            error.contains("results_path") && error.contains("link"),
+            "{error}"
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -352,23 +352,8 @@ pub fn minimise<F: Evaluate>(
             x.len()
         )));
     }
-    let range = |i: usize| problem.upper[i] - problem.lower[i];
-    let to_x = |u: &[f64]| -> Vec<f64> {
-        let mut x: Vec<f64> = (0..n).map(|i| problem.lower[i] + u[i] * range(i)).collect();
-        problem.snap(&mut x);
-        x
-    };
-    let to_u = |x: &[f64]| -> Vec<f64> {
-        (0..n)
-            .map(|i| {
-                if range(i) > 0.0 {
-                    (x[i] - problem.lower[i]) / range(i)
-                } else {
-                    0.0
-                }
-            })
-            .collect()
-    };
+    let to_x = |u: &[f64]| problem.from_unit(u);
+    let to_u = |x: &[f64]| problem.to_unit(x);
     // A point as it will run, in unit-box coordinates.
     let snapped = |u: &[f64]| to_u(&to_x(u));
 

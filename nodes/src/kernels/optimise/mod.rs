@@ -64,6 +64,33 @@ impl Problem {
         Ok(())
     }
 
+    /// The point of the box at unit-box coordinates `u` (0 the lower bound, 1 the upper), moved
+    /// into the box and rounded as [`snap`](Problem::snap) does.
+    pub fn from_unit(&self, u: &[f64]) -> Vec<f64> {
+        let mut x: Vec<f64> = u
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| self.lower[i] + t * (self.upper[i] - self.lower[i]))
+            .collect();
+        self.snap(&mut x);
+        x
+    }
+
+    /// The unit-box coordinates of `x` (0 for a variable whose bounds are equal).
+    pub fn to_unit(&self, x: &[f64]) -> Vec<f64> {
+        x.iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let range = self.upper[i] - self.lower[i];
+                if range > 0.0 {
+                    (v - self.lower[i]) / range
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
     /// The point moved into the box, whole-number variables rounded (to the nearest whole
     /// number inside the box).
     pub fn snap(&self, x: &mut [f64]) {

@@ -48,15 +48,7 @@ pub fn minimise<F: Evaluate>(
 ) -> Result<Search, SearchError<F::Error>> {
     problem.check().map_err(SearchError::Problem)?;
     let n = problem.dimension();
-    let to_x = |u: &[f64]| -> Vec<f64> {
-        let mut x: Vec<f64> = u
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| problem.lower[i] + t * (problem.upper[i] - problem.lower[i]))
-            .collect();
-        problem.snap(&mut x);
-        x
-    };
+    let to_x = |u: &[f64]| problem.from_unit(u);
     let start: Vec<f64> = match &settings.start {
         Some(x0) if x0.len() != n => {
             return Err(SearchError::Problem(format!(
@@ -64,15 +56,10 @@ pub fn minimise<F: Evaluate>(
                 x0.len()
             )))
         }
-        Some(x0) => (0..n)
-            .map(|i| {
-                let range = problem.upper[i] - problem.lower[i];
-                if range > 0.0 {
-                    ((x0[i] - problem.lower[i]) / range).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                }
-            })
+        Some(x0) => problem
+            .to_unit(x0)
+            .into_iter()
+            .map(|t| t.clamp(0.0, 1.0))
             .collect(),
         None => vec![0.5; n],
     };
