@@ -1,14 +1,16 @@
 //! Optimisation: search a box of design variables for the best values of one or more objectives
 //! under constraints. The methods are written here rather than taken from a crate (see
 //! docs/optimisation.md for the crates weighed and why): a derivative-free simplex for one
-//! objective ([`nelder_mead`]), an evolutionary method for a Pareto set ([`nsga2`]), and the
-//! Pareto utilities they share ([`pareto`]).
+//! objective ([`nelder_mead`]), an evolutionary method for a Pareto set ([`nsga2`]), efficient
+//! global optimisation on a Gaussian-process surrogate for one expensive objective ([`ego`]),
+//! and the Pareto utilities they share ([`pareto`]).
 //!
 //! Every method minimises; a caller negates an objective to maximise it. Every method asks for
 //! its points in batches (a generation, a simplex) through one evaluation function, so a caller
 //! may evaluate a batch in parallel; the random numbers are all drawn on the calling thread in a
 //! fixed order, so a seed gives the same search whatever evaluates the batches.
 
+pub mod ego;
 pub mod nelder_mead;
 pub mod nsga2;
 pub mod pareto;
@@ -62,6 +64,33 @@ impl Problem {
         Ok(())
     }
 
+    /// The point of the box at unit-box coordinates `u` (0 the lower bound, 1 the upper), moved
+    /// into the box and rounded as [`snap`](Problem::snap) does.
+    pub fn from_unit(&self, u: &[f64]) -> Vec<f64> {
+        let mut x: Vec<f64> = u
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| self.lower[i] + t * (self.upper[i] - self.lower[i]))
+            .collect();
+        self.snap(&mut x);
+        x
+    }
+
+    /// The unit-box coordinates of `x` (0 for a variable whose bounds are equal).
+    pub fn to_unit(&self, x: &[f64]) -> Vec<f64> {
+        x.iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let range = self.upper[i] - self.lower[i];
+                if range > 0.0 {
+                    (v - self.lower[i]) / range
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
     /// The point moved into the box, whole-number variables rounded (to the nearest whole
     /// number inside the box).
     pub fn snap(&self, x: &mut [f64]) {
@@ -82,6 +111,10 @@ impl Problem {
 pub struct Scored {
     pub objectives: Vec<f64>,
     pub violation: f64,
+    /// Each constraint's signed margin, at most 0 where it holds (e.g. the output minus its
+    /// upper bound), for a method that models the constraints one by one (EGO); empty when the
+    /// caller gives only the violation.
+    pub margins: Vec<f64>,
 }
 
 impl Scored {
@@ -216,7 +249,7 @@ impl<'a, F: Evaluate> Recorder<'a, F> {
                     self.objectives
                 )));
             }
-            if s.objectives.iter().any(|v| v.is_nan()) || s.violation.is_nan() {
+            if s.objectives.iter().chain(&s.margins).any(|v| v.is_nan()) || s.violation.is_nan() {
                 return Err(SearchError::Problem(
                     "an evaluation gave NaN (not a number)".into(),
                 ));
