@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value as Json;
 
-use super::alternatives::{significant, xml};
+use super::alternatives::{significant, significant_digits, xml};
 
 /// Whether an objective is minimised or maximised.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -57,6 +57,72 @@ pub struct OptimizationTable {
 impl OptimizationTable {
     pub fn to_json(&self) -> Json {
         serde_json::to_value(self).expect("a table is plain JSON")
+    }
+
+    /// The best feasible run under objective `k` (the first of equal ones), if any is feasible.
+    pub fn best(&self, k: usize) -> Option<&Row> {
+        let sense = self.senses.get(k)?;
+        let value = |r: &Row| match sense {
+            Sense::Minimise => r.objectives[k],
+            Sense::Maximise => -r.objectives[k],
+        };
+        self.rows
+            .iter()
+            .filter(|r| r.feasible)
+            .min_by(|a, b| value(a).total_cmp(&value(b)))
+    }
+
+    /// For the end of a run: how many runs were feasible and in the Pareto set, then per
+    /// objective its best feasible value, the change from the baseline in percent, and the
+    /// variables that gave it.
+    pub fn summary(&self) -> String {
+        let feasible = self.rows.iter().filter(|r| r.feasible).count();
+        let pareto = self.rows.iter().filter(|r| r.pareto).count();
+        let four = |x: f64| significant_digits(x, 4);
+        let mut out = format!(
+            "{} runs, {feasible} feasible, {pareto} in the Pareto set",
+            self.rows.len()
+        );
+        if let Some(h) = self.history.last() {
+            out.push_str(&format!("; hypervolume {}", four(h.hypervolume)));
+        }
+        for (k, objective) in self.objectives.iter().enumerate() {
+            let sense = match self.senses[k] {
+                Sense::Minimise => "min",
+                Sense::Maximise => "max",
+            };
+            let Some(best) = self.best(k) else {
+                out.push_str(&format!("\nbest {objective} ({sense}): no feasible run"));
+                continue;
+            };
+            let (x, b) = (best.objectives[k], self.baseline.objectives[k]);
+            let change = if b != 0.0 && b.is_finite() {
+                format!(", {:+.1} %", 100.0 * (x - b) / b.abs())
+            } else {
+                String::new()
+            };
+            let at: Vec<String> = self
+                .variables
+                .iter()
+                .zip(&best.variables)
+                .map(|(name, v)| {
+                    let v = match (v.as_f64(), v.as_str()) {
+                        (Some(x), _) => four(x),
+                        (None, Some(text)) => text.to_string(),
+                        (None, None) => v.to_string(),
+                    };
+                    format!("{name} = {v}")
+                })
+                .collect();
+            out.push_str(&format!(
+                "\nbest {objective} ({sense}): {} (baseline {}{change}), run {}: {}",
+                four(x),
+                four(b),
+                best.index,
+                at.join(", ")
+            ));
+        }
+        out
     }
 
     /// One row per evaluation, the baseline first (marked `in:baseline` 1): variables as `in:`,
@@ -481,6 +547,32 @@ mod tests {
         // Two front points, the front line, the axis labels with their units.
         assert_eq!(svg.matches(r##"r="4" fill="#d62728""##).count(), 2);
         assert!(svg.contains("energy.annual_kwh (kWh)") && svg.contains("kWh/m2"));
+    }
+
+    #[test]
+    fn summary_gives_each_objectives_best_feasible_run_against_the_baseline() {
+        let t = OptimizationTable {
+            variables: vec!["rise.value (m)".into(), "sky.sky".into()],
+            objectives: vec!["energy (kWh)".into(), "light (kWh/m2)".into()],
+            senses: vec![Sense::Minimise, Sense::Maximise],
+            constraints: vec![],
+            baseline: row(0, 3.0, [10.0, 5.0], true, false),
+            rows: vec![
+                row(1, 2.0, [8.0, 4.0], true, true),
+                row(2, 4.0, [12.0, 7.0], true, true),
+                // Infeasible: its 20 kWh and 9 kWh/m2 are not the best of anything.
+                row(3, 5.0, [7.0, 9.0], false, false),
+            ],
+            reference: vec![22.0, -0.4],
+            history: vec![],
+        };
+        // Energy: run 1's 8 against 10 is -20 %; light: run 2's 7 against 5 is +40 %.
+        assert_eq!(
+            t.summary(),
+            "3 runs, 2 feasible, 2 in the Pareto set\n\
+             best energy (kWh) (min): 8 (baseline 10, -20.0 %), run 1: rise.value (m) = 2, sky.sky = reinhart\n\
+             best light (kWh/m2) (max): 7 (baseline 5, +40.0 %), run 2: rise.value (m) = 4, sky.sky = reinhart"
+        );
     }
 
     #[test]

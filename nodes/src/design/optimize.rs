@@ -413,6 +413,7 @@ impl NodeType for Optimize {
         .output("best", PortType::Json, "Per objective, the best feasible evaluation (null when none is feasible).")
         .output("history", PortType::Json, "Per generation: evaluations so far, the best feasible value of each objective and the hypervolume.")
         .output("count", PortType::Number, "Body runs of the search (the baseline not counted).")
+        .output("summary", PortType::Text, "Runs, feasible runs and the Pareto set's size; per objective the best feasible value against the baseline and the variables that gave it.")
         .output("table", PortType::Json, "The whole table, as `json_path` writes it.")
     }
 
@@ -537,21 +538,7 @@ impl NodeType for Optimize {
             )
         };
         let best: Vec<Json> = (0..s.objectives.len())
-            .map(|k| {
-                let better = |a: &&Row, b: &&Row| {
-                    let (x, y) = (a.objectives[k], b.objectives[k]);
-                    match s.objectives[k].sense {
-                        Sense::Minimise => x.total_cmp(&y),
-                        Sense::Maximise => y.total_cmp(&x),
-                    }
-                };
-                table
-                    .rows
-                    .iter()
-                    .filter(|r| r.feasible)
-                    .min_by(better)
-                    .map_or(Json::Null, |r| json!(r))
-            })
+            .map(|k| table.best(k).map_or(Json::Null, |r| json!(r)))
             .collect();
         Ok(Outputs::new()
             .with("evaluations", Value::json(rows(&|_| true)))
@@ -559,6 +546,7 @@ impl NodeType for Optimize {
             .with("best", Value::json(Json::Array(best)))
             .with("history", Value::json(json!(table.history)))
             .with("count", Value::number(table.rows.len() as f64))
+            .with("summary", Value::text(table.summary()))
             .with("table", Value::json(table.to_json())))
     }
 }
