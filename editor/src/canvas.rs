@@ -8,6 +8,7 @@ use egui::{Color32, Pos2, Rect, RichText, Ui};
 use egui_snarl::ui::{PinInfo, SnarlPin, SnarlViewer};
 use egui_snarl::{InPin, NodeId, OutPin, Snarl};
 use heliform_graph::{NodeDecl, ParamDecl, ParamKind, PortType, Status, Value};
+use heliform_nodes::design::alternatives::significant_digits;
 use serde_json::{json, Value as Json};
 
 use super::state::{self, CanvasNode, Model};
@@ -498,6 +499,9 @@ fn label(ui: &mut Ui, p: &ParamDecl) {
     }
 }
 
+/// A number param's slider is logarithmic when its range spans more than this ratio.
+const WIDE_RANGE_RATIO: f64 = 1e3;
+
 fn param_widget(model: &mut Model, id: &str, p: &ParamDecl, current: &Json, ui: &mut Ui) {
     let unit = if p.unit.is_empty() {
         String::new()
@@ -510,12 +514,28 @@ fn param_widget(model: &mut Model, id: &str, p: &ParamDecl, current: &Json, ui: 
             let mut v = current.as_f64().unwrap_or(0.0);
             ui.horizontal(|ui| {
                 label(ui, p);
+                // Four significant digits, so 1e-6 does not show as 0.000.
+                let digits = |x: f64, _: std::ops::RangeInclusive<usize>| significant_digits(x, 4);
+                // Typed entry takes what Rust reads as a number (`1e-6` included).
+                let parse = |text: &str| text.trim().parse::<f64>().ok();
                 let changed = match (min, max) {
-                    (Some(lo), Some(hi)) => ui
-                        .add(egui::Slider::new(&mut v, *lo..=*hi).suffix(&unit))
-                        .changed(),
+                    (Some(lo), Some(hi)) => {
+                        // A range over many decades (a weight from 0 to 1e9) is logarithmic,
+                        // so a few pixels change the value by a fraction, not by millions.
+                        let wide = *lo >= 0.0 && *hi > WIDE_RANGE_RATIO * lo.max(1.0);
+                        let slider = egui::Slider::new(&mut v, *lo..=*hi)
+                            .suffix(&unit)
+                            .logarithmic(wide)
+                            .custom_formatter(digits)
+                            .custom_parser(parse);
+                        ui.add(slider).changed()
+                    }
                     _ => {
-                        let mut dv = egui::DragValue::new(&mut v).suffix(&unit).speed(0.1);
+                        let mut dv = egui::DragValue::new(&mut v)
+                            .suffix(&unit)
+                            .speed(0.1)
+                            .custom_formatter(digits)
+                            .custom_parser(parse);
                         if let Some(lo) = min {
                             dv = dv.range(*lo..=f64::MAX);
                         }
