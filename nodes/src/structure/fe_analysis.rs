@@ -4,6 +4,7 @@ use heliform_graph::{
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+use crate::kernels::analysis::fe::calculix::{analyze_shell_calculix, CalculixError};
 use crate::kernels::analysis::fe::{
     analyze_shell, available_memory_bytes, face_von_mises, FeError, LoadLumping, Loads, Material,
     ShellModel, ShellResults, SolverOptions,
@@ -25,6 +26,16 @@ enum MaterialChoice {
     C30_37,
     #[serde(rename = "custom")]
     Custom,
+}
+
+/// The `engine` param: who solves the model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Engine {
+    /// Heliform's own flat DKT + Allman triangles.
+    Heliform,
+    /// CalculiX (`ccx`), S6 shells on the same triangles.
+    Calculix,
 }
 
 #[derive(Deserialize)]
@@ -69,7 +80,8 @@ impl NodeType for FeAnalysis {
              (density x 9.81 x thickness per area of surface), a vertical area load, point loads at the vertices \
              nearest given points. Supports fix the directions the Supports node chose. Von Mises stress is at the \
              element centroid, at the top, middle and bottom fibres (sigma = N/t +- 6M/t^2, plane stress). An \
-             unsupported direction or part is an error naming the directions and vertices.",
+             unsupported direction or part is an error naming the directions and vertices. `engine = calculix` solves the \
+             same model with CalculiX instead, the reference check of a chosen design (see the `engine` param).",
         )
         .input("mesh", PortType::Data(MESH), "The shell's mid-surface.")
         .input("supports", PortType::Data(SUPPORTS), "Supported vertices and their fixed directions.")
@@ -85,7 +97,8 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::choice("load_lumping", LoadLumping::ThirdArea).doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
         .param(ParamDecl::number("max_memory_gb", 0.0).range(0.0, 1e6).unit("GB").doc("Largest memory the assembly and the sparse factorisation may take, checked against an estimate before either allocates; 0: 80 % of the memory available when the analysis starts."))
         .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
-        .output("mesh", PortType::Data(MESH), "The mesh with fields `displacement_m`, `rotation_rad` (vertices) and `von_mises_{top,mid,bottom,max}_pa` (faces).")
+        .param(ParamDecl::choice("engine", Engine::Heliform).doc("Who solves the model. `heliform`: the fast solver above, for searches. `calculix`: CalculiX (`ccx`, the binary named by the environment variable HELIFORM_CALCULIX, else `ccx` on PATH; never from the graph file; `apt-get install calculix-ccx`), with each triangle as a quadratic S6 shell (mid-side nodes at the flat edges' mid-points), the same material, thickness, supports and loads, run in a temporary folder with one thread and a time limit of 60 s + 0.05 s per vertex. Its displacements are CalculiX's at the vertices; its stresses are the integration-point stresses averaged per triangle and extrapolated to the top and bottom fibres (3-D von Mises); reactions are CalculiX's forces (moments 0). CalculiX gives no rotations: the output mesh has no `rotation_rad` field. `max_dofs`, `max_memory_gb`, `drilling_alpha` and `load_lumping` are the heliform solver's. See docs/structure.md for the calibration against the heliform solver."))
+        .output("mesh", PortType::Data(MESH), "The mesh with fields `displacement_m`, `rotation_rad` (vertices; heliform engine only) and `von_mises_{top,mid,bottom,max}_pa` (faces).")
         .output("max_displacement_m", PortType::Number, "Largest translation.")
         .output("max_displacement_vertex", PortType::Number, "Where it is.")
         .output("min_von_mises_pa", PortType::Number, "Smallest von Mises stress over faces and fibres.")
@@ -147,18 +160,16 @@ impl NodeType for FeAnalysis {
             memory_limit_bytes: memory_limit(p.number("max_memory_gb")?),
             load_lumping: p.choice("load_lumping")?,
         };
-        let r = analyze_shell(&model, &options).map_err(|e| match e {
-            FeError::MemoryLimit {
-                stage,
-                needed_gb,
-                limit_gb,
-                free_dofs,
-            } => NodeError::param(
-                "max_memory_gb",
-                format!("the {stage} needs about {needed_gb:.2} GB for {free_dofs} free degrees of freedom, above the limit of {limit_gb:.2} GB: coarsen the mesh or raise `max_memory_gb` (0 = 80 % of the available memory)"),
-            ),
-            e => NodeError::failed(e),
-        })?;
+        let engine: Engine = p.choice("engine")?;
+        let r = match engine {
+            Engine::Heliform => analyze_shell(&model, &options).map_err(fe_error)?,
+            Engine::Calculix => {
+                analyze_shell_calculix(&model, &options, None).map_err(|e| match e {
+                    CalculixError::Model(e) => fe_error(e),
+                    e => NodeError::param("engine", e),
+                })?
+            }
+        };
         let quality = mesh_quality(
             &mesh.vertices,
             &triangles,
@@ -173,7 +184,8 @@ impl NodeType for FeAnalysis {
             .iter()
             .map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt())
             .collect();
-        let out = result_mesh(mesh, &r, &fibres, &face_max).map_err(NodeError::failed)?;
+        let out = result_mesh(mesh, &r, &fibres, &face_max, engine == Engine::Heliform)
+            .map_err(NodeError::failed)?;
         let reactions: Vec<serde_json::Value> = r
             .reactions
             .iter()
@@ -207,6 +219,22 @@ impl NodeType for FeAnalysis {
             )
             .with("notes", Value::text(notes.join("\n")))
             .with("mesh", Value::data(out)))
+    }
+}
+
+/// The node error of a kernel error: the memory limit names its param.
+fn fe_error(e: FeError) -> NodeError {
+    match e {
+        FeError::MemoryLimit {
+            stage,
+            needed_gb,
+            limit_gb,
+            free_dofs,
+        } => NodeError::param(
+            "max_memory_gb",
+            format!("the {stage} needs about {needed_gb:.2} GB for {free_dofs} free degrees of freedom, above the limit of {limit_gb:.2} GB: coarsen the mesh or raise `max_memory_gb` (0 = 80 % of the available memory)"),
+        ),
+        e => NodeError::failed(e),
     }
 }
 
@@ -263,12 +291,14 @@ fn memory_limit(max_memory_gb: f64) -> Option<f64> {
     }
 }
 
-/// The analysed mesh: displacements and rotations per vertex, von Mises stresses per face.
+/// The analysed mesh: displacements and (where the engine gives them) rotations per vertex,
+/// von Mises stresses per face.
 fn result_mesh(
     mesh: &Mesh,
     r: &ShellResults,
     fibres: &[[f64; 3]],
     face_max: &[f64],
+    rotations: bool,
 ) -> Result<Mesh, MeshError> {
     let mut out = mesh.clone();
     let per_vertex = |range: std::ops::Range<usize>| -> Vec<f64> {
@@ -278,7 +308,9 @@ fn result_mesh(
             .collect()
     };
     out.set_vertex_field("displacement_m", Field::new(3, "m", per_vertex(0..3)))?;
-    out.set_vertex_field("rotation_rad", Field::new(3, "rad", per_vertex(3..6)))?;
+    if rotations {
+        out.set_vertex_field("rotation_rad", Field::new(3, "rad", per_vertex(3..6)))?;
+    }
     for (k, name) in [
         "von_mises_top_pa",
         "von_mises_mid_pa",

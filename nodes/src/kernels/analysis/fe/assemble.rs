@@ -1,9 +1,7 @@
 //! Dof numbering, sparsity pattern and assembly of the stiffness matrix and load vector.
 
 use super::element::{local_triangle, shell_k_global, LocalTriangle, K18};
-use super::model::{
-    check_inputs, check_memory, FeError, LoadLumping, ShellModel, SolverOptions, GRAVITY_M_S2,
-};
+use super::model::{check_inputs, check_memory, FeError, LoadLumping, ShellModel, SolverOptions};
 use super::restraint::check_rigid_body_restraint;
 use rayon::prelude::*;
 
@@ -88,41 +86,12 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             }
         }
     }
-    let mut used = vec![false; n_nodes];
-    for t in tris {
-        for &v in t {
-            used[v as usize] = true;
-        }
-    }
-    let unused_nodes: Vec<u32> = (0..n_nodes as u32).filter(|&i| !used[i as usize]).collect();
-    for (i, (node, _)) in model.loads.point_loads.iter().enumerate() {
-        if !used[*node as usize] {
-            return Err(FeError::PointLoadNode {
-                index: i,
-                node: *node,
-                reason: "is used by no triangle (it has no stiffness)",
-            });
-        }
-    }
-    // Merge supports (OR), keep first-appearance order.
-    let mut fixed = vec![false; n_nodes * 6];
-    let mut supports: Vec<(u32, [bool; 6])> = Vec::new();
-    let mut sup_pos = vec![usize::MAX; n_nodes];
-    for &(node, f) in model.supports {
-        let ni = node as usize;
-        if sup_pos[ni] == usize::MAX {
-            sup_pos[ni] = supports.len();
-            supports.push((node, [false; 6]));
-        }
-        for k in 0..6 {
-            if f[k] {
-                fixed[ni * 6 + k] = true;
-                supports[sup_pos[ni]].1[k] = true;
-            }
-        }
-    }
-    // Support sufficiency per connected part (clear error instead of a failed pivot).
-    check_rigid_body_restraint(model.nodes, tris, &used, &fixed)?;
+    let SupportedModel {
+        used,
+        unused_nodes,
+        fixed,
+        supports,
+    } = supported_model(model)?;
 
     // Dof numbering: used nodes in index order, free dofs only.
     let mut dof_map = vec![usize::MAX; n_nodes * 6];
@@ -247,12 +216,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
     }
     // Load vector (full).
     let mut f = vec![0.0f64; n_nodes * 6];
-    let q_area = model.loads.area_load_pa
-        + if model.loads.self_weight {
-            model.material.density_kg_m3 * GRAVITY_M_S2 * t
-        } else {
-            0.0
-        };
+    let q_area = model.vertical_load_pa();
     if q_area != 0.0 {
         for (tri, g) in tris.iter().zip(&geo) {
             let shares = match options.load_lumping {
@@ -320,5 +284,63 @@ pub(super) fn dual_cell_areas(g: &LocalTriangle) -> [f64; 3] {
     std::array::from_fn(|i| {
         let (j, k) = ((i + 1) % 3, (i + 2) % 3);
         (len2(i, j) * cot[k] + len2(i, k) * cot[j]) / 8.0
+    })
+}
+
+/// Which nodes carry dofs and which dofs are fixed, checked for point loads on unused nodes and
+/// for support sufficiency (shared by the heliform solver and the CalculiX deck).
+pub(super) struct SupportedModel {
+    /// Per node: referenced by a triangle.
+    pub(super) used: Vec<bool>,
+    pub(super) unused_nodes: Vec<u32>,
+    /// Per global dof `node * 6 + k`: fixed.
+    pub(super) fixed: Vec<bool>,
+    /// Merged supports (OR of repeated nodes), in first-appearance order.
+    pub(super) supports: Vec<(u32, [bool; 6])>,
+}
+
+pub(super) fn supported_model(model: &ShellModel) -> Result<SupportedModel, FeError> {
+    let n_nodes = model.nodes.len();
+    let tris = model.triangles;
+    let mut used = vec![false; n_nodes];
+    for t in tris {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    let unused_nodes: Vec<u32> = (0..n_nodes as u32).filter(|&i| !used[i as usize]).collect();
+    for (i, (node, _)) in model.loads.point_loads.iter().enumerate() {
+        if !used[*node as usize] {
+            return Err(FeError::PointLoadNode {
+                index: i,
+                node: *node,
+                reason: "is used by no triangle (it has no stiffness)",
+            });
+        }
+    }
+    // Merge supports (OR), keep first-appearance order.
+    let mut fixed = vec![false; n_nodes * 6];
+    let mut supports: Vec<(u32, [bool; 6])> = Vec::new();
+    let mut sup_pos = vec![usize::MAX; n_nodes];
+    for &(node, f) in model.supports {
+        let ni = node as usize;
+        if sup_pos[ni] == usize::MAX {
+            sup_pos[ni] = supports.len();
+            supports.push((node, [false; 6]));
+        }
+        for k in 0..6 {
+            if f[k] {
+                fixed[ni * 6 + k] = true;
+                supports[sup_pos[ni]].1[k] = true;
+            }
+        }
+    }
+    // Support sufficiency per connected part (clear error instead of a failed pivot).
+    check_rigid_body_restraint(model.nodes, tris, &used, &fixed)?;
+    Ok(SupportedModel {
+        used,
+        unused_nodes,
+        fixed,
+        supports,
     })
 }

@@ -43,7 +43,8 @@
 //!   [`ShellResults::unused_nodes`] with zero displacement.
 //!
 //! Files: `model.rs` (types, checks), `assemble.rs`, `solve.rs`, `post.rs` (results),
-//! `restraint.rs` (support sufficiency), `element.rs` (DKT + Allman), `models.rs` (benchmarks).
+//! `restraint.rs` (support sufficiency), `element.rs` (DKT + Allman), `models.rs` (benchmarks);
+//! `calculix/` solves the same model with CalculiX, the reference engine.
 //!
 //! # Verification (see `tests.rs`)
 //! Scordelis-Lo roof, pinched cylinder, pinched hemisphere (MacNeal & Harder 1985, Finite
@@ -73,6 +74,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod assemble;
+pub mod calculix;
 mod element;
 mod model;
 pub mod models;

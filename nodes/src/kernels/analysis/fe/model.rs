@@ -59,6 +59,19 @@ pub struct ShellModel<'a> {
     pub loads: &'a Loads,
 }
 
+impl ShellModel<'_> {
+    /// The vertical area load (Pa per area of shell surface, downward positive): the
+    /// self-weight `ρ g t` if on, plus [`Loads::area_load_pa`].
+    pub fn vertical_load_pa(&self) -> f64 {
+        self.loads.area_load_pa
+            + if self.loads.self_weight {
+                self.material.density_kg_m3 * GRAVITY_M_S2 * self.thickness_m
+            } else {
+                0.0
+            }
+    }
+}
+
 /// Solver options.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverOptions {

@@ -83,12 +83,8 @@ pub(super) fn element_pass(sys: &AssembledSystem, u: &[f64]) -> ElementPass {
     (fint, energy, elements)
 }
 
-pub(super) fn postprocess(
-    sys: &AssembledSystem,
-    u: &[f64],
-    pass: ElementPass,
-) -> Result<ShellResults, FeError> {
-    let (fint, energy, elements) = pass;
+/// The smallest and largest von Mises stress over elements and fibres, with the element.
+pub(super) fn von_mises_range(elements: &[ElementResult]) -> ((f64, u32), (f64, u32)) {
     let mut vmin = (f64::INFINITY, 0u32);
     let mut vmax = (f64::NEG_INFINITY, 0u32);
     for (i, er) in elements.iter().enumerate() {
@@ -101,6 +97,28 @@ pub(super) fn postprocess(
             }
         }
     }
+    (vmin, vmax)
+}
+
+/// The largest translation magnitude and its node.
+pub(super) fn largest_translation(displacements: &[[f64; 6]]) -> (f64, u32) {
+    let mut umax = (0.0f64, 0u32);
+    for (i, d) in displacements.iter().enumerate() {
+        let m = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if m > umax.0 {
+            umax = (m, i as u32);
+        }
+    }
+    umax
+}
+
+pub(super) fn postprocess(
+    sys: &AssembledSystem,
+    u: &[f64],
+    pass: ElementPass,
+) -> Result<ShellResults, FeError> {
+    let (fint, energy, elements) = pass;
+    let (vmin, vmax) = von_mises_range(&elements);
     let mut reactions = Vec::with_capacity(sys.supports.len());
     for &(node, flags) in &sys.supports {
         let mut r = [0.0; 6];
@@ -112,17 +130,10 @@ pub(super) fn postprocess(
         }
         reactions.push((node, r));
     }
-    let mut displacements = Vec::with_capacity(sys.n_nodes);
-    let mut umax = (0.0f64, 0u32);
-    for i in 0..sys.n_nodes {
-        let mut d = [0.0; 6];
-        d.copy_from_slice(&u[i * 6..i * 6 + 6]);
-        let m = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        if m > umax.0 {
-            umax = (m, i as u32);
-        }
-        displacements.push(d);
-    }
+    let displacements: Vec<[f64; 6]> = (0..sys.n_nodes)
+        .map(|i| std::array::from_fn(|k| u[i * 6 + k]))
+        .collect();
+    let umax = largest_translation(&displacements);
     if !(energy.is_finite() && umax.0.is_finite()) {
         return Err(FeError::NonFiniteSolution);
     }
