@@ -842,3 +842,40 @@ fn get_writes_a_report_and_help_help_exits_0() {
     assert_eq!(o.status.code(), Some(0));
     assert!(text(&o).0.contains("--sweep"));
 }
+
+/// A 4 m x 2 m flat slab on 6 pins, for FEAnalysis's engines.
+const SLAB: &str = r#"{
+  "heliform": 1,
+  "nodes": {
+    "footprint": { "type": "Footprint", "params": { "rectangle": { "length": 4.0, "span": 2.0 } } },
+    "mesh": { "type": "Topology", "params": { "edge_length_m": 0.5, "pattern": "quad" } },
+    "supports": { "type": "Supports", "params": { "rules": [{ "fix": "pinned", "select": { "along_long_edges": 3 } }] } },
+    "fe": { "type": "FEAnalysis", "params": { "thickness_m": 0.1, "engine": "calculix" } }
+  },
+  "links": [
+    ["footprint.footprint", "mesh.footprint"],
+    ["mesh.mesh", "supports.mesh"],
+    ["mesh.mesh", "fe.mesh"],
+    ["supports.supports", "fe.supports"]
+  ]
+}"#;
+
+#[test]
+fn a_missing_calculix_is_an_error_naming_the_node_the_param_and_the_fix() {
+    let dir = scratch("ccx-missing");
+    let f = write(&dir, "slab.json", SLAB);
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_heliform"))
+        .args(["run", &f, "--out", &out.to_string_lossy()])
+        .env("HELIFORM_CALCULIX", dir.join("no-such-ccx"))
+        .output()
+        .expect("the binary runs");
+    let err = text(&o).1;
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("node `fe` (FEAnalysis) failed"), "{err}");
+    assert!(err.contains("engine"), "{err}");
+    assert!(
+        err.contains("CalculiX not found: install it with `apt-get install calculix-ccx` or set HELIFORM_CALCULIX"),
+        "{err}"
+    );
+}
