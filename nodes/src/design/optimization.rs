@@ -514,25 +514,34 @@ mod tests {
         }
     }
 
-    #[test]
-    fn csv_in_design_explorers_convention_and_the_scatter() {
-        let t = OptimizationTable {
+    /// Rise and sky as variables; energy (minimised) and light (maximised) as objectives; the
+    /// baseline at rise 3 m with 10 kWh and 5 kWh/m2.
+    fn table(rows: Vec<Row>, constraints: &[&str]) -> OptimizationTable {
+        OptimizationTable {
             variables: vec!["rise.value (m)".into(), "sky.sky".into()],
             objectives: vec![
                 "energy.annual_kwh (kWh)".into(),
                 "radiation.under (kWh/m2)".into(),
             ],
             senses: vec![Sense::Minimise, Sense::Maximise],
-            constraints: vec!["fe.max_displacement_m (m)".into()],
+            constraints: constraints.iter().map(|c| c.to_string()).collect(),
             baseline: row(0, 3.0, [10.0, 5.0], true, false),
-            rows: vec![
+            rows,
+            reference: vec![22.0, -0.4],
+            history: vec![],
+        }
+    }
+
+    #[test]
+    fn csv_in_design_explorers_convention_and_the_scatter() {
+        let t = table(
+            vec![
                 row(1, 2.0, [8.0, 4.0], true, true),
                 row(2, 4.0, [12.0, 7.0], true, true),
                 row(3, 5.0, [20.0, 1.0], false, false),
             ],
-            reference: vec![22.0, -0.4],
-            history: vec![],
-        };
+            &["fe.max_displacement_m (m)"],
+        );
         let csv = t.to_csv();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(
@@ -551,49 +560,35 @@ mod tests {
 
     #[test]
     fn summary_gives_each_objectives_best_feasible_run_against_the_baseline() {
-        let t = OptimizationTable {
-            variables: vec!["rise.value (m)".into(), "sky.sky".into()],
-            objectives: vec!["energy (kWh)".into(), "light (kWh/m2)".into()],
-            senses: vec![Sense::Minimise, Sense::Maximise],
-            constraints: vec![],
-            baseline: row(0, 3.0, [10.0, 5.0], true, false),
-            rows: vec![
+        let t = table(
+            vec![
                 row(1, 2.0, [8.0, 4.0], true, true),
                 row(2, 4.0, [12.0, 7.0], true, true),
-                // Infeasible: its 20 kWh and 9 kWh/m2 are not the best of anything.
+                // Infeasible: its 7 kWh and 9 kWh/m2 are not the best of anything.
                 row(3, 5.0, [7.0, 9.0], false, false),
             ],
-            reference: vec![22.0, -0.4],
-            history: vec![],
-        };
+            &[],
+        );
         // Energy: run 1's 8 against 10 is -20 %; light: run 2's 7 against 5 is +40 %.
         assert_eq!(
             t.summary(),
             "3 runs, 2 feasible, 2 in the Pareto set\n\
-             best energy (kWh) (min): 8 (baseline 10, -20.0 %), run 1: rise.value (m) = 2, sky.sky = reinhart\n\
-             best light (kWh/m2) (max): 7 (baseline 5, +40.0 %), run 2: rise.value (m) = 4, sky.sky = reinhart"
+             best energy.annual_kwh (kWh) (min): 8 (baseline 10, -20.0 %), run 1: rise.value (m) = 2, sky.sky = reinhart\n\
+             best radiation.under (kWh/m2) (max): 7 (baseline 5, +40.0 %), run 2: rise.value (m) = 4, sky.sky = reinhart"
         );
     }
 
     #[test]
     fn parallel_coordinates_of_the_pareto_set() {
-        let mut t = OptimizationTable {
-            variables: vec!["rise.value (m)".into(), "sky.sky".into()],
-            objectives: vec![
-                "energy.annual_kwh (kWh)".into(),
-                "radiation.under (kWh/m2)".into(),
-            ],
-            senses: vec![Sense::Minimise, Sense::Maximise],
-            constraints: vec![],
-            baseline: row(0, 3.0, [10.0, 5.0], true, false),
-            rows: vec![
+        let mut t = table(
+            vec![
                 row(1, 2.0, [8.0, 4.0], true, true),
                 row(2, 4.0, [12.0, 7.0], true, true),
                 row(3, 5.0, [20.0, 1.0], false, false),
             ],
-            reference: vec![],
-            history: vec![],
-        };
+            &[],
+        );
+        t.reference = vec![];
         t.rows[1].variables[1] = json!("tregenza");
         let svg = t.parallel_coordinates_svg();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
