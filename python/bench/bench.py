@@ -58,8 +58,7 @@ def dask_speedup(runs: int):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                           dashboard_address=None) as cluster, Client(cluster) as client:
             # Warm each worker (imports, the loop-invariant part) outside the timing.
-            heliform.dask.sweep(path, {"photophilic.weight": [0.0] * workers}, client, metrics,
-                                threads=1)
+            heliform.dask.warm(path, variables, client, metrics, threads=1)
             start = time.perf_counter()
             tables[workers] = heliform.dask.sweep(path, variables, client, metrics, threads=1)
             times[workers] = time.perf_counter() - start

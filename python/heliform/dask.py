@@ -64,6 +64,10 @@ def _run_shard(source, node, shard, threads):
         return g.loop_table(node, tuple(shard))
 
 
+# Default blocks of runs per worker in `sweep`.
+BLOCKS_PER_WORKER = 4
+
+
 def _workers(client) -> int:
     return max(1, len(client.scheduler_info().get("workers", {})))
 
@@ -81,6 +85,21 @@ def _chunks(count: int, parts: int) -> list[list[int]]:
     return out
 
 
+def warm(
+    graph: GraphSource,
+    variables: Variables,
+    client,
+    metrics: Sequence[str],
+    *,
+    threads: Optional[int] = None,
+):
+    """Evaluates the first run of a ``sweep`` of ``variables`` once on every worker of ``client``
+    (with ``client.run``, not as a task, so no worker is skipped), so the sweep that follows
+    finds the loop-invariant part (site, weather, sun path) computed everywhere. Returns each
+    worker's row, by worker address."""
+    return client.run(_run_chunk, _source(graph), _pairs(variables), list(metrics), [0], threads)
+
+
 def sweep(
     graph: GraphSource,
     variables: Variables,
@@ -93,7 +112,7 @@ def sweep(
     """Evaluates every combination of ``variables`` (``{"node.param": [values]}``, first
     outermost, as ``heliform run --sweep``) on the cluster behind ``client`` and returns the
     table as a pandas DataFrame: ``run``, the variables, each of ``metrics`` (``node.port``)
-    and ``ok``. ``chunks`` (default: one per worker) splits the runs into contiguous blocks;
+    and ``ok``. ``chunks`` (default: four per worker, for load balance) splits the runs into contiguous blocks;
     ``threads`` sets each worker's engine threads (default: one per core)."""
     pairs = _pairs(variables)
     metrics = list(metrics)
@@ -104,7 +123,10 @@ def sweep(
     for port, values in pairs:
         for v in values:
             probe.set(port, v)
-    blocks = _chunks(count, chunks or _workers(client))
+    # Several blocks per worker: runs differ in cost (a relaxation's iterations vary with the
+    # variables), and with one block each the slowest block sets the time. A worker keeps its
+    # warm graph between blocks, so the extra blocks cost only their scheduling.
+    blocks = _chunks(count, chunks or BLOCKS_PER_WORKER * _workers(client))
     futures = [
         client.submit(_run_chunk, source, pairs, metrics, runs, threads, pure=False)
         for runs in blocks

@@ -84,3 +84,15 @@ def test_the_loop_table_sharded_equals_the_cli_table(client, cli_report, tmp_pat
     # b = 3 in the body: each alternative's sum is its a + 3; the smallest non-base one is best.
     assert list(frame["sum.value"]) == [3.0, 4.0, 5.0, 6.0, 7.0, 8.0]
     assert list(frame["best"]) == [False, True, False, False, False, False]
+
+
+def test_warm_evaluates_the_first_run_once_on_every_worker(client):
+    # The first run of a = [1, 2], b = [10]: 1 + 10 = 11, on each of the two workers, whatever
+    # the workers' graphs were last set to.
+    variables = {"a.value": [1.0, 2.0], "b.value": [10.0]}
+    rows = heliform.dask.warm(EXAMPLES / "sum.json", variables, client, metrics=["sum.value"])
+    assert len(rows) == 2
+    for worker_rows in rows.values():
+        assert len(worker_rows) == 1
+        assert worker_rows[0]["metrics"]["sum.value"] == 11.0
+        assert worker_rows[0]["ok"]
