@@ -1,12 +1,15 @@
 //! Radiation kernel benchmarks: 10,000 upward points under a ~10,000-triangle vault.
 //! Sky from the test EPW (Perez, Reinhart MF:2 = 577 patches or Tregenza 145), Patches vs Sun.
 use criterion::{criterion_group, criterion_main, Criterion};
+use heliform_nodes::kernels::analysis::radiation::interreflection::{
+    sphere_directions, GatherDirections,
+};
 use heliform_nodes::kernels::analysis::radiation::{grid_irradiation, RayOptions};
 use heliform_nodes::kernels::climate::epw::{parse_epw, Timestamps};
 use heliform_nodes::kernels::climate::sky::{
     cumulative_sky, CumulativeSky, DirectMode, SkyOptions, SkySubdivision, WeatherSky,
 };
-use heliform_nodes::kernels::geometry::bvh::Bvh;
+use heliform_nodes::kernels::geometry::bvh::{Bvh, OriginRays};
 use std::hint::black_box;
 
 #[path = "common/vault.rs"]
@@ -82,6 +85,57 @@ fn benches(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| grid_irradiation(&v, &bvh, &fp, 0.8, 0.4, 0.7, black_box(&sky), &o).unwrap())
         });
+    }
+    g.finish();
+    // Many rays from each of 100 points 1 m above the floor of a vault of 1,800 triangles (the
+    // Heimberg shell's size at 2 m): Daylight's sky component (9,232 directions, MF:4) and the
+    // interreflection's gather (2,320, MF:2), through the tree and through a light buffer.
+    let (v, t) = vault(30);
+    let shell = Bvh::build(&v, &t).unwrap();
+    let origins: Vec<[f64; 3]> = (0..100)
+        .map(|k| {
+            [
+                -18.0 + 3.6 * (k % 10) as f64,
+                -18.0 + 3.6 * (k / 10) as f64,
+                1.0,
+            ]
+        })
+        .collect();
+    let mut g = c.benchmark_group("rays_from_100_points");
+    g.sample_size(10);
+    for (name, dirs) in [
+        ("mf4_any_hit", GatherDirections::Fine),
+        ("mf2_closest_hit", GatherDirections::Standard),
+    ] {
+        let up: Vec<[f64; 3]> = sphere_directions(dirs)
+            .into_iter()
+            .map(|(d, _)| d)
+            .filter(|d| d[2] > 0.0)
+            .collect();
+        let n = ((up.len() as f64 / 6.0).sqrt().ceil() as usize).clamp(4, 64);
+        for (path, make) in [("tree", None), ("light_buffer", Some(n))] {
+            g.bench_function(format!("{name}_{path}"), |b| {
+                b.iter(|| {
+                    let mut rays = match make {
+                        None => OriginRays::through_tree(&shell),
+                        Some(n) => OriginRays::through_buffer(&shell, n),
+                    };
+                    let mut hits = 0usize;
+                    for &o in &origins {
+                        rays.aim(o);
+                        for &d in &up {
+                            let hit = if name.ends_with("any_hit") {
+                                rays.any_hit(d, f64::INFINITY)
+                            } else {
+                                rays.closest_hit(d, f64::INFINITY).is_some()
+                            };
+                            hits += usize::from(hit);
+                        }
+                    }
+                    hits
+                })
+            });
+        }
     }
     g.finish();
     c.bench_function("cumulative_sky_reinhart2_8760h", |b| {

@@ -53,7 +53,7 @@ use crate::kernels::climate::sky::{
     sky_hours, sky_patches, CumulativeSky, HourlyInput, SkyError, SkyHour, SkyOptions, SkyPatch,
     SunRay,
 };
-use crate::kernels::geometry::bvh::Bvh;
+use crate::kernels::geometry::bvh::{Bvh, OriginRays};
 use crate::kernels::site::footprint::point_in_polygon;
 use rayon::prelude::*;
 use thiserror::Error;
@@ -281,10 +281,13 @@ pub fn irradiation_at(
     Ok(points
         .par_iter()
         .zip(normals.par_iter())
-        .map(|(p, n)| {
-            let o = [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]];
-            sky_seen(o, *n, &rays, occluders, enclosure) + sky.ground_on(*n)
-        })
+        .map_init(
+            || occluders.map(|b| OriginRays::new(b, rays.len())),
+            |occluders, (p, n)| {
+                let o = [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]];
+                sky_seen(o, *n, &rays, occluders.as_mut(), enclosure) + sky.ground_on(*n)
+            },
+        )
         .collect())
 }
 
@@ -293,18 +296,20 @@ fn sky_seen(
     o: [f64; 3],
     n: [f64; 3],
     rays: &[([f64; 3], f64)],
-    occluders: Option<&Bvh>,
+    mut occluders: Option<&mut OriginRays>,
     enclosure: Option<&Enclosure>,
 ) -> f64 {
+    if let Some(b) = occluders.as_mut() {
+        b.aim(o);
+    }
     let mut e = 0.0;
-    let mut hint = 0u32;
     for &(d, v) in rays {
         let c = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
         if c <= 0.0 {
             continue;
         }
-        if let Some(b) = occluders {
-            if b.any_hit_hint(o, d, f64::INFINITY, &mut hint) {
+        if let Some(b) = occluders.as_mut() {
+            if b.any_hit(d, f64::INFINITY) {
                 continue;
             }
         }

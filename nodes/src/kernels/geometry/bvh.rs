@@ -16,6 +16,9 @@ use nalgebra::Vector3;
 
 use thiserror::Error;
 
+mod light_buffer;
+pub use light_buffer::{LightBuffer, OriginRays};
+
 /// Smallest accepted hit distance, m (rejects the origin's own surface at exactly t = 0).
 pub const T_MIN_M: f64 = 1e-9;
 /// Maximum triangles per leaf.

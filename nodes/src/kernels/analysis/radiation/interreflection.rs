@@ -32,7 +32,7 @@ use super::{grid_cells, sky_rays, sky_seen, Enclosure, GridLayout, RadiationErro
 use serde::{Deserialize, Serialize};
 
 use crate::kernels::climate::sky::{sky_patches, CumulativeSky, SkySubdivision};
-use crate::kernels::geometry::bvh::Bvh;
+use crate::kernels::geometry::bvh::{Bvh, OriginRays};
 
 /// The reflection that brings light onto the work plane: the surfaces' reflectances and how
 /// finely the directions gathering it sample the sphere.
@@ -149,11 +149,12 @@ pub fn reflected_on_points(
     let off = opts.offset_m;
     let up = [0.0, 0.0, 1.0];
     let (layout, cells) = grid_cells(shell.outline, shell.ground_z, grid_m)?;
+    let sky_occluders = || OriginRays::new(shell.bvh, rays.len());
     let floor_wh_m2: Vec<f64> = cells
         .par_iter()
-        .map(|(_, q)| {
+        .map_init(sky_occluders, |occluders, (_, q)| {
             let o = [q[0], q[1], q[2] + off];
-            sky_seen(o, up, &rays, Some(shell.bvh), Some(sides))
+            sky_seen(o, up, &rays, Some(occluders), Some(sides))
         })
         .collect();
     let floor = Floor::new(layout, &cells, &floor_wh_m2, reflectance.floor);
@@ -166,10 +167,10 @@ pub fn reflected_on_points(
         .par_iter()
         .zip(shell.outward_normals.par_iter())
         .zip(from_ground)
-        .map(|((c, m), ground)| {
+        .map_init(sky_occluders, |occluders, ((c, m), ground)| {
             let n = m.map(|x| -x);
             let o = [c[0] + off * n[0], c[1] + off * n[1], c[2] + off * n[2]];
-            sky_seen(o, n, &rays, Some(shell.bvh), Some(sides)) + ground
+            sky_seen(o, n, &rays, Some(occluders), Some(sides)) + ground
         })
         .collect();
     Ok(Reflected {
@@ -198,33 +199,39 @@ pub fn underside_from_ground(
     outside: f64,
     sides: &Enclosure,
 ) -> Vec<f64> {
+    // About half the directions leave each sample's inner side downwards.
+    let rays_per_sample = dirs.len() / 4;
     shell
         .centroids
         .par_iter()
         .zip(shell.outward_normals.par_iter())
-        .map(|(c, m)| {
-            let n = m.map(|x| -x);
-            let o = [
-                c[0] + offset_m * n[0],
-                c[1] + offset_m * n[1],
-                c[2] + offset_m * n[2],
-            ];
-            let mut e = 0.0;
-            for &(d, w) in dirs {
-                let cos = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
-                if cos <= 0.0 || d[2] >= 0.0 {
-                    continue;
+        .map_init(
+            || OriginRays::new(shell.bvh, rays_per_sample),
+            |occluders, (c, m)| {
+                let n = m.map(|x| -x);
+                let o = [
+                    c[0] + offset_m * n[0],
+                    c[1] + offset_m * n[1],
+                    c[2] + offset_m * n[2],
+                ];
+                occluders.aim(o);
+                let mut e = 0.0;
+                for &(d, w) in dirs {
+                    let cos = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+                    if cos <= 0.0 || d[2] >= 0.0 {
+                        continue;
+                    }
+                    let t = (shell.ground_z - o[2]) / d[2];
+                    if t <= 0.0 || occluders.any_hit(d, t) {
+                        continue;
+                    }
+                    let x = [o[0] + t * d[0], o[1] + t * d[1]];
+                    let radiance = floor(x).unwrap_or_else(|| outside * sides.factor(o, d));
+                    e += radiance * cos * w;
                 }
-                let t = (shell.ground_z - o[2]) / d[2];
-                if t <= 0.0 || shell.bvh.any_hit(o, d, t) {
-                    continue;
-                }
-                let x = [o[0] + t * d[0], o[1] + t * d[1]];
-                let radiance = floor(x).unwrap_or_else(|| outside * sides.factor(o, d));
-                e += radiance * cos * w;
-            }
-            e
-        })
+                e
+            },
+        )
         .collect()
 }
 
@@ -241,29 +248,33 @@ pub fn gather_from_underside(
     let rho = reflectance / std::f64::consts::PI;
     points
         .par_iter()
-        .map(|p| {
-            let o = [p[0], p[1], p[2] + offset_m];
-            let mut e = 0.0;
-            for &(d, w) in dirs {
-                if d[2] <= 0.0 {
-                    continue;
+        .map_init(
+            || OriginRays::new(shell.bvh, dirs.len() / 2),
+            |occluders, p| {
+                let o = [p[0], p[1], p[2] + offset_m];
+                occluders.aim(o);
+                let mut e = 0.0;
+                for &(d, w) in dirs {
+                    if d[2] <= 0.0 {
+                        continue;
+                    }
+                    let Some((_, t)) = occluders.closest_hit(d, f64::INFINITY) else {
+                        continue;
+                    };
+                    if t >= shell.shell_triangles {
+                        continue;
+                    }
+                    let k = shell.sample_of[t] as usize;
+                    // Only the inner side reflects the light gathered for it.
+                    let m = shell.outward_normals[k];
+                    if m[0] * d[0] + m[1] * d[1] + m[2] * d[2] <= 0.0 {
+                        continue;
+                    }
+                    e += rho * underside_wh_m2[k] * d[2] * w;
                 }
-                let Some((_, t)) = shell.bvh.closest_hit(o, d, f64::INFINITY) else {
-                    continue;
-                };
-                if t >= shell.shell_triangles {
-                    continue;
-                }
-                let k = shell.sample_of[t] as usize;
-                // Only the inner side reflects the light gathered for it.
-                let m = shell.outward_normals[k];
-                if m[0] * d[0] + m[1] * d[1] + m[2] * d[2] <= 0.0 {
-                    continue;
-                }
-                e += rho * underside_wh_m2[k] * d[2] * w;
-            }
-            e
-        })
+                e
+            },
+        )
         .collect()
 }
 
