@@ -141,12 +141,7 @@ impl AlternativesTable {
             };
             out.push_str(&format!("\n{m} = {}", four(x)));
             if let Some(b) = base.and_then(|b| b.metrics.get(m)).and_then(number) {
-                let change = if b != 0.0 {
-                    format!(", {:+.1} %", 100.0 * (x - b) / b.abs())
-                } else {
-                    String::new()
-                };
-                out.push_str(&format!(" (base case {}{change})", four(b)));
+                out.push_str(&format!(" (base case {}{})", four(b), percent_change(x, b)));
             }
         }
         out
@@ -323,6 +318,16 @@ pub fn position_on_axis((lo, hi): (f64, f64), v: f64) -> f64 {
 /// A number rounded to three significant digits, without trailing zeros (plot ticks).
 pub fn significant(v: f64) -> String {
     significant_digits(v, 3)
+}
+
+/// `", +4.2 %"`: the change of `x` from `base` for a summary line; empty when `base` is 0 or
+/// not finite.
+pub fn percent_change(x: f64, base: f64) -> String {
+    if base != 0.0 && base.is_finite() {
+        format!(", {:+.1} %", 100.0 * (x - base) / base.abs())
+    } else {
+        String::new()
+    }
 }
 
 /// A number rounded to `digits` (1 to 15) significant digits, without trailing zeros; in

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value as Json;
 
-use super::alternatives::{significant, significant_digits, xml};
+use super::alternatives::{percent_change, significant, significant_digits, xml};
 
 /// Whether an objective is minimised or maximised.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -96,11 +96,7 @@ impl OptimizationTable {
                 continue;
             };
             let (x, b) = (best.objectives[k], self.baseline.objectives[k]);
-            let change = if b != 0.0 && b.is_finite() {
-                format!(", {:+.1} %", 100.0 * (x - b) / b.abs())
-            } else {
-                String::new()
-            };
+            let change = percent_change(x, b);
             let at: Vec<String> = self
                 .variables
                 .iter()
