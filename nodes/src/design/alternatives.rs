@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use heliform_graph::PortRef;
+use super::parallel_plot::{parallel_coordinates, LineStyle, PlotAxis};
 use serde::{Deserialize, Serialize};
 use serde_json::Value as Json;
 
@@ -215,76 +215,47 @@ impl AlternativesTable {
         }
     }
 
-    /// The paper's Figure 8 as SVG: one vertical axis per numeric column, the base case in blue,
-    /// the alternatives in red, the best one highlighted.
+    /// The paper's Figure 8 as SVG: one vertical axis per numeric column (the loop variable
+    /// first), the alternatives in light red, the best one in red, the base case in blue on top.
     pub fn parallel_coordinates_svg(&self) -> String {
         let axes = self.axes();
-        let n = axes.names.len();
-        // A side margin wide enough for the outer axes' labels.
-        let (w, h, pad, side) = (160.0 * n.max(2) as f64, 440.0, 60.0, 90.0);
-        let x = |i: usize| side + i as f64 * (w - 2.0 * side) / (n.max(2) - 1) as f64;
-        let y = |k: usize, v: f64| h - pad - axes.position(k, v) * (h - 2.0 * pad);
-        let mut svg = format!(
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
+        let plot_axes: Vec<PlotAxis> = axes
+            .names
+            .iter()
+            .zip(&axes.columns)
+            .map(|(name, column)| PlotAxis::numeric(name, column))
+            .collect();
+        let (others, best_style, base_style) = (
+            LineStyle {
+                colour: "#f4a3a3",
+                width: 1.2,
+            },
+            LineStyle {
+                colour: "#d62728",
+                width: 3.5,
+            },
+            LineStyle {
+                colour: "#1f5fbf",
+                width: 3.0,
+            },
         );
-        svg.push_str(&format!(r#"<rect width="{w}" height="{h}" fill="white"/>"#));
-        for (k, name) in axes.names.iter().enumerate() {
-            let (lo, hi) = axes.ranges[k];
-            svg.push_str(&format!(
-                r#"<line x1="{0}" y1="{pad}" x2="{0}" y2="{1}" stroke="black"/>"#,
-                x(k),
-                h - pad
-            ));
-            // Long port names wrap at the dot so that neighbouring labels never overlap.
-            let (node, port) = PortRef::split(name).unwrap_or(("", name));
-            for (line, text) in [node, port].iter().filter(|t| !t.is_empty()).enumerate() {
-                svg.push_str(&format!(
-                    r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-                    x(k),
-                    pad - 38.0 + 13.0 * line as f64,
-                    xml(text)
-                ));
-            }
-            svg.push_str(&format!(
-                r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-                x(k),
-                pad - 8.0,
-                significant(hi)
-            ));
-            svg.push_str(&format!(
-                r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-                x(k),
-                h - pad + 16.0,
-                significant(lo)
-            ));
-        }
         let best = self.runs.iter().position(|r| r.best);
         let base = self.runs.iter().position(|r| r.base_case);
         // The others first, then the best, the base case on top.
-        let order: Vec<usize> = (0..self.runs.len())
+        let lines: Vec<(usize, LineStyle)> = (0..self.runs.len())
             .filter(|&i| Some(i) != best && Some(i) != base)
-            .chain(best)
-            .chain(base)
+            .map(|i| (i, others))
+            .chain(best.map(|i| (i, best_style)))
+            .chain(base.map(|i| (i, base_style)))
             .collect();
-        for i in order {
-            let points: Vec<String> = (0..n)
-                .map(|k| format!("{:.2},{:.2}", x(k), y(k, axes.columns[k][i])))
-                .collect();
-            let (colour, width) = if Some(i) == base {
-                ("#1f5fbf", 3.0)
-            } else if Some(i) == best {
-                ("#d62728", 3.5)
-            } else {
-                ("#f4a3a3", 1.2)
-            };
-            svg.push_str(&format!(
-                r#"<polyline fill="none" stroke="{colour}" stroke-width="{width}" points="{}"/>"#,
-                points.join(" ")
-            ));
-        }
-        svg.push_str(&format!(r##"<text x="{pad}" y="{}" fill="#1f5fbf">base case</text><text x="{}" y="{}" fill="#d62728">best alternative</text>"##, h - 10.0, pad + 90.0, h - 10.0));
-        svg.push_str("</svg>\n");
-        svg
+        parallel_coordinates(
+            &plot_axes,
+            &lines,
+            &[
+                (base_style, "base case".to_string()),
+                (best_style, "best alternative".to_string()),
+            ],
+        )
     }
 }
 

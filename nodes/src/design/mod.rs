@@ -10,6 +10,7 @@ mod loop_node;
 pub mod optimization;
 mod optimize;
 mod optimize_results;
+pub mod parallel_plot;
 
 use heliform_graph::Registry;
 

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value as Json;
 
 use super::alternatives::{percent_change, significant, significant_digits, xml};
+use super::parallel_plot::{parallel_coordinates, ticks, wrap, LineStyle, PlotAxis};
 
 /// Whether an objective is minimised or maximised.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -286,190 +287,58 @@ impl OptimizationTable {
     /// (with units) wrap to the spacing of the axes, so neighbours never overlap.
     pub fn parallel_coordinates_svg(&self) -> String {
         let pareto: Vec<&Row> = self.rows.iter().filter(|r| r.pareto).collect();
-        let lines: Vec<&Row> = std::iter::once(&self.baseline)
+        let drawn: Vec<&Row> = std::iter::once(&self.baseline)
             .chain(pareto.iter().copied())
             .collect();
-        // Per axis: its label, and each drawn row's position on it (0 bottom, 1 top), and the
-        // tick labels with their positions.
-        struct Axis {
-            label: String,
-            at: Vec<f64>,
-            ticks: Vec<(f64, String)>,
-        }
-        let numeric = |label: &str, values: Vec<f64>| {
-            let (lo, hi) = values
-                .iter()
-                .filter(|v| v.is_finite())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
-                    (a.0.min(v), a.1.max(v))
-                });
-            let (lo, hi) = if hi > lo {
-                (lo, hi)
-            } else if lo.is_finite() {
-                let d = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
-                (lo - d, lo + d)
-            } else {
-                (0.0, 1.0)
-            };
-            Axis {
-                label: label.to_string(),
-                at: values.iter().map(|v| (v - lo) / (hi - lo)).collect(),
-                ticks: ticks((lo, hi))
-                    .into_iter()
-                    .map(|t| ((t - lo) / (hi - lo), significant(t)))
-                    .collect(),
-            }
-        };
-        let mut axes: Vec<Axis> = Vec::new();
+        let mut axes: Vec<PlotAxis> = Vec::new();
         for (k, label) in self.variables.iter().enumerate() {
-            let values: Vec<&Json> = lines.iter().map(|r| &r.variables[k]).collect();
-            if let Some(numbers) = values
+            let values: Vec<&Json> = drawn.iter().map(|r| &r.variables[k]).collect();
+            match values
                 .iter()
                 .map(|v| v.as_f64())
                 .collect::<Option<Vec<_>>>()
             {
-                axes.push(numeric(label, numbers));
-            } else {
-                let text = |v: &Json| match v {
-                    Json::String(s) => s.clone(),
-                    v => v.to_string(),
-                };
-                let mut names: Vec<String> = values.iter().map(|v| text(v)).collect();
-                names.sort();
-                names.dedup();
-                let place = |i: usize| {
-                    if names.len() > 1 {
-                        i as f64 / (names.len() - 1) as f64
-                    } else {
-                        0.5
-                    }
-                };
-                axes.push(Axis {
-                    label: label.clone(),
-                    at: values
+                Some(numbers) => axes.push(PlotAxis::numeric(label, &numbers)),
+                None => {
+                    let names: Vec<String> = values
                         .iter()
-                        .map(|v| place(names.iter().position(|n| *n == text(v)).unwrap_or(0)))
-                        .collect(),
-                    ticks: names
-                        .iter()
-                        .enumerate()
-                        .map(|(i, n)| (place(i), n.clone()))
-                        .collect(),
-                });
+                        .map(|v| match v {
+                            Json::String(s) => s.clone(),
+                            v => v.to_string(),
+                        })
+                        .collect();
+                    axes.push(PlotAxis::choice(label, &names));
+                }
             }
         }
         for (k, label) in self.objectives.iter().enumerate() {
-            axes.push(numeric(
-                label,
-                lines.iter().map(|r| r.objectives[k]).collect(),
-            ));
+            let values: Vec<f64> = drawn.iter().map(|r| r.objectives[k]).collect();
+            axes.push(PlotAxis::numeric(label, &values));
         }
-        let n = axes.len();
-        let spacing = 150.0;
-        let (side, top, bottom) = (70.0, 96.0, 56.0);
-        let (w, h) = (2.0 * side + spacing * (n.max(2) - 1) as f64, 480.0);
-        let ph = h - top - bottom;
-        let x = |i: usize| side + spacing * i as f64;
-        let y = |t: f64| top + ph - t.clamp(0.0, 1.0) * ph;
-        let mut svg = format!(
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11"><rect width="{w}" height="{h}" fill="white"/>"#
+        let (baseline, front) = (
+            LineStyle {
+                colour: "#1f5fbf",
+                width: 3.0,
+            },
+            LineStyle {
+                colour: "#d62728",
+                width: 1.5,
+            },
         );
-        // About 6 px a character at 11 px: a label line never reaches the next axis's.
-        let width = ((spacing - 10.0) / 6.0) as usize;
-        for (k, a) in axes.iter().enumerate() {
-            let xk = x(k);
-            svg.push_str(&format!(
-                r##"<line x1="{xk:.1}" y1="{top}" x2="{xk:.1}" y2="{:.1}" stroke="#444"/>"##,
-                top + ph
-            ));
-            let label = wrap(&a.label, width);
-            let first = top - 14.0 - 13.0 * (label.len() as f64 - 1.0);
-            for (i, line) in label.iter().enumerate() {
-                svg.push_str(&format!(
-                    r#"<text x="{xk:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
-                    first + 13.0 * i as f64,
-                    xml(line)
-                ));
-            }
-            for (t, text) in &a.ticks {
-                let yt = y(*t);
-                svg.push_str(&format!(
-                    r##"<line x1="{:.1}" y1="{yt:.1}" x2="{xk:.1}" y2="{yt:.1}" stroke="#444"/><text x="{:.1}" y="{:.1}" text-anchor="end" fill="#444">{}</text>"##,
-                    xk - 4.0,
-                    xk - 6.0,
-                    yt + 4.0,
-                    xml(text)
-                ));
-            }
-        }
         // The Pareto set first, the baseline on top.
-        for i in (1..lines.len()).chain([0]) {
-            let points: Vec<String> = axes
-                .iter()
-                .enumerate()
-                .map(|(k, a)| format!("{:.1},{:.1}", x(k), y(a.at[i])))
-                .collect();
-            let (colour, width) = if i == 0 {
-                ("#1f5fbf", 3.0)
-            } else {
-                ("#d62728", 1.5)
-            };
-            svg.push_str(&format!(
-                r#"<polyline fill="none" stroke="{colour}" stroke-width="{width}" points="{}"/>"#,
-                points.join(" ")
-            ));
-        }
-        svg.push_str(&format!(
-            r##"<text x="{side}" y="{}" fill="#1f5fbf">baseline</text><text x="{}" y="{}" fill="#d62728">Pareto set ({} points)</text></svg>"##,
-            h - 14.0,
-            side + 80.0,
-            h - 14.0,
-            pareto.len()
-        ));
-        svg + "\n"
+        let lines: Vec<(usize, LineStyle)> = (1..drawn.len())
+            .map(|i| (i, front))
+            .chain([(0, baseline)])
+            .collect();
+        parallel_coordinates(
+            &axes,
+            &lines,
+            &[
+                (baseline, "baseline".to_string()),
+                (front, format!("Pareto set ({} points)", pareto.len())),
+            ],
+        )
     }
-}
-
-/// About five round tick values inside `(lo, hi)`.
-fn ticks((lo, hi): (f64, f64)) -> Vec<f64> {
-    let raw = (hi - lo) / 5.0;
-    let magnitude = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * magnitude)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * magnitude);
-    let mut t = (lo / step).ceil() * step;
-    let mut out = Vec::new();
-    while t <= hi + 1e-9 * step && out.len() < 20 {
-        out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
-        t += step;
-    }
-    out
-}
-
-/// `text` in lines of at most `width` characters, broken after `.`, `_`, `/` or a space.
-fn wrap(text: &str, width: usize) -> Vec<String> {
-    let width = width.max(8);
-    let mut lines = vec![String::new()];
-    let mut word = String::new();
-    let flush = |lines: &mut Vec<String>, word: &mut String| {
-        let last = lines.last_mut().expect("one line");
-        if !last.is_empty() && last.chars().count() + word.chars().count() > width {
-            lines.push(std::mem::take(word));
-        } else {
-            last.push_str(word);
-            word.clear();
-        }
-    };
-    for c in text.chars() {
-        word.push(c);
-        if matches!(c, '.' | '_' | '/' | ' ') {
-            flush(&mut lines, &mut word);
-        }
-    }
-    flush(&mut lines, &mut word);
-    lines
 }
 
 fn cell(text: &str) -> String {
@@ -485,18 +354,6 @@ mod tests {
     use serde_json::json;
 
     use super::*;
-
-    #[test]
-    fn ticks_are_round_and_inside() {
-        let t = ticks((0.0, 1.0));
-        assert_eq!(t.len(), 6);
-        for (v, want) in t.iter().zip([0.0, 0.2, 0.4, 0.6, 0.8, 1.0]) {
-            assert!((v - want).abs() < 1e-12, "{t:?}");
-        }
-        let t = ticks((-0.03, 0.47));
-        assert_eq!(t.first().copied(), Some(0.0));
-        assert!(t.iter().all(|v| (-0.03..=0.47).contains(v)));
-    }
 
     fn row(index: usize, x: f64, objectives: [f64; 2], feasible: bool, pareto: bool) -> Row {
         Row {
@@ -600,12 +457,5 @@ mod tests {
         // The rise of the Pareto point at 4 m is at the top of its axis (y = 96), the one at
         // 2 m at the bottom (y = 480 - 56 = 424).
         assert!(svg.contains(r#"points="70.0,424.0"#), "{svg}");
-    }
-
-    #[test]
-    fn long_labels_wrap_at_separators() {
-        let lines = wrap("energy.annual_heating_and_cooling_kwh", 16);
-        assert!(lines.iter().all(|l| l.chars().count() <= 16), "{lines:?}");
-        assert_eq!(lines.concat(), "energy.annual_heating_and_cooling_kwh");
     }
 }
