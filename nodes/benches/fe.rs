@@ -8,22 +8,8 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let (roof, _) = models::scordelis_lo(32);
-    let roof_loads = Loads {
-        area_load_pa: 90.0,
-        ..Default::default()
-    };
-    let roof_model = ShellModel {
-        nodes: &roof.nodes,
-        triangles: &roof.triangles,
-        supports: &roof.supports,
-        thickness_m: 0.25,
-        material: Material {
-            youngs_modulus_pa: 4.32e8,
-            poisson_ratio: 0.0,
-            density_kg_m3: 0.0,
-        },
-        loads: &roof_loads,
-    };
+    let roof_loads = models::scordelis_lo_loads();
+    let roof_model = models::scordelis_lo_model(&roof, &roof_loads);
     let o = SolverOptions::default();
     c.bench_function("scordelis32_assembly", |b| {
         b.iter(|| black_box(fe::assemble(&roof_model, &o).unwrap()))

@@ -1,8 +1,6 @@
 //! Accuracy/speed table for the Scordelis-Lo roof (prints markdown).
 //! usage: cargo run --release --example fe_scordelis [alternate]
-use heliform_nodes::kernels::analysis::fe::{
-    self, models, Loads, Material, ShellModel, SolverOptions,
-};
+use heliform_nodes::kernels::analysis::fe::{self, models, SolverOptions};
 use std::time::Instant;
 
 fn main() {
@@ -16,22 +14,8 @@ fn main() {
             mesh.nodes = nodes;
             mesh.triangles = tris;
         }
-        let loads = Loads {
-            area_load_pa: 90.0,
-            ..Default::default()
-        };
-        let model = ShellModel {
-            nodes: &mesh.nodes,
-            triangles: &mesh.triangles,
-            supports: &mesh.supports,
-            thickness_m: 0.25,
-            material: Material {
-                youngs_modulus_pa: 4.32e8,
-                poisson_ratio: 0.0,
-                density_kg_m3: 0.0,
-            },
-            loads: &loads,
-        };
+        let loads = models::scordelis_lo_loads();
+        let model = models::scordelis_lo_model(&mesh, &loads);
         let reps = if n <= 32 { 20 } else { 3 };
         let (mut ta, mut ts) = (f64::MAX, f64::MAX);
         let mut w = 0.0;

@@ -471,3 +471,44 @@ fn sun_rays_on_the_south_strip_from_the_morning_sun() {
         "{err}"
     );
 }
+
+#[test]
+fn corner_footings_on_a_hanging_form_are_not_a_mechanism() {
+    // A net hung from short boundary segments at its four corners (each corner and its two
+    // boundary neighbours pinned, the way a footing holds a shell), analysed on the same
+    // supports. FEAnalysis splits the doubly curved quads along their shorter diagonals, which
+    // leaves corners in a single triangle with all three vertices pinned: its rotations are
+    // held by that triangle's bending stiffness, so this is no mechanism.
+    let mut points = Vec::new();
+    // The footprint is centred on the origin.
+    for (cx, cy) in [(-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0)] {
+        let (sx, sy) = (
+            if cx > 0.0 { -1.25 } else { 1.25 },
+            if cy > 0.0 { -1.25 } else { 1.25 },
+        );
+        points.extend([[cx, cy, 0.0], [cx + sx, cy, 0.0], [cx, cy + sy, 0.0]]);
+    }
+    let doc = json!({ "heliform": 1, "nodes": {
+        "f": { "type": "Footprint", "params": { "rectangle": { "span": 10, "length": 10 } } },
+        "t": { "type": "Topology", "params": { "divisions": { "span": 8, "length": 8 } } },
+        "s": { "type": "Supports", "params": { "rules": [{ "select": { "nearest": points }, "fix": "pinned" }] } },
+        "r": { "type": "Relax", "params": { "method": "force_density", "force_density_kn_m": 1.0, "area_load_kn_m2": 1.0, "target_rise_m": 2.0, "min_face_area_fraction": 1e-6 } },
+        "s2": { "type": "Supports", "params": { "rules": [{ "select": { "nearest": points }, "fix": "pinned" }] } },
+        "fe": { "type": "FEAnalysis", "params": { "thickness_m": 0.1 } } },
+        "links": [["f.footprint", "t.footprint"], ["t.mesh", "s.mesh"], ["t.mesh", "r.mesh"], ["s.supports", "r.supports"],
+                  ["r.mesh", "s2.mesh"], ["r.mesh", "fe.mesh"], ["s2.supports", "fe.supports"]] });
+    let e = run(doc);
+    let shell = mesh(&e, "r.mesh");
+    let (triangles, _) = shell.triangles_with_faces();
+    let corner_in_one_triangle = (0..shell.vertex_count() as u32).any(|v| {
+        let p = shell.vertices[v as usize];
+        let at_corner = (p[0].abs() - 5.0).abs() < 1e-6 && (p[1].abs() - 5.0).abs() < 1e-6;
+        at_corner && triangles.iter().filter(|t| t.contains(&v)).count() == 1
+    });
+    assert!(
+        corner_in_one_triangle,
+        "no corner sits in a single triangle: the test would not test"
+    );
+    let w = number(&e, "fe.max_displacement_m");
+    assert!(w.is_finite() && w > 0.0, "{w}");
+}

@@ -6,8 +6,8 @@ use serde_json::json;
 
 use crate::kernels::analysis::fe::calculix::{analyze_shell_calculix, CalculixError};
 use crate::kernels::analysis::fe::{
-    analyze_shell, available_memory_bytes, face_von_mises, FeError, LoadLumping, Loads, Material,
-    ShellModel, ShellResults, SolverOptions,
+    analyze_shell, available_memory_bytes, face_von_mises, CollapsedTriangle, FeError, LoadLumping,
+    Loads, Material, ShellModel, ShellResults, SolverOptions, SHORT_EDGE_RATIO,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh, MeshError};
 use crate::kernels::geometry::quality::{mesh_quality, MeshQuality};
@@ -112,7 +112,7 @@ impl NodeType for FeAnalysis {
         .output("min_angle_deg", PortType::Number, "Smallest angle of the analysed triangles (quads split), degrees.")
         .output("max_aspect_ratio", PortType::Number, "Largest aspect ratio of the analysed triangles (Verdict's: 1 for an equilateral triangle; over about 5 the element is stiffer than the surface it stands for).")
         .output("irregular_vertices", PortType::Number, "Interior vertices not surrounded as in a regular grid (neither four quads nor six triangles), where the facets misrepresent the curvature.")
-        .output("notes", PortType::Text, "Where the result is likely to depend on the mesh, one per line: supports that hold a single vertex (a point support is a singularity: its displacement and stress grow as the mesh is refined), irregular vertices, triangles of poor shape; empty otherwise.")
+        .output("notes", PortType::Text, "Where the result is likely to depend on the mesh, one per line: supports that hold a single vertex (a point support is a singularity: its displacement and stress grow as the mesh is refined), irregular vertices, triangles of poor shape, needle triangles merged away (an edge under 1e-4 of the triangle's longest: its two vertices become one and the triangle carries no stiffness); empty otherwise.")
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
@@ -176,7 +176,8 @@ impl NodeType for FeAnalysis {
             mesh.faces(),
             &mesh.boundary_vertices(),
         );
-        let notes = mesh_notes(mesh, supports, &quality);
+        let mut notes = mesh_notes(mesh, supports, &quality);
+        notes.extend(collapsed_note(&r.collapsed_triangles, &face_of));
         let fibres = face_von_mises(&r.elements, &face_of, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
         let magnitude: Vec<f64> = r
@@ -280,6 +281,18 @@ fn mesh_notes(mesh: &Mesh, supports: &Supports, quality: &MeshQuality) -> Vec<St
         ));
     }
     notes
+}
+
+/// The note naming the faces whose needle triangles were merged away, if any.
+fn collapsed_note(collapsed: &[CollapsedTriangle], face_of: &[u32]) -> Option<String> {
+    let first = collapsed.first()?;
+    let [a, b] = first.short_edge;
+    Some(format!(
+        "{} needle triangle(s) had an edge shorter than {SHORT_EDGE_RATIO:e} of their longest and were left out of the stiffness, the edge's vertices merged into one (first: face {}, vertices {a} and {b}, edge {:.1e} of the longest): fix the mesh there if the short edge is not meant",
+        collapsed.len(),
+        face_of[first.triangle as usize],
+        first.edge_ratio
+    ))
 }
 
 /// The memory limit of `max_memory_gb` (0: 80 % of the memory available now), bytes.

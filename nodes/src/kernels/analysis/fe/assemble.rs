@@ -1,7 +1,9 @@
 //! Dof numbering, sparsity pattern and assembly of the stiffness matrix and load vector.
 
 use super::element::{local_triangle, shell_k_global, LocalTriangle, K18};
-use super::model::{check_inputs, check_memory, FeError, LoadLumping, ShellModel, SolverOptions};
+use super::model::{
+    check_inputs, check_memory, CollapsedTriangle, FeError, LoadLumping, ShellModel, SolverOptions,
+};
 use super::restraint::check_rigid_body_restraint;
 use rayon::prelude::*;
 
@@ -28,6 +30,11 @@ pub struct AssembledSystem {
     pub(super) f: Vec<f64>,
     pub(super) supports: Vec<(u32, [bool; 6])>,
     pub(super) unused_nodes: Vec<u32>,
+    /// Triangles left out of the stiffness because a short edge of theirs was merged, with
+    /// their input vertices (`triangles` holds them with the merged vertices).
+    pub(super) collapsed: Vec<CollapsedTriangle>,
+    /// `(node, the node it was merged into)`: it takes that node's displacement.
+    pub(super) merged_nodes: Vec<(u32, u32)>,
     /// Estimated memory of this system (bytes), see [`system_bytes`].
     pub(super) assembled_bytes: f64,
     pub(super) memory_limit_bytes: Option<f64>,
@@ -58,40 +65,172 @@ impl AssembledSystem {
     }
 }
 
+/// An edge shorter than this fraction of its triangle's longest edge is merged into a point
+/// (its two vertices share their dofs) and the triangles on it are left out of the stiffness.
+/// Why: such a needle's stiffness against the relative motion of the edge's ends grows as the
+/// inverse of the ratio (squared in bending) and swamps the Cholesky pivots; on a doubly curved
+/// cap a needle of 1e-5 still gives the result of the mesh without it to 2e-6, one of 1e-6
+/// makes the matrix numerically singular. At 1e-4 merging moves the geometry by 1e-4 of an
+/// element, far below the discretisation error.
+pub const SHORT_EDGE_RATIO: f64 = 1e-4;
+
+/// The geometry of each triangle, or the error naming the first degenerate one.
+fn triangle_geometry(nodes: &[[f64; 3]], tris: &[[u32; 3]]) -> Result<Vec<LocalTriangle>, FeError> {
+    let geoms: Vec<Option<LocalTriangle>> = tris
+        .par_iter()
+        .map(|t| local_triangle(t.map(|v| nodes[v as usize])))
+        .collect();
+    geoms
+        .into_iter()
+        .enumerate()
+        .map(|(i, g)| {
+            g.ok_or(FeError::DegenerateTriangle {
+                triangle: i,
+                nodes: tris[i],
+            })
+        })
+        .collect()
+}
+
+/// The model with every edge shorter than [`SHORT_EDGE_RATIO`] of its triangle's longest merged:
+/// per node the node it is merged into (itself if none), the triangles with merged vertices, and
+/// the triangles that collapse.
+fn merge_short_edges(
+    nodes: &[[f64; 3]],
+    tris: &[[u32; 3]],
+) -> (Vec<u32>, Vec<[u32; 3]>, Vec<CollapsedTriangle>) {
+    let mut parent: Vec<u32> = (0..nodes.len() as u32).collect();
+    fn find(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            p[x as usize] = p[p[x as usize] as usize];
+            x = p[x as usize];
+        }
+        x
+    }
+    let len = |a: u32, b: u32| {
+        let (p, q) = (nodes[a as usize], nodes[b as usize]);
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+    };
+    let mut short = Vec::new();
+    for (ti, t) in tris.iter().enumerate() {
+        let edges = [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])];
+        let lens = edges.map(|(a, b)| len(a, b));
+        let longest = lens.iter().fold(0.0f64, |m, &l| m.max(l));
+        for (k, &(a, b)) in edges.iter().enumerate() {
+            if lens[k] < SHORT_EDGE_RATIO * longest {
+                short.push((ti, [a, b], lens[k] / longest));
+                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+                if ra != rb {
+                    let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+                    parent[hi as usize] = lo;
+                }
+            }
+        }
+    }
+    let rep: Vec<u32> = (0..nodes.len() as u32)
+        .map(|i| find(&mut parent, i))
+        .collect();
+    let merged: Vec<[u32; 3]> = tris.iter().map(|t| t.map(|v| rep[v as usize])).collect();
+    let mut collapsed: Vec<CollapsedTriangle> = Vec::new();
+    for (ti, edge, ratio) in short {
+        if collapsed.last().is_some_and(|c| c.triangle == ti as u32) {
+            continue;
+        }
+        collapsed.push(CollapsedTriangle {
+            triangle: ti as u32,
+            vertices: tris[ti],
+            short_edge: edge,
+            edge_ratio: ratio,
+        });
+    }
+    // A triangle with no short edge of its own can still lose a vertex to a merge chain.
+    for (ti, m) in merged.iter().enumerate() {
+        if (m[0] == m[1] || m[1] == m[2] || m[2] == m[0])
+            && !collapsed.iter().any(|c| c.triangle == ti as u32)
+        {
+            collapsed.push(CollapsedTriangle {
+                triangle: ti as u32,
+                vertices: tris[ti],
+                short_edge: [tris[ti][0], tris[ti][1]],
+                edge_ratio: 0.0,
+            });
+        }
+    }
+    collapsed.sort_by_key(|c| c.triangle);
+    (rep, merged, collapsed)
+}
+
 /// Checks inputs, builds the dof numbering and sparsity pattern and assembles K and f.
 pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<AssembledSystem, FeError> {
     check_inputs(model, options)?;
     let n_nodes = model.nodes.len();
-    let tris = model.triangles;
-    // Element geometry (parallel, order-preserving collect).
-    let geoms: Vec<Option<LocalTriangle>> = tris
-        .par_iter()
-        .map(|t| {
-            local_triangle([
-                model.nodes[t[0] as usize],
-                model.nodes[t[1] as usize],
-                model.nodes[t[2] as usize],
-            ])
-        })
+    let input_geo = triangle_geometry(model.nodes, model.triangles)?;
+    let (rep, merged_tris, collapsed) = merge_short_edges(model.nodes, model.triangles);
+    let merged_nodes: Vec<(u32, u32)> = (0..n_nodes as u32)
+        .filter(|&i| rep[i as usize] != i)
+        .map(|i| (i, rep[i as usize]))
         .collect();
-    let mut geo = Vec::with_capacity(tris.len());
-    for (i, g) in geoms.into_iter().enumerate() {
-        match g {
-            Some(g) => geo.push(g),
-            None => {
-                return Err(FeError::DegenerateTriangle {
-                    triangle: i,
-                    nodes: tris[i],
-                })
-            }
-        }
+    let is_collapsed = {
+        let mut c = vec![false; model.triangles.len()];
+        collapsed.iter().for_each(|t| c[t.triangle as usize] = true);
+        c
+    };
+    // The merged model: the triangles that keep their area, supports and point loads moved to
+    // the node their vertex was merged into.
+    let kept: Vec<[u32; 3]> = merged_tris
+        .iter()
+        .zip(&is_collapsed)
+        .filter(|(_, &c)| !c)
+        .map(|(t, _)| *t)
+        .collect();
+    if kept.is_empty() {
+        return Err(FeError::NoTriangles);
     }
+    let merged_supports: Vec<(u32, [bool; 6])> = model
+        .supports
+        .iter()
+        .map(|&(v, f)| (rep[v as usize], f))
+        .collect();
+    let merged_loads = super::model::Loads {
+        point_loads: model
+            .loads
+            .point_loads
+            .iter()
+            .map(|&(v, f)| (rep[v as usize], f))
+            .collect(),
+        ..model.loads.clone()
+    };
+    let merged_model = ShellModel {
+        triangles: &kept,
+        supports: &merged_supports,
+        loads: &merged_loads,
+        ..*model
+    };
+    let tris = merged_tris.as_slice();
+    // Kept triangles take their merged vertices' positions (the mesh without the needles);
+    // a collapsed one keeps its own geometry for its results.
+    let geo: Vec<LocalTriangle> = if collapsed.is_empty() {
+        input_geo
+    } else {
+        let merged_geo = triangle_geometry(model.nodes, &kept)?;
+        let mut k = merged_geo.into_iter();
+        input_geo
+            .into_iter()
+            .zip(&is_collapsed)
+            .map(|(g, &c)| if c { g } else { k.next().unwrap_or(g) })
+            .collect()
+    };
     let SupportedModel {
         used,
         unused_nodes,
         fixed,
         supports,
-    } = supported_model(model)?;
+    } = supported_model(&merged_model)?;
+    let merged_away: Vec<bool> = (0..n_nodes).map(|i| rep[i] != i as u32).collect();
+    let unused_nodes: Vec<u32> = unused_nodes
+        .into_iter()
+        .filter(|&v| !merged_away[v as usize])
+        .collect();
 
     // Dof numbering: used nodes in index order, free dofs only.
     let mut dof_map = vec![usize::MAX; n_nodes * 6];
@@ -108,7 +247,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
     }
     // Node adjacency (including self), sorted.
     let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n_nodes];
-    for t in tris {
+    for t in &kept {
         for &a in t {
             for &b in t {
                 adj[a as usize].push(b);
@@ -189,6 +328,9 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             .map(|g| shell_k_global(g, e, nu, t, alpha))
             .collect();
         for (li, ke) in kes.iter().enumerate() {
+            if is_collapsed[ci * CHUNK + li] {
+                continue;
+            }
             let tri = tris[ci * CHUNK + li];
             let mut dofs = [usize::MAX; 18];
             for (p, &v) in tri.iter().enumerate() {
@@ -228,7 +370,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             }
         }
     }
-    for (node, p) in &model.loads.point_loads {
+    for (node, p) in &merged_loads.point_loads {
         for k in 0..3 {
             f[*node as usize * 6 + k] += p[k];
         }
@@ -250,6 +392,8 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         f,
         supports,
         unused_nodes,
+        collapsed,
+        merged_nodes,
         assembled_bytes,
         memory_limit_bytes: options.memory_limit_bytes,
     })

@@ -23,6 +23,9 @@
 //!   area of shell surface, positive = downward −z) are lumped as forces, A/3 per vertex or by
 //!   the vertices' dual cells ([`LoadLumping`]); point loads are global force components at
 //!   nodes (N).
+//! * **Needles**: an edge shorter than [`SHORT_EDGE_RATIO`] of its triangle's longest is merged
+//!   into a point (its vertices share one node's dofs) and the triangles on it are left out of
+//!   the stiffness ([`CollapsedTriangle`], listed in [`ShellResults::collapsed_triangles`]).
 //! * **Memory**: the system's and the factor's memory are estimated before each is allocated
 //!   and checked against [`SolverOptions::memory_limit_bytes`] ([`FeError::MemoryLimit`]).
 //! * **Assembly**: element matrices are computed in parallel with rayon in fixed-size chunks and
@@ -84,10 +87,10 @@ mod solve;
 #[cfg(test)]
 mod tests;
 
-pub use assemble::{assemble, AssembledSystem};
+pub use assemble::{assemble, AssembledSystem, SHORT_EDGE_RATIO};
 pub use model::{
-    available_memory_bytes, ElementResult, FeError, LoadLumping, Loads, Material, ShellModel,
-    ShellResults, SolverOptions, GRAVITY_M_S2,
+    available_memory_bytes, CollapsedTriangle, ElementResult, FeError, LoadLumping, Loads,
+    Material, ShellModel, ShellResults, SolverOptions, GRAVITY_M_S2,
 };
 pub use post::face_von_mises;
 pub use solve::solve_assembled;

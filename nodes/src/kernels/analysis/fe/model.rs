@@ -118,6 +118,23 @@ pub struct ElementResult {
     pub von_mises_pa: [f64; 3],
 }
 
+/// A triangle left out of the stiffness because an edge of it (or of a neighbour) is shorter
+/// than [`super::SHORT_EDGE_RATIO`] of the triangle's longest: the edge's two vertices were
+/// merged into one node (the mesh without the needle) and the triangle carries no stiffness.
+/// Its load goes to the merged vertices; its results are from its own geometry and the merged
+/// displacements.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollapsedTriangle {
+    /// Index in the model's triangles.
+    pub triangle: u32,
+    /// Its input vertices.
+    pub vertices: [u32; 3],
+    /// The merged edge's vertices.
+    pub short_edge: [u32; 2],
+    /// That edge's length over the triangle's longest edge (0: collapsed by a neighbour's merge).
+    pub edge_ratio: f64,
+}
+
 /// Analysis results.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShellResults {
@@ -140,6 +157,8 @@ pub struct ShellResults {
     pub strain_energy_j: f64,
     /// Nodes referenced by no triangle (no dofs; zero displacement reported).
     pub unused_nodes: Vec<u32>,
+    /// Needle triangles whose short edge was merged (see [`CollapsedTriangle`]).
+    pub collapsed_triangles: Vec<CollapsedTriangle>,
 }
 
 /// Errors of the shell kernel.

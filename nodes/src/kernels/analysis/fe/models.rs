@@ -1,7 +1,7 @@
 //! Mesh generators for the standard shell benchmarks (MacNeal & Harder 1985 and the
 //! Timoshenko plates) and a large doubly curved test shell. Used by tests, benches, examples.
 
-use super::Material;
+use super::{Loads, Material, ShellModel};
 use std::f64::consts::PI;
 
 /// Owned mesh + supports; build a [`super::ShellModel`] from it.
@@ -85,6 +85,36 @@ pub fn scordelis_lo(n: usize) -> (MeshData, u32) {
         },
         id(n, n),
     )
+}
+
+/// The Scordelis-Lo roof's section and load (MacNeal & Harder 1985): t = 0.25 ft,
+/// E = 4.32e8 psf, ν = 0, weight 90 psf per area of surface (as an area load, no density).
+pub const SCORDELIS_LO_THICKNESS: f64 = 0.25;
+pub const SCORDELIS_LO_MATERIAL: Material = Material {
+    youngs_modulus_pa: 4.32e8,
+    poisson_ratio: 0.0,
+    density_kg_m3: 0.0,
+};
+pub const SCORDELIS_LO_AREA_LOAD: f64 = 90.0;
+
+/// The Scordelis-Lo load case: the roof's weight as an area load.
+pub fn scordelis_lo_loads() -> Loads {
+    Loads {
+        area_load_pa: SCORDELIS_LO_AREA_LOAD,
+        ..Default::default()
+    }
+}
+
+/// The Scordelis-Lo model of a mesh from [`scordelis_lo`] (or the same nodes split otherwise).
+pub fn scordelis_lo_model<'a>(mesh: &'a MeshData, loads: &'a Loads) -> ShellModel<'a> {
+    ShellModel {
+        nodes: &mesh.nodes,
+        triangles: &mesh.triangles,
+        supports: &mesh.supports,
+        thickness_m: SCORDELIS_LO_THICKNESS,
+        material: SCORDELIS_LO_MATERIAL,
+        loads,
+    }
 }
 
 /// Pinched cylinder octant: R = 300, L = 600, axis y, y in [0, L/2], a in [0, 90°],
@@ -200,6 +230,21 @@ pub fn doubly_curved_shell(n: usize, span: f64, rise: f64) -> MeshData {
     }
 }
 
+/// How the quads of [`shallow_dome`]'s mapped grid become triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadSplit {
+    /// Alternating diagonals ("union jack"): the apex (n even) and every other vertex have 8
+    /// triangles around them, the others 4.
+    Alternating,
+    /// The same diagonal (i,j)-(i+1,j+1) in every quad: every interior vertex has 6.
+    OneDiagonal,
+    /// Each quad along its shorter diagonal (as FEAnalysis splits a quad mesh).
+    Shorter,
+    /// Each quad into four triangles around its centre (a vertex at the mapped centre of the
+    /// grid cell, lifted onto the sphere): grid vertices have 8, centres 4.
+    Centre,
+}
+
 /// Shallow spherical dome of `benches/peers/dome_calculix.py`: sphere radius 20 m, cap
 /// half-angle 20° (plan radius 6.840 m, rise 1.206 m). An `n x n` grid on [-1, 1]² is mapped
 /// onto the unit disc by `u = x sqrt(1 - y²/2)`, `v = y sqrt(1 - x²/2)`, scaled to the plan
@@ -207,25 +252,61 @@ pub fn doubly_curved_shell(n: usize, span: f64, rise: f64) -> MeshData {
 /// diagonals ("union jack"), so the apex (n even) has 8 triangles around it. Rim pinned
 /// (ux = uy = uz = 0). Returns the mesh and the apex node.
 pub fn shallow_dome(n: usize) -> (MeshData, u32) {
+    shallow_dome_split(n, QuadSplit::Alternating)
+}
+
+/// [`shallow_dome`] with the quads split by `split`; the apex is node `(n/2, n/2)` of the grid.
+pub fn shallow_dome_split(n: usize, split: QuadSplit) -> (MeshData, u32) {
     let (r, half) = (20.0f64, 20f64.to_radians());
     let (a, z0) = (r * half.sin(), r * half.cos());
-    let (nodes, triangles) = grid(n, n, true, |i, j| {
-        let x = -1.0 + 2.0 * i as f64 / n as f64;
-        let y = -1.0 + 2.0 * j as f64 / n as f64;
+    let point = |x: f64, y: f64| {
         let (u, v) = (
             x * (1.0 - y * y / 2.0).sqrt(),
             y * (1.0 - x * x / 2.0).sqrt(),
         );
         let (px, py) = (a * u, a * v);
         [px, py, (r * r - px * px - py * py).sqrt() - z0]
+    };
+    let at = |i: f64| -1.0 + 2.0 * i / n as f64;
+    let (mut nodes, mut triangles) = grid(n, n, split == QuadSplit::Alternating, |i, j| {
+        point(at(i as f64), at(j as f64))
     });
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    match split {
+        QuadSplit::Alternating | QuadSplit::OneDiagonal => {}
+        QuadSplit::Shorter | QuadSplit::Centre => {
+            triangles.clear();
+            for j in 0..n {
+                for i in 0..n {
+                    let q = [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)];
+                    let d2 = |a: u32, b: u32| {
+                        let (p, s) = (nodes[a as usize], nodes[b as usize]);
+                        (0..3).map(|k| (p[k] - s[k]).powi(2)).sum::<f64>()
+                    };
+                    if split == QuadSplit::Centre {
+                        let c = nodes.len() as u32;
+                        nodes.push(point(at(i as f64 + 0.5), at(j as f64 + 0.5)));
+                        for k in 0..4 {
+                            triangles.push([q[k], q[(k + 1) % 4], c]);
+                        }
+                    } else if d2(q[1], q[3]) < d2(q[0], q[2]) {
+                        triangles.push([q[1], q[2], q[3]]);
+                        triangles.push([q[3], q[0], q[1]]);
+                    } else {
+                        triangles.push([q[0], q[1], q[2]]);
+                        triangles.push([q[2], q[3], q[0]]);
+                    }
+                }
+            }
+        }
+    }
     (
         MeshData {
             nodes,
             triangles,
             supports: pinned_grid_boundary(n),
         },
-        (n / 2 * (n + 1) + n / 2) as u32,
+        id(n / 2, n / 2),
     )
 }
 
@@ -247,4 +328,57 @@ fn pinned_grid_boundary(n: usize) -> Vec<(u32, [bool; 6])> {
         }
     }
     s
+}
+
+/// Splits vertex `(i, j)` of an `n x n` [`grid`] mesh (interior, `0 < i, j < n`) into two
+/// vertices `gap_ratio` times the grid edge to `(i - 1, j)` apart, joined by two needle
+/// triangles (one edge `gap_ratio` of the others) along the grid line j: the triangles around
+/// the vertex on the side of row `j - 1` move to the new vertex (appended last), and the needles
+/// `[(i-1, j), v, v']` and `[v, (i+1, j), v']` (winding of the grid) fill the gap. Merging the
+/// two vertices gives the original mesh back. Returns the mesh and the needles' indices.
+pub fn split_grid_vertex(
+    mesh: &MeshData,
+    n: usize,
+    (i, j): (usize, usize),
+    gap_ratio: f64,
+) -> (MeshData, [usize; 2]) {
+    assert!(0 < i && i < n && 0 < j && j < n, "interior vertex");
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let (v, left, right, below) = (id(i, j), id(i - 1, j), id(i + 1, j), id(i, j - 1));
+    let p = |k: u32| mesh.nodes[k as usize];
+    let (pv, pl, pb) = (p(v), p(left), p(below));
+    let h = (0..3).map(|k| (pv[k] - pl[k]).powi(2)).sum::<f64>().sqrt();
+    let down: Vec<f64> = (0..3).map(|k| pb[k] - pv[k]).collect();
+    let dn = down.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut nodes = mesh.nodes.clone();
+    let w = nodes.len() as u32;
+    nodes.push(std::array::from_fn(|k| {
+        pv[k] + gap_ratio * h * down[k] / dn
+    }));
+    // A triangle at v lies below the grid line j when its other vertices are in rows <= j,
+    // one of them in row j - 1.
+    let row = |k: u32| k as usize / (n + 1);
+    let mut triangles = mesh.triangles.clone();
+    for t in triangles.iter_mut().filter(|t| t.contains(&v)) {
+        if t.iter().all(|&k| row(k) <= j) && t.iter().any(|&k| row(k) + 1 == j) {
+            t.iter_mut().filter(|k| **k == v).for_each(|k| *k = w);
+        }
+    }
+    // The grid winds counter-clockwise seen from +z in index space: left -> v -> (above) for
+    // the triangles above; the needles, below the line, wind left -> w -> v and v -> w -> right.
+    let needles = [triangles.len(), triangles.len() + 1];
+    triangles.push([left, w, v]);
+    triangles.push([v, w, right]);
+    let mut supports = mesh.supports.clone();
+    if let Some(&(_, f)) = mesh.supports.iter().find(|s| s.0 == v) {
+        supports.push((w, f));
+    }
+    (
+        MeshData {
+            nodes,
+            triangles,
+            supports,
+        },
+        needles,
+    )
 }

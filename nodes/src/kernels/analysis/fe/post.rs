@@ -44,14 +44,23 @@ pub(super) type ElementPass = (Vec<f64>, f64, Vec<ElementResult>);
 pub(super) fn element_pass(sys: &AssembledSystem, u: &[f64]) -> ElementPass {
     let (e, nu, t, alpha) = (sys.e, sys.nu, sys.t, sys.alpha);
     // Per element: internal force vector (global), energy, resultants.
+    // A collapsed triangle is evaluated on its own vertices (which carry the merged
+    // displacements) and adds no force: it is not in the stiffness.
+    let mut vertices = sys.triangles.clone();
+    let mut in_stiffness = vec![true; vertices.len()];
+    for c in &sys.collapsed {
+        vertices[c.triangle as usize] = c.vertices;
+        in_stiffness[c.triangle as usize] = false;
+    }
     let per_elem: Vec<(U18, f64, ElementResult)> = sys
         .geoms
         .par_iter()
-        .zip(sys.triangles.par_iter())
-        .map(|(g, tri)| {
+        .zip(vertices.par_iter())
+        .zip(in_stiffness.par_iter())
+        .map(|((g, tri), &stiff)| {
             let ue = element_deformation(&sys.nodes, tri, u);
             let ke = shell_k_global(g, e, nu, t, alpha);
-            let fe = ke * ue;
+            let fe = if stiff { ke * ue } else { U18::zeros() };
             let en = 0.5 * ue.dot(&fe);
             let ul = to_local(&g.frame, &ue);
             let (nf, m) = centroid_resultants(g, &ul, e, nu, t);
@@ -149,6 +158,7 @@ pub(super) fn postprocess(
         applied_load_sum: [0.0; 6],
         strain_energy_j: energy,
         unused_nodes: sys.unused_nodes.clone(),
+        collapsed_triangles: sys.collapsed.clone(),
     })
     .map(|mut r| {
         let (rs, ls) = sys.sums(&r.reactions);

@@ -284,11 +284,13 @@ fn assert_equilibrium(r: &ShellResults, nodes: &[[f64; 3]]) {
 
 fn scordelis(n: usize, alpha: f64) -> (f64, ShellResults) {
     let (mesh, mid) = scordelis_lo(n);
-    let loads = Loads {
-        area_load_pa: 90.0,
-        ..Default::default()
-    };
-    let r = run(&mesh, 0.25, mat(4.32e8, 0.0), &loads, alpha);
+    let r = run(
+        &mesh,
+        SCORDELIS_LO_THICKNESS,
+        SCORDELIS_LO_MATERIAL,
+        &scordelis_lo_loads(),
+        alpha,
+    );
     assert_equilibrium(&r, &mesh.nodes);
     (-r.displacements[mid as usize][2], r)
 }
@@ -443,13 +445,12 @@ fn self_weight_equals_equivalent_area_load() {
     let (mesh, mid) = scordelis_lo(8);
     let rho = 90.0 / (GRAVITY_M_S2 * 0.25);
     let m = Material {
-        youngs_modulus_pa: 4.32e8,
-        poisson_ratio: 0.0,
         density_kg_m3: rho,
+        ..SCORDELIS_LO_MATERIAL
     };
     let r1 = run(
         &mesh,
-        0.25,
+        SCORDELIS_LO_THICKNESS,
         m,
         &Loads {
             self_weight: true,
@@ -820,18 +821,8 @@ fn deterministic_across_thread_counts() {
 #[test]
 fn memory_limit_refuses_before_allocating() {
     let (mesh, _) = scordelis_lo(16);
-    let loads = Loads {
-        area_load_pa: 90.0,
-        ..Default::default()
-    };
-    let model = ShellModel {
-        nodes: &mesh.nodes,
-        triangles: &mesh.triangles,
-        supports: &mesh.supports,
-        thickness_m: 0.25,
-        material: mat(4.32e8, 0.0),
-        loads: &loads,
-    };
+    let loads = scordelis_lo_loads();
+    let model = scordelis_lo_model(&mesh, &loads);
     let sys = assemble(&model, &SolverOptions::default()).unwrap();
     // The estimate covers what the system holds: 16 bytes per stored entry at least.
     assert!(sys.assembled_bytes >= 16.0 * sys.nonzeros() as f64);
@@ -924,4 +915,82 @@ fn union_jack_dome_apex_with_dual_cell_loads() {
     assert!(dual_16.abs() < 0.5 * third_16.abs(), "{dual_16} {third_16}");
     let dual_32 = err(dome_apex(32, LoadLumping::DualCell));
     assert!(dual_32.abs() < 0.01, "{dual_32}");
+}
+
+/// Self-weight analysis of a doubly curved 10 m cap (t 0.1 m, C30/37, pinned edges).
+fn cap(mesh: &MeshData) -> Result<ShellResults, FeError> {
+    let loads = Loads {
+        self_weight: true,
+        ..Default::default()
+    };
+    let model = ShellModel {
+        nodes: &mesh.nodes,
+        triangles: &mesh.triangles,
+        supports: &mesh.supports,
+        thickness_m: 0.1,
+        material: Material::c30_37(),
+        loads: &loads,
+    };
+    analyze_shell(&model, &SolverOptions::default())
+}
+
+#[test]
+fn needle_triangles_are_merged_and_match_the_mesh_without_them() {
+    // An interior vertex of a doubly curved cap split in two, 1e-6 (and 1e-5, 1e-8) of an
+    // element apart, with two needle triangles in the gap: without merging the short edge the
+    // Cholesky factorisation fails at 1e-6. Merged, the analysis is that of the original mesh.
+    let n = 8;
+    let good = doubly_curved_shell(n, 10.0, 2.0);
+    let r0 = cap(&good).unwrap();
+    assert!(r0.collapsed_triangles.is_empty());
+    let v = 4 * (n + 1) + 3;
+    for ratio in [1e-5, 1e-6, 1e-8] {
+        let (needle, [t1, t2]) = split_grid_vertex(&good, n, (3, 4), ratio);
+        let r = cap(&needle).unwrap_or_else(|e| panic!("gap {ratio}: {e}"));
+        let collapsed: Vec<u32> = r.collapsed_triangles.iter().map(|c| c.triangle).collect();
+        assert_eq!(collapsed, vec![t1 as u32, t2 as u32], "gap {ratio}");
+        let w = good.nodes.len();
+        for c in &r.collapsed_triangles {
+            assert_eq!(
+                c.short_edge
+                    .map(|k| k as usize)
+                    .iter()
+                    .filter(|&&k| k == v || k == w)
+                    .count(),
+                2
+            );
+            assert!(c.edge_ratio > 0.5 * ratio && c.edge_ratio < 2.0 * ratio);
+        }
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        eprintln!(
+            "gap {ratio}: max displacement {:.2e}, energy {:.2e}, max von Mises {:.2e} relative",
+            rel(r.max_displacement_m, r0.max_displacement_m),
+            rel(r.strain_energy_j, r0.strain_energy_j),
+            rel(r.von_mises_max_pa.0, r0.von_mises_max_pa.0)
+        );
+        assert!(rel(r.max_displacement_m, r0.max_displacement_m) < 0.01);
+        // the two halves of the split vertex move as the original vertex
+        for k in 0..3 {
+            let (a, b, o) = (
+                r.displacements[v][k],
+                r.displacements[w][k],
+                r0.displacements[v][k],
+            );
+            assert_eq!(a, b);
+            assert!((a - o).abs() < 0.01 * r0.max_displacement_m, "{a} {o}");
+        }
+        assert!(rel(r.strain_energy_j, r0.strain_energy_j) < 0.01);
+        // the load of the needles' area (a gap-ratio fraction of an element's) comes on top
+        assert!(rel(r.reaction_sum[2], r0.reaction_sum[2]) < ratio);
+        assert_equilibrium(&r, &needle.nodes);
+        assert_eq!(r.elements.len(), needle.triangles.len());
+        assert!(r
+            .elements
+            .iter()
+            .all(|e| e.von_mises_pa.iter().all(|s| s.is_finite())));
+        assert!(rel(r.von_mises_max_pa.0, r0.von_mises_max_pa.0) < 0.01);
+    }
+    // A gap of a tenth of an element is a legitimate (if poor) triangle: not merged.
+    let (coarse, _) = split_grid_vertex(&good, n, (3, 4), 0.1);
+    assert!(cap(&coarse).unwrap().collapsed_triangles.is_empty());
 }

@@ -237,5 +237,6 @@ pub(super) fn results(
         applied_load_sum: applied,
         strain_energy_j: energy,
         unused_nodes,
+        collapsed_triangles: Vec::new(),
     })
 }

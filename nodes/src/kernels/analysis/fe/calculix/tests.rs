@@ -1,7 +1,7 @@
 //! The CalculiX engine against beam theory, the Scordelis-Lo roof and the heliform solver. Each
 //! test prints a message and returns when `ccx` is not installed (CI installs it).
 
-use super::super::models::{grid, scordelis_lo};
+use super::super::models::{grid, scordelis_lo, scordelis_lo_loads, scordelis_lo_model};
 use super::super::{analyze_shell, Loads, Material, ShellModel, SolverOptions};
 use super::{analyze_shell_calculix, find_calculix, CalculixError};
 
@@ -159,22 +159,8 @@ fn scordelis_lo_roof_matches_macneal_harder_and_heliform() {
     // quarter model's triangles: within 2 % of it, and within 2 % of the heliform solver.
     let Some(tool) = tool() else { return };
     let (mesh, mid) = scordelis_lo(16);
-    let loads = Loads {
-        area_load_pa: 90.0,
-        ..Default::default()
-    };
-    let model = ShellModel {
-        nodes: &mesh.nodes,
-        triangles: &mesh.triangles,
-        supports: &mesh.supports,
-        thickness_m: 0.25,
-        material: Material {
-            youngs_modulus_pa: 4.32e8,
-            poisson_ratio: 0.0,
-            density_kg_m3: 0.0,
-        },
-        loads: &loads,
-    };
+    let loads = scordelis_lo_loads();
+    let model = scordelis_lo_model(&mesh, &loads);
     let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool)).unwrap();
     let w = -r.displacements[mid as usize][2];
     eprintln!("scordelis S6 16x16: {w}");
