@@ -19,6 +19,7 @@ fn main() {
         ("one diagonal", QuadSplit::OneDiagonal),
         ("shorter diagonal", QuadSplit::Shorter),
         ("centre split", QuadSplit::Centre),
+        ("centre split at corner mean", QuadSplit::CentreMean),
     ];
     for n in [8usize, 16, 32, 64] {
         for (split_name, split) in splits {

@@ -243,6 +243,33 @@ pub enum QuadSplit {
     /// Each quad into four triangles around its centre (a vertex at the mapped centre of the
     /// grid cell, lifted onto the sphere): grid vertices have 8, centres 4.
     Centre,
+    /// As `Centre`, with the centre at the mean of the quad's corners (what a mesh without its
+    /// surface offers: slightly inside a convex surface).
+    CentreMean,
+}
+
+/// An `n x m` [`grid`]'s nodes with each quad split into four triangles around a new node at
+/// the mean of its corners (appended after the grid's nodes, quad by quad, row by row).
+pub fn grid_centre_split(
+    n: usize,
+    m: usize,
+    mut nodes: Vec<[f64; 3]>,
+) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut tris = Vec::with_capacity(4 * n * m);
+    for j in 0..m {
+        for i in 0..n {
+            let q = [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)];
+            let c = nodes.len() as u32;
+            nodes.push(std::array::from_fn(|k| {
+                q.iter().map(|&v| nodes[v as usize][k]).sum::<f64>() / 4.0
+            }));
+            for k in 0..4 {
+                tris.push([q[k], q[(k + 1) % 4], c]);
+            }
+        }
+    }
+    (nodes, tris)
 }
 
 /// Shallow spherical dome of `benches/peers/dome_calculix.py`: sphere radius 20 m, cap
@@ -274,6 +301,7 @@ pub fn shallow_dome_split(n: usize, split: QuadSplit) -> (MeshData, u32) {
     let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
     match split {
         QuadSplit::Alternating | QuadSplit::OneDiagonal => {}
+        QuadSplit::CentreMean => (nodes, triangles) = grid_centre_split(n, n, nodes),
         QuadSplit::Shorter | QuadSplit::Centre => {
             triangles.clear();
             for j in 0..n {

@@ -880,7 +880,11 @@ fn dual_cell_areas_partition_the_triangle() {
 /// Apex deflection of `models::shallow_dome` (R 20 m, 20° cap, t 0.05 m, E 30 GPa, ν 0.2,
 /// 2500 kg/m³, self-weight, pinned rim).
 fn dome_apex(n: usize, lumping: LoadLumping) -> f64 {
-    let (mesh, apex) = shallow_dome(n);
+    dome_apex_split(n, QuadSplit::Alternating, lumping)
+}
+
+fn dome_apex_split(n: usize, split: QuadSplit, lumping: LoadLumping) -> f64 {
+    let (mesh, apex) = shallow_dome_split(n, split);
     let loads = Loads {
         self_weight: true,
         ..Default::default()
@@ -993,4 +997,28 @@ fn needle_triangles_are_merged_and_match_the_mesh_without_them() {
     // A gap of a tenth of an element is a legitimate (if poor) triangle: not merged.
     let (coarse, _) = split_grid_vertex(&good, n, (3, 4), 0.1);
     assert!(cap(&coarse).unwrap().collapsed_triangles.is_empty());
+}
+
+#[test]
+fn centre_split_dome_is_ahead_of_calculix_s4_on_the_same_quads() {
+    // Reference as above (S8R O-grid, 1.562710e-4 m); CalculiX 2.20 S4 on the same n x n quads
+    // (benches/peers/dome_calculix.py): 1.585971e-4 (+1.49 %) at 16, 1.566758e-4 (+0.26 %) at 32.
+    let reference = 1.562710e-4;
+    let err = |w: f64| (w - reference) / reference;
+    for (n, s4) in [(16, 1.585971e-4), (32, 1.566758e-4)] {
+        let centre = err(dome_apex_split(n, QuadSplit::Centre, LoadLumping::DualCell));
+        assert!(
+            centre.abs() < err(s4).abs(),
+            "{n}: {centre} vs S4 {}",
+            err(s4)
+        );
+    }
+    // The shorter diagonals of the mapped grid all point at the apex or all away from it:
+    // an irregular apex, like the union jack's.
+    for n in [8, 16] {
+        let (mesh, apex) = shallow_dome_split(n, QuadSplit::Shorter);
+        let valence = mesh.triangles.iter().filter(|t| t.contains(&apex)).count();
+        eprintln!("shorter diagonal, n {n}: apex valence {valence}");
+        assert_ne!(valence, 6);
+    }
 }
