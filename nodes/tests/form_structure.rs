@@ -220,8 +220,15 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
     // w_max = 0.00406235 q a^4 / D (simply supported), 0.0012653 q a^4 / D (clamped).
     let d = 30e9 * 0.1f64.powi(3) / (12.0 * (1.0 - 0.09));
     let qa4_d = 1000.0 * 10.0f64.powi(4) / d;
-    for (fix, coefficient) in [("simple", 0.00406235), ("clamped", 0.0012653)] {
-        let e = run(plate(fix));
+    let cases = [("simple", 0.00406235), ("clamped", 0.0012653)];
+    for ((fix, coefficient), split) in cases
+        .into_iter()
+        .flat_map(|c| [(c, "shorter_diagonal"), (c, "centre")])
+    {
+        let mut doc = plate(fix);
+        doc["nodes"]["fe"]["params"]["quad_split"] = json!(split);
+        let fix = format!("{fix}, {split}");
+        let e = run(doc);
         let w = number(&e, "fe.max_displacement_m");
         assert!(
             (w / (coefficient * qa4_d) - 1.0).abs() < 0.02,

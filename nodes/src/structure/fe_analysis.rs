@@ -38,6 +38,46 @@ enum Engine {
     Calculix,
 }
 
+/// The `quad_split` param: how a quad face becomes triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum QuadSplit {
+    /// Two triangles along the shorter diagonal.
+    ShorterDiagonal,
+    /// Four triangles around a node at the mean of the quad's corners.
+    Centre,
+}
+
+/// The analysed nodes and triangles of `mesh` and each triangle's face: the mesh's own
+/// triangulation, with every quad split into four around its corners' mean for `Centre` (the
+/// centre nodes come after the mesh's vertices).
+fn analysed_triangles(mesh: &Mesh, split: QuadSplit) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<u32>) {
+    let (triangles, face_of) = mesh.triangles_with_faces();
+    let mut nodes = mesh.vertices.clone();
+    if split == QuadSplit::ShorterDiagonal {
+        return (nodes, triangles, face_of);
+    }
+    let mut out = Vec::with_capacity(triangles.len() * 2);
+    let mut out_face = Vec::with_capacity(triangles.len() * 2);
+    for (t, (tri, &fi)) in triangles.iter().zip(&face_of).enumerate() {
+        let f = mesh.face(fi as usize);
+        if f.len() != 4 {
+            out.push(*tri);
+            out_face.push(fi);
+        } else if t == 0 || face_of[t - 1] != fi {
+            let c = nodes.len() as u32;
+            nodes.push(std::array::from_fn(|k| {
+                f.iter().map(|&v| mesh.vertices[v as usize][k]).sum::<f64>() / 4.0
+            }));
+            for k in 0..4 {
+                out.push([f[k], f[(k + 1) % 4], c]);
+                out_face.push(fi);
+            }
+        }
+    }
+    (nodes, out, out_face)
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PointLoad {
@@ -73,7 +113,8 @@ impl NodeType for FeAnalysis {
             1,
             "Structure",
             "Linear-elastic finite-element analysis of the shell, as the paper's structural-analysis agent (Karamba in \
-             Grasshopper): flat triangular shell elements (quads split along the shorter diagonal) combining DKT plate \
+             Grasshopper): flat triangular shell elements (quads split along the shorter diagonal, or into four around their centre: \
+             `quad_split`) combining DKT plate \
              bending (Batoz, Bathe and Ho 1980) with Allman's membrane with drilling rotations (1984), six degrees of \
              freedom per vertex, solved with a sparse Cholesky factorisation. Verified on the Scordelis-Lo roof, the \
              pinched cylinder and hemisphere, and Timoshenko's plates (see docs/structure.md). Loads: self-weight \
@@ -95,6 +136,7 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::json("point_loads", Some(json!([]))).doc("`[{\"at\": [x, y, z], \"force_kn\": [fx, fy, fz]}]`, each at the nearest vertex."))
         .param(ParamDecl::integer("max_dofs", 3_000_000).range(6.0, 1e8).doc("Largest model (6 per vertex) analysed; a sparse factorisation needs roughly 2 kB per degree of freedom."))
         .param(ParamDecl::choice("load_lumping", LoadLumping::ThirdArea).doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
+        .param(ParamDecl::choice("quad_split", QuadSplit::ShorterDiagonal).doc("How a quad face becomes triangles: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). Results stay per vertex and face of the mesh."))
         .param(ParamDecl::number("max_memory_gb", 0.0).range(0.0, 1e6).unit("GB").doc("Largest memory the assembly and the sparse factorisation may take, checked against an estimate before either allocates; 0: 80 % of the memory available when the analysis starts."))
         .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
         .param(ParamDecl::choice("engine", Engine::Heliform).doc("Who solves the model. `heliform`: the fast solver above, for searches. `calculix`: CalculiX (`ccx`, the binary named by the environment variable HELIFORM_CALCULIX, else `ccx` on PATH; never from the graph file; `apt-get install calculix-ccx`), with each triangle as a quadratic S6 shell (mid-side nodes at the flat edges' mid-points), the same material, thickness, supports and loads, run in a temporary folder with one thread and a time limit of 60 s + 0.05 s per vertex. Its displacements are CalculiX's at the vertices; its stresses are the integration-point stresses averaged per triangle and extrapolated to the top and bottom fibres (3-D von Mises); reactions are CalculiX's forces (moments 0). CalculiX gives no rotations: the output mesh has no `rotation_rad` field. `max_dofs`, `max_memory_gb`, `drilling_alpha` and `load_lumping` are the heliform solver's. See docs/structure.md for the calibration against the heliform solver."))
@@ -140,14 +182,14 @@ impl NodeType for FeAnalysis {
         if dofs > max_dofs {
             return Err(NodeError::param("max_dofs", format!("the mesh has {} vertices, {dofs} degrees of freedom, above the limit {max_dofs}: coarsen the mesh or raise `max_dofs`", mesh.vertex_count())));
         }
-        let (triangles, face_of) = mesh.triangles_with_faces();
+        let (nodes, triangles, face_of) = analysed_triangles(mesh, p.choice("quad_split")?);
         let fixity: Vec<(u32, [bool; 6])> = supports
             .entries
             .iter()
             .map(|(v, f)| (*v, f.as_array()))
             .collect();
         let model = ShellModel {
-            nodes: &mesh.vertices,
+            nodes: &nodes,
             triangles: &triangles,
             supports: &fixity,
             thickness_m: p.number("thickness_m")?,
@@ -170,21 +212,25 @@ impl NodeType for FeAnalysis {
                 })?
             }
         };
-        let quality = mesh_quality(
-            &mesh.vertices,
-            &triangles,
-            mesh.faces(),
-            &mesh.boundary_vertices(),
-        );
+        // Quad centres are no vertices of the mesh: left out of the irregular count as the
+        // boundary is.
+        let mut skip = mesh.boundary_vertices();
+        skip.resize(nodes.len(), true);
+        let quality = mesh_quality(&nodes, &triangles, mesh.faces(), &skip);
         let mut notes = mesh_notes(mesh, supports, &quality);
         notes.extend(collapsed_note(&r.collapsed_triangles, &face_of));
         let fibres = face_von_mises(&r.elements, &face_of, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
-        let magnitude: Vec<f64> = r
-            .displacements
+        // The mesh's vertices only (quad centres, if any, come after them).
+        let magnitude: Vec<f64> = r.displacements[..mesh.vertex_count()]
             .iter()
             .map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt())
             .collect();
+        let (max_vertex, max_displacement) = magnitude
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, 0.0f64), |m, (i, d)| if d > m.1 { (i, d) } else { m });
         let out = result_mesh(mesh, &r, &fibres, &face_max, engine == Engine::Heliform)
             .map_err(NodeError::failed)?;
         let reactions: Vec<serde_json::Value> = r
@@ -193,11 +239,8 @@ impl NodeType for FeAnalysis {
             .map(|(v, f)| json!({ "vertex": v, "force_n": [f[0], f[1], f[2]], "moment_nm": [f[3], f[4], f[5]] }))
             .collect();
         Ok(Outputs::new()
-            .with("max_displacement_m", Value::number(r.max_displacement_m))
-            .with(
-                "max_displacement_vertex",
-                Value::number(r.max_displacement_node as f64),
-            )
+            .with("max_displacement_m", Value::number(max_displacement))
+            .with("max_displacement_vertex", Value::number(max_vertex as f64))
             .with("min_von_mises_pa", Value::number(r.von_mises_min_pa.0))
             .with("max_von_mises_pa", Value::number(r.von_mises_max_pa.0))
             .with("displacement_m", Value::numbers(magnitude))
@@ -315,7 +358,7 @@ fn result_mesh(
 ) -> Result<Mesh, MeshError> {
     let mut out = mesh.clone();
     let per_vertex = |range: std::ops::Range<usize>| -> Vec<f64> {
-        r.displacements
+        r.displacements[..mesh.vertex_count()]
             .iter()
             .flat_map(|d| d[range.clone()].to_vec())
             .collect()
