@@ -1,9 +1,7 @@
 //! Criterion benches for the shell kernel: Scordelis-Lo 32x32 quarter model (vs CalculiX S4
 //! 0.39 s) and a ~100k-dof doubly curved shell (target: assembly + solve < 2 s on 2 cores).
 use criterion::{criterion_group, criterion_main, Criterion};
-use heliform_nodes::kernels::analysis::fe::{
-    self, models, Loads, Material, ShellModel, SolverOptions,
-};
+use heliform_nodes::kernels::analysis::fe::{self, models, Material, SolverOptions};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -20,18 +18,8 @@ fn bench(c: &mut Criterion) {
     });
 
     let dome = models::doubly_curved_shell(128, 20.0, 3.0);
-    let dome_loads = Loads {
-        self_weight: true,
-        ..Default::default()
-    };
-    let dome_model = ShellModel {
-        nodes: &dome.nodes,
-        triangles: &dome.triangles,
-        supports: &dome.supports,
-        thickness_m: 0.08,
-        material: Material::c30_37(),
-        loads: &dome_loads,
-    };
+    let dome_loads = models::self_weight();
+    let dome_model = dome.model(0.08, Material::c30_37(), &dome_loads);
     let mut g = c.benchmark_group("shell_100k_dof");
     g.sample_size(10);
     g.bench_function("assembly", |b| {

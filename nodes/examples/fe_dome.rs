@@ -3,17 +3,14 @@
 //! `benches/peers/dome_calculix.py` runs it).
 //! usage: cargo run --release -p heliform-nodes --example fe_dome
 use heliform_nodes::kernels::analysis::fe::{
-    self, models, models::QuadSplit, LoadLumping, Loads, ShellModel, SolverOptions,
+    self, models, models::QuadSplit, LoadLumping, SolverOptions,
 };
 use std::time::Instant;
 
 fn main() {
     println!("| n | mesh, lumping | w_apex m | time s |");
     println!("|---|---|---|---|");
-    let loads = Loads {
-        self_weight: true,
-        ..Default::default()
-    };
+    let loads = models::self_weight();
     let splits = [
         ("union jack", QuadSplit::Alternating),
         ("one diagonal", QuadSplit::OneDiagonal),
@@ -24,14 +21,11 @@ fn main() {
     for n in [8usize, 16, 32, 64] {
         for (split_name, split) in splits {
             let (mesh, apex) = models::shallow_dome_split(n, split);
-            let model = ShellModel {
-                nodes: &mesh.nodes,
-                triangles: &mesh.triangles,
-                supports: &mesh.supports,
-                thickness_m: models::SHALLOW_DOME_THICKNESS_M,
-                material: models::SHALLOW_DOME_MATERIAL,
-                loads: &loads,
-            };
+            let model = mesh.model(
+                models::SHALLOW_DOME_THICKNESS_M,
+                models::SHALLOW_DOME_MATERIAL,
+                &loads,
+            );
             for (name, lumping) in [
                 ("dual-cell", LoadLumping::DualCell),
                 ("A/3", LoadLumping::ThirdArea),

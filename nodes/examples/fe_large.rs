@@ -1,24 +1,12 @@
 //! ~100k-dof doubly curved shell (129 x 129 nodes), one analysis; run under
 //! `/usr/bin/time -v` for peak memory.
-use heliform_nodes::kernels::analysis::fe::{
-    self, models, Loads, Material, ShellModel, SolverOptions,
-};
+use heliform_nodes::kernels::analysis::fe::{self, models, Material, SolverOptions};
 use std::time::Instant;
 
 fn main() {
     let mesh = models::doubly_curved_shell(128, 20.0, 3.0);
-    let loads = Loads {
-        self_weight: true,
-        ..Default::default()
-    };
-    let model = ShellModel {
-        nodes: &mesh.nodes,
-        triangles: &mesh.triangles,
-        supports: &mesh.supports,
-        thickness_m: 0.08,
-        material: Material::c30_37(),
-        loads: &loads,
-    };
+    let loads = models::self_weight();
+    let model = mesh.model(0.08, Material::c30_37(), &loads);
     let t0 = Instant::now();
     let sys = fe::assemble(&model, &SolverOptions::default()).unwrap();
     let t1 = Instant::now();

@@ -12,6 +12,33 @@ pub struct MeshData {
     pub supports: Vec<(u32, [bool; 6])>,
 }
 
+impl MeshData {
+    /// The shell model of this mesh and its supports.
+    pub fn model<'a>(
+        &'a self,
+        thickness_m: f64,
+        material: Material,
+        loads: &'a Loads,
+    ) -> ShellModel<'a> {
+        ShellModel {
+            nodes: &self.nodes,
+            triangles: &self.triangles,
+            supports: &self.supports,
+            thickness_m,
+            material,
+            loads,
+        }
+    }
+}
+
+/// Self-weight only.
+pub fn self_weight() -> Loads {
+    Loads {
+        self_weight: true,
+        ..Default::default()
+    }
+}
+
 /// Structured grid of `(n+1) x (m+1)` nodes (index `j*(n+1)+i`) mapped by `f(i, j)`; each quad
 /// `(i,j),(i+1,j),(i+1,j+1),(i,j+1)` is split along the diagonal (i,j)-(i+1,j+1), or with
 /// alternating diagonals ("union jack"-like criss pattern) when `alternate`.
@@ -107,14 +134,7 @@ pub fn scordelis_lo_loads() -> Loads {
 
 /// The Scordelis-Lo model of a mesh from [`scordelis_lo`] (or the same nodes split otherwise).
 pub fn scordelis_lo_model<'a>(mesh: &'a MeshData, loads: &'a Loads) -> ShellModel<'a> {
-    ShellModel {
-        nodes: &mesh.nodes,
-        triangles: &mesh.triangles,
-        supports: &mesh.supports,
-        thickness_m: SCORDELIS_LO_THICKNESS,
-        material: SCORDELIS_LO_MATERIAL,
-        loads,
-    }
+    mesh.model(SCORDELIS_LO_THICKNESS, SCORDELIS_LO_MATERIAL, loads)
 }
 
 /// Pinched cylinder octant: R = 300, L = 600, axis y, y in [0, L/2], a in [0, 90°],

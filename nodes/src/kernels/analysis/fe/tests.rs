@@ -885,18 +885,8 @@ fn dome_apex(n: usize, lumping: LoadLumping) -> f64 {
 
 fn dome_apex_split(n: usize, split: QuadSplit, lumping: LoadLumping) -> f64 {
     let (mesh, apex) = shallow_dome_split(n, split);
-    let loads = Loads {
-        self_weight: true,
-        ..Default::default()
-    };
-    let model = ShellModel {
-        nodes: &mesh.nodes,
-        triangles: &mesh.triangles,
-        supports: &mesh.supports,
-        thickness_m: SHALLOW_DOME_THICKNESS_M,
-        material: SHALLOW_DOME_MATERIAL,
-        loads: &loads,
-    };
+    let loads = self_weight();
+    let model = mesh.model(SHALLOW_DOME_THICKNESS_M, SHALLOW_DOME_MATERIAL, &loads);
     let options = SolverOptions {
         load_lumping: lumping,
         ..Default::default()
@@ -923,18 +913,8 @@ fn union_jack_dome_apex_with_dual_cell_loads() {
 
 /// Self-weight analysis of a doubly curved 10 m cap (t 0.1 m, C30/37, pinned edges).
 fn cap(mesh: &MeshData) -> Result<ShellResults, FeError> {
-    let loads = Loads {
-        self_weight: true,
-        ..Default::default()
-    };
-    let model = ShellModel {
-        nodes: &mesh.nodes,
-        triangles: &mesh.triangles,
-        supports: &mesh.supports,
-        thickness_m: 0.1,
-        material: Material::c30_37(),
-        loads: &loads,
-    };
+    let loads = self_weight();
+    let model = mesh.model(0.1, Material::c30_37(), &loads);
     analyze_shell(&model, &SolverOptions::default())
 }
 
