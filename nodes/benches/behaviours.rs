@@ -1,21 +1,66 @@
 //! The sun behaviours on the Heimberg mesh (2 m quads, 925 vertices, target rise 8 m with
 //! `rise_scaling: base_form`): Relax alone, for each behaviour of the study graph
-//! (`examples/heimberg_sun_study.json`), the upstream nodes cached.
+//! (`examples/heimberg_sun_study.json`), the upstream nodes cached. And the paper's photophilic
+//! Relax of `examples/heimberg_form.json` (45 morning attractors, target rise 8 m, all loads
+//! scaled), the case of the design loop, by dynamic relaxation and by Newton's method.
 
 use std::path::Path;
 use std::sync::Arc;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Request, Session};
 use serde_json::json;
 
+/// Relax `form` of the graph in `file` again and again (the target rise alternates between 8 m
+/// and 8.01 m so it recomputes every time, its inputs cached).
+fn bench_relax(
+    g: &mut BenchmarkGroup<WallTime>,
+    label: &str,
+    session: &Session,
+    graph: &mut Graph,
+) {
+    let request = Request::outputs(graph, ["form.mesh"]).unwrap();
+    let mut evaluator = Evaluator::new();
+    assert!(evaluator.evaluate(graph, &request, session).succeeded());
+    let mut rise = 8.0;
+    g.bench_function(label, |b| {
+        b.iter(|| {
+            rise = if rise == 8.0 { 8.01 } else { 8.0 };
+            graph
+                .set_param("form", "target_rise_m", Some(json!(rise)))
+                .unwrap();
+            evaluator.evaluate(graph, &request, session)
+        })
+    });
+}
+
+fn load(dir: &Path, name: &str, session: &Session) -> Graph {
+    let text = std::fs::read_to_string(dir.join(name)).unwrap();
+    let file = GraphFile::parse(&text).unwrap();
+    Graph::from_file(&file, &session.registry).unwrap()
+}
+
 fn bench(c: &mut Criterion) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    let text = std::fs::read_to_string(dir.join("heimberg_sun_study.json")).unwrap();
-    let file = GraphFile::parse(&text).unwrap();
     let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(&dir));
-    let base = Graph::from_file(&file, &session.registry).unwrap();
-    let request = Request::outputs(&base, ["form.mesh"]).unwrap();
+    let mut g = c.benchmark_group("heimberg_photophilic_relax");
+    g.sample_size(10);
+    let mut graph = load(&dir, "heimberg_form.json", &session);
+    for method in ["dynamic_relaxation", "newton"] {
+        graph
+            .set_param("form", "method", Some(json!(method)))
+            .unwrap();
+        bench_relax(
+            &mut g,
+            &format!("attractors_45_rise_8m_{method}"),
+            &session,
+            &mut graph,
+        );
+    }
+    g.finish();
+
+    let base = load(&dir, "heimberg_sun_study.json", &session);
     type Sets<'a> = &'a [(&'a str, &'a str, serde_json::Value)];
     let cases: [(&str, Sets); 4] = [
         ("pure_form", &[]),
@@ -36,19 +81,7 @@ fn bench(c: &mut Criterion) {
         for (node, param, value) in sets {
             graph.set_param(node, param, Some(value.clone())).unwrap();
         }
-        let mut evaluator = Evaluator::new();
-        evaluator.evaluate(&graph, &request, &session);
-        // alternate the target so Relax recomputes every time, its inputs cached
-        let mut rise = 8.0;
-        g.bench_function(label, |b| {
-            b.iter(|| {
-                rise = if rise == 8.0 { 8.01 } else { 8.0 };
-                graph
-                    .set_param("form", "target_rise_m", Some(json!(rise)))
-                    .unwrap();
-                evaluator.evaluate(&graph, &request, &session)
-            })
-        });
+        bench_relax(&mut g, label, &session, &mut graph);
     }
     g.finish();
 }

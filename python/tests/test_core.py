@@ -129,6 +129,10 @@ def test_ctrl_c_cancels_an_evaluation():
     """A keyboard interrupt during a long evaluation stops it within a short time and raises
     KeyboardInterrupt; the graph stays usable."""
     g = heliform.Graph(EXAMPLES / "heimberg_form.json", threads=1)
+    # a 1 m mesh relaxed by dynamic relaxation: seconds, well beyond the interrupt
+    g.set("mesh.edge_length_m", 1.0)
+    g.set("form.method", "dynamic_relaxation")
+    g.set("form_base.method", "dynamic_relaxation")
     timer = threading.Timer(0.5, _thread.interrupt_main)
     timer.start()
     start = time.monotonic()

@@ -3,9 +3,9 @@ use heliform_graph::{
 };
 
 use crate::kernels::form::relax::{
-    dynamic_relaxation, force_density, tributary_areas, AreaLoad, Behaviour, Cancel, Gravity,
-    Network, NodalLoad, RelaxError, RelaxOptions, RelaxResult, RiseScaling, ShapeGuard, Springs,
-    DEFAULT_MAX_VERTEX_ITERATIONS,
+    dynamic_relaxation, force_density, newton_relaxation, tributary_areas, AreaLoad, Behaviour,
+    Cancel, Gravity, Network, NodalLoad, RelaxError, RelaxOptions, RelaxResult, RiseScaling,
+    ShapeGuard, Springs, DEFAULT_MAX_VERTEX_ITERATIONS,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh};
 use crate::kernels::site::supports::Supports;
@@ -20,6 +20,7 @@ pub struct Relax;
 enum Method {
     DynamicRelaxation,
     ForceDensity,
+    Newton,
 }
 
 fn optional_number(p: &Params, name: &str) -> Result<Option<f64>, NodeError> {
@@ -60,7 +61,9 @@ impl NodeType for Relax {
              the real sun). \
              `method`: `dynamic_relaxation` (explicit, kinetic damping after Barnes, fictitious masses from the \
              stiffnesses so it is stable for any stiffness ratio) or `force_density` (Schek 1974: one sparse Cholesky \
-             solve; iterated to a fixed point when behaviours or rest lengths depend on the shape). Springs: \
+             solve; iterated to a fixed point when behaviours or rest lengths depend on the shape) or `newton` (Newton's \
+             method with the sparse tangent stiffness and a line search: a handful of steps where dynamic relaxation \
+             needs hundreds; a step it cannot take is finished by dynamic relaxation, said in `notes`). Springs: \
              `stiffness_kn_m` per metre of extension with rest length `rest_length_factor` x initial length (0: a \
              spring of stiffness k is exactly a force density q = k), or `force_density_kn_m` directly. Converged when \
              the free vertices' residual, measured after the last step, is at most `tolerance` x the largest applied \
@@ -89,7 +92,7 @@ impl NodeType for Relax {
         .param(ParamDecl::number("thickness_m", 0.1).range(0.0, 100.0).unit("m").doc("Shell thickness for the self-weight."))
         .param(ParamDecl::number("area_load_kn_m2", 0.0).range(-1e9, 1e9).unit("kN/m2").doc("Extra vertical load per area of the initial mesh, downward positive."))
         .param(ParamDecl::number("tolerance", 1e-6).range(1e-15, 1.0).doc("Converged when the residual is at most this fraction of the largest load."))
-        .param(ParamDecl::integer("max_iterations", 100_000).range(1.0, 1e6).doc("Iteration limit (DR steps, or FD fixed-point solves)."))
+        .param(ParamDecl::integer("max_iterations", 100_000).range(1.0, 1e6).doc("Iteration limit (DR steps, FD fixed-point solves, or Newton steps)."))
         .param(ParamDecl::bool("invert", true).doc("Mirror the hanging form into a standing shell."))
         .param(ParamDecl::json("target_rise_m", Some(serde_json::Value::Null)).unit("m").doc("Scale the loads to reach this rise (null: as loaded)."))
         .param(ParamDecl::choice("rise_scaling", RiseScaling::AllLoads).doc("Which loads `target_rise_m` scales: `all_loads`, `form_loads` (not the sun behaviours), `base_form` (the pure form's factor; the sun then changes the rise)."))
@@ -156,6 +159,7 @@ impl NodeType for Relax {
         let result: RelaxResult = match p.choice("method")? {
             Method::ForceDensity => force_density(&net, &opts),
             Method::DynamicRelaxation => dynamic_relaxation(&net, &opts),
+            Method::Newton => newton_relaxation(&net, &opts),
         }
         .map_err(|e| match e {
             RelaxError::Cancelled { .. } => NodeError::Cancelled,

@@ -41,6 +41,15 @@ pub trait Behaviour: Send + Sync {
     fn accumulate(&self, x: &[[f64; 3]], force: &mut [[f64; 3]], stiffness: Option<&mut [f64]>);
     /// True when the force depends on the positions.
     fn is_position_dependent(&self) -> bool;
+    /// For the Newton solver: ADDS `scale` x the tangent stiffness `-dF_i/dx_i` (kN/m) of the
+    /// force on every vertex with respect to its own position into `blocks` (one symmetric 3x3
+    /// block per vertex: xx, yy, zz, xy, xz, yz) and returns true; returns false when the
+    /// behaviour has none of this form (its force on a vertex depends on other vertices too),
+    /// and the Newton solver then hands the solve to dynamic relaxation. [`Springs`] are
+    /// assembled by the solver itself. A position-independent force has no stiffness.
+    fn add_tangent(&self, _x: &[[f64; 3]], _scale: f64, _blocks: &mut [[f64; 6]]) -> bool {
+        !self.is_position_dependent()
+    }
     /// Vertices this behaviour holds fixed (supports).
     fn anchored_vertices(&self) -> &[u32] {
         &[]

@@ -45,6 +45,18 @@
 //!   returned positions (the step taken after that evaluation is undone), so the returned shape
 //!   itself is in equilibrium to the tolerance whatever the velocities were; the history keeps
 //!   the kinetic energy for inspection but it is not a separate criterion.
+//! * [`newton_relaxation`] — Newton's method on the same equilibrium equations: the tangent
+//!   stiffness `K = -dR/dx` of the free vertices (springs `k n n^T + T/L (I - n n^T)`, the
+//!   geometric part of a slack spring left out; the other behaviours' per-vertex blocks from
+//!   [`Behaviour::add_tangent`]) is factorised by sparse Cholesky (faer, AMD, sequential), the
+//!   step `K dx = R` is halved until the squared residual decreases (with the exact tangent
+//!   the step descends it), and the solve is converged by the same test as DR's at the
+//!   returned positions. Where kinetic damping needs hundreds of steps Newton needs a handful
+//!   (quadratic convergence). The last factorisation is reused for chord steps (also into the
+//!   next solve of a rise search) while they cut the residual norm by 30 %. A tangent that
+//!   is not positive definite, a failed line search, more than 100 steps or a
+//!   position-dependent behaviour without a tangent hand the solve to dynamic relaxation from
+//!   the last shape, with a note.
 //!
 //! Load scale = max |applied nodal load| (loads at the initial shape, times the load factor);
 //! if all loads are zero, the largest spring force |T| of the initial shape (noted in the
@@ -73,7 +85,8 @@
 //! (all of them; only the form loads, the sun keeping its magnitude; or the pure form's factor,
 //! the sun then changing the rise): for the linear FD case the rise is exactly proportional to
 //! the load factor (one extra solve), otherwise a secant iteration on the load factor (<= 30
-//! solves), each solve starting from the last one's shape ([`RelaxOptions::warm_start`]); a
+//! solves), each solve starting from the last one's shape, or from the third on from the shape
+//! extrapolated from the last two along the load factor ([`RelaxOptions::warm_start`]); a
 //! solve that does not converge ends the search and is returned as such, and a search that
 //! stalls is [`RelaxError::RiseUnreachable`] with the rise it reached.
 
@@ -82,6 +95,7 @@ mod dr;
 mod edge_lift;
 mod fd;
 mod guard;
+mod newton;
 mod sun;
 #[cfg(test)]
 mod tests;
@@ -92,6 +106,7 @@ pub use behaviours::{
 pub use dr::dynamic_relaxation;
 pub use edge_lift::EdgeLift;
 pub use fd::force_density;
+pub use newton::newton_relaxation;
 pub use sun::{Exposure, SunAttraction, SunRays, SunResponse};
 
 /// Errors of the relax kernel.
@@ -337,8 +352,9 @@ pub struct RelaxOptions<'a> {
     pub target_rise_m: Option<f64>,
     /// Which loads `target_rise_m` scales.
     pub rise_scaling: RiseScaling,
-    /// Start each solve of the rise search from the previous solve's shape (false: from the
-    /// initial mesh every time; the same equilibrium to the tolerance, more iterations).
+    /// Start each solve of the rise search from the previous solve's shape, from the third on
+    /// from the shape extrapolated linearly in the load factor from the last two (false: from
+    /// the initial mesh every time; the same equilibrium to the tolerance, more iterations).
     pub warm_start: bool,
     /// Record per-iteration (residual, kinetic energy).
     pub record_history: bool,
@@ -848,18 +864,39 @@ where
         });
     }
     let (mut s0, mut r0) = (1.0, res.rise_m);
+    let mut s_before = f64::NAN;
     let mut s1 = target / r0;
     let rtol = opts.tolerance.max(1e-12);
     let mut solves = 1;
     let mut why_stopped = None;
+    // The shape of the solve before the last: from the third solve on, the start is the shape
+    // extrapolated linearly in the load factor from the last two (the secant's own model).
+    let mut before: Option<Vec<[f64; 3]>> = None;
+    let mut start = Vec::new();
     while why_stopped.is_none() {
-        let start = opts.warm_start.then_some(res.positions.as_slice());
+        let start = opts.warm_start.then(|| {
+            start.clear();
+            let w = (s1 - s0) / (s0 - s_before);
+            match &before {
+                Some(x0) if w.is_finite() => {
+                    start.extend(
+                        res.positions
+                            .iter()
+                            .zip(x0)
+                            .map(|(p1, p0)| std::array::from_fn(|c| p1[c] + w * (p1[c] - p0[c]))),
+                    );
+                }
+                _ => start.extend_from_slice(&res.positions),
+            }
+            start.as_slice()
+        });
         let mut r = solve(factors(s1), start)?;
         solves += 1;
         keep(&mut notes, &mut r);
         r.rise_m = rise(&r.positions, z_s);
         let r1 = r.rise_m;
-        res = r;
+        let last = std::mem::replace(&mut res, r);
+        before = Some(last.positions);
         if !res.converged {
             res.notes = notes;
             res.notes.push(format!(
@@ -883,7 +920,7 @@ where
         } else {
             None
         };
-        (s0, r0, s1) = (s1, r1, s2);
+        (s_before, s0, r0, s1) = (s0, s1, r1, s2);
     }
     if let Some(why) = why_stopped {
         return Err(RelaxError::RiseUnreachable {

@@ -43,34 +43,178 @@ pub struct SunAttraction {
     pub agents: Option<Vec<u32>>,
 }
 
+/// Agents per cell of the attractor culling: the agents are binned on a plan grid, and an
+/// attractor farther than `threshold_m` plus the radius of a cell's bounding sphere from its
+/// centre is skipped for the whole cell.
+const CULL_CELL: usize = 8;
+/// Fewer attractors than this are tested against every agent (the culling test would cost as
+/// much as the pairs it removes).
+const CULL_MIN_ATTRACTORS: usize = 4;
+
 impl SunAttraction {
-    #[inline]
-    fn add_one(&self, i: usize, p: [f64; 3], force: &mut [[f64; 3]], st: &mut Option<&mut [f64]>) {
-        let n = self.attractors.len() as f64;
-        let sign = match self.response {
+    fn sign(&self) -> f64 {
+        match self.response {
             SunResponse::Photophilic => 1.0,
             SunResponse::Photophobic => -1.0,
+        }
+    }
+
+    /// The force magnitude factor `S / N x w`.
+    fn base(&self) -> f64 {
+        self.strength_kn / self.attractors.len() as f64 * self.weight
+    }
+
+    /// Calls `f(i, candidates)` for every agent `i` with the attractors (indices, in their
+    /// order) that may reach it: all of them, or with `culled` those within `threshold_m`
+    /// plus a cell's radius of the centre of the agent's cell (cells of about [`CULL_CELL`]
+    /// agents on a plan grid). Every attractor that reaches an agent is among its candidates,
+    /// in the same order, so every per-agent sum built from them is exactly the all-pairs one.
+    fn for_each_agent(&self, x: &[[f64; 3]], culled: bool, mut f: impl FnMut(usize, &[u32])) {
+        let t = self.threshold_m;
+        let listed: Option<&[u32]> = self.agents.as_deref();
+        let count = listed.map_or(x.len(), <[u32]>::len);
+        let agent = |k: usize| listed.map_or(k, |l| l[k] as usize);
+        if count == 0 {
+            return;
+        }
+        if !culled || self.attractors.len() < CULL_MIN_ATTRACTORS {
+            let all: Vec<u32> = (0..self.attractors.len() as u32).collect();
+            for k in 0..count {
+                f(agent(k), &all);
+            }
+            return;
+        }
+        // Bin the agents on a plan grid of cells holding about CULL_CELL agents each (a
+        // stable counting sort: an agent listed twice keeps its order).
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for k in 0..count {
+            let p = x[agent(k)];
+            for c in 0..2 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+        }
+        let cells_wanted = (count / CULL_CELL).max(1) as f64;
+        let (wx, wy) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let side = if wx * wy > 0.0 {
+            (wx * wy / cells_wanted).sqrt()
+        } else {
+            wx.max(wy) / cells_wanted
         };
-        let base = self.strength_kn / n * self.weight;
-        for a in &self.attractors {
-            let d = [a[0] - p[0], a[1] - p[1], a[2] - p[2]];
-            let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            if dist >= self.threshold_m || dist <= 0.0 {
+        let cells_along = |w: f64| {
+            if side > 0.0 && (w / side).is_finite() {
+                ((w / side).ceil() as usize).clamp(1, count)
+            } else {
+                1
+            }
+        };
+        let (nx, ny) = (cells_along(wx), cells_along(wy));
+        let cell_of = |p: [f64; 3]| {
+            let at = |v: f64, l: f64, n: usize| (((v - l) / side) as usize).min(n - 1);
+            if side > 0.0 {
+                at(p[1], lo[1], ny) * nx + at(p[0], lo[0], nx)
+            } else {
+                0
+            }
+        };
+        let mut start = vec![0usize; nx * ny + 1];
+        for k in 0..count {
+            start[cell_of(x[agent(k)]) + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0usize; count];
+        for k in 0..count {
+            let c = cell_of(x[agent(k)]);
+            order[fill[c]] = agent(k);
+            fill[c] += 1;
+        }
+        let mut near: Vec<u32> = Vec::with_capacity(self.attractors.len());
+        for cell in start.windows(2) {
+            let members = &order[cell[0]..cell[1]];
+            if members.is_empty() {
                 continue;
             }
-            let x = dist / self.threshold_m;
-            let mag = base * 4.0 * x * (1.0 - x);
-            let s = sign * mag / dist;
-            force[i][0] += s * d[0];
-            force[i][1] += s * d[1];
-            force[i][2] += s * d[2];
-            if let Some(st) = st.as_deref_mut() {
-                // radial |dF/dd| = 4 base |1 - 2x| / threshold and tangential |F| / d =
-                // 4 base (1 - x) / threshold are both at most 4 base / threshold.
-                st[i] += 8.0 * base.abs() / self.threshold_m;
+            let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+            for &i in members {
+                let p = x[i];
+                for c in 0..3 {
+                    lo[c] = lo[c].min(p[c]);
+                    hi[c] = hi[c].max(p[c]);
+                }
+            }
+            let centre: [f64; 3] = std::array::from_fn(|c| 0.5 * (lo[c] + hi[c]));
+            let half: [f64; 3] = std::array::from_fn(|c| 0.5 * (hi[c] - lo[c]));
+            let radius = (half[0] * half[0] + half[1] * half[1] + half[2] * half[2]).sqrt();
+            // |a - p| < t and |p - centre| <= radius give |a - centre| < t + radius; the margin
+            // covers the rounding of these sums (never a pair too few).
+            let scale = t + radius + centre.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+            let reach_m = t + radius + 1e-9 * scale;
+            near.clear();
+            for (j, a) in self.attractors.iter().enumerate() {
+                let d = [a[0] - centre[0], a[1] - centre[1], a[2] - centre[2]];
+                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach_m * reach_m {
+                    near.push(j as u32);
+                }
+            }
+            if near.is_empty() {
+                continue;
+            }
+            for &i in members {
+                f(i, &near);
             }
         }
     }
+
+    /// The forces (and stiffness estimates) with or without the culling.
+    pub(super) fn accumulate_pairs(
+        &self,
+        x: &[[f64; 3]],
+        force: &mut [[f64; 3]],
+        mut st: Option<&mut [f64]>,
+        culled: bool,
+    ) {
+        if !self.is_position_dependent() {
+            return;
+        }
+        let (t2, inv_t) = (self.threshold_m.powi(2), 1.0 / self.threshold_m);
+        // F = sign base 4 x (1 - x) d / dist with x = dist / t, i.e. (4 sign base / t) (1 - x) d
+        let along = 4.0 * self.sign() * self.base() * inv_t;
+        // radial |dF/dd| = 4 base |1 - 2x| / t and tangential |F| / d = 4 base (1 - x) / t
+        // are both at most 4 base / t.
+        let pair_stiffness = 8.0 * self.base().abs() * inv_t;
+        self.for_each_agent(x, culled, |i, candidates| {
+            let p = x[i];
+            let (mut sum, mut reached) = ([0.0; 3], 0usize);
+            for &j in candidates {
+                let Some((d, dist)) = reach(&self.attractors[j as usize], p, t2) else {
+                    continue;
+                };
+                let s = along * (1.0 - dist * inv_t);
+                for c in 0..3 {
+                    sum[c] += s * d[c];
+                }
+                reached += 1;
+            }
+            for c in 0..3 {
+                force[i][c] += sum[c];
+            }
+            if let Some(st) = st.as_deref_mut() {
+                st[i] += reached as f64 * pair_stiffness;
+            }
+        });
+    }
+}
+
+/// The vector from `p` to attractor `a` and its length, when `0 < length < threshold`
+/// (`t2` = threshold squared).
+#[inline(always)]
+fn reach(a: &[f64; 3], p: [f64; 3], t2: f64) -> Option<([f64; 3], f64)> {
+    let d = [a[0] - p[0], a[1] - p[1], a[2] - p[2]];
+    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    (d2 < t2 && d2 > 0.0).then(|| (d, d2.sqrt()))
 }
 
 impl Behaviour for SunAttraction {
@@ -137,22 +281,36 @@ impl Behaviour for SunAttraction {
         }
         Ok(())
     }
-    fn accumulate(&self, x: &[[f64; 3]], force: &mut [[f64; 3]], mut st: Option<&mut [f64]>) {
-        if self.weight == 0.0 || self.attractors.is_empty() || self.strength_kn == 0.0 {
-            return;
+    fn accumulate(&self, x: &[[f64; 3]], force: &mut [[f64; 3]], st: Option<&mut [f64]>) {
+        self.accumulate_pairs(x, force, st, true);
+    }
+    fn add_tangent(&self, x: &[[f64; 3]], scale: f64, blocks: &mut [[f64; 6]]) -> bool {
+        if !self.is_position_dependent() {
+            return true;
         }
-        match &self.agents {
-            Some(ag) => {
-                for &i in ag {
-                    self.add_one(i as usize, x[i as usize], force, &mut st);
-                }
+        // F = sign g(d) u, u = d / dist toward the attractor, g = base 4 x (1 - x), x = dist / t;
+        // -dF/dp = sign (g'(dist) u u^T + g / dist (I - u u^T)), g' = 4 base (1 - 2 x) / t.
+        let (t, t2) = (self.threshold_m, self.threshold_m.powi(2));
+        let k = scale * self.sign() * 4.0 * self.base() / t;
+        self.for_each_agent(x, true, |i, candidates| {
+            let p = x[i];
+            let b = &mut blocks[i];
+            for &j in candidates {
+                let Some((d, dist)) = reach(&self.attractors[j as usize], p, t2) else {
+                    continue;
+                };
+                let x = dist / t;
+                let (along, across) = (k * (1.0 - 2.0 * x), k * (1.0 - x));
+                let m = (along - across) / (dist * dist);
+                b[0] += m * d[0] * d[0] + across;
+                b[1] += m * d[1] * d[1] + across;
+                b[2] += m * d[2] * d[2] + across;
+                b[3] += m * d[0] * d[1];
+                b[4] += m * d[0] * d[2];
+                b[5] += m * d[1] * d[2];
             }
-            None => {
-                for (i, &p) in x.iter().enumerate() {
-                    self.add_one(i, p, force, &mut st);
-                }
-            }
-        }
+        });
+        true
     }
     fn is_position_dependent(&self) -> bool {
         !(self.weight == 0.0 || self.attractors.is_empty() || self.strength_kn == 0.0)

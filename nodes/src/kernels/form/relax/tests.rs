@@ -1333,3 +1333,228 @@ fn warm_started_rise_search_finds_the_cold_started_shape() {
         assert!((warm.load_factor - cold.load_factor).abs() < 1e-6 * cold.load_factor);
     }
 }
+
+/// A 30 x 30 m net (1 m cells) warped out of its plane, and 24 attractors around and above
+/// it, most of them out of reach of most vertices.
+fn warped_net_and_attractors() -> (Vec<[f64; 3]>, SunAttraction) {
+    let (mut pos, _, _) = grid(30);
+    for (k, p) in pos.iter_mut().enumerate() {
+        p[2] =
+            2.0 * (0.37 * k as f64).sin() - 0.02 * ((p[0] - 15.0).powi(2) + (p[1] - 15.0).powi(2));
+    }
+    let attractors = (0..24)
+        .map(|j| {
+            let a = j as f64 * std::f64::consts::TAU / 24.0;
+            let r = 12.0 + 1.5 * j as f64;
+            [15.0 + r * a.cos(), 15.0 + r * a.sin(), 3.0 + 0.5 * j as f64]
+        })
+        .collect();
+    let sun = SunAttraction {
+        attractors,
+        response: SunResponse::Photophilic,
+        strength_kn: 7.0,
+        threshold_m: 14.0,
+        weight: 1.3,
+        agents: None,
+    };
+    (pos, sun)
+}
+
+#[test]
+fn culled_attractors_give_the_all_pairs_forces_bit_for_bit() {
+    let (pos, mut sun) = warped_net_and_attractors();
+    let reach = |p: &[f64; 3], a: &[f64; 3]| {
+        let d = ((a[0] - p[0]).powi(2) + (a[1] - p[1]).powi(2) + (a[2] - p[2]).powi(2)).sqrt();
+        d < sun.threshold_m && d > 0.0
+    };
+    let within = pos
+        .iter()
+        .flat_map(|p| sun.attractors.iter().map(move |a| (p, a)))
+        .filter(|(p, a)| reach(p, a))
+        .count();
+    let pairs = pos.len() * sun.attractors.len();
+    // the culling has pairs to remove, and some pull remains
+    assert!(
+        within > 0 && within * 3 < pairs,
+        "{within} of {pairs} pairs in reach"
+    );
+    let n = pos.len();
+    for agents in [
+        None,
+        Some((0..n as u32).rev().step_by(3).collect::<Vec<_>>()),
+    ] {
+        sun.agents = agents;
+        for response in [SunResponse::Photophilic, SunResponse::Photophobic] {
+            sun.response = response;
+            let run = |culled: bool| {
+                let (mut f, mut st) = (vec![[0.0; 3]; n], vec![0.0; n]);
+                sun.accumulate_pairs(&pos, &mut f, Some(&mut st), culled);
+                let mut g = vec![[0.0; 3]; n];
+                sun.accumulate_pairs(&pos, &mut g, None, culled);
+                assert_eq!(f, g, "the stiffness estimate does not change the forces");
+                (f, st)
+            };
+            let (all, culled) = (run(false), run(true));
+            assert!(all.0.iter().any(|f| f[2] != 0.0));
+            assert_eq!(all, culled, "culled and all-pairs forces and stiffnesses");
+        }
+    }
+}
+
+#[test]
+fn attractor_tangent_matches_central_differences() {
+    let (pos, sun) = warped_net_and_attractors();
+    let n = pos.len();
+    let mut blocks = vec![[0.0; 6]; n];
+    assert!(sun.add_tangent(&pos, 2.0, &mut blocks));
+    let h = 1e-5;
+    let mut checked = 0;
+    for i in (0..n).step_by(7) {
+        if blocks[i] == [0.0; 6] {
+            continue;
+        }
+        checked += 1;
+        // column c of -dF_i/dx_i by central differences of the forces, times the scale 2
+        for c in 0..3 {
+            let force_at = |dx: f64| {
+                let mut x = pos.clone();
+                x[i][c] += dx;
+                let mut f = vec![[0.0; 3]; n];
+                sun.accumulate(&x, &mut f, None);
+                f[i]
+            };
+            let (fp, fm) = (force_at(h), force_at(-h));
+            let b = blocks[i];
+            let full = [[b[0], b[3], b[4]], [b[3], b[1], b[5]], [b[4], b[5], b[2]]];
+            for r in 0..3 {
+                let fd = -2.0 * (fp[r] - fm[r]) / (2.0 * h);
+                let scale = full.iter().flatten().fold(1e-12f64, |m, v| m.max(v.abs()));
+                assert!(
+                    (fd - full[r][c]).abs() <= 1e-6 * scale,
+                    "vertex {i} ({r}, {c}): {} vs {fd}",
+                    full[r][c]
+                );
+            }
+        }
+    }
+    assert!(checked > 10);
+}
+
+/// A net with rest-length springs, self-weight and 24 attractors, inverted, at a target rise.
+fn attracted_shell(
+    solver: fn(&Network, &RelaxOptions) -> Result<RelaxResult, RelaxError>,
+    warm_start: bool,
+) -> RelaxResult {
+    let (pos, edges, fixed) = grid(16);
+    let springs = Springs::new(&pos, &edges, &[200.0], 0.9).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let attractors = (0..24)
+        .map(|j| {
+            let a = j as f64 * std::f64::consts::PI / 24.0;
+            [8.0 + 20.0 * a.cos(), 8.0 - 5.0, 20.0 * a.sin()]
+        })
+        .collect();
+    let sun = SunAttraction {
+        attractors,
+        response: SunResponse::Photophilic,
+        strength_kn: 30.0,
+        threshold_m: 18.0,
+        weight: 1.0,
+        agents: None,
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &sun];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        invert: true,
+        target_rise_m: Some(3.0),
+        tolerance: 1e-9,
+        warm_start,
+        ..Default::default()
+    };
+    solver(&net, &opts).unwrap()
+}
+
+fn largest_gap(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn newton_finds_the_dynamic_relaxation_shape_in_a_few_steps() {
+    let dr = attracted_shell(dynamic_relaxation, true);
+    let newton = attracted_shell(newton_relaxation, true);
+    assert!(dr.converged && newton.converged);
+    assert!(newton.notes.is_empty(), "{:?}", newton.notes);
+    // both are equilibria to 1e-9 of the load; the rise search stops at 1e-9 of the target
+    let gap = largest_gap(&dr.positions, &newton.positions);
+    assert!(gap < 1e-6, "Newton and DR shapes differ by {gap} m");
+    assert!((newton.rise_m - 3.0).abs() <= 1e-9 * 3.0);
+    assert!((newton.load_factor - dr.load_factor).abs() < 1e-6 * dr.load_factor);
+    assert!(
+        newton.iterations * 3 < dr.iterations,
+        "Newton {} steps, DR {}",
+        newton.iterations,
+        dr.iterations
+    );
+    // warm against cold start of the rise search
+    let cold = attracted_shell(newton_relaxation, false);
+    assert!(cold.converged);
+    let gap = largest_gap(&cold.positions, &newton.positions);
+    assert!(gap < 1e-6, "warm and cold Newton shapes differ by {gap} m");
+}
+
+#[test]
+fn newton_hands_a_behaviour_without_tangent_to_dynamic_relaxation() {
+    let (pos, edges, fixed) = grid(8);
+    let springs = Springs::new(&pos, &edges, &[50.0], 0.8).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let faces: Vec<Vec<u32>> = (0..8u32)
+        .flat_map(|i| {
+            (0..8u32).map(move |j| vec![i * 9 + j, i * 9 + j + 1, i * 9 + j + 10, i * 9 + j + 9])
+        })
+        .collect();
+    let lit = SunRays {
+        directions: vec![[0.6, 0.0, 0.8]],
+        response: SunResponse::Photophilic,
+        strength_kn: 5.0,
+        weight: 1.0,
+        exposure: Exposure::Lit,
+        areas_m2: tributary_areas(&pos, &faces).unwrap(),
+        faces,
+        agents: None,
+        upper_side: 1.0,
+    };
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &lit];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    let opts = RelaxOptions {
+        tolerance: 1e-9,
+        ..Default::default()
+    };
+    let newton = newton_relaxation(&net, &opts).unwrap();
+    let dr = dynamic_relaxation(&net, &opts).unwrap();
+    assert!(newton.converged);
+    assert!(
+        newton
+            .notes
+            .iter()
+            .any(|n| n.contains("has no tangent stiffness")),
+        "{:?}",
+        newton.notes
+    );
+    assert_eq!(
+        newton.positions, dr.positions,
+        "DR from the same initial shape"
+    );
+}

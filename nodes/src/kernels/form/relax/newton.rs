@@ -1,0 +1,436 @@
+//! Newton's method on the equilibrium equations, with a sparse Cholesky factorisation of the
+//! tangent stiffness and a backtracking line search on the residual norm. A factorisation is
+//! reused for chord steps (also into the next solve of a rise search) while they cut the residual
+//! norm by 30 %: a chord step costs a solve with the factors, a Newton step a factorisation.
+
+use super::{
+    dr, drive, BehaviourKind, HistoryEntry, LoadFactors, Network, Prepared, RelaxError,
+    RelaxOptions, RelaxResult, Springs,
+};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+/// Steps (Newton and chord) of one solve before it is handed to dynamic relaxation (a
+/// converging iteration needs a handful to a few dozen; more means the line search keeps
+/// cutting the steps).
+const MAX_NEWTON_STEPS: usize = 100;
+/// A chord step (the last factorisation reused) is kept when it multiplies the squared
+/// residual norm by at most this (a factorisation costs several chord steps).
+const CHORD_DROP: f64 = 0.5;
+/// Step halvings of the line search before the step is given up.
+const MAX_HALVINGS: usize = 12;
+
+/// Solve the network by Newton's method; see the module docs. A solve whose tangent is not
+/// positive definite, whose line search fails, or that needs more than 100 steps, or a
+/// network with a position-dependent behaviour that has no tangent
+/// ([`super::Behaviour::add_tangent`]), is finished by dynamic relaxation from the last
+/// shape, with a note in the result.
+pub fn newton_relaxation(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, RelaxError> {
+    let prep = Prepared::new(*net, opts)?;
+    // it may hand over to dynamic relaxation: the same worst case
+    prep.check_work(opts)?;
+    let springs: Vec<&Springs> = prep.behaviours().filter_map(|b| b.as_springs()).collect();
+    let mut sys = Tangent::new(&prep, &springs)?;
+    drive(&prep, opts, false, |lf, start| {
+        sys.solve(&prep, &springs, opts, lf, start)
+    })
+}
+
+/// The tangent stiffness over the free degrees of freedom (3 per free vertex, `3 k + c`),
+/// lower triangle in compressed columns, with its symbolic factorisation.
+struct Tangent {
+    /// free index per vertex (usize::MAX for fixed)
+    fidx: Vec<usize>,
+    free: Vec<usize>,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    vals: Vec<f64>,
+    /// per spring element (flattened over all Springs): the first slot of its off-diagonal
+    /// block (column `3 lo`, row `3 hi`), usize::MAX unless both ends are free and distinct
+    off_slot: Vec<usize>,
+    symbolic: Option<SymbolicCholesky<usize>>,
+    l_vals: Vec<f64>,
+    /// `l_vals` holds the factorisation of a tangent (of an earlier step or solve)
+    factored: bool,
+    mem: MemBuffer,
+}
+
+impl Tangent {
+    fn new(prep: &Prepared, springs: &[&Springs]) -> Result<Self, RelaxError> {
+        let n = prep.net.positions.len();
+        let mut fidx = vec![usize::MAX; n];
+        let mut free = Vec::new();
+        for (i, fi) in fidx.iter_mut().enumerate() {
+            if !prep.fixed[i] {
+                *fi = free.len();
+                free.push(i);
+            }
+        }
+        let nf = free.len();
+        let ends = |i: u32, j: u32| {
+            let (a, b) = (fidx[i as usize], fidx[j as usize]);
+            (a != usize::MAX && b != usize::MAX && a != b).then(|| (a.min(b), a.max(b)))
+        };
+        // the free neighbours above each free vertex, sorted
+        let mut upper: Vec<Vec<usize>> = vec![Vec::new(); nf];
+        for s in springs {
+            for el in &s.el {
+                if let Some((lo, hi)) = ends(el.i, el.j) {
+                    upper[lo].push(hi);
+                }
+            }
+        }
+        for u in &mut upper {
+            u.sort_unstable();
+            u.dedup();
+        }
+        let mut col_ptr = Vec::with_capacity(3 * nf + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for (a, up) in upper.iter().enumerate() {
+            for c in 0..3 {
+                row_idx.extend((c..3).map(|r| 3 * a + r));
+                for &b in up {
+                    row_idx.extend((0..3).map(|r| 3 * b + r));
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let mut off_slot = Vec::new();
+        for s in springs {
+            for el in &s.el {
+                off_slot.push(match ends(el.i, el.j) {
+                    Some((lo, hi)) => {
+                        let rank = upper[lo].binary_search(&hi).map_err(|_| {
+                            RelaxError::Factorization("internal: sparsity slot not found".into())
+                        })?;
+                        col_ptr[3 * lo] + 3 + 3 * rank
+                    }
+                    None => usize::MAX,
+                });
+            }
+        }
+        let vals = vec![0.0; row_idx.len()];
+        let (symbolic, l_vals, mem) = if nf > 0 {
+            let dofs = 3 * nf;
+            let a = SymbolicSparseColMatRef::new_checked(dofs, dofs, &col_ptr, None, &row_idx);
+            let sym = factorize_symbolic_cholesky(
+                a,
+                Side::Lower,
+                SymmetricOrdering::Amd,
+                CholeskySymbolicParams {
+                    supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                    ..Default::default()
+                },
+            )
+            .map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
+            let req = StackReq::any_of(&[
+                sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+                sym.solve_in_place_scratch::<f64>(1, Par::Seq),
+            ]);
+            let mem =
+                MemBuffer::try_new(req).map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
+            let l = vec![0.0; sym.len_val()];
+            (Some(sym), l, mem)
+        } else {
+            (None, Vec::new(), MemBuffer::new(StackReq::empty()))
+        };
+        Ok(Self {
+            fidx,
+            free,
+            col_ptr,
+            row_idx,
+            vals,
+            off_slot,
+            symbolic,
+            l_vals,
+            factored: false,
+            mem,
+        })
+    }
+
+    /// Adds the symmetric block `m` (xx, yy, zz, xy, xz, yz) to the diagonal block of free
+    /// vertex `a`.
+    fn add_diagonal(&mut self, a: usize, m: &[f64; 6]) {
+        let full = [[m[0], m[3], m[4]], [m[3], m[1], m[5]], [m[4], m[5], m[2]]];
+        for c in 0..3 {
+            let start = self.col_ptr[3 * a + c];
+            for r in c..3 {
+                self.vals[start + r - c] += full[r][c];
+            }
+        }
+    }
+
+    /// Assembles the tangent at `x`: the springs' `k n n^T + T/L (I - n n^T)` (the geometric
+    /// part of a slack spring left out, so the matrix stays positive semi-definite), plus the
+    /// per-vertex blocks of the other behaviours.
+    fn assemble(&mut self, springs: &[&Springs], x: &[[f64; 3]], blocks: &[[f64; 6]]) {
+        self.vals.iter_mut().for_each(|v| *v = 0.0);
+        let mut e = 0;
+        for s in springs {
+            for el in &s.el {
+                let slot = self.off_slot[e];
+                e += 1;
+                if el.i == el.j {
+                    continue;
+                }
+                let (a, b) = (x[el.i as usize], x[el.j as usize]);
+                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let k = if el.l0 == 0.0 {
+                    // T = k L along d: exactly k I
+                    [el.k, el.k, el.k, 0.0, 0.0, 0.0]
+                } else if l > 0.0 {
+                    let geometric = (el.k * (1.0 - el.l0 / l)).max(0.0);
+                    let m = (el.k - geometric) / (l * l);
+                    [
+                        m * d[0] * d[0] + geometric,
+                        m * d[1] * d[1] + geometric,
+                        m * d[2] * d[2] + geometric,
+                        m * d[0] * d[1],
+                        m * d[0] * d[2],
+                        m * d[1] * d[2],
+                    ]
+                } else {
+                    continue; // no direction: no force, no stiffness
+                };
+                for v in [el.i, el.j] {
+                    let f = self.fidx[v as usize];
+                    if f != usize::MAX {
+                        self.add_diagonal(f, &k);
+                    }
+                }
+                if slot != usize::MAX {
+                    // the block (row hi, column lo) is -k; symmetric, so the orientation is free
+                    let full = [[k[0], k[3], k[4]], [k[3], k[1], k[5]], [k[4], k[5], k[2]]];
+                    let lo = self.fidx[el.i as usize].min(self.fidx[el.j as usize]);
+                    for c in 0..3 {
+                        let start = self.col_ptr[3 * lo + c] + (slot - self.col_ptr[3 * lo]);
+                        // the column's own diagonal block has 3 - c entries, column 3 lo has 3
+                        let start = start - c;
+                        for r in 0..3 {
+                            self.vals[start + r] -= full[r][c];
+                        }
+                    }
+                }
+            }
+        }
+        for k in 0..self.free.len() {
+            let b = blocks[self.free[k]];
+            self.add_diagonal(k, &b);
+        }
+    }
+
+    fn factorise(&mut self) -> Result<(), ()> {
+        let Some(sym) = &self.symbolic else {
+            return Ok(());
+        };
+        let dofs = 3 * self.free.len();
+        let a_sym =
+            SymbolicSparseColMatRef::new_checked(dofs, dofs, &self.col_ptr, None, &self.row_idx);
+        let a = SparseColMatRef::new(a_sym, &self.vals);
+        sym.factorize_numeric_llt::<f64>(
+            &mut self.l_vals,
+            a,
+            Side::Lower,
+            LltRegularization::default(),
+            Par::Seq,
+            MemStack::new(&mut self.mem),
+            Default::default(),
+        )
+        .map(|_| ())
+        .map_err(|_| ())
+    }
+
+    fn solve_rhs(&mut self, rhs: &mut [f64]) {
+        let Some(sym) = &self.symbolic else { return };
+        let llt = LltRef::new(sym, &self.l_vals);
+        let m = MatMut::from_column_major_slice_mut(rhs, rhs.len(), 1);
+        llt.solve_in_place_with_conj(Conj::No, m, Par::Seq, MemStack::new(&mut self.mem));
+    }
+
+    /// Sum of the squared free-vertex residuals.
+    fn merit(&self, force: &[[f64; 3]]) -> f64 {
+        self.free
+            .iter()
+            .map(|&v| force[v].iter().map(|c| c * c).sum::<f64>())
+            .sum()
+    }
+
+    fn solve(
+        &mut self,
+        prep: &Prepared,
+        springs: &[&Springs],
+        opts: &RelaxOptions,
+        lf: LoadFactors,
+        start: Option<&[[f64; 3]]>,
+    ) -> Result<RelaxResult, RelaxError> {
+        let n = prep.net.positions.len();
+        let nf = self.free.len();
+        let mut x = start.unwrap_or(prep.net.positions).to_vec();
+        let (load_scale, scale_note) = prep.load_scale(lf);
+        let tol_abs = opts.tolerance * load_scale;
+        // the position-dependent behaviours other than the springs, with their factors
+        let mut tangents: Vec<(f64, &dyn super::Behaviour)> = prep
+            .behaviours()
+            .filter(|b| b.kind() == BehaviourKind::Internal && b.as_springs().is_none())
+            .filter(|b| b.is_position_dependent())
+            .map(|b| (1.0, b))
+            .collect();
+        for (factor, group) in prep.load_groups(lf, |b| b.is_position_dependent()) {
+            tangents.extend(group.into_iter().map(|b| (factor, b)));
+        }
+        let mut force = vec![[0.0; 3]; n];
+        let mut trial = vec![[0.0; 3]; n];
+        let mut tmp = vec![[0.0; 3]; n];
+        let mut blocks = vec![[0.0; 6]; n];
+        let mut rhs = vec![0.0; 3 * nf];
+        let mut x0 = x.clone();
+        let mut history = Vec::new();
+        prep.total_force(&x, lf, &mut force, &mut tmp);
+        let mut residual = if nf == 0 { 0.0 } else { prep.max_free(&force) };
+        let mut merit = self.merit(&force);
+        let mut converged = nf == 0 || load_scale == 0.0 || residual <= tol_abs;
+        if !residual.is_finite() {
+            return Err(RelaxError::NonFinite { iteration: 0 });
+        }
+        let mut iterations = 0;
+        let mut hand_over: Option<String> = None;
+        let steps = opts.max_iterations.min(MAX_NEWTON_STEPS);
+        while !converged && iterations < steps {
+            if opts.cancel.requested() {
+                return Err(RelaxError::Cancelled {
+                    iteration: iterations,
+                });
+            }
+            iterations += 1;
+            if self.factored {
+                // A chord step with the last factorisation (of an earlier step, or of the last
+                // solve of a rise search): kept when it cuts the residual norm by 30 %, else
+                // the tangent is assembled and factorised again here.
+                for (k, &v) in self.free.iter().enumerate() {
+                    rhs[3 * k..3 * k + 3].copy_from_slice(&force[v]);
+                }
+                self.solve_rhs(&mut rhs);
+                if rhs.iter().all(|v| v.is_finite()) {
+                    x0.copy_from_slice(&x);
+                    for (k, &v) in self.free.iter().enumerate() {
+                        for c in 0..3 {
+                            x[v][c] = x0[v][c] + rhs[3 * k + c];
+                        }
+                    }
+                    prep.total_force(&x, lf, &mut trial, &mut tmp);
+                    let m = self.merit(&trial);
+                    if m.is_finite() && m <= CHORD_DROP * merit {
+                        std::mem::swap(&mut force, &mut trial);
+                        merit = m;
+                        residual = prep.max_free(&force);
+                        if opts.record_history {
+                            history.push(HistoryEntry {
+                                residual_kn: residual,
+                                kinetic_energy: 0.0,
+                            });
+                        }
+                        converged = residual <= tol_abs;
+                        continue;
+                    }
+                    x.copy_from_slice(&x0);
+                }
+            }
+            blocks.iter_mut().for_each(|b| *b = [0.0; 6]);
+            if let Some((_, b)) = tangents
+                .iter()
+                .find(|(f, b)| !b.add_tangent(&x, *f, &mut blocks))
+            {
+                hand_over = Some(format!("{} has no tangent stiffness", b.name()));
+                break;
+            }
+            self.assemble(springs, &x, &blocks);
+            self.factored = self.factorise().is_ok();
+            if !self.factored {
+                hand_over = Some(format!(
+                    "the tangent stiffness is not positive definite at Newton step {iterations}"
+                ));
+                break;
+            }
+            for (k, &v) in self.free.iter().enumerate() {
+                rhs[3 * k..3 * k + 3].copy_from_slice(&force[v]);
+            }
+            self.solve_rhs(&mut rhs);
+            if !rhs.iter().all(|v| v.is_finite()) {
+                hand_over = Some(format!("non-finite Newton step {iterations}"));
+                break;
+            }
+            // Backtracking: the Newton step descends the squared residual (its derivative
+            // along the step is -2 |R|^2 with the exact tangent); halve it until it decreases.
+            x0.copy_from_slice(&x);
+            let mut alpha = 1.0;
+            let mut accepted = false;
+            for _ in 0..=MAX_HALVINGS {
+                for (k, &v) in self.free.iter().enumerate() {
+                    for c in 0..3 {
+                        x[v][c] = x0[v][c] + alpha * rhs[3 * k + c];
+                    }
+                }
+                prep.total_force(&x, lf, &mut force, &mut tmp);
+                let m = self.merit(&force);
+                if m.is_finite() && m < merit {
+                    merit = m;
+                    accepted = true;
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                x.copy_from_slice(&x0);
+                prep.total_force(&x, lf, &mut force, &mut tmp);
+                hand_over = Some(format!(
+                    "the line search found no decrease of the residual at Newton step {iterations}"
+                ));
+                break;
+            }
+            residual = prep.max_free(&force);
+            if opts.record_history {
+                history.push(HistoryEntry {
+                    residual_kn: residual,
+                    kinetic_energy: 0.0,
+                });
+            }
+            converged = residual <= tol_abs;
+        }
+        if !converged && hand_over.is_none() && opts.max_iterations > steps {
+            hand_over = Some(format!(
+                "{steps} Newton steps did not reach the tolerance (relative residual {:.3e})",
+                residual / load_scale.max(f64::MIN_POSITIVE)
+            ));
+        }
+        if let Some(why) = hand_over {
+            let mut r = dr::run(prep, opts, lf, Some(&x))?;
+            r.notes.push(format!(
+                "Newton: {why}; dynamic relaxation finished the solve from the last shape"
+            ));
+            return Ok(r);
+        }
+        let edge_forces_kn = prep.edge_forces(&x);
+        Ok(RelaxResult {
+            positions: x,
+            converged,
+            iterations,
+            residual_kn: residual,
+            load_scale_kn: load_scale,
+            history,
+            edge_forces_kn,
+            rise_m: 0.0,
+            load_factor: lf.form,
+            steering_factor: lf.steering,
+            notes: scale_note.into_iter().collect(),
+        })
+    }
+}
