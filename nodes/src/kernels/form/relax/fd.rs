@@ -133,29 +133,7 @@ impl System {
             }
         }
         let vals = vec![0.0; row_idx.len()];
-        let (symbolic, l_vals, mem) = if nf > 0 {
-            let a = SymbolicSparseColMatRef::new_checked(nf, nf, &col_ptr, None, &row_idx);
-            let sym = factorize_symbolic_cholesky(
-                a,
-                Side::Lower,
-                SymmetricOrdering::Amd,
-                CholeskySymbolicParams {
-                    supernodal_flop_ratio_threshold: SUPERNODAL,
-                    ..Default::default()
-                },
-            )
-            .map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
-            let req = StackReq::any_of(&[
-                sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-                sym.solve_in_place_scratch::<f64>(3, Par::Seq),
-            ]);
-            let mem =
-                MemBuffer::try_new(req).map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
-            let l = vec![0.0; sym.len_val()];
-            (Some(sym), l, mem)
-        } else {
-            (None, Vec::new(), MemBuffer::new(StackReq::empty()))
-        };
+        let (symbolic, l_vals, mem) = symbolic_llt(nf, &col_ptr, &row_idx, SUPERNODAL, 3)?;
         Ok(Self {
             fidx,
             free,
@@ -495,6 +473,39 @@ impl System {
             notes,
         }))
     }
+}
+
+/// The symbolic Cholesky factorisation (AMD ordering) of the `dim` x `dim` lower-triangular
+/// pattern, room for its factors, and scratch for a sequential numeric factorisation or a
+/// solve with `rhs` columns; no factorisation for an empty matrix.
+pub(crate) fn symbolic_llt(
+    dim: usize,
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    supernodal: SupernodalThreshold,
+    rhs: usize,
+) -> Result<(Option<SymbolicCholesky<usize>>, Vec<f64>, MemBuffer), RelaxError> {
+    if dim == 0 {
+        return Ok((None, Vec::new(), MemBuffer::new(StackReq::empty())));
+    }
+    let a = SymbolicSparseColMatRef::new_checked(dim, dim, col_ptr, None, row_idx);
+    let sym = factorize_symbolic_cholesky(
+        a,
+        Side::Lower,
+        SymmetricOrdering::Amd,
+        CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: supernodal,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
+    let req = StackReq::any_of(&[
+        sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+        sym.solve_in_place_scratch::<f64>(rhs, Par::Seq),
+    ]);
+    let mem = MemBuffer::try_new(req).map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
+    let l = vec![0.0; sym.len_val()];
+    Ok((Some(sym), l, mem))
 }
 
 fn len(x: &[[f64; 3]], i: u32, j: u32) -> f64 {

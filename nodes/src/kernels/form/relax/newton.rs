@@ -3,16 +3,14 @@
 //! reused for chord steps (also into the next solve of a rise search) while they cut the residual
 //! norm by 30 %: a chord step costs a solve with the factors, a Newton step a factorisation.
 
+use super::fd::symbolic_llt;
 use super::{
     dr, drive, BehaviourKind, HistoryEntry, LoadFactors, Network, Prepared, RelaxError,
     RelaxOptions, RelaxResult, Springs,
 };
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
-    SymmetricOrdering,
-};
+use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky};
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
@@ -118,30 +116,13 @@ impl Tangent {
             }
         }
         let vals = vec![0.0; row_idx.len()];
-        let (symbolic, l_vals, mem) = if nf > 0 {
-            let dofs = 3 * nf;
-            let a = SymbolicSparseColMatRef::new_checked(dofs, dofs, &col_ptr, None, &row_idx);
-            let sym = factorize_symbolic_cholesky(
-                a,
-                Side::Lower,
-                SymmetricOrdering::Amd,
-                CholeskySymbolicParams {
-                    supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
-                    ..Default::default()
-                },
-            )
-            .map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
-            let req = StackReq::any_of(&[
-                sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-                sym.solve_in_place_scratch::<f64>(1, Par::Seq),
-            ]);
-            let mem =
-                MemBuffer::try_new(req).map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
-            let l = vec![0.0; sym.len_val()];
-            (Some(sym), l, mem)
-        } else {
-            (None, Vec::new(), MemBuffer::new(StackReq::empty()))
-        };
+        let (symbolic, l_vals, mem) = symbolic_llt(
+            3 * nf,
+            &col_ptr,
+            &row_idx,
+            SupernodalThreshold::FORCE_SUPERNODAL,
+            1,
+        )?;
         Ok(Self {
             fidx,
             free,
@@ -294,6 +275,14 @@ impl Tangent {
         let mut rhs = vec![0.0; 3 * nf];
         let mut x0 = x.clone();
         let mut history = Vec::new();
+        let record = |history: &mut Vec<HistoryEntry>, residual_kn: f64| {
+            if opts.record_history {
+                history.push(HistoryEntry {
+                    residual_kn,
+                    kinetic_energy: 0.0,
+                });
+            }
+        };
         prep.total_force(&x, lf, &mut force, &mut tmp);
         let mut residual = if nf == 0 { 0.0 } else { prep.max_free(&force) };
         let mut merit = self.merit(&force);
@@ -332,12 +321,7 @@ impl Tangent {
                         std::mem::swap(&mut force, &mut trial);
                         merit = m;
                         residual = prep.max_free(&force);
-                        if opts.record_history {
-                            history.push(HistoryEntry {
-                                residual_kn: residual,
-                                kinetic_energy: 0.0,
-                            });
-                        }
+                        record(&mut history, residual);
                         converged = residual <= tol_abs;
                         continue;
                     }
@@ -397,12 +381,7 @@ impl Tangent {
                 break;
             }
             residual = prep.max_free(&force);
-            if opts.record_history {
-                history.push(HistoryEntry {
-                    residual_kn: residual,
-                    kinetic_energy: 0.0,
-                });
-            }
+            record(&mut history, residual);
             converged = residual <= tol_abs;
         }
         if !converged && hand_over.is_none() && opts.max_iterations > steps {
