@@ -475,6 +475,9 @@ impl System {
     }
 }
 
+/// A symbolic factorisation, room for the numeric factors, and scratch memory.
+pub(crate) type SymbolicLlt = (Option<SymbolicCholesky<usize>>, Vec<f64>, MemBuffer);
+
 /// The symbolic Cholesky factorisation (AMD ordering) of the `dim` x `dim` lower-triangular
 /// pattern, room for its factors, and scratch for a sequential numeric factorisation or a
 /// solve with `rhs` columns; no factorisation for an empty matrix.
@@ -484,7 +487,7 @@ pub(crate) fn symbolic_llt(
     row_idx: &[usize],
     supernodal: SupernodalThreshold,
     rhs: usize,
-) -> Result<(Option<SymbolicCholesky<usize>>, Vec<f64>, MemBuffer), RelaxError> {
+) -> Result<SymbolicLlt, RelaxError> {
     if dim == 0 {
         return Ok((None, Vec::new(), MemBuffer::new(StackReq::empty())));
     }

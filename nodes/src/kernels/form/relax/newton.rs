@@ -141,10 +141,11 @@ impl Tangent {
     /// vertex `a`.
     fn add_diagonal(&mut self, a: usize, m: &[f64; 6]) {
         let full = [[m[0], m[3], m[4]], [m[3], m[1], m[5]], [m[4], m[5], m[2]]];
-        for c in 0..3 {
+        // symmetric: column c of the block is its row c
+        for (c, column) in full.iter().enumerate() {
             let start = self.col_ptr[3 * a + c];
-            for r in c..3 {
-                self.vals[start + r - c] += full[r][c];
+            for (r, v) in column.iter().enumerate().skip(c) {
+                self.vals[start + r - c] += v;
             }
         }
     }
@@ -192,12 +193,12 @@ impl Tangent {
                     // the block (row hi, column lo) is -k; symmetric, so the orientation is free
                     let full = [[k[0], k[3], k[4]], [k[3], k[1], k[5]], [k[4], k[5], k[2]]];
                     let lo = self.fidx[el.i as usize].min(self.fidx[el.j as usize]);
-                    for c in 0..3 {
+                    for (c, column) in full.iter().enumerate() {
                         let start = self.col_ptr[3 * lo + c] + (slot - self.col_ptr[3 * lo]);
                         // the column's own diagonal block has 3 - c entries, column 3 lo has 3
                         let start = start - c;
-                        for r in 0..3 {
-                            self.vals[start + r] -= full[r][c];
+                        for (r, v) in column.iter().enumerate() {
+                            self.vals[start + r] -= v;
                         }
                     }
                 }
