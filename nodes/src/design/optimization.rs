@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value as Json;
 
-use super::alternatives::{percent_change, significant, significant_digits, xml};
+use super::alternatives::{percent_change, significant_digits, xml};
 use super::parallel_plot::{parallel_coordinates, ticks, wrap, LineStyle, PlotAxis};
 
 /// Whether an objective is minimised or maximised.
@@ -193,24 +193,24 @@ impl OptimizationTable {
         svg.push_str(&format!(
             r##"<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="#888"/>"##
         ));
-        for t in ticks(xr) {
+        for (t, label) in ticks(xr) {
             let x = px(t);
             svg.push_str(&format!(
                 r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#888"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
                 top + ph,
                 top + ph + 5.0,
                 top + ph + 18.0,
-                significant(t)
+                label
             ));
         }
-        for t in ticks(yr) {
+        for (t, label) in ticks(yr) {
             let y = py(t);
             svg.push_str(&format!(
                 r##"<line x1="{:.1}" y1="{y:.1}" x2="{left}" y2="{y:.1}" stroke="#888"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
                 left - 5.0,
                 left - 8.0,
                 y + 4.0,
-                significant(t)
+                label
             ));
         }
         // Labels wrapped at about 7 px a character: the x label under the ticks, the y label

@@ -2,7 +2,7 @@
 //! vertical axis per column, round ticks at three significant digits, labels wrapped to the
 //! axes' spacing so that neighbours never overlap, one polyline per drawn row.
 
-use super::alternatives::{significant, xml};
+use super::alternatives::{significant, significant_digits, xml};
 
 /// One vertical axis: its label (with its unit) and where each drawn row falls on it.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,7 +37,7 @@ impl PlotAxis {
             at: values.iter().map(|v| (v - lo) / (hi - lo)).collect(),
             ticks: ticks((lo, hi))
                 .into_iter()
-                .map(|t| ((t - lo) / (hi - lo), significant(t)))
+                .map(|(t, text)| ((t - lo) / (hi - lo), text))
                 .collect(),
         }
     }
@@ -147,8 +147,24 @@ pub fn parallel_coordinates(
     svg + "</svg>\n"
 }
 
+/// About five round ticks inside `(lo, hi)` with their labels: three significant digits, or as
+/// many more as the step needs for neighbouring labels to differ (146000 to 148000 by 500).
+pub fn ticks(range: (f64, f64)) -> Vec<(f64, String)> {
+    let values = tick_values(range);
+    let step = match values.as_slice() {
+        [a, b, ..] => b - a,
+        _ => return values.iter().map(|&t| (t, significant(t))).collect(),
+    };
+    let largest = values.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+    let digits = (largest.log10().floor() - step.log10().floor() + 1.0).max(3.0) as usize;
+    values
+        .into_iter()
+        .map(|t| (t, significant_digits(t, digits)))
+        .collect()
+}
+
 /// About five round tick values inside `(lo, hi)`.
-pub fn ticks((lo, hi): (f64, f64)) -> Vec<f64> {
+fn tick_values((lo, hi): (f64, f64)) -> Vec<f64> {
     let raw = (hi - lo) / 5.0;
     let magnitude = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
@@ -194,13 +210,24 @@ mod tests {
     use super::*;
 
     #[test]
+    fn tick_labels_differ_on_a_narrow_range() {
+        let labels: Vec<String> = ticks((146_000.0, 148_000.0))
+            .into_iter()
+            .map(|t| t.1)
+            .collect();
+        assert_eq!(labels, ["146000", "146500", "147000", "147500", "148000"]);
+        let labels: Vec<String> = ticks((0.0, 1.0)).into_iter().map(|t| t.1).collect();
+        assert_eq!(labels, ["0", "0.2", "0.4", "0.6", "0.8", "1"]);
+    }
+
+    #[test]
     fn ticks_are_round_and_inside() {
-        let t = ticks((0.0, 1.0));
+        let t = tick_values((0.0, 1.0));
         assert_eq!(t.len(), 6);
         for (v, want) in t.iter().zip([0.0, 0.2, 0.4, 0.6, 0.8, 1.0]) {
             assert!((v - want).abs() < 1e-12, "{t:?}");
         }
-        let t = ticks((-0.03, 0.47));
+        let t = tick_values((-0.03, 0.47));
         assert_eq!(t.first().copied(), Some(0.0));
         assert!(t.iter().all(|v| (-0.03..=0.47).contains(v)));
     }
