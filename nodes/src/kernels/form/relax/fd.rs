@@ -86,15 +86,7 @@ struct System {
 
 impl System {
     fn new(prep: &Prepared, springs: &[&Springs]) -> Result<Self, RelaxError> {
-        let n = prep.net.positions.len();
-        let mut fidx = vec![usize::MAX; n];
-        let mut free = Vec::new();
-        for (i, fi) in fidx.iter_mut().enumerate() {
-            if !prep.fixed[i] {
-                *fi = free.len();
-                free.push(i);
-            }
-        }
+        let (fidx, free) = prep.free_numbering();
         let nf = free.len();
         // Lower-triangular pattern: (col, row) with row >= col.
         let mut pairs: Vec<(usize, usize)> = (0..nf).map(|c| (c, c)).collect();

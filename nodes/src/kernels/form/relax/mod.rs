@@ -632,6 +632,20 @@ impl<'a> Prepared<'a> {
     }
 
     /// The behaviours as they act on the computed (hanging, when inverted) form.
+    /// The free vertices numbered in order: per vertex its free index (`usize::MAX` when
+    /// fixed), and per free index its vertex.
+    pub fn free_numbering(&self) -> (Vec<usize>, Vec<usize>) {
+        let mut index = vec![usize::MAX; self.fixed.len()];
+        let mut free = Vec::new();
+        for (i, fi) in index.iter_mut().enumerate() {
+            if !self.fixed[i] {
+                *fi = free.len();
+                free.push(i);
+            }
+        }
+        (index, free)
+    }
+
     pub fn behaviours(&self) -> impl Iterator<Item = &dyn Behaviour> + '_ {
         self.net
             .behaviours

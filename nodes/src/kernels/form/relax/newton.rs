@@ -62,15 +62,7 @@ struct Tangent {
 
 impl Tangent {
     fn new(prep: &Prepared, springs: &[&Springs]) -> Result<Self, RelaxError> {
-        let n = prep.net.positions.len();
-        let mut fidx = vec![usize::MAX; n];
-        let mut free = Vec::new();
-        for (i, fi) in fidx.iter_mut().enumerate() {
-            if !prep.fixed[i] {
-                *fi = free.len();
-                free.push(i);
-            }
-        }
+        let (fidx, free) = prep.free_numbering();
         let nf = free.len();
         let ends = |i: u32, j: u32| {
             let (a, b) = (fidx[i as usize], fidx[j as usize]);
