@@ -58,13 +58,20 @@ fn param_range(p: &ParamDecl) -> String {
         (None, Some(hi)) => format!("<= {hi}"),
         (None, None) => String::new(),
     };
+    // A declared design range is what a designer should start from; the validity bounds stay.
+    let design = |valid: String| match p.slider {
+        Some([lo, hi]) => format!("{valid} (slider {lo} to {hi})"),
+        None => valid,
+    };
     match &p.kind {
-        ParamKind::Number { min, max } => {
-            bound(min.map(|v| v.to_string()), max.map(|v| v.to_string()))
-        }
-        ParamKind::Integer { min, max } => {
-            bound(min.map(|v| v.to_string()), max.map(|v| v.to_string()))
-        }
+        ParamKind::Number { min, max } => design(bound(
+            min.map(|v| v.to_string()),
+            max.map(|v| v.to_string()),
+        )),
+        ParamKind::Integer { min, max } => design(bound(
+            min.map(|v| v.to_string()),
+            max.map(|v| v.to_string()),
+        )),
         ParamKind::Choice { choices } => choices
             .iter()
             .map(|c| format!("`{c}`"))

@@ -12,7 +12,7 @@ use std::sync::mpsc::{channel, Receiver};
 use std::sync::{Arc, Mutex};
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
-use heliform_graph::{Evaluator, FilePolicy, PortRef, Registry, Request, Session, Value};
+use heliform_graph::{Evaluator, PortRef, Registry, Request, Session, Value};
 use heliform_nodes::design::alternatives::{position_on_axis, AlternativesTable};
 use heliform_nodes::design::LoopBody;
 use heliform_nodes::kernels::geometry::mesh::Mesh;
@@ -458,7 +458,7 @@ fn rerun(job: &Rerun, registry: Arc<Registry>, evaluator: &Mutex<Evaluator>) -> 
     let mut body = LoopBody::new(&job.body, &job.variable, &registry).map_err(|e| e.to_string())?;
     let request =
         Request::outputs(body.graph(), [job.mesh_port.as_str()]).map_err(|e| e.to_string())?;
-    let session = Session::new(registry, FilePolicy::new(job.graph_dir.clone()));
+    let session = Session::new(registry, crate::state::editor_files(&job.graph_dir));
     let mut ev = evaluator.lock().unwrap_or_else(|e| e.into_inner());
     let e = body
         .run(&mut ev, &job.value, &request, &session)

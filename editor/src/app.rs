@@ -369,6 +369,12 @@ impl EditorApp {
 
     fn status_bar(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
+            if self.editor.model.evaluation.worker.busy() && ui.button("Stop").clicked() {
+                self.editor.model.evaluation.worker.stop();
+                self.editor
+                    .model
+                    .msg("stopped: change a value to evaluate again");
+            }
             let model = &self.editor.model;
             if model.evaluation.worker.busy() {
                 ui.spinner();
@@ -390,8 +396,14 @@ impl EditorApp {
             } else if let Some(e) = &model.evaluation.last {
                 let failed = e.count(heliform_graph::Status::Failed)
                     + e.count(heliform_graph::Status::Blocked);
+                let cancelled = e.count(heliform_graph::Status::Cancelled);
                 let t = format!("evaluated in {:.3} s", model.evaluation.seconds);
-                if failed > 0 {
+                if cancelled > 0 {
+                    ui.label(
+                        RichText::new(format!("{t}; stopped, {cancelled} node(s) not computed"))
+                            .color(Color32::from_rgb(230, 140, 50)),
+                    );
+                } else if failed > 0 {
                     ui.label(
                         RichText::new(format!("{t}; {failed} node(s) failed or blocked"))
                             .color(Color32::from_rgb(230, 140, 50)),

@@ -502,6 +502,66 @@ fn label(ui: &mut Ui, p: &ParamDecl) {
 /// A number param's slider is logarithmic when its range spans more than this ratio.
 const WIDE_RANGE_RATIO: f64 = 1e3;
 
+/// A range over many decades (a stiffness from 1 to 1e9) is logarithmic, so a few pixels change
+/// the value by a fraction, not by millions.
+fn is_wide([lo, hi]: [f64; 2]) -> bool {
+    lo >= 0.0 && hi > WIDE_RANGE_RATIO * lo.max(1.0)
+}
+
+/// The range the slider of param `p` on node `id` spans: the designer's own domain from the
+/// node's `view` entry (`"sliders": {"weight": [0, 2]}`), else the declaration's design range.
+/// `None` for a number with no bounds and no design range (a plain number box).
+pub fn slider_domain(model: &Model, id: &str, p: &ParamDecl) -> Option<[f64; 2]> {
+    let own = model
+        .document
+        .graph
+        .view()
+        .get(id)
+        .and_then(|v| v.get("sliders")?.get(p.name)?.as_array().cloned())
+        .and_then(|a| Some([a.first()?.as_f64()?, a.get(1)?.as_f64()?]))
+        .filter(|[lo, hi]| lo < hi);
+    if own.is_some() {
+        return own;
+    }
+    let bounded = match p.kind {
+        ParamKind::Number { min, max } => min.is_some() && max.is_some(),
+        ParamKind::Integer { min, max } => min.is_some() && max.is_some(),
+        _ => false,
+    };
+    if bounded || p.slider.is_some() {
+        p.slider_range()
+    } else {
+        None
+    }
+}
+
+/// The slider's context menu: its domain (Grasshopper's slider domain), kept in the node's
+/// `view` entry, so it is saved with the layout and undone like a move.
+fn domain_menu(model: &mut Model, id: &str, p: &ParamDecl, domain: [f64; 2], r: &egui::Response) {
+    r.context_menu(|ui| {
+        ui.label(format!("slider domain of `{}`", p.name));
+        let mut d = domain;
+        let mut edited = false;
+        ui.horizontal(|ui| {
+            ui.label("from");
+            edited |= ui
+                .add(egui::DragValue::new(&mut d[0]).speed(0.01))
+                .changed();
+            ui.label("to");
+            edited |= ui
+                .add(egui::DragValue::new(&mut d[1]).speed(0.01))
+                .changed();
+        });
+        if edited && d[0] < d[1] {
+            model.set_slider_domain(id, p.name, Some(d));
+        }
+        if ui.button("declared range").clicked() {
+            model.set_slider_domain(id, p.name, None);
+            ui.close();
+        }
+    });
+}
+
 fn param_widget(model: &mut Model, id: &str, p: &ParamDecl, current: &Json, ui: &mut Ui) {
     let unit = if p.unit.is_empty() {
         String::new()
@@ -518,19 +578,19 @@ fn param_widget(model: &mut Model, id: &str, p: &ParamDecl, current: &Json, ui: 
                 let digits = |x: f64, _: std::ops::RangeInclusive<usize>| significant_digits(x, 4);
                 // Typed entry takes what Rust reads as a number (`1e-6` included).
                 let parse = |text: &str| text.trim().parse::<f64>().ok();
-                let changed = match (min, max) {
-                    (Some(lo), Some(hi)) => {
-                        // A range over many decades (a weight from 0 to 1e9) is logarithmic,
-                        // so a few pixels change the value by a fraction, not by millions.
-                        let wide = *lo >= 0.0 && *hi > WIDE_RANGE_RATIO * lo.max(1.0);
-                        let slider = egui::Slider::new(&mut v, *lo..=*hi)
+                let changed = match slider_domain(model, id, p) {
+                    Some(domain) => {
+                        let slider = egui::Slider::new(&mut v, domain[0]..=domain[1])
                             .suffix(&unit)
-                            .logarithmic(wide)
+                            .logarithmic(is_wide(domain))
+                            .clamping(egui::SliderClamping::Never)
                             .custom_formatter(digits)
                             .custom_parser(parse);
-                        ui.add(slider).changed()
+                        let r = ui.add(slider);
+                        domain_menu(model, id, p, domain, &r);
+                        r.changed()
                     }
-                    _ => {
+                    None => {
                         let mut dv = egui::DragValue::new(&mut v)
                             .suffix(&unit)
                             .speed(0.1)
@@ -554,11 +614,17 @@ fn param_widget(model: &mut Model, id: &str, p: &ParamDecl, current: &Json, ui: 
             let mut v = current.as_i64().unwrap_or(0);
             ui.horizontal(|ui| {
                 label(ui, p);
-                let changed = match (min, max) {
-                    (Some(lo), Some(hi)) => ui
-                        .add(egui::Slider::new(&mut v, *lo..=*hi).suffix(&unit))
-                        .changed(),
-                    _ => ui
+                let changed = match slider_domain(model, id, p) {
+                    Some(domain) => {
+                        let slider = egui::Slider::new(&mut v, domain[0] as i64..=domain[1] as i64)
+                            .suffix(&unit)
+                            .logarithmic(is_wide(domain))
+                            .clamping(egui::SliderClamping::Never);
+                        let r = ui.add(slider);
+                        domain_menu(model, id, p, domain, &r);
+                        r.changed()
+                    }
+                    None => ui
                         .add(
                             egui::DragValue::new(&mut v)
                                 .suffix(&unit)

@@ -14,7 +14,9 @@ use std::time::Instant;
 use egui::emath::TSTransform;
 use egui::{Pos2, Rect};
 use egui_snarl::{InPinId, NodeId as SnarlId, OutPinId, Snarl};
-use heliform_graph::{Evaluation, Graph, GraphFile, NodeEntry, PortRef, Registry, Status};
+use heliform_graph::{
+    Evaluation, FilePolicy, Graph, GraphFile, NodeEntry, PortRef, Registry, Status,
+};
 use serde_json::{json, Value as Json};
 
 use super::document::Document;
@@ -181,6 +183,33 @@ impl Model {
         Some(PortRef::new(id.as_str(), decl.inputs.get(pin.input)?.name).to_string())
     }
 
+    /// Sets (or with `None` removes) the designer's slider domain of `param` on node `id`, kept
+    /// in the node's `view` entry: a layout edit, with history and no evaluation.
+    pub fn set_slider_domain(&mut self, id: &str, param: &str, domain: Option<[f64; 2]>) {
+        let graph = &mut self.document.graph;
+        let mut v = match graph.view().get(id).cloned() {
+            Some(Json::Object(m)) => m,
+            _ => Default::default(),
+        };
+        let mut sliders = match v.remove("sliders") {
+            Some(Json::Object(m)) => m,
+            _ => Default::default(),
+        };
+        match domain {
+            Some([lo, hi]) => {
+                sliders.insert(param.into(), json!([lo, hi]));
+            }
+            None => {
+                sliders.remove(param);
+            }
+        }
+        if !sliders.is_empty() {
+            v.insert("sliders".into(), Json::Object(sliders));
+        }
+        graph.set_view(id, Json::Object(v));
+        self.view_changed();
+    }
+
     /// Sets a param through the engine's validation. `Err` is the engine's message.
     pub fn set_param(&mut self, id: &str, param: &str, value: Option<Json>) -> Result<(), String> {
         let key = (id.to_string(), param.to_string());
@@ -272,14 +301,19 @@ pub fn graph_lenient(
 }
 
 /// A canvas showing `graph`.
-/// The per-user folder of autosaves: `HELIFORM_AUTOSAVE_DIR` if set, else the platform's state
-/// folder (`$XDG_STATE_HOME` or `~/.local/state` on Linux, `%LOCALAPPDATA%` on Windows,
-/// `~/Library/Application Support` on macOS) under `heliform/autosave`, else the temporary
-/// folder.
+/// The per-user folder of autosaves: `HELIFORM_AUTOSAVE_DIR` if set, else `autosave` in
+/// [`state_dir`].
 pub fn autosave_dir() -> PathBuf {
     if let Some(dir) = std::env::var_os("HELIFORM_AUTOSAVE_DIR").filter(|d| !d.is_empty()) {
         return PathBuf::from(dir);
     }
+    state_dir().join("autosave")
+}
+
+/// The editor's per-user folder: the platform's state folder (`$XDG_STATE_HOME` or
+/// `~/.local/state` on Linux, `%LOCALAPPDATA%` on Windows, `~/Library/Application Support` on
+/// macOS) under `heliform`, else the temporary folder's.
+pub fn state_dir() -> PathBuf {
     let var = |name: &str| {
         std::env::var_os(name)
             .filter(|d| !d.is_empty())
@@ -292,9 +326,33 @@ pub fn autosave_dir() -> PathBuf {
     } else {
         var("XDG_STATE_HOME").or_else(|| var("HOME").map(|h| h.join(".local/state")))
     };
-    base.unwrap_or_else(std::env::temp_dir)
-        .join("heliform")
-        .join("autosave")
+    base.unwrap_or_else(std::env::temp_dir).join("heliform")
+}
+
+/// A name for `path` in a per-user folder: its last component and a hash of its absolute path,
+/// so the user recognises it and two `main.json` in different folders do not share one.
+fn per_user_name(path: &Path, fallback: &str) -> String {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let hash = xxhash_rust::xxh3::xxh3_64(absolute.as_os_str().as_encoded_bytes());
+    let stem = path
+        .file_stem()
+        .map_or_else(|| fallback.into(), |s| s.to_string_lossy());
+    format!("{stem}-{hash:016x}")
+}
+
+/// Where the editor's evaluations of a graph in `graph_dir` read and write: inputs from the
+/// graph's folder, the files nodes write (exports, tables, plots) to a per-user folder
+/// (`HELIFORM_EXPORT_DIR`, else `exports` in [`state_dir`]), never beside the graph: a live
+/// evaluation on every edit must not rewrite files in the user's folder or repository.
+/// `heliform run GRAPH --out DIR` writes them where the user says.
+pub fn editor_files(graph_dir: &Path) -> FilePolicy {
+    let root = std::env::var_os("HELIFORM_EXPORT_DIR")
+        .filter(|d| !d.is_empty())
+        .map(PathBuf::from)
+        .unwrap_or_else(|| state_dir().join("exports"));
+    let mut files = FilePolicy::new(graph_dir);
+    files.out_dir = root.join(per_user_name(graph_dir, "graph"));
+    files
 }
 
 pub fn snarl_from_graph(graph: &Graph, links: &[[String; 2]]) -> Snarl<CanvasNode> {
@@ -448,12 +506,7 @@ impl Editor {
     /// the file's for the user to recognise it, and adds a hash of its absolute path so two
     /// `main.json` files in different folders do not share one.
     pub fn autosave_path(path: &Path) -> PathBuf {
-        let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-        let hash = xxhash_rust::xxh3::xxh3_64(absolute.as_os_str().as_encoded_bytes());
-        let stem = path
-            .file_stem()
-            .map_or_else(|| "graph".into(), |s| s.to_string_lossy());
-        autosave_dir().join(format!("{stem}-{hash:016x}.json"))
+        autosave_dir().join(format!("{}.json", per_user_name(path, "graph")))
     }
 
     /// An autosave of `path` that differs from the file and parses: worth offering.

@@ -827,3 +827,275 @@ fn a_plain_click_on_a_node_title_inspects_it() {
         "{before:?} -> {after:?}"
     );
 }
+
+/// The inspector's sliders (right of the canvas), top to bottom.
+fn inspector_sliders(h: &Harness<'_, EditorApp>) -> Vec<egui::Rect> {
+    let right = h.state().editor.model.ui.canvas_rect.right();
+    let mut r: Vec<egui::Rect> = h
+        .get_all_by_role(Role::Slider)
+        .map(|n| n.rect())
+        .filter(|r| r.left() > right)
+        .collect();
+    r.sort_by(|a, b| a.top().total_cmp(&b.top()));
+    r
+}
+
+/// Drags the slider at `rect` from its centre far past its right end.
+fn drag_slider_right(h: &mut Harness<'_, EditorApp>, rect: egui::Rect) {
+    let from = rect.center();
+    h.hover_at(from);
+    h.run_steps(1);
+    h.drag_at(from);
+    h.run_steps(1);
+    for k in 1..=10 {
+        h.hover_at(from + egui::vec2(40.0 * k as f32, 0.0));
+        h.run_steps(1);
+    }
+    h.drop_at(from + egui::vec2(400.0, 0.0));
+    h.run_steps(2);
+}
+
+#[test]
+fn a_slider_spans_the_design_range_and_keeps_its_own_domain_in_the_file() {
+    // Photophilic's weight is valid from 0 to 1e9; its declared design range is 0 to 2.
+    let dir = std::env::temp_dir().join(format!("heliform_editor_slider_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("g.json");
+    let mut app = EditorApp::new(registry());
+    app.editor
+        .add_node("Photophilic", egui::pos2(10.0, 20.0))
+        .unwrap();
+    app.editor.model.ui.inspected = Some("photophilic".into());
+    let decl = app
+        .editor
+        .model
+        .document
+        .graph
+        .node("photophilic")
+        .unwrap()
+        .kind
+        .decl
+        .clone();
+    let weight = decl.param_decl("weight").unwrap();
+    assert_eq!(
+        super::canvas::slider_domain(&app.editor.model, "photophilic", weight),
+        Some([0.0, 2.0])
+    );
+    // Which of the inspector's sliders is the weight's: declaration order.
+    let index = decl
+        .params
+        .iter()
+        .filter(|p| super::canvas::slider_domain(&app.editor.model, "photophilic", p).is_some())
+        .position(|p| p.name == "weight")
+        .unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    h.run_steps(3);
+    let value = |h: &Harness<'_, EditorApp>| {
+        h.state()
+            .editor
+            .model
+            .document
+            .graph
+            .node("photophilic")
+            .unwrap()
+            .params()
+            .get("weight")
+            .and_then(|v| v.as_f64())
+            .unwrap()
+    };
+    // A drag to the end reaches the design range's end, not the validity bound.
+    let rect = inspector_sliders(&h)[index];
+    drag_slider_right(&mut h, rect);
+    assert_eq!(value(&h), 2.0);
+
+    // The designer's own domain: the same drag now ends at 0.5, and the domain is saved under
+    // the node's `view` entry and read back.
+    h.state_mut()
+        .editor
+        .model
+        .set_slider_domain("photophilic", "weight", Some([0.0, 0.5]));
+    h.run_steps(2);
+    let rect = inspector_sliders(&h)[index];
+    drag_slider_right(&mut h, rect);
+    assert_eq!(value(&h), 0.5);
+    h.state_mut().editor.save_as(&path).unwrap();
+    let file = GraphFile::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(
+        file.view["photophilic"]["sliders"]["weight"],
+        serde_json::json!([0.0, 0.5])
+    );
+    let mut ed2 = Editor::new(registry());
+    ed2.open(&path).unwrap();
+    assert_eq!(
+        super::canvas::slider_domain(&ed2.model, "photophilic", weight),
+        Some([0.0, 0.5])
+    );
+    // Back to the declared range: the entry goes.
+    ed2.model.set_slider_domain("photophilic", "weight", None);
+    assert!(ed2.model.document.graph.view()["photophilic"]
+        .get("sliders")
+        .is_none());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Waits until node `id` has run for a moment, presses Stop, and returns the time from the
+/// frame that took the click to the cancelled result (polled without drawing frames, so the time
+/// is the evaluation's, not the harness's). Fails unless `id` ended cancelled.
+fn stop_while_running(h: &mut Harness<'_, EditorApp>, id: &str) -> Duration {
+    let start = Instant::now();
+    loop {
+        h.step();
+        let running = h
+            .state()
+            .editor
+            .model
+            .evaluation
+            .worker
+            .progress
+            .lock()
+            .unwrap()
+            .node
+            .clone();
+        if running.as_deref() == Some(id) {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "`{id}` never started"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    h.step();
+    assert!(
+        h.state().editor.model.evaluation.worker.busy(),
+        "`{id}` ended before Stop"
+    );
+    h.get_by_label("Stop").click();
+    h.step(); // the frame that takes the click
+    let pressed = Instant::now();
+    while h.state().editor.model.evaluation.worker.busy() {
+        h.state_mut().editor.model.poll();
+        assert!(
+            pressed.elapsed() < Duration::from_secs(10),
+            "Stop did not end the evaluation of `{id}`"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let latency = pressed.elapsed();
+    h.run_steps(2);
+    let e = h.state().editor.model.evaluation.last.clone().unwrap();
+    assert_eq!(
+        e.node(id).unwrap().status,
+        heliform_graph::Status::Cancelled,
+        "`{id}`"
+    );
+    eprintln!(
+        "Stop during `{id}`: result after {:.1} ms",
+        latency.as_secs_f64() * 1e3
+    );
+    latency
+}
+
+fn open_example(name: &str) -> Harness<'static, EditorApp> {
+    let mut app = EditorApp::new(registry());
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(name);
+    app.open(path).unwrap();
+    Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app)
+}
+
+#[test]
+fn stop_ends_a_runaway_relax_and_the_next_edit_evaluates() {
+    // The Heimberg form with a photophilic weight of 1.2e8 relaxes for minutes.
+    let mut h = open_example("heimberg_form.json");
+    settle_eval(&mut h);
+    h.state_mut()
+        .editor
+        .model
+        .set_param("photophilic", "weight", Some(serde_json::json!(1.2e8)))
+        .unwrap();
+    stop_while_running(&mut h, "form");
+    // The next edit evaluates the graph again, to the end.
+    h.state_mut()
+        .editor
+        .model
+        .set_param("photophilic", "weight", Some(serde_json::json!(1.0)))
+        .unwrap();
+    settle_eval(&mut h);
+    let e = h.state().editor.model.evaluation.last.clone().unwrap();
+    assert!(e.succeeded(), "the graph evaluates after Stop");
+}
+
+#[test]
+fn stop_ends_radiation_and_daylight_while_they_cast_rays() {
+    // The Heimberg environment: Radiation and Daylight each cast rays for seconds.
+    let mut h = open_example("heimberg_environment.json");
+    stop_while_running(&mut h, "radiation");
+    h.state_mut()
+        .editor
+        .model
+        .set_param(
+            "daylight",
+            "floor_reflectance",
+            Some(serde_json::json!(0.25)),
+        )
+        .unwrap();
+    stop_while_running(&mut h, "daylight");
+}
+
+#[test]
+fn the_editor_writes_exports_to_its_own_folder_never_beside_the_graph() {
+    let dir = std::env::temp_dir().join(format!("heliform_editor_exports_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("g.json");
+    std::fs::write(
+        &path,
+        r#"{
+  "heliform": 1,
+  "nodes": {
+    "export": { "type": "MeshExport", "params": { "path": "plan.ply" } },
+    "footprint": { "type": "Footprint", "params": { "rectangle": { "length": 12.0, "span": 8.0 } } },
+    "mesh": { "type": "Topology", "params": { "edge_length_m": 2.0, "pattern": "quad" } }
+  },
+  "links": [
+    ["footprint.footprint", "mesh.footprint"],
+    ["mesh.mesh", "export.mesh"]
+  ]
+}
+"#,
+    )
+    .unwrap();
+    let out = super::state::editor_files(&dir).out_dir;
+    std::fs::remove_file(out.join("plan.ply")).ok();
+    let mut app = EditorApp::new(registry());
+    app.open(path.clone()).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1000.0, 700.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle_eval(&mut h);
+    let e = h.state().editor.model.evaluation.last.clone().unwrap();
+    assert!(e.succeeded(), "the graph evaluates");
+    assert!(
+        !dir.join("plan.ply").exists(),
+        "nothing written beside the graph"
+    );
+    assert!(
+        out.join("plan.ply").is_file(),
+        "the export is in {}",
+        out.display()
+    );
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("g.json")]);
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_dir_all(&out).ok();
+}

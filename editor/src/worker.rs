@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use heliform_graph::{
-    CancelToken, Evaluation, Evaluator, FilePolicy, Graph, Progress, Registry, Request, Session,
+    CancelToken, Evaluation, Evaluator, Graph, Progress, Registry, Request, Session,
 };
 
 struct Job {
@@ -103,6 +103,12 @@ impl Worker {
         }
     }
 
+    /// Cancels the running evaluation (the Stop button): its nodes still running end as
+    /// cancelled at their next check, and the result that arrives says so.
+    pub fn stop(&mut self) {
+        self.cancel.cancel();
+    }
+
     /// The newest result, if one arrived since the last call; results of superseded graphs are
     /// dropped.
     pub fn poll(&mut self) -> Option<Done> {
@@ -180,7 +186,8 @@ fn run(
             }
             w();
         };
-        let mut session = Session::new(registry.clone(), FilePolicy::new(job.graph_dir.clone()));
+        let mut session =
+            Session::new(registry.clone(), crate::state::editor_files(&job.graph_dir));
         session.cancel = job.cancel.clone();
         session.progress = Some(Arc::new(listener));
         let start = Instant::now();

@@ -91,6 +91,11 @@ pub struct ParamDecl {
     /// `None`: the param must be given in the file.
     pub default: Option<Json>,
     pub doc: &'static str,
+    /// The design range a slider spans for a number or integer param, inside the validity bounds:
+    /// where designs usually lie, not where the model stays valid (a weight valid to 1e9 is
+    /// designed between 0 and a few).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slider: Option<[f64; 2]>,
 }
 
 impl NodeDecl {
@@ -186,6 +191,10 @@ impl NodeDecl {
     }
 }
 
+/// A validity range is used whole as a slider when it spans at most this much (in the param's SI
+/// unit): 0 to 1 and -50 to 50 C are, a weight from 0 to 1e9 is not.
+const SLIDER_SPAN_LIMIT: f64 = 1e3;
+
 impl ParamDecl {
     fn new(name: &'static str, kind: ParamKind, default: Option<Json>) -> ParamDecl {
         ParamDecl {
@@ -194,6 +203,7 @@ impl ParamDecl {
             unit: "",
             default,
             doc: "",
+            slider: None,
         }
     }
 
@@ -294,6 +304,58 @@ impl ParamDecl {
             _ => debug_assert!(false, "range on a param that is not a number"),
         }
         self
+    }
+
+    /// The design range of a number or integer param's slider (see [`ParamDecl::slider`]).
+    pub fn slider(mut self, lo: f64, hi: f64) -> Self {
+        debug_assert!(
+            matches!(
+                self.kind,
+                ParamKind::Number { .. } | ParamKind::Integer { .. }
+            ),
+            "slider on a param that is not a number"
+        );
+        debug_assert!(lo < hi, "slider range must be increasing");
+        self.slider = Some([lo, hi]);
+        self
+    }
+
+    /// The range a slider for this param spans: the declared design range, else the validity
+    /// bounds when they span at most [`SLIDER_SPAN_LIMIT`], else a range around
+    /// the default (0 to twice it, or one unit each side of 0), cut to the validity bounds.
+    /// `None` for params that are not numbers.
+    pub fn slider_range(&self) -> Option<[f64; 2]> {
+        let (min, max) = match self.kind {
+            ParamKind::Number { min, max } => (min, max),
+            ParamKind::Integer { min, max } => (min.map(|v| v as f64), max.map(|v| v as f64)),
+            _ => return None,
+        };
+        if let Some(r) = self.slider {
+            return Some(r);
+        }
+        if let (Some(lo), Some(hi)) = (min, max) {
+            if hi - lo <= SLIDER_SPAN_LIMIT {
+                return Some([lo, hi]);
+            }
+        }
+        let d = self.default.as_ref().and_then(Json::as_f64).unwrap_or(0.0);
+        let (mut lo, mut hi) = if d > 0.0 {
+            (0.0, 2.0 * d)
+        } else if d < 0.0 {
+            (2.0 * d, 0.0)
+        } else {
+            (-1.0, 1.0)
+        };
+        if let Some(m) = min {
+            lo = lo.max(m);
+        }
+        if let Some(m) = max {
+            hi = hi.min(m);
+        }
+        if hi <= lo {
+            hi = lo + 1.0;
+        }
+        Some([lo, hi])
     }
 
     pub fn min(mut self, lo: f64) -> Self {
@@ -405,4 +467,32 @@ pub(crate) fn list(items: &[&str]) -> String {
         .map(|c| format!("`{c}`"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ParamDecl;
+
+    #[test]
+    fn a_slider_spans_the_design_range_not_a_huge_validity_range() {
+        let declared = ParamDecl::number("weight", 1.0)
+            .range(0.0, 1e9)
+            .slider(0.0, 2.0);
+        assert_eq!(declared.slider_range(), Some([0.0, 2.0]));
+        // Undeclared: narrow validity bounds serve whole ...
+        let narrow = ParamDecl::number("albedo", 0.2).range(0.0, 1.0);
+        assert_eq!(narrow.slider_range(), Some([0.0, 1.0]));
+        let setpoint = ParamDecl::number("t", 20.0).range(-50.0, 50.0);
+        assert_eq!(setpoint.slider_range(), Some([-50.0, 50.0]));
+        // ... a huge one gives way to twice the default, cut to the bounds.
+        let huge = ParamDecl::number("strength", 10.0).range(0.0, 1e9);
+        assert_eq!(huge.slider_range(), Some([0.0, 20.0]));
+        let load = ParamDecl::number("load", 0.0).range(-1e9, 1e9);
+        assert_eq!(load.slider_range(), Some([-1.0, 1.0]));
+        let positive = ParamDecl::number("height", 0.0).min(0.0);
+        assert_eq!(positive.slider_range(), Some([0.0, 1.0]));
+        let count = ParamDecl::integer("n", 100).range(1.0, 1e6);
+        assert_eq!(count.slider_range(), Some([1.0, 200.0]));
+        assert_eq!(ParamDecl::bool("b", true).slider_range(), None);
+    }
 }

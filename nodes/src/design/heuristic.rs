@@ -154,7 +154,7 @@ impl NodeType for Heuristic {
         .optional_input("max_von_mises_pa", PortType::Number, "The alternative's largest von Mises stress.")
         .optional_input("mesh", PortType::Data(MESH), "The alternative's shell, for the agent penalty.")
         .optional_input("footprint", PortType::Data(FOOTPRINT), "The footprint the agents should stay over.")
-        .param(ParamDecl::number("weight_scale", 1.0).range(0.0, 1e9).doc("The weight that a score of 1 (the base case) gives."))
+        .param(ParamDecl::number("weight_scale", 1.0).range(0.0, 1e9).slider(0.0, 2.0).doc("The weight that a score of 1 (the base case) gives."))
         .param(ParamDecl::number("allowable_displacement_m", 0.05).range(0.0, 100.0).unit("m").doc("Allowable maximum displacement (paper: 5 cm; 0: no limit)."))
         .param(ParamDecl::number("allowable_von_mises_pa", 0.0).range(0.0, 1e12).unit("Pa").doc("Allowable von Mises stress (0: no limit)."))
         .param(ParamDecl::number("agent_penalty", 1.0).range(0.0, 1e6).doc("Penalty per unit share of misplaced agents."))

@@ -5,7 +5,7 @@ use heliform_graph::{
 use super::scene_params::{
     declare_grid_outputs, grid, grid_notes, grid_params, scene, set_zone_outputs, Sky,
 };
-use crate::kernels::analysis::daylight::{daylight_factor, DaylightParams};
+use crate::kernels::analysis::daylight::{daylight_factor, DaylightError, DaylightParams};
 use crate::kernels::analysis::scene::check_ray_budget;
 use crate::values::MESH;
 
@@ -102,8 +102,12 @@ impl NodeType for Daylight {
             &scene.bvh,
             Some(&scene.outline),
             &params,
+            ctx,
         )
-        .map_err(NodeError::failed)?;
+        .map_err(|e| match e {
+            DaylightError::Cancelled(_) => NodeError::Cancelled,
+            e => NodeError::failed(e),
+        })?;
         let mut notes = grid_notes(ctx, "Daylight", &scene, grid.uncovered, points.len())?;
         let mut out = Outputs::new()
             .with("df_mean_percent", Value::number(r.mean_df_percent))

@@ -29,9 +29,9 @@ impl NodeType for EdgeLift {
         .input("mesh", PortType::Data(MESH), "The mesh Relax relaxes.")
         .input("supports", PortType::Data(SUPPORTS), "Its supports (the ends of the free edges).")
         .param(ParamDecl::choice("side", Side::South).doc("The side whose free edges are lifted."))
-        .param(ParamDecl::number("arch_height_m", 3.0).range(-1e4, 1e4).unit("m").doc("Target height of the arches' crowns above the supports."))
+        .param(ParamDecl::number("arch_height_m", 3.0).range(-1e4, 1e4).slider(0.0, 10.0).unit("m").doc("Target height of the arches' crowns above the supports."))
         .param(ParamDecl::number("stiffness_kn_m", 1000.0).range(0.0, 1e12).unit("kN/m").doc("Pull per metre of height error at full weight."))
-        .param(ParamDecl::number("weight", 1.0).range(0.0, 1e9).doc("The behaviour's weight."))
+        .param(ParamDecl::number("weight", 1.0).range(0.0, 1e9).slider(0.0, 10.0).doc("The behaviour's weight."))
         .output("behaviour", PortType::Data(BEHAVIOUR), "The behaviour, for Relax's `behaviours` input.")
         .output("vertex_count", PortType::Number, "How many edge vertices are lifted.")
     }

@@ -57,7 +57,7 @@ impl NodeType for Topology {
         )
         .input("footprint", PortType::Data(FOOTPRINT), "The outline to mesh.")
         .param(ParamDecl::choice("pattern", Pattern::Quad).doc("Cell pattern."))
-        .param(ParamDecl::number("edge_length_m", 2.0).range(1e-3, 1e4).unit("m").doc("Target cell size."))
+        .param(ParamDecl::number("edge_length_m", 2.0).range(1e-3, 1e4).slider(0.5, 10.0).unit("m").doc("Target cell size."))
         .param(ParamDecl::json("divisions", Some(serde_json::Value::Null)).doc("`{\"span\": 24, \"length\": 36}`: cell counts; overrides `edge_length_m`."))
         .param(ParamDecl::integer("max_vertices", super::DEFAULT_MAX_VERTICES).range(3.0, 50e6).doc("Largest mesh allowed."))
         .output("mesh", PortType::Data(MESH), "The mesh: vertices, faces (counter-clockwise from above), in the footprint plane.")

@@ -29,16 +29,19 @@
 //! * The ground is not part of the sky component (the CIE SC counts sky only); externally
 //!   reflected light from the ground enters only through `C`.
 
-use crate::kernels::analysis::radiation::{irradiation_at, Enclosure, RadiationError, RayOptions};
+use crate::kernels::analysis::radiation::{
+    irradiation_at, irradiation_at_monitored, Enclosure, RadiationError, RayOptions,
+};
 use crate::kernels::climate::sky::{cie_overcast_sky, SkyError, SkySubdivision};
 use crate::kernels::geometry::bvh::Bvh;
+use crate::kernels::monitor::{Cancelled, Monitor};
 use thiserror::Error;
 
 /// Errors of the daylight kernel.
 #[derive(Debug, Error, PartialEq)]
 pub enum DaylightError {
     #[error(transparent)]
-    Radiation(#[from] RadiationError),
+    Radiation(RadiationError),
     #[error(transparent)]
     Sky(#[from] SkyError),
     #[error("`{name}` = {value} is out of range ({hint})")]
@@ -49,6 +52,17 @@ pub enum DaylightError {
     },
     #[error("no analysis points were given (is the grid finer than the footprint?)")]
     NoPoints,
+    #[error(transparent)]
+    Cancelled(#[from] Cancelled),
+}
+
+impl From<RadiationError> for DaylightError {
+    fn from(e: RadiationError) -> Self {
+        match e {
+            RadiationError::Cancelled(c) => DaylightError::Cancelled(c),
+            e => DaylightError::Radiation(e),
+        }
+    }
 }
 
 /// Daylight parameters.
@@ -185,6 +199,7 @@ pub fn daylight_factor(
     bvh: &Bvh,
     footprint: Option<&[[f64; 2]]>,
     p: &DaylightParams,
+    monitor: &dyn Monitor,
 ) -> Result<DaylightResult, DaylightError> {
     if points.is_empty() {
         return Err(DaylightError::NoPoints);
@@ -224,7 +239,7 @@ pub fn daylight_factor(
     };
     let up = vec![[0.0, 0.0, 1.0]; points.len()];
     let enc = footprint.map(|f| Enclosure::from_shell(f, shell_vertices, p.side_transmittance));
-    let e = irradiation_at(points, &up, Some(bvh), &sky, &opts, enc.as_ref())?;
+    let e = irradiation_at_monitored(points, &up, Some(bvh), &sky, &opts, enc.as_ref(), monitor)?;
     let e0 = irradiation_at(&[[0.0; 3]], &[[0.0, 0.0, 1.0]], None, &sky, &opts, None)?[0];
     let sc: Vec<f64> = e.iter().map(|x| 100.0 * x / e0).collect();
     let (irc, a, r, w) = match footprint {
@@ -273,6 +288,7 @@ pub fn daylight_factor(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::monitor::Unmonitored;
 
     fn plate(z: f64, h: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         (
@@ -298,7 +314,8 @@ mod tests {
                 subdivision: sub,
                 ..Default::default()
             };
-            let r = daylight_factor(&[[0.0, 0.0, 0.0]], &v, &t, &b, None, &p).unwrap();
+            let r =
+                daylight_factor(&[[0.0, 0.0, 0.0]], &v, &t, &b, None, &p, &Unmonitored).unwrap();
             eprintln!("SC under plate {sub:?} = {:.3} %", r.sc_percent[0]);
             assert!((r.sc_percent[0] - 36.2).abs() < tol, "{}", r.sc_percent[0]);
             assert_eq!(r.irc_percent, 0.0);
@@ -319,7 +336,8 @@ mod tests {
         let w = side_opening_area(&b, &fp, 0.0);
         assert!((w - 120.0).abs() < 1e-6, "{w}");
         let p = DaylightParams::default();
-        let r = daylight_factor(&[[0.0, 0.0, 0.0]], &v, &t, &b, Some(&fp), &p).unwrap();
+        let r =
+            daylight_factor(&[[0.0, 0.0, 0.0]], &v, &t, &b, Some(&fp), &p, &Unmonitored).unwrap();
         let irc_hand: f64 =
             0.85 * 120.0 / (320.0 * (1.0 - 82.0 / 320.0)) * (39.0 * 0.1625 + 5.0 * 0.35) * 0.7;
         assert!((irc_hand - 2.4263).abs() < 1e-3);
@@ -337,6 +355,7 @@ mod tests {
                 side_transmittance: 1.0,
                 ..p
             },
+            &Unmonitored,
         )
         .unwrap();
         assert!((r.sc_percent[0] - 0.7 * open.sc_percent[0]).abs() < 1e-9);
@@ -355,14 +374,22 @@ mod tests {
             ..Default::default()
         };
         assert!(matches!(
-            daylight_factor(&[[0.0; 3]], &v, &t, &b, None, &p),
+            daylight_factor(&[[0.0; 3]], &v, &t, &b, None, &p, &Unmonitored),
             Err(DaylightError::BadParam {
                 name: "floor_reflectance",
                 ..
             })
         ));
         assert_eq!(
-            daylight_factor(&[], &v, &t, &b, None, &DaylightParams::default()),
+            daylight_factor(
+                &[],
+                &v,
+                &t,
+                &b,
+                None,
+                &DaylightParams::default(),
+                &Unmonitored
+            ),
             Err(DaylightError::NoPoints)
         );
     }

@@ -54,8 +54,8 @@ use crate::kernels::climate::sky::{
     SunRay,
 };
 use crate::kernels::geometry::bvh::{Bvh, OriginRays};
+use crate::kernels::monitor::{par_map_polled, Cancelled, Monitor, Unmonitored};
 use crate::kernels::site::footprint::point_in_polygon;
-use rayon::prelude::*;
 use thiserror::Error;
 
 /// Errors of the radiation kernels.
@@ -85,6 +85,8 @@ pub enum RadiationError {
     BadSky { values: usize, patches: usize },
     #[error(transparent)]
     Sky(#[from] SkyError),
+    #[error(transparent)]
+    Cancelled(#[from] Cancelled),
 }
 
 /// Ray casting options.
@@ -271,6 +273,29 @@ pub fn irradiation_at(
     opts: &RayOptions,
     enclosure: Option<&Enclosure>,
 ) -> Result<Vec<f64>, RadiationError> {
+    irradiation_at_monitored(
+        points,
+        normals,
+        occluders,
+        sky,
+        opts,
+        enclosure,
+        &Unmonitored,
+    )
+}
+
+/// [`irradiation_at`] that polls `monitor` between blocks of points and stops with
+/// [`RadiationError::Cancelled`] when asked; the numbers are the same (each point is
+/// independent of the blocks).
+pub fn irradiation_at_monitored(
+    points: &[[f64; 3]],
+    normals: &[[f64; 3]],
+    occluders: Option<&Bvh>,
+    sky: &CumulativeSky,
+    opts: &RayOptions,
+    enclosure: Option<&Enclosure>,
+    monitor: &dyn Monitor,
+) -> Result<Vec<f64>, RadiationError> {
     check_offset(opts)?;
     check_samples(points, normals)?;
     if let Some(e) = enclosure {
@@ -278,17 +303,17 @@ pub fn irradiation_at(
     }
     let rays = sky_rays(sky, opts.rays_per_patch_axis)?;
     let off = opts.offset_m;
-    Ok(points
-        .par_iter()
-        .zip(normals.par_iter())
-        .map_init(
-            || occluders.map(|b| OriginRays::new(b, rays.len())),
-            |occluders, (p, n)| {
-                let o = [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]];
-                sky_seen(o, *n, &rays, occluders.as_mut(), enclosure) + sky.ground_on(*n)
-            },
-        )
-        .collect())
+    Ok(par_map_polled(
+        points.len(),
+        rays.len(),
+        monitor,
+        || occluders.map(|b| OriginRays::new(b, rays.len())),
+        |occluders, i| {
+            let (p, n) = (points[i], normals[i]);
+            let o = [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]];
+            sky_seen(o, n, &rays, occluders.as_mut(), enclosure) + sky.ground_on(n)
+        },
+    )?)
 }
 
 /// `sum_rays v max(0, n.d) V(o, d) T(d)`: the sky part of [`irradiation_at`] at origin `o`.
@@ -577,6 +602,7 @@ pub fn patch_response(
     occluders: Option<&Bvh>,
     patches: &[SkyPatch],
     opts: &RayOptions,
+    monitor: &dyn Monitor,
 ) -> Result<Vec<f64>, RadiationError> {
     samples.check(opts)?;
     if !(1..=16).contains(&opts.rays_per_patch_axis) {
@@ -587,17 +613,22 @@ pub fn patch_response(
         });
     }
     // Parallel over patches, each a fixed-order sum: bit-identical for any thread count.
-    Ok(patches
-        .par_iter()
-        .map(|p| {
+    let rays_per_patch = opts.rays_per_patch_axis.pow(2) * samples.points.len();
+    Ok(par_map_polled(
+        patches.len(),
+        rays_per_patch,
+        monitor,
+        || (),
+        |_, i| {
+            let p = &patches[i];
             p.cells(opts.rays_per_patch_axis)
                 .into_iter()
                 .map(|(d, o)| {
                     o / p.solid_angle_sr * samples.beam_response(d, occluders, opts.offset_m)
                 })
                 .sum()
-        })
-        .collect())
+        },
+    )?)
 }
 
 /// Hour-by-hour weighted irradiance of samples, fed one [`SkyHour`] at a time (from
@@ -621,10 +652,11 @@ impl<'a> HourlyAccumulator<'a> {
         occluders: Option<&'a Bvh>,
         sky: &SkyOptions,
         opts: &RayOptions,
+        monitor: &dyn Monitor,
     ) -> Result<Self, RadiationError> {
         samples.check(opts)?;
         let patches = sky_patches(sky.subdivision)?;
-        let response = patch_response(&samples, occluders, &patches, opts)?;
+        let response = patch_response(&samples, occluders, &patches, opts, monitor)?;
         let ground_view = samples
             .normals
             .iter()
@@ -661,17 +693,23 @@ impl<'a> HourlyAccumulator<'a> {
 
     /// The hourly series, with each hour's beam traced from every sample (in parallel, one
     /// fixed-order sum per hour).
-    pub fn finish(mut self) -> Vec<f64> {
+    pub fn finish(mut self, monitor: &dyn Monitor) -> Result<Vec<f64>, Cancelled> {
         let (samples, occluders, off) = (&self.samples, self.occluders, self.offset_m);
-        let beams: Vec<f64> = self
-            .suns
-            .par_iter()
-            .map(|(_, s)| s.dni_wh_m2 * samples.beam_response(s.dir, occluders, off))
-            .collect();
+        let suns = &self.suns;
+        let beams = par_map_polled(
+            suns.len(),
+            samples.points.len(),
+            monitor,
+            || (),
+            |_, i| {
+                let s = &suns[i].1;
+                s.dni_wh_m2 * samples.beam_response(s.dir, occluders, off)
+            },
+        )?;
         for ((h, _), b) in self.suns.iter().zip(beams) {
             self.hourly[*h] += b;
         }
-        self.hourly
+        Ok(self.hourly)
     }
 }
 
@@ -687,9 +725,9 @@ pub fn hourly_irradiance(
     sky: &SkyOptions,
     opts: &RayOptions,
 ) -> Result<Vec<f64>, RadiationError> {
-    let mut acc = HourlyAccumulator::new(*samples, occluders, sky, opts)?;
+    let mut acc = HourlyAccumulator::new(*samples, occluders, sky, opts, &Unmonitored)?;
     sky_hours(input, sky, |h| acc.add(&h))?;
-    Ok(acc.finish())
+    Ok(acc.finish(&Unmonitored)?)
 }
 
 pub mod interreflection;

@@ -26,13 +26,12 @@
 //! 2 x 2 (2,320 per hemisphere), mirrored below the horizon, each weighted by its solid angle
 //! (their cosine-weighted sum is pi to 0.1 % on a horizontal plane).
 
-use rayon::prelude::*;
-
 use super::{grid_cells, sky_rays, sky_seen, Enclosure, GridLayout, RadiationError, RayOptions};
 use serde::{Deserialize, Serialize};
 
 use crate::kernels::climate::sky::{sky_patches, CumulativeSky, SkySubdivision};
 use crate::kernels::geometry::bvh::{Bvh, OriginRays};
+use crate::kernels::monitor::{par_map_polled, Cancelled, Monitor};
 
 /// The reflection that brings light onto the work plane: the surfaces' reflectances and how
 /// finely the directions gathering it sample the sphere.
@@ -132,6 +131,7 @@ pub fn reflected_on_points(
     sides: &Enclosure,
     grid_m: f64,
     reflectance: Reflection,
+    monitor: &dyn Monitor,
 ) -> Result<Reflected, RadiationError> {
     for (name, value) in [
         ("floor_reflectance", reflectance.floor),
@@ -150,29 +150,41 @@ pub fn reflected_on_points(
     let up = [0.0, 0.0, 1.0];
     let (layout, cells) = grid_cells(shell.outline, shell.ground_z, grid_m)?;
     let sky_occluders = || OriginRays::new(shell.bvh, rays.len());
-    let floor_wh_m2: Vec<f64> = cells
-        .par_iter()
-        .map_init(sky_occluders, |occluders, (_, q)| {
+    let floor_wh_m2 = par_map_polled(
+        cells.len(),
+        rays.len(),
+        monitor,
+        sky_occluders,
+        |occluders, i| {
+            let q = cells[i].1;
             let o = [q[0], q[1], q[2] + off];
             sky_seen(o, up, &rays, Some(occluders), Some(sides))
-        })
-        .collect();
+        },
+    )?;
     let floor = Floor::new(layout, &cells, &floor_wh_m2, reflectance.floor);
     let outside = sky.ground_on([0.0, 0.0, -1.0]) / std::f64::consts::PI;
     let dirs = sphere_directions(reflectance.directions);
-    let from_ground =
-        underside_from_ground(shell, &dirs, off, |x| floor.radiance(x), outside, sides);
-    let underside_wh_m2: Vec<f64> = shell
-        .centroids
-        .par_iter()
-        .zip(shell.outward_normals.par_iter())
-        .zip(from_ground)
-        .map_init(sky_occluders, |occluders, ((c, m), ground)| {
+    let from_ground = underside_from_ground(
+        shell,
+        &dirs,
+        off,
+        |x| floor.radiance(x),
+        outside,
+        sides,
+        monitor,
+    )?;
+    let underside_wh_m2 = par_map_polled(
+        shell.centroids.len(),
+        rays.len(),
+        monitor,
+        sky_occluders,
+        |occluders, i| {
+            let (c, m) = (shell.centroids[i], shell.outward_normals[i]);
             let n = m.map(|x| -x);
             let o = [c[0] + off * n[0], c[1] + off * n[1], c[2] + off * n[2]];
-            sky_seen(o, n, &rays, Some(occluders), Some(sides)) + ground
-        })
-        .collect();
+            sky_seen(o, n, &rays, Some(occluders), Some(sides)) + from_ground[i]
+        },
+    )?;
     Ok(Reflected {
         on_points_wh_m2: gather_from_underside(
             shell,
@@ -181,7 +193,8 @@ pub fn reflected_on_points(
             off,
             &underside_wh_m2,
             reflectance.underside,
-        ),
+            monitor,
+        )?,
         underside_wh_m2,
         floor_wh_m2,
     })
@@ -198,16 +211,18 @@ pub fn underside_from_ground(
     floor: impl Fn([f64; 2]) -> Option<f64> + Sync,
     outside: f64,
     sides: &Enclosure,
-) -> Vec<f64> {
+    monitor: &dyn Monitor,
+) -> Result<Vec<f64>, Cancelled> {
     // About half the directions leave each sample's inner side downwards.
     let rays_per_sample = dirs.len() / 4;
-    shell
-        .centroids
-        .par_iter()
-        .zip(shell.outward_normals.par_iter())
-        .map_init(
-            || OriginRays::new(shell.bvh, rays_per_sample),
-            |occluders, (c, m)| {
+    par_map_polled(
+        shell.centroids.len(),
+        rays_per_sample,
+        monitor,
+        || OriginRays::new(shell.bvh, rays_per_sample),
+        |occluders, i| {
+            let (c, m) = (shell.centroids[i], shell.outward_normals[i]);
+            {
                 let n = m.map(|x| -x);
                 let o = [
                     c[0] + offset_m * n[0],
@@ -230,9 +245,9 @@ pub fn underside_from_ground(
                     e += radiance * cos * w;
                 }
                 e
-            },
-        )
-        .collect()
+            }
+        },
+    )
 }
 
 /// Irradiation of upward-facing `points` by the underside, each shell triangle's inner side
@@ -244,13 +259,17 @@ pub fn gather_from_underside(
     offset_m: f64,
     underside_wh_m2: &[f64],
     reflectance: f64,
-) -> Vec<f64> {
+    monitor: &dyn Monitor,
+) -> Result<Vec<f64>, Cancelled> {
     let rho = reflectance / std::f64::consts::PI;
-    points
-        .par_iter()
-        .map_init(
-            || OriginRays::new(shell.bvh, dirs.len() / 2),
-            |occluders, p| {
+    par_map_polled(
+        points.len(),
+        dirs.len() / 2,
+        monitor,
+        || OriginRays::new(shell.bvh, dirs.len() / 2),
+        |occluders, i| {
+            let p = points[i];
+            {
                 let o = [p[0], p[1], p[2] + offset_m];
                 occluders.aim(o);
                 let mut e = 0.0;
@@ -273,9 +292,9 @@ pub fn gather_from_underside(
                     e += rho * underside_wh_m2[k] * d[2] * w;
                 }
                 e
-            },
-        )
-        .collect()
+            }
+        },
+    )
 }
 
 /// The floor cells' radiance, looked up by plan position.
@@ -307,6 +326,7 @@ impl Floor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::monitor::Unmonitored;
 
     /// View factor from a point to the rectangle `[0, x] x [0, y]` in a parallel plane at
     /// distance `h`, the point facing it above the corner (Howell's catalogue, configuration
@@ -397,7 +417,9 @@ mod tests {
             1e-3,
             &[1000.0; 2],
             0.5,
-        );
+            &Unmonitored,
+        )
+        .unwrap();
         // Right under the centre the plate's edges lie at 45 degrees, through the centres of a
         // row of 3.1 degree gather cells (band 7 of MF:2 split in two), so that whole row counts
         // as hit: the worst case of the cell rule, +0.8 % here; elsewhere 0.5 %.
@@ -411,7 +433,16 @@ mod tests {
             500.0 * f2
         );
         // Seen from above (the outer side), the plate reflects nothing onto a point.
-        let e = gather_from_underside(&shell, &dirs, &[[0.0, 0.0, 6.0]], 1e-3, &[1000.0; 2], 0.5);
+        let e = gather_from_underside(
+            &shell,
+            &dirs,
+            &[[0.0, 0.0, 6.0]],
+            1e-3,
+            &[1000.0; 2],
+            0.5,
+            &Unmonitored,
+        )
+        .unwrap();
         assert_eq!(e[0], 0.0);
     }
 
@@ -448,7 +479,9 @@ mod tests {
             |x| Some(lit(x).unwrap_or(0.0)),
             0.0,
             &sides,
-        );
+            &Unmonitored,
+        )
+        .unwrap();
         for (c, e) in centroids.iter().zip(&e) {
             let f = view_factor(-4.0 - c[0], 4.0 - c[0], -4.0 - c[1], 4.0 - c[1], 4.0);
             // The directions' cells straddle the square's edges: 2 % with 3 degree cells.
@@ -462,7 +495,8 @@ mod tests {
         // below the shell's edge (here every downward ray leaves through them or meets the
         // floor inside): a uniform outside radiance L with no floor gives tau pi L F_outside.
         let dirs = sphere_directions(GatherDirections::Standard);
-        let e = underside_from_ground(&shell, &dirs, 1e-3, |_| None, 1.0, &sides);
+        let e = underside_from_ground(&shell, &dirs, 1e-3, |_| None, 1.0, &sides, &Unmonitored)
+            .unwrap();
         assert!(
             (e[0] / (0.8 * std::f64::consts::PI) - 1.0).abs() < 3e-3,
             "{}",

@@ -6,8 +6,8 @@ use thiserror::Error;
 
 use super::interreflection::{ray_count, reflected_on_points, Reflection, Underside};
 use super::{
-    face_samples, irradiation_at, Enclosure, HourlyAccumulator, RadiationError, RayOptions,
-    WeightedSamples,
+    face_samples, irradiation_at_monitored, Enclosure, HourlyAccumulator, RadiationError,
+    RayOptions, WeightedSamples,
 };
 use crate::kernels::analysis::enclosure::{enclosure, faces_up};
 use crate::kernels::analysis::scene::{check_ray_budget, GridError, RayBudgetError, Scene};
@@ -74,9 +74,18 @@ pub enum ShellRadiationError {
     #[error("{0}")]
     Weather(SkyError),
     #[error(transparent)]
-    Model(#[from] RadiationError),
+    Model(RadiationError),
     #[error(transparent)]
     Cancelled(#[from] Cancelled),
+}
+
+impl From<RadiationError> for ShellRadiationError {
+    fn from(e: RadiationError) -> Self {
+        match e {
+            RadiationError::Cancelled(c) => ShellRadiationError::Cancelled(c),
+            e => ShellRadiationError::Model(e),
+        }
+    }
 }
 
 /// Irradiation on and under the shell of `scene` (whose first triangles are `shell`'s) over the
@@ -151,6 +160,7 @@ pub fn analyse(
             Some(&scene.bvh),
             &options.sky,
             rays,
+            monitor,
         )?),
         _ => None,
     };
@@ -172,6 +182,7 @@ pub fn analyse(
             Some(&scene.bvh),
             &options.sky,
             rays,
+            monitor,
         )?)
     } else {
         None
@@ -186,13 +197,14 @@ pub fn analyse(
     })
     .map_err(ShellRadiationError::Weather)?;
     monitor.checkpoint()?;
-    let on_tris = irradiation_at(
+    let on_tris = irradiation_at_monitored(
         &samples.centroids,
         &samples.normals,
         Some(&scene.bvh),
         &cumulative,
         rays,
         None,
+        monitor,
     )?;
     monitor.progress(0.5, "grid under the shell");
     monitor.checkpoint()?;
@@ -212,13 +224,14 @@ pub fn analyse(
 
     let up = vec![[0.0, 0.0, 1.0]; points.len()];
     let sides = Enclosure::from_shell(&scene.outline, &shell.vertices, options.side_transmittance);
-    let below = irradiation_at(
+    let below = irradiation_at_monitored(
         &points,
         &up,
         Some(&scene.bvh),
         &cumulative,
         rays,
         Some(&sides),
+        monitor,
     )?;
     let reflected_kwh_m2 = match options.interreflection {
         Some(reflectance) => {
@@ -242,6 +255,7 @@ pub fn analyse(
                 &sides,
                 options.grid_m,
                 reflectance,
+                monitor,
             )?;
             Some(
                 r.on_points_wh_m2
@@ -261,7 +275,10 @@ pub fn analyse(
         monitor.progress(0.9, "curtain walls, hour by hour");
         monitor.checkpoint()?;
         // No walls (no free edge above the ground): nothing on them.
-        Some(wall_hours.map_or_else(|| vec![0.0; input.ghi_wh_m2.len()], |acc| acc.finish()))
+        Some(match wall_hours {
+            Some(acc) => acc.finish(monitor)?,
+            None => vec![0.0; input.ghi_wh_m2.len()],
+        })
     } else {
         None
     };
@@ -276,7 +293,7 @@ pub fn analyse(
         mean_below_kwh_m2,
         uncovered_points: grid.uncovered,
         wall_irradiance_w_m2,
-        roof_irradiance_w_m2: roof_hours.map(|acc| acc.finish()),
+        roof_irradiance_w_m2: roof_hours.map(|acc| acc.finish(monitor)).transpose()?,
     })
 }
 

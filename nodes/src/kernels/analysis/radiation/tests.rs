@@ -506,7 +506,14 @@ fn vertical_wall_under_a_long_overhang_sees_sin_beta_of_the_sky() {
             normals: &[[0.0, -1.0, 0.0]],
             weights: &[1.0],
         };
-        let c = patch_response(&samples, bvh, &sky.patches, &o).unwrap();
+        let c = patch_response(
+            &samples,
+            bvh,
+            &sky.patches,
+            &o,
+            &crate::kernels::monitor::Unmonitored,
+        )
+        .unwrap();
         c.iter()
             .zip(&sky.patch_wh_m2)
             .map(|(c, v)| c * v)
@@ -566,4 +573,52 @@ fn hourly_rejects_bad_samples() {
         bad(&[[0.0; 3]], &[[0.0, 0.0, 2.0]], &[1.0]),
         RadiationError::BadNormal { .. }
     ));
+}
+
+#[test]
+fn a_polled_analysis_stops_between_blocks_and_otherwise_gives_each_points_own_value() {
+    use crate::kernels::monitor::{Cancelled, Monitor};
+    use std::cell::Cell;
+    // Polls counted; cancels from poll `stop_at` on.
+    struct Polls {
+        count: Cell<usize>,
+        stop_at: usize,
+    }
+    impl Monitor for Polls {
+        fn cancelled(&self) -> bool {
+            self.count.set(self.count.get() + 1);
+            self.count.get() >= self.stop_at
+        }
+    }
+    let (v, t) = plate(3.0, 5.0);
+    let b = Bvh::build(&v, &t).unwrap();
+    let sky = uniform_sky(SkySubdivision::Tregenza, 1.0).unwrap();
+    let o = RayOptions {
+        rays_per_patch_axis: 16,
+        offset_m: 1e-3,
+    };
+    // 145 patches x 256 rays = 37,120 rays per point: one point per block.
+    let pts: Vec<[f64; 3]> = (0..5).map(|i| [i as f64 - 2.0, 0.5, 0.0]).collect();
+    let up = vec![[0.0, 0.0, 1.0]; pts.len()];
+    let never = Polls {
+        count: Cell::new(0),
+        stop_at: usize::MAX,
+    };
+    let all = irradiation_at_monitored(&pts, &up, Some(&b), &sky, &o, None, &never).unwrap();
+    assert_eq!(
+        never.count.get(),
+        pts.len(),
+        "one poll per block of one point"
+    );
+    for (p, e) in pts.iter().zip(&all) {
+        let alone = irradiation_at(&[*p], &[[0.0, 0.0, 1.0]], Some(&b), &sky, &o, None).unwrap();
+        assert_eq!(alone[0].to_bits(), e.to_bits());
+    }
+    let third = Polls {
+        count: Cell::new(0),
+        stop_at: 3,
+    };
+    let r = irradiation_at_monitored(&pts, &up, Some(&b), &sky, &o, None, &third);
+    assert_eq!(r, Err(RadiationError::Cancelled(Cancelled)));
+    assert_eq!(third.count.get(), 3, "no block after the cancelled poll");
 }

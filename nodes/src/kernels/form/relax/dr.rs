@@ -63,8 +63,6 @@ pub(crate) fn run(
         .collect();
     let dyn_loads = prep.load_groups(lf, |b| b.is_position_dependent());
     let stiffness_varies = prep.behaviours().any(|b| b.is_position_dependent());
-    // Poll the cancel flag about every 2^20 vertex-updates (a few ms), at least every step.
-    let cancel_every = ((1usize << 20) / n.max(1)).max(1);
     // Static loads once, scaled.
     let mut p_static = vec![[0.0; 3]; n];
     let mut dyn_buf = vec![[0.0; 3]; n];
@@ -98,7 +96,9 @@ pub(crate) fn run(
         residual = 0.0;
     }
     while !converged && iterations < opts.max_iterations {
-        if iterations % cancel_every == 0 && opts.cancel.requested() {
+        // Every step: a poll is one flag load, a step touches every vertex and behaviour (an
+        // attractor-heavy step of the Heimberg mesh takes about half a millisecond).
+        if opts.cancel.requested() {
             return Err(RelaxError::Cancelled {
                 iteration: iterations,
             });
