@@ -744,17 +744,7 @@ fn select_on_canvas_then_drag_the_inspector_value_changes_downstream() {
         .max_by(|a, b| a.center().x.total_cmp(&b.center().x))
         .unwrap();
     assert!(w.left() > h.state().editor.model.ui.canvas_rect.right());
-    let from = w.center();
-    h.hover_at(from);
-    h.run_steps(1);
-    h.drag_at(from);
-    h.run_steps(1);
-    for k in 1..=8 {
-        h.hover_at(from + egui::vec2(5.0 * k as f32, 0.0));
-        h.run_steps(1);
-    }
-    h.drop_at(from + egui::vec2(40.0, 0.0));
-    h.run_steps(3);
+    drag_right(&mut h, w.center(), 40.0, 8);
     settle_eval(&mut h);
     let a = h
         .state()
@@ -813,14 +803,7 @@ fn a_plain_click_on_a_node_title_inspects_it() {
         .any(|n| n.rect().left() > h.state().editor.model.ui.canvas_rect.right()));
     // The title still drags the node: 60 points to the right moves its frame.
     let before = h.state().editor.model.ui.node_rects["b"];
-    h.drag_at(title.center());
-    h.run_steps(1);
-    for k in 1..=6 {
-        h.hover_at(title.center() + egui::vec2(10.0 * k as f32, 0.0));
-        h.run_steps(1);
-    }
-    h.drop_at(title.center() + egui::vec2(60.0, 0.0));
-    h.run_steps(2);
+    drag_right(&mut h, title.center(), 60.0, 6);
     let after = h.state().editor.model.ui.node_rects["b"];
     assert!(
         after.left() > before.left() + 20.0,
@@ -840,19 +823,19 @@ fn inspector_sliders(h: &Harness<'_, EditorApp>) -> Vec<egui::Rect> {
     r
 }
 
-/// Drags the slider at `rect` from its centre far past its right end.
-fn drag_slider_right(h: &mut Harness<'_, EditorApp>, rect: egui::Rect) {
-    let from = rect.center();
+/// Drags with the primary button from `from` by `distance` points to the right, in `steps`
+/// moves, and drops.
+fn drag_right(h: &mut Harness<'_, EditorApp>, from: egui::Pos2, distance: f32, steps: usize) {
     h.hover_at(from);
     h.run_steps(1);
     h.drag_at(from);
     h.run_steps(1);
-    for k in 1..=10 {
-        h.hover_at(from + egui::vec2(40.0 * k as f32, 0.0));
+    for k in 1..=steps {
+        h.hover_at(from + egui::vec2(distance * k as f32 / steps as f32, 0.0));
         h.run_steps(1);
     }
-    h.drop_at(from + egui::vec2(400.0, 0.0));
-    h.run_steps(2);
+    h.drop_at(from + egui::vec2(distance, 0.0));
+    h.run_steps(3);
 }
 
 #[test]
@@ -907,7 +890,7 @@ fn a_slider_spans_the_design_range_and_keeps_its_own_domain_in_the_file() {
     };
     // A drag to the end reaches the design range's end, not the validity bound.
     let rect = inspector_sliders(&h)[index];
-    drag_slider_right(&mut h, rect);
+    drag_right(&mut h, rect.center(), 400.0, 10);
     assert_eq!(value(&h), 2.0);
 
     // The designer's own domain: the same drag now ends at 0.5, and the domain is saved under
@@ -918,7 +901,7 @@ fn a_slider_spans_the_design_range_and_keeps_its_own_domain_in_the_file() {
         .set_slider_domain("photophilic", "weight", Some([0.0, 0.5]));
     h.run_steps(2);
     let rect = inspector_sliders(&h)[index];
-    drag_slider_right(&mut h, rect);
+    drag_right(&mut h, rect.center(), 400.0, 10);
     assert_eq!(value(&h), 0.5);
     h.state_mut().editor.save_as(&path).unwrap();
     let file = GraphFile::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
