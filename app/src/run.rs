@@ -323,6 +323,7 @@ fn progress_bar(session: &mut Session, quiet: bool) -> Option<ProgressBar> {
             message,
         } => b.set_message(format!("`{node}` {:.0}% {message}", fraction * 100.0)),
         Progress::Finished { .. } => b.inc(1),
+        Progress::Preview { .. } => {}
     }));
     Some(bar)
 }

@@ -504,6 +504,10 @@ impl EditorApp {
                     mesh = Some(m);
                 }
             }
+            // While the node computes, its live shape (Relax as it relaxes).
+            if let Some(live) = self.editor.model.evaluation.worker.preview(&id) {
+                mesh = Some(live);
+            }
             if let Some((m, h)) = mesh {
                 ui.separator();
                 let mut overlays = eval.as_deref().map(overlays).unwrap_or_default();

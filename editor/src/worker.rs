@@ -14,6 +14,7 @@ use std::time::Instant;
 use heliform_graph::{
     CancelToken, Evaluation, Evaluator, Graph, Progress, Registry, Request, Session,
 };
+use heliform_nodes::kernels::geometry::mesh::Mesh;
 
 struct Job {
     graph: Graph,
@@ -38,6 +39,11 @@ pub struct ProgressState {
     pub message: String,
     /// Nodes finished computing in this run (cached nodes are not counted).
     pub finished: usize,
+    /// The latest intermediate mesh a running node showed (Relax's shape as it relaxes): its
+    /// node, the mesh and the mesh's content hash.
+    pub preview: Option<(String, Arc<Mesh>, u128)>,
+    /// Previews received in this run.
+    pub previews: usize,
 }
 
 type Repaint = Arc<Mutex<Option<egui::Context>>>;
@@ -122,6 +128,18 @@ impl Worker {
         newest
     }
 
+    /// The live mesh of node `id` while the evaluation runs: the last it showed, if any.
+    pub fn preview(&self, id: &str) -> Option<(Arc<Mesh>, u128)> {
+        if !self.busy() {
+            return None;
+        }
+        let p = self.progress.lock().ok()?;
+        p.preview
+            .as_ref()
+            .filter(|(node, _, _)| node == id)
+            .map(|(_, m, h)| (m.clone(), *h))
+    }
+
     /// True while the newest submitted graph has no result yet.
     pub fn busy(&self) -> bool {
         self.received != self.generation
@@ -182,6 +200,12 @@ fn run(
                         s.message = message.to_string();
                     }
                     Progress::Finished { .. } => s.finished += 1,
+                    Progress::Preview { node, value, .. } => {
+                        if let Some(m) = value.downcast_arc::<Mesh>() {
+                            s.preview = Some((node.to_string(), m, value.content_hash()));
+                            s.previews += 1;
+                        }
+                    }
                 }
             }
             w();
@@ -189,6 +213,7 @@ fn run(
         let mut session =
             Session::new(registry.clone(), crate::state::editor_files(&job.graph_dir));
         session.cancel = job.cancel.clone();
+        session.previews = true;
         session.progress = Some(Arc::new(listener));
         let start = Instant::now();
         let evaluation = evaluator.evaluate(&job.graph, &Request::All, &session);

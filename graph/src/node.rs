@@ -127,6 +127,13 @@ pub enum Progress<'a> {
     },
     /// A node finished computing, with its status name.
     Finished { node: &'a str, status: &'static str },
+    /// A node shows an intermediate value of one of its outputs while it computes (Relax's shape
+    /// while it relaxes); only to sessions that ask for previews.
+    Preview {
+        node: &'a str,
+        output: &'a str,
+        value: &'a Value,
+    },
 }
 
 pub type ProgressFn = dyn Fn(&Progress) + Send + Sync;
@@ -234,6 +241,9 @@ pub struct Session {
     pub files: FilePolicy,
     pub cancel: CancelToken,
     pub progress: Option<Arc<ProgressFn>>,
+    /// Whether the progress listener wants [`Progress::Preview`]s (the editor does); nodes build
+    /// none otherwise.
+    pub previews: bool,
     /// `(i, n)`: a node that evaluates many independent alternatives (a design sweep) evaluates
     /// only those whose index is `i` modulo `n`, so a batch of machines can share the work.
     pub shard: (usize, usize),
@@ -255,6 +265,7 @@ impl Session {
             cancel: CancelToken::new(),
             shard: (0, 1),
             progress: None,
+            previews: false,
             limits: Limits::default(),
             depth: 0,
             evaluations: Default::default(),
@@ -395,6 +406,24 @@ impl<'a> EvalContext<'a> {
                 node: self.node_id,
                 fraction: fraction.clamp(0.0, 1.0),
                 message,
+            });
+        }
+    }
+
+    /// Whether anyone watches intermediate values ([`EvalContext::preview`]): build none if not.
+    /// Only the top-level graph's nodes preview (an embedded body's node ids mean nothing to
+    /// the viewer).
+    pub fn previewing(&self) -> bool {
+        self.session.previews && self.session.depth == 0 && self.session.progress.is_some()
+    }
+
+    /// Shows `value` as the current state of output `output` while the node still computes.
+    pub fn preview(&self, output: &str, value: &Value) {
+        if let (true, Some(p)) = (self.previewing(), &self.session.progress) {
+            p(&Progress::Preview {
+                node: self.node_id,
+                output,
+                value,
             });
         }
     }

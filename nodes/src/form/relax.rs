@@ -4,15 +4,20 @@ use heliform_graph::{
 
 use crate::kernels::form::relax::{
     dynamic_relaxation, force_density, newton_relaxation, tributary_areas, AreaLoad, Behaviour,
-    Cancel, Gravity, Network, NodalLoad, RelaxError, RelaxOptions, RelaxResult, RiseScaling,
-    ShapeGuard, Springs, DEFAULT_MAX_VERTEX_ITERATIONS,
+    Cancel, Gravity, Network, NodalLoad, Observe, RelaxError, RelaxOptions, RelaxResult,
+    RiseScaling, ShapeGuard, Springs, DEFAULT_MAX_VERTEX_ITERATIONS,
 };
+use std::time::{Duration, Instant};
+
 use crate::kernels::geometry::mesh::{Field, Mesh};
 use crate::kernels::site::supports::Supports;
 use crate::values::{BEHAVIOUR, MESH, SUPPORTS};
 
 /// Finds the equilibrium shape of the agents: the shell's form.
 pub struct Relax;
+
+/// How often a watched Relax shows its shape while it relaxes (a live view draws at 20 Hz).
+const PREVIEW_INTERVAL: Duration = Duration::from_millis(50);
 
 /// The `method` param: the equilibrium solver.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -138,6 +143,19 @@ impl NodeType for Relax {
             behaviours: &behaviours,
         };
         let cancelled = || ctx.check_cancelled().is_err();
+        // The shape while it relaxes, for a live view: at most every PREVIEW_INTERVAL.
+        let shown = std::cell::Cell::new(Instant::now());
+        let due = || ctx.previewing() && shown.get().elapsed() >= PREVIEW_INTERVAL;
+        let show = |x: &[[f64; 3]]| {
+            shown.set(Instant::now());
+            if let Ok(m) = Mesh::from_csr(
+                x.to_vec(),
+                mesh.face_offsets().to_vec(),
+                mesh.face_indices().to_vec(),
+            ) {
+                ctx.preview("mesh", &Value::data(m));
+            }
+        };
         let opts = RelaxOptions {
             tolerance: p.number("tolerance")?,
             max_iterations: p.integer("max_iterations")? as usize,
@@ -148,6 +166,7 @@ impl NodeType for Relax {
             record_history: ctx.wants("residual_history") || ctx.wants("kinetic_energy_history"),
             max_vertex_iterations: p.number("max_vertex_iterations")?,
             cancel: Cancel(Some(&cancelled)),
+            observe: Observe(Some((&due, &show))),
             shape_guard: Some(ShapeGuard {
                 faces: &faces,
                 min_face_area_fraction: p.number("min_face_area_fraction")?,

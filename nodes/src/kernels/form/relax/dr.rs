@@ -103,6 +103,7 @@ pub(crate) fn run(
                 iteration: iterations,
             });
         }
+        opts.observe.offer(prep, opts.invert, &x);
         iterations += 1;
         force.copy_from_slice(&p_static);
         for b in &internal {

@@ -267,6 +267,42 @@ impl Cancel<'_> {
     }
 }
 
+/// A watcher of the shape while the solvers iterate (the editor draws it): `due` is asked every
+/// iteration and, when it says yes, `shape` gets the positions as the output will have them
+/// (mirrored with `invert`). The kernel keeps no clock: the caller decides how often, and the
+/// numbers do not depend on it.
+#[derive(Clone, Copy, Default)]
+pub struct Observe<'a>(pub Option<(&'a dyn Fn() -> bool, &'a dyn Fn(&[[f64; 3]]))>);
+
+impl Observe<'_> {
+    /// Shows the solver's positions `x` to the watcher, if it wants them now.
+    pub(crate) fn offer(&self, prep: &Prepared, invert: bool, x: &[[f64; 3]]) {
+        let Some((due, shape)) = self.0 else {
+            return;
+        };
+        if !due() {
+            return;
+        }
+        if invert {
+            let mut standing = x.to_vec();
+            prep.mirror(&mut standing);
+            shape(&standing);
+        } else {
+            shape(x);
+        }
+    }
+}
+
+impl std::fmt::Debug for Observe<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Observe(set)"
+        } else {
+            "Observe(none)"
+        })
+    }
+}
+
 impl std::fmt::Debug for Cancel<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(if self.0.is_some() {
@@ -363,6 +399,8 @@ pub struct RelaxOptions<'a> {
     pub max_vertex_iterations: f64,
     /// Polled between iterations; a request ends the solve with [`RelaxError::Cancelled`].
     pub cancel: Cancel<'a>,
+    /// Intermediate shapes for a live view.
+    pub observe: Observe<'a>,
     /// Degenerate-shape limits checked on the solved shape (`None` = no check).
     pub shape_guard: Option<ShapeGuard<'a>>,
 }
@@ -379,6 +417,7 @@ impl Default for RelaxOptions<'_> {
             record_history: true,
             max_vertex_iterations: DEFAULT_MAX_VERTEX_ITERATIONS,
             cancel: Cancel::default(),
+            observe: Observe::default(),
             shape_guard: None,
         }
     }
@@ -503,6 +542,17 @@ pub(crate) struct Prepared<'a> {
 }
 
 impl<'a> Prepared<'a> {
+    /// Mirrors the free vertices of the computed (hanging) form about the support plane into
+    /// the standing shell: `z -> 2 z_s - z`.
+    pub(crate) fn mirror(&self, positions: &mut [[f64; 3]]) {
+        let z_s = self.support_z_m;
+        for (p, &f) in positions.iter_mut().zip(&self.fixed) {
+            if !f {
+                p[2] = 2.0 * z_s - p[2];
+            }
+        }
+    }
+
     pub fn new(net: Network<'a>, opts: &RelaxOptions) -> Result<Self, RelaxError> {
         let n = net.positions.len();
         if !(opts.tolerance.is_finite() && opts.tolerance > 0.0) {
@@ -970,17 +1020,12 @@ fn finish(
     opts: &RelaxOptions,
     mut res: RelaxResult,
 ) -> Result<RelaxResult, RelaxError> {
-    let z_s = prep.support_z_m;
     // A converged shape is checked (an unconverged one is reported as such already).
     if let (Some(guard), true) = (&opts.shape_guard, res.converged) {
         guard::check_shape(prep, &res.positions, guard)?;
     }
     if opts.invert {
-        for (p, &f) in res.positions.iter_mut().zip(&prep.fixed) {
-            if !f {
-                p[2] = 2.0 * z_s - p[2];
-            }
-        }
+        prep.mirror(&mut res.positions);
         res.edge_forces_kn.iter_mut().for_each(|t| *t = -*t);
     }
     Ok(res)

@@ -292,6 +292,7 @@ impl Tangent {
                     iteration: iterations,
                 });
             }
+            opts.observe.offer(prep, opts.invert, &x);
             iterations += 1;
             if self.factored {
                 // A chord step with the last factorisation (of an earlier step, or of the last

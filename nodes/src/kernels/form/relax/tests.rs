@@ -1048,20 +1048,85 @@ fn a_cancel_request_stops_both_solvers_between_iterations() {
         cancel: Cancel(Some(&flag)),
         ..Default::default()
     };
-    // 121 vertices: dynamic relaxation polls every 2^20 / 121 = 8665 steps (a tolerance it
-    // cannot reach keeps it iterating)
+    // Dynamic relaxation polls before every step (a tolerance it cannot reach keeps it
+    // iterating): the third poll comes before step 3.
     let tight = RelaxOptions {
         tolerance: 1e-15,
         ..opts.clone()
     };
     match dynamic_relaxation(&net, &tight) {
-        Err(RelaxError::Cancelled { iteration }) => assert_eq!(iteration, 2 * 8665),
+        Err(RelaxError::Cancelled { iteration }) => assert_eq!(iteration, 2),
         other => panic!("{:?}", other.map(|r| r.iterations)),
     }
     polls.set(0);
     match force_density(&net, &opts) {
         Err(RelaxError::Cancelled { iteration }) => assert_eq!(iteration, 2),
         other => panic!("{:?}", other.map(|r| r.iterations)),
+    }
+}
+
+#[test]
+fn a_watcher_sees_the_standing_shape_while_both_solvers_iterate() {
+    use std::cell::{Cell, RefCell};
+    let (pos, edges, fixed) = grid(10);
+    let springs = Springs::new(&pos, &edges, &[5.0], 0.5).unwrap();
+    let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
+    let bs: Vec<&dyn Behaviour> = vec![&springs, &load];
+    let net = Network {
+        positions: &pos,
+        edges: &edges,
+        fixed: &fixed,
+        behaviours: &bs,
+    };
+    // Every other iteration; the lowest free vertex of each shape seen.
+    let asked = Cell::new(0usize);
+    let due = || {
+        asked.set(asked.get() + 1);
+        asked.get() % 2 == 0
+    };
+    let lowest = RefCell::new(Vec::<f64>::new());
+    let show = |x: &[[f64; 3]]| {
+        assert_eq!(x.len(), pos.len());
+        let z = x
+            .iter()
+            .zip(&fixed)
+            .filter(|(_, &f)| !f)
+            .map(|(p, _)| p[2])
+            .fold(f64::INFINITY, f64::min);
+        lowest.borrow_mut().push(z);
+    };
+    for method in ["dynamic_relaxation", "newton"] {
+        asked.set(0);
+        lowest.borrow_mut().clear();
+        let opts = RelaxOptions {
+            invert: true,
+            observe: Observe(Some((&due, &show))),
+            ..Default::default()
+        };
+        let plain = RelaxOptions {
+            invert: true,
+            ..Default::default()
+        };
+        let (watched, unwatched) = match method {
+            "newton" => (
+                newton_relaxation(&net, &opts),
+                newton_relaxation(&net, &plain),
+            ),
+            _ => (
+                dynamic_relaxation(&net, &opts),
+                dynamic_relaxation(&net, &plain),
+            ),
+        };
+        let (watched, unwatched) = (watched.unwrap(), unwatched.unwrap());
+        // Asked once per iteration, shown every other time.
+        assert_eq!(asked.get(), watched.iterations, "{method}");
+        assert_eq!(lowest.borrow().len(), watched.iterations / 2, "{method}");
+        // A hanging form under a downward load, inverted: every shape shown stands on the
+        // supports' plane (z = 0), none hangs below it.
+        assert!(lowest.borrow().iter().all(|&z| z >= -1e-12), "{method}");
+        assert!(lowest.borrow().iter().any(|&z| z > 0.0), "{method}");
+        // Watching changes nothing.
+        assert_eq!(watched.positions, unwatched.positions, "{method}");
     }
 }
 
