@@ -1082,3 +1082,68 @@ fn the_editor_writes_exports_to_its_own_folder_never_beside_the_graph() {
     std::fs::remove_dir_all(&dir).ok();
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn the_inspector_draws_relax_as_it_relaxes() {
+    // The Heimberg form inspected at node `form`; dynamic relaxation takes long enough (about a
+    // second) to show its shape on the way.
+    let mut h = open_example("heimberg_form.json");
+    settle_eval(&mut h);
+    h.state_mut().editor.model.ui.inspected = Some("form".into());
+    h.state_mut()
+        .editor
+        .model
+        .set_param(
+            "form",
+            "method",
+            Some(serde_json::json!("dynamic_relaxation")),
+        )
+        .unwrap();
+    settle_eval(&mut h);
+    h.state_mut()
+        .editor
+        .model
+        .set_param("photophilic", "weight", Some(serde_json::json!(0.5)))
+        .unwrap();
+    let edited = Instant::now();
+    let mut first: Option<Duration> = None;
+    let mut live_meshes = std::collections::BTreeSet::new();
+    while h.state().editor.model.evaluation.worker.busy() {
+        h.step();
+        if let Some((m, hash)) = h.state().editor.model.evaluation.worker.preview("form") {
+            first.get_or_insert(edited.elapsed());
+            assert_eq!(m.vertices.len(), 925, "the whole Heimberg 2 m mesh");
+            live_meshes.insert(hash);
+        }
+        assert!(edited.elapsed() < Duration::from_secs(60), "did not settle");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let settled = edited.elapsed();
+    let first = first.expect("no shape shown while relaxing");
+    eprintln!(
+        "weight change to first shape {:.0} ms, to settled {:.0} ms, {} shapes drawn",
+        first.as_secs_f64() * 1e3,
+        settled.as_secs_f64() * 1e3,
+        live_meshes.len()
+    );
+    assert!(live_meshes.len() >= 2, "the shape moved on screen");
+    // Settled: the inspector shows the result, not a preview.
+    h.run_steps(2);
+    assert!(h
+        .state()
+        .editor
+        .model
+        .evaluation
+        .worker
+        .preview("form")
+        .is_none());
+    assert!(h
+        .state()
+        .editor
+        .model
+        .evaluation
+        .last
+        .as_ref()
+        .unwrap()
+        .succeeded());
+}
