@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::kernels::analysis::fe::calculix::{analyze_shell_calculix, CalculixError};
+use crate::kernels::analysis::fe::pads::{nearest_centre_within, support_pads, PadHold};
 use crate::kernels::analysis::fe::{
     analyze_shell, available_memory_bytes, face_von_mises, CollapsedTriangle, FeError, LoadLumping,
     Loads, Material, ShellModel, ShellResults, SolverOptions, SHORT_EDGE_RATIO,
@@ -137,6 +138,9 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::integer("max_dofs", 3_000_000).range(6.0, 1e8).doc("Largest model (6 per vertex) analysed; a sparse factorisation needs roughly 2 kB per degree of freedom."))
         .param(ParamDecl::choice("load_lumping", LoadLumping::ThirdArea).doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
         .param(ParamDecl::choice("quad_split", QuadSplit::ShorterDiagonal).doc("How a quad face becomes triangles: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). Results stay per vertex and face of the mesh."))
+        .param(ParamDecl::number("support_pad_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("Gives each support a physical size: the pad of analysed vertices within this distance (straight-line, reached along the mesh without leaving that distance, each in the pad of its nearest support) is held as `support_pad` says. A point support is a singularity (displacement next to it grows as the mesh is refined, stress without bound); a footing's radius makes both converge. Meant for point supports: around a line of supports it holds a band. 0: each support holds its own vertex only (a point support)."))
+        .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`)."))
+        .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zone that `max_von_mises_outside_supports_pa` leaves out: faces with a vertex held by a support or pad, or within this distance of one. 0: only the faces touching a held vertex, so with pads the stress is taken at the pad's edge."))
         .param(ParamDecl::number("max_memory_gb", 0.0).range(0.0, 1e6).unit("GB").doc("Largest memory the assembly and the sparse factorisation may take, checked against an estimate before either allocates; 0: 80 % of the memory available when the analysis starts."))
         .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
         .param(ParamDecl::choice("engine", Engine::Heliform).doc("Who solves the model. `heliform`: the fast solver above, for searches. `calculix`: CalculiX (`ccx`, the binary named by the environment variable HELIFORM_CALCULIX, else `ccx` on PATH; never from the graph file; `apt-get install calculix-ccx`), with each triangle as a quadratic S6 shell (mid-side nodes at the flat edges' mid-points), the same material, thickness, supports and loads, run in a temporary folder with one thread and a time limit of 60 s + 0.05 s per vertex. Its displacements are CalculiX's at the vertices; its stresses are the integration-point stresses averaged per triangle and extrapolated to the top and bottom fibres (3-D von Mises); reactions are CalculiX's forces (moments 0). CalculiX gives no rotations: the output mesh has no `rotation_rad` field. `max_dofs`, `max_memory_gb`, `drilling_alpha` and `load_lumping` are the heliform solver's. See docs/structure.md for the calibration against the heliform solver."))
@@ -144,7 +148,9 @@ impl NodeType for FeAnalysis {
         .output("max_displacement_m", PortType::Number, "Largest translation.")
         .output("max_displacement_vertex", PortType::Number, "Where it is.")
         .output("min_von_mises_pa", PortType::Number, "Smallest von Mises stress over faces and fibres.")
-        .output("max_von_mises_pa", PortType::Number, "Largest von Mises stress over faces and fibres.")
+        .output("max_von_mises_pa", PortType::Number, "Largest von Mises stress over all faces and fibres, the support zones included (next to a point support it grows without bound as the mesh is refined).")
+        .output("max_von_mises_outside_supports_pa", PortType::Number, "Largest von Mises stress over faces and fibres outside the support zones (see `stress_exclusion_radius_m`: with pads and 0, at the pads' edges); 0 if every face is in a zone (a note says so).")
+        .output("pad_vertices", PortType::Number, "Vertices held by the supports and their pads.")
         .output("displacement_m", PortType::Numbers, "Translation magnitude per vertex.")
         .output("von_mises_pa", PortType::Numbers, "Largest fibre von Mises stress per face.")
         .output("reactions", PortType::Json, "Per support: vertex, force (N) and moment (N m).")
@@ -188,13 +194,29 @@ impl NodeType for FeAnalysis {
             .iter()
             .map(|(v, f)| (*v, f.as_array()))
             .collect();
+        if let Some(&(v, _)) = fixity.iter().find(|s| s.0 as usize >= mesh.vertex_count()) {
+            return Err(NodeError::failed(format!("support vertex {v} is not a vertex of the mesh ({} vertices): choose the supports on this mesh", mesh.vertex_count())));
+        }
+        let engine: Engine = p.choice("engine")?;
+        let hold: PadHold = p.choice("support_pad")?;
+        if engine == Engine::Calculix && hold == PadHold::RigidFooting {
+            return Err(NodeError::param("support_pad", "engine = calculix does not take rigid footings: use `support_pad = each_vertex` or engine heliform"));
+        }
+        let padded = support_pads(
+            &nodes,
+            &triangles,
+            &fixity,
+            p.number("support_pad_radius_m")?,
+            hold,
+        );
         let model = ShellModel {
             nodes: &nodes,
             triangles: &triangles,
-            supports: &fixity,
+            supports: &padded.supports,
             thickness_m: p.number("thickness_m")?,
             material: material(p)?,
             loads: &loads,
+            rigid_footings: &padded.rigid_footings,
         };
         ctx.check_cancelled()?;
         let options = SolverOptions {
@@ -202,7 +224,6 @@ impl NodeType for FeAnalysis {
             memory_limit_bytes: memory_limit(p.number("max_memory_gb")?),
             load_lumping: p.choice("load_lumping")?,
         };
-        let engine: Engine = p.choice("engine")?;
         let r = match engine {
             Engine::Heliform => analyze_shell(&model, &options).map_err(fe_error)?,
             Engine::Calculix => {
@@ -217,10 +238,22 @@ impl NodeType for FeAnalysis {
         let mut skip = mesh.boundary_vertices();
         skip.resize(nodes.len(), true);
         let quality = mesh_quality(&nodes, &triangles, mesh.faces(), &skip);
-        let mut notes = mesh_notes(mesh, supports, &quality);
+        let held: Vec<bool> = padded.pad_of.iter().map(|c| c.is_some()).collect();
+        let mut notes = mesh_notes(mesh, supports, &held, &quality);
         notes.extend(collapsed_note(&r.collapsed_triangles, &face_of));
         let fibres = face_von_mises(&r.elements, &face_of, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
+        let outside = max_outside_support_zones(
+            &nodes,
+            &triangles,
+            &face_of,
+            &held,
+            &face_max,
+            p.number("stress_exclusion_radius_m")?,
+        );
+        if outside.is_none() {
+            notes.push("every face is in a support zone (a held vertex or within `stress_exclusion_radius_m` of one): max_von_mises_outside_supports_pa is 0; lower `stress_exclusion_radius_m` or the pads".into());
+        }
         // The mesh's vertices only (quad centres, if any, come after them).
         let magnitude: Vec<f64> = r.displacements[..mesh.vertex_count()]
             .iter()
@@ -243,6 +276,14 @@ impl NodeType for FeAnalysis {
             .with("max_displacement_vertex", Value::number(max_vertex as f64))
             .with("min_von_mises_pa", Value::number(r.von_mises_min_pa.0))
             .with("max_von_mises_pa", Value::number(r.von_mises_max_pa.0))
+            .with(
+                "max_von_mises_outside_supports_pa",
+                Value::number(outside.unwrap_or(0.0)),
+            )
+            .with(
+                "pad_vertices",
+                Value::number(held.iter().filter(|&&h| h).count() as f64),
+            )
             .with("displacement_m", Value::numbers(magnitude))
             .with("von_mises_pa", Value::numbers(face_max))
             .with("reactions", Value::json(json!(reactions)))
@@ -286,15 +327,46 @@ fn fe_error(e: FeError) -> NodeError {
 /// and membrane stiffness then depend on the direction of the split more than on the surface.
 const POOR_ASPECT_RATIO: f64 = 5.0;
 
-/// What makes this analysis's numbers depend on the mesh (see the `notes` output).
-fn mesh_notes(mesh: &Mesh, supports: &Supports, quality: &MeshQuality) -> Vec<String> {
+/// The largest of `face_max` over the faces outside the support zones: faces none of whose
+/// analysed vertices is held (`held`) or within `radius_m` of a held vertex (along the mesh, as
+/// a pad is found); `None` if every face is in a zone.
+fn max_outside_support_zones(
+    nodes: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    face_of: &[u32],
+    held: &[bool],
+    face_max: &[f64],
+    radius_m: f64,
+) -> Option<f64> {
+    let centres: Vec<u32> = (0..held.len() as u32)
+        .filter(|&v| held[v as usize])
+        .collect();
+    let zone = nearest_centre_within(nodes, triangles, &centres, radius_m);
+    let mut in_zone = vec![false; face_max.len()];
+    for (t, &f) in triangles.iter().zip(face_of) {
+        in_zone[f as usize] |= t.iter().any(|&v| zone[v as usize].is_some());
+    }
+    face_max
+        .iter()
+        .zip(&in_zone)
+        .filter(|(_, &z)| !z)
+        .map(|(&s, _)| s)
+        .reduce(f64::max)
+}
+
+/// What makes this analysis's numbers depend on the mesh (see the `notes` output); `held`: per
+/// analysed vertex, held by a support or its pad.
+fn mesh_notes(
+    mesh: &Mesh,
+    supports: &Supports,
+    held: &[bool],
+    quality: &MeshQuality,
+) -> Vec<String> {
     let mut notes = Vec::new();
-    let supported: std::collections::HashSet<u32> =
-        supports.entries.iter().map(|(v, _)| *v).collect();
     let mut has_supported_neighbour = vec![false; mesh.vertex_count()];
     for [a, b] in mesh.edges() {
-        has_supported_neighbour[a as usize] |= supported.contains(&b);
-        has_supported_neighbour[b as usize] |= supported.contains(&a);
+        has_supported_neighbour[a as usize] |= held[b as usize];
+        has_supported_neighbour[b as usize] |= held[a as usize];
     }
     let points: Vec<u32> = supports
         .entries
@@ -305,7 +377,7 @@ fn mesh_notes(mesh: &Mesh, supports: &Supports, quality: &MeshQuality) -> Vec<St
     if !points.is_empty() {
         let listed: Vec<String> = points.iter().take(10).map(|v| v.to_string()).collect();
         notes.push(format!(
-            "{} support(s) hold a single vertex each (vertices {}{}): a point support is a singularity, so the displacement and stress next to it grow as the mesh is refined; support a patch of vertices the size of the footing",
+            "{} support(s) hold a single vertex each (vertices {}{}): a point support is a singularity, so the displacement and stress next to it grow as the mesh is refined; give the supports the size of their footings with `support_pad_radius_m` (a pad radius under the mesh spacing holds the vertex alone)",
             points.len(),
             listed.join(", "),
             if points.len() > 10 { ", ..." } else { "" }
@@ -382,4 +454,29 @@ fn result_mesh(
     }
     out.set_face_field("von_mises_max_pa", Field::new(1, "Pa", face_max.to_vec()))?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_outside_support_zones;
+    use crate::kernels::analysis::fe::models::grid;
+
+    #[test]
+    fn the_stress_outside_the_support_zones_leaves_out_the_faces_at_held_vertices() {
+        // 3 x 3 unit quads, two triangles each (face = quad); vertex 0 (corner) held.
+        let (nodes, tris) = grid(3, 3, false, |i, j| [i as f64, j as f64, 0.0]);
+        let face_of: Vec<u32> = (0..tris.len() as u32).map(|t| t / 2).collect();
+        let mut held = vec![false; nodes.len()];
+        held[0] = true;
+        // The largest stress is in the corner quad, the second in quad 1 (next to it), then quad 8.
+        let mut face_max = vec![1.0; 9];
+        face_max[0] = 100.0;
+        face_max[1] = 50.0;
+        face_max[8] = 10.0;
+        let outside = |r| max_outside_support_zones(&nodes, &tris, &face_of, &held, &face_max, r);
+        assert_eq!(outside(0.0), Some(50.0));
+        // Within 1.5 of the corner: vertices (1, 0), (0, 1), (1, 1), so quads 0, 1, 3 and 4.
+        assert_eq!(outside(1.5), Some(10.0));
+        assert_eq!(outside(10.0), None);
+    }
 }

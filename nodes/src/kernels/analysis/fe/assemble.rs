@@ -2,9 +2,11 @@
 
 use super::element::{local_triangle, shell_k_global, LocalTriangle, K18};
 use super::model::{
-    check_inputs, check_memory, CollapsedTriangle, FeError, LoadLumping, ShellModel, SolverOptions,
+    check_inputs, check_memory, CollapsedTriangle, FeError, LoadLumping, RigidFooting, ShellModel,
+    SolverOptions,
 };
 use super::restraint::check_rigid_body_restraint;
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 /// Elements per rayon chunk: bounds the transient memory of element matrices.
@@ -35,6 +37,8 @@ pub struct AssembledSystem {
     pub(super) collapsed: Vec<CollapsedTriangle>,
     /// `(node, the node it was merged into)`: it takes that node's displacement.
     pub(super) merged_nodes: Vec<(u32, u32)>,
+    /// Rigid-footing links: a node with no dofs of its own moving with its footing's reference.
+    pub(super) rigid: Vec<RigidLink>,
     /// Estimated memory of this system (bytes), see [`system_bytes`].
     pub(super) assembled_bytes: f64,
     pub(super) memory_limit_bytes: Option<f64>,
@@ -63,6 +67,120 @@ impl AssembledSystem {
     pub fn nonzeros(&self) -> usize {
         self.values.len()
     }
+}
+
+/// A node of a rigid footing: its motion is its reference's rigid-body motion,
+/// `u = u_ref + θ_ref × offset`, `θ = θ_ref`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct RigidLink {
+    pub(super) node: u32,
+    pub(super) reference: u32,
+    /// `x_node − x_ref` (m).
+    pub(super) offset: [f64; 3],
+}
+
+impl RigidLink {
+    /// The 6 x 6 map from the reference's dofs to the node's: `[[I, −[d]×], [0, I]]`.
+    fn transform(&self) -> nalgebra::Matrix6<f64> {
+        let d = Vector3::from(self.offset);
+        let mut t = nalgebra::Matrix6::identity();
+        t.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(-d.cross_matrix()));
+        t
+    }
+}
+
+/// Adds each linked node's entries of a global vector (forces and moments) to its reference,
+/// moved there by `Tᵀ` (the moment gains `d × F`), and zeroes them: the vector of the
+/// reduced unknowns, with the same resultant about any point.
+pub(super) fn condense(rigid: &[RigidLink], v: &mut [f64]) {
+    for l in rigid {
+        let (s, m) = (l.node as usize * 6, l.reference as usize * 6);
+        let f = Vector3::new(v[s], v[s + 1], v[s + 2]);
+        let moment = Vector3::from(l.offset).cross(&f);
+        for k in 0..3 {
+            v[m + k] += f[k];
+            v[m + 3 + k] += v[s + 3 + k] + moment[k];
+        }
+        v[s..s + 6].iter_mut().for_each(|x| *x = 0.0);
+    }
+}
+
+/// Gives each linked node its reference's rigid-body motion (the inverse of [`condense`]).
+pub(super) fn expand_rigid(rigid: &[RigidLink], u: &mut [f64]) {
+    for l in rigid {
+        let (s, m) = (l.node as usize * 6, l.reference as usize * 6);
+        let w = Vector3::new(u[m + 3], u[m + 4], u[m + 5]);
+        let r = w.cross(&Vector3::from(l.offset));
+        for k in 0..3 {
+            u[s + k] = u[m + k] + r[k];
+            u[s + 3 + k] = w[k];
+        }
+    }
+}
+
+/// The links of the footings of a (merged) model, checked: a footing's vertices must be
+/// unsupported, in no other footing, and no footing's reference.
+fn rigid_links(model: &ShellModel) -> Result<Vec<RigidLink>, FeError> {
+    let n = model.nodes.len();
+    let mut supported = vec![false; n];
+    for s in model.supports {
+        supported[s.0 as usize] |= s.1.iter().any(|&f| f);
+    }
+    let mut reference_of = vec![u32::MAX; n];
+    for f in model.rigid_footings {
+        reference_of[f.reference as usize] = f.reference;
+    }
+    let mut links = Vec::new();
+    for (i, f) in model.rigid_footings.iter().enumerate() {
+        let err = |vertex, reason| FeError::RigidFooting {
+            index: i,
+            vertex,
+            reason,
+        };
+        if reference_of[f.reference as usize] != f.reference {
+            return Err(err(
+                f.reference,
+                "is the reference of one footing and a vertex of another: join the two footings",
+            ));
+        }
+        for &v in &f.vertices {
+            if v == f.reference {
+                continue;
+            }
+            if supported[v as usize] {
+                return Err(err(
+                    v,
+                    "is supported itself: support the footing at its reference only",
+                ));
+            }
+            if reference_of[v as usize] != u32::MAX {
+                return Err(err(
+                    v,
+                    "is in two footings or the reference of another: give each vertex one footing",
+                ));
+            }
+            reference_of[v as usize] = f.reference;
+            let (p, q) = (model.nodes[v as usize], model.nodes[f.reference as usize]);
+            links.push(RigidLink {
+                node: v,
+                reference: f.reference,
+                offset: [p[0] - q[0], p[1] - q[1], p[2] - q[2]],
+            });
+        }
+    }
+    Ok(links)
+}
+
+/// `Tᵀ K T` for an element with rigidly linked nodes (`t[p]` the transform of its node `p`).
+fn linked_element(ke: &K18, t: &[Option<nalgebra::Matrix6<f64>>; 3]) -> K18 {
+    let mut big = K18::identity();
+    for (p, tp) in t.iter().enumerate() {
+        if let Some(tp) = tp {
+            big.fixed_view_mut::<6, 6>(p * 6, p * 6).copy_from(tp);
+        }
+    }
+    big.transpose() * ke * big
 }
 
 /// An edge shorter than this fraction of its triangle's longest edge is merged into a point
@@ -200,12 +318,40 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             .collect(),
         ..model.loads.clone()
     };
+    let merged_footings: Vec<RigidFooting> = model
+        .rigid_footings
+        .iter()
+        .map(|f| {
+            let reference = rep[f.reference as usize];
+            let mut vertices: Vec<u32> = f
+                .vertices
+                .iter()
+                .map(|&v| rep[v as usize])
+                .filter(|&v| v != reference)
+                .collect();
+            vertices.sort_unstable();
+            vertices.dedup();
+            RigidFooting {
+                reference,
+                vertices,
+            }
+        })
+        .collect();
     let merged_model = ShellModel {
         triangles: &kept,
         supports: &merged_supports,
         loads: &merged_loads,
+        rigid_footings: &merged_footings,
         ..*model
     };
+    let rigid = rigid_links(&merged_model)?;
+    // The node whose dofs each node's motion is expressed in (itself unless rigidly linked).
+    let mut master: Vec<u32> = (0..n_nodes as u32).collect();
+    let mut link_of: Vec<Option<RigidLink>> = vec![None; n_nodes];
+    for l in &rigid {
+        master[l.node as usize] = l.reference;
+        link_of[l.node as usize] = Some(*l);
+    }
     let tris = merged_tris.as_slice();
     // Kept triangles take their merged vertices' positions (the mesh without the needles);
     // a collapsed one keeps its own geometry for its results.
@@ -236,7 +382,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
     let mut dof_map = vec![usize::MAX; n_nodes * 6];
     let mut n_free = 0usize;
     for i in 0..n_nodes {
-        if used[i] {
+        if used[i] && master[i] == i as u32 {
             for k in 0..6 {
                 if !fixed[i * 6 + k] {
                     dof_map[i * 6 + k] = n_free;
@@ -248,8 +394,9 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
     // Node adjacency (including self), sorted.
     let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n_nodes];
     for t in &kept {
-        for &a in t {
-            for &b in t {
+        let t = t.map(|v| master[v as usize]);
+        for &a in &t {
+            for &b in &t {
                 adj[a as usize].push(b);
             }
         }
@@ -332,10 +479,18 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
                 continue;
             }
             let tri = tris[ci * CHUNK + li];
+            let links = tri.map(|v| link_of[v as usize].map(|l| l.transform()));
+            let linked;
+            let ke = if links.iter().any(|l| l.is_some()) {
+                linked = linked_element(ke, &links);
+                &linked
+            } else {
+                ke
+            };
             let mut dofs = [usize::MAX; 18];
             for (p, &v) in tri.iter().enumerate() {
                 for k in 0..6 {
-                    dofs[p * 6 + k] = dof_map[v as usize * 6 + k];
+                    dofs[p * 6 + k] = dof_map[master[v as usize] as usize * 6 + k];
                 }
             }
             for (q, &cj) in dofs.iter().enumerate() {
@@ -375,6 +530,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             f[*node as usize * 6 + k] += p[k];
         }
     }
+    condense(&rigid, &mut f);
     Ok(AssembledSystem {
         n_nodes,
         nodes: model.nodes.to_vec(),
@@ -394,6 +550,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         unused_nodes,
         collapsed,
         merged_nodes,
+        rigid,
         assembled_bytes,
         memory_limit_bytes: options.memory_limit_bytes,
     })
@@ -480,7 +637,12 @@ pub(super) fn supported_model(model: &ShellModel) -> Result<SupportedModel, FeEr
         }
     }
     // Support sufficiency per connected part (clear error instead of a failed pivot).
-    check_rigid_body_restraint(model.nodes, tris, &used, &fixed)?;
+    let links: Vec<[u32; 2]> = model
+        .rigid_footings
+        .iter()
+        .flat_map(|f| f.vertices.iter().map(|&v| [f.reference, v]))
+        .collect();
+    check_rigid_body_restraint(model.nodes, tris, &links, &used, &fixed)?;
     Ok(SupportedModel {
         used,
         unused_nodes,

@@ -81,6 +81,7 @@ pub mod calculix;
 mod element;
 mod model;
 pub mod models;
+pub mod pads;
 mod post;
 mod restraint;
 mod solve;
@@ -90,7 +91,7 @@ mod tests;
 pub use assemble::{assemble, AssembledSystem, SHORT_EDGE_RATIO};
 pub use model::{
     available_memory_bytes, CollapsedTriangle, ElementResult, FeError, LoadLumping, Loads,
-    Material, ShellModel, ShellResults, SolverOptions, GRAVITY_M_S2,
+    Material, RigidFooting, ShellModel, ShellResults, SolverOptions, GRAVITY_M_S2,
 };
 pub use post::face_von_mises;
 pub use solve::solve_assembled;

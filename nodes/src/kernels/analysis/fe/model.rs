@@ -57,6 +57,17 @@ pub struct ShellModel<'a> {
     pub thickness_m: f64,
     pub material: Material,
     pub loads: &'a Loads,
+    /// Groups of nodes that move with a reference node as one rigid body (see [`RigidFooting`]).
+    pub rigid_footings: &'a [RigidFooting],
+}
+
+/// A rigid footing: `vertices` move with `reference` as one rigid body (translation
+/// `u_ref + θ_ref × (x − x_ref)`, rotation `θ_ref`); the footing is held where `reference` is
+/// supported. Its vertices must not be supported themselves nor be in another footing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigidFooting {
+    pub reference: u32,
+    pub vertices: Vec<u32>,
 }
 
 impl ShellModel<'_> {
@@ -190,6 +201,12 @@ pub enum FeError {
         node: u32,
         count: usize,
     },
+    #[error("rigid_footings[{index}]: vertex {vertex} {reason}")]
+    RigidFooting {
+        index: usize,
+        vertex: u32,
+        reason: &'static str,
+    },
     #[error("loads.point_loads[{index}] refers to node {node}, which {reason}: move the load to a node of the mesh")]
     PointLoadNode {
         index: usize,
@@ -290,6 +307,18 @@ pub(super) fn check_inputs(m: &ShellModel, o: &SolverOptions) -> Result<(), FeEr
                 index: i,
                 node: s.0,
                 count: n,
+            });
+        }
+    }
+    for (i, f) in m.rigid_footings.iter().enumerate() {
+        if let Some(&v) = std::iter::once(&f.reference)
+            .chain(&f.vertices)
+            .find(|&&v| v as usize >= n)
+        {
+            return Err(FeError::RigidFooting {
+                index: i,
+                vertex: v,
+                reason: "does not exist: use node indices of the mesh",
             });
         }
     }

@@ -27,6 +27,7 @@ impl MeshData {
             thickness_m,
             material,
             loads,
+            rigid_footings: &[],
         }
     }
 }

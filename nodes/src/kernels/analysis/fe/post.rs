@@ -89,6 +89,7 @@ pub(super) fn element_pass(sys: &AssembledSystem, u: &[f64]) -> ElementPass {
         energy += en;
         elements.push(er);
     }
+    super::assemble::condense(&sys.rigid, &mut fint);
     (fint, energy, elements)
 }
 

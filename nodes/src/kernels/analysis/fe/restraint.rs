@@ -8,6 +8,7 @@ use nalgebra::{Matrix6, SymmetricEigen, Vector3, Vector6};
 pub(super) fn check_rigid_body_restraint(
     nodes: &[[f64; 3]],
     tris: &[[u32; 3]],
+    links: &[[u32; 2]],
     used: &[bool],
     fixed: &[bool],
 ) -> Result<(), FeError> {
@@ -21,7 +22,10 @@ pub(super) fn check_rigid_body_restraint(
         }
         x
     }
-    for t in tris {
+    // Rigid links join their nodes as an edge does (they add no restraint: a rigid-body motion
+    // of the part satisfies them).
+    let linked = links.iter().map(|&[a, b]| [a, b, b]);
+    for t in tris.iter().copied().chain(linked) {
         for &v in &t[1..] {
             // Both roots looked up afresh: the first vertex's root changes once it is joined.
             let a = find(&mut parent, t[0] as usize);
@@ -143,6 +147,7 @@ mod tests {
             thickness_m: 0.1,
             material: Material::c30_37(),
             loads: &loads,
+            rigid_footings: &[],
         };
         analyze_shell(&model, &SolverOptions::default()).map(|r| r.max_displacement_m)
     }

@@ -164,6 +164,7 @@ fn expand(sys: &AssembledSystem, u_free: &[f64]) -> Vec<f64> {
             u[g] = u_free[d];
         }
     }
+    super::assemble::expand_rigid(&sys.rigid, &mut u);
     for &(node, into) in &sys.merged_nodes {
         let (a, b) = (node as usize * 6, into as usize * 6);
         u.copy_within(b..b + 6, a);

@@ -250,6 +250,7 @@ fn run(mesh: &MeshData, t: f64, mat: Material, loads: &Loads, alpha: f64) -> She
         thickness_m: t,
         material: mat,
         loads,
+        rigid_footings: &[],
     };
     analyze_shell(
         &model,
@@ -561,6 +562,7 @@ fn single_triangle_pinned_at_corners() {
         thickness_m: 0.1,
         material: m,
         loads: &loads,
+        rigid_footings: &[],
     };
     let r = analyze_shell(&model, &SolverOptions::default()).unwrap();
     assert!(r.max_displacement_m == 0.0);
@@ -588,6 +590,7 @@ fn mechanism_is_reported_with_directions_and_vertices() {
         thickness_m: 0.01,
         material: mat(1e9, 0.3),
         loads: &loads,
+        rigid_footings: &[],
     };
     match analyze_shell(&model, &SolverOptions::default()) {
         Err(FeError::Mechanism {
@@ -619,6 +622,7 @@ fn mechanism_is_reported_with_directions_and_vertices() {
         thickness_m: 0.01,
         material: mat(1e9, 0.3),
         loads: &loads,
+        rigid_footings: &[],
     };
     match analyze_shell(&model, &SolverOptions::default()) {
         Err(FeError::Mechanism { vertices, .. }) => assert_eq!(vertices, vec![25, 26, 27]),
@@ -637,6 +641,7 @@ fn bad_inputs_give_errors_not_nan() {
         thickness_m: 0.01,
         material: mat(1e9, 0.3),
         loads: &loads,
+        rigid_footings: &[],
     };
     let o = SolverOptions::default();
     assert!(matches!(

@@ -66,6 +66,8 @@ pub enum CalculixError {
     Model(#[from] FeError),
     #[error("vertex {vertex} fixes {fixed}: CalculiX holds a shell's rotations in a frame of the surface (axes 1, 2 tangent, 3 normal), and no such frame there has these translations along its axes; fix all or none of ux, uy, uz where rotations are fixed, or use engine heliform")]
     NoSurfaceFrame { vertex: u32, fixed: String },
+    #[error("rigid footings are not written to CalculiX decks: hold the pads vertex by vertex (`support_pad = each_vertex`) or use engine heliform")]
+    RigidFootings,
     #[error("CalculiX could not be run in a temporary folder: {0}")]
     Io(String),
     #[error("CalculiX ({tool}) took longer than {limit_s:.0} s and was stopped: coarsen the mesh or use engine heliform")]
@@ -91,6 +93,9 @@ pub fn analyze_shell_calculix(
     tool: Option<PathBuf>,
 ) -> Result<ShellResults, CalculixError> {
     check_inputs(model, options)?;
+    if !model.rigid_footings.is_empty() {
+        return Err(CalculixError::RigidFootings);
+    }
     let tool = match tool {
         Some(t) => t,
         None => find_calculix()?,

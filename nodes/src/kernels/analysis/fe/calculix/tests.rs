@@ -57,6 +57,7 @@ fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
             density_kg_m3: 0.0,
         },
         loads: &loads,
+        rigid_footings: &[],
     };
     let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool)).unwrap();
     // Euler-Bernoulli: w = P L^3 / (3 E I), I = b t^3 / 12 (nu = 0: no plate stiffening).
@@ -135,6 +136,7 @@ fn tilted_clamped_strip_holds_its_rotations_in_the_surface_frame() {
             density_kg_m3: 0.0,
         },
         loads: &loads,
+        rigid_footings: &[],
     };
     let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool)).unwrap();
     let w_beam = p * l.powi(3) / (3.0 * e * b * t.powi(3) / 12.0);
@@ -202,6 +204,7 @@ fn a_missing_tool_is_a_clear_error() {
         thickness_m: 0.01,
         material: Material::c30_37(),
         loads: &loads,
+        rigid_footings: &[],
     };
     let missing = std::path::PathBuf::from("/nonexistent/ccx");
     let e = analyze_shell_calculix(&model, &SolverOptions::default(), Some(missing)).unwrap_err();
