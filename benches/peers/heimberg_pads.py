@@ -1,0 +1,160 @@
+#!/usr/bin/env python3
+"""Mesh convergence of the Heimberg base case on pad supports: the FE analysis alone on one form.
+
+    cargo build --release --locked --bin heliform
+    python3 benches/peers/heimberg_pads.py [--form-edge 1.0] [--radius 1.5] [--out /tmp/heimberg_pads]
+
+Not part of CI. Python 3 standard library only.
+
+Why a script: re-running examples/heimberg_fe.json with another `mesh.edge_length_m` finds the form
+again on the new mesh (the hanging net's springs are per edge), so the shell itself changes with the
+mesh. Here the base form is found once (the example's Footprint, Topology at --form-edge, Supports and
+form_base Relax, exported to OBJ), then each of its quads is split bilinearly into k x k quads (k = 1,
+2, 4: the same shell, the points on each quad's bilinear patch), and each mesh is analysed with the
+example's fe_base params on its 10 supports (the example's, pinned) with pads of --radius.
+Printed per mesh: vertices, pad vertices, max displacement, max von Mises and max von Mises outside
+the support zones (faces with a vertex in a pad or within --exclusion of one), the change from the previous mesh.
+"""
+import argparse
+import json
+import os
+import re
+import subprocess
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+HELIFORM = os.path.join(ROOT, "target", "release", "heliform")
+
+
+def run(graph, out, sets=()):
+    args = [HELIFORM, "run", graph, "--out", out]
+    for s in sets:
+        args += ["--set", s]
+    text = subprocess.run(args, check=True, capture_output=True, text=True).stdout
+    return {m.group(1): float(m.group(2)) for m in re.finditer(r"^\s+(\S+) = ([-0-9.e+]+)$", text, re.M)}
+
+
+def read_obj(path):
+    verts, faces = [], []
+    for line in open(path):
+        p = line.split()
+        if p and p[0] == "v":
+            verts.append([float(x) for x in p[1:4]])
+        elif p and p[0] == "f":
+            faces.append([int(x.split("/")[0]) - 1 for x in p[1:]])
+    return verts, faces
+
+
+def refine(verts, faces, k):
+    """Each quad into k x k quads on its bilinear patch; shared edge points made once."""
+    out = [list(v) for v in verts]
+    index = {}
+
+    def point(f, i, j):
+        # corners of the quad: (0,0) f0, (k,0) f1, (k,k) f2, (0,k) f3
+        corner = {(0, 0): f[0], (k, 0): f[1], (k, k): f[2], (0, k): f[3]}
+        if (i, j) in corner:
+            return corner[(i, j)]
+        s, t = i / k, j / k
+        p = [(1 - s) * (1 - t) * verts[f[0]][c] + s * (1 - t) * verts[f[1]][c]
+             + s * t * verts[f[2]][c] + (1 - s) * t * verts[f[3]][c] for c in range(3)]
+        # an edge point is keyed by its edge and its position along it, so neighbours share it
+        if i in (0, k) or j in (0, k):
+            if j == 0:
+                a, b, u = f[0], f[1], i
+            elif i == k:
+                a, b, u = f[1], f[2], j
+            elif j == k:
+                a, b, u = f[3], f[2], i
+            else:
+                a, b, u = f[0], f[3], j
+            key = (a, b, u) if a < b else (b, a, k - u)
+        else:
+            key = (id(f), i, j)
+        if key not in index:
+            index[key] = len(out)
+            out.append(p)
+        return index[key]
+
+    new_faces = []
+    for f in faces:
+        if len(f) != 4:
+            raise SystemExit("the form mesh must be all quads")
+        for j in range(k):
+            for i in range(k):
+                new_faces.append([point(f, i, j), point(f, i + 1, j), point(f, i + 1, j + 1), point(f, i, j + 1)])
+    return out, new_faces
+
+
+def write_obj(path, verts, faces):
+    with open(path, "w") as o:
+        for v in verts:
+            o.write("v {:.12e} {:.12e} {:.12e}\n".format(*v))
+        for f in faces:
+            o.write("f " + " ".join(str(i + 1) for i in f) + "\n")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--form-edge", type=float, default=1.0)
+    ap.add_argument("--radius", type=float, default=1.5)
+    ap.add_argument("--exclusion", type=float, default=0.0, help="stress_exclusion_radius_m")
+    ap.add_argument("--hold", default="each_vertex", choices=["each_vertex", "rigid_footing"])
+    ap.add_argument("--out", default="/tmp/heimberg_pads")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    example = json.load(open(os.path.join(ROOT, "examples", "heimberg_fe.json")))["nodes"]
+    form = {
+        "heliform": 1,
+        "nodes": {k: example[k] for k in ("footprint", "mesh", "supports", "form_base")},
+        "links": [["footprint.footprint", "mesh.footprint"], ["mesh.mesh", "form_base.mesh"],
+                  ["mesh.mesh", "supports.mesh"], ["supports.supports", "form_base.supports"],
+                  ["form_base.mesh", "export.mesh"]],
+    }
+    form["nodes"]["mesh"]["params"]["edge_length_m"] = a.form_edge
+    form["nodes"]["export"] = {"type": "MeshExport", "params": {"path": "form.obj"}}
+    form_graph = os.path.join(a.out, "form.json")
+    json.dump(form, open(form_graph, "w"))
+    run(form_graph, a.out)
+    verts, faces = read_obj(os.path.join(a.out, "form.obj"))
+    # The supports are the vertices the relaxation held on the ground (the free ones rise); by
+    # index, since the outline of the form has other corners than the flat mesh's.
+    held = [i for i, p in enumerate(verts) if abs(p[2]) < 1e-9]
+    if len(held) != 10:
+        raise SystemExit(f"expected the 10 supports on the ground, found {len(held)}")
+    supports = {"type": "Supports", "params": {"rules": [{"fix": "pinned", "select": {"indices": held}}]}}
+    fe_params = dict(example["fe_base"]["params"])
+    fe_params["support_pad_radius_m"] = a.radius
+    fe_params["support_pad"] = a.hold
+    fe_params["stress_exclusion_radius_m"] = a.exclusion
+    print(f"form found at {a.form_edge} m; pads of radius {a.radius} m, {a.hold}; "
+          f"stress outside {a.exclusion} m of the pads")
+    print("| mesh edge | vertices | pad vertices | max displacement | change | max von Mises | "
+          "max von Mises outside the support zones | change |")
+    print("|---|---|---|---|---|---|---|---|")
+    previous = None
+    for k in (1, 2, 4):
+        v, f = refine(verts, faces, k)
+        write_obj(os.path.join(a.out, f"mesh{k}.obj"), v, f)
+        graph = {
+            "heliform": 1,
+            "nodes": {
+                "import": {"type": "MeshImport", "params": {"path": f"mesh{k}.obj"}},
+                "supports": supports,
+                "fe": {"type": "FEAnalysis", "params": fe_params},
+            },
+            "links": [["import.mesh", "supports.mesh"], ["import.mesh", "fe.mesh"],
+                      ["supports.supports", "fe.supports"]],
+        }
+        path = os.path.join(a.out, f"fe{k}.json")
+        json.dump(graph, open(path, "w"))
+        r = run(path, a.out)
+        d, s, so = r["fe.max_displacement_m"], r["fe.max_von_mises_pa"], r["fe.max_von_mises_outside_supports_pa"]
+        change = lambda x, y: "" if previous is None else f"{100 * (x / y - 1):+.2f} %"
+        print(f"| {a.form_edge / k:g} m | {len(v)} | {r['fe.pad_vertices']:.0f} | {d:.5f} m | "
+              f"{change(d, previous[0]) if previous else ''} | {s / 1e6:.2f} MPa | {so / 1e6:.2f} MPa | "
+              f"{change(so, previous[1]) if previous else ''} |")
+        previous = (d, so)
+
+
+if __name__ == "__main__":
+    main()
