@@ -436,3 +436,45 @@ fn energy_per_area_and_the_operation_modes_through_the_graph() {
     assert!((get(&slab, "e.floor_u_w_m2k") - 0.472802).abs() < 1e-6);
     assert!(get(&slab, "e.heating_kwh") > get(&both, "e.heating_kwh"));
 }
+
+#[test]
+fn the_energyplus_engine_through_the_graph() {
+    // The tent hall on a slab on the ground, simulated by EnergyPlus: the same floor U as the
+    // 5R1C (ISO 13370, 0.4728 W/m2K), the year's hours and months adding up to the annual sums,
+    // and EnergyPlus's own input errors reported on `engine`. Skipped without EnergyPlus.
+    use heliform_nodes::kernels::analysis::energy::energyplus::find_energyplus;
+    if let Err(e) = find_energyplus() {
+        eprintln!("SKIPPED: {e}");
+        return;
+    }
+    let dir = tent_folder();
+    let graph = |params: serde_json::Value| {
+        json!({ "heliform": 1, "nodes": {
+            "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
+            "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+            "e": { "type": "Energy", "params": params },
+            "h": { "type": "Statistics", "params": {} } },
+            "links": [["m.mesh", "e.mesh"], ["w.weather", "e.weather"], ["e.hourly_heating_w", "h.list"]] })
+    };
+    let get = |e: &heliform_graph::Evaluation, o: &str| e.output(o).unwrap().as_number().unwrap();
+    let e = run_in(
+        &dir,
+        graph(json!({ "engine": "energyplus", "floor": "ground_slab" })),
+    );
+    let s = e.node("e").unwrap();
+    assert_eq!(s.status, Status::Computed, "{:?}", s.error);
+    assert!((get(&e, "e.floor_u_w_m2k") - 0.472802).abs() < 1e-6);
+    let heating = get(&e, "e.heating_kwh");
+    assert!(heating > 0.0 && get(&e, "e.cooling_kwh") > 0.0);
+    assert!((get(&e, "h.sum") / 1000.0 - heating).abs() < 1e-6 * heating);
+    let monthly = e.output("e.monthly_heating_kwh").unwrap();
+    let monthly: f64 = monthly.as_numbers().unwrap().iter().sum();
+    assert!((monthly - heating).abs() < 1e-6 * heating);
+    assert!((get(&e, "e.floor_area_m2") - 400.0).abs() < 1e-9);
+    let bad = run_in(
+        &dir,
+        graph(json!({ "engine": "energyplus", "glazing_g": 1.0 })),
+    );
+    let msg = bad.node("e").unwrap().error.as_ref().unwrap().to_string();
+    assert!(msg.contains("engine") && msg.contains("Severe"), "{msg}");
+}

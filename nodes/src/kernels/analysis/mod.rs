@@ -4,6 +4,7 @@
 pub mod daylight;
 pub mod enclosure;
 pub mod energy;
+pub mod external;
 pub mod fe;
 pub mod radiation;
 pub mod scene;

@@ -26,7 +26,7 @@ pub const GLASS_EMISSIVITY: f64 = 0.837;
 const VERTICAL_SKY_FORM_FACTOR: f64 = 0.5;
 
 /// The ground floor's temperature adjustment factor b (ISO 13790 8.3, ground-coupled).
-const FLOOR_B_FACTOR: f64 = 0.5;
+pub const FLOOR_B_FACTOR: f64 = 0.5;
 
 /// What the hall is built of.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -137,7 +137,7 @@ pub struct Comfort {
 }
 
 impl Comfort {
-    fn of(operative_c: &[f64], heating_c: f64, cooling_c: f64) -> Comfort {
+    pub fn of(operative_c: &[f64], heating_c: f64, cooling_c: f64) -> Comfort {
         let mut c = Comfort {
             hours_below_heating_setpoint: 0.0,
             hours_above_cooling_setpoint: 0.0,
@@ -182,6 +182,48 @@ impl From<WeatherSkyError> for HallError {
     fn from(e: WeatherSkyError) -> Self {
         HallError::Weather(e.to_string())
     }
+}
+
+/// How the ground floor loses heat, as both engines model it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FloorLoss {
+    /// No loss (`floor_u_w_m2k` 0).
+    Adiabatic,
+    /// `u_w_m2k` with ISO 13790's b = 0.5 to the outdoor air.
+    HalfToOutdoor { u_w_m2k: f64 },
+    /// A slab on the ground (ISO 13370 U) to the ground at `temperature_c`, the weather's annual
+    /// mean.
+    Ground { u_w_m2k: f64, temperature_c: f64 },
+}
+
+/// The floor's loss from the construction, the shell's plan and the outdoor temperatures.
+pub fn floor_loss(
+    c: &Construction,
+    shell: &Mesh,
+    floor_area_m2: f64,
+    outdoor_c: &[f64],
+) -> Result<FloorLoss, EnergyError> {
+    Ok(match &c.ground_slab {
+        Some(slab) => {
+            let perimeter = {
+                let o = plan_outline(shell);
+                (0..o.len())
+                    .map(|i| {
+                        let (a, b) = (o[i], o[(i + 1) % o.len()]);
+                        (b[0] - a[0]).hypot(b[1] - a[1])
+                    })
+                    .sum::<f64>()
+            };
+            FloorLoss::Ground {
+                u_w_m2k: slab_u_value(slab, floor_area_m2, perimeter)?,
+                temperature_c: outdoor_c.iter().sum::<f64>() / outdoor_c.len() as f64,
+            }
+        }
+        None if c.floor_u_w_m2k > 0.0 => FloorLoss::HalfToOutdoor {
+            u_w_m2k: c.floor_u_w_m2k,
+        },
+        None => FloorLoss::Adiabatic,
+    })
 }
 
 /// An hourly series given for `what`, one value per weather hour.
@@ -232,40 +274,33 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         u_w_m2k: c.wall_u_w_m2k,
         b_factor: 1.0,
     }];
+    let floor = floor_loss(c, input.shell, space.floor_area_m2, temperature)?;
     let mut ground = None;
-    let floor_u_w_m2k = match &c.ground_slab {
-        Some(slab) => {
-            let perimeter = {
-                let o = plan_outline(input.shell);
-                (0..o.len())
-                    .map(|i| {
-                        let (a, b) = (o[i], o[(i + 1) % o.len()]);
-                        (b[0] - a[0]).hypot(b[1] - a[1])
-                    })
-                    .sum::<f64>()
-            };
-            let u = slab_u_value(slab, space.floor_area_m2, perimeter)?;
+    let floor_u_w_m2k = match floor {
+        FloorLoss::Ground {
+            u_w_m2k,
+            temperature_c,
+        } => {
             other_opaque.push(OpaqueElement {
                 area_m2: space.floor_area_m2,
-                u_w_m2k: u,
+                u_w_m2k,
                 b_factor: 1.0,
             });
             ground = Some(GroundCoupling {
-                h_g_w_k: u * space.floor_area_m2,
-                temperature_c: temperature.iter().sum::<f64>() / n as f64,
+                h_g_w_k: u_w_m2k * space.floor_area_m2,
+                temperature_c,
             });
-            u
+            u_w_m2k
         }
-        None => {
-            if c.floor_u_w_m2k > 0.0 {
-                other_opaque.push(OpaqueElement {
-                    area_m2: space.floor_area_m2,
-                    u_w_m2k: c.floor_u_w_m2k,
-                    b_factor: FLOOR_B_FACTOR,
-                });
-            }
-            c.floor_u_w_m2k
+        FloorLoss::HalfToOutdoor { u_w_m2k } => {
+            other_opaque.push(OpaqueElement {
+                area_m2: space.floor_area_m2,
+                u_w_m2k,
+                b_factor: FLOOR_B_FACTOR,
+            });
+            u_w_m2k
         }
+        FloorLoss::Adiabatic => 0.0,
     };
     let (max_heating_w, max_cooling_w) = match op.conditioning {
         Conditioning::HeatingAndCooling => (f64::INFINITY, f64::INFINITY),

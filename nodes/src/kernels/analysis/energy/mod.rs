@@ -99,6 +99,7 @@
 //! ~0.39 ms per year for the hall incl. 7 warm-up days (2-core shared machine). RC_BuildingSimulator (Python): 0.26 s
 //! per year, EnergyPlus: 1.7–1.9 s for the box hall.
 
+pub mod energyplus;
 pub mod ground;
 pub mod hall;
 pub mod programs;

@@ -105,10 +105,10 @@ pub const FIELD_NAMES: [&str; FIELDS_PER_ROW] = [
     "Liquid Precipitation Quantity",
 ];
 
-const NCOL: usize = 27;
+pub(crate) const NCOL: usize = 27;
 
 /// (0-based field index, column key, missing threshold: value ≥ threshold is missing).
-const COLUMN_SPECS: [(usize, &str, f64); NCOL] = [
+pub(crate) const COLUMN_SPECS: [(usize, &str, f64); NCOL] = [
     (6, "dry_bulb_c", 99.9),
     (7, "dew_point_c", 99.9),
     (8, "relative_humidity_pct", 999.0),
