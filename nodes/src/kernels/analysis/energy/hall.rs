@@ -184,6 +184,18 @@ impl From<WeatherSkyError> for HallError {
     }
 }
 
+/// The space under the shell, refused when it encloses no finite volume.
+pub fn hall_enclosure(input: &HallInputs) -> Result<Enclosure, HallError> {
+    let space = enclosure(input.shell, input.ground_z_m);
+    let finite = space.floor_area_m2.is_finite()
+        && space.volume_m3.is_finite()
+        && space.roof_area_m2.is_finite();
+    if !finite || space.floor_area_m2 <= 0.0 || space.volume_m3 <= 0.0 {
+        return Err(HallError::NoVolume);
+    }
+    Ok(space)
+}
+
 /// How the ground floor loses heat, as both engines model it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FloorLoss {
@@ -261,13 +273,7 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
     }
     let n = temperature.len();
 
-    let space = enclosure(input.shell, input.ground_z_m);
-    let finite = space.floor_area_m2.is_finite()
-        && space.volume_m3.is_finite()
-        && space.roof_area_m2.is_finite();
-    if !finite || space.floor_area_m2 <= 0.0 || space.volume_m3 <= 0.0 {
-        return Err(HallError::NoVolume);
-    }
+    let space = hall_enclosure(input)?;
     let wall_area = space.wall_area_m2();
     let mut other_opaque = vec![OpaqueElement {
         area_m2: wall_area * (1.0 - c.glazing_fraction),

@@ -51,9 +51,9 @@ mod tests;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::hall::{floor_loss, Comfort, FloorLoss, HallError, HallInputs};
+use super::hall::{floor_loss, hall_enclosure, Comfort, FloorLoss, HallError, HallInputs};
 use super::R_SE;
-use crate::kernels::analysis::enclosure::{enclosure, Enclosure};
+use crate::kernels::analysis::enclosure::Enclosure;
 use crate::kernels::climate::time::weekday;
 
 pub use idf::{RoofLayers, MAX_ROOF_SURFACES};
@@ -154,13 +154,7 @@ pub fn hall_energy_energyplus(
         .into());
     }
     let n = temperature.len();
-    let space = enclosure(input.shell, input.ground_z_m);
-    let finite = space.floor_area_m2.is_finite()
-        && space.volume_m3.is_finite()
-        && space.roof_area_m2.is_finite();
-    if !finite || space.floor_area_m2 <= 0.0 || space.volume_m3 <= 0.0 {
-        return Err(HallError::NoVolume.into());
-    }
+    let space = hall_enclosure(input)?;
     let floor = floor_loss(
         &input.construction,
         input.shell,
