@@ -281,9 +281,10 @@ impl NodeType for Energy {
                 }
             }
             Engine::Energyplus => {
-                let r = hall_energy_energyplus(&input, &roof_layers(p)?, None).map_err(
+                let r = hall_energy_energyplus(&input, &roof_layers(p)?, None, ctx).map_err(
                     |e| match e {
                         EnergyPlusError::Hall(e) => hall_error(e),
+                        EnergyPlusError::Cancelled => NodeError::Cancelled,
                         e => NodeError::param("engine", e),
                     },
                 )?;

@@ -227,7 +227,8 @@ impl NodeType for FeAnalysis {
         let r = match engine {
             Engine::Heliform => analyze_shell(&model, &options).map_err(fe_error)?,
             Engine::Calculix => {
-                analyze_shell_calculix(&model, &options, None).map_err(|e| match e {
+                analyze_shell_calculix(&model, &options, None, ctx).map_err(|e| match e {
+                    CalculixError::Cancelled => NodeError::Cancelled,
                     CalculixError::Model(e) => fe_error(e),
                     e => NodeError::param("engine", e),
                 })?

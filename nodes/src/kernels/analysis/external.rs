@@ -3,8 +3,10 @@
 //! path is never read from a graph file: graph files are not trusted to name programs to run.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, ExitStatus};
+use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
+
+use crate::kernels::monitor::Monitor;
 
 #[cfg(unix)]
 pub fn is_executable(p: &Path) -> bool {
@@ -62,18 +64,162 @@ pub fn find_on_path(name: &str) -> Option<PathBuf> {
     })
 }
 
-/// Waits for `child`, killing it after `limit_s` seconds: `None` when it was stopped.
-pub fn wait_with_limit(child: &mut Child, limit_s: f64) -> std::io::Result<Option<ExitStatus>> {
+/// How a tool run ended short of its results.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunFailure {
+    /// The temporary folder or a file in it could not be made or read.
+    Io(String),
+    /// The tool could not be started.
+    Start(String),
+    /// It ran past its time limit and was killed.
+    Timeout,
+    /// The caller cancelled and it was killed.
+    Cancelled,
+}
+
+/// A finished run of a tool: its folder (removed when this is dropped), exit status and the
+/// text it wrote to stdout and stderr.
+pub struct ToolRun {
+    pub dir: tempfile::TempDir,
+    pub status: ExitStatus,
+    pub log: String,
+}
+
+impl ToolRun {
+    /// The text of a file the tool wrote in its folder ("" when it wrote none).
+    pub fn read(&self, name: &str) -> String {
+        std::fs::read_to_string(self.dir.path().join(name)).unwrap_or_default()
+    }
+
+    /// The last `n` lines of the log, joined, for a message about a failed run.
+    pub fn log_tail(&self, n: usize) -> String {
+        let tail: Vec<&str> = self.log.lines().rev().take(n).collect();
+        tail.into_iter().rev().collect::<Vec<_>>().join(" | ")
+    }
+}
+
+/// Runs `tool` with `args` in a fresh temporary folder (prefix `prefix`) holding `files`
+/// (name, text), with the environment additions `env`, its output to a log. Killed after
+/// `limit_s` seconds, or as soon as `monitor` asks (polled every 10 ms).
+pub fn run_tool(
+    prefix: &str,
+    tool: &Path,
+    args: &[&str],
+    env: &[(&str, &str)],
+    files: &[(&str, &str)],
+    limit_s: f64,
+    monitor: &dyn Monitor,
+) -> Result<ToolRun, RunFailure> {
+    let io = |e: std::io::Error| RunFailure::Io(e.to_string());
+    let dir = tempfile::Builder::new()
+        .prefix(prefix)
+        .tempdir()
+        .map_err(io)?;
+    for (name, text) in files {
+        std::fs::write(dir.path().join(name), text).map_err(io)?;
+    }
+    let log_path = dir.path().join("tool.log");
+    let log = std::fs::File::create(&log_path).map_err(io)?;
+    let mut command = Command::new(tool);
+    command
+        .args(args)
+        .current_dir(dir.path())
+        .stdin(Stdio::null())
+        .stdout(log.try_clone().map_err(io)?)
+        .stderr(log);
+    for (k, v) in env {
+        command.env(k, v);
+    }
+    let mut child = command
+        .spawn()
+        .map_err(|e| RunFailure::Start(e.to_string()))?;
     let start = Instant::now();
-    loop {
-        if let Some(s) = child.try_wait()? {
-            return Ok(Some(s));
+    let status = loop {
+        if let Some(s) = child.try_wait().map_err(io)? {
+            break s;
         }
-        if start.elapsed().as_secs_f64() > limit_s {
+        let stop = if monitor.cancelled() {
+            Some(RunFailure::Cancelled)
+        } else if start.elapsed().as_secs_f64() > limit_s {
+            Some(RunFailure::Timeout)
+        } else {
+            None
+        };
+        if let Some(why) = stop {
             let _ = child.kill();
             let _ = child.wait();
-            return Ok(None);
+            return Err(why);
         }
         std::thread::sleep(Duration::from_millis(10));
+    };
+    let log = std::fs::read_to_string(&log_path).unwrap_or_default();
+    Ok(ToolRun { dir, status, log })
+}
+
+#[cfg(all(test, unix))]
+mod tests {
+    use super::*;
+    use crate::kernels::monitor::Unmonitored;
+    use std::cell::Cell;
+
+    fn sh() -> PathBuf {
+        find_on_path("sh").expect("a POSIX shell on PATH")
+    }
+
+    #[test]
+    fn a_tool_runs_in_its_folder_with_its_files_and_environment() {
+        let run = run_tool(
+            "heliform_test_",
+            &sh(),
+            &["-c", "cat in.txt > out.txt; echo \"$GREETING\""],
+            &[("GREETING", "hello")],
+            &[("in.txt", "a file")],
+            30.0,
+            &Unmonitored,
+        )
+        .unwrap();
+        assert!(run.status.success());
+        assert_eq!(run.read("out.txt"), "a file");
+        assert_eq!(run.log.trim(), "hello");
+        assert_eq!(run.log_tail(1), "hello");
+    }
+
+    #[test]
+    fn a_tool_is_killed_when_cancelled_or_past_its_limit() {
+        // Cancelled at the third poll (polls are 10 ms apart): long before `sleep 30` ends.
+        struct Third(Cell<usize>);
+        impl Monitor for Third {
+            fn cancelled(&self) -> bool {
+                self.0.set(self.0.get() + 1);
+                self.0.get() >= 3
+            }
+        }
+        let third = Third(Cell::new(0));
+        let r = run_tool(
+            "heliform_test_",
+            &sh(),
+            &["-c", "sleep 30"],
+            &[],
+            &[],
+            60.0,
+            &third,
+        );
+        assert_eq!(r.err(), Some(RunFailure::Cancelled));
+        assert_eq!(third.0.get(), 3);
+        let r = run_tool(
+            "heliform_test_",
+            &sh(),
+            &["-c", "sleep 30"],
+            &[],
+            &[],
+            0.05,
+            &Unmonitored,
+        );
+        assert_eq!(r.err(), Some(RunFailure::Timeout));
+        let missing = Path::new("/nonexistent/heliform-tool");
+        assert!(matches!(
+            run_tool("heliform_test_", missing, &[], &[], &[], 1.0, &Unmonitored).err(),
+            Some(RunFailure::Start(_))
+        ));
     }
 }

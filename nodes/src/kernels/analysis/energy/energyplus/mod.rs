@@ -55,6 +55,7 @@ use super::hall::{floor_loss, hall_enclosure, Comfort, FloorLoss, HallError, Hal
 use super::R_SE;
 use crate::kernels::analysis::enclosure::Enclosure;
 use crate::kernels::climate::time::weekday;
+use crate::kernels::monitor::Monitor;
 
 pub use idf::{RoofLayers, MAX_ROOF_SURFACES};
 pub use run::{find_energyplus, ENERGYPLUS_ENV};
@@ -77,6 +78,8 @@ pub enum EnergyPlusError {
     ToolFailed { tool: String, message: String },
     #[error("EnergyPlus's results could not be read: {0}")]
     Parse(String),
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// The hall's year by EnergyPlus.
@@ -123,6 +126,7 @@ pub fn hall_energy_energyplus(
     input: &HallInputs,
     roof: &RoofLayers,
     tool: Option<PathBuf>,
+    monitor: &dyn Monitor,
 ) -> Result<EnergyPlusYear, EnergyPlusError> {
     let (op, climate) = (&input.operation, &input.climate);
     let w = climate.weather;
@@ -180,7 +184,7 @@ pub fn hall_energy_energyplus(
     let epw = weather::epw_text(w, climate.timestamps);
     let start = Instant::now();
     let surfaces = idf.roof_surfaces + 2 * space.walls.len() + 1;
-    let eso = run::run_energyplus(&tool, &idf.text, &epw, time_limit_s(surfaces))?;
+    let eso = run::run_energyplus(&tool, &idf.text, &epw, time_limit_s(surfaces), monitor)?;
     let run_time_s = start.elapsed().as_secs_f64();
     let eso = parse::parse_eso(&eso)?;
     if eso.month.len() != n {

@@ -9,6 +9,7 @@ use super::{find_energyplus, hall_energy_energyplus, EnergyPlusError, RoofLayers
 use crate::kernels::analysis::enclosure::enclosure;
 use crate::kernels::climate::epw::{Timestamps, Weather};
 use crate::kernels::geometry::mesh::Mesh;
+use crate::kernels::monitor::Unmonitored;
 use crate::kernels::test_support::{shipped_weather, tent};
 
 fn tool() -> Option<std::path::PathBuf> {
@@ -155,9 +156,20 @@ fn outdoor_rho_cp() -> f64 {
 fn a_box_loses_its_steady_state_heat() {
     let Some(tool) = tool() else { return };
     let (shell, weather) = (box_hall(), constant_weather());
-    let one =
-        hall_energy_energyplus(&inputs(&shell, &weather, 1.0), &ROOF, Some(tool.clone())).unwrap();
-    let two = hall_energy_energyplus(&inputs(&shell, &weather, 2.0), &ROOF, Some(tool)).unwrap();
+    let one = hall_energy_energyplus(
+        &inputs(&shell, &weather, 1.0),
+        &ROOF,
+        Some(tool.clone()),
+        &Unmonitored,
+    )
+    .unwrap();
+    let two = hall_energy_energyplus(
+        &inputs(&shell, &weather, 2.0),
+        &ROOF,
+        Some(tool),
+        &Unmonitored,
+    )
+    .unwrap();
     let (dt, hours, volume) = (20.0 - OUTDOOR_C, 8760.0, 500.0);
     // One more air change an hour costs rho c_p V / 3600 dT a year, whatever the envelope does
     // (its temperatures are the same): within 1 %.
@@ -209,7 +221,7 @@ fn a_heated_only_hall_is_never_cooled() {
     input.construction.glazing_fraction = 0.8;
     input.operation.program = sports_hall();
     input.operation.conditioning = Conditioning::HeatingOnly;
-    let r = hall_energy_energyplus(&input, &ROOF, Some(tool)).unwrap();
+    let r = hall_energy_energyplus(&input, &ROOF, Some(tool), &Unmonitored).unwrap();
     assert_eq!(r.cooling_kwh, 0.0);
     assert!(r.heating_kwh > 0.0);
     assert!(r.comfort.hours_above_cooling_setpoint > 0.0);
@@ -231,7 +243,7 @@ fn energyplus_errors_become_the_message() {
     let mut input = inputs(&shell, &weather, 0.5);
     input.construction.glazing_fraction = 0.5;
     input.construction.glazing_g = 1.0;
-    match hall_energy_energyplus(&input, &ROOF, Some(tool)) {
+    match hall_energy_energyplus(&input, &ROOF, Some(tool), &Unmonitored) {
         Err(EnergyPlusError::ToolFailed { message, .. }) => {
             assert!(message.contains("Severe"), "{message}");
             assert!(message.to_uppercase().contains("GLAZING"), "{message}");

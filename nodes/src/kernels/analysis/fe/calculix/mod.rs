@@ -53,6 +53,7 @@ mod run;
 
 use super::model::{check_inputs, ShellModel, ShellResults, SolverOptions};
 use super::FeError;
+use crate::kernels::monitor::Monitor;
 use std::path::PathBuf;
 
 pub use run::{find_calculix, CALCULIX_ENV};
@@ -76,6 +77,8 @@ pub enum CalculixError {
     ToolFailed { tool: String, message: String },
     #[error("CalculiX's results could not be read: {0}")]
     Parse(String),
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// Time allowed to one CalculiX run, s: a fixed start plus a share per vertex, generous for the
@@ -91,6 +94,7 @@ pub fn analyze_shell_calculix(
     model: &ShellModel,
     options: &SolverOptions,
     tool: Option<PathBuf>,
+    monitor: &dyn Monitor,
 ) -> Result<ShellResults, CalculixError> {
     check_inputs(model, options)?;
     if !model.rigid_footings.is_empty() {
@@ -102,7 +106,7 @@ pub fn analyze_shell_calculix(
     };
     let deck = deck::write_deck(model)?;
     let limit = time_limit_s(model.nodes.len());
-    let dat = run::run_ccx(&tool, &deck.text, limit)?;
+    let dat = run::run_ccx(&tool, &deck.text, limit, monitor)?;
     parse::results(model, &deck, &dat)
 }
 

@@ -4,6 +4,7 @@
 use super::super::models::{grid, scordelis_lo, scordelis_lo_loads, scordelis_lo_model};
 use super::super::{analyze_shell, Loads, Material, ShellModel, SolverOptions};
 use super::{analyze_shell_calculix, find_calculix, CalculixError};
+use crate::kernels::monitor::Unmonitored;
 
 fn tool() -> Option<std::path::PathBuf> {
     match find_calculix() {
@@ -59,7 +60,8 @@ fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
         loads: &loads,
         rigid_footings: &[],
     };
-    let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool)).unwrap();
+    let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
+        .unwrap();
     // Euler-Bernoulli: w = P L^3 / (3 E I), I = b t^3 / 12 (nu = 0: no plate stiffening).
     let w_beam = p * l.powi(3) / (3.0 * e * b * t.powi(3) / 12.0);
     let tip = 8usize; // vertex (n, 0)
@@ -138,7 +140,8 @@ fn tilted_clamped_strip_holds_its_rotations_in_the_surface_frame() {
         loads: &loads,
         rigid_footings: &[],
     };
-    let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool)).unwrap();
+    let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
+        .unwrap();
     let w_beam = p * l.powi(3) / (3.0 * e * b * t.powi(3) / 12.0);
     let d = r.displacements[8];
     let w = d[1] * s - d[2] * c; // along the load, -normal
@@ -163,7 +166,8 @@ fn scordelis_lo_roof_matches_macneal_harder_and_heliform() {
     let (mesh, mid) = scordelis_lo(16);
     let loads = scordelis_lo_loads();
     let model = scordelis_lo_model(&mesh, &loads);
-    let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool)).unwrap();
+    let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
+        .unwrap();
     let w = -r.displacements[mid as usize][2];
     eprintln!("scordelis S6 16x16: {w}");
     assert!((w - 0.3024).abs() / 0.3024 < 0.02, "{w}");
@@ -186,7 +190,7 @@ fn scordelis_lo_roof_matches_macneal_harder_and_heliform() {
 fn a_calculix_error_is_reported_with_its_own_message() {
     let Some(tool) = tool() else { return };
     let deck = "*NODE\n1, 0, 0, 0\n*ELEMENT, TYPE=S6, ELSET=EALL\n1, 1, 2, 3, 4, 5, 6\n*STEP\n*STATIC\n*END STEP\n";
-    match super::run::run_ccx(&tool, deck, 30.0) {
+    match super::run::run_ccx(&tool, deck, 30.0, &Unmonitored) {
         Err(CalculixError::ToolFailed { message, .. }) => {
             assert!(message.contains("*ERROR"), "{message}")
         }
@@ -207,7 +211,13 @@ fn a_missing_tool_is_a_clear_error() {
         rigid_footings: &[],
     };
     let missing = std::path::PathBuf::from("/nonexistent/ccx");
-    let e = analyze_shell_calculix(&model, &SolverOptions::default(), Some(missing)).unwrap_err();
+    let e = analyze_shell_calculix(
+        &model,
+        &SolverOptions::default(),
+        Some(missing),
+        &Unmonitored,
+    )
+    .unwrap_err();
     assert!(matches!(e, CalculixError::ToolFailed { .. }), "{e}");
     assert!(!e.to_string().is_empty());
 }
