@@ -1108,15 +1108,16 @@ fn the_inspector_draws_relax_as_it_relaxes() {
     let edited = Instant::now();
     let mut first: Option<Duration> = None;
     let mut live_meshes = std::collections::BTreeSet::new();
+    // Polled without drawing frames (a frame of this canvas takes longer than a preview lives).
     while h.state().editor.model.evaluation.worker.busy() {
-        h.step();
+        h.state_mut().editor.model.poll();
         if let Some((m, hash)) = h.state().editor.model.evaluation.worker.preview("form") {
             first.get_or_insert(edited.elapsed());
             assert_eq!(m.vertices.len(), 925, "the whole Heimberg 2 m mesh");
             live_meshes.insert(hash);
         }
         assert!(edited.elapsed() < Duration::from_secs(60), "did not settle");
-        std::thread::sleep(Duration::from_millis(10));
+        std::thread::sleep(Duration::from_millis(2));
     }
     let settled = edited.elapsed();
     let first = first.expect("no shape shown while relaxing");

@@ -414,7 +414,8 @@ impl<'a> EvalContext<'a> {
     /// Only the top-level graph's nodes preview (an embedded body's node ids mean nothing to
     /// the viewer).
     pub fn previewing(&self) -> bool {
-        self.session.previews && self.session.depth == 0 && self.session.progress.is_some()
+        // The top-level graph's nodes see depth 1 (`Session::nested`).
+        self.session.previews && self.session.depth == 1 && self.session.progress.is_some()
     }
 
     /// Shows `value` as the current state of output `output` while the node still computes.

@@ -726,7 +726,7 @@ pub fn hourly_irradiance(
     opts: &RayOptions,
 ) -> Result<Vec<f64>, RadiationError> {
     let mut acc = HourlyAccumulator::new(*samples, occluders, sky, opts, &Unmonitored)?;
-    sky_hours(input, sky, |h| acc.add(&h))?;
+    sky_hours(input, sky, |h| acc.add(&h), &Unmonitored)?;
     Ok(acc.finish(&Unmonitored)?)
 }
 

@@ -47,6 +47,8 @@
 use std::f64::consts::PI;
 use thiserror::Error;
 
+use crate::kernels::monitor::{Cancelled, Monitor, Unmonitored};
+
 /// Sky subdivision scheme.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SkySubdivision {
@@ -135,6 +137,8 @@ pub fn dir_from_alt_az(alt: f64, az: f64) -> [f64; 3] {
 /// Errors of the sky kernels.
 #[derive(Debug, Error, PartialEq)]
 pub enum SkyError {
+    #[error(transparent)]
+    Cancelled(#[from] Cancelled),
     #[error("Reinhart subdivision mf = {mf} is not supported; use 1..=8 (2 gives 577 patches)")]
     BadSubdivision { mf: u32 },
     #[error("hourly input `{name}` has {len} entries but sun_dirs has {expected}; give one value per hour")]
@@ -550,7 +554,7 @@ fn check_hourly(input: &HourlyInput, opts: &SkyOptions) -> Result<(), SkyError> 
 
 /// Builds the cumulative Perez sky over all hours: the sum of the [`sky_hours`].
 pub fn cumulative_sky(input: &HourlyInput, opts: &SkyOptions) -> Result<CumulativeSky, SkyError> {
-    cumulative_sky_visiting(input, opts, |_| {})
+    cumulative_sky_visiting(input, opts, |_| {}, &Unmonitored)
 }
 
 /// [`cumulative_sky`] that also shows each hour to `visit`, so an hourly analysis shares the one
@@ -559,23 +563,29 @@ pub fn cumulative_sky_visiting(
     input: &HourlyInput,
     opts: &SkyOptions,
     mut visit: impl FnMut(&SkyHour<'_>),
+    monitor: &dyn Monitor,
 ) -> Result<CumulativeSky, SkyError> {
     let mut acc = Vec::new();
     let mut suns = Vec::new();
     let mut dropped = 0.0;
     let mut ghi_sum = 0.0;
-    let patches = sky_hours(input, opts, |h| {
-        visit(&h);
-        if acc.is_empty() {
-            acc = vec![0.0; h.patch_wh_m2.len()];
-        }
-        for (a, v) in acc.iter_mut().zip(h.patch_wh_m2) {
-            *a += v;
-        }
-        suns.extend(h.sun);
-        dropped += h.dropped_direct_wh_m2;
-        ghi_sum += h.ghi_wh_m2;
-    })?;
+    let patches = sky_hours(
+        input,
+        opts,
+        |h| {
+            visit(&h);
+            if acc.is_empty() {
+                acc = vec![0.0; h.patch_wh_m2.len()];
+            }
+            for (a, v) in acc.iter_mut().zip(h.patch_wh_m2) {
+                *a += v;
+            }
+            suns.extend(h.sun);
+            dropped += h.dropped_direct_wh_m2;
+            ghi_sum += h.ghi_wh_m2;
+        },
+        monitor,
+    )?;
     acc.resize(patches.len(), 0.0);
     if opts.sun_merge_deg > 0.0 {
         suns = merge_suns(&suns, opts.sun_merge_deg.to_radians());
@@ -592,11 +602,13 @@ pub fn cumulative_sky_visiting(
 }
 
 /// Visits the sky of each hour in order (Perez diffuse normalised to the hour's DHI, direct by
-/// patch or by sun) and returns the patches. `sun_merge_deg` does not apply here.
+/// patch or by sun) and returns the patches. `sun_merge_deg` does not apply here. Stops with
+/// [`SkyError::Cancelled`] when `monitor` asks.
 pub fn sky_hours(
     input: &HourlyInput,
     opts: &SkyOptions,
     mut visit: impl FnMut(SkyHour<'_>),
+    monitor: &dyn Monitor,
 ) -> Result<Vec<SkyPatch>, SkyError> {
     check_hourly(input, opts)?;
     let n = input.sun_dirs.len();
@@ -615,6 +627,10 @@ pub fn sky_hours(
     let mut acc = vec![0.0; patches.len()];
     let mut rel = vec![0.0; patches.len()];
     for h in 0..n {
+        // A poll a day: a year of hours takes most of a second.
+        if h % 24 == 0 {
+            monitor.checkpoint()?;
+        }
         acc.fill(0.0);
         let mut sun = None;
         let mut dropped = 0.0;

@@ -187,15 +187,23 @@ pub fn analyse(
     } else {
         None
     };
-    let cumulative = cumulative_sky_visiting(input, &options.sky, |h| {
-        for acc in [wall_hours.as_mut(), roof_hours.as_mut()]
-            .into_iter()
-            .flatten()
-        {
-            acc.add(h);
-        }
-    })
-    .map_err(ShellRadiationError::Weather)?;
+    let cumulative = cumulative_sky_visiting(
+        input,
+        &options.sky,
+        |h| {
+            for acc in [wall_hours.as_mut(), roof_hours.as_mut()]
+                .into_iter()
+                .flatten()
+            {
+                acc.add(h);
+            }
+        },
+        monitor,
+    )
+    .map_err(|e| match e {
+        SkyError::Cancelled(c) => ShellRadiationError::Cancelled(c),
+        e => ShellRadiationError::Weather(e),
+    })?;
     monitor.checkpoint()?;
     let on_tris = irradiation_at_monitored(
         &samples.centroids,
