@@ -42,8 +42,6 @@ pub struct ProgressState {
     /// The latest intermediate mesh a running node showed (Relax's shape as it relaxes): its
     /// node, the mesh and the mesh's content hash.
     pub preview: Option<(String, Arc<Mesh>, u128)>,
-    /// Previews received in this run.
-    pub previews: usize,
 }
 
 type Repaint = Arc<Mutex<Option<egui::Context>>>;
@@ -203,7 +201,6 @@ fn run(
                     Progress::Preview { node, value, .. } => {
                         if let Some(m) = value.downcast_arc::<Mesh>() {
                             s.preview = Some((node.to_string(), m, value.content_hash()));
-                            s.previews += 1;
                         }
                     }
                 }

@@ -681,7 +681,6 @@ impl<'a> Prepared<'a> {
         })
     }
 
-    /// The behaviours as they act on the computed (hanging, when inverted) form.
     /// The free vertices numbered in order: per vertex its free index (`usize::MAX` when
     /// fixed), and per free index its vertex.
     pub fn free_numbering(&self) -> (Vec<usize>, Vec<usize>) {
@@ -696,6 +695,7 @@ impl<'a> Prepared<'a> {
         (index, free)
     }
 
+    /// The behaviours as they act on the computed (hanging, when inverted) form.
     pub fn behaviours(&self) -> impl Iterator<Item = &dyn Behaviour> + '_ {
         self.net
             .behaviours
