@@ -96,6 +96,7 @@ fn kind_name(k: &ParamKind) -> &'static str {
         ParamKind::Path { .. } => "path",
         ParamKind::Numbers => "numbers",
         ParamKind::Json => "json",
+        ParamKind::Graph => "graph",
     }
 }
 

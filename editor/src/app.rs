@@ -95,7 +95,7 @@ impl EditorApp {
 
     /// Runs `action`, first asking when it would lose unsaved changes.
     pub fn request(&mut self, action: Pending) {
-        if self.editor.model.document.is_dirty() {
+        if self.editor.is_dirty() {
             self.dialog = Dialog::Confirm(action);
         } else {
             self.perform(action);
@@ -125,7 +125,7 @@ impl EditorApp {
     }
 
     pub fn save(&mut self, then: Option<Pending>) {
-        match self.editor.model.document.path.clone() {
+        match self.editor.path().cloned() {
             Some(p) => {
                 if self.editor.save_as(&p).is_ok() {
                     if let Some(a) = then {
@@ -203,6 +203,10 @@ impl EditorApp {
         }
         if ctx.input_mut(|i| i.consume_key(Modifiers::NONE, Key::F)) {
             self.editor.model.ui.frame_request = true;
+            self.editor.model.ui.frame_whole = true;
+        }
+        if ctx.input_mut(|i| i.consume_key(Modifiers::ALT, Key::ArrowUp)) {
+            self.editor.leave_body();
         }
         let (copy, paste) = ctx.input(|i| {
             let mut copy = false;
@@ -319,6 +323,7 @@ impl EditorApp {
                 ui.checkbox(&mut self.editor.model.ui.show_times, "Node times");
                 if ui.button("Frame all (F)").clicked() {
                     self.editor.model.ui.frame_request = true;
+                    self.editor.model.ui.frame_whole = true;
                     ui.close();
                 }
             });
@@ -342,8 +347,47 @@ impl EditorApp {
             }
             if ui.button("Frame all").clicked() {
                 self.editor.model.ui.frame_request = true;
+                self.editor.model.ui.frame_whole = true;
             }
         });
+    }
+
+    /// Where the canvas is: the file, then each body opened inside it; a click on a level goes
+    /// back to it, writing the bodies on the way back into their nodes.
+    fn breadcrumb(&mut self, ui: &mut Ui) {
+        let mut back_to = None;
+        ui.horizontal(|ui| {
+            let file = self
+                .editor
+                .path()
+                .and_then(|p| p.file_name())
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or("untitled".into());
+            if ui.link(file).clicked() {
+                back_to = Some(0);
+            }
+            let levels = self.editor.outer.len();
+            for (i, enc) in self.editor.outer.iter().enumerate() {
+                ui.label("›");
+                let text = format!("{} ({})", enc.node, enc.param);
+                if i + 1 == levels {
+                    ui.strong(text);
+                } else if ui.link(text).clicked() {
+                    back_to = Some(i + 1);
+                }
+            }
+            ui.separator();
+            if ui
+                .button("⬑ Back")
+                .on_hover_text("Close the body (Alt+Up)")
+                .clicked()
+            {
+                back_to = Some(levels - 1);
+            }
+        });
+        if let Some(level) = back_to {
+            while self.editor.outer.len() > level && self.editor.leave_body() {}
+        }
     }
 
     fn palette_panel(&mut self, ui: &mut Ui) {
@@ -516,7 +560,7 @@ impl EditorApp {
             }
             ui.separator();
             ui.label("Params");
-            canvas::param_widgets(&mut self.editor.model, &id, ui);
+            canvas::param_widgets(&mut self.editor.model, &id, ui, false);
         });
     }
 
@@ -605,7 +649,7 @@ impl EditorApp {
                             let enter = r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
                             if ui.button("Open").clicked() || enter {
                                 let p = PathBuf::from(path.trim());
-                                if self.editor.model.document.is_dirty() {
+                                if self.editor.is_dirty() {
                                     self.dialog = Dialog::Confirm(Pending::Open(p));
                                     keep = false;
                                 } else {
@@ -733,6 +777,9 @@ impl EditorApp {
         let selected = self.inspected(&ctx);
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
+        if !self.editor.outer.is_empty() {
+            egui::Panel::top("breadcrumb").show(ui, |ui| self.breadcrumb(ui));
+        }
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("palette")
             .default_size(170.0)
@@ -757,6 +804,12 @@ impl EditorApp {
                 .show(&mut self.editor.snarl, &mut viewer, ui);
         });
         self.dialogs(&ctx);
+        self.editor.relayout_when_drawn();
+        if let Some((id, param)) = self.editor.model.ui.open_body.take() {
+            if let Err(e) = self.editor.enter_body(&id, &param) {
+                self.editor.model.error(e);
+            }
+        }
 
         // Layout and history settle once no button is held (a drag is one undo step).
         if !ctx.input(|i| i.pointer.any_down()) {
@@ -768,24 +821,17 @@ impl EditorApp {
         let title = format!(
             "Heliform — {}{}",
             self.editor
-                .model
-                .document
-                .path
-                .as_ref()
+                .path()
                 .map(|p| p.display().to_string())
                 .unwrap_or("untitled".into()),
-            if self.editor.model.document.is_dirty() {
-                " *"
-            } else {
-                ""
-            }
+            if self.editor.is_dirty() { " *" } else { "" }
         );
         if title != self.title {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.title = title;
         }
         if ctx.input(|i| i.viewport().close_requested()) && !self.quit_confirmed {
-            if self.editor.model.document.is_dirty() {
+            if self.editor.is_dirty() {
                 ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
                 self.dialog = Dialog::Confirm(Pending::Quit);
             }

@@ -51,7 +51,7 @@ pub fn status_color(status: Option<Status>, busy: bool) -> Color32 {
 /// A one-line view of a value for an output pin.
 pub fn short_value(v: &Value) -> String {
     if let Some(x) = v.as_number() {
-        return format!("{x}");
+        return significant_digits(x, 4);
     }
     if let Some(b) = v.as_bool() {
         return b.to_string();
@@ -133,13 +133,26 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
                     self.model.ui.inspected = Some(id.clone());
                 }
                 ui.label(RichText::new(type_name).weak());
-                if let Some((status, secs, _)) = &outcome {
-                    let t = match status {
-                        Status::Computed if self.model.ui.show_times => fmt_seconds(*secs),
-                        s => s.name().to_string(),
-                    };
-                    ui.label(RichText::new(t).small().color(color));
-                }
+                // As wide before the first result as after it ("cancelled" is the longest
+                // status, "000 ms" the longest time), so the first frame's layout holds.
+                let t = match &outcome {
+                    Some((Status::Computed, secs, _)) if self.model.ui.show_times => {
+                        fmt_seconds(*secs)
+                    }
+                    Some((s, _, _)) => s.name().to_string(),
+                    None => String::new(),
+                };
+                let font = egui::TextStyle::Small.resolve(ui.style());
+                let widest = ui.fonts_mut(|f| {
+                    f.layout_no_wrap("cancelled".into(), font, Color32::WHITE)
+                        .size()
+                        .x
+                });
+                let size = egui::vec2(widest, ui.spacing().interact_size.y);
+                ui.add_sized(
+                    size,
+                    egui::Label::new(RichText::new(t).small().color(color)),
+                );
             })
             .response;
         let hover = match &outcome {
@@ -151,11 +164,10 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
     }
 
     fn inputs(&mut self, node: &CanvasNode) -> usize {
-        self.model
-            .document
-            .graph
-            .node(&node.id)
-            .map_or(0, |n| n.kind.decl.inputs.len())
+        let graph = &self.model.document.graph;
+        graph.node(&node.id).map_or(0, |n| {
+            n.kind.decl.inputs.len() + state::param_pins(graph, &node.id).len()
+        })
     }
 
     fn outputs(&mut self, node: &CanvasNode) -> usize {
@@ -176,7 +188,7 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
             return PinInfo::circle();
         };
         let Some(input) = decl.inputs.get(pin.id.input) else {
-            return PinInfo::circle();
+            return param_pin(self.model, snarl, pin, &decl, ui);
         };
         let mut text = RichText::new(input.name);
         if input.required && pin.remotes.is_empty() {
@@ -221,7 +233,12 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
             Some(v) => format!("{} = {v}", output.name),
             None => output.name.to_string(),
         };
-        // Never wrapped or cut: the node grows to fit its value.
+        // Never wrapped or cut, and as wide before the value arrives as after (four significant
+        // digits take at most `-8.888e-88`), so the layout made on the first frame still holds.
+        let widest = format!("{} = -8.888e-88", output.name);
+        let font = egui::TextStyle::Body.resolve(ui.style());
+        let reserve = ui.fonts_mut(|f| f.layout_no_wrap(widest, font, Color32::WHITE).size().x);
+        ui.set_min_width(reserve);
         ui.add(egui::Label::new(text).extend())
             .on_hover_text(format!("{}: {}", output.ty, output.doc));
         let c = type_color(output.ty);
@@ -229,11 +246,18 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
     }
 
     fn has_body(&mut self, node: &CanvasNode) -> bool {
-        self.model
+        let Some(decl) = self
+            .model
             .document
             .graph
             .node(&node.id)
-            .is_some_and(|n| !n.kind.decl.params.is_empty())
+            .map(|n| n.kind.decl.clone())
+        else {
+            return false;
+        };
+        decl.params
+            .iter()
+            .any(|p| on_canvas(self.model, &node.id, p))
     }
 
     fn show_body(
@@ -245,7 +269,7 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         snarl: &mut Snarl<CanvasNode>,
     ) {
         let id = snarl[node].id.clone();
-        param_widgets(self.model, &id, ui);
+        param_widgets(self.model, &id, ui, true);
     }
 
     fn final_node_rect(
@@ -317,8 +341,10 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<CanvasNode>,
     ) {
+        let id = snarl[node].id.clone();
+        param_inputs_menu(self.model, snarl, &id, ui);
+        shown_params_menu(self.model, &id, ui);
         if ui.button("Delete").clicked() {
-            let id = snarl[node].id.clone();
             if self.model.document.graph.remove_node(&id) {
                 snarl.remove_node(node);
                 self.model.changed();
@@ -338,7 +364,8 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
             .all(|n| self.model.ui.node_rects.contains_key(&n.id));
         if self.model.ui.frame_request && sized {
             self.model.ui.frame_request = false;
-            if let Some(t) = frame_transform(self.model, snarl) {
+            let whole = std::mem::take(&mut self.model.ui.frame_whole);
+            if let Some(t) = frame_transform(self.model, snarl, whole) {
                 *to_global = t;
             }
         }
@@ -346,8 +373,100 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
     }
 }
 
-/// The transform that shows every node inside the canvas.
-fn frame_transform(model: &Model, snarl: &Snarl<CanvasNode>) -> Option<egui::emath::TSTransform> {
+/// A param's input pin (past the declared inputs): the param's name with a gear, its link type's
+/// colour, and its declaration on hover.
+fn param_pin(
+    model: &Model,
+    snarl: &Snarl<CanvasNode>,
+    pin: &InPin,
+    decl: &NodeDecl,
+    ui: &mut Ui,
+) -> PinInfo {
+    let id = &snarl[pin.id.node].id;
+    let pins = state::param_pins(&model.document.graph, id);
+    let Some(p) = pins
+        .get(pin.id.input - decl.inputs.len())
+        .and_then(|name| decl.param_decl(name))
+    else {
+        return PinInfo::circle();
+    };
+    let ty = p.link_type().unwrap_or(PortType::Any);
+    let unit = if p.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" [{}]", p.unit)
+    };
+    ui.label(RichText::new(format!("⚙ {}", p.name)).italics())
+        .on_hover_text(format!(
+            "param {}{unit}, driven by a {ty} link when one is there: {}",
+            p.name, p.doc
+        ));
+    let c = type_color(ty);
+    PinInfo::circle().with_fill(c).with_wire_color(c)
+}
+
+/// The node menu's list of the params that may be promoted to input pins, each a checkbox.
+fn param_inputs_menu(model: &mut Model, snarl: &mut Snarl<CanvasNode>, id: &str, ui: &mut Ui) {
+    let Some(decl) = model.document.graph.node(id).map(|n| n.kind.decl.clone()) else {
+        return;
+    };
+    let linkable: Vec<&ParamDecl> = decl
+        .params
+        .iter()
+        .filter(|p| p.link_type().is_some())
+        .collect();
+    if linkable.is_empty() {
+        return;
+    }
+    ui.menu_button("Param inputs", |ui| {
+        for p in linkable {
+            let linked = model.document.graph.param_linked(id, p.name);
+            let mut on = linked.is_some() || model.is_promoted(id, p.name);
+            let text = match &linked {
+                Some(from) => format!("{} (from {from})", p.name),
+                None => p.name.to_string(),
+            };
+            if ui.checkbox(&mut on, text).changed() {
+                state::set_promoted(model, snarl, id, p.name, on);
+            }
+        }
+    });
+    ui.separator();
+}
+
+/// The node menu's list of params to show on the node itself (the rest are in the inspector).
+fn shown_params_menu(model: &mut Model, id: &str, ui: &mut Ui) {
+    let Some(decl) = model.document.graph.node(id).map(|n| n.kind.decl.clone()) else {
+        return;
+    };
+    let choosable: Vec<&ParamDecl> = decl
+        .params
+        .iter()
+        .filter(|p| !p.canvas && !matches!(p.kind, ParamKind::Graph))
+        .collect();
+    if choosable.is_empty() {
+        return;
+    }
+    ui.menu_button("Show on canvas", |ui| {
+        for p in choosable {
+            let mut on = on_canvas(model, id, p);
+            if ui.checkbox(&mut on, p.name).changed() {
+                model.set_view_name(id, "shown", p.name, on);
+            }
+        }
+    });
+}
+
+/// The smallest zoom the canvas frames to: its 13 px text is then about 10 px, still readable.
+pub const READABLE_ZOOM: f32 = 0.75;
+
+/// The transform that shows every node inside the canvas, or, when that would make the text
+/// unreadable, its top left at [`READABLE_ZOOM`].
+fn frame_transform(
+    model: &Model,
+    snarl: &Snarl<CanvasNode>,
+    whole: bool,
+) -> Option<egui::emath::TSTransform> {
     let mut bbox = Rect::NOTHING;
     for (pos, node) in snarl.nodes_pos() {
         let r = model
@@ -362,10 +481,14 @@ fn frame_transform(model: &Model, snarl: &Snarl<CanvasNode>) -> Option<egui::ema
         return None;
     }
     let view = model.ui.canvas_rect.shrink(20.0);
-    let scale = (view.width() / bbox.width())
-        .min(view.height() / bbox.height())
-        .clamp(0.1, 1.5);
-    let translation = view.center().to_vec2() - bbox.center().to_vec2() * scale;
+    let fit = (view.width() / bbox.width()).min(view.height() / bbox.height());
+    let scale = fit.clamp(if whole { 0.1 } else { READABLE_ZOOM }, 1.5);
+    // A graph too large to read whole starts at its sources (top left); the rest is a pan away.
+    let translation = if scale > fit {
+        view.min.to_vec2() - bbox.min.to_vec2() * scale
+    } else {
+        view.center().to_vec2() - bbox.center().to_vec2() * scale
+    };
     Some(egui::emath::TSTransform::new(translation, scale))
 }
 
@@ -466,7 +589,9 @@ fn numbers_text(v: &Json) -> String {
 }
 
 /// One widget per declared param of node `id`.
-pub fn param_widgets(model: &mut Model, id: &str, ui: &mut Ui) {
+/// The param widgets of node `id`: every param in the inspector, and on the canvas only those
+/// [`on_canvas`] shows.
+pub fn param_widgets(model: &mut Model, id: &str, ui: &mut Ui, canvas: bool) {
     let Some(n) = model.document.graph.node(id) else {
         return;
     };
@@ -475,6 +600,14 @@ pub fn param_widgets(model: &mut Model, id: &str, ui: &mut Ui) {
     ui.vertical(|ui| {
         ui.set_max_width(260.0);
         for p in &decl.params {
+            if canvas && !on_canvas(model, id, p) {
+                continue;
+            }
+            if let Some(from) = model.document.graph.param_linked(id, p.name) {
+                ui.label(RichText::new(format!("{} ← {from}", p.name)).italics())
+                    .on_hover_text("driven by the link: remove it to edit the param here");
+                continue;
+            }
             let current = params.get(p.name).cloned().unwrap_or(Json::Null);
             ui.push_id(p.name, |ui| param_widget(model, id, p, &current, ui));
             if let Some(err) = model
@@ -490,6 +623,13 @@ pub fn param_widgets(model: &mut Model, id: &str, ui: &mut Ui) {
             }
         }
     });
+}
+
+/// Whether param `p` of node `id` shows on the canvas: declared so (a Number's value), an
+/// embedded graph (its button), or chosen by the designer (the node's `view` entry's `"shown"`);
+/// every other param is edited in the inspector, so nodes stay small.
+pub fn on_canvas(model: &Model, id: &str, p: &ParamDecl) -> bool {
+    state::shows_on_canvas(&model.document.graph, id, p)
 }
 
 fn label(ui: &mut Ui, p: &ParamDecl) {
@@ -702,6 +842,17 @@ fn param_widget(model: &mut Model, id: &str, p: &ParamDecl, current: &Json, ui: 
                     }
                 }
             });
+        }
+        ParamKind::Graph => {
+            let nodes = current
+                .get("nodes")
+                .and_then(Json::as_object)
+                .map_or(0, |n| n.len());
+            label(ui, p);
+            let r = ui.button(format!("Open body ({nodes} nodes) ›"));
+            if r.on_hover_text("Edit the embedded graph on its own canvas; the breadcrumb above the canvas leads back").clicked() {
+                model.ui.open_body = Some((id.to_string(), p.name.to_string()));
+            }
         }
         ParamKind::Json => {
             let shown = serde_json::to_string_pretty(current).unwrap_or_default();

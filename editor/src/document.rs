@@ -12,6 +12,9 @@ use super::state::snake;
 pub struct Document {
     pub graph: Graph,
     pub path: Option<PathBuf>,
+    /// The folder the graph's relative paths start from when it has no file of its own (an
+    /// embedded body: its enclosing file's folder).
+    pub folder: Option<PathBuf>,
     /// Links of the graph, as in the file, refreshed on every edit.
     pub links: Vec<[String; 2]>,
     /// Canonical graph-file texts, oldest first.
@@ -32,6 +35,7 @@ impl Document {
         Document {
             graph,
             path: None,
+            folder: None,
             links: vec![],
             history: vec![text.clone()],
             hist_pos: 0,
@@ -50,6 +54,7 @@ impl Document {
             .and_then(|p| p.parent())
             .filter(|p| !p.as_os_str().is_empty())
             .map(Path::to_path_buf)
+            .or_else(|| self.folder.clone())
             .unwrap_or_else(|| std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")))
     }
 

@@ -172,3 +172,60 @@ fn frame_time_100k_triangles() {
         ms(ui_s + render_s)
     );
 }
+
+/// The Heimberg photophilic study as a designer opens it: the Loop, then its body (the whole
+/// pipeline) on its own canvas at the default zoom, laid out without overlaps.
+#[test]
+fn snapshot_heimberg_photophilic_body_at_the_default_zoom() {
+    let mut app = EditorApp::new(registry());
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/heimberg_photophilic.json");
+    app.open(path).unwrap();
+    app.editor.model.ui.show_times = false;
+    app.editor.enter_body("loop", "body").unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1600.0, 900.0))
+        .wgpu()
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle_eval(&mut h);
+    h.run_steps(4);
+    h.mask(egui::Rect::from_min_size(
+        egui::pos2(0.0, 870.0),
+        egui::vec2(1600.0, 30.0),
+    ));
+    // The pins show computed values (Relax's residual to four digits): a last digit that
+    // differs on another CPU changes some tens of pixels, a layout change tens of thousands.
+    let options = egui_kittest::SnapshotOptions::new().max_failed_pixels(1500);
+    h.snapshot_options("heimberg_photophilic_body", &options);
+    let ed = &h.state().editor;
+    let zoom = ed.model.ui.to_global.scaling;
+    assert!(
+        zoom >= super::canvas::READABLE_ZOOM - 1e-6,
+        "the default zoom {zoom} is unreadable"
+    );
+    let rects: Vec<(&String, egui::Rect)> = ed
+        .model
+        .ui
+        .node_rects
+        .iter()
+        .map(|(k, r)| (k, *r))
+        .collect();
+    assert!(
+        rects.len() >= 10,
+        "the body's nodes are on the canvas: {}",
+        rects.len()
+    );
+    for (i, (a, ra)) in rects.iter().enumerate() {
+        for (b, rb) in &rects[i + 1..] {
+            assert!(!ra.intersects(*rb), "`{a}` {ra:?} overlaps `{b}` {rb:?}");
+        }
+    }
+    // The sources (the site, the weather) are in view.
+    for id in ["footprint", "weather"] {
+        let screen = ed.model.ui.to_global * ed.model.ui.node_rects[id];
+        assert!(
+            ed.model.ui.canvas_rect.contains_rect(screen),
+            "`{id}` at {screen:?} is out of view"
+        );
+    }
+}

@@ -54,6 +54,9 @@ pub struct UiState {
     pub param_errors: BTreeMap<(String, String), String>,
     /// Frame the whole graph on the next canvas frame.
     pub frame_request: bool,
+    /// That framing shows the whole graph however small (the user's Frame all); otherwise it
+    /// stops at a readable zoom.
+    pub frame_whole: bool,
     /// The canvas's graph-to-screen transform, as egui-snarl last drew it.
     pub to_global: TSTransform,
     pub canvas_rect: Rect,
@@ -62,6 +65,13 @@ pub struct UiState {
     pub show_times: bool,
     /// The node whose title was last clicked: the inspector shows it when nothing is selected.
     pub inspected: Option<String>,
+    /// An embedded body the canvas asked to open (node, param), opened after the frame.
+    pub open_body: Option<(String, String)>,
+    /// Nodes placed by the automatic layout, laid out again with their drawn sizes once every
+    /// one of them has been drawn.
+    pub relayout: Vec<String>,
+    /// Their sizes on the last frame.
+    pub relayout_sizes: Vec<egui::Vec2>,
 }
 
 /// Everything except the canvas, so the canvas viewer can borrow it while the canvas is shown.
@@ -75,6 +85,19 @@ pub struct Model {
 pub struct Editor {
     pub model: Model,
     pub snarl: Snarl<CanvasNode>,
+    /// The graphs enclosing the one on the canvas, outermost first, while an embedded body (a
+    /// Loop's or an Optimize's) is being edited: each takes the edited body back on the way out.
+    pub outer: Vec<Enclosing>,
+}
+
+/// A graph whose node's embedded body is open on the canvas, kept whole with its history.
+pub struct Enclosing {
+    pub document: Document,
+    /// The node and param holding the body.
+    pub node: String,
+    pub param: String,
+    /// The body's canonical text when it was opened (laid out): unchanged, it is not written back.
+    body_text: String,
 }
 
 /// `SunPath` -> `sun_path`.
@@ -177,10 +200,47 @@ impl Model {
         Some(PortRef::new(id.as_str(), decl.outputs.get(pin.output)?.name).to_string())
     }
 
+    /// The graph's `node.port` of a canvas input pin: a declared input, or past them a param pin.
     pub fn in_port(&self, snarl: &Snarl<CanvasNode>, pin: InPinId) -> Option<String> {
         let id = &snarl.get_node(pin.node)?.id;
-        let decl = &self.document.graph.node(id)?.kind.decl;
-        Some(PortRef::new(id.as_str(), decl.inputs.get(pin.input)?.name).to_string())
+        let graph = &self.document.graph;
+        let decl = &graph.node(id)?.kind.decl;
+        let name = match decl.inputs.get(pin.input) {
+            Some(input) => input.name,
+            None => *param_pins(graph, id).get(pin.input - decl.inputs.len())?,
+        };
+        Some(PortRef::new(id.as_str(), name).to_string())
+    }
+
+    /// Whether param `param` of node `id` shows as an input pin without a link (the designer's
+    /// choice, kept under the node's `view` entry as `"promoted"`).
+    pub fn is_promoted(&self, id: &str, param: &str) -> bool {
+        view_names(&self.document.graph, id, "promoted").contains(&param)
+    }
+
+    /// Adds or removes `name` in the sorted list under `key` of node `id`'s `view` entry: a
+    /// layout edit, with history and no evaluation.
+    pub fn set_view_name(&mut self, id: &str, key: &str, name: &str, on: bool) {
+        let graph = &mut self.document.graph;
+        let mut v = match graph.view().get(id).cloned() {
+            Some(Json::Object(m)) => m,
+            _ => Default::default(),
+        };
+        let mut list: Vec<String> = view_names(graph, id, key)
+            .into_iter()
+            .filter(|n| *n != name)
+            .map(String::from)
+            .collect();
+        if on {
+            list.push(name.to_string());
+            list.sort();
+        }
+        match list.is_empty() {
+            true => v.remove(key),
+            false => v.insert(key.into(), json!(list)),
+        };
+        graph.set_view(id, Json::Object(v));
+        self.view_changed();
     }
 
     /// Sets (or with `None` removes) the designer's slider domain of `param` on node `id`, kept
@@ -229,43 +289,225 @@ impl Model {
     }
 }
 
+/// The names listed under `key` in node `id`'s `view` entry: the params the designer promoted to
+/// input pins (`"promoted"`) or shows on the canvas (`"shown"`).
+pub fn view_names<'g>(graph: &'g Graph, id: &str, key: &str) -> Vec<&'g str> {
+    graph
+        .view()
+        .get(id)
+        .and_then(|v| v.get(key)?.as_array())
+        .map(|a| a.iter().filter_map(Json::as_str).collect())
+        .unwrap_or_default()
+}
+
+/// Whether param `p` of node `id` shows on its canvas node: declared so (a Number's value), an
+/// embedded graph (its button), or chosen by the designer (the `view` entry's `"shown"`).
+pub fn shows_on_canvas(graph: &Graph, id: &str, p: &heliform_graph::ParamDecl) -> bool {
+    p.canvas
+        || matches!(p.kind, heliform_graph::ParamKind::Graph)
+        || view_names(graph, id, "shown").contains(&p.name)
+}
+
+/// The params shown as input pins of node `id` after its declared inputs, in declaration order:
+/// those a link drives and those the designer promoted, as Grasshopper's promoted inputs.
+pub fn param_pins(graph: &Graph, id: &str) -> Vec<&'static str> {
+    let Some(n) = graph.node(id) else {
+        return vec![];
+    };
+    let promoted = view_names(graph, id, "promoted");
+    n.kind
+        .decl
+        .params
+        .iter()
+        .filter(|p| p.link_type().is_some())
+        .filter(|p| promoted.contains(&p.name) || graph.param_linked(id, p.name).is_some())
+        .map(|p| p.name)
+        .collect()
+}
+
+/// Promotes param `param` of node `id` to an input pin, or demotes it (removing its link, so the
+/// param's own value serves again). The promotion is layout, kept in the node's `view` entry.
+pub fn set_promoted(
+    model: &mut Model,
+    snarl: &mut Snarl<CanvasNode>,
+    id: &str,
+    param: &str,
+    on: bool,
+) {
+    model.set_view_name(id, "promoted", param, on);
+    let graph = &mut model.document.graph;
+    let unlinked = match (on, graph.param_linked(id, param)) {
+        (false, Some(from)) => graph
+            .disconnect(&from, &PortRef::new(id, param).to_string())
+            .is_ok(),
+        _ => false,
+    };
+    rewire_param_pins(model, snarl, id);
+    if unlinked {
+        model.changed();
+    }
+}
+
+/// Redraws the wires into node `id`'s param pins from the graph's links: a pin added or removed
+/// moves the pins after it.
+fn rewire_param_pins(model: &Model, snarl: &mut Snarl<CanvasNode>, id: &str) {
+    let graph = &model.document.graph;
+    let Some(n) = graph.node(id) else { return };
+    let first = n.kind.decl.inputs.len();
+    let find = |snarl: &Snarl<CanvasNode>, id: &str| {
+        snarl
+            .nodes_ids_data()
+            .find(|(_, n)| n.value.id == id)
+            .map(|(s, _)| s)
+    };
+    let Some(node) = find(snarl, id) else { return };
+    let stale: Vec<_> = snarl
+        .wires()
+        .filter(|(_, to)| to.node == node && to.input >= first)
+        .collect();
+    for (from, to) in stale {
+        snarl.disconnect(from, to);
+    }
+    let links: Vec<(String, String)> = graph
+        .to_file()
+        .links
+        .into_iter()
+        .filter(|[_, to]| node_of(to) == id)
+        .map(|[a, b]| (a, b))
+        .collect();
+    for (from, to) in links {
+        if let (Some((a, o)), Some((_, i))) = (
+            parse_port(graph, &from, false),
+            parse_port(graph, &to, true),
+        ) {
+            if let (Some(src), true) = (find(snarl, a), i >= first) {
+                snarl.connect(
+                    OutPinId {
+                        node: src,
+                        output: o,
+                    },
+                    InPinId { node, input: i },
+                );
+            }
+        }
+    }
+}
+
 /// The node id of a `node.port` link end ("" when it is not one).
 pub fn node_of(port: &str) -> &str {
     PortRef::split(port).map_or("", |(node, _)| node)
 }
 
-/// Canvas positions for nodes without a stored one: columns by depth in the graph.
-fn auto_layout(graph: &Graph, links: &[[String; 2]]) -> BTreeMap<String, Pos2> {
-    let mut depth: BTreeMap<String, usize> = BTreeMap::new();
+/// The port (or param) name of a `node.port` link end ("" when it is not one).
+fn port_of(port: &str) -> &str {
+    PortRef::split(port).map_or("", |(_, name)| name)
+}
+
+/// Canvas positions for nodes without a stored one, a layered layout drawn left to right:
+/// 1. each node's column is its longest path from a source (links go left to right);
+/// 2. within a column, nodes are ordered by the barycentre of their neighbours' rows, sweeping
+///    right then left a few times (Sugiyama's crossing reduction);
+/// 3. each node is placed level with the mean height of the nodes it reads from, pushed down
+///    past the node above it by its estimated height, so no two nodes overlap.
+///
+/// Written here rather than taken from a layout crate: the crates found (rust-sugiyama) space
+/// vertices on a uniform grid, and node heights here vary tenfold.
+fn auto_layout(
+    graph: &Graph,
+    links: &[[String; 2]],
+    drawn: &BTreeMap<String, Rect>,
+) -> BTreeMap<String, Pos2> {
+    const COLUMN: f32 = 520.0;
+    const GAP: f32 = 30.0;
+    const COLUMN_GAP: f32 = 90.0;
     let mut preds: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    let mut succs: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
     for [from, to] in links {
         preds.entry(node_of(to)).or_default().push(node_of(from));
+        succs.entry(node_of(from)).or_default().push(node_of(to));
     }
+    let mut depth: BTreeMap<&str, usize> = BTreeMap::new();
     for &ix in graph.topological_order() {
-        let id = graph.node_at(ix).id.to_string();
-        let d = preds
-            .get(id.as_str())
-            .map(|ps| {
-                ps.iter()
-                    .filter_map(|p| depth.get(*p))
-                    .map(|d| d + 1)
-                    .max()
-                    .unwrap_or(0)
-            })
-            .unwrap_or(0);
+        let id: &str = &graph.node_at(ix).id;
+        let d = preds.get(id).map_or(0, |ps| {
+            ps.iter()
+                .filter_map(|p| depth.get(p))
+                .map(|d| d + 1)
+                .max()
+                .unwrap_or(0)
+        });
         depth.insert(id, d);
     }
-    // Column y cursors; a node's height is estimated from its param and port counts.
-    let mut rows: BTreeMap<usize, f32> = BTreeMap::new();
-    let mut out = BTreeMap::new();
+    let columns = depth.values().max().map_or(0, |d| d + 1);
+    let mut layers: Vec<Vec<&str>> = vec![Vec::new(); columns];
     for id in graph.ids() {
-        let d = depth.get(&**id).copied().unwrap_or(0);
+        let id: &str = id;
+        layers[depth[id]].push(id);
+    }
+    // Crossing reduction: order by the mean row of the neighbours in the column just placed.
+    let mut row: BTreeMap<&str, f32> = BTreeMap::new();
+    for layer in &layers {
+        for (i, id) in layer.iter().enumerate() {
+            row.insert(id, i as f32);
+        }
+    }
+    for sweep in 0..4 {
+        let (order, neighbours): (Vec<usize>, _) = if sweep % 2 == 0 {
+            ((1..columns).collect(), &preds)
+        } else {
+            ((0..columns.saturating_sub(1)).rev().collect(), &succs)
+        };
+        for d in order {
+            let key = |id: &&str| {
+                let ns = neighbours.get(id).map(Vec::as_slice).unwrap_or(&[]);
+                match ns.is_empty() {
+                    true => row[id],
+                    false => ns.iter().map(|n| row[n]).sum::<f32>() / ns.len() as f32,
+                }
+            };
+            let mut keyed: Vec<(f32, &str)> = layers[d].iter().map(|id| (key(id), *id)).collect();
+            keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(b.1)));
+            layers[d] = keyed.into_iter().map(|(_, id)| id).collect();
+            for (i, id) in layers[d].iter().enumerate() {
+                row.insert(id, i as f32);
+            }
+        }
+    }
+    // Sizes as drawn, else estimated from what the node shows: its canvas params and its pins.
+    let size = |id: &str| {
+        if let Some(r) = drawn.get(id) {
+            return r.size();
+        }
         let decl = &graph.node(id).expect("id from the graph").kind.decl;
-        let h =
-            60.0 + 26.0 * (decl.params.len() + decl.inputs.len().max(decl.outputs.len())) as f32;
-        let y = rows.entry(d).or_insert(0.0);
-        out.insert(id.to_string(), Pos2::new(d as f32 * 520.0, *y));
-        *y += h + 30.0;
+        let shown = decl
+            .params
+            .iter()
+            .filter(|p| shows_on_canvas(graph, id, p))
+            .count();
+        let pins = (decl.inputs.len() + param_pins(graph, id).len()).max(decl.outputs.len());
+        egui::vec2(COLUMN - COLUMN_GAP, 60.0 + 26.0 * (shown + pins) as f32)
+    };
+    let height = |id: &str| size(id).y;
+    let mut out: BTreeMap<String, Pos2> = BTreeMap::new();
+    let mut centre: BTreeMap<&str, f32> = BTreeMap::new();
+    let mut x = 0.0f32;
+    for layer in &layers {
+        let width = layer.iter().map(|id| size(id).x).fold(0.0, f32::max);
+        let mut cursor = 0.0f32;
+        for &id in layer {
+            let h = height(id);
+            let wanted = preds
+                .get(id)
+                .filter(|ps| !ps.is_empty())
+                .map_or(cursor, |ps| {
+                    ps.iter().map(|p| centre[p]).sum::<f32>() / ps.len() as f32 - 0.5 * h
+                });
+            let y = wanted.max(cursor);
+            centre.insert(id, y + 0.5 * h);
+            out.insert(id.to_string(), Pos2::new(x, y));
+            cursor = y + h + GAP;
+        }
+        x += width + COLUMN_GAP;
     }
     out
 }
@@ -274,7 +516,10 @@ fn parse_port<'a>(graph: &Graph, port: &'a str, input: bool) -> Option<(&'a str,
     let (node, name) = PortRef::split(port).ok()?;
     let decl = &graph.node(node)?.kind.decl;
     let i = if input {
-        decl.input_index(name)?
+        match decl.input_index(name) {
+            Some(i) => i,
+            None => decl.inputs.len() + param_pins(graph, node).iter().position(|p| *p == name)?,
+        }
     } else {
         decl.output_index(name)?
     };
@@ -356,7 +601,7 @@ pub fn editor_files(graph_dir: &Path) -> FilePolicy {
 }
 
 pub fn snarl_from_graph(graph: &Graph, links: &[[String; 2]]) -> Snarl<CanvasNode> {
-    let auto = auto_layout(graph, links);
+    let auto = auto_layout(graph, links, &BTreeMap::new());
     let mut snarl = Snarl::new();
     let mut ids = BTreeMap::new();
     for id in graph.ids() {
@@ -402,14 +647,19 @@ impl Editor {
                     drafts: BTreeMap::new(),
                     param_errors: BTreeMap::new(),
                     frame_request: false,
+                    frame_whole: false,
                     to_global: TSTransform::IDENTITY,
                     canvas_rect: Rect::from_min_size(Pos2::ZERO, egui::vec2(800.0, 600.0)),
                     node_rects: BTreeMap::new(),
                     show_times: true,
                     inspected: None,
+                    open_body: None,
+                    relayout: Vec::new(),
+                    relayout_sizes: Vec::new(),
                 },
             },
             snarl: Snarl::new(),
+            outer: Vec::new(),
         };
         ed.model.changed();
         ed.model.document.unsettled = false;
@@ -424,6 +674,12 @@ impl Editor {
         self.model.ui.drafts.clear();
         self.model.ui.param_errors.clear();
         self.model.ui.node_rects.clear();
+        let graph = &self.model.document.graph;
+        self.model.ui.relayout = graph
+            .ids()
+            .filter(|id| view_pos(graph.view().get(&***id)).is_none())
+            .map(|id| id.to_string())
+            .collect();
         let dir = self.model.document.graph_dir();
         self.model
             .evaluation
@@ -435,6 +691,7 @@ impl Editor {
     pub fn load_text(&mut self, text: &str, path: Option<PathBuf>) -> Result<(), String> {
         let file = GraphFile::parse(text).map_err(|e| e.to_string())?;
         let graph = graph_lenient(&file, &self.model.registry).map_err(|e| e.to_string())?;
+        self.close_bodies();
         self.model.document.path = path;
         self.replace_graph(graph);
         // The automatic layout of nodes without a `view` is the file's own: not an edit.
@@ -479,6 +736,7 @@ impl Editor {
                 return Err(text);
             }
         };
+        self.close_bodies();
         self.model.document.path = Some(path.to_path_buf());
         self.replace_graph(graph);
         self.sync_positions();
@@ -495,9 +753,179 @@ impl Editor {
     }
 
     pub fn new_graph(&mut self) {
+        self.close_bodies();
         self.model.document.path = None;
         self.replace_graph(Graph::new());
         self.model.document.start_history();
+    }
+
+    /// Opens the embedded body in param `param` of node `id` on the canvas, edited with the
+    /// same tools (its own undo history); [`Editor::leave_body`] takes it back.
+    pub fn enter_body(&mut self, id: &str, param: &str) -> Result<(), String> {
+        let body = self
+            .model
+            .document
+            .graph
+            .node(id)
+            .and_then(|n| n.params().get(param).cloned())
+            .ok_or_else(|| format!("`{id}` has no param `{param}`"))?;
+        let file = GraphFile::parse(&body.to_string())
+            .map_err(|e| format!("`{id}.{param}` is not a graph: {e}"))?;
+        let graph = graph_lenient(&file, &self.model.registry)
+            .map_err(|e| format!("`{id}.{param}`: {e}"))?;
+        self.sync_positions();
+        self.settle();
+        let folder = self.model.document.graph_dir();
+        let mut body_doc = Document::new(graph.clone(), String::new());
+        body_doc.folder = Some(folder);
+        body_doc.clipboard = self.model.document.clipboard.clone();
+        let document = std::mem::replace(&mut self.model.document, body_doc);
+        self.outer.push(Enclosing {
+            document,
+            node: id.to_string(),
+            param: param.to_string(),
+            body_text: String::new(),
+        });
+        self.replace_graph(graph);
+        self.sync_positions();
+        self.model.document.start_history();
+        // The automatic layout of a body without one is not an edit: compare with it laid out.
+        let laid_out = self.model.document.canonical_text();
+        if let Some(enc) = self.outer.last_mut() {
+            enc.body_text = laid_out;
+        }
+        self.model.ui.frame_request = true;
+        self.model.ui.inspected = None;
+        self.model.msg(format!("editing the body of `{id}`"));
+        Ok(())
+    }
+
+    /// Closes the open body and writes it back into its node's param, as one undoable edit of the
+    /// enclosing graph; an unchanged body writes nothing. A body the node refuses stays open
+    /// with the node's message, so no edit is lost. False when no body is open or it stays.
+    pub fn leave_body(&mut self) -> bool {
+        if self.outer.is_empty() {
+            return false;
+        }
+        self.sync_positions();
+        self.settle();
+        let enc = self.outer.last().expect("checked above");
+        let text = self.model.document.canonical_text();
+        let mut enclosing = enc.document.graph.clone();
+        if text != enc.body_text {
+            let body: Json = serde_json::from_str(&text).expect("a canonical graph file is JSON");
+            if let Err(e) = enclosing.set_param(&enc.node, &enc.param, Some(body)) {
+                self.model.error(format!(
+                    "the body stays open: `{}` refuses it: {e}",
+                    enc.node
+                ));
+                return false;
+            }
+        }
+        let enc = self.outer.pop().expect("checked above");
+        let clipboard = self.model.document.clipboard.take();
+        self.model.document = enc.document;
+        self.model.document.clipboard = clipboard;
+        let changed = text != enc.body_text;
+        self.replace_graph(enclosing);
+        if changed {
+            self.model.document.changed();
+        }
+        self.model.ui.frame_request = true;
+        self.model.ui.inspected = Some(enc.node.clone());
+        self.model
+            .msg(format!("back from the body of `{}`", enc.node));
+        true
+    }
+
+    /// Drops the open bodies and goes back to the outermost document as it was (before another
+    /// file replaces it; the caller asked about unsaved edits).
+    fn close_bodies(&mut self) {
+        if !self.outer.is_empty() {
+            self.model.document = self.outer.swap_remove(0).document;
+            self.outer.clear();
+        }
+    }
+
+    /// Once every automatically placed node has been drawn, lays them out again with their
+    /// drawn sizes (the first layout only estimates them) and frames the canvas. The layout of
+    /// a file without one is the file's own, so a clean document stays clean.
+    pub fn relayout_when_drawn(&mut self) {
+        let ui = &self.model.ui;
+        if ui.relayout.is_empty() || !ui.relayout.iter().all(|id| ui.node_rects.contains_key(id)) {
+            return;
+        }
+        // egui sizes a new node over its first frames: wait until the sizes hold still.
+        let sizes: Vec<egui::Vec2> = ui
+            .relayout
+            .iter()
+            .map(|id| ui.node_rects[id].size())
+            .collect();
+        if sizes != self.model.ui.relayout_sizes {
+            self.model.ui.relayout_sizes = sizes;
+            return;
+        }
+        let ids = std::mem::take(&mut self.model.ui.relayout);
+        self.model.ui.relayout_sizes.clear();
+        let clean = !self.is_dirty();
+        let laid = auto_layout(
+            &self.model.document.graph,
+            &self.model.document.links,
+            &self.model.ui.node_rects,
+        );
+        for id in &ids {
+            if let (Some(sid), Some(&pos)) = (self.snarl_id(id), laid.get(id)) {
+                if let Some(node) = self.snarl.get_node_info_mut(sid) {
+                    node.pos = pos;
+                }
+            }
+        }
+        self.sync_positions();
+        if clean {
+            self.model.document.start_history();
+            let text = self.model.document.canonical_text();
+            if let Some(enc) = self.outer.last_mut() {
+                enc.body_text = text;
+            } else {
+                self.model.document.autosaved_text = text;
+            }
+        }
+        self.model.ui.frame_request = true;
+    }
+
+    /// The file of the outermost graph (the one saved), wherever the canvas is.
+    pub fn path(&self) -> Option<&PathBuf> {
+        match self.outer.first() {
+            Some(enc) => enc.document.path.as_ref(),
+            None => self.model.document.path.as_ref(),
+        }
+    }
+
+    /// Whether anything differs from the saved file: the open graph or any enclosing one.
+    pub fn is_dirty(&self) -> bool {
+        match self.outer.first() {
+            None => self.model.document.is_dirty(),
+            Some(enc) => self
+                .outermost_text()
+                .map_or(true, |text| text != enc.document.saved_text),
+        }
+    }
+
+    /// The outermost graph's file text with the open bodies written back in, without leaving
+    /// them. `Err` names the node that refuses its body.
+    fn outermost_text(&self) -> Result<String, String> {
+        let mut text = self.model.document.canonical_text();
+        for enc in self.outer.iter().rev() {
+            let mut g = enc.document.graph.clone();
+            if text != enc.body_text {
+                let body: Json =
+                    serde_json::from_str(&text).expect("canonical graph files are JSON");
+                g.set_param(&enc.node, &enc.param, Some(body))
+                    .map_err(|e| format!("`{}` refuses its body: {e}", enc.node))?;
+            }
+            text = g.to_file().to_canonical_string();
+        }
+        Ok(text)
     }
 
     /// The autosave file of a graph file.
@@ -527,14 +955,26 @@ impl Editor {
     }
 
     /// Atomic save through the engine; the layout goes under `view`.
+    /// Inside a body, the outermost file is saved with the open bodies written back in.
     pub fn save_as(&mut self, path: &Path) -> Result<(), String> {
         self.sync_positions();
         self.settle();
-        match self.model.document.graph.save(path) {
+        let text = match self.outermost_text() {
+            Ok(t) => t,
+            Err(e) => {
+                let text = format!("cannot save `{}`: {e}", path.display());
+                self.model.error(text.clone());
+                return Err(text);
+            }
+        };
+        match heliform_graph::write_atomic(path, text.as_bytes()) {
             Ok(()) => {
-                self.model.document.path = Some(path.to_path_buf());
-                self.model.document.saved_text =
-                    self.model.document.history[self.model.document.hist_pos].clone();
+                let outermost = match self.outer.first_mut() {
+                    Some(enc) => &mut enc.document,
+                    None => &mut self.model.document,
+                };
+                outermost.path = Some(path.to_path_buf());
+                outermost.saved_text = text;
                 let _ = std::fs::remove_file(Self::autosave_path(path));
                 self.model.msg(format!("saved {}", path.display()));
                 Ok(())
@@ -822,6 +1262,14 @@ pub fn connect(
     if let Some((o, i)) = pins {
         snarl.connect(o, i);
     }
+    if model
+        .document
+        .graph
+        .param_linked(node_of(to), port_of(to))
+        .is_some()
+    {
+        rewire_param_pins(model, snarl, node_of(to));
+    }
     model.changed();
     model.msg(format!("linked {from} -> {to}"));
     Ok(())
@@ -834,6 +1282,7 @@ pub fn disconnect(model: &mut Model, snarl: &mut Snarl<CanvasNode>, from: OutPin
     match model.document.graph.disconnect(&a, &b) {
         Ok(_) => {
             snarl.disconnect(from, to);
+            rewire_param_pins(model, snarl, node_of(&b));
             model.changed();
         }
         Err(e) => model.error(e.to_string()),

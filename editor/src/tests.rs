@@ -31,13 +31,17 @@ fn harness() -> Harness<'static, EditorApp> {
         )
 }
 
-/// Steps until the worker has no evaluation pending (at most 20 s).
+/// Steps until the worker has no evaluation pending and the canvas has settled its layout and
+/// framing (at most 20 s).
 pub(crate) fn settle_eval(h: &mut Harness<'_, EditorApp>) {
     let start = Instant::now();
     loop {
         h.step();
-        if !h.state().editor.model.evaluation.worker.busy()
-            && h.state().editor.model.evaluation.last.is_some()
+        let model = &h.state().editor.model;
+        if !model.evaluation.worker.busy()
+            && model.evaluation.last.is_some()
+            && model.ui.relayout.is_empty()
+            && !model.ui.frame_request
         {
             h.step();
             h.step();
@@ -1147,4 +1151,233 @@ fn the_inspector_draws_relax_as_it_relaxes() {
         .as_ref()
         .unwrap()
         .succeeded());
+}
+
+#[test]
+fn a_promoted_param_is_driven_by_a_number_saved_in_the_links_and_demoted() {
+    let dir = std::env::temp_dir().join(format!("heliform_editor_promote_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("g.json");
+    let mut h = harness();
+    h.run_steps(2);
+    let (src, dst) = {
+        let ed = &mut h.state_mut().editor;
+        let src = ed.add_node("Number", egui::pos2(0.0, 0.0)).unwrap();
+        let dst = ed.add_node("Number", egui::pos2(300.0, 0.0)).unwrap();
+        ed.model
+            .set_param(&src, "value", Some(serde_json::json!(4.0)))
+            .unwrap();
+        ed.model
+            .set_param(&dst, "value", Some(serde_json::json!(7.0)))
+            .unwrap();
+        (src, dst)
+    };
+    // The canvas viewer's pin count, as egui-snarl asks it.
+    let pins = |h: &mut Harness<'_, EditorApp>, id: &str| {
+        let ed = &mut h.state_mut().editor;
+        let node = ed.snarl.get_node(ed.snarl_id(id).unwrap()).unwrap().clone();
+        Viewer {
+            model: &mut ed.model,
+        }
+        .inputs(&node)
+    };
+    assert_eq!(
+        pins(&mut h, &dst),
+        0,
+        "a Number has no input until a param is promoted"
+    );
+    {
+        let ed = &mut h.state_mut().editor;
+        super::state::set_promoted(&mut ed.model, &mut ed.snarl, &dst, "value", true);
+    }
+    h.run_steps(3);
+    assert_eq!(pins(&mut h, &dst), 1);
+    assert!(
+        h.query_by_label("⚙ value").is_some(),
+        "the promoted param shows as a pin"
+    );
+    // The wire goes to the param pin, the path a drag takes.
+    canvas_link(&mut h, (&src, 0), (&dst, 0));
+    h.run_steps(2);
+    settle_eval(&mut h);
+    let ev = h.state().editor.model.evaluation.last.clone().unwrap();
+    assert_eq!(
+        ev.output(&format!("{dst}.value"))
+            .and_then(|v| v.as_number()),
+        Some(4.0),
+        "the link's value replaces the param's own 7"
+    );
+    assert!(h.query_by_label(&format!("value ← {src}.value")).is_some());
+    // A slider edit of the driving Number reaches the driven one.
+    h.state_mut()
+        .editor
+        .model
+        .set_param(&src, "value", Some(serde_json::json!(5.5)))
+        .unwrap();
+    settle_eval(&mut h);
+    let ev = h.state().editor.model.evaluation.last.clone().unwrap();
+    assert_eq!(
+        ev.output(&format!("{dst}.value"))
+            .and_then(|v| v.as_number()),
+        Some(5.5)
+    );
+    // Saved as a link, the promotion under `view`; reopened with the wire on the pin.
+    h.state_mut().editor.save_as(&path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file = GraphFile::parse(&text).unwrap();
+    assert_eq!(
+        file.links,
+        vec![[format!("{src}.value"), format!("{dst}.value")]]
+    );
+    assert_eq!(file.view[&dst]["promoted"], serde_json::json!(["value"]));
+    let mut again = Editor::new(registry());
+    again.open(&path).unwrap();
+    assert_eq!(again.snarl.wires().count(), 1);
+    again.save_as(&path).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&path).unwrap(),
+        text,
+        "a reload saves the same file"
+    );
+    // Demoting removes the link: the param's own value serves again.
+    {
+        let ed = &mut h.state_mut().editor;
+        super::state::set_promoted(&mut ed.model, &mut ed.snarl, &dst, "value", false);
+    }
+    settle_eval(&mut h);
+    assert_eq!(h.state().editor.snarl.wires().count(), 0);
+    assert_eq!(pins(&mut h, &dst), 0);
+    let ev = h.state().editor.model.evaluation.last.clone().unwrap();
+    assert_eq!(
+        ev.output(&format!("{dst}.value"))
+            .and_then(|v| v.as_number()),
+        Some(7.0)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_loop_body_opens_on_its_own_canvas_and_comes_back_into_the_file() {
+    let dir = std::env::temp_dir().join(format!("heliform_editor_body_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("loop.json");
+    // The file as the editor writes it (canonical, with its layout), so a round trip can be
+    // compared byte for byte.
+    let mut ed = Editor::new(registry());
+    ed.load_text(&sweep_loop_graph(), None).unwrap();
+    ed.save_as(&path).unwrap();
+    let original = std::fs::read_to_string(&path).unwrap();
+
+    let mut app = EditorApp::new(registry());
+    app.open(path.clone()).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle_eval(&mut h);
+    // The body is a button on the Loop, not a JSON text box; clicked in the inspector (kittest's
+    // pointer does not reach widgets inside the transformed canvas layer).
+    let open_body = |h: &mut Harness<'_, EditorApp>| {
+        h.state_mut().editor.model.ui.inspected = Some("loop".into());
+        h.run_steps(2);
+        // The inspector's button, right of the canvas, below the alternatives.
+        let rightmost = |h: &Harness<'_, EditorApp>, click: bool| {
+            let button = h
+                .get_all_by_label("Open body (2 nodes) ›")
+                .max_by(|a, b| a.rect().min.x.total_cmp(&b.rect().min.x))
+                .expect("the body button");
+            match click {
+                true => button.click(),
+                false => button.scroll_to_me(),
+            }
+        };
+        rightmost(h, false);
+        h.run_steps(3);
+        rightmost(h, true);
+        h.run_steps(3);
+        settle_eval(h);
+    };
+    open_body(&mut h);
+    {
+        let ed = &h.state().editor;
+        assert_eq!(ed.outer.len(), 1);
+        let ids: Vec<String> = ed.snarl.nodes().map(|n| n.id.clone()).collect();
+        assert_eq!(ids.len(), 2);
+        assert!(
+            ids.contains(&"footprint".into()) && ids.contains(&"mesh".into()),
+            "{ids:?}"
+        );
+        // The body evaluates on its own: one alternative, the Topology at its own 4 m.
+        let ev = ed.model.evaluation.last.clone().unwrap();
+        assert!(ev.output("mesh.mesh").is_some());
+        assert!(!ed.is_dirty(), "opening a body is not an edit");
+    }
+    assert!(
+        h.query_by_label("loop (body)").is_some(),
+        "the breadcrumb names the body"
+    );
+    // Back without an edit: the file saves identical.
+    h.get_by_label("⬑ Back").click();
+    h.run_steps(3);
+    assert!(h.state().editor.outer.is_empty());
+    assert!(!h.state().editor.is_dirty());
+    h.state_mut().editor.save_as(&path).unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), original);
+
+    // An edit inside the body: one undoable edit of the enclosing graph, saved into the file.
+    open_body(&mut h);
+    h.state_mut()
+        .editor
+        .model
+        .set_param("mesh", "edge_length_m", Some(serde_json::json!(5.0)))
+        .unwrap();
+    h.run_steps(2);
+    // Saving from inside the body writes the whole file with the body in it.
+    h.state_mut().editor.save_as(&path).unwrap();
+    let saved = GraphFile::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let body = &saved.nodes["loop"].params["body"];
+    assert_eq!(
+        body["nodes"]["mesh"]["params"]["edge_length_m"],
+        serde_json::json!(5.0)
+    );
+    assert!(!h.state().editor.is_dirty());
+    h.state_mut().editor.leave_body();
+    h.run_steps(2);
+    settle_eval(&mut h);
+    let ed = &h.state().editor;
+    assert!(ed.outer.is_empty());
+    assert!(!ed.is_dirty(), "the saved body is what came back");
+    let body = ed
+        .model
+        .document
+        .graph
+        .node("loop")
+        .unwrap()
+        .params()
+        .get("body")
+        .unwrap()
+        .clone();
+    assert_eq!(
+        body["nodes"]["mesh"]["params"]["edge_length_m"],
+        serde_json::json!(5.0)
+    );
+    // Undo in the enclosing graph takes the body edit back whole.
+    h.state_mut().editor.undo();
+    h.run_steps(2);
+    let ed = &h.state().editor;
+    let body = ed
+        .model
+        .document
+        .graph
+        .node("loop")
+        .unwrap()
+        .params()
+        .get("body")
+        .unwrap()
+        .clone();
+    assert_eq!(
+        body["nodes"]["mesh"]["params"]["edge_length_m"],
+        serde_json::json!(4.0)
+    );
+
+    std::fs::remove_dir_all(&dir).ok();
 }

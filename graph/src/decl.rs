@@ -79,6 +79,9 @@ pub enum ParamKind {
     Numbers,
     /// Structured JSON; the node's [`crate::NodeType::validate`] checks its shape.
     Json,
+    /// An embedded graph, a graph file's JSON object (a design loop's body); the editor opens it
+    /// on a canvas of its own. The node's [`crate::NodeType::validate`] builds it.
+    Graph,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -96,6 +99,10 @@ pub struct ParamDecl {
     /// designed between 0 and a few).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub slider: Option<[f64; 2]>,
+    /// Shown on the node on the canvas, not only in the inspector: the param that is the node
+    /// (a Number's value, as Grasshopper's slider). Embedded graphs always show, as a button.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub canvas: bool,
 }
 
 impl NodeDecl {
@@ -204,7 +211,14 @@ impl ParamDecl {
             default,
             doc: "",
             slider: None,
+            canvas: false,
         }
+    }
+
+    /// Shows the param on the node on the canvas (see [`ParamDecl::canvas`]).
+    pub fn on_canvas(mut self) -> Self {
+        self.canvas = true;
+        self
     }
 
     pub fn number(name: &'static str, default: f64) -> ParamDecl {
@@ -296,6 +310,11 @@ impl ParamDecl {
         Self::new(name, ParamKind::Json, default)
     }
 
+    /// An embedded graph (no default: the file gives it).
+    pub fn graph(name: &'static str) -> ParamDecl {
+        Self::new(name, ParamKind::Graph, None)
+    }
+
     /// Inclusive bounds for a number or integer param.
     pub fn range(mut self, lo: f64, hi: f64) -> Self {
         match &mut self.kind {
@@ -377,6 +396,42 @@ impl ParamDecl {
         self
     }
 
+    /// The port type of a link that may drive this param, as Grasshopper's promoted inputs: a
+    /// number or integer takes a `Number`, a bool a `Bool`, a choice a `Text` naming one of its
+    /// choices. Paths, lists, text and JSON are edited, not wired: `None`.
+    pub fn link_type(&self) -> Option<PortType> {
+        match self.kind {
+            ParamKind::Number { .. } | ParamKind::Integer { .. } => Some(PortType::Number),
+            ParamKind::Bool => Some(PortType::Bool),
+            ParamKind::Choice { .. } => Some(PortType::Text),
+            _ => None,
+        }
+    }
+
+    /// A linked value as this param's JSON, checked against the declaration (an integer param
+    /// takes only whole numbers).
+    pub fn from_linked(&self, v: &crate::Value) -> Result<Json, String> {
+        let json = match (&self.kind, v.as_number(), v.as_bool(), v.as_text()) {
+            (ParamKind::Integer { .. }, Some(x), _, _) => {
+                if x.fract() != 0.0 || x.abs() > 9.0e15 {
+                    return Err(format!("expected a whole number, found {x}"));
+                }
+                Json::from(x as i64)
+            }
+            (ParamKind::Number { .. }, Some(x), _, _) => Json::from(x),
+            (ParamKind::Bool, _, Some(b), _) => Json::Bool(b),
+            (ParamKind::Choice { .. }, _, _, Some(s)) => Json::String(s.into()),
+            _ => {
+                return Err(format!(
+                    "a {} cannot drive this param",
+                    v.port_type().name()
+                ))
+            }
+        };
+        self.check(&json)?;
+        Ok(json)
+    }
+
     /// Check a JSON value against this declaration. `Err` says what is wrong and what would fix it.
     pub fn check(&self, v: &Json) -> Result<(), String> {
         let type_err = |want: &str| Err(format!("expected {want}, found {}", describe(v)));
@@ -439,6 +494,8 @@ impl ParamDecl {
                 }
             }
             ParamKind::Json => Ok(()),
+            ParamKind::Graph if v.is_object() => Ok(()),
+            ParamKind::Graph => type_err("a graph (a graph file's JSON object)"),
         }
     }
 }
@@ -471,7 +528,51 @@ pub(crate) fn list(items: &[&str]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::ParamDecl;
+    use super::{ParamDecl, ParamKind};
+    use crate::{PortType, Value};
+    use serde_json::json;
+
+    #[test]
+    fn a_linked_value_becomes_the_params_json_or_is_refused_with_the_reason() {
+        let weight = ParamDecl::number("weight", 1.0).range(0.0, 2.0);
+        assert_eq!(weight.link_type(), Some(PortType::Number));
+        assert_eq!(weight.from_linked(&Value::number(0.5)), Ok(json!(0.5)));
+        assert!(weight.from_linked(&Value::number(3.0)).is_err());
+        let n = ParamDecl::integer("n", 3).range(0.0, 10.0);
+        assert_eq!(n.from_linked(&Value::number(4.0)), Ok(json!(4)));
+        assert!(n
+            .from_linked(&Value::number(4.5))
+            .unwrap_err()
+            .contains("whole number"));
+        let flag = ParamDecl::bool("invert", false);
+        assert_eq!(flag.link_type(), Some(PortType::Bool));
+        assert_eq!(flag.from_linked(&Value::bool(true)), Ok(json!(true)));
+        let sky = ParamDecl::new(
+            "sky",
+            ParamKind::Choice {
+                choices: &["tregenza", "reinhart_mf2"],
+            },
+            Some(json!("tregenza")),
+        );
+        assert_eq!(sky.link_type(), Some(PortType::Text));
+        assert_eq!(
+            sky.from_linked(&Value::text("reinhart_mf2")),
+            Ok(json!("reinhart_mf2"))
+        );
+        let wrong = sky.from_linked(&Value::text("tregenz")).unwrap_err();
+        assert!(wrong.contains("did you mean `tregenza`"), "{wrong}");
+        assert!(sky
+            .from_linked(&Value::number(1.0))
+            .unwrap_err()
+            .contains("a Number cannot"));
+        for unlinkable in [
+            ParamDecl::text("label", ""),
+            ParamDecl::json("rules", None),
+            ParamDecl::graph("body"),
+        ] {
+            assert_eq!(unlinkable.link_type(), None);
+        }
+    }
 
     #[test]
     fn a_slider_spans_the_design_range_not_a_huge_validity_range() {

@@ -65,6 +65,18 @@ pub enum GraphError {
         direction: &'static str,
         available: String,
     },
+    #[error("link `{link}`: param `{param}` of node `{node}` cannot be driven by a link: only number, integer, bool and choice params can; set it under `params`")]
+    ParamNotLinkable {
+        link: String,
+        node: String,
+        param: String,
+    },
+    #[error("node `{node}`, param `{param}` is driven by the link from `{from}`: set that instead, or remove the link")]
+    ParamLinked {
+        node: String,
+        param: String,
+        from: String,
+    },
     #[error("cannot link `{from}` ({from_type}) to `{to}` ({to_type})")]
     TypeMismatch {
         from: String,

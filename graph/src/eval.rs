@@ -329,7 +329,9 @@ fn demand(graph: &Graph, request: &Request) -> Demand {
             // Reverse topological order: every reader of a node is visited before the node.
             for &ix in graph.topological_order().iter().rev() {
                 if d.needed[ix.index()] {
-                    for s in graph.structure().sources[ix.index()].iter().flatten() {
+                    let structure = graph.structure();
+                    let params = structure.param_sources[ix.index()].iter().map(|(_, s)| s);
+                    for s in structure.sources[ix.index()].iter().flatten().chain(params) {
                         d.needed[s.node.index()] = true;
                         d.wanted[d.offset[s.node.index()] + s.output] = true;
                     }
@@ -349,6 +351,13 @@ struct Run<'a> {
     session: &'a Session,
     /// Why this evaluation may compute nothing (a nesting or evaluation limit), if so.
     refusal: Option<String>,
+}
+
+/// What a node reads from its links: per declared input its values in link order, and the
+/// values of its linked params by declaration index.
+struct Inputs {
+    ports: Vec<Vec<Value>>,
+    params: Vec<(usize, Value)>,
 }
 
 /// How a ready node can be settled without running it, or that it must run.
@@ -498,6 +507,30 @@ impl<'a> Run<'a> {
                 ));
             }
         }
+        for &(p, s) in &self.graph.structure().param_sources[ix.index()] {
+            key_bytes.extend_from_slice(&(u32::MAX - p as u32).to_le_bytes());
+            let up = settled[s.node.index()]
+                .as_ref()
+                .expect("a ready node's sources are settled");
+            match &up.outputs[s.output] {
+                Some(v) => key_bytes.extend_from_slice(&v.content_hash().to_le_bytes()),
+                None => {
+                    let why = format!(
+                        "param `{}` waits on `{}`, which {}",
+                        decl.params[p].name,
+                        self.graph.node_at(s.node).id,
+                        up.status.name()
+                    );
+                    return Settle::Now(self.outcome(
+                        Status::Blocked,
+                        Some(why),
+                        0,
+                        self.nothing(ix),
+                        0.0,
+                    ));
+                }
+            }
+        }
         let key = xxh3_128(key_bytes);
         let wanted = self.demand.of(ix).expect("only needed nodes are prepared");
         if let Some(entry) = self.previous.get(ix, &node.id) {
@@ -527,8 +560,9 @@ impl<'a> Run<'a> {
         Settle::Compute { key }
     }
 
-    /// The input values of a node whose sources are settled and available, in link order.
-    fn gather_inputs(&self, ix: NodeIndex, settled: &[Option<NodeOutcome>]) -> Vec<Vec<Value>> {
+    /// The input values of a node whose sources are settled and available, in link order, and
+    /// the values of its linked params by declaration index.
+    fn gather_inputs(&self, ix: NodeIndex, settled: &[Option<NodeOutcome>]) -> Inputs {
         let value = |s: &crate::graph::Source| {
             let up = settled[s.node.index()]
                 .as_ref()
@@ -537,22 +571,60 @@ impl<'a> Run<'a> {
                 .clone()
                 .expect("prepare checked that every input is available")
         };
-        self.graph.structure().sources[ix.index()]
-            .iter()
-            .map(|links| links.iter().map(value).collect())
-            .collect()
+        let structure = self.graph.structure();
+        Inputs {
+            ports: structure.sources[ix.index()]
+                .iter()
+                .map(|links| links.iter().map(value).collect())
+                .collect(),
+            params: structure.param_sources[ix.index()]
+                .iter()
+                .map(|(p, s)| (*p, value(s)))
+                .collect(),
+        }
+    }
+
+    /// The node's params with the linked ones replaced by their values, checked as a param set
+    /// in the file would be; `None` when no param is linked.
+    fn linked_params(
+        &self,
+        ix: NodeIndex,
+        linked: &[(usize, Value)],
+    ) -> Result<Option<crate::node::Params>, NodeError> {
+        if linked.is_empty() {
+            return Ok(None);
+        }
+        let node = self.graph.node_at(ix);
+        let decl = &node.kind.decl;
+        let mut params = node.params().clone();
+        for (p, v) in linked {
+            let d = &decl.params[*p];
+            let json = d.from_linked(v).map_err(|message| {
+                NodeError::param(d.name, format!("the linked value is refused: {message}"))
+            })?;
+            params.0.insert(d.name.to_string(), json);
+        }
+        node.kind
+            .imp
+            .validate(&params)
+            .map_err(|(param, message)| NodeError::param(param, message))?;
+        Ok(Some(params))
     }
 
     /// Runs the node, isolating errors and panics, and checks what it returned.
-    fn compute(&self, ix: NodeIndex, key: ContentHash, inputs: Vec<Vec<Value>>) -> NodeOutcome {
+    fn compute(&self, ix: NodeIndex, key: ContentHash, inputs: Inputs) -> NodeOutcome {
         let node = self.graph.node_at(ix);
         let decl = &node.kind.decl;
         let wanted = self.demand.of(ix).expect("only needed nodes are computed");
+        let linked = self.linked_params(ix, &inputs.params);
         let ctx = EvalContext {
             node_id: &node.id,
             decl,
-            params: node.params(),
-            inputs: &inputs,
+            params: match &linked {
+                Ok(Some(params)) => params,
+                _ => node.params(),
+            },
+            inputs: &inputs.ports,
             wanted,
             session: self.session,
         };
@@ -560,9 +632,10 @@ impl<'a> Run<'a> {
             p(&Progress::Started { node: &node.id });
         }
         let start = Instant::now();
-        let result = match &self.refusal {
-            Some(why) => Ok(Err(NodeError::failed(why))),
-            None => catch_unwind(AssertUnwindSafe(|| node.kind.imp.evaluate(&ctx))),
+        let result = match (&self.refusal, &linked) {
+            (Some(why), _) => Ok(Err(NodeError::failed(why))),
+            (None, Err(e)) => Ok(Err(e.clone())),
+            (None, Ok(_)) => catch_unwind(AssertUnwindSafe(|| node.kind.imp.evaluate(&ctx))),
         };
         let seconds = start.elapsed().as_secs_f64();
         let checked = match result {

@@ -72,11 +72,19 @@ fn read_paths(kind: &NodeKind, params: &Params) -> Vec<String> {
         .collect()
 }
 
-/// A link from output `output` of its source to input `input` of its target (declaration indices).
+/// A link from output `output` of its source to `target` of its target node (declaration indices).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Link {
     pub output: usize,
-    pub input: usize,
+    pub target: Target,
+}
+
+/// What a link feeds: a declared input, or a param promoted to an input (its value is the
+/// param's while the link is there, checked against the param's declaration when it arrives).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Target {
+    Input(usize),
+    Param(usize),
 }
 
 /// Where a value comes from: a node and one of its outputs.
@@ -93,6 +101,9 @@ pub(crate) struct Structure {
     pub order: Vec<NodeIndex>,
     /// `sources[node][input]`: the links feeding each input, in canonical link order.
     pub sources: Vec<Vec<Vec<Source>>>,
+    /// `param_sources[node]`: the linked params (declaration index) and their one link each, in
+    /// declaration order.
+    pub param_sources: Vec<Vec<(usize, Source)>>,
     /// `dependents[node]`: the nodes reading any output of `node`, without repeats.
     pub dependents: Vec<Vec<NodeIndex>>,
     /// `predecessors[node]`: how many distinct nodes `node` reads from.
@@ -282,7 +293,7 @@ impl Graph {
                 let w = e.weight();
                 [
                     PortRef::new(&*s.id, s.kind.decl.outputs[w.output].name).to_string(),
-                    PortRef::new(&*t.id, t.kind.decl.inputs[w.input].name).to_string(),
+                    PortRef::new(&*t.id, target_name(&t.kind.decl, w.target)).to_string(),
                 ]
             })
             .collect();
@@ -361,16 +372,37 @@ impl Graph {
         Ok((ix, i))
     }
 
-    fn input_ref(&self, text: &str) -> Result<(NodeIndex, usize), GraphError> {
+    /// Looks up `node.port` as an input, or as a param a link may drive.
+    fn target_ref(&self, text: &str) -> Result<(NodeIndex, Target), GraphError> {
         let (node, port) = PortRef::split(text)?;
         let ix = self.existing(text, node)?;
         let n = &self.dag[ix];
-        let i = n
-            .kind
-            .decl
-            .input_index(port)
-            .ok_or_else(|| self.unknown_port(text, n, port, "input"))?;
-        Ok((ix, i))
+        let decl = &n.kind.decl;
+        if let Some(i) = decl.input_index(port) {
+            return Ok((ix, Target::Input(i)));
+        }
+        match decl.params.iter().position(|p| p.name == port) {
+            Some(i) if decl.params[i].link_type().is_some() => Ok((ix, Target::Param(i))),
+            Some(_) => Err(GraphError::ParamNotLinkable {
+                link: text.into(),
+                node: n.id.to_string(),
+                param: port.into(),
+            }),
+            None => Err(self.unknown_port(text, n, port, "input")),
+        }
+    }
+
+    /// Whether param `param` of node `id` is driven by a link (its own value is then unused).
+    pub fn param_linked(&self, id: &str, param: &str) -> Option<String> {
+        let ix = self.index(id)?;
+        let decl = &self.dag[ix].kind.decl;
+        self.structure.param_sources[ix.index()]
+            .iter()
+            .find(|(p, _)| decl.params[*p].name == param)
+            .map(|(_, s)| {
+                let src = &self.dag[s.node];
+                PortRef::new(&*src.id, src.kind.decl.outputs[s.output].name).to_string()
+            })
     }
 
     fn existing(&self, link: &str, node: &str) -> Result<NodeIndex, GraphError> {
@@ -388,19 +420,32 @@ impl Graph {
         port: &str,
         direction: &'static str,
     ) -> GraphError {
-        let names: Vec<&str> = if direction == "input" {
-            n.kind.decl.inputs.iter().map(|p| p.name).collect()
-        } else {
-            n.kind.decl.outputs.iter().map(|p| p.name).collect()
-        };
-        let available = if names.is_empty() {
-            "none".to_string()
-        } else {
-            names
+        let decl = &n.kind.decl;
+        let quoted = |names: Vec<&str>| match names.is_empty() {
+            true => "none".to_string(),
+            false => names
                 .iter()
                 .map(|s| format!("`{s}`"))
                 .collect::<Vec<_>>()
-                .join(", ")
+                .join(", "),
+        };
+        let available = if direction == "input" {
+            let mut text = quoted(decl.inputs.iter().map(|p| p.name).collect());
+            let params: Vec<&str> = decl
+                .params
+                .iter()
+                .filter(|p| p.link_type().is_some())
+                .map(|p| p.name)
+                .collect();
+            if !params.is_empty() {
+                text.push_str(&format!(
+                    ", and the params a link may drive: {}",
+                    quoted(params)
+                ));
+            }
+            text
+        } else {
+            quoted(decl.outputs.iter().map(|p| p.name).collect())
         };
         GraphError::UnknownPort {
             link: link.into(),
@@ -446,7 +491,7 @@ impl Graph {
             })?;
         let params = resolve_params(id, kind, &explicit)?;
         let id: NodeId = id.into();
-        let param_hash = hash_params(&params);
+        let param_hash = hash_params(kind, &params);
         let own_key = own_key(kind, param_hash);
         let ix = self.dag.add_node(NodeInstance {
             id: id.clone(),
@@ -485,6 +530,13 @@ impl Graph {
             node: id.into(),
             suggestion: crate::error::closest(id, self.ids.keys().map(|k| &**k)),
         })?;
+        if let Some(from) = self.param_linked(id, param) {
+            return Err(GraphError::ParamLinked {
+                node: id.into(),
+                param: param.into(),
+                from,
+            });
+        }
         let node = &self.dag[ix];
         let mut explicit = node.explicit.clone();
         match value {
@@ -493,7 +545,7 @@ impl Graph {
         };
         let params = resolve_params(id, &node.kind, &explicit)?;
         let node = &mut self.dag[ix];
-        node.param_hash = hash_params(&params);
+        node.param_hash = hash_params(&node.kind, &params);
         node.own_key = own_key(&node.kind, node.param_hash);
         node.read_paths = read_paths(&node.kind, &params);
         node.params = params;
@@ -511,32 +563,38 @@ impl Graph {
     /// `check_cycle: false` defers the cycle check to [`Graph::rebuild_structure`] (bulk loads).
     fn insert_link(&mut self, from: &str, to: &str, check_cycle: bool) -> Result<(), GraphError> {
         let (src, output) = self.output_ref(from)?;
-        let (dst, input) = self.input_ref(to)?;
+        let (dst, target) = self.target_ref(to)?;
         let out_ty: PortType = self.dag[src].kind.decl.outputs[output].ty;
-        let in_decl = &self.dag[dst].kind.decl.inputs[input];
-        if !in_decl.ty.accepts(out_ty) {
+        let decl = &self.dag[dst].kind.decl;
+        let (in_ty, many) = match target {
+            Target::Input(i) => (decl.inputs[i].ty, decl.inputs[i].many),
+            Target::Param(i) => (
+                decl.params[i].link_type().expect("checked by target_ref"),
+                false,
+            ),
+        };
+        if !in_ty.accepts(out_ty) {
             return Err(GraphError::TypeMismatch {
                 from: from.into(),
                 from_type: out_ty,
                 to: to.into(),
-                to_type: in_decl.ty,
+                to_type: in_ty,
             });
         }
         let mut feeding = self
             .dag
             .edges_directed(dst, Direction::Incoming)
-            .filter(|e| e.weight().input == input);
-        if let Some(e) = feeding
+            .filter(|e| e.weight().target == target);
+        if feeding
             .clone()
-            .find(|e| e.source() == src && e.weight().output == output)
+            .any(|e| e.source() == src && e.weight().output == output)
         {
-            let _ = e;
             return Err(GraphError::DuplicateLink {
                 from: from.into(),
                 to: to.into(),
             });
         }
-        if !in_decl.many {
+        if !many {
             if let Some(e) = feeding.next() {
                 let s = &self.dag[e.source()];
                 let existing =
@@ -552,18 +610,18 @@ impl Graph {
             names.extend(path.iter().map(|&ix| self.dag[ix].id.to_string()));
             return Err(GraphError::Cycle { path: names });
         }
-        self.dag.add_edge(src, dst, Link { output, input });
+        self.dag.add_edge(src, dst, Link { output, target });
         Ok(())
     }
 
     /// Removes the link `from` -> `to`; false when there is none.
     pub fn disconnect(&mut self, from: &str, to: &str) -> Result<bool, GraphError> {
         let (src, output) = self.output_ref(from)?;
-        let (dst, input) = self.input_ref(to)?;
+        let (dst, target) = self.target_ref(to)?;
         let edge = self
             .dag
             .edges_directed(dst, Direction::Incoming)
-            .find(|e| e.source() == src && *e.weight() == Link { output, input })
+            .find(|e| e.source() == src && *e.weight() == Link { output, target })
             .map(|e| e.id());
         let Some(edge) = edge else { return Ok(false) };
         self.dag.remove_edge(edge);
@@ -624,11 +682,13 @@ impl Graph {
     fn rebuild_structure(&mut self) -> Result<(), GraphError> {
         let bound = self.dag.node_bound();
         let mut sources: Vec<Vec<Vec<Source>>> = vec![Vec::new(); bound];
+        let mut param_sources: Vec<Vec<(usize, Source)>> = vec![Vec::new(); bound];
         let mut dependents: Vec<Vec<NodeIndex>> = vec![Vec::new(); bound];
         let mut indegree = vec![0usize; bound];
         for ix in self.dag.node_indices() {
             let n = &self.dag[ix];
             let mut per_input = vec![Vec::new(); n.kind.decl.inputs.len()];
+            let mut per_param = Vec::new();
             let mut incoming: Vec<_> = self.dag.edges_directed(ix, Direction::Incoming).collect();
             // Canonical link order: by source id, then source output.
             incoming.sort_by(|a, b| {
@@ -637,17 +697,23 @@ impl Graph {
             });
             let mut from: BTreeSet<NodeIndex> = BTreeSet::new();
             for e in incoming {
-                per_input[e.weight().input].push(Source {
+                let source = Source {
                     node: e.source(),
                     output: e.weight().output,
-                });
+                };
+                match e.weight().target {
+                    Target::Input(i) => per_input[i].push(source),
+                    Target::Param(p) => per_param.push((p, source)),
+                }
                 from.insert(e.source());
             }
+            per_param.sort_by_key(|&(p, _)| p);
             indegree[ix.index()] = from.len();
             for s in from {
                 dependents[s.index()].push(ix);
             }
             sources[ix.index()] = per_input;
+            param_sources[ix.index()] = per_param;
         }
         // Kahn's algorithm with a queue ordered by node id.
         let mut ready: BTreeSet<(NodeId, NodeIndex)> = self
@@ -668,7 +734,7 @@ impl Graph {
             }
         }
         if order.len() < self.ids.len() {
-            return Err(self.find_cycle(&indegree, &sources));
+            return Err(self.find_cycle(&indegree, &sources, &param_sources));
         }
         let nodes = (0..bound)
             .map(|i| {
@@ -679,6 +745,7 @@ impl Graph {
         self.structure = Arc::new(Structure {
             order,
             sources,
+            param_sources,
             dependents,
             predecessors,
             nodes,
@@ -688,7 +755,12 @@ impl Graph {
 
     /// Names a cycle among the nodes Kahn's algorithm could not order (indegree left > 0):
     /// each of them has an unordered predecessor, so walking predecessors must repeat a node.
-    fn find_cycle(&self, indegree: &[usize], sources: &[Vec<Vec<Source>>]) -> GraphError {
+    fn find_cycle(
+        &self,
+        indegree: &[usize],
+        sources: &[Vec<Vec<Source>>],
+        param_sources: &[Vec<(usize, Source)>],
+    ) -> GraphError {
         let stuck = |ix: NodeIndex| indegree[ix.index()] > 0;
         let mut cur = self
             .ids
@@ -702,6 +774,7 @@ impl Graph {
             cur = sources[cur.index()]
                 .iter()
                 .flatten()
+                .chain(param_sources[cur.index()].iter().map(|(_, s)| s))
                 .map(|s| s.node)
                 .filter(|&s| stuck(s))
                 .min()
@@ -733,7 +806,24 @@ fn own_key(kind: &NodeKind, param_hash: ContentHash) -> ContentHash {
     xxh3_128(&bytes)
 }
 
-fn hash_params(params: &Params) -> ContentHash {
-    let obj = Json::Object(params.0.clone().into_iter().collect());
-    xxh3_128(canonical_json(&obj).as_bytes())
+/// The hash of what the node sees of its params: an embedded graph's `view` (its editor layout)
+/// is left out, so moving a node inside a body does not recompute the loop around it.
+fn hash_params(kind: &NodeKind, params: &Params) -> ContentHash {
+    let mut map: serde_json::Map<String, Json> = params.0.clone().into_iter().collect();
+    for p in &kind.decl.params {
+        if let (crate::decl::ParamKind::Graph, Some(Json::Object(body))) =
+            (&p.kind, map.get_mut(p.name))
+        {
+            body.remove("view");
+        }
+    }
+    xxh3_128(canonical_json(&Json::Object(map)).as_bytes())
+}
+
+/// The name of what a link feeds: an input's or a param's.
+fn target_name(decl: &crate::decl::NodeDecl, target: Target) -> &'static str {
+    match target {
+        Target::Input(i) => decl.inputs[i].name,
+        Target::Param(i) => decl.params[i].name,
+    }
 }

@@ -323,6 +323,50 @@ fn a_node_can_evaluate_an_embedded_graph_incrementally() {
 }
 
 #[test]
+fn an_embedded_graphs_layout_is_not_part_of_its_nodes_cache_key() {
+    let f = fixture();
+    let body = |view: serde_json::Value, k: f64| {
+        json!({ "heliform": 1,
+            "nodes": { "x": { "type": "Const" }, "k": { "type": "Const", "params": { "value": k } },
+                       "out": { "type": "Add" } },
+            "links": [["x.value", "out.a"], ["k.value", "out.b"]], "view": view })
+    };
+    let text = json!({ "heliform": 1, "nodes": { "loop": { "type": "Repeat",
+        "params": { "body": body(json!({}), 1.0), "times": 2 } } } })
+    .to_string();
+    let mut g = graph(&f, &text);
+    let mut ev = Evaluator::new();
+    assert_eq!(
+        ev.evaluate(&g, &Request::All, &f.session)
+            .node("loop")
+            .unwrap()
+            .status,
+        Status::Computed
+    );
+    // A node moved inside the body: the file changes, the loop does not recompute.
+    g.set_param(
+        "loop",
+        "body",
+        Some(body(json!({"k": {"x": 40, "y": 10}}), 1.0)),
+    )
+    .unwrap();
+    let e = ev.evaluate(&g, &Request::All, &f.session);
+    assert_eq!(e.node("loop").unwrap().status, Status::Cached);
+    assert!(g.to_file().to_canonical_string().contains("\"x\": 40"));
+    // A param edited inside the body does.
+    g.set_param(
+        "loop",
+        "body",
+        Some(body(json!({"k": {"x": 40, "y": 10}}), 2.0)),
+    )
+    .unwrap();
+    let e = ev.evaluate(&g, &Request::All, &f.session);
+    assert_eq!(e.node("loop").unwrap().status, Status::Computed);
+    // (0 + 2) + (1 + 2)
+    assert_eq!(e.output("loop.value").unwrap().as_number(), Some(5.0));
+}
+
+#[test]
 fn a_graph_edited_in_place_keeps_its_cache_for_unchanged_nodes() {
     let f = fixture();
     let mut g = graph(&f, CHAIN);

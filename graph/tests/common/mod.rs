@@ -236,7 +236,7 @@ impl NodeType for Repeat {
             "Test",
             "Runs the body graph for x = 0..times and sums body `out.value`.",
         )
-        .param(ParamDecl::json("body", None))
+        .param(ParamDecl::graph("body"))
         .param(ParamDecl::integer("times", 3))
         .output("value", PortType::Number, "")
         .output("computed", PortType::Number, "")

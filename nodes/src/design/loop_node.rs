@@ -335,7 +335,7 @@ impl NodeType for Loop {
              parallel-coordinates plot of the paper's Figure 8 (base case in blue, alternatives in red, the best \
              highlighted), written inside the output folder.",
         )
-        .param(ParamDecl::json("body", None).doc("The embedded graph: a graph file's JSON."))
+        .param(ParamDecl::graph("body").doc("The embedded graph: a graph file's JSON."))
         .param(ParamDecl::choice("mode", Mode::Iterate).doc("Feedback iteration or a parameter sweep."))
         .param(ParamDecl::text("variable", "").doc("The body param the loop sets, `node.param`."))
         .param(ParamDecl::json("base", Some(json!(0.0))).doc("The variable's value for the base case (the first run)."))

@@ -390,7 +390,7 @@ impl NodeType for Optimize {
              set, every run is appended to that file as it completes, and `resume: true` continues an interrupted \
              search from it without running again what it holds.",
         )
-        .param(ParamDecl::json("body", None).doc("The embedded graph: a graph file's JSON."))
+        .param(ParamDecl::graph("body").doc("The embedded graph: a graph file's JSON."))
         .param(ParamDecl::json("variables", Some(json!([]))).doc("The body params searched, with their bounds or choices."))
         .param(ParamDecl::json("objectives", Some(json!([]))).doc("The body outputs minimised or maximised."))
         .param(ParamDecl::json("constraints", Some(json!([]))).doc("Bounds on body outputs, or Bool outputs that must be true."))

@@ -14,7 +14,11 @@ impl NodeType for ListItem {
             "The item at `index` of a list (negative counts from the end: -1 is the last).",
         )
         .input("list", PortType::Numbers, "The list.")
-        .param(ParamDecl::integer("index", 0).doc("Position, from 0."))
+        .param(
+            ParamDecl::integer("index", 0)
+                .on_canvas()
+                .doc("Position, from 0."),
+        )
         .output("value", PortType::Number, "The item.")
     }
 

@@ -8,7 +8,7 @@ pub struct Number;
 impl NodeType for Number {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new("Number", 1, "General", "A number set by hand: a slider in the editor, `--set id.value=...` on the command line.")
-            .param(ParamDecl::number("value", 0.0).doc("The number."))
+            .param(ParamDecl::number("value", 0.0).on_canvas().doc("The number."))
             .output("value", PortType::Number, "The number.")
     }
 

@@ -11,9 +11,9 @@ pub const MAX_COUNT: i64 = 10_000_000;
 impl NodeType for Range {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new("Range", 1, "General", "`count` evenly spaced numbers from `start` to `end`, both included (`count` 1 gives `start`).")
-            .param(ParamDecl::number("start", 0.0).doc("First number."))
-            .param(ParamDecl::number("end", 1.0).doc("Last number."))
-            .param(ParamDecl::integer("count", 11).range(1.0, MAX_COUNT as f64).doc("How many numbers."))
+            .param(ParamDecl::number("start", 0.0).on_canvas().doc("First number."))
+            .param(ParamDecl::number("end", 1.0).on_canvas().doc("Last number."))
+            .param(ParamDecl::integer("count", 11).range(1.0, MAX_COUNT as f64).on_canvas().doc("How many numbers."))
             .output("values", PortType::Numbers, "The numbers.")
     }
 
