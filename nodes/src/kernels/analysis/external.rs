@@ -64,6 +64,26 @@ pub fn find_on_path(name: &str) -> Option<PathBuf> {
     })
 }
 
+/// Time allowed to a Python interpreter asked where a wheel's tool is, s.
+const PYTHON_LIMIT_S: f64 = 20.0;
+
+/// What `python3` (the first on `PATH`) prints for `code`, trimmed; `None` when there is no
+/// Python, or it fails (the package is not installed).
+pub fn python_output(code: &str) -> Option<String> {
+    let python = find_on_path("python3")?;
+    let run = run_tool(
+        "heliform_python_",
+        &python,
+        &["-c", code],
+        &[],
+        &[],
+        PYTHON_LIMIT_S,
+        &crate::kernels::monitor::Unmonitored,
+    )
+    .ok()?;
+    run.status.success().then(|| run.log.trim().to_string())
+}
+
 /// How a tool run ended short of its results.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunFailure {
@@ -93,9 +113,14 @@ impl ToolRun {
 
     /// The last `n` lines of the log, joined, for a message about a failed run.
     pub fn log_tail(&self, n: usize) -> String {
-        let tail: Vec<&str> = self.log.lines().rev().take(n).collect();
-        tail.into_iter().rev().collect::<Vec<_>>().join(" | ")
+        log_tail(&self.log, n)
     }
+}
+
+/// The last `n` lines of `log`, joined by " | ".
+pub fn log_tail(log: &str, n: usize) -> String {
+    let tail: Vec<&str> = log.lines().rev().take(n).collect();
+    tail.into_iter().rev().collect::<Vec<_>>().join(" | ")
 }
 
 /// Runs `tool` with `args` in a fresh temporary folder (prefix `prefix`) holding `files`
@@ -110,50 +135,121 @@ pub fn run_tool(
     limit_s: f64,
     monitor: &dyn Monitor,
 ) -> Result<ToolRun, RunFailure> {
-    let io = |e: std::io::Error| RunFailure::Io(e.to_string());
-    let dir = tempfile::Builder::new()
-        .prefix(prefix)
-        .tempdir()
-        .map_err(io)?;
-    for (name, text) in files {
-        std::fs::write(dir.path().join(name), text).map_err(io)?;
-    }
-    let log_path = dir.path().join("tool.log");
-    let log = std::fs::File::create(&log_path).map_err(io)?;
-    let mut command = Command::new(tool);
-    command
-        .args(args)
-        .current_dir(dir.path())
-        .stdin(Stdio::null())
-        .stdout(log.try_clone().map_err(io)?)
-        .stderr(log);
-    for (k, v) in env {
-        command.env(k, v);
-    }
-    let mut child = command
-        .spawn()
-        .map_err(|e| RunFailure::Start(e.to_string()))?;
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().map_err(io)? {
-            break s;
+    let folder = ToolFolder::new(prefix, files)?;
+    let step = folder.run(tool, args, env, Streams::default(), limit_s, monitor)?;
+    Ok(ToolRun {
+        dir: folder.dir,
+        status: step.status,
+        log: step.log,
+    })
+}
+
+/// Where a step's standard streams go: files in its folder, by name (`None`: no input; the
+/// output to the log).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Streams<'a> {
+    pub stdin: Option<&'a str>,
+    pub stdout: Option<&'a str>,
+}
+
+/// One step of a [`ToolFolder`]: its exit status and what it wrote to stderr (and to stdout
+/// when that was not sent to a file).
+pub struct Step {
+    pub status: ExitStatus,
+    pub log: String,
+}
+
+/// A temporary folder (removed when this is dropped) in which several tools run one after the
+/// other on each other's files, as a Radiance pipeline does.
+pub struct ToolFolder {
+    pub dir: tempfile::TempDir,
+}
+
+impl ToolFolder {
+    /// A fresh folder (prefix `prefix`) holding `files` (name, text).
+    pub fn new(prefix: &str, files: &[(&str, &str)]) -> Result<ToolFolder, RunFailure> {
+        let dir = tempfile::Builder::new()
+            .prefix(prefix)
+            .tempdir()
+            .map_err(io)?;
+        let folder = ToolFolder { dir };
+        for (name, text) in files {
+            folder.write(name, text.as_bytes())?;
         }
-        let stop = if monitor.cancelled() {
-            Some(RunFailure::Cancelled)
-        } else if start.elapsed().as_secs_f64() > limit_s {
-            Some(RunFailure::Timeout)
-        } else {
-            None
+        Ok(folder)
+    }
+
+    /// Writes `bytes` to the file `name` in the folder.
+    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), RunFailure> {
+        std::fs::write(self.dir.path().join(name), bytes).map_err(io)
+    }
+
+    /// The bytes of the file `name` in the folder.
+    pub fn read(&self, name: &str) -> Result<Vec<u8>, RunFailure> {
+        std::fs::read(self.dir.path().join(name))
+            .map_err(|e| RunFailure::Io(format!("{name}: {e}")))
+    }
+
+    /// Runs `tool` with `args` in the folder, with the environment additions `env` and the
+    /// streams `streams`. Killed after `limit_s` seconds, or as soon as `monitor` asks (polled
+    /// every 10 ms).
+    pub fn run(
+        &self,
+        tool: &Path,
+        args: &[&str],
+        env: &[(&str, &str)],
+        streams: Streams,
+        limit_s: f64,
+        monitor: &dyn Monitor,
+    ) -> Result<Step, RunFailure> {
+        let dir = self.dir.path();
+        let log_path = dir.join("tool.log");
+        let log = std::fs::File::create(&log_path).map_err(io)?;
+        let mut command = Command::new(tool);
+        command
+            .args(args)
+            .current_dir(dir)
+            .stderr(log.try_clone().map_err(io)?);
+        match streams.stdin {
+            Some(name) => command.stdin(std::fs::File::open(dir.join(name)).map_err(io)?),
+            None => command.stdin(Stdio::null()),
         };
-        if let Some(why) = stop {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Err(why);
+        match streams.stdout {
+            Some(name) => command.stdout(std::fs::File::create(dir.join(name)).map_err(io)?),
+            None => command.stdout(log),
+        };
+        for (k, v) in env {
+            command.env(k, v);
         }
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    let log = std::fs::read_to_string(&log_path).unwrap_or_default();
-    Ok(ToolRun { dir, status, log })
+        let mut child = command
+            .spawn()
+            .map_err(|e| RunFailure::Start(e.to_string()))?;
+        let start = Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().map_err(io)? {
+                break s;
+            }
+            let stop = if monitor.cancelled() {
+                Some(RunFailure::Cancelled)
+            } else if start.elapsed().as_secs_f64() > limit_s {
+                Some(RunFailure::Timeout)
+            } else {
+                None
+            };
+            if let Some(why) = stop {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(why);
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        let log = std::fs::read_to_string(&log_path).unwrap_or_default();
+        Ok(Step { status, log })
+    }
+}
+
+fn io(e: std::io::Error) -> RunFailure {
+    RunFailure::Io(e.to_string())
 }
 
 #[cfg(all(test, unix))]
@@ -182,6 +278,43 @@ mod tests {
         assert_eq!(run.read("out.txt"), "a file");
         assert_eq!(run.log.trim(), "hello");
         assert_eq!(run.log_tail(1), "hello");
+    }
+
+    #[test]
+    fn steps_in_one_folder_read_and_write_each_others_files() {
+        let folder = ToolFolder::new("heliform_test_", &[("in.txt", "one\ntwo\n")]).unwrap();
+        let sh = sh();
+        let io = Streams {
+            stdin: Some("in.txt"),
+            stdout: Some("mid.txt"),
+        };
+        let step = folder
+            .run(
+                &sh,
+                &["-c", "tr a-z A-Z; echo note >&2"],
+                &[],
+                io,
+                30.0,
+                &Unmonitored,
+            )
+            .unwrap();
+        assert!(step.status.success());
+        assert_eq!(step.log.trim(), "note");
+        let io = Streams {
+            stdin: Some("mid.txt"),
+            stdout: Some("out.txt"),
+        };
+        folder
+            .run(&sh, &["-c", "wc -l"], &[], io, 30.0, &Unmonitored)
+            .unwrap();
+        assert_eq!(folder.read("mid.txt").unwrap(), b"ONE\nTWO\n");
+        assert_eq!(
+            String::from_utf8(folder.read("out.txt").unwrap())
+                .unwrap()
+                .trim(),
+            "2"
+        );
+        assert!(folder.read("missing.txt").is_err());
     }
 
     #[test]

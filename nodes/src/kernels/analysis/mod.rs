@@ -6,5 +6,6 @@ pub mod enclosure;
 pub mod energy;
 pub mod external;
 pub mod fe;
+pub mod radiance;
 pub mod radiation;
 pub mod scene;

@@ -216,19 +216,7 @@ pub fn analyse(
     )?;
     monitor.progress(0.5, "grid under the shell");
     monitor.checkpoint()?;
-    // Per face: area-weighted over its triangles, kWh/m2.
-    let mut face_wh = vec![0.0; shell.face_count()];
-    let mut face_area = vec![0.0; shell.face_count()];
-    for (t, &f) in face_of.iter().enumerate() {
-        face_wh[f as usize] += on_tris[t] * samples.areas_m2[t];
-        face_area[f as usize] += samples.areas_m2[t];
-    }
-    let shell_area_m2: f64 = face_area.iter().sum();
-    let face_kwh_m2 = face_wh
-        .iter()
-        .zip(&face_area)
-        .map(|(e, a)| if *a > 0.0 { e / a / 1000.0 } else { 0.0 })
-        .collect();
+    let faces = PerFace::of(shell.face_count(), &face_of, &on_tris, &samples.areas_m2);
 
     let up = vec![[0.0, 0.0, 1.0]; points.len()];
     let sides = Enclosure::from_shell(&scene.outline, &shell.vertices, options.side_transmittance);
@@ -291,9 +279,9 @@ pub fn analyse(
         None
     };
     Ok(ShellRadiation {
-        face_kwh_m2,
-        on_shell_kwh: face_wh.iter().sum::<f64>() / 1000.0,
-        shell_area_m2,
+        face_kwh_m2: faces.kwh_m2,
+        on_shell_kwh: faces.on_shell_kwh,
+        shell_area_m2: faces.area_m2,
         covered_area_m2: points.len() as f64 * grid.cell_area_m2,
         grid_points: points,
         grid_kwh_m2,
@@ -303,6 +291,35 @@ pub fn analyse(
         wall_irradiance_w_m2,
         roof_irradiance_w_m2: roof_hours.map(|acc| acc.finish(monitor)).transpose()?,
     })
+}
+
+/// The triangles' irradiation gathered per face.
+pub(crate) struct PerFace {
+    /// Per face, area-weighted over its triangles, kWh/m2.
+    pub kwh_m2: Vec<f64>,
+    pub on_shell_kwh: f64,
+    pub area_m2: f64,
+}
+
+impl PerFace {
+    /// From the irradiation `on_tris` (Wh/m2) and areas of the triangles, `face_of` each.
+    pub fn of(faces: usize, face_of: &[u32], on_tris: &[f64], areas_m2: &[f64]) -> PerFace {
+        let mut face_wh = vec![0.0; faces];
+        let mut face_area = vec![0.0; faces];
+        for (t, &f) in face_of.iter().enumerate() {
+            face_wh[f as usize] += on_tris[t] * areas_m2[t];
+            face_area[f as usize] += areas_m2[t];
+        }
+        PerFace {
+            kwh_m2: face_wh
+                .iter()
+                .zip(&face_area)
+                .map(|(e, a)| if *a > 0.0 { e / a / 1000.0 } else { 0.0 })
+                .collect(),
+            on_shell_kwh: face_wh.iter().sum::<f64>() / 1000.0,
+            area_m2: face_area.iter().sum(),
+        }
+    }
 }
 
 /// Per face of `shell`: a point on it over its vertices' mean in plan (on whichever of its
@@ -361,10 +378,10 @@ fn height_in(t: [[f64; 3]; 3], x: f64, y: f64) -> Option<f64> {
 
 /// Sample points on the curtain walls, weighted by their share of the wall area (so the hourly
 /// sum is the area-weighted mean irradiance, W/m2).
-struct WallSamples {
-    points: Vec<[f64; 3]>,
-    normals: Vec<[f64; 3]>,
-    weights: Vec<f64>,
+pub(crate) struct WallSamples {
+    pub points: Vec<[f64; 3]>,
+    pub normals: Vec<[f64; 3]>,
+    pub weights: Vec<f64>,
 }
 
 impl WallSamples {
@@ -385,6 +402,22 @@ fn wall_samples(
     patches: usize,
     rays: &RayOptions,
 ) -> Result<WallSamples, RayBudgetError> {
+    let count: f64 = walls.iter().map(|w| w.sample_count(spacing_m)).sum();
+    check_ray_budget(
+        hourly_ray_points(count, input, patches, rays),
+        patches,
+        rays.rays_per_patch_axis,
+    )?;
+    Ok(wall_sample_points(scene, walls, spacing_m))
+}
+
+/// Samples about `spacing_m` apart along and up each curtain wall, on its outer face, weighted
+/// by their share of the walls' area (none when there are no walls).
+pub(crate) fn wall_sample_points(
+    scene: &Scene,
+    walls: &[crate::kernels::analysis::enclosure::Wall],
+    spacing_m: f64,
+) -> WallSamples {
     let total_area: f64 = walls.iter().map(|w| w.area_m2).sum();
     let mut out = WallSamples {
         points: Vec::new(),
@@ -392,14 +425,8 @@ fn wall_samples(
         weights: Vec::new(),
     };
     if walls.is_empty() || total_area <= 0.0 {
-        return Ok(out);
+        return out;
     }
-    let count: f64 = walls.iter().map(|w| w.sample_count(spacing_m)).sum();
-    check_ray_budget(
-        hourly_ray_points(count, input, patches, rays),
-        patches,
-        rays.rays_per_patch_axis,
-    )?;
     for w in walls {
         for (q, a) in w.samples(scene.ground_z, spacing_m) {
             out.points.push(q);
@@ -407,7 +434,7 @@ fn wall_samples(
             out.weights.push(a / total_area);
         }
     }
-    Ok(out)
+    out
 }
 
 /// How many grid points cost as many ray casts as `samples` samples of an hourly series: each
