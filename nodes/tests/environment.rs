@@ -478,3 +478,48 @@ fn the_energyplus_engine_through_the_graph() {
     let msg = bad.node("e").unwrap().error.as_ref().unwrap().to_string();
     assert!(msg.contains("engine") && msg.contains("Severe"), "{msg}");
 }
+
+#[test]
+fn the_radiance_engine_through_the_graph() {
+    // The tent under the shipped year by Radiance, through the nodes: Radiation and Daylight
+    // give the same outputs as with the heliform engine (the same grid, the per-side means),
+    // the roof's hourly series sums to its annual irradiation, and without interreflection
+    // nothing is reflected. Skipped without Radiance.
+    use heliform_nodes::kernels::analysis::radiance::find_radiance;
+    if let Err(e) = find_radiance() {
+        eprintln!("SKIPPED: {e}");
+        return;
+    }
+    let dir = tent_folder();
+    let graph = |engine: &str| {
+        json!({ "heliform": 1, "nodes": {
+            "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
+            "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+            "r": { "type": "Radiation", "params": { "engine": engine, "grid_m": 5.0, "interreflection": false } },
+            "d": { "type": "Daylight", "params": { "engine": engine, "grid_m": 5.0 } },
+            "h": { "type": "Statistics", "params": {} } },
+            "links": [["m.mesh", "r.mesh"], ["m.mesh", "d.mesh"], ["w.weather", "r.weather"], ["r.roof_irradiance_w_m2", "h.list"]] })
+    };
+    let get = |e: &heliform_graph::Evaluation, o: &str| e.output(o).unwrap().as_number().unwrap();
+    let rad = run_in(&dir, graph("radiance"));
+    let fast = run_in(&dir, graph("heliform"));
+    for node in ["r", "d"] {
+        let s = rad.node(node).unwrap();
+        assert_eq!(s.status, Status::Computed, "{node}: {:?}", s.error);
+    }
+    let on = get(&rad, "r.on_shell_kwh_m2");
+    assert!((get(&rad, "h.sum") / 1000.0 / on - 1.0).abs() < 1e-6);
+    assert_eq!(get(&rad, "r.below_reflected_kwh_m2"), 0.0);
+    for o in ["r.below_grid_kwh_m2", "d.df_percent"] {
+        let n = |e: &heliform_graph::Evaluation| e.output(o).unwrap().as_numbers().unwrap().len();
+        assert_eq!(n(&rad), n(&fast), "{o}");
+    }
+    for o in ["r.below_core_kwh_m2", "d.df_core_percent", "d.irc_percent"] {
+        eprintln!(
+            "{o}: heliform {:.2}, radiance {:.2}",
+            get(&fast, o),
+            get(&rad, o)
+        );
+        assert!(get(&rad, o) > 0.0, "{o}");
+    }
+}

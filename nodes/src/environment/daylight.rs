@@ -3,14 +3,20 @@ use heliform_graph::{
 };
 
 use super::scene_params::{
-    declare_grid_outputs, grid, grid_notes, grid_params, scene, set_zone_outputs, Sky,
+    declare_grid_outputs, grid, grid_notes, grid_params, radiance_error, radiance_params,
+    radiance_run, scene, set_zone_outputs, Sky,
 };
 use crate::kernels::analysis::daylight::{daylight_factor, DaylightError, DaylightParams};
+use crate::kernels::analysis::radiance;
 use crate::kernels::analysis::scene::check_ray_budget;
+use crate::kernels::analysis::scene::{Grid, Scene};
 use crate::values::MESH;
 
 /// Daylight factor under the shell.
 pub struct Daylight;
+
+/// The `engine` param's doc.
+const ENGINE_DOC: &str = "Who traces the light. `heliform`: the sky patches and split-flux formula above, for searches. `radiance`: Radiance on the same scene, the reference check (its programs from the folder the environment variable HELIFORM_RADIANCE names, else `rtrace`'s folder on PATH, else the `pyradiance` Python wheel's (`pip install pyradiance`); never from the graph file), in a temporary folder with the time limit `radiance_time_limit_s`: the shell's triangles (`shell_reflectance`), the floor inside the outline (`floor_reflectance`) and the `context` (0.2) as grey Lambertian surfaces, the curtain walls as glazing of `side_transmittance` at every angle and reflectance 0.1; `gensky -c`'s CIE overcast sky over a ground of reflectance 0.2; `rtrace -I` at the grid points with `ambient_bounces`, over the unobstructed horizontal irradiance 7 pi L_z / 9. The daylight factor is Radiance's, with every interreflection; `irc_percent` its mean less the mean sky component of a run with `-ab 1` over a black ground. `sky`, `rays_per_patch` and `obstruction_angle_deg` are the heliform engine's. See docs/environment.md for the calibration of the heliform engine against it.";
 
 /// The per-side outputs.
 const DF_BY_SIDE: [&str; 5] = [
@@ -46,7 +52,7 @@ impl NodeType for Daylight {
         .param(ParamDecl::number("shell_reflectance", 0.5).range(0.0, 0.99).doc("Reflectance of the shell's underside (light concrete about 0.5)."))
         .param(ParamDecl::number("floor_reflectance", 0.2).range(0.0, 0.99).doc("Floor reflectance."))
         .param(ParamDecl::number("obstruction_angle_deg", 0.0).range(0.0, 80.0).unit("deg").doc("External obstruction above the horizon, for the IRC."));
-        for g in grid_params() {
+        for g in grid_params().into_iter().chain(radiance_params(ENGINE_DOC)) {
             d = d.param(g);
         }
         let d = d
@@ -78,6 +84,32 @@ impl NodeType for Daylight {
         let scene = scene(ctx)?;
         let grid = grid(ctx, &scene)?;
         let points = &grid.points;
+        if let Some((tools, run)) = radiance_run(ctx)? {
+            let params = DaylightParams {
+                side_transmittance: p.number("side_transmittance")?,
+                shell_reflectance: p.number("shell_reflectance")?,
+                floor_reflectance: p.number("floor_reflectance")?,
+                floor_z_m: scene.ground_z,
+                ..DaylightParams::default()
+            };
+            // The curtain walls' top: the fast model's enclosure takes the highest vertex.
+            let top = scene
+                .vertices
+                .iter()
+                .map(|v| v[2])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let r = radiance::daylight_factor(&scene, points, top, &params, &run, &tools, ctx)
+                .map_err(radiance_error)?;
+            return outputs(
+                ctx,
+                &scene,
+                &grid,
+                r.df_percent,
+                r.mean_df_percent,
+                r.min_df_percent,
+                r.irc_percent,
+            );
+        }
         check_ray_budget(
             points.len(),
             p.choice::<Sky>("sky")?.patch_count(),
@@ -108,22 +140,43 @@ impl NodeType for Daylight {
             DaylightError::Cancelled(_) => NodeError::Cancelled,
             e => NodeError::failed(e),
         })?;
-        let mut notes = grid_notes(ctx, "Daylight", &scene, grid.uncovered, points.len())?;
-        let mut out = Outputs::new()
-            .with("df_mean_percent", Value::number(r.mean_df_percent))
-            .with("df_min_percent", Value::number(r.min_df_percent))
-            .with("irc_percent", Value::number(r.irc_percent))
-            .with("uncovered_points", Value::number(grid.uncovered as f64));
-        notes.extend(set_zone_outputs(
+        outputs(
             ctx,
-            &mut out,
             &scene,
-            points,
-            &r.df_percent,
-            DF_BY_SIDE,
-        )?);
-        Ok(out
-            .with("notes", Value::text(notes.join("\n")))
-            .with("df_percent", Value::numbers(r.df_percent)))
+            &grid,
+            r.df_percent,
+            r.mean_df_percent,
+            r.min_df_percent,
+            r.irc_percent,
+        )
     }
+}
+
+/// The node's outputs from either engine's factors.
+fn outputs(
+    ctx: &EvalContext,
+    scene: &Scene,
+    grid: &Grid,
+    df_percent: Vec<f64>,
+    mean: f64,
+    min: f64,
+    irc: f64,
+) -> Result<Outputs, NodeError> {
+    let mut notes = grid_notes(ctx, "Daylight", scene, grid.uncovered, grid.points.len())?;
+    let mut out = Outputs::new()
+        .with("df_mean_percent", Value::number(mean))
+        .with("df_min_percent", Value::number(min))
+        .with("irc_percent", Value::number(irc))
+        .with("uncovered_points", Value::number(grid.uncovered as f64));
+    notes.extend(set_zone_outputs(
+        ctx,
+        &mut out,
+        scene,
+        &grid.points,
+        &df_percent,
+        DF_BY_SIDE,
+    )?);
+    Ok(out
+        .with("notes", Value::text(notes.join("\n")))
+        .with("df_percent", Value::numbers(df_percent)))
 }

@@ -3,8 +3,10 @@ use heliform_graph::{
 };
 
 use super::scene_params::{
-    declare_grid_outputs, grid_error, grid_notes, grid_params, scene, set_zone_outputs, Sky,
+    declare_grid_outputs, grid_error, grid_notes, grid_params, radiance_error, radiance_params,
+    radiance_run, scene, set_zone_outputs, Sky,
 };
+use crate::kernels::analysis::radiance;
 use serde::{Deserialize, Serialize};
 
 use crate::kernels::analysis::radiation::interreflection::{GatherDirections, Reflection};
@@ -18,6 +20,9 @@ use crate::values::{WeatherData, MESH, WEATHER};
 
 /// Annual solar irradiation on the shell and on the floor under it.
 pub struct Radiation;
+
+/// The `engine` param's doc.
+const ENGINE_DOC: &str = "Who traces the light. `heliform`: the ray caster above, for searches. `radiance`: Radiance on the same scene, the reference check (its programs from the folder the environment variable HELIFORM_RADIANCE names, else `rtrace`'s folder on PATH, else the `pyradiance` Python wheel's (`pip install pyradiance`); never from the graph file), in a temporary folder with the time limit `radiance_time_limit_s`: the shell's triangles, the floor inside the outline and the `context` as grey Lambertian surfaces, the curtain walls (for the grid) as glazing of `side_transmittance` at every angle; the year's hourly sky by `gendaymtx` (Perez, the sun spread to its nearest patches, `sky`'s patches, the ground of `ground_reflectance`) from the weather, times `rcontrib`'s daylight coefficients at the triangles' centroids, the grid points and the wall samples. Without `interreflection`, `-ab 1` (the sky and ground seen directly); with it, `ambient_bounces` with every surface reflecting (the shell both sides `underside_reflectance`, the floor `floor_reflectance`, the context `ground_reflectance`), on and under the shell, and `below_reflected_kwh_m2` the difference to a direct run. `direct`, `rays_per_patch` and `reflection_directions` are the heliform engine's. See docs/environment.md for the calibration of the heliform engine against it.";
 
 /// The per-side outputs of the grid under the shell.
 const BELOW_BY_SIDE: [&str; 5] = [
@@ -73,7 +78,7 @@ impl NodeType for Radiation {
         .param(ParamDecl::number("floor_reflectance", 0.2).range(0.0, 0.99).doc("Solar reflectance of the floor for the interreflection (0.2: the floor value of the ASHRAE/IES Advanced Energy Design Guides, the low end of the 0.2 to 0.4 range EN 12464-1 4.2.2 recommends)."))
         .param(ParamDecl::number("underside_reflectance", 0.5).range(0.0, 0.99).doc("Reflectance of the shell's underside for the interreflection (light unpainted concrete about 0.5, as Daylight's `shell_reflectance`)."))
         .param(ParamDecl::choice("reflection_directions", GatherDirections::Standard).doc("How finely the interreflection's gather directions sample the sphere, the one accuracy knob of its cost: `coarse` (592 per hemisphere, about 4x faster), `standard` (2,320) or `fine` (9,232, about 4x slower); the error of each on the Heimberg hall is in docs/environment.md."));
-        for g in grid_params() {
+        for g in grid_params().into_iter().chain(radiance_params(ENGINE_DOC)) {
             d = d.param(g);
         }
         let d = d.output(
@@ -185,14 +190,28 @@ impl NodeType for Radiation {
         };
         let mesh: &Mesh = ctx.data("mesh")?;
         let scene = scene(ctx)?;
-        let r = analyse(&scene, mesh, &hours.input(), &options, ctx).map_err(|e| match e {
-            ShellRadiationError::Mesh(m) => NodeError::input("mesh", m),
-            ShellRadiationError::Grid(g) => grid_error(g),
-            ShellRadiationError::RayBudget(b) => NodeError::param("grid_m", b),
-            ShellRadiationError::Weather(m) => NodeError::input("weather", m),
-            ShellRadiationError::Model(m) => NodeError::failed(m),
-            ShellRadiationError::Cancelled(_) => NodeError::Cancelled,
-        })?;
+        let radiance = radiance_run(ctx)?;
+        let r = match &radiance {
+            None => analyse(&scene, mesh, &hours.input(), &options, ctx).map_err(|e| match e {
+                ShellRadiationError::Mesh(m) => NodeError::input("mesh", m),
+                ShellRadiationError::Grid(g) => grid_error(g),
+                ShellRadiationError::RayBudget(b) => NodeError::param("grid_m", b),
+                ShellRadiationError::Weather(m) => NodeError::input("weather", m),
+                ShellRadiationError::Model(m) => NodeError::failed(m),
+                ShellRadiationError::Cancelled(_) => NodeError::Cancelled,
+            })?,
+            Some((tools, run)) => radiance::shell_radiation(
+                &scene,
+                mesh,
+                &w.weather,
+                w.timestamps,
+                &options,
+                run,
+                tools,
+                ctx,
+            )
+            .map_err(radiance_error)?,
+        };
         let mut shaded = mesh.clone();
         shaded
             .set_face_field(
@@ -211,6 +230,9 @@ impl NodeType for Radiation {
             r.uncovered_points,
             r.grid_points.len(),
         )?;
+        if radiance.is_some() && direct == DirectMode::Sun {
+            notes.push("Radiation: engine radiance puts the sun into gendaymtx's sky patches; `direct: sun` is the heliform engine's".into());
+        }
         let reflected = r
             .reflected_kwh_m2
             .as_ref()

@@ -5,6 +5,9 @@ use heliform_graph::{EvalContext, NodeDecl, NodeError, Outputs, ParamDecl, PortT
 use serde::{Deserialize, Serialize};
 
 use crate::kernels::analysis::enclosure::lowest_free_edge;
+use crate::kernels::analysis::radiance::{
+    find_radiance, Ambient, RadianceError, RadianceTools, Run,
+};
 use crate::kernels::analysis::scene::{zone_means, Grid, GridError, Scene, Zone};
 use crate::kernels::climate::sky::SkySubdivision;
 use crate::kernels::geometry::mesh::Mesh;
@@ -168,4 +171,68 @@ pub fn grid(ctx: &EvalContext, scene: &Scene) -> Result<Grid, NodeError> {
 
 pub fn grid_error(e: GridError) -> NodeError {
     NodeError::param(e.param(), e)
+}
+
+/// The `engine` param of Radiation and Daylight: who traces the light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LightEngine {
+    /// The fast ray caster, for searches.
+    Heliform,
+    /// Radiance on the same scene, the reference check.
+    Radiance,
+}
+
+/// The params both nodes declare for the Radiance engine; `engine_doc` says what the node's
+/// Radiance run computes.
+pub fn radiance_params(engine_doc: &'static str) -> [ParamDecl; 5] {
+    let a = Ambient::default();
+    [
+        ParamDecl::choice("engine", LightEngine::Heliform).doc(engine_doc),
+        ParamDecl::integer("ambient_bounces", a.bounces as i64)
+            .range(2.0, 16.0)
+            .doc("Radiance's ambient bounces (`-ab`) with interreflection (engine radiance only; without it 1: the sky seen directly)."),
+        ParamDecl::integer("ambient_divisions", a.divisions as i64)
+            .range(64.0, 1_000_000.0)
+            .doc("Radiance's ambient divisions (`-ad`): hemisphere samples per point at the first bounce, no ambient cache (engine radiance only). 2048 scatters a single point's sky component by about 0.6 %; grid means much less."),
+        ParamDecl::number("limit_weight", a.limit_weight)
+            .range(1e-9, 0.5)
+            .doc("Radiance's limit weight (`-lw`): rays of less weight end by Russian roulette (engine radiance only)."),
+        ParamDecl::number("radiance_time_limit_s", 1800.0)
+            .range(1.0, 86_400.0)
+            .unit("s")
+            .doc("Time allowed to the whole Radiance run; past it the programs are stopped and the node fails (engine radiance only)."),
+    ]
+}
+
+/// The Radiance programs and run settings when the node's `engine` is `radiance`.
+pub fn radiance_run(ctx: &EvalContext) -> Result<Option<(RadianceTools, Run)>, NodeError> {
+    let p = ctx.params();
+    if p.choice::<LightEngine>("engine")? == LightEngine::Heliform {
+        return Ok(None);
+    }
+    let tools = find_radiance().map_err(|e| NodeError::param("engine", e))?;
+    let run = Run {
+        ambient: Ambient {
+            bounces: p.integer("ambient_bounces")? as u32,
+            divisions: p.integer("ambient_divisions")? as u32,
+            limit_weight: p.number("limit_weight")?,
+        },
+        limit_s: p.number("radiance_time_limit_s")?,
+    };
+    Ok(Some((tools, run)))
+}
+
+/// A Radiance error as the node's: on the param or input that fixes it.
+pub fn radiance_error(e: RadianceError) -> NodeError {
+    match e {
+        RadianceError::Grid(g) => grid_error(g),
+        RadianceError::Mesh(m) => NodeError::input("mesh", m),
+        RadianceError::Weather(m) => NodeError::input("weather", m),
+        RadianceError::BadParam { name, .. } => NodeError::param(name, e),
+        RadianceError::Timeout { .. } => NodeError::param("radiance_time_limit_s", e),
+        RadianceError::NotFound { .. } => NodeError::param("engine", e),
+        RadianceError::Cancelled => NodeError::Cancelled,
+        e => NodeError::failed(e),
+    }
 }
