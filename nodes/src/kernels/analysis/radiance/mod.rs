@@ -515,21 +515,16 @@ fn overcast_factors(
         monitor,
     )?;
     let mut runs = Vec::new();
+    p.step("gensky", &as_strs(&sky::overcast_args()), None, "sky.txt")?;
+    let text = p.text("sky.txt")?;
+    let horizontal = sky::overcast_horizontal(sky::zenith_radiance(&text)?);
     for (name, ground, bounces) in [
         ("sc", 0.0, 1),
         ("df", GROUND_REFLECTANCE, run.ambient.bounces),
     ] {
-        let gensky = format!("{name}_sky.txt");
-        p.step(
-            "gensky",
-            &as_strs(&sky::overcast_args(ground)),
-            None,
-            &gensky,
-        )?;
-        let text = p.text(&gensky)?;
-        let horizontal = sky::overcast_horizontal(sky::zenith_radiance(&text)?);
         let sky_rad = format!("{name}_sky.rad");
-        p.write(&sky_rad, &sky::overcast_rad(&text))?;
+        let ground = ground * horizontal / std::f64::consts::PI;
+        p.write(&sky_rad, &sky::overcast_rad(&text, ground))?;
         let octree = format!("{name}.oct");
         let geometry = if name == "sc" { "black.rad" } else { "lit.rad" };
         p.step("oconv", &[geometry, &sky_rad], None, &octree)?;

@@ -72,27 +72,35 @@ pub fn unit_dome() -> String {
 /// daylight factor is a ratio).
 pub const OVERCAST_HORIZONTAL_W_M2: f64 = 100.0;
 
-/// `gensky`'s arguments for the CIE overcast sky of [`OVERCAST_HORIZONTAL_W_M2`] over a ground
-/// of reflectance `ground` (its brightness below the horizon; the date is any: the overcast sky
-/// does not depend on the sun).
-pub fn overcast_args(ground: f64) -> Vec<String> {
+/// `gensky`'s arguments for the CIE overcast sky of [`OVERCAST_HORIZONTAL_W_M2`] (the date is
+/// any: the overcast sky does not depend on the sun). Its sky function (skybright.cal) blends
+/// the sky into the ground's brightness over the lowest ten degrees or so (weights
+/// `(D_z + 1.01)^(+-10)`): over a black ground that darkens the horizon, the band of sky a
+/// hall lit from its sides sees, by up to 45 %. So its ground brightness is set to the CIE
+/// sky's own horizon value `L_z / 3` (`-g 3/7`, the ground being `g 7 L_z / 9`), which makes
+/// the blend continuous (within 2 % of the CIE sky at 3 degrees), and the ground below the
+/// horizon is a glow of its own ([`overcast_rad`]).
+pub fn overcast_args() -> Vec<String> {
     ["3", "21", "12", "-c", "-B"]
         .iter()
         .map(|s| s.to_string())
         .chain([
             format!("{OVERCAST_HORIZONTAL_W_M2}"),
             "-g".into(),
-            format!("{ground}"),
+            format!("{}", 3.0 / 7.0),
         ])
         .collect()
 }
 
-/// `gensky`'s sky function with the glow and sources that make it the sky and the ground.
-pub fn overcast_rad(gensky_output: &str) -> String {
+/// `gensky`'s sky function as the sky above the horizon, and below it a uniform ground of
+/// radiance `ground_w_m2_sr` (0: black).
+pub fn overcast_rad(gensky_output: &str, ground_w_m2_sr: f64) -> String {
+    let g = ground_w_m2_sr;
     format!(
         "{gensky_output}\nskyfunc glow sky_glow\n0\n0\n4 1 1 1 0\n\n\
          sky_glow source sky\n0\n0\n4 0 0 1 180\n\n\
-         sky_glow source ground\n0\n0\n4 0 0 -1 180\n"
+         void glow ground_glow\n0\n0\n4 {g} {g} {g} 0\n\n\
+         ground_glow source ground\n0\n0\n4 0 0 -1 180\n"
     )
 }
 
