@@ -43,7 +43,7 @@ impl NodeType for Daylight {
              Only grid points with the shell straight above them count (the others, under holes or where the shell \
              dips below the work plane next to a support, are left out and counted in `uncovered_points`). \
              Checked: the sky component 5 m under a black 10 x 10 m plate is 36.35 % with `reinhart` and 4 x 4 rays \
-             (numerical integration 36.2 %, Radiance 36.13 %).",
+             (numerical integration 36.2 %; Radiance 6.0a, engine `radiance` with `-ad 16384`, 36.24 %).",
         )
         .input("mesh", PortType::Data(MESH), "The shell.")
         .many_input("context", PortType::Data(MESH), "Other meshes that obstruct the sky.")

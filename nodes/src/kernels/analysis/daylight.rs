@@ -300,7 +300,7 @@ mod tests {
     #[test]
     fn sky_component_under_plate() {
         // Reference: 36.2 % sky component for a point 5 m under a 10 x 10 m opaque plate, CIE
-        // overcast sky, no glazing (numerical integration below; Radiance 36.13 %).
+        // overcast sky, no glazing (numerical integration below; Radiance 36.24 %, radiance::tests).
         let (v, t) = plate(5.0, 5.0);
         let b = Bvh::build(&v, &t).unwrap();
         // Independent re-integration (4000 x 4000 midpoint rule in theta, phi, python): 36.201 %.
