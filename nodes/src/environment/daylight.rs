@@ -100,15 +100,13 @@ impl NodeType for Daylight {
                 .fold(f64::NEG_INFINITY, f64::max);
             let r = radiance::daylight_factor(&scene, points, top, &params, &run, &tools, ctx)
                 .map_err(radiance_error)?;
-            return outputs(
-                ctx,
-                &scene,
-                &grid,
-                r.df_percent,
-                r.mean_df_percent,
-                r.min_df_percent,
-                r.irc_percent,
-            );
+            let factors = Factors {
+                df_percent: r.df_percent,
+                mean: r.mean_df_percent,
+                min: r.min_df_percent,
+                irc: r.irc_percent,
+            };
+            return outputs(ctx, &scene, &grid, factors);
         }
         check_ray_budget(
             points.len(),
@@ -140,16 +138,22 @@ impl NodeType for Daylight {
             DaylightError::Cancelled(_) => NodeError::Cancelled,
             e => NodeError::failed(e),
         })?;
-        outputs(
-            ctx,
-            &scene,
-            &grid,
-            r.df_percent,
-            r.mean_df_percent,
-            r.min_df_percent,
-            r.irc_percent,
-        )
+        let factors = Factors {
+            df_percent: r.df_percent,
+            mean: r.mean_df_percent,
+            min: r.min_df_percent,
+            irc: r.irc_percent,
+        };
+        outputs(ctx, &scene, &grid, factors)
     }
+}
+
+/// Either engine's daylight factors, percent.
+struct Factors {
+    df_percent: Vec<f64>,
+    mean: f64,
+    min: f64,
+    irc: f64,
 }
 
 /// The node's outputs from either engine's factors.
@@ -157,11 +161,14 @@ fn outputs(
     ctx: &EvalContext,
     scene: &Scene,
     grid: &Grid,
-    df_percent: Vec<f64>,
-    mean: f64,
-    min: f64,
-    irc: f64,
+    f: Factors,
 ) -> Result<Outputs, NodeError> {
+    let Factors {
+        df_percent,
+        mean,
+        min,
+        irc,
+    } = f;
     let mut notes = grid_notes(ctx, "Daylight", scene, grid.uncovered, grid.points.len())?;
     let mut out = Outputs::new()
         .with("df_mean_percent", Value::number(mean))

@@ -174,15 +174,18 @@ pub struct Run {
     pub limit_s: f64,
 }
 
-fn check_limit(limit_s: f64) -> Result<(), RadianceError> {
-    if !(limit_s.is_finite() && limit_s > 0.0) {
-        return Err(RadianceError::BadParam {
-            name: "radiance_time_limit_s",
-            value: limit_s,
-            hint: "finite, > 0",
-        });
+impl Run {
+    fn check(&self) -> Result<(), RadianceError> {
+        self.ambient.check()?;
+        if !(self.limit_s.is_finite() && self.limit_s > 0.0) {
+            return Err(RadianceError::BadParam {
+                name: "radiance_time_limit_s",
+                value: self.limit_s,
+                hint: "finite, > 0",
+            });
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// `rcontrib`'s arguments for daylight coefficients of the sky of `mf` (Reinhart's MF).
@@ -259,8 +262,7 @@ pub fn shell_radiation(
     tools: &RadianceTools,
     monitor: &dyn Monitor,
 ) -> Result<ShellRadiation, RadianceError> {
-    run.ambient.check()?;
-    check_limit(run.limit_s)?;
+    run.check()?;
     let mf = mf_of(options.sky.subdivision);
     if !(1..=4).contains(&mf) {
         return Err(RadianceError::BadParam {
@@ -453,8 +455,7 @@ pub fn daylight_factor(
     tools: &RadianceTools,
     monitor: &dyn Monitor,
 ) -> Result<RadianceDaylight, RadianceError> {
-    run.ambient.check()?;
-    check_limit(run.limit_s)?;
+    run.check()?;
     if points.is_empty() {
         return Err(RadianceError::Grid(GridError::Empty));
     }

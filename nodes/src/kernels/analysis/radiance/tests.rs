@@ -126,6 +126,15 @@ fn options(interreflection: Option<Reflection>) -> ShellRadiationOptions {
     }
 }
 
+/// The shipped year (UTC clock) and its hourly skies, the tent and its scene.
+fn tent_year() -> (Weather, WeatherSky, Mesh, Scene) {
+    let epw = shipped_weather();
+    let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
+    let shell = tent();
+    let scene = Scene::new(&shell, &[]).unwrap();
+    (epw, sky, shell, scene)
+}
+
 #[test]
 fn radiance_and_the_fast_model_agree_without_interreflection_on_the_tent() {
     // The target: the fast model's incident irradiation within 3 % of Radiance's with
@@ -136,11 +145,8 @@ fn radiance_and_the_fast_model_agree_without_interreflection_on_the_tent() {
     // discretisation its own table in radiation.rs measures (Tregenza, Patches(1): 10.6 % RMS);
     // the tolerance is unchanged.
     let Some(tools) = tools() else { return };
-    let epw = shipped_weather();
+    let (epw, sky, shell, scene) = tent_year();
     let ts = crate::kernels::climate::epw::Timestamps::Utc;
-    let sky = WeatherSky::from_weather(&epw, ts).unwrap();
-    let shell = tent();
-    let scene = Scene::new(&shell, &[]).unwrap();
     let o = options(None);
     let fast1 = analyse(&scene, &shell, &sky.input(), &o, &Unmonitored).unwrap();
     let mut o4 = o;
@@ -192,11 +198,8 @@ fn interreflection_adds_light_under_the_tent() {
     // surface, three bounces) against the fast model's one underside reflection. Sanity only:
     // positive, and less than the direct part (reflectances 0.5 and 0.2).
     let Some(tools) = tools() else { return };
-    let epw = shipped_weather();
+    let (epw, sky, shell, scene) = tent_year();
     let ts = crate::kernels::climate::epw::Timestamps::Utc;
-    let sky = WeatherSky::from_weather(&epw, ts).unwrap();
-    let shell = tent();
-    let scene = Scene::new(&shell, &[]).unwrap();
     let o = options(Some(Reflection {
         floor: 0.2,
         underside: 0.5,
