@@ -37,7 +37,7 @@
 //!   unobstructed horizontal irradiance of the same sky, `7 pi L_z / 9` with `gensky`'s zenith
 //!   radiance. The internally reflected component is the mean difference of the two.
 //! * No ambient cache (`-aa 0`): each point is independent of the others and of their order;
-//!   Radiance's sampling is deterministic for the same inputs (one process).
+//!   correlated sampling (`-u-`, one process): the same inputs give the same numbers.
 
 mod parse;
 mod run;
