@@ -105,7 +105,20 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
     ) {
         let id = snarl[node].id.clone();
         let Some(n) = self.model.document.graph.node(&id) else {
-            ui.label(&id);
+            let type_name = self
+                .model
+                .document
+                .missing
+                .nodes
+                .get(&id)
+                .map_or("?", |e| e.type_name.as_str());
+            ui.label(
+                RichText::new(format!("⚠ {id}"))
+                    .strong()
+                    .color(Color32::from_rgb(230, 140, 50)),
+            )
+            .on_hover_text(format!("this build has no node type `{type_name}`"));
+            ui.label(RichText::new(format!("{type_name} (unknown type)")).weak());
             return;
         };
         let type_name = n.type_name();
@@ -165,17 +178,17 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
 
     fn inputs(&mut self, node: &CanvasNode) -> usize {
         let graph = &self.model.document.graph;
-        graph.node(&node.id).map_or(0, |n| {
-            n.kind.decl.inputs.len() + state::param_pins(graph, &node.id).len()
-        })
+        match graph.node(&node.id) {
+            Some(n) => n.kind.decl.inputs.len() + state::param_pins(graph, &node.id).len(),
+            None => self.model.document.missing.ports(&node.id, true).len(),
+        }
     }
 
     fn outputs(&mut self, node: &CanvasNode) -> usize {
-        self.model
-            .document
-            .graph
-            .node(&node.id)
-            .map_or(0, |n| n.kind.decl.outputs.len())
+        match self.model.document.graph.node(&node.id) {
+            Some(n) => n.kind.decl.outputs.len(),
+            None => self.model.document.missing.ports(&node.id, false).len(),
+        }
     }
 
     fn show_input(
@@ -185,7 +198,7 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         snarl: &mut Snarl<CanvasNode>,
     ) -> impl SnarlPin + 'static {
         let Some(decl) = self.decl(snarl, pin.id.node) else {
-            return PinInfo::circle();
+            return placeholder_pin(self.model, &snarl[pin.id.node].id, pin.id.input, true, ui);
         };
         let Some(input) = decl.inputs.get(pin.id.input) else {
             return param_pin(self.model, snarl, pin, &decl, ui);
@@ -217,7 +230,7 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         snarl: &mut Snarl<CanvasNode>,
     ) -> impl SnarlPin + 'static {
         let Some(decl) = self.decl(snarl, pin.id.node) else {
-            return PinInfo::circle();
+            return placeholder_pin(self.model, &snarl[pin.id.node].id, pin.id.output, false, ui);
         };
         let Some(output) = decl.outputs.get(pin.id.output) else {
             return PinInfo::circle();
@@ -253,7 +266,7 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
             .node(&node.id)
             .map(|n| n.kind.decl.clone())
         else {
-            return false;
+            return self.model.document.missing.nodes.contains_key(&node.id);
         };
         decl.params
             .iter()
@@ -269,6 +282,16 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         snarl: &mut Snarl<CanvasNode>,
     ) {
         let id = snarl[node].id.clone();
+        if let Some(entry) = self.model.document.missing.nodes.get(&id) {
+            let params = serde_json::to_string_pretty(&entry.params).unwrap_or_default();
+            ui.label(format!(
+                "This build has no node type `{}`.\nIts {} params and links are kept\nand saved back as they are.",
+                entry.type_name,
+                entry.params.len()
+            ))
+            .on_hover_text(params);
+            return;
+        }
         param_widgets(self.model, &id, ui, true);
     }
 
@@ -345,7 +368,8 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         param_inputs_menu(self.model, snarl, &id, ui);
         shown_params_menu(self.model, &id, ui);
         if ui.button("Delete").clicked() {
-            if self.model.document.graph.remove_node(&id) {
+            let doc = &mut self.model.document;
+            if doc.graph.remove_node(&id) || doc.missing.remove(&id) {
                 snarl.remove_node(node);
                 self.model.changed();
             }
@@ -371,6 +395,16 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         }
         self.model.ui.to_global = *to_global;
     }
+}
+
+/// A pin of a placeholder (a node of an unknown type): the port name its kept link uses.
+fn placeholder_pin(model: &Model, id: &str, i: usize, input: bool, ui: &mut Ui) -> PinInfo {
+    if let Some(name) = model.document.missing.ports(id, input).get(i) {
+        ui.label(RichText::new(name).weak());
+    }
+    PinInfo::circle()
+        .with_fill(Color32::GRAY)
+        .with_wire_color(Color32::GRAY)
 }
 
 /// A param's input pin (past the declared inputs): the param's name with a gear, its link type's

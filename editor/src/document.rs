@@ -4,13 +4,94 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use heliform_graph::Graph;
+use std::collections::{BTreeMap, BTreeSet};
+
+use heliform_graph::{Graph, GraphFile, NodeEntry, PortRef, Registry};
+use serde_json::Value as Json;
 
 use super::state::snake;
+
+/// Nodes of types this build does not have (Grasshopper's missing components): kept as the file
+/// had them, with the links that touch them and their layout, shown as placeholders, and
+/// written back on every save, so opening a file from a newer build loses nothing.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Missing {
+    pub nodes: BTreeMap<String, NodeEntry>,
+    pub links: Vec<[String; 2]>,
+    pub view: BTreeMap<String, Json>,
+}
+
+impl Missing {
+    /// Takes the nodes of unknown types out of `file`, with their links and layout.
+    pub fn split(file: &mut GraphFile, registry: &Registry) -> Missing {
+        let unknown: BTreeSet<String> = file
+            .nodes
+            .iter()
+            .filter(|(_, e)| registry.get(&e.type_name).is_none())
+            .map(|(id, _)| id.clone())
+            .collect();
+        let mut missing = Missing::default();
+        if unknown.is_empty() {
+            return missing;
+        }
+        let touches = |link: &[String; 2]| {
+            link.iter()
+                .any(|end| PortRef::split(end).is_ok_and(|(node, _)| unknown.contains(node)))
+        };
+        let (kept, links): (Vec<_>, Vec<_>) = file.links.drain(..).partition(|l| touches(l));
+        missing.links = kept;
+        file.links = links;
+        for id in &unknown {
+            if let Some(entry) = file.nodes.remove(id) {
+                missing.nodes.insert(id.clone(), entry);
+            }
+            if let Some(v) = file.view.remove(id) {
+                missing.view.insert(id.clone(), v);
+            }
+        }
+        missing
+    }
+
+    /// `file` with the missing nodes, links and layout put back.
+    pub fn merge_into(&self, file: &mut GraphFile) {
+        file.nodes
+            .extend(self.nodes.iter().map(|(k, v)| (k.clone(), v.clone())));
+        file.links.extend(self.links.iter().cloned());
+        file.links.sort();
+        file.view
+            .extend(self.view.iter().map(|(k, v)| (k.clone(), v.clone())));
+    }
+
+    /// The port names the kept links use on node `id`, as inputs (`input`) or outputs.
+    pub fn ports(&self, id: &str, input: bool) -> Vec<String> {
+        let end = usize::from(input);
+        let names: BTreeSet<String> = self
+            .links
+            .iter()
+            .filter_map(|l| PortRef::split(&l[end]).ok())
+            .filter(|(node, _)| *node == id)
+            .map(|(_, port)| port.to_string())
+            .collect();
+        names.into_iter().collect()
+    }
+
+    /// Forgets node `id` (deleted on the canvas) and its links.
+    pub fn remove(&mut self, id: &str) -> bool {
+        let found = self.nodes.remove(id).is_some();
+        self.view.remove(id);
+        self.links.retain(|l| {
+            l.iter()
+                .all(|end| PortRef::split(end).map_or(true, |(n, _)| n != id))
+        });
+        found
+    }
+}
 
 /// The graph, its file, its history and autosave.
 pub struct Document {
     pub graph: Graph,
+    /// Nodes of unknown types, kept for the file.
+    pub missing: Missing,
     pub path: Option<PathBuf>,
     /// The folder the graph's relative paths start from when it has no file of its own (an
     /// embedded body: its enclosing file's folder).
@@ -34,6 +115,7 @@ impl Document {
     pub fn new(graph: Graph, text: String) -> Document {
         Document {
             graph,
+            missing: Missing::default(),
             path: None,
             folder: None,
             links: vec![],
@@ -59,7 +141,15 @@ impl Document {
     }
 
     pub fn canonical_text(&self) -> String {
-        self.graph.to_file().to_canonical_string()
+        self.text_of(&self.graph)
+    }
+
+    /// The file text of `graph` (this document's graph or an edited copy) with the nodes of
+    /// unknown types put back.
+    pub fn text_of(&self, graph: &Graph) -> String {
+        let mut file = graph.to_file();
+        self.missing.merge_into(&mut file);
+        file.to_canonical_string()
     }
 
     /// After an edit of nodes, params or links: the links again, and a history entry due.

@@ -12,14 +12,14 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use egui::emath::TSTransform;
-use egui::{Pos2, Rect};
+use egui::{pos2, Pos2, Rect};
 use egui_snarl::{InPinId, NodeId as SnarlId, OutPinId, Snarl};
 use heliform_graph::{
     Evaluation, FilePolicy, Graph, GraphFile, NodeEntry, PortRef, Registry, Status,
 };
 use serde_json::{json, Value as Json};
 
-use super::document::Document;
+use super::document::{Document, Missing};
 use super::worker::Worker;
 
 /// The payload of a canvas node: the id of its graph node.
@@ -545,6 +545,53 @@ pub fn graph_lenient(
     Ok(g)
 }
 
+/// A graph from a file as the editor holds it: nodes of types this build lacks set aside as
+/// placeholders ([`Missing`]), and required inputs allowed without a link.
+pub fn editable(
+    file: &GraphFile,
+    registry: &Registry,
+) -> Result<(Graph, Missing), heliform_graph::GraphError> {
+    let mut file = file.clone();
+    let missing = Missing::split(&mut file, registry);
+    Ok((graph_lenient(&file, registry)?, missing))
+}
+
+/// Puts the placeholders of `document`'s missing nodes on the canvas, with the kept links whose
+/// other end is on it too.
+fn add_placeholders(snarl: &mut Snarl<CanvasNode>, document: &Document) {
+    let missing = &document.missing;
+    let placed: Vec<Pos2> = snarl.nodes_pos().map(|(p, _)| p).collect();
+    let below = placed.iter().map(|p| p.y).fold(0.0, f32::max) + 200.0;
+    for (i, id) in missing.nodes.keys().enumerate() {
+        let pos = view_pos(missing.view.get(id)).unwrap_or(Pos2::new(i as f32 * 300.0, below));
+        snarl.insert_node(pos, CanvasNode { id: id.clone() });
+    }
+    let find = |snarl: &Snarl<CanvasNode>, id: &str| {
+        snarl
+            .nodes_ids_data()
+            .find(|(_, n)| n.value.id == id)
+            .map(|(s, _)| s)
+    };
+    let pin = |port: &str, input: bool| -> Option<(String, usize)> {
+        let (node, name) = PortRef::split(port).ok()?;
+        let i = match missing.nodes.contains_key(node) {
+            true => missing.ports(node, input).iter().position(|p| p == name)?,
+            false => parse_port(&document.graph, port, input)?.1,
+        };
+        Some((node.to_string(), i))
+    };
+    for [from, to] in &missing.links {
+        if let (Some((a, o)), Some((b, i))) = (pin(from, false), pin(to, true)) {
+            if let (Some(a), Some(b)) = (find(snarl, &a), find(snarl, &b)) {
+                snarl.connect(
+                    OutPinId { node: a, output: o },
+                    InPinId { node: b, input: i },
+                );
+            }
+        }
+    }
+}
+
 /// A canvas showing `graph`.
 /// The per-user folder of autosaves: `HELIFORM_AUTOSAVE_DIR` if set, else `autosave` in
 /// [`state_dir`].
@@ -667,10 +714,12 @@ impl Editor {
     }
 
     /// Replaces the graph (after loading or undo) and rebuilds the canvas.
-    fn replace_graph(&mut self, graph: Graph) {
+    fn replace_graph(&mut self, graph: Graph, missing: Missing) {
         self.model.document.graph = graph;
+        self.model.document.missing = missing;
         self.model.document.links = self.model.document.graph.to_file().links;
         self.snarl = snarl_from_graph(&self.model.document.graph, &self.model.document.links);
+        add_placeholders(&mut self.snarl, &self.model.document);
         self.model.ui.drafts.clear();
         self.model.ui.param_errors.clear();
         self.model.ui.node_rects.clear();
@@ -690,10 +739,10 @@ impl Editor {
     /// Starts from a graph-file text, as if just opened from `path` (None: untitled).
     pub fn load_text(&mut self, text: &str, path: Option<PathBuf>) -> Result<(), String> {
         let file = GraphFile::parse(text).map_err(|e| e.to_string())?;
-        let graph = graph_lenient(&file, &self.model.registry).map_err(|e| e.to_string())?;
+        let (graph, missing) = editable(&file, &self.model.registry).map_err(|e| e.to_string())?;
         self.close_bodies();
         self.model.document.path = path;
-        self.replace_graph(graph);
+        self.replace_graph(graph, missing);
         // The automatic layout of nodes without a `view` is the file's own: not an edit.
         self.sync_positions();
         self.model.document.start_history();
@@ -705,23 +754,41 @@ impl Editor {
     /// Opens a graph file. On failure the current graph is kept and `Err` is the engine's message.
     pub fn open(&mut self, path: &Path) -> Result<(), String> {
         let mut note = None;
-        let graph = match Graph::load(path, &self.model.registry) {
-            Ok(g) => g,
-            // A graph saved mid-edit: open it, and say what still needs a link.
+        let (graph, missing) = match Graph::load(path, &self.model.registry) {
+            Ok(g) => (g, Missing::default()),
+            // A graph saved mid-edit, or from a build with node types this one lacks: open it,
+            // and say what still needs a link or what is kept as a placeholder.
             Err(
                 e @ heliform_graph::FileError {
-                    error: heliform_graph::GraphError::MissingInput { .. },
+                    error:
+                        heliform_graph::GraphError::MissingInput { .. }
+                        | heliform_graph::GraphError::UnknownNodeType { .. },
                     ..
                 },
             ) => {
                 let lenient = std::fs::read_to_string(path)
                     .ok()
                     .and_then(|t| GraphFile::parse(&t).ok())
-                    .and_then(|f| graph_lenient(&f, &self.model.registry).ok());
+                    .and_then(|f| editable(&f, &self.model.registry).ok());
                 match lenient {
-                    Some(g) => {
-                        note = Some(e.to_string());
-                        g
+                    Some((g, missing)) => {
+                        note = Some(match missing.nodes.is_empty() {
+                            true => format!("opened with unlinked inputs: {e}"),
+                            false => format!(
+                                "opened with {} node(s) of a type this build lacks, kept as placeholders and saved back as they are: {}",
+                                missing.nodes.len(),
+                                missing
+                                    .nodes
+                                    .iter()
+                                    .map(|(id, n)| match self.model.registry.suggest(&n.type_name) {
+                                        Some(s) => format!("`{id}` ({}; did you mean `{s}`?)", n.type_name),
+                                        None => format!("`{id}` ({})", n.type_name),
+                                    })
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            ),
+                        });
+                        (g, missing)
                     }
                     None => {
                         let text = e.to_string();
@@ -738,15 +805,13 @@ impl Editor {
         };
         self.close_bodies();
         self.model.document.path = Some(path.to_path_buf());
-        self.replace_graph(graph);
+        self.replace_graph(graph, missing);
         self.sync_positions();
         self.model.document.start_history();
         self.model.document.autosaved_text = self.model.document.saved_text.clone();
         self.model.ui.frame_request = true;
         match note {
-            Some(n) => self
-                .model
-                .error(format!("opened with unlinked inputs: {n}")),
+            Some(n) => self.model.error(n),
             None => self.model.msg(format!("opened {}", path.display())),
         }
         Ok(())
@@ -755,7 +820,7 @@ impl Editor {
     pub fn new_graph(&mut self) {
         self.close_bodies();
         self.model.document.path = None;
-        self.replace_graph(Graph::new());
+        self.replace_graph(Graph::new(), Missing::default());
         self.model.document.start_history();
     }
 
@@ -771,8 +836,8 @@ impl Editor {
             .ok_or_else(|| format!("`{id}` has no param `{param}`"))?;
         let file = GraphFile::parse(&body.to_string())
             .map_err(|e| format!("`{id}.{param}` is not a graph: {e}"))?;
-        let graph = graph_lenient(&file, &self.model.registry)
-            .map_err(|e| format!("`{id}.{param}`: {e}"))?;
+        let (graph, missing) =
+            editable(&file, &self.model.registry).map_err(|e| format!("`{id}.{param}`: {e}"))?;
         self.sync_positions();
         self.settle();
         let folder = self.model.document.graph_dir();
@@ -786,7 +851,7 @@ impl Editor {
             param: param.to_string(),
             body_text: String::new(),
         });
-        self.replace_graph(graph);
+        self.replace_graph(graph, missing);
         self.sync_positions();
         self.model.document.start_history();
         // The automatic layout of a body without one is not an edit: compare with it laid out.
@@ -827,7 +892,8 @@ impl Editor {
         self.model.document = enc.document;
         self.model.document.clipboard = clipboard;
         let changed = text != enc.body_text;
-        self.replace_graph(enclosing);
+        let missing = self.model.document.missing.clone();
+        self.replace_graph(enclosing, missing);
         if changed {
             self.model.document.changed();
         }
@@ -923,7 +989,7 @@ impl Editor {
                 g.set_param(&enc.node, &enc.param, Some(body))
                     .map_err(|e| format!("`{}` refuses its body: {e}", enc.node))?;
             }
-            text = g.to_file().to_canonical_string();
+            text = enc.document.text_of(&g);
         }
         Ok(text)
     }
@@ -1017,6 +1083,21 @@ impl Editor {
         let mut moved = false;
         for (_, pos, node) in self.snarl.nodes_pos_ids() {
             let (x, y) = (pos.x.round() as f64, pos.y.round() as f64);
+            let missing = &mut self.model.document.missing;
+            if missing.nodes.contains_key(&node.id) {
+                let v = missing
+                    .view
+                    .entry(node.id.clone())
+                    .or_insert_with(|| json!({}));
+                if view_pos(Some(v)) != Some(pos2(x as f32, y as f32)) {
+                    if let Json::Object(m) = v {
+                        m.insert("x".into(), json!(x));
+                        m.insert("y".into(), json!(y));
+                    }
+                    moved = true;
+                }
+                continue;
+            }
             let old = self.model.document.graph.view().get(&node.id).cloned();
             let same = old
                 .as_ref()
@@ -1061,10 +1142,10 @@ impl Editor {
     fn goto_history(&mut self, pos: usize) {
         let text = self.model.document.history[pos].clone();
         let file = GraphFile::parse(&text).expect("history holds canonical files");
-        match graph_lenient(&file, &self.model.registry) {
-            Ok(g) => {
+        match editable(&file, &self.model.registry) {
+            Ok((g, missing)) => {
                 self.model.document.hist_pos = pos;
-                self.replace_graph(g);
+                self.replace_graph(g, missing);
             }
             Err(e) => self
                 .model
@@ -1103,7 +1184,8 @@ impl Editor {
 
     pub fn remove_nodes(&mut self, ids: &[String]) {
         for id in ids {
-            if self.model.document.graph.remove_node(id) {
+            let doc = &mut self.model.document;
+            if doc.graph.remove_node(id) || doc.missing.remove(id) {
                 if let Some(sid) = self.snarl_id(id) {
                     self.snarl.remove_node(sid);
                 }

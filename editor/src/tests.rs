@@ -263,12 +263,13 @@ fn incompatible_link_is_refused_with_the_engine_message() {
 
 #[test]
 fn failed_open_keeps_the_graph_and_reports_the_engine_message() {
-    let dir = std::env::temp_dir().join(format!("heliform_editor_open_{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("heliform_editor_bad_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.json");
+    // A param of the wrong kind: the engine refuses the file.
     std::fs::write(
         &bad,
-        r#"{"heliform":1,"nodes":{"a":{"type":"Numbr"}},"links":[]}"#,
+        r#"{"heliform":1,"nodes":{"a":{"type":"Number","params":{"value":"two"}}},"links":[]}"#,
     )
     .unwrap();
     let mut ed = Editor::new(registry());
@@ -277,6 +278,20 @@ fn failed_open_keeps_the_graph_and_reports_the_engine_message() {
     assert_eq!(ed.open(&bad), Err(expected.clone()));
     assert!(ed.model.document.graph.node("number").is_some());
     assert_eq!(ed.model.evaluation.message.as_ref().unwrap().text, expected);
+    // A typo in a type name is no longer a blank canvas: a placeholder, with the suggestion.
+    let typo = dir.join("typo.json");
+    std::fs::write(
+        &typo,
+        r#"{"heliform":1,"nodes":{"a":{"type":"Numbr"}},"links":[]}"#,
+    )
+    .unwrap();
+    ed.open(&typo).unwrap();
+    let message = ed.model.evaluation.message.as_ref().unwrap().text.clone();
+    assert!(
+        message.contains("`a` (Numbr; did you mean `Number`?)"),
+        "{message}"
+    );
+    assert!(ed.model.document.missing.nodes.contains_key("a"));
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -1379,5 +1394,81 @@ fn a_loop_body_opens_on_its_own_canvas_and_comes_back_into_the_file() {
         serde_json::json!(4.0)
     );
 
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_unknown_node_type_opens_as_a_placeholder_that_keeps_its_params_and_links() {
+    let dir = std::env::temp_dir().join(format!("heliform_editor_missing_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("newer.json");
+    // A graph from a build with a node type this one lacks, between two known nodes.
+    let text = GraphFile::parse(
+        r#"{"heliform": 1,
+            "nodes": {
+              "a": {"type": "Number", "params": {"value": 2}},
+              "solver": {"type": "KangarooSolver", "params": {"threshold": 1e-9, "goals": ["anchor", "length"]}},
+              "sum": {"type": "Add"}
+            },
+            "links": [["a.value", "solver.x"], ["a.value", "sum.a"], ["solver.result", "sum.b"]],
+            "view": {"a": {"x": 0, "y": 0}, "solver": {"x": 300, "y": 0}, "sum": {"x": 600, "y": 0}}}"#,
+    )
+    .unwrap()
+    .to_canonical_string();
+    std::fs::write(&path, &text).unwrap();
+    let mut app = EditorApp::new(registry());
+    app.open(path.clone()).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1200.0, 700.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle_eval(&mut h);
+    {
+        let ed = &h.state().editor;
+        assert_eq!(
+            ed.snarl.nodes().count(),
+            3,
+            "the placeholder is on the canvas"
+        );
+        assert_eq!(ed.snarl.wires().count(), 3, "with its links");
+        let message = ed.model.evaluation.message.as_ref().unwrap().text.clone();
+        assert!(message.contains("`solver` (KangarooSolver)"), "{message}");
+        // The rest evaluates; the input the placeholder fed says it needs a link.
+        let ev = ed.model.evaluation.last.clone().unwrap();
+        assert_eq!(ev.output("a.value").and_then(|v| v.as_number()), Some(2.0));
+        let sum = ev.node("sum").unwrap();
+        assert!(
+            sum.error
+                .as_deref()
+                .unwrap_or("")
+                .contains("input `b` needs a link"),
+            "{:?}",
+            sum.error
+        );
+        assert!(!ed.is_dirty());
+    }
+    assert!(h.query_by_label("⚠ solver").is_some());
+    assert!(h.query_by_label("KangarooSolver (unknown type)").is_some());
+    // An edit elsewhere, undone: the placeholder survives the history.
+    h.state_mut()
+        .editor
+        .model
+        .set_param("a", "value", Some(serde_json::json!(3.0)))
+        .unwrap();
+    h.state_mut().editor.settle();
+    h.state_mut().editor.undo();
+    h.run_steps(2);
+    assert_eq!(h.state().editor.snarl.nodes().count(), 3);
+    // Saved back byte for byte: params, links and layout of the unknown node kept.
+    h.state_mut().editor.save_as(&path).unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+    // Deleting it drops it and its links from the file.
+    h.state_mut().editor.remove_nodes(&["solver".to_string()]);
+    h.state_mut().editor.save_as(&path).unwrap();
+    let file = GraphFile::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert!(!file.nodes.contains_key("solver"));
+    assert_eq!(
+        file.links,
+        vec![["a.value".to_string(), "sum.a".to_string()]]
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
