@@ -1472,3 +1472,25 @@ fn an_unknown_node_type_opens_as_a_placeholder_that_keeps_its_params_and_links()
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_legend_spans_percentiles_so_a_peak_does_not_flatten_the_colours() {
+    use super::viewport::{legend_range, LegendRange};
+    // 0, 1, ..., 99 and a peak at a support. numpy: np.percentile(np.r_[np.arange(100), 1e6],
+    // [5, 95]) = [5, 95].
+    let mut values: Vec<f32> = (0..100).map(|i| i as f32).collect();
+    values.push(1e6);
+    assert_eq!(legend_range(&values, LegendRange::Full), (0.0, 1e6));
+    assert_eq!(legend_range(&values, LegendRange::Percentiles), (5.0, 95.0));
+    assert_eq!(
+        legend_range(&values, LegendRange::Typed(50.0, 10.0)),
+        (10.0, 50.0)
+    );
+    // Interpolated between neighbours: np.percentile([0, 10], 5) = 0.5.
+    let (lo, hi) = legend_range(&[0.0, 10.0], LegendRange::Percentiles);
+    assert!(
+        (lo - 0.5).abs() < 1e-6 && (hi - 9.5).abs() < 1e-6,
+        "{lo} {hi}"
+    );
+    assert_eq!(legend_range(&[f32::NAN], LegendRange::Full), (0.0, 1.0));
+}

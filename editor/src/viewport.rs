@@ -116,10 +116,23 @@ impl MeshTriangles {
     }
 }
 
+/// The value range the field's colour ramp spans.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum LegendRange {
+    /// The field's smallest to largest value.
+    #[default]
+    Full,
+    /// The 5th to the 95th percentile: a peak at a support no longer colours the rest alike.
+    Percentiles,
+    /// Values the user types; values beyond them take the end colours.
+    Typed(f32, f32),
+}
+
 #[derive(Default)]
 pub struct Viewport {
     pub camera: Camera,
     pub field: Option<String>,
+    pub legend: LegendRange,
     pub triangles: Option<Arc<MeshTriangles>>,
     fitted_for: u128,
     /// Whether the overlays are drawn.
@@ -233,7 +246,7 @@ impl Viewport {
             .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
             .collect();
         let screen: Vec<(Pos2, f32)> = verts.iter().map(|&p| projection.project(p)).collect();
-        let colours = FieldColours::new(mesh, self.field.as_deref());
+        let colours = FieldColours::new(mesh, self.field.as_deref(), self.legend);
         paint_mesh(
             &painter,
             &prep,
@@ -275,6 +288,9 @@ impl Viewport {
                         ui.selectable_value(&mut self.field, Some(n.clone()), label);
                     }
                 });
+            if self.field.is_some() {
+                self.legend_choice(ui, mesh);
+            }
             if ui.button("Fit").clicked() {
                 self.fit(mesh, overlays);
             }
@@ -293,6 +309,35 @@ impl Viewport {
                 mesh.face_count()
             ));
         });
+    }
+
+    /// The legend's range: full, 5 to 95 %, or typed (starting from the range shown).
+    fn legend_choice(&mut self, ui: &mut Ui, mesh: &Mesh) {
+        let shown =
+            FieldColours::new(mesh, self.field.as_deref(), self.legend).map(|c| (c.lo, c.hi));
+        let text = match self.legend {
+            LegendRange::Full => "full range",
+            LegendRange::Percentiles => "5-95 %",
+            LegendRange::Typed(..) => "typed",
+        };
+        egui::ComboBox::from_id_salt("viewport_legend")
+            .selected_text(text)
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut self.legend, LegendRange::Full, "full range");
+                ui.selectable_value(&mut self.legend, LegendRange::Percentiles, "5-95 %");
+                let (lo, hi) = shown.unwrap_or((0.0, 1.0));
+                if ui
+                    .selectable_label(matches!(self.legend, LegendRange::Typed(..)), "typed")
+                    .clicked()
+                {
+                    self.legend = LegendRange::Typed(lo, hi);
+                }
+            });
+        if let LegendRange::Typed(lo, hi) = &mut self.legend {
+            let speed = ((*hi - *lo).abs() * 0.005).max(1e-6);
+            ui.add(egui::DragValue::new(lo).speed(speed).prefix("from "));
+            ui.add(egui::DragValue::new(hi).speed(speed).prefix("to "));
+        }
     }
 
     /// The triangles of `mesh`, made again only for a new mesh value, which is also framed.
@@ -401,7 +446,7 @@ struct FieldColours {
 
 impl FieldColours {
     /// The chosen field of `mesh`; none for plain shading.
-    fn new(mesh: &Mesh, field: Option<&str>) -> Option<FieldColours> {
+    fn new(mesh: &Mesh, field: Option<&str>, range: LegendRange) -> Option<FieldColours> {
         let name = field?;
         let (vertex, f) = mesh
             .vertex_fields
@@ -409,11 +454,7 @@ impl FieldColours {
             .map(|f| (true, f))
             .or_else(|| mesh.face_fields.get(name).map(|f| (false, f)))?;
         let values = scalars(&f.values, f.components);
-        let (lo, hi) = values
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
+        let (lo, hi) = legend_range(&values, range);
         Some(FieldColours {
             vertex,
             values,
@@ -542,9 +583,35 @@ fn paint_overlays(
     }
 }
 
-/// The field's colour bar with its range, at the view's top right.
+/// The ramp's ends for `values`: their extremes, their 5th and 95th percentiles (linear
+/// between the sorted values, as numpy's default), or the typed ones.
+pub fn legend_range(values: &[f32], range: LegendRange) -> (f32, f32) {
+    let mut finite: Vec<f32> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    finite.sort_by(f32::total_cmp);
+    let (Some(&first), Some(&last)) = (finite.first(), finite.last()) else {
+        return (0.0, 1.0);
+    };
+    let percentile = |p: f32| {
+        let at = p * (finite.len() - 1) as f32;
+        let (i, t) = (at.floor() as usize, at.fract());
+        let next = finite[(i + 1).min(finite.len() - 1)];
+        finite[i] + t * (next - finite[i])
+    };
+    match range {
+        LegendRange::Full => (first, last),
+        LegendRange::Percentiles => (percentile(0.05), percentile(0.95)),
+        LegendRange::Typed(lo, hi) => (lo.min(hi), lo.max(hi)),
+    }
+}
+
+/// The field's colour bar with its range, at the view's top right; an end that cuts values off
+/// says so (`≥`, `≤`).
 fn paint_legend(painter: &egui::Painter, rect: Rect, colours: &FieldColours) {
     let (lo, hi, unit) = (colours.lo, colours.hi, &colours.unit);
+    let (min, max) = legend_range(&colours.values, LegendRange::Full);
+    let digits = |x: f32| heliform_nodes::design::alternatives::significant_digits(x as f64, 4);
+    let top = format!("{}{} {unit}", if max > hi { "≥ " } else { "" }, digits(hi));
+    let bottom = format!("{}{} {unit}", if min < lo { "≤ " } else { "" }, digits(lo));
     let bar = Rect::from_min_size(
         rect.right_top() + Vec2::new(-40.0, 20.0),
         Vec2::new(14.0, 150.0),
@@ -565,14 +632,14 @@ fn paint_legend(painter: &egui::Painter, rect: Rect, colours: &FieldColours) {
     painter.text(
         bar.left_top() - Vec2::new(4.0, 0.0),
         egui::Align2::RIGHT_TOP,
-        format!("{hi:.4} {unit}"),
+        top,
         font.clone(),
         Color32::WHITE,
     );
     painter.text(
         bar.left_bottom() - Vec2::new(4.0, 0.0),
         egui::Align2::RIGHT_BOTTOM,
-        format!("{lo:.4} {unit}"),
+        bottom,
         font,
         Color32::WHITE,
     );
