@@ -8,7 +8,7 @@ use heliform_nodes::kernels::site::supports::Supports;
 
 use super::alternatives::{self, PlotState};
 use super::app::EditorApp;
-use super::tests::{alternatives_table, registry, settle_eval, sun_graph};
+use super::tests::{alternatives_table, registry, settle_eval, sun_graph, year_sun_path};
 use super::viewport::Viewport;
 
 #[test]
@@ -228,4 +228,23 @@ fn snapshot_heimberg_photophilic_body_at_the_default_zoom() {
             "`{id}` at {screen:?} is out of view"
         );
     }
+}
+
+/// The vault under a year's sun-path diagram: month arcs, hour lines with their times, the
+/// compass.
+#[test]
+fn snapshot_sun_path_diagram() {
+    let (mesh, supports) = vault();
+    let mut overlays = super::viewport::Overlays::default();
+    overlays.sun.push(year_sun_path());
+    overlays.supports = Some(std::sync::Arc::new(supports));
+    let mut vp = Viewport::default();
+    vp.fit(&mesh, &overlays);
+    let mesh = std::sync::Arc::new(mesh);
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(700.0, 520.0))
+        .wgpu()
+        .build_ui(move |ui| vp.show(ui, &mesh, 1, &overlays));
+    h.run_steps(2);
+    h.snapshot("sun_path_diagram");
 }

@@ -1494,3 +1494,64 @@ fn the_legend_spans_percentiles_so_a_peak_does_not_flatten_the_colours() {
     );
     assert_eq!(legend_range(&[f32::NAN], LegendRange::Full), (0.0, 1.0));
 }
+
+/// A year of hourly sun positions at Heimberg (46.79 N, 7.60 E, UTC+1), the sun up only.
+pub(crate) fn year_sun_path() -> Arc<heliform_nodes::values::SunPath> {
+    let text = serde_json::json!({
+        "heliform": 1,
+        "nodes": {"sun": {"type": "SunPath", "params": {
+            "location_from": "params", "latitude_deg": 46.79, "longitude_deg": 7.60,
+            "elevation_m": 560.0, "utc_offset_h": 1.0,
+            "period": {"year": 2025, "start": "01-01", "end": "12-31", "hours": [0, 23],
+                       "step_minutes": 60, "offset_minutes": 0}}}},
+        "links": []
+    })
+    .to_string();
+    let reg = registry();
+    let g = Graph::from_file(&GraphFile::parse(&text).unwrap(), &reg).unwrap();
+    let session = heliform_graph::Session::new(
+        reg.clone(),
+        heliform_graph::FilePolicy::new(std::env::temp_dir()),
+    );
+    let e = heliform_graph::Evaluator::new().evaluate(&g, &heliform_graph::Request::All, &session);
+    e.output("sun.sun").unwrap().downcast_arc().unwrap()
+}
+
+#[test]
+fn a_years_sun_path_draws_as_month_arcs_and_hour_lines() {
+    use super::viewport::sun_diagram;
+    let sun = year_sun_path();
+    let d = sun_diagram(&sun, [0.0; 3], 1.0).expect("a year is drawn as a diagram");
+    let months: Vec<u32> = d.months.iter().map(|(m, _)| *m).collect();
+    assert_eq!(months, (1..=12).collect::<Vec<_>>());
+    // Every point of the solstices' arcs lies on the declination circle +-23.44 deg: from the
+    // altitude a and azimuth A of a point, sin(decl) = sin(lat) sin(a) + cos(lat) cos(a) cos(A)
+    // (A from north; refraction lifts the low sun, so points under 5 deg are left out).
+    let lat = 46.79f64.to_radians();
+    for (month, decl) in [(6, 23.44f64), (12, -23.44)] {
+        let arc = &d.months.iter().find(|(m, _)| *m == month).unwrap().1;
+        assert!(arc.len() >= 7, "{month}: {} points", arc.len());
+        for p in arc.iter().filter(|p| p[2] > 5f64.to_radians().sin()) {
+            let alt = p[2].asin();
+            let az = p[0].atan2(p[1]);
+            let sin_decl = lat.sin() * alt.sin() + lat.cos() * alt.cos() * az.cos();
+            let got = sin_decl.asin().to_degrees();
+            assert!((got - decl).abs() < 0.3, "month {month}: declination {got}");
+        }
+    }
+    // One hour line per clock time the sun is up on most days; noon's runs the whole year.
+    assert!(d.hours.len() >= 12, "{} hour lines", d.hours.len());
+    let noon = d
+        .hours
+        .iter()
+        .map(|(m, runs)| (m, runs.iter().map(Vec::len).sum::<usize>()));
+    assert!(
+        noon.clone().any(|(_, n)| n >= 360),
+        "{:?}",
+        noon.collect::<Vec<_>>()
+    );
+    // A few chosen instants stay points and arcs.
+    let few = sun_graph();
+    let o = super::app::overlays(&few);
+    assert!(sun_diagram(&o.sun[0], [0.0; 3], 1.0).is_none());
+}

@@ -5,6 +5,7 @@
 //! a shell surface. Lambert shading with the light at the eye, on both sides of a face. A field
 //! colours the mesh through a perceptual ramp; vector fields use their magnitude.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
@@ -63,6 +64,82 @@ pub fn sun_arcs(sun: &SunPath, centre: [f64; 3], radius: f64) -> Vec<Vec<[f64; 3
             .push(std::array::from_fn(|k| centre[k] + radius * d[k]));
     }
     arcs
+}
+
+/// A year's sun path as a sun-path diagram, as sun-path charts draw it: the day arcs of the 21st
+/// of each month, and the hour lines (analemmas) through each clock time's positions over the
+/// year, in local standard time. Drawn instead of the year's 4,000 points, which hide the shell.
+#[derive(Clone, Debug, Default)]
+pub struct SunDiagram {
+    /// Month (1 to 12) and its 21st's positions, in time order.
+    pub months: Vec<(u32, Vec<[f64; 3]>)>,
+    /// Clock time (minutes after local midnight) and its positions by date, split where the sun
+    /// is down for days.
+    pub hours: Vec<(u32, Vec<Vec<[f64; 3]>>)>,
+}
+
+/// The civil date (year, month, day) of a day count from 1970-01-01 (Hinnant's algorithm).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (yoe + era * 400 + i64::from(m <= 2), m, d)
+}
+
+/// The diagram of `sun` on the dome (`centre`, `radius`); `None` for a path of less than 300
+/// days (a few chosen instants are drawn as they are).
+pub fn sun_diagram(sun: &SunPath, centre: [f64; 3], radius: f64) -> Option<SunDiagram> {
+    let n = sun.time_utc_s.len().min(sun.direction.len());
+    let (first, last) = sun.time_utc_s[..n]
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+            (a.min(t), b.max(t))
+        });
+    if n == 0 || last - first < 300.0 * 86_400.0 {
+        return None;
+    }
+    let at = |i: usize| -> [f64; 3] {
+        std::array::from_fn(|k| centre[k] + radius * sun.direction[i][k])
+    };
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| sun.time_utc_s[a].total_cmp(&sun.time_utc_s[b]));
+    let mut months: BTreeMap<u32, Vec<[f64; 3]>> = BTreeMap::new();
+    let mut hours: BTreeMap<u32, Vec<(i64, [f64; 3])>> = BTreeMap::new();
+    for i in order {
+        let local = sun.time_utc_s[i] + sun.utc_offset_h * 3600.0;
+        let day = (local / 86_400.0).floor() as i64;
+        let minute = ((local - day as f64 * 86_400.0) / 60.0).round() as u32;
+        let (_, month, date) = civil_from_days(day);
+        if date == 21 {
+            months.entry(month).or_default().push(at(i));
+        }
+        hours.entry(minute).or_default().push((day, at(i)));
+    }
+    let hours = hours
+        .into_iter()
+        .filter(|(_, pts)| pts.len() >= 30)
+        .map(|(minute, pts)| {
+            let mut runs: Vec<Vec<[f64; 3]>> = vec![];
+            let mut previous: Option<i64> = None;
+            for (day, p) in pts {
+                if previous.is_none_or(|d| day - d > 2) {
+                    runs.push(vec![]);
+                }
+                previous = Some(day);
+                runs.last_mut().expect("pushed above").push(p);
+            }
+            (minute, runs)
+        })
+        .collect();
+    Some(SunDiagram {
+        months: months.into_iter().collect(),
+        hours,
+    })
 }
 
 #[derive(Clone, Debug)]
@@ -549,6 +626,10 @@ fn paint_overlays(
             ));
         }
         for path in &overlays.sun {
+            if let Some(diagram) = sun_diagram(path, c, r) {
+                paint_sun_diagram(painter, projection, &diagram, c, r);
+                continue;
+            }
             for arc in sun_arcs(path, c, r) {
                 let pts: Vec<Pos2> = arc.iter().filter_map(|&p| projection.visible(p)).collect();
                 if pts.len() > 1 {
@@ -580,6 +661,60 @@ fn paint_overlays(
                 );
             }
         }
+    }
+}
+
+/// The sun-path diagram: month arcs, hour lines with their clock time at the summer end, and the
+/// compass on the horizon (north is +y).
+fn paint_sun_diagram(
+    painter: &egui::Painter,
+    projection: &Projection,
+    diagram: &SunDiagram,
+    c: [f64; 3],
+    r: f64,
+) {
+    let line = |pts: &[[f64; 3]], stroke: Stroke| {
+        let screen: Vec<Pos2> = pts.iter().filter_map(|&p| projection.visible(p)).collect();
+        if screen.len() > 1 {
+            painter.add(egui::Shape::line(screen, stroke));
+        }
+    };
+    let font = egui::FontId::proportional(10.0);
+    for (_, arc) in &diagram.months {
+        line(arc, Stroke::new(1.2, Color32::from_rgb(255, 170, 40)));
+    }
+    for (minute, runs) in &diagram.hours {
+        for run in runs {
+            line(run, Stroke::new(0.8, Color32::from_rgb(200, 150, 90)));
+        }
+        let highest = runs.iter().flatten().max_by(|a, b| a[2].total_cmp(&b[2]));
+        if let Some(p) = highest.and_then(|&p| projection.visible(p)) {
+            let text = format!("{}:{:02}", minute / 60, minute % 60);
+            painter.text(
+                p,
+                egui::Align2::CENTER_BOTTOM,
+                text,
+                font.clone(),
+                Color32::from_gray(210),
+            );
+        }
+    }
+    for (deg, name) in [(0.0, "N"), (90.0, "E"), (180.0, "S"), (270.0, "W")] {
+        let a: f64 = f64::to_radians(deg);
+        let p = [c[0] + 1.08 * r * a.sin(), c[1] + 1.08 * r * a.cos(), c[2]];
+        if let Some(s) = projection.visible(p) {
+            let strong = egui::FontId::proportional(13.0);
+            painter.text(s, egui::Align2::CENTER_CENTER, name, strong, Color32::WHITE);
+        }
+    }
+    for k in 0..36 {
+        let a = f64::to_radians(k as f64 * 10.0);
+        let (inner, outer) = (if k % 3 == 0 { 0.96 } else { 0.98 }, 1.0);
+        let p = |f: f64| [c[0] + f * r * a.sin(), c[1] + f * r * a.cos(), c[2]];
+        line(
+            &[p(inner), p(outer)],
+            Stroke::new(1.0, Color32::from_gray(110)),
+        );
     }
 }
 
