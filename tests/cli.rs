@@ -921,3 +921,109 @@ fn a_missing_calculix_is_an_error_naming_the_node_the_param_and_the_fix() {
         "{err}"
     );
 }
+
+/// The fields of `output`'s row of `node` in a compare-engines.csv (the error, the last field,
+/// may hold commas).
+fn compare_row(csv: &str, node: &str, output: &str) -> Vec<String> {
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 11, "{csv}");
+    csv.lines()
+        .skip(1)
+        .map(|l| l.splitn(11, ',').map(str::to_string).collect::<Vec<_>>())
+        .find(|f| f[0] == node && f[2] == output)
+        .unwrap_or_else(|| panic!("no row {node}.{output} in {csv}"))
+}
+
+#[test]
+fn compare_engines_tables_each_engine_nodes_outputs_as_the_plain_runs_give_them() {
+    if let Err(e) = heliform_nodes::kernels::analysis::fe::calculix::find_calculix() {
+        eprintln!("SKIPPED: {e}");
+        return;
+    }
+    let dir = scratch("compare-engines");
+    // The slab as the heliform solver runs it; the comparison switches `fe` to CalculiX.
+    let f = write(
+        &dir,
+        "slab.json",
+        &SLAB.replace(r#", "engine": "calculix""#, ""),
+    );
+    let out = dir.join("out");
+    let o = heliform(&[
+        "run",
+        &f,
+        "--compare-engines",
+        "--out",
+        &out.to_string_lossy(),
+    ]);
+    let (stdout, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{stdout}\n{err}");
+    assert!(
+        stdout.contains("`fe` (FEAnalysis), engine heliform vs calculix"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("compare-engines.csv")).unwrap();
+    // The plain path: `get` with the engine set, each a fresh process.
+    let get = |port: &str, set: &[&str]| -> f64 {
+        let mut args = vec!["get", &f, port];
+        for s in set {
+            args.extend(["--set", s]);
+        }
+        let o = heliform(&args);
+        assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+        text(&o).0.trim().parse().unwrap()
+    };
+    for output in ["max_displacement_m", "strain_energy_j"] {
+        let row = compare_row(&csv, "fe", output);
+        assert_eq!(&row[1..5], ["FEAnalysis", output, "heliform", "calculix"]);
+        let (a, b): (f64, f64) = (row[5].parse().unwrap(), row[6].parse().unwrap());
+        let port = format!("fe.{output}");
+        assert_eq!(a, get(&port, &[]), "{output}");
+        assert_eq!(b, get(&port, &["fe.engine=calculix"]), "{output}");
+        let d: f64 = row[7].parse().unwrap();
+        assert!((d - 100.0 * (b - a) / a.abs()).abs() < 1e-9, "{row:?}");
+        let (sa, sb): (f64, f64) = (row[8].parse().unwrap(), row[9].parse().unwrap());
+        assert!(sa > 0.0 && sb > 0.0, "{row:?}");
+        assert_eq!(row[10], "", "{row:?}");
+    }
+}
+
+#[test]
+fn compare_engines_with_a_missing_tool_puts_its_error_in_the_table() {
+    let dir = scratch("compare-missing");
+    let f = write(
+        &dir,
+        "slab.json",
+        &SLAB.replace(r#", "engine": "calculix""#, ""),
+    );
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_heliform"))
+        .args([
+            "run",
+            &f,
+            "--compare-engines",
+            "--out",
+            &out.to_string_lossy(),
+        ])
+        .env("HELIFORM_CALCULIX", dir.join("no-such-ccx"))
+        .output()
+        .expect("the binary runs");
+    let (stdout, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{stdout}\n{err}");
+    let csv = std::fs::read_to_string(out.join("compare-engines.csv")).unwrap();
+    let row = compare_row(&csv, "fe", "max_displacement_m");
+    assert!(row[5].parse::<f64>().unwrap() > 0.0, "{row:?}");
+    assert_eq!(row[6], "", "{row:?}");
+    assert!(row[10].contains("CalculiX not found"), "{row:?}");
+    assert!(stdout.contains("CalculiX not found"), "{stdout}");
+    // A graph without an engine node is refused before anything runs.
+    let g = write(&dir, "sum.json", SUM);
+    let o = heliform(&[
+        "run",
+        &g,
+        "--compare-engines",
+        "--out",
+        &out.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
+    assert!(text(&o).1.contains("no node with an `engine` choice param"));
+}

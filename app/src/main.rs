@@ -19,6 +19,7 @@ macro_rules! out {
     };
 }
 
+mod compare;
 mod overrides;
 mod reference;
 mod run;

@@ -46,6 +46,12 @@ pub struct RunArgs {
     /// shards' reports with `heliform merge`.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
+    /// Run each node that has an `engine` choice param once per engine (the graph as it is, then
+    /// each other engine of that node; only it and what it feeds recompute) and write the
+    /// differences of its Number outputs: a table on stdout and compare-engines.csv in the output
+    /// folder.
+    #[arg(long = "compare-engines", conflicts_with_all = ["sweep", "shard", "assert"])]
+    compare_engines: bool,
     /// Print only errors.
     #[arg(long, short)]
     quiet: bool,
@@ -287,7 +293,7 @@ pub fn merge(reports: &[std::path::PathBuf], out: &Path) -> Result<Outcome, User
 }
 
 /// Runs `f` on a pool of `threads` workers (or rayon's default pool).
-fn with_threads<T: Send>(
+pub(crate) fn with_threads<T: Send>(
     threads: Option<u16>,
     f: impl FnOnce() -> T + Send,
 ) -> Result<T, UserError> {
@@ -332,7 +338,7 @@ fn progress_bar(session: &mut Session, quiet: bool) -> Option<ProgressBar> {
 const MAX_REPORT_BYTES: u64 = 1 << 30;
 
 /// Writes a report atomically; errors name `option` and the file.
-fn write_report(path: &Path, report: &Json, option: &str) -> Result<(), UserError> {
+pub(crate) fn write_report(path: &Path, report: &Json, option: &str) -> Result<(), UserError> {
     let text = serde_json::to_string_pretty(report).expect("a report is plain JSON") + "\n";
     heliform_graph::write_atomic(path, text.as_bytes())
         .map_err(|e| UserError::failed(format!("{option} {}: cannot write: {e}", path.display())))
@@ -340,7 +346,7 @@ fn write_report(path: &Path, report: &Json, option: &str) -> Result<(), UserErro
 
 /// What identifies a sweep, recorded in each shard's report so `merge` joins only parts of one:
 /// the graph file's content hash, the `--set` and `--sweep` options, and the number of shards.
-fn sweep_identity(hash: &str, set: &[String], sweep: &[String], shards: usize) -> Json {
+pub(crate) fn sweep_identity(hash: &str, set: &[String], sweep: &[String], shards: usize) -> Json {
     json!({ "graph_hash": hash, "set": set, "sweep": sweep, "shards": shards })
 }
 
@@ -372,6 +378,19 @@ pub fn run(args: RunArgs, registry: Registry) -> Result<Outcome, UserError> {
         }
     }
     let mut session = session(&args.file, args.out.as_deref(), &args.allow_path, registry)?;
+    if args.compare_engines {
+        let out_dir = session.files.out_dir.clone();
+        let options = crate::compare::Options {
+            file: &args.file,
+            hash: &hash,
+            set: &args.set,
+            out_dir,
+            report: args.report.as_deref(),
+            threads: args.threads,
+            quiet: args.quiet,
+        };
+        return crate::compare::compare(&graph, &mut session, options);
+    }
     let mut bar = progress_bar(&mut session, args.quiet);
     let all_runs = sweep_runs(&sweeps);
     let (shard, shards) = parse_shard(args.shard.as_deref())?;
@@ -524,7 +543,7 @@ pub fn get(args: GetArgs, registry: Registry) -> Result<Outcome, UserError> {
 }
 
 /// The result of one `--assert`.
-struct Check {
+pub(crate) struct Check {
     text: String,
     value: Option<f64>,
     passed: bool,
@@ -584,7 +603,7 @@ fn print_failures(evaluation: &Evaluation) {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn print_run(
+pub(crate) fn print_run(
     graph: &Graph,
     evaluation: &Evaluation,
     checks: &[Check],
@@ -611,7 +630,12 @@ fn print_run(
             .iter()
             .map(|s| format!("{}.{}={}", s.node, s.param, s.value))
             .collect();
-        outln!("run {}: {}", k + 1, set.join(" "));
+        let set = if set.is_empty() {
+            "the graph as it is".to_string()
+        } else {
+            set.join(" ")
+        };
+        outln!("run {}: {set}", k + 1);
     }
     // The results worth showing are the scalar and text outputs nobody reads further: the
     // graph's ends.
@@ -688,7 +712,7 @@ fn print_written(written: &[PathBuf]) {
 /// The most file names the end of a run lists per folder.
 const MAX_LISTED_FILES: usize = 8;
 
-fn run_report(
+pub(crate) fn run_report(
     evaluation: &Evaluation,
     checks: &[Check],
     settings: &[Setting],
