@@ -934,34 +934,46 @@ fn compare_row(csv: &str, node: &str, output: &str) -> Vec<String> {
         .unwrap_or_else(|| panic!("no row {node}.{output} in {csv}"))
 }
 
-#[test]
-fn compare_engines_tables_each_engine_nodes_outputs_as_the_plain_runs_give_them() {
-    if let Err(e) = heliform_nodes::kernels::analysis::fe::calculix::find_calculix() {
-        eprintln!("SKIPPED: {e}");
-        return;
-    }
-    let dir = scratch("compare-engines");
-    // The slab as the heliform solver runs it; the comparison switches `fe` to CalculiX.
+/// `run --compare-engines` on the slab as the heliform solver runs it (the comparison switches
+/// `fe` to CalculiX), `ccx` as `HELIFORM_CALCULIX` names it when given: the graph file, the
+/// process's output and compare-engines.csv.
+fn compare_slab(name: &str, calculix: Option<&Path>) -> (String, Output, String) {
+    let dir = scratch(name);
     let f = write(
         &dir,
         "slab.json",
         &SLAB.replace(r#", "engine": "calculix""#, ""),
     );
     let out = dir.join("out");
-    let o = heliform(&[
+    let mut command = Command::new(env!("CARGO_BIN_EXE_heliform"));
+    command.args([
         "run",
         &f,
         "--compare-engines",
         "--out",
         &out.to_string_lossy(),
     ]);
+    if let Some(ccx) = calculix {
+        command.env("HELIFORM_CALCULIX", ccx);
+    }
+    let o = command.output().expect("the binary runs");
+    let csv = std::fs::read_to_string(out.join("compare-engines.csv")).unwrap_or_default();
+    (f, o, csv)
+}
+
+#[test]
+fn compare_engines_tables_each_engine_nodes_outputs_as_the_plain_runs_give_them() {
+    if let Err(e) = heliform_nodes::kernels::analysis::fe::calculix::find_calculix() {
+        eprintln!("SKIPPED: {e}");
+        return;
+    }
+    let (f, o, csv) = compare_slab("compare-engines", None);
     let (stdout, err) = text(&o);
     assert_eq!(o.status.code(), Some(0), "{stdout}\n{err}");
     assert!(
         stdout.contains("`fe` (FEAnalysis), engine heliform vs calculix"),
         "{stdout}"
     );
-    let csv = std::fs::read_to_string(out.join("compare-engines.csv")).unwrap();
     // The plain path: `get` with the engine set, each a fresh process.
     let get = |port: &str, set: &[&str]| -> f64 {
         let mut args = vec!["get", &f, port];
@@ -989,34 +1001,19 @@ fn compare_engines_tables_each_engine_nodes_outputs_as_the_plain_runs_give_them(
 
 #[test]
 fn compare_engines_with_a_missing_tool_puts_its_error_in_the_table() {
-    let dir = scratch("compare-missing");
-    let f = write(
-        &dir,
-        "slab.json",
-        &SLAB.replace(r#", "engine": "calculix""#, ""),
-    );
-    let out = dir.join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_heliform"))
-        .args([
-            "run",
-            &f,
-            "--compare-engines",
-            "--out",
-            &out.to_string_lossy(),
-        ])
-        .env("HELIFORM_CALCULIX", dir.join("no-such-ccx"))
-        .output()
-        .expect("the binary runs");
+    let no_ccx = std::env::temp_dir().join("heliform-cli-no-such-ccx");
+    let (_, o, csv) = compare_slab("compare-missing", Some(&no_ccx));
     let (stdout, err) = text(&o);
     assert_eq!(o.status.code(), Some(1), "{stdout}\n{err}");
-    let csv = std::fs::read_to_string(out.join("compare-engines.csv")).unwrap();
     let row = compare_row(&csv, "fe", "max_displacement_m");
     assert!(row[5].parse::<f64>().unwrap() > 0.0, "{row:?}");
     assert_eq!(row[6], "", "{row:?}");
     assert!(row[10].contains("CalculiX not found"), "{row:?}");
     assert!(stdout.contains("CalculiX not found"), "{stdout}");
     // A graph without an engine node is refused before anything runs.
+    let dir = scratch("compare-sum");
     let g = write(&dir, "sum.json", SUM);
+    let out = dir.join("out");
     let o = heliform(&[
         "run",
         &g,

@@ -395,3 +395,54 @@ fn an_empty_times_list_is_an_error_naming_the_param() {
     let msg = s.error.as_ref().unwrap().to_string();
     assert!(msg.contains("times") && msg.contains("no instant"), "{msg}");
 }
+
+#[test]
+fn a_leap_year_weather_file_loses_29_february_with_a_note() {
+    // The reference file with 29 February inserted after 28 February (its rows copied, 10 K
+    // warmer and twice the global horizontal, so a leftover would show): the node must give
+    // the 365-day file's sums and mean, and say what it left out.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("weather_leap");
+    std::fs::create_dir_all(&dir).unwrap();
+    let epw = examples().join("weather/tmy_45.000_8.000_2005_2023.epw");
+    let text = std::fs::read_to_string(&epw).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // 8 header lines, January (744 rows), February 1..28 (672 rows).
+    let split = 8 + 744 + 672;
+    let mut leap: Vec<String> = lines[..split].iter().map(|l| l.to_string()).collect();
+    for row in &lines[split - 24..split] {
+        let mut f: Vec<String> = row.split(',').map(String::from).collect();
+        assert_eq!((f[1].as_str(), f[2].as_str()), ("2", "28"));
+        f[0] = "2008".into();
+        f[2] = "29".into();
+        f[6] = format!("{:.2}", f[6].parse::<f64>().unwrap() + 10.0);
+        f[13] = format!("{:.0}", 2.0 * f[13].parse::<f64>().unwrap());
+        leap.push(f.join(","));
+    }
+    leap.extend(lines[split..].iter().map(|l| l.to_string()));
+    assert_eq!(leap.len() - 8, 8784);
+    std::fs::write(dir.join("leap.epw"), leap.join("\n") + "\n").unwrap();
+    std::fs::write(dir.join("common.epw"), &text).unwrap();
+    let doc = |path: &str| {
+        json!({ "heliform": 1, "nodes": {
+            "w": { "type": "Weather", "params": { "path": path, "timestamps": "utc" } } },
+            "links": [] })
+    };
+    let (_, common) = run_in(&dir, doc("common.epw"));
+    let (_, leap) = run_in(&dir, doc("leap.epw"));
+    for port in [
+        "w.mean_dry_bulb_c",
+        "w.global_horizontal_kwh_m2",
+        "w.direct_normal_kwh_m2",
+        "w.missing_values",
+    ] {
+        assert_eq!(number(&leap, port), number(&common, port), "{port}");
+    }
+    let notes = leap
+        .output("w.notes")
+        .unwrap()
+        .as_text()
+        .unwrap()
+        .to_string();
+    assert!(notes.contains("29 February left out (24 rows)"), "{notes}");
+    assert_eq!(common.output("w.notes").unwrap().as_text(), Some(""));
+}

@@ -12,7 +12,7 @@ impl NodeType for Weather {
     fn declare(&self) -> NodeDecl {
         NodeDecl::new(
             "Weather",
-            1,
+            2,
             "Site",
             "Reads an EnergyPlus weather file (EPW): the location (LOCATION line) and the hourly series (dry bulb, dew \
              point, humidity, pressure, global horizontal, direct normal and diffuse horizontal irradiation, \
@@ -20,7 +20,9 @@ impl NodeType for Weather {
              irradiation is Wh/m2 over that hour. Missing values (the file's 99.9 / 9999 / 999999 codes) are recorded \
              as missing, never used as numbers: a node that needs a missing series says so, naming the first missing \
              line. Some sources (PVGIS) write UTC timestamps while the header says UTC+1: set `timestamps` to `utc` \
-             for them. The path is relative to the graph file.",
+             for them. A leap-year file (8784 hourly rows, with 29 February) loses the 24 hours of 29 February, with a \
+             note: the hourly models count a 365-day year, and EnergyPlus itself ignores a file's 29 February \
+             unless its run period is a leap year. The path is relative to the graph file.",
         )
         .param(ParamDecl::path("path", &["epw"]).doc("The EPW file, relative to the graph file."))
         .param(ParamDecl::choice("timestamps", Timestamps::Local).doc("How to read the file's clock: local standard time (EPW) or UTC (PVGIS)."))
@@ -32,13 +34,23 @@ impl NodeType for Weather {
         .output("diffuse_horizontal_kwh_m2", PortType::Number, "Sum of the diffuse horizontal irradiation over the file.")
         .output("mean_dry_bulb_c", PortType::Number, "Mean dry-bulb temperature over the available hours.")
         .output("missing_values", PortType::Number, "Missing values in the temperature and irradiation series.")
+        .output("notes", PortType::Text, "What was left out of the file (29 February of a leap year); empty otherwise.")
     }
 
     fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
         let timestamps: Timestamps = ctx.params().choice("timestamps")?;
         let (path, bytes) = ctx.read_file("path")?;
-        let weather = parse_epw_bytes(&bytes)
+        let parsed = parse_epw_bytes(&bytes)
             .map_err(|e| NodeError::param("path", format!("{}: {e}", path.display())))?;
+        let (weather, dropped) = parsed.without_leap_day();
+        let notes = if dropped > 0 {
+            format!(
+                "{}: 29 February left out ({dropped} rows): the hourly models count 365 days",
+                path.display()
+            )
+        } else {
+            String::new()
+        };
         let r = &weather.records;
         let core = [
             &r.dry_bulb_c,
@@ -90,7 +102,8 @@ impl NodeType for Weather {
                 sum(&r.diffuse_horizontal_wh_m2),
             )
             .with("mean_dry_bulb_c", Value::number(mean_t))
-            .with("missing_values", Value::number(missing as f64));
+            .with("missing_values", Value::number(missing as f64))
+            .with("notes", Value::text(notes));
         Ok(out.with("weather", Value::data(data)))
     }
 }

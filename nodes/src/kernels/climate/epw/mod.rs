@@ -425,6 +425,38 @@ impl Records {
         ];
         std::array::from_fn(|i| (COLUMN_SPECS[i].1, c[i]))
     }
+
+    fn columns_mut(&mut self) -> [&mut Column; NCOL] {
+        [
+            &mut self.dry_bulb_c,
+            &mut self.dew_point_c,
+            &mut self.relative_humidity_pct,
+            &mut self.pressure_pa,
+            &mut self.extraterrestrial_horizontal_wh_m2,
+            &mut self.extraterrestrial_direct_normal_wh_m2,
+            &mut self.horizontal_infrared_wh_m2,
+            &mut self.global_horizontal_wh_m2,
+            &mut self.direct_normal_wh_m2,
+            &mut self.diffuse_horizontal_wh_m2,
+            &mut self.global_horizontal_illuminance_lux,
+            &mut self.direct_normal_illuminance_lux,
+            &mut self.diffuse_horizontal_illuminance_lux,
+            &mut self.zenith_luminance_cd_m2,
+            &mut self.wind_direction_deg,
+            &mut self.wind_speed_m_s,
+            &mut self.total_sky_cover_tenths,
+            &mut self.opaque_sky_cover_tenths,
+            &mut self.visibility_km,
+            &mut self.ceiling_height_m,
+            &mut self.precipitable_water_mm,
+            &mut self.aerosol_optical_depth,
+            &mut self.snow_depth_cm,
+            &mut self.days_since_last_snowfall,
+            &mut self.albedo,
+            &mut self.liquid_precipitation_depth_mm,
+            &mut self.liquid_precipitation_quantity_h,
+        ]
+    }
 }
 
 /// Missing-value count of one column.
@@ -468,6 +500,69 @@ pub struct Weather {
 }
 
 impl Weather {
+    /// The data without the rows of 29 February (24 per record per hour), and how many rows
+    /// went. The hourly models count a 365-day year (8760 hours: the energy model's months,
+    /// the EnergyPlus engine's run period); EnergyPlus itself reads a leap day only when the
+    /// run period's year is a leap year and the file's "LeapYear Observed" flag is Yes, and
+    /// ignores it otherwise. Missing-value records follow the rows that stay.
+    pub fn without_leap_day(&self) -> (Weather, usize) {
+        let r = &self.records;
+        let keep: Vec<bool> = (0..r.len())
+            .map(|i| (r.month[i], r.day[i]) != (2, 29))
+            .collect();
+        let dropped = keep.iter().filter(|k| !**k).count();
+        if dropped == 0 {
+            return (self.clone(), 0);
+        }
+        // New index of each kept row.
+        let mut new_index = vec![u32::MAX; r.len()];
+        let mut next = 0u32;
+        for (i, k) in keep.iter().enumerate() {
+            if *k {
+                new_index[i] = next;
+                next += 1;
+            }
+        }
+        fn filter<T: Copy>(v: &[T], keep: &[bool]) -> Vec<T> {
+            v.iter()
+                .zip(keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| *x)
+                .collect()
+        }
+        let mut out = self.clone();
+        let o = &mut out.records;
+        o.year = filter(&r.year, &keep);
+        o.month = filter(&r.month, &keep);
+        o.day = filter(&r.day, &keep);
+        o.hour = filter(&r.hour, &keep);
+        o.minute = filter(&r.minute, &keep);
+        for column in o.columns_mut() {
+            let old_missing = std::mem::take(&mut column.missing);
+            column.values = filter(&column.values, &keep);
+            let first_old = old_missing.iter().copied().find(|&m| keep[m as usize]);
+            column.missing = old_missing
+                .iter()
+                .filter(|&&m| keep[m as usize])
+                .map(|&m| new_index[m as usize])
+                .collect();
+            column.first_missing = first_old.map(|m| {
+                let i = m as usize;
+                RowStamp {
+                    row: new_index[i],
+                    line: (self.first_data_line + i) as u32,
+                    year: r.year[i],
+                    month: r.month[i],
+                    day: r.day[i],
+                    hour: r.hour[i],
+                    minute: r.minute[i],
+                }
+            });
+        }
+        out.has_leap_day = false;
+        (out, dropped)
+    }
+
     /// Missing-value counts per column, in file order.
     pub fn missing_summary(&self) -> Vec<ColumnSummary> {
         self.records

@@ -837,3 +837,41 @@ fn negative_irradiation_is_an_error_with_its_line() {
         "{err}"
     );
 }
+
+#[test]
+fn leaving_out_29_february_gives_back_the_365_day_file() {
+    // The reference file with a missing dry bulb on 10 March hour 9 (row 1640: 1416 + 9 x 24
+    // + 8), and the same file with 29 February inserted and one more missing dry bulb on
+    // 29 February hour 4: dropping that day must give the first file's rows and values back,
+    // the missing record following its row (line 9 + 1640 + 24 in the leap file).
+    let common = with_field(&real_text(), 9 + 1640, 6, "99.9");
+    let leap = with_field(&leap_text("2008"), 9 + 1640 + 24, 6, "99.9");
+    let leap = with_field(&leap, 9 + 1416 + 3, 6, "99.9");
+    let expected = parse_epw(&common).unwrap();
+    let w = parse_epw(&leap).unwrap();
+    assert_eq!((w.records.len(), w.has_leap_day), (HOURS_LEAP_YEAR, true));
+    let (dropped, n) = w.without_leap_day();
+    assert_eq!(n, 24);
+    assert!(!dropped.has_leap_day);
+    let (a, b) = (&dropped.records, &expected.records);
+    assert_eq!(a.len(), HOURS_COMMON_YEAR);
+    assert_eq!(
+        (&a.year, &a.month, &a.day, &a.hour, &a.minute),
+        (&b.year, &b.month, &b.day, &b.hour, &b.minute)
+    );
+    for ((key, x), (_, y)) in a.columns().iter().zip(b.columns().iter()) {
+        let bits = |c: &Column| c.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(x), bits(y), "{key}");
+        assert_eq!(x.missing, y.missing, "{key}");
+        match (x.first_missing, y.first_missing) {
+            (Some(p), Some(q)) if *key == "dry_bulb_c" => {
+                assert_eq!((p.row, p.month, p.day, p.hour), (1640, 3, 10, 9));
+                assert_eq!(p.line as usize, 9 + 1640 + 24);
+                assert_eq!((q.row, q.line as usize), (1640, 9 + 1640));
+            }
+            (p, q) => assert_eq!(p, q, "{key}"),
+        }
+    }
+    // A 365-day file is left as it is.
+    assert_eq!(expected.without_leap_day().1, 0);
+}
