@@ -322,7 +322,9 @@ pub fn compare(
             table.extend(rows(node, engine, &base, &evaluation));
         }
     }
-    print_tables(&table);
+    if !options.quiet {
+        print_tables(&table);
+    }
     let path = options.out_dir.join(TABLE_FILE);
     heliform_graph::write_atomic(&path, csv(&table).as_bytes()).map_err(|e| {
         UserError::failed(format!(
@@ -330,7 +332,9 @@ pub fn compare(
             path.display()
         ))
     })?;
-    outln!("\nwrote {}", path.display());
+    if !options.quiet {
+        outln!("\nwrote {}", path.display());
+    }
     if let Some(report_path) = options.report {
         let report = json!({
             "heliform_report": 1,
