@@ -14,6 +14,7 @@ use std::sync::{Arc, Mutex};
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
 use heliform_graph::{Evaluator, PortRef, Registry, Request, Session, Value};
 use heliform_nodes::design::alternatives::{position_on_axis, AlternativesTable};
+use heliform_nodes::design::optimization::{OptimizationTable, Row as OptRow};
 use heliform_nodes::design::LoopBody;
 use heliform_nodes::kernels::geometry::mesh::Mesh;
 use serde_json::Value as Json;
@@ -65,6 +66,58 @@ impl PlotTable {
             axes: axes.names,
             rows,
             ranges: axes.ranges,
+        })
+    }
+
+    /// An Optimize search on the plot's axes: the variables that are numbers in every run (a
+    /// choice is not an axis), then the objectives and the constraints' outputs; the baseline is
+    /// the base case and the Pareto set the best runs. `None` without runs.
+    pub fn from_optimization(t: &OptimizationTable) -> Option<PlotTable> {
+        if t.rows.is_empty() {
+            return None;
+        }
+        let all: Vec<&OptRow> = std::iter::once(&t.baseline).chain(&t.rows).collect();
+        let mut axes: Vec<(String, Vec<f64>)> = vec![];
+        for (k, name) in t.variables.iter().enumerate() {
+            let column: Option<Vec<f64>> = all
+                .iter()
+                .map(|r| r.variables.get(k).and_then(Json::as_f64))
+                .collect();
+            if let Some(c) = column {
+                axes.push((name.clone(), c));
+            }
+        }
+        for (k, name) in t.objectives.iter().enumerate() {
+            axes.push((name.clone(), all.iter().map(|r| r.objectives[k]).collect()));
+        }
+        for (k, name) in t.constraints.iter().enumerate() {
+            axes.push((name.clone(), all.iter().map(|r| r.constraints[k]).collect()));
+        }
+        let rows = all
+            .iter()
+            .enumerate()
+            .map(|(i, r)| Row {
+                run: r.index,
+                variable: Json::Array(r.variables.clone()),
+                values: axes.iter().map(|(_, c)| c[i]).collect(),
+                base: i == 0,
+                best: i > 0 && r.pareto,
+            })
+            .collect();
+        let ranges = axes
+            .iter()
+            .map(|(_, c)| {
+                c.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        (lo.min(*v), hi.max(*v))
+                    })
+            })
+            .collect();
+        Some(PlotTable {
+            variable: "variables".into(),
+            axes: axes.into_iter().map(|(n, _)| n).collect(),
+            rows,
+            ranges,
         })
     }
 

@@ -8,6 +8,7 @@ use egui::{Color32, Key, KeyboardShortcut, Modifiers, RichText, Ui};
 use egui_snarl::ui::{get_selected_nodes, SnarlStyle, SnarlWidget};
 use heliform_graph::Registry;
 use heliform_nodes::design::alternatives::AlternativesTable;
+use heliform_nodes::design::optimization::OptimizationTable;
 use heliform_nodes::kernels::form::relax::SunAttraction;
 use heliform_nodes::kernels::geometry::mesh::Mesh;
 use heliform_nodes::kernels::site::supports::Supports;
@@ -547,6 +548,14 @@ impl EditorApp {
                 if let Some(m) = self.alternatives(ui, &id, &t) {
                     mesh = Some(m);
                 }
+            } else if let Some(t) = view.as_ref().and_then(|v| {
+                let i = decl.outputs.iter().position(|o| o.name == "table")?;
+                let json = v.outputs[i].as_ref()?.as_json()?.clone();
+                let table: OptimizationTable = serde_json::from_value(json).ok()?;
+                PlotTable::from_optimization(&table)
+            }) {
+                // An Optimize search: its evaluations on the same plot, the Pareto set marked.
+                self.evaluations(ui, &id, &t);
             }
             // While the node computes, its live shape (Relax as it relaxes).
             if let Some(live) = self.editor.model.evaluation.worker.preview(&id) {
@@ -566,10 +575,18 @@ impl EditorApp {
 
     /// The alternatives plot of Loop `id` and the chosen run's values; returns that run's mesh
     /// once the body has been rerun for it.
-    fn alternatives(&mut self, ui: &mut Ui, id: &str, t: &PlotTable) -> Option<(Arc<Mesh>, u128)> {
+    /// The parallel-coordinates plot of `t` with brushing, and the values of the clicked run;
+    /// returns that run.
+    fn plot_runs<'t>(
+        &mut self,
+        ui: &mut Ui,
+        id: &str,
+        t: &'t PlotTable,
+        what: &str,
+    ) -> Option<&'t alternatives::Row> {
         ui.separator();
         ui.label(format!(
-            "Alternatives: {} runs. Drag along an axis to brush, click a line to show that run.",
+            "{what}: {} runs. Drag along an axis to brush, click a line to show that run.",
             t.rows.len()
         ));
         alternatives::show(ui, t, &mut self.alternatives_plot, 260.0);
@@ -593,6 +610,16 @@ impl EditorApp {
                     ui.end_row();
                 }
             });
+        Some(row)
+    }
+
+    /// An Optimize node's evaluations: the baseline as the base case, the Pareto set as the best.
+    fn evaluations(&mut self, ui: &mut Ui, id: &str, t: &PlotTable) {
+        let _ = self.plot_runs(ui, id, t, "Evaluations (the Pareto set highlighted)");
+    }
+
+    fn alternatives(&mut self, ui: &mut Ui, id: &str, t: &PlotTable) -> Option<(Arc<Mesh>, u128)> {
+        let row = self.plot_runs(ui, id, t, "Alternatives")?;
         let model = &self.editor.model;
         let params = model.document.graph.node(id)?.params().clone();
         let Some(mesh_port) = params.get("mesh_port").and_then(|m| m.as_str()) else {

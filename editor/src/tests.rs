@@ -1555,3 +1555,38 @@ fn a_years_sun_path_draws_as_month_arcs_and_hour_lines() {
     let o = super::app::overlays(&few);
     assert!(sun_diagram(&o.sun[0], [0.0; 3], 1.0).is_none());
 }
+
+#[test]
+fn an_optimize_search_plots_its_numeric_variables_objectives_and_constraints() {
+    use heliform_nodes::design::optimization::{OptimizationTable, Row, Sense};
+    let row = |index: usize, weight: f64, exposure: &str, energy: f64, pareto: bool| Row {
+        index,
+        generation: 0,
+        variables: vec![serde_json::json!(weight), serde_json::json!(exposure)],
+        objectives: vec![energy, 70.0 + weight],
+        constraints: vec![0.03 + 0.01 * weight],
+        feasible: true,
+        pareto,
+    };
+    let table = OptimizationTable {
+        variables: vec!["photophilic.weight".into(), "photophilic.exposure".into()],
+        objectives: vec!["energy.total_kwh (kWh)".into(), "radiation.below (kWh/m2)".into()],
+        senses: vec![Sense::Minimise, Sense::Maximise],
+        constraints: vec!["fe.max_displacement_m (m)".into()],
+        baseline: row(0, 0.0, "uniform", 340.0, false),
+        rows: vec![row(1, 1.0, "lit", 330.0, true), row(2, 2.0, "uniform", 350.0, false)],
+        reference: vec![450.0, -30.0],
+        history: vec![],
+    };
+    let t = super::alternatives::PlotTable::from_optimization(&table).unwrap();
+    // The choice is not an axis; the rest are, in the table's order.
+    assert_eq!(
+        t.axes,
+        ["photophilic.weight", "energy.total_kwh (kWh)", "radiation.below (kWh/m2)", "fe.max_displacement_m (m)"]
+    );
+    assert_eq!(t.rows.len(), 3);
+    assert!(t.rows[0].base && !t.rows[0].best);
+    assert!(t.rows[1].best && !t.rows[2].best, "the Pareto set is highlighted");
+    assert_eq!(t.rows[2].values, vec![2.0, 350.0, 72.0, 0.05]);
+    assert_eq!(t.ranges[1], (330.0, 350.0));
+}
