@@ -437,3 +437,29 @@ fn optimize_ego_resumes_from_its_results_file() {
         13,
     );
 }
+
+#[test]
+fn optimize_random_search_runs_the_baseline_first_the_same_on_one_and_two_threads() {
+    // Two objectives, batches of 3: the body's own x = 5 first, then uniform points in
+    // [-10, 10]; the same table on 1 and 2 threads.
+    let doc = schaffer(json!({ "algorithm": "random", "batch": 3, "max_evaluations": 40 }));
+    let two = run_with(&doc, 2);
+    let table = table_of(&two);
+    let rows = table["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 40);
+    assert_eq!(rows[0]["variables"][0].as_f64(), Some(5.0));
+    assert!(rows
+        .iter()
+        .all(|r| (-10.0..=10.0).contains(&r["variables"][0].as_f64().unwrap())));
+    assert_eq!(rows[39]["generation"].as_u64(), Some(13));
+    assert_eq!(table_of(&run_with(&doc, 1)), table);
+}
+
+#[test]
+fn optimize_random_resumes_from_its_results_file() {
+    resumes_as_if_never_stopped(
+        "resume-random",
+        json!({ "algorithm": "random", "batch": 3 }),
+        20,
+    );
+}

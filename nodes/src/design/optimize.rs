@@ -18,7 +18,7 @@ use super::optimization::{HistoryRow, OptimizationTable, Row, Sense};
 use super::optimize_results::{identity, ResultsFile};
 use crate::kernels::optimise::pareto::{history, pareto_set, reference_point};
 use crate::kernels::optimise::{
-    ego, nelder_mead, nsga2, Budget, Evaluation, Problem, Scored, SearchError,
+    ego, nelder_mead, nsga2, random, Budget, Evaluation, Problem, Scored, SearchError,
 };
 
 pub struct Optimize;
@@ -89,6 +89,8 @@ enum Algorithm {
     NelderMead,
     /// Efficient global optimisation: one expensive objective, on a Gaussian-process surrogate.
     Ego,
+    /// Random search: uniform points in the box, the baseline other methods must beat.
+    Random,
 }
 
 struct Settings {
@@ -181,7 +183,8 @@ fn settings(
         check_output(&c.output, "constraints")?;
     }
     let algorithm: Algorithm = p.choice("algorithm")?;
-    if algorithm != Algorithm::Nsga2 && objectives.len() != 1 {
+    let several = matches!(algorithm, Algorithm::Nsga2 | Algorithm::Random);
+    if !several && objectives.len() != 1 {
         return Err(NodeError::param(
             "algorithm",
             format!(
@@ -250,6 +253,7 @@ impl Settings {
                 id.push(("batch", json!(self.batch)));
                 id.push(("initial_points", json!(self.initial_points)));
             }
+            Algorithm::Random => id.push(("batch", json!(self.batch))),
         }
         id
     }
@@ -378,7 +382,8 @@ impl NodeType for Optimize {
              Deb's rules). `algorithm: nsga2` (NSGA-II, Deb et al. 2002) finds a Pareto set; `nelder_mead` \
              minimises one objective from the body's own values; `ego` (efficient global optimisation, Jones et al. \
              1998) minimises one objective whose runs are expensive, on a Gaussian-process model of the runs so far, \
-             `batch` points a step after a Latin hypercube of `initial_points`. The body first runs as given (the baseline); \
+             `batch` points a step after a Latin hypercube of `initial_points`; `random` runs the body's own values, \
+             then uniform random points in the box, `batch` at a time (the baseline a method must beat). The body first runs as given (the baseline); \
              each generation's points then run in parallel, each from a clone of the evaluator the baseline warmed, \
              so what does not depend on the variables computes once. The search stops after `max_evaluations` \
              body runs or `max_seconds` (0: no time limit; a time limit makes the result depend on the machine). \
@@ -394,10 +399,10 @@ impl NodeType for Optimize {
         .param(ParamDecl::json("variables", Some(json!([]))).doc("The body params searched, with their bounds or choices."))
         .param(ParamDecl::json("objectives", Some(json!([]))).doc("The body outputs minimised or maximised."))
         .param(ParamDecl::json("constraints", Some(json!([]))).doc("Bounds on body outputs, or Bool outputs that must be true."))
-        .param(ParamDecl::choice("algorithm", Algorithm::Nsga2).doc("NSGA-II for a Pareto set, the Nelder-Mead simplex for one objective, or EGO for one expensive objective."))
+        .param(ParamDecl::choice("algorithm", Algorithm::Nsga2).doc("NSGA-II for a Pareto set, the Nelder-Mead simplex for one objective, EGO for one expensive objective, or a random search of the box."))
         .param(ParamDecl::integer("seed", 1).range(0.0, 9.0e15).doc("Seeds the search's random numbers."))
         .param(ParamDecl::integer("population", 20).range(4.0, 10_000.0).doc("NSGA-II: points per generation (even)."))
-        .param(ParamDecl::integer("batch", 2).range(1.0, 1000.0).doc("EGO: points per step, run in parallel (after the first, each on the model's own prediction at the points before it: the kriging believer)."))
+        .param(ParamDecl::integer("batch", 2).range(1.0, 1000.0).doc("EGO and random: points per step, run in parallel (EGO: after the first, each on the model's own prediction at the points before it, the kriging believer)."))
         .param(ParamDecl::integer("initial_points", 10).range(2.0, 100_000.0).doc("EGO: points of the Latin hypercube evaluated before the model is first fitted."))
         .param(ParamDecl::integer("max_evaluations", 200).range(1.0, 1.0e7).doc("Most body runs of the search (the baseline not counted)."))
         .param(ParamDecl::number("max_seconds", 0.0).range(0.0, 1.0e7).doc("Time limit of the search in seconds, checked between generations (0: none)."))
@@ -505,6 +510,20 @@ impl NodeType for Optimize {
                     .into_iter()
                     .collect();
                 ego::minimise(&problem, &settings, budget, &mut evaluate)
+            }
+            Algorithm::Random => {
+                let settings = random::Settings {
+                    seed: s.seed,
+                    batch: s.batch,
+                    initial: start.clone().into_iter().collect(),
+                };
+                random::search(
+                    &problem,
+                    &settings,
+                    s.objectives.len(),
+                    budget,
+                    &mut evaluate,
+                )
             }
         }
         .map_err(|e| match e {

@@ -3,7 +3,8 @@
 //! docs/optimisation.md for the crates weighed and why): a derivative-free simplex for one
 //! objective ([`nelder_mead`]), an evolutionary method for a Pareto set ([`nsga2`]), efficient
 //! global optimisation on a Gaussian-process surrogate for one expensive objective ([`ego`]),
-//! and the Pareto utilities they share ([`pareto`]).
+//! a uniform random search to measure them against ([`random`]), and the Pareto utilities they
+//! share ([`pareto`]).
 //!
 //! Every method minimises; a caller negates an objective to maximise it. Every method asks for
 //! its points in batches (a generation, a simplex) through one evaluation function, so a caller
@@ -14,6 +15,7 @@ pub mod ego;
 pub mod nelder_mead;
 pub mod nsga2;
 pub mod pareto;
+pub mod random;
 
 use std::time::Instant;
 
