@@ -1,16 +1,34 @@
-//! The Heimberg search of examples/heimberg_optimize.json (relax, FE, radiation, energy per run):
-//! one NSGA-II generation (the baseline and 4 runs) on 1 and 2 threads, for body runs per second;
-//! then, printed once, the hypervolume NSGA-II reaches in 24 runs against a random search of
-//! the same budget (NSGA-II with a population of 24: its first generation is 24 uniform random
-//! points, the baseline among them), both to the same reference point. Sized to run in minutes,
-//! not in CI.
+//! The Heimberg search of examples/heimberg_optimize.json (relax, FE, radiation, energy per run).
+//!
+//! Speed (criterion): one NSGA-II generation (the baseline and 4 runs) on 1 and 2 threads, in
+//! body runs per second.
+//!
+//! Quality (printed once): NSGA-II (population 20) against a random search (`algorithm:
+//! random`, batches of 2), both of 1000 body runs from seed 1 with the body's own values first,
+//! and the hypervolume each reached after 100, 300 and 1000 runs, to the reference point
+//! (450 MWh, 30 kWh/m2): the hypervolume of the feasible runs among the first N of the one
+//! search of each method. The searches keep their results files in `HELIFORM_OPTIMIZE_RESULTS`
+//! (default: target/optimize-bench) and resume from them, so a search run once (here or through
+//! the CLI with the same params) is read back instead of run again; from nothing, the two take
+//! about an hour on two cores. `HELIFORM_OPTIMIZE_SEEDS=1,2,3` runs more seeds.
+//! `HELIFORM_OPTIMIZE_QUALITY=0` skips this part.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Request, Session};
+use heliform_nodes::kernels::optimise::pareto::hypervolume;
 use serde_json::{json, Value as Json};
+
+const EVALUATIONS: usize = 1000;
+const READ_AT: [usize; 3] = [100, 300, 1000];
+/// Energy (kWh) at most 450 MWh, light below the shell (kWh/m2) at least 30.
+const REFERENCE: [f64; 2] = [450_000.0, 30.0];
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
+}
 
 fn search(file: &GraphFile, session: &Session, params: Json) -> Graph {
     let mut f = file.clone();
@@ -24,12 +42,17 @@ fn search(file: &GraphFile, session: &Session, params: Json) -> Graph {
     Graph::from_file(&f, &session.registry).unwrap()
 }
 
-fn bench(c: &mut Criterion) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    let text = std::fs::read_to_string(dir.join("heimberg_optimize.json")).unwrap();
-    let file = GraphFile::parse(&text).unwrap();
-    let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(&dir));
+fn example() -> GraphFile {
+    let text = std::fs::read_to_string(examples().join("heimberg_optimize.json")).unwrap();
+    GraphFile::parse(&text).unwrap()
+}
 
+fn speed(c: &mut Criterion) {
+    let file = example();
+    let session = Session::new(
+        Arc::new(heliform_nodes::registry()),
+        FilePolicy::new(examples()),
+    );
     let one_generation = search(
         &file,
         &session,
@@ -51,32 +74,87 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
-
-    // Energy at most 450 MWh, light below at least 30 kWh/m2: every feasible run of either
-    // search lies inside, so the two hypervolumes compare.
-    let reference = json!([450_000.0, 30.0]);
-    let hypervolume = |params: Json| {
-        let g = search(&file, &session, params);
-        let e = Evaluator::new().evaluate(&g, &Request::All, &session);
-        let h = e
-            .output("search.history")
-            .unwrap_or_else(|| panic!("{:?}", e.node("search").unwrap().error))
-            .as_json()
-            .unwrap()
-            .clone();
-        h.as_array().unwrap().last().unwrap()["hypervolume"]
-            .as_f64()
-            .unwrap()
-    };
-    let nsga2 =
-        hypervolume(json!({ "population": 8, "max_evaluations": 24, "reference": reference }));
-    let random =
-        hypervolume(json!({ "population": 24, "max_evaluations": 24, "reference": reference }));
-    println!(
-        "hypervolume after 24 runs (kWh x kWh/m2, to {reference}): NSGA-II {nsga2:.0}, \
-         random search {random:.0}"
-    );
 }
 
-criterion_group!(benches, bench);
+/// The objectives (energy kWh, light kWh/m2) of the feasible runs among the first `n`, in the
+/// order they ran.
+fn feasible_objectives(rows: &[Json], n: usize) -> Vec<Vec<f64>> {
+    rows.iter()
+        .take(n)
+        .filter(|r| r["feasible"] == true)
+        .map(|r| {
+            // Both minimised: the light is maximised.
+            let o = r["objectives"].as_array().unwrap();
+            vec![o[0].as_f64().unwrap(), -o[1].as_f64().unwrap()]
+        })
+        .collect()
+}
+
+fn quality(_: &mut Criterion) {
+    if std::env::var("HELIFORM_OPTIMIZE_QUALITY").is_ok_and(|v| v == "0") {
+        return;
+    }
+    let dir = std::env::var_os("HELIFORM_OPTIMIZE_RESULTS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/optimize-bench"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let seeds: Vec<u64> = std::env::var("HELIFORM_OPTIMIZE_SEEDS")
+        .unwrap_or_else(|_| "1".into())
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse()
+                .expect("HELIFORM_OPTIMIZE_SEEDS: seeds like 1,2,3")
+        })
+        .collect();
+    let file = example();
+    let mut policy = FilePolicy::new(examples());
+    policy.out_dir = dir.clone();
+    let session = Session::new(Arc::new(heliform_nodes::registry()), policy);
+    let reference = [REFERENCE[0], -REFERENCE[1]];
+    println!(
+        "hypervolume (kWh x kWh/m2) to ({} MWh, {} kWh/m2) after {READ_AT:?} runs, from {}:",
+        REFERENCE[0] / 1000.0,
+        REFERENCE[1],
+        dir.display()
+    );
+    let methods = [
+        ("nsga2", json!({ "algorithm": "nsga2", "population": 20 })),
+        ("random", json!({ "algorithm": "random", "batch": 2 })),
+    ];
+    for seed in seeds {
+        for (name, params) in &methods {
+            let mut p = params.clone();
+            p["seed"] = json!(seed);
+            p["max_evaluations"] = json!(EVALUATIONS);
+            p["results_path"] = json!(format!("{name}_seed{seed}.jsonl"));
+            p["resume"] = json!(true);
+            let g = search(&file, &session, p);
+            let e = Evaluator::new().evaluate(&g, &Request::All, &session);
+            let rows = e
+                .output("search.evaluations")
+                .unwrap_or_else(|| panic!("{name}: {:?}", e.node("search").unwrap().error))
+                .as_json()
+                .unwrap()
+                .as_array()
+                .unwrap()
+                .clone();
+            assert_eq!(rows.len(), EVALUATIONS, "{name}");
+            let volumes: Vec<String> = READ_AT
+                .iter()
+                .map(|&n| {
+                    let points = feasible_objectives(&rows, n);
+                    format!("{n}: {:.4e}", hypervolume(&points, &reference))
+                })
+                .collect();
+            let feasible = feasible_objectives(&rows, EVALUATIONS).len();
+            println!(
+                "  {name:6} seed {seed}: {} ({feasible} of {EVALUATIONS} feasible)",
+                volumes.join(", ")
+            );
+        }
+    }
+}
+
+criterion_group!(benches, speed, quality);
 criterion_main!(benches);

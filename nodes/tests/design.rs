@@ -463,3 +463,34 @@ fn optimize_random_resumes_from_its_results_file() {
         20,
     );
 }
+
+#[test]
+fn variable_axes_carry_the_unit_their_param_declares() {
+    // Footprint declares `orientation_deg` in deg. The Loop's table and plot and Optimize's
+    // variable (given no unit of its own) both take it.
+    let body = json!({ "heliform": 1, "nodes": {
+        "footprint": { "type": "Footprint", "params": { "rectangle": { "span": 10.0, "length": 20.0 } } } },
+        "links": [] });
+    let dir = folder("variable-units");
+    let doc = json!({ "heliform": 1, "nodes": { "loop": { "type": "Loop", "params": {
+        "body": body, "mode": "sweep", "variable": "footprint.orientation_deg", "base": 0, "values": [10, 20],
+        "metrics": ["footprint.area_m2"], "svg_path": "loop.svg" } } } });
+    let e = run_in(&doc, 1, &dir);
+    let t = e
+        .output("loop.alternatives")
+        .unwrap_or_else(|| panic!("{:?}", e.node("loop").unwrap().error))
+        .as_json()
+        .unwrap()
+        .clone();
+    assert_eq!(t["variable_unit"], "deg");
+    let svg = std::fs::read_to_string(dir.join("loop.svg")).unwrap();
+    // The label wraps after the `_`: its unit ends the last line.
+    assert!(svg.contains(">deg (deg)</text>"), "{svg}");
+    let doc = json!({ "heliform": 1, "nodes": { "opt": { "type": "Optimize", "params": {
+        "body": body, "algorithm": "random", "max_evaluations": 2,
+        "variables": [{ "param": "footprint.orientation_deg", "lower": 0, "upper": 90 }],
+        "objectives": [{ "output": "footprint.area_m2", "sense": "maximise", "unit": "m2" }] } } } });
+    let t = table_of(&run_in(&doc, 1, &dir));
+    assert_eq!(t["variables"][0], "footprint.orientation_deg (deg)");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

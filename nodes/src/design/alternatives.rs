@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use super::parallel_plot::{parallel_coordinates, LineStyle, PlotAxis};
+use super::parallel_plot::{axis_label, parallel_coordinates, LineStyle, PlotAxis};
 use serde::{Deserialize, Serialize};
 use serde_json::Value as Json;
 
@@ -49,6 +49,9 @@ pub struct Alternative {
 pub struct AlternativesTable {
     /// The loop variable, `node.param`.
     pub variable: String,
+    /// The unit its param declares (empty: dimensionless, or a table written before units).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub variable_unit: String,
     pub mode: Mode,
     pub rank_order: RankOrder,
     /// `[I, N]`: the runs of shard I of N (`[0, 1]`: all of them).
@@ -184,7 +187,9 @@ impl AlternativesTable {
         let mut names = vec![];
         let mut columns: Vec<Vec<f64>> = vec![];
         let variable: Option<Vec<f64>> = self.runs.iter().map(|r| number(&r.variable)).collect();
-        if let Some(v) = variable.filter(|v| !v.is_empty()) {
+        let variable = variable.filter(|v| !v.is_empty());
+        let has_variable = variable.is_some();
+        if let Some(v) = variable {
             names.push(self.variable.clone());
             columns.push(v);
         }
@@ -210,20 +215,30 @@ impl AlternativesTable {
             .collect();
         Axes {
             names,
+            variable: has_variable,
             columns,
             ranges,
         }
     }
 
     /// The paper's Figure 8 as SVG: one vertical axis per numeric column (the loop variable
-    /// first), the alternatives in light red, the best one in red, the base case in blue on top.
+    /// first, with its unit), the alternatives in light red, the best one in red, the base case
+    /// in blue on top.
     pub fn parallel_coordinates_svg(&self) -> String {
         let axes = self.axes();
         let plot_axes: Vec<PlotAxis> = axes
             .names
             .iter()
             .zip(&axes.columns)
-            .map(|(name, column)| PlotAxis::numeric(name, column))
+            .enumerate()
+            .map(|(k, (name, column))| {
+                let unit = if k == 0 && axes.variable {
+                    self.variable_unit.as_str()
+                } else {
+                    ""
+                };
+                PlotAxis::numeric(&axis_label(name, unit), column)
+            })
             .collect();
         let (others, best_style, base_style) = (
             LineStyle {
@@ -263,6 +278,8 @@ impl AlternativesTable {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Axes {
     pub names: Vec<String>,
+    /// The first axis is the loop variable's (it is a number in every run).
+    pub variable: bool,
     /// Per axis, one value per run in the table's order.
     pub columns: Vec<Vec<f64>>,
     /// Per axis, the smallest and largest value.
@@ -366,6 +383,7 @@ mod tests {
     fn table(order: RankOrder, runs: Vec<Alternative>) -> AlternativesTable {
         AlternativesTable {
             variable: "photophilic.weight".into(),
+            variable_unit: String::new(),
             mode: Mode::Sweep,
             rank_order: order,
             shard: [0, 1],
@@ -446,6 +464,7 @@ mod tests {
         };
         let mut table = AlternativesTable {
             variable: "sun.weight".into(),
+            variable_unit: String::new(),
             mode: Mode::Sweep,
             rank_order: RankOrder::Max,
             shard: [0, 1],

@@ -69,6 +69,19 @@ impl LoopBody {
         &self.variables
     }
 
+    /// The unit each variable's param declares (empty when dimensionless), for labels.
+    pub fn variable_units(&self) -> Vec<&'static str> {
+        self.variables
+            .iter()
+            .map(|v| {
+                self.graph
+                    .node(&v.node)
+                    .and_then(|n| n.kind.decl.param_decl(&v.port))
+                    .map_or("", |d| d.unit)
+            })
+            .collect()
+    }
+
     /// Evaluates what `request` asks of the body with the (first) variable set to `value`.
     pub fn run(
         &mut self,

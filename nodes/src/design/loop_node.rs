@@ -254,6 +254,7 @@ fn iterate(
 fn table(s: &Settings, body: &LoopBody, runs: &[Run], shard: (usize, usize)) -> AlternativesTable {
     let mut table = AlternativesTable {
         variable: body.variable().to_string(),
+        variable_unit: body.variable_units()[0].to_string(),
         mode: s.mode,
         rank_order: s.rank_order,
         shard: [shard.0, shard.1],

@@ -16,6 +16,7 @@ use serde_json::{json, Value as Json};
 use super::loop_body::{validate_body, write_reports, LoopBody};
 use super::optimization::{HistoryRow, OptimizationTable, Row, Sense};
 use super::optimize_results::{identity, ResultsFile};
+use super::parallel_plot::axis_label;
 use crate::kernels::optimise::pareto::{history, pareto_set, reference_point};
 use crate::kernels::optimise::{
     ego, nelder_mead, nsga2, random, Budget, Evaluation, Problem, Scored, SearchError,
@@ -109,17 +110,14 @@ struct Settings {
 }
 
 fn label(name: &str, unit: &Option<String>) -> String {
-    match unit {
-        Some(u) if !u.is_empty() => format!("{name} ({u})"),
-        _ => name.to_string(),
-    }
+    axis_label(name, unit.as_deref().unwrap_or(""))
 }
 
 fn settings(
     p: &Params,
     registry: &heliform_graph::Registry,
 ) -> Result<(Settings, LoopBody), NodeError> {
-    let variables: Vec<Variable> = p.parse("variables")?.unwrap_or_default();
+    let mut variables: Vec<Variable> = p.parse("variables")?.unwrap_or_default();
     let objectives: Vec<Objective> = p.parse("objectives")?.unwrap_or_default();
     let constraints: Vec<Constraint> = p.parse("constraints")?.unwrap_or_default();
     if variables.is_empty() {
@@ -170,6 +168,12 @@ fn settings(
     let body_json = p.get("body").cloned().unwrap_or(Json::Null);
     let names: Vec<&str> = variables.iter().map(|v| v.param.as_str()).collect();
     let body = LoopBody::with_variables(&body_json, &names, "variables", registry)?;
+    // A variable given no unit takes the one its param declares.
+    for (v, declared) in variables.iter_mut().zip(body.variable_units()) {
+        if v.unit.is_none() && !declared.is_empty() {
+            v.unit = Some(declared.to_string());
+        }
+    }
     let check_output = |text: &str, param: &str| {
         body.graph()
             .output_ref(text)

@@ -69,6 +69,15 @@ impl PlotAxis {
     }
 }
 
+/// An axis label: the name, then its unit in brackets (none when `unit` is empty).
+pub fn axis_label(name: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        name.to_string()
+    } else {
+        format!("{name} ({unit})")
+    }
+}
+
 /// How a row is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LineStyle {
