@@ -10,7 +10,8 @@
 //! search of each method. The searches keep their results files in `HELIFORM_OPTIMIZE_RESULTS`
 //! (default: target/optimize-bench) and resume from them, so a search run once (here or through
 //! the CLI with the same params) is read back instead of run again; from nothing, the two take
-//! about an hour on two cores. `HELIFORM_OPTIMIZE_SEEDS=1,2,3` runs more seeds.
+//! about an hour on two cores. `HELIFORM_OPTIMIZE_SEEDS=1,2,3` runs more seeds,
+//! `HELIFORM_OPTIMIZE_EVALUATIONS=300` shorter searches (read at the counts up to it), and
 //! `HELIFORM_OPTIMIZE_QUALITY=0` skips this part.
 
 use std::path::{Path, PathBuf};
@@ -21,7 +22,6 @@ use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Request, Session};
 use heliform_nodes::kernels::optimise::pareto::hypervolume;
 use serde_json::{json, Value as Json};
 
-const EVALUATIONS: usize = 1000;
 const READ_AT: [usize; 3] = [100, 300, 1000];
 /// Energy (kWh) at most 450 MWh, light below the shell (kWh/m2) at least 30.
 const REFERENCE: [f64; 2] = [450_000.0, 30.0];
@@ -107,13 +107,21 @@ fn quality(_: &mut Criterion) {
                 .expect("HELIFORM_OPTIMIZE_SEEDS: seeds like 1,2,3")
         })
         .collect();
+    let evaluations: usize = std::env::var("HELIFORM_OPTIMIZE_EVALUATIONS")
+        .map(|v| v.parse().expect("HELIFORM_OPTIMIZE_EVALUATIONS: a number of runs"))
+        .unwrap_or(1000);
+    let read_at: Vec<usize> = READ_AT
+        .into_iter()
+        .filter(|&n| n < evaluations)
+        .chain([evaluations])
+        .collect();
     let file = example();
     let mut policy = FilePolicy::new(examples());
     policy.out_dir = dir.clone();
     let session = Session::new(Arc::new(heliform_nodes::registry()), policy);
     let reference = [REFERENCE[0], -REFERENCE[1]];
     println!(
-        "hypervolume (kWh x kWh/m2) to ({} MWh, {} kWh/m2) after {READ_AT:?} runs, from {}:",
+        "hypervolume (kWh x kWh/m2) to ({} MWh, {} kWh/m2) after {read_at:?} runs, from {}:",
         REFERENCE[0] / 1000.0,
         REFERENCE[1],
         dir.display()
@@ -126,7 +134,7 @@ fn quality(_: &mut Criterion) {
         for (name, params) in &methods {
             let mut p = params.clone();
             p["seed"] = json!(seed);
-            p["max_evaluations"] = json!(EVALUATIONS);
+            p["max_evaluations"] = json!(evaluations);
             p["results_path"] = json!(format!("{name}_seed{seed}.jsonl"));
             p["resume"] = json!(true);
             let g = search(&file, &session, p);
@@ -139,17 +147,17 @@ fn quality(_: &mut Criterion) {
                 .as_array()
                 .unwrap()
                 .clone();
-            assert_eq!(rows.len(), EVALUATIONS, "{name}");
-            let volumes: Vec<String> = READ_AT
+            assert_eq!(rows.len(), evaluations, "{name}");
+            let volumes: Vec<String> = read_at
                 .iter()
                 .map(|&n| {
                     let points = feasible_objectives(&rows, n);
                     format!("{n}: {:.4e}", hypervolume(&points, &reference))
                 })
                 .collect();
-            let feasible = feasible_objectives(&rows, EVALUATIONS).len();
+            let feasible = feasible_objectives(&rows, evaluations).len();
             println!(
-                "  {name:6} seed {seed}: {} ({feasible} of {EVALUATIONS} feasible)",
+                "  {name:6} seed {seed}: {} ({feasible} of {evaluations} feasible)",
                 volumes.join(", ")
             );
         }
