@@ -108,7 +108,10 @@ fn quality(_: &mut Criterion) {
         })
         .collect();
     let evaluations: usize = std::env::var("HELIFORM_OPTIMIZE_EVALUATIONS")
-        .map(|v| v.parse().expect("HELIFORM_OPTIMIZE_EVALUATIONS: a number of runs"))
+        .map(|v| {
+            v.parse()
+                .expect("HELIFORM_OPTIMIZE_EVALUATIONS: a number of runs")
+        })
         .unwrap_or(1000);
     let read_at: Vec<usize> = READ_AT
         .into_iter()
