@@ -437,3 +437,60 @@ fn optimize_ego_resumes_from_its_results_file() {
         13,
     );
 }
+
+#[test]
+fn optimize_random_search_runs_the_baseline_first_the_same_on_one_and_two_threads() {
+    // Two objectives, batches of 3: the body's own x = 5 first, then uniform points in
+    // [-10, 10]; the same table on 1 and 2 threads.
+    let doc = schaffer(json!({ "algorithm": "random", "batch": 3, "max_evaluations": 40 }));
+    let two = run_with(&doc, 2);
+    let table = table_of(&two);
+    let rows = table["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 40);
+    assert_eq!(rows[0]["variables"][0].as_f64(), Some(5.0));
+    assert!(rows
+        .iter()
+        .all(|r| (-10.0..=10.0).contains(&r["variables"][0].as_f64().unwrap())));
+    assert_eq!(rows[39]["generation"].as_u64(), Some(13));
+    assert_eq!(table_of(&run_with(&doc, 1)), table);
+}
+
+#[test]
+fn optimize_random_resumes_from_its_results_file() {
+    resumes_as_if_never_stopped(
+        "resume-random",
+        json!({ "algorithm": "random", "batch": 3 }),
+        20,
+    );
+}
+
+#[test]
+fn variable_axes_carry_the_unit_their_param_declares() {
+    // Footprint declares `orientation_deg` in deg. The Loop's table and plot and Optimize's
+    // variable (given no unit of its own) both take it.
+    let body = json!({ "heliform": 1, "nodes": {
+        "footprint": { "type": "Footprint", "params": { "rectangle": { "span": 10.0, "length": 20.0 } } } },
+        "links": [] });
+    let dir = folder("variable-units");
+    let doc = json!({ "heliform": 1, "nodes": { "loop": { "type": "Loop", "params": {
+        "body": body, "mode": "sweep", "variable": "footprint.orientation_deg", "base": 0, "values": [10, 20],
+        "metrics": ["footprint.area_m2"], "svg_path": "loop.svg" } } } });
+    let e = run_in(&doc, 1, &dir);
+    let t = e
+        .output("loop.alternatives")
+        .unwrap_or_else(|| panic!("{:?}", e.node("loop").unwrap().error))
+        .as_json()
+        .unwrap()
+        .clone();
+    assert_eq!(t["variable_unit"], "deg");
+    let svg = std::fs::read_to_string(dir.join("loop.svg")).unwrap();
+    // The label wraps after the `_`: its unit ends the last line.
+    assert!(svg.contains(">deg (deg)</text>"), "{svg}");
+    let doc = json!({ "heliform": 1, "nodes": { "opt": { "type": "Optimize", "params": {
+        "body": body, "algorithm": "random", "max_evaluations": 2,
+        "variables": [{ "param": "footprint.orientation_deg", "lower": 0, "upper": 90 }],
+        "objectives": [{ "output": "footprint.area_m2", "sense": "maximise", "unit": "m2" }] } } } });
+    let t = table_of(&run_in(&doc, 1, &dir));
+    assert_eq!(t["variables"][0], "footprint.orientation_deg (deg)");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
