@@ -31,6 +31,37 @@ pub struct Row {
     pub best: bool,
 }
 
+/// The 2-D scatter of an Optimize search's first two objectives: feasible and infeasible runs,
+/// and the Pareto front joined in the order of the first objective. `None` with fewer than two
+/// objectives.
+pub struct Scatter {
+    pub x: String,
+    pub y: String,
+    pub feasible: Vec<[f64; 2]>,
+    pub infeasible: Vec<[f64; 2]>,
+    pub front: Vec<[f64; 2]>,
+}
+
+impl Scatter {
+    pub fn new(t: &OptimizationTable) -> Option<Scatter> {
+        if t.objectives.len() < 2 {
+            return None;
+        }
+        let point = |r: &OptRow| [r.objectives[0], r.objectives[1]];
+        let (feasible, infeasible): (Vec<&OptRow>, Vec<&OptRow>) =
+            t.rows.iter().partition(|r| r.feasible);
+        let mut front: Vec<[f64; 2]> = t.rows.iter().filter(|r| r.pareto).map(point).collect();
+        front.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        Some(Scatter {
+            x: t.objectives[0].clone(),
+            y: t.objectives[1].clone(),
+            feasible: feasible.into_iter().map(point).collect(),
+            infeasible: infeasible.into_iter().map(point).collect(),
+            front,
+        })
+    }
+}
+
 /// The Loop's alternatives table as the plot draws it: the table's numeric axes (the loop
 /// variable, then every metric that is a number in every run), one row of values per run.
 #[derive(Clone, Debug, PartialEq)]

@@ -548,14 +548,16 @@ impl EditorApp {
                 if let Some(m) = self.alternatives(ui, &id, &t) {
                     mesh = Some(m);
                 }
-            } else if let Some(t) = view.as_ref().and_then(|v| {
+            } else if let Some((table, t)) = view.as_ref().and_then(|v| {
                 let i = decl.outputs.iter().position(|o| o.name == "table")?;
                 let json = v.outputs[i].as_ref()?.as_json()?.clone();
                 let table: OptimizationTable = serde_json::from_value(json).ok()?;
-                PlotTable::from_optimization(&table)
+                let plot = PlotTable::from_optimization(&table)?;
+                Some((table, plot))
             }) {
-                // An Optimize search: its evaluations on the same plot, the Pareto set marked.
-                self.evaluations(ui, &id, &t);
+                // An Optimize search: its evaluations on the same plot, the Pareto set marked,
+                // and the scatter of two objectives with the front.
+                self.evaluations(ui, &id, &table, &t);
             }
             // While the node computes, its live shape (Relax as it relaxes).
             if let Some(live) = self.editor.model.evaluation.worker.preview(&id) {
@@ -614,8 +616,36 @@ impl EditorApp {
     }
 
     /// An Optimize node's evaluations: the baseline as the base case, the Pareto set as the best.
-    fn evaluations(&mut self, ui: &mut Ui, id: &str, t: &PlotTable) {
+    fn evaluations(&mut self, ui: &mut Ui, id: &str, table: &OptimizationTable, t: &PlotTable) {
         let _ = self.plot_runs(ui, id, t, "Evaluations (the Pareto set highlighted)");
+        let Some(s) = alternatives::Scatter::new(table) else {
+            return;
+        };
+        ui.label(format!(
+            "{} against {}: feasible, infeasible, the Pareto front",
+            s.y, s.x
+        ));
+        egui_plot::Plot::new(("scatter", id))
+            .height(220.0)
+            .x_axis_label(s.x.clone())
+            .y_axis_label(s.y.clone())
+            .legend(egui_plot::Legend::default())
+            .show(ui, |p| {
+                p.points(
+                    egui_plot::Points::new("feasible", s.feasible.clone())
+                        .radius(2.5)
+                        .color(Color32::from_gray(170)),
+                );
+                p.points(
+                    egui_plot::Points::new("infeasible", s.infeasible.clone())
+                        .radius(2.5)
+                        .color(Color32::from_rgb(220, 90, 70)),
+                );
+                p.line(
+                    egui_plot::Line::new("Pareto front", s.front.clone())
+                        .color(Color32::from_rgb(255, 170, 40)),
+                );
+            });
     }
 
     fn alternatives(&mut self, ui: &mut Ui, id: &str, t: &PlotTable) -> Option<(Arc<Mesh>, u128)> {

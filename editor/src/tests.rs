@@ -1570,11 +1570,17 @@ fn an_optimize_search_plots_its_numeric_variables_objectives_and_constraints() {
     };
     let table = OptimizationTable {
         variables: vec!["photophilic.weight".into(), "photophilic.exposure".into()],
-        objectives: vec!["energy.total_kwh (kWh)".into(), "radiation.below (kWh/m2)".into()],
+        objectives: vec![
+            "energy.total_kwh (kWh)".into(),
+            "radiation.below (kWh/m2)".into(),
+        ],
         senses: vec![Sense::Minimise, Sense::Maximise],
         constraints: vec!["fe.max_displacement_m (m)".into()],
         baseline: row(0, 0.0, "uniform", 340.0, false),
-        rows: vec![row(1, 1.0, "lit", 330.0, true), row(2, 2.0, "uniform", 350.0, false)],
+        rows: vec![
+            row(1, 1.0, "lit", 330.0, true),
+            row(2, 2.0, "uniform", 350.0, false),
+        ],
         reference: vec![450.0, -30.0],
         history: vec![],
     };
@@ -1582,11 +1588,31 @@ fn an_optimize_search_plots_its_numeric_variables_objectives_and_constraints() {
     // The choice is not an axis; the rest are, in the table's order.
     assert_eq!(
         t.axes,
-        ["photophilic.weight", "energy.total_kwh (kWh)", "radiation.below (kWh/m2)", "fe.max_displacement_m (m)"]
+        [
+            "photophilic.weight",
+            "energy.total_kwh (kWh)",
+            "radiation.below (kWh/m2)",
+            "fe.max_displacement_m (m)"
+        ]
     );
     assert_eq!(t.rows.len(), 3);
     assert!(t.rows[0].base && !t.rows[0].best);
-    assert!(t.rows[1].best && !t.rows[2].best, "the Pareto set is highlighted");
+    assert!(
+        t.rows[1].best && !t.rows[2].best,
+        "the Pareto set is highlighted"
+    );
     assert_eq!(t.rows[2].values, vec![2.0, 350.0, 72.0, 0.05]);
     assert_eq!(t.ranges[1], (330.0, 350.0));
+    // The scatter of the two objectives: the runs, and the front through the Pareto runs.
+    let mut table = table;
+    table.rows[1].feasible = false;
+    table.rows.push(row(3, 0.5, "lit", 320.0, true));
+    let s = super::alternatives::Scatter::new(&table).unwrap();
+    assert_eq!(s.infeasible, vec![[350.0, 72.0]]);
+    assert_eq!(s.feasible, vec![[330.0, 71.0], [320.0, 70.5]]);
+    assert_eq!(
+        s.front,
+        vec![[320.0, 70.5], [330.0, 71.0]],
+        "in the order of energy"
+    );
 }
