@@ -1361,38 +1361,23 @@ fn a_loop_body_opens_on_its_own_canvas_and_comes_back_into_the_file() {
     let ed = &h.state().editor;
     assert!(ed.outer.is_empty());
     assert!(!ed.is_dirty(), "the saved body is what came back");
-    let body = ed
-        .model
-        .document
-        .graph
-        .node("loop")
-        .unwrap()
-        .params()
-        .get("body")
-        .unwrap()
-        .clone();
-    assert_eq!(
-        body["nodes"]["mesh"]["params"]["edge_length_m"],
-        serde_json::json!(5.0)
-    );
+    // The Topology's edge length inside the Loop's body, as the enclosing graph holds it.
+    let edge = |h: &Harness<'_, EditorApp>| {
+        let graph = &h.state().editor.model.document.graph;
+        let body = graph
+            .node("loop")
+            .unwrap()
+            .params()
+            .get("body")
+            .unwrap()
+            .clone();
+        body["nodes"]["mesh"]["params"]["edge_length_m"].clone()
+    };
+    assert_eq!(edge(&h), serde_json::json!(5.0));
     // Undo in the enclosing graph takes the body edit back whole.
     h.state_mut().editor.undo();
     h.run_steps(2);
-    let ed = &h.state().editor;
-    let body = ed
-        .model
-        .document
-        .graph
-        .node("loop")
-        .unwrap()
-        .params()
-        .get("body")
-        .unwrap()
-        .clone();
-    assert_eq!(
-        body["nodes"]["mesh"]["params"]["edge_length_m"],
-        serde_json::json!(4.0)
-    );
+    assert_eq!(edge(&h), serde_json::json!(4.0));
 
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -474,26 +474,9 @@ impl<'a> Run<'a> {
         for (i, links) in sources.iter().enumerate() {
             key_bytes.extend_from_slice(&(i as u32).to_le_bytes());
             for s in links {
-                let up = settled[s.node.index()]
-                    .as_ref()
-                    .expect("a ready node's sources are settled");
-                match &up.outputs[s.output] {
-                    Some(v) => key_bytes.extend_from_slice(&v.content_hash().to_le_bytes()),
-                    None => {
-                        let why = format!(
-                            "input `{}` waits on `{}`, which {}",
-                            decl.inputs[i].name,
-                            self.graph.node_at(s.node).id,
-                            up.status.name()
-                        );
-                        return Settle::Now(self.outcome(
-                            Status::Blocked,
-                            Some(why),
-                            0,
-                            self.nothing(ix),
-                            0.0,
-                        ));
-                    }
+                let what = || format!("input `{}`", decl.inputs[i].name);
+                if let Err(blocked) = self.key_source(ix, settled, s, what, key_bytes) {
+                    return blocked;
                 }
             }
             if links.is_empty() && decl.inputs[i].required {
@@ -509,26 +492,9 @@ impl<'a> Run<'a> {
         }
         for &(p, s) in &self.graph.structure().param_sources[ix.index()] {
             key_bytes.extend_from_slice(&(u32::MAX - p as u32).to_le_bytes());
-            let up = settled[s.node.index()]
-                .as_ref()
-                .expect("a ready node's sources are settled");
-            match &up.outputs[s.output] {
-                Some(v) => key_bytes.extend_from_slice(&v.content_hash().to_le_bytes()),
-                None => {
-                    let why = format!(
-                        "param `{}` waits on `{}`, which {}",
-                        decl.params[p].name,
-                        self.graph.node_at(s.node).id,
-                        up.status.name()
-                    );
-                    return Settle::Now(self.outcome(
-                        Status::Blocked,
-                        Some(why),
-                        0,
-                        self.nothing(ix),
-                        0.0,
-                    ));
-                }
+            let what = || format!("param `{}`", decl.params[p].name);
+            if let Err(blocked) = self.key_source(ix, settled, &s, what, key_bytes) {
+                return blocked;
             }
         }
         let key = xxh3_128(key_bytes);
@@ -558,6 +524,42 @@ impl<'a> Run<'a> {
             ));
         }
         Settle::Compute { key }
+    }
+
+    /// Adds the content hash of source `s` to node `ix`'s key, or settles the node `blocked` when
+    /// that value is missing (`what` names the input or param waiting on it).
+    fn key_source(
+        &self,
+        ix: NodeIndex,
+        settled: &[Option<NodeOutcome>],
+        s: &crate::graph::Source,
+        what: impl Fn() -> String,
+        key_bytes: &mut Vec<u8>,
+    ) -> Result<(), Settle> {
+        let up = settled[s.node.index()]
+            .as_ref()
+            .expect("a ready node's sources are settled");
+        match &up.outputs[s.output] {
+            Some(v) => {
+                key_bytes.extend_from_slice(&v.content_hash().to_le_bytes());
+                Ok(())
+            }
+            None => {
+                let why = format!(
+                    "{} waits on `{}`, which {}",
+                    what(),
+                    self.graph.node_at(s.node).id,
+                    up.status.name()
+                );
+                Err(Settle::Now(self.outcome(
+                    Status::Blocked,
+                    Some(why),
+                    0,
+                    self.nothing(ix),
+                    0.0,
+                )))
+            }
+        }
     }
 
     /// The input values of a node whose sources are settled and available, in link order, and
