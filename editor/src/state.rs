@@ -592,7 +592,6 @@ fn add_placeholders(snarl: &mut Snarl<CanvasNode>, document: &Document) {
     }
 }
 
-/// A canvas showing `graph`.
 /// The per-user folder of autosaves: `HELIFORM_AUTOSAVE_DIR` if set, else `autosave` in
 /// [`state_dir`].
 pub fn autosave_dir() -> PathBuf {
@@ -647,6 +646,7 @@ pub fn editor_files(graph_dir: &Path) -> FilePolicy {
     files
 }
 
+/// A canvas showing `graph` (its nodes of unknown types are added by [`add_placeholders`]).
 pub fn snarl_from_graph(graph: &Graph, links: &[[String; 2]]) -> Snarl<CanvasNode> {
     let auto = auto_layout(graph, links, &BTreeMap::new());
     let mut snarl = Snarl::new();

@@ -392,7 +392,8 @@ impl Graph {
         }
     }
 
-    /// Whether param `param` of node `id` is driven by a link (its own value is then unused).
+    /// The output (`node.port`) driving param `param` of node `id` through a link, if one does
+    /// (the param's own value is then unused).
     pub fn param_linked(&self, id: &str, param: &str) -> Option<String> {
         let ix = self.index(id)?;
         let decl = &self.dag[ix].kind.decl;
