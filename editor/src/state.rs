@@ -221,12 +221,7 @@ impl Model {
     /// Adds or removes `name` in the sorted list under `key` of node `id`'s `view` entry: a
     /// layout edit, with history and no evaluation.
     pub fn set_view_name(&mut self, id: &str, key: &str, name: &str, on: bool) {
-        let graph = &mut self.document.graph;
-        let mut v = match graph.view().get(id).cloned() {
-            Some(Json::Object(m)) => m,
-            _ => Default::default(),
-        };
-        let mut list: Vec<String> = view_names(graph, id, key)
+        let mut list: Vec<String> = view_names(&self.document.graph, id, key)
             .into_iter()
             .filter(|n| *n != name)
             .map(String::from)
@@ -235,37 +230,41 @@ impl Model {
             list.push(name.to_string());
             list.sort();
         }
-        match list.is_empty() {
-            true => v.remove(key),
-            false => v.insert(key.into(), json!(list)),
-        };
-        graph.set_view(id, Json::Object(v));
-        self.view_changed();
+        self.edit_view(id, |v| {
+            match list.is_empty() {
+                true => v.remove(key),
+                false => v.insert(key.into(), json!(list)),
+            };
+        });
     }
 
     /// Sets (or with `None` removes) the designer's slider domain of `param` on node `id`, kept
     /// in the node's `view` entry: a layout edit, with history and no evaluation.
     pub fn set_slider_domain(&mut self, id: &str, param: &str, domain: Option<[f64; 2]>) {
+        self.edit_view(id, |v| {
+            let mut sliders = match v.remove("sliders") {
+                Some(Json::Object(m)) => m,
+                _ => Default::default(),
+            };
+            match domain {
+                Some([lo, hi]) => sliders.insert(param.into(), json!([lo, hi])),
+                None => sliders.remove(param),
+            };
+            if !sliders.is_empty() {
+                v.insert("sliders".into(), Json::Object(sliders));
+            }
+        });
+    }
+
+    /// Edits node `id`'s `view` entry (an object; made when missing): a layout edit, with
+    /// history and no evaluation.
+    fn edit_view(&mut self, id: &str, edit: impl FnOnce(&mut serde_json::Map<String, Json>)) {
         let graph = &mut self.document.graph;
         let mut v = match graph.view().get(id).cloned() {
             Some(Json::Object(m)) => m,
             _ => Default::default(),
         };
-        let mut sliders = match v.remove("sliders") {
-            Some(Json::Object(m)) => m,
-            _ => Default::default(),
-        };
-        match domain {
-            Some([lo, hi]) => {
-                sliders.insert(param.into(), json!([lo, hi]));
-            }
-            None => {
-                sliders.remove(param);
-            }
-        }
-        if !sliders.is_empty() {
-            v.insert("sliders".into(), Json::Object(sliders));
-        }
+        edit(&mut v);
         graph.set_view(id, Json::Object(v));
         self.view_changed();
     }
@@ -354,13 +353,9 @@ fn rewire_param_pins(model: &Model, snarl: &mut Snarl<CanvasNode>, id: &str) {
     let graph = &model.document.graph;
     let Some(n) = graph.node(id) else { return };
     let first = n.kind.decl.inputs.len();
-    let find = |snarl: &Snarl<CanvasNode>, id: &str| {
-        snarl
-            .nodes_ids_data()
-            .find(|(_, n)| n.value.id == id)
-            .map(|(s, _)| s)
+    let Some(node) = canvas_node(snarl, id) else {
+        return;
     };
-    let Some(node) = find(snarl, id) else { return };
     let stale: Vec<_> = snarl
         .wires()
         .filter(|(_, to)| to.node == node && to.input >= first)
@@ -380,7 +375,7 @@ fn rewire_param_pins(model: &Model, snarl: &mut Snarl<CanvasNode>, id: &str) {
             parse_port(graph, &from, false),
             parse_port(graph, &to, true),
         ) {
-            if let (Some(src), true) = (find(snarl, a), i >= first) {
+            if let (Some(src), true) = (canvas_node(snarl, a), i >= first) {
                 snarl.connect(
                     OutPinId {
                         node: src,
@@ -396,6 +391,14 @@ fn rewire_param_pins(model: &Model, snarl: &mut Snarl<CanvasNode>, id: &str) {
 /// The node id of a `node.port` link end ("" when it is not one).
 pub fn node_of(port: &str) -> &str {
     PortRef::split(port).map_or("", |(node, _)| node)
+}
+
+/// The canvas node showing graph node `id`.
+fn canvas_node(snarl: &Snarl<CanvasNode>, id: &str) -> Option<SnarlId> {
+    snarl
+        .nodes_ids_data()
+        .find(|(_, n)| n.value.id == id)
+        .map(|(s, _)| s)
 }
 
 /// The port (or param) name of a `node.port` link end ("" when it is not one).
@@ -566,12 +569,6 @@ fn add_placeholders(snarl: &mut Snarl<CanvasNode>, document: &Document) {
         let pos = view_pos(missing.view.get(id)).unwrap_or(Pos2::new(i as f32 * 300.0, below));
         snarl.insert_node(pos, CanvasNode { id: id.clone() });
     }
-    let find = |snarl: &Snarl<CanvasNode>, id: &str| {
-        snarl
-            .nodes_ids_data()
-            .find(|(_, n)| n.value.id == id)
-            .map(|(s, _)| s)
-    };
     let pin = |port: &str, input: bool| -> Option<(String, usize)> {
         let (node, name) = PortRef::split(port).ok()?;
         let i = match missing.nodes.contains_key(node) {
@@ -582,7 +579,7 @@ fn add_placeholders(snarl: &mut Snarl<CanvasNode>, document: &Document) {
     };
     for [from, to] in &missing.links {
         if let (Some((a, o)), Some((b, i))) = (pin(from, false), pin(to, true)) {
-            if let (Some(a), Some(b)) = (find(snarl, &a), find(snarl, &b)) {
+            if let (Some(a), Some(b)) = (canvas_node(snarl, &a), canvas_node(snarl, &b)) {
                 snarl.connect(
                     OutPinId { node: a, output: o },
                     InPinId { node: b, input: i },
@@ -1171,10 +1168,7 @@ impl Editor {
     }
 
     pub fn snarl_id(&self, id: &str) -> Option<SnarlId> {
-        self.snarl
-            .nodes_ids_data()
-            .find(|(_, n)| n.value.id == id)
-            .map(|(sid, _)| sid)
+        canvas_node(&self.snarl, id)
     }
 
     /// Adds a node of `type_name` at `pos` (graph space); returns its id.
@@ -1324,12 +1318,7 @@ pub fn connect(
     let pins = (|| {
         let (a, o) = parse_port(&model.document.graph, from, false)?;
         let (b, i) = parse_port(&model.document.graph, to, true)?;
-        let find = |id: &str| {
-            snarl
-                .nodes_ids_data()
-                .find(|(_, n)| n.value.id == id)
-                .map(|(s, _)| s)
-        };
+        let find = |id: &str| canvas_node(snarl, id);
         Some((
             OutPinId {
                 node: find(a)?,

@@ -22,6 +22,13 @@ pub(crate) fn registry() -> Arc<heliform_graph::Registry> {
     Arc::new(heliform_nodes::registry())
 }
 
+/// A folder of this test process's own for test `name`'s files.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("heliform_editor_{name}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 fn harness() -> Harness<'static, EditorApp> {
     Harness::builder()
         .with_size(egui::vec2(1400.0, 900.0))
@@ -139,8 +146,7 @@ fn palette_ranks_names_before_descriptions_and_enter_adds_the_first() {
 #[test]
 fn opening_a_graph_without_a_layout_leaves_it_unmodified() {
     // The examples carry no `view`: the editor lays them out, which is not an edit.
-    let dir = std::env::temp_dir().join(format!("heliform_editor_open_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("open");
     let path = dir.join("site.json");
     let example =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/heimberg_site.json");
@@ -263,8 +269,7 @@ fn incompatible_link_is_refused_with_the_engine_message() {
 
 #[test]
 fn failed_open_keeps_the_graph_and_reports_the_engine_message() {
-    let dir = std::env::temp_dir().join(format!("heliform_editor_bad_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("bad");
     let bad = dir.join("bad.json");
     // A param of the wrong kind: the engine refuses the file.
     std::fs::write(
@@ -297,8 +302,7 @@ fn failed_open_keeps_the_graph_and_reports_the_engine_message() {
 
 #[test]
 fn save_writes_layout_under_view_and_reloads() {
-    let dir = std::env::temp_dir().join(format!("heliform_editor_save_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("save");
     let path = dir.join("g.json");
     let mut ed = Editor::new(registry());
     ed.add_node("Number", egui::pos2(10.0, 20.0)).unwrap();
@@ -332,8 +336,7 @@ fn save_writes_layout_under_view_and_reloads() {
 
 #[test]
 fn autosave_is_offered_for_recovery() {
-    let dir = std::env::temp_dir().join(format!("heliform_editor_auto_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("auto");
     let path = dir.join("g.json");
     let mut ed = Editor::new(registry());
     ed.add_node("Number", egui::pos2(0.0, 0.0)).unwrap();
@@ -860,8 +863,7 @@ fn drag_right(h: &mut Harness<'_, EditorApp>, from: egui::Pos2, distance: f32, s
 #[test]
 fn a_slider_spans_the_design_range_and_keeps_its_own_domain_in_the_file() {
     // Photophilic's weight is valid from 0 to 1e9; its declared design range is 0 to 2.
-    let dir = std::env::temp_dir().join(format!("heliform_editor_slider_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("slider");
     let path = dir.join("g.json");
     let mut app = EditorApp::new(registry());
     app.editor
@@ -1053,8 +1055,7 @@ fn stop_ends_radiation_and_daylight_while_they_cast_rays() {
 
 #[test]
 fn the_editor_writes_exports_to_its_own_folder_never_beside_the_graph() {
-    let dir = std::env::temp_dir().join(format!("heliform_editor_exports_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("exports");
     let path = dir.join("g.json");
     std::fs::write(
         &path,
@@ -1170,8 +1171,7 @@ fn the_inspector_draws_relax_as_it_relaxes() {
 
 #[test]
 fn a_promoted_param_is_driven_by_a_number_saved_in_the_links_and_demoted() {
-    let dir = std::env::temp_dir().join(format!("heliform_editor_promote_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("promote");
     let path = dir.join("g.json");
     let mut h = harness();
     h.run_steps(2);
@@ -1273,8 +1273,7 @@ fn a_promoted_param_is_driven_by_a_number_saved_in_the_links_and_demoted() {
 
 #[test]
 fn a_loop_body_opens_on_its_own_canvas_and_comes_back_into_the_file() {
-    let dir = std::env::temp_dir().join(format!("heliform_editor_body_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("body");
     let path = dir.join("loop.json");
     // The file as the editor writes it (canonical, with its layout), so a round trip can be
     // compared byte for byte.
@@ -1384,8 +1383,7 @@ fn a_loop_body_opens_on_its_own_canvas_and_comes_back_into_the_file() {
 
 #[test]
 fn an_unknown_node_type_opens_as_a_placeholder_that_keeps_its_params_and_links() {
-    let dir = std::env::temp_dir().join(format!("heliform_editor_missing_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("missing");
     let path = dir.join("newer.json");
     // A graph from a build with a node type this one lacks, between two known nodes.
     let text = GraphFile::parse(
