@@ -711,10 +711,7 @@ impl EditorApp {
                                     keep = false;
                                 } else {
                                     match self.open(p) {
-                                        Ok(()) => {
-                                            keep =
-                                                matches!(self.dialog, Dialog::Recover(_)) && false
-                                        }
+                                        Ok(()) => keep = false,
                                         Err(e) => *error = Some(e),
                                     }
                                 }
