@@ -4,6 +4,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Request, Session, Status};
+use heliform_nodes::kernels::geometry::mesh::Mesh;
 use serde_json::json;
 
 #[test]
@@ -356,6 +357,34 @@ fn no_grid_point_outside_the_shells_plan_cover_enters_radiation_or_daylight() {
     assert_eq!(df.len(), covered.len());
     let df_mean = df.iter().sum::<f64>() / df.len() as f64;
     assert!((number("d.df_mean_percent") - df_mean).abs() < 1e-9 * df_mean);
+    // Each node's grid mesh is those covered cells (1 x 1 m around each centre), carrying the
+    // node's per-point values.
+    for (mesh_port, field, values) in [
+        ("r.grid_mesh", "below_grid_kwh_m2", grid),
+        ("d.grid_mesh", "df_percent", df),
+    ] {
+        let mesh = e.output(mesh_port).unwrap();
+        let mesh = mesh.downcast::<Mesh>().unwrap();
+        assert_eq!(mesh.face_count(), covered.len(), "{mesh_port}");
+        assert!(
+            (mesh.area() - covered.len() as f64).abs() < 1e-9,
+            "{mesh_port}"
+        );
+        for (f, c) in covered.iter().enumerate() {
+            let face = mesh.face(f);
+            let mean = |k: usize| {
+                face.iter()
+                    .map(|&v| mesh.vertices[v as usize][k])
+                    .sum::<f64>()
+                    / 4.0
+            };
+            assert!(
+                (mean(0) - c[0]).abs() < 1e-9 && (mean(1) - c[1]).abs() < 1e-9,
+                "{mesh_port} {f}"
+            );
+        }
+        assert_eq!(mesh.face_fields[field].values, values, "{mesh_port}");
+    }
     // An uncovered point would see open sky (1436 kWh/m2, DF 100 %) through the walls' glass:
     // none is left.
     assert!(grid.iter().all(|v| *v < 0.8 * 1435.9), "{grid:?}");

@@ -4,7 +4,7 @@ use heliform_graph::{
 
 use super::scene_params::{
     declare_grid_outputs, grid, grid_notes, grid_params, radiance_error, radiance_params,
-    radiance_run, scene, set_zone_outputs, Sky,
+    radiance_run, scene, set_grid_mesh, set_zone_outputs, Sky,
 };
 use crate::kernels::analysis::daylight::{daylight_factor, DaylightError, DaylightParams};
 use crate::kernels::analysis::radiance;
@@ -70,6 +70,12 @@ impl NodeType for Daylight {
                 "df_percent",
                 PortType::Numbers,
                 "Daylight factor per grid point.",
+            )
+            .output(
+                "grid_mesh",
+                PortType::Data(MESH),
+                "The grid under the shell as a mesh at the work plane, one quad per grid point (its cell), with \
+                 the face field `df_percent`: the result in 3D under the shell, or to export. Computed only when read.",
             )
             .output(
                 "irc_percent",
@@ -183,6 +189,14 @@ fn outputs(
         &df_percent,
         DF_BY_SIDE,
     )?);
+    set_grid_mesh(
+        ctx,
+        &mut out,
+        &grid.points,
+        grid.cell_m,
+        ("df_percent", "%"),
+        &df_percent,
+    )?;
     Ok(out
         .with("notes", Value::text(notes.join("\n")))
         .with("df_percent", Value::numbers(df_percent)))

@@ -3,8 +3,8 @@ use heliform_graph::{
 };
 
 use super::scene_params::{
-    declare_grid_outputs, grid_error, grid_notes, grid_params, radiance_error, radiance_params,
-    radiance_run, scene, set_zone_outputs, Sky,
+    declare_grid_outputs, grid, grid_error, grid_notes, grid_params, radiance_error,
+    radiance_params, radiance_run, scene, set_grid_mesh, set_zone_outputs, Sky,
 };
 use crate::kernels::analysis::radiance;
 use serde::{Deserialize, Serialize};
@@ -126,6 +126,12 @@ impl NodeType for Radiation {
             "below_grid_points",
             PortType::Json,
             "The grid points, [x, y, z] in m.",
+        )
+        .output(
+            "grid_mesh",
+            PortType::Data(MESH),
+            "The grid under the shell as a mesh at the work plane, one quad per grid point (its cell), with the \
+             face field `below_grid_kwh_m2`: the result in 3D under the shell, or to export. Computed only when read.",
         )
         .output(
             "wall_irradiance_w_m2",
@@ -261,7 +267,7 @@ impl NodeType for Radiation {
         )?);
         let mut out = out
             .with("notes", Value::text(notes.join("\n")))
-            .with("below_grid_kwh_m2", Value::numbers(r.grid_kwh_m2))
+            .with("below_grid_kwh_m2", Value::numbers(r.grid_kwh_m2.clone()))
             .with("mesh", Value::data(shaded));
         if let Some(hourly) = r.wall_irradiance_w_m2 {
             out.set(
@@ -272,6 +278,17 @@ impl NodeType for Radiation {
         }
         if let Some(hourly) = r.roof_irradiance_w_m2 {
             out.set("roof_irradiance_w_m2", Value::numbers(hourly));
+        }
+        if ctx.wants("grid_mesh") {
+            let cell_m = grid(ctx, &scene)?.cell_m;
+            set_grid_mesh(
+                ctx,
+                &mut out,
+                &r.grid_points,
+                cell_m,
+                ("below_grid_kwh_m2", "kWh/m2"),
+                &r.grid_kwh_m2,
+            )?;
         }
         if ctx.wants("below_grid_points") {
             out.set(

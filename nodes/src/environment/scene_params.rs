@@ -8,7 +8,7 @@ use crate::kernels::analysis::enclosure::lowest_free_edge;
 use crate::kernels::analysis::radiance::{
     find_radiance, Ambient, RadianceError, RadianceTools, Run,
 };
-use crate::kernels::analysis::scene::{zone_means, Grid, GridError, Scene, Zone};
+use crate::kernels::analysis::scene::{grid_mesh, zone_means, Grid, GridError, Scene, Zone};
 use crate::kernels::climate::sky::SkySubdivision;
 use crate::kernels::geometry::mesh::Mesh;
 
@@ -88,6 +88,24 @@ pub fn declare_grid_outputs(d: NodeDecl, names: [&'static str; 5]) -> NodeDecl {
         d = d.optional_output(name, PortType::Number, doc);
     }
     d
+}
+
+/// Sets `grid_mesh` when it is read: the cells of `cell_m` around `points` with `values` as the
+/// face field `field` in `unit`.
+pub fn set_grid_mesh(
+    ctx: &EvalContext,
+    out: &mut Outputs,
+    points: &[[f64; 3]],
+    cell_m: [f64; 2],
+    (field, unit): (&str, &str),
+    values: &[f64],
+) -> Result<(), NodeError> {
+    if ctx.wants("grid_mesh") {
+        let mesh =
+            grid_mesh(points, cell_m, field, unit, values.to_vec()).map_err(NodeError::failed)?;
+        out.set("grid_mesh", Value::data(mesh));
+    }
+    Ok(())
 }
 
 /// Sets the per-side means of `values` (one per point of `points`) on `names`, leaving a side

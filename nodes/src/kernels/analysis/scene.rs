@@ -8,7 +8,7 @@ use crate::kernels::analysis::enclosure::{faces_up, ground_z, plan_outline, Grou
 use crate::kernels::analysis::radiation::grid_cells;
 pub use crate::kernels::analysis::radiation::GridLayout;
 use crate::kernels::geometry::bvh::Bvh;
-use crate::kernels::geometry::mesh::Mesh;
+use crate::kernels::geometry::mesh::{Field, Mesh, MeshError};
 
 /// The most grid points an analysis uses, so that a tiny grid spacing is a clear error.
 pub const MAX_GRID_POINTS: usize = 2_000_000;
@@ -194,6 +194,7 @@ impl Scene {
             uncovered: total - points.len(),
             points,
             cell_area_m2: layout.cell_area_m2(),
+            cell_m: layout.cell,
         })
     }
 
@@ -205,6 +206,32 @@ impl Scene {
     }
 }
 
+/// The grid's cells as a mesh for viewing and export: one quad of plan size `cell_m` around each
+/// point (a cell centre, at the work plane), counter-clockwise seen from above, carrying
+/// `values` (one per point, in `unit`) as the face field `name`. The cells share no vertices, so
+/// a cell left out (no shell above it) leaves a hole of its own size.
+pub fn grid_mesh(
+    points: &[[f64; 3]],
+    cell_m: [f64; 2],
+    name: &str,
+    unit: &str,
+    values: Vec<f64>,
+) -> Result<Mesh, MeshError> {
+    let [hx, hy] = [cell_m[0] / 2.0, cell_m[1] / 2.0];
+    let mut vertices = Vec::with_capacity(4 * points.len());
+    let mut faces = Vec::with_capacity(points.len());
+    for (k, p) in points.iter().enumerate() {
+        for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            vertices.push([p[0] + sx * hx, p[1] + sy * hy, p[2]]);
+        }
+        let v = 4 * k as u32;
+        faces.push(vec![v, v + 1, v + 2, v + 3]);
+    }
+    let mut mesh = Mesh::new(vertices, &faces)?;
+    mesh.set_face_field(name, Field::new(1, unit, values))?;
+    Ok(mesh)
+}
+
 /// The grid under the shell.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
@@ -212,6 +239,8 @@ pub struct Grid {
     pub points: Vec<[f64; 3]>,
     /// Plan area each point stands for, m2.
     pub cell_area_m2: f64,
+    /// Plan size of each point's cell (x, y), m.
+    pub cell_m: [f64; 2],
     /// Points inside the outline without the shell above them, dropped.
     pub uncovered: usize,
 }
@@ -298,6 +327,30 @@ pub fn zone_means(zones: &[Zone], values: &[f64]) -> [(Option<f64>, usize); 5] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_grid_mesh_tiles_the_outline_with_one_upward_cell_per_point() {
+        // A 10 x 6 m rectangle at a 2 m spacing: 5 x 3 cells of 2 x 2 m, which tile it exactly.
+        let rect = [[0.0, 0.0], [10.0, 0.0], [10.0, 6.0], [0.0, 6.0]];
+        let (layout, cells) = grid_cells(&rect, 1.0, 2.0).unwrap();
+        let points: Vec<[f64; 3]> = cells.into_iter().map(|(_, q)| q).collect();
+        let values: Vec<f64> = (0..points.len()).map(|k| k as f64).collect();
+        let mesh = grid_mesh(&points, layout.cell, "df_percent", "%", values.clone()).unwrap();
+        assert_eq!(mesh.face_count(), 15);
+        assert!((mesh.area() - 60.0).abs() < 1e-12, "{}", mesh.area());
+        for (f, p) in points.iter().enumerate() {
+            let n = mesh.face_normal(f);
+            assert!((n[2] - 1.0).abs() < 1e-12, "face {f} faces {n:?}");
+            let c = mesh.face(f).iter().fold([0.0; 3], |c, &v| {
+                let q = mesh.vertices[v as usize];
+                [c[0] + q[0] / 4.0, c[1] + q[1] / 4.0, c[2] + q[2] / 4.0]
+            });
+            assert!((0..3).all(|k| (c[k] - p[k]).abs() < 1e-12), "{c:?} {p:?}");
+        }
+        let field = &mesh.face_fields["df_percent"];
+        assert_eq!((field.unit.as_str(), &field.values), ("%", &values));
+        assert!(grid_mesh(&points, layout.cell, "x", "", vec![0.0]).is_err());
+    }
 
     #[test]
     fn points_belong_to_the_side_their_nearest_edge_faces() {
