@@ -17,7 +17,7 @@ use heliform_nodes::values::SunPath;
 use super::alternatives::{self, AlternativeMesh, PlotState, PlotTable, Rerun};
 use super::canvas::{self, Viewer};
 use super::state::{self, Editor};
-use super::viewport::{Overlays, Viewport};
+use super::viewport::{Layer, Overlays, Viewport};
 
 /// What to do once unsaved changes are dealt with.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,8 +45,38 @@ pub enum Dialog {
     Recover(String),
 }
 
+/// Where the 3D view sits: docked under the canvas, beside it, in a window of its own, or inside
+/// the inspector.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PreviewDock {
+    #[default]
+    Bottom,
+    Right,
+    Window,
+    Inspector,
+}
+
+impl PreviewDock {
+    pub const ALL: [(PreviewDock, &'static str); 4] = [
+        (PreviewDock::Bottom, "under the canvas"),
+        (PreviewDock::Right, "beside the canvas"),
+        (PreviewDock::Window, "in a window"),
+        (PreviewDock::Inspector, "in the inspector"),
+    ];
+}
+
+/// What the inspected node gives the 3D view: its meshes and the supports to mark.
+#[derive(Clone, Default)]
+pub struct Inspected {
+    pub meshes: Vec<(Arc<Mesh>, u128)>,
+    pub supports: Option<Arc<Supports>>,
+}
+
 pub struct EditorApp {
     pub editor: Editor,
+    pub preview_dock: PreviewDock,
+    /// The inspected node's part of the 3D view, found while the inspector is drawn.
+    pub inspected_meshes: Inspected,
     pub dialog: Dialog,
     pub palette_query: String,
     pub viewport: Viewport,
@@ -73,6 +103,8 @@ impl EditorApp {
     pub fn new(registry: Arc<Registry>) -> EditorApp {
         EditorApp {
             editor: Editor::new(registry),
+            preview_dock: PreviewDock::default(),
+            inspected_meshes: Inspected::default(),
             dialog: Dialog::None,
             palette_query: String::new(),
             viewport: Viewport::default(),
@@ -322,6 +354,20 @@ impl EditorApp {
             });
             ui.menu_button("View", |ui| {
                 ui.checkbox(&mut self.editor.model.ui.show_times, "Node times");
+                ui.menu_button("3D view", |ui| {
+                    for (dock, name) in PreviewDock::ALL {
+                        ui.radio_value(&mut self.preview_dock, dock, name);
+                    }
+                    ui.separator();
+                    if ui.button("Preview every mesh node").clicked() {
+                        self.set_every_preview(true);
+                        ui.close();
+                    }
+                    if ui.button("Preview none").clicked() {
+                        self.set_every_preview(false);
+                        ui.close();
+                    }
+                });
                 if ui.button("Frame all (F)").clicked() {
                     self.editor.model.ui.frame_request = true;
                     self.editor.model.ui.frame_whole = true;
@@ -469,8 +515,86 @@ impl EditorApp {
         });
     }
 
+    /// What the 3D view draws: the inspected node's meshes, highlighted, then the meshes of
+    /// every node whose preview is on (each mesh value once).
+    pub fn layers(&self) -> Vec<Layer> {
+        let mut layers: Vec<Layer> = self
+            .inspected_meshes
+            .meshes
+            .iter()
+            .map(|(m, h)| Layer::new(m.clone(), *h, true))
+            .collect();
+        let model = &self.editor.model;
+        let Some(eval) = &model.evaluation.last else {
+            return layers;
+        };
+        let graph = &model.document.graph;
+        for id in graph.ids() {
+            if !state::previews(graph, id) {
+                continue;
+            }
+            let Some(v) = eval.node(id) else { continue };
+            for val in v.outputs.iter().flatten() {
+                let Some(m) = val.downcast_arc::<Mesh>() else {
+                    continue;
+                };
+                let hash = val.content_hash();
+                if !layers.iter().any(|l| l.hash == hash) {
+                    layers.push(Layer::new(m, hash, false));
+                }
+            }
+        }
+        layers
+    }
+
+    /// The overlays of the last evaluation, with the inspected node's supports.
+    fn overlays(&self) -> Overlays {
+        let mut o = (self.editor.model.evaluation.last.as_deref())
+            .map(overlays)
+            .unwrap_or_default();
+        o.supports = self.inspected_meshes.supports.clone();
+        o
+    }
+
+    /// Turns the preview of every node that makes a mesh on or off, as one undoable edit each.
+    fn set_every_preview(&mut self, on: bool) {
+        let graph = &self.editor.model.document.graph;
+        let ids: Vec<String> = graph
+            .ids()
+            .filter(|id| {
+                graph
+                    .node(id)
+                    .is_some_and(|n| state::makes_mesh(&n.kind.decl))
+                    && state::previews(graph, id) != on
+            })
+            .map(|id| id.to_string())
+            .collect();
+        for id in ids {
+            self.editor.model.set_preview(&id, on);
+        }
+    }
+
+    /// The 3D view docked in a panel or a window: it fills what it is given.
+    fn preview_panel(&mut self, ui: &mut Ui) {
+        let layers = self.layers();
+        if layers.is_empty() {
+            ui.label(
+                RichText::new(
+                    "Inspect a node that makes a mesh, or click 👁 on nodes to preview their meshes here.",
+                )
+                .weak(),
+            );
+            return;
+        }
+        let overlays = self.overlays();
+        // The toolbar takes a row above the view.
+        let height = ui.available_height() - ui.spacing().interact_size.y - 8.0;
+        self.viewport.show(ui, &layers, &overlays, Some(height));
+    }
+
     fn inspector(&mut self, ui: &mut Ui, selected: &[String]) {
         let Some(id) = selected.first().cloned() else {
+            self.inspected_meshes = Inspected::default();
             ui.label("Select a node to inspect it.");
             return;
         };
@@ -493,7 +617,7 @@ impl EditorApp {
         }
         egui::ScrollArea::vertical().show(ui, |ui| {
             // Outputs: values, a plot for series, the 3D view for meshes.
-            let mut mesh: Option<(Arc<Mesh>, u128)> = None;
+            let mut meshes: Vec<(Arc<Mesh>, u128)> = vec![];
             let mut supports: Option<Arc<Supports>> = None;
             if let Some(v) = &view {
                 for (i, o) in decl.outputs.iter().enumerate() {
@@ -501,8 +625,8 @@ impl EditorApp {
                         continue;
                     };
                     ui.label(format!("{}: {}", o.name, canvas::short_value(val)));
-                    if mesh.is_none() {
-                        mesh = val.downcast_arc::<Mesh>().map(|m| (m, val.content_hash()));
+                    if let Some(m) = val.downcast_arc::<Mesh>() {
+                        meshes.push((m, val.content_hash()));
                     }
                     if supports.is_none() {
                         supports = val.downcast_arc::<Supports>();
@@ -520,14 +644,17 @@ impl EditorApp {
                     }
                 }
             }
-            // A node reading a mesh (Supports, Relax...): show its input mesh, and supports
-            // made downstream of a mesh.
+            // A node reading a mesh without giving it back (Supports, Daylight...): show its
+            // input mesh too, and supports made downstream of a mesh.
+            let gives_its_mesh = decl.outputs.iter().any(|o| o.name == "mesh");
+            let mut input_mesh = None;
             if let Some(e) = &eval {
                 for [from, to] in &links {
                     let (a, b) = (state::node_of(from), state::node_of(to));
-                    if mesh.is_none() && b == id {
+                    if input_mesh.is_none() && !gives_its_mesh && b == id {
                         if let Some(val) = e.output(from) {
-                            mesh = val.downcast_arc::<Mesh>().map(|m| (m, val.content_hash()));
+                            input_mesh =
+                                val.downcast_arc::<Mesh>().map(|m| (m, val.content_hash()));
                         }
                     }
                     if supports.is_none() && a == id {
@@ -540,13 +667,14 @@ impl EditorApp {
                     }
                 }
             }
+            meshes.splice(0..0, input_mesh);
             if let Some(t) = view.as_ref().and_then(|v| {
                 let i = decl.outputs.iter().position(|o| o.name == "alternatives")?;
                 let table = AlternativesTable::from_json(v.outputs[i].as_ref()?.as_json()?).ok()?;
                 PlotTable::new(&table)
             }) {
                 if let Some(m) = self.alternatives(ui, &id, &t) {
-                    mesh = Some(m);
+                    meshes = vec![m];
                 }
             } else if let Some((table, t)) = view.as_ref().and_then(|v| {
                 let i = decl.outputs.iter().position(|o| o.name == "table")?;
@@ -561,13 +689,16 @@ impl EditorApp {
             }
             // While the node computes, its live shape (Relax as it relaxes).
             if let Some(live) = self.editor.model.evaluation.worker.preview(&id) {
-                mesh = Some(live);
+                meshes = vec![live];
             }
-            if let Some((m, h)) = mesh {
-                ui.separator();
-                let mut overlays = eval.as_deref().map(overlays).unwrap_or_default();
-                overlays.supports = supports;
-                self.viewport.show(ui, &m, h, &overlays);
+            self.inspected_meshes = Inspected { meshes, supports };
+            if self.preview_dock == PreviewDock::Inspector {
+                let layers = self.layers();
+                if !layers.is_empty() {
+                    ui.separator();
+                    let overlays = self.overlays();
+                    self.viewport.show(ui, &layers, &overlays, None);
+                }
             }
             ui.separator();
             ui.label("Params");
@@ -843,6 +974,29 @@ impl EditorApp {
             .default_size(360.0)
             .resizable(true)
             .show(ui, |ui| self.inspector(ui, &selected));
+        match self.preview_dock {
+            PreviewDock::Bottom => {
+                egui::Panel::bottom("preview")
+                    .default_size(300.0)
+                    .min_size(200.0)
+                    .resizable(true)
+                    .show(ui, |ui| self.preview_panel(ui));
+            }
+            PreviewDock::Right => {
+                egui::Panel::right("preview")
+                    .default_size(440.0)
+                    .min_size(240.0)
+                    .resizable(true)
+                    .show(ui, |ui| self.preview_panel(ui));
+            }
+            PreviewDock::Window => {
+                egui::Window::new("3D view")
+                    .default_size([560.0, 440.0])
+                    .resizable(true)
+                    .show(&ctx, |ui| self.preview_panel(ui));
+            }
+            PreviewDock::Inspector => {}
+        }
         egui::CentralPanel::no_frame().show(ui, |ui| {
             self.editor.model.ui.canvas_rect = ui.available_rect_before_wrap();
             let mut style = SnarlStyle::new();

@@ -131,6 +131,7 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
             .and_then(|e| e.node(&id).map(|v| (v.status, v.seconds, v.error.clone())));
         let busy = self.model.evaluation.worker.busy();
         let color = status_color(outcome.as_ref().map(|o| o.0), busy);
+        let mut preview_toggled = None;
         let resp = ui
             .horizontal(|ui| {
                 let (rect, _) =
@@ -146,6 +147,27 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
                     self.model.ui.inspected = Some(id.clone());
                 }
                 ui.label(RichText::new(type_name).weak());
+                if state::makes_mesh(&n.kind.decl) {
+                    // Grasshopper's preview toggle: bright when the node's meshes show in 3D.
+                    let on = state::previews(&self.model.document.graph, &id);
+                    let eye = RichText::new("👁").color(match on {
+                        true => Color32::from_rgb(150, 200, 255),
+                        false => Color32::from_gray(90),
+                    });
+                    let toggle = ui
+                        .add(
+                            egui::Label::new(eye)
+                                .selectable(false)
+                                .sense(egui::Sense::click()),
+                        )
+                        .on_hover_text(match on {
+                            true => "previewed in the 3D view: click to hide",
+                            false => "click to preview this node's meshes in the 3D view",
+                        });
+                    if toggle.clicked() {
+                        preview_toggled = Some(!on);
+                    }
+                }
                 // As wide before the first result as after it ("cancelled" is the longest
                 // status, "000 ms" the longest time), so the first frame's layout holds.
                 let t = match &outcome {
@@ -174,6 +196,9 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
             None => doc.to_string(),
         };
         resp.on_hover_text(hover);
+        if let Some(on) = preview_toggled {
+            self.model.set_preview(&id, on);
+        }
     }
 
     fn inputs(&mut self, node: &CanvasNode) -> usize {
@@ -367,6 +392,22 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         let id = snarl[node].id.clone();
         param_inputs_menu(self.model, snarl, &id, ui);
         shown_params_menu(self.model, &id, ui);
+        let graph = &self.model.document.graph;
+        if graph
+            .node(&id)
+            .is_some_and(|n| state::makes_mesh(&n.kind.decl))
+        {
+            let mut on = state::previews(graph, &id);
+            if ui
+                .checkbox(&mut on, "Preview in 3D")
+                .on_hover_text(
+                    "Show this node's meshes in the 3D view while another node is inspected",
+                )
+                .changed()
+            {
+                self.model.set_preview(&id, on);
+            }
+        }
         if ui.button("Delete").clicked() {
             let doc = &mut self.model.document;
             if doc.graph.remove_node(&id) || doc.missing.remove(&id) {

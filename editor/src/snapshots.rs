@@ -9,7 +9,7 @@ use heliform_nodes::kernels::site::supports::Supports;
 use super::alternatives::{self, PlotState};
 use super::app::EditorApp;
 use super::tests::{alternatives_table, registry, settle_eval, sun_graph, year_sun_path};
-use super::viewport::Viewport;
+use super::viewport::{Layer, Viewport};
 
 #[test]
 fn snapshot_canvas_with_a_small_graph() {
@@ -75,13 +75,14 @@ fn snapshot_viewport_with_a_coloured_mesh() {
     let e = sun_graph();
     let mut overlays = super::app::overlays(&e);
     overlays.supports = Some(std::sync::Arc::new(supports));
+    let layers = [Layer::new(std::sync::Arc::new(mesh), 1, true)];
     let mut vp = Viewport::default();
     vp.field = Some("displacement_m".into());
     let mut h = Harness::builder()
         .with_size(egui::vec2(560.0, 460.0))
         .wgpu()
         .build_ui_state(
-            move |ui, vp: &mut Viewport| vp.show(ui, &mesh, 1, &overlays),
+            move |ui, vp: &mut Viewport| vp.show(ui, &layers, &overlays, None),
             vp,
         );
     h.run_steps(2);
@@ -139,6 +140,7 @@ fn frame_time_100k_triangles() {
     mesh.set_vertex_field("displacement_m", Field::new(1, "m", field))
         .unwrap();
     let tris = super::viewport::MeshTriangles::new(&mesh, 0).triangle_count();
+    let layers = [Layer::new(std::sync::Arc::new(mesh), 7, true)];
     let mut vp = Viewport::default();
     vp.field = Some("displacement_m".into());
     let overlays = super::viewport::Overlays::default();
@@ -148,7 +150,7 @@ fn frame_time_100k_triangles() {
         .build_ui_state(
             move |ui, vp: &mut Viewport| {
                 vp.camera.yaw += 0.01;
-                vp.show(ui, &mesh, 7, &overlays)
+                vp.show(ui, &layers, &overlays, None)
             },
             vp,
         );
@@ -238,13 +240,61 @@ fn snapshot_sun_path_diagram() {
     let mut overlays = super::viewport::Overlays::default();
     overlays.sun.push(year_sun_path());
     overlays.supports = Some(std::sync::Arc::new(supports));
+    let layers = [Layer::new(std::sync::Arc::new(mesh), 1, true)];
     let mut vp = Viewport::default();
-    vp.fit(&mesh, &overlays);
-    let mesh = std::sync::Arc::new(mesh);
+    vp.fit(&layers, &overlays);
     let mut h = Harness::builder()
         .with_size(egui::vec2(700.0, 520.0))
         .wgpu()
-        .build_ui(move |ui| vp.show(ui, &mesh, 1, &overlays));
+        .build_ui(move |ui| vp.show(ui, &layers, &overlays, None));
     h.run_steps(2);
     h.snapshot("sun_path_diagram");
+}
+
+/// The vault inspected over a previewed grid under it coloured by its field: the vault, which
+/// lacks the field, is drawn see-through so the grid shows; the legend spans the grid alone.
+#[test]
+fn snapshot_a_shell_over_its_coloured_grid() {
+    let (mesh, supports) = vault();
+    let (lo, hi) = mesh.bounds().unwrap();
+    let cell = 1.0;
+    let mut points = vec![];
+    let (nx, ny) = (
+        ((hi[0] - lo[0]) / cell) as usize,
+        ((hi[1] - lo[1]) / cell) as usize,
+    );
+    for j in 0..ny {
+        for i in 0..nx {
+            points.push([
+                lo[0] + (i as f64 + 0.5) * cell,
+                lo[1] + (j as f64 + 0.5) * cell,
+                lo[2] + 0.5,
+            ]);
+        }
+    }
+    // Brightest along the long edges, darkest in the middle, as under a vault open at its sides.
+    let mid = (lo[1] + hi[1]) / 2.0;
+    let values = points.iter().map(|p| (p[1] - mid).abs()).collect();
+    let grid = heliform_nodes::kernels::analysis::scene::grid_mesh(
+        &points,
+        [cell; 2],
+        "df_percent",
+        "%",
+        values,
+    )
+    .unwrap();
+    let mut overlays = super::viewport::Overlays::default();
+    overlays.supports = Some(std::sync::Arc::new(supports));
+    let layers = [
+        Layer::new(std::sync::Arc::new(mesh), 1, true),
+        Layer::new(std::sync::Arc::new(grid), 2, false),
+    ];
+    let mut vp = Viewport::default();
+    vp.field = Some("df_percent".into());
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(560.0, 460.0))
+        .wgpu()
+        .build_ui(move |ui| vp.show(ui, &layers, &overlays, None));
+    h.run_steps(2);
+    h.snapshot("shell_over_coloured_grid");
 }

@@ -15,7 +15,8 @@ use egui::emath::TSTransform;
 use egui::{pos2, Pos2, Rect};
 use egui_snarl::{InPinId, NodeId as SnarlId, OutPinId, Snarl};
 use heliform_graph::{
-    Evaluation, FilePolicy, Graph, GraphFile, NodeEntry, PortRef, Registry, Status,
+    Evaluation, FilePolicy, Graph, GraphFile, NodeDecl, NodeEntry, PortRef, PortType, Registry,
+    Status,
 };
 use serde_json::{json, Value as Json};
 
@@ -238,6 +239,17 @@ impl Model {
         });
     }
 
+    /// Turns the 3D preview of node `id`'s meshes on or off (its `view` entry's `"preview"`): a
+    /// layout edit, with history and no evaluation.
+    pub fn set_preview(&mut self, id: &str, on: bool) {
+        self.edit_view(id, |v| {
+            match on {
+                true => v.insert("preview".into(), json!(true)),
+                false => v.remove("preview"),
+            };
+        });
+    }
+
     /// Sets (or with `None` removes) the designer's slider domain of `param` on node `id`, kept
     /// in the node's `view` entry: a layout edit, with history and no evaluation.
     pub fn set_slider_domain(&mut self, id: &str, param: &str, domain: Option<[f64; 2]>) {
@@ -286,6 +298,23 @@ impl Model {
             }
         }
     }
+}
+
+/// Whether node `id` shows its meshes in the 3D view when not inspected, as Grasshopper's
+/// preview toggle (its `view` entry's `"preview": true`).
+pub fn previews(graph: &Graph, id: &str) -> bool {
+    graph
+        .view()
+        .get(id)
+        .and_then(|v| v.get("preview")?.as_bool())
+        .unwrap_or(false)
+}
+
+/// Whether node type `decl` has a mesh output, and so something to preview.
+pub fn makes_mesh(decl: &NodeDecl) -> bool {
+    decl.outputs
+        .iter()
+        .any(|o| o.ty == PortType::Data(heliform_nodes::values::MESH))
 }
 
 /// The names listed under `key` in node `id`'s `view` entry: the params the designer promoted to

@@ -1599,3 +1599,74 @@ fn an_optimize_search_plots_its_numeric_variables_objectives_and_constraints() {
         "in the order of energy"
     );
 }
+
+#[test]
+fn a_previewed_node_draws_its_mesh_beside_the_inspected_one_and_the_toggle_is_saved() {
+    // Two meshes of one footprint: the inspected 2 m quads and a previewed 4 m grid.
+    let dir = scratch("preview");
+    let path = dir.join("two_meshes.json");
+    std::fs::write(
+        &path,
+        r#"{ "heliform": 1, "nodes": {
+            "footprint": { "type": "Footprint", "params": { "rectangle": { "length": 24.0, "span": 16.0 } } },
+            "coarse": { "type": "Topology", "params": { "edge_length_m": 4.0, "pattern": "quad" } },
+            "fine": { "type": "Topology", "params": { "edge_length_m": 2.0, "pattern": "quad" } } },
+          "links": [["footprint.footprint", "coarse.footprint"], ["footprint.footprint", "fine.footprint"]] }"#,
+    )
+    .unwrap();
+    let mut app = EditorApp::new(registry());
+    app.open(path.clone()).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle_eval(&mut h);
+    h.state_mut().editor.model.ui.inspected = Some("fine".into());
+    h.run_steps(2);
+    let faces = |h: &Harness<'_, EditorApp>| -> Vec<(usize, bool)> {
+        let layers = h.state().layers();
+        layers
+            .iter()
+            .map(|l| (l.mesh.face_count(), l.highlighted))
+            .collect()
+    };
+    // 24 x 16 m at 2 m: 12 x 8 quads; at 4 m: 6 x 4.
+    assert_eq!(faces(&h), vec![(96, true)]);
+    // The eye on the coarse node's header turns its preview on.
+    let model = &h.state().editor.model;
+    let (frame, to_global) = (model.ui.node_rects["coarse"], model.ui.to_global);
+    let eye = h
+        .get_all_by_label("👁")
+        .map(|n| n.rect())
+        .find(|r| frame.contains(r.center()))
+        .map(|r| to_global * r)
+        .expect("the preview toggle on the coarse node's header");
+    h.hover_at(eye.center());
+    h.run_steps(1);
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: eye.center(),
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.run_steps(1);
+    }
+    h.run_steps(2);
+    assert_eq!(faces(&h), vec![(96, true), (24, false)]);
+    // The docked view under the canvas draws both.
+    assert!(h.query_by_label_contains("2 meshes").is_some());
+    // A layout edit: saved under the node's view, undone like a move, and no re-evaluation.
+    h.state_mut().save(None);
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(saved["view"]["coarse"]["preview"], serde_json::json!(true));
+    assert!(saved["view"]["fine"].get("preview").is_none());
+    h.state_mut().editor.undo();
+    h.run_steps(2);
+    assert_eq!(faces(&h), vec![(96, true)]);
+    // With nothing inspected the previewed meshes still show.
+    h.state_mut().editor.redo();
+    h.state_mut().editor.model.ui.inspected = None;
+    h.run_steps(2);
+    assert_eq!(faces(&h), vec![(24, false)]);
+}

@@ -24,6 +24,26 @@ pub struct Overlays {
     pub attractors: Vec<([f64; 3], SunResponse)>,
 }
 
+/// One mesh the view draws: the inspected node's (highlighted) or one a node previews.
+#[derive(Clone)]
+pub struct Layer {
+    pub mesh: Arc<Mesh>,
+    /// The mesh value's content hash: its triangles are made once per value.
+    pub hash: u128,
+    /// The inspected node's meshes are highlighted; previews are drawn cooler.
+    pub highlighted: bool,
+}
+
+impl Layer {
+    pub fn new(mesh: Arc<Mesh>, hash: u128, highlighted: bool) -> Layer {
+        Layer {
+            mesh,
+            hash,
+            highlighted,
+        }
+    }
+}
+
 /// Where the sun path is drawn: the centre of the mesh's plan bounding box at its lowest vertex
 /// (the centre the sun behaviours put their attractor sphere on) and a radius, the attractors'
 /// distance from it when there are any (so the arcs pass through them), else 1.5 times half the
@@ -210,7 +230,9 @@ pub struct Viewport {
     pub camera: Camera,
     pub field: Option<String>,
     pub legend: LegendRange,
-    pub triangles: Option<Arc<MeshTriangles>>,
+    /// The triangles of each mesh value drawn last frame, by content hash.
+    triangles: BTreeMap<u128, Arc<MeshTriangles>>,
+    /// The highlighted meshes last framed (their hashes combined).
     fitted_for: u128,
     /// Whether the overlays are drawn.
     pub hide_overlays: bool,
@@ -274,80 +296,125 @@ fn scalars(values: &[f64], components: usize) -> Vec<f32> {
 }
 
 impl Viewport {
-    /// Frames `mesh`, and the sun dome of `overlays` when it has a sun path or attractors.
-    pub fn fit(&mut self, mesh: &Mesh, overlays: &Overlays) {
-        if let Some((lo, hi)) = mesh.bounds() {
-            let mut c = [
-                (lo[0] + hi[0]) as f32 / 2.0,
-                (lo[1] + hi[1]) as f32 / 2.0,
-                (lo[2] + hi[2]) as f32 / 2.0,
-            ];
-            let mut d = ((hi[0] - lo[0]).powi(2)
-                + (hi[1] - lo[1]).powi(2)
-                + (hi[2] - lo[2]).powi(2))
+    /// Frames the highlighted layers (all layers when none is), and the sun dome of `overlays`
+    /// when it has a sun path or attractors.
+    pub fn fit(&mut self, layers: &[Layer], overlays: &Overlays) {
+        let framed: Vec<&Layer> = match layers.iter().any(|l| l.highlighted) {
+            true => layers.iter().filter(|l| l.highlighted).collect(),
+            false => layers.iter().collect(),
+        };
+        let Some((lo, hi)) =
+            framed
+                .iter()
+                .filter_map(|l| l.mesh.bounds())
+                .reduce(|(a, b), (c, d)| {
+                    (
+                        std::array::from_fn(|k| a[k].min(c[k])),
+                        std::array::from_fn(|k| b[k].max(d[k])),
+                    )
+                })
+        else {
+            return;
+        };
+        let mut c = [
+            (lo[0] + hi[0]) as f32 / 2.0,
+            (lo[1] + hi[1]) as f32 / 2.0,
+            (lo[2] + hi[2]) as f32 / 2.0,
+        ];
+        let mut d = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2))
             .sqrt() as f32;
-            let dome = (!overlays.sun.is_empty() || !overlays.attractors.is_empty())
-                .then(|| dome(mesh, &overlays.attractors))
-                .flatten();
-            if let (Some((centre, r)), false) = (dome, self.hide_overlays) {
-                // The dome's bounding box: 2r wide, r high above its centre.
-                let r = r as f32;
-                c = [
-                    centre[0] as f32,
-                    centre[1] as f32,
-                    centre[2] as f32 + r / 2.0,
-                ];
-                d = d.max(2.0 * r);
-            }
-            self.camera.target = c;
-            self.camera.distance = (d * 1.2).max(1e-3);
+        let dome = (!overlays.sun.is_empty() || !overlays.attractors.is_empty())
+            .then(|| dome(&framed[0].mesh, &overlays.attractors))
+            .flatten();
+        if let (Some((centre, r)), false) = (dome, self.hide_overlays) {
+            // The dome's bounding box: 2r wide, r high above its centre.
+            let r = r as f32;
+            c = [
+                centre[0] as f32,
+                centre[1] as f32,
+                centre[2] as f32 + r / 2.0,
+            ];
+            d = d.max(2.0 * r);
         }
+        self.camera.target = c;
+        self.camera.distance = (d * 1.2).max(1e-3);
     }
 
-    /// Shows `mesh` (content hash `hash`) with `overlays` in place.
-    pub fn show(&mut self, ui: &mut Ui, mesh: &Mesh, hash: u128, overlays: &Overlays) {
-        self.toolbar(ui, mesh, overlays);
-        let prep = self.prepare(mesh, hash, overlays);
-        let size = Vec2::new(
-            ui.available_width(),
-            ui.available_width().min(420.0).max(150.0),
-        );
+    /// Shows `layers` with `overlays` in place (on the first highlighted layer), `height` high
+    /// (by default as high as the view is wide, within 150 to 420 px).
+    pub fn show(
+        &mut self,
+        ui: &mut Ui,
+        layers: &[Layer],
+        overlays: &Overlays,
+        height: Option<f32>,
+    ) {
+        let Some(reference) = layers.iter().find(|l| l.highlighted).or(layers.first()) else {
+            return;
+        };
+        self.toolbar(ui, layers, overlays);
+        let preps = self.prepare(layers, overlays);
+        let height = height.unwrap_or_else(|| ui.available_width().clamp(150.0, 420.0));
+        let size = Vec2::new(ui.available_width(), height.max(80.0));
         let (rect, resp) = ui.allocate_exact_size(size, Sense::click_and_drag());
-        self.camera_input(ui, &resp, rect, mesh, overlays);
+        self.camera_input(ui, &resp, rect, layers, overlays);
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, Color32::from_gray(28));
         let projection = Projection::new(&self.camera, rect);
-        let verts: Vec<[f32; 3]> = mesh
-            .vertices
+        let verts: Vec<Vec<[f32; 3]>> = layers
             .iter()
-            .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
+            .map(|l| {
+                l.mesh
+                    .vertices
+                    .iter()
+                    .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
+                    .collect()
+            })
             .collect();
-        let screen: Vec<(Pos2, f32)> = verts.iter().map(|&p| projection.project(p)).collect();
-        let colours = FieldColours::new(mesh, self.field.as_deref(), self.legend);
-        paint_mesh(
-            &painter,
-            &prep,
-            &verts,
-            &screen,
-            projection.fwd,
-            colours.as_ref(),
-        );
+        let screen: Vec<Vec<(Pos2, f32)>> = verts
+            .iter()
+            .map(|vs| vs.iter().map(|&p| projection.project(p)).collect())
+            .collect();
+        let colours = FieldColours::new(layers, self.field.as_deref(), self.legend);
+        let drawn: Vec<Drawn> = (0..layers.len())
+            .map(|l| Drawn {
+                prep: &preps[l],
+                verts: &verts[l],
+                screen: &screen[l],
+                highlighted: layers[l].highlighted,
+            })
+            .collect();
+        paint_meshes(&painter, &drawn, projection.fwd, colours.as_ref());
         if !self.hide_overlays {
-            paint_overlays(&painter, &projection, &screen, mesh, overlays);
+            let at = layers
+                .iter()
+                .position(|l| Arc::ptr_eq(&l.mesh, &reference.mesh))
+                .unwrap_or(0);
+            paint_overlays(
+                &painter,
+                &projection,
+                &screen[at],
+                &reference.mesh,
+                overlays,
+            );
         }
         if let Some(colours) = &colours {
             paint_legend(&painter, rect, colours);
         }
     }
 
-    /// The row above the view: field choice, Fit, the overlays toggle and the mesh's size.
-    fn toolbar(&mut self, ui: &mut Ui, mesh: &Mesh, overlays: &Overlays) {
-        let names: Vec<(String, bool)> = mesh
-            .vertex_fields
-            .keys()
-            .map(|k| (k.clone(), true))
-            .chain(mesh.face_fields.keys().map(|k| (k.clone(), false)))
-            .collect();
+    /// The row above the view: field choice, Fit, the overlays toggle and the meshes' size.
+    fn toolbar(&mut self, ui: &mut Ui, layers: &[Layer], overlays: &Overlays) {
+        let mut names: Vec<(String, bool)> = vec![];
+        for l in layers {
+            let fields = (l.mesh.vertex_fields.keys().map(|k| (k.clone(), true)))
+                .chain(l.mesh.face_fields.keys().map(|k| (k.clone(), false)));
+            for f in fields {
+                if !names.contains(&f) {
+                    names.push(f);
+                }
+            }
+        }
         if self
             .field
             .as_ref()
@@ -355,7 +422,7 @@ impl Viewport {
         {
             self.field = None;
         }
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             egui::ComboBox::from_id_salt("viewport_field")
                 .selected_text(self.field.clone().unwrap_or_else(|| "shading".into()))
                 .show_ui(ui, |ui| {
@@ -366,10 +433,10 @@ impl Viewport {
                     }
                 });
             if self.field.is_some() {
-                self.legend_choice(ui, mesh);
+                self.legend_choice(ui, layers);
             }
             if ui.button("Fit").clicked() {
-                self.fit(mesh, overlays);
+                self.fit(layers, overlays);
             }
             let any = overlays.supports.is_some()
                 || !overlays.sun.is_empty()
@@ -380,18 +447,21 @@ impl Viewport {
                     .on_hover_text("supports, sun path, attractor points");
                 self.hide_overlays = !show;
             }
-            ui.label(format!(
-                "{} vertices, {} faces",
-                mesh.vertex_count(),
-                mesh.face_count()
-            ));
+            let (v, f) = layers.iter().fold((0, 0), |(v, f), l| {
+                (v + l.mesh.vertex_count(), f + l.mesh.face_count())
+            });
+            let meshes = match layers.len() {
+                1 => String::new(),
+                n => format!("{n} meshes, "),
+            };
+            ui.label(format!("{meshes}{v} vertices, {f} faces"));
         });
     }
 
     /// The legend's range: full, 5 to 95 %, or typed (starting from the range shown).
-    fn legend_choice(&mut self, ui: &mut Ui, mesh: &Mesh) {
+    fn legend_choice(&mut self, ui: &mut Ui, layers: &[Layer]) {
         let shown =
-            FieldColours::new(mesh, self.field.as_deref(), self.legend).map(|c| (c.lo, c.hi));
+            FieldColours::new(layers, self.field.as_deref(), self.legend).map(|c| (c.lo, c.hi));
         let text = match self.legend {
             LegendRange::Full => "full range",
             LegendRange::Percentiles => "5-95 %",
@@ -417,16 +487,26 @@ impl Viewport {
         }
     }
 
-    /// The triangles of `mesh`, made again only for a new mesh value, which is also framed.
-    fn prepare(&mut self, mesh: &Mesh, hash: u128, overlays: &Overlays) -> Arc<MeshTriangles> {
-        if self.triangles.as_ref().is_none_or(|p| p.hash != hash) {
-            self.triangles = Some(Arc::new(MeshTriangles::new(mesh, hash)));
+    /// The triangles of each layer, made again only for a new mesh value; new highlighted
+    /// meshes are framed.
+    fn prepare(&mut self, layers: &[Layer], overlays: &Overlays) -> Vec<Arc<MeshTriangles>> {
+        let preps: Vec<Arc<MeshTriangles>> = layers
+            .iter()
+            .map(|l| match self.triangles.get(&l.hash) {
+                Some(p) => p.clone(),
+                None => Arc::new(MeshTriangles::new(&l.mesh, l.hash)),
+            })
+            .collect();
+        self.triangles = preps.iter().map(|p| (p.hash, p.clone())).collect();
+        let framed = layers
+            .iter()
+            .filter(|l| l.highlighted)
+            .fold(0u128, |h, l| h.rotate_left(7) ^ l.hash);
+        if self.fitted_for != framed {
+            self.fitted_for = framed;
+            self.fit(layers, overlays);
         }
-        if self.fitted_for != hash {
-            self.fitted_for = hash;
-            self.fit(mesh, overlays);
-        }
-        self.triangles.clone().expect("made above")
+        preps
     }
 
     /// Orbit (left), pan (right or shift), zoom (wheel), fit (double click).
@@ -435,7 +515,7 @@ impl Viewport {
         ui: &Ui,
         resp: &egui::Response,
         rect: Rect,
-        mesh: &Mesh,
+        layers: &[Layer],
         overlays: &Overlays,
     ) {
         let cam = &mut self.camera;
@@ -462,7 +542,7 @@ impl Viewport {
             }
         }
         if resp.double_clicked() {
-            self.fit(mesh, overlays);
+            self.fit(layers, overlays);
         }
     }
 }
@@ -511,91 +591,124 @@ impl Projection {
     }
 }
 
-/// A field's per-item scalars and their range, for colouring and the legend.
+/// A field's per-item scalars on each layer that has it, and their common range, for colouring
+/// and the legend.
 struct FieldColours {
-    /// Per vertex (true) or per face.
-    vertex: bool,
-    values: Vec<f32>,
+    /// Per layer: per vertex (true) or per face, and the values; none where the layer lacks it.
+    layers: Vec<Option<(bool, Vec<f32>)>>,
+    /// Every layer's values together (the legend's full range).
+    all: Vec<f32>,
     unit: String,
     lo: f32,
     hi: f32,
 }
 
 impl FieldColours {
-    /// The chosen field of `mesh`; none for plain shading.
-    fn new(mesh: &Mesh, field: Option<&str>, range: LegendRange) -> Option<FieldColours> {
+    /// The chosen field on `layers`; none for plain shading or when no layer has it.
+    fn new(layers: &[Layer], field: Option<&str>, range: LegendRange) -> Option<FieldColours> {
         let name = field?;
-        let (vertex, f) = mesh
-            .vertex_fields
-            .get(name)
-            .map(|f| (true, f))
-            .or_else(|| mesh.face_fields.get(name).map(|f| (false, f)))?;
-        let values = scalars(&f.values, f.components);
-        let (lo, hi) = legend_range(&values, range);
+        let mut unit = None;
+        let per: Vec<Option<(bool, Vec<f32>)>> = layers
+            .iter()
+            .map(|l| {
+                let (vertex, f) = l
+                    .mesh
+                    .vertex_fields
+                    .get(name)
+                    .map(|f| (true, f))
+                    .or_else(|| l.mesh.face_fields.get(name).map(|f| (false, f)))?;
+                unit.get_or_insert_with(|| f.unit.clone());
+                Some((vertex, scalars(&f.values, f.components)))
+            })
+            .collect();
+        let unit = unit?;
+        let all: Vec<f32> = per
+            .iter()
+            .flatten()
+            .flat_map(|(_, v)| v.iter().copied())
+            .collect();
+        let (lo, hi) = legend_range(&all, range);
         Some(FieldColours {
-            vertex,
-            values,
-            unit: f.unit.clone(),
+            layers: per,
+            all,
+            unit,
             lo,
             hi,
         })
     }
 
-    /// The ramp colour of item `i`, if it has a value.
-    fn colour(&self, i: usize) -> Option<Color32> {
+    /// The ramp colour of item `i` of layer `layer`, if it has a value.
+    fn colour(&self, layer: usize, vertex: u32, face: u32) -> Option<Color32> {
+        let (on_vertices, values) = self.layers.get(layer)?.as_ref()?;
         let span = if self.hi > self.lo {
             self.hi - self.lo
         } else {
             1.0
         };
-        self.values.get(i).map(|x| ramp((x - self.lo) / span))
+        let i = if *on_vertices { vertex } else { face };
+        values.get(i as usize).map(|x| ramp((x - self.lo) / span))
+    }
+
+    fn on(&self, layer: usize) -> bool {
+        self.layers.get(layer).is_some_and(Option::is_some)
     }
 }
 
-/// The triangles far to near (the painter's algorithm), shaded, coloured by the field if any.
-fn paint_mesh(
+/// One layer ready to paint: its triangles and its vertices in the model and on the screen.
+struct Drawn<'a> {
+    prep: &'a MeshTriangles,
+    verts: &'a [[f32; 3]],
+    screen: &'a [(Pos2, f32)],
+    highlighted: bool,
+}
+
+/// Every layer's triangles together far to near (the painter's algorithm), shaded, coloured by
+/// the field where the layer has it. Without it the highlighted layers are warm grey, the
+/// previews cool grey; a layer without the chosen field is drawn see-through, so a field on
+/// the grid under a shell shows through the shell.
+fn paint_meshes(
     painter: &egui::Painter,
-    prep: &MeshTriangles,
-    verts: &[[f32; 3]],
-    screen: &[(Pos2, f32)],
+    layers: &[Drawn],
     fwd: [f32; 3],
     colours: Option<&FieldColours>,
 ) {
-    let mut order: Vec<(f32, u32)> = prep
-        .tris
-        .iter()
-        .enumerate()
-        .map(|(i, t)| {
+    let mut order: Vec<(f32, u32, u32)> = vec![];
+    for (l, d) in layers.iter().enumerate() {
+        order.extend(d.prep.tris.iter().enumerate().map(|(i, t)| {
             let z =
-                (screen[t[0] as usize].1 + screen[t[1] as usize].1 + screen[t[2] as usize].1) / 3.0;
-            (z, i as u32)
-        })
-        .collect();
+                (d.screen[t[0] as usize].1 + d.screen[t[1] as usize].1 + d.screen[t[2] as usize].1)
+                    / 3.0;
+            (z, l as u32, i as u32)
+        }));
+    }
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
     let mut out = egui::epaint::Mesh::default();
-    let base = Color32::from_rgb(200, 200, 190);
-    for &(_, i) in &order {
-        let t = prep.tris[i as usize];
-        let [a, b, c] = t.map(|k| verts[k as usize]);
+    for &(_, l, i) in &order {
+        let d = &layers[l as usize];
+        let base = match d.highlighted {
+            true => Color32::from_rgb(200, 200, 190),
+            false => Color32::from_rgb(150, 165, 190),
+        };
+        let alpha = match colours.is_some_and(|c| !c.on(l as usize)) {
+            true => 70.0 / 255.0,
+            false => 1.0,
+        };
+        let t = d.prep.tris[i as usize];
+        let face = d.prep.tri_face[i as usize];
+        let [a, b, c] = t.map(|k| d.verts[k as usize]);
         let n = norm(cross(sub(b, a), sub(c, a)));
         let shade = 0.25 + 0.75 * dot(n, fwd).abs();
         let colour = |k: usize| -> Color32 {
             let c = colours
-                .and_then(|f| {
-                    let item = if f.vertex {
-                        t[k]
-                    } else {
-                        prep.tri_face[i as usize]
-                    };
-                    f.colour(item as usize)
-                })
+                .and_then(|f| f.colour(l as usize, t[k], face))
                 .unwrap_or(base);
-            let s = |x: u8| (x as f32 * shade) as u8;
-            Color32::from_rgb(s(c.r()), s(c.g()), s(c.b()))
+            let s = |x: u8| (x as f32 * shade * alpha) as u8;
+            // Premultiplied: egui blends the mesh's vertex colours as premultiplied alpha.
+            Color32::from_rgba_premultiplied(s(c.r()), s(c.g()), s(c.b()), (255.0 * alpha) as u8)
         };
         let idx = out.vertices.len() as u32;
         for k in 0..3 {
-            out.colored_vertex(screen[t[k] as usize].0, colour(k));
+            out.colored_vertex(d.screen[t[k] as usize].0, colour(k));
         }
         out.add_triangle(idx, idx + 1, idx + 2);
     }
@@ -743,7 +856,7 @@ pub fn legend_range(values: &[f32], range: LegendRange) -> (f32, f32) {
 /// says so (`≥`, `≤`).
 fn paint_legend(painter: &egui::Painter, rect: Rect, colours: &FieldColours) {
     let (lo, hi, unit) = (colours.lo, colours.hi, &colours.unit);
-    let (min, max) = legend_range(&colours.values, LegendRange::Full);
+    let (min, max) = legend_range(&colours.all, LegendRange::Full);
     let digits = |x: f32| heliform_nodes::design::alternatives::significant_digits(x as f64, 4);
     let top = format!("{}{} {unit}", if max > hi { "≥ " } else { "" }, digits(hi));
     let bottom = format!("{}{} {unit}", if min < lo { "≤ " } else { "" }, digits(lo));
