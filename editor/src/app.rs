@@ -636,11 +636,16 @@ impl EditorApp {
                         // Convergence histories (Relax's residual, kinetic energy) span decades:
                         // plot their logarithm, per iteration.
                         let (pts, x_label, y_label) = history_points(o.name, xs);
-                        egui_plot::Plot::new(("plot", &id, o.name))
+                        let mut plot = egui_plot::Plot::new(("plot", &id, o.name))
                             .height(180.0)
                             .x_axis_label(x_label)
-                            .y_axis_label(y_label)
-                            .show(ui, |p| p.line(egui_plot::Line::new(o.name, pts)));
+                            .y_axis_label(y_label);
+                        if xs.len() == HOURS_PER_YEAR && !o.name.ends_with("_history") {
+                            plot = plot
+                                .x_grid_spacer(|g| month_marks(g.bounds))
+                                .x_axis_formatter(|m, _| month_label(m.value));
+                        }
+                        plot.show(ui, |p| p.line(egui_plot::Line::new(o.name, pts)));
                     }
                 }
             }
@@ -1084,10 +1089,58 @@ pub fn history_points(name: &str, xs: &[f64]) -> (Vec<[f64; 2]>, &'static str, S
             .map(|(i, y)| [(i + 1) as f64, y.log10()])
             .collect();
         (pts, "iteration", format!("log10 {name}"))
+    } else if xs.len() == HOURS_PER_YEAR {
+        // A year of hourly values (the weather's clock): plotted against the day of the year,
+        // the axis marked at the first of each month.
+        let pts = xs
+            .iter()
+            .enumerate()
+            .map(|(i, y)| [i as f64 / 24.0, *y])
+            .collect();
+        (pts, "day of the year (hourly values)", name.to_string())
     } else {
         let pts = xs.iter().enumerate().map(|(i, y)| [i as f64, *y]).collect();
         (pts, "index", name.to_string())
     }
+}
+
+/// Hours in the 365-day year every hourly series has (the Weather node drops 29 February).
+pub const HOURS_PER_YEAR: usize = 8760;
+
+/// The day of the year (0 on 1 January) each month of a 365-day year starts on.
+const MONTH_STARTS: [(f64, &str); 12] = [
+    (0.0, "Jan"),
+    (31.0, "Feb"),
+    (59.0, "Mar"),
+    (90.0, "Apr"),
+    (120.0, "May"),
+    (151.0, "Jun"),
+    (181.0, "Jul"),
+    (212.0, "Aug"),
+    (243.0, "Sep"),
+    (273.0, "Oct"),
+    (304.0, "Nov"),
+    (334.0, "Dec"),
+];
+
+/// The grid marks of a year's axis: the first of each month within `bounds` (days).
+pub fn month_marks(bounds: (f64, f64)) -> Vec<egui_plot::GridMark> {
+    MONTH_STARTS
+        .iter()
+        .filter(|(d, _)| *d >= bounds.0 - 1e-9 && *d <= bounds.1 + 1e-9)
+        .map(|&(value, _)| egui_plot::GridMark {
+            value,
+            step_size: 30.0,
+        })
+        .collect()
+}
+
+/// The month a year's axis mark starts, empty between them.
+pub fn month_label(day: f64) -> String {
+    MONTH_STARTS
+        .iter()
+        .find(|(d, _)| (d - day).abs() < 1e-6)
+        .map_or(String::new(), |(_, m)| m.to_string())
 }
 
 impl eframe::App for EditorApp {

@@ -638,6 +638,33 @@ fn histories_plot_as_log10_per_iteration() {
     assert_eq!((pts, x), (vec![[0.0, 3.0], [1.0, -1.0]], "index"));
 }
 
+#[test]
+fn a_years_hourly_series_plots_against_the_day_with_the_months_marked() {
+    use super::app::{history_points, month_label, month_marks};
+    let hours: Vec<f64> = (0..8760).map(|h| h as f64).collect();
+    let (pts, x, _) = history_points("wall_irradiance_w_m2", &hours);
+    // Hour 36 is noon on 2 January: day 1.5; the last hour starts at day 364 23/24.
+    assert_eq!(
+        (pts[36], pts[8759][0], x),
+        (
+            [1.5, 36.0],
+            8759.0 / 24.0,
+            "day of the year (hourly values)"
+        )
+    );
+    // A 365-day year's months start on these days (1 January is day 0).
+    let marks: Vec<f64> = month_marks((0.0, 364.0)).iter().map(|m| m.value).collect();
+    assert_eq!(
+        marks,
+        [0.0, 31.0, 59.0, 90.0, 120.0, 151.0, 181.0, 212.0, 243.0, 273.0, 304.0, 334.0]
+    );
+    assert_eq!(month_marks((100.0, 200.0)).len(), 3);
+    assert_eq!(
+        (month_label(59.0).as_str(), month_label(60.0).as_str()),
+        ("Mar", "")
+    );
+}
+
 /// Footprint, mesh, a morning sun path on two days and a photophilic behaviour on it.
 pub(crate) fn sun_graph() -> heliform_graph::Evaluation {
     let text = serde_json::json!({
