@@ -16,6 +16,7 @@ use heliform_nodes::values::SunPath;
 
 use super::alternatives::{self, AlternativeMesh, PlotState, PlotTable, Rerun};
 use super::canvas::{self, Viewer};
+use super::export::Export;
 use super::state::{self, Editor};
 use super::viewport::{Layer, Overlays, Viewport};
 
@@ -43,6 +44,11 @@ pub enum Dialog {
     Confirm(Pending),
     /// An autosave differs from the file just opened.
     Recover(String),
+    /// Where to export the graph's files.
+    Export {
+        path: String,
+        error: Option<String>,
+    },
 }
 
 /// Where the 3D view sits: docked under the canvas, beside it, in a window of its own, or inside
@@ -77,6 +83,8 @@ pub struct EditorApp {
     pub preview_dock: PreviewDock,
     /// The inspected node's part of the 3D view, found while the inspector is drawn.
     pub inspected_meshes: Inspected,
+    /// The export running, if any.
+    pub export: Option<Export>,
     pub dialog: Dialog,
     pub palette_query: String,
     pub viewport: Viewport,
@@ -105,6 +113,7 @@ impl EditorApp {
             editor: Editor::new(registry),
             preview_dock: PreviewDock::default(),
             inspected_meshes: Inspected::default(),
+            export: None,
             dialog: Dialog::None,
             palette_query: String::new(),
             viewport: Viewport::default(),
@@ -302,6 +311,19 @@ impl EditorApp {
                     };
                     ui.close();
                 }
+                let exporting = self.export.is_some();
+                if ui
+                    .add_enabled(!exporting, egui::Button::new("Export files…"))
+                    .on_hover_text("Write the graph's files (meshes, tables, plots) into a folder, as `heliform run --out` does; live evaluations write none there")
+                    .clicked()
+                {
+                    let out = self.editor.graph_dir().join("out");
+                    self.dialog = Dialog::Export {
+                        path: out.display().to_string(),
+                        error: None,
+                    };
+                    ui.close();
+                }
                 if ui.button("Quit").clicked() {
                     self.request(Pending::Quit);
                     ui.close();
@@ -466,6 +488,14 @@ impl EditorApp {
                     .model
                     .msg("stopped: change a value to evaluate again");
             }
+            if let Some(export) = &self.export {
+                if ui.button("Stop export").clicked() {
+                    export.stop();
+                }
+                ui.spinner();
+                ui.label(format!("exporting to {}…", export.dir.display()));
+                ui.separator();
+            }
             let model = &self.editor.model;
             if model.evaluation.worker.busy() {
                 ui.spinner();
@@ -571,6 +601,51 @@ impl EditorApp {
             .collect();
         for id in ids {
             self.editor.model.set_preview(&id, on);
+        }
+    }
+
+    /// Starts writing the whole file's graph's files into `dir`: one evaluation from scratch on
+    /// its own thread, its result reported in the status bar.
+    pub fn start_export(&mut self, dir: &std::path::Path) -> Result<(), String> {
+        if dir.as_os_str().is_empty() {
+            return Err("type the folder to export into".into());
+        }
+        let graph = self.editor.outermost_graph()?;
+        let export = Export::start(
+            self.editor.model.registry.clone(),
+            graph,
+            self.editor.path().map(PathBuf::as_path),
+            &self.editor.graph_dir(),
+            dir,
+        )?;
+        self.editor
+            .model
+            .msg(format!("exporting to {}…", export.dir.display()));
+        self.export = Some(export);
+        Ok(())
+    }
+
+    /// Reports a finished export.
+    fn poll_export(&mut self, ctx: &egui::Context) {
+        let Some(export) = &self.export else { return };
+        let Some(done) = export.poll() else {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+            return;
+        };
+        let dir = export.dir.display().to_string();
+        self.export = None;
+        let n = done.files.len();
+        let mut text = format!("exported {n} file(s) to {dir} in {:.1} s", done.seconds);
+        if done.failed.is_empty() {
+            self.editor.model.msg(text);
+        } else {
+            let names: Vec<&str> = done.failed.iter().map(|(id, _)| id.as_str()).collect();
+            text.push_str(&format!(
+                "; not written by {}: {}",
+                names.join(", "),
+                done.failed[0].1
+            ));
+            self.editor.model.error(text);
         }
     }
 
@@ -902,6 +977,30 @@ impl EditorApp {
                         });
                     });
             }
+            Dialog::Export { path, error } => {
+                egui::Window::new("Export files")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.label("Write the graph's files into the folder:");
+                        ui.text_edit_singleline(path);
+                        if let Some(e) = error {
+                            ui.label(
+                                RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
+                            );
+                        }
+                        ui.horizontal(|ui| {
+                            if ui.button("Export").clicked() {
+                                match self.start_export(&PathBuf::from(path.trim())) {
+                                    Ok(()) => keep = false,
+                                    Err(e) => *error = Some(e),
+                                }
+                            }
+                            if ui.button("Cancel").clicked() {
+                                keep = false;
+                            }
+                        });
+                    });
+            }
             Dialog::Confirm(action) => {
                 egui::Window::new("Unsaved changes")
                     .collapsible(false)
@@ -960,6 +1059,7 @@ impl EditorApp {
         let ctx = ui.ctx().clone();
         self.editor.model.evaluation.worker.set_context(&ctx);
         self.editor.model.poll();
+        self.poll_export(&ctx);
         if self.editor.model.evaluation.worker.busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }

@@ -882,15 +882,18 @@ fn param_widget(model: &mut Model, id: &str, p: &ParamDecl, current: &Json, ui: 
             let mut text = model.ui.drafts.get(&key).cloned().unwrap_or(shown.clone());
             ui.horizontal(|ui| {
                 label(ui, p);
-                let r = ui.add(
-                    egui::TextEdit::singleline(&mut text)
-                        .desired_width(150.0)
-                        .hint_text(if matches!(p.kind, ParamKind::Numbers) {
-                            "1, 2.5, 3"
-                        } else {
-                            ""
-                        }),
-                );
+                // Free text may run over lines (a Note's); paths and number lists are one line.
+                let edit = match p.kind {
+                    ParamKind::Text => egui::TextEdit::multiline(&mut text)
+                        .desired_rows(shown.lines().count().clamp(1, 12))
+                        .desired_width(220.0),
+                    _ => egui::TextEdit::singleline(&mut text).desired_width(150.0),
+                };
+                let r = ui.add(edit.hint_text(if matches!(p.kind, ParamKind::Numbers) {
+                    "1, 2.5, 3"
+                } else {
+                    ""
+                }));
                 if !unit.is_empty() {
                     ui.label(unit.trim());
                 }

@@ -16,6 +16,7 @@ pub mod alternatives;
 pub mod app;
 pub mod canvas;
 pub mod document;
+pub mod export;
 pub mod state;
 pub mod viewport;
 pub mod worker;

@@ -1005,6 +1005,25 @@ impl Editor {
 
     /// The outermost graph's file text with the open bodies written back in, without leaving
     /// them. `Err` names the node that refuses its body.
+    /// The whole file's graph, with the bodies open on the canvas written into their nodes.
+    pub fn outermost_graph(&self) -> Result<Graph, String> {
+        if self.outer.is_empty() {
+            return Ok(self.model.document.graph.clone());
+        }
+        let file = GraphFile::parse(&self.outermost_text()?).map_err(|e| e.to_string())?;
+        editable(&file, &self.model.registry)
+            .map(|(g, _)| g)
+            .map_err(|e| e.to_string())
+    }
+
+    /// The folder the file's relative paths resolve in.
+    pub fn graph_dir(&self) -> PathBuf {
+        match self.outer.first() {
+            Some(enc) => enc.document.graph_dir(),
+            None => self.model.document.graph_dir(),
+        }
+    }
+
     fn outermost_text(&self) -> Result<String, String> {
         let mut text = self.model.document.canonical_text();
         for enc in self.outer.iter().rev() {

@@ -1126,6 +1126,35 @@ fn the_editor_writes_exports_to_its_own_folder_never_beside_the_graph() {
         .map(|e| e.file_name())
         .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("g.json")]);
+    // File > Export files... writes them where the designer says: `out` beside the graph by
+    // default, the same file as the live evaluation's.
+    h.get_by_label("File").click();
+    h.run_steps(2);
+    h.get_by_label("Export files…").click();
+    h.run_steps(2);
+    h.get_by_label("Export").click();
+    h.run_steps(2);
+    let start = Instant::now();
+    while h.state().export.is_some() {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the export did not finish"
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let exported = dir.join("out").join("plan.ply");
+    assert_eq!(
+        std::fs::read(&exported).unwrap(),
+        std::fs::read(out.join("plan.ply")).unwrap()
+    );
+    let message = h.state().editor.model.evaluation.message.clone().unwrap();
+    assert!(
+        message.text.starts_with("exported 1 file(s) to "),
+        "{}",
+        message.text
+    );
+    assert!(!message.error);
     std::fs::remove_dir_all(&dir).ok();
     std::fs::remove_dir_all(&out).ok();
 }
@@ -1696,4 +1725,38 @@ fn a_previewed_node_draws_its_mesh_beside_the_inspected_one_and_the_toggle_is_sa
     h.state_mut().editor.model.ui.inspected = None;
     h.run_steps(2);
     assert_eq!(faces(&h), vec![(24, false)]);
+}
+
+#[test]
+fn a_note_shows_its_lines_on_the_canvas_and_computes_nothing() {
+    let dir = scratch("note");
+    let path = dir.join("note.json");
+    std::fs::write(
+        &path,
+        r#"{ "heliform": 1, "nodes": {
+            "a": { "type": "Number", "params": { "value": 2 } },
+            "why": { "type": "Note", "params": { "text": "Pads of 1.5 m:\nthe thrust over 3 m" } } },
+          "links": [] }"#,
+    )
+    .unwrap();
+    let mut app = EditorApp::new(registry());
+    app.open(path).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1000.0, 700.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle_eval(&mut h);
+    let e = h.state().editor.model.evaluation.last.clone().unwrap();
+    let note = e.node("why").unwrap();
+    assert_eq!(note.status, heliform_graph::Status::Computed);
+    assert!(note.outputs.is_empty());
+    // Its text is a multi-line field on the node (nothing is inspected, so the canvas holds the
+    // only one).
+    let fields: Vec<String> = h
+        .get_all_by_role(Role::MultilineTextInput)
+        .filter_map(|n| n.value())
+        .collect();
+    assert_eq!(
+        fields,
+        vec!["Pads of 1.5 m:\nthe thrust over 3 m".to_string()]
+    );
 }

@@ -1,7 +1,8 @@
-//! General-purpose nodes every dataflow tool has: numbers, arithmetic, lists.
+//! General-purpose nodes every dataflow tool has: numbers, arithmetic, lists, notes.
 
 mod arithmetic;
 mod list_item;
+mod note;
 mod number;
 mod range;
 mod statistics;
@@ -16,4 +17,5 @@ pub fn register(r: &mut Registry) {
     r.register(range::Range);
     r.register(list_item::ListItem);
     r.register(statistics::Statistics);
+    r.register(note::Note);
 }
