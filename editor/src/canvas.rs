@@ -392,6 +392,7 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
         let id = snarl[node].id.clone();
         param_inputs_menu(self.model, snarl, &id, ui);
         shown_params_menu(self.model, &id, ui);
+        group_menu(self.model, snarl, &id, ui);
         let graph = &self.model.document.graph;
         if graph
             .node(&id)
@@ -416,6 +417,21 @@ impl SnarlViewer<CanvasNode> for Viewer<'_> {
             }
             ui.close();
         }
+    }
+
+    fn draw_background(
+        &mut self,
+        background: Option<&egui_snarl::ui::BackgroundPattern>,
+        viewport: &Rect,
+        snarl_style: &egui_snarl::ui::SnarlStyle,
+        style: &egui::Style,
+        painter: &egui::Painter,
+        _snarl: &Snarl<CanvasNode>,
+    ) {
+        if let Some(b) = background {
+            b.draw(viewport, snarl_style, style, painter);
+        }
+        paint_groups(self.model, painter);
     }
 
     fn current_transform(
@@ -507,6 +523,110 @@ fn param_inputs_menu(model: &mut Model, snarl: &mut Snarl<CanvasNode>, id: &str,
         }
     });
     ui.separator();
+}
+
+/// Behind the nodes, each group's frame around its members (as they were last drawn) with its
+/// title above them.
+fn paint_groups(model: &Model, painter: &egui::Painter) {
+    for g in state::groups(&model.document.graph) {
+        let Some(bounds) = g
+            .members
+            .iter()
+            .filter_map(|id| model.ui.node_rects.get(id))
+            .copied()
+            .reduce(|a, b| a.union(b))
+        else {
+            continue;
+        };
+        let [r, gr, b] = g.colour;
+        let frame = bounds.expand(12.0).with_min_y(bounds.top() - 34.0);
+        painter.rect_filled(frame, 8.0, Color32::from_rgba_unmultiplied(r, gr, b, 36));
+        painter.rect_stroke(
+            frame,
+            8.0,
+            egui::Stroke::new(1.5, Color32::from_rgb(r, gr, b)),
+            egui::StrokeKind::Inside,
+        );
+        painter.text(
+            frame.left_top() + egui::vec2(10.0, 6.0),
+            egui::Align2::LEFT_TOP,
+            &g.title,
+            egui::FontId::proportional(16.0),
+            Color32::from_rgb(r, gr, b).gamma_multiply(1.4),
+        );
+    }
+}
+
+/// The node menu's group entry: a title and colour swatches that put the selected nodes (with
+/// this one) or this node's group into a group, and taking them out again.
+fn group_menu(model: &mut Model, snarl: &Snarl<CanvasNode>, id: &str, ui: &mut Ui) {
+    let graph = &model.document.graph;
+    let current = state::group_of(graph, id);
+    let mut targets: Vec<String> =
+        egui_snarl::ui::get_selected_nodes(egui::Id::new(super::app::SNARL_ID), ui.ctx())
+            .into_iter()
+            .filter_map(|n| snarl.get_node(n).map(|c| c.id.clone()))
+            .collect();
+    if let Some(g) = &current {
+        targets.extend(
+            state::groups(graph)
+                .into_iter()
+                .filter(|x| x.title == g.title)
+                .flat_map(|x| x.members),
+        );
+    }
+    targets.push(id.to_string());
+    targets.sort();
+    targets.dedup();
+    let key = (id.to_string(), "#group".to_string());
+    ui.menu_button("Group", |ui| {
+        let mut title = model
+            .ui
+            .drafts
+            .get(&key)
+            .cloned()
+            .unwrap_or_else(|| current.as_ref().map_or("Group".into(), |g| g.title.clone()));
+        ui.horizontal(|ui| {
+            ui.label("title");
+            if ui.text_edit_singleline(&mut title).changed() {
+                model.ui.drafts.insert(key.clone(), title.clone());
+            }
+        });
+        ui.label(format!(
+            "{} node(s); pick a colour to group them:",
+            targets.len()
+        ));
+        let mut chosen = None;
+        ui.horizontal(|ui| {
+            for c in state::GROUP_COLOURS {
+                let swatch = egui::Button::new("   ").fill(Color32::from_rgb(c[0], c[1], c[2]));
+                if ui.add(swatch).clicked() {
+                    chosen = Some(c);
+                }
+            }
+        });
+        let title = title.trim().to_string();
+        if let (Some(colour), false) = (chosen, title.is_empty()) {
+            model.ui.drafts.remove(&key);
+            let group = state::Group {
+                title,
+                colour,
+                members: vec![],
+            };
+            model.set_group(&targets, Some(&group));
+            ui.close();
+        }
+        if let Some(g) = &current {
+            if ui.button("Take this node out of the group").clicked() {
+                model.set_group(&[id.to_string()], None);
+                ui.close();
+            }
+            if ui.button(format!("Ungroup `{}`", g.title)).clicked() {
+                model.set_group(&targets, None);
+                ui.close();
+            }
+        }
+    });
 }
 
 /// The node menu's list of params to show on the node itself (the rest are in the inspector).

@@ -18,6 +18,7 @@ fn snapshot_canvas_with_a_small_graph() {
     app.open(path).unwrap();
     // Compute times differ from run to run.
     app.editor.model.ui.show_times = false;
+    app.preview_dock = super::app::PreviewDock::Inspector;
     let mut h = Harness::builder()
         .with_size(egui::vec2(1000.0, 560.0))
         .wgpu()
@@ -30,6 +31,43 @@ fn snapshot_canvas_with_a_small_graph() {
         egui::vec2(1000.0, 30.0),
     ));
     h.snapshot("canvas_small_graph");
+}
+
+/// The two inputs of a sum in a titled group, and a note beside them.
+#[test]
+fn snapshot_canvas_with_a_group_and_a_note() {
+    let dir = std::env::temp_dir().join(format!("heliform_snapshot_group_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("grouped.json");
+    std::fs::write(
+        &path,
+        r##"{ "heliform": 1,
+  "nodes": {
+    "a": { "type": "Number", "params": { "value": 2 } },
+    "b": { "type": "Number", "params": { "value": 3 } },
+    "sum": { "type": "Add", "params": {} },
+    "why": { "type": "Note", "params": { "text": "a and b are the design inputs:\nchange them here." } } },
+  "links": [["a.value", "sum.a"], ["b.value", "sum.b"]],
+  "view": {
+    "a": { "group": { "colour": "#5a8cc8", "title": "Inputs" } },
+    "b": { "group": { "colour": "#5a8cc8", "title": "Inputs" } } } }"##,
+    )
+    .unwrap();
+    let mut app = EditorApp::new(registry());
+    app.open(path).unwrap();
+    app.editor.model.ui.show_times = false;
+    app.preview_dock = super::app::PreviewDock::Inspector;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1000.0, 560.0))
+        .wgpu()
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle_eval(&mut h);
+    h.mask(egui::Rect::from_min_size(
+        egui::pos2(0.0, 530.0),
+        egui::vec2(1000.0, 30.0),
+    ));
+    h.snapshot("canvas_group_and_note");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// A 12 m by 18 m vault, pinned along its long edges, coloured by a displacement-like field.

@@ -250,6 +250,22 @@ impl Model {
         });
     }
 
+    /// Puts nodes `ids` into the group `group` (a title and a colour), or with `None` takes them
+    /// out of theirs: a layout edit of each member's `view` entry, one undo step.
+    pub fn set_group(&mut self, ids: &[String], group: Option<&Group>) {
+        for id in ids {
+            self.edit_view(id, |v| {
+                match group {
+                    Some(g) => v.insert(
+                        "group".into(),
+                        json!({ "title": g.title, "colour": colour_hex(g.colour) }),
+                    ),
+                    None => v.remove("group"),
+                };
+            });
+        }
+    }
+
     /// Sets (or with `None` removes) the designer's slider domain of `param` on node `id`, kept
     /// in the node's `view` entry: a layout edit, with history and no evaluation.
     pub fn set_slider_domain(&mut self, id: &str, param: &str, domain: Option<[f64; 2]>) {
@@ -298,6 +314,68 @@ impl Model {
             }
         }
     }
+}
+
+/// A titled, coloured frame around nodes on the canvas, as Grasshopper's groups. Each member's
+/// `view` entry holds it (`"group": {"title": "Sun", "colour": "#e0a040"}`): layout the engine
+/// never reads, so grouping recomputes nothing and the file format is unchanged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    pub title: String,
+    pub colour: [u8; 3],
+    /// Member node ids, sorted.
+    pub members: Vec<String>,
+}
+
+/// The colours a group can take: muted, so text on them stays readable.
+pub const GROUP_COLOURS: [[u8; 3]; 6] = [
+    [90, 140, 200],
+    [200, 150, 70],
+    [110, 170, 110],
+    [190, 100, 110],
+    [150, 120, 190],
+    [130, 130, 130],
+];
+
+fn colour_hex(c: [u8; 3]) -> String {
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+fn parse_colour(text: &str) -> Option<[u8; 3]> {
+    let hex = text.strip_prefix('#').filter(|h| h.len() == 6)?;
+    let byte = |i: usize| u8::from_str_radix(hex.get(i..i + 2)?, 16).ok();
+    Some([byte(0)?, byte(2)?, byte(4)?])
+}
+
+/// The group node `id` belongs to (title and colour; `members` empty), if any. A colour that
+/// does not read as `#rrggbb` falls back to grey.
+pub fn group_of(graph: &Graph, id: &str) -> Option<Group> {
+    let g = graph.view().get(id)?.get("group")?;
+    let title = g.get("title")?.as_str()?.to_string();
+    let colour = g
+        .get("colour")
+        .and_then(Json::as_str)
+        .and_then(parse_colour)
+        .unwrap_or(GROUP_COLOURS[5]);
+    Some(Group {
+        title,
+        colour,
+        members: vec![],
+    })
+}
+
+/// The graph's groups by title, each with its members (the colour of its first member).
+pub fn groups(graph: &Graph) -> Vec<Group> {
+    let mut out: BTreeMap<String, Group> = BTreeMap::new();
+    for id in graph.ids() {
+        if let Some(g) = group_of(graph, id) {
+            out.entry(g.title.clone())
+                .or_insert(g)
+                .members
+                .push(id.to_string());
+        }
+    }
+    out.into_values().collect()
 }
 
 /// Whether node `id` shows its meshes in the 3D view when not inspected, as Grasshopper's

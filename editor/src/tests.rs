@@ -1760,3 +1760,44 @@ fn a_note_shows_its_lines_on_the_canvas_and_computes_nothing() {
         vec!["Pads of 1.5 m:\nthe thrust over 3 m".to_string()]
     );
 }
+
+#[test]
+fn a_group_is_kept_in_its_members_views_saved_and_undone_in_one_step() {
+    use super::state::{group_of, groups, Group};
+    let mut h = sum_example();
+    let evaluated = h.state().editor.model.evaluation.last.clone().unwrap();
+    let inputs = Group {
+        title: "Inputs".into(),
+        colour: [90, 140, 200],
+        members: vec![],
+    };
+    h.state_mut()
+        .editor
+        .model
+        .set_group(&["a".into(), "b".into()], Some(&inputs));
+    h.run_steps(2);
+    let graph = &h.state().editor.model.document.graph;
+    assert_eq!(
+        groups(graph),
+        vec![Group {
+            members: vec!["a".into(), "b".into()],
+            ..inputs.clone()
+        }]
+    );
+    assert!(group_of(graph, "sum").is_none());
+    let text = h.state().editor.model.document.canonical_text();
+    let file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(
+        file["view"]["b"]["group"],
+        serde_json::json!({ "colour": "#5a8cc8", "title": "Inputs" })
+    );
+    // Layout only: nothing was evaluated for it.
+    assert!(std::sync::Arc::ptr_eq(
+        &evaluated,
+        h.state().editor.model.evaluation.last.as_ref().unwrap()
+    ));
+    // One undo takes both members out again.
+    h.state_mut().editor.undo();
+    h.run_steps(2);
+    assert!(groups(&h.state().editor.model.document.graph).is_empty());
+}
