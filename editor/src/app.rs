@@ -908,6 +908,7 @@ impl EditorApp {
                     .show(ctx, |ui| {
                         ui.label("Graph file path:");
                         let r = ui.text_edit_singleline(path);
+                        browse_button(ui, path, Browse::Open);
                         if let Some(e) = error {
                             ui.label(
                                 RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
@@ -954,6 +955,7 @@ impl EditorApp {
                     .show(ctx, |ui| {
                         ui.label("Save to path:");
                         ui.text_edit_singleline(path);
+                        browse_button(ui, path, Browse::Save);
                         if let Some(e) = error {
                             ui.label(
                                 RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
@@ -983,6 +985,7 @@ impl EditorApp {
                     .show(ctx, |ui| {
                         ui.label("Write the graph's files into the folder:");
                         ui.text_edit_singleline(path);
+                        browse_button(ui, path, Browse::Folder);
                         if let Some(e) = error {
                             ui.label(
                                 RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
@@ -1176,6 +1179,54 @@ pub fn overlays(e: &heliform_graph::Evaluation) -> Overlays {
         }
     }
     o
+}
+
+/// What a native file dialog picks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Browse {
+    Open,
+    Save,
+    Folder,
+}
+
+/// Whether the desktop's own file dialogs can be reached: they come through the XDG desktop
+/// portal, over the session's D-Bus (none under Xvfb or on a server, where the typed path is
+/// the way).
+fn native_dialogs() -> bool {
+    std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_some_and(|a| !a.is_empty())
+}
+
+/// A "Browse…" button beside a typed path, when native dialogs can be reached: the desktop's
+/// dialog (rfd) starts where the typed path points and, unless cancelled, replaces it. The
+/// typed path stays the way that always works.
+fn browse_button(ui: &mut Ui, path: &mut String, kind: Browse) {
+    if !native_dialogs() || !ui.button("Browse…").clicked() {
+        return;
+    }
+    let typed = PathBuf::from(path.trim());
+    let start = match kind {
+        Browse::Folder => Some(typed.clone()),
+        _ => typed.parent().map(PathBuf::from),
+    }
+    .filter(|d| d.is_dir());
+    let mut dialog = rfd::FileDialog::new();
+    if let Some(d) = start {
+        dialog = dialog.set_directory(d);
+    }
+    let graphs = |d: rfd::FileDialog| d.add_filter("Heliform graph", &["json"]);
+    let picked = match kind {
+        Browse::Open => graphs(dialog).pick_file(),
+        Browse::Save => {
+            let name = typed.file_name().map(|n| n.to_string_lossy().into_owned());
+            graphs(dialog)
+                .set_file_name(name.unwrap_or_else(|| "untitled.json".into()))
+                .save_file()
+        }
+        Browse::Folder => dialog.pick_folder(),
+    };
+    if let Some(p) = picked {
+        *path = p.display().to_string();
+    }
 }
 
 /// Points of a number series for the inspector's plot, with axis labels: `*_history` outputs as
