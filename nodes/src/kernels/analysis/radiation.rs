@@ -162,31 +162,73 @@ impl Enclosure {
         Ok(())
     }
 
-    /// Transmittance factor for an escaping ray from `o` along unit `d`.
-    fn factor(&self, o: [f64; 3], d: [f64; 3]) -> f64 {
+    /// The curtain walls as seen from `o`, for the transmittance of the rays escaping from it.
+    pub(crate) fn seen_from(&self, o: [f64; 3]) -> WallsFrom<'_> {
+        let n = self.footprint.len();
+        let edges = (0..n)
+            .map(|i| {
+                let a = self.footprint[i];
+                let b = self.footprint[(i + 1) % n];
+                let e = [b[0] - a[0], b[1] - a[1]];
+                let w = [a[0] - o[0], a[1] - o[1]];
+                WallEdge {
+                    e,
+                    w,
+                    w_cross_e: w[0] * e[1] - w[1] * e[0],
+                }
+            })
+            .collect();
+        WallsFrom {
+            enclosure: self,
+            o,
+            edges,
+        }
+    }
+}
+
+/// A footprint edge relative to a ray origin: the parts of the 2-D ray-edge intersection that do
+/// not depend on the direction.
+#[derive(Clone, Copy, Debug)]
+struct WallEdge {
+    e: [f64; 2],
+    /// Edge start minus origin.
+    w: [f64; 2],
+    w_cross_e: f64,
+}
+
+/// An [`Enclosure`] seen from one origin ([`Enclosure::seen_from`]).
+pub(crate) struct WallsFrom<'a> {
+    enclosure: &'a Enclosure,
+    o: [f64; 3],
+    edges: Vec<WallEdge>,
+}
+
+impl WallsFrom<'_> {
+    /// Transmittance factor for an escaping ray along unit `d`.
+    pub(crate) fn factor(&self, d: [f64; 3]) -> f64 {
         let dh = (d[0] * d[0] + d[1] * d[1]).sqrt();
         if dh < 1e-12 {
             return 1.0;
         }
         let mut t_exit = f64::INFINITY;
-        let n = self.footprint.len();
-        for i in 0..n {
-            let a = self.footprint[i];
-            let b = self.footprint[(i + 1) % n];
-            let e = [b[0] - a[0], b[1] - a[1]];
-            let den = d[0] * e[1] - d[1] * e[0];
+        for g in &self.edges {
+            let den = d[0] * g.e[1] - d[1] * g.e[0];
             if den.abs() < 1e-300 {
                 continue;
             }
-            let w = [a[0] - o[0], a[1] - o[1]];
-            let t = (w[0] * e[1] - w[1] * e[0]) / den;
-            let s = (w[0] * d[1] - w[1] * d[0]) / den;
-            if t > 0.0 && (0.0..=1.0).contains(&s) && t < t_exit {
+            // The ray parameter first: most edges lie behind the ray or farther than the exit
+            // found, and need no edge parameter.
+            let t = g.w_cross_e / den;
+            if !(t > 0.0 && t < t_exit) {
+                continue;
+            }
+            let s = (g.w[0] * d[1] - g.w[1] * d[0]) / den;
+            if (0.0..=1.0).contains(&s) {
                 t_exit = t;
             }
         }
-        if t_exit.is_finite() && o[2] + t_exit * d[2] < self.side_height_m {
-            self.side_transmittance
+        if t_exit.is_finite() && self.o[2] + t_exit * d[2] < self.enclosure.side_height_m {
+            self.enclosure.side_transmittance
         } else {
             1.0
         }
@@ -327,6 +369,7 @@ fn sky_seen(
     if let Some(b) = occluders.as_mut() {
         b.aim(o);
     }
+    let walls = enclosure.map(|en| en.seen_from(o));
     let mut e = 0.0;
     for &(d, v) in rays {
         let c = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
@@ -338,7 +381,7 @@ fn sky_seen(
                 continue;
             }
         }
-        let t = enclosure.map_or(1.0, |en| en.factor(o, d));
+        let t = walls.as_ref().map_or(1.0, |w| w.factor(d));
         e += v * c * t;
     }
     e

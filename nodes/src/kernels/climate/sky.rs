@@ -434,7 +434,11 @@ pub fn perez_parameters(z_rad: f64, eps: f64, delta: f64) -> [f64; 5] {
 /// Relative Perez radiance at zenith angle `zeta` of the sky point and angle `gamma` to the sun
 /// (rad); negative values are clipped to 0 (as gendaymtx).
 pub fn perez_relative(p: &[f64; 5], zeta: f64, gamma: f64) -> f64 {
-    let cz = zeta.cos().max(1e-6);
+    perez_relative_cz(p, zeta.cos().max(1e-6), gamma)
+}
+
+/// [`perez_relative`] from `cz = max(cos zeta, 1e-6)`, which a fixed sky point keeps every hour.
+fn perez_relative_cz(p: &[f64; 5], cz: f64, gamma: f64) -> f64 {
     let v = (1.0 + p[0] * (p[1] / cz).exp())
         * (1.0 + p[2] * (p[3] * gamma).exp() + p[4] * gamma.cos().powi(2));
     if v.is_finite() {
@@ -613,13 +617,17 @@ pub fn sky_hours(
     check_hourly(input, opts)?;
     let n = input.sun_dirs.len();
     let patches = sky_patches(opts.subdivision)?;
-    // Per patch: sub-cell directions and solid-angle fractions for the radiance integration.
-    let cells: Vec<Vec<([f64; 3], f64)>> = patches
+    // Per patch: sub-cell directions, solid-angle fractions for the radiance integration, and
+    // the clipped cosine of the zenith angle of `perez_relative`.
+    let cells: Vec<Vec<([f64; 3], f64, f64)>> = patches
         .iter()
         .map(|p| {
             p.cells(opts.perez_samples)
                 .into_iter()
-                .map(|(d, o)| (d, o / p.solid_angle_sr))
+                .map(|(d, o)| {
+                    let cz = d[2].clamp(-1.0, 1.0).acos().cos().max(1e-6);
+                    (d, o / p.solid_angle_sr, cz)
+                })
                 .collect()
         })
         .collect();
@@ -654,9 +662,9 @@ pub fn sky_hours(
             let mut horiz = 0.0;
             for (i, pc) in cells.iter().enumerate() {
                 let mut r = 0.0;
-                for (d, w) in pc {
+                for (d, w, cz) in pc {
                     let cg = (d[0] * ms[0] + d[1] * ms[1] + d[2] * ms[2]).clamp(-1.0, 1.0);
-                    r += w * perez_relative(&p, d[2].clamp(-1.0, 1.0).acos(), cg.acos());
+                    r += w * perez_relative_cz(&p, *cz, cg.acos());
                 }
                 rel[i] = r * patches[i].solid_angle_sr;
                 horiz += rel[i] * mean_cos[i];

@@ -230,6 +230,7 @@ pub fn underside_from_ground(
                     c[2] + offset_m * n[2],
                 ];
                 occluders.aim(o);
+                let walls = sides.seen_from(o);
                 let mut e = 0.0;
                 for &(d, w) in dirs {
                     let cos = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
@@ -241,7 +242,7 @@ pub fn underside_from_ground(
                         continue;
                     }
                     let x = [o[0] + t * d[0], o[1] + t * d[1]];
-                    let radiance = floor(x).unwrap_or_else(|| outside * sides.factor(o, d));
+                    let radiance = floor(x).unwrap_or_else(|| outside * walls.factor(d));
                     e += radiance * cos * w;
                 }
                 e

@@ -185,10 +185,32 @@ impl<'a> LightBuffer<'a> {
     /// True when the ray `origin + t d`, `T_MIN_M < t < t_max`, hits a triangle (the answer of
     /// [`Bvh::any_hit`]).
     pub fn any_hit(&self, d: [f64; 3], t_max: f64) -> bool {
+        let mut none = u32::MAX;
+        self.any_hit_hint(d, t_max, &mut none)
+    }
+
+    /// [`LightBuffer::any_hit`] that first tests the triangle that blocked the previous ray
+    /// (`hint`, an index into the tree's triangles; out of range for none) and updates it. Any
+    /// triangle hit answers an any-hit query, so the answer is the same; neighbouring sky
+    /// directions from one point mostly meet the same triangle.
+    pub fn any_hit_hint(&self, d: [f64; 3], t_max: f64, hint: &mut u32) -> bool {
         let tris: &[Tri] = &self.bvh.tris;
-        self.candidates(d)
+        if let Some(tri) = tris.get(*hint as usize) {
+            if intersect(tri, self.origin, d, t_max).is_some() {
+                return true;
+            }
+        }
+        match self
+            .candidates(d)
             .iter()
-            .any(|&k| intersect(&tris[k as usize], self.origin, d, t_max).is_some())
+            .find(|&&k| intersect(&tris[k as usize], self.origin, d, t_max).is_some())
+        {
+            Some(&k) => {
+                *hint = k;
+                true
+            }
+            None => false,
+        }
     }
 
     /// The closest hit `(t, original triangle index)` with `T_MIN_M < t < t_max` (the distance
@@ -302,6 +324,7 @@ pub struct OriginRays<'a> {
     bvh: &'a Bvh,
     buffer: Option<LightBuffer<'a>>,
     origin: [f64; 3],
+    /// The tree's leaf, or the buffer's triangle, that blocked the last any-hit ray.
     hint: u32,
 }
 
@@ -347,7 +370,7 @@ impl<'a> OriginRays<'a> {
     /// [`Bvh::any_hit`] from the origin.
     pub fn any_hit(&mut self, d: [f64; 3], t_max: f64) -> bool {
         match &self.buffer {
-            Some(b) => b.any_hit(d, t_max),
+            Some(b) => b.any_hit_hint(d, t_max, &mut self.hint),
             None => self.bvh.any_hit_hint(self.origin, d, t_max, &mut self.hint),
         }
     }
@@ -400,6 +423,8 @@ mod tests {
         let bvh = soup(&mut rnd);
         for n in [1, 3, 16, 40] {
             let mut lb = LightBuffer::new(&bvh, n);
+            // Carried over rays and origins, as the radiation kernels do.
+            let mut hint = u32::MAX;
             for _ in 0..40 {
                 let o = [rnd() * 20.0, rnd() * 20.0, rnd() * 20.0];
                 lb.aim(o);
@@ -416,11 +441,9 @@ mod tests {
                 }
                 for d in dirs {
                     for t_max in [f64::INFINITY, 5.0] {
-                        assert_eq!(
-                            lb.any_hit(d, t_max),
-                            bvh.any_hit(o, d, t_max),
-                            "{o:?} {d:?}"
-                        );
+                        let tree = bvh.any_hit(o, d, t_max);
+                        assert_eq!(lb.any_hit(d, t_max), tree, "{o:?} {d:?}");
+                        assert_eq!(lb.any_hit_hint(d, t_max, &mut hint), tree, "{o:?} {d:?}");
                         assert_eq!(
                             lb.closest_hit(d, t_max).map(|h| h.0),
                             bvh.closest_hit(o, d, t_max).map(|h| h.0)
