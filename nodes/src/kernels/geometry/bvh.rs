@@ -317,7 +317,8 @@ fn slab(n: &Node, o: [f32; 3], inv: [f32; 3], t_max: f32) -> Option<f32> {
 
 #[inline]
 fn intersect(tr: &Tri, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<f64> {
-    // Moller and Trumbore (1997).
+    // Moller and Trumbore (1997), the barycentric tests on the numerators scaled by |det| so
+    // that the division waits until the ray meets the triangle (most tests end before).
     const EDGE_TOL: f64 = 1e-10;
     let (o, d) = (Vector3::from(o), Vector3::from(d));
     let p = d.cross(&tr.e2);
@@ -325,18 +326,19 @@ fn intersect(tr: &Tri, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<f64> {
     if det.abs() < 1e-300 {
         return None;
     }
-    let inv = 1.0 / det;
+    let sign = det.signum();
+    let a = det.abs();
     let s = o - tr.v0;
-    let u = s.dot(&p) * inv;
-    if !(-EDGE_TOL..=1.0 + EDGE_TOL).contains(&u) {
+    let u = sign * s.dot(&p);
+    if !(-EDGE_TOL * a..=(1.0 + EDGE_TOL) * a).contains(&u) {
         return None;
     }
     let q = s.cross(&tr.e1);
-    let v = d.dot(&q) * inv;
-    if v < -EDGE_TOL || u + v > 1.0 + EDGE_TOL {
+    let v = sign * d.dot(&q);
+    if v < -EDGE_TOL * a || u + v > (1.0 + EDGE_TOL) * a {
         return None;
     }
-    let t = tr.e2.dot(&q) * inv;
+    let t = tr.e2.dot(&q) * (1.0 / det);
     (t > T_MIN_M && t < t_max).then_some(t)
 }
 
