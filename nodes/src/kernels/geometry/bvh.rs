@@ -512,6 +512,73 @@ mod tests {
         }
     }
 
+    /// Moller and Trumbore as published: the barycentric coordinates divided out first.
+    fn moller_trumbore(tr: &Tri, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<f64> {
+        const EDGE_TOL: f64 = 1e-10;
+        let (o, d) = (Vector3::from(o), Vector3::from(d));
+        let p = d.cross(&tr.e2);
+        let det = tr.e1.dot(&p);
+        if det.abs() < 1e-300 {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let s = o - tr.v0;
+        let u = s.dot(&p) * inv;
+        if !(-EDGE_TOL..=1.0 + EDGE_TOL).contains(&u) {
+            return None;
+        }
+        let q = s.cross(&tr.e1);
+        let v = d.dot(&q) * inv;
+        if v < -EDGE_TOL || u + v > 1.0 + EDGE_TOL {
+            return None;
+        }
+        let t = tr.e2.dot(&q) * inv;
+        (t > T_MIN_M && t < t_max).then_some(t)
+    }
+
+    #[test]
+    fn the_triangle_test_is_moller_trumbores() {
+        // Rays at random, and aimed at the corners and edges, where the barycentric bounds
+        // decide: the same hits, bit for bit the same distances, from either side.
+        let mut s = 3u64;
+        let mut rnd = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64)
+        };
+        let (mut hits, mut rays) = (0, 0);
+        for _ in 0..300 {
+            let v = [(); 3].map(|_| [rnd() * 4.0, rnd() * 4.0, rnd() * 4.0]);
+            let v0 = Vector3::from(v[0]);
+            let tr = Tri {
+                v0,
+                e1: Vector3::from(v[1]) - v0,
+                e2: Vector3::from(v[2]) - v0,
+            };
+            for _ in 0..100 {
+                let o = [rnd() * 20.0 - 8.0, rnd() * 20.0 - 8.0, rnd() * 20.0 - 8.0];
+                // A point of the triangle's plane at barycentric (a, b), often on an edge.
+                let pick = |x: f64| match (x * 6.0) as u32 {
+                    0 => 0.0,
+                    1 => 1.0,
+                    _ => x * 1.2 - 0.1,
+                };
+                let (a, b) = (pick(rnd()), pick(rnd()));
+                let target = tr.v0 + a * tr.e1 + b * tr.e2;
+                let d = [target.x - o[0], target.y - o[1], target.z - o[2]];
+                for t_max in [f64::INFINITY, 0.999, 1.0] {
+                    let want = moller_trumbore(&tr, o, d, t_max);
+                    assert_eq!(intersect(&tr, o, d, t_max), want, "{o:?} {d:?}");
+                    hits += usize::from(want.is_some());
+                    rays += 1;
+                }
+            }
+        }
+        // Both outcomes are exercised.
+        assert!(hits > rays / 10 && hits < rays * 9 / 10, "{hits} of {rays}");
+    }
+
     #[test]
     fn bad_input_is_reported() {
         let (v, _) = quad(0.0, 1.0);

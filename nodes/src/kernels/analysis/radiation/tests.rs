@@ -622,3 +622,81 @@ fn a_polled_analysis_stops_between_blocks_and_otherwise_gives_each_points_own_va
     assert_eq!(r, Err(RadiationError::Cancelled(Cancelled)));
     assert_eq!(third.count.get(), 3, "no block after the cancelled poll");
 }
+
+/// The curtain-wall factor computed from scratch for each ray: the 2-D exit of the ray from the
+/// footprint's prism, every edge's intersection divided out.
+fn plain_wall_factor(en: &Enclosure, o: [f64; 3], d: [f64; 3]) -> f64 {
+    let dh = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if dh < 1e-12 {
+        return 1.0;
+    }
+    let mut t_exit = f64::INFINITY;
+    let n = en.footprint.len();
+    for i in 0..n {
+        let a = en.footprint[i];
+        let b = en.footprint[(i + 1) % n];
+        let e = [b[0] - a[0], b[1] - a[1]];
+        let den = d[0] * e[1] - d[1] * e[0];
+        if den.abs() < 1e-300 {
+            continue;
+        }
+        let w = [a[0] - o[0], a[1] - o[1]];
+        let t = (w[0] * e[1] - w[1] * e[0]) / den;
+        let s = (w[0] * d[1] - w[1] * d[0]) / den;
+        if t > 0.0 && (0.0..=1.0).contains(&s) && t < t_exit {
+            t_exit = t;
+        }
+    }
+    if t_exit.is_finite() && o[2] + t_exit * d[2] < en.side_height_m {
+        en.side_transmittance
+    } else {
+        1.0
+    }
+}
+
+#[test]
+fn the_walls_seen_from_a_point_give_the_plain_factor() {
+    // An L-shaped (non-convex) footprint: rays may cross several edges; origins inside, outside
+    // and on its corners, directions at random and along the edges.
+    let en = Enclosure {
+        footprint: vec![
+            [0.0, 0.0],
+            [30.0, 0.0],
+            [30.0, 12.0],
+            [12.0, 12.0],
+            [12.0, 25.0],
+            [0.0, 25.0],
+        ],
+        side_height_m: 6.0,
+        side_transmittance: 0.7,
+    };
+    let mut s = 5u64;
+    let mut rnd = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64) / ((1u64 << 53) as f64)
+    };
+    let mut origins: Vec<[f64; 3]> = (0..200)
+        .map(|_| [rnd() * 40.0 - 5.0, rnd() * 35.0 - 5.0, rnd() * 8.0])
+        .collect();
+    origins.extend(en.footprint.iter().map(|c| [c[0], c[1], 1.0]));
+    let (mut attenuated, mut rays) = (0, 0);
+    for o in origins {
+        let walls = en.seen_from(o);
+        let mut dirs: Vec<[f64; 3]> = (0..200)
+            .map(|_| unit([rnd() - 0.5, rnd() - 0.5, rnd() * 0.6 - 0.1]))
+            .collect();
+        dirs.extend([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]);
+        for d in dirs {
+            let want = plain_wall_factor(&en, o, d);
+            assert_eq!(walls.factor(d), want, "{o:?} {d:?}");
+            attenuated += usize::from(want < 1.0);
+            rays += 1;
+        }
+    }
+    assert!(
+        attenuated > rays / 10 && attenuated < rays * 9 / 10,
+        "{attenuated} of {rays}"
+    );
+}
