@@ -439,6 +439,7 @@ fn partition(prims: &mut [Prim], pred: impl Fn(&Prim) -> bool) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::test_support::lcg;
 
     fn quad(z: f64, h: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         (
@@ -468,13 +469,7 @@ mod tests {
     #[test]
     fn matches_brute_force_on_random_soup() {
         // Deterministic LCG soup; BVH answers must equal testing every triangle.
-        let mut s = 12345u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 11) as f64) / ((1u64 << 53) as f64)
-        };
+        let mut rnd = lcg(12345);
         let mut v = Vec::new();
         let mut t = Vec::new();
         for i in 0..2000u32 {
@@ -540,13 +535,7 @@ mod tests {
     fn the_triangle_test_is_moller_trumbores() {
         // Rays at random, and aimed at the corners and edges, where the barycentric bounds
         // decide: the same hits, bit for bit the same distances, from either side.
-        let mut s = 3u64;
-        let mut rnd = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 11) as f64) / ((1u64 << 53) as f64)
-        };
+        let mut rnd = lcg(3);
         let (mut hits, mut rays) = (0, 0);
         for _ in 0..300 {
             let v = [(); 3].map(|_| [rnd() * 4.0, rnd() * 4.0, rnd() * 4.0]);

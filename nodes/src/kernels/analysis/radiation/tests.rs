@@ -670,13 +670,7 @@ fn the_walls_seen_from_a_point_give_the_plain_factor() {
         side_height_m: 6.0,
         side_transmittance: 0.7,
     };
-    let mut s = 5u64;
-    let mut rnd = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64) / ((1u64 << 53) as f64)
-    };
+    let mut rnd = crate::kernels::test_support::lcg(5);
     let mut origins: Vec<[f64; 3]> = (0..200)
         .map(|_| [rnd() * 40.0 - 5.0, rnd() * 35.0 - 5.0, rnd() * 8.0])
         .collect();

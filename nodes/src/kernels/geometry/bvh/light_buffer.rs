@@ -387,16 +387,7 @@ impl<'a> OriginRays<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn lcg(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
-        move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 11) as f64) / ((1u64 << 53) as f64)
-        }
-    }
+    use crate::kernels::test_support::lcg;
 
     /// A random soup, with some triangles right next to the origins and some huge ones.
     fn soup(rnd: &mut impl FnMut() -> f64) -> Bvh {
