@@ -31,13 +31,26 @@ LX, LY, H = 72.0, 48.0, 10.0
 INSET = 0.01
 # Diagnostic variant: EPLUS_SHGC=0.01 nearly removes solar gains (compare with SolarInput::None on the Rust side).
 SHGC = float(os.environ.get("EPLUS_SHGC", "0.85"))
+# Experiment switches (one at a time; unset = the model above):
+# EPLUS_GAINS=0             no internal gains
+# EPLUS_SOLAR_DIST=...      Building solar distribution (FullExterior, FullInteriorAndExterior)
+# EPLUS_SKY=air             sky temperature = outdoor dry bulb (no long-wave loss to the sky)
+# EPLUS_GLASS_HIN=h, EPLUS_GLASS_HOUT=h   constant convection coefficients on the glazing, W/m2K
+# EPLUS_GLASS=detailed      6 mm clear float glass (WindowMaterial:Glazing, 0.837 emissivity) instead of the
+#                           simple glazing system
+GAINS = os.environ.get("EPLUS_GAINS", "1") != "0"
+SOLAR_DIST = os.environ.get("EPLUS_SOLAR_DIST", "FullInteriorAndExterior")
+SKY_AIR = os.environ.get("EPLUS_SKY", "") == "air"
+GLASS_HIN = os.environ.get("EPLUS_GLASS_HIN")
+GLASS_HOUT = os.environ.get("EPLUS_GLASS_HOUT")
+DETAILED = os.environ.get("EPLUS_GLASS", "") == "detailed"
 
 # programs::sports_hall() (SIA 2024 Turnhalle / TEASER Gym): occupants 6 W/m2, lighting 10.5, no equipment
 # (W/m2 peak) x hourly fractions, the same profile every day.
 occ = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.4, 0.8, 1.0, 1.0, 0.8, 0.0, 0.8, 1.0, 1.0, 0.8, 0.5,
        0.8, 0.8, 0.8, 0.5, 0.5, 0.0]
 light = [1.0 if o > 0 else 0.0 for o in occ]  # lights on while occupied
-weekday = [6.0 * occ[h] + 10.5 * light[h] for h in range(24)]
+weekday = [(6.0 * occ[h] + 10.5 * light[h]) if GAINS else 0.0 for h in range(24)]
 weekend = weekday[:]
 
 
@@ -88,9 +101,23 @@ for n, vs in walls.items():
     geom += surface(f"Wall{n}", "Wall", "RoofCons", "Outdoors", vs)
     geom += window(f"Glass{n}", f"Wall{n}", inset(vs, INSET))
 
+if DETAILED:
+    # Clear 6 mm float glass (EnergyPlus's dataset "CLEAR 6MM"): its U and SHGC come from its own layer model.
+    glass_material = ("WindowMaterial:Glazing, SG58, SpectralAverage, , 0.006, 0.775, 0.071, 0.071, 0.881, 0.080,"
+                      " 0.080, 0.0, 0.84, 0.84, 0.9;")
+else:
+    glass_material = f"WindowMaterial:SimpleGlazingSystem, SG58, 5.8, {SHGC};"
+extra = ""
+if SKY_AIR:
+    extra += "Schedule:Constant, ZeroK, AnyNumber, 0;\nWeatherProperty:SkyTemperature, , DifferenceScheduleDryBulbValue, ZeroK;\n"
+coeffs = [f"{side}, Value, {h}, , " for side, h in (("Inside", GLASS_HIN), ("Outside", GLASS_HOUT)) if h]
+if coeffs:
+    extra += ("SurfaceProperty:ConvectionCoefficients:MultipleSurface, AllExteriorWindows, "
+              + ", ".join(coeffs) + ";\n")
+
 idf = f"""Version, 25.2;
 SimulationControl, No, No, No, No, Yes, No, 1;
-Building, Hall, 0, City, 0.04, 0.4, FullInteriorAndExterior, 25, 6;
+Building, Hall, 0, City, 0.04, 0.4, {SOLAR_DIST}, 25, 6;
 Timestep, 6;
 GlobalGeometryRules, UpperLeftCorner, Counterclockwise, Relative;
 RunPeriod, Year, 1, 1, , 12, 31, , Monday, No, No, No, Yes, Yes;
@@ -107,7 +134,7 @@ Schedule:Compact, Gains, AnyNumber, Through: 12/31,
 Material, EPS50, Smooth, 0.05, 0.038, 20, 1450, 0.9, 0.7, 0.7;
 Material, Concrete100, MediumRough, 0.10, 2.0, 2400, 1000, 0.9, 0.7, 0.7;
 Material, Concrete200, MediumRough, 0.20, 2.0, 2400, 1000, 0.9, 0.7, 0.7;
-WindowMaterial:SimpleGlazingSystem, SG58, 5.8, {SHGC};
+{glass_material}
 Construction, RoofCons, EPS50, Concrete100;
 Construction, FloorSlab, Concrete200;
 Construction, SingleGlazing, SG58;
@@ -125,6 +152,12 @@ Output:Variable, *, Zone Ideal Loads Zone Sensible Cooling Energy, Hourly;
 Output:Variable, *, Enclosure Windows Total Transmitted Solar Radiation Energy, Hourly;
 Output:Variable, *, Surface Outside Face Incident Solar Radiation Rate per Area, Hourly;
 Output:Variable, *, Zone Mean Air Temperature, Hourly;
+Output:Variable, *, Surface Window Heat Loss Energy, Hourly;
+Output:Variable, *, Surface Window Heat Gain Energy, Hourly;
+Output:Variable, *, Surface Inside Face Temperature, Hourly;
+Output:Variable, *, Surface Outside Face Temperature, Hourly;
+Output:Variable, *, Site Outdoor Air Drybulb Temperature, Hourly;
+{extra}
 Output:SQLite, Simple;
 """
 
@@ -172,3 +205,29 @@ for key, val in con.execute(q2):
 for name, m in res.items():
     print(f"{name}: annual {sum(m):.0f} kWh; monthly " + ", ".join(f"{v:.0f}" for v in m))
 shutil.copy(os.path.join(work, "eplusout.err"), os.path.join(work, "copy.err"))
+
+
+def hourly(name, key=None):
+    q = """SELECT d.KeyValue, t.TimeIndex, r.Value FROM ReportData r
+    JOIN ReportDataDictionary d ON r.ReportDataDictionaryIndex = d.ReportDataDictionaryIndex
+    JOIN Time t ON r.TimeIndex = t.TimeIndex
+    WHERE (t.WarmupFlag IS NULL OR t.WarmupFlag = 0) AND d.Name = ? ORDER BY t.TimeIndex"""
+    out = {}
+    for k, _, v in con.execute(q, (name,)):
+        out.setdefault(k.upper(), []).append(v)
+    return out if key is None else out[key.upper()]
+
+
+# The glazing's effective conductance: its net heat loss (EnergyPlus's window heat balance, long-wave to the sky and
+# the room included) over the zone air to outdoor air difference, summed over the heating hours.
+t_air = hourly("Zone Mean Air Temperature", "HALL")
+t_out = hourly("Site Outdoor Air Drybulb Temperature", "Environment")
+heat = hourly("Zone Ideal Loads Zone Sensible Heating Energy", "HALLIDEAL")
+loss = hourly("Surface Window Heat Loss Energy")
+gain = hourly("Surface Window Heat Gain Energy")
+area = 2 * ((LX - 2 * INSET) * (H - 2 * INSET) + (LY - 2 * INSET) * (H - 2 * INSET))
+net = [sum(loss[k][i] - gain[k][i] for k in loss) / 3600.0 for i in range(len(t_air))]  # W
+hh = [i for i in range(len(t_air)) if heat[i] > 0 and t_air[i] - t_out[i] > 5.0]
+u_eff = sum(net[i] for i in hh) / sum(area * (t_air[i] - t_out[i]) for i in hh)
+print(f"glazing net heat loss {sum(net) / 1000:.0f} kWh/a; effective U over {len(hh)} heating hours "
+      f"(T_air - T_out > 5 K): {u_eff:.2f} W/m2K")

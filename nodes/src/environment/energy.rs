@@ -11,7 +11,8 @@ use crate::kernels::analysis::energy::energyplus::{
 };
 use crate::kernels::analysis::energy::ground::{GroundSlab, GROUND_CONDUCTIVITY_W_MK};
 use crate::kernels::analysis::energy::hall::{
-    hall_energy, Climate, Comfort, Conditioning, Construction, HallError, HallInputs, Operation,
+    hall_energy, Climate, Comfort, Conditioning, Construction, GlazingFilm, HallError, HallInputs,
+    MassModel, Operation,
 };
 use crate::kernels::analysis::energy::programs::{office, school, sports_hall, UsageProgram};
 use crate::kernels::analysis::energy::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
@@ -150,6 +151,7 @@ impl NodeType for Energy {
         .param(ParamDecl::number("sky_temperature_difference_k", 11.0).range(0.0, 50.0).unit("K").doc("Mean difference between the outdoor air and the sky temperature (ISO 13790 11.4.6: 11 K intermediate latitudes, 9 K tropics, 13 K sub-polar)."))
         .param(ParamDecl::number("glazing_fraction", 1.0).range(0.0, 1.0).doc("Glazed share of the curtain walls."))
         .param(ParamDecl::number("glazing_u_w_m2k", 5.8).range(0.1, 10.0).unit("W/m2K").doc("Glazing U (single glazing about 5.8, EN 673)."))
+        .param(ParamDecl::choice("glazing_film", GlazingFilm::Standard).doc("The glazing's external surface film. `standard`: the rated `glazing_u_w_m2k` every hour (EN 673 / EN ISO 10077-1, R_se = 0.04 m2K/W, a wind of about 4 m/s). `wind`: each hour's wind speed v and outdoor temperature from the weather (EN ISO 6946:2017 Annex C.3: R_se = 1 / (4 + 4 v + 0.837 x 4 sigma T^3)), so the U of single glazing in still air drops to about 3.9 W/m2K and its long-wave loss to the sky grows; EnergyPlus computes its own films (see docs/environment.md)."))
         .param(ParamDecl::number("glazing_g", 0.85).range(0.0, 1.0).doc("Glazing total solar energy transmittance (single clear glazing about 0.85)."))
         .param(ParamDecl::number("wall_u_w_m2k", 0.5).range(0.0, 10.0).unit("W/m2K").doc("U of the opaque part of the curtain walls."))
         .param(ParamDecl::choice("conditioning", Conditioning::HeatingAndCooling).doc("`heating_and_cooling` to both set points, `heating_only`, or `unconditioned` (free-running: no energy; see the hours outside the set points)."))
@@ -161,7 +163,8 @@ impl NodeType for Energy {
         .param(ParamDecl::number("infiltration_ach", 0.5).range(0.0, 50.0).unit("1/h").doc("Infiltration air changes. 0 is accepted only with mechanical ventilation (`ventilation_ach` above 0 without full heat recovery): the 5R1C network needs some air exchange (ISO 13790 eq. C.5 divides by the ventilation conductance)."))
         .param(ParamDecl::number("ventilation_ach", 0.0).range(0.0, 50.0).unit("1/h").doc("Mechanical ventilation air changes."))
         .param(ParamDecl::number("heat_recovery", 0.0).range(0.0, 0.95).doc("Ventilation heat-recovery efficiency."))
-        .param(ParamDecl::choice("mass_class", MassClass::Medium).doc("ISO 13790 Table 12 thermal mass class."))
+        .param(ParamDecl::choice("mass_class", MassClass::Medium).doc("ISO 13790 Table 12 thermal mass class (with `mass: class`)."))
+        .param(ParamDecl::choice("mass", MassModel::Class).doc("Where the 5R1C's mass and internal area come from. `class`: `mass_class` per floor area with ISO 13790's default internal area 4.5 x floor. `elements`: ISO 13790 12.3.1.2 from the roof's concrete and a 200 mm floor slab (the EnergyPlus engine's), each to its effective depth (ISO 13786: up to the insulation, half the element, 0.10 m), and the enclosure's real internal area (roof, curtain walls, floor)."))
         .param(ParamDecl::number("heating_setpoint_c", 20.0).range(-50.0, 50.0).unit("C").doc("Heating set point."))
         .param(ParamDecl::number("cooling_setpoint_c", 26.0).range(-50.0, 60.0).unit("C").doc("Cooling set point (above the heating one)."))
         .param(ParamDecl::number("ground_reflectance", 0.2).range(0.0, 1.0).doc("Ground albedo for the walls' reflected irradiance when `wall_irradiance_w_m2` is unlinked (linked, the Radiation node's `ground_reflectance` applies)."))
@@ -214,11 +217,14 @@ impl NodeType for Energy {
             ground_z_m,
             construction: Construction {
                 roof_u_w_m2k: roof_u(p)?,
+                roof_concrete_thickness_m: p.number("concrete_thickness_m")?,
+                roof_insulation_thickness_m: p.number("insulation_thickness_m")?,
                 roof_absorptance: p.number("roof_absorptance")?,
                 opaque_emissivity: p.number("roof_emissivity")?,
                 glazing_fraction: p.number("glazing_fraction")?,
                 glazing_u_w_m2k: p.number("glazing_u_w_m2k")?,
                 glazing_g: p.number("glazing_g")?,
+                glazing_film: p.choice("glazing_film")?,
                 wall_u_w_m2k: p.number("wall_u_w_m2k")?,
                 wall_absorptance: p.number("wall_absorptance")?,
                 floor_u_w_m2k: p.number("floor_u_w_m2k")?,
@@ -237,6 +243,7 @@ impl NodeType for Energy {
                 ventilation_ach: p.number("ventilation_ach")?,
                 heat_recovery: p.number("heat_recovery")?,
                 mass_class: p.choice("mass_class")?,
+                mass: p.choice("mass")?,
                 heating_setpoint_c: p.number("heating_setpoint_c")?,
                 cooling_setpoint_c: p.number("cooling_setpoint_c")?,
                 conditioning: p.choice("conditioning")?,

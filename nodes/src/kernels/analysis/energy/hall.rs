@@ -4,12 +4,14 @@
 
 use thiserror::Error;
 
+use super::energyplus::{CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_M};
 use super::ground::{slab_u_value, GroundSlab};
 use super::programs::UsageProgram;
 use super::{
-    opaque_solar_gains_w, simulate, solar_gains_from_irradiance, EnergyError, GlazedFacade,
-    GroundCoupling, MassClass, OpaqueElement, OpaqueSolar, SimOptions, SimResult, SolarInput, Zone,
-    F_W_NON_SCATTERING,
+    exterior_film_resistance_m2k_w, glazing_u_in_wind, internal_mass, opaque_solar_gains_w,
+    simulate, solar_gains_from_irradiance, EnergyError, GlazedFacade, GroundCoupling, MassClass,
+    MassElement, OpaqueElement, OpaqueSolar, SimOptions, SimResult, SolarInput, Zone,
+    F_W_NON_SCATTERING, R_SE,
 };
 use crate::kernels::analysis::enclosure::{
     enclosure, plan_outline, vertical_irradiance_isotropic, Enclosure,
@@ -32,6 +34,10 @@ pub const FLOOR_B_FACTOR: f64 = 0.5;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Construction {
     pub roof_u_w_m2k: f64,
+    /// The roof's concrete (inside) and insulation (outside) thicknesses, m: the roof's share of
+    /// the mass with `mass: elements`.
+    pub roof_concrete_thickness_m: f64,
+    pub roof_insulation_thickness_m: f64,
     pub roof_absorptance: f64,
     /// Long-wave emissivity of the roof's and the opaque walls' outer surfaces.
     pub opaque_emissivity: f64,
@@ -40,6 +46,8 @@ pub struct Construction {
     pub glazing_u_w_m2k: f64,
     /// Total solar energy transmittance g of the glazing.
     pub glazing_g: f64,
+    /// The glazing's external film: the rated U's or the hour's wind.
+    pub glazing_film: GlazingFilm,
     /// U of the curtain walls' opaque part.
     pub wall_u_w_m2k: f64,
     /// Solar absorptance of the curtain walls' opaque part.
@@ -50,6 +58,33 @@ pub struct Construction {
     /// A slab on the ground by ISO 13370 (U from the floor's size, the ground and the slab's
     /// resistance; to the annual mean outdoor temperature).
     pub ground_slab: Option<GroundSlab>,
+}
+
+/// Where the 5R1C's mass and internal area come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MassModel {
+    /// ISO 13790 Table 12's class per floor area, A_t = 4.5 A_f (7.2.2.2's default).
+    Class,
+    /// ISO 13790 12.3.1.2 from the elements: the roof's concrete and the floor slab (the
+    /// EnergyPlus engine's 200 mm), A_t the enclosure's area (roof, curtain walls, floor).
+    Elements,
+}
+
+/// The largest depth of an element that counts as its internal heat capacity, m (ISO 13786:2007
+/// Annex A, effective thickness method: also at most half the element and not past its
+/// insulation).
+const EFFECTIVE_THICKNESS_MAX_M: f64 = 0.10;
+
+/// The external surface film of the glazing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GlazingFilm {
+    /// The rated U every hour: EN 673 / EN ISO 10077-1's R_se = 0.04 m2K/W (wind about 4 m/s).
+    Standard,
+    /// The hour's wind speed and outdoor temperature (EN ISO 6946:2017 Annex C.3,
+    /// `h_ce = 4 + 4 v`): the glazing's U and its long-wave loss to the sky change each hour.
+    Wind,
 }
 
 /// Which of heating and cooling the hall has.
@@ -73,6 +108,7 @@ pub struct Operation {
     pub ventilation_ach: f64,
     pub heat_recovery: f64,
     pub mass_class: MassClass,
+    pub mass: MassModel,
     pub heating_setpoint_c: f64,
     pub cooling_setpoint_c: f64,
     pub conditioning: Conditioning,
@@ -272,6 +308,25 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         ));
     }
     let n = temperature.len();
+    // The glazing's U and external film resistance each hour.
+    let glazing_films: Option<(Vec<f64>, Vec<f64>)> = match c.glazing_film {
+        GlazingFilm::Standard => None,
+        GlazingFilm::Wind => {
+            let wind = r.wind_speed_m_s.require("wind speed")?;
+            let mut u = Vec::with_capacity(n);
+            let mut r_se = Vec::with_capacity(n);
+            for (&v, &t) in wind.iter().zip(temperature) {
+                u.push(glazing_u_in_wind(
+                    c.glazing_u_w_m2k,
+                    v,
+                    t,
+                    GLASS_EMISSIVITY,
+                )?);
+                r_se.push(exterior_film_resistance_m2k_w(v, t, GLASS_EMISSIVITY)?);
+            }
+            Some((u, r_se))
+        }
+    };
 
     let space = hall_enclosure(input)?;
     let wall_area = space.wall_area_m2();
@@ -308,6 +363,31 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         }
         FloorLoss::Adiabatic => 0.0,
     };
+    let (internal_mass, total_internal_area_m2) = match op.mass {
+        MassModel::Class => (None, None),
+        MassModel::Elements => {
+            // Concrete under the insulation: the effective thickness stops at the insulation,
+            // half the roof and 0.10 m; the slab is adiabatic below, so half of it counts too.
+            let roof_d = c
+                .roof_concrete_thickness_m
+                .min(0.5 * (c.roof_concrete_thickness_m + c.roof_insulation_thickness_m))
+                .min(EFFECTIVE_THICKNESS_MAX_M);
+            let floor_d = (0.5 * FLOOR_SLAB_M).min(EFFECTIVE_THICKNESS_MAX_M);
+            let rho_c = CONCRETE_DENSITY_KG_M3 * CONCRETE_HEAT_CAPACITY_J_KGK;
+            let mass = internal_mass(&[
+                MassElement {
+                    area_m2: space.roof_area_m2,
+                    areal_heat_capacity_j_m2k: rho_c * roof_d,
+                },
+                MassElement {
+                    area_m2: space.floor_area_m2,
+                    areal_heat_capacity_j_m2k: rho_c * floor_d,
+                },
+            ])?;
+            let a_t = space.roof_area_m2 + wall_area + space.floor_area_m2;
+            (Some(mass), Some(a_t))
+        }
+    };
     let (max_heating_w, max_cooling_w) = match op.conditioning {
         Conditioning::HeatingAndCooling => (f64::INFINITY, f64::INFINITY),
         Conditioning::HeatingOnly => (f64::INFINITY, 0.0),
@@ -320,13 +400,15 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         roof_u_w_m2k: c.roof_u_w_m2k,
         glazing_area_m2: wall_area * c.glazing_fraction,
         glazing_u_w_m2k: c.glazing_u_w_m2k,
+        glazing_u_hourly_w_m2k: glazing_films.as_ref().map(|(u, _)| u.clone()),
         glazing_g_value: c.glazing_g,
         other_opaque,
         infiltration_ach: op.infiltration_ach,
         ventilation_ach: op.ventilation_ach,
         heat_recovery_efficiency: op.heat_recovery,
         mass_class: op.mass_class,
-        total_internal_area_m2: None,
+        internal_mass,
+        total_internal_area_m2,
         heating_setpoint_c: op.heating_setpoint_c,
         cooling_setpoint_c: op.cooling_setpoint_c,
         max_heating_w,
@@ -423,12 +505,18 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         )
         .map_err(|e| HallError::WallIrradiance(e.to_string()))
     };
-    let glass_sky = wall_flow(
+    let mut glass_sky = wall_flow(
         zone.glazing_area_m2,
         zone.glazing_u_w_m2k,
         0.0,
         GLASS_EMISSIVITY,
     )?;
+    // ISO 13790 11.4.6's R_se U of the glazing with the hour's film in place of 0.04 x U_rated.
+    if let Some((u, r_se)) = &glazing_films {
+        for (h, flow) in glass_sky.iter_mut().enumerate() {
+            *flow *= r_se[h] * u[h] / (R_SE * zone.glazing_u_w_m2k);
+        }
+    }
     let opaque_wall = wall_flow(
         total_area * (1.0 - c.glazing_fraction),
         c.wall_u_w_m2k,
@@ -487,6 +575,9 @@ mod tests {
                 glazing_fraction: 0.8,
                 glazing_u_w_m2k: 5.8,
                 glazing_g: 0.85,
+                glazing_film: GlazingFilm::Standard,
+                roof_concrete_thickness_m: 0.1,
+                roof_insulation_thickness_m: 0.05,
                 wall_u_w_m2k: 0.5,
                 wall_absorptance: 0.6,
                 floor_u_w_m2k: 0.0,
@@ -498,6 +589,7 @@ mod tests {
                 ventilation_ach: 0.0,
                 heat_recovery: 0.0,
                 mass_class: MassClass::Medium,
+                mass: MassModel::Class,
                 heating_setpoint_c: 18.0,
                 cooling_setpoint_c: 26.0,
                 conditioning: Conditioning::HeatingAndCooling,
@@ -632,6 +724,34 @@ mod tests {
         // It adds a loss in the heating season: more heating than on an adiabatic floor.
         let adiabatic = hall_energy(&inputs(&shell, &weather)).unwrap();
         assert!(on_ground.simulation.heating_kwh > adiabatic.simulation.heating_kwh);
+    }
+
+    #[test]
+    fn the_mass_from_the_elements_and_the_films_in_the_wind() {
+        // The tent: roof 0.1 m concrete under 0.05 m insulation, so 0.075 m (half the roof)
+        // counts, kappa = 180 kJ/m2K; the 200 mm slab's inner 0.1 m, 240 kJ/m2K. By hand with
+        // ISO 13790 eqs. 65, 66 and A_t = roof + walls + floor.
+        let weather = shipped_weather();
+        let shell = tent();
+        let mut elements = inputs(&shell, &weather);
+        elements.operation.mass = MassModel::Elements;
+        let hall = hall_energy(&elements).unwrap();
+        let e = &hall.enclosure;
+        let c_m = 180_000.0 * e.roof_area_m2 + 240_000.0 * e.floor_area_m2;
+        let sum_sq = e.roof_area_m2 * 180_000f64.powi(2) + e.floor_area_m2 * 240_000f64.powi(2);
+        let n = hall.simulation.network;
+        assert!((n.c_m - c_m).abs() < 1e-6 * c_m);
+        assert!((n.a_m - c_m * c_m / sum_sq).abs() < 1e-9 * n.a_m);
+        let a_t = e.roof_area_m2 + e.wall_area_m2() + e.floor_area_m2;
+        assert!((n.a_t - a_t).abs() < 1e-9 * a_t);
+        // The shipped file's wind is below the standard's 4 m/s in most hours: the glazing loses
+        // less in winter and its sky loss grows, so heating drops with the films in the wind.
+        let mut windy = inputs(&shell, &weather);
+        windy.construction.glazing_film = GlazingFilm::Wind;
+        let windy = hall_energy(&windy).unwrap();
+        let plain = hall_energy(&inputs(&shell, &weather)).unwrap();
+        assert!(windy.simulation.heating_kwh < plain.simulation.heating_kwh);
+        assert!(windy.wall_solar_kwh < plain.wall_solar_kwh);
     }
 
     #[test]

@@ -129,6 +129,57 @@ pub const R_SI_HORIZONTAL: f64 = 0.13;
 pub const R_SI_DOWNWARD: f64 = 0.17;
 /// EN ISO 6946 external surface resistance, m2K/W.
 pub const R_SE: f64 = 0.04;
+/// Stefan-Boltzmann constant, W/(m2 K4).
+const STEFAN_BOLTZMANN_W_M2K4: f64 = 5.670_374_419e-8;
+
+/// External surface resistance in the hour's wind, m2K/W (EN ISO 6946:2017 Annex C.3):
+/// `R_se = 1 / (h_ce + h_re)` with `h_ce = 4 + 4 v` (v the wind speed, m/s) and `h_re = eps h_r0`,
+/// `h_r0 = 4 sigma T^3` at the outdoor air temperature. At the standard's v = 4 m/s, eps 0.9 and
+/// 10 °C it gives the tabulated R_se = 0.04.
+pub fn exterior_film_resistance_m2k_w(
+    wind_speed_m_s: f64,
+    outdoor_temperature_c: f64,
+    emissivity: f64,
+) -> Result<f64, EnergyError> {
+    check_finite_nonneg("wind_speed_m_s", wind_speed_m_s)?;
+    if !(outdoor_temperature_c.is_finite() && (-90.0..=70.0).contains(&outdoor_temperature_c)) {
+        return Err(EnergyError::InvalidParameter {
+            name: "outdoor_temperature_c",
+            value: outdoor_temperature_c,
+            expected: "must be finite and within -90..=70 °C",
+        });
+    }
+    if !(emissivity.is_finite() && (0.0..=1.0).contains(&emissivity)) {
+        return Err(EnergyError::InvalidParameter {
+            name: "emissivity",
+            value: emissivity,
+            expected: "must be within 0..=1",
+        });
+    }
+    let t = outdoor_temperature_c + 273.15;
+    let h_r0 = 4.0 * STEFAN_BOLTZMANN_W_M2K4 * t * t * t;
+    Ok(1.0 / (4.0 + 4.0 * wind_speed_m_s + emissivity * h_r0))
+}
+
+/// The glazing's U in the hour's wind, W/(m2 K): the rated U (EN 673 / EN ISO 10077-1, with the
+/// standard R_se = 0.04 m2K/W) with its external film replaced by
+/// [`exterior_film_resistance_m2k_w`]: `1/U = 1/U_rated - 0.04 + R_se(v, theta_e, eps)`.
+pub fn glazing_u_in_wind(
+    u_rated_w_m2k: f64,
+    wind_speed_m_s: f64,
+    outdoor_temperature_c: f64,
+    emissivity: f64,
+) -> Result<f64, EnergyError> {
+    if !(u_rated_w_m2k.is_finite() && u_rated_w_m2k > 0.0 && 1.0 / u_rated_w_m2k > R_SE) {
+        return Err(EnergyError::InvalidParameter {
+            name: "glazing_u_w_m2k",
+            value: u_rated_w_m2k,
+            expected: "must be > 0 and below 1 / R_se = 25 W/m2K (it includes the 0.04 m2K/W external film)",
+        });
+    }
+    let r_se = exterior_film_resistance_m2k_w(wind_speed_m_s, outdoor_temperature_c, emissivity)?;
+    Ok(1.0 / (1.0 / u_rated_w_m2k - R_SE + r_se))
+}
 
 /// Hours per month of a non-leap year.
 const DAYS_PER_MONTH: [usize; 12] = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
@@ -208,6 +259,48 @@ impl MassClass {
     }
 }
 
+/// The zone's effective mass from its elements (ISO 13790:2008 12.3.1.2), in place of a Table 12 class.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InternalMass {
+    /// Internal heat capacity C_m, J/K.
+    pub capacity_j_k: f64,
+    /// Effective mass area A_m, m2.
+    pub area_m2: f64,
+}
+
+/// One element facing the zone: its area and internal areal heat capacity kappa (ISO 13786).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassElement {
+    pub area_m2: f64,
+    /// Internal areal heat capacity kappa, J/(m2 K).
+    pub areal_heat_capacity_j_m2k: f64,
+}
+
+/// ISO 13790:2008 eqs. 65 and 66: `C_m = sum kappa_j A_j`, `A_m = C_m^2 / sum A_j kappa_j^2`.
+pub fn internal_mass(elements: &[MassElement]) -> Result<InternalMass, EnergyError> {
+    let (mut c, mut c2) = (0.0, 0.0);
+    for e in elements {
+        check_finite_nonneg("mass element area_m2", e.area_m2)?;
+        check_finite_nonneg(
+            "mass element areal_heat_capacity_j_m2k",
+            e.areal_heat_capacity_j_m2k,
+        )?;
+        c += e.areal_heat_capacity_j_m2k * e.area_m2;
+        c2 += e.area_m2 * e.areal_heat_capacity_j_m2k * e.areal_heat_capacity_j_m2k;
+    }
+    if c <= 0.0 {
+        return Err(EnergyError::InvalidParameter {
+            name: "mass elements",
+            value: c,
+            expected: "the elements' heat capacity must be > 0: give at least one element with area and kappa",
+        });
+    }
+    Ok(InternalMass {
+        capacity_j_k: c,
+        area_m2: c * c / c2,
+    })
+}
+
 /// An additional opaque element (wall, ground floor...), transmission `b U A` to outside.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OpaqueElement {
@@ -232,6 +325,9 @@ pub struct Zone {
     pub glazing_area_m2: f64,
     /// Glazing thermal transmittance, W/(m2 K).
     pub glazing_u_w_m2k: f64,
+    /// The glazing's U hour by hour (e.g. [`glazing_u_in_wind`]), W/(m2 K), one value per input
+    /// hour; none: `glazing_u_w_m2k` every hour.
+    pub glazing_u_hourly_w_m2k: Option<Vec<f64>>,
     /// Glazing total solar energy transmittance at normal incidence g_n (EN 410), -.
     pub glazing_g_value: f64,
     /// Further opaque elements (walls, ground floor with b factor); may be empty.
@@ -244,6 +340,8 @@ pub struct Zone {
     pub heat_recovery_efficiency: f64,
     /// ISO 13790 Table 12 mass class (A_m, C_m).
     pub mass_class: MassClass,
+    /// The mass from the zone's elements ([`internal_mass`]); given, it replaces `mass_class`.
+    pub internal_mass: Option<InternalMass>,
     /// Override of the total internal surface area A_t in m2 (default 4.5 A_f, ISO 13790 7.2.2.2).
     pub total_internal_area_m2: Option<f64>,
     /// Heating set point of the air temperature, °C.
@@ -284,6 +382,17 @@ impl Network {
     /// `H_ve + 1/(1/H_tr,is + 1/(H_tr,w + H_tr,op))` (mass branch H_tr,ms+H_tr,em in series = H_tr,op).
     pub fn steady_state_air_node_conductance_w_k(&self) -> f64 {
         self.h_ve + series(self.h_tr_is, self.h_tr_w + self.h_tr_op)
+    }
+    /// The same network with the glazing conductance `h_tr_w` (W/K), for an hour whose glazing U
+    /// differs (eqs. C.7, C.8).
+    pub fn with_glazing_conductance(&self, h_tr_w: f64) -> Network {
+        let h_tr_2 = self.h_tr_1 + h_tr_w;
+        Network {
+            h_tr_w,
+            h_tr_2,
+            h_tr_3: 1.0 / (1.0 / h_tr_2 + 1.0 / self.h_tr_ms),
+            ..*self
+        }
     }
     /// ISO 13790 total `H_tr + H_ve`, W/K (what the monthly method uses).
     pub fn h_total_w_k(&self) -> f64 {
@@ -392,7 +501,17 @@ pub fn network(zone: &Zone) -> Result<Network, EnergyError> {
         }
         None => LAMBDA_AT * a_f,
     };
-    let a_m = zone.mass_class.am_per_af() * a_f;
+    let (a_m, c_m) = match zone.internal_mass {
+        Some(m) => {
+            check_finite_pos("internal_mass.area_m2", m.area_m2)?;
+            check_finite_pos("internal_mass.capacity_j_k", m.capacity_j_k)?;
+            (m.area_m2, m.capacity_j_k)
+        }
+        None => (
+            zone.mass_class.am_per_af() * a_f,
+            zone.mass_class.cm_per_af_j_m2k() * a_f,
+        ),
+    };
     if a_m > a_t {
         return Err(EnergyError::InvalidParameter {
             name: "total_internal_area_m2",
@@ -400,7 +519,6 @@ pub fn network(zone: &Zone) -> Result<Network, EnergyError> {
             expected: "must be >= A_m of the mass class (ISO 13790 Table 12)",
         });
     }
-    let c_m = zone.mass_class.cm_per_af_j_m2k() * a_f;
 
     let mut h_tr_op = zone.roof_area_m2 * zone.roof_u_w_m2k;
     for el in &zone.other_opaque {
@@ -719,6 +837,7 @@ struct StepOut {
 }
 
 /// Precomputed step coefficients.
+#[derive(Clone)]
 struct Stepper {
     n: Network,
     a_minus: f64,
@@ -898,10 +1017,35 @@ pub fn simulate(
         }
         None => None,
     };
-    let st = Stepper::new(net);
+    let hourly_u = match &zone.glazing_u_hourly_w_m2k {
+        Some(u) => {
+            check_series(
+                "glazing_u_hourly_w_m2k",
+                u,
+                n_h,
+                0.0,
+                100.0,
+                "must be finite and within 0..=100 W/m2K",
+            )?;
+            Some(u.as_slice())
+        }
+        None => None,
+    };
+    let constant = Stepper::new(net);
     let f_m = net.a_m / net.a_t;
-    let f_st = 1.0 - f_m - net.h_tr_w / (H_MS_W_M2K * net.a_t);
-    let gains = |h: usize| {
+    let surface_share = |n: &Network| 1.0 - f_m - n.h_tr_w / (H_MS_W_M2K * n.a_t);
+    let f_st_constant = surface_share(&net);
+    // The hour's network: the glazing conductance changes with its U, the rest does not.
+    let hour_stepper = |h: usize| -> (std::borrow::Cow<'_, Stepper>, f64) {
+        match hourly_u {
+            Some(u) => {
+                let n = net.with_glazing_conductance(zone.glazing_area_m2 * u[h]);
+                (std::borrow::Cow::Owned(Stepper::new(n)), surface_share(&n))
+            }
+            None => (std::borrow::Cow::Borrowed(&constant), f_st_constant),
+        }
+    };
+    let gains = |h: usize, f_st: f64| {
         let half_int = 0.5 * internal_gains_w[h];
         let sg = half_int + solar_w[h];
         let from_ground =
@@ -916,7 +1060,7 @@ pub fn simulate(
     let (t_h, t_c) = (zone.heating_setpoint_c, zone.cooling_setpoint_c);
     let (max_h, max_c) = (zone.max_heating_w, zone.max_cooling_w);
     // One hour: returns (phi_HC, state). Bounded: at most three evaluations.
-    let solve_hour = |tm_prev: f64, te: f64, g: NodeGains| -> (f64, StepOut) {
+    let solve_hour = |st: &Stepper, tm_prev: f64, te: f64, g: NodeGains| -> (f64, StepOut) {
         let s0 = st.step(tm_prev, te, g, 0.0);
         let set = if s0.tair < t_h {
             t_h
@@ -941,7 +1085,8 @@ pub fn simulate(
     let warm = n_h.min(24);
     for _ in 0..options.warmup_days {
         for h in 0..warm {
-            tm_prev = solve_hour(tm_prev, outdoor_temperature_c[h], gains(h))
+            let (st, f_st) = hour_stepper(h);
+            tm_prev = solve_hour(&st, tm_prev, outdoor_temperature_c[h], gains(h, f_st))
                 .1
                 .tm_next;
         }
@@ -965,7 +1110,8 @@ pub fn simulate(
     };
     let mut hour_of_year = options.start_hour_of_year % 8760;
     for h in 0..n_h {
-        let (phi, s) = solve_hour(tm_prev, outdoor_temperature_c[h], gains(h));
+        let (st, f_st) = hour_stepper(h);
+        let (phi, s) = solve_hour(&st, tm_prev, outdoor_temperature_c[h], gains(h, f_st));
         tm_prev = s.tm_next;
         let heat = phi.max(0.0);
         let cool = (-phi).max(0.0);

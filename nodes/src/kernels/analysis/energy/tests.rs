@@ -12,12 +12,14 @@ fn simple_zone() -> Zone {
         roof_u_w_m2k: 0.5,
         glazing_area_m2: 20.0,
         glazing_u_w_m2k: 2.0,
+        glazing_u_hourly_w_m2k: None,
         glazing_g_value: 0.6,
         other_opaque: vec![],
         infiltration_ach: 0.5,
         ventilation_ach: 0.0,
         heat_recovery_efficiency: 0.0,
         mass_class: MassClass::Medium,
+        internal_mass: None,
         total_internal_area_m2: None,
         heating_setpoint_c: 20.0,
         cooling_setpoint_c: 26.0,
@@ -223,12 +225,14 @@ fn rc_zone() -> Zone {
         roof_u_w_m2k: 0.664,
         glazing_area_m2: 80.0,
         glazing_u_w_m2k: 5.8,
+        glazing_u_hourly_w_m2k: None,
         glazing_g_value: 0.85,
         other_opaque: vec![],
         infiltration_ach: 0.5,
         ventilation_ach: 1.0,
         heat_recovery_efficiency: 0.6,
         mass_class: MassClass::Medium,
+        internal_mass: None,
         total_internal_area_m2: None,
         heating_setpoint_c: 20.0,
         cooling_setpoint_c: 26.0,
@@ -746,6 +750,7 @@ fn eplus_box_hall_comparison() {
     };
     const CUM: [usize; 12] = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334];
     let mut te = Vec::new();
+    let mut wind = Vec::new();
     let mut rows = Vec::new();
     for line in text.lines().skip(8) {
         let f: Vec<&str> = line.split(',').collect();
@@ -756,6 +761,7 @@ fn eplus_box_hall_comparison() {
         let day: usize = f[2].parse().unwrap();
         let hour: usize = f[3].parse().unwrap();
         te.push(f[6].parse::<f64>().unwrap());
+        wind.push(f[21].parse::<f64>().unwrap());
         let p = |i: usize| f[i].parse::<f64>().unwrap();
         rows.push((CUM[month - 1] + day, hour, p(13), p(14), p(15)));
     }
@@ -844,7 +850,17 @@ fn eplus_box_hall_comparison() {
         .zip(&glass_sky)
         .map(|(a, b)| a + b)
         .collect();
-    for (label, mass, a_t, with_sun, with_roof_solar) in [
+    // The glazing's U in each hour's wind (EN ISO 6946 Annex C.3 external film, glass emissivity).
+    let u_wind: Vec<f64> = wind
+        .iter()
+        .zip(&te)
+        .map(|(&v, &t)| glazing_u_in_wind(5.8, v, t, 0.837).unwrap())
+        .collect();
+    println!(
+        "glazing U in the wind: mean {:.2} W/m2K",
+        u_wind.iter().sum::<f64>() / 8760.0
+    );
+    let variants = [
         (
             "medium, A_t = 4.5 A_f",
             MassClass::Medium,
@@ -894,7 +910,106 @@ fn eplus_box_hall_comparison() {
             false,
             false,
         ),
-    ] {
+    ];
+    // ISO 13790 12.3.1.2 from the elements (ISO 13786's effective thickness: up to the
+    // insulation, half the element, at most 0.10 m): the roof's concrete to half the roof's
+    // 150 mm (kappa = 0.075 m x 2400 kg/m3 x 1000 J/kgK) and the adiabatic slab's inner 100 mm
+    // (240 kJ/m2K); the glass has none.
+    let layered_mass = internal_mass(&[
+        MassElement {
+            area_m2: a_f,
+            areal_heat_capacity_j_m2k: 180_000.0,
+        },
+        MassElement {
+            area_m2: a_f,
+            areal_heat_capacity_j_m2k: 240_000.0,
+        },
+    ])
+    .unwrap();
+    // The glass's sky loss with the hour's film: F_r R_se U A h_r dtheta_er per hour.
+    let glass_sky_wind: Vec<f64> = (0..8760)
+        .map(|h| {
+            let r_se = exterior_film_resistance_m2k_w(wind[h], te[h], 0.837).unwrap();
+            -0.5 * r_se * u_wind[h] * glass * 5.0 * 0.837 * 11.0
+        })
+        .collect();
+    let with_sky_wind: Vec<f64> = with_roof
+        .iter()
+        .zip(&glass_sky_wind)
+        .map(|(a, b)| a + b)
+        .collect();
+    let base = variants.map(|v| (v, false, false));
+    let more = [
+        (
+            (
+                "medium, A_t = 4.5 A_f, U in the wind",
+                MassClass::Medium,
+                None,
+                true,
+                false,
+            ),
+            true,
+            false,
+        ),
+        (
+            (
+                "medium, A_t = 4.5 A_f, U in the wind, no solar",
+                MassClass::Medium,
+                None,
+                false,
+                false,
+            ),
+            true,
+            false,
+        ),
+        (
+            (
+                "A_t = real, mass from the elements",
+                MassClass::Medium,
+                a_real,
+                true,
+                false,
+            ),
+            false,
+            true,
+        ),
+        (
+            (
+                "A_t = real, mass from the elements, U in the wind",
+                MassClass::Medium,
+                a_real,
+                true,
+                false,
+            ),
+            true,
+            true,
+        ),
+        (
+            (
+                "A_t = real, mass from the elements, U in the wind, roof solar, glass sky loss",
+                MassClass::Medium,
+                a_real,
+                true,
+                true,
+            ),
+            true,
+            true,
+        ),
+        (
+            (
+                "A_t = real, mass from the elements, U in the wind, no solar",
+                MassClass::Medium,
+                a_real,
+                false,
+                false,
+            ),
+            true,
+            true,
+        ),
+    ];
+    for ((label, mass, a_t, with_sun, with_roof_solar), in_wind, layered) in
+        base.into_iter().chain(more)
+    {
         let zone = Zone {
             floor_area_m2: a_f,
             volume_m3: a_f * h,
@@ -902,6 +1017,7 @@ fn eplus_box_hall_comparison() {
             roof_u_w_m2k: u_roof,
             glazing_area_m2: glass,
             glazing_u_w_m2k: 5.8,
+            glazing_u_hourly_w_m2k: in_wind.then(|| u_wind.clone()),
             glazing_g_value: 0.85,
             // 10 mm opaque frame strip around each window (roof construction, U of a wall: R_si 0.13).
             other_opaque: vec![OpaqueElement {
@@ -914,6 +1030,7 @@ fn eplus_box_hall_comparison() {
             ventilation_ach: 0.0,
             heat_recovery_efficiency: 0.0,
             mass_class: mass,
+            internal_mass: layered.then_some(layered_mass),
             total_internal_area_m2: a_t,
             heating_setpoint_c: 20.0,
             cooling_setpoint_c: 26.0,
@@ -921,6 +1038,9 @@ fn eplus_box_hall_comparison() {
             max_cooling_w: f64::INFINITY,
         };
         let solar = match (with_sun, with_roof_solar) {
+            (true, true) if label.ends_with("sky loss") && in_wind => {
+                SolarInput::GainsW(&with_sky_wind)
+            }
             (true, true) if label.ends_with("sky loss") => SolarInput::GainsW(&with_sky),
             (true, true) => SolarInput::GainsW(&with_roof),
             (true, false) => SolarInput::Irradiance(&facades),
@@ -939,6 +1059,116 @@ fn eplus_box_hall_comparison() {
             r.network.h_total_w_k()
         );
     }
+}
+
+#[test]
+fn exterior_film_follows_en_iso_6946_annex_c() {
+    // EN ISO 6946:2017 Table C.1: h_r0 = 4.6 W/m2K at 0 °C and 5.1 at 10 °C (rounded to 0.1).
+    for (t, h_r0_table) in [(0.0, 4.6), (10.0, 5.1)] {
+        let h_r0 = 1.0 / exterior_film_resistance_m2k_w(0.0, t, 1.0).unwrap() - 4.0;
+        assert!((h_r0 - h_r0_table).abs() < 0.06, "{t} °C: {h_r0}");
+    }
+    // The standard's conditions (v = 4 m/s, eps 0.9, 10 °C) give its tabulated R_se = 0.04
+    // (Table 7, to two digits): 1 / (20 + 0.9 x 5.149) = 0.0406.
+    let r = exterior_film_resistance_m2k_w(4.0, 10.0, 0.9).unwrap();
+    assert!((r - 0.04).abs() < 0.0015, "{r}");
+    // Still air at 0 °C on glass (eps 0.837): h = 4 + 0.837 x 4.6225 = 7.8690 W/m2K; the rated
+    // single glazing 5.8 becomes 1 / (1/5.8 - 0.04 + 1/7.8690) = 3.854 W/m2K.
+    let u = glazing_u_in_wind(5.8, 0.0, 0.0, 0.837).unwrap();
+    assert!((u - 3.854).abs() < 0.002, "{u}");
+    assert!(matches!(
+        glazing_u_in_wind(30.0, 1.0, 0.0, 0.837),
+        Err(EnergyError::InvalidParameter {
+            name: "glazing_u_w_m2k",
+            ..
+        })
+    ));
+    assert!(glazing_u_in_wind(5.8, f64::NAN, 0.0, 0.837).is_err());
+    assert!(glazing_u_in_wind(5.8, -1.0, 0.0, 0.837).is_err());
+}
+
+#[test]
+fn hourly_glazing_u_equals_the_constant_u_it_repeats() {
+    // The hourly path with every hour at 4.0 W/m2K against the plain constant-U network.
+    let n = 72;
+    let te: Vec<f64> = (0..n)
+        .map(|h| 5.0 + 8.0 * (h as f64 * 0.26).sin())
+        .collect();
+    let sol: Vec<f64> = (0..n)
+        .map(|h| 20_000.0 * (h as f64 * 0.26).cos().max(0.0))
+        .collect();
+    let ig = vec![5_000.0; n];
+    let constant = Zone {
+        glazing_u_w_m2k: 4.0,
+        ..rc_zone()
+    };
+    let hourly = Zone {
+        glazing_u_w_m2k: 5.8,
+        glazing_u_hourly_w_m2k: Some(vec![4.0; n]),
+        ..rc_zone()
+    };
+    let opts = SimOptions::default();
+    let a = simulate(&constant, &te, SolarInput::GainsW(&sol), &ig, &opts).unwrap();
+    let b = simulate(&hourly, &te, SolarInput::GainsW(&sol), &ig, &opts).unwrap();
+    for h in 0..n {
+        assert!((a.heating_w[h] - b.heating_w[h]).abs() <= 1e-9 * (1.0 + a.heating_w[h]));
+        assert!((a.cooling_w[h] - b.cooling_w[h]).abs() <= 1e-9 * (1.0 + a.cooling_w[h]));
+        assert!((a.air_temperature_c[h] - b.air_temperature_c[h]).abs() < 1e-9);
+        assert!((a.mass_temperature_c[h] - b.mass_temperature_c[h]).abs() < 1e-9);
+    }
+    let short = Zone {
+        glazing_u_hourly_w_m2k: Some(vec![4.0; n - 1]),
+        ..rc_zone()
+    };
+    assert!(matches!(
+        simulate(&short, &te, SolarInput::GainsW(&sol), &ig, &opts),
+        Err(EnergyError::LengthMismatch {
+            name: "glazing_u_hourly_w_m2k",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn internal_mass_follows_iso_13790_eqs_65_66() {
+    // By hand: 100 m2 at 100 kJ/m2K and 50 m2 at 200 kJ/m2K: C_m = 2e7 J/K,
+    // sum A kappa^2 = 1e12 + 2e12, A_m = 4e14 / 3e12 = 133.33 m2.
+    let m = internal_mass(&[
+        MassElement {
+            area_m2: 100.0,
+            areal_heat_capacity_j_m2k: 100_000.0,
+        },
+        MassElement {
+            area_m2: 50.0,
+            areal_heat_capacity_j_m2k: 200_000.0,
+        },
+    ])
+    .unwrap();
+    assert!((m.capacity_j_k - 2.0e7).abs() < 1e-3);
+    assert!((m.area_m2 - 400.0 / 3.0).abs() < 1e-9);
+    // Equal kappa: A_m is the elements' whole area.
+    let eq = internal_mass(&[
+        MassElement {
+            area_m2: 30.0,
+            areal_heat_capacity_j_m2k: 50_000.0,
+        },
+        MassElement {
+            area_m2: 70.0,
+            areal_heat_capacity_j_m2k: 50_000.0,
+        },
+    ])
+    .unwrap();
+    assert!((eq.area_m2 - 100.0).abs() < 1e-9);
+    assert!(internal_mass(&[]).is_err());
+    // The zone uses it in place of the class.
+    let zone = Zone {
+        internal_mass: Some(m),
+        total_internal_area_m2: Some(1000.0),
+        ..rc_zone()
+    };
+    let n = network(&zone).unwrap();
+    assert_eq!(n.c_m, m.capacity_j_k);
+    assert!((n.h_tr_ms - 9.1 * m.area_m2).abs() < 1e-9);
 }
 
 #[test]

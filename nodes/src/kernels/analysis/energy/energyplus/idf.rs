@@ -23,13 +23,13 @@ pub struct RoofLayers {
 }
 
 /// Normal-weight concrete (EN ISO 10456 Table 3: 2400 kg/m3, 1000 J/kgK).
-const CONCRETE_DENSITY_KG_M3: f64 = 2400.0;
-const CONCRETE_HEAT_CAPACITY_J_KGK: f64 = 1000.0;
+pub const CONCRETE_DENSITY_KG_M3: f64 = 2400.0;
+pub const CONCRETE_HEAT_CAPACITY_J_KGK: f64 = 1000.0;
 /// Expanded polystyrene (EN ISO 10456 Table 3: about 20 kg/m3, 1450 J/kgK).
 const EPS_DENSITY_KG_M3: f64 = 20.0;
 const EPS_HEAT_CAPACITY_J_KGK: f64 = 1450.0;
 /// The floor slab, whose mass EnergyPlus sees (the 5R1C has its mass class instead).
-const FLOOR_SLAB_M: f64 = 0.2;
+pub const FLOOR_SLAB_M: f64 = 0.2;
 const FLOOR_SLAB_CONDUCTIVITY_W_MK: f64 = 2.0;
 /// EnergyPlus's least resistance of a no-mass layer, m2K/W.
 const MIN_NO_MASS_R: f64 = 0.001;

@@ -57,7 +57,10 @@ use crate::kernels::analysis::enclosure::Enclosure;
 use crate::kernels::climate::time::weekday;
 use crate::kernels::monitor::Monitor;
 
-pub use idf::{RoofLayers, MAX_ROOF_SURFACES};
+pub use idf::{
+    RoofLayers, CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_M,
+    MAX_ROOF_SURFACES,
+};
 pub use run::{find_energyplus, ENERGYPLUS_ENV};
 
 /// Errors of the EnergyPlus engine.
