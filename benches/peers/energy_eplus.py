@@ -13,7 +13,17 @@ Model (mirrors the Rust ignored test `eplus_box_hall_comparison` in src/kernels/
 * Internal gains: sports-hall program (same numbers as programs::sports_hall()), as ElectricEquipment W/m2 with an
   hourly schedule, 50 % radiant (ISO 13790 puts 50 % on the air node), no latent part. RunPeriod starts Monday 1 Jan.
 * Weather: PVGIS TMY; its timestamps are UTC although LOCATION says +1, so a copy with time zone 0 is simulated.
-Prints annual and monthly heating/cooling (kWh) and the transmitted solar energy.
+Prints annual and monthly heating/cooling (kWh), the transmitted solar energy and the glazing's effective U (its net
+heat loss over the zone-to-outdoor air difference in the heating hours; meaningful without sun).
+
+Experiment switches, one EnergyPlus input changed at a time (environment variables; unset = the model above):
+  EPLUS_SHGC=0.01           nearly no solar gains
+  EPLUS_GAINS=0             no internal gains
+  EPLUS_SOLAR_DIST=...      Building solar distribution (FullExterior, FullInteriorAndExterior)
+  EPLUS_SKY=air             sky temperature = outdoor dry bulb (no long-wave loss to the sky)
+  EPLUS_GLASS_HIN=h, EPLUS_GLASS_HOUT=h   constant convection coefficients on the glazing, W/m2K
+                            (EN 673: 3.6 inside; its h_e = 23 less the radiative part, about 18.6, outside)
+  EPLUS_GLASS=detailed      6 mm clear float glass (EnergyPlus dataset CLEAR 6MM) instead of the simple glazing
 """
 import math
 import os
@@ -31,13 +41,6 @@ LX, LY, H = 72.0, 48.0, 10.0
 INSET = 0.01
 # Diagnostic variant: EPLUS_SHGC=0.01 nearly removes solar gains (compare with SolarInput::None on the Rust side).
 SHGC = float(os.environ.get("EPLUS_SHGC", "0.85"))
-# Experiment switches (one at a time; unset = the model above):
-# EPLUS_GAINS=0             no internal gains
-# EPLUS_SOLAR_DIST=...      Building solar distribution (FullExterior, FullInteriorAndExterior)
-# EPLUS_SKY=air             sky temperature = outdoor dry bulb (no long-wave loss to the sky)
-# EPLUS_GLASS_HIN=h, EPLUS_GLASS_HOUT=h   constant convection coefficients on the glazing, W/m2K
-# EPLUS_GLASS=detailed      6 mm clear float glass (WindowMaterial:Glazing, 0.837 emissivity) instead of the
-#                           simple glazing system
 GAINS = os.environ.get("EPLUS_GAINS", "1") != "0"
 SOLAR_DIST = os.environ.get("EPLUS_SOLAR_DIST", "FullInteriorAndExterior")
 SKY_AIR = os.environ.get("EPLUS_SKY", "") == "air"

@@ -73,23 +73,24 @@
 //!   | EnergyPlus, SHGC 0.01 (no solar)              | 766 824 |  23 539 |
 //!   | 5R1C medium, A_t = 4.5 A_f, no solar          | 994 097 |  28 176 |
 //!   | 5R1C medium, A_t = real, no solar             | 900 893 |  25 619 |
+//!   | 5R1C, U in the wind, mass from the elements   | 436 195 | 314 375 |
+//!   | the same + roof net solar + glass sky loss    | 484 037 | 301 273 |
+//!   | 5R1C, U in the wind, mass from elements, no solar | 808 442 | 19 579 |
 //!
 //!   Sports-hall gains of [`programs::sports_hall`] on both sides. Transmitted solar agrees: EnergyPlus
 //!   1 490 722 kWh/a (Perez sky, angular SHGC) vs 1 506 804 kWh/a here (isotropic sky, F_w g = 0.765). Incident
 //!   kWh/m2a, E+ (Perez) / ours (isotropic): S 1246/1155, E 812/784, N 404/455, W 974/915.
 //!
-//!   Why the 5R1C is higher (heating +68 %, cooling +26 % at ISO defaults):
-//!   1. Transmission: without solar the 5R1C still needs +30 % heating. EnergyPlus computes the single glazing with
-//!      dynamic film coefficients (interior natural convection + long-wave exchange with the warm slab/roof) and
-//!      the SimpleGlazingSystem U = 5.8 is an NFRC rating value; its effective winter glass conductance is lower than
-//!      the constant 5.8 x 2400 m2 = 13.9 kW/K which dominates H_tr (glass is 63 % of H_total = 21.9 kW/K).
-//!   2. Solar on a glass box: E+ puts the beam on the 200 mm adiabatic floor slab (FullInteriorAndExterior), stored
-//!      and released to the air at night; the 5R1C sends 35 % of solar to the surface node, which is tied to outside
-//!      through H_tr,w directly, so a large share leaks out at once. This is the known weakness of 5R1C for
-//!      highly glazed zones; it explains why the gap grows from +30 % (no solar) to +68 % (with solar).
-//!   3. Lumped parameters: A_t = 4.5 A_f (ISO default) overstates the hall's real 2.7 A_f internal area, the mass
-//!      class is a table value (the E+ slab + roof are between "heavy" and "very heavy"), and the floor is adiabatic
-//!      in both models (ground coupling is not compared).
+//!   Why (EnergyPlus switched one thing at a time, docs/environment.md "Against EnergyPlus"):
+//!   1. The glazing's films: with EN 673's films imposed in EnergyPlus its no-solar heating is within 0.7 % of
+//!      the 5R1C's; EnergyPlus's own (outside convection in the site's 1.2 m/s mean wind, inside natural
+//!      convection) give the single glazing an effective U of 3.2 W/m2K. [`glazing_u_in_wind`] takes the outside
+//!      film from the hour's wind (EN ISO 6946 Annex C.3); the inside film is left as rated.
+//!   2. Mass and area: ISO 13790 12.3.1.2's C_m, A_m from the elements ([`internal_mass`]) and the real A_t in
+//!      place of Table 12 and 4.5 A_f.
+//!   3. What remains (+29 % heating, -17 % cooling) is mostly the solar path: the 5R1C splits solar by area onto
+//!      its surface and mass nodes and loses H_tr,w / (9.1 A_t) of it at once; EnergyPlus puts the beam on the
+//!      slab and reflects part of it back out through the glass.
 //!
 //!   Use the kernel for relative comparisons of design variants and orders of magnitude; for absolute demand of
 //!   large glass halls, calibrate against a detailed tool.
