@@ -435,6 +435,14 @@ fn energy_per_area_and_the_operation_modes_through_the_graph() {
     let slab = run_in(&dir, graph(json!({ "floor": "ground_slab" })));
     assert!((get(&slab, "e.floor_u_w_m2k") - 0.472802).abs() < 1e-6);
     assert!(get(&slab, "e.heating_kwh") > get(&both, "e.heating_kwh"));
+    // The two choices reach the kernel (whose tests check their values by hand): in the shipped
+    // weather's light wind the glazing loses less in winter; the mass from the elements is
+    // another network.
+    let wind = run_in(&dir, graph(json!({ "glazing_film": "wind" })));
+    assert!(get(&wind, "e.heating_kwh") < get(&both, "e.heating_kwh"));
+    assert!(get(&wind, "e.wall_solar_kwh") < get(&both, "e.wall_solar_kwh"));
+    let elements = run_in(&dir, graph(json!({ "mass": "elements" })));
+    assert!((get(&elements, "e.heating_kwh") - get(&both, "e.heating_kwh")).abs() > 1.0);
 }
 
 #[test]
