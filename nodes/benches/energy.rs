@@ -62,6 +62,27 @@ fn bench(c: &mut Criterion) {
             .unwrap()
         })
     });
+    // The same year with the glazing's U in each hour's wind (a network per hour).
+    let windy = Zone {
+        glazing_u_hourly_w_m2k: Some(
+            (0..8760)
+                .map(|h| 4.0 + 1.5 * (h as f64 * 0.37).sin().abs())
+                .collect(),
+        ),
+        ..zone.clone()
+    };
+    c.bench_function("energy_5r1c_year_8760h_hourly_glazing_u", |b| {
+        b.iter(|| {
+            simulate(
+                black_box(&windy),
+                black_box(&te),
+                SolarInput::GainsW(black_box(&sol)),
+                black_box(&ig),
+                &opts,
+            )
+            .unwrap()
+        })
+    });
 }
 
 criterion_group!(benches, bench);

@@ -97,7 +97,8 @@
 //!
 //! # Performance
 //! One year (8760 h) is three 5R1C evaluations per hour at most (~40 flops each); `benches/energy.rs` measures
-//! ~0.39 ms per year for the hall incl. 7 warm-up days (2-core shared machine). RC_BuildingSimulator (Python): 0.26 s
+//! ~0.39 ms per year for the hall incl. 7 warm-up days (2-core shared machine); with the glazing's U hour by hour
+//! (a network per hour) 1.51 ms against 1.35 ms for the constant U in the same loaded run. RC_BuildingSimulator (Python): 0.26 s
 //! per year, EnergyPlus: 1.7–1.9 s for the box hall.
 
 pub mod energyplus;
