@@ -15,12 +15,14 @@ fn bench(c: &mut Criterion) {
         roof_u_w_m2k: 0.664,
         glazing_area_m2: 2400.0,
         glazing_u_w_m2k: 5.8,
+        glazing_u_hourly_w_m2k: None,
         glazing_g_value: 0.85,
         other_opaque: vec![],
         infiltration_ach: 0.5,
         ventilation_ach: 0.0,
         heat_recovery_efficiency: 0.0,
         mass_class: MassClass::Medium,
+        internal_mass: None,
         total_internal_area_m2: None,
         heating_setpoint_c: 20.0,
         cooling_setpoint_c: 26.0,
@@ -52,6 +54,27 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             simulate(
                 black_box(&zone),
+                black_box(&te),
+                SolarInput::GainsW(black_box(&sol)),
+                black_box(&ig),
+                &opts,
+            )
+            .unwrap()
+        })
+    });
+    // The same year with the glazing's U in each hour's wind (a network per hour).
+    let windy = Zone {
+        glazing_u_hourly_w_m2k: Some(
+            (0..8760)
+                .map(|h| 4.0 + 1.5 * (h as f64 * 0.37).sin().abs())
+                .collect(),
+        ),
+        ..zone.clone()
+    };
+    c.bench_function("energy_5r1c_year_8760h_hourly_glazing_u", |b| {
+        b.iter(|| {
+            simulate(
+                black_box(&windy),
                 black_box(&te),
                 SolarInput::GainsW(black_box(&sol)),
                 black_box(&ig),

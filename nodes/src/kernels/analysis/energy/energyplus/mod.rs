@@ -36,7 +36,8 @@
 //!   solar EnergyPlus's roof and opaque wall faces absorb (ISO 13790 11.3.4's share that flows in);
 //!   their long-wave exchange with the sky is inside EnergyPlus's surface heat balance and not
 //!   separated.
-//! * Not used: `mass_class` (EnergyPlus has the layers), `sky_temperature_difference_k`
+//! * Not used: `mass_class` and `mass` (EnergyPlus has the layers), `glazing_film` (its own films),
+//!   `sky_temperature_difference_k`
 //!   (EnergyPlus's sky from the weather's horizontal infrared), the linked wall and roof
 //!   irradiance (EnergyPlus casts its own shadows).
 
@@ -57,7 +58,10 @@ use crate::kernels::analysis::enclosure::Enclosure;
 use crate::kernels::climate::time::weekday;
 use crate::kernels::monitor::Monitor;
 
-pub use idf::{RoofLayers, MAX_ROOF_SURFACES};
+pub use idf::{
+    RoofLayers, CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_M,
+    MAX_ROOF_SURFACES,
+};
 pub use run::{find_energyplus, ENERGYPLUS_ENV};
 
 /// Errors of the EnergyPlus engine.
