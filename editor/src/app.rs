@@ -586,7 +586,7 @@ impl EditorApp {
         o
     }
 
-    /// Turns the preview of every node that makes a mesh on or off, as one undoable edit each.
+    /// Turns the preview of every node that makes a mesh on or off: one undo step.
     fn set_every_preview(&mut self, on: bool) {
         let graph = &self.editor.model.document.graph;
         let ids: Vec<String> = graph
@@ -634,6 +634,10 @@ impl EditorApp {
         };
         let dir = export.dir.display().to_string();
         self.export = None;
+        let done = match done {
+            Ok(done) => done,
+            Err(e) => return self.editor.model.error(format!("export to {dir}: {e}")),
+        };
         let n = done.files.len();
         let mut text = format!("exported {n} file(s) to {dir} in {:.1} s", done.seconds);
         if done.failed.is_empty() {
@@ -646,6 +650,19 @@ impl EditorApp {
                 done.failed[0].1
             ));
             self.editor.model.error(text);
+        }
+    }
+
+    /// The 3D view inside the inspector, when docked there and there is something to draw.
+    fn inspector_view(&mut self, ui: &mut Ui) {
+        if self.preview_dock != PreviewDock::Inspector {
+            return;
+        }
+        let layers = self.layers();
+        if !layers.is_empty() {
+            ui.separator();
+            let overlays = self.overlays();
+            self.viewport.show(ui, &layers, &overlays, None);
         }
     }
 
@@ -662,20 +679,21 @@ impl EditorApp {
             return;
         }
         let overlays = self.overlays();
-        // The toolbar takes a row above the view.
-        let height = ui.available_height() - ui.spacing().interact_size.y - 8.0;
-        self.viewport.show(ui, &layers, &overlays, Some(height));
+        self.viewport
+            .show(ui, &layers, &overlays, Some(f32::INFINITY));
     }
 
     fn inspector(&mut self, ui: &mut Ui, selected: &[String]) {
         let Some(id) = selected.first().cloned() else {
             self.inspected_meshes = Inspected::default();
             ui.label("Select a node to inspect it.");
+            self.inspector_view(ui);
             return;
         };
         let model = &self.editor.model;
         let links = model.document.links.clone();
         let Some(n) = model.document.graph.node(&id) else {
+            self.inspected_meshes = Inspected::default();
             return;
         };
         let decl = n.kind.decl.clone();
@@ -772,14 +790,7 @@ impl EditorApp {
                 meshes = vec![live];
             }
             self.inspected_meshes = Inspected { meshes, supports };
-            if self.preview_dock == PreviewDock::Inspector {
-                let layers = self.layers();
-                if !layers.is_empty() {
-                    ui.separator();
-                    let overlays = self.overlays();
-                    self.viewport.show(ui, &layers, &overlays, None);
-                }
-            }
+            self.inspector_view(ui);
             ui.separator();
             ui.label("Params");
             canvas::param_widgets(&mut self.editor.model, &id, ui, false);

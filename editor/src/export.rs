@@ -3,11 +3,10 @@
 //! write to a per-user folder instead ([`crate::state::editor_files`]), so only this action puts
 //! files where the user keeps their work.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{channel, Receiver};
+use std::sync::mpsc::{channel, Receiver, TryRecvError};
 use std::sync::Arc;
-use std::time::{Instant, SystemTime};
+use std::time::Instant;
 
 use heliform_graph::{CancelToken, Evaluator, FilePolicy, Graph, Registry, Request, Session};
 
@@ -22,7 +21,7 @@ pub struct Export {
 /// What an export wrote.
 #[derive(Debug)]
 pub struct Exported {
-    /// The files written (or rewritten), sorted.
+    /// The files the nodes wrote, as the session recorded them.
     pub files: Vec<PathBuf>,
     /// Nodes that failed or were cancelled, with their message.
     pub failed: Vec<(String, String)>,
@@ -54,22 +53,17 @@ impl Export {
         let mut session = Session::new(registry, files);
         session.cancel = cancel.clone();
         let (tx, rx) = channel();
-        let out = dir.clone();
         std::thread::Builder::new()
             .name("heliform-export".into())
             .spawn(move || {
-                let (before, start) = (modification_times(&out), Instant::now());
+                let start = Instant::now();
                 let e = Evaluator::new().evaluate(&graph, &Request::All, &session);
                 let failed = e
                     .nodes()
                     .filter_map(|n| Some((n.id.to_string(), n.error.clone()?)))
                     .collect();
                 let _ = tx.send(Exported {
-                    files: modification_times(&out)
-                        .into_iter()
-                        .filter(|(path, t)| before.get(path) != Some(t))
-                        .map(|(path, _)| path)
-                        .collect(),
+                    files: session.written_files(),
                     failed,
                     seconds: start.elapsed().as_secs_f64(),
                 });
@@ -83,37 +77,19 @@ impl Export {
         })
     }
 
-    /// The result once the export has finished.
-    pub fn poll(&self) -> Option<Exported> {
-        self.rx.try_recv().ok()
+    /// The result once the export has finished; an error if its thread ended without one.
+    pub fn poll(&self) -> Option<Result<Exported, String>> {
+        match self.rx.try_recv() {
+            Ok(done) => Some(Ok(done)),
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => {
+                Some(Err("the export stopped without a result".into()))
+            }
+        }
     }
 
     /// Stops the export at its next check; the result then names the cancelled nodes.
     pub fn stop(&self) {
         self.cancel.cancel();
     }
-}
-
-/// The regular files under `dir` with their modification times; links are not followed. A file
-/// written by the export is new or has a new time (the file system's clock, so no comparison
-/// with this process's clock is needed).
-fn modification_times(dir: &Path) -> BTreeMap<PathBuf, SystemTime> {
-    let mut found = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&d) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let Ok(meta) = std::fs::symlink_metadata(entry.path()) else {
-                continue;
-            };
-            if meta.is_dir() {
-                stack.push(entry.path());
-            } else if let (true, Ok(t)) = (meta.is_file(), meta.modified()) {
-                found.insert(entry.path(), t);
-            }
-        }
-    }
-    found
 }

@@ -1687,6 +1687,7 @@ fn a_previewed_node_draws_its_mesh_beside_the_inspected_one_and_the_toggle_is_sa
     };
     // 24 x 16 m at 2 m: 12 x 8 quads; at 4 m: 6 x 4.
     assert_eq!(faces(&h), vec![(96, true)]);
+    let evaluated = h.state().editor.model.evaluation.last.clone().unwrap();
     // The eye on the coarse node's header turns its preview on.
     let model = &h.state().editor.model;
     let (frame, to_global) = (model.ui.node_rects["coarse"], model.ui.to_global);
@@ -1709,6 +1710,13 @@ fn a_previewed_node_draws_its_mesh_beside_the_inspected_one_and_the_toggle_is_sa
     }
     h.run_steps(2);
     assert_eq!(faces(&h), vec![(96, true), (24, false)]);
+    assert!(
+        std::sync::Arc::ptr_eq(
+            &evaluated,
+            h.state().editor.model.evaluation.last.as_ref().unwrap()
+        ),
+        "a preview toggle evaluates nothing"
+    );
     // The docked view under the canvas draws both.
     assert!(h.query_by_label_contains("2 meshes").is_some());
     // A layout edit: saved under the node's view, undone like a move, and no re-evaluation.

@@ -3,8 +3,8 @@ use heliform_graph::{
 };
 
 use super::scene_params::{
-    declare_grid_outputs, grid, grid_error, grid_notes, grid_params, radiance_error,
-    radiance_params, radiance_run, scene, set_grid_mesh, set_zone_outputs, Sky,
+    declare_grid_outputs, grid_error, grid_notes, grid_params, radiance_error, radiance_params,
+    radiance_run, scene, set_grid_mesh, set_zone_outputs, Sky,
 };
 use crate::kernels::analysis::radiance;
 use serde::{Deserialize, Serialize};
@@ -13,7 +13,7 @@ use crate::kernels::analysis::radiation::interreflection::{GatherDirections, Ref
 use crate::kernels::analysis::radiation::shell::{
     analyse, ShellRadiationError, ShellRadiationOptions,
 };
-use crate::kernels::analysis::radiation::RayOptions;
+use crate::kernels::analysis::radiation::{GridLayout, RayOptions};
 use crate::kernels::climate::sky::{DirectMode, SkyOptions, WeatherSky};
 use crate::kernels::geometry::mesh::{Field, Mesh};
 use crate::values::{WeatherData, MESH, WEATHER};
@@ -280,7 +280,10 @@ impl NodeType for Radiation {
             out.set("roof_irradiance_w_m2", Value::numbers(hourly));
         }
         if ctx.wants("grid_mesh") {
-            let cell_m = grid(ctx, &scene)?.cell_m;
+            let grid_m = ctx.params().number("grid_m")?;
+            let cell_m = GridLayout::new(&scene.outline, grid_m)
+                .map_err(|e| NodeError::param("grid_m", e))?
+                .cell;
             set_grid_mesh(
                 ctx,
                 &mut out,
