@@ -1,5 +1,6 @@
-//! Criterion benches for the shell kernel: Scordelis-Lo 32x32 quarter model (vs CalculiX S4
-//! 0.39 s) and a ~100k-dof doubly curved shell (target: assembly + solve < 2 s on 2 cores).
+//! Criterion benches for the shell kernel: Scordelis-Lo 32x32 quarter model, as 2 triangles per
+//! quad and as MITC4 quads (vs CalculiX S4 on the same quads, 0.20-0.39 s) and a ~100k-dof
+//! doubly curved shell (target: assembly + solve < 2 s on 2 cores).
 use criterion::{criterion_group, criterion_main, Criterion};
 use heliform_nodes::kernels::analysis::fe::{self, models, Material, SolverOptions};
 use std::hint::black_box;
@@ -14,6 +15,16 @@ fn bench(c: &mut Criterion) {
     });
     let sys = fe::assemble(&roof_model, &o).unwrap();
     c.bench_function("scordelis32_solve", |b| {
+        b.iter(|| black_box(fe::solve_assembled(&sys).unwrap()))
+    });
+
+    let roof_quads = roof.clone().with_grid_quads(32, 32);
+    let quad_model = models::scordelis_lo_model(&roof_quads, &roof_loads);
+    c.bench_function("scordelis32_quad4_assembly", |b| {
+        b.iter(|| black_box(fe::assemble(&quad_model, &o).unwrap()))
+    });
+    let sys = fe::assemble(&quad_model, &o).unwrap();
+    c.bench_function("scordelis32_quad4_solve", |b| {
         b.iter(|| black_box(fe::solve_assembled(&sys).unwrap()))
     });
 

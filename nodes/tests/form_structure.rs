@@ -223,7 +223,7 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
     let cases = [("simple", 0.00406235), ("clamped", 0.0012653)];
     for ((fix, coefficient), split) in cases
         .into_iter()
-        .flat_map(|c| [(c, "shorter_diagonal"), (c, "centre")])
+        .flat_map(|c| [(c, "shorter_diagonal"), (c, "centre"), (c, "quad4")])
     {
         let mut doc = plate(fix);
         doc["nodes"]["fe"]["params"]["quad_split"] = json!(split);

@@ -47,6 +47,8 @@ enum QuadSplit {
     ShorterDiagonal,
     /// Four triangles around a node at the mean of the quad's corners.
     Centre,
+    /// No split: the MITC4 shell quad on each quad face (triangles stay DKT + Allman).
+    Quad4,
 }
 
 /// The analysed nodes and triangles of `mesh` and each triangle's face: the mesh's own
@@ -77,6 +79,29 @@ fn analysed_triangles(mesh: &Mesh, split: QuadSplit) -> (Vec<[f64; 3]>, Vec<[u32
         }
     }
     (nodes, out, out_face)
+}
+
+/// The analysed elements for `quad_split = quad4`, from the split of [`analysed_triangles`]:
+/// the quad faces as quads, the other faces' triangles, and each element's face (triangles
+/// first, then quads, the order of the results).
+fn quad4_elements(
+    mesh: &Mesh,
+    triangles: &[[u32; 3]],
+    face_of: &[u32],
+) -> (Vec<[u32; 3]>, Vec<[u32; 4]>, Vec<u32>) {
+    let (mut tris, mut quads, mut tri_face, mut quad_face) = (vec![], vec![], vec![], vec![]);
+    for (t, (tri, &fi)) in triangles.iter().zip(face_of).enumerate() {
+        let f = mesh.face(fi as usize);
+        if f.len() != 4 {
+            tris.push(*tri);
+            tri_face.push(fi);
+        } else if t == 0 || face_of[t - 1] != fi {
+            quads.push([f[0], f[1], f[2], f[3]]);
+            quad_face.push(fi);
+        }
+    }
+    tri_face.extend(quad_face);
+    (tris, quads, tri_face)
 }
 
 #[derive(Deserialize)]
@@ -114,8 +139,8 @@ impl NodeType for FeAnalysis {
             1,
             "Structure",
             "Linear-elastic finite-element analysis of the shell, as the paper's structural-analysis agent (Karamba in \
-             Grasshopper): flat triangular shell elements (quads split along the shorter diagonal, or into four around their centre: \
-             `quad_split`) combining DKT plate \
+             Grasshopper): flat triangular shell elements (quads split along the shorter diagonal, or into four around their centre, \
+             or solved whole as MITC4 quads: `quad_split`) combining DKT plate \
              bending (Batoz, Bathe and Ho 1980) with Allman's membrane with drilling rotations (1984), six degrees of \
              freedom per vertex, solved with a sparse Cholesky factorisation. Verified on the Scordelis-Lo roof, the \
              pinched cylinder and hemisphere, and Timoshenko's plates (see docs/structure.md). Loads: self-weight \
@@ -137,7 +162,7 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::json("point_loads", Some(json!([]))).doc("`[{\"at\": [x, y, z], \"force_kn\": [fx, fy, fz]}]`, each at the nearest vertex."))
         .param(ParamDecl::integer("max_dofs", 3_000_000).range(6.0, 1e8).doc("Largest model (6 per vertex) analysed; a sparse factorisation needs roughly 2 kB per degree of freedom."))
         .param(ParamDecl::choice("load_lumping", LoadLumping::ThirdArea).doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
-        .param(ParamDecl::choice("quad_split", QuadSplit::ShorterDiagonal).doc("How a quad face becomes triangles: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). Results stay per vertex and face of the mesh."))
+        .param(ParamDecl::choice("quad_split", QuadSplit::ShorterDiagonal).doc("How a quad face becomes triangles: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4`: no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane; engine heliform only; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md). Results stay per vertex and face of the mesh."))
         .param(ParamDecl::number("support_pad_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("Gives each support a physical size: the pad of analysed vertices within this distance (straight-line, reached along the mesh without leaving that distance, each in the pad of its nearest support) is held as `support_pad` says. A point support is a singularity (displacement next to it grows as the mesh is refined, stress without bound); a footing's radius makes both converge. Meant for point supports: around a line of supports it holds a band. 0: each support holds its own vertex only (a point support)."))
         .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`)."))
         .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zone that `max_von_mises_outside_supports_pa` leaves out: faces with a vertex held by a support or pad, or within this distance of one. 0: only the faces touching a held vertex, so with pads the stress is taken at the pad's edge."))
@@ -188,7 +213,15 @@ impl NodeType for FeAnalysis {
         if dofs > max_dofs {
             return Err(NodeError::param("max_dofs", format!("the mesh has {} vertices, {dofs} degrees of freedom, above the limit {max_dofs}: coarsen the mesh or raise `max_dofs`", mesh.vertex_count())));
         }
-        let (nodes, triangles, face_of) = analysed_triangles(mesh, p.choice("quad_split")?);
+        let split: QuadSplit = p.choice("quad_split")?;
+        let (nodes, triangles, face_of) = analysed_triangles(mesh, split);
+        // The elements solved: the triangles above, or the quads whole with `quad4`; the face
+        // of each (the triangles above also serve the pads, zones and mesh quality).
+        let (element_tris, element_quads, element_face) = if split == QuadSplit::Quad4 {
+            quad4_elements(mesh, &triangles, &face_of)
+        } else {
+            (triangles.clone(), Vec::new(), face_of.clone())
+        };
         let fixity: Vec<(u32, [bool; 6])> = supports
             .entries
             .iter()
@@ -199,6 +232,9 @@ impl NodeType for FeAnalysis {
         }
         let engine: Engine = p.choice("engine")?;
         let hold: PadHold = p.choice("support_pad")?;
+        if engine == Engine::Calculix && !element_quads.is_empty() {
+            return Err(NodeError::param("quad_split", "engine = calculix takes triangles: use `quad_split = shorter_diagonal` or `centre`, or engine heliform"));
+        }
         if engine == Engine::Calculix && hold == PadHold::RigidFooting {
             return Err(NodeError::param("support_pad", "engine = calculix does not take rigid footings: use `support_pad = each_vertex` or engine heliform"));
         }
@@ -211,7 +247,8 @@ impl NodeType for FeAnalysis {
         );
         let model = ShellModel {
             nodes: &nodes,
-            triangles: &triangles,
+            triangles: &element_tris,
+            quads: &element_quads,
             supports: &padded.supports,
             thickness_m: p.number("thickness_m")?,
             material: material(p)?,
@@ -225,7 +262,13 @@ impl NodeType for FeAnalysis {
             load_lumping: p.choice("load_lumping")?,
         };
         let r = match engine {
-            Engine::Heliform => analyze_shell(&model, &options).map_err(fe_error)?,
+            Engine::Heliform => analyze_shell(&model, &options).map_err(|e| match e {
+                FeError::DegenerateQuad { quad, nodes } => NodeError::param(
+                    "quad_split",
+                    format!("face {} (vertices {nodes:?}) is not a convex quad, which `quad_split = quad4` needs: fix the face or use `quad_split = shorter_diagonal`", element_face[element_tris.len() + quad]),
+                ),
+                e => fe_error(e),
+            })?,
             Engine::Calculix => {
                 analyze_shell_calculix(&model, &options, None, ctx).map_err(|e| match e {
                     CalculixError::Cancelled => NodeError::Cancelled,
@@ -241,8 +284,8 @@ impl NodeType for FeAnalysis {
         let quality = mesh_quality(&nodes, &triangles, mesh.faces(), &skip);
         let held: Vec<bool> = padded.pad_of.iter().map(|c| c.is_some()).collect();
         let mut notes = mesh_notes(mesh, supports, &held, &quality);
-        notes.extend(collapsed_note(&r.collapsed_triangles, &face_of));
-        let fibres = face_von_mises(&r.elements, &face_of, mesh.face_count());
+        notes.extend(collapsed_note(&r.collapsed_triangles, &element_face));
+        let fibres = face_von_mises(&r.elements, &element_face, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
         let outside = max_outside_support_zones(
             &nodes,

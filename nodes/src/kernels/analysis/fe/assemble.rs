@@ -1,6 +1,7 @@
 //! Dof numbering, sparsity pattern and assembly of the stiffness matrix and load vector.
 
 use super::element::{local_triangle, shell_k_global, LocalTriangle, K18};
+use super::element_quad::{local_quad, quad_k_global, quad_load_areas, LocalQuad, K24};
 use super::model::{
     check_inputs, check_memory, CollapsedTriangle, FeError, LoadLumping, RigidFooting, ShellModel,
     SolverOptions,
@@ -18,6 +19,9 @@ pub struct AssembledSystem {
     pub(super) nodes: Vec<[f64; 3]>,
     pub(super) triangles: Vec<[u32; 3]>,
     pub(super) geoms: Vec<LocalTriangle>,
+    /// Quads with merged vertices, and their geometry.
+    pub(super) quads: Vec<[u32; 4]>,
+    pub(super) quad_geoms: Vec<LocalQuad>,
     pub(super) e: f64,
     pub(super) nu: f64,
     pub(super) t: f64,
@@ -52,10 +56,22 @@ pub(super) fn system_bytes(
     free_dofs: usize,
     nodes: usize,
     triangles: usize,
+    quads: usize,
 ) -> f64 {
     let geometry = std::mem::size_of::<LocalTriangle>() + 12;
-    (16 * nonzeros + 8 * free_dofs + 6 * 16 * nodes + 2 * 24 * nodes + geometry * triangles) as f64
-        + (CHUNK * std::mem::size_of::<K18>()) as f64
+    let quad_geometry = std::mem::size_of::<LocalQuad>() + 16;
+    let chunk = if quads > 0 {
+        std::mem::size_of::<K24>()
+    } else {
+        std::mem::size_of::<K18>()
+    };
+    (16 * nonzeros
+        + 8 * free_dofs
+        + 6 * 16 * nodes
+        + 2 * 24 * nodes
+        + geometry * triangles
+        + quad_geometry * quads) as f64
+        + (CHUNK * chunk) as f64
 }
 
 impl AssembledSystem {
@@ -173,14 +189,34 @@ fn rigid_links(model: &ShellModel) -> Result<Vec<RigidLink>, FeError> {
 }
 
 /// `Tᵀ K T` for an element with rigidly linked nodes (`t[p]` the transform of its node `p`).
-fn linked_element(ke: &K18, t: &[Option<nalgebra::Matrix6<f64>>; 3]) -> K18 {
-    let mut big = K18::identity();
+fn linked_element<const D: usize>(
+    ke: &nalgebra::SMatrix<f64, D, D>,
+    t: &[Option<nalgebra::Matrix6<f64>>],
+) -> nalgebra::SMatrix<f64, D, D> {
+    let mut big = nalgebra::SMatrix::<f64, D, D>::identity();
     for (p, tp) in t.iter().enumerate() {
         if let Some(tp) = tp {
             big.fixed_view_mut::<6, 6>(p * 6, p * 6).copy_from(tp);
         }
     }
     big.transpose() * ke * big
+}
+
+/// The geometry of each quad, or the error naming the first degenerate one.
+fn quad_geometry(nodes: &[[f64; 3]], quads: &[[u32; 4]]) -> Result<Vec<LocalQuad>, FeError> {
+    quads
+        .par_iter()
+        .map(|q| local_quad(q.map(|v| nodes[v as usize])))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .enumerate()
+        .map(|(i, g)| {
+            g.ok_or(FeError::DegenerateQuad {
+                quad: i,
+                nodes: quads[i],
+            })
+        })
+        .collect()
 }
 
 /// An edge shorter than this fraction of its triangle's longest edge is merged into a point
@@ -301,9 +337,22 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         .filter(|(_, &c)| !c)
         .map(|(t, _)| *t)
         .collect();
-    if kept.is_empty() {
+    // Quads take part in no merge of their own; a merged vertex of theirs moves them with it.
+    let quads: Vec<[u32; 4]> = model
+        .quads
+        .iter()
+        .map(|q| q.map(|v| rep[v as usize]))
+        .collect();
+    if kept.is_empty() && quads.is_empty() {
         return Err(FeError::NoTriangles);
     }
+    let quad_geo = quad_geometry(model.nodes, &quads).map_err(|e| match e {
+        FeError::DegenerateQuad { quad, .. } => FeError::DegenerateQuad {
+            quad,
+            nodes: model.quads[quad],
+        },
+        e => e,
+    })?;
     let merged_supports: Vec<(u32, [bool; 6])> = model
         .supports
         .iter()
@@ -339,6 +388,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         .collect();
     let merged_model = ShellModel {
         triangles: &kept,
+        quads: &quads,
         supports: &merged_supports,
         loads: &merged_loads,
         rigid_footings: &merged_footings,
@@ -393,11 +443,14 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
     }
     // Node adjacency (including self), sorted.
     let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n_nodes];
-    for t in &kept {
-        let t = t.map(|v| master[v as usize]);
-        for &a in &t {
-            for &b in &t {
-                adj[a as usize].push(b);
+    let elements = kept
+        .iter()
+        .map(|t| t.as_slice())
+        .chain(quads.iter().map(|q| q.as_slice()));
+    for t in elements {
+        for &a in t {
+            for &b in t {
+                adj[master[a as usize] as usize].push(master[b as usize]);
             }
         }
     }
@@ -425,7 +478,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
                 .sum::<usize>()
         })
         .sum();
-    let assembled_bytes = system_bytes(nonzeros, n_free, n_nodes, tris.len());
+    let assembled_bytes = system_bytes(nonzeros, n_free, n_nodes, tris.len(), quads.len());
     check_memory(
         "assembly",
         assembled_bytes,
@@ -468,6 +521,50 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         model.thickness_m,
     );
     let alpha = options.drilling_alpha;
+    // Adds one element matrix (global, node dofs in `verts` order) into the CSC values.
+    let mut scatter = |ke: &[f64], d: usize, verts: &[u32]| {
+        let links: Vec<_> = verts
+            .iter()
+            .map(|&v| link_of[v as usize].map(|l| l.transform()))
+            .collect();
+        let mut dofs = [usize::MAX; 24];
+        for (p, &v) in verts.iter().enumerate() {
+            for k in 0..6 {
+                dofs[p * 6 + k] = dof_map[master[v as usize] as usize * 6 + k];
+            }
+        }
+        let linked;
+        let ke = if links.iter().any(|l| l.is_some()) {
+            linked = if d == 18 {
+                linked_element(&K18::from_column_slice(ke), &links)
+                    .as_slice()
+                    .to_vec()
+            } else {
+                linked_element(&K24::from_column_slice(ke), &links)
+                    .as_slice()
+                    .to_vec()
+            };
+            linked.as_slice()
+        } else {
+            ke
+        };
+        for (q, &cj) in dofs[..d].iter().enumerate() {
+            if cj == usize::MAX {
+                continue;
+            }
+            let (s, eidx) = (col_ptr[cj], col_ptr[cj + 1]);
+            let rows = &row_idx[s..eidx];
+            for (p, &ri) in dofs[..d].iter().enumerate() {
+                if ri == usize::MAX || ri > cj {
+                    continue;
+                }
+                // pattern built from the same adjacency: the entry exists
+                if let Ok(pos) = rows.binary_search(&ri) {
+                    values[s + pos] += ke[q * d + p];
+                }
+            }
+        }
+    };
     // Element matrices in parallel chunks, scattered in element order (deterministic).
     for (ci, chunk) in geo.chunks(CHUNK).enumerate() {
         let kes: Vec<K18> = chunk
@@ -475,40 +572,18 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             .map(|g| shell_k_global(g, e, nu, t, alpha))
             .collect();
         for (li, ke) in kes.iter().enumerate() {
-            if is_collapsed[ci * CHUNK + li] {
-                continue;
+            if !is_collapsed[ci * CHUNK + li] {
+                scatter(ke.as_slice(), 18, &tris[ci * CHUNK + li]);
             }
-            let tri = tris[ci * CHUNK + li];
-            let links = tri.map(|v| link_of[v as usize].map(|l| l.transform()));
-            let linked;
-            let ke = if links.iter().any(|l| l.is_some()) {
-                linked = linked_element(ke, &links);
-                &linked
-            } else {
-                ke
-            };
-            let mut dofs = [usize::MAX; 18];
-            for (p, &v) in tri.iter().enumerate() {
-                for k in 0..6 {
-                    dofs[p * 6 + k] = dof_map[master[v as usize] as usize * 6 + k];
-                }
-            }
-            for (q, &cj) in dofs.iter().enumerate() {
-                if cj == usize::MAX {
-                    continue;
-                }
-                let (s, eidx) = (col_ptr[cj], col_ptr[cj + 1]);
-                let rows = &row_idx[s..eidx];
-                for (p, &ri) in dofs.iter().enumerate() {
-                    if ri == usize::MAX || ri > cj {
-                        continue;
-                    }
-                    // pattern built from the same adjacency: the entry exists
-                    if let Ok(pos) = rows.binary_search(&ri) {
-                        values[s + pos] += ke[(p, q)];
-                    }
-                }
-            }
+        }
+    }
+    for (ci, chunk) in quad_geo.chunks(CHUNK).enumerate() {
+        let kes: Vec<K24> = chunk
+            .par_iter()
+            .map(|g| quad_k_global(g, e, nu, t))
+            .collect();
+        for (li, ke) in kes.iter().enumerate() {
+            scatter(ke.as_slice(), 24, &quads[ci * CHUNK + li]);
         }
     }
     // Load vector (full).
@@ -524,6 +599,12 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
                 f[v as usize * 6 + 2] -= q_area * a;
             }
         }
+        // Quads: the consistent load of their bilinear fields, whatever the lumping.
+        for (quad, g) in quads.iter().zip(&quad_geo) {
+            for (&v, a) in quad.iter().zip(quad_load_areas(g)) {
+                f[v as usize * 6 + 2] -= q_area * a;
+            }
+        }
     }
     for (node, p) in &merged_loads.point_loads {
         for k in 0..3 {
@@ -536,6 +617,8 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         nodes: model.nodes.to_vec(),
         triangles: tris.to_vec(),
         geoms: geo,
+        quads,
+        quad_geoms: quad_geo,
         e,
         nu,
         t,
@@ -604,10 +687,8 @@ pub(super) fn supported_model(model: &ShellModel) -> Result<SupportedModel, FeEr
     let n_nodes = model.nodes.len();
     let tris = model.triangles;
     let mut used = vec![false; n_nodes];
-    for t in tris {
-        for &v in t {
-            used[v as usize] = true;
-        }
+    for &v in tris.iter().flatten().chain(model.quads.iter().flatten()) {
+        used[v as usize] = true;
     }
     let unused_nodes: Vec<u32> = (0..n_nodes as u32).filter(|&i| !used[i as usize]).collect();
     for (i, (node, _)) in model.loads.point_loads.iter().enumerate() {
@@ -642,7 +723,18 @@ pub(super) fn supported_model(model: &ShellModel) -> Result<SupportedModel, FeEr
         .iter()
         .flat_map(|f| f.vertices.iter().map(|&v| [f.reference, v]))
         .collect();
-    check_rigid_body_restraint(model.nodes, tris, &links, &used, &fixed)?;
+    // A quad joins its vertices as its two triangles would.
+    let connected: Vec<[u32; 3]> = tris
+        .iter()
+        .copied()
+        .chain(
+            model
+                .quads
+                .iter()
+                .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]),
+        )
+        .collect();
+    check_rigid_body_restraint(model.nodes, &connected, &links, &used, &fixed)?;
     Ok(SupportedModel {
         used,
         unused_nodes,

@@ -79,6 +79,7 @@
 mod assemble;
 pub mod calculix;
 mod element;
+mod element_quad;
 mod model;
 pub mod models;
 pub mod pads;
@@ -87,6 +88,8 @@ mod restraint;
 mod solve;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_quad;
 
 pub use assemble::{assemble, AssembledSystem, SHORT_EDGE_RATIO};
 pub use model::{

@@ -52,6 +52,9 @@ pub struct ShellModel<'a> {
     pub nodes: &'a [[f64; 3]],
     /// Triangles as node indices; the winding defines the element normal (top side).
     pub triangles: &'a [[u32; 3]],
+    /// Quadrilaterals as node indices, counter-clockwise about the top side; may be warped
+    /// (solved with the MITC4 shell quad, see `element_quad.rs`).
+    pub quads: &'a [[u32; 4]],
     /// `(node, [ux, uy, uz, rx, ry, rz] fixed)`; repeated nodes are OR-ed.
     pub supports: &'a [(u32, [bool; 6])],
     pub thickness_m: f64,
@@ -86,7 +89,8 @@ impl ShellModel<'_> {
 /// Solver options.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverOptions {
-    /// Drilling stabilisation α (dimensionless, multiplies G t A). Default 1e-3.
+    /// Drilling stabilisation α of the triangles (dimensionless, multiplies G t A). Default 1e-3.
+    /// Quads use their own ([`element_quad::DRILLING_PENALTY`](super)).
     pub drilling_alpha: f64,
     /// Largest memory the assembly and factorisation may take (bytes), checked against an
     /// estimate before each allocates; `None`: no limit.
@@ -154,6 +158,7 @@ pub struct ShellResults {
     /// Largest translation magnitude (m) and its node.
     pub max_displacement_m: f64,
     pub max_displacement_node: u32,
+    /// Per element: the triangles in input order, then the quads (results at the quad's centre).
     pub elements: Vec<ElementResult>,
     /// Smallest / largest von Mises stress over all elements and fibres (Pa), with the element.
     pub von_mises_min_pa: (f64, u32),
@@ -175,7 +180,7 @@ pub struct ShellResults {
 /// Errors of the shell kernel.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum FeError {
-    #[error("triangles is empty: give at least one triangle")]
+    #[error("triangles and quads are empty: give at least one element")]
     NoTriangles,
     #[error("nodes[{index}] has a non-finite coordinate {coord:?}: give finite coordinates in m")]
     NonFiniteNode { index: usize, coord: [f64; 3] },
@@ -187,6 +192,16 @@ pub enum FeError {
     },
     #[error("triangles[{triangle}] = {nodes:?} is degenerate (zero area or repeated vertex): remove it or fix its vertices")]
     DegenerateTriangle { triangle: usize, nodes: [u32; 3] },
+    #[error(
+        "quads[{quad}] refers to node {node}, but only {count} nodes exist: use indices < {count}"
+    )]
+    QuadNodeOutOfRange {
+        quad: usize,
+        node: u32,
+        count: usize,
+    },
+    #[error("quads[{quad}] = {nodes:?} is degenerate or not convex (a corner angle of 180° or more, or a repeated vertex): split it into two triangles or fix its vertices")]
+    DegenerateQuad { quad: usize, nodes: [u32; 4] },
     #[error("thickness_m = {value} is invalid: give a finite thickness > 0 m")]
     InvalidThickness { value: f64 },
     #[error("material.{parameter} = {value} is invalid: {hint}")]
@@ -241,7 +256,7 @@ pub enum FeError {
 }
 
 pub(super) fn check_inputs(m: &ShellModel, o: &SolverOptions) -> Result<(), FeError> {
-    if m.triangles.is_empty() {
+    if m.triangles.is_empty() && m.quads.is_empty() {
         return Err(FeError::NoTriangles);
     }
     for (i, p) in m.nodes.iter().enumerate() {
@@ -262,6 +277,15 @@ pub(super) fn check_inputs(m: &ShellModel, o: &SolverOptions) -> Result<(), FeEr
                     count: n,
                 });
             }
+        }
+    }
+    for (qi, q) in m.quads.iter().enumerate() {
+        if let Some(&v) = q.iter().find(|&&v| v as usize >= n) {
+            return Err(FeError::QuadNodeOutOfRange {
+                quad: qi,
+                node: v,
+                count: n,
+            });
         }
     }
     if !(m.thickness_m.is_finite() && m.thickness_m > 0.0) {

@@ -9,6 +9,7 @@ use std::f64::consts::PI;
 pub struct MeshData {
     pub nodes: Vec<[f64; 3]>,
     pub triangles: Vec<[u32; 3]>,
+    pub quads: Vec<[u32; 4]>,
     pub supports: Vec<(u32, [bool; 6])>,
 }
 
@@ -23,6 +24,7 @@ impl MeshData {
         ShellModel {
             nodes: &self.nodes,
             triangles: &self.triangles,
+            quads: &self.quads,
             supports: &self.supports,
             thickness_m,
             material,
@@ -30,6 +32,27 @@ impl MeshData {
             rigid_footings: &[],
         }
     }
+}
+
+impl MeshData {
+    /// The same nodes and supports with the elements of an `n x m` [`grid`] as its quads
+    /// (no triangles): for meshes whose triangles split that grid.
+    pub fn with_grid_quads(self, n: usize, m: usize) -> MeshData {
+        MeshData {
+            triangles: Vec::new(),
+            quads: grid_quads(n, m),
+            ..self
+        }
+    }
+}
+
+/// The quads `(i,j),(i+1,j),(i+1,j+1),(i,j+1)` of an `n x m` [`grid`], row by row (the winding
+/// of its triangles).
+pub fn grid_quads(n: usize, m: usize) -> Vec<[u32; 4]> {
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    (0..m)
+        .flat_map(|j| (0..n).map(move |i| [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]))
+        .collect()
 }
 
 /// Self-weight only.
@@ -109,6 +132,7 @@ pub fn scordelis_lo(n: usize) -> (MeshData, u32) {
         MeshData {
             nodes,
             triangles,
+            quads: Vec::new(),
             supports: s,
         },
         id(n, n),
@@ -162,6 +186,7 @@ pub fn pinched_cylinder(n: usize) -> (MeshData, u32) {
         MeshData {
             nodes,
             triangles,
+            quads: Vec::new(),
             supports: s,
         },
         id(0, n),
@@ -196,6 +221,7 @@ pub fn pinched_hemisphere(n: usize) -> (MeshData, u32, u32) {
         MeshData {
             nodes,
             triangles,
+            quads: Vec::new(),
             supports: s,
         },
         id(n, 0),
@@ -228,6 +254,7 @@ pub fn square_plate(n: usize, a: f64, clamped: bool) -> (MeshData, u32) {
         MeshData {
             nodes,
             triangles,
+            quads: Vec::new(),
             supports: s,
         },
         id(n / 2, n / 2),
@@ -247,6 +274,7 @@ pub fn doubly_curved_shell(n: usize, span: f64, rise: f64) -> MeshData {
     MeshData {
         nodes,
         triangles,
+        quads: Vec::new(),
         supports: pinned_grid_boundary(n),
     }
 }
@@ -353,9 +381,35 @@ pub fn shallow_dome_split(n: usize, split: QuadSplit) -> (MeshData, u32) {
         MeshData {
             nodes,
             triangles,
+            quads: Vec::new(),
             supports: pinned_grid_boundary(n),
         },
         id(n / 2, n / 2),
+    )
+}
+
+/// MacNeal & Harder's (1985) twisted beam: length 12, width 1.1, twisted 90° from root to tip,
+/// `n` elements along and `m` across (12 x 2 in the paper), as quads of a [`grid`] (i along
+/// the length, j across); at x the width is along `(0, cos φ, sin φ)`, φ = 90° x / 12. Root
+/// (x = 0) clamped. Returns the mesh and the tip nodes (j = 0..=m).
+pub fn twisted_beam(n: usize, m: usize) -> (MeshData, Vec<u32>) {
+    let (l, w) = (12.0, 1.1);
+    let (nodes, _) = grid(n, m, false, |i, j| {
+        let x = l * i as f64 / n as f64;
+        let phi = PI / 2.0 * x / l;
+        let s = w * (j as f64 / m as f64 - 0.5);
+        [x, s * phi.cos(), s * phi.sin()]
+    });
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let supports = (0..=m).map(|j| (id(0, j), [T; 6])).collect();
+    (
+        MeshData {
+            nodes,
+            triangles: Vec::new(),
+            quads: grid_quads(n, m),
+            supports,
+        },
+        (0..=m).map(|j| id(n, j)).collect(),
     )
 }
 
@@ -426,6 +480,7 @@ pub fn split_grid_vertex(
         MeshData {
             nodes,
             triangles,
+            quads: Vec::new(),
             supports,
         },
         needles,

@@ -227,6 +227,7 @@ mod tests {
         let model = ShellModel {
             nodes: &nodes,
             triangles: &tris,
+            quads: &[],
             supports: &supports,
             thickness_m: t,
             material: Material {
@@ -285,6 +286,7 @@ mod tests {
             let model = ShellModel {
                 nodes: &shell.nodes,
                 triangles: &shell.triangles,
+                quads: &[],
                 supports: &pads.supports,
                 thickness_m: 0.1,
                 material: Material::c30_37(),
@@ -334,6 +336,7 @@ mod tests {
         let model = ShellModel {
             nodes: &nodes,
             triangles: &tris,
+            quads: &[],
             supports: &[(0, PIN)],
             thickness_m: 0.1,
             material: Material::c30_37(),

@@ -1,9 +1,10 @@
 //! Result recovery: element forces, stresses, strain energy, reactions and load sums.
 
 use super::assemble::AssembledSystem;
-use super::element::{centroid_resultants, shell_k_global, to_local, v3, U18};
+use super::element::{centroid_resultants, shell_k_global, to_local, v3, Frame, U18};
+use super::element_quad::{quad_centre_resultants, quad_k_global, quad_to_local, U24};
 use super::model::{ElementResult, FeError, ShellResults};
-use nalgebra::Vector3;
+use nalgebra::{SMatrix, Vector3};
 use rayon::prelude::*;
 use std::ops::SubAssign;
 
@@ -12,15 +13,19 @@ use std::ops::SubAssign;
 /// changes nothing but the roundoff: internal forces are then computed from the (small)
 /// deformation rather than from large rigid displacements, which keeps the reaction balance
 /// at ~1e-12 even for very flexible shells.
-fn element_deformation(nodes: &[[f64; 3]], tri: &[u32; 3], u: &[f64]) -> U18 {
-    let mut ue = U18::zeros();
+fn element_deformation<const N: usize, const D: usize>(
+    nodes: &[[f64; 3]],
+    tri: &[u32; N],
+    u: &[f64],
+) -> SMatrix<f64, D, 1> {
+    let mut ue = SMatrix::<f64, D, 1>::zeros();
     for (p, &v) in tri.iter().enumerate() {
         ue.fixed_rows_mut::<6>(p * 6)
             .copy_from_slice(&u[v as usize * 6..v as usize * 6 + 6]);
     }
     let mut w = Vector3::zeros();
-    for p in 0..3 {
-        w += ue.fixed_rows::<3>(p * 6 + 3) / 3.0;
+    for p in 0..N {
+        w += ue.fixed_rows::<3>(p * 6 + 3) / N as f64;
     }
     let t0: Vector3<f64> = ue.fixed_rows::<3>(0).into_owned();
     let x0 = v3(nodes[tri[0] as usize]);
@@ -36,6 +41,17 @@ fn von_mises(s: Vector3<f64>) -> f64 {
     (s[0] * s[0] - s[0] * s[1] + s[1] * s[1] + 3.0 * s[2] * s[2])
         .max(0.0)
         .sqrt()
+}
+
+/// An element's results from its centre resultants: fibre stresses `N/t ± 6M/t²`.
+fn element_result(frame: &Frame, nf: Vector3<f64>, m: Vector3<f64>, t: f64) -> ElementResult {
+    let vm = [1.0, 0.0, -1.0].map(|side| von_mises(nf / t + m * (side * 6.0 / (t * t))));
+    ElementResult {
+        frame: std::array::from_fn(|r| std::array::from_fn(|c| frame[(r, c)])),
+        membrane_forces_n_per_m: nf.into(),
+        moments_nm_per_m: m.into(),
+        von_mises_pa: vm,
+    }
 }
 
 pub(super) type ElementPass = (Vec<f64>, f64, Vec<ElementResult>);
@@ -58,30 +74,42 @@ pub(super) fn element_pass(sys: &AssembledSystem, u: &[f64]) -> ElementPass {
         .zip(vertices.par_iter())
         .zip(in_stiffness.par_iter())
         .map(|((g, tri), &stiff)| {
-            let ue = element_deformation(&sys.nodes, tri, u);
+            let ue: U18 = element_deformation(&sys.nodes, tri, u);
             let ke = shell_k_global(g, e, nu, t, alpha);
             let fe = if stiff { ke * ue } else { U18::zeros() };
             let en = 0.5 * ue.dot(&fe);
             let ul = to_local(&g.frame, &ue);
             let (nf, m) = centroid_resultants(g, &ul, e, nu, t);
-            let vm = [1.0, 0.0, -1.0].map(|side| von_mises(nf / t + m * (side * 6.0 / (t * t))));
-            (
-                fe,
-                en,
-                ElementResult {
-                    frame: std::array::from_fn(|r| std::array::from_fn(|c| g.frame[(r, c)])),
-                    membrane_forces_n_per_m: nf.into(),
-                    moments_nm_per_m: m.into(),
-                    von_mises_pa: vm,
-                },
-            )
+            (fe, en, element_result(&g.frame, nf, m, t))
+        })
+        .collect();
+    let per_quad: Vec<(U24, f64, ElementResult)> = sys
+        .quad_geoms
+        .par_iter()
+        .zip(sys.quads.par_iter())
+        .map(|(g, quad)| {
+            let ue: U24 = element_deformation(&sys.nodes, quad, u);
+            let fe = quad_k_global(g, e, nu, t) * ue;
+            let en = 0.5 * ue.dot(&fe);
+            let ul = quad_to_local(&g.frame, &ue);
+            let (nf, m) = quad_centre_resultants(g, &ul, e, nu, t);
+            (fe, en, element_result(&g.frame, nf, m, t))
         })
         .collect();
     let mut fint = vec![0.0f64; sys.n_nodes * 6];
     let mut energy = 0.0;
-    let mut elements = Vec::with_capacity(per_elem.len());
+    let mut elements = Vec::with_capacity(per_elem.len() + per_quad.len());
     for ((fe, en, er), tri) in per_elem.into_iter().zip(&sys.triangles) {
         for (p, &v) in tri.iter().enumerate() {
+            for k in 0..6 {
+                fint[v as usize * 6 + k] += fe[p * 6 + k];
+            }
+        }
+        energy += en;
+        elements.push(er);
+    }
+    for ((fe, en, er), quad) in per_quad.into_iter().zip(&sys.quads) {
+        for (p, &v) in quad.iter().enumerate() {
             for k in 0..6 {
                 fint[v as usize * 6 + k] += fe[p * 6 + k];
             }

@@ -143,6 +143,7 @@ mod tests {
         let model = ShellModel {
             nodes,
             triangles,
+            quads: &[],
             supports,
             thickness_m: 0.1,
             material: Material::c30_37(),

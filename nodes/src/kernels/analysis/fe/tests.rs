@@ -106,8 +106,9 @@ fn free_element_has_exactly_six_zero_energy_modes() {
 // ---------------- patch tests on an irregular patch ----------------
 
 /// Irregular patch in a tilted plane: boundary nodes prescribed by an exact field, interior
-/// nodes solved from the assembled element matrices (classical displacement patch test).
-fn patch_test(field: impl Fn([f64; 2]) -> [f64; 6]) -> (Vec<[f64; 6]>, Vec<[f64; 6]>) {
+/// nodes solved from the assembled element matrices (classical displacement patch test), on
+/// the patch's ten triangles or (`quads`) its five quadrilaterals (MacNeal & Harder 1985, Fig. 2).
+fn patch_test(field: impl Fn([f64; 2]) -> [f64; 6], quads: bool) -> (Vec<[f64; 6]>, Vec<[f64; 6]>) {
     // plane frame: origin o, axes ex, ey (orthonormal), normal ez
     let ex = [0.6, 0.8, 0.0];
     let ez0 = [0.0, 0.3, 1.0];
@@ -153,7 +154,27 @@ fn patch_test(field: impl Fn([f64; 2]) -> [f64; 6]) -> (Vec<[f64; 6]>, Vec<[f64;
     };
     let nn = p2.len();
     let mut k = vec![vec![0.0; nn * 6]; nn * 6];
-    for t in &tris {
+    let quad_elements: [[usize; 4]; 5] = [
+        [0, 1, 5, 4],
+        [1, 2, 6, 5],
+        [2, 3, 7, 6],
+        [3, 0, 4, 7],
+        [4, 5, 6, 7],
+    ];
+    for q in quad_elements.iter().filter(|_| quads) {
+        let g = super::element_quad::local_quad(q.map(|v| to3(p2[v]))).unwrap();
+        let ke = super::element_quad::quad_k_global(&g, 3.0e10, 0.25, 0.2);
+        for a in 0..4 {
+            for b in 0..4 {
+                for i in 0..6 {
+                    for j in 0..6 {
+                        k[q[a] * 6 + i][q[b] * 6 + j] += ke[(a * 6 + i, b * 6 + j)];
+                    }
+                }
+            }
+        }
+    }
+    for t in tris.iter().filter(|_| !quads) {
         let g = tri3([to3(p2[t[0]]), to3(p2[t[1]]), to3(p2[t[2]])]);
         let ke = shell_k_global(&g, 3.0e10, 0.25, 0.2, 1e-3);
         for a in 0..3 {
@@ -202,19 +223,24 @@ fn patch_test(field: impl Fn([f64; 2]) -> [f64; 6]) -> (Vec<[f64; 6]>, Vec<[f64;
 fn membrane_patch_test_irregular_tilted_patch() {
     // Constant strain εx = 1e-3, εy = -4e-4, γ = 6e-4 with rigid rotation; drilling θ = ω.
     let (a1, a2, b1, b2) = (1e-3, 2e-4, 4e-4, -4e-4);
-    let (got, exact) = patch_test(|[x, y]| {
-        [
-            a1 * x + a2 * y,
-            b1 * x + b2 * y,
-            0.0,
-            0.0,
-            0.0,
-            0.5 * (b1 - a2),
-        ]
-    });
-    for (g, e) in got.iter().zip(&exact) {
-        for j in 0..6 {
-            assert!((g[j] - e[j]).abs() < 1e-12, "{g:?} vs {e:?}");
+    for quads in [false, true] {
+        let (got, exact) = patch_test(
+            |[x, y]| {
+                [
+                    a1 * x + a2 * y,
+                    b1 * x + b2 * y,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.5 * (b1 - a2),
+                ]
+            },
+            quads,
+        );
+        for (g, e) in got.iter().zip(&exact) {
+            for j in 0..6 {
+                assert!((g[j] - e[j]).abs() < 1e-12, "quads {quads}: {g:?} vs {e:?}");
+            }
         }
     }
 }
@@ -223,29 +249,41 @@ fn membrane_patch_test_irregular_tilted_patch() {
 fn bending_patch_test_irregular_tilted_patch() {
     // w = a x² + b xy + c y²: constant curvature; θx = w,y, θy = -w,x (analytic).
     let (a, b, c) = (1e-3, -5e-4, 2e-3);
-    let (got, exact) = patch_test(|[x, y]| {
-        [
-            0.0,
-            0.0,
-            a * x * x + b * x * y + c * y * y,
-            b * x + 2.0 * c * y,
-            -(2.0 * a * x + b * y),
-            0.0,
-        ]
-    });
-    for (g, e) in got.iter().zip(&exact) {
-        for j in 0..6 {
-            assert!((g[j] - e[j]).abs() < 1e-11, "{g:?} vs {e:?}");
+    for quads in [false, true] {
+        let (got, exact) = patch_test(
+            |[x, y]| {
+                [
+                    0.0,
+                    0.0,
+                    a * x * x + b * x * y + c * y * y,
+                    b * x + 2.0 * c * y,
+                    -(2.0 * a * x + b * y),
+                    0.0,
+                ]
+            },
+            quads,
+        );
+        for (g, e) in got.iter().zip(&exact) {
+            for j in 0..6 {
+                assert!((g[j] - e[j]).abs() < 1e-11, "quads {quads}: {g:?} vs {e:?}");
+            }
         }
     }
 }
 
 // ---------------- helpers for global runs ----------------
 
-fn run(mesh: &MeshData, t: f64, mat: Material, loads: &Loads, alpha: f64) -> ShellResults {
+pub(super) fn run(
+    mesh: &MeshData,
+    t: f64,
+    mat: Material,
+    loads: &Loads,
+    alpha: f64,
+) -> ShellResults {
     let model = ShellModel {
         nodes: &mesh.nodes,
         triangles: &mesh.triangles,
+        quads: &mesh.quads,
         supports: &mesh.supports,
         thickness_m: t,
         material: mat,
@@ -262,7 +300,7 @@ fn run(mesh: &MeshData, t: f64, mat: Material, loads: &Loads, alpha: f64) -> She
     .unwrap()
 }
 
-fn mat(e: f64, nu: f64) -> Material {
+pub(super) fn mat(e: f64, nu: f64) -> Material {
     Material {
         youngs_modulus_pa: e,
         poisson_ratio: nu,
@@ -271,7 +309,7 @@ fn mat(e: f64, nu: f64) -> Material {
 }
 
 /// Reactions + applied loads = 0 to 1e-9 relative; moment scale = force scale x model size.
-fn assert_equilibrium(r: &ShellResults, nodes: &[[f64; 3]]) {
+pub(super) fn assert_equilibrium(r: &ShellResults, nodes: &[[f64; 3]]) {
     let fs = r.applied_load_sum[..3]
         .iter()
         .fold(0.0f64, |m, v| m.max(v.abs()));
@@ -376,7 +414,7 @@ fn pinched_hemisphere_with_hole() {
     assert!(out[0] < out[1] && out[1] < out[2]);
 }
 
-fn plate_d(e: f64, t: f64, nu: f64) -> f64 {
+pub(super) fn plate_d(e: f64, t: f64, nu: f64) -> f64 {
     e * t * t * t / (12.0 * (1.0 - nu * nu))
 }
 
@@ -558,6 +596,7 @@ fn single_triangle_pinned_at_corners() {
     let model = ShellModel {
         nodes: &nodes,
         triangles: &tris,
+        quads: &[],
         supports: &sup,
         thickness_m: 0.1,
         material: m,
@@ -586,6 +625,7 @@ fn mechanism_is_reported_with_directions_and_vertices() {
     let model = ShellModel {
         nodes: &mesh.nodes,
         triangles: &mesh.triangles,
+        quads: &[],
         supports: &mesh.supports,
         thickness_m: 0.01,
         material: mat(1e9, 0.3),
@@ -618,6 +658,7 @@ fn mechanism_is_reported_with_directions_and_vertices() {
     let model = ShellModel {
         nodes: &nodes,
         triangles: &tris,
+        quads: &[],
         supports: &m2.supports,
         thickness_m: 0.01,
         material: mat(1e9, 0.3),
@@ -637,6 +678,7 @@ fn bad_inputs_give_errors_not_nan() {
     let base = ShellModel {
         nodes: &mesh.nodes,
         triangles: &mesh.triangles,
+        quads: &[],
         supports: &mesh.supports,
         thickness_m: 0.01,
         material: mat(1e9, 0.3),

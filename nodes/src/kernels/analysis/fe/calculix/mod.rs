@@ -69,6 +69,8 @@ pub enum CalculixError {
     NoSurfaceFrame { vertex: u32, fixed: String },
     #[error("rigid footings are not written to CalculiX decks: hold the pads vertex by vertex (`support_pad = each_vertex`) or use engine heliform")]
     RigidFootings,
+    #[error("quads are not written to CalculiX decks (the engine takes the S6 triangles): split the quads into triangles or use engine heliform")]
+    Quads,
     #[error("CalculiX could not be run in a temporary folder: {0}")]
     Io(String),
     #[error("CalculiX ({tool}) took longer than {limit_s:.0} s and was stopped: coarsen the mesh or use engine heliform")]
@@ -99,6 +101,9 @@ pub fn analyze_shell_calculix(
     check_inputs(model, options)?;
     if !model.rigid_footings.is_empty() {
         return Err(CalculixError::RigidFootings);
+    }
+    if !model.quads.is_empty() {
+        return Err(CalculixError::Quads);
     }
     let tool = match tool {
         Some(t) => t,

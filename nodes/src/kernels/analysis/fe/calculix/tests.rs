@@ -50,6 +50,7 @@ fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
     let model = ShellModel {
         nodes: &nodes,
         triangles: &tris,
+        quads: &[],
         supports: &supports,
         thickness_m: t,
         material: Material {
@@ -130,6 +131,7 @@ fn tilted_clamped_strip_holds_its_rotations_in_the_surface_frame() {
     let model = ShellModel {
         nodes: &nodes,
         triangles: &tris,
+        quads: &[],
         supports: &supports,
         thickness_m: t,
         material: Material {
@@ -204,6 +206,7 @@ fn a_missing_tool_is_a_clear_error() {
     let model = ShellModel {
         nodes: &nodes,
         triangles: &tris,
+        quads: &[],
         supports: &supports,
         thickness_m: 0.01,
         material: Material::c30_37(),

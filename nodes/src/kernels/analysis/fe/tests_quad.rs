@@ -1,0 +1,295 @@
+//! Verification of the MITC4 shell quad on whole models. Expected values: MacNeal & Harder
+//! (1985) benchmarks, Timoshenko & Woinowsky-Krieger (1959) plates, CalculiX 2.20 on the same
+//! meshes (`benches/peers/dome_calculix.py`). Element-level tests (rigid-body modes, patch
+//! tests) are in `element_quad.rs` and the patch tests of `tests.rs`.
+use super::models::*;
+use super::tests::{assert_equilibrium, mat, plate_d, run};
+use super::*;
+
+/// Mid free-edge deflection of the Scordelis-Lo roof on `n x n` quads.
+fn scordelis_quads(n: usize) -> f64 {
+    let (mesh, mid) = scordelis_lo(n);
+    let mesh = mesh.with_grid_quads(n, n);
+    let r = run(
+        &mesh,
+        SCORDELIS_LO_THICKNESS,
+        SCORDELIS_LO_MATERIAL,
+        &scordelis_lo_loads(),
+        1e-3,
+    );
+    assert_equilibrium(&r, &mesh.nodes);
+    assert_eq!(r.elements.len(), n * n);
+    -r.displacements[mid as usize][2]
+}
+
+#[test]
+fn quad_scordelis_lo_roof_converges() {
+    // MacNeal & Harder (1985): 0.3024 at the mid free edge (it includes transverse shear, as
+    // MITC4 does). Tolerances as the triangle's: 2 % at 16 x 16, 1 % at 32 x 32.
+    let w: Vec<f64> = [4, 8, 16, 32].map(scordelis_quads).to_vec();
+    let err: Vec<f64> = w.iter().map(|v| 100.0 * (v - 0.3024) / 0.3024).collect();
+    eprintln!("quad scordelis 4/8/16/32: {w:?}, {err:?} %");
+    assert!(err[2].abs() < 2.0, "{err:?}");
+    assert!(err[3].abs() < 1.0, "{err:?}");
+}
+
+#[test]
+fn quad_square_plates_timoshenko() {
+    // Timoshenko & Woinowsky-Krieger (1959), Tables 8 and 35 (ν = 0.3): SS w = 0.00406235
+    // q a⁴/D, M = 0.047886 q a² at the centre; clamped w = 0.0012653 q a⁴/D. a/t = 80, where
+    // MITC4's shear flexibility adds under 0.1 %; tolerances as the triangle's (1 %, 3 % on
+    // the moments averaged over the four quads at the centre, 1.5 % clamped).
+    let (a, t, e, nu, q) = (4.0, 0.05, 30e9, 0.3, 5000.0);
+    let d = plate_d(e, t, nu);
+    let loads = Loads {
+        area_load_pa: q,
+        ..Default::default()
+    };
+    let n = 24;
+    let (mesh, c) = square_plate(n, a, false);
+    let mesh = mesh.with_grid_quads(n, n);
+    let r = run(&mesh, t, mat(e, nu), &loads, 1e-3);
+    assert_equilibrium(&r, &mesh.nodes);
+    let w = -r.displacements[c as usize][2];
+    let w_ref = 0.00406235 * q * a.powi(4) / d;
+    let touching: Vec<usize> = (0..mesh.quads.len())
+        .filter(|&i| mesh.quads[i].contains(&c))
+        .collect();
+    assert_eq!(touching.len(), 4);
+    let m: [f64; 2] = std::array::from_fn(|k| {
+        touching
+            .iter()
+            .map(|&i| r.elements[i].moments_nm_per_m[k])
+            .sum::<f64>()
+            / 4.0
+    });
+    let m_ref = 0.047886 * q * a * a;
+    eprintln!("quad SS plate w {w} ref {w_ref}; M {m:?} ref {m_ref}");
+    assert!((w - w_ref).abs() / w_ref < 0.01);
+    for mk in m {
+        assert!((mk.abs() - m_ref).abs() / m_ref < 0.03, "{m:?}");
+    }
+    let (mesh, c) = square_plate(n, a, true);
+    let mesh = mesh.with_grid_quads(n, n);
+    let r = run(&mesh, t, mat(e, nu), &loads, 1e-3);
+    let w = -r.displacements[c as usize][2];
+    let w_ref = 0.0012653 * q * a.powi(4) / d;
+    eprintln!("quad clamped plate w {w} ref {w_ref}");
+    assert!((w - w_ref).abs() / w_ref < 0.015);
+}
+
+#[test]
+fn quad_twisted_beam_warped_elements() {
+    // MacNeal & Harder (1985), twisted beam, t = 0.32, E = 29e6, ν = 0.22, 12 x 2 quads
+    // (each warped by the 7.5° twist over its length), unit tip load shared 1/4, 1/2, 1/4:
+    // tip deflection along the load 5.424e-3 in the tip's plane (z), 1.754e-3 out of it (y).
+    // Tolerance 5 % (MacNeal & Harder grade a result within 2 % A, within 10 % B).
+    let (mesh, tip) = twisted_beam(12, 2);
+    for (dir, reference) in [(2usize, 5.424e-3), (1, 1.754e-3)] {
+        let point_loads = tip
+            .iter()
+            .zip([0.25, 0.5, 0.25])
+            .map(|(&v, s)| {
+                let mut f = [0.0; 3];
+                f[dir] = s;
+                (v, f)
+            })
+            .collect();
+        let loads = Loads {
+            point_loads,
+            ..Default::default()
+        };
+        let r = run(&mesh, 0.32, mat(29e6, 0.22), &loads, 1e-3);
+        assert_equilibrium(&r, &mesh.nodes);
+        let w = tip
+            .iter()
+            .map(|&v| r.displacements[v as usize][dir])
+            .sum::<f64>()
+            / tip.len() as f64;
+        eprintln!("twisted beam load {dir}: {w} ref {reference}");
+        assert!((w - reference).abs() / reference < 0.05, "{dir}: {w}");
+    }
+}
+
+/// Apex deflection of the shallow dome on the grid's `n x n` quads.
+fn dome_quads(n: usize) -> f64 {
+    let (mesh, apex) = shallow_dome(n);
+    let mesh = mesh.with_grid_quads(n, n);
+    let loads = self_weight();
+    let model = mesh.model(SHALLOW_DOME_THICKNESS_M, SHALLOW_DOME_MATERIAL, &loads);
+    let r = analyze_shell(&model, &SolverOptions::default()).unwrap();
+    assert_equilibrium(&r, &mesh.nodes);
+    -r.displacements[apex as usize][2]
+}
+
+#[test]
+fn quad_dome_apex_against_calculix_s4_on_the_same_quads() {
+    // Reference: CalculiX S8R O-grid, 1.562710e-4 m (see `union_jack_dome_apex_with_dual_cell_loads`);
+    // CalculiX 2.20 S4 on the same quads (docs/structure.md): -5.43 / +1.49 / +0.26 % at 8 / 16 / 32.
+    let reference = 1.562710e-4;
+    for (n, s4) in [(8, -5.43f64), (16, 1.49), (32, 0.26)] {
+        let err = 100.0 * (dome_quads(n) - reference) / reference;
+        eprintln!("quad dome {n}: {err:+.3} % (S4 {s4:+.2} %)");
+        assert!(err.abs() <= s4.abs(), "{n}: {err} vs S4 {s4}");
+    }
+}
+
+#[test]
+fn quads_and_triangles_in_one_mesh() {
+    // The Scordelis-Lo roof at 16 x 16 with the quads of one half split into two triangles
+    // each: the two elements share nodes and dofs; the result lies within 1 % of both the
+    // all-quad and all-triangle meshes (each within 1 % of 0.3024 at 16).
+    let n = 16;
+    let (tri_mesh, mid) = scordelis_lo(n);
+    let quad_mesh = tri_mesh.clone().with_grid_quads(n, n);
+    let (quads, rest): (Vec<[u32; 4]>, Vec<[u32; 4]>) = quad_mesh
+        .quads
+        .iter()
+        .partition(|q| (q[0] as usize % (n + 1)) < n / 2);
+    let mixed = MeshData {
+        triangles: rest
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect(),
+        quads,
+        ..tri_mesh.clone()
+    };
+    let w = |m: &MeshData| {
+        let r = run(
+            m,
+            SCORDELIS_LO_THICKNESS,
+            SCORDELIS_LO_MATERIAL,
+            &scordelis_lo_loads(),
+            1e-3,
+        );
+        assert_equilibrium(&r, &m.nodes);
+        -r.displacements[mid as usize][2]
+    };
+    let (wm, wq, wt) = (w(&mixed), w(&quad_mesh), w(&tri_mesh));
+    eprintln!("mixed {wm} quads {wq} triangles {wt}");
+    assert!((wm - wq).abs() / wq < 0.01 && (wm - wt).abs() / wt < 0.01);
+    assert!(!mixed.triangles.is_empty() && !mixed.quads.is_empty());
+}
+
+#[test]
+fn bad_quads_are_clear_errors() {
+    let (mesh, _) = square_plate(2, 1.0, false);
+    let loads = self_weight();
+    let mut bad = mesh.clone().with_grid_quads(2, 2);
+    bad.quads[1] = [
+        bad.quads[1][0],
+        bad.quads[1][2],
+        bad.quads[1][1],
+        bad.quads[1][3],
+    ];
+    let r = analyze_shell(
+        &bad.model(0.1, Material::c30_37(), &loads),
+        &SolverOptions::default(),
+    );
+    assert!(
+        matches!(r, Err(FeError::DegenerateQuad { quad: 1, .. })),
+        "{r:?}"
+    );
+    let mut bad = mesh.with_grid_quads(2, 2);
+    bad.quads[0][2] = 99;
+    let r = analyze_shell(
+        &bad.model(0.1, Material::c30_37(), &loads),
+        &SolverOptions::default(),
+    );
+    assert!(
+        matches!(
+            r,
+            Err(FeError::QuadNodeOutOfRange {
+                quad: 0,
+                node: 99,
+                ..
+            })
+        ),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn scratch_quad_probe() {
+    let reference = 1.562710e-4;
+    for n in [8, 16, 32, 64] {
+        let err = 100.0 * (dome_quads(n) - reference) / reference;
+        eprintln!("PROBE dome {n}: {err:+.3} %");
+    }
+    for (n, m) in [(12, 2), (24, 4), (48, 8)] {
+        for alpha in [1e-3] {
+            let (mesh, tip) = twisted_beam(n, m);
+            for dir in [2usize, 1] {
+                let k = tip.len();
+                let point_loads = tip
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &v)| {
+                        let mut f = [0.0; 3];
+                        f[dir] = if i == 0 || i == k - 1 { 0.5 } else { 1.0 } / (k - 1) as f64;
+                        (v, f)
+                    })
+                    .collect();
+                let loads = Loads {
+                    point_loads,
+                    ..Default::default()
+                };
+                let r = run(&mesh, 0.32, mat(29e6, 0.22), &loads, alpha);
+                let w = tip
+                    .iter()
+                    .map(|&v| r.displacements[v as usize][dir])
+                    .sum::<f64>()
+                    / k as f64;
+                eprintln!("PROBE twisted {n}x{m} alpha {alpha} dir {dir}: {w}");
+            }
+        }
+    }
+    // straight cantilever, width along y, thickness along z
+    for (n, m) in [(12, 2), (48, 8)] {
+        let (l, b, t, e, nu) = (12.0, 1.1, 0.32, 29e6, 0.22);
+        let (nodes, _) = grid(n, m, false, |i, j| {
+            [
+                l * i as f64 / n as f64,
+                b * (j as f64 / m as f64 - 0.5),
+                0.0,
+            ]
+        });
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        let mesh = MeshData {
+            nodes,
+            triangles: Vec::new(),
+            quads: grid_quads(n, m),
+            supports: (0..=m).map(|j| (id(0, j), [true; 6])).collect(),
+        };
+        let tip: Vec<u32> = (0..=m).map(|j| id(n, j)).collect();
+        let g = e / (2.0 * (1.0 + nu));
+        for (dir, i_) in [(1usize, t * b * b * b / 12.0), (2, b * t * t * t / 12.0)] {
+            let k = tip.len();
+            let point_loads = tip
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| {
+                    let mut f = [0.0; 3];
+                    f[dir] = if i == 0 || i == k - 1 { 0.5 } else { 1.0 } / (k - 1) as f64;
+                    (v, f)
+                })
+                .collect();
+            let loads = Loads {
+                point_loads,
+                ..Default::default()
+            };
+            let r = run(&mesh, t, mat(e, nu), &loads, 1e-3);
+            let w = tip
+                .iter()
+                .map(|&v| r.displacements[v as usize][dir])
+                .sum::<f64>()
+                / k as f64;
+            let eb = l * l * l / (3.0 * e * i_);
+            let sh = l / (5.0 / 6.0 * g * b * t);
+            eprintln!(
+                "PROBE straight {n}x{m} dir {dir}: {w} EB {eb} EB+shear {}",
+                eb + sh
+            );
+        }
+    }
+}
