@@ -17,7 +17,8 @@ Meshes
   lifted onto the sphere. CalculiX meshes each quad with one S4; heliform splits the same quads into
   triangles four ways (`models::QuadSplit`): alternating diagonals (the apex, n even, has 8 triangles
   around it), one diagonal throughout (6 at every interior vertex), the shorter diagonal of each quad (as
-  FEAnalysis splits a quad mesh), and four triangles around each quad's centre.
+  FEAnalysis splits a quad mesh), and four triangles around each quad's centre; and solves the quads
+  whole as MITC4 elements.
 * reference: S8R on an O-grid (a centre square of half-size 0.5 a and four blended ring blocks, m x m
   quadratic quads each, midside nodes on the sphere) at m = 8, 16, 32; the finest is the reference.
 
@@ -197,7 +198,7 @@ def main():
         rows.setdefault(n, []).append(("CalculiX S4 (quads)", w, t))
     for n, lumping, w, t in run_heliform(args.heliform_bin):
         if n in rows:
-            rows[n].append(("heliform T3, %s loads" % lumping, w, t))
+            rows[n].append(("heliform %s loads" % lumping, w, t))
     print("| n | solver | w_apex (m) | error vs S8R | time (s) |")
     print("|---|---|---|---|---|")
     for n in sorted(rows):

@@ -1,5 +1,6 @@
 //! Apex displacement of the shallow dome (`models::shallow_dome_split`) under self-weight, for
-//! each split of the mapped grid's quads and both load lumpings (prints markdown;
+//! each split of the mapped grid's quads and both load lumpings, and for the quads themselves as
+//! MITC4 elements (consistent loads; prints markdown;
 //! `benches/peers/dome_calculix.py` runs it).
 //! usage: cargo run --release -p heliform-nodes --example fe_dome
 use heliform_nodes::kernels::analysis::fe::{
@@ -34,16 +35,36 @@ fn main() {
                     load_lumping: lumping,
                     ..Default::default()
                 };
-                let mut best = f64::INFINITY;
-                let mut w = 0.0;
-                for _ in 0..if n > 32 { 3 } else { 10 } {
-                    let t0 = Instant::now();
+                let (w, best) = best_of(if n > 32 { 3 } else { 10 }, || {
                     let r = fe::analyze_shell(&model, &options).expect("dome analysis");
-                    best = best.min(t0.elapsed().as_secs_f64());
-                    w = -r.displacements[apex as usize][2];
-                }
+                    -r.displacements[apex as usize][2]
+                });
                 println!("| {n} | {split_name}, {name} | {w:.6e} | {best:.4} |");
             }
         }
+        let (mesh, apex) = models::shallow_dome(n);
+        let mesh = mesh.with_grid_quads(n, n);
+        let model = mesh.model(
+            models::SHALLOW_DOME_THICKNESS_M,
+            models::SHALLOW_DOME_MATERIAL,
+            &loads,
+        );
+        let (w, best) = best_of(if n > 32 { 3 } else { 10 }, || {
+            let r = fe::analyze_shell(&model, &SolverOptions::default()).expect("dome analysis");
+            -r.displacements[apex as usize][2]
+        });
+        println!("| {n} | MITC4 quads, consistent | {w:.6e} | {best:.4} |");
     }
+}
+
+/// The value of `f` and its best time of `reps` runs (s).
+fn best_of(reps: usize, f: impl Fn() -> f64) -> (f64, f64) {
+    let mut best = f64::INFINITY;
+    let mut w = 0.0;
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        w = f();
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    (w, best)
 }

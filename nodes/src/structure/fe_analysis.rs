@@ -57,7 +57,7 @@ enum QuadSplit {
 fn analysed_triangles(mesh: &Mesh, split: QuadSplit) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<u32>) {
     let (triangles, face_of) = mesh.triangles_with_faces();
     let mut nodes = mesh.vertices.clone();
-    if split == QuadSplit::ShorterDiagonal {
+    if split != QuadSplit::Centre {
         return (nodes, triangles, face_of);
     }
     let mut out = Vec::with_capacity(triangles.len() * 2);

@@ -287,19 +287,22 @@ pub(crate) fn shell_k_local(tri: &LocalTriangle, e: f64, nu: f64, t: f64, alpha:
 
 /// Global element stiffness: T^T K_local T with T = blockdiag(R) (six 3x3 blocks), block by block.
 pub(crate) fn shell_k_global(tri: &LocalTriangle, e: f64, nu: f64, t: f64, alpha: f64) -> K18 {
-    let kl = shell_k_local(tri, e, nu, t, alpha);
-    let r = tri.frame;
+    to_global(&shell_k_local(tri, e, nu, t, alpha), &tri.frame)
+}
+
+/// `Tᵀ K_local T` with T = blockdiag(R) (3x3 blocks), made exactly symmetric (roundoff) so the
+/// assembled matrix is symmetric bit-for-bit.
+pub(crate) fn to_global<const D: usize>(kl: &SMatrix<f64, D, D>, r: &Frame) -> SMatrix<f64, D, D> {
     let rt = r.transpose();
-    let mut kg = K18::zeros();
-    for bi in 0..6 {
-        for bj in 0..6 {
+    let mut kg = SMatrix::<f64, D, D>::zeros();
+    for bi in 0..D / 3 {
+        for bj in 0..D / 3 {
             let blk: Matrix3<f64> = kl.fixed_view::<3, 3>(3 * bi, 3 * bj).into_owned();
             kg.fixed_view_mut::<3, 3>(3 * bi, 3 * bj)
                 .copy_from(&(rt * blk * r));
         }
     }
-    // enforce exact symmetry (roundoff) so the assembled matrix is symmetric bit-for-bit
-    for i in 0..18 {
+    for i in 0..D {
         for j in 0..i {
             let m = 0.5 * (kg[(i, j)] + kg[(j, i)]);
             kg[(i, j)] = m;
@@ -309,10 +312,13 @@ pub(crate) fn shell_k_global(tri: &LocalTriangle, e: f64, nu: f64, t: f64, alpha
     kg
 }
 
-/// Global 18-vector -> local 18-vector.
-pub(crate) fn to_local(frame: &Frame, ug: &U18) -> U18 {
-    let mut ul = U18::zeros();
-    for b in 0..6 {
+/// Global element vector -> local (each 3-block rotated by the frame).
+pub(crate) fn to_local<const D: usize>(
+    frame: &Frame,
+    ug: &SMatrix<f64, D, 1>,
+) -> SMatrix<f64, D, 1> {
+    let mut ul = SMatrix::<f64, D, 1>::zeros();
+    for b in 0..D / 3 {
         let g: Vector3<f64> = ug.fixed_rows::<3>(3 * b).into_owned();
         ul.fixed_rows_mut::<3>(3 * b).copy_from(&(frame * g));
     }

@@ -18,7 +18,7 @@
 //! shear flexibility matches the references quoted for Scordelis-Lo (0.3024, which includes it)
 //! and vanishes for thin shells, where it agrees with the Kirchhoff DKT used on triangles.
 
-use super::element::{plane_stress, v3, Frame};
+use super::element::{plane_stress, to_global, v3, Frame};
 use nalgebra::{Matrix2, Matrix3, SMatrix, Vector3};
 
 /// Element stiffness, 24 x 24 (4 nodes x 6 dofs).
@@ -332,37 +332,9 @@ pub(crate) fn quad_k_local(q: &LocalQuad, e: f64, nu: f64, t: f64) -> K24 {
     k
 }
 
-/// Global stiffness `Tᵀ K_local T`, T = blockdiag(R) (eight 3x3 blocks), exactly symmetric.
+/// Global stiffness `Tᵀ K_local T`, T = blockdiag(R) (eight 3x3 blocks).
 pub(crate) fn quad_k_global(q: &LocalQuad, e: f64, nu: f64, t: f64) -> K24 {
-    let kl = quad_k_local(q, e, nu, t);
-    let r = q.frame;
-    let rt = r.transpose();
-    let mut kg = K24::zeros();
-    for bi in 0..8 {
-        for bj in 0..8 {
-            let blk: Matrix3<f64> = kl.fixed_view::<3, 3>(3 * bi, 3 * bj).into_owned();
-            kg.fixed_view_mut::<3, 3>(3 * bi, 3 * bj)
-                .copy_from(&(rt * blk * r));
-        }
-    }
-    for i in 0..24 {
-        for j in 0..i {
-            let m = 0.5 * (kg[(i, j)] + kg[(j, i)]);
-            kg[(i, j)] = m;
-            kg[(j, i)] = m;
-        }
-    }
-    kg
-}
-
-/// Global 24-vector -> local 24-vector (frame rotation only).
-pub(crate) fn quad_to_local(frame: &Frame, ug: &U24) -> U24 {
-    let mut ul = U24::zeros();
-    for b in 0..8 {
-        let g: Vector3<f64> = ug.fixed_rows::<3>(3 * b).into_owned();
-        ul.fixed_rows_mut::<3>(3 * b).copy_from(&(frame * g));
-    }
-    ul
+    to_global(&quad_k_local(q, e, nu, t), &q.frame)
 }
 
 /// Consistent shares of a uniform area load, `∫ N_i dA` over the projected quad (m²).

@@ -17,6 +17,12 @@
 //!     whose elements are all coplanar non-singular. Default `α = 1e-3`
 //!     ([`SolverOptions::drilling_alpha`]); the tests show results change by < 0.1 % for
 //!     α from 1e-5 to 1e-1.
+//! * **Quads** ([`ShellModel::quads`], `element_quad.rs`): MITC4 plate (Dvorkin & Bathe 1984,
+//!   assumed transverse shear tied at the mid-sides) + Allman-type membrane quad with drilling
+//!   rotations (Ibrahimbegovic, Taylor & Wilson 1990; serendipity field, penalty γ = G at the
+//!   centre), flat on the quad's mean plane with rigid links to warped corners; consistent
+//!   (bilinear) area loads whatever [`LoadLumping`]; results at the quad's centre, after the
+//!   triangles' in [`ShellResults::elements`]. Triangles and quads mix in one mesh.
 //! * **Frames**: element frame origin at vertex 1, `e1` along edge 1→2, `e3` along
 //!   `(p2−p1)×(p3−p1)` (so the vertex winding decides which side is "top"), `e2 = e3×e1`.
 //! * **Loads**: self-weight (`ρ g t` per area, g = 9.81 m/s², −z) and the area load (Pa per
@@ -46,7 +52,8 @@
 //!   [`ShellResults::unused_nodes`] with zero displacement.
 //!
 //! Files: `model.rs` (types, checks), `assemble.rs`, `solve.rs`, `post.rs` (results),
-//! `restraint.rs` (support sufficiency), `element.rs` (DKT + Allman), `models.rs` (benchmarks);
+//! `restraint.rs` (support sufficiency), `element.rs` (DKT + Allman), `element_quad.rs` (MITC4),
+//! `models.rs` (benchmarks);
 //! `calculix/` solves the same model with CalculiX, the reference engine.
 //!
 //! # Verification (see `tests.rs`)

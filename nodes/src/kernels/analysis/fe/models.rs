@@ -32,9 +32,7 @@ impl MeshData {
             rigid_footings: &[],
         }
     }
-}
 
-impl MeshData {
     /// The same nodes and supports with the elements of an `n x m` [`grid`] as its quads
     /// (no triangles): for meshes whose triangles split that grid.
     pub fn with_grid_quads(self, n: usize, m: usize) -> MeshData {

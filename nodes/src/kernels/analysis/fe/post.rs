@@ -2,7 +2,7 @@
 
 use super::assemble::AssembledSystem;
 use super::element::{centroid_resultants, shell_k_global, to_local, v3, Frame, U18};
-use super::element_quad::{quad_centre_resultants, quad_k_global, quad_to_local, U24};
+use super::element_quad::{quad_centre_resultants, quad_k_global, U24};
 use super::model::{ElementResult, FeError, ShellResults};
 use nalgebra::{SMatrix, Vector3};
 use rayon::prelude::*;
@@ -91,7 +91,7 @@ pub(super) fn element_pass(sys: &AssembledSystem, u: &[f64]) -> ElementPass {
             let ue: U24 = element_deformation(&sys.nodes, quad, u);
             let fe = quad_k_global(g, e, nu, t) * ue;
             let en = 0.5 * ue.dot(&fe);
-            let ul = quad_to_local(&g.frame, &ue);
+            let ul = to_local(&g.frame, &ue);
             let (nf, m) = quad_centre_resultants(g, &ul, e, nu, t);
             (fe, en, element_result(&g.frame, nf, m, t))
         })
@@ -99,23 +99,22 @@ pub(super) fn element_pass(sys: &AssembledSystem, u: &[f64]) -> ElementPass {
     let mut fint = vec![0.0f64; sys.n_nodes * 6];
     let mut energy = 0.0;
     let mut elements = Vec::with_capacity(per_elem.len() + per_quad.len());
-    for ((fe, en, er), tri) in per_elem.into_iter().zip(&sys.triangles) {
-        for (p, &v) in tri.iter().enumerate() {
+    let tri_parts = per_elem
+        .iter()
+        .zip(&sys.triangles)
+        .map(|((fe, en, er), t)| (fe.as_slice(), en, er, t.as_slice()));
+    let quad_parts = per_quad
+        .iter()
+        .zip(&sys.quads)
+        .map(|((fe, en, er), q)| (fe.as_slice(), en, er, q.as_slice()));
+    for (fe, en, er, verts) in tri_parts.chain(quad_parts) {
+        for (p, &v) in verts.iter().enumerate() {
             for k in 0..6 {
                 fint[v as usize * 6 + k] += fe[p * 6 + k];
             }
         }
         energy += en;
-        elements.push(er);
-    }
-    for ((fe, en, er), quad) in per_quad.into_iter().zip(&sys.quads) {
-        for (p, &v) in quad.iter().enumerate() {
-            for k in 0..6 {
-                fint[v as usize * 6 + k] += fe[p * 6 + k];
-            }
-        }
-        energy += en;
-        elements.push(er);
+        elements.push(er.clone());
     }
     super::assemble::condense(&sys.rigid, &mut fint);
     (fint, energy, elements)
