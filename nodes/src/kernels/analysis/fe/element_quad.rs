@@ -59,7 +59,7 @@ pub(crate) fn local_quad(p: [[f64; 3]; 4]) -> Option<LocalQuad> {
     let g1 = (q[1] + q[2] - q[0] - q[3]) / 2.0;
     let g1 = g1 - e3 * g1.dot(&e3);
     let l1 = g1.norm();
-    if !(l1 > 1e-12 * scale.sqrt()) {
+    if l1.is_nan() || l1 <= 1e-12 * scale.sqrt() {
         return None;
     }
     let e1 = g1 / l1;
@@ -75,7 +75,8 @@ pub(crate) fn local_quad(p: [[f64; 3]; 4]) -> Option<LocalQuad> {
     };
     // The bilinear map's Jacobian at the corners bounds it over the element.
     for [xi, eta] in CORNERS {
-        if !(jacobian(&quad, xi, eta).determinant() > 1e-10 * scale) {
+        let det = jacobian(&quad, xi, eta).determinant();
+        if det.is_nan() || det <= 1e-10 * scale {
             return None;
         }
     }
