@@ -215,3 +215,31 @@ fn bad_quads_are_clear_errors() {
         "{r:?}"
     );
 }
+
+#[test]
+fn quad_meshes_are_checked_for_mechanisms() {
+    // A 2 x 2 quad plate on its simple supports (uz on the edges, in-plane at two corners) is
+    // restrained; pinned at one vertex it can rotate about three axes through it.
+    let (mesh, _) = square_plate(2, 1.0, false);
+    let quads = mesh.with_grid_quads(2, 2);
+    let loads = self_weight();
+    let r = analyze_shell(
+        &quads.model(0.1, Material::c30_37(), &loads),
+        &SolverOptions::default(),
+    )
+    .unwrap();
+    assert_equilibrium(&r, &quads.nodes);
+    let one = MeshData {
+        supports: vec![(0, [true, true, true, false, false, false])],
+        ..quads
+    };
+    match analyze_shell(
+        &one.model(0.1, Material::c30_37(), &loads),
+        &SolverOptions::default(),
+    ) {
+        Err(FeError::Mechanism { directions, .. }) => {
+            assert_eq!(directions.matches("rotation").count(), 3, "{directions}")
+        }
+        other => panic!("expected a mechanism, got {other:?}"),
+    }
+}
