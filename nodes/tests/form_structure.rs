@@ -273,6 +273,21 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
 }
 
 #[test]
+fn quad4_is_refused_with_calculix_and_names_the_param() {
+    let mut doc = plate("simple");
+    doc["nodes"]["fe"]["params"]["quad_split"] = json!("quad4");
+    doc["nodes"]["fe"]["params"]["engine"] = json!("calculix");
+    let e = run(doc);
+    let fe = e.node("fe").unwrap();
+    assert_eq!(fe.status, Status::Failed);
+    let error = fe.error.as_deref().unwrap();
+    assert!(
+        error.contains("quad_split") && error.contains("calculix"),
+        "{error}"
+    );
+}
+
+#[test]
 fn the_heimberg_examples_run_and_the_photophilic_form_differs() {
     let registry = heliform_nodes::registry();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
