@@ -204,18 +204,26 @@ fn linked_element<const D: usize>(
 
 /// The geometry of each quad, or the error naming the first degenerate one.
 fn quad_geometry(nodes: &[[f64; 3]], quads: &[[u32; 4]]) -> Result<Vec<LocalQuad>, FeError> {
-    quads
+    element_geometry(nodes, quads, local_quad).map_err(|i| FeError::DegenerateQuad {
+        quad: i,
+        nodes: quads[i],
+    })
+}
+
+/// Each element's geometry by `local` (in parallel), or the index of the first it refuses.
+fn element_geometry<const N: usize, G: Send>(
+    nodes: &[[f64; 3]],
+    elements: &[[u32; N]],
+    local: impl Fn([[f64; 3]; N]) -> Option<G> + Sync,
+) -> Result<Vec<G>, usize> {
+    let geoms: Vec<Option<G>> = elements
         .par_iter()
-        .map(|q| local_quad(q.map(|v| nodes[v as usize])))
-        .collect::<Vec<_>>()
+        .map(|e| local(e.map(|v| nodes[v as usize])))
+        .collect();
+    geoms
         .into_iter()
         .enumerate()
-        .map(|(i, g)| {
-            g.ok_or(FeError::DegenerateQuad {
-                quad: i,
-                nodes: quads[i],
-            })
-        })
+        .map(|(i, g)| g.ok_or(i))
         .collect()
 }
 
@@ -230,20 +238,10 @@ pub const SHORT_EDGE_RATIO: f64 = 1e-4;
 
 /// The geometry of each triangle, or the error naming the first degenerate one.
 fn triangle_geometry(nodes: &[[f64; 3]], tris: &[[u32; 3]]) -> Result<Vec<LocalTriangle>, FeError> {
-    let geoms: Vec<Option<LocalTriangle>> = tris
-        .par_iter()
-        .map(|t| local_triangle(t.map(|v| nodes[v as usize])))
-        .collect();
-    geoms
-        .into_iter()
-        .enumerate()
-        .map(|(i, g)| {
-            g.ok_or(FeError::DegenerateTriangle {
-                triangle: i,
-                nodes: tris[i],
-            })
-        })
-        .collect()
+    element_geometry(nodes, tris, local_triangle).map_err(|i| FeError::DegenerateTriangle {
+        triangle: i,
+        nodes: tris[i],
+    })
 }
 
 /// The model with every edge shorter than [`SHORT_EDGE_RATIO`] of its triangle's longest merged:

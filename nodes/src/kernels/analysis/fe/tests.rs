@@ -932,6 +932,12 @@ fn dome_apex(n: usize, lumping: LoadLumping) -> f64 {
 
 fn dome_apex_split(n: usize, split: QuadSplit, lumping: LoadLumping) -> f64 {
     let (mesh, apex) = shallow_dome_split(n, split);
+    dome_apex_of(&mesh, apex, lumping)
+}
+
+/// Apex deflection of a mesh of the shallow dome (material, thickness and supports of
+/// `models::shallow_dome`), equilibrium checked.
+pub(super) fn dome_apex_of(mesh: &MeshData, apex: u32, lumping: LoadLumping) -> f64 {
     let loads = self_weight();
     let model = mesh.model(SHALLOW_DOME_THICKNESS_M, SHALLOW_DOME_MATERIAL, &loads);
     let options = SolverOptions {

@@ -3,7 +3,7 @@
 //! meshes (`benches/peers/dome_calculix.py`). Element-level tests (rigid-body modes, patch
 //! tests) are in `element_quad.rs` and the patch tests of `tests.rs`.
 use super::models::*;
-use super::tests::{assert_equilibrium, mat, plate_d, run};
+use super::tests::{assert_equilibrium, dome_apex_of, mat, plate_d, run};
 use super::*;
 
 /// Mid free-edge deflection of the Scordelis-Lo roof on `n x n` quads.
@@ -114,12 +114,7 @@ fn quad_twisted_beam_warped_elements() {
 /// Apex deflection of the shallow dome on the grid's `n x n` quads.
 fn dome_quads(n: usize) -> f64 {
     let (mesh, apex) = shallow_dome(n);
-    let mesh = mesh.with_grid_quads(n, n);
-    let loads = self_weight();
-    let model = mesh.model(SHALLOW_DOME_THICKNESS_M, SHALLOW_DOME_MATERIAL, &loads);
-    let r = analyze_shell(&model, &SolverOptions::default()).unwrap();
-    assert_equilibrium(&r, &mesh.nodes);
-    -r.displacements[apex as usize][2]
+    dome_apex_of(&mesh.with_grid_quads(n, n), apex, LoadLumping::ThirdArea)
 }
 
 #[test]
