@@ -843,26 +843,29 @@ fn material_presets_match_codes() {
 
 #[test]
 fn deterministic_across_thread_counts() {
-    // Same inputs, same bits with 1 and 2 rayon threads.
-    let mesh = doubly_curved_shell(24, 20.0, 3.0);
+    // Same inputs, same bits with 1 and 2 rayon threads, on triangles and on the same grid's quads.
+    let triangles = doubly_curved_shell(24, 20.0, 3.0);
+    let quads = triangles.clone().with_grid_quads(24, 24);
     let loads = Loads {
         self_weight: true,
         point_loads: vec![(300, [1e3, -2e3, -5e3])],
         ..Default::default()
     };
-    let go = || run(&mesh, 0.08, Material::c30_37(), &loads, 1e-3);
-    let p1 = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let p2 = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let a = p1.install(go);
-    let b = p2.install(go);
-    assert_eq!(a, b);
-    assert_equilibrium(&a, &mesh.nodes);
+    for mesh in [triangles, quads] {
+        let go = || run(&mesh, 0.08, Material::c30_37(), &loads, 1e-3);
+        let p1 = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let p2 = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let a = p1.install(go);
+        let b = p2.install(go);
+        assert_eq!(a, b);
+        assert_equilibrium(&a, &mesh.nodes);
+    }
 }
 
 #[test]
