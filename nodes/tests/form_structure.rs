@@ -223,7 +223,7 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
     let cases = [("simple", 0.00406235), ("clamped", 0.0012653)];
     for ((fix, coefficient), split) in cases
         .into_iter()
-        .flat_map(|c| [(c, "shorter_diagonal"), (c, "centre")])
+        .flat_map(|c| [(c, "shorter_diagonal"), (c, "centre"), (c, "quad4")])
     {
         let mut doc = plate(fix);
         doc["nodes"]["fe"]["params"]["quad_split"] = json!(split);
@@ -270,6 +270,21 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
         assert_eq!(number(&e, "fe.irregular_vertices"), 0.0);
         assert_eq!(e.output("fe.notes").unwrap().as_text(), Some(""), "{fix}");
     }
+}
+
+#[test]
+fn quad4_is_refused_with_calculix_and_names_the_param() {
+    let mut doc = plate("simple");
+    doc["nodes"]["fe"]["params"]["quad_split"] = json!("quad4");
+    doc["nodes"]["fe"]["params"]["engine"] = json!("calculix");
+    let e = run(doc);
+    let fe = e.node("fe").unwrap();
+    assert_eq!(fe.status, Status::Failed);
+    let error = fe.error.as_deref().unwrap();
+    assert!(
+        error.contains("quad_split") && error.contains("calculix"),
+        "{error}"
+    );
 }
 
 #[test]
