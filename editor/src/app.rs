@@ -917,14 +917,7 @@ impl EditorApp {
                 egui::Window::new("Open")
                     .collapsible(false)
                     .show(ctx, |ui| {
-                        ui.label("Graph file path:");
-                        let r = ui.text_edit_singleline(path);
-                        browse_button(ui, path, Browse::Open);
-                        if let Some(e) = error {
-                            ui.label(
-                                RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
-                            );
-                        }
+                        let r = path_field(ui, "Graph file path:", path, error, Browse::Open);
                         ui.horizontal(|ui| {
                             let enter = r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
                             if ui.button("Open").clicked() || enter {
@@ -964,14 +957,7 @@ impl EditorApp {
                 egui::Window::new("Save as")
                     .collapsible(false)
                     .show(ctx, |ui| {
-                        ui.label("Save to path:");
-                        ui.text_edit_singleline(path);
-                        browse_button(ui, path, Browse::Save);
-                        if let Some(e) = error {
-                            ui.label(
-                                RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
-                            );
-                        }
+                        path_field(ui, "Save to path:", path, error, Browse::Save);
                         ui.horizontal(|ui| {
                             if ui.button("Save").clicked() {
                                 match self.editor.save_as(&PathBuf::from(path.trim())) {
@@ -994,14 +980,8 @@ impl EditorApp {
                 egui::Window::new("Export files")
                     .collapsible(false)
                     .show(ctx, |ui| {
-                        ui.label("Write the graph's files into the folder:");
-                        ui.text_edit_singleline(path);
-                        browse_button(ui, path, Browse::Folder);
-                        if let Some(e) = error {
-                            ui.label(
-                                RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)),
-                            );
-                        }
+                        let label = "Write the graph's files into the folder:";
+                        path_field(ui, label, path, error, Browse::Folder);
                         ui.horizontal(|ui| {
                             if ui.button("Export").clicked() {
                                 match self.start_export(&PathBuf::from(path.trim())) {
@@ -1205,6 +1185,24 @@ enum Browse {
 /// the way).
 fn native_dialogs() -> bool {
     std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_some_and(|a| !a.is_empty())
+}
+
+/// A dialog's typed path under `label`, its Browse… button and its error, if any; returns the
+/// text field's response.
+fn path_field(
+    ui: &mut Ui,
+    label: &str,
+    path: &mut String,
+    error: &Option<String>,
+    kind: Browse,
+) -> egui::Response {
+    ui.label(label);
+    let r = ui.text_edit_singleline(path);
+    browse_button(ui, path, kind);
+    if let Some(e) = error {
+        ui.label(RichText::new(e.as_str()).color(Color32::from_rgb(240, 90, 80)));
+    }
+    r
 }
 
 /// A "Browse…" button beside a typed path, when native dialogs can be reached: the desktop's

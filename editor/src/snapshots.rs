@@ -13,9 +13,15 @@ use super::viewport::{Layer, Viewport};
 
 #[test]
 fn snapshot_canvas_with_a_small_graph() {
-    let mut app = EditorApp::new(registry());
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/sum.json");
-    app.open(path).unwrap();
+    canvas_snapshot(&path, "canvas_small_graph");
+}
+
+/// The canvas of the graph file at `path`, 1000 x 560 with the 3D view in the inspector,
+/// evaluated, as snapshot `name`.
+fn canvas_snapshot(path: &std::path::Path, name: &str) {
+    let mut app = EditorApp::new(registry());
+    app.open(path.to_path_buf()).unwrap();
     // Compute times differ from run to run.
     app.editor.model.ui.show_times = false;
     app.preview_dock = super::app::PreviewDock::Inspector;
@@ -30,7 +36,7 @@ fn snapshot_canvas_with_a_small_graph() {
         egui::pos2(0.0, 530.0),
         egui::vec2(1000.0, 30.0),
     ));
-    h.snapshot("canvas_small_graph");
+    h.snapshot(name);
 }
 
 /// The two inputs of a sum in a titled group, and a note beside them.
@@ -53,20 +59,7 @@ fn snapshot_canvas_with_a_group_and_a_note() {
     "b": { "group": { "colour": "#5a8cc8", "title": "Inputs" } } } }"##,
     )
     .unwrap();
-    let mut app = EditorApp::new(registry());
-    app.open(path).unwrap();
-    app.editor.model.ui.show_times = false;
-    app.preview_dock = super::app::PreviewDock::Inspector;
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1000.0, 560.0))
-        .wgpu()
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
-    settle_eval(&mut h);
-    h.mask(egui::Rect::from_min_size(
-        egui::pos2(0.0, 530.0),
-        egui::vec2(1000.0, 30.0),
-    ));
-    h.snapshot("canvas_group_and_note");
+    canvas_snapshot(&path, "canvas_group_and_note");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -825,25 +825,9 @@ fn a_plain_click_on_a_node_title_inspects_it() {
     assert!(h.state().inspected(&ctx).is_empty());
     // The label `b` in the top strip of node b's frame (sum's input pin is also labelled `b`).
     // The canvas is a transformed layer: its widgets report graph-space rects.
-    let model = &h.state().editor.model;
-    let (frame, to_global) = (model.ui.node_rects["b"], model.ui.to_global);
-    let title = h
-        .get_all_by_label("b")
-        .map(|n| n.rect())
-        .find(|r| frame.contains(r.center()) && r.center().y < frame.top() + 30.0)
-        .map(|r| to_global * r)
-        .expect("the title of node b on the canvas");
-    h.hover_at(title.center());
-    h.run_steps(1);
-    for pressed in [true, false] {
-        h.event(egui::Event::PointerButton {
-            pos: title.center(),
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: egui::Modifiers::NONE,
-        });
-        h.run_steps(1);
-    }
+    let title = click_on_node(&mut h, "b", "b", |(frame, r)| {
+        r.center().y < frame.top() + 30.0
+    });
     h.run_steps(2);
     assert_eq!(h.state().inspected(&ctx), vec!["b".to_string()]);
     // The inspector now has b's value widget, to the right of the canvas.
@@ -858,6 +842,37 @@ fn a_plain_click_on_a_node_title_inspects_it() {
         after.left() > before.left() + 20.0,
         "{before:?} -> {after:?}"
     );
+}
+
+/// Clicks (no modifier) the widget labelled `label` inside canvas node `node`'s frame that
+/// `pick` accepts (given the frame and the widget, in graph space); returns where it is on the
+/// screen. The canvas is a transformed layer: its widgets report graph-space rects.
+fn click_on_node(
+    h: &mut Harness<'_, EditorApp>,
+    node: &str,
+    label: &str,
+    pick: impl Fn((egui::Rect, egui::Rect)) -> bool,
+) -> egui::Rect {
+    let model = &h.state().editor.model;
+    let (frame, to_global) = (model.ui.node_rects[node], model.ui.to_global);
+    let at = h
+        .get_all_by_label(label)
+        .map(|n| n.rect())
+        .find(|r| frame.contains(r.center()) && pick((frame, *r)))
+        .map(|r| to_global * r)
+        .unwrap_or_else(|| panic!("`{label}` on node {node}"));
+    h.hover_at(at.center());
+    h.run_steps(1);
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: at.center(),
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.run_steps(1);
+    }
+    at
 }
 
 /// The inspector's sliders (right of the canvas), top to bottom.
@@ -1689,25 +1704,7 @@ fn a_previewed_node_draws_its_mesh_beside_the_inspected_one_and_the_toggle_is_sa
     assert_eq!(faces(&h), vec![(96, true)]);
     let evaluated = h.state().editor.model.evaluation.last.clone().unwrap();
     // The eye on the coarse node's header turns its preview on.
-    let model = &h.state().editor.model;
-    let (frame, to_global) = (model.ui.node_rects["coarse"], model.ui.to_global);
-    let eye = h
-        .get_all_by_label("👁")
-        .map(|n| n.rect())
-        .find(|r| frame.contains(r.center()))
-        .map(|r| to_global * r)
-        .expect("the preview toggle on the coarse node's header");
-    h.hover_at(eye.center());
-    h.run_steps(1);
-    for pressed in [true, false] {
-        h.event(egui::Event::PointerButton {
-            pos: eye.center(),
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: egui::Modifiers::NONE,
-        });
-        h.run_steps(1);
-    }
+    click_on_node(&mut h, "coarse", "👁", |_| true);
     h.run_steps(2);
     assert_eq!(faces(&h), vec![(96, true), (24, false)]);
     assert!(
