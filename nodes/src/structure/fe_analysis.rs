@@ -39,7 +39,7 @@ enum Engine {
     Calculix,
 }
 
-/// The `quad_split` param: how a quad face becomes triangles.
+/// The `quad_split` param: how a quad face is analysed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum QuadSplit {
@@ -139,8 +139,8 @@ impl NodeType for FeAnalysis {
             1,
             "Structure",
             "Linear-elastic finite-element analysis of the shell, as the paper's structural-analysis agent (Karamba in \
-             Grasshopper): flat triangular shell elements (quads split along the shorter diagonal, or into four around their centre, \
-             or solved whole as MITC4 quads: `quad_split`) combining DKT plate \
+             Grasshopper): MITC4 shell quads on the quad faces (or the quads split into triangles: `quad_split`) and flat \
+             triangular shell elements on the triangles, combining DKT plate \
              bending (Batoz, Bathe and Ho 1980) with Allman's membrane with drilling rotations (1984), six degrees of \
              freedom per vertex, solved with a sparse Cholesky factorisation. Verified on the Scordelis-Lo roof, the \
              pinched cylinder and hemisphere, and Timoshenko's plates (see docs/structure.md). Loads: self-weight \
@@ -162,7 +162,7 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::json("point_loads", Some(json!([]))).doc("`[{\"at\": [x, y, z], \"force_kn\": [fx, fy, fz]}]`, each at the nearest vertex."))
         .param(ParamDecl::integer("max_dofs", 3_000_000).range(6.0, 1e8).doc("Largest model (6 per vertex) analysed; a sparse factorisation needs roughly 2 kB per degree of freedom."))
         .param(ParamDecl::choice("load_lumping", LoadLumping::ThirdArea).doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
-        .param(ParamDecl::choice("quad_split", QuadSplit::ShorterDiagonal).doc("How a quad face becomes triangles: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4`: no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane; engine heliform only; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md). Results stay per vertex and face of the mesh."))
+        .param(ParamDecl::choice("quad_split", QuadSplit::Quad4).doc("How a quad face is analysed: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4` (default): no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md); triangle faces stay DKT + Allman triangles; `engine = calculix` takes the quads split along the shorter diagonal (S6 triangles). Results stay per vertex and face of the mesh."))
         .param(ParamDecl::number("support_pad_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("Gives each support a physical size: the pad of analysed vertices within this distance (straight-line, reached along the mesh without leaving that distance, each in the pad of its nearest support) is held as `support_pad` says. A point support is a singularity (displacement next to it grows as the mesh is refined, stress without bound); a footing's radius makes both converge. Meant for point supports: around a line of supports it holds a band. 0: each support holds its own vertex only (a point support)."))
         .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`)."))
         .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zone that `max_von_mises_outside_supports_pa` leaves out: faces with a vertex held by a support or pad, or within this distance of one. 0: only the faces touching a held vertex, so with pads the stress is taken at the pad's edge."))
@@ -214,10 +214,15 @@ impl NodeType for FeAnalysis {
             return Err(NodeError::param("max_dofs", format!("the mesh has {} vertices, {dofs} degrees of freedom, above the limit {max_dofs}: coarsen the mesh or raise `max_dofs`", mesh.vertex_count())));
         }
         let split: QuadSplit = p.choice("quad_split")?;
+        let engine: Engine = p.choice("engine")?;
         let (nodes, triangles, face_of) = analysed_triangles(mesh, split);
         // The elements solved: the triangles above, or the quads whole with `quad4`; the face
-        // of each (the triangles above also serve the pads, zones and mesh quality).
-        let (element_tris, element_quads, element_face) = if split == QuadSplit::Quad4 {
+        // of each (the triangles above also serve the pads, zones and mesh quality). CalculiX
+        // takes the triangles (S6) of the shorter-diagonal split for `quad4`, so that the
+        // default works with either engine; its calibration in docs/structure.md is on S6.
+        let (element_tris, element_quads, element_face) = if split == QuadSplit::Quad4
+            && engine == Engine::Heliform
+        {
             quad4_elements(mesh, &triangles, &face_of)
         } else {
             (triangles.clone(), Vec::new(), face_of.clone())
@@ -230,11 +235,7 @@ impl NodeType for FeAnalysis {
         if let Some(&(v, _)) = fixity.iter().find(|s| s.0 as usize >= mesh.vertex_count()) {
             return Err(NodeError::failed(format!("support vertex {v} is not a vertex of the mesh ({} vertices): choose the supports on this mesh", mesh.vertex_count())));
         }
-        let engine: Engine = p.choice("engine")?;
         let hold: PadHold = p.choice("support_pad")?;
-        if engine == Engine::Calculix && !element_quads.is_empty() {
-            return Err(NodeError::param("quad_split", "engine = calculix takes triangles: use `quad_split = shorter_diagonal` or `centre`, or engine heliform"));
-        }
         if engine == Engine::Calculix && hold == PadHold::RigidFooting {
             return Err(NodeError::param("support_pad", "engine = calculix does not take rigid footings: use `support_pad = each_vertex` or engine heliform"));
         }
