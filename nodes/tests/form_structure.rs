@@ -273,18 +273,34 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
 }
 
 #[test]
-fn quad4_is_refused_with_calculix_and_names_the_param() {
-    let mut doc = plate("simple");
-    doc["nodes"]["fe"]["params"]["quad_split"] = json!("quad4");
-    doc["nodes"]["fe"]["params"]["engine"] = json!("calculix");
-    let e = run(doc);
-    let fe = e.node("fe").unwrap();
-    assert_eq!(fe.status, Status::Failed);
-    let error = fe.error.as_deref().unwrap();
-    assert!(
-        error.contains("quad_split") && error.contains("calculix"),
-        "{error}"
-    );
+fn quad4_with_calculix_solves_the_quads_split_along_the_shorter_diagonal() {
+    // CalculiX takes triangles only, so the default `quad4` gives it the shorter-diagonal split:
+    // the same model as asking for that split, so the same numbers.
+    let with_split = |split: &str| {
+        let mut doc = plate("simple");
+        doc["nodes"]["fe"]["params"]["quad_split"] = json!(split);
+        doc["nodes"]["fe"]["params"]["engine"] = json!("calculix");
+        run(doc)
+    };
+    let quad4 = with_split("quad4");
+    let fe = quad4.node("fe").unwrap();
+    if let Some(error) = fe
+        .error
+        .as_deref()
+        .filter(|e| e.contains("CalculiX not found"))
+    {
+        eprintln!("SKIPPED: {error}");
+        return;
+    }
+    assert_eq!(fe.status, Status::Computed, "{:?}", fe.error);
+    let split = with_split("shorter_diagonal");
+    for output in [
+        "fe.max_displacement_m",
+        "fe.max_von_mises_pa",
+        "fe.strain_energy_j",
+    ] {
+        assert_eq!(number(&quad4, output), number(&split, output), "{output}");
+    }
 }
 
 #[test]
@@ -308,21 +324,26 @@ fn the_heimberg_examples_run_and_the_photophilic_form_differs() {
         e.output("form.mesh").unwrap().content_hash(),
         e.output("form_base.mesh").unwrap().content_hash()
     );
-    // Self-weight of 100 mm of 2400 kg/m3 concrete over the shell's area balances the reactions.
+    // Self-weight of 100 mm of 2400 kg/m3 concrete over the analysed area balances the reactions:
+    // a (warped) quad face is a MITC4 quad on its mean plane, whose area is half the norm of the
+    // diagonals' cross product; a triangle its own area.
     let shell = mesh(&e, "fe_base.mesh");
+    let cross_norm = |u: [f64; 3], v: [f64; 3]| {
+        ((u[1] * v[2] - u[2] * v[1]).powi(2)
+            + (u[2] * v[0] - u[0] * v[2]).powi(2)
+            + (u[0] * v[1] - u[1] * v[0]).powi(2))
+        .sqrt()
+    };
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let area: f64 = shell
-        .triangles()
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| shell.vertices[i as usize]);
-            let (u, v) = (
-                [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
-                [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
-            );
-            0.5 * ((u[1] * v[2] - u[2] * v[1]).powi(2)
-                + (u[2] * v[0] - u[0] * v[2]).powi(2)
-                + (u[0] * v[1] - u[1] * v[0]).powi(2))
-            .sqrt()
+        .faces()
+        .map(|f| {
+            let p = |k: usize| shell.vertices[f[k] as usize];
+            match f.len() {
+                4 => 0.5 * cross_norm(sub(p(2), p(0)), sub(p(3), p(1))),
+                3 => 0.5 * cross_norm(sub(p(1), p(0)), sub(p(2), p(0))),
+                n => panic!("the Heimberg mesh has a face of {n} vertices"),
+            }
         })
         .sum();
     // Its ten supports (five along each long edge) are single vertices, which the notes say.
@@ -498,9 +519,9 @@ fn sun_rays_on_the_south_strip_from_the_morning_sun() {
 fn corner_footings_on_a_hanging_form_are_not_a_mechanism() {
     // A net hung from short boundary segments at its four corners (each corner and its two
     // boundary neighbours pinned, the way a footing holds a shell), analysed on the same
-    // supports. FEAnalysis splits the doubly curved quads along their shorter diagonals, which
-    // leaves corners in a single triangle with all three vertices pinned: its rotations are
-    // held by that triangle's bending stiffness, so this is no mechanism.
+    // supports. Split along their shorter diagonals, the doubly curved quads leave corners in a
+    // single triangle with all three vertices pinned: its rotations are held by that triangle's
+    // bending stiffness, so this is no mechanism. The MITC4 quads (the default) hold it too.
     let mut points = Vec::new();
     // The footprint is centred on the origin.
     for (cx, cy) in [(-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0)] {
@@ -516,9 +537,11 @@ fn corner_footings_on_a_hanging_form_are_not_a_mechanism() {
         "s": { "type": "Supports", "params": { "rules": [{ "select": { "nearest": points }, "fix": "pinned" }] } },
         "r": { "type": "Relax", "params": { "method": "force_density", "force_density_kn_m": 1.0, "area_load_kn_m2": 1.0, "target_rise_m": 2.0, "min_face_area_fraction": 1e-6 } },
         "s2": { "type": "Supports", "params": { "rules": [{ "select": { "nearest": points }, "fix": "pinned" }] } },
-        "fe": { "type": "FEAnalysis", "params": { "thickness_m": 0.1 } } },
+        "fe": { "type": "FEAnalysis", "params": { "thickness_m": 0.1, "quad_split": "shorter_diagonal" } },
+        "fe_quad4": { "type": "FEAnalysis", "params": { "thickness_m": 0.1 } } },
         "links": [["f.footprint", "t.footprint"], ["t.mesh", "s.mesh"], ["t.mesh", "r.mesh"], ["s.supports", "r.supports"],
-                  ["r.mesh", "s2.mesh"], ["r.mesh", "fe.mesh"], ["s2.supports", "fe.supports"]] });
+                  ["r.mesh", "s2.mesh"], ["r.mesh", "fe.mesh"], ["s2.supports", "fe.supports"],
+                  ["r.mesh", "fe_quad4.mesh"], ["s2.supports", "fe_quad4.supports"]] });
     let e = run(doc);
     let shell = mesh(&e, "r.mesh");
     let (triangles, _) = shell.triangles_with_faces();
@@ -531,6 +554,8 @@ fn corner_footings_on_a_hanging_form_are_not_a_mechanism() {
         corner_in_one_triangle,
         "no corner sits in a single triangle: the test would not test"
     );
-    let w = number(&e, "fe.max_displacement_m");
-    assert!(w.is_finite() && w > 0.0, "{w}");
+    for fe in ["fe", "fe_quad4"] {
+        let w = number(&e, &format!("{fe}.max_displacement_m"));
+        assert!(w.is_finite() && w > 0.0, "{fe}: {w}");
+    }
 }

@@ -220,13 +220,12 @@ impl NodeType for FeAnalysis {
         // of each (the triangles above also serve the pads, zones and mesh quality). CalculiX
         // takes the triangles (S6) of the shorter-diagonal split for `quad4`, so that the
         // default works with either engine; its calibration in docs/structure.md is on S6.
-        let (element_tris, element_quads, element_face) = if split == QuadSplit::Quad4
-            && engine == Engine::Heliform
-        {
-            quad4_elements(mesh, &triangles, &face_of)
-        } else {
-            (triangles.clone(), Vec::new(), face_of.clone())
-        };
+        let (element_tris, element_quads, element_face) =
+            if split == QuadSplit::Quad4 && engine == Engine::Heliform {
+                quad4_elements(mesh, &triangles, &face_of)
+            } else {
+                (triangles.clone(), Vec::new(), face_of.clone())
+            };
         let fixity: Vec<(u32, [bool; 6])> = supports
             .entries
             .iter()
