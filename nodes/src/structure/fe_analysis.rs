@@ -6,6 +6,7 @@ use serde_json::json;
 
 use crate::kernels::analysis::fe::calculix::{analyze_shell_calculix, CalculixError};
 use crate::kernels::analysis::fe::pads::{nearest_centre_within, support_pads, PadHold};
+use crate::kernels::analysis::fe::quad_is_analysable;
 use crate::kernels::analysis::fe::{
     analyze_shell, available_memory_bytes, face_von_mises, CollapsedTriangle, FeError, LoadLumping,
     Loads, Material, ShellModel, ShellResults, SolverOptions, SHORT_EDGE_RATIO,
@@ -82,26 +83,46 @@ fn analysed_triangles(mesh: &Mesh, split: QuadSplit) -> (Vec<[f64; 3]>, Vec<[u32
 }
 
 /// The analysed elements for `quad_split = quad4`, from the split of [`analysed_triangles`]:
-/// the quad faces as quads, the other faces' triangles, and each element's face (triangles
-/// first, then quads, the order of the results).
+/// the quad faces as quads, the other faces' triangles, each element's face (triangles first,
+/// then quads, the order of the results), and the quad faces the element does not take
+/// (non-convex or degenerate), which keep their two triangles so that a mesh the split analyses
+/// is analysed by default too.
 fn quad4_elements(
     mesh: &Mesh,
     triangles: &[[u32; 3]],
     face_of: &[u32],
-) -> (Vec<[u32; 3]>, Vec<[u32; 4]>, Vec<u32>) {
+) -> (Vec<[u32; 3]>, Vec<[u32; 4]>, Vec<u32>, Vec<u32>) {
     let (mut tris, mut quads, mut tri_face, mut quad_face) = (vec![], vec![], vec![], vec![]);
+    let mut split_faces = vec![];
     for (t, (tri, &fi)) in triangles.iter().zip(face_of).enumerate() {
         let f = mesh.face(fi as usize);
-        if f.len() != 4 {
+        let first_of_face = t == 0 || face_of[t - 1] != fi;
+        let quad = [f[0], f[1], f[2], f.get(3).copied().unwrap_or(f[0])];
+        if f.len() == 4 && quad_is_analysable(quad.map(|v| mesh.vertices[v as usize])) {
+            if first_of_face {
+                quads.push(quad);
+                quad_face.push(fi);
+            }
+        } else {
+            if f.len() == 4 && first_of_face {
+                split_faces.push(fi);
+            }
             tris.push(*tri);
             tri_face.push(fi);
-        } else if t == 0 || face_of[t - 1] != fi {
-            quads.push([f[0], f[1], f[2], f[3]]);
-            quad_face.push(fi);
         }
     }
     tri_face.extend(quad_face);
-    (tris, quads, tri_face)
+    (tris, quads, tri_face, split_faces)
+}
+
+/// The note for the quad faces `quad4` analysed as two triangles.
+fn split_quads_note(split_faces: &[u32], mesh: &Mesh) -> Option<String> {
+    let &first = split_faces.first()?;
+    Some(format!(
+        "{} quad face(s) are not convex or are degenerate, which the MITC4 quad needs, and were analysed as two triangles along the shorter diagonal (first: face {first}, vertices {:?}): fix the face there if its shape is not meant",
+        split_faces.len(),
+        mesh.face(first as usize)
+    ))
 }
 
 #[derive(Deserialize)]
@@ -162,7 +183,7 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::json("point_loads", Some(json!([]))).doc("`[{\"at\": [x, y, z], \"force_kn\": [fx, fy, fz]}]`, each at the nearest vertex."))
         .param(ParamDecl::integer("max_dofs", 3_000_000).range(6.0, 1e8).doc("Largest model (6 per vertex) analysed; a sparse factorisation needs roughly 2 kB per degree of freedom."))
         .param(ParamDecl::choice("load_lumping", LoadLumping::ThirdArea).doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
-        .param(ParamDecl::choice("quad_split", QuadSplit::Quad4).doc("How a quad face is analysed: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4` (default): no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md); triangle faces stay DKT + Allman triangles; `engine = calculix` takes the quads split along the shorter diagonal (S6 triangles). Results stay per vertex and face of the mesh."))
+        .param(ParamDecl::choice("quad_split", QuadSplit::Quad4).doc("How a quad face is analysed: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4` (default): no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane, a non-convex or degenerate quad face kept as its two triangles with a note; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md); triangle faces stay DKT + Allman triangles; `engine = calculix` takes the quads split along the shorter diagonal (S6 triangles). Results stay per vertex and face of the mesh."))
         .param(ParamDecl::number("support_pad_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("Gives each support a physical size: the pad of analysed vertices within this distance (straight-line, reached along the mesh without leaving that distance, each in the pad of its nearest support) is held as `support_pad` says. A point support is a singularity (displacement next to it grows as the mesh is refined, stress without bound); a footing's radius makes both converge. Meant for point supports: around a line of supports it holds a band. 0: each support holds its own vertex only (a point support)."))
         .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`)."))
         .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zone that `max_von_mises_outside_supports_pa` leaves out: faces with a vertex held by a support or pad, or within this distance of one. 0: only the faces touching a held vertex, so with pads the stress is taken at the pad's edge."))
@@ -185,7 +206,7 @@ impl NodeType for FeAnalysis {
         .output("min_angle_deg", PortType::Number, "Smallest angle of the analysed triangles (quads split), degrees.")
         .output("max_aspect_ratio", PortType::Number, "Largest aspect ratio of the analysed triangles (Verdict's: 1 for an equilateral triangle; over about 5 the element is stiffer than the surface it stands for).")
         .output("irregular_vertices", PortType::Number, "Interior vertices not surrounded as in a regular grid (neither four quads nor six triangles), where the facets misrepresent the curvature.")
-        .output("notes", PortType::Text, "Where the result is likely to depend on the mesh, one per line: supports that hold a single vertex (a point support is a singularity: its displacement and stress grow as the mesh is refined), irregular vertices, triangles of poor shape, needle triangles merged away (an edge under 1e-4 of the triangle's longest: its two vertices become one and the triangle carries no stiffness); empty otherwise.")
+        .output("notes", PortType::Text, "Where the result is likely to depend on the mesh, one per line: supports that hold a single vertex (a point support is a singularity: its displacement and stress grow as the mesh is refined), irregular vertices, triangles of poor shape, needle triangles merged away (an edge under 1e-4 of the triangle's longest: its two vertices become one and the triangle carries no stiffness), quad faces the MITC4 quad cannot take analysed as two triangles; empty otherwise.")
     }
 
     fn validate(&self, params: &Params) -> Result<(), (String, String)> {
@@ -220,11 +241,11 @@ impl NodeType for FeAnalysis {
         // of each (the triangles above also serve the pads, zones and mesh quality). CalculiX
         // takes the triangles (S6) of the shorter-diagonal split for `quad4`, so that the
         // default works with either engine; its calibration in docs/structure.md is on S6.
-        let (element_tris, element_quads, element_face) =
+        let (element_tris, element_quads, element_face, split_faces) =
             if split == QuadSplit::Quad4 && engine == Engine::Heliform {
                 quad4_elements(mesh, &triangles, &face_of)
             } else {
-                (triangles.clone(), Vec::new(), face_of.clone())
+                (triangles.clone(), Vec::new(), face_of.clone(), Vec::new())
             };
         let fixity: Vec<(u32, [bool; 6])> = supports
             .entries
@@ -285,6 +306,7 @@ impl NodeType for FeAnalysis {
         let held: Vec<bool> = padded.pad_of.iter().map(|c| c.is_some()).collect();
         let mut notes = mesh_notes(mesh, supports, &held, &quality);
         notes.extend(collapsed_note(&r.collapsed_triangles, &element_face));
+        notes.extend(split_quads_note(&split_faces, mesh));
         let fibres = face_von_mises(&r.elements, &element_face, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
         let outside = max_outside_support_zones(
@@ -502,8 +524,41 @@ fn result_mesh(
 
 #[cfg(test)]
 mod tests {
-    use super::max_outside_support_zones;
+    use super::{max_outside_support_zones, quad4_elements};
     use crate::kernels::analysis::fe::models::grid;
+    use crate::kernels::geometry::mesh::Mesh;
+
+    #[test]
+    fn quad4_keeps_the_triangles_of_a_quad_it_cannot_take() {
+        // Two unit quads side by side, the second's far corner pushed back past its diagonal
+        // (a dart, non-convex), and a triangle.
+        let vertices = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [1.2, 0.2, 0.0],
+            [0.0, 2.0, 0.0],
+        ];
+        let faces = vec![vec![0, 1, 4, 3], vec![1, 2, 5, 4], vec![3, 4, 6]];
+        let mesh = Mesh::new(vertices, &faces).unwrap();
+        let (triangles, face_of) = mesh.triangles_with_faces();
+        let (tris, quads, element_face, split) = quad4_elements(&mesh, &triangles, &face_of);
+        assert_eq!(quads, [[0, 1, 4, 3]]);
+        assert_eq!(split, [1]);
+        // The dart's two triangles and the triangle face, then the quad.
+        let dart: Vec<[u32; 3]> = triangles
+            .iter()
+            .zip(&face_of)
+            .filter(|(_, &f)| f == 1)
+            .map(|(t, _)| *t)
+            .collect();
+        assert_eq!(dart.len(), 2);
+        assert_eq!(tris.len(), 3);
+        assert_eq!(tris[..2], dart[..]);
+        assert_eq!(element_face, [1, 1, 2, 0]);
+    }
 
     #[test]
     fn the_stress_outside_the_support_zones_leaves_out_the_faces_at_held_vertices() {

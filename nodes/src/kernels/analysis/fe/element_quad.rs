@@ -44,6 +44,12 @@ pub(crate) struct LocalQuad {
 const CORNERS: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
 const G: f64 = 0.577_350_269_189_625_8; // 1/sqrt(3)
 
+/// Whether the four corners make a quad the MITC4 element takes: convex and not degenerate on
+/// its mean plane (the test of [`local_quad`]).
+pub fn quad_is_analysable(corners: [[f64; 3]; 4]) -> bool {
+    local_quad(corners).is_some()
+}
+
 /// Returns `None` for a degenerate, non-convex or non-finite quad (a Jacobian at a corner not
 /// positive, relative to the quad's size).
 pub(crate) fn local_quad(p: [[f64; 3]; 4]) -> Option<LocalQuad> {

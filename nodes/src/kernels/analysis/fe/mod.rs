@@ -99,6 +99,7 @@ mod tests;
 mod tests_quad;
 
 pub use assemble::{assemble, AssembledSystem, SHORT_EDGE_RATIO};
+pub use element_quad::quad_is_analysable;
 pub use model::{
     available_memory_bytes, CollapsedTriangle, ElementResult, FeError, LoadLumping, Loads,
     Material, RigidFooting, ShellModel, ShellResults, SolverOptions, GRAVITY_M_S2,
