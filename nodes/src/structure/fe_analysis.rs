@@ -82,16 +82,21 @@ fn analysed_triangles(mesh: &Mesh, split: QuadSplit) -> (Vec<[f64; 3]>, Vec<[u32
     (nodes, out, out_face)
 }
 
+/// The elements solved and the face of each (triangles first, then quads, the order of the
+/// results).
+struct Elements {
+    triangles: Vec<[u32; 3]>,
+    quads: Vec<[u32; 4]>,
+    face: Vec<u32>,
+    /// Quad faces analysed as their two triangles.
+    split_quads: Vec<u32>,
+}
+
 /// The analysed elements for `quad_split = quad4`, from the split of [`analysed_triangles`]:
-/// the quad faces as quads, the other faces' triangles, each element's face (triangles first,
-/// then quads, the order of the results), and the quad faces the element does not take
-/// (non-convex or degenerate), which keep their two triangles so that a mesh the split analyses
-/// is analysed by default too.
-fn quad4_elements(
-    mesh: &Mesh,
-    triangles: &[[u32; 3]],
-    face_of: &[u32],
-) -> (Vec<[u32; 3]>, Vec<[u32; 4]>, Vec<u32>, Vec<u32>) {
+/// the quad faces as quads, the other faces' triangles; a quad face the element does not take
+/// (non-convex or degenerate) keeps its two triangles, so that a mesh the split analyses is
+/// analysed by default too.
+fn quad4_elements(mesh: &Mesh, triangles: &[[u32; 3]], face_of: &[u32]) -> Elements {
     let (mut tris, mut quads, mut tri_face, mut quad_face) = (vec![], vec![], vec![], vec![]);
     let mut split_faces = vec![];
     for (t, (tri, &fi)) in triangles.iter().zip(face_of).enumerate() {
@@ -112,7 +117,12 @@ fn quad4_elements(
         }
     }
     tri_face.extend(quad_face);
-    (tris, quads, tri_face, split_faces)
+    Elements {
+        triangles: tris,
+        quads,
+        face: tri_face,
+        split_quads: split_faces,
+    }
 }
 
 /// The note for the quad faces `quad4` analysed as two triangles.
@@ -241,12 +251,21 @@ impl NodeType for FeAnalysis {
         // of each (the triangles above also serve the pads, zones and mesh quality). CalculiX
         // takes the triangles (S6) of the shorter-diagonal split for `quad4`, so that the
         // default works with either engine; its calibration in docs/structure.md is on S6.
-        let (element_tris, element_quads, element_face, split_faces) =
-            if split == QuadSplit::Quad4 && engine == Engine::Heliform {
-                quad4_elements(mesh, &triangles, &face_of)
-            } else {
-                (triangles.clone(), Vec::new(), face_of.clone(), Vec::new())
-            };
+        let Elements {
+            triangles: element_tris,
+            quads: element_quads,
+            face: element_face,
+            split_quads,
+        } = if split == QuadSplit::Quad4 && engine == Engine::Heliform {
+            quad4_elements(mesh, &triangles, &face_of)
+        } else {
+            Elements {
+                triangles: triangles.clone(),
+                quads: Vec::new(),
+                face: face_of.clone(),
+                split_quads: Vec::new(),
+            }
+        };
         let fixity: Vec<(u32, [bool; 6])> = supports
             .entries
             .iter()
@@ -306,7 +325,7 @@ impl NodeType for FeAnalysis {
         let held: Vec<bool> = padded.pad_of.iter().map(|c| c.is_some()).collect();
         let mut notes = mesh_notes(mesh, supports, &held, &quality);
         notes.extend(collapsed_note(&r.collapsed_triangles, &element_face));
-        notes.extend(split_quads_note(&split_faces, mesh));
+        notes.extend(split_quads_note(&split_quads, mesh));
         let fibres = face_von_mises(&r.elements, &element_face, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
         let outside = max_outside_support_zones(
@@ -544,7 +563,8 @@ mod tests {
         let faces = vec![vec![0, 1, 4, 3], vec![1, 2, 5, 4], vec![3, 4, 6]];
         let mesh = Mesh::new(vertices, &faces).unwrap();
         let (triangles, face_of) = mesh.triangles_with_faces();
-        let (tris, quads, element_face, split) = quad4_elements(&mesh, &triangles, &face_of);
+        let e = quad4_elements(&mesh, &triangles, &face_of);
+        let (tris, quads, element_face, split) = (e.triangles, e.quads, e.face, e.split_quads);
         assert_eq!(quads, [[0, 1, 4, 3]]);
         assert_eq!(split, [1]);
         // The dart's two triangles and the triangle face, then the quad.
