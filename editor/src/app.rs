@@ -1073,28 +1073,30 @@ impl EditorApp {
             .default_size(360.0)
             .resizable(true)
             .show(ui, |ui| self.inspector(ui, &selected));
-        match self.preview_dock {
-            PreviewDock::Bottom => {
+        let docked = match self.preview_dock {
+            PreviewDock::Bottom => Some(
                 egui::Panel::bottom("preview")
                     .default_size(300.0)
-                    .min_size(200.0)
-                    .resizable(true)
-                    .show(ui, |ui| self.preview_panel(ui));
-            }
-            PreviewDock::Right => {
+                    .min_size(200.0),
+            ),
+            PreviewDock::Right => Some(
                 egui::Panel::right("preview")
                     .default_size(440.0)
-                    .min_size(240.0)
-                    .resizable(true)
-                    .show(ui, |ui| self.preview_panel(ui));
-            }
+                    .min_size(240.0),
+            ),
+            _ => None,
+        };
+        if let Some(panel) = docked {
+            panel.resizable(true).show(ui, |ui| self.preview_panel(ui));
+        }
+        match self.preview_dock {
             PreviewDock::Window => {
                 egui::Window::new("3D view")
                     .default_size([560.0, 440.0])
                     .resizable(true)
                     .show(&ctx, |ui| self.preview_panel(ui));
             }
-            PreviewDock::Inspector => {}
+            PreviewDock::Bottom | PreviewDock::Right | PreviewDock::Inspector => {}
         }
         egui::CentralPanel::no_frame().show(ui, |ui| {
             self.editor.model.ui.canvas_rect = ui.available_rect_before_wrap();

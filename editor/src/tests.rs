@@ -1045,6 +1045,20 @@ fn stop_while_running(h: &mut Harness<'_, EditorApp>, id: &str) -> Duration {
     latency
 }
 
+/// The editor on graph file `text`, written as `graph.json` in a scratch folder `name`, and
+/// evaluated; returns the file's path and the harness.
+fn open_written(name: &str, text: &str) -> (std::path::PathBuf, Harness<'static, EditorApp>) {
+    let path = scratch(name).join("graph.json");
+    std::fs::write(&path, text).unwrap();
+    let mut app = EditorApp::new(registry());
+    app.open(path.clone()).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    settle_eval(&mut h);
+    (path, h)
+}
+
 fn open_example(name: &str) -> Harness<'static, EditorApp> {
     let mut app = EditorApp::new(registry());
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -1674,23 +1688,14 @@ fn an_optimize_search_plots_its_numeric_variables_objectives_and_constraints() {
 #[test]
 fn a_previewed_node_draws_its_mesh_beside_the_inspected_one_and_the_toggle_is_saved() {
     // Two meshes of one footprint: the inspected 2 m quads and a previewed 4 m grid.
-    let dir = scratch("preview");
-    let path = dir.join("two_meshes.json");
-    std::fs::write(
-        &path,
+    let (path, mut h) = open_written(
+        "preview",
         r#"{ "heliform": 1, "nodes": {
             "footprint": { "type": "Footprint", "params": { "rectangle": { "length": 24.0, "span": 16.0 } } },
             "coarse": { "type": "Topology", "params": { "edge_length_m": 4.0, "pattern": "quad" } },
             "fine": { "type": "Topology", "params": { "edge_length_m": 2.0, "pattern": "quad" } } },
           "links": [["footprint.footprint", "coarse.footprint"], ["footprint.footprint", "fine.footprint"]] }"#,
-    )
-    .unwrap();
-    let mut app = EditorApp::new(registry());
-    app.open(path.clone()).unwrap();
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1400.0, 900.0))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
-    settle_eval(&mut h);
+    );
     h.state_mut().editor.model.ui.inspected = Some("fine".into());
     h.run_steps(2);
     let faces = |h: &Harness<'_, EditorApp>| -> Vec<(usize, bool)> {
@@ -1734,22 +1739,13 @@ fn a_previewed_node_draws_its_mesh_beside_the_inspected_one_and_the_toggle_is_sa
 
 #[test]
 fn a_note_shows_its_lines_on_the_canvas_and_computes_nothing() {
-    let dir = scratch("note");
-    let path = dir.join("note.json");
-    std::fs::write(
-        &path,
+    let (_, mut h) = open_written(
+        "note",
         r#"{ "heliform": 1, "nodes": {
             "a": { "type": "Number", "params": { "value": 2 } },
             "why": { "type": "Note", "params": { "text": "Pads of 1.5 m:\nthe thrust over 3 m" } } },
           "links": [] }"#,
-    )
-    .unwrap();
-    let mut app = EditorApp::new(registry());
-    app.open(path).unwrap();
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1000.0, 700.0))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
-    settle_eval(&mut h);
+    );
     let e = h.state().editor.model.evaluation.last.clone().unwrap();
     let note = e.node("why").unwrap();
     assert_eq!(note.status, heliform_graph::Status::Computed);
