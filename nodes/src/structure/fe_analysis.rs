@@ -129,7 +129,7 @@ fn quad4_elements(mesh: &Mesh, triangles: &[[u32; 3]], face_of: &[u32]) -> Eleme
 fn split_quads_note(split_faces: &[u32], mesh: &Mesh) -> Option<String> {
     let &first = split_faces.first()?;
     Some(format!(
-        "{} quad face(s) are not convex or are degenerate, which the MITC4 quad needs, and were analysed as two triangles along the shorter diagonal (first: face {first}, vertices {:?}): fix the face there if its shape is not meant",
+        "{} quad face(s) are not convex, are degenerate or are needles (an edge under 1e-4 of the longest), which the MITC4 quad cannot take, and were analysed as two triangles along the shorter diagonal, a needle's short edge merged so that it is one triangle (first: face {first}, vertices {:?}): fix the face there if its shape is not meant",
         split_faces.len(),
         mesh.face(first as usize)
     ))
@@ -193,13 +193,13 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::json("point_loads", Some(json!([]))).doc("`[{\"at\": [x, y, z], \"force_kn\": [fx, fy, fz]}]`, each at the nearest vertex."))
         .param(ParamDecl::integer("max_dofs", 3_000_000).range(6.0, 1e8).doc("Largest model (6 per vertex) analysed; a sparse factorisation needs roughly 2 kB per degree of freedom."))
         .param(ParamDecl::choice("load_lumping", LoadLumping::ThirdArea).doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
-        .param(ParamDecl::choice("quad_split", QuadSplit::Quad4).doc("How a quad face is analysed: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4` (default): no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane, a non-convex or degenerate quad face kept as its two triangles with a note; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md); triangle faces stay DKT + Allman triangles; `engine = calculix` takes the quads split along the shorter diagonal (S6 triangles). Results stay per vertex and face of the mesh."))
+        .param(ParamDecl::choice("quad_split", QuadSplit::Quad4).doc("How a quad face is analysed: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4` (default): no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane, a non-convex or degenerate quad face kept as its two triangles with a note; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md); triangle faces stay DKT + Allman triangles; `engine = calculix` takes the quads as CalculiX S4 shells when every face is a quad the element takes, else every face as S6 triangles (quads split along the shorter diagonal, with a note). Results stay per vertex and face of the mesh."))
         .param(ParamDecl::number("support_pad_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("Gives each support a physical size: the pad of analysed vertices within this distance (straight-line, reached along the mesh without leaving that distance, each in the pad of its nearest support) is held as `support_pad` says. A point support is a singularity (displacement next to it grows as the mesh is refined, stress without bound); a footing's radius makes both converge. Meant for point supports: around a line of supports it holds a band. 0: each support holds its own vertex only (a point support)."))
         .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`)."))
         .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zone that `max_von_mises_outside_supports_pa` leaves out: faces with a vertex held by a support or pad, or within this distance of one. 0: only the faces touching a held vertex, so with pads the stress is taken at the pad's edge."))
         .param(ParamDecl::number("max_memory_gb", 0.0).range(0.0, 1e6).unit("GB").doc("Largest memory the assembly and the sparse factorisation may take, checked against an estimate before either allocates; 0: 80 % of the memory available when the analysis starts."))
         .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
-        .param(ParamDecl::choice("engine", Engine::Heliform).doc("Who solves the model. `heliform`: the fast solver above, for searches. `calculix`: CalculiX (`ccx`, the binary named by the environment variable HELIFORM_CALCULIX, else `ccx` on PATH; never from the graph file; `apt-get install calculix-ccx`), with each triangle as a quadratic S6 shell (mid-side nodes at the flat edges' mid-points), the same material, thickness, supports and loads, run in a temporary folder with one thread and a time limit of 60 s + 0.05 s per vertex. Its displacements are CalculiX's at the vertices; its stresses are the integration-point stresses averaged per triangle and extrapolated to the top and bottom fibres (3-D von Mises); reactions are CalculiX's forces (moments 0). CalculiX gives no rotations: the output mesh has no `rotation_rad` field. `max_dofs`, `max_memory_gb`, `drilling_alpha` and `load_lumping` are the heliform solver's. See docs/structure.md for the calibration against the heliform solver."))
+        .param(ParamDecl::choice("engine", Engine::Heliform).doc("Who solves the model. `heliform`: the fast solver above, for searches. `calculix`: CalculiX (`ccx`, the binary named by the environment variable HELIFORM_CALCULIX, else `ccx` on PATH; never from the graph file; `apt-get install calculix-ccx`), with each triangle as a quadratic S6 shell (mid-side nodes at the flat edges' mid-points), or, with `quad_split = quad4` on a mesh of quads only, each quad as an S4 (CalculiX's bilinear shell), the same material, thickness, supports and loads, run in a temporary folder with one thread and a time limit of 60 s + 0.05 s per vertex. Its displacements are CalculiX's at the vertices; its stresses are the integration-point stresses averaged per element and extrapolated to the top and bottom fibres (3-D von Mises); reactions are CalculiX's forces (moments 0). CalculiX gives no rotations: the output mesh has no `rotation_rad` field. `max_dofs`, `max_memory_gb`, `drilling_alpha` and `load_lumping` are the heliform solver's. See docs/structure.md for the calibration against the heliform solver."))
         .output("mesh", PortType::Data(MESH), "The mesh with fields `displacement_m`, `rotation_rad` (vertices; heliform engine only) and `von_mises_{top,mid,bottom,max}_pa` (faces).")
         .output("max_displacement_m", PortType::Number, "Largest translation.")
         .output("max_displacement_vertex", PortType::Number, "Where it is.")
@@ -249,22 +249,26 @@ impl NodeType for FeAnalysis {
         let (nodes, triangles, face_of) = analysed_triangles(mesh, split);
         // The elements solved: the triangles above, or the quads whole with `quad4`; the face
         // of each (the triangles above also serve the pads, zones and mesh quality). CalculiX
-        // takes the triangles (S6) of the shorter-diagonal split for `quad4`, so that the
-        // default works with either engine; its calibration in docs/structure.md is on S6.
+        // takes the quads as S4 when every face is a quad it takes, else all faces as the
+        // triangles (S6) of the shorter-diagonal split (one deck holds one element type).
+        let quad4 = (split == QuadSplit::Quad4).then(|| quad4_elements(mesh, &triangles, &face_of));
+        let calculix_split = engine == Engine::Calculix
+            && quad4
+                .as_ref()
+                .is_some_and(|e| !e.triangles.is_empty() && !e.quads.is_empty());
         let Elements {
             triangles: element_tris,
             quads: element_quads,
             face: element_face,
             split_quads,
-        } = if split == QuadSplit::Quad4 && engine == Engine::Heliform {
-            quad4_elements(mesh, &triangles, &face_of)
-        } else {
-            Elements {
+        } = match quad4 {
+            Some(e) if !calculix_split => e,
+            _ => Elements {
                 triangles: triangles.clone(),
                 quads: Vec::new(),
                 face: face_of.clone(),
                 split_quads: Vec::new(),
-            }
+            },
         };
         let fixity: Vec<(u32, [bool; 6])> = supports
             .entries
@@ -326,6 +330,9 @@ impl NodeType for FeAnalysis {
         let mut notes = mesh_notes(mesh, supports, &held, &quality);
         notes.extend(collapsed_note(&r.collapsed_triangles, &element_face));
         notes.extend(split_quads_note(&split_quads, mesh));
+        if calculix_split {
+            notes.push("engine = calculix: the mesh has triangle faces (or quad faces the quad element cannot take) beside its quads, and a CalculiX deck holds one element type, so every quad face was analysed as two S6 triangles along the shorter diagonal, not as an S4; use engine heliform to keep the quads".into());
+        }
         let fibres = face_von_mises(&r.elements, &element_face, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
         let outside = max_outside_support_zones(
@@ -578,6 +585,20 @@ mod tests {
         assert_eq!(tris.len(), 3);
         assert_eq!(tris[..2], dart[..]);
         assert_eq!(element_face, [1, 1, 2, 0]);
+        // A needle quad (an edge 1e-6 of the others) is kept as its two triangles too.
+        let vertices = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [1.0 + 1e-6, 1.0, 0.0],
+        ];
+        let mesh = Mesh::new(vertices, &[vec![0, 1, 4, 3], vec![1, 2, 5, 4]]).unwrap();
+        let (triangles, face_of) = mesh.triangles_with_faces();
+        let e = quad4_elements(&mesh, &triangles, &face_of);
+        assert_eq!((e.quads, e.split_quads), (vec![[0, 1, 4, 3]], vec![1]));
+        assert_eq!(e.triangles.len(), 2);
     }
 
     #[test]

@@ -18,6 +18,7 @@
 //! shear flexibility matches the references quoted for Scordelis-Lo (0.3024, which includes it)
 //! and vanishes for thin shells, where it agrees with the Kirchhoff DKT used on triangles.
 
+use super::assemble::SHORT_EDGE_RATIO;
 use super::element::{plane_stress, to_global, v3, Frame};
 use nalgebra::{Matrix2, Matrix3, SMatrix, Vector3};
 
@@ -44,16 +45,31 @@ pub(crate) struct LocalQuad {
 const CORNERS: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
 const G: f64 = 0.577_350_269_189_625_8; // 1/sqrt(3)
 
-/// Whether the four corners make a quad the MITC4 element takes: convex and not degenerate on
-/// its mean plane (the test of [`local_quad`]).
+/// Whether the four corners make a quad the MITC4 element takes: convex, not degenerate on
+/// its mean plane and no needle (the test of [`local_quad`]).
 pub fn quad_is_analysable(corners: [[f64; 3]; 4]) -> bool {
     local_quad(corners).is_some()
 }
 
-/// Returns `None` for a degenerate, non-convex or non-finite quad (a Jacobian at a corner not
-/// positive, relative to the quad's size).
+/// Whether an edge of the quad is shorter than [`SHORT_EDGE_RATIO`] of its longest: a needle,
+/// which is a triangle to within that ratio and whose stiffness against the relative motion of
+/// the short edge's ends makes the system numerically singular (as a needle triangle's does).
+/// Split into its two triangles, the one on the short edge is merged away
+/// (`assemble::merge_short_edges`) and the other is the quad as a triangle.
+fn is_needle(q: &[Vector3<f64>; 4]) -> bool {
+    let edges = EDGES.map(|(i, j)| (q[j] - q[i]).norm());
+    let longest = edges.iter().fold(0.0f64, |m, &l| m.max(l));
+    edges.iter().any(|&l| l < SHORT_EDGE_RATIO * longest)
+}
+
+/// Returns `None` for a degenerate, non-convex, needle or non-finite quad (a Jacobian at a
+/// corner not positive, relative to the quad's size; an edge under [`SHORT_EDGE_RATIO`] of
+/// the longest).
 pub(crate) fn local_quad(p: [[f64; 3]; 4]) -> Option<LocalQuad> {
     let q = p.map(v3);
+    if is_needle(&q) {
+        return None;
+    }
     let c = (q[0] + q[1] + q[2] + q[3]) / 4.0;
     let n = (q[2] - q[0]).cross(&(q[3] - q[1]));
     let nn = n.norm();

@@ -200,7 +200,7 @@ pub enum FeError {
         node: u32,
         count: usize,
     },
-    #[error("quads[{quad}] = {nodes:?} is degenerate or not convex (a corner angle of 180° or more, or a repeated vertex): split it into two triangles or fix its vertices")]
+    #[error("quads[{quad}] = {nodes:?} is degenerate, not convex or a needle (a corner angle of 180° or more, a repeated vertex, or an edge shorter than 1e-4 of its longest): split it into two triangles (a needle's short edge is then merged) or fix its vertices")]
     DegenerateQuad { quad: usize, nodes: [u32; 4] },
     #[error("thickness_m = {value} is invalid: give a finite thickness > 0 m")]
     InvalidThickness { value: f64 },

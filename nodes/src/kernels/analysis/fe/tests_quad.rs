@@ -238,3 +238,86 @@ fn quad_meshes_are_checked_for_mechanisms() {
         other => panic!("expected a mechanism, got {other:?}"),
     }
 }
+
+#[test]
+fn needle_quads_become_triangles_and_match_the_mesh_without_them() {
+    // Scordelis-Lo on 8 x 8 quads; the quad (a, b, c, d) at the free edge (c on it) given as
+    // its two triangles (a, b, c), (a, c, d): the mesh without the needle. The needle mesh: c
+    // split into c and c' = c + ratio (d − c), the first triangle a quad (a, b, c, c') whose
+    // edge c c' is `ratio` of the others, the second triangle and the quad above on c'. The
+    // element refuses the needle quad (an error naming it, not a singular matrix); split into
+    // its two triangles, as FEAnalysis does with a quad face it cannot take, the one on the
+    // short edge is merged away and the other is the quad as a triangle: the result is the
+    // mesh without the needle's, to 1 %.
+    let n = 8;
+    let (mut good, mid) = scordelis_lo(n);
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let jc = 4;
+    let (a, b, c, d) = (id(n - 1, jc - 1), id(n, jc - 1), id(n, jc), id(n - 1, jc));
+    let (q, q_up) = ((jc - 1) * n + n - 1, jc * n + n - 1);
+    let mut quads = grid_quads(n, n);
+    assert_eq!(quads[q], [a, b, c, d]);
+    assert_eq!(quads[q_up][..2], [d, c]);
+    quads.remove(q);
+    good.quads = quads;
+    good.triangles = vec![[a, b, c], [a, c, d]];
+    let loads = scordelis_lo_loads();
+    let solve = |mesh: &MeshData| {
+        analyze_shell(&scordelis_lo_model(mesh, &loads), &SolverOptions::default())
+    };
+    let r0 = solve(&good).unwrap();
+    assert!(r0.collapsed_triangles.is_empty());
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+    for ratio in [1e-5, 1e-6, 1e-8] {
+        let mut needle = good.clone();
+        let (pc, pd) = (needle.nodes[c as usize], needle.nodes[d as usize]);
+        let w = needle.nodes.len() as u32;
+        needle
+            .nodes
+            .push(std::array::from_fn(|k| pc[k] + ratio * (pd[k] - pc[k])));
+        let up = needle.quads.iter().position(|x| x[..2] == [d, c]).unwrap();
+        needle.quads[up][1] = w;
+        let quad = [a, b, c, w];
+        assert!(!quad_is_analysable(quad.map(|v| needle.nodes[v as usize])));
+        needle.triangles = vec![[a, w, d]];
+        needle.quads.push(quad);
+        match solve(&needle) {
+            Err(FeError::DegenerateQuad { quad: k, nodes }) => {
+                assert_eq!((k, nodes), (needle.quads.len() - 1, quad))
+            }
+            other => panic!("ratio {ratio}: expected the needle quad refused, got {other:?}"),
+        }
+        // Its two triangles along the shorter diagonal (b c').
+        needle.quads.pop();
+        needle.triangles.extend([[a, b, w], [b, c, w]]);
+        let r = solve(&needle).unwrap_or_else(|e| panic!("ratio {ratio}: {e}"));
+        let collapsed: Vec<u32> = r.collapsed_triangles.iter().map(|t| t.triangle).collect();
+        assert_eq!(collapsed, [2], "ratio {ratio}");
+        let wm = -r.displacements[mid as usize][2];
+        let wm0 = -r0.displacements[mid as usize][2];
+        eprintln!(
+            "needle quad {ratio}: mid {:.2e}, max displacement {:.2e}, energy {:.2e} relative",
+            rel(wm, wm0),
+            rel(r.max_displacement_m, r0.max_displacement_m),
+            rel(r.strain_energy_j, r0.strain_energy_j)
+        );
+        assert!(rel(wm, wm0) < 0.01);
+        assert!(rel(r.max_displacement_m, r0.max_displacement_m) < 0.01);
+        assert!(rel(r.strain_energy_j, r0.strain_energy_j) < 0.01);
+        // c and c' move as one, as c of the mesh without the needle
+        for k in 0..3 {
+            let (u, v, o) = (
+                r.displacements[c as usize][k],
+                r.displacements[w as usize][k],
+                r0.displacements[c as usize][k],
+            );
+            assert_eq!(u, v);
+            assert!((u - o).abs() < 0.01 * r0.max_displacement_m, "{u} {o}");
+        }
+        assert_equilibrium(&r, &needle.nodes);
+        assert!(r
+            .elements
+            .iter()
+            .all(|e| e.von_mises_pa.iter().all(|s| s.is_finite())));
+    }
+}

@@ -1,6 +1,7 @@
 //! The CalculiX input deck (`.inp`) of a shell model (see the module docs for the choices).
 
 use super::super::assemble::supported_model;
+use super::super::element_quad::local_quad;
 use super::super::model::{FeError, ShellModel};
 use super::CalculixError;
 use nalgebra::Vector3;
@@ -13,7 +14,7 @@ pub(super) struct Deck {
     /// Per CalculiX node `k + 1`: the mesh vertex (`k < vertices`) or, beyond, the two vertices
     /// of the edge whose mid-side node it is.
     pub(super) midsides: Vec<[u32; 2]>,
-    /// Mesh vertices used by a triangle (the others are not in the deck).
+    /// Mesh vertices used by an element (the others are not in the deck).
     pub(super) used: Vec<bool>,
     /// Per CalculiX node with a `*TRANSFORM`: its local axes (rows 1, 2, 3 in global).
     pub(super) frames: HashMap<u32, [[f64; 3]; 3]>,
@@ -113,7 +114,10 @@ pub(super) fn write_deck(model: &ShellModel) -> Result<Deck, CalculixError> {
     let sm = supported_model(model)?;
     let n = model.nodes.len();
     let mut o = String::new();
-    let _ = writeln!(o, "** Heliform FEAnalysis, engine calculix: S6 shells on the mesh's triangles, SI units (m, N, Pa)");
+    if !model.triangles.is_empty() && !model.quads.is_empty() {
+        return Err(CalculixError::MixedElements);
+    }
+    let _ = writeln!(o, "** Heliform FEAnalysis, engine calculix: S6 shells on the mesh's triangles, S4 on its quads, SI units (m, N, Pa)");
     let _ = writeln!(o, "*NODE, NSET=NVERT");
     for (i, p) in model.nodes.iter().enumerate().filter(|(i, _)| sm.used[*i]) {
         let _ = writeln!(o, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p[0], p[1], p[2]);
@@ -163,7 +167,36 @@ pub(super) fn write_deck(model: &ShellModel) -> Result<Deck, CalculixError> {
             mid[2]
         );
     }
-    let _ = writeln!(o, "*NODE, NSET=NMID");
+    // Quads: S4 on the corners (no mid-side nodes; the normal along the diagonals' cross
+    // product, twice the area as a triangle's).
+    let mut quad_elements = String::new();
+    for (qi, q) in model.quads.iter().enumerate() {
+        let corners = q.map(|v| model.nodes[v as usize]);
+        if local_quad(corners).is_none() {
+            return Err(FeError::DegenerateQuad {
+                quad: qi,
+                nodes: *q,
+            }
+            .into());
+        }
+        let p = corners.map(Vector3::from);
+        let normal = (p[2] - p[0]).cross(&(p[3] - p[1]));
+        for &v in q {
+            vertex_normal[v as usize] += normal;
+        }
+        let _ = writeln!(
+            quad_elements,
+            "{}, {}, {}, {}, {}",
+            model.triangles.len() + qi + 1,
+            q[0] + 1,
+            q[1] + 1,
+            q[2] + 1,
+            q[3] + 1
+        );
+    }
+    if !midsides.is_empty() {
+        let _ = writeln!(o, "*NODE, NSET=NMID");
+    }
     for (k, [a, b]) in midsides.iter().enumerate() {
         let (pa, pb) = (model.nodes[*a as usize], model.nodes[*b as usize]);
         let _ = writeln!(
@@ -175,8 +208,14 @@ pub(super) fn write_deck(model: &ShellModel) -> Result<Deck, CalculixError> {
             (pa[2] + pb[2]) / 2.0
         );
     }
-    let _ = writeln!(o, "*ELEMENT, TYPE=S6, ELSET=EALL");
-    o.push_str(&elements);
+    if !elements.is_empty() {
+        let _ = writeln!(o, "*ELEMENT, TYPE=S6, ELSET=EALL");
+        o.push_str(&elements);
+    }
+    if !quad_elements.is_empty() {
+        let _ = writeln!(o, "*ELEMENT, TYPE=S4, ELSET=EALL");
+        o.push_str(&quad_elements);
+    }
 
     // Supports of the vertices and of the mid-side nodes between two supported vertices.
     let mut fix_of: HashMap<u32, [bool; 6]> = HashMap::new();

@@ -4,7 +4,11 @@
 //! # Steps
 //! * `deck.rs` writes the `.inp` from the [`ShellModel`] the heliform solver takes: each triangle
 //!   becomes an `S6` (quadratic triangle; the mid-side nodes at the mid-points of the flat facet's
-//!   edges, so the geometry is the same facets). `S3` is not used: CalculiX expands it into a
+//!   edges, so the geometry is the same facets), and each quad an `S4` on its four corners
+//!   (CalculiX's bilinear shell, expanded into `C3D8I`, with vertex normals, so a mesh of quads
+//!   is compared with CalculiX's quad on the same mesh). A deck has one or the other: an S6
+//!   beside an S4 would leave the S6's mid-side node on their shared edge unconnected
+//!   ([`CalculixError::MixedElements`]). `S3` is not used: CalculiX expands it into a
 //!   linear wedge `C3D6` that locks in bending (a clamped strip at L/t = 100 comes out 6 times too
 //!   stiff), while `S6` (expanded into `C3D15`) is within 0.3 % of beam theory. Self-weight and the
 //!   area load are one body force (`*DLOAD GRAV`, density 1, magnitude `q / t`), so the load per
@@ -33,7 +37,8 @@
 //!   `rotation_rad` field out.
 //! * Stresses: per triangle, the 3 in-plane points of each level are averaged (the centroid value
 //!   of a linear field), and the top and bottom fibres are extrapolated linearly from the levels
-//!   at ±√0.6 · t/2. Von Mises is the full 3-D value of the extrapolated tensor (in a thin shell
+//!   at ±√0.6 · t/2; per quad, the 4 points of each of the `C3D8I`'s two levels at ±t/(2√3)
+//!   (points 1-4 the bottom, 5-8 the top) likewise, in the heliform quad's frame. Von Mises is the full 3-D value of the extrapolated tensor (in a thin shell
 //!   the normal and transverse shear stresses are small, so it is close to the plane-stress value
 //!   the heliform solver gives). `N = σ_mid t`, `M = (σ_top − σ_mid) t² / 6` in the element frame
 //!   of the heliform solver.
@@ -69,8 +74,8 @@ pub enum CalculixError {
     NoSurfaceFrame { vertex: u32, fixed: String },
     #[error("rigid footings are not written to CalculiX decks: hold the pads vertex by vertex (`support_pad = each_vertex`) or use engine heliform")]
     RigidFootings,
-    #[error("quads are not written to CalculiX decks (the engine takes the S6 triangles): split the quads into triangles or use engine heliform")]
-    Quads,
+    #[error("triangles and quads in one CalculiX deck would join S6 and S4 shells along edges where only the S6 has a mid-side node: give quads only (S4) or triangles only (S6), or use engine heliform")]
+    MixedElements,
     #[error("CalculiX could not be run in a temporary folder: {0}")]
     Io(String),
     #[error("CalculiX ({tool}) took longer than {limit_s:.0} s and was stopped: coarsen the mesh or use engine heliform")]
@@ -101,9 +106,6 @@ pub fn analyze_shell_calculix(
     check_inputs(model, options)?;
     if !model.rigid_footings.is_empty() {
         return Err(CalculixError::RigidFootings);
-    }
-    if !model.quads.is_empty() {
-        return Err(CalculixError::Quads);
     }
     let tool = match tool {
         Some(t) => t,

@@ -1,6 +1,7 @@
 //! Reading CalculiX's `.dat` back into [`ShellResults`] (see the module docs for what is read
 //! and what is derived).
 
+use super::super::element_quad::local_quad;
 use super::super::model::{ElementResult, ShellModel, ShellResults};
 use super::super::post::{largest_translation, von_mises_range};
 use super::deck::Deck;
@@ -65,6 +66,10 @@ fn rows(dat: &str, title: &str, ids: usize, values: usize) -> Result<Vec<Row>, C
 /// of the Gauss levels ζ = −√0.6, 0, +√0.6 through the thickness (bottom to top).
 const POINTS: usize = 9;
 const LEVEL: f64 = 0.774_596_669_241_483_4; // √0.6
+/// Integration points of the `C3D8I` a CalculiX `S4` is expanded into: 4 in the plane at each
+/// of the Gauss levels ζ = −1/√3, +1/√3 (bottom, top).
+const QUAD_POINTS: usize = 8;
+const QUAD_LEVEL: f64 = 0.577_350_269_189_625_8; // 1/√3
 
 fn von_mises(s: &Matrix3<f64>) -> f64 {
     let (a, b, c) = (s[(0, 0)], s[(1, 1)], s[(2, 2)]);
@@ -171,39 +176,73 @@ pub(super) fn results(
             Vector3::new(0.0, 0.0, -q * area),
         );
     }
+    // A quad's at the mean of its corners, over its area on its mean plane (the deck checked
+    // that every quad has one).
+    let quad_geometry: Vec<_> = model
+        .quads
+        .iter()
+        .filter_map(|quad| local_quad(quad.map(|v| model.nodes[v as usize])))
+        .collect();
+    for (quad, g) in model.quads.iter().zip(&quad_geometry) {
+        let centre = quad
+            .iter()
+            .map(|&v| Vector3::from(model.nodes[v as usize]))
+            .sum::<Vector3<f64>>()
+            / 4.0;
+        add(centre, Vector3::new(0.0, 0.0, -q * g.area_m2));
+    }
     for (v, f) in &model.loads.point_loads {
         add(Vector3::from(model.nodes[*v as usize]), Vector3::from(*f));
     }
 
     // Stresses: per element, the mean tensor of each Gauss level, extrapolated to the fibres.
-    let ne = model.triangles.len();
+    // Elements: the triangles (S6), then the quads (S4), as in the deck.
+    let nt = model.triangles.len();
+    let ne = nt + model.quads.len();
+    let points = |e: usize| if e < nt { POINTS } else { QUAD_POINTS };
     let mut levels = vec![[Matrix3::<f64>::zeros(); 3]; ne];
     let mut count = vec![0usize; ne];
     for (id, s) in rows(dat, "stresses", 2, 6)? {
         let (e, p) = (id[0] as usize, id[1] as usize);
-        if !(1..=ne).contains(&e) || !(1..=POINTS).contains(&p) {
+        if !(1..=ne).contains(&e) || !(1..=points(e - 1)).contains(&p) {
             return Err(CalculixError::Parse(format!(
-                "stress at element {e} point {p}: expected elements 1..{ne} with {POINTS} points"
+                "stress at element {e} point {p}: expected elements 1..{ne} with {} points",
+                if e <= nt { POINTS } else { QUAD_POINTS }
             )));
         }
         // sxx, syy, szz, sxy, sxz, syz
         let m = Matrix3::new(s[0], s[3], s[4], s[3], s[1], s[5], s[4], s[5], s[2]);
-        levels[e - 1][(p - 1) / 3] += m / 3.0;
+        // S6: levels 0, 1, 2 of 3 points; S4: levels 0 and 2 (bottom, top) of 4 points.
+        let (level, share) = if e <= nt {
+            ((p - 1) / 3, 3.0)
+        } else {
+            (2 * ((p - 1) / 4), 4.0)
+        };
+        levels[e - 1][level] += m / share;
         count[e - 1] += 1;
     }
-    if let Some(e) = count.iter().position(|&c| c != POINTS) {
+    if let Some(e) = (0..ne).find(|&e| count[e] != points(e)) {
         return Err(CalculixError::Parse(format!(
-            "element {} has {} stress points, expected {POINTS} (S6 expanded into C3D15)",
+            "element {} has {} stress points, expected {} (S6 expanded into C3D15, S4 into C3D8I)",
             e + 1,
-            count[e]
+            count[e],
+            points(e)
         )));
     }
     let th = model.thickness_m;
     let mut elements = Vec::with_capacity(ne);
-    for (t, l) in model.triangles.iter().zip(&levels) {
-        let slope = (l[2] - l[0]) / (2.0 * LEVEL);
-        let (top, mid, bottom) = (l[1] + slope, l[1], l[1] - slope);
-        let r = frame(model, t);
+    let frames = model
+        .triangles
+        .iter()
+        .map(|t| frame(model, t))
+        .chain(quad_geometry.iter().map(|g| g.frame));
+    for (e, (r, l)) in frames.zip(&levels).enumerate() {
+        let (mid, slope) = if e < nt {
+            (l[1], (l[2] - l[0]) / (2.0 * LEVEL))
+        } else {
+            ((l[0] + l[2]) / 2.0, (l[2] - l[0]) / (2.0 * QUAD_LEVEL))
+        };
+        let (top, bottom) = (mid + slope, mid - slope);
         let local = |s: &Matrix3<f64>| r * s * r.transpose();
         let (lm, lt) = (local(&mid), local(&top));
         let in_plane = |s: &Matrix3<f64>| [s[(0, 0)], s[(1, 1)], s[(0, 1)]];

@@ -1,7 +1,9 @@
 //! The CalculiX engine against beam theory, the Scordelis-Lo roof and the heliform solver. Each
 //! test prints a message and returns when `ccx` is not installed (CI installs it).
 
-use super::super::models::{grid, scordelis_lo, scordelis_lo_loads, scordelis_lo_model};
+use super::super::models::{
+    grid, grid_quads, scordelis_lo, scordelis_lo_loads, scordelis_lo_model,
+};
 use super::super::{analyze_shell, Loads, Material, ShellModel, SolverOptions};
 use super::{analyze_shell_calculix, find_calculix, CalculixError};
 use crate::kernels::monitor::Unmonitored;
@@ -186,6 +188,100 @@ fn scordelis_lo_roof_matches_macneal_harder_and_heliform() {
         r.reaction_sum,
         h.reaction_sum
     );
+}
+
+#[test]
+fn quads_are_s4_shells_checked_against_beam_theory_and_scordelis_lo() {
+    // The strip of the first test as 8 x 2 quads: S4 tip deflection within 1 % of
+    // Euler-Bernoulli, the root bay's top-fibre stress within 5 % of 6 M / (b t²) with the
+    // hogging sign (which of the C3D8I's levels is the top).
+    let Some(tool) = tool() else { return };
+    let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
+    let (nodes, _, supports, loads) = strip(8, l, b, p);
+    let quads = grid_quads(8, 2);
+    let model = ShellModel {
+        nodes: &nodes,
+        triangles: &[],
+        quads: &quads,
+        supports: &supports,
+        thickness_m: t,
+        material: Material {
+            youngs_modulus_pa: e,
+            poisson_ratio: 0.0,
+            density_kg_m3: 0.0,
+        },
+        loads: &loads,
+        rigid_footings: &[],
+    };
+    let r = analyze_shell_calculix(
+        &model,
+        &SolverOptions::default(),
+        Some(tool.clone()),
+        &Unmonitored,
+    )
+    .unwrap();
+    let w_beam = p * l.powi(3) / (3.0 * e * b * t.powi(3) / 12.0);
+    let w = -r.displacements[8][2];
+    assert!(
+        (w - w_beam).abs() / w_beam < 0.01,
+        "S4 {w} vs beam {w_beam}"
+    );
+    assert_eq!(r.elements.len(), quads.len());
+    for (k, q) in quads
+        .iter()
+        .enumerate()
+        .filter(|(_, q)| q.iter().all(|&v| nodes[v as usize][0] < 0.13))
+    {
+        let xc = q.iter().map(|&v| nodes[v as usize][0]).sum::<f64>() / 4.0;
+        let m_beam = p * (l - xc) / b;
+        let vm = r.elements[k].von_mises_pa[0];
+        assert!(
+            (vm - 6.0 * m_beam / (t * t)).abs() / (6.0 * m_beam / (t * t)) < 0.05,
+            "quad {k}: {vm}"
+        );
+        // the quad frame's e1 is along x here
+        let mx = r.elements[k].moments_nm_per_m[0];
+        assert!(
+            (mx - m_beam).abs() / m_beam < 0.1,
+            "quad {k}: {mx} vs {m_beam}"
+        );
+    }
+    assert!(
+        (r.reaction_sum[2] - p).abs() < 1e-6 * p,
+        "{:?}",
+        r.reaction_sum
+    );
+
+    // Scordelis-Lo, 16 x 16 quads: MacNeal & Harder (1985) 0.3024 ft, within 1 %.
+    let (mesh, mid) = scordelis_lo(16);
+    let mesh = mesh.with_grid_quads(16, 16);
+    let loads = scordelis_lo_loads();
+    let model = scordelis_lo_model(&mesh, &loads);
+    let r = analyze_shell_calculix(
+        &model,
+        &SolverOptions::default(),
+        Some(tool.clone()),
+        &Unmonitored,
+    )
+    .unwrap();
+    let w = -r.displacements[mid as usize][2];
+    eprintln!("scordelis S4 16x16: {w}");
+    assert!((w - 0.3024).abs() / 0.3024 < 0.01, "{w}");
+    let h = analyze_shell(&model, &SolverOptions::default()).unwrap();
+    assert!(
+        (r.applied_load_sum[2] - h.applied_load_sum[2]).abs() < 1e-9 * h.applied_load_sum[2].abs()
+    );
+
+    // Triangles and quads together: refused (no S6 beside an S4).
+    let (mesh, _) = scordelis_lo(4);
+    let quads = grid_quads(4, 4);
+    let model = ShellModel {
+        quads: &quads[..1],
+        ..scordelis_lo_model(&mesh, &loads)
+    };
+    let e = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
+        .unwrap_err();
+    assert!(matches!(e, CalculixError::MixedElements), "{e}");
 }
 
 #[test]
