@@ -12,7 +12,8 @@ mesh. Here the base form is found once (the example's Footprint, Topology at --f
 form_base Relax, exported to OBJ), then each of its quads is split bilinearly into k x k quads (k = 1,
 2, 4: the same shell, the points on each quad's bilinear patch), and each mesh is analysed with the
 example's fe_base params on its 10 supports (the example's, pinned) with pads of --radius.
-`--engine calculix` solves each mesh with CalculiX instead (S6 shells on the same triangles);
+`--engine calculix` solves each mesh with CalculiX instead (S6 shells on the same triangles; S4 on the
+quads with `--quad-split quad4`);
 `--quad-split quad4` with MITC4 quads instead of two triangles per quad.
 Printed per mesh: vertices, pad vertices, max displacement, max von Mises and max von Mises outside
 the support zones (faces with a vertex in a pad or within --exclusion of one), the change from the previous mesh.
@@ -103,7 +104,7 @@ def main():
     ap.add_argument("--hold", default="each_vertex", choices=["each_vertex", "rigid_footing"])
     ap.add_argument("--engine", default="heliform", choices=["heliform", "calculix"])
     ap.add_argument("--quad-split", default="shorter_diagonal", choices=["shorter_diagonal", "centre", "quad4"],
-                    help="FEAnalysis quad_split (quad4: MITC4 quads, heliform only)")
+                    help="FEAnalysis quad_split (quad4: MITC4 quads; with --engine calculix, S4 quads)")
     ap.add_argument("--levels", default="1,2,4", help="quad splits k (k x k per quad of the form)")
     ap.add_argument("--out", default="/tmp/heimberg_pads")
     a = ap.parse_args()

@@ -273,9 +273,10 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
 }
 
 #[test]
-fn quad4_with_calculix_solves_the_quads_split_along_the_shorter_diagonal() {
-    // CalculiX takes triangles only, so the default `quad4` gives it the shorter-diagonal split:
-    // the same model as asking for that split, so the same numbers.
+fn quad4_with_calculix_solves_a_quad_mesh_with_s4_shells() {
+    // A mesh of quads only: CalculiX takes them as S4 with `quad4` (not the S6 triangles of
+    // the shorter-diagonal split, whose numbers differ), within 2 % of Timoshenko's
+    // 0.00406235 q a^4 / D as the heliform solver's plates above, with no note.
     let with_split = |split: &str| {
         let mut doc = plate("simple");
         doc["nodes"]["fe"]["params"]["quad_split"] = json!(split);
@@ -293,14 +294,17 @@ fn quad4_with_calculix_solves_the_quads_split_along_the_shorter_diagonal() {
         return;
     }
     assert_eq!(fe.status, Status::Computed, "{:?}", fe.error);
+    let d = 30e9 * 0.1f64.powi(3) / (12.0 * (1.0 - 0.09));
+    let w_ref = 0.00406235 * 1000.0 * 10.0f64.powi(4) / d;
+    let w = number(&quad4, "fe.max_displacement_m");
+    eprintln!("S4 plate: {w} vs {w_ref}");
+    assert!((w / w_ref - 1.0).abs() < 0.02, "{w} vs {w_ref}");
+    assert_eq!(quad4.output("fe.notes").unwrap().as_text(), Some(""));
     let split = with_split("shorter_diagonal");
-    for output in [
-        "fe.max_displacement_m",
-        "fe.max_von_mises_pa",
-        "fe.strain_energy_j",
-    ] {
-        assert_eq!(number(&quad4, output), number(&split, output), "{output}");
-    }
+    assert_ne!(
+        number(&quad4, "fe.max_displacement_m"),
+        number(&split, "fe.max_displacement_m")
+    );
 }
 
 #[test]
