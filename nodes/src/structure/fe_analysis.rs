@@ -568,6 +568,7 @@ mod tests {
             [0.0, 2.0, 0.0],
         ];
         let faces = vec![vec![0, 1, 4, 3], vec![1, 2, 5, 4], vec![3, 4, 6]];
+        let mut needle_vertices = vertices[..5].to_vec();
         let mesh = Mesh::new(vertices, &faces).unwrap();
         let (triangles, face_of) = mesh.triangles_with_faces();
         let e = quad4_elements(&mesh, &triangles, &face_of);
@@ -586,15 +587,8 @@ mod tests {
         assert_eq!(tris[..2], dart[..]);
         assert_eq!(element_face, [1, 1, 2, 0]);
         // A needle quad (an edge 1e-6 of the others) is kept as its two triangles too.
-        let vertices = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [2.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [1.0 + 1e-6, 1.0, 0.0],
-        ];
-        let mesh = Mesh::new(vertices, &[vec![0, 1, 4, 3], vec![1, 2, 5, 4]]).unwrap();
+        needle_vertices.push([1.0 + 1e-6, 1.0, 0.0]);
+        let mesh = Mesh::new(needle_vertices, &[vec![0, 1, 4, 3], vec![1, 2, 5, 4]]).unwrap();
         let (triangles, face_of) = mesh.triangles_with_faces();
         let e = quad4_elements(&mesh, &triangles, &face_of);
         assert_eq!((e.quads, e.split_quads), (vec![[0, 1, 4, 3]], vec![1]));

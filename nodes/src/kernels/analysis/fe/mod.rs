@@ -32,6 +32,9 @@
 //! * **Needles**: an edge shorter than [`SHORT_EDGE_RATIO`] of its triangle's longest is merged
 //!   into a point (its vertices share one node's dofs) and the triangles on it are left out of
 //!   the stiffness ([`CollapsedTriangle`], listed in [`ShellResults::collapsed_triangles`]).
+//!   A quad with such an edge is refused ([`FeError::DegenerateQuad`]): given as its two
+//!   triangles (as FEAnalysis does), the one on the short edge collapses and the other is the
+//!   quad as a triangle.
 //! * **Memory**: the system's and the factor's memory are estimated before each is allocated
 //!   and checked against [`SolverOptions::memory_limit_bytes`] ([`FeError::MemoryLimit`]).
 //! * **Assembly**: element matrices are computed in parallel with rayon in fixed-size chunks and

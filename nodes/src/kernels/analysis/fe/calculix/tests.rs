@@ -44,25 +44,38 @@ fn strip(
     (nodes, tris, supports, loads)
 }
 
-#[test]
-fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
-    let Some(tool) = tool() else { return };
-    let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
-    let (nodes, tris, supports, loads) = strip(8, l, b, p);
-    let model = ShellModel {
-        nodes: &nodes,
-        triangles: &tris,
-        quads: &[],
-        supports: &supports,
+/// The strip's model: thickness `t`, modulus `e`, ν = 0 (no plate stiffening), weightless.
+fn strip_model<'a>(
+    nodes: &'a [[f64; 3]],
+    triangles: &'a [[u32; 3]],
+    quads: &'a [[u32; 4]],
+    supports: &'a [(u32, [bool; 6])],
+    loads: &'a Loads,
+    t: f64,
+    e: f64,
+) -> ShellModel<'a> {
+    ShellModel {
+        nodes,
+        triangles,
+        quads,
+        supports,
         thickness_m: t,
         material: Material {
             youngs_modulus_pa: e,
             poisson_ratio: 0.0,
             density_kg_m3: 0.0,
         },
-        loads: &loads,
+        loads,
         rigid_footings: &[],
-    };
+    }
+}
+
+#[test]
+fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
+    let Some(tool) = tool() else { return };
+    let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
+    let (nodes, tris, supports, loads) = strip(8, l, b, p);
+    let model = strip_model(&nodes, &tris, &[], &supports, &loads, t, e);
     let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
         .unwrap();
     // Euler-Bernoulli: w = P L^3 / (3 E I), I = b t^3 / 12 (nu = 0: no plate stiffening).
@@ -130,20 +143,7 @@ fn tilted_clamped_strip_holds_its_rotations_in_the_surface_frame() {
     for (_, f) in &mut loads.point_loads {
         *f = [0.0, -f[2] * s, f[2] * c];
     }
-    let model = ShellModel {
-        nodes: &nodes,
-        triangles: &tris,
-        quads: &[],
-        supports: &supports,
-        thickness_m: t,
-        material: Material {
-            youngs_modulus_pa: e,
-            poisson_ratio: 0.0,
-            density_kg_m3: 0.0,
-        },
-        loads: &loads,
-        rigid_footings: &[],
-    };
+    let model = strip_model(&nodes, &tris, &[], &supports, &loads, t, e);
     let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
         .unwrap();
     let w_beam = p * l.powi(3) / (3.0 * e * b * t.powi(3) / 12.0);
@@ -199,20 +199,7 @@ fn quads_are_s4_shells_checked_against_beam_theory_and_scordelis_lo() {
     let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
     let (nodes, _, supports, loads) = strip(8, l, b, p);
     let quads = grid_quads(8, 2);
-    let model = ShellModel {
-        nodes: &nodes,
-        triangles: &[],
-        quads: &quads,
-        supports: &supports,
-        thickness_m: t,
-        material: Material {
-            youngs_modulus_pa: e,
-            poisson_ratio: 0.0,
-            density_kg_m3: 0.0,
-        },
-        loads: &loads,
-        rigid_footings: &[],
-    };
+    let model = strip_model(&nodes, &[], &quads, &supports, &loads, t, e);
     let r = analyze_shell_calculix(
         &model,
         &SolverOptions::default(),
