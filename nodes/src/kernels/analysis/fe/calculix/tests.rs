@@ -4,7 +4,7 @@
 use super::super::models::{
     grid, grid_quads, scordelis_lo, scordelis_lo_loads, scordelis_lo_model,
 };
-use super::super::{analyze_shell, Loads, Material, ShellModel, SolverOptions};
+use super::super::{analyze_shell, Loads, Material, ShellModel, ShellResults, SolverOptions};
 use super::{analyze_shell_calculix, find_calculix, CalculixError};
 use crate::kernels::monitor::Unmonitored;
 
@@ -70,6 +70,41 @@ fn strip_model<'a>(
     }
 }
 
+/// Root bending stress 6 M / (b t^2) at the centre of each element of the strip's first bay,
+/// M = P (L - x_c), within 5 %; the top fibre in tension under the hogging moment, so M along
+/// x positive, within 10 %.
+fn assert_root_bay<'a>(
+    r: &ShellResults,
+    nodes: &[[f64; 3]],
+    elements: impl Iterator<Item = &'a [u32]>,
+    p: f64,
+    l: f64,
+    b: f64,
+    t: f64,
+) {
+    for (k, el) in elements.enumerate() {
+        if !el.iter().all(|&v| nodes[v as usize][0] < 0.13) {
+            continue;
+        }
+        let xc = el.iter().map(|&v| nodes[v as usize][0]).sum::<f64>() / el.len() as f64;
+        let sigma = 6.0 * p * (l - xc) / (b * t * t);
+        let vm = r.elements[k].von_mises_pa[0];
+        assert!(
+            (vm - sigma).abs() / sigma < 0.05,
+            "element {k}: {vm} vs {sigma}"
+        );
+        let mx = r.elements[k].moments_nm_per_m;
+        let m_beam = p * (l - xc) / b;
+        // M_xx in global axes from the element frame's [Mx, My, Mxy]
+        let (c1, c2) = (r.elements[k].frame[0][0], r.elements[k].frame[1][0]);
+        let m_xx = c1 * c1 * mx[0] + c2 * c2 * mx[1] + 2.0 * c1 * c2 * mx[2];
+        assert!(
+            (m_xx - m_beam).abs() / m_beam < 0.1,
+            "element {k}: {mx:?} ({m_xx}) vs {m_beam}"
+        );
+    }
+}
+
 #[test]
 fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
     let Some(tool) = tool() else { return };
@@ -86,31 +121,7 @@ fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
         (w - w_beam).abs() / w_beam < 0.01,
         "ccx {w} vs beam {w_beam}"
     );
-    // Root bending stress 6 M / (b t^2) at the centroid of each triangle of the first bay,
-    // M = P (L - x_c); top fibre in tension under the hogging moment.
-    for (k, tri) in tris
-        .iter()
-        .enumerate()
-        .filter(|(_, tr)| tr.iter().all(|&v| nodes[v as usize][0] < 0.13))
-    {
-        let xc = tri.iter().map(|&v| nodes[v as usize][0]).sum::<f64>() / 3.0;
-        let sigma = 6.0 * p * (l - xc) / (b * t * t);
-        let vm = r.elements[k].von_mises_pa[0];
-        assert!(
-            (vm - sigma).abs() / sigma < 0.05,
-            "element {k}: {vm} vs {sigma}"
-        );
-        let mx = r.elements[k].moments_nm_per_m;
-        // hogging: the top fibre (+z) is in tension, so M along e1 (x) is positive here
-        let m_beam = p * (l - xc) / b;
-        // M_xx in global axes from the element frame's [Mx, My, Mxy]
-        let (c1, c2) = (r.elements[k].frame[0][0], r.elements[k].frame[1][0]);
-        let m_xx = c1 * c1 * mx[0] + c2 * c2 * mx[1] + 2.0 * c1 * c2 * mx[2];
-        assert!(
-            (m_xx - m_beam).abs() / m_beam < 0.1,
-            "element {k}: {mx:?} ({m_xx}) vs {m_beam}"
-        );
-    }
+    assert_root_bay(&r, &nodes, tris.iter().map(|t| t.as_slice()), p, l, b, t);
     // Equilibrium: the reactions balance the load.
     assert!(
         (r.reaction_sum[2] - p).abs() < 1e-6 * p,
@@ -193,8 +204,8 @@ fn scordelis_lo_roof_matches_macneal_harder_and_heliform() {
 #[test]
 fn quads_are_s4_shells_checked_against_beam_theory_and_scordelis_lo() {
     // The strip of the first test as 8 x 2 quads: S4 tip deflection within 1 % of
-    // Euler-Bernoulli, the root bay's top-fibre stress within 5 % of 6 M / (b t²) with the
-    // hogging sign (which of the C3D8I's levels is the top).
+    // Euler-Bernoulli, the root bay's stresses and moments as the triangles' (the hogging sign
+    // checks which of the C3D8I's levels is the top).
     let Some(tool) = tool() else { return };
     let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
     let (nodes, _, supports, loads) = strip(8, l, b, p);
@@ -214,25 +225,7 @@ fn quads_are_s4_shells_checked_against_beam_theory_and_scordelis_lo() {
         "S4 {w} vs beam {w_beam}"
     );
     assert_eq!(r.elements.len(), quads.len());
-    for (k, q) in quads
-        .iter()
-        .enumerate()
-        .filter(|(_, q)| q.iter().all(|&v| nodes[v as usize][0] < 0.13))
-    {
-        let xc = q.iter().map(|&v| nodes[v as usize][0]).sum::<f64>() / 4.0;
-        let m_beam = p * (l - xc) / b;
-        let vm = r.elements[k].von_mises_pa[0];
-        assert!(
-            (vm - 6.0 * m_beam / (t * t)).abs() / (6.0 * m_beam / (t * t)) < 0.05,
-            "quad {k}: {vm}"
-        );
-        // the quad frame's e1 is along x here
-        let mx = r.elements[k].moments_nm_per_m[0];
-        assert!(
-            (mx - m_beam).abs() / m_beam < 0.1,
-            "quad {k}: {mx} vs {m_beam}"
-        );
-    }
+    assert_root_bay(&r, &nodes, quads.iter().map(|q| q.as_slice()), p, l, b, t);
     assert!(
         (r.reaction_sum[2] - p).abs() < 1e-6 * p,
         "{:?}",
