@@ -207,17 +207,19 @@ fn quads_are_s4_shells_checked_against_beam_theory_and_scordelis_lo() {
     // Euler-Bernoulli, the root bay's stresses and moments as the triangles' (the hogging sign
     // checks which of the C3D8I's levels is the top).
     let Some(tool) = tool() else { return };
+    let solve = |model: &ShellModel| {
+        analyze_shell_calculix(
+            model,
+            &SolverOptions::default(),
+            Some(tool.clone()),
+            &Unmonitored,
+        )
+    };
     let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
     let (nodes, _, supports, loads) = strip(8, l, b, p);
     let quads = grid_quads(8, 2);
     let model = strip_model(&nodes, &[], &quads, &supports, &loads, t, e);
-    let r = analyze_shell_calculix(
-        &model,
-        &SolverOptions::default(),
-        Some(tool.clone()),
-        &Unmonitored,
-    )
-    .unwrap();
+    let r = solve(&model).unwrap();
     let w_beam = p * l.powi(3) / (3.0 * e * b * t.powi(3) / 12.0);
     let w = -r.displacements[8][2];
     assert!(
@@ -237,13 +239,7 @@ fn quads_are_s4_shells_checked_against_beam_theory_and_scordelis_lo() {
     let mesh = mesh.with_grid_quads(16, 16);
     let loads = scordelis_lo_loads();
     let model = scordelis_lo_model(&mesh, &loads);
-    let r = analyze_shell_calculix(
-        &model,
-        &SolverOptions::default(),
-        Some(tool.clone()),
-        &Unmonitored,
-    )
-    .unwrap();
+    let r = solve(&model).unwrap();
     let w = -r.displacements[mid as usize][2];
     eprintln!("scordelis S4 16x16: {w}");
     assert!((w - 0.3024).abs() / 0.3024 < 0.01, "{w}");
@@ -259,8 +255,7 @@ fn quads_are_s4_shells_checked_against_beam_theory_and_scordelis_lo() {
         quads: &quads[..1],
         ..scordelis_lo_model(&mesh, &loads)
     };
-    let e = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
-        .unwrap_err();
+    let e = solve(&model).unwrap_err();
     assert!(matches!(e, CalculixError::MixedElements), "{e}");
 }
 
