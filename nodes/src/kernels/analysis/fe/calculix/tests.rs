@@ -1,8 +1,10 @@
 //! The CalculiX engine against beam theory, the Scordelis-Lo roof and the heliform solver. Each
 //! test prints a message and returns when `ccx` is not installed (CI installs it).
 
-use super::super::models::{grid, scordelis_lo, scordelis_lo_loads, scordelis_lo_model};
-use super::super::{analyze_shell, Loads, Material, ShellModel, SolverOptions};
+use super::super::models::{
+    grid, grid_quads, scordelis_lo, scordelis_lo_loads, scordelis_lo_model,
+};
+use super::super::{analyze_shell, Loads, Material, ShellModel, ShellResults, SolverOptions};
 use super::{analyze_shell_calculix, find_calculix, CalculixError};
 use crate::kernels::monitor::Unmonitored;
 
@@ -42,25 +44,73 @@ fn strip(
     (nodes, tris, supports, loads)
 }
 
-#[test]
-fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
-    let Some(tool) = tool() else { return };
-    let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
-    let (nodes, tris, supports, loads) = strip(8, l, b, p);
-    let model = ShellModel {
-        nodes: &nodes,
-        triangles: &tris,
-        quads: &[],
-        supports: &supports,
+/// The strip's model: thickness `t`, modulus `e`, ν = 0 (no plate stiffening), weightless.
+fn strip_model<'a>(
+    nodes: &'a [[f64; 3]],
+    triangles: &'a [[u32; 3]],
+    quads: &'a [[u32; 4]],
+    supports: &'a [(u32, [bool; 6])],
+    loads: &'a Loads,
+    t: f64,
+    e: f64,
+) -> ShellModel<'a> {
+    ShellModel {
+        nodes,
+        triangles,
+        quads,
+        supports,
         thickness_m: t,
         material: Material {
             youngs_modulus_pa: e,
             poisson_ratio: 0.0,
             density_kg_m3: 0.0,
         },
-        loads: &loads,
+        loads,
         rigid_footings: &[],
-    };
+    }
+}
+
+/// Root bending stress 6 M / (b t^2) at the centre of each element of the strip's first bay,
+/// M = P (L - x_c), within 5 %; the top fibre in tension under the hogging moment, so M along
+/// x positive, within 10 %.
+fn assert_root_bay<'a>(
+    r: &ShellResults,
+    nodes: &[[f64; 3]],
+    elements: impl Iterator<Item = &'a [u32]>,
+    p: f64,
+    l: f64,
+    b: f64,
+    t: f64,
+) {
+    for (k, el) in elements.enumerate() {
+        if !el.iter().all(|&v| nodes[v as usize][0] < 0.13) {
+            continue;
+        }
+        let xc = el.iter().map(|&v| nodes[v as usize][0]).sum::<f64>() / el.len() as f64;
+        let sigma = 6.0 * p * (l - xc) / (b * t * t);
+        let vm = r.elements[k].von_mises_pa[0];
+        assert!(
+            (vm - sigma).abs() / sigma < 0.05,
+            "element {k}: {vm} vs {sigma}"
+        );
+        let mx = r.elements[k].moments_nm_per_m;
+        let m_beam = p * (l - xc) / b;
+        // M_xx in global axes from the element frame's [Mx, My, Mxy]
+        let (c1, c2) = (r.elements[k].frame[0][0], r.elements[k].frame[1][0]);
+        let m_xx = c1 * c1 * mx[0] + c2 * c2 * mx[1] + 2.0 * c1 * c2 * mx[2];
+        assert!(
+            (m_xx - m_beam).abs() / m_beam < 0.1,
+            "element {k}: {mx:?} ({m_xx}) vs {m_beam}"
+        );
+    }
+}
+
+#[test]
+fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
+    let Some(tool) = tool() else { return };
+    let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
+    let (nodes, tris, supports, loads) = strip(8, l, b, p);
+    let model = strip_model(&nodes, &tris, &[], &supports, &loads, t, e);
     let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
         .unwrap();
     // Euler-Bernoulli: w = P L^3 / (3 E I), I = b t^3 / 12 (nu = 0: no plate stiffening).
@@ -71,31 +121,7 @@ fn cantilever_strip_tip_deflection_and_root_stress_match_beam_theory() {
         (w - w_beam).abs() / w_beam < 0.01,
         "ccx {w} vs beam {w_beam}"
     );
-    // Root bending stress 6 M / (b t^2) at the centroid of each triangle of the first bay,
-    // M = P (L - x_c); top fibre in tension under the hogging moment.
-    for (k, tri) in tris
-        .iter()
-        .enumerate()
-        .filter(|(_, tr)| tr.iter().all(|&v| nodes[v as usize][0] < 0.13))
-    {
-        let xc = tri.iter().map(|&v| nodes[v as usize][0]).sum::<f64>() / 3.0;
-        let sigma = 6.0 * p * (l - xc) / (b * t * t);
-        let vm = r.elements[k].von_mises_pa[0];
-        assert!(
-            (vm - sigma).abs() / sigma < 0.05,
-            "element {k}: {vm} vs {sigma}"
-        );
-        let mx = r.elements[k].moments_nm_per_m;
-        // hogging: the top fibre (+z) is in tension, so M along e1 (x) is positive here
-        let m_beam = p * (l - xc) / b;
-        // M_xx in global axes from the element frame's [Mx, My, Mxy]
-        let (c1, c2) = (r.elements[k].frame[0][0], r.elements[k].frame[1][0]);
-        let m_xx = c1 * c1 * mx[0] + c2 * c2 * mx[1] + 2.0 * c1 * c2 * mx[2];
-        assert!(
-            (m_xx - m_beam).abs() / m_beam < 0.1,
-            "element {k}: {mx:?} ({m_xx}) vs {m_beam}"
-        );
-    }
+    assert_root_bay(&r, &nodes, tris.iter().map(|t| t.as_slice()), p, l, b, t);
     // Equilibrium: the reactions balance the load.
     assert!(
         (r.reaction_sum[2] - p).abs() < 1e-6 * p,
@@ -128,20 +154,7 @@ fn tilted_clamped_strip_holds_its_rotations_in_the_surface_frame() {
     for (_, f) in &mut loads.point_loads {
         *f = [0.0, -f[2] * s, f[2] * c];
     }
-    let model = ShellModel {
-        nodes: &nodes,
-        triangles: &tris,
-        quads: &[],
-        supports: &supports,
-        thickness_m: t,
-        material: Material {
-            youngs_modulus_pa: e,
-            poisson_ratio: 0.0,
-            density_kg_m3: 0.0,
-        },
-        loads: &loads,
-        rigid_footings: &[],
-    };
+    let model = strip_model(&nodes, &tris, &[], &supports, &loads, t, e);
     let r = analyze_shell_calculix(&model, &SolverOptions::default(), Some(tool), &Unmonitored)
         .unwrap();
     let w_beam = p * l.powi(3) / (3.0 * e * b * t.powi(3) / 12.0);
@@ -186,6 +199,64 @@ fn scordelis_lo_roof_matches_macneal_harder_and_heliform() {
         r.reaction_sum,
         h.reaction_sum
     );
+}
+
+#[test]
+fn quads_are_s4_shells_checked_against_beam_theory_and_scordelis_lo() {
+    // The strip of the first test as 8 x 2 quads: S4 tip deflection within 1 % of
+    // Euler-Bernoulli, the root bay's stresses and moments as the triangles' (the hogging sign
+    // checks which of the C3D8I's levels is the top).
+    let Some(tool) = tool() else { return };
+    let solve = |model: &ShellModel| {
+        analyze_shell_calculix(
+            model,
+            &SolverOptions::default(),
+            Some(tool.clone()),
+            &Unmonitored,
+        )
+    };
+    let (l, b, t, e, p) = (1.0, 0.2, 0.01, 2.1e11, 10.0);
+    let (nodes, _, supports, loads) = strip(8, l, b, p);
+    let quads = grid_quads(8, 2);
+    let model = strip_model(&nodes, &[], &quads, &supports, &loads, t, e);
+    let r = solve(&model).unwrap();
+    let w_beam = p * l.powi(3) / (3.0 * e * b * t.powi(3) / 12.0);
+    let w = -r.displacements[8][2];
+    assert!(
+        (w - w_beam).abs() / w_beam < 0.01,
+        "S4 {w} vs beam {w_beam}"
+    );
+    assert_eq!(r.elements.len(), quads.len());
+    assert_root_bay(&r, &nodes, quads.iter().map(|q| q.as_slice()), p, l, b, t);
+    assert!(
+        (r.reaction_sum[2] - p).abs() < 1e-6 * p,
+        "{:?}",
+        r.reaction_sum
+    );
+
+    // Scordelis-Lo, 16 x 16 quads: MacNeal & Harder (1985) 0.3024 ft, within 1 %.
+    let (mesh, mid) = scordelis_lo(16);
+    let mesh = mesh.with_grid_quads(16, 16);
+    let loads = scordelis_lo_loads();
+    let model = scordelis_lo_model(&mesh, &loads);
+    let r = solve(&model).unwrap();
+    let w = -r.displacements[mid as usize][2];
+    eprintln!("scordelis S4 16x16: {w}");
+    assert!((w - 0.3024).abs() / 0.3024 < 0.01, "{w}");
+    let h = analyze_shell(&model, &SolverOptions::default()).unwrap();
+    assert!(
+        (r.applied_load_sum[2] - h.applied_load_sum[2]).abs() < 1e-9 * h.applied_load_sum[2].abs()
+    );
+
+    // Triangles and quads together: refused (no S6 beside an S4).
+    let (mesh, _) = scordelis_lo(4);
+    let quads = grid_quads(4, 4);
+    let model = ShellModel {
+        quads: &quads[..1],
+        ..scordelis_lo_model(&mesh, &loads)
+    };
+    let e = solve(&model).unwrap_err();
+    assert!(matches!(e, CalculixError::MixedElements), "{e}");
 }
 
 #[test]
