@@ -24,6 +24,9 @@ Experiment switches, one EnergyPlus input changed at a time (environment variabl
   EPLUS_GLASS_HIN=h, EPLUS_GLASS_HOUT=h   constant convection coefficients on the glazing, W/m2K
                             (EN 673: 3.6 inside; its h_e = 23 less the radiative part, about 18.6, outside)
   EPLUS_GLASS=detailed      6 mm clear float glass (EnergyPlus dataset CLEAR 6MM) instead of the simple glazing
+  EPLUS_FLOOR_ABS=a         solar absorptance of the floor slab's inside face (default 0.7)
+Also printed: where the transmitted solar goes (absorbed by the floor, the roof, the opaque frame strips; the rest
+leaves through the glazing or is absorbed in it from inside).
 """
 import math
 import os
@@ -47,6 +50,7 @@ SKY_AIR = os.environ.get("EPLUS_SKY", "") == "air"
 GLASS_HIN = os.environ.get("EPLUS_GLASS_HIN")
 GLASS_HOUT = os.environ.get("EPLUS_GLASS_HOUT")
 DETAILED = os.environ.get("EPLUS_GLASS", "") == "detailed"
+FLOOR_ABS = float(os.environ.get("EPLUS_FLOOR_ABS", "0.7"))
 
 # programs::sports_hall() (SIA 2024 Turnhalle / TEASER Gym): occupants 6 W/m2, lighting 10.5, no equipment
 # (W/m2 peak) x hourly fractions, the same profile every day.
@@ -136,7 +140,7 @@ Schedule:Compact, Gains, AnyNumber, Through: 12/31,
 {day_fields(weekend)};
 Material, EPS50, Smooth, 0.05, 0.038, 20, 1450, 0.9, 0.7, 0.7;
 Material, Concrete100, MediumRough, 0.10, 2.0, 2400, 1000, 0.9, 0.7, 0.7;
-Material, Concrete200, MediumRough, 0.20, 2.0, 2400, 1000, 0.9, 0.7, 0.7;
+Material, Concrete200, MediumRough, 0.20, 2.0, 2400, 1000, 0.9, {FLOOR_ABS}, 0.7;
 {glass_material}
 Construction, RoofCons, EPS50, Concrete100;
 Construction, FloorSlab, Concrete200;
@@ -160,6 +164,7 @@ Output:Variable, *, Surface Window Heat Gain Energy, Hourly;
 Output:Variable, *, Surface Inside Face Temperature, Hourly;
 Output:Variable, *, Surface Outside Face Temperature, Hourly;
 Output:Variable, *, Site Outdoor Air Drybulb Temperature, Hourly;
+Output:Variable, *, Surface Inside Face Solar Radiation Heat Gain Energy, Hourly;
 {extra}
 Output:SQLite, Simple;
 """
@@ -234,3 +239,14 @@ hh = [i for i in range(len(t_air)) if heat[i] > 0 and t_air[i] - t_out[i] > 5.0]
 u_eff = sum(net[i] for i in hh) / sum(area * (t_air[i] - t_out[i]) for i in hh)
 print(f"glazing net heat loss {sum(net) / 1000:.0f} kWh/a; effective U over {len(hh)} heating hours "
       f"(T_air - T_out > 5 K): {u_eff:.2f} W/m2K")
+
+# Where the transmitted solar goes: the inside faces' absorbed solar, by surface kind.
+transmitted = sum(res["Enclosure Windows Total Transmitted Solar Radiation Energy"])
+absorbed = {}
+for k, v in hourly("Surface Inside Face Solar Radiation Heat Gain Energy").items():
+    kind = "floor" if k == "FLOOR" else "roof" if k == "ROOF" else "frame" if k.startswith("WALL") else "glazing"
+    absorbed[kind] = absorbed.get(kind, 0.0) + sum(v) / 3.6e6
+rest = transmitted - sum(v for k, v in absorbed.items() if k != "glazing")
+print(f"transmitted solar {transmitted:.0f} kWh/a; absorbed inside: "
+      + ", ".join(f"{k} {v:.0f} ({100 * v / transmitted:.1f} %)" for k, v in sorted(absorbed.items()))
+      + f"; not absorbed by an opaque surface (out through the glazing or in it) {rest:.0f} ({100 * rest / transmitted:.1f} %)")

@@ -12,7 +12,7 @@ use crate::kernels::analysis::energy::energyplus::{
 use crate::kernels::analysis::energy::ground::{GroundSlab, GROUND_CONDUCTIVITY_W_MK};
 use crate::kernels::analysis::energy::hall::{
     hall_energy, Climate, Comfort, Conditioning, Construction, GlazingFilm, HallError, HallInputs,
-    MassModel, Operation,
+    MassModel, Operation, SolarSplit,
 };
 use crate::kernels::analysis::energy::programs::{office, school, sports_hall, UsageProgram};
 use crate::kernels::analysis::energy::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
@@ -165,6 +165,8 @@ impl NodeType for Energy {
         .param(ParamDecl::number("heat_recovery", 0.0).range(0.0, 0.95).doc("Ventilation heat-recovery efficiency."))
         .param(ParamDecl::choice("mass_class", MassClass::Medium).doc("ISO 13790 Table 12 thermal mass class (with `mass: class`)."))
         .param(ParamDecl::choice("mass", MassModel::Class).doc("Where the 5R1C's mass and internal area come from. `class`: `mass_class` per floor area with ISO 13790's default internal area 4.5 x floor. `elements`: ISO 13790 12.3.1.2 from the roof's concrete and a 200 mm floor slab (the EnergyPlus engine's), each to its effective depth (ISO 13786: up to the insulation, half the element, 0.10 m), and the enclosure's real internal area (roof, curtain walls, floor)."))
+        .param(ParamDecl::choice("solar_split", SolarSplit::Area).doc("Where the 5R1C puts the solar transmitted through the glazing. `area`: ISO 13790 C.3, by area over the surface and mass nodes, the share H_tr,w / (9.1 A_t) lost to outside at once. `floor`: on the floor slab, which is part of the mass node: `floor_solar_absorptance` of it is absorbed there, the reflected rest is shared as `area` (EnergyPlus's `FullExterior` distribution of the beam, here applied to all the transmitted solar). On the glazed box it takes the cooling from -17 % to -4.5 % of EnergyPlus's; the heating stays +21 % (docs/environment.md)."))
+        .param(ParamDecl::number("floor_solar_absorptance", 0.7).range(0.0, 1.0).doc("Solar absorptance of the floor slab's top face (concrete about 0.6 to 0.7), for `solar_split: floor` and the EnergyPlus engine's slab."))
         .param(ParamDecl::number("heating_setpoint_c", 20.0).range(-50.0, 50.0).unit("C").doc("Heating set point."))
         .param(ParamDecl::number("cooling_setpoint_c", 26.0).range(-50.0, 60.0).unit("C").doc("Cooling set point (above the heating one)."))
         .param(ParamDecl::number("ground_reflectance", 0.2).range(0.0, 1.0).doc("Ground albedo for the walls' reflected irradiance when `wall_irradiance_w_m2` is unlinked (linked, the Radiation node's `ground_reflectance` applies)."))
@@ -227,6 +229,8 @@ impl NodeType for Energy {
                 glazing_film: p.choice("glazing_film")?,
                 wall_u_w_m2k: p.number("wall_u_w_m2k")?,
                 wall_absorptance: p.number("wall_absorptance")?,
+                floor_solar_absorptance: p.number("floor_solar_absorptance")?,
+                solar_split: p.choice("solar_split")?,
                 floor_u_w_m2k: p.number("floor_u_w_m2k")?,
                 ground_slab: match p.choice("floor")? {
                     Floor::UValue => None,

@@ -10,8 +10,8 @@ use super::programs::UsageProgram;
 use super::{
     exterior_film_resistance_m2k_w, glazing_u_in_wind, internal_mass, opaque_solar_gains_w,
     simulate, solar_gains_from_irradiance, EnergyError, GlazedFacade, GroundCoupling, MassClass,
-    MassElement, OpaqueElement, OpaqueSolar, SimOptions, SimResult, SolarInput, Zone,
-    F_W_NON_SCATTERING, R_SE,
+    MassElement, OpaqueElement, OpaqueSolar, SimOptions, SimResult, SolarDistribution, SolarInput,
+    Zone, F_W_NON_SCATTERING, R_SE,
 };
 use crate::kernels::analysis::enclosure::{
     enclosure, plan_outline, vertical_irradiance_isotropic, Enclosure,
@@ -58,6 +58,22 @@ pub struct Construction {
     /// A slab on the ground by ISO 13370 (U from the floor's size, the ground and the slab's
     /// resistance; to the annual mean outdoor temperature).
     pub ground_slab: Option<GroundSlab>,
+    /// Solar absorptance of the floor slab's top face (both engines).
+    pub floor_solar_absorptance: f64,
+    /// Where the 5R1C puts the solar transmitted through the glazing.
+    pub solar_split: SolarSplit,
+}
+
+/// Where the 5R1C puts the solar transmitted through the glazing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolarSplit {
+    /// ISO 13790 C.3: by area over the surface and mass nodes, less the share lost through the
+    /// glazing ([`SolarDistribution::AreaWeighted`]).
+    Area,
+    /// On the floor slab (the mass node), the reflected rest by area
+    /// ([`SolarDistribution::Floor`] with the floor's solar absorptance).
+    Floor,
 }
 
 /// Where the 5R1C's mass and internal area come from.
@@ -528,16 +544,24 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         .zip(&opaque_wall)
         .map(|(a, b)| a + b)
         .collect();
-    let solar: Vec<f64> = (0..n)
-        .map(|h| glazing_solar[h] + roof_solar[h] + wall_solar[h])
-        .collect();
+    let opaque_solar: Vec<f64> = (0..n).map(|h| roof_solar[h] + wall_solar[h]).collect();
+    let solar_distribution = match c.solar_split {
+        SolarSplit::Area => SolarDistribution::AreaWeighted,
+        SolarSplit::Floor => SolarDistribution::Floor {
+            absorptance: c.floor_solar_absorptance,
+        },
+    };
     let simulation = simulate(
         &zone,
         temperature,
-        SolarInput::GainsW(&solar),
+        SolarInput::Parts {
+            transmitted_w: &glazing_solar,
+            other_w: &opaque_solar,
+        },
         &gains,
         &SimOptions {
             ground,
+            solar_distribution,
             ..SimOptions::default()
         },
     )?;
@@ -582,6 +606,8 @@ mod tests {
                 wall_absorptance: 0.6,
                 floor_u_w_m2k: 0.0,
                 ground_slab: None,
+                floor_solar_absorptance: 0.7,
+                solar_split: SolarSplit::Area,
             },
             operation: Operation {
                 program: sports_hall(),

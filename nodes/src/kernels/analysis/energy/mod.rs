@@ -627,6 +627,13 @@ pub enum SolarInput<'a> {
     GainsW(&'a [f64]),
     /// Irradiance per facade; gains = sum(A F_w g I) with the zone's g-value and F_w = 0.9.
     Irradiance(&'a [GlazedFacade<'a>]),
+    /// The solar transmitted through the glazing, W per hour, shared among the nodes by
+    /// [`SimOptions::solar_distribution`], and the other solar heat flows (opaque elements, the
+    /// glazing's sky loss), W per hour, shared by ISO 13790 C.3 in every case.
+    Parts {
+        transmitted_w: &'a [f64],
+        other_w: &'a [f64],
+    },
     /// No solar gains.
     None,
 }
@@ -754,6 +761,69 @@ pub fn solar_gains_from_irradiance(
     Ok(out)
 }
 
+/// How the solar transmitted through the glazing is shared among the 5R1C's nodes.
+///
+/// `GainsW` and `Irradiance` solar inputs count as transmitted; with [`SolarInput::Parts`] only
+/// its `transmitted_w` does.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum SolarDistribution {
+    /// ISO 13790:2008 eqs. C.2 and C.3: `A_m / A_t` to the mass node, `1 - A_m / A_t - H_tr,w /
+    /// (9.1 A_t)` to the surface node, and the share `H_tr,w / (9.1 A_t)` is lost to outside.
+    #[default]
+    AreaWeighted,
+    /// The solar lands on the floor, which in the 5R1C is part of the mass node: `absorptance`
+    /// of it is absorbed there; the reflected rest is diffuse and shared as `AreaWeighted`
+    /// (EnergyPlus's `FullExterior` solar distribution for its beam: "all beam solar radiation
+    /// entering the zone is assumed to fall on the floor, where it is absorbed according to the
+    /// floor's solar absorptance; any reflected by the floor is added to the transmitted diffuse
+    /// radiation, which is uniformly distributed on all interior surfaces", EnergyPlus
+    /// Input Output Reference, object `Building`, field Solar Distribution). Here it applies to
+    /// all the transmitted solar, the diffuse sky light too, so it is the upper bound of what the
+    /// floor takes.
+    Floor { absorptance: f64 },
+}
+
+/// Shares of the transmitted solar that go to the surface and the mass node and that are lost
+/// to outside at once (the three sum to 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolarShares {
+    pub surface: f64,
+    pub mass: f64,
+    pub lost: f64,
+}
+
+/// The shares of [`SolarDistribution`] in the network `net`.
+pub fn solar_shares(
+    net: &Network,
+    distribution: SolarDistribution,
+) -> Result<SolarShares, EnergyError> {
+    let mass = net.a_m / net.a_t;
+    let lost = net.h_tr_w / (H_MS_W_M2K * net.a_t);
+    let area = SolarShares {
+        surface: 1.0 - mass - lost,
+        mass,
+        lost,
+    };
+    match distribution {
+        SolarDistribution::AreaWeighted => Ok(area),
+        SolarDistribution::Floor { absorptance } => {
+            if !(absorptance.is_finite() && (0.0..=1.0).contains(&absorptance)) {
+                return Err(EnergyError::InvalidParameter {
+                    name: "floor_solar_absorptance",
+                    value: absorptance,
+                    expected: "must be within 0..=1",
+                });
+            }
+            let reflected = 1.0 - absorptance;
+            Ok(SolarShares {
+                surface: reflected * area.surface,
+                mass: absorptance + reflected * area.mass,
+                lost: reflected * area.lost,
+            })
+        }
+    }
+}
+
 /// Run options of [`simulate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimOptions {
@@ -766,6 +836,8 @@ pub struct SimOptions {
     /// A floor coupled to the ground at a constant temperature (its conductance is one of the
     /// zone's `other_opaque` with b = 1); none: every opaque element sees the outdoor air.
     pub ground: Option<GroundCoupling>,
+    /// How the transmitted solar is shared among the nodes.
+    pub solar_distribution: SolarDistribution,
 }
 
 /// An opaque element of the zone that sees the ground, not the outdoor air.
@@ -789,6 +861,7 @@ impl Default for SimOptions {
             warmup_days: 7,
             start_hour_of_year: 0,
             ground: None,
+            solar_distribution: SolarDistribution::AreaWeighted,
         }
     }
 }
@@ -957,6 +1030,7 @@ pub fn simulate(
         "must be finite and >= 0 W",
     )?;
     let solar_owned;
+    let mut other_w: Option<&[f64]> = None;
     let solar_w: &[f64] = match solar {
         SolarInput::GainsW(s) => {
             check_series(
@@ -973,6 +1047,29 @@ pub fn simulate(
             solar_owned =
                 solar_gains_from_irradiance(f, zone.glazing_g_value, F_W_NON_SCATTERING, n_h)?;
             &solar_owned
+        }
+        SolarInput::Parts {
+            transmitted_w,
+            other_w: other,
+        } => {
+            check_series(
+                "transmitted_w",
+                transmitted_w,
+                n_h,
+                0.0,
+                f64::MAX,
+                "must be finite and >= 0 W",
+            )?;
+            check_series(
+                "other_w",
+                other,
+                n_h,
+                f64::MIN,
+                f64::MAX,
+                "must be finite W",
+            )?;
+            other_w = Some(other);
+            transmitted_w
         }
         SolarInput::None => {
             solar_owned = vec![0.0; n_h];
@@ -1034,28 +1131,37 @@ pub fn simulate(
         None => None,
     };
     let constant = Stepper::new(net);
-    let f_m = net.a_m / net.a_t;
-    let surface_share = |n: &Network| 1.0 - f_m - n.h_tr_w / (H_MS_W_M2K * n.a_t);
-    let f_st_constant = surface_share(&net);
+    let distribution = options.solar_distribution;
+    // The hour's shares of the radiant gains (ISO 13790 C.3) and of the transmitted solar.
+    let hour_shares = |n: &Network| -> Result<(SolarShares, SolarShares), EnergyError> {
+        Ok((
+            solar_shares(n, SolarDistribution::AreaWeighted)?,
+            solar_shares(n, distribution)?,
+        ))
+    };
+    let shares_constant = hour_shares(&net)?;
     // The hour's network: the glazing conductance changes with its U, the rest does not.
-    let hour_stepper = |h: usize| -> (std::borrow::Cow<'_, Stepper>, f64) {
+    let hour_stepper = |h: usize| -> (std::borrow::Cow<'_, Stepper>, (SolarShares, SolarShares)) {
         match hourly_u {
             Some(u) => {
                 let n = net.with_glazing_conductance(zone.glazing_area_m2 * u[h]);
-                (std::borrow::Cow::Owned(Stepper::new(n)), surface_share(&n))
+                // Valid for any glazing conductance once valid for the zone's.
+                let shares = hour_shares(&n).unwrap_or(shares_constant);
+                (std::borrow::Cow::Owned(Stepper::new(n)), shares)
             }
-            None => (std::borrow::Cow::Borrowed(&constant), f_st_constant),
+            None => (std::borrow::Cow::Borrowed(&constant), shares_constant),
         }
     };
-    let gains = |h: usize, f_st: f64| {
+    let gains = |h: usize, (radiant, transmitted): (SolarShares, SolarShares)| {
         let half_int = 0.5 * internal_gains_w[h];
-        let sg = half_int + solar_w[h];
+        let sg = half_int + other_w.map_or(0.0, |o| o[h]);
+        let sol = solar_w[h];
         let from_ground =
             ground.map_or(0.0, |(h_eff, t_g)| h_eff * (t_g - outdoor_temperature_c[h]));
         NodeGains {
             phi_ia: half_int,
-            phi_st: f_st * sg,
-            phi_m: f_m * sg + from_ground,
+            phi_st: radiant.surface * sg + transmitted.surface * sol,
+            phi_m: radiant.mass * sg + transmitted.mass * sol + from_ground,
         }
     };
     let p10 = TEST_POWER_W_M2 * zone.floor_area_m2;
@@ -1087,8 +1193,8 @@ pub fn simulate(
     let warm = n_h.min(24);
     for _ in 0..options.warmup_days {
         for h in 0..warm {
-            let (st, f_st) = hour_stepper(h);
-            tm_prev = solve_hour(&st, tm_prev, outdoor_temperature_c[h], gains(h, f_st))
+            let (st, shares) = hour_stepper(h);
+            tm_prev = solve_hour(&st, tm_prev, outdoor_temperature_c[h], gains(h, shares))
                 .1
                 .tm_next;
         }
@@ -1112,8 +1218,8 @@ pub fn simulate(
     };
     let mut hour_of_year = options.start_hour_of_year % 8760;
     for h in 0..n_h {
-        let (st, f_st) = hour_stepper(h);
-        let (phi, s) = solve_hour(&st, tm_prev, outdoor_temperature_c[h], gains(h, f_st));
+        let (st, shares) = hour_stepper(h);
+        let (phi, s) = solve_hour(&st, tm_prev, outdoor_temperature_c[h], gains(h, shares));
         tm_prev = s.tm_next;
         let heat = phi.max(0.0);
         let cool = (-phi).max(0.0);

@@ -33,7 +33,7 @@ fn no_warmup(tm0: f64) -> SimOptions {
         initial_mass_temperature_c: Some(tm0),
         warmup_days: 0,
         start_hour_of_year: 0,
-        ground: None,
+        ..SimOptions::default()
     }
 }
 
@@ -1059,6 +1059,69 @@ fn eplus_box_hall_comparison() {
             r.network.h_total_w_k()
         );
     }
+    // The transmitted solar's split, with both fixes and the roof's and the glass's other flows:
+    // ISO 13790 C.3 against the solar on the floor (the EnergyPlus model's slab absorbs 0.7).
+    let zone = Zone {
+        floor_area_m2: a_f,
+        volume_m3: a_f * h,
+        roof_area_m2: a_f,
+        roof_u_w_m2k: u_roof,
+        glazing_area_m2: glass,
+        glazing_u_w_m2k: 5.8,
+        glazing_u_hourly_w_m2k: Some(u_wind.clone()),
+        glazing_g_value: 0.85,
+        other_opaque: vec![OpaqueElement {
+            area_m2: 2.0 * (lx + ly) * h - glass,
+            u_w_m2k: u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_HORIZONTAL, R_SE)
+                .unwrap(),
+            b_factor: 1.0,
+        }],
+        infiltration_ach: 0.5,
+        ventilation_ach: 0.0,
+        heat_recovery_efficiency: 0.0,
+        mass_class: MassClass::Medium,
+        internal_mass: Some(layered_mass),
+        total_internal_area_m2: a_real,
+        heating_setpoint_c: 20.0,
+        cooling_setpoint_c: 26.0,
+        max_heating_w: f64::INFINITY,
+        max_cooling_w: f64::INFINITY,
+    };
+    let other: Vec<f64> = with_sky_wind.iter().zip(&sol).map(|(a, b)| a - b).collect();
+    let nothing = vec![0.0; 8760];
+    for (label, distribution, other) in [
+        ("C.3 by area", SolarDistribution::AreaWeighted, &other),
+        (
+            "on the floor, absorptance 0.7",
+            SolarDistribution::Floor { absorptance: 0.7 },
+            &other,
+        ),
+        (
+            "on the floor, absorptance 1",
+            SolarDistribution::Floor { absorptance: 1.0 },
+            &other,
+        ),
+        (
+            "on the floor, absorptance 0.7, no roof solar or glass sky loss",
+            SolarDistribution::Floor { absorptance: 0.7 },
+            &nothing,
+        ),
+    ] {
+        let shares = solar_shares(&network(&zone).unwrap(), distribution).unwrap();
+        let options = SimOptions {
+            solar_distribution: distribution,
+            ..SimOptions::default()
+        };
+        let solar = SolarInput::Parts {
+            transmitted_w: &sol,
+            other_w: other,
+        };
+        let r = simulate(&zone, &te, solar, &ig, &options).unwrap();
+        println!(
+            "| both fixes, roof solar, glass sky loss, transmitted solar {label} (rated-U shares: surface {:.3}, mass {:.3}, lost {:.3}) | {:.0} | {:.0} |",
+            shares.surface, shares.mass, shares.lost, r.heating_kwh, r.cooling_kwh
+        );
+    }
 }
 
 #[test]
@@ -1198,4 +1261,150 @@ fn opaque_roof_solar_follows_iso_13790_11_4_6() {
         })
     ));
     assert!(opaque_solar_gains_w(&roof, &[f64::NAN]).is_err());
+}
+
+#[test]
+fn solar_shares_account_for_all_the_transmitted_solar() {
+    // simple_zone() by hand (ISO 13790 C.2, C.3): A_m / A_t = 250 / 450, lost H_tr,w / (9.1 A_t)
+    // = 40 / 4095, surface the rest.
+    let net = network(&simple_zone()).unwrap();
+    let (mass, lost) = (250.0 / 450.0, 40.0 / 4095.0);
+    let area = solar_shares(&net, SolarDistribution::AreaWeighted).unwrap();
+    assert!((area.mass - mass).abs() < 1e-12, "{area:?}");
+    assert!((area.lost - lost).abs() < 1e-12, "{area:?}");
+    assert!(
+        (area.surface - (1.0 - mass - lost)).abs() < 1e-12,
+        "{area:?}"
+    );
+    // On the floor with absorptance 0.6: 0.6 to the mass, the reflected 0.4 shared by area.
+    let floor = solar_shares(&net, SolarDistribution::Floor { absorptance: 0.6 }).unwrap();
+    assert!((floor.mass - (0.6 + 0.4 * mass)).abs() < 1e-12, "{floor:?}");
+    assert!((floor.lost - 0.4 * lost).abs() < 1e-12, "{floor:?}");
+    assert!((floor.surface - 0.4 * (1.0 - mass - lost)).abs() < 1e-12);
+    // A black floor takes it all; a white one reflects it all, which is the area split.
+    let black = solar_shares(&net, SolarDistribution::Floor { absorptance: 1.0 }).unwrap();
+    assert_eq!((black.surface, black.mass, black.lost), (0.0, 1.0, 0.0));
+    assert_eq!(
+        solar_shares(&net, SolarDistribution::Floor { absorptance: 0.0 }).unwrap(),
+        area
+    );
+    for a in [0.0, 0.3, 0.7, 1.0] {
+        let s = solar_shares(&net, SolarDistribution::Floor { absorptance: a }).unwrap();
+        assert!(
+            (s.surface + s.mass + s.lost - 1.0).abs() < 1e-12,
+            "{a}: {s:?}"
+        );
+    }
+    for bad in [f64::NAN, -0.1, 1.5] {
+        assert!(matches!(
+            solar_shares(&net, SolarDistribution::Floor { absorptance: bad }),
+            Err(EnergyError::InvalidParameter {
+                name: "floor_solar_absorptance",
+                ..
+            })
+        ));
+    }
+}
+
+#[test]
+fn solar_on_the_floor_warms_a_closed_box_by_q_over_c() {
+    // No glazing, no opaque element, an air change of 1e-9 per hour (H_ve = 1e-7 W/K: the 5R1C
+    // needs one), no heating or cooling: one hour of 100 kW of transmitted solar stays in the box
+    // and warms it by Q / C_m = 3.6e8 J / 16.5e6 J/K = 21.818 K, whichever node it lands on
+    // (the surface node has no capacity). Tolerance 1e-6 K, set before the run: the air change
+    // takes about 1e-2 J of the 3.6e8.
+    let zone = Zone {
+        roof_area_m2: 0.0,
+        glazing_area_m2: 0.0,
+        infiltration_ach: 1e-9,
+        heating_setpoint_c: -50.0,
+        cooling_setpoint_c: 60.0,
+        max_heating_w: 0.0,
+        max_cooling_w: 0.0,
+        ..simple_zone()
+    };
+    let n = 4;
+    let te = vec![20.0; n];
+    let transmitted = [1e5, 0.0, 0.0, 0.0];
+    let other = vec![0.0; n];
+    let expected = 20.0 + 1e5 * 3600.0 / 16.5e6;
+    for distribution in [
+        SolarDistribution::AreaWeighted,
+        SolarDistribution::Floor { absorptance: 0.7 },
+        SolarDistribution::Floor { absorptance: 1.0 },
+    ] {
+        let options = SimOptions {
+            solar_distribution: distribution,
+            ..no_warmup(20.0)
+        };
+        let solar = SolarInput::Parts {
+            transmitted_w: &transmitted,
+            other_w: &other,
+        };
+        let r = simulate(&zone, &te, solar, &vec![0.0; n], &options).unwrap();
+        for h in 2..n {
+            for (name, t) in [
+                ("mass", r.mass_temperature_c[h]),
+                ("surface", r.surface_temperature_c[h]),
+                ("air", r.air_temperature_c[h]),
+            ] {
+                assert!(
+                    (t - expected).abs() < 1e-6,
+                    "{distribution:?} hour {h} {name}: {t} vs {expected}"
+                );
+            }
+        }
+        assert_eq!(r.heating_kwh + r.cooling_kwh, 0.0);
+    }
+}
+
+#[test]
+fn solar_parts_by_area_equal_the_summed_gains() {
+    // The split input with ISO 13790's area split against the plain path it generalises: the
+    // same network with the two series summed (GainsW). Relative 1e-9: only the order of the
+    // additions differs.
+    let n = 96;
+    let te: Vec<f64> = (0..n)
+        .map(|h| 8.0 + 15.0 * (h as f64 * 0.26).sin())
+        .collect();
+    let transmitted: Vec<f64> = (0..n)
+        .map(|h| 6_000.0 * (h as f64 * 0.26).cos().max(0.0))
+        .collect();
+    let other: Vec<f64> = (0..n).map(|h| -800.0 + 50.0 * (h % 24) as f64).collect();
+    let sum: Vec<f64> = transmitted.iter().zip(&other).map(|(a, b)| a + b).collect();
+    let ig = vec![500.0; n];
+    let z = simple_zone();
+    let o = SimOptions::default();
+    let parts = SolarInput::Parts {
+        transmitted_w: &transmitted,
+        other_w: &other,
+    };
+    let a = simulate(&z, &te, parts, &ig, &o).unwrap();
+    let b = simulate(&z, &te, SolarInput::GainsW(&sum), &ig, &o).unwrap();
+    for (x, y) in [
+        (a.heating_kwh, b.heating_kwh),
+        (a.cooling_kwh, b.cooling_kwh),
+    ] {
+        assert!((x - y).abs() <= 1e-9 * y.abs().max(1.0), "{x} vs {y}");
+    }
+    assert!(
+        a.heating_kwh > 0.0 && a.cooling_kwh > 0.0,
+        "{} {}",
+        a.heating_kwh,
+        a.cooling_kwh
+    );
+    // Negative transmitted solar is refused, naming the series.
+    let bad = vec![-1.0; n];
+    let e = simulate(
+        &z,
+        &te,
+        SolarInput::Parts {
+            transmitted_w: &bad,
+            other_w: &other,
+        },
+        &ig,
+        &o,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("transmitted_w"), "{e}");
 }

@@ -355,7 +355,8 @@ Schedule:Constant, CoolingSetpoint, AnyNumber, {k};
 Construction, WallCons, WallLayer;
 WindowMaterial:SimpleGlazingSystem, Glazing, {u}, {g};
 Construction, GlazingCons, Glazing;
-Material, FloorSlab, MediumRough, {FLOOR_SLAB_M}, {FLOOR_SLAB_CONDUCTIVITY_W_MK}, {CONCRETE_DENSITY_KG_M3}, {CONCRETE_HEAT_CAPACITY_J_KGK}, 0.9, 0.7, 0.7;",
+Material, FloorSlab, MediumRough, {FLOOR_SLAB_M}, {FLOOR_SLAB_CONDUCTIVITY_W_MK}, {CONCRETE_DENSITY_KG_M3}, {CONCRETE_HEAT_CAPACITY_J_KGK}, 0.9, {f}, {f};",
+        f = c.floor_solar_absorptance,
         e = c.opaque_emissivity,
         a = c.wall_absorptance,
         u = c.glazing_u_w_m2k,
