@@ -76,6 +76,7 @@
 //!   | 5R1C, U in the wind, mass from the elements   | 436 195 | 314 375 |
 //!   | the same + roof net solar + glass sky loss    | 484 037 | 301 273 |
 //!   | 5R1C, U in the wind, mass from elements, no solar | 808 442 | 19 579 |
+//!   | the same + roof solar + sky loss, solar on the floor (0.7) | 455 208 | 347 169 |
 //!
 //!   Sports-hall gains of [`programs::sports_hall`] on both sides. Transmitted solar agrees: EnergyPlus
 //!   1 490 722 kWh/a (Perez sky, angular SHGC) vs 1 506 804 kWh/a here (isotropic sky, F_w g = 0.765). Incident
@@ -88,9 +89,10 @@
 //!      film from the hour's wind (EN ISO 6946 Annex C.3); the inside film is left as rated.
 //!   2. Mass and area: ISO 13790 12.3.1.2's C_m, A_m from the elements ([`internal_mass`]) and the real A_t in
 //!      place of Table 12 and 4.5 A_f.
-//!   3. What remains (+29 % heating, -17 % cooling) is mostly the solar path: the 5R1C splits solar by area onto
-//!      its surface and mass nodes and loses H_tr,w / (9.1 A_t) of it at once; EnergyPlus puts the beam on the
-//!      slab and reflects part of it back out through the glass.
+//!   3. The solar split ([`SolarDistribution`]): C.3 gives 11 % of the transmitted solar to the mass-less
+//!      surface node, where EnergyPlus's floor and roof absorb 81 %; on the floor the cooling comes within 5 %
+//!      (-17 % with C.3) and the sun's offset of the heating within 2 % of EnergyPlus's. The heating stays +21 %:
+//!      the 5R1C's heat loss (no-sun +5.4 %, and ISO 13790 11.4.6's sky loss on top), not its solar path.
 //!
 //!   Use the kernel for relative comparisons of design variants and orders of magnitude; for absolute demand of
 //!   large glass halls, calibrate against a detailed tool.
