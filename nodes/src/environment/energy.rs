@@ -132,8 +132,9 @@ impl NodeType for Energy {
              how the hall fares). Not modelled: thermal bridges. The program sets \
              occupancy, lighting and equipment gains with hourly weekday/weekend schedules (see \
              docs/environment.md for their sources). Measured against EnergyPlus on a glazed box hall: heating \
-             +68 %, cooling +26 % with the defaults, +29 % and -17 % with `glazing_film: wind` and `mass: elements` \
-             (the rest is mostly the 5R1C's solar split): use it to compare alternatives, not for absolute demand.",
+             +68 %, cooling +26 % with the defaults, +29 % and -17 % with `glazing_film: wind` and `mass: elements`, \
+             +21 % and -4.5 % adding `solar_split: floor` (what remains is the heat loss: the glazing's inside film and \
+             the sky): use it to compare alternatives, not for absolute demand.",
         )
         .input("mesh", PortType::Data(MESH), "The standing shell; the ground is the plane of its lowest boundary vertex (its supports).")
         .input("weather", PortType::Data(WEATHER), "Hourly dry bulb and irradiation.")
