@@ -472,6 +472,15 @@ fn energy_per_area_and_the_operation_modes_through_the_graph() {
     assert!(get(&wind, "e.wall_solar_kwh") < get(&both, "e.wall_solar_kwh"));
     let elements = run_in(&dir, graph(json!({ "mass": "elements" })));
     assert!((get(&elements, "e.heating_kwh") - get(&both, "e.heating_kwh")).abs() > 1.0);
+    // `solar_split: floor` reaches the kernel: a white floor (absorptance 0) reflects all the
+    // solar, which is then shared by area as with `area`; a concrete one holds it in the mass.
+    let white = json!({ "solar_split": "floor", "floor_solar_absorptance": 0.0 });
+    let white = run_in(&dir, graph(white));
+    for o in ["e.heating_kwh", "e.cooling_kwh"] {
+        assert_eq!(get(&white, o), get(&both, o), "{o}");
+    }
+    let floor = run_in(&dir, graph(json!({ "solar_split": "floor" })));
+    assert!((get(&floor, "e.cooling_kwh") - get(&both, "e.cooling_kwh")).abs() > 1.0);
 }
 
 #[test]
