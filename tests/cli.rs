@@ -1024,3 +1024,84 @@ fn compare_engines_with_a_missing_tool_puts_its_error_in_the_table() {
     assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
     assert!(text(&o).1.contains("no node with an `engine` choice param"));
 }
+
+#[test]
+fn compare_engines_tables_energy_under_both_engines_as_the_plain_runs_give_them() {
+    // A 20 x 20 m tent (four corners on the ground, 4 m high inside) under the shipped weather:
+    // the 5R1C and EnergyPlus through `--compare-engines`, each value the one a plain `get`
+    // gives with that engine. Skipped without EnergyPlus.
+    if let Err(e) = heliform_nodes::kernels::analysis::energy::energyplus::find_energyplus() {
+        eprintln!("SKIPPED: {e}");
+        return;
+    }
+    let dir = scratch("compare-energy");
+    let mut obj = String::new();
+    for j in 0..5 {
+        for i in 0..5 {
+            let corner = (i == 0 || i == 4) && (j == 0 || j == 4);
+            let z = if corner { 0.0 } else { 4.0 };
+            obj += &format!("v {} {} {z}\n", 5 * i, 5 * j);
+        }
+    }
+    for j in 0..4 {
+        for i in 0..4 {
+            let a = 5 * j + i + 1;
+            obj += &format!("f {} {} {} {}\n", a, a + 1, a + 6, a + 5);
+        }
+    }
+    write(&dir, "tent.obj", &obj);
+    let epw = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/weather/tmy_45.000_8.000_2005_2023.epw");
+    std::fs::copy(epw, dir.join("weather.epw")).unwrap();
+    let f = write(
+        &dir,
+        "tent.json",
+        r#"{
+  "heliform": 1,
+  "nodes": {
+    "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
+    "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+    "e": { "type": "Energy", "params": {} }
+  },
+  "links": [["m.mesh", "e.mesh"], ["w.weather", "e.weather"]]
+}"#,
+    );
+    let out = dir.join("out");
+    let o = heliform(&[
+        "run",
+        &f,
+        "--compare-engines",
+        "--out",
+        &out.to_string_lossy(),
+    ]);
+    let (stdout, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{stdout}\n{err}");
+    assert!(
+        stdout.contains("`e` (Energy), engine iso13790 vs energyplus"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("compare-engines.csv")).unwrap();
+    let get = |port: &str, set: &[&str]| -> f64 {
+        let mut args = vec!["get", &f, port];
+        for s in set {
+            args.extend(["--set", s]);
+        }
+        let o = heliform(&args);
+        assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+        text(&o).0.trim().parse().unwrap()
+    };
+    for output in ["heating_kwh", "cooling_kwh"] {
+        let row = compare_row(&csv, "e", output);
+        assert_eq!(&row[1..5], ["Energy", output, "iso13790", "energyplus"]);
+        let (a, b): (f64, f64) = (row[5].parse().unwrap(), row[6].parse().unwrap());
+        let port = format!("e.{output}");
+        assert_eq!(a, get(&port, &[]), "{output}");
+        assert_eq!(b, get(&port, &["e.engine=energyplus"]), "{output}");
+        assert!(a > 0.0 && b > 0.0, "{row:?}");
+        let d: f64 = row[7].parse().unwrap();
+        assert!((d - 100.0 * (b - a) / a.abs()).abs() < 1e-9, "{row:?}");
+        let (sa, sb): (f64, f64) = (row[8].parse().unwrap(), row[9].parse().unwrap());
+        assert!(sa > 0.0 && sb > 0.0, "{row:?}");
+        assert_eq!(row[10], "", "{row:?}");
+    }
+}
