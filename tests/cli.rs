@@ -974,29 +974,45 @@ fn compare_engines_tables_each_engine_nodes_outputs_as_the_plain_runs_give_them(
         stdout.contains("`fe` (FEAnalysis), engine heliform vs calculix"),
         "{stdout}"
     );
-    // The plain path: `get` with the engine set, each a fresh process.
-    let get = |port: &str, set: &[&str]| -> f64 {
-        let mut args = vec!["get", &f, port];
-        for s in set {
-            args.extend(["--set", s]);
-        }
-        let o = heliform(&args);
+    for output in ["max_displacement_m", "strain_energy_j"] {
+        compare_row_is_the_plain_runs(
+            &f,
+            &csv,
+            ("fe", "FEAnalysis"),
+            output,
+            ["heliform", "calculix"],
+        );
+    }
+}
+
+/// `output`'s row of `node` (id, type) in compare-engines.csv against the plain path: `get` with
+/// each of the two `engines` set, each a fresh process; the difference and both times filled in,
+/// no error. Returns the two values.
+fn compare_row_is_the_plain_runs(
+    f: &str,
+    csv: &str,
+    (node, type_name): (&str, &str),
+    output: &str,
+    engines: [&str; 2],
+) -> (f64, f64) {
+    let get = |engine: &str| -> f64 {
+        let port = format!("{node}.{output}");
+        let set = format!("{node}.engine={engine}");
+        let o = heliform(&["get", f, &port, "--set", &set]);
         assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
         text(&o).0.trim().parse().unwrap()
     };
-    for output in ["max_displacement_m", "strain_energy_j"] {
-        let row = compare_row(&csv, "fe", output);
-        assert_eq!(&row[1..5], ["FEAnalysis", output, "heliform", "calculix"]);
-        let (a, b): (f64, f64) = (row[5].parse().unwrap(), row[6].parse().unwrap());
-        let port = format!("fe.{output}");
-        assert_eq!(a, get(&port, &[]), "{output}");
-        assert_eq!(b, get(&port, &["fe.engine=calculix"]), "{output}");
-        let d: f64 = row[7].parse().unwrap();
-        assert!((d - 100.0 * (b - a) / a.abs()).abs() < 1e-9, "{row:?}");
-        let (sa, sb): (f64, f64) = (row[8].parse().unwrap(), row[9].parse().unwrap());
-        assert!(sa > 0.0 && sb > 0.0, "{row:?}");
-        assert_eq!(row[10], "", "{row:?}");
-    }
+    let row = compare_row(csv, node, output);
+    assert_eq!(&row[1..5], [type_name, output, engines[0], engines[1]]);
+    let (a, b): (f64, f64) = (row[5].parse().unwrap(), row[6].parse().unwrap());
+    assert_eq!(a, get(engines[0]), "{output}");
+    assert_eq!(b, get(engines[1]), "{output}");
+    let d: f64 = row[7].parse().unwrap();
+    assert!((d - 100.0 * (b - a) / a.abs()).abs() < 1e-9, "{row:?}");
+    let (sa, sb): (f64, f64) = (row[8].parse().unwrap(), row[9].parse().unwrap());
+    assert!(sa > 0.0 && sb > 0.0, "{row:?}");
+    assert_eq!(row[10], "", "{row:?}");
+    (a, b)
 }
 
 #[test]
@@ -1035,21 +1051,10 @@ fn compare_engines_tables_energy_under_both_engines_as_the_plain_runs_give_them(
         return;
     }
     let dir = scratch("compare-energy");
-    let mut obj = String::new();
-    for j in 0..5 {
-        for i in 0..5 {
-            let corner = (i == 0 || i == 4) && (j == 0 || j == 4);
-            let z = if corner { 0.0 } else { 4.0 };
-            obj += &format!("v {} {} {z}\n", 5 * i, 5 * j);
-        }
-    }
-    for j in 0..4 {
-        for i in 0..4 {
-            let a = 5 * j + i + 1;
-            obj += &format!("f {} {} {} {}\n", a, a + 1, a + 6, a + 5);
-        }
-    }
-    write(&dir, "tent.obj", &obj);
+    // 3 x 3 vertices 10 m apart: the corners on the ground, the rest 4 m up.
+    let obj = "v 0 0 0\nv 10 0 4\nv 20 0 0\nv 0 10 4\nv 10 10 4\nv 20 10 4\nv 0 20 0\nv 10 20 4\nv 20 20 0\n\
+               f 1 2 5 4\nf 2 3 6 5\nf 4 5 8 7\nf 5 6 9 8\n";
+    write(&dir, "tent.obj", obj);
     let epw = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../examples/weather/tmy_45.000_8.000_2005_2023.epw");
     std::fs::copy(epw, dir.join("weather.epw")).unwrap();
@@ -1081,27 +1086,14 @@ fn compare_engines_tables_energy_under_both_engines_as_the_plain_runs_give_them(
         "{stdout}"
     );
     let csv = std::fs::read_to_string(out.join("compare-engines.csv")).unwrap();
-    let get = |port: &str, set: &[&str]| -> f64 {
-        let mut args = vec!["get", &f, port];
-        for s in set {
-            args.extend(["--set", s]);
-        }
-        let o = heliform(&args);
-        assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
-        text(&o).0.trim().parse().unwrap()
-    };
     for output in ["heating_kwh", "cooling_kwh"] {
-        let row = compare_row(&csv, "e", output);
-        assert_eq!(&row[1..5], ["Energy", output, "iso13790", "energyplus"]);
-        let (a, b): (f64, f64) = (row[5].parse().unwrap(), row[6].parse().unwrap());
-        let port = format!("e.{output}");
-        assert_eq!(a, get(&port, &[]), "{output}");
-        assert_eq!(b, get(&port, &["e.engine=energyplus"]), "{output}");
-        assert!(a > 0.0 && b > 0.0, "{row:?}");
-        let d: f64 = row[7].parse().unwrap();
-        assert!((d - 100.0 * (b - a) / a.abs()).abs() < 1e-9, "{row:?}");
-        let (sa, sb): (f64, f64) = (row[8].parse().unwrap(), row[9].parse().unwrap());
-        assert!(sa > 0.0 && sb > 0.0, "{row:?}");
-        assert_eq!(row[10], "", "{row:?}");
+        let (a, b) = compare_row_is_the_plain_runs(
+            &f,
+            &csv,
+            ("e", "Energy"),
+            output,
+            ["iso13790", "energyplus"],
+        );
+        assert!(a > 0.0 && b > 0.0, "{output}: {a} {b}");
     }
 }

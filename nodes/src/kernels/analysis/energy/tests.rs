@@ -28,6 +28,20 @@ fn simple_zone() -> Zone {
     }
 }
 
+/// An outdoor temperature swinging by `amplitude` about `mean` with a period of about a day, °C.
+fn daily_wave(n: usize, mean: f64, amplitude: f64) -> Vec<f64> {
+    (0..n)
+        .map(|h| mean + amplitude * (h as f64 * 0.26).sin())
+        .collect()
+}
+
+/// A solar gain of `peak` W at midday and none at night, on the same period as [`daily_wave`].
+fn daily_sun(n: usize, peak: f64) -> Vec<f64> {
+    (0..n)
+        .map(|h| peak * (h as f64 * 0.26).cos().max(0.0))
+        .collect()
+}
+
 fn no_warmup(tm0: f64) -> SimOptions {
     SimOptions {
         initial_mass_temperature_c: Some(tm0),
@@ -938,6 +952,33 @@ fn eplus_box_hall_comparison() {
         .zip(&glass_sky_wind)
         .map(|(a, b)| a + b)
         .collect();
+    let box_zone = |in_wind: bool, mass: MassClass, a_t: Option<f64>, layered: bool| Zone {
+        floor_area_m2: a_f,
+        volume_m3: a_f * h,
+        roof_area_m2: a_f,
+        roof_u_w_m2k: u_roof,
+        glazing_area_m2: glass,
+        glazing_u_w_m2k: 5.8,
+        glazing_u_hourly_w_m2k: in_wind.then(|| u_wind.clone()),
+        glazing_g_value: 0.85,
+        // 10 mm opaque frame strip around each window (roof construction, U of a wall: R_si 0.13).
+        other_opaque: vec![OpaqueElement {
+            area_m2: 2.0 * (lx + ly) * h - glass,
+            u_w_m2k: u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_HORIZONTAL, R_SE)
+                .unwrap(),
+            b_factor: 1.0,
+        }],
+        infiltration_ach: 0.5,
+        ventilation_ach: 0.0,
+        heat_recovery_efficiency: 0.0,
+        mass_class: mass,
+        internal_mass: layered.then_some(layered_mass),
+        total_internal_area_m2: a_t,
+        heating_setpoint_c: 20.0,
+        cooling_setpoint_c: 26.0,
+        max_heating_w: f64::INFINITY,
+        max_cooling_w: f64::INFINITY,
+    };
     let base = variants.map(|v| (v, false, false));
     let more = [
         (
@@ -1010,33 +1051,7 @@ fn eplus_box_hall_comparison() {
     for ((label, mass, a_t, with_sun, with_roof_solar), in_wind, layered) in
         base.into_iter().chain(more)
     {
-        let zone = Zone {
-            floor_area_m2: a_f,
-            volume_m3: a_f * h,
-            roof_area_m2: a_f,
-            roof_u_w_m2k: u_roof,
-            glazing_area_m2: glass,
-            glazing_u_w_m2k: 5.8,
-            glazing_u_hourly_w_m2k: in_wind.then(|| u_wind.clone()),
-            glazing_g_value: 0.85,
-            // 10 mm opaque frame strip around each window (roof construction, U of a wall: R_si 0.13).
-            other_opaque: vec![OpaqueElement {
-                area_m2: 2.0 * (lx + ly) * h - glass,
-                u_w_m2k: u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_HORIZONTAL, R_SE)
-                    .unwrap(),
-                b_factor: 1.0,
-            }],
-            infiltration_ach: 0.5,
-            ventilation_ach: 0.0,
-            heat_recovery_efficiency: 0.0,
-            mass_class: mass,
-            internal_mass: layered.then_some(layered_mass),
-            total_internal_area_m2: a_t,
-            heating_setpoint_c: 20.0,
-            cooling_setpoint_c: 26.0,
-            max_heating_w: f64::INFINITY,
-            max_cooling_w: f64::INFINITY,
-        };
+        let zone = box_zone(in_wind, mass, a_t, layered);
         let solar = match (with_sun, with_roof_solar) {
             (true, true) if label.ends_with("sky loss") && in_wind => {
                 SolarInput::GainsW(&with_sky_wind)
@@ -1061,48 +1076,27 @@ fn eplus_box_hall_comparison() {
     }
     // The transmitted solar's split, with both fixes and the roof's and the glass's other flows:
     // ISO 13790 C.3 against the solar on the floor (the EnergyPlus model's slab absorbs 0.7).
-    let zone = Zone {
-        floor_area_m2: a_f,
-        volume_m3: a_f * h,
-        roof_area_m2: a_f,
-        roof_u_w_m2k: u_roof,
-        glazing_area_m2: glass,
-        glazing_u_w_m2k: 5.8,
-        glazing_u_hourly_w_m2k: Some(u_wind.clone()),
-        glazing_g_value: 0.85,
-        other_opaque: vec![OpaqueElement {
-            area_m2: 2.0 * (lx + ly) * h - glass,
-            u_w_m2k: u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_HORIZONTAL, R_SE)
-                .unwrap(),
-            b_factor: 1.0,
-        }],
-        infiltration_ach: 0.5,
-        ventilation_ach: 0.0,
-        heat_recovery_efficiency: 0.0,
-        mass_class: MassClass::Medium,
-        internal_mass: Some(layered_mass),
-        total_internal_area_m2: a_real,
-        heating_setpoint_c: 20.0,
-        cooling_setpoint_c: 26.0,
-        max_heating_w: f64::INFINITY,
-        max_cooling_w: f64::INFINITY,
-    };
+    let zone = box_zone(true, MassClass::Medium, a_real, true);
     let other: Vec<f64> = with_sky_wind.iter().zip(&sol).map(|(a, b)| a - b).collect();
     let nothing = vec![0.0; 8760];
     for (label, distribution, other) in [
-        ("C.3 by area", SolarDistribution::AreaWeighted, &other),
         (
-            "on the floor, absorptance 0.7",
+            "C.3 by area, roof solar and glass sky loss",
+            SolarDistribution::AreaWeighted,
+            &other,
+        ),
+        (
+            "on the floor (0.7), roof solar and glass sky loss",
             SolarDistribution::Floor { absorptance: 0.7 },
             &other,
         ),
         (
-            "on the floor, absorptance 1",
+            "on the floor (1), roof solar and glass sky loss",
             SolarDistribution::Floor { absorptance: 1.0 },
             &other,
         ),
         (
-            "on the floor, absorptance 0.7, no roof solar or glass sky loss",
+            "on the floor (0.7), the glazing's solar alone",
             SolarDistribution::Floor { absorptance: 0.7 },
             &nothing,
         ),
@@ -1118,7 +1112,7 @@ fn eplus_box_hall_comparison() {
         };
         let r = simulate(&zone, &te, solar, &ig, &options).unwrap();
         println!(
-            "| both fixes, roof solar, glass sky loss, transmitted solar {label} (rated-U shares: surface {:.3}, mass {:.3}, lost {:.3}) | {:.0} | {:.0} |",
+            "| both fixes, transmitted solar {label} (rated-U shares: surface {:.3}, mass {:.3}, lost {:.3}) | {:.0} | {:.0} |",
             shares.surface, shares.mass, shares.lost, r.heating_kwh, r.cooling_kwh
         );
     }
@@ -1154,12 +1148,8 @@ fn exterior_film_follows_en_iso_6946_annex_c() {
 fn hourly_glazing_u_equals_the_constant_u_it_repeats() {
     // The hourly path with every hour at 4.0 W/m2K against the plain constant-U network.
     let n = 72;
-    let te: Vec<f64> = (0..n)
-        .map(|h| 5.0 + 8.0 * (h as f64 * 0.26).sin())
-        .collect();
-    let sol: Vec<f64> = (0..n)
-        .map(|h| 20_000.0 * (h as f64 * 0.26).cos().max(0.0))
-        .collect();
+    let te = daily_wave(n, 5.0, 8.0);
+    let sol = daily_sun(n, 20_000.0);
     let ig = vec![5_000.0; n];
     let constant = Zone {
         glazing_u_w_m2k: 4.0,
@@ -1364,12 +1354,8 @@ fn solar_parts_by_area_equal_the_summed_gains() {
     // same network with the two series summed (GainsW). Relative 1e-9: only the order of the
     // additions differs.
     let n = 96;
-    let te: Vec<f64> = (0..n)
-        .map(|h| 8.0 + 15.0 * (h as f64 * 0.26).sin())
-        .collect();
-    let transmitted: Vec<f64> = (0..n)
-        .map(|h| 6_000.0 * (h as f64 * 0.26).cos().max(0.0))
-        .collect();
+    let te = daily_wave(n, 8.0, 15.0);
+    let transmitted = daily_sun(n, 6_000.0);
     let other: Vec<f64> = (0..n).map(|h| -800.0 + 50.0 * (h % 24) as f64).collect();
     let sum: Vec<f64> = transmitted.iter().zip(&other).map(|(a, b)| a + b).collect();
     let ig = vec![500.0; n];
