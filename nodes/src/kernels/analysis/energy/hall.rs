@@ -6,7 +6,7 @@ use thiserror::Error;
 
 use super::energyplus::{CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_M};
 use super::ground::{slab_u_value, GroundSlab};
-use super::programs::UsageProgram;
+use super::programs::{Calendar, UsageProgram};
 use super::{
     exterior_film_resistance_m2k_w, glazing_u_in_wind, internal_mass, opaque_solar_gains_w,
     simulate, solar_gains_from_irradiance, EnergyError, GlazedFacade, GroundCoupling, MassClass,
@@ -18,7 +18,6 @@ use crate::kernels::analysis::enclosure::{
 };
 use crate::kernels::climate::epw::{EpwError, Timestamps, Weather};
 use crate::kernels::climate::sky::{WeatherSky, WeatherSkyError};
-use crate::kernels::climate::time::weekday;
 use crate::kernels::geometry::mesh::Mesh;
 
 /// Hemispherical emissivity of uncoated soda-lime glass (EN 673).
@@ -471,10 +470,10 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         })
         .collect();
 
-    let first_weekday = weekday(r.year[0] as i64, r.month[0] as u32, r.day[0] as u32);
+    let calendar = Calendar::of(&r.year, &r.month, &r.day);
     let gains = op
         .program
-        .hourly_internal_gains_w(space.floor_area_m2, n, first_weekday)?;
+        .hourly_internal_gains_on_w(space.floor_area_m2, n, &calendar)?;
     let glazing_solar =
         solar_gains_from_irradiance(&facades, zone.glazing_g_value, F_W_NON_SCATTERING, n)?;
     let roof_irradiance = match climate.roof_irradiance_w_m2 {

@@ -26,6 +26,7 @@
 //! (TEASER's gym lighting stops at 18:00 while its occupancy runs to 23:00). Holidays are not modelled.
 
 use super::EnergyError;
+use crate::kernels::climate::time::weekday;
 
 /// A usage program: peak gains (W/m2) with weekday/weekend hourly fractions (0..1) and set points (°C).
 #[derive(Debug, Clone, PartialEq)]
@@ -71,6 +72,21 @@ impl UsageProgram {
         n_hours: usize,
         first_weekday: Weekday,
     ) -> Result<Vec<f64>, EnergyError> {
+        let calendar = Calendar {
+            first_weekday,
+            leap_day_left_out_at_hour: None,
+        };
+        self.hourly_internal_gains_on_w(floor_area_m2, n_hours, &calendar)
+    }
+
+    /// Hourly internal gains in W for `n_hours` hours on the days of week of `calendar`.
+    pub fn hourly_internal_gains_on_w(
+        &self,
+        floor_area_m2: f64,
+        n_hours: usize,
+        calendar: &Calendar,
+    ) -> Result<Vec<f64>, EnergyError> {
+        let first_weekday = calendar.first_weekday;
         if !floor_area_m2.is_finite() || floor_area_m2 <= 0.0 {
             return Err(EnergyError::InvalidParameter {
                 name: "floor_area_m2",
@@ -87,10 +103,50 @@ impl UsageProgram {
         }
         Ok((0..n_hours)
             .map(|h| {
-                let dow = (first_weekday + h / 24) % 7;
+                let dow = calendar.weekday_of_hour(h);
                 floor_area_m2 * self.gains_w_m2(h % 24, dow >= 5)
             })
             .collect())
+    }
+}
+
+/// The days of week of a year of hourly weather, 00:00 of its first day onwards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Calendar {
+    /// Day of week of the first hour (0 = Monday).
+    pub first_weekday: Weekday,
+    /// The hour of 1 March 00:00 when the rows go from 28 February to 1 March of the same leap
+    /// year (the Weather node left 29 February out): from there on the day of week is one more
+    /// than the count of days says.
+    pub leap_day_left_out_at_hour: Option<usize>,
+}
+
+impl Calendar {
+    /// The calendar of hourly rows dated `year`, `month`, `day` (one entry per hour). The day of
+    /// week comes from the first row's date; a typical year whose months come from different
+    /// years counts its days on without a gap.
+    pub fn of(year: &[i32], month: &[u8], day: &[u8]) -> Calendar {
+        let first_weekday = match (year.first(), month.first(), day.first()) {
+            (Some(&y), Some(&m), Some(&d)) => weekday(y as i64, m as u32, d as u32),
+            _ => 0,
+        };
+        let leap = |y: i32| y % 4 == 0 && (y % 100 != 0 || y % 400 == 0);
+        let n = year.len().min(month.len()).min(day.len());
+        let leap_day_left_out_at_hour = (1..n).find(|&h| {
+            (month[h - 1], day[h - 1], month[h], day[h]) == (2, 28, 3, 1)
+                && year[h] == year[h - 1]
+                && leap(year[h])
+        });
+        Calendar {
+            first_weekday,
+            leap_day_left_out_at_hour,
+        }
+    }
+
+    /// Day of week of hour `h` (0 = Monday).
+    pub fn weekday_of_hour(&self, h: usize) -> Weekday {
+        let skipped = self.leap_day_left_out_at_hour.is_some_and(|at| h >= at);
+        (self.first_weekday + h / 24 + usize::from(skipped)) % 7
     }
 }
 

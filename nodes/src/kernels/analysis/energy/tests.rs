@@ -1,7 +1,7 @@
 //! Tests of the ISO 13790 5R1C kernel. Expected values come from analytic solutions of the network,
 //! EN ISO 6946 hand calculations, or RC_BuildingSimulator output (benches/peers/energy_rc.py).
 
-use super::programs::{office, school, sports_hall};
+use super::programs::{office, school, sports_hall, Calendar};
 use super::*;
 
 fn simple_zone() -> Zone {
@@ -1393,4 +1393,46 @@ fn solar_parts_by_area_equal_the_summed_gains() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("transmitted_w"), "{e}");
+}
+
+#[test]
+fn the_day_of_week_follows_the_dates_past_a_left_out_29_february() {
+    // 2024: 1 January a Monday, 28 February a Wednesday, 1 March a Friday (the Gregorian
+    // calendar); the rows of a leap year with 29 February left out, 8760 hours.
+    let (mut year, mut month, mut day) = (vec![], vec![], vec![]);
+    let days = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
+    for (m, &n) in days.iter().enumerate() {
+        for d in 1..=n {
+            for _ in 0..24 {
+                year.push(2024);
+                month.push(m as u8 + 1);
+                day.push(d as u8);
+            }
+        }
+    }
+    assert_eq!(year.len(), 8760);
+    let c = Calendar::of(&year, &month, &day);
+    assert_eq!(c.first_weekday, 0);
+    assert_eq!(c.leap_day_left_out_at_hour, Some(59 * 24));
+    assert_eq!(c.weekday_of_hour(58 * 24 + 23), 2, "28 February, Wednesday");
+    assert_eq!(c.weekday_of_hour(59 * 24), 4, "1 March, Friday");
+    assert_eq!(c.weekday_of_hour(8759), 1, "31 December 2024, Tuesday");
+    // The office's gains follow: Saturday 2 March is a weekend day, Friday 1 March is not.
+    let o = office();
+    let gains = o.hourly_internal_gains_on_w(1.0, 8760, &c).unwrap();
+    let noon = |d: usize| gains[d * 24 + 12];
+    assert_eq!(noon(59), o.gains_w_m2(12, false));
+    assert_eq!(noon(60), o.gains_w_m2(12, true));
+    assert!(o.gains_w_m2(12, false) > o.gains_w_m2(12, true));
+    // A typical year whose February (2016, 28 days) and March (2011) come from different years
+    // counts its days on.
+    for h in 59 * 24..year.len() {
+        year[h] = 2011;
+    }
+    for h in 0..59 * 24 {
+        year[h] = 2016;
+    }
+    let tmy = Calendar::of(&year, &month, &day);
+    assert_eq!(tmy.leap_day_left_out_at_hour, None);
+    assert_eq!(tmy.weekday_of_hour(59 * 24), (tmy.first_weekday + 59) % 7);
 }

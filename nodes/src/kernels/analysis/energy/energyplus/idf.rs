@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use nalgebra::Vector3;
 
 use super::super::hall::{Conditioning, FloorLoss, HallInputs, FLOOR_B_FACTOR};
+use super::super::programs::Calendar;
 use super::super::{R_SE, R_SI_DOWNWARD, R_SI_HORIZONTAL};
 use super::EnergyPlusError;
 use crate::kernels::analysis::enclosure::{faces_up, plan_outline, Enclosure};
@@ -248,15 +249,16 @@ fn convex_hull(pts: &mut [[f64; 2]]) -> Vec<[f64; 2]> {
 
 /// The hall's IDF. `space` is the enclosure of `input.shell` above `input.ground_z_m`,
 /// `floor` its floor loss, `gains_w_m2` the program's hourly gains per floor area for
-/// a weekday and a weekend day, `first_weekday` the day of week of the first hour (0 Monday).
+/// a weekday and a weekend day, `calendar` the days of week of the weather's hours.
 pub fn write_idf(
     input: &HallInputs,
     roof: &RoofLayers,
     space: &Enclosure,
     floor: FloorLoss,
     gains_w_m2: ([f64; 24], [f64; 24]),
-    first_weekday: usize,
+    calendar: &Calendar,
 ) -> Result<Idf, EnergyPlusError> {
+    let first_weekday = calendar.first_weekday;
     let (c, op) = (&input.construction, &input.operation);
     let z0 = input.ground_z_m;
     let mut out = String::new();
@@ -297,16 +299,31 @@ Schedule:Constant, CoolingSetpoint, AnyNumber, {k};
             .collect::<Vec<_>>()
             .join(",\n")
     };
+    let (weekday_fields, weekend_fields) = (day_fields(&gains_w_m2.0), day_fields(&gains_w_m2.1));
+    // EnergyPlus's run period is a common year, so with 29 February left out its calendar runs
+    // a day behind the dates from 1 March: Monday to Friday are its Sunday to Thursday then.
+    let (until, from_march) = match calendar.leap_day_left_out_at_hour {
+        Some(_) => (
+            "2/28",
+            format!(
+                ",
+  Through: 12/31,
+  For: Sunday Monday Tuesday Wednesday Thursday,
+{weekday_fields},
+  For: AllOtherDays,
+{weekend_fields}"
+            ),
+        ),
+        None => ("12/31", String::new()),
+    };
     let _ = write!(
         out,
-        "Schedule:Compact, Gains, AnyNumber, Through: 12/31,
+        "Schedule:Compact, Gains, AnyNumber, Through: {until},
   For: Weekdays SummerDesignDay WinterDesignDay,
-{},
+{weekday_fields},
   For: AllOtherDays,
-{};
-",
-        day_fields(&gains_w_m2.0),
-        day_fields(&gains_w_m2.1)
+{weekend_fields}{from_march};
+"
     );
 
     // Materials and constructions.

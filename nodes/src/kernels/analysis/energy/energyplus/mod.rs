@@ -53,9 +53,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::hall::{floor_loss, hall_enclosure, Comfort, FloorLoss, HallError, HallInputs};
+use super::programs::Calendar;
 use super::R_SE;
 use crate::kernels::analysis::enclosure::Enclosure;
-use crate::kernels::climate::time::weekday;
 use crate::kernels::monitor::Monitor;
 
 pub use idf::{
@@ -172,14 +172,14 @@ pub fn hall_energy_energyplus(
     .map_err(HallError::from)?;
     let program = &op.program;
     let day = |weekend| std::array::from_fn(|h| program.gains_w_m2(h, weekend));
-    let first_weekday = weekday(r.year[0] as i64, r.month[0] as u32, r.day[0] as u32);
+    let calendar = Calendar::of(&r.year, &r.month, &r.day);
     let idf = idf::write_idf(
         input,
         roof,
         &space,
         floor,
         (day(false), day(true)),
-        first_weekday,
+        &calendar,
     )?;
     let tool = match tool {
         Some(t) => t,

@@ -6,7 +6,7 @@ use super::super::hall::{
     hall_energy, Climate, Conditioning, Construction, GlazingFilm, HallInputs, MassModel,
     Operation, SolarSplit,
 };
-use super::super::programs::{sports_hall, UsageProgram};
+use super::super::programs::{sports_hall, Calendar, UsageProgram};
 use super::super::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
 use super::{find_energyplus, hall_energy_energyplus, EnergyPlusError, RoofLayers};
 use crate::kernels::analysis::enclosure::enclosure;
@@ -40,6 +40,12 @@ fn box_hall() -> Mesh {
 }
 
 /// 100 mm concrete under 180 mm EPS.
+/// A year starting on a Monday, all its days counted.
+const MONDAY: Calendar = Calendar {
+    first_weekday: 0,
+    leap_day_left_out_at_hour: None,
+};
+
 const ROOF: RoofLayers = RoofLayers {
     concrete_thickness_m: 0.1,
     concrete_conductivity_w_mk: 2.0,
@@ -269,8 +275,15 @@ fn the_idf_holds_the_enclosure() {
     input.construction.glazing_fraction = 0.8;
     let space = enclosure(&shell, 0.0);
     let floor = super::super::hall::FloorLoss::Adiabatic;
-    let idf =
-        super::idf::write_idf(&input, &ROOF, &space, floor, ([1.0; 24], [0.0; 24]), 0).unwrap();
+    let idf = super::idf::write_idf(
+        &input,
+        &ROOF,
+        &space,
+        floor,
+        ([1.0; 24], [0.0; 24]),
+        &MONDAY,
+    )
+    .unwrap();
     assert_eq!(idf.roof_surfaces, shell.triangles().len());
     assert!((idf.glazing_area_m2 - 192.0).abs() < 1e-9);
     assert!((idf.opaque_wall_area_m2 - 48.0).abs() < 1e-9);
@@ -278,6 +291,19 @@ fn the_idf_holds_the_enclosure() {
     assert!(idf
         .text
         .contains("RunPeriod, Year, 1, 1, , 12, 31, , Monday"));
+    assert!(idf.text.contains("Gains, AnyNumber, Through: 12/31,"));
+    // 2024 from 1 January (a Monday) with 29 February left out: from 1 March EnergyPlus's common
+    // year runs a day behind the dates, so its Sunday to Thursday are the dates' Monday to Friday.
+    let leap = Calendar {
+        first_weekday: 0,
+        leap_day_left_out_at_hour: Some(59 * 24),
+    };
+    let idf =
+        super::idf::write_idf(&input, &ROOF, &space, floor, ([1.0; 24], [0.0; 24]), &leap).unwrap();
+    assert!(idf.text.contains("Gains, AnyNumber, Through: 2/28,"));
+    assert!(idf
+        .text
+        .contains("Through: 12/31,\n  For: Sunday Monday Tuesday Wednesday Thursday,\n"));
 }
 
 #[test]
