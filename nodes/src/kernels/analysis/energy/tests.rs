@@ -1,7 +1,7 @@
 //! Tests of the ISO 13790 5R1C kernel. Expected values come from analytic solutions of the network,
 //! EN ISO 6946 hand calculations, or RC_BuildingSimulator output (benches/peers/energy_rc.py).
 
-use super::programs::{office, school, sports_hall};
+use super::programs::{office, school, sports_hall, Calendar};
 use super::*;
 
 fn simple_zone() -> Zone {
@@ -28,12 +28,26 @@ fn simple_zone() -> Zone {
     }
 }
 
+/// An outdoor temperature swinging by `amplitude` about `mean` with a period of about a day, °C.
+fn daily_wave(n: usize, mean: f64, amplitude: f64) -> Vec<f64> {
+    (0..n)
+        .map(|h| mean + amplitude * (h as f64 * 0.26).sin())
+        .collect()
+}
+
+/// A solar gain of `peak` W at midday and none at night, on the same period as [`daily_wave`].
+fn daily_sun(n: usize, peak: f64) -> Vec<f64> {
+    (0..n)
+        .map(|h| peak * (h as f64 * 0.26).cos().max(0.0))
+        .collect()
+}
+
 fn no_warmup(tm0: f64) -> SimOptions {
     SimOptions {
         initial_mass_temperature_c: Some(tm0),
         warmup_days: 0,
         start_hour_of_year: 0,
-        ground: None,
+        ..SimOptions::default()
     }
 }
 
@@ -938,6 +952,33 @@ fn eplus_box_hall_comparison() {
         .zip(&glass_sky_wind)
         .map(|(a, b)| a + b)
         .collect();
+    let box_zone = |in_wind: bool, mass: MassClass, a_t: Option<f64>, layered: bool| Zone {
+        floor_area_m2: a_f,
+        volume_m3: a_f * h,
+        roof_area_m2: a_f,
+        roof_u_w_m2k: u_roof,
+        glazing_area_m2: glass,
+        glazing_u_w_m2k: 5.8,
+        glazing_u_hourly_w_m2k: in_wind.then(|| u_wind.clone()),
+        glazing_g_value: 0.85,
+        // 10 mm opaque frame strip around each window (roof construction, U of a wall: R_si 0.13).
+        other_opaque: vec![OpaqueElement {
+            area_m2: 2.0 * (lx + ly) * h - glass,
+            u_w_m2k: u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_HORIZONTAL, R_SE)
+                .unwrap(),
+            b_factor: 1.0,
+        }],
+        infiltration_ach: 0.5,
+        ventilation_ach: 0.0,
+        heat_recovery_efficiency: 0.0,
+        mass_class: mass,
+        internal_mass: layered.then_some(layered_mass),
+        total_internal_area_m2: a_t,
+        heating_setpoint_c: 20.0,
+        cooling_setpoint_c: 26.0,
+        max_heating_w: f64::INFINITY,
+        max_cooling_w: f64::INFINITY,
+    };
     let base = variants.map(|v| (v, false, false));
     let more = [
         (
@@ -1010,33 +1051,7 @@ fn eplus_box_hall_comparison() {
     for ((label, mass, a_t, with_sun, with_roof_solar), in_wind, layered) in
         base.into_iter().chain(more)
     {
-        let zone = Zone {
-            floor_area_m2: a_f,
-            volume_m3: a_f * h,
-            roof_area_m2: a_f,
-            roof_u_w_m2k: u_roof,
-            glazing_area_m2: glass,
-            glazing_u_w_m2k: 5.8,
-            glazing_u_hourly_w_m2k: in_wind.then(|| u_wind.clone()),
-            glazing_g_value: 0.85,
-            // 10 mm opaque frame strip around each window (roof construction, U of a wall: R_si 0.13).
-            other_opaque: vec![OpaqueElement {
-                area_m2: 2.0 * (lx + ly) * h - glass,
-                u_w_m2k: u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_HORIZONTAL, R_SE)
-                    .unwrap(),
-                b_factor: 1.0,
-            }],
-            infiltration_ach: 0.5,
-            ventilation_ach: 0.0,
-            heat_recovery_efficiency: 0.0,
-            mass_class: mass,
-            internal_mass: layered.then_some(layered_mass),
-            total_internal_area_m2: a_t,
-            heating_setpoint_c: 20.0,
-            cooling_setpoint_c: 26.0,
-            max_heating_w: f64::INFINITY,
-            max_cooling_w: f64::INFINITY,
-        };
+        let zone = box_zone(in_wind, mass, a_t, layered);
         let solar = match (with_sun, with_roof_solar) {
             (true, true) if label.ends_with("sky loss") && in_wind => {
                 SolarInput::GainsW(&with_sky_wind)
@@ -1057,6 +1072,48 @@ fn eplus_box_hall_comparison() {
             "  H_ss = {:.0} W/K, H_total = {:.0} W/K",
             r.network.steady_state_air_node_conductance_w_k(),
             r.network.h_total_w_k()
+        );
+    }
+    // The transmitted solar's split, with both fixes and the roof's and the glass's other flows:
+    // ISO 13790 C.3 against the solar on the floor (the EnergyPlus model's slab absorbs 0.7).
+    let zone = box_zone(true, MassClass::Medium, a_real, true);
+    let other: Vec<f64> = with_sky_wind.iter().zip(&sol).map(|(a, b)| a - b).collect();
+    let nothing = vec![0.0; 8760];
+    for (label, distribution, other) in [
+        (
+            "C.3 by area, roof solar and glass sky loss",
+            SolarDistribution::AreaWeighted,
+            &other,
+        ),
+        (
+            "on the floor (0.7), roof solar and glass sky loss",
+            SolarDistribution::Floor { absorptance: 0.7 },
+            &other,
+        ),
+        (
+            "on the floor (1), roof solar and glass sky loss",
+            SolarDistribution::Floor { absorptance: 1.0 },
+            &other,
+        ),
+        (
+            "on the floor (0.7), the glazing's solar alone",
+            SolarDistribution::Floor { absorptance: 0.7 },
+            &nothing,
+        ),
+    ] {
+        let shares = solar_shares(&network(&zone).unwrap(), distribution).unwrap();
+        let options = SimOptions {
+            solar_distribution: distribution,
+            ..SimOptions::default()
+        };
+        let solar = SolarInput::Parts {
+            transmitted_w: &sol,
+            other_w: other,
+        };
+        let r = simulate(&zone, &te, solar, &ig, &options).unwrap();
+        println!(
+            "| both fixes, transmitted solar {label} (rated-U shares: surface {:.3}, mass {:.3}, lost {:.3}) | {:.0} | {:.0} |",
+            shares.surface, shares.mass, shares.lost, r.heating_kwh, r.cooling_kwh
         );
     }
 }
@@ -1091,12 +1148,8 @@ fn exterior_film_follows_en_iso_6946_annex_c() {
 fn hourly_glazing_u_equals_the_constant_u_it_repeats() {
     // The hourly path with every hour at 4.0 W/m2K against the plain constant-U network.
     let n = 72;
-    let te: Vec<f64> = (0..n)
-        .map(|h| 5.0 + 8.0 * (h as f64 * 0.26).sin())
-        .collect();
-    let sol: Vec<f64> = (0..n)
-        .map(|h| 20_000.0 * (h as f64 * 0.26).cos().max(0.0))
-        .collect();
+    let te = daily_wave(n, 5.0, 8.0);
+    let sol = daily_sun(n, 20_000.0);
     let ig = vec![5_000.0; n];
     let constant = Zone {
         glazing_u_w_m2k: 4.0,
@@ -1198,4 +1251,188 @@ fn opaque_roof_solar_follows_iso_13790_11_4_6() {
         })
     ));
     assert!(opaque_solar_gains_w(&roof, &[f64::NAN]).is_err());
+}
+
+#[test]
+fn solar_shares_account_for_all_the_transmitted_solar() {
+    // simple_zone() by hand (ISO 13790 C.2, C.3): A_m / A_t = 250 / 450, lost H_tr,w / (9.1 A_t)
+    // = 40 / 4095, surface the rest.
+    let net = network(&simple_zone()).unwrap();
+    let (mass, lost) = (250.0 / 450.0, 40.0 / 4095.0);
+    let area = solar_shares(&net, SolarDistribution::AreaWeighted).unwrap();
+    assert!((area.mass - mass).abs() < 1e-12, "{area:?}");
+    assert!((area.lost - lost).abs() < 1e-12, "{area:?}");
+    assert!(
+        (area.surface - (1.0 - mass - lost)).abs() < 1e-12,
+        "{area:?}"
+    );
+    // On the floor with absorptance 0.6: 0.6 to the mass, the reflected 0.4 shared by area.
+    let floor = solar_shares(&net, SolarDistribution::Floor { absorptance: 0.6 }).unwrap();
+    assert!((floor.mass - (0.6 + 0.4 * mass)).abs() < 1e-12, "{floor:?}");
+    assert!((floor.lost - 0.4 * lost).abs() < 1e-12, "{floor:?}");
+    assert!((floor.surface - 0.4 * (1.0 - mass - lost)).abs() < 1e-12);
+    // A black floor takes it all; a white one reflects it all, which is the area split.
+    let black = solar_shares(&net, SolarDistribution::Floor { absorptance: 1.0 }).unwrap();
+    assert_eq!((black.surface, black.mass, black.lost), (0.0, 1.0, 0.0));
+    assert_eq!(
+        solar_shares(&net, SolarDistribution::Floor { absorptance: 0.0 }).unwrap(),
+        area
+    );
+    for a in [0.0, 0.3, 0.7, 1.0] {
+        let s = solar_shares(&net, SolarDistribution::Floor { absorptance: a }).unwrap();
+        assert!(
+            (s.surface + s.mass + s.lost - 1.0).abs() < 1e-12,
+            "{a}: {s:?}"
+        );
+    }
+    for bad in [f64::NAN, -0.1, 1.5] {
+        assert!(matches!(
+            solar_shares(&net, SolarDistribution::Floor { absorptance: bad }),
+            Err(EnergyError::InvalidParameter {
+                name: "floor_solar_absorptance",
+                ..
+            })
+        ));
+    }
+}
+
+#[test]
+fn solar_on_the_floor_warms_a_closed_box_by_q_over_c() {
+    // No glazing, no opaque element, an air change of 1e-9 per hour (H_ve = 1e-7 W/K: the 5R1C
+    // needs one), no heating or cooling: one hour of 100 kW of transmitted solar stays in the box
+    // and warms it by Q / C_m = 3.6e8 J / 16.5e6 J/K = 21.818 K, whichever node it lands on
+    // (the surface node has no capacity). Tolerance 1e-6 K, set before the run: the air change
+    // takes about 1e-2 J of the 3.6e8.
+    let zone = Zone {
+        roof_area_m2: 0.0,
+        glazing_area_m2: 0.0,
+        infiltration_ach: 1e-9,
+        heating_setpoint_c: -50.0,
+        cooling_setpoint_c: 60.0,
+        max_heating_w: 0.0,
+        max_cooling_w: 0.0,
+        ..simple_zone()
+    };
+    let n = 4;
+    let te = vec![20.0; n];
+    let transmitted = [1e5, 0.0, 0.0, 0.0];
+    let other = vec![0.0; n];
+    let expected = 20.0 + 1e5 * 3600.0 / 16.5e6;
+    for distribution in [
+        SolarDistribution::AreaWeighted,
+        SolarDistribution::Floor { absorptance: 0.7 },
+        SolarDistribution::Floor { absorptance: 1.0 },
+    ] {
+        let options = SimOptions {
+            solar_distribution: distribution,
+            ..no_warmup(20.0)
+        };
+        let solar = SolarInput::Parts {
+            transmitted_w: &transmitted,
+            other_w: &other,
+        };
+        let r = simulate(&zone, &te, solar, &vec![0.0; n], &options).unwrap();
+        for h in 2..n {
+            for (name, t) in [
+                ("mass", r.mass_temperature_c[h]),
+                ("surface", r.surface_temperature_c[h]),
+                ("air", r.air_temperature_c[h]),
+            ] {
+                assert!(
+                    (t - expected).abs() < 1e-6,
+                    "{distribution:?} hour {h} {name}: {t} vs {expected}"
+                );
+            }
+        }
+        assert_eq!(r.heating_kwh + r.cooling_kwh, 0.0);
+    }
+}
+
+#[test]
+fn solar_parts_by_area_equal_the_summed_gains() {
+    // The split input with ISO 13790's area split against the plain path it generalises: the
+    // same network with the two series summed (GainsW). Relative 1e-9: only the order of the
+    // additions differs.
+    let n = 96;
+    let te = daily_wave(n, 8.0, 15.0);
+    let transmitted = daily_sun(n, 6_000.0);
+    let other: Vec<f64> = (0..n).map(|h| -800.0 + 50.0 * (h % 24) as f64).collect();
+    let sum: Vec<f64> = transmitted.iter().zip(&other).map(|(a, b)| a + b).collect();
+    let ig = vec![500.0; n];
+    let z = simple_zone();
+    let o = SimOptions::default();
+    let parts = SolarInput::Parts {
+        transmitted_w: &transmitted,
+        other_w: &other,
+    };
+    let a = simulate(&z, &te, parts, &ig, &o).unwrap();
+    let b = simulate(&z, &te, SolarInput::GainsW(&sum), &ig, &o).unwrap();
+    for (x, y) in [
+        (a.heating_kwh, b.heating_kwh),
+        (a.cooling_kwh, b.cooling_kwh),
+    ] {
+        assert!((x - y).abs() <= 1e-9 * y.abs().max(1.0), "{x} vs {y}");
+    }
+    assert!(
+        a.heating_kwh > 0.0 && a.cooling_kwh > 0.0,
+        "{} {}",
+        a.heating_kwh,
+        a.cooling_kwh
+    );
+    // Negative transmitted solar is refused, naming the series.
+    let bad = vec![-1.0; n];
+    let e = simulate(
+        &z,
+        &te,
+        SolarInput::Parts {
+            transmitted_w: &bad,
+            other_w: &other,
+        },
+        &ig,
+        &o,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("transmitted_w"), "{e}");
+}
+
+#[test]
+fn the_day_of_week_follows_the_dates_past_a_left_out_29_february() {
+    // 2024: 1 January a Monday, 28 February a Wednesday, 1 March a Friday (the Gregorian
+    // calendar); the rows of a leap year with 29 February left out, 8760 hours.
+    let (mut year, mut month, mut day) = (vec![], vec![], vec![]);
+    let days = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
+    for (m, &n) in days.iter().enumerate() {
+        for d in 1..=n {
+            for _ in 0..24 {
+                year.push(2024);
+                month.push(m as u8 + 1);
+                day.push(d as u8);
+            }
+        }
+    }
+    assert_eq!(year.len(), 8760);
+    let c = Calendar::of(&year, &month, &day);
+    assert_eq!(c.first_weekday, 0);
+    assert_eq!(c.leap_day_left_out_at_hour, Some(59 * 24));
+    assert_eq!(c.weekday_of_hour(58 * 24 + 23), 2, "28 February, Wednesday");
+    assert_eq!(c.weekday_of_hour(59 * 24), 4, "1 March, Friday");
+    assert_eq!(c.weekday_of_hour(8759), 1, "31 December 2024, Tuesday");
+    // The office's gains follow: Saturday 2 March is a weekend day, Friday 1 March is not.
+    let o = office();
+    let gains = o.hourly_internal_gains_on_w(1.0, 8760, &c).unwrap();
+    let noon = |d: usize| gains[d * 24 + 12];
+    assert_eq!(noon(59), o.gains_w_m2(12, false));
+    assert_eq!(noon(60), o.gains_w_m2(12, true));
+    assert!(o.gains_w_m2(12, false) > o.gains_w_m2(12, true));
+    // A typical year whose February (2016, 28 days) and March (2011) come from different years
+    // counts its days on.
+    for h in 59 * 24..year.len() {
+        year[h] = 2011;
+    }
+    for h in 0..59 * 24 {
+        year[h] = 2016;
+    }
+    let tmy = Calendar::of(&year, &month, &day);
+    assert_eq!(tmy.leap_day_left_out_at_hour, None);
+    assert_eq!(tmy.weekday_of_hour(59 * 24), (tmy.first_weekday + 59) % 7);
 }
