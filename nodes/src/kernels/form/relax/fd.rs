@@ -51,7 +51,7 @@ pub fn force_density(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, 
     }
     let mut sys = System::new(&prep, &springs)?;
     let mut handed_over: Option<String> = None;
-    drive(&prep, opts, linear, |lf, start| {
+    let solve = |lf, start: Option<&[[f64; 3]]>| {
         // the linear network's exact solve needs no start (and keeps converged coordinates)
         let start = if linear { None } else { start };
         if handed_over.is_none() {
@@ -67,7 +67,8 @@ pub fn force_density(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, 
         let mut r = dr::run(&prep, opts, lf, start)?;
         r.notes.extend(handed_over.clone());
         Ok(r)
-    })
+    };
+    drive(&prep, opts, linear, solve, None)
 }
 
 struct System {

@@ -343,6 +343,22 @@ pub enum RiseScaling {
     BaseForm,
 }
 
+/// How `target_rise_m` is searched for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RiseSearch {
+    /// With [`newton_relaxation`] and `rise_scaling` `all_loads` or `base_form`: the load factor
+    /// is one more unknown, and the rise equation one more equation, of a single Newton
+    /// iteration from the initial mesh (a bordered system: two solves with the tangent's
+    /// factorisation per step), so the search costs about one solve. A bordered iteration that
+    /// fails hands the search to the secant one, with a note. The other solvers, and
+    /// `form_loads` (whose rise can reach the target at several load factors, of which the
+    /// secant's continuation from factor 1 picks one), use the secant search.
+    #[default]
+    Bordered,
+    /// A secant iteration on the load factor, one full solve per step.
+    Secant,
+}
+
 /// The factors the loads of one solve are multiplied by.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoadFactors {
@@ -392,6 +408,8 @@ pub struct RelaxOptions<'a> {
     /// from the shape extrapolated linearly in the load factor from the last two (false: from
     /// the initial mesh every time; the same equilibrium to the tolerance, more iterations).
     pub warm_start: bool,
+    /// How the load factor for `target_rise_m` is searched for.
+    pub rise_search: RiseSearch,
     /// Record per-iteration (residual, kinetic energy).
     pub record_history: bool,
     /// Refuse an iterative solve whose worst case, free vertices x `max_iterations`, exceeds
@@ -414,6 +432,7 @@ impl Default for RelaxOptions<'_> {
             target_rise_m: None,
             rise_scaling: RiseScaling::AllLoads,
             warm_start: true,
+            rise_search: RiseSearch::Bordered,
             record_history: true,
             max_vertex_iterations: DEFAULT_MAX_VERTEX_ITERATIONS,
             cancel: Cancel::default(),
@@ -861,28 +880,33 @@ pub(crate) fn rise(x: &[[f64; 3]], z_s: f64) -> f64 {
     x.iter().map(|p| (p[2] - z_s).abs()).fold(0.0, f64::max)
 }
 
+/// A whole rise search in one solver run: given the target rise (m) and the load factors as a
+/// function of the search factor `s` (`at_zero` + `s` x `per_unit`), the converged solve at the
+/// target, or why it could not be found (the secant search then takes over).
+pub(crate) type BorderedSearch<'s> =
+    &'s mut dyn FnMut(
+        f64,
+        LoadFactors,
+        LoadFactors,
+    ) -> Result<Result<RelaxResult, String>, RelaxError>;
+
 /// Shared driver: target rise by load scaling, the shape guard, then inversion. A solve that
 /// does not converge ends the rise search (its result is returned, `converged = false`, with a
 /// note), so an inner failure is never reported as a rise that could not be reached. `solve`
-/// takes the load factors and the shape to start from (`None`: the initial mesh).
+/// takes the load factors and the shape to start from (`None`: the initial mesh); `bordered`,
+/// when given and asked for ([`RiseSearch::Bordered`]), searches the rise in one run.
 pub(crate) fn drive<F>(
     prep: &Prepared,
     opts: &RelaxOptions,
     linear: bool,
     mut solve: F,
+    bordered: Option<BorderedSearch>,
 ) -> Result<RelaxResult, RelaxError>
 where
     F: FnMut(LoadFactors, Option<&[[f64; 3]]>) -> Result<RelaxResult, RelaxError>,
 {
     let z_s = prep.support_z_m;
     let mut notes: Vec<String> = Vec::new();
-    fn keep(notes: &mut Vec<String>, res: &mut RelaxResult) {
-        for n in res.notes.drain(..) {
-            if !notes.contains(&n) {
-                notes.push(n);
-            }
-        }
-    }
     let Some(target) = opts.target_rise_m else {
         let mut res = solve(LoadFactors::uniform(1.0), None)?;
         res.rise_m = rise(&res.positions, z_s);
@@ -911,12 +935,82 @@ where
             steering: 0.0,
         },
     };
-    let mut res = solve(factors(1.0), None)?;
-    keep(&mut notes, &mut res);
-    res.rise_m = rise(&res.positions, z_s);
+    // With `form_loads` the sun keeps its own load: the rise need not grow with the factor and
+    // may reach the target at several factors; the secant search's continuation from factor 1
+    // picks one, so it stays the search there.
+    let bordered = bordered
+        .filter(|_| opts.rise_search == RiseSearch::Bordered && scaling != RiseScaling::FormLoads);
+    let mut res = 'search: {
+        if let Some(search) = bordered {
+            match search(target, factors(0.0), factors(1.0))? {
+                Ok(mut r) => {
+                    keep(&mut notes, &mut r);
+                    r.rise_m = rise(&r.positions, z_s);
+                    break 'search r;
+                }
+                Err(why) => notes.push(format!(
+                    "the bordered rise search {why}; the secant search on the load factor took over"
+                )),
+            }
+        }
+        secant(
+            prep, opts, linear, &mut solve, target, &factors, scaling, &mut notes,
+        )?
+    };
     if !res.converged {
         res.notes = notes;
-        res.notes.push(format!(
+        return Ok(res);
+    }
+    if scaling == RiseScaling::BaseForm {
+        let pure_rise = res.rise_m;
+        let lf = LoadFactors {
+            form: res.load_factor,
+            steering: 1.0,
+        };
+        let start = opts.warm_start.then_some(res.positions.as_slice());
+        res = solve(lf, start)?;
+        keep(&mut notes, &mut res);
+        res.rise_m = rise(&res.positions, z_s);
+        notes.push(format!(
+            "rise_scaling base_form: load factor {:.6e} gives the pure form the rise {pure_rise:.4} m; with the sun behaviours at their own magnitude the rise is {:.4} m",
+            lf.form, res.rise_m
+        ));
+    }
+    res.notes = notes;
+    finish(prep, opts, res)
+}
+
+/// Keeps the notes of a solve (each once).
+fn keep(notes: &mut Vec<String>, res: &mut RelaxResult) {
+    for n in res.notes.drain(..) {
+        if !notes.contains(&n) {
+            notes.push(n);
+        }
+    }
+}
+
+/// The secant search on the load factor for `target` (m), one solve per step. A solve that does
+/// not converge ends it: that result is returned (`converged = false`) with a note in `notes`.
+#[allow(clippy::too_many_arguments)]
+fn secant<F>(
+    prep: &Prepared,
+    opts: &RelaxOptions,
+    linear: bool,
+    solve: &mut F,
+    target: f64,
+    factors: &dyn Fn(f64) -> LoadFactors,
+    scaling: RiseScaling,
+    notes: &mut Vec<String>,
+) -> Result<RelaxResult, RelaxError>
+where
+    F: FnMut(LoadFactors, Option<&[[f64; 3]]>) -> Result<RelaxResult, RelaxError>,
+{
+    let z_s = prep.support_z_m;
+    let mut res = solve(factors(1.0), None)?;
+    keep(notes, &mut res);
+    res.rise_m = rise(&res.positions, z_s);
+    if !res.converged {
+        notes.push(format!(
             "the solve at load factor 1, the start of the search for target_rise_m = {target} m, did not converge"
         ));
         return Ok(res);
@@ -956,14 +1050,13 @@ where
         });
         let mut r = solve(factors(s1), start)?;
         solves += 1;
-        keep(&mut notes, &mut r);
+        keep(notes, &mut r);
         r.rise_m = rise(&r.positions, z_s);
         let r1 = r.rise_m;
         let last = std::mem::replace(&mut res, r);
         before = Some(last.positions);
         if !res.converged {
-            res.notes = notes;
-            res.notes.push(format!(
+            notes.push(format!(
                 "while scaling the loads to target_rise_m = {target} m, the solve at load factor {s1:.6e} did not converge"
             ));
             return Ok(res);
@@ -995,23 +1088,7 @@ where
             ),
         });
     }
-    if scaling == RiseScaling::BaseForm {
-        let pure_rise = res.rise_m;
-        let lf = LoadFactors {
-            form: res.load_factor,
-            steering: 1.0,
-        };
-        let start = opts.warm_start.then_some(res.positions.as_slice());
-        res = solve(lf, start)?;
-        keep(&mut notes, &mut res);
-        res.rise_m = rise(&res.positions, z_s);
-        notes.push(format!(
-            "rise_scaling base_form: load factor {:.6e} gives the pure form the rise {pure_rise:.4} m; with the sun behaviours at their own magnitude the rise is {:.4} m",
-            lf.form, res.rise_m
-        ));
-    }
-    res.notes = notes;
-    finish(prep, opts, res)
+    Ok(res)
 }
 
 /// The shape guard on a converged shape, then the inversion.
