@@ -163,7 +163,7 @@ impl NodeType for Relax {
             target_rise_m: optional_number(p, "target_rise_m")?,
             rise_scaling: p.choice("rise_scaling")?,
             warm_start: true,
-            rise_search: RiseSearch::Bordered,
+            rise_search: RiseSearch::default(),
             record_history: ctx.wants("residual_history") || ctx.wants("kinetic_energy_history"),
             max_vertex_iterations: p.number("max_vertex_iterations")?,
             cancel: Cancel(Some(&cancelled)),

@@ -2,7 +2,7 @@
 
 use super::{
     add_scaled, drive, BehaviourKind, HistoryEntry, LoadFactors, Network, Prepared, RelaxError,
-    RelaxOptions, RelaxResult,
+    RelaxOptions, RelaxResult, SolveEnd,
 };
 
 /// Mass safety factor over the Gershgorin stability limit m = dt^2/2 x S.
@@ -198,20 +198,14 @@ pub(crate) fn run(
             ke_prev = ke;
         }
     }
-    let edge_forces_kn = prep.edge_forces(&x);
-    Ok(RelaxResult {
-        positions: x,
+    let end = SolveEnd {
         converged,
         iterations,
         residual_kn: residual,
         load_scale_kn: load_scale,
-        history,
-        edge_forces_kn,
-        rise_m: 0.0,
-        load_factor: lf.form,
-        steering_factor: lf.steering,
-        notes: scale_note.into_iter().collect(),
-    })
+    };
+    let notes = scale_note.into_iter().collect();
+    Ok(RelaxResult::of_solve(prep, x, lf, end, history, notes))
 }
 
 /// Max that propagates NaN (a NaN residual must not be hidden).

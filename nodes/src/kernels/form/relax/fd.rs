@@ -2,7 +2,7 @@
 
 use super::{
     add_scaled, dr, drive, HistoryEntry, LoadFactors, Network, Prepared, RelaxError, RelaxOptions,
-    RelaxResult, Springs,
+    RelaxResult, SolveEnd, Springs,
 };
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -451,20 +451,15 @@ impl System {
                 opts.tolerance
             ));
         }
-        let edge_forces_kn = prep.edge_forces(&x);
-        Ok(Outcome::Done(RelaxResult {
-            positions: x,
+        let end = SolveEnd {
             converged,
             iterations,
             residual_kn: residual,
             load_scale_kn: load_scale,
-            history,
-            edge_forces_kn,
-            rise_m: 0.0,
-            load_factor: lf.form,
-            steering_factor: lf.steering,
-            notes,
-        }))
+        };
+        Ok(Outcome::Done(RelaxResult::of_solve(
+            prep, x, lf, end, history, notes,
+        )))
     }
 }
 

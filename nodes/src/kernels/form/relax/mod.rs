@@ -88,7 +88,10 @@
 //! solves), each solve starting from the last one's shape, or from the third on from the shape
 //! extrapolated from the last two along the load factor ([`RelaxOptions::warm_start`]); a
 //! solve that does not converge ends the search and is returned as such, and a search that
-//! stalls is [`RelaxError::RiseUnreachable`] with the rise it reached.
+//! stalls is [`RelaxError::RiseUnreachable`] with the rise it reached. Newton's method can
+//! instead solve the equilibrium and the rise equation together, the load factor one more
+//! unknown ([`RiseSearch::Bordered`], for `all_loads` and `base_form`), falling back to the
+//! secant search when that iteration fails.
 
 mod behaviours;
 mod dr;
@@ -346,17 +349,20 @@ pub enum RiseScaling {
 /// How `target_rise_m` is searched for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum RiseSearch {
+    /// A secant iteration on the load factor, one full solve per step (warm-started, see
+    /// [`RelaxOptions::warm_start`]).
+    #[default]
+    Secant,
     /// With [`newton_relaxation`] and `rise_scaling` `all_loads` or `base_form`: the load factor
     /// is one more unknown, and the rise equation one more equation, of a single Newton
     /// iteration from the initial mesh (a bordered system: two solves with the tangent's
-    /// factorisation per step), so the search costs about one solve. A bordered iteration that
-    /// fails hands the search to the secant one, with a note. The other solvers, and
-    /// `form_loads` (whose rise can reach the target at several load factors, of which the
-    /// secant's continuation from factor 1 picks one), use the secant search.
-    #[default]
+    /// factorisation per step). A bordered iteration that fails hands the search to the secant
+    /// one, with a note. The other solvers, and `form_loads` (whose rise can reach the target at
+    /// several load factors, of which the secant's continuation from factor 1 picks one), use
+    /// the secant search. Not the default: on the Heimberg photophilic form it needs as many
+    /// factorisations as the secant search (the first solve from the flat mesh dominates both)
+    /// and measured 4 % slower.
     Bordered,
-    /// A secant iteration on the load factor, one full solve per step.
-    Secant,
 }
 
 /// The factors the loads of one solve are multiplied by.
@@ -432,7 +438,7 @@ impl Default for RelaxOptions<'_> {
             target_rise_m: None,
             rise_scaling: RiseScaling::AllLoads,
             warm_start: true,
-            rise_search: RiseSearch::Bordered,
+            rise_search: RiseSearch::Secant,
             record_history: true,
             max_vertex_iterations: DEFAULT_MAX_VERTEX_ITERATIONS,
             cancel: Cancel::default(),
@@ -481,7 +487,41 @@ pub struct RelaxResult {
     pub notes: Vec<String>,
 }
 
+/// How one solve ended (for [`RelaxResult::of_solve`]).
+pub(crate) struct SolveEnd {
+    pub converged: bool,
+    pub iterations: usize,
+    pub residual_kn: f64,
+    pub load_scale_kn: f64,
+}
+
 impl RelaxResult {
+    /// The result of one solve at the load factors `lf` ending at `positions`, with the edge
+    /// forces there (the rise is set by the driver).
+    pub(crate) fn of_solve(
+        prep: &Prepared,
+        positions: Vec<[f64; 3]>,
+        lf: LoadFactors,
+        end: SolveEnd,
+        history: Vec<HistoryEntry>,
+        notes: Vec<String>,
+    ) -> Self {
+        let edge_forces_kn = prep.edge_forces(&positions);
+        Self {
+            positions,
+            converged: end.converged,
+            iterations: end.iterations,
+            residual_kn: end.residual_kn,
+            load_scale_kn: end.load_scale_kn,
+            history,
+            edge_forces_kn,
+            rise_m: 0.0,
+            load_factor: lf.form,
+            steering_factor: lf.steering,
+            notes,
+        }
+    }
+
     /// `Ok(self)` if converged, else [`RelaxError::NotConverged`].
     pub fn into_converged(self) -> Result<Self, RelaxError> {
         if self.converged {

@@ -6,7 +6,7 @@
 use super::fd::symbolic_llt;
 use super::{
     dr, drive, rise, Behaviour, BehaviourKind, HistoryEntry, LoadFactors, Network, Prepared,
-    RelaxError, RelaxOptions, RelaxResult, Springs,
+    RelaxError, RelaxOptions, RelaxResult, SolveEnd, Springs,
 };
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -478,20 +478,14 @@ impl Tangent {
             ));
             return Ok(r);
         }
-        let edge_forces_kn = prep.edge_forces(&x);
-        Ok(RelaxResult {
-            positions: x,
+        let end = SolveEnd {
             converged,
             iterations,
             residual_kn: residual,
             load_scale_kn: load_scale,
-            history,
-            edge_forces_kn,
-            rise_m: 0.0,
-            load_factor: lf.form,
-            steering_factor: lf.steering,
-            notes: scale_note.into_iter().collect(),
-        })
+        };
+        let notes = scale_note.into_iter().collect();
+        Ok(RelaxResult::of_solve(prep, x, lf, end, history, notes))
     }
 
     /// The bordered search for `target` (m): Newton's method on the equilibrium `R(x, s) = 0`
@@ -580,20 +574,14 @@ impl Tangent {
                 prep.total_force(&x, lf, &mut force, &mut tmp);
                 let residual = prep.max_free(&force);
                 if residual <= opts.tolerance * load_scale {
-                    let edge_forces_kn = prep.edge_forces(&x);
-                    return Ok(Ok(RelaxResult {
-                        positions: x,
+                    let end = SolveEnd {
                         converged: true,
                         iterations: steps,
                         residual_kn: residual,
                         load_scale_kn: load_scale,
-                        history,
-                        edge_forces_kn,
-                        rise_m: 0.0,
-                        load_factor: lf.form,
-                        steering_factor: lf.steering,
-                        notes: scale_note.into_iter().collect(),
-                    }));
+                    };
+                    let notes = scale_note.into_iter().collect();
+                    return Ok(Ok(RelaxResult::of_solve(prep, x, lf, end, history, notes)));
                 }
                 split.combine(factors(s), per_unit, &mut force, &mut slope);
             } else {
