@@ -2,7 +2,7 @@
 
 use super::{
     add_scaled, dr, drive, HistoryEntry, LoadFactors, Network, Prepared, RelaxError, RelaxOptions,
-    RelaxResult, Springs,
+    RelaxResult, SolveEnd, Springs,
 };
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -51,7 +51,7 @@ pub fn force_density(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, 
     }
     let mut sys = System::new(&prep, &springs)?;
     let mut handed_over: Option<String> = None;
-    drive(&prep, opts, linear, |lf, start| {
+    let solve = |lf, start: Option<&[[f64; 3]]>| {
         // the linear network's exact solve needs no start (and keeps converged coordinates)
         let start = if linear { None } else { start };
         if handed_over.is_none() {
@@ -67,7 +67,8 @@ pub fn force_density(net: &Network, opts: &RelaxOptions) -> Result<RelaxResult, 
         let mut r = dr::run(&prep, opts, lf, start)?;
         r.notes.extend(handed_over.clone());
         Ok(r)
-    })
+    };
+    drive(&prep, opts, linear, solve, None)
 }
 
 struct System {
@@ -450,20 +451,15 @@ impl System {
                 opts.tolerance
             ));
         }
-        let edge_forces_kn = prep.edge_forces(&x);
-        Ok(Outcome::Done(RelaxResult {
-            positions: x,
+        let end = SolveEnd {
             converged,
             iterations,
             residual_kn: residual,
             load_scale_kn: load_scale,
-            history,
-            edge_forces_kn,
-            rise_m: 0.0,
-            load_factor: lf.form,
-            steering_factor: lf.steering,
-            notes,
-        }))
+        };
+        Ok(Outcome::Done(RelaxResult::of_solve(
+            prep, x, lf, end, history, notes,
+        )))
     }
 }
 
