@@ -9,7 +9,7 @@ use heliform_nodes::kernels::climate::epw::{parse_epw, Timestamps};
 use heliform_nodes::kernels::climate::sky::{
     cumulative_sky, CumulativeSky, DirectMode, SkyOptions, SkySubdivision, WeatherSky,
 };
-use heliform_nodes::kernels::geometry::bvh::{Bvh, OriginRays};
+use heliform_nodes::kernels::geometry::bvh::{Bvh, FanTracer, OriginRays, RayFan};
 use std::hint::black_box;
 
 #[path = "common/vault.rs"]
@@ -89,7 +89,8 @@ fn benches(c: &mut Criterion) {
     g.finish();
     // Many rays from each of 100 points 1 m above the floor of a vault of 1,800 triangles (the
     // Heimberg shell's size at 2 m): Daylight's sky component (9,232 directions, MF:4) and the
-    // interreflection's gather (2,320, MF:2), through the tree and through a light buffer.
+    // interreflection's gather (2,320, MF:2), through the tree, through a light buffer and as a
+    // fan (the directions binned once, each triangle testing its cells' directions).
     let (v, t) = vault(30);
     let shell = Bvh::build(&v, &t).unwrap();
     let origins: Vec<[f64; 3]> = (0..100)
@@ -136,6 +137,24 @@ fn benches(c: &mut Criterion) {
                 })
             });
         }
+        let fan = RayFan::new(&up);
+        g.bench_function(format!("{name}_fan"), |b| {
+            b.iter(|| {
+                let mut tracer = FanTracer::new(&fan, &shell);
+                let (mut hit, mut closest) = (Vec::new(), Vec::new());
+                let mut hits = 0usize;
+                for &o in &origins {
+                    if name.ends_with("any_hit") {
+                        tracer.any_hits(o, |_| Some(f64::INFINITY), &mut hit);
+                        hits += hit.iter().filter(|h| **h).count();
+                    } else {
+                        tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
+                        hits += closest.iter().filter(|h| h.is_some()).count();
+                    }
+                }
+                hits
+            })
+        });
     }
     g.finish();
     c.bench_function("cumulative_sky_reinhart2_8760h", |b| {

@@ -53,7 +53,7 @@ use crate::kernels::climate::sky::{
     sky_hours, sky_patches, CumulativeSky, HourlyInput, SkyError, SkyHour, SkyOptions, SkyPatch,
     SunRay,
 };
-use crate::kernels::geometry::bvh::{Bvh, OriginRays};
+use crate::kernels::geometry::bvh::{many_rays_per_origin, Bvh, FanTracer, OriginRays, RayFan};
 use crate::kernels::monitor::{par_map_polled, Cancelled, Monitor, Unmonitored};
 use crate::kernels::site::footprint::point_in_polygon;
 use thiserror::Error;
@@ -165,7 +165,7 @@ impl Enclosure {
     /// The curtain walls as seen from `o`, for the transmittance of the rays escaping from it.
     pub(crate) fn seen_from(&self, o: [f64; 3]) -> WallsFrom<'_> {
         let n = self.footprint.len();
-        let edges = (0..n)
+        let edges: Vec<WallEdge> = (0..n)
             .map(|i| {
                 let a = self.footprint[i];
                 let b = self.footprint[(i + 1) % n];
@@ -178,11 +178,84 @@ impl Enclosure {
                 }
             })
             .collect();
+        // Each edge listed in the sectors of plan direction it is seen in, so a ray tests only
+        // its sector's. The crossing test below can accept a ray outside the edge's true span by
+        // about 3 eps (|w| + |e|) / (the nearer corner's distance) radians: below 1e-9 unless a
+        // corner is within 1e-6 of that from the origin, when the edge is listed everywhere;
+        // the sectors are widened by 1e-7.
+        let sectors = (2 * n).clamp(8, 1024);
+        let sector = |p: f64| ((p * sectors as f64 / 4.0) as usize).min(sectors - 1);
+        let spans: Vec<(usize, usize)> = edges
+            .iter()
+            .map(|g| {
+                let wb = [g.w[0] + g.e[0], g.w[1] + g.e[1]];
+                let len = |v: [f64; 2]| v[0].abs() + v[1].abs();
+                let cross = g.w[0] * wb[1] - g.w[1] * wb[0];
+                let dot = g.w[0] * wb[0] + g.w[1] * wb[1];
+                let near = 1e-6 * (len(g.w) + len(g.e));
+                // The origin at a corner or on the edge: seen in every direction.
+                let around = len(g.w).min(len(wb)) < near
+                    || (cross.abs() <= 1e-9 * len(g.w) * len(wb) && dot <= 0.0);
+                let (pa, pb) = (pseudo_angle(g.w), pseudo_angle(wb));
+                let mut arc = pb - pa;
+                if arc > 2.0 {
+                    arc -= 4.0;
+                } else if arc < -2.0 {
+                    arc += 4.0;
+                }
+                let pad = 1e-7;
+                let from = pa.min(pa + arc) - pad;
+                let width = arc.abs() + 2.0 * pad;
+                if around || !width.is_finite() || width >= 2.0 {
+                    (0, sectors)
+                } else {
+                    let first = sector(from.rem_euclid(4.0));
+                    let last = sector((from + width).rem_euclid(4.0));
+                    (first, (last + sectors - first) % sectors + 1)
+                }
+            })
+            .collect();
+        let mut start = vec![0u32; sectors + 1];
+        for &(first, count) in &spans {
+            for k in 0..count {
+                start[(first + k) % sectors + 1] += 1;
+            }
+        }
+        for k in 0..sectors {
+            start[k + 1] += start[k];
+        }
+        let mut next = start[..sectors].to_vec();
+        let mut listed = vec![0u32; start[sectors] as usize];
+        for (i, &(first, count)) in spans.iter().enumerate() {
+            for k in 0..count {
+                let c = (first + k) % sectors;
+                listed[next[c] as usize] = i as u32;
+                next[c] += 1;
+            }
+        }
         WallsFrom {
             enclosure: self,
             o,
             edges,
+            start,
+            listed,
         }
+    }
+}
+
+/// The diamond angle of the plan direction `v`: 0..4 counter-clockwise from +x, increasing
+/// with the angle (and 2 more at the opposite direction), without a transcendental function.
+fn pseudo_angle(v: [f64; 2]) -> f64 {
+    let [x, y] = v;
+    let s = x.abs() + y.abs();
+    if s == 0.0 {
+        return 0.0;
+    }
+    match (x >= 0.0, y >= 0.0) {
+        (true, true) => y / s,
+        (false, true) => 1.0 - x / s,
+        (false, false) => 2.0 - y / s,
+        (true, false) => 3.0 + x / s,
     }
 }
 
@@ -201,6 +274,10 @@ pub(crate) struct WallsFrom<'a> {
     enclosure: &'a Enclosure,
     o: [f64; 3],
     edges: Vec<WallEdge>,
+    /// Per sector of plan direction (of `start.len() - 1`, by [`pseudo_angle`]), where its
+    /// edges start in `listed`; one more at the end.
+    start: Vec<u32>,
+    listed: Vec<u32>,
 }
 
 impl WallsFrom<'_> {
@@ -210,8 +287,12 @@ impl WallsFrom<'_> {
         if dh < 1e-12 {
             return 1.0;
         }
+        let sectors = self.start.len() - 1;
+        let p = pseudo_angle([d[0], d[1]]);
+        let k = ((p * sectors as f64 / 4.0) as usize).min(sectors - 1);
         let mut t_exit = f64::INFINITY;
-        for g in &self.edges {
+        for &i in &self.listed[self.start[k] as usize..self.start[k + 1] as usize] {
+            let g = &self.edges[i as usize];
             let den = d[0] * g.e[1] - d[1] * g.e[0];
             if den.abs() < 1e-300 {
                 continue;
@@ -345,11 +426,12 @@ pub fn irradiation_at_monitored(
     }
     let rays = sky_rays(sky, opts.rays_per_patch_axis)?;
     let off = opts.offset_m;
+    let fan = occluders.and_then(|b| Sightlines::fan(b, rays.iter().map(|r| r.0)));
     Ok(par_map_polled(
         points.len(),
         rays.len(),
         monitor,
-        || occluders.map(|b| OriginRays::new(b, rays.len())),
+        || occluders.map(|b| Sightlines::new(b, fan.as_ref())),
         |occluders, i| {
             let (p, n) = (points[i], normals[i]);
             let o = [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]];
@@ -358,30 +440,115 @@ pub fn irradiation_at_monitored(
     )?)
 }
 
+/// Which of one set of rays, cast from origin after origin, the occluders block: a few rays per
+/// origin through the tree, many as a [`RayFan`]; the same answers either way.
+pub(crate) enum Sightlines<'a> {
+    Tree(OriginRays<'a>),
+    Fan {
+        tracer: FanTracer<'a>,
+        /// Per ray of the fan, its any-hit answer from the current origin.
+        hit: Vec<bool>,
+        /// Per ray of the fan, its closest hit from the current origin.
+        closest: Vec<Option<(f64, usize)>>,
+    },
+}
+
+impl<'a> Sightlines<'a> {
+    /// The fan of the directions of the rays to be cast, when there are enough to pay for it.
+    pub(crate) fn fan(bvh: &Bvh, dirs: impl ExactSizeIterator<Item = [f64; 3]>) -> Option<RayFan> {
+        many_rays_per_origin(bvh, dirs.len()).then(|| RayFan::new(&dirs.collect::<Vec<_>>()))
+    }
+
+    /// Through `fan` (of the rays to be cast, in their order) if there is one, else the tree.
+    pub(crate) fn new(bvh: &'a Bvh, fan: Option<&'a RayFan>) -> Sightlines<'a> {
+        match fan {
+            Some(f) => Sightlines::Fan {
+                tracer: FanTracer::new(f, bvh),
+                hit: Vec::new(),
+                closest: Vec::new(),
+            },
+            None => Sightlines::Tree(OriginRays::through_tree(bvh)),
+        }
+    }
+
+    /// Aims at `o`: a fan traces all its rays (the closest hits or any hit), the tree waits
+    /// for them one by one.
+    fn aim(&mut self, o: [f64; 3], t_max: impl Fn(usize) -> Option<f64>, closest_hits: bool) {
+        match self {
+            Sightlines::Fan {
+                tracer,
+                hit,
+                closest,
+            } => match closest_hits {
+                true => tracer.closest_hits(o, t_max, closest),
+                false => tracer.any_hits(o, t_max, hit),
+            },
+            Sightlines::Tree(rays) => rays.aim(o),
+        }
+    }
+
+    /// From `o`: `blocked(i, d)` tells whether ray `i` (along `d`) hits an occluder before
+    /// `t_max(i)`; asked only for rays with `Some(t_max)`.
+    pub(crate) fn from<'s, T: Fn(usize) -> Option<f64> + 's>(
+        &'s mut self,
+        o: [f64; 3],
+        t_max: T,
+    ) -> impl FnMut(usize, [f64; 3]) -> bool + use<'a, 's, T> {
+        self.aim(o, &t_max, false);
+        move |i, d| match self {
+            Sightlines::Tree(rays) => t_max(i).is_some_and(|t| rays.any_hit(d, t)),
+            Sightlines::Fan { hit, .. } => hit[i],
+        }
+    }
+
+    /// From `o`: `closest(i, d)` is the closest hit `(t, original triangle index)` of ray `i`
+    /// (along `d`) before `t_max(i)`; asked only for rays with `Some(t_max)`.
+    pub(crate) fn closest_from<'s, T: Fn(usize) -> Option<f64> + 's>(
+        &'s mut self,
+        o: [f64; 3],
+        t_max: T,
+    ) -> impl FnMut(usize, [f64; 3]) -> Option<(f64, usize)> + use<'a, 's, T> {
+        self.aim(o, &t_max, true);
+        move |i, d| match self {
+            Sightlines::Tree(rays) => t_max(i).and_then(|t| rays.closest_hit(d, t)),
+            Sightlines::Fan { closest, .. } => closest[i],
+        }
+    }
+}
+
 /// `sum_rays v max(0, n.d) V(o, d) T(d)`: the sky part of [`irradiation_at`] at origin `o`.
 fn sky_seen(
     o: [f64; 3],
     n: [f64; 3],
     rays: &[([f64; 3], f64)],
-    mut occluders: Option<&mut OriginRays>,
+    occluders: Option<&mut Sightlines>,
     enclosure: Option<&Enclosure>,
 ) -> f64 {
-    if let Some(b) = occluders.as_mut() {
-        b.aim(o);
-    }
     let walls = enclosure.map(|en| en.seen_from(o));
+    let cos = |d: [f64; 3]| n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+    match occluders {
+        Some(s) => {
+            let facing = |i: usize| (cos(rays[i].0) > 0.0).then_some(f64::INFINITY);
+            sky_sum(rays, cos, walls.as_ref(), s.from(o, facing))
+        }
+        None => sky_sum(rays, cos, walls.as_ref(), |_, _| false),
+    }
+}
+
+/// The sum of [`sky_seen`], in the rays' order, with `blocked(i, d)` the occlusion of ray `i`.
+fn sky_sum(
+    rays: &[([f64; 3], f64)],
+    cos: impl Fn([f64; 3]) -> f64,
+    walls: Option<&WallsFrom>,
+    mut blocked: impl FnMut(usize, [f64; 3]) -> bool,
+) -> f64 {
     let mut e = 0.0;
-    for &(d, v) in rays {
-        let c = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
-        if c <= 0.0 {
+    for (i, &(d, v)) in rays.iter().enumerate() {
+        let c = cos(d);
+        if c <= 0.0 || blocked(i, d) {
             continue;
         }
-        if let Some(b) = occluders.as_mut() {
-            if b.any_hit(d, f64::INFINITY) {
-                continue;
-            }
-        }
-        let t = walls.as_ref().map_or(1.0, |w| w.factor(d));
+        let t = walls.map_or(1.0, |w| w.factor(d));
         e += v * c * t;
     }
     e

@@ -16,13 +16,17 @@ use nalgebra::Vector3;
 
 use thiserror::Error;
 
+mod fan;
 mod light_buffer;
-pub use light_buffer::{LightBuffer, OriginRays};
+pub use fan::{FanTracer, RayFan};
+pub use light_buffer::{many_rays_per_origin, LightBuffer, OriginRays};
 
 /// Smallest accepted hit distance, m (rejects the origin's own surface at exactly t = 0).
 pub const T_MIN_M: f64 = 1e-9;
 /// Maximum triangles per leaf.
 pub const MAX_LEAF: usize = 4;
+/// Barycentric tolerance of the ray-triangle test, relative to the triangle's edges.
+const EDGE_TOL: f64 = 1e-10;
 const N_BINS: usize = 12;
 const MAX_DEPTH: usize = 60;
 const STACK: usize = 64;
@@ -319,7 +323,6 @@ fn slab(n: &Node, o: [f32; 3], inv: [f32; 3], t_max: f32) -> Option<f32> {
 fn intersect(tr: &Tri, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<f64> {
     // Moller and Trumbore (1997), the barycentric tests on the numerators scaled by |det| so
     // that the division waits until the ray meets the triangle (most tests end before).
-    const EDGE_TOL: f64 = 1e-10;
     let (o, d) = (Vector3::from(o), Vector3::from(d));
     let p = d.cross(&tr.e2);
     let det = tr.e1.dot(&p);

@@ -26,11 +26,13 @@
 //! 2 x 2 (2,320 per hemisphere), mirrored below the horizon, each weighted by its solid angle
 //! (their cosine-weighted sum is pi to 0.1 % on a horizontal plane).
 
-use super::{grid_cells, sky_rays, sky_seen, Enclosure, GridLayout, RadiationError, RayOptions};
+use super::{
+    grid_cells, sky_rays, sky_seen, Enclosure, GridLayout, RadiationError, RayOptions, Sightlines,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::kernels::climate::sky::{sky_patches, CumulativeSky, SkySubdivision};
-use crate::kernels::geometry::bvh::{Bvh, OriginRays};
+use crate::kernels::geometry::bvh::Bvh;
 use crate::kernels::monitor::{par_map_polled, Cancelled, Monitor};
 
 /// The reflection that brings light onto the work plane: the surfaces' reflectances and how
@@ -149,7 +151,8 @@ pub fn reflected_on_points(
     let off = opts.offset_m;
     let up = [0.0, 0.0, 1.0];
     let (layout, cells) = grid_cells(shell.outline, shell.ground_z, grid_m)?;
-    let sky_occluders = || OriginRays::new(shell.bvh, rays.len());
+    let fan = Sightlines::fan(shell.bvh, rays.iter().map(|r| r.0));
+    let sky_occluders = || Sightlines::new(shell.bvh, fan.as_ref());
     let floor_wh_m2 = par_map_polled(
         cells.len(),
         rays.len(),
@@ -213,40 +216,46 @@ pub fn underside_from_ground(
     sides: &Enclosure,
     monitor: &dyn Monitor,
 ) -> Result<Vec<f64>, Cancelled> {
-    // About half the directions leave each sample's inner side downwards.
-    let rays_per_sample = dirs.len() / 4;
+    // About half the downward directions leave each sample's inner side.
+    let down: Vec<([f64; 3], f64)> = dirs.iter().copied().filter(|(d, _)| d[2] < 0.0).collect();
+    let fan = Sightlines::fan(shell.bvh, down.iter().map(|r| r.0));
     par_map_polled(
         shell.centroids.len(),
-        rays_per_sample,
+        down.len() / 2,
         monitor,
-        || OriginRays::new(shell.bvh, rays_per_sample),
+        || Sightlines::new(shell.bvh, fan.as_ref()),
         |occluders, i| {
             let (c, m) = (shell.centroids[i], shell.outward_normals[i]);
-            {
-                let n = m.map(|x| -x);
-                let o = [
-                    c[0] + offset_m * n[0],
-                    c[1] + offset_m * n[1],
-                    c[2] + offset_m * n[2],
-                ];
-                occluders.aim(o);
-                let walls = sides.seen_from(o);
-                let mut e = 0.0;
-                for &(d, w) in dirs {
-                    let cos = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
-                    if cos <= 0.0 || d[2] >= 0.0 {
-                        continue;
-                    }
-                    let t = (shell.ground_z - o[2]) / d[2];
-                    if t <= 0.0 || occluders.any_hit(d, t) {
-                        continue;
-                    }
-                    let x = [o[0] + t * d[0], o[1] + t * d[1]];
-                    let radiance = floor(x).unwrap_or_else(|| outside * walls.factor(d));
-                    e += radiance * cos * w;
+            let n = m.map(|x| -x);
+            let o = [
+                c[0] + offset_m * n[0],
+                c[1] + offset_m * n[1],
+                c[2] + offset_m * n[2],
+            ];
+            let walls = sides.seen_from(o);
+            let cos = |d: [f64; 3]| n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+            // The ray meets the ground after t.
+            let ground = |d: [f64; 3]| (shell.ground_z - o[2]) / d[2];
+            let reaching = |j: usize| {
+                let d = down[j].0;
+                (cos(d) > 0.0 && ground(d) > 0.0).then(|| ground(d))
+            };
+            let mut blocked = occluders.from(o, reaching);
+            let mut e = 0.0;
+            for (j, &(d, w)) in down.iter().enumerate() {
+                let cos = cos(d);
+                if cos <= 0.0 {
+                    continue;
                 }
-                e
+                let t = ground(d);
+                if t <= 0.0 || blocked(j, d) {
+                    continue;
+                }
+                let x = [o[0] + t * d[0], o[1] + t * d[1]];
+                let radiance = floor(x).unwrap_or_else(|| outside * walls.factor(d));
+                e += radiance * cos * w;
             }
+            e
         },
     )
 }
@@ -263,37 +272,34 @@ pub fn gather_from_underside(
     monitor: &dyn Monitor,
 ) -> Result<Vec<f64>, Cancelled> {
     let rho = reflectance / std::f64::consts::PI;
+    let up: Vec<([f64; 3], f64)> = dirs.iter().copied().filter(|(d, _)| d[2] > 0.0).collect();
+    let fan = Sightlines::fan(shell.bvh, up.iter().map(|r| r.0));
     par_map_polled(
         points.len(),
-        dirs.len() / 2,
+        up.len(),
         monitor,
-        || OriginRays::new(shell.bvh, dirs.len() / 2),
+        || Sightlines::new(shell.bvh, fan.as_ref()),
         |occluders, i| {
             let p = points[i];
-            {
-                let o = [p[0], p[1], p[2] + offset_m];
-                occluders.aim(o);
-                let mut e = 0.0;
-                for &(d, w) in dirs {
-                    if d[2] <= 0.0 {
-                        continue;
-                    }
-                    let Some((_, t)) = occluders.closest_hit(d, f64::INFINITY) else {
-                        continue;
-                    };
-                    if t >= shell.shell_triangles {
-                        continue;
-                    }
-                    let k = shell.sample_of[t] as usize;
-                    // Only the inner side reflects the light gathered for it.
-                    let m = shell.outward_normals[k];
-                    if m[0] * d[0] + m[1] * d[1] + m[2] * d[2] <= 0.0 {
-                        continue;
-                    }
-                    e += rho * underside_wh_m2[k] * d[2] * w;
+            let o = [p[0], p[1], p[2] + offset_m];
+            let mut closest = occluders.closest_from(o, |_| Some(f64::INFINITY));
+            let mut e = 0.0;
+            for (j, &(d, w)) in up.iter().enumerate() {
+                let Some((_, t)) = closest(j, d) else {
+                    continue;
+                };
+                if t >= shell.shell_triangles {
+                    continue;
                 }
-                e
+                let k = shell.sample_of[t] as usize;
+                // Only the inner side reflects the light gathered for it.
+                let m = shell.outward_normals[k];
+                if m[0] * d[0] + m[1] * d[1] + m[2] * d[2] <= 0.0 {
+                    continue;
+                }
+                e += rho * underside_wh_m2[k] * d[2] * w;
             }
+            e
         },
     )
 }

@@ -675,6 +675,14 @@ fn the_walls_seen_from_a_point_give_the_plain_factor() {
         .map(|_| [rnd() * 40.0 - 5.0, rnd() * 35.0 - 5.0, rnd() * 8.0])
         .collect();
     origins.extend(en.footprint.iter().map(|c| [c[0], c[1], 1.0]));
+    // On the edges and on their lines beyond the corners.
+    let k = en.footprint.len();
+    for i in 0..k {
+        let (a, b) = (en.footprint[i], en.footprint[(i + 1) % k]);
+        for f in [0.5, 1e-9, -0.5, 1.5] {
+            origins.push([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), 2.0]);
+        }
+    }
     let (mut attenuated, mut rays) = (0, 0);
     for o in origins {
         let walls = en.seen_from(o);
@@ -682,6 +690,12 @@ fn the_walls_seen_from_a_point_give_the_plain_factor() {
             .map(|_| unit([rnd() - 0.5, rnd() - 0.5, rnd() * 0.6 - 0.1]))
             .collect();
         dirs.extend([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]);
+        // Through the corners, where a sector ends.
+        for c in &en.footprint {
+            if (c[0] - o[0]).abs() + (c[1] - o[1]).abs() > 0.0 {
+                dirs.push(unit([c[0] - o[0], c[1] - o[1], 0.1]));
+            }
+        }
         for d in dirs {
             let want = plain_wall_factor(&en, o, d);
             assert_eq!(walls.factor(d), want, "{o:?} {d:?}");

@@ -39,12 +39,12 @@ pub struct LightBuffer<'a> {
 }
 
 #[derive(Clone, Copy, Debug)]
-struct CellRect {
-    face: u8,
-    i0: u16,
-    i1: u16,
-    j0: u16,
-    j1: u16,
+pub(super) struct CellRect {
+    pub face: u8,
+    pub i0: u16,
+    pub i1: u16,
+    pub j0: u16,
+    pub j1: u16,
 }
 
 /// The cube face a direction belongs to: its largest component's axis `a` and sign `s`; the
@@ -104,38 +104,9 @@ impl<'a> LightBuffer<'a> {
         self.origin = origin;
         let n = self.n;
         self.rects.clear();
+        let rects = &mut self.rects;
         for (k, tri) in self.bvh.tris.iter().enumerate() {
-            let v0 = [
-                tri.v0.x - origin[0],
-                tri.v0.y - origin[1],
-                tri.v0.z - origin[2],
-            ];
-            let q = [
-                v0,
-                [v0[0] + tri.e1.x, v0[1] + tri.e1.y, v0[2] + tri.e1.z],
-                [v0[0] + tri.e2.x, v0[1] + tri.e2.y, v0[2] + tri.e2.z],
-            ];
-            // Within the barycentric tolerance of the exact test (the tree's `EDGE_TOL` of 1e-10
-            // per edge, here 1e-9 of both edges) and the rounding of coordinates this large.
-            let l1 = |v: [f64; 3]| v[0].abs() + v[1].abs() + v[2].abs();
-            let scale = l1(origin) + l1(v0) + l1(tri.e1.into()) + l1(tri.e2.into());
-            let slack =
-                1e-9 * (l1(tri.e1.into()) + l1(tri.e2.into())) + 16.0 * f64::EPSILON * scale;
-            // Most triangles lie well inside one face's frustum (it is convex, so their
-            // corners' face is theirs) and need no clipping.
-            let faces = q.map(|v| inner_face(v, slack));
-            match faces {
-                [Some(f), Some(g), Some(h)] if f == g && g == h => {
-                    self.rects.push((k as u32, projected_rect(&q, slack, f, n)));
-                }
-                _ => {
-                    for face in 0..6u8 {
-                        if let Some(r) = cell_rect(&q, slack, face, n) {
-                            self.rects.push((k as u32, r));
-                        }
-                    }
-                }
-            }
+            triangle_rects(tri, origin, n, |r| rects.push((k as u32, r)));
         }
         let cells = 6 * n * n;
         self.start.clear();
@@ -170,15 +141,9 @@ impl<'a> LightBuffer<'a> {
     /// The triangles a ray from the origin along `d` can hit.
     #[inline]
     fn candidates(&self, d: [f64; 3]) -> &[u32] {
-        let Some((a, s)) = face_of(d) else {
+        let Some(cell) = direction_cell(d, self.n) else {
             return &[];
         };
-        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-        let w = s * d[a];
-        let n = self.n;
-        let index = |x: f64| (((x / w + 1.0) * 0.5 * n as f64) as usize).min(n - 1);
-        let face = 2 * a + usize::from(s < 0.0);
-        let cell = (face * n + index(d[c])) * n + index(d[b]);
         &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
     }
 
@@ -225,6 +190,68 @@ impl<'a> LightBuffer<'a> {
             }
         }
         best.map(|k| (best_t, self.bvh.order[k as usize] as usize))
+    }
+}
+
+/// The cell (face-major, then row, then column, `n x n` per face) a direction from the origin
+/// is looked up in, if it is not zero.
+#[inline]
+pub(super) fn direction_cell(d: [f64; 3], n: usize) -> Option<usize> {
+    let (a, s) = face_of(d)?;
+    let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+    let w = s * d[a];
+    let index = |x: f64| (((x / w + 1.0) * 0.5 * n as f64) as usize).min(n - 1);
+    let face = 2 * a + usize::from(s < 0.0);
+    Some((face * n + index(d[c])) * n + index(d[b]))
+}
+
+/// How far from `tri` a point on a ray from `origin` can be and still count as a hit: the
+/// barycentric tolerance of the exact test (the tree's `EDGE_TOL` of 1e-10 per edge, here 1e-9
+/// of both edges) and the rounding of coordinates this large.
+#[inline]
+pub(super) fn hit_slack(tri: &Tri, origin: [f64; 3]) -> f64 {
+    let l1 = |v: [f64; 3]| v[0].abs() + v[1].abs() + v[2].abs();
+    let v0 = [
+        tri.v0.x - origin[0],
+        tri.v0.y - origin[1],
+        tri.v0.z - origin[2],
+    ];
+    let scale = l1(origin) + l1(v0) + l1(tri.e1.into()) + l1(tri.e2.into());
+    1e-9 * (l1(tri.e1.into()) + l1(tri.e2.into())) + 16.0 * f64::EPSILON * scale
+}
+
+/// The cell rectangles, one per cube face it is seen through, of `n x n` cells per face that
+/// hold every direction from `origin` in which the exact test can hit `tri`.
+#[inline]
+pub(super) fn triangle_rects(
+    tri: &Tri,
+    origin: [f64; 3],
+    n: usize,
+    mut push: impl FnMut(CellRect),
+) {
+    let v0 = [
+        tri.v0.x - origin[0],
+        tri.v0.y - origin[1],
+        tri.v0.z - origin[2],
+    ];
+    let q = [
+        v0,
+        [v0[0] + tri.e1.x, v0[1] + tri.e1.y, v0[2] + tri.e1.z],
+        [v0[0] + tri.e2.x, v0[1] + tri.e2.y, v0[2] + tri.e2.z],
+    ];
+    let slack = hit_slack(tri, origin);
+    // Most triangles lie well inside one face's frustum (it is convex, so their
+    // corners' face is theirs) and need no clipping.
+    let faces = q.map(|v| inner_face(v, slack));
+    match faces {
+        [Some(f), Some(g), Some(h)] if f == g && g == h => push(projected_rect(&q, slack, f, n)),
+        _ => {
+            for face in 0..6u8 {
+                if let Some(r) = cell_rect(&q, slack, face, n) {
+                    push(r);
+                }
+            }
+        }
     }
 }
 
@@ -318,6 +345,13 @@ fn projected_rect(poly: &[[f64; 3]], slack: f64, face: u8, n: usize) -> CellRect
     }
 }
 
+/// Whether `rays_per_origin` rays from each origin pay for seeing every triangle of `bvh` from
+/// it (a light buffer's binning, a [`super::RayFan`]'s sweep) rather than tracing them through the
+/// tree: seeing a triangle costs about as much as a ray through the tree.
+pub fn many_rays_per_origin(bvh: &Bvh, rays_per_origin: usize) -> bool {
+    rays_per_origin >= 256 && 4 * rays_per_origin >= bvh.len()
+}
+
 /// Rays cast from one origin after another: through a light buffer when each origin casts enough
 /// rays to pay for binning the scene, else through the tree. Both give the tree's answers.
 pub struct OriginRays<'a> {
@@ -331,9 +365,7 @@ pub struct OriginRays<'a> {
 impl<'a> OriginRays<'a> {
     /// For about `rays_per_origin` rays from each origin into `bvh`.
     pub fn new(bvh: &'a Bvh, rays_per_origin: usize) -> OriginRays<'a> {
-        // Binning costs about as much as tracing as many rays through the tree as there are
-        // triangles over four; a cell then lists a few triangles.
-        if rays_per_origin >= 256 && 4 * rays_per_origin >= bvh.len() {
+        if many_rays_per_origin(bvh, rays_per_origin) {
             let n = ((rays_per_origin as f64 / 6.0).sqrt().ceil() as usize).clamp(4, 64);
             OriginRays::through_buffer(bvh, n)
         } else {
@@ -385,12 +417,13 @@ impl<'a> OriginRays<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::kernels::test_support::lcg;
 
-    /// A random soup, with some triangles right next to the origins and some huge ones.
-    fn soup(rnd: &mut impl FnMut() -> f64) -> Bvh {
+    /// A random soup, with some triangles right next to the origins, some huge and some
+    /// degenerate.
+    pub(in super::super) fn soup(rnd: &mut impl FnMut() -> f64) -> Bvh {
         let mut v = Vec::new();
         let mut t = Vec::new();
         for i in 0..1500u32 {
@@ -402,6 +435,10 @@ mod tests {
                     c[1] + size * (rnd() - 0.5),
                     c[2] + size * (rnd() - 0.5),
                 ]);
+            }
+            if i % 97 == 0 {
+                let l = v.len();
+                v[l - 1] = v[l - 2];
             }
             t.push([3 * i, 3 * i + 1, 3 * i + 2]);
         }
