@@ -500,6 +500,36 @@ mod tests {
     }
 
     #[test]
+    fn the_bounce_is_the_same_on_one_and_two_threads() {
+        // The gather and the underside's view of the floor trace their directions as fans,
+        // one origin per item: the same numbers, bit for bit, whatever the threads.
+        use crate::kernels::analysis::radiation::interreflection::{GatherDirections, Reflection};
+        let epw = shipped_weather();
+        let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
+        let shell = tent();
+        let scene = Scene::new(&shell, &[]).unwrap();
+        let mut o = options(DirectMode::Patches { nearest: 1 });
+        o.interreflection = Some(Reflection {
+            floor: 0.2,
+            underside: 0.5,
+            directions: GatherDirections::Standard,
+        });
+        let run = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+                .install(|| analyse(&scene, &shell, &sky.input(), &o, &Unmonitored).unwrap())
+        };
+        let (a, b) = (run(1), run(2));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (ra, rb) = (a.reflected_kwh_m2.unwrap(), b.reflected_kwh_m2.unwrap());
+        assert!(ra.iter().any(|r| *r > 0.0));
+        assert_eq!(bits(&ra), bits(&rb));
+        assert_eq!(bits(&a.grid_kwh_m2), bits(&b.grid_kwh_m2));
+    }
+
+    #[test]
     fn a_work_plane_above_the_shell_names_height() {
         let epw = shipped_weather();
         let sky = WeatherSky::from_weather(&epw, Timestamps::Utc).unwrap();
