@@ -344,7 +344,7 @@ impl<'a> FanTracer<'a> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::light_buffer::tests::soup;
+    use super::super::light_buffer::tests::{directions, soup};
     use super::super::LightBuffer;
     use super::*;
     use crate::kernels::test_support::lcg;
@@ -353,17 +353,7 @@ mod tests {
     fn answers_as_the_tree_and_the_light_buffer_do() {
         let mut rnd = lcg(19);
         let bvh = soup(&mut rnd);
-        // Random directions, the cube's axes, edges and corners, zero and unnormalised ones.
-        let mut dirs: Vec<[f64; 3]> = (0..1500)
-            .map(|_| [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5])
-            .collect();
-        for x in [-1.0, 0.0, 1.0] {
-            for y in [-1.0, 0.0, 1.0] {
-                for z in [-1.0, 0.0, 1.0] {
-                    dirs.push([x * 3.0, y * 3.0, z * 3.0]);
-                }
-            }
-        }
+        let dirs = directions(&mut rnd, 1500);
         let limit = |i: usize| match i % 5 {
             0 => None,
             1 => Some(4.0),

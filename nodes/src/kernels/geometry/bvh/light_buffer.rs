@@ -445,6 +445,25 @@ pub(super) mod tests {
         Bvh::build(&v, &t).unwrap()
     }
 
+    /// `count` random directions, then the cube's axes, edges and corners, and zero, none of
+    /// them normalised.
+    pub(in super::super) fn directions(
+        rnd: &mut impl FnMut() -> f64,
+        count: usize,
+    ) -> Vec<[f64; 3]> {
+        let mut dirs: Vec<[f64; 3]> = (0..count)
+            .map(|_| [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5])
+            .collect();
+        for x in [-1.0, 0.0, 1.0] {
+            for y in [-1.0, 0.0, 1.0] {
+                for z in [-1.0, 0.0, 1.0] {
+                    dirs.push([x * 3.0, y * 3.0, z * 3.0]);
+                }
+            }
+        }
+        dirs
+    }
+
     #[test]
     fn answers_as_the_tree_does() {
         let mut rnd = lcg(7);
@@ -456,18 +475,7 @@ pub(super) mod tests {
             for _ in 0..40 {
                 let o = [rnd() * 20.0, rnd() * 20.0, rnd() * 20.0];
                 lb.aim(o);
-                // Random directions, the cube's axes, edges and corners, and unnormalised ones.
-                let mut dirs: Vec<[f64; 3]> = (0..300)
-                    .map(|_| [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5])
-                    .collect();
-                for x in [-1.0, 0.0, 1.0] {
-                    for y in [-1.0, 0.0, 1.0] {
-                        for z in [-1.0, 0.0, 1.0] {
-                            dirs.push([x * 3.0, y * 3.0, z * 3.0]);
-                        }
-                    }
-                }
-                for d in dirs {
+                for d in directions(&mut rnd, 300) {
                     for t_max in [f64::INFINITY, 5.0] {
                         let tree = bvh.any_hit(o, d, t_max);
                         assert_eq!(lb.any_hit(d, t_max), tree, "{o:?} {d:?}");
