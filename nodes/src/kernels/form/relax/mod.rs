@@ -998,8 +998,9 @@ where
         )?
     };
     if !res.converged {
+        // Returned as it stands (the caller reports it), mirrored like a converged shape.
         res.notes = notes;
-        return Ok(res);
+        return finish(prep, opts, res);
     }
     if scaling == RiseScaling::BaseForm {
         let pure_rise = res.rise_m;

@@ -886,6 +886,23 @@ fn a_rise_search_reports_the_inner_non_convergence() {
         "{:?}",
         r.notes
     );
+    // Inverted, the same unconverged shape comes back mirrored about the supports' plane (z = 0
+    // here) with its forces negated, as a converged one does: not as the hanging form.
+    let inverted = dynamic_relaxation(
+        &net,
+        &RelaxOptions {
+            invert: true,
+            ..opts
+        },
+    )
+    .unwrap();
+    assert!(!inverted.converged);
+    for (a, b) in inverted.positions.iter().zip(&r.positions) {
+        assert_eq!([a[0], a[1], a[2]], [b[0], b[1], -b[2]]);
+    }
+    for (a, b) in inverted.edge_forces_kn.iter().zip(&r.edge_forces_kn) {
+        assert_eq!(*a, -*b);
+    }
 }
 
 // ---- Extremes: force density as robust as dynamic relaxation, bounded ----
