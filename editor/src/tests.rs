@@ -737,12 +737,8 @@ fn overlays_place_sun_arcs_through_the_attractors() {
 
 /// The editor on examples/sum.json (a = 2, b = 3, sum = a + b), evaluated.
 fn sum_example() -> Harness<'static, EditorApp> {
-    let mut app = EditorApp::new(registry());
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/sum.json");
-    app.open(path).unwrap();
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1200.0, 700.0))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    let mut h = editor_on(&path, egui::vec2(1200.0, 700.0));
     settle_eval(&mut h);
     h
 }
@@ -1050,23 +1046,24 @@ fn stop_while_running(h: &mut Harness<'_, EditorApp>, id: &str) -> Duration {
 fn open_written(name: &str, text: &str) -> (std::path::PathBuf, Harness<'static, EditorApp>) {
     let path = scratch(name).join("graph.json");
     std::fs::write(&path, text).unwrap();
-    let mut app = EditorApp::new(registry());
-    app.open(path.clone()).unwrap();
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1400.0, 900.0))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    let mut h = editor_on(&path, egui::vec2(1400.0, 900.0));
     settle_eval(&mut h);
     (path, h)
 }
 
 fn open_example(name: &str) -> Harness<'static, EditorApp> {
-    let mut app = EditorApp::new(registry());
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../examples")
         .join(name);
-    app.open(path).unwrap();
+    editor_on(&path, egui::vec2(1400.0, 900.0))
+}
+
+/// The editor with the graph file `path` open, in a window of `size`, not yet evaluated.
+fn editor_on(path: &std::path::Path, size: egui::Vec2) -> Harness<'static, EditorApp> {
+    let mut app = EditorApp::new(registry());
+    app.open(path.to_path_buf()).unwrap();
     Harness::builder()
-        .with_size(egui::vec2(1400.0, 900.0))
+        .with_size(size)
         .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app)
 }
 
@@ -1132,11 +1129,7 @@ fn the_editor_writes_exports_to_its_own_folder_never_beside_the_graph() {
     .unwrap();
     let out = super::state::editor_files(&dir).out_dir;
     std::fs::remove_file(out.join("plan.ply")).ok();
-    let mut app = EditorApp::new(registry());
-    app.open(path.clone()).unwrap();
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1000.0, 700.0))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    let mut h = editor_on(&path, egui::vec2(1000.0, 700.0));
     settle_eval(&mut h);
     let e = h.state().editor.model.evaluation.last.clone().unwrap();
     assert!(e.succeeded(), "the graph evaluates");
@@ -1367,11 +1360,7 @@ fn a_loop_body_opens_on_its_own_canvas_and_comes_back_into_the_file() {
     ed.save_as(&path).unwrap();
     let original = std::fs::read_to_string(&path).unwrap();
 
-    let mut app = EditorApp::new(registry());
-    app.open(path.clone()).unwrap();
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1400.0, 900.0))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    let mut h = editor_on(&path, egui::vec2(1400.0, 900.0));
     settle_eval(&mut h);
     // The body is a button on the Loop, not a JSON text box; clicked in the inspector (kittest's
     // pointer does not reach widgets inside the transformed canvas layer).
@@ -1484,11 +1473,7 @@ fn an_unknown_node_type_opens_as_a_placeholder_that_keeps_its_params_and_links()
     .unwrap()
     .to_canonical_string();
     std::fs::write(&path, &text).unwrap();
-    let mut app = EditorApp::new(registry());
-    app.open(path.clone()).unwrap();
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1200.0, 700.0))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    let mut h = editor_on(&path, egui::vec2(1200.0, 700.0));
     settle_eval(&mut h);
     {
         let ed = &h.state().editor;
@@ -1739,7 +1724,7 @@ fn a_previewed_node_draws_its_mesh_beside_the_inspected_one_and_the_toggle_is_sa
 
 #[test]
 fn a_note_shows_its_lines_on_the_canvas_and_computes_nothing() {
-    let (_, mut h) = open_written(
+    let (_, h) = open_written(
         "note",
         r#"{ "heliform": 1, "nodes": {
             "a": { "type": "Number", "params": { "value": 2 } },
