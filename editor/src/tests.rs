@@ -1248,6 +1248,54 @@ fn the_inspector_draws_relax_as_it_relaxes() {
 }
 
 #[test]
+fn a_weight_change_restarts_relax_from_its_last_equilibrium() {
+    use heliform_graph::{Evaluator, FilePolicy, Request, Session};
+    use heliform_nodes::kernels::geometry::mesh::Mesh;
+    let mut h = open_example("heimberg_form.json");
+    let set = |h: &mut Harness<'_, EditorApp>, node: &str, param: &str, v: serde_json::Value| {
+        h.state_mut()
+            .editor
+            .model
+            .set_param(node, param, Some(v))
+            .unwrap();
+    };
+    set(&mut h, "form", "method", serde_json::json!("newton"));
+    settle_eval(&mut h);
+    set(&mut h, "photophilic", "weight", serde_json::json!(1.05));
+    let edited = Instant::now();
+    settle_eval(&mut h);
+    eprintln!(
+        "weight change to the settled shape, started from the last equilibrium: {:.0} ms (frames included)",
+        edited.elapsed().as_secs_f64() * 1e3
+    );
+    let model = &h.state().editor.model;
+    let warm = model.evaluation.last.clone().unwrap();
+    let notes = warm.output("form.notes").and_then(|v| v.as_text()).unwrap();
+    assert!(notes.contains("last equilibrium"), "{notes}");
+    // The same graph from a cold start, as `heliform run` evaluates it.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let session = Session::new(registry(), FilePolicy::new(&dir));
+    let request = Request::outputs(&model.document.graph, ["form.mesh"]).unwrap();
+    let cold = Evaluator::new().evaluate(&model.document.graph, &request, &session);
+    let mesh = |e: &heliform_graph::Evaluation| {
+        e.output("form.mesh")
+            .and_then(|v| v.downcast::<Mesh>())
+            .unwrap()
+            .vertices
+            .clone()
+    };
+    let (w, c) = (mesh(&warm), mesh(&cold));
+    let gap = w
+        .iter()
+        .zip(&c)
+        .flat_map(|(a, b)| (0..3).map(move |k| (a[k] - b[k]).abs()))
+        .fold(0.0, f64::max);
+    eprintln!("largest vertex gap to a cold start: {gap:.2e} m");
+    // Relax's tolerance is 1e-6 of the load; the shells are metres across
+    assert!(gap < 1e-4, "warm and cold shapes differ by {gap} m");
+}
+
+#[test]
 fn a_promoted_param_is_driven_by_a_number_saved_in_the_links_and_demoted() {
     let dir = scratch("promote");
     let path = dir.join("g.json");

@@ -211,6 +211,8 @@ fn run(
             Session::new(registry.clone(), crate::state::editor_files(&job.graph_dir));
         session.cancel = job.cancel.clone();
         session.previews = true;
+        // A slider moves a little between runs: Relax starts from its last equilibrium.
+        session.warm_starts = true;
         session.progress = Some(Arc::new(listener));
         let start = Instant::now();
         let evaluation = evaluator.evaluate(&job.graph, &Request::All, &session);

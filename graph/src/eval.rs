@@ -166,6 +166,9 @@ impl Evaluation {
 #[derive(Clone)]
 struct CacheEntry {
     id: NodeId,
+    /// The node type that computed the entry, so a node replaced under the same id never sees
+    /// another type's outputs as its own previous ones.
+    type_name: &'static str,
     key: ContentHash,
     outputs: Arc<[Option<Value>]>,
 }
@@ -267,9 +270,10 @@ impl Evaluator {
         // 4. Keep what was computed (cached entries are already there).
         for (i, o) in outcomes.iter().enumerate() {
             if let Some(o) = o.as_ref().filter(|o| o.status == Status::Computed) {
-                let id = graph.node_at(NodeIndex::new(i)).id.clone();
+                let node = graph.node_at(NodeIndex::new(i));
                 self.cache.entries[i] = Some(CacheEntry {
-                    id,
+                    id: node.id.clone(),
+                    type_name: node.kind.decl.type_name,
                     key: o.key,
                     outputs: o.outputs.clone(),
                 });
@@ -619,9 +623,19 @@ impl<'a> Run<'a> {
         let decl = &node.kind.decl;
         let wanted = self.demand.of(ix).expect("only needed nodes are computed");
         let linked = self.linked_params(ix, &inputs.params);
+        // The last outputs this node computed, for a start from them (see `Session::warm_starts`).
+        let previous = self
+            .previous
+            .get(ix, &node.id)
+            .filter(|e| {
+                let top_level = self.session.depth == 1;
+                self.session.warm_starts && top_level && e.type_name == decl.type_name
+            })
+            .map(|e| &*e.outputs);
         let ctx = EvalContext {
             node_id: &node.id,
             decl,
+            previous,
             params: match &linked {
                 Ok(Some(params)) => params,
                 _ => node.params(),

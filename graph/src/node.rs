@@ -244,6 +244,12 @@ pub struct Session {
     /// Whether the progress listener wants [`Progress::Preview`]s (the editor does); nodes build
     /// none otherwise.
     pub previews: bool,
+    /// Whether a node may start from its own last results ([`EvalContext::previous_output`]):
+    /// an interactive session, where a slider moves a little between runs. Results then agree
+    /// with a cold start to the solvers' tolerances rather than to the bit, so batch runs leave
+    /// it off. Only the top-level graph's nodes are offered them (an embedded body's evaluator
+    /// is shared between parallel alternatives, whose order is not fixed).
+    pub warm_starts: bool,
     /// `(i, n)`: a node that evaluates many independent alternatives (a design sweep) evaluates
     /// only those whose index is `i` modulo `n`, so a batch of machines can share the work.
     pub shard: (usize, usize),
@@ -266,6 +272,7 @@ impl Session {
             shard: (0, 1),
             progress: None,
             previews: false,
+            warm_starts: false,
             limits: Limits::default(),
             depth: 0,
             evaluations: Default::default(),
@@ -335,6 +342,9 @@ pub struct EvalContext<'a> {
     pub(crate) inputs: &'a [Vec<Value>],
     pub(crate) wanted: &'a [bool],
     pub(crate) session: &'a Session,
+    /// This node's outputs from the evaluator's last run of it, when the session allows warm
+    /// starts (by output index).
+    pub(crate) previous: Option<&'a [Option<Value>]>,
 }
 
 impl<'a> EvalContext<'a> {
@@ -390,6 +400,15 @@ impl<'a> EvalContext<'a> {
         v.as_number().ok_or_else(|| {
             NodeError::input(name, format!("expected a Number, got {}", v.port_type()))
         })
+    }
+
+    /// The value this node gave `output` the last time it computed in this evaluator, if the
+    /// session allows warm starts ([`Session::warm_starts`]) and the output was computed then. A
+    /// node may start an iterative solve from it; its result must then be the same to the
+    /// solver's tolerance as from a cold start.
+    pub fn previous_output(&self, output: &str) -> Option<&'a Value> {
+        let i = self.decl.output_index(output)?;
+        self.previous?.get(i)?.as_ref()
     }
 
     /// Whether anyone reads this output; skip computing it if not.

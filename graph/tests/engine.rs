@@ -418,3 +418,73 @@ fn independent_branches_run_at_the_same_time() {
     assert_eq!(e.node("p").unwrap().error, None);
     assert_eq!(e.node("q").unwrap().error, None);
 }
+
+const PREVIOUS: &str = r#"{ "heliform": 1,
+  "nodes": { "x": { "type": "Const", "params": { "value": 1 } }, "p": { "type": "Previous" } },
+  "links": [["x.value", "p.x"]] }"#;
+
+/// What node `p` was offered as its previous `out`, after x = 1 and then x = 2.
+fn previous_after_a_change(session: &Session, f: &Fixture) -> f64 {
+    let mut g = graph(f, PREVIOUS);
+    let mut ev = Evaluator::new();
+    assert_eq!(
+        ev.evaluate(&g, &Request::All, session)
+            .output("p.previous")
+            .unwrap()
+            .as_number(),
+        Some(-1.0)
+    );
+    g.set_param("x", "value", Some(json!(2))).unwrap();
+    let e = ev.evaluate(&g, &Request::All, session);
+    assert_eq!(e.output("p.out").unwrap().as_number(), Some(2.0));
+    e.output("p.previous").unwrap().as_number().unwrap()
+}
+
+#[test]
+fn a_node_sees_its_previous_output_only_in_a_session_that_allows_warm_starts() {
+    let f = fixture();
+    assert_eq!(
+        previous_after_a_change(&f.session, &f),
+        -1.0,
+        "off by default"
+    );
+    let mut warm = f.session.clone();
+    warm.warm_starts = true;
+    assert_eq!(previous_after_a_change(&warm, &f), 1.0);
+}
+
+#[test]
+fn a_node_of_another_type_under_the_same_id_is_offered_no_previous_output() {
+    let f = fixture();
+    let mut warm = f.session.clone();
+    warm.warm_starts = true;
+    let mut ev = Evaluator::new();
+    assert!(ev
+        .evaluate(&graph(&f, PREVIOUS), &Request::All, &warm)
+        .succeeded());
+    let other = graph(
+        &f,
+        &PREVIOUS
+            .replace("1 } }", "2 } }")
+            .replace(r#""Previous""#, r#""Previous2""#),
+    );
+    let e = ev.evaluate(&other, &Request::All, &warm);
+    assert_eq!(e.output("p.out").unwrap().as_number(), Some(2.0));
+    assert_eq!(e.output("p.previous").unwrap().as_number(), Some(-1.0));
+}
+
+#[test]
+fn the_nodes_of_an_embedded_graph_are_offered_no_previous_output() {
+    let f = fixture();
+    let mut warm = f.session.clone();
+    warm.warm_starts = true;
+    // body: out = x + the previous `out` of p (-1 when none): 4 runs give sum(x) - 4 = 2 if no
+    // run of p sees the run before it.
+    let body = json!({ "heliform": 1,
+        "nodes": { "x": { "type": "Const" }, "p": { "type": "Previous" }, "out": { "type": "Add" } },
+        "links": [["x.value", "p.x"], ["p.out", "out.a"], ["p.previous", "out.b"]] });
+    let text = json!({ "heliform": 1, "nodes": { "loop": { "type": "Repeat", "params": { "body": body, "times": 4 } } } }).to_string();
+    let e = Evaluator::new().evaluate(&graph(&f, &text), &Request::All, &warm);
+    assert_eq!(e.node("loop").unwrap().error, None);
+    assert_eq!(e.output("loop.value").unwrap().as_number(), Some(2.0));
+}

@@ -35,6 +35,29 @@ fn bench_relax(
     });
 }
 
+/// Relax `form` after a slider step of the photophilic weight (1 and 1.05 in turn), from a
+/// cold start or from the last equilibrium (the editor's session, `warm_starts`).
+fn bench_weight_step(
+    g: &mut BenchmarkGroup<WallTime>,
+    label: &str,
+    session: &Session,
+    graph: &mut Graph,
+) {
+    let request = Request::outputs(graph, ["form.mesh"]).unwrap();
+    let mut evaluator = Evaluator::new();
+    assert!(evaluator.evaluate(graph, &request, session).succeeded());
+    let mut weight = 1.0;
+    g.bench_function(label, |b| {
+        b.iter(|| {
+            weight = if weight == 1.0 { 1.05 } else { 1.0 };
+            graph
+                .set_param("photophilic", "weight", Some(json!(weight)))
+                .unwrap();
+            evaluator.evaluate(graph, &request, session)
+        })
+    });
+}
+
 fn load(dir: &Path, name: &str, session: &Session) -> Graph {
     let text = std::fs::read_to_string(dir.join(name)).unwrap();
     let file = GraphFile::parse(&text).unwrap();
@@ -57,6 +80,20 @@ fn bench(c: &mut Criterion) {
             &session,
             &mut graph,
         );
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("heimberg_photophilic_weight_step");
+    g.sample_size(10);
+    let mut warm = session.clone();
+    warm.warm_starts = true;
+    for method in ["dynamic_relaxation", "newton"] {
+        graph
+            .set_param("form", "method", Some(json!(method)))
+            .unwrap();
+        for (start, s) in [("cold", &session), ("warm", &warm)] {
+            bench_weight_step(&mut g, &format!("{method}_{start}"), s, &mut graph);
+        }
     }
     g.finish();
 

@@ -271,6 +271,25 @@ impl NodeType for Repeat {
     }
 }
 
+/// Passes `x` on as `out`, and gives as `previous` the `out` it gave last time in this
+/// evaluator (`EvalContext::previous_output`), -1 when it is offered none. `Previous2` is the same
+/// under another type name.
+pub struct Previous(pub &'static str);
+impl NodeType for Previous {
+    fn declare(&self) -> NodeDecl {
+        NodeDecl::new(self.0, 1, "Test", "Its last output.")
+            .input("x", PortType::Number, "")
+            .output("out", PortType::Number, "")
+            .output("previous", PortType::Number, "")
+    }
+    fn evaluate(&self, ctx: &EvalContext) -> Result<Outputs, NodeError> {
+        let previous = ctx.previous_output("out").and_then(Value::as_number);
+        Ok(Outputs::new()
+            .with("out", Value::number(ctx.number("x")?))
+            .with("previous", Value::number(previous.unwrap_or(-1.0))))
+    }
+}
+
 pub fn registry(counter: &Counter, expensive: &Arc<AtomicUsize>) -> Registry {
     let mut r = Registry::new();
     r.register(Const(counter.clone()))
@@ -284,7 +303,9 @@ pub fn registry(counter: &Counter, expensive: &Arc<AtomicUsize>) -> Registry {
         .register(Slow)
         .register(MakeGrid)
         .register(GridSum)
-        .register(Repeat);
+        .register(Repeat)
+        .register(Previous("Previous"))
+        .register(Previous("Previous2"));
     r
 }
 

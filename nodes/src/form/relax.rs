@@ -5,7 +5,7 @@ use heliform_graph::{
 use crate::kernels::form::relax::{
     dynamic_relaxation, force_density, newton_relaxation, tributary_areas, AreaLoad, Behaviour,
     Cancel, Gravity, Network, NodalLoad, Observe, RelaxError, RelaxOptions, RelaxResult,
-    RiseScaling, ShapeGuard, Springs, DEFAULT_MAX_VERTEX_ITERATIONS,
+    RiseScaling, ShapeGuard, Springs, StartFrom, DEFAULT_MAX_VERTEX_ITERATIONS,
 };
 use std::time::{Duration, Instant};
 
@@ -113,6 +113,7 @@ impl NodeType for Relax {
         .output("kinetic_energy_history", PortType::Numbers, "Kinetic energy per iteration (dynamic relaxation).")
         .output("edge_forces_kn", PortType::Numbers, "Axial force per edge, kN, tension positive (compression in the inverted shell is negative).")
         .output("rise_m", PortType::Number, "Largest height of the shell above (or depth below) the support plane.")
+        .output("load_factor", PortType::Number, "The factor on the form loads that `target_rise_m` found (1 without a target rise).")
         .output("notes", PortType::Text, "How the result was reached when it is not the plain case (a hand-over from force density to dynamic relaxation, the residual's scale without loads), one per line; empty otherwise.")
     }
 
@@ -142,6 +143,7 @@ impl NodeType for Relax {
             fixed: &fixed,
             behaviours: &behaviours,
         };
+        let start = previous_equilibrium(ctx, mesh);
         let cancelled = || ctx.check_cancelled().is_err();
         // The shape while it relaxes, for a live view: at most every PREVIEW_INTERVAL.
         let shown = std::cell::Cell::new(Instant::now());
@@ -173,6 +175,7 @@ impl NodeType for Relax {
                 max_outside_footprint_m: optional_number(p, "max_outside_footprint_m")?
                     .unwrap_or(f64::INFINITY),
             }),
+            start,
         };
         ctx.check_cancelled()?;
         let result: RelaxResult = match p.choice("method")? {
@@ -197,8 +200,26 @@ impl NodeType for Relax {
                 opts.tolerance
             )));
         }
+        let mut result = result;
+        if start.is_some() {
+            result.notes.push("started from this node's last equilibrium (an interactive session's warm start: the same shape to the tolerance)".into());
+        }
         outputs(mesh, result)
     }
+}
+
+/// This node's last equilibrium, when the session offers it and it was found on a mesh of the
+/// same connectivity (a slider moved a weight or a load, not the mesh).
+fn previous_equilibrium<'a>(ctx: &EvalContext<'a>, mesh: &Mesh) -> Option<StartFrom<'a>> {
+    let shape: &Mesh = ctx.previous_output("mesh")?.downcast()?;
+    let load_factor = ctx.previous_output("load_factor")?.as_number()?;
+    let same = shape.vertices.len() == mesh.vertices.len()
+        && shape.face_offsets() == mesh.face_offsets()
+        && shape.face_indices() == mesh.face_indices();
+    same.then_some(StartFrom {
+        positions: &shape.vertices,
+        load_factor,
+    })
 }
 
 /// The springs along the edges and the self-weight and area load on the initial mesh's
@@ -267,6 +288,7 @@ fn outputs(mesh: &Mesh, result: RelaxResult) -> Result<Outputs, NodeError> {
         .with("kinetic_energy_history", Value::numbers(kinetic))
         .with("edge_forces_kn", Value::numbers(result.edge_forces_kn))
         .with("rise_m", Value::number(result.rise_m))
+        .with("load_factor", Value::number(result.load_factor))
         .with("notes", Value::text(result.notes.join("\n")))
         .with("mesh", Value::data(shape)))
 }

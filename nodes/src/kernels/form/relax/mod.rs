@@ -403,6 +403,19 @@ pub struct RelaxOptions<'a> {
     pub observe: Observe<'a>,
     /// Degenerate-shape limits checked on the solved shape (`None` = no check).
     pub shape_guard: Option<ShapeGuard<'a>>,
+    /// An earlier equilibrium to start from instead of the initial mesh (`None`: a cold start).
+    pub start: Option<StartFrom<'a>>,
+}
+
+/// An earlier equilibrium of a network like this one, to start the solve (and the rise search)
+/// from: after a small change of a weight or a load it is near the new one. The result is the
+/// same equilibrium to the tolerance as from a cold start, found in fewer iterations.
+#[derive(Clone, Copy, Debug)]
+pub struct StartFrom<'a> {
+    /// The shape as a solve returned it (mirrored when `invert`), one position per vertex.
+    pub positions: &'a [[f64; 3]],
+    /// The load factor it was found at ([`RelaxResult::load_factor`]).
+    pub load_factor: f64,
 }
 
 impl Default for RelaxOptions<'_> {
@@ -419,6 +432,7 @@ impl Default for RelaxOptions<'_> {
             cancel: Cancel::default(),
             observe: Observe::default(),
             shape_guard: None,
+            start: None,
         }
     }
 }
@@ -910,8 +924,10 @@ where
 {
     let z_s = prep.support_z_m;
     let mut notes: Vec<String> = Vec::new();
+    let start = start_shape(prep, opts);
+    let start = start.as_ref().map(|(x, s)| (x.as_slice(), *s));
     let Some(target) = opts.target_rise_m else {
-        let mut res = solve(LoadFactors::uniform(1.0), None)?;
+        let mut res = solve(LoadFactors::uniform(1.0), start.map(|(x, _)| x))?;
         res.rise_m = rise(&res.positions, z_s);
         return finish(prep, opts, res);
     };
@@ -939,7 +955,7 @@ where
         },
     };
     let mut res = secant(
-        prep, opts, linear, &mut solve, target, &factors, scaling, &mut notes,
+        prep, opts, linear, &mut solve, target, &factors, scaling, start, &mut notes,
     )?;
     if !res.converged {
         // Returned as it stands (the caller reports it), mirrored like a converged shape.
@@ -965,6 +981,31 @@ where
     finish(prep, opts, res)
 }
 
+/// The hanging shape and load factor to start from, when `opts.start` fits the network: one
+/// finite position per vertex and a finite positive factor. The held vertices are put back at
+/// their own positions (the supports may have changed since).
+fn start_shape(prep: &Prepared, opts: &RelaxOptions) -> Option<(Vec<[f64; 3]>, f64)> {
+    let st = opts.start?;
+    let initial = prep.net.positions;
+    let fits = st.positions.len() == initial.len()
+        && st.load_factor.is_finite()
+        && st.load_factor > 0.0
+        && st.positions.iter().flatten().all(|c| c.is_finite());
+    if !fits {
+        return None;
+    }
+    let mut x = st.positions.to_vec();
+    if opts.invert {
+        prep.mirror(&mut x);
+    }
+    for ((p, q), &held) in x.iter_mut().zip(initial).zip(&prep.fixed) {
+        if held {
+            *p = *q;
+        }
+    }
+    Some((x, st.load_factor))
+}
+
 /// Keeps the notes of a solve (each once).
 fn keep(notes: &mut Vec<String>, res: &mut RelaxResult) {
     for n in res.notes.drain(..) {
@@ -974,8 +1015,9 @@ fn keep(notes: &mut Vec<String>, res: &mut RelaxResult) {
     }
 }
 
-/// The secant search on the load factor for `target` (m), one solve per step. A solve that does
-/// not converge ends it: that result is returned (`converged = false`) with a note in `notes`.
+/// The secant search on the load factor for `target` (m), one solve per step, from load factor
+/// 1 and the initial mesh or from `start` (a shape and its factor). A solve that does not
+/// converge ends it: that result is returned (`converged = false`) with a note in `notes`.
 #[allow(clippy::too_many_arguments)]
 fn secant<F>(
     prep: &Prepared,
@@ -985,31 +1027,36 @@ fn secant<F>(
     target: f64,
     factors: &dyn Fn(f64) -> LoadFactors,
     scaling: RiseScaling,
+    start: Option<(&[[f64; 3]], f64)>,
     notes: &mut Vec<String>,
 ) -> Result<RelaxResult, RelaxError>
 where
     F: FnMut(LoadFactors, Option<&[[f64; 3]]>) -> Result<RelaxResult, RelaxError>,
 {
     let z_s = prep.support_z_m;
-    let mut res = solve(factors(1.0), None)?;
+    let s_start = start.map_or(1.0, |(_, s)| s);
+    let mut res = solve(factors(s_start), start.map(|(x, _)| x))?;
     keep(notes, &mut res);
     res.rise_m = rise(&res.positions, z_s);
     if !res.converged {
         notes.push(format!(
-            "the solve at load factor 1, the start of the search for target_rise_m = {target} m, did not converge"
+            "the solve at load factor {s_start:.6e}, the start of the search for target_rise_m = {target} m, did not converge"
         ));
         return Ok(res);
     }
     if res.rise_m.is_nan() || res.rise_m <= 0.0 {
         return Err(RelaxError::RiseUnreachable {
             target_m: target,
-            reason: "the rise at load factor 1 is zero (no loads?)".into(),
+            reason: format!("the rise at load factor {s_start:.6e} is zero (no loads?)"),
         });
     }
-    let (mut s0, mut r0) = (1.0, res.rise_m);
-    let mut s_before = f64::NAN;
-    let mut s1 = target / r0;
     let rtol = opts.tolerance.max(1e-12);
+    if (res.rise_m - target).abs() <= rtol * target {
+        return Ok(res); // the start's factor already gives the rise (an unchanged warm start)
+    }
+    let (mut s0, mut r0) = (s_start, res.rise_m);
+    let mut s_before = f64::NAN;
+    let mut s1 = s_start * target / r0;
     let mut solves = 1;
     let mut why_stopped = None;
     // The shape of the solve before the last: from the third solve on, the start is the shape

@@ -1536,6 +1536,17 @@ fn attracted_shell_scaled(
     warm_start: bool,
     rise_scaling: RiseScaling,
 ) -> RelaxResult {
+    attracted_shell_from(solver, warm_start, rise_scaling, 1.0, None)
+}
+
+/// [`attracted_shell_scaled`] with the sun's weight given, started from `start` if any.
+fn attracted_shell_from(
+    solver: fn(&Network, &RelaxOptions) -> Result<RelaxResult, RelaxError>,
+    warm_start: bool,
+    rise_scaling: RiseScaling,
+    weight: f64,
+    start: Option<StartFrom>,
+) -> RelaxResult {
     let (pos, edges, fixed) = grid(16);
     let springs = Springs::new(&pos, &edges, &[200.0], 0.9).unwrap();
     let load = NodalLoad::uniform(pos.len(), [0.0, 0.0, -1.0]);
@@ -1550,7 +1561,7 @@ fn attracted_shell_scaled(
         response: SunResponse::Photophilic,
         strength_kn: 30.0,
         threshold_m: 18.0,
-        weight: 1.0,
+        weight,
         agents: None,
     };
     let bs: Vec<&dyn Behaviour> = vec![&springs, &load, &sun];
@@ -1566,9 +1577,61 @@ fn attracted_shell_scaled(
         tolerance: 1e-9,
         warm_start,
         rise_scaling,
+        start,
         ..Default::default()
     };
     solver(&net, &opts).unwrap()
+}
+
+#[test]
+fn a_start_from_another_weights_equilibrium_finds_the_cold_started_shape() {
+    type Solver = fn(&Network, &RelaxOptions) -> Result<RelaxResult, RelaxError>;
+    let solvers: [(&str, Solver); 2] = [("dr", dynamic_relaxation), ("newton", newton_relaxation)];
+    fn from(r: &RelaxResult) -> StartFrom<'_> {
+        StartFrom {
+            positions: &r.positions,
+            load_factor: r.load_factor,
+        }
+    }
+    for (name, solver) in solvers {
+        for scaling in [RiseScaling::AllLoads, RiseScaling::BaseForm] {
+            let shell = |weight, start| attracted_shell_from(solver, true, scaling, weight, start);
+            let before = shell(1.0, None);
+            // A slider moved: the sun's weight from 1 to 1.2.
+            let cold = shell(1.2, None);
+            let warm = shell(1.2, Some(from(&before)));
+            assert!(cold.converged && warm.converged, "{name} {scaling:?}");
+            // both equilibria to 1e-9 of the load, the rise to 1e-9 of the target
+            let gap = largest_gap(&cold.positions, &warm.positions);
+            assert!(
+                gap < 1e-6,
+                "{name} {scaling:?}: warm and cold differ by {gap} m"
+            );
+            assert!((warm.load_factor - cold.load_factor).abs() < 1e-6 * cold.load_factor);
+            // Unchanged: the start is the equilibrium already, found again at once.
+            if scaling == RiseScaling::AllLoads {
+                let again = shell(1.0, Some(from(&before)));
+                assert!(largest_gap(&again.positions, &before.positions) < 1e-6);
+                assert!(
+                    again.iterations <= 2,
+                    "{name}: {} iterations",
+                    again.iterations
+                );
+            }
+            // A start that does not fit (another vertex count, a factor of 0) is not used.
+            let short = StartFrom {
+                positions: &before.positions[1..],
+                load_factor: before.load_factor,
+            };
+            let zero = StartFrom {
+                load_factor: 0.0,
+                ..from(&before)
+            };
+            for bad in [short, zero] {
+                assert_eq!(shell(1.2, Some(bad)).positions, cold.positions, "{name}");
+            }
+        }
+    }
 }
 
 fn largest_gap(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
