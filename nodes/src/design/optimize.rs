@@ -198,7 +198,7 @@ fn settings(
         ));
     }
     let population = p.integer("population")? as usize;
-    if population % 2 != 0 {
+    if !population.is_multiple_of(2) {
         return Err(NodeError::param("population", "give an even number"));
     }
     let reference: Option<Vec<f64>> = p.parse("reference")?;

@@ -60,7 +60,7 @@ pub fn search<F: Evaluate>(
     problem.check().map_err(SearchError::Problem)?;
     let n = problem.dimension();
     let size = settings.population;
-    if size < 4 || size % 2 != 0 {
+    if size < 4 || !size.is_multiple_of(2) {
         return Err(SearchError::Problem(format!(
             "the population must be even and at least 4, not {size}"
         )));

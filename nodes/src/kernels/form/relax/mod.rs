@@ -272,7 +272,12 @@ impl Cancel<'_> {
 /// (mirrored with `invert`). The kernel keeps no clock: the caller decides how often, and the
 /// numbers do not depend on it.
 #[derive(Clone, Copy, Default)]
-pub struct Observe<'a>(pub Option<(&'a dyn Fn() -> bool, &'a dyn Fn(&[[f64; 3]]))>);
+pub struct Observe<'a>(pub Option<(Due<'a>, ShowShape<'a>)>);
+
+/// Whether the watcher wants a shape now.
+pub type Due<'a> = &'a dyn Fn() -> bool;
+/// Takes a shape to show.
+pub type ShowShape<'a> = &'a dyn Fn(&[[f64; 3]]);
 
 impl Observe<'_> {
     /// Shows the solver's positions `x` to the watcher, if it wants them now.
