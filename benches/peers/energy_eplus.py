@@ -26,6 +26,10 @@ Experiment switches, one EnergyPlus input changed at a time (environment variabl
                             (EN 673: 3.6 inside; its h_e = 23 less the radiative part, about 18.6, outside)
   EPLUS_GLASS=detailed      6 mm clear float glass (EnergyPlus dataset CLEAR 6MM) instead of the simple glazing
   EPLUS_FLOOR_ABS=a         solar absorptance of the floor slab's inside face (default 0.7)
+  EPLUS_ROOF_ABS=a          solar absorptance of the roof's (and the frame strips') outside face (default 0.7);
+                            with EPLUS_SHGC=0.01 and EPLUS_SKY=air, 0.01 leaves no sun and no sky on any face
+  EPLUS_HOUT=h              a constant outside convection coefficient on every opaque surface, W/m2K
+  EPLUS_INF_DENSITY=basis   ZoneInfiltration density basis (Outdoor, Standard, Indoor; default Outdoor)
 Also printed: where the transmitted solar goes (absorbed by the floor, the roof, the opaque frame strips; the rest
 leaves through the glazing or is absorbed in it from inside).
 """
@@ -53,6 +57,9 @@ GLASS_HIN = os.environ.get("EPLUS_GLASS_HIN")
 GLASS_HOUT = os.environ.get("EPLUS_GLASS_HOUT")
 DETAILED = os.environ.get("EPLUS_GLASS", "") == "detailed"
 FLOOR_ABS = float(os.environ.get("EPLUS_FLOOR_ABS", "0.7"))
+ROOF_ABS = float(os.environ.get("EPLUS_ROOF_ABS", "0.7"))
+HOUT = os.environ.get("EPLUS_HOUT")
+INF_DENSITY = os.environ.get("EPLUS_INF_DENSITY", "")
 
 # programs::sports_hall() (SIA 2024 Turnhalle / TEASER Gym): occupants 6 W/m2, lighting 10.5, no equipment
 # (W/m2 peak) x hourly fractions, the same profile every day.
@@ -124,6 +131,11 @@ coeffs = [f"{side}, Value, {h}, , " for side, h in (("Inside", GLASS_HIN), ("Out
 if coeffs:
     extra += ("SurfaceProperty:ConvectionCoefficients:MultipleSurface, AllExteriorWindows, "
               + ", ".join(coeffs) + ";\n")
+if HOUT:
+    extra += ("SurfaceProperty:ConvectionCoefficients:MultipleSurface, AllExteriorRoofs, "
+              f"Outside, Value, {HOUT}, , ;\n"
+              "SurfaceProperty:ConvectionCoefficients:MultipleSurface, AllExteriorWalls, "
+              f"Outside, Value, {HOUT}, , ;\n")
 
 idf = f"""Version, 25.2;
 SimulationControl, No, No, No, No, Yes, No, 1;
@@ -141,7 +153,7 @@ Schedule:Compact, Gains, AnyNumber, Through: 12/31,
 {day_fields(weekday)},
   For: AllOtherDays,
 {day_fields(weekend)};
-Material, EPS50, Smooth, 0.05, 0.038, 20, 1450, 0.9, 0.7, 0.7;
+Material, EPS50, Smooth, 0.05, 0.038, 20, 1450, 0.9, {ROOF_ABS}, 0.7;
 Material, Concrete100, MediumRough, 0.10, 2.0, 2400, 1000, 0.9, 0.7, 0.7;
 Material, Concrete200, MediumRough, 0.20, 2.0, 2400, 1000, 0.9, {FLOOR_ABS}, 0.7;
 {glass_material}
@@ -151,7 +163,7 @@ Construction, SingleGlazing, SG58;
 Zone, Hall, 0, 0, 0, 0, 1, 1, autocalculate, autocalculate;
 {geom}
 ElectricEquipment, HallGains, Hall, Gains, Watts/Area, , 1.0, , 0, 0.5, 0;
-ZoneInfiltration:DesignFlowRate, HallInf, Hall, AlwaysOn, AirChanges/Hour, , , , 0.5, 1, 0, 0, 0;
+ZoneInfiltration:DesignFlowRate, HallInf, Hall, AlwaysOn, AirChanges/Hour, , , , 0.5, 1, 0, 0, 0{', ' + INF_DENSITY if INF_DENSITY else ''};
 ThermostatSetpoint:DualSetpoint, HallDual, HeatSP, CoolSP;
 ZoneControl:Thermostat, HallTstat, Hall, DualSP, ThermostatSetpoint:DualSetpoint, HallDual;
 ZoneHVAC:EquipmentConnections, Hall, HallEq, HallInlet, , HallAirNode, HallReturn;
@@ -171,6 +183,15 @@ Output:Variable, *, Site Sky Temperature, Hourly;
 Output:Variable, *, Surface Inside Face Convection Heat Transfer Coefficient, Hourly;
 Output:Variable, *, Surface Outside Face Convection Heat Transfer Coefficient, Hourly;
 Output:Variable, *, Surface Inside Face Solar Radiation Heat Gain Energy, Hourly;
+Output:Variable, *, Surface Inside Face Conduction Heat Transfer Energy, Hourly;
+Output:Variable, *, Surface Inside Face Convection Heat Gain Energy, Hourly;
+Output:Variable, *, Surface Outside Face Conduction Heat Transfer Energy, Hourly;
+Output:Variable, *, Surface Window Net Heat Transfer Energy, Hourly;
+Output:Variable, *, Zone Infiltration Sensible Heat Loss Energy, Hourly;
+Output:Variable, *, Zone Infiltration Sensible Heat Gain Energy, Hourly;
+Output:Variable, *, Zone Infiltration Mass, Hourly;
+Output:Variable, *, Zone Electric Equipment Convective Heating Energy, Hourly;
+Output:Variable, *, Zone Electric Equipment Radiant Heating Energy, Hourly;
 {extra}
 Output:SQLite, Simple;
 """
@@ -274,3 +295,43 @@ rest = transmitted - sum(v for k, v in absorbed.items() if k != "glazing")
 print(f"transmitted solar {transmitted:.0f} kWh/a; absorbed inside: "
       + ", ".join(f"{k} {v:.0f} ({100 * v / transmitted:.1f} %)" for k, v in sorted(absorbed.items()))
       + f"; not absorbed by an opaque surface (out through the glazing or in it) {rest:.0f} ({100 * rest / transmitted:.1f} %)")
+
+# The heat loss element by element in the heating hours (EnergyPlus's own heat balances, kWh summed over the hours
+# with heating, and each over the same hours' sum of (T_air - T_out) as a conductance, W/K): the opaque surfaces'
+# conduction through the inside face, the windows' net heat transfer to the zone, the infiltration's sensible
+# loss. Without sun and sky (EPLUS_SHGC=0.01 EPLUS_SKY=air EPLUS_ROOF_ABS=0.01) this is the steady conductance
+# element by element, to set beside the 5R1C's (the ignored test eplus_box_hall_comparison prints its own).
+heat_hours = [i for i in range(len(t_air)) if heat[i] > 0]
+dt_sum = sum(t_air[i] - t_out[i] for i in heat_hours)  # K h
+cond = hourly("Surface Inside Face Conduction Heat Transfer Energy")
+conv = hourly("Surface Inside Face Convection Heat Gain Energy")
+win = hourly("Surface Window Net Heat Transfer Energy")
+inf_loss = hourly("Zone Infiltration Sensible Heat Loss Energy", "HALL")
+inf_gain = hourly("Zone Infiltration Sensible Heat Gain Energy", "HALL")
+inf_mass = hourly("Zone Infiltration Mass", "HALL")  # kg in the hour
+parts = {}
+for k, v in cond.items():
+    kind = "floor" if k == "FLOOR" else "roof" if k == "ROOF" else "frame strips" if k.startswith("WALL") else None
+    if kind:
+        # EnergyPlus's inside-face conduction is positive into the zone; a loss is its negative.
+        parts[kind] = parts.get(kind, 0.0) - sum(v[i] for i in heat_hours) / 3.6e6
+parts["glazing"] = -sum(sum(v[i] for i in heat_hours) for v in win.values()) / 3.6e6
+parts["infiltration"] = sum(inf_loss[i] - inf_gain[i] for i in heat_hours) / 3.6e6
+heat_sum = sum(heat[i] for i in heat_hours) / 3.6e6
+print(f"heat loss by element over the {len(heat_hours)} heating hours (sum of T_air - T_out {dt_sum:.0f} K h; "
+      f"heating {heat_sum:.0f} kWh, infiltration {sum(inf_mass[i] for i in heat_hours) / len(heat_hours) / 3600:.2f} kg/s):")
+for k, v in parts.items():
+    print(f"  {k}: {v:.0f} kWh, {1000 * v / dt_sum:.0f} W/K")
+print(f"  sum {sum(parts.values()):.0f} kWh, {1000 * sum(parts.values()) / dt_sum:.0f} W/K")
+# The opaque faces' mean films and temperatures in those hours (convection only; EnergyPlus adds the long-wave
+# exchange on both faces separately).
+t_out_face = hourly("Surface Outside Face Temperature")
+for key in ("ROOF", "WALLSOUTH", "GLASSSOUTH"):
+    n = len(heat_hours)
+    print(f"  {key}: inside convection {sum(h_in[key][i] for i in heat_hours) / n:.2f} W/m2K, outside convection "
+          f"{sum(h_out[key][i] for i in heat_hours) / n:.2f} W/m2K, air less inside face "
+          f"{sum(t_air[i] - t_in[key][i] for i in heat_hours) / n:.2f} K, outside face less outdoor air "
+          f"{sum(t_out_face[key][i] - t_out[i] for i in heat_hours) / n:.2f} K")
+conv_gain = sum(sum(v[i] for i in heat_hours) for v in conv.values()) / 3.6e6
+print(f"  the faces' convection to the air in those hours: {conv_gain:.0f} kWh; the floor's inside face "
+      f"{sum(t_air[i] - t_in['FLOOR'][i] for i in heat_hours) / len(heat_hours):.2f} K below the air")

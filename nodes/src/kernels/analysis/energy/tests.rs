@@ -748,6 +748,49 @@ fn vertical_irradiance(
         .collect()
 }
 
+/// The 5R1C's heat loss element by element over its heating hours, as the EnergyPlus script prints
+/// its own: the glazing `H_tr,w (theta_s - theta_e)` (its U hour by hour), the opaque path
+/// `H_tr,em (theta_m - theta_e)` shared among the roof and the other elements by their `U A`, the air
+/// `H_ve (theta_air - theta_e)`; each also over the hours' sum of `theta_air - theta_e`, W/K.
+fn print_element_flows(r: &SimResult, zone: &Zone, te: &[f64], u_glazing: &[f64]) {
+    let n = r.network;
+    let hours: Vec<usize> = (0..te.len()).filter(|&h| r.heating_w[h] > 0.0).collect();
+    let dt: f64 = hours.iter().map(|&h| r.air_temperature_c[h] - te[h]).sum();
+    let roof_share = zone.roof_area_m2 * zone.roof_u_w_m2k / n.h_tr_op;
+    let sum = |f: &dyn Fn(usize) -> f64| hours.iter().map(|&h| f(h)).sum::<f64>() / 1000.0;
+    let glazing =
+        sum(&|h| zone.glazing_area_m2 * u_glazing[h] * (r.surface_temperature_c[h] - te[h]));
+    let opaque = sum(&|h| n.h_tr_em * (r.mass_temperature_c[h] - te[h]));
+    let air = sum(&|h| n.h_ve * (r.air_temperature_c[h] - te[h]));
+    let heating = sum(&|h| r.heating_w[h]);
+    println!(
+        "  heat loss by element over the {} heating hours (sum of T_air - T_out {dt:.0} K h; heating {heating:.0} kWh):",
+        hours.len()
+    );
+    for (label, kwh) in [
+        ("roof", roof_share * opaque),
+        ("frame strips", (1.0 - roof_share) * opaque),
+        ("glazing", glazing),
+        ("infiltration", air),
+        ("sum", glazing + opaque + air),
+    ] {
+        println!("    {label}: {kwh:.0} kWh, {:.0} W/K", 1000.0 * kwh / dt);
+    }
+    let mean =
+        |f: &dyn Fn(usize) -> f64| hours.iter().map(|&h| f(h)).sum::<f64>() / hours.len() as f64;
+    println!(
+        "    air less surface node {:.2} K, air less mass node {:.2} K; glazing U {:.2} W/m2K; H_tr,is {:.0}, H_tr,ms {:.0}, H_tr,em {:.0}, H_tr,op {:.0}, H_ve {:.0} W/K",
+        mean(&|h| r.air_temperature_c[h] - r.surface_temperature_c[h]),
+        mean(&|h| r.air_temperature_c[h] - r.mass_temperature_c[h]),
+        mean(&|h| u_glazing[h]),
+        n.h_tr_is,
+        n.h_tr_ms,
+        n.h_tr_em,
+        n.h_tr_op,
+        n.h_ve
+    );
+}
+
 #[test]
 #[ignore = "prints the EnergyPlus comparison table; run with --ignored --nocapture"]
 fn eplus_box_hall_comparison() {
@@ -1174,6 +1217,9 @@ fn eplus_box_hall_comparison() {
         };
         let r = simulate(&zone, &te, solar, &ig, &options).unwrap();
         println!("| {label} | {:.0} | {:.0} |", r.heating_kwh, r.cooling_kwh);
+        if !sun && sky.is_some_and(|s| s.iter().all(|&d| d == 0.0)) {
+            print_element_flows(&r, &zone, &te, u);
+        }
     };
     let run = |label: &str, u: &[f64], sky: Option<&[f64]>, glass_sky_factor: f64, sun: bool| {
         run_with(label, &r_se, u, sky, glass_sky_factor, sun)
