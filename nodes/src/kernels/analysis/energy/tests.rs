@@ -826,6 +826,7 @@ fn eplus_box_hall_comparison() {
     }
     assert_eq!(te.len(), 8760);
     let (lx, ly, h) = (72.0, 48.0, 10.0);
+    let h_roof_m = h;
     // Same window areas as the EnergyPlus model (10 mm inset).
     let (a_s, a_e) = ((lx - 0.02) * (h - 0.02), (ly - 0.02) * (h - 0.02));
     let i_s = vertical_irradiance(&rows, 45.0, 8.0, (0.0, -1.0));
@@ -1186,20 +1187,27 @@ fn eplus_box_hall_comparison() {
         sky_difference.iter().sum::<f64>() / 8760.0
     );
     let floor_split = SolarDistribution::Floor { absorptance: 0.7 };
-    let run_with = |label: &str,
+    // The roof's 11.4.6 flows are R_se U A (alpha I - F_r h_r dtheta); `roof_film` scales them
+    // from the rated R_se U hour by hour (1 every hour: the rated film).
+    let run_full = |label: &str,
                     r_se: &[f64],
                     u: &[f64],
                     sky: Option<&[f64]>,
                     glass_sky_factor: f64,
-                    sun: bool| {
+                    sun: bool,
+                    roof_film: &[f64],
+                    roof_sun: bool| {
         let dark = vec![0.0; 8760];
-        let roof =
-            opaque_solar_gains_under_sky_w(&roof_element, if sun { &ghi } else { &dark }, sky)
-                .unwrap();
+        let roof = opaque_solar_gains_under_sky_w(
+            &roof_element,
+            if sun && roof_sun { &ghi } else { &dark },
+            sky,
+        )
+        .unwrap();
         let other: Vec<f64> = (0..8760)
             .map(|h| {
                 let d = sky.map_or(11.0, |s| s[h]);
-                roof[h] - glass_sky_factor * r_se[h] * u[h] * glass * 5.0 * 0.837 * d
+                roof_film[h] * roof[h] - glass_sky_factor * r_se[h] * u[h] * glass * 5.0 * 0.837 * d
             })
             .collect();
         let zone = Zone {
@@ -1220,6 +1228,24 @@ fn eplus_box_hall_comparison() {
         if !sun && sky.is_some_and(|s| s.iter().all(|&d| d == 0.0)) {
             print_element_flows(&r, &zone, &te, u);
         }
+    };
+    let rated_roof_film = vec![1.0; 8760];
+    let run_with = |label: &str,
+                    r_se: &[f64],
+                    u: &[f64],
+                    sky: Option<&[f64]>,
+                    glass_sky_factor: f64,
+                    sun: bool| {
+        run_full(
+            label,
+            r_se,
+            u,
+            sky,
+            glass_sky_factor,
+            sun,
+            &rated_roof_film,
+            true,
+        )
     };
     let run = |label: &str, u: &[f64], sky: Option<&[f64]>, glass_sky_factor: f64, sun: bool| {
         run_with(label, &r_se, u, sky, glass_sky_factor, sun)
@@ -1282,7 +1308,75 @@ fn eplus_box_hall_comparison() {
         vertical_beta,
         true,
     );
+    // The roof's external film in the hour's wind at its 10 m over the script's `City` (EN ISO 6946
+    // Annex C.3, the EPS's emissivity 0.9) in 11.4.6's R_se U, the roof's conduction kept rated.
+    let roof_film: Vec<f64> = (0..8760)
+        .map(|h| {
+            let v = wind_speed_at_height_m_s(wind[h], h_roof_m, Terrain::City).unwrap();
+            let r_se = exterior_film_resistance_m2k_w(v, te[h], 0.9).unwrap();
+            r_se / (1.0 / u_roof - R_SE + r_se) / (R_SE * u_roof)
+        })
+        .collect();
+    println!(
+        "roof R_se U in the local wind over the rated: mean {:.2}",
+        roof_film.iter().sum::<f64>() / 8760.0
+    );
+    run_full(
+        "+ both, wind at 5 m in a city, the roof's 11.4.6 film in the wind at 10 m",
+        &r_se_local,
+        &u_local,
+        Some(&sky_difference),
+        0.5,
+        true,
+        &roof_film,
+        true,
+    );
+    // EnergyPlus's roof with a solar absorptance of 0.01 (EPLUS_ROOF_ABS=0.01) against the 5R1C's
+    // without the roof's absorbed solar (its sky loss kept).
+    run_full(
+        "+ both, wind at 5 m in a city, no solar absorbed by the roof",
+        &r_se_local,
+        &u_local,
+        Some(&sky_difference),
+        0.5,
+        true,
+        &rated_roof_film,
+        false,
+    );
+    // Diagnostic: the glazing's inside radiative film to the room less the share of the room's
+    // surface that is glazing at about the glass's own temperature (area-weighted: A_glazing /
+    // A_t), through an effective emissivity in EN 673's h_r = 4.4 eps / 0.837.
+    let glass_share = glass / a_real.unwrap();
+    let u_local_self: Vec<f64> = (0..8760)
+        .map(|h| {
+            let indoor = if te[h] > 26.0 { 26.0 } else { 20.0 };
+            let eps = 0.837 * (1.0 - glass_share);
+            glazing_u_with_inside_convection(5.8, Some(r_se_local[h]), indoor, te[h], eps)
+                .unwrap()
+                .0
+        })
+        .collect();
+    println!(
+        "glazing U, local wind, natural convection, the glass's view of the glass taken off the radiative film ({glass_share:.3}): mean {:.2} W/m2K",
+        u_local_self.iter().sum::<f64>() / 8760.0
+    );
+    run_with(
+        "+ both, wind at 5 m in a city, the glass's radiative film less its view of glass (diagnostic)",
+        &r_se_local,
+        &u_local_self,
+        Some(&sky_difference),
+        0.5,
+        true,
+    );
     let zero = vec![0.0; 8760];
+    run_with(
+        "no sun, no sky: both films, wind at 5 m in a city, the glass's radiative film less its view of glass (diagnostic)",
+        &r_se_local,
+        &u_local_self,
+        Some(&zero),
+        0.5,
+        false,
+    );
     println!("| no sun (no transmitted, no absorbed solar) | heating | cooling |");
     run("wind film, no sky loss", &u_wind, Some(&zero), 0.5, false);
     run("wind film, sky 11 K", &u_wind, None, 0.5, false);
