@@ -10,11 +10,11 @@ use super::energyplus::{
 use super::ground::{slab_u_value, GroundSlab};
 use super::programs::{Calendar, UsageProgram};
 use super::{
-    exterior_film_resistance_m2k_w, glazing_u_in_wind, glazing_u_with_inside_convection,
-    internal_mass, opaque_solar_gains_under_sky_w, simulate, sky_temperature_c,
-    solar_gains_from_irradiance, wind_speed_at_height_m_s, EnergyError, GlazedFacade,
-    GroundCoupling, MassClass, MassElement, OpaqueElement, OpaqueSolar, SimOptions, SimResult,
-    SolarDistribution, SolarInput, Zone, F_W_NON_SCATTERING, R_SE,
+    exterior_film_resistance_m2k_w, exterior_film_share_factor, glazing_u_in_wind,
+    glazing_u_with_inside_convection, internal_mass, opaque_solar_gains_under_sky_w, simulate,
+    sky_temperature_c, solar_gains_from_irradiance, wind_speed_at_height_m_s, EnergyError,
+    GlazedFacade, GroundCoupling, MassClass, MassElement, OpaqueElement, OpaqueSolar, SimOptions,
+    SimResult, SolarDistribution, SolarInput, Zone, F_W_NON_SCATTERING, R_SE,
 };
 use crate::kernels::analysis::enclosure::{
     enclosure, plan_outline, vertical_irradiance_isotropic, Enclosure,
@@ -55,6 +55,8 @@ pub struct Construction {
     pub glazing_film: GlazingFilm,
     /// The glazing's inside film: the rated U's or natural convection at the glass's temperature.
     pub glazing_inside_film: GlazingInsideFilm,
+    /// The roof's external film in its solar and sky flows (ISO 13790 11.4.6).
+    pub roof_film: RoofFilm,
     /// U of the curtain walls' opaque part.
     pub wall_u_w_m2k: f64,
     /// Solar absorptance of the curtain walls' opaque part.
@@ -111,6 +113,20 @@ pub enum GlazingFilm {
     /// As `Wind` with the wind at the curtain walls' mean height over the EnergyPlus engine's
     /// terrain ([`SITE_TERRAIN`], suburbs) in place of the weather station's at 10 m in open
     /// country ([`wind_speed_at_height_m_s`]).
+    LocalWind,
+}
+
+/// The roof's external surface film in ISO 13790 11.4.6's flows (`R_se U A` times the absorbed
+/// solar less the long-wave loss to the sky).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RoofFilm {
+    /// EN ISO 6946's R_se = 0.04 m2K/W every hour (a wind of about 4 m/s).
+    Standard,
+    /// Each hour EN ISO 6946:2017 Annex C.3's film (`h_ce = 4 + 4 v`, the roof's emissivity) in
+    /// the wind at the roof's area-weighted mean height over [`SITE_TERRAIN`], and the roof's U
+    /// with it, in the 11.4.6 flows ([`exterior_film_share_factor`]); the roof's conduction in the
+    /// network keeps the rated U.
     LocalWind,
 }
 
@@ -326,6 +342,29 @@ pub fn floor_loss(
         },
         None => FloorLoss::Adiabatic,
     })
+}
+
+/// The shell's area-weighted centroid height above the ground, m.
+fn roof_mean_height_m(shell: &Mesh, ground_z_m: f64) -> f64 {
+    let (mut moment, mut area) = (0.0, 0.0);
+    for [a, b, c] in shell.triangles() {
+        let [pa, pb, pc] = [a, b, c].map(|i| shell.vertices[i as usize]);
+        let u = [pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]];
+        let v = [pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]];
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        let da = 0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        moment += da * ((pa[2] + pb[2] + pc[2]) / 3.0 - ground_z_m);
+        area += da;
+    }
+    if area > 0.0 {
+        (moment / area).max(0.0)
+    } else {
+        0.0
+    }
 }
 
 /// The curtain walls' area-weighted centroid height above the ground, m: each panel a trapezoid
@@ -607,6 +646,16 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         sky_difference.as_deref(),
     )
     .map_err(|e| HallError::RoofIrradiance(e.to_string()))?;
+    let mut roof_solar = roof_solar;
+    if c.roof_film == RoofFilm::LocalWind {
+        let height = roof_mean_height_m(input.shell, input.ground_z_m).max(WIND_HEIGHT_MIN_M);
+        let station = r.wind_speed_m_s.require("wind speed")?;
+        for (h, flow) in roof_solar.iter_mut().enumerate() {
+            let v = wind_speed_at_height_m_s(station[h], height, SITE_TERRAIN)?;
+            let r_se = exterior_film_resistance_m2k_w(v, temperature[h], c.opaque_emissivity)?;
+            *flow *= exterior_film_share_factor(zone.roof_u_w_m2k, r_se)?;
+        }
+    }
     // The curtain walls (ISO 13790 11.4.6, F_r 0.5 for vertical elements): the glazing's and the
     // opaque part's long-wave loss to the sky, and the solar the opaque part absorbs, on the
     // walls' area-weighted mean irradiance.
@@ -717,6 +766,7 @@ mod tests {
                 glazing_g: 0.85,
                 glazing_film: GlazingFilm::Standard,
                 glazing_inside_film: GlazingInsideFilm::Rated,
+                roof_film: RoofFilm::Standard,
                 roof_concrete_thickness_m: 0.1,
                 roof_insulation_thickness_m: 0.05,
                 wall_u_w_m2k: 0.5,
@@ -945,6 +995,34 @@ mod tests {
         let convection = hall_energy(&convection).unwrap();
         let rated = hall_energy(&inputs(&shell, &shipped)).unwrap();
         assert!(convection.simulation.heating_kwh < rated.simulation.heating_kwh);
+    }
+
+    #[test]
+    fn the_roofs_film_in_still_air_scales_its_flows_by_hand() {
+        // Still air at 10 °C every hour: whatever the roof's height, Annex C.3's film is
+        // 1 / (4 + 0.9 x 4 sigma (283.15 K)^3) = 1 / (4 + 0.9 x 5.148983) = 0.115820 m2K/W, the roof's
+        // U with it 1 / (1/0.66 - 0.04 + 0.115820) and the 11.4.6 flows R_se U / (0.04 x 0.66) =
+        // 2.757512 times the standard film's, hour by hour.
+        let mut weather = shipped_weather();
+        weather.records.wind_speed_m_s.values = vec![0.0; 8760];
+        weather.records.dry_bulb_c.values = vec![10.0; 8760];
+        let shell = tent();
+        let standard = hall_energy(&inputs(&shell, &weather)).unwrap();
+        let mut windless = inputs(&shell, &weather);
+        windless.construction.roof_film = RoofFilm::LocalWind;
+        let windless = hall_energy(&windless).unwrap();
+        let ratio = windless.roof_solar_kwh / standard.roof_solar_kwh;
+        assert!((ratio - 2.757_512).abs() < 1e-6, "{ratio}");
+        // Only the roof's flows change.
+        assert_eq!(windless.wall_solar_kwh, standard.wall_solar_kwh);
+        assert_eq!(windless.glazing_solar_kwh, standard.glazing_solar_kwh);
+        // A wind thins the film: the share falls toward the standard's.
+        weather.records.wind_speed_m_s.values = vec![4.0; 8760];
+        let mut windy = inputs(&shell, &weather);
+        windy.construction.roof_film = RoofFilm::LocalWind;
+        let windy = hall_energy(&windy).unwrap();
+        let windy_ratio = windy.roof_solar_kwh / standard.roof_solar_kwh;
+        assert!(windy_ratio > 1.0 && windy_ratio < ratio, "{windy_ratio}");
     }
 
     #[test]

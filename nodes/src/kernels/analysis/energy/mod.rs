@@ -164,6 +164,23 @@ pub fn exterior_film_resistance_m2k_w(
     Ok(1.0 / (4.0 + 4.0 * wind_speed_m_s + emissivity * h_r0))
 }
 
+/// An element's share of the solar it absorbs on its outer face, and of its long-wave loss to the
+/// sky, with the external film `r_se_m2k_w` in place of the rated U's [`R_SE`], relative to the
+/// rated share: `R_se U' / (0.04 U)` with `1/U' = 1/U - 0.04 + R_se` (ISO 13790 11.4.6's `R_se U`,
+/// eqs. 44 and 45, with EN ISO 6946's R_se of the element).
+pub fn exterior_film_share_factor(u_rated_w_m2k: f64, r_se_m2k_w: f64) -> Result<f64, EnergyError> {
+    if !(u_rated_w_m2k.is_finite() && u_rated_w_m2k > 0.0 && 1.0 / u_rated_w_m2k > R_SE) {
+        return Err(EnergyError::InvalidParameter {
+            name: "roof_u_w_m2k",
+            value: u_rated_w_m2k,
+            expected: "must be > 0 and below 1 / R_se = 25 W/m2K (it includes the 0.04 m2K/W external film)",
+        });
+    }
+    check_finite_nonneg("r_se_m2k_w", r_se_m2k_w)?;
+    let u = 1.0 / (1.0 / u_rated_w_m2k - R_SE + r_se_m2k_w);
+    Ok(r_se_m2k_w * u / (R_SE * u_rated_w_m2k))
+}
+
 /// The glazing's U in the hour's wind, W/(m2 K): the rated U (EN 673 / EN ISO 10077-1, with the
 /// standard R_se = 0.04 m2K/W) with its external film replaced by
 /// [`exterior_film_resistance_m2k_w`]: `1/U = 1/U_rated - 0.04 + R_se(v, theta_e, eps)`.

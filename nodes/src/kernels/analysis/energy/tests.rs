@@ -1308,13 +1308,14 @@ fn eplus_box_hall_comparison() {
         vertical_beta,
         true,
     );
-    // The roof's external film in the hour's wind at its 10 m over the script's `City` (EN ISO 6946
-    // Annex C.3, the EPS's emissivity 0.9) in 11.4.6's R_se U, the roof's conduction kept rated.
+    // `roof_film: local_wind`: the roof's external film in the hour's wind at its 10 m over the
+    // script's `City` (EN ISO 6946 Annex C.3, the EPS's emissivity 0.9) in 11.4.6's R_se U, the
+    // roof's conduction kept rated.
     let roof_film: Vec<f64> = (0..8760)
         .map(|h| {
             let v = wind_speed_at_height_m_s(wind[h], h_roof_m, Terrain::City).unwrap();
             let r_se = exterior_film_resistance_m2k_w(v, te[h], 0.9).unwrap();
-            r_se / (1.0 / u_roof - R_SE + r_se) / (R_SE * u_roof)
+            exterior_film_share_factor(u_roof, r_se).unwrap()
         })
         .collect();
     println!(
@@ -1330,6 +1331,16 @@ fn eplus_box_hall_comparison() {
         true,
         &roof_film,
         true,
+    );
+    run_full(
+        "+ both, wind at 5 m in a city, the roof's 11.4.6 film in the wind at 10 m, no solar absorbed by the roof",
+        &r_se_local,
+        &u_local,
+        Some(&sky_difference),
+        0.5,
+        true,
+        &roof_film,
+        false,
     );
     // EnergyPlus's roof with a solar absorptance of 0.01 (EPLUS_ROOF_ABS=0.01) against the 5R1C's
     // without the roof's absorbed solar (its sky loss kept).
@@ -1424,6 +1435,26 @@ fn eplus_box_hall_comparison() {
         0.5,
         false,
     );
+}
+
+#[test]
+fn the_exterior_film_share_factor_by_hand() {
+    // The roof of 100 mm concrete (2.0 W/mK) on 50 mm EPS (0.038): R = 0.10 + 0.05 + 1.315789 +
+    // 0.04 = 1.505789 m2K/W. With R_se 0.1: U' = 1 / 1.565789 = 0.638655, and the 11.4.6 share
+    // 0.1 x 0.638655 / (0.04 x 0.664103) = 2.404202; the rated film gives 1.
+    let u = u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_UPWARD, R_SE).unwrap();
+    assert!((exterior_film_share_factor(u, R_SE).unwrap() - 1.0).abs() < 1e-12);
+    let f = exterior_film_share_factor(u, 0.1).unwrap();
+    assert!((f - 2.404_202).abs() < 1e-6, "{f}");
+    // No film, no share; a U beyond the rated film's is named.
+    assert_eq!(exterior_film_share_factor(u, 0.0).unwrap(), 0.0);
+    assert!(matches!(
+        exterior_film_share_factor(30.0, 0.1),
+        Err(EnergyError::InvalidParameter {
+            name: "roof_u_w_m2k",
+            ..
+        })
+    ));
 }
 
 #[test]

@@ -36,8 +36,8 @@
 //!   solar EnergyPlus's roof and opaque wall faces absorb (ISO 13790 11.3.4's share that flows in);
 //!   their long-wave exchange with the sky is inside EnergyPlus's surface heat balance and not
 //!   separated.
-//! * Not used: `mass_class` and `mass` (EnergyPlus has the layers), `glazing_film` and
-//!   `glazing_inside_film` (its own films), `sky_temperature_difference_k` and `sky_temperature`
+//! * Not used: `mass_class` and `mass` (EnergyPlus has the layers), `glazing_film`,
+//!   `glazing_inside_film` and `roof_film` (its own films), `sky_temperature_difference_k` and `sky_temperature`
 //!   (EnergyPlus's sky from the weather's horizontal infrared), the linked wall and roof
 //!   irradiance (EnergyPlus casts its own shadows).
 
