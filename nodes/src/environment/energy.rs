@@ -135,7 +135,8 @@ impl NodeType for Energy {
              +68 %, cooling +26 % with the defaults, +29 % and -17 % with `glazing_film: wind` and `mass: elements`, \
              +21 % and -4.5 % adding `solar_split: floor`, +7.1 % and +10.2 % adding `glazing_inside_film: \
              natural_convection`, `glazing_film: local_wind` and `sky_temperature: weather` (on the Heimberg hall +15.6 % \
-             and -10.8 %): use it to compare alternatives, not for absolute demand.",
+             and -10.8 %); `roof_film: local_wind` as well: +7.1 % and +18.3 % (Heimberg +16.7 % and +3.8 %): use it \
+             to compare alternatives, not for absolute demand.",
         )
         .input("mesh", PortType::Data(MESH), "The standing shell; the ground is the plane of its lowest boundary vertex (its supports).")
         .input("weather", PortType::Data(WEATHER), "Hourly dry bulb and irradiation.")

@@ -1322,42 +1322,36 @@ fn eplus_box_hall_comparison() {
         "roof R_se U in the local wind over the rated: mean {:.2}",
         roof_film.iter().sum::<f64>() / 8760.0
     );
-    run_full(
-        "+ both, wind at 5 m in a city, the roof's 11.4.6 film in the wind at 10 m",
-        &r_se_local,
-        &u_local,
-        Some(&sky_difference),
-        0.5,
-        true,
-        &roof_film,
-        true,
-    );
-    run_full(
-        "+ both, wind at 5 m in a city, the roof's 11.4.6 film in the wind at 10 m, no solar absorbed by the roof",
-        &r_se_local,
-        &u_local,
-        Some(&sky_difference),
-        0.5,
-        true,
-        &roof_film,
-        false,
-    );
     // EnergyPlus's roof with a solar absorptance of 0.01 (EPLUS_ROOF_ABS=0.01) against the 5R1C's
-    // without the roof's absorbed solar (its sky loss kept).
-    run_full(
-        "+ both, wind at 5 m in a city, no solar absorbed by the roof",
-        &r_se_local,
-        &u_local,
-        Some(&sky_difference),
-        0.5,
-        true,
-        &rated_roof_film,
-        false,
-    );
+    // without the roof's absorbed solar (its sky loss kept), with either roof film.
+    for (label, film, roof_sun) in [
+        (
+            "the roof's 11.4.6 film in the wind at 10 m",
+            &roof_film,
+            true,
+        ),
+        (
+            "the roof's 11.4.6 film in the wind at 10 m, no solar absorbed by the roof",
+            &roof_film,
+            false,
+        ),
+        ("no solar absorbed by the roof", &rated_roof_film, false),
+    ] {
+        run_full(
+            &format!("+ both, wind at 5 m in a city, {label}"),
+            &r_se_local,
+            &u_local,
+            Some(&sky_difference),
+            0.5,
+            true,
+            film,
+            roof_sun,
+        );
+    }
     // Diagnostic: the glazing's inside radiative film to the room less the share of the room's
     // surface that is glazing at about the glass's own temperature (area-weighted: A_glazing /
     // A_t), through an effective emissivity in EN 673's h_r = 4.4 eps / 0.837.
-    let glass_share = glass / a_real.unwrap();
+    let glass_share = glass / (2.0 * a_f + 2.0 * (lx + ly) * h);
     let u_local_self: Vec<f64> = (0..8760)
         .map(|h| {
             let indoor = if te[h] > 26.0 { 26.0 } else { 20.0 };
