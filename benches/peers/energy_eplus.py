@@ -28,7 +28,6 @@ Experiment switches, one EnergyPlus input changed at a time (environment variabl
   EPLUS_FLOOR_ABS=a         solar absorptance of the floor slab's inside face (default 0.7)
   EPLUS_ROOF_ABS=a          solar absorptance of the roof's (and the frame strips') outside face (default 0.7);
                             with EPLUS_SHGC=0.01 and EPLUS_SKY=air, 0.01 leaves no sun and no sky on any face
-  EPLUS_HOUT=h              a constant outside convection coefficient on every opaque surface, W/m2K
   EPLUS_INF_DENSITY=basis   ZoneInfiltration density basis (Outdoor, Standard, Indoor; default Outdoor)
 Also printed: where the transmitted solar goes (absorbed by the floor, the roof, the opaque frame strips; the rest
 leaves through the glazing or is absorbed in it from inside).
@@ -58,7 +57,6 @@ GLASS_HOUT = os.environ.get("EPLUS_GLASS_HOUT")
 DETAILED = os.environ.get("EPLUS_GLASS", "") == "detailed"
 FLOOR_ABS = float(os.environ.get("EPLUS_FLOOR_ABS", "0.7"))
 ROOF_ABS = float(os.environ.get("EPLUS_ROOF_ABS", "0.7"))
-HOUT = os.environ.get("EPLUS_HOUT")
 INF_DENSITY = os.environ.get("EPLUS_INF_DENSITY", "")
 
 # programs::sports_hall() (SIA 2024 Turnhalle / TEASER Gym): occupants 6 W/m2, lighting 10.5, no equipment
@@ -131,11 +129,6 @@ coeffs = [f"{side}, Value, {h}, , " for side, h in (("Inside", GLASS_HIN), ("Out
 if coeffs:
     extra += ("SurfaceProperty:ConvectionCoefficients:MultipleSurface, AllExteriorWindows, "
               + ", ".join(coeffs) + ";\n")
-if HOUT:
-    extra += ("SurfaceProperty:ConvectionCoefficients:MultipleSurface, AllExteriorRoofs, "
-              f"Outside, Value, {HOUT}, , ;\n"
-              "SurfaceProperty:ConvectionCoefficients:MultipleSurface, AllExteriorWalls, "
-              f"Outside, Value, {HOUT}, , ;\n")
 
 idf = f"""Version, 25.2;
 SimulationControl, No, No, No, No, Yes, No, 1;
