@@ -748,6 +748,49 @@ fn vertical_irradiance(
         .collect()
 }
 
+/// The 5R1C's heat loss element by element over its heating hours, as the EnergyPlus script prints
+/// its own: the glazing `H_tr,w (theta_s - theta_e)` (its U hour by hour), the opaque path
+/// `H_tr,em (theta_m - theta_e)` shared among the roof and the other elements by their `U A`, the air
+/// `H_ve (theta_air - theta_e)`; each also over the hours' sum of `theta_air - theta_e`, W/K.
+fn print_element_flows(r: &SimResult, zone: &Zone, te: &[f64], u_glazing: &[f64]) {
+    let n = r.network;
+    let hours: Vec<usize> = (0..te.len()).filter(|&h| r.heating_w[h] > 0.0).collect();
+    let dt: f64 = hours.iter().map(|&h| r.air_temperature_c[h] - te[h]).sum();
+    let roof_share = zone.roof_area_m2 * zone.roof_u_w_m2k / n.h_tr_op;
+    let sum = |f: &dyn Fn(usize) -> f64| hours.iter().map(|&h| f(h)).sum::<f64>() / 1000.0;
+    let glazing =
+        sum(&|h| zone.glazing_area_m2 * u_glazing[h] * (r.surface_temperature_c[h] - te[h]));
+    let opaque = sum(&|h| n.h_tr_em * (r.mass_temperature_c[h] - te[h]));
+    let air = sum(&|h| n.h_ve * (r.air_temperature_c[h] - te[h]));
+    let heating = sum(&|h| r.heating_w[h]);
+    println!(
+        "  heat loss by element over the {} heating hours (sum of T_air - T_out {dt:.0} K h; heating {heating:.0} kWh):",
+        hours.len()
+    );
+    for (label, kwh) in [
+        ("roof", roof_share * opaque),
+        ("frame strips", (1.0 - roof_share) * opaque),
+        ("glazing", glazing),
+        ("infiltration", air),
+        ("sum", glazing + opaque + air),
+    ] {
+        println!("    {label}: {kwh:.0} kWh, {:.0} W/K", 1000.0 * kwh / dt);
+    }
+    let mean =
+        |f: &dyn Fn(usize) -> f64| hours.iter().map(|&h| f(h)).sum::<f64>() / hours.len() as f64;
+    println!(
+        "    air less surface node {:.2} K, air less mass node {:.2} K; glazing U {:.2} W/m2K; H_tr,is {:.0}, H_tr,ms {:.0}, H_tr,em {:.0}, H_tr,op {:.0}, H_ve {:.0} W/K",
+        mean(&|h| r.air_temperature_c[h] - r.surface_temperature_c[h]),
+        mean(&|h| r.air_temperature_c[h] - r.mass_temperature_c[h]),
+        mean(&|h| u_glazing[h]),
+        n.h_tr_is,
+        n.h_tr_ms,
+        n.h_tr_em,
+        n.h_tr_op,
+        n.h_ve
+    );
+}
+
 #[test]
 #[ignore = "prints the EnergyPlus comparison table; run with --ignored --nocapture"]
 fn eplus_box_hall_comparison() {
@@ -783,6 +826,7 @@ fn eplus_box_hall_comparison() {
     }
     assert_eq!(te.len(), 8760);
     let (lx, ly, h) = (72.0, 48.0, 10.0);
+    let h_roof_m = h;
     // Same window areas as the EnergyPlus model (10 mm inset).
     let (a_s, a_e) = ((lx - 0.02) * (h - 0.02), (ly - 0.02) * (h - 0.02));
     let i_s = vertical_irradiance(&rows, 45.0, 8.0, (0.0, -1.0));
@@ -1143,20 +1187,27 @@ fn eplus_box_hall_comparison() {
         sky_difference.iter().sum::<f64>() / 8760.0
     );
     let floor_split = SolarDistribution::Floor { absorptance: 0.7 };
-    let run_with = |label: &str,
+    // The roof's 11.4.6 flows are R_se U A (alpha I - F_r h_r dtheta); `roof_film` scales them
+    // from the rated R_se U hour by hour (1 every hour: the rated film).
+    let run_full = |label: &str,
                     r_se: &[f64],
                     u: &[f64],
                     sky: Option<&[f64]>,
                     glass_sky_factor: f64,
-                    sun: bool| {
+                    sun: bool,
+                    roof_film: &[f64],
+                    roof_sun: bool| {
         let dark = vec![0.0; 8760];
-        let roof =
-            opaque_solar_gains_under_sky_w(&roof_element, if sun { &ghi } else { &dark }, sky)
-                .unwrap();
+        let roof = opaque_solar_gains_under_sky_w(
+            &roof_element,
+            if sun && roof_sun { &ghi } else { &dark },
+            sky,
+        )
+        .unwrap();
         let other: Vec<f64> = (0..8760)
             .map(|h| {
                 let d = sky.map_or(11.0, |s| s[h]);
-                roof[h] - glass_sky_factor * r_se[h] * u[h] * glass * 5.0 * 0.837 * d
+                roof_film[h] * roof[h] - glass_sky_factor * r_se[h] * u[h] * glass * 5.0 * 0.837 * d
             })
             .collect();
         let zone = Zone {
@@ -1174,6 +1225,27 @@ fn eplus_box_hall_comparison() {
         };
         let r = simulate(&zone, &te, solar, &ig, &options).unwrap();
         println!("| {label} | {:.0} | {:.0} |", r.heating_kwh, r.cooling_kwh);
+        if !sun && sky.is_some_and(|s| s.iter().all(|&d| d == 0.0)) {
+            print_element_flows(&r, &zone, &te, u);
+        }
+    };
+    let rated_roof_film = vec![1.0; 8760];
+    let run_with = |label: &str,
+                    r_se: &[f64],
+                    u: &[f64],
+                    sky: Option<&[f64]>,
+                    glass_sky_factor: f64,
+                    sun: bool| {
+        run_full(
+            label,
+            r_se,
+            u,
+            sky,
+            glass_sky_factor,
+            sun,
+            &rated_roof_film,
+            true,
+        )
     };
     let run = |label: &str, u: &[f64], sky: Option<&[f64]>, glass_sky_factor: f64, sun: bool| {
         run_with(label, &r_se, u, sky, glass_sky_factor, sun)
@@ -1236,7 +1308,80 @@ fn eplus_box_hall_comparison() {
         vertical_beta,
         true,
     );
+    // `roof_film: local_wind`: the roof's external film in the hour's wind at its 10 m over the
+    // script's `City` (EN ISO 6946 Annex C.3, the EPS's emissivity 0.9) in 11.4.6's R_se U, the
+    // roof's conduction kept rated.
+    let roof_film: Vec<f64> = (0..8760)
+        .map(|h| {
+            let v = wind_speed_at_height_m_s(wind[h], h_roof_m, Terrain::City).unwrap();
+            let r_se = exterior_film_resistance_m2k_w(v, te[h], 0.9).unwrap();
+            exterior_film_share_factor(u_roof, r_se).unwrap()
+        })
+        .collect();
+    println!(
+        "roof R_se U in the local wind over the rated: mean {:.2}",
+        roof_film.iter().sum::<f64>() / 8760.0
+    );
+    // EnergyPlus's roof with a solar absorptance of 0.01 (EPLUS_ROOF_ABS=0.01) against the 5R1C's
+    // without the roof's absorbed solar (its sky loss kept), with either roof film.
+    for (label, film, roof_sun) in [
+        (
+            "the roof's 11.4.6 film in the wind at 10 m",
+            &roof_film,
+            true,
+        ),
+        (
+            "the roof's 11.4.6 film in the wind at 10 m, no solar absorbed by the roof",
+            &roof_film,
+            false,
+        ),
+        ("no solar absorbed by the roof", &rated_roof_film, false),
+    ] {
+        run_full(
+            &format!("+ both, wind at 5 m in a city, {label}"),
+            &r_se_local,
+            &u_local,
+            Some(&sky_difference),
+            0.5,
+            true,
+            film,
+            roof_sun,
+        );
+    }
+    // Diagnostic: the glazing's inside radiative film to the room less the share of the room's
+    // surface that is glazing at about the glass's own temperature (area-weighted: A_glazing /
+    // A_t), through an effective emissivity in EN 673's h_r = 4.4 eps / 0.837.
+    let glass_share = glass / (2.0 * a_f + 2.0 * (lx + ly) * h);
+    let u_local_self: Vec<f64> = (0..8760)
+        .map(|h| {
+            let indoor = if te[h] > 26.0 { 26.0 } else { 20.0 };
+            let eps = 0.837 * (1.0 - glass_share);
+            glazing_u_with_inside_convection(5.8, Some(r_se_local[h]), indoor, te[h], eps)
+                .unwrap()
+                .0
+        })
+        .collect();
+    println!(
+        "glazing U, local wind, natural convection, the glass's view of the glass taken off the radiative film ({glass_share:.3}): mean {:.2} W/m2K",
+        u_local_self.iter().sum::<f64>() / 8760.0
+    );
+    run_with(
+        "+ both, wind at 5 m in a city, the glass's radiative film less its view of glass (diagnostic)",
+        &r_se_local,
+        &u_local_self,
+        Some(&sky_difference),
+        0.5,
+        true,
+    );
     let zero = vec![0.0; 8760];
+    run_with(
+        "no sun, no sky: both films, wind at 5 m in a city, the glass's radiative film less its view of glass (diagnostic)",
+        &r_se_local,
+        &u_local_self,
+        Some(&zero),
+        0.5,
+        false,
+    );
     println!("| no sun (no transmitted, no absorbed solar) | heating | cooling |");
     run("wind film, no sky loss", &u_wind, Some(&zero), 0.5, false);
     run("wind film, sky 11 K", &u_wind, None, 0.5, false);
@@ -1284,6 +1429,26 @@ fn eplus_box_hall_comparison() {
         0.5,
         false,
     );
+}
+
+#[test]
+fn the_exterior_film_share_factor_by_hand() {
+    // The roof of 100 mm concrete (2.0 W/mK) on 50 mm EPS (0.038): R = 0.10 + 0.05 + 1.315789 +
+    // 0.04 = 1.505789 m2K/W. With R_se 0.1: U' = 1 / 1.565789 = 0.638655, and the 11.4.6 share
+    // 0.1 x 0.638655 / (0.04 x 0.664103) = 2.404202; the rated film gives 1.
+    let u = u_value_from_layers(&[(0.10, 2.0), (0.05, 0.038)], R_SI_UPWARD, R_SE).unwrap();
+    assert!((exterior_film_share_factor(u, R_SE).unwrap() - 1.0).abs() < 1e-12);
+    let f = exterior_film_share_factor(u, 0.1).unwrap();
+    assert!((f - 2.404_202).abs() < 1e-6, "{f}");
+    // No film, no share; a U beyond the rated film's is named.
+    assert_eq!(exterior_film_share_factor(u, 0.0).unwrap(), 0.0);
+    assert!(matches!(
+        exterior_film_share_factor(30.0, 0.1),
+        Err(EnergyError::InvalidParameter {
+            name: "roof_u_w_m2k",
+            ..
+        })
+    ));
 }
 
 #[test]
