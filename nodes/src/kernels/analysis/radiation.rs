@@ -53,6 +53,7 @@ use crate::kernels::climate::sky::{
     sky_hours, sky_patches, CumulativeSky, HourlyInput, SkyError, SkyHour, SkyOptions, SkyPatch,
     SunRay,
 };
+use crate::kernels::geometry::buckets::Buckets;
 use crate::kernels::geometry::bvh::{
     many_rays_per_origin, Bundle, Bvh, FanTracer, OriginRays, ParallelRays, RayFan,
 };
@@ -217,29 +218,19 @@ impl Enclosure {
                 }
             })
             .collect();
-        let mut start = vec![0u32; sectors + 1];
-        for &(first, count) in &spans {
-            for k in 0..count {
-                start[(first + k) % sectors + 1] += 1;
-            }
-        }
-        for k in 0..sectors {
-            start[k + 1] += start[k];
-        }
-        let mut next = start[..sectors].to_vec();
-        let mut listed = vec![0u32; start[sectors] as usize];
-        for (i, &(first, count)) in spans.iter().enumerate() {
-            for k in 0..count {
-                let c = (first + k) % sectors;
-                listed[next[c] as usize] = i as u32;
-                next[c] += 1;
-            }
-        }
+        let mut listed = Buckets::new();
+        listed.fill(sectors, || {
+            spans
+                .iter()
+                .enumerate()
+                .flat_map(move |(i, &(first, count))| {
+                    (0..count).map(move |k| (i as u32, (first + k) % sectors))
+                })
+        });
         WallsFrom {
             enclosure: self,
             o,
             edges,
-            start,
             listed,
         }
     }
@@ -276,10 +267,8 @@ pub(crate) struct WallsFrom<'a> {
     enclosure: &'a Enclosure,
     o: [f64; 3],
     edges: Vec<WallEdge>,
-    /// Per sector of plan direction (of `start.len() - 1`, by [`pseudo_angle`]), where its
-    /// edges start in `listed`; one more at the end.
-    start: Vec<u32>,
-    listed: Vec<u32>,
+    /// Per sector of plan direction (by [`pseudo_angle`]), the edges seen in it.
+    listed: Buckets,
 }
 
 impl WallsFrom<'_> {
@@ -289,11 +278,11 @@ impl WallsFrom<'_> {
         if dh < 1e-12 {
             return 1.0;
         }
-        let sectors = self.start.len() - 1;
+        let sectors = self.listed.len();
         let p = pseudo_angle([d[0], d[1]]);
         let k = ((p * sectors as f64 / 4.0) as usize).min(sectors - 1);
         let mut t_exit = f64::INFINITY;
-        for &i in &self.listed[self.start[k] as usize..self.start[k + 1] as usize] {
+        for &i in self.listed.get(k) {
             let g = &self.edges[i as usize];
             let den = d[0] * g.e[1] - d[1] * g.e[0];
             if den.abs() < 1e-300 {

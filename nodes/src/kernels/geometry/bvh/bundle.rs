@@ -21,6 +21,7 @@
 use nalgebra::Vector3;
 
 use super::{intersect, Bvh, EDGE_TOL};
+use crate::kernels::geometry::buckets::Buckets;
 
 /// Per triangle, what binning needs in every direction.
 #[derive(Clone, Copy, Debug)]
@@ -116,12 +117,8 @@ struct Bins {
     /// Cells along each axis, and the inverse of their side.
     n: [usize; 2],
     inv: f64,
-    /// Per cell (row-major), where its origins start in `sorted`; one more at the end.
-    start: Vec<u32>,
-    /// The traced origins by cell, ascending within a cell.
-    sorted: Vec<u32>,
-    /// Per origin, its cell (`u32::MAX`: not traced).
-    cell_of: Vec<u32>,
+    /// Per cell (row-major), its traced origins, ascending.
+    cells: Buckets,
     /// Per origin, its projection on the plane and its depth along the unit direction.
     at: Vec<[f64; 3]>,
 }
@@ -147,7 +144,7 @@ impl Bins {
     /// Monotone in `x`, so a point inside a rectangle has its cell inside the rectangle's.
     #[inline]
     fn index(&self, x: f64, axis: usize) -> usize {
-        (((x - self.lo[axis]) * self.inv).max(0.0) as usize).min(self.n[axis] - 1)
+        cell_index(x, self.lo[axis], self.inv, self.n[axis])
     }
 
     /// Bins the origins whose `limit` is not NaN, seen along the unit `u`; false when there
@@ -184,46 +181,32 @@ impl Bins {
             self.n = [1, 1];
             self.inv = 0.0;
         }
-        let cells = self.n[0] * self.n[1];
-        self.start.clear();
-        self.start.resize(cells + 1, 0);
-        self.cell_of.clear();
         self.at.clear();
         self.at.extend(
             origins
                 .iter()
                 .map(|o| [dot(&b1, *o), dot(&b2, *o), dot(&u, *o)]),
         );
-        for (at, l) in self.at.iter().zip(limit) {
-            let c = if l.is_nan() {
-                u32::MAX
-            } else {
-                let [x, y, _] = *at;
-                let c = self.index(y, 1) * self.n[0] + self.index(x, 0);
-                self.start[c + 1] += 1;
-                c as u32
-            };
-            self.cell_of.push(c);
-        }
-        for c in 0..cells {
-            self.start[c + 1] += self.start[c];
-        }
-        self.sorted.clear();
-        self.sorted.resize(traced, 0);
-        // `start[c]` runs to the next cell's start while filling, then is put back.
-        for (p, &c) in self.cell_of.iter().enumerate() {
-            if c != u32::MAX {
-                let s = &mut self.start[c as usize];
-                self.sorted[*s as usize] = p as u32;
-                *s += 1;
-            }
-        }
-        for c in (1..=cells).rev() {
-            self.start[c] = self.start[c - 1];
-        }
-        self.start[0] = 0;
+        let (at, lo, inv, n) = (&self.at, self.lo, self.inv, self.n);
+        self.cells.fill(n[0] * n[1], || {
+            at.iter()
+                .zip(limit)
+                .enumerate()
+                .filter(|(_, (_, l))| !l.is_nan())
+                .map(move |(p, (&[x, y, _], _))| {
+                    let c =
+                        cell_index(y, lo[1], inv, n[1]) * n[0] + cell_index(x, lo[0], inv, n[0]);
+                    (p as u32, c)
+                })
+        });
         true
     }
+}
+
+/// The cell along an axis from `lo` with `n` cells of side `1 / inv` that holds `x` (clamped).
+#[inline]
+fn cell_index(x: f64, lo: f64, inv: f64, n: usize) -> usize {
+    (((x - lo) * inv).max(0.0) as usize).min(n - 1)
 }
 
 /// Every (triangle, origin) pair whose projections may meet, triangle by triangle in the tree's
@@ -278,9 +261,7 @@ fn sweep(rays: &ParallelRays, bins: &Bins, d: [f64; 3], mut visit: impl FnMut(us
         }
         for j in r[2]..=r[3] {
             let row = j * nx;
-            let from = bins.start[row + r[0]] as usize;
-            let to = bins.start[row + r[1] + 1] as usize;
-            for &o in &bins.sorted[from..to] {
+            for &o in bins.cells.run(row + r[0], row + r[1]) {
                 if near.as_ref().is_none_or(|n| n.may_hit(bins.at[o as usize])) {
                     visit(k, o as usize);
                 }

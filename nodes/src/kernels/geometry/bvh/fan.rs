@@ -19,6 +19,7 @@ use nalgebra::Vector3;
 
 use super::light_buffer::{direction_cell, hit_slack, triangle_rects};
 use super::{intersect, Bvh, Tri, EDGE_TOL, T_MIN_M};
+use crate::kernels::geometry::buckets::Buckets;
 
 /// A set of directions binned by the cube-face cells they are looked up in.
 #[derive(Clone, Debug)]
@@ -27,11 +28,9 @@ pub struct RayFan {
     n: usize,
     /// The directions in cell order.
     dirs: Vec<[f64; 3]>,
-    /// Per position in cell order, the direction's index as given.
-    id: Vec<u32>,
-    /// Per cell (face-major, then row, then column), where its directions start; one more at
-    /// the end.
-    start: Vec<u32>,
+    /// Per cell (face-major, then row, then column), the indices of its directions as given;
+    /// position `p` in cell order is `cells.items()[p]`.
+    cells: Buckets,
     /// Per cube face, whether any direction lies in it.
     face_used: [bool; 6],
     /// How many directions were given (zero and non-finite ones are never binned: no triangle
@@ -64,26 +63,15 @@ impl RayFan {
                     .flatten()
             })
             .collect();
-        let mut start = vec![0u32; cells + 1];
-        for &c in cell.iter().flatten() {
-            start[c + 1] += 1;
-        }
-        for c in 0..cells {
-            start[c + 1] += start[c];
-        }
-        let mut next = start[..cells].to_vec();
-        let binned = start[cells] as usize;
-        let mut sorted = vec![[0.0; 3]; binned];
-        let mut id = vec![0u32; binned];
-        for (i, c) in cell.iter().enumerate() {
-            if let Some(c) = *c {
-                let p = next[c] as usize;
-                sorted[p] = dirs[i];
-                id[p] = i as u32;
-                next[c] += 1;
-            }
-        }
-        let face_used = std::array::from_fn(|f| start[(f + 1) * n * n] > start[f * n * n]);
+        let mut binned = Buckets::new();
+        binned.fill(cells, || {
+            cell.iter()
+                .enumerate()
+                .filter_map(|(i, c)| c.map(|c| (i as u32, c)))
+        });
+        let sorted: Vec<[f64; 3]> = binned.items().iter().map(|&i| dirs[i as usize]).collect();
+        let face_used =
+            std::array::from_fn(|f| !binned.run(f * n * n, (f + 1) * n * n - 1).is_empty());
         let d_l1 = sorted
             .iter()
             .map(|d| d[0].abs() + d[1].abs() + d[2].abs())
@@ -93,8 +81,7 @@ impl RayFan {
             all_up: sorted.iter().all(|d| d[2] > 0.0),
             all_down: sorted.iter().all(|d| d[2] < 0.0),
             dirs: sorted,
-            id,
-            start,
+            cells: binned,
             face_used,
             len: dirs.len(),
             d_l1,
@@ -220,8 +207,8 @@ fn sweep(fan: &RayFan, bvh: &Bvh, origin: [f64; 3], mut visit: impl FnMut(usize,
             for j in r.j0 as usize..=r.j1 as usize {
                 // A row's cells are consecutive, so are their directions.
                 let row = (r.face as usize * n + j) * n;
-                let from = fan.start[row + r.i0 as usize] as usize;
-                let to = fan.start[row + r.i1 as usize + 1] as usize;
+                let from = fan.cells.start(row + r.i0 as usize);
+                let to = fan.cells.start(row + r.i1 as usize + 1);
                 for p in from..to {
                     visit(k, seen, p);
                 }
@@ -259,7 +246,7 @@ impl<'a> FanTracer<'a> {
     fn limits(&mut self, t_max: impl Fn(usize) -> Option<f64>) {
         self.t_max.clear();
         self.done.clear();
-        for &i in &self.fan.id {
+        for &i in self.fan.cells.items() {
             match t_max(i as usize) {
                 Some(t) if t > T_MIN_M => {
                     self.t_max.push(t);
@@ -298,7 +285,7 @@ impl<'a> FanTracer<'a> {
             };
             if blocked {
                 done[p] = true;
-                hit[fan.id[p] as usize] = true;
+                hit[fan.cells.items()[p] as usize] = true;
             }
         });
     }
@@ -336,7 +323,8 @@ impl<'a> FanTracer<'a> {
         hits.resize(fan.len, None);
         for (p, &k) in self.best.iter().enumerate() {
             if k != u32::MAX {
-                hits[fan.id[p] as usize] = Some((self.t_max[p], bvh.order[k as usize] as usize));
+                hits[fan.cells.items()[p] as usize] =
+                    Some((self.t_max[p], bvh.order[k as usize] as usize));
             }
         }
     }

@@ -15,6 +15,7 @@
 //! [`OriginRays`] makes that choice.
 
 use super::{intersect, Bvh, Tri};
+use crate::kernels::geometry::buckets::Buckets;
 
 /// Relative widening of each face's frustum, so a direction on a cube edge is inside the
 /// frustum of the face it is looked up in.
@@ -27,15 +28,11 @@ pub struct LightBuffer<'a> {
     origin: [f64; 3],
     /// Cells per face axis.
     n: usize,
-    /// Per cell (face-major, then row, then column), where its triangles start in `items`; one
-    /// entry more at the end.
-    start: Vec<u32>,
-    /// Triangle indices into the BVH's triangle array, ascending within a cell.
-    items: Vec<u32>,
+    /// Per cell (face-major, then row, then column), its triangles (indices into the BVH's
+    /// triangle array), ascending.
+    cells: Buckets,
     /// Per listed (triangle, face): the triangle and its cell rectangle, built in the first pass.
     rects: Vec<(u32, CellRect)>,
-    /// Per cell, the next free place in `items` while filling.
-    next: Vec<u32>,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -87,10 +84,8 @@ impl<'a> LightBuffer<'a> {
             bvh,
             origin: [f64::NAN; 3],
             n,
-            start: Vec::new(),
-            items: Vec::new(),
+            cells: Buckets::new(),
             rects: Vec::new(),
-            next: Vec::new(),
         }
     }
 
@@ -108,34 +103,14 @@ impl<'a> LightBuffer<'a> {
         for (k, tri) in self.bvh.tris.iter().enumerate() {
             triangle_rects(tri, origin, n, |r| rects.push((k as u32, r)));
         }
-        let cells = 6 * n * n;
-        self.start.clear();
-        self.start.resize(cells + 1, 0);
-        let cell = |f: u8, i: u16, j: u16| (f as usize * n + j as usize) * n + i as usize;
-        for (_, r) in &self.rects {
-            for j in r.j0..=r.j1 {
-                for i in r.i0..=r.i1 {
-                    self.start[cell(r.face, i, j) + 1] += 1;
-                }
-            }
-        }
-        for c in 0..cells {
-            self.start[c + 1] += self.start[c];
-        }
-        self.items.clear();
-        self.items.resize(self.start[cells] as usize, 0);
-        // Fill in triangle order, so each cell's list ascends.
-        self.next.clear();
-        self.next.extend_from_slice(&self.start[..cells]);
-        for (k, r) in &self.rects {
-            for j in r.j0..=r.j1 {
-                for i in r.i0..=r.i1 {
-                    let c = cell(r.face, i, j);
-                    self.items[self.next[c] as usize] = *k;
-                    self.next[c] += 1;
-                }
-            }
-        }
+        let cell = move |f: u8, i: u16, j: u16| (f as usize * n + j as usize) * n + i as usize;
+        let rects = &self.rects;
+        // In triangle order, so each cell's list ascends.
+        self.cells.fill(6 * n * n, || {
+            rects.iter().flat_map(move |&(k, r)| {
+                (r.j0..=r.j1).flat_map(move |j| (r.i0..=r.i1).map(move |i| (k, cell(r.face, i, j))))
+            })
+        });
     }
 
     /// The triangles a ray from the origin along `d` can hit.
@@ -144,7 +119,7 @@ impl<'a> LightBuffer<'a> {
         let Some(cell) = direction_cell(d, self.n) else {
             return &[];
         };
-        &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
+        self.cells.get(cell)
     }
 
     /// True when the ray `origin + t d`, `T_MIN_M < t < t_max`, hits a triangle (the answer of
