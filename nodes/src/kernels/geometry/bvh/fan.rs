@@ -21,6 +21,9 @@ use super::light_buffer::{direction_cell, hit_slack, triangle_rects};
 use super::{intersect, Bvh, Tri, EDGE_TOL, T_MIN_M};
 use crate::kernels::geometry::buckets::Buckets;
 
+/// Cube-face cells per direction of a [`RayFan::new`] (the answers do not depend on it).
+const CELLS_PER_DIRECTION: f64 = 4.0;
+
 /// A set of directions binned by the cube-face cells they are looked up in.
 #[derive(Clone, Debug)]
 pub struct RayFan {
@@ -44,9 +47,13 @@ pub struct RayFan {
 }
 
 impl RayFan {
-    /// The directions binned in cells of about one direction each.
+    /// The directions binned in about four cells per direction: a triangle seen small then
+    /// tests fewer directions outside it, and an empty cell costs one lookup per row.
     pub fn new(dirs: &[[f64; 3]]) -> RayFan {
-        let n = ((dirs.len() as f64 / 6.0).sqrt().ceil() as usize).clamp(4, 64);
+        let n = ((CELLS_PER_DIRECTION * dirs.len() as f64 / 6.0)
+            .sqrt()
+            .ceil() as usize)
+            .clamp(4, 128);
         RayFan::with_cells(dirs, n)
     }
 
