@@ -3,7 +3,6 @@
 
 use super::behaviours::{check_finite, check_index, Behaviour, BehaviourKind};
 use super::RelaxError;
-use crate::kernels::geometry::buckets::Buckets;
 
 /// Photophilic (toward the attractors) or photophobic (away).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -118,18 +117,29 @@ impl SunAttraction {
                 0
             }
         };
-        let mut cells = Buckets::new();
-        cells.fill(nx * ny, || {
-            (0..count).map(|k| (agent(k) as u32, cell_of(x[agent(k)])))
-        });
+        let mut start = vec![0usize; nx * ny + 1];
+        for k in 0..count {
+            start[cell_of(x[agent(k)]) + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0usize; count];
+        for k in 0..count {
+            let c = cell_of(x[agent(k)]);
+            order[fill[c]] = agent(k);
+            fill[c] += 1;
+        }
         let mut near: Vec<u32> = Vec::with_capacity(self.attractors.len());
-        for members in cells.iter() {
+        for cell in start.windows(2) {
+            let members = &order[cell[0]..cell[1]];
             if members.is_empty() {
                 continue;
             }
             let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
             for &i in members {
-                let p = x[i as usize];
+                let p = x[i];
                 for c in 0..3 {
                     lo[c] = lo[c].min(p[c]);
                     hi[c] = hi[c].max(p[c]);
@@ -153,7 +163,7 @@ impl SunAttraction {
                 continue;
             }
             for &i in members {
-                f(i as usize, &near);
+                f(i, &near);
             }
         }
     }
