@@ -1,6 +1,6 @@
-//! Items grouped by bucket with a stable counting sort: directions by cube-face cell, triangles
-//! by cell of direction, origins by cell of a projection plane, wall edges by sector, agents by
-//! plan cell.
+//! Items grouped by bucket with a stable counting sort: a ray fan's directions by cube-face
+//! cell, a light buffer's triangles by cell of direction, parallel rays' origins by cell of
+//! their projection plane, the curtain walls' edges by sector of plan direction.
 //!
 //! One pass counts the items per bucket, a prefix sum gives each bucket's start, and a second
 //! pass places the items, each bucket's start serving as its cursor and then put back, so the
