@@ -54,7 +54,8 @@
 //!   (N/m), moments `M = [Mx, My, Mxy]` (N·m/m, `M = D κ`, κx = −w,xx), fibre stresses
 //!   `σ = N/t ± 6M/t²` (top = +e3 side) and their plane-stress von Mises value
 //!   `sqrt(σx² − σxσy + σy² + 3τxy²)`. Reactions are `K u − f` on restrained dofs, assembled
-//!   element by element.
+//!   element by element. `recovery.rs`: resultants at the vertices by superconvergent patch
+//!   recovery (Zienkiewicz & Zhu 1992) of the element centre values.
 //! * Nodes referenced by no triangle carry no dofs: they are listed in
 //!   [`ShellResults::unused_nodes`] with zero displacement.
 //!
@@ -100,6 +101,7 @@ mod model;
 pub mod models;
 pub mod pads;
 mod post;
+pub mod recovery;
 mod restraint;
 mod solve;
 #[cfg(test)]
@@ -114,6 +116,7 @@ pub use model::{
     Material, RigidFooting, ShellModel, ShellResults, SolverOptions, GRAVITY_M_S2,
 };
 pub use post::face_von_mises;
+pub use recovery::{recover_vertex_resultants, RecoveryMethod, ResultantSample, VertexResultant};
 pub use solve::solve_assembled;
 
 /// Assemble + solve.

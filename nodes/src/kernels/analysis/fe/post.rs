@@ -43,9 +43,14 @@ fn von_mises(s: Vector3<f64>) -> f64 {
         .sqrt()
 }
 
-/// An element's results from its centre resultants: fibre stresses `N/t ± 6M/t²`.
+/// Von Mises of the fibre stresses `N/t ± 6M/t²` at `[top (+e3), middle, bottom]`.
+pub(super) fn fibre_von_mises(nf: Vector3<f64>, m: Vector3<f64>, t: f64) -> [f64; 3] {
+    [1.0, 0.0, -1.0].map(|side| von_mises(nf / t + m * (side * 6.0 / (t * t))))
+}
+
+/// An element's results from its centre resultants.
 fn element_result(frame: &Frame, nf: Vector3<f64>, m: Vector3<f64>, t: f64) -> ElementResult {
-    let vm = [1.0, 0.0, -1.0].map(|side| von_mises(nf / t + m * (side * 6.0 / (t * t))));
+    let vm = fibre_von_mises(nf, m, t);
     ElementResult {
         frame: std::array::from_fn(|r| std::array::from_fn(|c| frame[(r, c)])),
         membrane_forces_n_per_m: nf.into(),
