@@ -15,8 +15,11 @@ example's fe_base params on its 10 supports (the example's, pinned) with pads of
 `--engine calculix` solves each mesh with CalculiX instead (S6 shells on the same triangles; S4 on the
 quads with `--quad-split quad4`);
 `--quad-split quad4` with MITC4 quads instead of two triangles per quad.
+`--stress-sampling face_centres | recovered_vertices` (FEAnalysis `stress_sampling`).
 Printed per mesh: vertices, pad vertices, max displacement, max von Mises and max von Mises outside
-the support zones (faces with a vertex in a pad or within --exclusion of one), the change from the previous mesh.
+the support zones (vertices, or faces with a vertex, in a pad or within --exclusion of one), the change
+from the previous mesh, and where that stress is: its distance in plan from the nearest support and
+whether it is on the free edge (a boundary vertex; a face centre within 0.75 of the mesh edge of one).
 """
 import argparse
 import json
@@ -29,11 +32,25 @@ HELIFORM = os.path.join(ROOT, "target", "release", "heliform")
 
 
 def run(graph, out, sets=()):
-    args = [HELIFORM, "run", graph, "--out", out]
+    """The scalar and short list outputs of the graph's nodes, as `node.port`."""
+    report = os.path.join(out, "report.json")
+    args = [HELIFORM, "run", graph, "--out", out, "--report", report, "-q"]
     for s in sets:
         args += ["--set", s]
-    text = subprocess.run(args, check=True, capture_output=True, text=True).stdout
-    return {m.group(1): float(m.group(2)) for m in re.finditer(r"^\s+(\S+) = ([-0-9.e+]+)$", text, re.M)}
+    subprocess.run(args, check=True, capture_output=True, text=True)
+    nodes = json.load(open(report))["runs"][0]["nodes"]
+    return {f"{n}.{k}": v for n, r in nodes.items() for k, v in (r.get("outputs") or {}).items()
+            if isinstance(v, (int, float, list))}
+
+
+def boundary_vertices(faces):
+    """Vertices on an edge of one face only."""
+    count = {}
+    for f in faces:
+        for a, b in zip(f, f[1:] + f[:1]):
+            key = (min(a, b), max(a, b))
+            count[key] = count.get(key, 0) + 1
+    return {v for e, c in count.items() if c == 1 for v in e}
 
 
 def read_obj(path):
@@ -106,6 +123,8 @@ def main():
     ap.add_argument("--quad-split", default="shorter_diagonal", choices=["shorter_diagonal", "centre", "quad4"],
                     help="FEAnalysis quad_split (quad4: MITC4 quads; with --engine calculix, S4 quads)")
     ap.add_argument("--levels", default="1,2,4", help="quad splits k (k x k per quad of the form)")
+    ap.add_argument("--stress-sampling", default="recovered_vertices",
+                    choices=["face_centres", "recovered_vertices"], help="FEAnalysis stress_sampling")
     ap.add_argument("--out", default="/tmp/heimberg_pads")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -135,11 +154,12 @@ def main():
     fe_params["stress_exclusion_radius_m"] = a.exclusion
     fe_params["engine"] = a.engine
     fe_params["quad_split"] = a.quad_split
+    fe_params["stress_sampling"] = a.stress_sampling
     print(f"engine {a.engine}; form found at {a.form_edge} m; pads of radius {a.radius} m, {a.hold}; "
-          f"stress outside {a.exclusion} m of the pads")
+          f"stress outside {a.exclusion} m of the pads, sampled at {a.stress_sampling}; {a.quad_split}")
     print("| mesh edge | vertices | pad vertices | max displacement | change | max von Mises | "
-          "max von Mises outside the support zones | change |")
-    print("|---|---|---|---|---|---|---|---|")
+          "max von Mises outside the support zones | change | where: from a support in plan | on the free edge |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     previous = None
     for k in [int(x) for x in a.levels.split(",")]:
         v, f = refine(verts, faces, k)
@@ -157,11 +177,23 @@ def main():
         path = os.path.join(a.out, f"fe{k}.json")
         json.dump(graph, open(path, "w"))
         r = run(path, a.out)
+
+        def where(r, v, f, h):
+            at = r.get("fe.max_von_mises_outside_supports_at") or []
+            if len(at) != 3:
+                return "- | -"
+            plan = min(((at[0] - v[i][0]) ** 2 + (at[1] - v[i][1]) ** 2) ** 0.5 for i in held)
+            edge = boundary_vertices(f)
+            near = min(sum((at[c] - v[i][c]) ** 2 for c in range(3)) ** 0.5 for i in edge)
+            # a vertex on the edge, or a face centre in a face on it
+            tol = 1e-3 if a.stress_sampling == "recovered_vertices" else 0.75 * h
+            return f"{plan:.2f} m | {'yes' if near < tol else 'no'}"
+
         d, s, so = r["fe.max_displacement_m"], r["fe.max_von_mises_pa"], r["fe.max_von_mises_outside_supports_pa"]
         change = lambda x, y: "" if previous is None else f"{100 * (x / y - 1):+.2f} %"
         print(f"| {a.form_edge / k:g} m | {len(v)} | {r['fe.pad_vertices']:.0f} | {d:.5f} m | "
               f"{change(d, previous[0]) if previous else ''} | {s / 1e6:.2f} MPa | {so / 1e6:.2f} MPa | "
-              f"{change(so, previous[1]) if previous else ''} |")
+              f"{change(so, previous[1]) if previous else ''} | {where(r, v, f, a.form_edge / k)} |")
         previous = (d, so)
 
 

@@ -7,9 +7,11 @@ use serde_json::json;
 use crate::kernels::analysis::fe::calculix::{analyze_shell_calculix, CalculixError};
 use crate::kernels::analysis::fe::pads::{nearest_centre_within, support_pads, PadHold};
 use crate::kernels::analysis::fe::quad_is_analysable;
+use crate::kernels::analysis::fe::recovery::{centre_samples, RecoveryMethod, VertexResultant};
 use crate::kernels::analysis::fe::{
-    analyze_shell, available_memory_bytes, face_von_mises, CollapsedTriangle, FeError, LoadLumping,
-    Loads, Material, QuadElement, ShellModel, ShellResults, SolverOptions, SHORT_EDGE_RATIO,
+    analyze_shell, available_memory_bytes, face_von_mises, recover_vertex_resultants,
+    CollapsedTriangle, FeError, LoadLumping, Loads, Material, QuadElement, ShellModel,
+    ShellResults, SolverOptions, SHORT_EDGE_RATIO,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh, MeshError};
 use crate::kernels::geometry::quality::{mesh_quality, MeshQuality};
@@ -50,6 +52,16 @@ enum QuadSplit {
     Centre,
     /// No split: the MITC4 shell quad on each quad face (triangles stay DKT + Allman).
     Quad4,
+}
+
+/// The `stress_sampling` param: where the summary stresses are taken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum StressSampling {
+    /// The element centres (each face's largest).
+    FaceCentres,
+    /// The vertices, from the patch recovery of the element centres' resultants.
+    RecoveredVertices,
 }
 
 /// The analysed nodes and triangles of `mesh` and each triangle's face: the mesh's own
@@ -177,7 +189,7 @@ impl NodeType for FeAnalysis {
              pinched cylinder and hemisphere, and Timoshenko's plates (see docs/structure.md). Loads: self-weight \
              (density x 9.81 x thickness per area of surface), a vertical area load, point loads at the vertices \
              nearest given points. Supports fix the directions the Supports node chose. Von Mises stress is at the \
-             element centroid, at the top, middle and bottom fibres (sigma = N/t +- 6M/t^2, plane stress). An \
+             element centroid and, recovered, at the vertices, at the top, middle and bottom fibres (sigma = N/t +- 6M/t^2, plane stress). An \
              unsupported direction or part is an error naming the directions and vertices. `engine = calculix` solves the \
              same model with CalculiX instead, the reference check of a chosen design (see the `engine` param).",
         )
@@ -196,20 +208,23 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::choice("quad_split", QuadSplit::Quad4).doc("How a quad face is analysed: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4` (default): no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane, a non-convex or degenerate quad face kept as its two triangles with a note; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md); triangle faces stay DKT + Allman triangles; `engine = calculix` takes the quads as CalculiX S4 shells when every face is a quad the element takes, else every face as S6 triangles (quads split along the shorter diagonal, with a note). Results stay per vertex and face of the mesh."))
         .param(ParamDecl::number("support_pad_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("Gives each support a physical size: the pad of analysed vertices within this distance (straight-line, reached along the mesh without leaving that distance, each in the pad of its nearest support) is held as `support_pad` says. A point support is a singularity (displacement next to it grows as the mesh is refined, stress without bound); a footing's radius makes both converge. Meant for point supports: around a line of supports it holds a band. 0: each support holds its own vertex only (a point support)."))
         .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`)."))
-        .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zone that `max_von_mises_outside_supports_pa` leaves out: faces with a vertex held by a support or pad, or within this distance of one. 0: only the faces touching a held vertex, so with pads the stress is taken at the pad's edge."))
+        .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zone that `max_von_mises_outside_supports_pa` leaves out: the vertices held by a support or pad or within this distance of one (with `stress_sampling = face_centres`: the faces with such a vertex). 0: only the held vertices (the faces touching them), so with pads the stress is taken at the pad's edge."))
+        .param(ParamDecl::choice("stress_sampling", StressSampling::RecoveredVertices).doc("Where `min_von_mises_pa`, `max_von_mises_pa` and `max_von_mises_outside_supports_pa` are taken. `recovered_vertices` (default): at the vertices, from the membrane forces and moments recovered there by superconvergent patch recovery (Zienkiewicz and Zhu 1992: per vertex a linear least-squares fit to the element-centre resultants of its elements in its tangent frame; a boundary vertex from its interior neighbours' fits), so a stress rising towards a free edge or a support is taken at the edge, not a third of an element inside it; on a simply supported plate nearer Navier's maximum than the face centres at every mesh (see docs/structure.md). `face_centres`: the element centres, each face's largest. The per-face fields and `von_mises_pa` stay at the centres, the per-vertex ones are the recovered values."))
         .param(ParamDecl::number("max_memory_gb", 0.0).range(0.0, 1e6).unit("GB").doc("Largest memory the assembly and the sparse factorisation may take, checked against an estimate before either allocates; 0: 80 % of the memory available when the analysis starts."))
         .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
         .param(ParamDecl::choice("quad_element", QuadElement::Flat).doc("Which shell quad solves the quad faces with `quad_split = quad4` (triangle faces stay DKT + Allman triangles). `flat` (default): the MITC4 plate with an Allman-type drilling membrane on each quad's mean plane, rigid links to its warped corners. `curved`: the degenerated-continuum MITC4 (Dvorkin and Bathe 1984) on the surface through the corners with the mesh's vertex normals as directors, four incompatible membrane modes and a drilling penalty `drilling_alpha`; on the shallow dome and the Scordelis-Lo roof no worse than CalculiX S4 on the same quads at every density from 8 to 64 divisions (the flat quad: from 16), about three times the flat quad's time (see docs/structure.md, \"The curved quad\"). The heliform engine's only."))
         .param(ParamDecl::choice("engine", Engine::Heliform).doc("Who solves the model. `heliform`: the fast solver above, for searches. `calculix`: CalculiX (`ccx`, the binary named by the environment variable HELIFORM_CALCULIX, else `ccx` on PATH; never from the graph file; `apt-get install calculix-ccx`), with each triangle as a quadratic S6 shell (mid-side nodes at the flat edges' mid-points), or, with `quad_split = quad4` on a mesh of quads only, each quad as an S4 (CalculiX's bilinear shell), the same material, thickness, supports and loads, run in a temporary folder with one thread and a time limit of 60 s + 0.05 s per vertex. Its displacements are CalculiX's at the vertices; its stresses are the integration-point stresses averaged per element and extrapolated to the top and bottom fibres (3-D von Mises); reactions are CalculiX's forces (moments 0). CalculiX gives no rotations: the output mesh has no `rotation_rad` field. `max_dofs`, `max_memory_gb`, `drilling_alpha` and `load_lumping` are the heliform solver's. See docs/structure.md for the calibration against the heliform solver."))
-        .output("mesh", PortType::Data(MESH), "The mesh with fields `displacement_m`, `rotation_rad` (vertices; heliform engine only) and `von_mises_{top,mid,bottom,max}_pa` (faces).")
+        .output("mesh", PortType::Data(MESH), "The mesh with fields `displacement_m`, `rotation_rad` (vertices; heliform engine only) and `von_mises_{top,mid,bottom,max}_pa` (faces, element centres), `recovered_von_mises_{top,mid,bottom,max}_pa` (vertices, recovered; top = the side of the vertex normal).")
         .output("max_displacement_m", PortType::Number, "Largest translation.")
         .output("max_displacement_vertex", PortType::Number, "Where it is.")
         .output("min_von_mises_pa", PortType::Number, "Smallest von Mises stress over faces and fibres.")
         .output("max_von_mises_pa", PortType::Number, "Largest von Mises stress over all faces and fibres, the support zones included (next to a point support it grows without bound as the mesh is refined).")
-        .output("max_von_mises_outside_supports_pa", PortType::Number, "Largest von Mises stress over faces and fibres outside the support zones (see `stress_exclusion_radius_m`: with pads and 0, at the pads' edges); 0 if every face is in a zone (a note says so).")
+        .output("max_von_mises_outside_supports_pa", PortType::Number, "Largest von Mises stress over the vertices (or faces: `stress_sampling`) and fibres outside the support zones (see `stress_exclusion_radius_m`: with pads and 0, at the pads' edges); 0 if everything is in a zone (a note says so).")
+        .output("max_von_mises_outside_supports_at", PortType::Numbers, "Where that stress is, m: the vertex, or with `face_centres` the mean of its face's vertices; empty if everything is in a zone.")
         .output("pad_vertices", PortType::Number, "Vertices held by the supports and their pads.")
         .output("displacement_m", PortType::Numbers, "Translation magnitude per vertex.")
-        .output("von_mises_pa", PortType::Numbers, "Largest fibre von Mises stress per face.")
+        .output("von_mises_pa", PortType::Numbers, "Largest fibre von Mises stress per face (element centres).")
+        .output("von_mises_vertex_pa", PortType::Numbers, "Largest fibre von Mises stress per vertex, from the recovered membrane forces and moments (see `stress_sampling`).")
         .output("reactions", PortType::Json, "Per support: vertex, force (N) and moment (N m).")
         .output("reaction_sum_n", PortType::Numbers, "Sum of reaction forces Fx, Fy, Fz (N); balances the applied load.")
         .output("applied_load_n", PortType::Numbers, "Sum of applied forces Fx, Fy, Fz (N).")
@@ -337,16 +352,53 @@ impl NodeType for FeAnalysis {
         }
         let fibres = face_von_mises(&r.elements, &element_face, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
-        let outside = max_outside_support_zones(
+        let thickness = p.number("thickness_m")?;
+        let recovered = vertex_resultants(&nodes, &element_tris, &element_quads, &r);
+        let vertex_fibres: Vec<[f64; 3]> = recovered
+            .iter()
+            .map(|v| v.von_mises_pa(thickness))
+            .collect();
+        let vertex_max: Vec<f64> = vertex_fibres
+            .iter()
+            .map(|f| f[0].max(f[1]).max(f[2]))
+            .collect();
+        let zone = support_zone(
             &nodes,
             &triangles,
-            &face_of,
             &held,
-            &face_max,
             p.number("stress_exclusion_radius_m")?,
         );
+        let sampling: StressSampling = p.choice("stress_sampling")?;
+        let (outside, (vmin, vmax)) = match sampling {
+            StressSampling::FaceCentres => {
+                let outside = max_outside_support_zones(&triangles, &face_of, &zone, &face_max)
+                    .map(|(s, f)| (s, face_centre(mesh, f)));
+                (outside, (r.von_mises_min_pa.0, r.von_mises_max_pa.0))
+            }
+            StressSampling::RecoveredVertices => {
+                let sampled: Vec<bool> = recovered
+                    .iter()
+                    .map(|v| v.method != RecoveryMethod::Unused)
+                    .collect();
+                let outside = vertex_max
+                    .iter()
+                    .enumerate()
+                    .filter(|&(v, _)| sampled[v] && !zone[v])
+                    .map(|(v, &s)| (s, nodes[v]))
+                    .reduce(|a, b| if b.0 > a.0 { b } else { a });
+                let range = vertex_fibres
+                    .iter()
+                    .zip(&sampled)
+                    .filter(|(_, &s)| s)
+                    .flat_map(|(f, _)| f.iter().copied())
+                    .fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+                        (lo.min(x), hi.max(x))
+                    });
+                (outside, range)
+            }
+        };
         if outside.is_none() {
-            notes.push("every face is in a support zone (a held vertex or within `stress_exclusion_radius_m` of one): max_von_mises_outside_supports_pa is 0; lower `stress_exclusion_radius_m` or the pads".into());
+            notes.push("everything is in a support zone (held vertices and those within `stress_exclusion_radius_m` of one): max_von_mises_outside_supports_pa is 0; lower `stress_exclusion_radius_m` or the pads".into());
         }
         // The mesh's vertices only (quad centres, if any, come after them).
         let magnitude: Vec<f64> = r.displacements[..mesh.vertex_count()]
@@ -358,7 +410,9 @@ impl NodeType for FeAnalysis {
             .copied()
             .enumerate()
             .fold((0, 0.0f64), |m, (i, d)| if d > m.1 { (i, d) } else { m });
+        let nv = mesh.vertex_count();
         let out = result_mesh(mesh, &r, &fibres, &face_max, engine == Engine::Heliform)
+            .and_then(|m| recovered_fields(m, &vertex_fibres[..nv], &vertex_max[..nv]))
             .map_err(NodeError::failed)?;
         let reactions: Vec<serde_json::Value> = r
             .reactions
@@ -368,11 +422,15 @@ impl NodeType for FeAnalysis {
         Ok(Outputs::new()
             .with("max_displacement_m", Value::number(max_displacement))
             .with("max_displacement_vertex", Value::number(max_vertex as f64))
-            .with("min_von_mises_pa", Value::number(r.von_mises_min_pa.0))
-            .with("max_von_mises_pa", Value::number(r.von_mises_max_pa.0))
+            .with("min_von_mises_pa", Value::number(vmin))
+            .with("max_von_mises_pa", Value::number(vmax))
             .with(
                 "max_von_mises_outside_supports_pa",
-                Value::number(outside.unwrap_or(0.0)),
+                Value::number(outside.map_or(0.0, |o| o.0)),
+            )
+            .with(
+                "max_von_mises_outside_supports_at",
+                Value::numbers(outside.map_or(vec![], |o| o.1.to_vec())),
             )
             .with(
                 "pad_vertices",
@@ -380,6 +438,10 @@ impl NodeType for FeAnalysis {
             )
             .with("displacement_m", Value::numbers(magnitude))
             .with("von_mises_pa", Value::numbers(face_max))
+            .with(
+                "von_mises_vertex_pa",
+                Value::numbers(vertex_max[..nv].to_vec()),
+            )
             .with("reactions", Value::json(json!(reactions)))
             .with(
                 "reaction_sum_n",
@@ -421,31 +483,70 @@ fn fe_error(e: FeError) -> NodeError {
 /// and membrane stiffness then depend on the direction of the split more than on the surface.
 const POOR_ASPECT_RATIO: f64 = 5.0;
 
-/// The largest of `face_max` over the faces outside the support zones: faces none of whose
-/// analysed vertices is held (`held`) or within `radius_m` of a held vertex (along the mesh, as
-/// a pad is found); `None` if every face is in a zone.
-fn max_outside_support_zones(
+/// Per analysed node, whether it is in a support zone: held (`held`) or within `radius_m` of a
+/// held vertex (along the mesh, as a pad is found).
+fn support_zone(
     nodes: &[[f64; 3]],
     triangles: &[[u32; 3]],
-    face_of: &[u32],
     held: &[bool],
-    face_max: &[f64],
     radius_m: f64,
-) -> Option<f64> {
+) -> Vec<bool> {
     let centres: Vec<u32> = (0..held.len() as u32)
         .filter(|&v| held[v as usize])
         .collect();
-    let zone = nearest_centre_within(nodes, triangles, &centres, radius_m);
+    nearest_centre_within(nodes, triangles, &centres, radius_m)
+        .iter()
+        .map(|z| z.is_some())
+        .collect()
+}
+
+/// The largest of `face_max` over the faces none of whose analysed vertices is in a support
+/// zone (`zone`), and its face; `None` if every face is in a zone.
+fn max_outside_support_zones(
+    triangles: &[[u32; 3]],
+    face_of: &[u32],
+    zone: &[bool],
+    face_max: &[f64],
+) -> Option<(f64, usize)> {
     let mut in_zone = vec![false; face_max.len()];
     for (t, &f) in triangles.iter().zip(face_of) {
-        in_zone[f as usize] |= t.iter().any(|&v| zone[v as usize].is_some());
+        in_zone[f as usize] |= t.iter().any(|&v| zone[v as usize]);
     }
     face_max
         .iter()
-        .zip(&in_zone)
-        .filter(|(_, &z)| !z)
-        .map(|(&s, _)| s)
-        .reduce(f64::max)
+        .enumerate()
+        .filter(|&(f, _)| !in_zone[f])
+        .map(|(f, &s)| (s, f))
+        .reduce(|a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// The mean of a face's vertices.
+fn face_centre(mesh: &Mesh, face: usize) -> [f64; 3] {
+    let f = mesh.face(face);
+    std::array::from_fn(|k| {
+        f.iter().map(|&v| mesh.vertices[v as usize][k]).sum::<f64>() / f.len() as f64
+    })
+}
+
+/// The membrane forces and moments recovered at every analysed node from the element centres
+/// (the elements of the results: triangles, then quads); a needle triangle merged away is left
+/// out.
+fn vertex_resultants(
+    nodes: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    quads: &[[u32; 4]],
+    r: &ShellResults,
+) -> Vec<VertexResultant> {
+    let elements: Vec<&[u32]> = triangles
+        .iter()
+        .map(|t| &t[..])
+        .chain(quads.iter().map(|q| &q[..]))
+        .collect();
+    let mut samples = centre_samples(nodes, &elements, &r.elements);
+    for c in &r.collapsed_triangles {
+        samples[c.triangle as usize].clear();
+    }
+    recover_vertex_resultants(nodes, &elements, &samples)
 }
 
 /// What makes this analysis's numbers depend on the mesh (see the `notes` output); `held`: per
@@ -550,9 +651,24 @@ fn result_mesh(
     Ok(out)
 }
 
+/// The recovered von Mises stresses per vertex as the mesh's vertex fields.
+fn recovered_fields(mut out: Mesh, fibres: &[[f64; 3]], vmax: &[f64]) -> Result<Mesh, MeshError> {
+    for (k, side) in ["top", "mid", "bottom"].into_iter().enumerate() {
+        out.set_vertex_field(
+            &format!("recovered_von_mises_{side}_pa"),
+            Field::new(1, "Pa", fibres.iter().map(|f| f[k]).collect()),
+        )?;
+    }
+    out.set_vertex_field(
+        "recovered_von_mises_max_pa",
+        Field::new(1, "Pa", vmax.to_vec()),
+    )?;
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{max_outside_support_zones, quad4_elements};
+    use super::{max_outside_support_zones, quad4_elements, support_zone};
     use crate::kernels::analysis::fe::models::grid;
     use crate::kernels::geometry::mesh::Mesh;
 
@@ -609,10 +725,13 @@ mod tests {
         face_max[0] = 100.0;
         face_max[1] = 50.0;
         face_max[8] = 10.0;
-        let outside = |r| max_outside_support_zones(&nodes, &tris, &face_of, &held, &face_max, r);
-        assert_eq!(outside(0.0), Some(50.0));
+        let outside = |r| {
+            let zone = support_zone(&nodes, &tris, &held, r);
+            max_outside_support_zones(&tris, &face_of, &zone, &face_max)
+        };
+        assert_eq!(outside(0.0), Some((50.0, 1)));
         // Within 1.5 of the corner: vertices (1, 0), (0, 1), (1, 1), so quads 0, 1, 3 and 4.
-        assert_eq!(outside(1.5), Some(10.0));
+        assert_eq!(outside(1.5), Some((10.0, 8)));
         assert_eq!(outside(10.0), None);
     }
 }
