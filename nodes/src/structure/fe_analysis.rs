@@ -380,12 +380,8 @@ impl NodeType for FeAnalysis {
                     .iter()
                     .map(|v| v.method != RecoveryMethod::Unused)
                     .collect();
-                let outside = vertex_max
-                    .iter()
-                    .enumerate()
-                    .filter(|&(v, _)| sampled[v] && !zone[v])
-                    .map(|(v, &s)| (s, nodes[v]))
-                    .reduce(|a, b| if b.0 > a.0 { b } else { a });
+                let outside = max_outside_at_vertices(&zone, &sampled, &vertex_max)
+                    .map(|(s, v)| (s, nodes[v]));
                 let range = vertex_fibres
                     .iter()
                     .zip(&sampled)
@@ -517,6 +513,21 @@ fn max_outside_support_zones(
         .enumerate()
         .filter(|&(f, _)| !in_zone[f])
         .map(|(f, &s)| (s, f))
+        .reduce(|a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// The largest of `vertex_max` over the vertices in an element (`sampled`) and outside the
+/// support zones (`zone`), and its vertex; `None` if there is none.
+fn max_outside_at_vertices(
+    zone: &[bool],
+    sampled: &[bool],
+    vertex_max: &[f64],
+) -> Option<(f64, usize)> {
+    vertex_max
+        .iter()
+        .enumerate()
+        .filter(|&(v, _)| sampled[v] && !zone[v])
+        .map(|(v, &s)| (s, v))
         .reduce(|a, b| if b.0 > a.0 { b } else { a })
 }
 
@@ -668,7 +679,7 @@ fn recovered_fields(mut out: Mesh, fibres: &[[f64; 3]], vmax: &[f64]) -> Result<
 
 #[cfg(test)]
 mod tests {
-    use super::{max_outside_support_zones, quad4_elements, support_zone};
+    use super::{max_outside_at_vertices, max_outside_support_zones, quad4_elements, support_zone};
     use crate::kernels::analysis::fe::models::grid;
     use crate::kernels::geometry::mesh::Mesh;
 
@@ -732,6 +743,31 @@ mod tests {
         assert_eq!(outside(0.0), Some((50.0, 1)));
         // Within 1.5 of the corner: vertices (1, 0), (0, 1), (1, 1), so quads 0, 1, 3 and 4.
         assert_eq!(outside(1.5), Some((10.0, 8)));
+        assert_eq!(outside(10.0), None);
+    }
+
+    #[test]
+    fn the_stress_outside_the_support_zones_at_vertices_leaves_out_the_zone_and_unused_vertices() {
+        // 3 x 3 unit quads as triangles, vertex 0 (corner) held. The largest vertex stress is at
+        // the held vertex, then 50 at (1, 0), 20 at (2, 0); vertex 10 is in no element (as a
+        // vertex no element uses) and carries 1000.
+        let (nodes, tris) = grid(3, 3, false, |i, j| [i as f64, j as f64, 0.0]);
+        let mut held = vec![false; nodes.len()];
+        held[0] = true;
+        let mut vertex_max = vec![1.0; nodes.len()];
+        vertex_max[0] = 100.0;
+        vertex_max[1] = 50.0;
+        vertex_max[2] = 20.0;
+        vertex_max[10] = 1000.0;
+        let mut sampled = vec![true; nodes.len()];
+        sampled[10] = false;
+        let outside = |r| {
+            let zone = support_zone(&nodes, &tris, &held, r);
+            max_outside_at_vertices(&zone, &sampled, &vertex_max)
+        };
+        assert_eq!(outside(0.0), Some((50.0, 1)));
+        // Within 1.5 of the corner: (1, 0), (0, 1), (1, 1); (2, 0) is 2 away.
+        assert_eq!(outside(1.5), Some((20.0, 2)));
         assert_eq!(outside(10.0), None);
     }
 }
