@@ -29,12 +29,24 @@
 //! free drilling dof definite, and from 1e-6 to 1e-3 the results change by under 0.01 %
 //! (tests_quad.rs); at 1e-1 the coarse meshes stiffen measurably (the dome at 8 divisions by
 //! 0.8 %).
+//!
+//! Cost: every quantity that does not depend on the integration point is formed once per
+//! element (the tying points' strains, linear in ζ, as two rows each; the lamina reference;
+//! the incompatible modes' strains at the eight points, kept for their mean), the strain rows
+//! are written per node from the covariant base, and the modes are condensed by a 4 x 4
+//! Cholesky. Everything is fixed-size, on the stack.
 
 use super::element::{plane_stress, symmetrise, v3, Frame};
 use super::element_quad::{bilinear, gauss2, CORNERS, G, K24, U24};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
 type Row = SMatrix<f64, 1, 24>;
+/// The covariant strain rows `[e_rr, e_ss, e_ζζ, 2e_rs, 2e_rζ, 2e_sζ]` on the element dofs.
+type Covariant = SMatrix<f64, 6, 24>;
+/// Local strains `[ε11, ε22, γ12, γ13, γ23]` on the element dofs.
+type B5 = SMatrix<f64, 5, 24>;
+/// Local strains of the four incompatible modes.
+type Bi = SMatrix<f64, 5, 4>;
 
 /// The surface geometry of a curved quad: corners and unit directors (m, global).
 #[derive(Clone, Copy, Debug)]
@@ -43,117 +55,148 @@ pub(crate) struct CurvedQuad {
     pub v: [Vector3<f64>; 4],
 }
 
-/// `[a]×`, so that `[a]× b = a × b`.
-fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -a[2], a[1], a[2], 0.0, -a[0], -a[1], a[0], 0.0)
+/// What the geometry gives at a surface point (r, s): the shape functions and their
+/// derivatives, the mid-surface tangents `a_k = Σ Nᵢ,k xᵢ`, the directors' derivatives
+/// `b_k = Σ Nᵢ,k Vᵢ` and `g_ζ = t/2 Σ Nᵢ Vᵢ`, so that `g_k(ζ) = a_k + ζ t/2 b_k`.
+struct Surface {
+    n: [f64; 4],
+    d: [[f64; 4]; 2],
+    a: [Vector3<f64>; 2],
+    b: [Vector3<f64>; 2],
+    gz: Vector3<f64>,
 }
 
-/// The covariant base `[g_r, g_s, g_ζ]` at (r, s, ζ) and the displacement derivatives
-/// `[u,r, u,s, u,ζ]` as 3 x 24 operators on the element dofs.
-fn kinematics(
-    q: &CurvedQuad,
-    t: f64,
-    r: f64,
-    s: f64,
-    z: f64,
-) -> ([Vector3<f64>; 3], [SMatrix<f64, 3, 24>; 3]) {
+fn surface(q: &CurvedQuad, h: f64, r: f64, s: f64) -> Surface {
     let (n, d) = bilinear(r, s);
-    let h = 0.5 * t;
-    let mut g = [Vector3::zeros(); 3];
-    let mut du = [SMatrix::<f64, 3, 24>::zeros(); 3];
+    let mut a = [Vector3::zeros(); 2];
+    let mut b = [Vector3::zeros(); 2];
+    let mut gz = Vector3::zeros();
     for i in 0..4 {
-        // θ × V = −[V]× θ
-        let rot = -skew(&q.v[i]) * h;
         for k in 0..2 {
-            g[k] += (q.x[i] + q.v[i] * (z * h)) * d[k][i];
-            du[k]
-                .fixed_view_mut::<3, 3>(0, 6 * i)
-                .copy_from(&(Matrix3::identity() * d[k][i]));
-            du[k]
-                .fixed_view_mut::<3, 3>(0, 6 * i + 3)
-                .copy_from(&(rot * (z * d[k][i])));
+            a[k] += q.x[i] * d[k][i];
+            b[k] += q.v[i] * d[k][i];
         }
-        g[2] += q.v[i] * (h * n[i]);
-        du[2]
-            .fixed_view_mut::<3, 3>(0, 6 * i + 3)
-            .copy_from(&(rot * n[i]));
+        gz += q.v[i] * (h * n[i]);
     }
-    (g, du)
+    Surface { n, d, a, b, gz }
 }
 
-/// `2 e_ij = g_i·u,j + g_j·u,i` as a row.
-fn strain_row(g: &[Vector3<f64>; 3], du: &[SMatrix<f64, 3, 24>; 3], i: usize, j: usize) -> Row {
-    g[i].transpose() * du[j] + g[j].transpose() * du[i]
+impl Surface {
+    /// The covariant base `[g_r, g_s, g_ζ]` at ζ.
+    fn base(&self, h: f64, z: f64) -> [Vector3<f64>; 3] {
+        [
+            self.a[0] + self.b[0] * (z * h),
+            self.a[1] + self.b[1] * (z * h),
+            self.gz,
+        ]
+    }
 }
 
-/// The covariant strains `[e_rr, e_ss, e_ζζ, 2e_rs, 2e_rζ, 2e_sζ]` at (r, s, ζ), MITC4-tied
-/// shears, and the covariant base there.
-fn covariant_strains(
+/// Writes a node's translation and rotation coefficients into row `row` of `m`.
+fn put(m: &mut Covariant, row: usize, node: usize, u: &Vector3<f64>, th: &Vector3<f64>) {
+    for k in 0..3 {
+        m[(row, 6 * node + k)] = u[k];
+        m[(row, 6 * node + 3 + k)] = th[k];
+    }
+}
+
+/// The tied transverse shears: `2e_rζ` at (0, ±1) and `2e_sζ` at (±1, 0), each linear in ζ,
+/// as `[ζ⁰, ζ¹]` rows; index `[e_rζ at s = +1, at −1, e_sζ at r = +1, at −1]`.
+struct Tying([[Row; 2]; 4]);
+
+/// `2e_kζ = g_k·u,ζ + g_ζ·u,k` with `u = Σ Nᵢ (uᵢ + ζ t/2 θᵢ × Vᵢ)`: the translations enter
+/// through `Nᵢ,k g_ζ`, the rotations through `t/2 Nᵢ (Vᵢ × g_k) + ζ t/2 Nᵢ,k (Vᵢ × g_ζ)`
+/// (`g·(θ × V) = θ·(V × g)`).
+fn tying(q: &CurvedQuad, h: f64) -> Tying {
+    let points = [(0.0, 1.0, 0), (0.0, -1.0, 0), (1.0, 0.0, 1), (-1.0, 0.0, 1)];
+    Tying(points.map(|(r, s, k)| {
+        let sf = surface(q, h, r, s);
+        let mut rows = [Row::zeros(); 2];
+        for i in 0..4 {
+            let u = sf.gz * sf.d[k][i];
+            let th0 = q.v[i].cross(&sf.a[k]) * (h * sf.n[i]);
+            let th1 = q.v[i].cross(&sf.b[k]) * (h * h * sf.n[i])
+                + q.v[i].cross(&sf.gz) * (h * sf.d[k][i]);
+            for c in 0..3 {
+                rows[0][6 * i + c] = u[c];
+                rows[0][6 * i + 3 + c] = th0[c];
+                rows[1][6 * i + 3 + c] = th1[c];
+            }
+        }
+        rows
+    }))
+}
+
+/// The covariant strain rows at (r, s, ζ) with the base `g` there, the shears MITC4-tied
+/// (interpolated linearly between the tying points).
+fn covariant_rows(
     q: &CurvedQuad,
-    t: f64,
-    r: f64,
-    s: f64,
-    z: f64,
-) -> ([Vector3<f64>; 3], [Row; 6]) {
-    let (g, du) = kinematics(q, t, r, s, z);
-    let tied = |rt: f64, st: f64, i: usize| {
-        let (g, du) = kinematics(q, t, rt, st, z);
-        strain_row(&g, &du, i, 2)
-    };
-    let e_rz = tied(0.0, 1.0, 0) * (0.5 * (1.0 + s)) + tied(0.0, -1.0, 0) * (0.5 * (1.0 - s));
-    let e_sz = tied(1.0, 0.0, 1) * (0.5 * (1.0 + r)) + tied(-1.0, 0.0, 1) * (0.5 * (1.0 - r));
-    let rows = [
-        strain_row(&g, &du, 0, 0) * 0.5,
-        strain_row(&g, &du, 1, 1) * 0.5,
-        strain_row(&g, &du, 2, 2) * 0.5,
-        strain_row(&g, &du, 0, 1),
-        e_rz,
-        e_sz,
-    ];
-    (g, rows)
+    h: f64,
+    sf: &Surface,
+    g: &[Vector3<f64>; 3],
+    ty: &Tying,
+    (r, s, z): (f64, f64, f64),
+) -> Covariant {
+    let mut m = Covariant::zeros();
+    for i in 0..4 {
+        let (dr, ds) = (sf.d[0][i], sf.d[1][i]);
+        let vg = [
+            q.v[i].cross(&g[0]) * h,
+            q.v[i].cross(&g[1]) * h,
+            q.v[i].cross(&g[2]) * h,
+        ];
+        put(&mut m, 0, i, &(g[0] * dr), &(vg[0] * (z * dr)));
+        put(&mut m, 1, i, &(g[1] * ds), &(vg[1] * (z * ds)));
+        put(&mut m, 2, i, &Vector3::zeros(), &(vg[2] * sf.n[i]));
+        put(
+            &mut m,
+            3,
+            i,
+            &(g[0] * ds + g[1] * dr),
+            &((vg[0] * ds + vg[1] * dr) * z),
+        );
+    }
+    let at = |k: usize| ty.0[k][0] + ty.0[k][1] * z;
+    m.set_row(4, &(at(0) * (0.5 * (1.0 + s)) + at(1) * (0.5 * (1.0 - s))));
+    m.set_row(5, &(at(2) * (0.5 * (1.0 + r)) + at(3) * (0.5 * (1.0 - r))));
+    m
 }
 
 /// The lamina frame at a point (rows e1, e2, e3): `e3` along `g_ζ`, `e1` the element's
 /// [`frame_reference`] made normal to `e3`, `e2 = e3 × e1`. One in-plane orientation for the
 /// whole element, so that the incompatible modes' mean strain is taken in one frame (on a flat
 /// element every point has the same frame).
-fn lamina_frame(g: &[Vector3<f64>; 3], reference: &Vector3<f64>) -> Frame {
+pub(super) fn lamina_frame(g: &[Vector3<f64>; 3], reference: &Vector3<f64>) -> Frame {
     let e3 = g[2].normalize();
     let e1 = (reference - e3 * reference.dot(&e3)).normalize();
     let e2 = e3.cross(&e1);
     Matrix3::from_rows(&[e1.transpose(), e2.transpose(), e3.transpose()])
 }
 
-/// Local strains `[ε11, ε22, γ12, γ13, γ23]` in the lamina frame (5 x 24), the frame and det of
-/// the covariant base (the volume Jacobian).
-fn local_b(q: &CurvedQuad, t: f64, r: f64, s: f64, z: f64) -> (SMatrix<f64, 5, 24>, Frame, f64) {
-    let (g, e) = covariant_strains(q, t, r, s, z);
-    to_lamina(q, &g, &e)
-}
-
 /// The element's in-plane reference direction: `g_s × V` at the centre (Bathe's `e1`, normal to
 /// `g_s` and the director), `g_s` and `V` the mean of the corners'.
-fn frame_reference(q: &CurvedQuad) -> Vector3<f64> {
+pub(super) fn frame_reference(q: &CurvedQuad) -> Vector3<f64> {
     let gs = q.x[2] + q.x[3] - q.x[0] - q.x[1];
     gs.cross(&(q.v[0] + q.v[1] + q.v[2] + q.v[3]))
 }
 
-fn to_lamina<const N: usize>(
-    q: &CurvedQuad,
+/// The map from the covariant strains (as [`Covariant`]'s rows) to the local ones in the
+/// lamina frame at a point with base `g`, the frame and det of the base (the volume Jacobian).
+pub(super) fn lamina_map(
     g: &[Vector3<f64>; 3],
-    e: &[SMatrix<f64, 1, N>; 6],
-) -> (SMatrix<f64, 5, N>, Frame, f64) {
+    reference: &Vector3<f64>,
+) -> (SMatrix<f64, 5, 6>, Frame, f64) {
     let gm = Matrix3::from_columns(g);
     let det = gm.determinant();
     // Contravariant base: the rows of G⁻¹.
     let inv = gm.try_inverse().unwrap_or_else(Matrix3::zeros);
-    let frame = lamina_frame(g, &frame_reference(q));
+    let frame = lamina_frame(g, reference);
     // a[(i, a)] = gⁱ · e_a
     let a = inv * frame.transpose();
     // ε'_ab = Σ_ij e_ij a_ia a_jb; e_ij with i ≠ j carried as 2e_ij, counted once per pair.
     let pairs = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
     let out = [(0, 0), (1, 1), (0, 1), (0, 2), (1, 2)];
-    let mut b = SMatrix::<f64, 5, N>::zeros();
+    let mut map = SMatrix::<f64, 5, 6>::zeros();
     for (o, &(p, qq)) in out.iter().enumerate() {
         let shear = if p == qq { 1.0 } else { 2.0 };
         for (k, &(i, j)) in pairs.iter().enumerate() {
@@ -163,46 +206,31 @@ fn to_lamina<const N: usize>(
                 // 2e_ij (a_ip a_jq + a_jp a_iq) / 2
                 0.5 * (a[(i, p)] * a[(j, qq)] + a[(j, p)] * a[(i, qq)])
             };
-            if c != 0.0 {
-                let add = e[k] * (shear * c);
-                let mut row = b.row_mut(o);
-                row += add;
-            }
+            map[(o, k)] = shear * c;
         }
     }
-    (b, frame, det)
+    (map, frame, det)
 }
 
-/// The local strains (5 x 4) of the four incompatible in-plane modes at (r, s, ζ): the
-/// displacements `(1 − r²) (a₁ e₁ + a₂ e₂) + (1 − s²) (a₃ e₁ + a₄ e₂)` along the centre's lamina
-/// axes `f0`, the same through the thickness, strains from the membrane covariant components.
-fn incompatible_b(
-    q: &CurvedQuad,
-    t: f64,
-    r: f64,
-    s: f64,
-    z: f64,
-    f0: &Frame,
-) -> (SMatrix<f64, 5, 4>, f64) {
-    let (g, _) = kinematics(q, t, r, s, z);
+/// The covariant strains (6 x 4) of the four incompatible in-plane modes at (r, s) with base
+/// `g`: the displacements `(1 − r²) (a₁ e₁ + a₂ e₂) + (1 − s²) (a₃ e₁ + a₄ e₂)` along the
+/// centre's lamina axes `f0`, the same through the thickness, so only the membrane components.
+fn incompatible_covariant(g: &[Vector3<f64>; 3], f0: &Frame, r: f64, s: f64) -> SMatrix<f64, 6, 4> {
     let (e1, e2): (Vector3<f64>, Vector3<f64>) = (f0.row(0).transpose(), f0.row(1).transpose());
-    let z4 = SMatrix::<f64, 1, 4>::zeros();
-    let err =
-        SMatrix::<f64, 1, 4>::new(-2.0 * r * g[0].dot(&e1), -2.0 * r * g[0].dot(&e2), 0.0, 0.0);
-    let ess =
-        SMatrix::<f64, 1, 4>::new(0.0, 0.0, -2.0 * s * g[1].dot(&e1), -2.0 * s * g[1].dot(&e2));
-    let ers = SMatrix::<f64, 1, 4>::new(
-        -2.0 * r * g[1].dot(&e1),
-        -2.0 * r * g[1].dot(&e2),
-        -2.0 * s * g[0].dot(&e1),
-        -2.0 * s * g[0].dot(&e2),
-    );
-    let (b, _, det) = to_lamina(q, &g, &[err, ess, z4, ers, z4, z4]);
-    (b, det)
+    let mut m = SMatrix::<f64, 6, 4>::zeros();
+    m[(0, 0)] = -2.0 * r * g[0].dot(&e1);
+    m[(0, 1)] = -2.0 * r * g[0].dot(&e2);
+    m[(1, 2)] = -2.0 * s * g[1].dot(&e1);
+    m[(1, 3)] = -2.0 * s * g[1].dot(&e2);
+    m[(3, 0)] = -2.0 * r * g[1].dot(&e1);
+    m[(3, 1)] = -2.0 * r * g[1].dot(&e2);
+    m[(3, 2)] = -2.0 * s * g[0].dot(&e1);
+    m[(3, 3)] = -2.0 * s * g[0].dot(&e2);
+    m
 }
 
 /// The 5 x 5 law of the lamina: plane stress and transverse shear (5/6) G.
-fn lamina_law(e: f64, nu: f64) -> SMatrix<f64, 5, 5> {
+pub(super) fn lamina_law(e: f64, nu: f64) -> SMatrix<f64, 5, 5> {
     let mut c = SMatrix::<f64, 5, 5>::zeros();
     c.fixed_view_mut::<3, 3>(0, 0)
         .copy_from(&plane_stress(e, nu));
@@ -212,19 +240,138 @@ fn lamina_law(e: f64, nu: f64) -> SMatrix<f64, 5, 5> {
     c
 }
 
+/// The parts of an element that every point uses: half the thickness, the tied shears, the
+/// lamina reference direction and the centre's lamina frame (the incompatible modes' axes).
+struct Element<'a> {
+    q: &'a CurvedQuad,
+    h: f64,
+    ty: Tying,
+    reference: Vector3<f64>,
+    f0: Frame,
+}
+
+/// One integration point: the local strains of the element dofs and of the incompatible
+/// modes (not yet less their mean), the lamina frame and the volume Jacobian.
+struct Point {
+    b: B5,
+    bi: Bi,
+    frame: Frame,
+    det: f64,
+}
+
+impl<'a> Element<'a> {
+    fn new(q: &'a CurvedQuad, t: f64) -> Self {
+        let h = 0.5 * t;
+        let reference = frame_reference(q);
+        let f0 = lamina_frame(&surface(q, h, 0.0, 0.0).base(h, 0.0), &reference);
+        Element {
+            q,
+            h,
+            ty: tying(q, h),
+            reference,
+            f0,
+        }
+    }
+
+    fn point_on(&self, sf: &Surface, (r, s, z): (f64, f64, f64)) -> Point {
+        let g = sf.base(self.h, z);
+        let (map, frame, det) = lamina_map(&g, &self.reference);
+        let e = covariant_rows(self.q, self.h, sf, &g, &self.ty, (r, s, z));
+        Point {
+            b: map * e,
+            bi: map * incompatible_covariant(&g, &self.f0, r, s),
+            frame,
+            det,
+        }
+    }
+
+    fn point(&self, (r, s, z): (f64, f64, f64)) -> Point {
+        self.point_on(&surface(self.q, self.h, r, s), (r, s, z))
+    }
+
+    /// The 2 x 2 x 2 points, in the order of [`gauss_points`], each surface point's geometry
+    /// formed once for its two thickness points.
+    fn gauss(&self) -> [Point; 8] {
+        let mut out = [(); 8].map(|_| Point {
+            b: B5::zeros(),
+            bi: Bi::zeros(),
+            frame: Frame::zeros(),
+            det: 0.0,
+        });
+        for (k, (r, s)) in gauss2().into_iter().enumerate() {
+            let sf = surface(self.q, self.h, r, s);
+            out[2 * k] = self.point_on(&sf, (r, s, -G));
+            out[2 * k + 1] = self.point_on(&sf, (r, s, G));
+        }
+        out
+    }
+}
+
+/// The volume mean of the incompatible modes' strains, which is taken out of them so that they
+/// carry no constant strain and the patch tests hold on any shape (the role of Taylor,
+/// Beresford & Wilson's 1976 correction).
+fn incompatible_mean(points: &[Point; 8]) -> Bi {
+    let (sum, vol) = points.iter().fold((Bi::zeros(), 0.0), |(m, v), p| {
+        (m + p.bi * p.det, v + p.det)
+    });
+    sum / vol
+}
+
+/// The 2 x 2 x 2 points `(r, s, ζ)`, weights 1.
+#[cfg(test)]
+pub(super) fn gauss_points() -> impl Iterator<Item = (f64, f64, f64)> {
+    gauss2()
+        .into_iter()
+        .flat_map(|(r, s)| [-G, G].map(move |z| (r, s, z)))
+}
+
+/// The stiffness without drilling with the incompatible modes condensed out, the map from the
+/// element dofs to the modes' amplitudes (`a = R u`) and the modes' mean strain.
+fn condensed_k(el: &Element, e: f64, nu: f64) -> (K24, SMatrix<f64, 4, 24>, Bi) {
+    let c = lamina_law(e, nu);
+    let mut k = K24::zeros();
+    let mut kaa = SMatrix::<f64, 4, 4>::zeros();
+    let mut kau = SMatrix::<f64, 4, 24>::zeros();
+    let points = el.gauss();
+    let mean = incompatible_mean(&points);
+    for p in &points {
+        let bi = p.bi - mean;
+        let cb = c * p.b * p.det;
+        k.gemm_tr(1.0, &p.b, &cb, 1.0);
+        kau.gemm_tr(1.0, &bi, &cb, 1.0);
+        kaa.gemm_tr(p.det, &bi, &(c * bi), 1.0);
+    }
+    // K_aa is positive definite for any element the quad check admits (four independent
+    // in-plane modes); a failed factorisation would mean a degenerate element, which is
+    // refused before, so it condenses nothing rather than panic.
+    let recover = kaa
+        .cholesky()
+        .map(|ch| -ch.solve(&kau))
+        .unwrap_or_else(SMatrix::zeros);
+    k.gemm_tr(1.0, &kau, &recover, 1.0);
+    (k, recover, mean)
+}
+
 /// The surface normal and the in-plane rotation row `ω = ½(t₂·u,t₁ − t₁·u,t₂)` at (r, s) on
-/// the mid-surface.
-fn field_rotation(q: &CurvedQuad, t: f64, r: f64, s: f64) -> (Vector3<f64>, Row) {
-    let (g, du) = kinematics(q, t, r, s, 0.0);
-    let n = g[0].cross(&g[1]).normalize();
-    let t1 = g[0].normalize();
+/// the mid-surface, where `u,k = Σ Nᵢ,k uᵢ` (the rotations enter only off it).
+fn field_rotation(q: &CurvedQuad, r: f64, s: f64) -> (Vector3<f64>, Row) {
+    let sf = surface(q, 0.0, r, s);
+    let [gr, gs] = sf.a;
+    let n = gr.cross(&gs).normalize();
+    let t1 = gr.normalize();
     let t2 = n.cross(&t1);
     // [u,r u,s] = [u,t1 u,t2] J with J[a][b] = t_a·g_b.
-    let j = nalgebra::Matrix2::new(t1.dot(&g[0]), t1.dot(&g[1]), t2.dot(&g[0]), t2.dot(&g[1]));
+    let j = nalgebra::Matrix2::new(t1.dot(&gr), t1.dot(&gs), t2.dot(&gr), t2.dot(&gs));
     let ji = j.try_inverse().unwrap_or_else(nalgebra::Matrix2::zeros);
-    let du_t1 = du[0] * ji[(0, 0)] + du[1] * ji[(1, 0)];
-    let du_t2 = du[0] * ji[(0, 1)] + du[1] * ji[(1, 1)];
-    let w = (t2.transpose() * du_t1 - t1.transpose() * du_t2) * 0.5;
+    let mut w = Row::zeros();
+    for i in 0..4 {
+        let d_t1 = sf.d[0][i] * ji[(0, 0)] + sf.d[1][i] * ji[(1, 0)];
+        let d_t2 = sf.d[0][i] * ji[(0, 1)] + sf.d[1][i] * ji[(1, 1)];
+        let c = (t2 * d_t1 - t1 * d_t2) * 0.5;
+        for k in 0..3 {
+            w[6 * i + k] = c[k];
+        }
+    }
     (n, w)
 }
 
@@ -233,89 +380,33 @@ pub(crate) fn curved_area(q: &CurvedQuad) -> f64 {
     curved_load_areas(q).iter().sum()
 }
 
-/// The centre's lamina frame (the incompatible modes' axes) and the volume mean of the modes'
-/// strains, which is taken out of them so that they carry no constant strain and the patch
-/// tests hold on any shape (the role of Taylor, Beresford & Wilson's 1976 correction).
-fn incompatible_mean(q: &CurvedQuad, t: f64) -> (Frame, SMatrix<f64, 5, 4>) {
-    let (_, f0, _) = local_b(q, t, 0.0, 0.0, 0.0);
-    let (sum, vol) = gauss_points()
-        .map(|(r, s, z)| incompatible_b(q, t, r, s, z, &f0))
-        .fold((SMatrix::<f64, 5, 4>::zeros(), 0.0), |(m, v), (b, det)| {
-            (m + b * det, v + det)
-        });
-    (f0, sum / vol)
-}
-
-/// The incompatible modes' strains less their mean at (r, s, ζ).
-fn incompatible_strains(
-    q: &CurvedQuad,
-    t: f64,
-    (f0, mean): &(Frame, SMatrix<f64, 5, 4>),
-    (r, s, z): (f64, f64, f64),
-) -> SMatrix<f64, 5, 4> {
-    incompatible_b(q, t, r, s, z, f0).0 - mean
-}
-
-/// The 2 x 2 x 2 points `(r, s, ζ)`, weights 1.
-fn gauss_points() -> impl Iterator<Item = (f64, f64, f64)> {
-    gauss2()
-        .into_iter()
-        .flat_map(|(r, s)| [-G, G].map(move |z| (r, s, z)))
-}
-
-/// The stiffness without drilling, the incompatible modes condensed out, and the map from the
-/// element dofs to the modes' amplitudes (`a = R u`).
-fn condensed_k(q: &CurvedQuad, e: f64, nu: f64, t: f64) -> (K24, SMatrix<f64, 4, 24>) {
-    let c = lamina_law(e, nu);
-    let mut k = K24::zeros();
-    let mut kaa = SMatrix::<f64, 4, 4>::zeros();
-    let mut kau = SMatrix::<f64, 4, 24>::zeros();
-    let m = incompatible_mean(q, t);
-    for (r, s, z) in gauss_points() {
-        let bi = incompatible_strains(q, t, &m, (r, s, z));
-        let (b, _, det) = local_b(q, t, r, s, z);
-        let cb = c * b * det;
-        k += b.transpose() * cb;
-        kau += bi.transpose() * cb;
-        kaa += bi.transpose() * c * bi * det;
-    }
-    // K_aa is positive definite for any element the quad check admits (four independent
-    // in-plane modes); a failed inverse would mean a degenerate element, which is refused
-    // before, so it condenses nothing rather than panic.
-    let recover = kaa
-        .try_inverse()
-        .map(|inv| -(inv * kau))
-        .unwrap_or_else(SMatrix::zeros);
-    k += kau.transpose() * recover;
-    (k, recover)
-}
-
 /// Global stiffness (24 x 24, dofs `[u, θ]` per node), drilling penalty `alpha`.
 pub(crate) fn curved_k_global(q: &CurvedQuad, e: f64, nu: f64, t: f64, alpha: f64) -> K24 {
-    curved_k_and_recovery(q, e, nu, t, alpha).0
+    curved_k_and_recovery(&Element::new(q, t), e, nu, t, alpha).0
 }
 
-/// The global stiffness and the map from the element dofs to the incompatible modes.
+/// The global stiffness, the map from the element dofs to the incompatible modes and the
+/// modes' mean strain.
 fn curved_k_and_recovery(
-    q: &CurvedQuad,
+    el: &Element,
     e: f64,
     nu: f64,
     t: f64,
     alpha: f64,
-) -> (K24, SMatrix<f64, 4, 24>) {
-    let (mut k, recover) = condensed_k(q, e, nu, t);
+) -> (K24, SMatrix<f64, 4, 24>, Bi) {
+    let (mut k, recover, mean) = condensed_k(el, e, nu);
     let gmod = e / (2.0 * (1.0 + nu));
-    let kd = alpha * gmod * t * curved_area(q) / 4.0;
+    let kd = alpha * gmod * t * curved_area(el.q) / 4.0;
     for (i, [r, s]) in CORNERS.iter().enumerate() {
-        let (n, mut w) = field_rotation(q, t, *r, *s);
+        let (n, mut w) = field_rotation(el.q, *r, *s);
         w = -w;
         for k3 in 0..3 {
             w[6 * i + 3 + k3] += n[k3];
         }
-        k += w.transpose() * w * kd;
+        k.gemm_tr(kd, &w, &w, 1.0);
     }
     symmetrise(&mut k);
-    (k, recover)
+    (k, recover, mean)
 }
 
 /// The internal forces `K u` (global), the results' frame, N (N/m) and M (N·m/m) at the
@@ -328,8 +419,9 @@ pub(crate) fn curved_forces_and_resultants(
     t: f64,
     alpha: f64,
 ) -> (U24, Frame, Vector3<f64>, Vector3<f64>) {
-    let (k, recover) = curved_k_and_recovery(q, e, nu, t, alpha);
-    let (frame, nf, m) = centre_resultants(q, ue, &recover, e, nu, t);
+    let el = Element::new(q, t);
+    let (k, recover, mean) = curved_k_and_recovery(&el, e, nu, t, alpha);
+    let (frame, nf, m) = centre_resultants(&el, ue, &(recover * ue), &mean, e, nu, t);
     (k * ue, frame, nf, m)
 }
 
@@ -337,44 +429,58 @@ pub(crate) fn curved_forces_and_resultants(
 pub(crate) fn curved_load_areas(q: &CurvedQuad) -> [f64; 4] {
     let mut a = [0.0; 4];
     for (r, s) in gauss2() {
-        let (n, d) = bilinear(r, s);
-        let mut gr = Vector3::zeros();
-        let mut gs = Vector3::zeros();
+        let sf = surface(q, 0.0, r, s);
+        let da = sf.a[0].cross(&sf.a[1]).norm();
         for i in 0..4 {
-            gr += q.x[i] * d[0][i];
-            gs += q.x[i] * d[1][i];
-        }
-        let da = gr.cross(&gs).norm();
-        for i in 0..4 {
-            a[i] += n[i] * da;
+            a[i] += sf.n[i] * da;
         }
     }
     a
 }
 
 /// Membrane forces N (N/m) and moments M (N·m/m) at the centre, in the lamina frame there
-/// (returned), from the global element displacements: `M` from the strains' gradient through
-/// the thickness between the two Gauss points.
+/// (returned), from the global element displacements and the incompatible modes' amplitudes:
+/// `M` from the strains' gradient through the thickness between the two Gauss points.
 fn centre_resultants(
-    q: &CurvedQuad,
+    el: &Element,
     ue: &U24,
-    recover: &SMatrix<f64, 4, 24>,
+    modes: &SMatrix<f64, 4, 1>,
+    mean: &Bi,
     e: f64,
     nu: f64,
     t: f64,
 ) -> (Frame, Vector3<f64>, Vector3<f64>) {
     let c = plane_stress(e, nu);
-    let modes = recover * ue;
-    let m = incompatible_mean(q, t);
-    let inc = |z: f64| incompatible_strains(q, t, &m, (0.0, 0.0, z)) * modes;
-    let (bp, frame, _) = local_b(q, t, 0.0, 0.0, G);
-    let (bm, _, _) = local_b(q, t, 0.0, 0.0, -G);
-    let (ep, em) = (bp * ue + inc(G), bm * ue + inc(-G));
-    let (g, _) = kinematics(q, t, 0.0, 0.0, 0.0);
-    let dz = 2.0 * G * g[2].norm();
+    let sf = surface(el.q, el.h, 0.0, 0.0);
+    let strain = |z: f64| {
+        let p = el.point_on(&sf, (0.0, 0.0, z));
+        (p.b * ue + (p.bi - mean) * modes, p.frame)
+    };
+    let ((ep, frame), (em, _)) = (strain(G), strain(-G));
+    let dz = 2.0 * G * sf.gz.norm();
     let eps = Vector3::new(ep[0] + em[0], ep[1] + em[1], ep[2] + em[2]) * 0.5;
     let kap = Vector3::new(ep[0] - em[0], ep[1] - em[1], ep[2] - em[2]) / dz;
     (frame, c * eps * t, c * kap * (t * t * t / 12.0))
+}
+
+/// The global stiffness and the map from the element dofs to the incompatible modes.
+#[cfg(test)]
+pub(super) fn curved_k_and_modes(
+    q: &CurvedQuad,
+    e: f64,
+    nu: f64,
+    t: f64,
+    alpha: f64,
+) -> (K24, SMatrix<f64, 4, 24>) {
+    let (k, recover, _) = curved_k_and_recovery(&Element::new(q, t), e, nu, t, alpha);
+    (k, recover)
+}
+
+/// Local strains (5 x 24) at (r, s, ζ), the lamina frame and the volume Jacobian there.
+#[cfg(test)]
+fn local_b(q: &CurvedQuad, t: f64, r: f64, s: f64, z: f64) -> (B5, Frame, f64) {
+    let p = Element::new(q, t).point((r, s, z));
+    (p.b, p.frame, p.det)
 }
 
 /// A curved quad from corners and directors.

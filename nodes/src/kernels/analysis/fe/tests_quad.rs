@@ -479,3 +479,225 @@ fn curved_directors_are_shared_and_follow_the_sphere() {
         }
     }
 }
+
+/// The curved quad's stiffness formed point by point, as the formulas read: at each of the
+/// 2 x 2 x 2 points the covariant base and `[u,r u,s u,ζ]` as full 3 x 24 operators, the
+/// tied shears re-formed at the four tying points, the incompatible modes' strains and
+/// their mean formed again, the modes condensed by an inverse. The reference of the fast
+/// element in `element_quad_curved.rs`, which shares with it only the lamina frame, the
+/// material law and the map to the lamina.
+mod plain_curved {
+    use super::super::element::symmetrise;
+    use super::super::element_quad::{bilinear, CORNERS, K24};
+    use super::super::element_quad_curved::{
+        curved_area, frame_reference, gauss_points, lamina_law, lamina_map, CurvedQuad,
+    };
+    use nalgebra::{Matrix3, SMatrix, Vector3};
+
+    type Row = SMatrix<f64, 1, 24>;
+
+    fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+        Matrix3::new(0.0, -a[2], a[1], a[2], 0.0, -a[0], -a[1], a[0], 0.0)
+    }
+
+    fn kinematics(
+        q: &CurvedQuad,
+        t: f64,
+        r: f64,
+        s: f64,
+        z: f64,
+    ) -> ([Vector3<f64>; 3], [SMatrix<f64, 3, 24>; 3]) {
+        let (n, d) = bilinear(r, s);
+        let h = 0.5 * t;
+        let mut g = [Vector3::zeros(); 3];
+        let mut du = [SMatrix::<f64, 3, 24>::zeros(); 3];
+        for i in 0..4 {
+            // θ × V = −[V]× θ
+            let rot = -skew(&q.v[i]) * h;
+            for k in 0..2 {
+                g[k] += (q.x[i] + q.v[i] * (z * h)) * d[k][i];
+                du[k]
+                    .fixed_view_mut::<3, 3>(0, 6 * i)
+                    .copy_from(&(Matrix3::identity() * d[k][i]));
+                du[k]
+                    .fixed_view_mut::<3, 3>(0, 6 * i + 3)
+                    .copy_from(&(rot * (z * d[k][i])));
+            }
+            g[2] += q.v[i] * (h * n[i]);
+            du[2]
+                .fixed_view_mut::<3, 3>(0, 6 * i + 3)
+                .copy_from(&(rot * n[i]));
+        }
+        (g, du)
+    }
+
+    fn strain_row(g: &[Vector3<f64>; 3], du: &[SMatrix<f64, 3, 24>; 3], i: usize, j: usize) -> Row {
+        g[i].transpose() * du[j] + g[j].transpose() * du[i]
+    }
+
+    fn covariant_strains(
+        q: &CurvedQuad,
+        t: f64,
+        r: f64,
+        s: f64,
+        z: f64,
+    ) -> ([Vector3<f64>; 3], SMatrix<f64, 6, 24>) {
+        let (g, du) = kinematics(q, t, r, s, z);
+        let tied = |rt: f64, st: f64, i: usize| {
+            let (g, du) = kinematics(q, t, rt, st, z);
+            strain_row(&g, &du, i, 2)
+        };
+        let e_rz = tied(0.0, 1.0, 0) * (0.5 * (1.0 + s)) + tied(0.0, -1.0, 0) * (0.5 * (1.0 - s));
+        let e_sz = tied(1.0, 0.0, 1) * (0.5 * (1.0 + r)) + tied(-1.0, 0.0, 1) * (0.5 * (1.0 - r));
+        let rows = [
+            strain_row(&g, &du, 0, 0) * 0.5,
+            strain_row(&g, &du, 1, 1) * 0.5,
+            strain_row(&g, &du, 2, 2) * 0.5,
+            strain_row(&g, &du, 0, 1),
+            e_rz,
+            e_sz,
+        ];
+        (g, SMatrix::<f64, 6, 24>::from_rows(&rows))
+    }
+
+    fn local_b(
+        q: &CurvedQuad,
+        t: f64,
+        r: f64,
+        s: f64,
+        z: f64,
+    ) -> (SMatrix<f64, 5, 24>, Matrix3<f64>, f64) {
+        let (g, e) = covariant_strains(q, t, r, s, z);
+        let (map, frame, det) = lamina_map(&g, &frame_reference(q));
+        (map * e, frame, det)
+    }
+
+    fn incompatible_b(
+        q: &CurvedQuad,
+        t: f64,
+        (r, s, z): (f64, f64, f64),
+        f0: &Matrix3<f64>,
+    ) -> (SMatrix<f64, 5, 4>, f64) {
+        let (g, _) = kinematics(q, t, r, s, z);
+        let (e1, e2): (Vector3<f64>, Vector3<f64>) = (f0.row(0).transpose(), f0.row(1).transpose());
+        let z4 = SMatrix::<f64, 1, 4>::zeros();
+        let err =
+            SMatrix::<f64, 1, 4>::new(-2.0 * r * g[0].dot(&e1), -2.0 * r * g[0].dot(&e2), 0.0, 0.0);
+        let ess =
+            SMatrix::<f64, 1, 4>::new(0.0, 0.0, -2.0 * s * g[1].dot(&e1), -2.0 * s * g[1].dot(&e2));
+        let ers = SMatrix::<f64, 1, 4>::new(
+            -2.0 * r * g[1].dot(&e1),
+            -2.0 * r * g[1].dot(&e2),
+            -2.0 * s * g[0].dot(&e1),
+            -2.0 * s * g[0].dot(&e2),
+        );
+        let e = SMatrix::<f64, 6, 4>::from_rows(&[err, ess, z4, ers, z4, z4]);
+        let (map, _, det) = lamina_map(&g, &frame_reference(q));
+        (map * e, det)
+    }
+
+    fn field_rotation(q: &CurvedQuad, t: f64, r: f64, s: f64) -> (Vector3<f64>, Row) {
+        let (g, du) = kinematics(q, t, r, s, 0.0);
+        let n = g[0].cross(&g[1]).normalize();
+        let t1 = g[0].normalize();
+        let t2 = n.cross(&t1);
+        let j = nalgebra::Matrix2::new(t1.dot(&g[0]), t1.dot(&g[1]), t2.dot(&g[0]), t2.dot(&g[1]));
+        let ji = j.try_inverse().unwrap();
+        let du_t1 = du[0] * ji[(0, 0)] + du[1] * ji[(1, 0)];
+        let du_t2 = du[0] * ji[(0, 1)] + du[1] * ji[(1, 1)];
+        (n, (t2.transpose() * du_t1 - t1.transpose() * du_t2) * 0.5)
+    }
+
+    /// The global stiffness and the map from the element dofs to the incompatible modes.
+    pub(super) fn k_and_recovery(
+        q: &CurvedQuad,
+        e: f64,
+        nu: f64,
+        t: f64,
+        alpha: f64,
+    ) -> (K24, SMatrix<f64, 4, 24>) {
+        let c = lamina_law(e, nu);
+        let (_, f0, _) = local_b(q, t, 0.0, 0.0, 0.0);
+        let (sum, vol) = gauss_points()
+            .map(|p| incompatible_b(q, t, p, &f0))
+            .fold((SMatrix::<f64, 5, 4>::zeros(), 0.0), |(m, v), (b, det)| {
+                (m + b * det, v + det)
+            });
+        let mean = sum / vol;
+        let mut k = K24::zeros();
+        let mut kaa = SMatrix::<f64, 4, 4>::zeros();
+        let mut kau = SMatrix::<f64, 4, 24>::zeros();
+        for (r, s, z) in gauss_points() {
+            let bi = incompatible_b(q, t, (r, s, z), &f0).0 - mean;
+            let (b, _, det) = local_b(q, t, r, s, z);
+            let cb = c * b * det;
+            k += b.transpose() * cb;
+            kau += bi.transpose() * cb;
+            kaa += bi.transpose() * c * bi * det;
+        }
+        let recover = -(kaa.try_inverse().unwrap() * kau);
+        k += kau.transpose() * recover;
+        let kd = alpha * e / (2.0 * (1.0 + nu)) * t * curved_area(q) / 4.0;
+        for (i, [r, s]) in CORNERS.iter().enumerate() {
+            let (n, mut w) = field_rotation(q, t, *r, *s);
+            w = -w;
+            for k3 in 0..3 {
+                w[6 * i + 3 + k3] += n[k3];
+            }
+            k += w.transpose() * w * kd;
+        }
+        symmetrise(&mut k);
+        (k, recover)
+    }
+}
+
+/// A random curved quad of size ~1: a perturbed square, warped by up to ±0.15, rotated, with
+/// directors tilted off the corner normals by up to ~0.3 rad (as vertex normals of a coarse
+/// curved mesh are), and a thickness from 0.005 to 0.3.
+fn random_curved_quad(
+    next: &mut impl FnMut() -> f64,
+) -> (super::element_quad_curved::CurvedQuad, f64) {
+    let mut u = || 2.0 * next() - 1.0;
+    let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let r = nalgebra::Rotation3::from_euler_angles(3.0 * u(), 3.0 * u(), 3.0 * u());
+    let mut x = [nalgebra::Vector3::zeros(); 4];
+    let mut v = [nalgebra::Vector3::zeros(); 4];
+    for i in 0..4 {
+        let p = nalgebra::Vector3::new(
+            square[i][0] + 0.2 * u(),
+            square[i][1] + 0.2 * u(),
+            0.15 * u(),
+        );
+        x[i] = r * p;
+        v[i] = r * nalgebra::Vector3::new(0.3 * u(), 0.3 * u(), 1.0).normalize();
+    }
+    let t = 0.005 + 0.295 * next();
+    (super::element_quad_curved::CurvedQuad { x, v }, t)
+}
+
+#[test]
+fn curved_quad_matrices_equal_the_plain_formation() {
+    // 200 random warped quads with tilted directors: the fast element's stiffness and mode
+    // map equal the plain point-by-point formation to round-off, each entry of K within
+    // 1e-12 of sqrt(K_ii K_jj) (the scale of its row and column, so rotation and translation
+    // dofs count alike), the mode map within 1e-12 of its norm.
+    let mut next = crate::kernels::test_support::lcg(20);
+    let mut worst = [0.0f64; 2];
+    for _ in 0..200 {
+        let (q, t) = random_curved_quad(&mut next);
+        let (k, r) = super::element_quad_curved::curved_k_and_modes(&q, 30e9, 0.2, t, 1e-3);
+        let (k0, r0) = plain_curved::k_and_recovery(&q, 30e9, 0.2, t, 1e-3);
+        for i in 0..24 {
+            for j in 0..24 {
+                let scale = (k0[(i, i)] * k0[(j, j)]).sqrt();
+                worst[0] = worst[0].max((k[(i, j)] - k0[(i, j)]).abs() / scale);
+            }
+        }
+        worst[1] = worst[1].max((r - r0).norm() / r0.norm());
+    }
+    eprintln!(
+        "curved fast vs plain, worst relative: K {:.1e}, modes {:.1e}",
+        worst[0], worst[1]
+    );
+    assert!(worst[0] < 1e-12 && worst[1] < 1e-12, "{worst:?}");
+}
