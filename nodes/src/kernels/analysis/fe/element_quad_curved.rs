@@ -335,11 +335,11 @@ fn condensed_k(el: &Element, e: f64, nu: f64) -> (K24, SMatrix<f64, 4, 24>, Bi) 
     let points = el.gauss();
     let mean = incompatible_mean(&points);
     for p in &points {
-        let bi = p.bi - mean;
+        let bit = (p.bi - mean).transpose();
         let cb = c * p.b * p.det;
-        k.gemm_tr(1.0, &p.b, &cb, 1.0);
-        kau.gemm_tr(1.0, &bi, &cb, 1.0);
-        kaa.gemm_tr(p.det, &bi, &(c * bi), 1.0);
+        add_upper(&mut k, 1.0, &p.b.transpose(), &cb);
+        kau.gemm(1.0, &bit, &cb, 1.0);
+        kaa.gemm(p.det, &bit, &(c * bit.transpose()), 1.0);
     }
     // K_aa is positive definite for any element the quad check admits (four independent
     // in-plane modes); a failed factorisation would mean a degenerate element, which is
@@ -348,8 +348,40 @@ fn condensed_k(el: &Element, e: f64, nu: f64) -> (K24, SMatrix<f64, 4, 24>, Bi) 
         .cholesky()
         .map(|ch| -ch.solve(&kau))
         .unwrap_or_else(SMatrix::zeros);
-    k.gemm_tr(1.0, &kau, &recover, 1.0);
+    add_upper(&mut k, 1.0, &kau.transpose(), &recover);
     (k, recover, mean)
+}
+
+/// `K += α Aᵀ B` for a symmetric result: only the node blocks on and above the diagonal (the
+/// rest is [`mirror_upper`]'s), each a fixed-size product.
+fn add_upper<const N: usize>(
+    k: &mut K24,
+    alpha: f64,
+    at: &SMatrix<f64, 24, N>,
+    b: &SMatrix<f64, N, 24>,
+) {
+    for i in 0..4 {
+        for j in i..4 {
+            k.fixed_view_mut::<6, 6>(6 * i, 6 * j).gemm(
+                alpha,
+                &at.fixed_view::<6, N>(6 * i, 0),
+                &b.fixed_view::<N, 6>(0, 6 * j),
+                1.0,
+            );
+        }
+    }
+}
+
+/// Fills the node blocks below the diagonal from those above ([`add_upper`]) and makes the
+/// diagonal blocks symmetric.
+fn mirror_upper(k: &mut K24) {
+    for i in 0..4 {
+        for j in 0..i {
+            let upper = k.fixed_view::<6, 6>(6 * j, 6 * i).transpose();
+            k.fixed_view_mut::<6, 6>(6 * i, 6 * j).copy_from(&upper);
+        }
+    }
+    symmetrise(k);
 }
 
 /// The surface normal and the in-plane rotation row `ω = ½(t₂·u,t₁ − t₁·u,t₂)` at (r, s) on
@@ -403,9 +435,9 @@ fn curved_k_and_recovery(
         for k3 in 0..3 {
             w[6 * i + 3 + k3] += n[k3];
         }
-        k.gemm_tr(kd, &w, &w, 1.0);
+        add_upper(&mut k, kd, &w.transpose(), &w);
     }
-    symmetrise(&mut k);
+    mirror_upper(&mut k);
     (k, recover, mean)
 }
 
