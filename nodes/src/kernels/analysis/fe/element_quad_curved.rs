@@ -285,10 +285,6 @@ impl<'a> Element<'a> {
         }
     }
 
-    fn point(&self, (r, s, z): (f64, f64, f64)) -> Point {
-        self.point_on(&surface(self.q, self.h, r, s), (r, s, z))
-    }
-
     /// The 2 x 2 x 2 points, in the order of [`gauss_points`], each surface point's geometry
     /// formed once for its two thickness points.
     fn gauss(&self) -> [Point; 8] {
@@ -511,7 +507,8 @@ pub(super) fn curved_k_and_modes(
 /// Local strains (5 x 24) at (r, s, ζ), the lamina frame and the volume Jacobian there.
 #[cfg(test)]
 fn local_b(q: &CurvedQuad, t: f64, r: f64, s: f64, z: f64) -> (B5, Frame, f64) {
-    let p = Element::new(q, t).point((r, s, z));
+    let el = Element::new(q, t);
+    let p = el.point_on(&surface(q, el.h, r, s), (r, s, z));
     (p.b, p.frame, p.det)
 }
 
