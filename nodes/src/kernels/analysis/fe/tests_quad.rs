@@ -608,11 +608,11 @@ mod plain_curved {
         (n, (t2.transpose() * du_t1 - t1.transpose() * du_t2) * 0.5)
     }
 
-    /// The global stiffness and the map from the element dofs to the incompatible modes.
+    /// The global stiffness and the map from the element dofs to the incompatible modes, for
+    /// the material `(E, ν)`.
     pub(super) fn k_and_recovery(
         q: &CurvedQuad,
-        e: f64,
-        nu: f64,
+        (e, nu): (f64, f64),
         t: f64,
         alpha: f64,
     ) -> (K24, SMatrix<f64, 4, 24>) {
@@ -686,7 +686,7 @@ fn curved_quad_matrices_equal_the_plain_formation() {
     for _ in 0..200 {
         let (q, t) = random_curved_quad(&mut next);
         let (k, r) = super::element_quad_curved::curved_k_and_modes(&q, 30e9, 0.2, t, 1e-3);
-        let (k0, r0) = plain_curved::k_and_recovery(&q, 30e9, 0.2, t, 1e-3);
+        let (k0, r0) = plain_curved::k_and_recovery(&q, (30e9, 0.2), t, 1e-3);
         for i in 0..24 {
             for j in 0..24 {
                 let scale = (k0[(i, i)] * k0[(j, j)]).sqrt();
