@@ -1,7 +1,7 @@
 //! Criterion benches for the shell kernel: Scordelis-Lo 32x32 quarter model, as 2 triangles per
-//! quad and as MITC4 quads, flat (the default) and curved (vs CalculiX S4 on the same quads,
-//! 0.20-0.39 s) and a ~100k-dof
-//! doubly curved shell (target: assembly + solve < 2 s on 2 cores).
+//! quad and as MITC4 quads, flat (the kernel's default) and curved (FEAnalysis's default), vs
+//! CalculiX S4 on the same quads 0.20-0.39 s, and a ~100k-dof doubly curved shell (target:
+//! assembly + solve < 2 s on 2 cores).
 use criterion::{criterion_group, criterion_main, Criterion};
 use heliform_nodes::kernels::analysis::fe::{self, models, Material, QuadElement, SolverOptions};
 use std::hint::black_box;
