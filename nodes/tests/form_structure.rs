@@ -335,9 +335,8 @@ fn the_heimberg_examples_run_and_the_photophilic_form_differs() {
         e.output("form_base.mesh").unwrap().content_hash()
     );
     // Self-weight of 100 mm of 2400 kg/m3 concrete over the analysed area balances the reactions:
-    // a (warped) quad face is a curved MITC4 quad (the default element) on the bilinear surface
-    // through its corners, its area integrated here by a 16 x 16 midpoint rule (the element
-    // integrates it 2 x 2 Gauss); a triangle its own area.
+    // a (warped) quad face is a MITC4 quad on its mean plane, whose area is half the norm of the
+    // diagonals' cross product; a triangle its own area.
     let shell = mesh(&e, "fe_base.mesh");
     let cross_norm = |u: [f64; 3], v: [f64; 3]| {
         ((u[1] * v[2] - u[2] * v[1]).powi(2)
@@ -351,24 +350,7 @@ fn the_heimberg_examples_run_and_the_photophilic_form_differs() {
         .map(|f| {
             let p = |k: usize| shell.vertices[f[k] as usize];
             match f.len() {
-                4 => {
-                    let n = 16;
-                    let mut a = 0.0;
-                    for i in 0..n {
-                        for j in 0..n {
-                            let (r, t) = ((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64);
-                            // x(r, t) on [0, 1]^2: x_r and x_t of the bilinear patch
-                            let xr = |k: usize| {
-                                (1.0 - t) * (p(1)[k] - p(0)[k]) + t * (p(2)[k] - p(3)[k])
-                            };
-                            let xt = |k: usize| {
-                                (1.0 - r) * (p(3)[k] - p(0)[k]) + r * (p(2)[k] - p(1)[k])
-                            };
-                            a += cross_norm([xr(0), xr(1), xr(2)], [xt(0), xt(1), xt(2)]);
-                        }
-                    }
-                    a / (n * n) as f64
-                }
+                4 => 0.5 * cross_norm(sub(p(2), p(0)), sub(p(3), p(1))),
                 3 => 0.5 * cross_norm(sub(p(1), p(0)), sub(p(2), p(0))),
                 n => panic!("the Heimberg mesh has a face of {n} vertices"),
             }
