@@ -12,50 +12,44 @@ use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Request, Session};
 use serde_json::json;
 
-/// Relax `form` of the graph in `file` again and again (the target rise alternates between 8 m
-/// and 8.01 m so it recomputes every time, its inputs cached).
-fn bench_relax(
+/// Relax `form` of `graph` again and again, `node.param` alternating between `values` so it
+/// recomputes every time, its other inputs cached.
+fn bench_relax_after(
     g: &mut BenchmarkGroup<WallTime>,
     label: &str,
     session: &Session,
     graph: &mut Graph,
+    (node, param, values): (&str, &str, [f64; 2]),
 ) {
     let request = Request::outputs(graph, ["form.mesh"]).unwrap();
     let mut evaluator = Evaluator::new();
     assert!(evaluator.evaluate(graph, &request, session).succeeded());
-    let mut rise = 8.0;
+    let mut turn = 0;
     g.bench_function(label, |b| {
         b.iter(|| {
-            rise = if rise == 8.0 { 8.01 } else { 8.0 };
+            turn = 1 - turn;
             graph
-                .set_param("form", "target_rise_m", Some(json!(rise)))
+                .set_param(node, param, Some(json!(values[turn])))
                 .unwrap();
             evaluator.evaluate(graph, &request, session)
         })
     });
 }
 
-/// Relax `form` after a slider step of the photophilic weight (1 and 1.05 in turn), from a
-/// cold start or from the last equilibrium (the editor's session, `warm_starts`).
-fn bench_weight_step(
+/// The target rise alternating between 8 m and 8.01 m.
+fn bench_relax(
     g: &mut BenchmarkGroup<WallTime>,
     label: &str,
     session: &Session,
     graph: &mut Graph,
 ) {
-    let request = Request::outputs(graph, ["form.mesh"]).unwrap();
-    let mut evaluator = Evaluator::new();
-    assert!(evaluator.evaluate(graph, &request, session).succeeded());
-    let mut weight = 1.0;
-    g.bench_function(label, |b| {
-        b.iter(|| {
-            weight = if weight == 1.0 { 1.05 } else { 1.0 };
-            graph
-                .set_param("photophilic", "weight", Some(json!(weight)))
-                .unwrap();
-            evaluator.evaluate(graph, &request, session)
-        })
-    });
+    bench_relax_after(
+        g,
+        label,
+        session,
+        graph,
+        ("form", "target_rise_m", [8.0, 8.01]),
+    );
 }
 
 fn load(dir: &Path, name: &str, session: &Session) -> Graph {
@@ -92,7 +86,10 @@ fn bench(c: &mut Criterion) {
             .set_param("form", "method", Some(json!(method)))
             .unwrap();
         for (start, s) in [("cold", &session), ("warm", &warm)] {
-            bench_weight_step(&mut g, &format!("{method}_{start}"), s, &mut graph);
+            // A slider step of the photophilic weight, from a cold start or from the last
+            // equilibrium (the editor's session).
+            let step = ("photophilic", "weight", [1.0, 1.05]);
+            bench_relax_after(&mut g, &format!("{method}_{start}"), s, &mut graph, step);
         }
     }
     g.finish();
