@@ -5,13 +5,14 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::kernels::analysis::fe::calculix::{analyze_shell_calculix, CalculixError};
-use crate::kernels::analysis::fe::pads::{nearest_centre_within, support_pads, PadHold};
+use crate::kernels::analysis::fe::pads::{
+    max_outside_at_vertices, max_outside_support_zones, support_pads, support_zone, PadHold,
+};
 use crate::kernels::analysis::fe::quad_is_analysable;
-use crate::kernels::analysis::fe::recovery::{centre_samples, RecoveryMethod, VertexResultant};
+use crate::kernels::analysis::fe::recovery::{recover_from_results, RecoveryMethod};
 use crate::kernels::analysis::fe::{
-    analyze_shell, available_memory_bytes, face_von_mises, recover_vertex_resultants,
-    CollapsedTriangle, FeError, LoadLumping, Loads, Material, QuadElement, ShellModel,
-    ShellResults, SolverOptions, SHORT_EDGE_RATIO,
+    analyze_shell, available_memory_bytes, face_von_mises, CollapsedTriangle, FeError, LoadLumping,
+    Loads, Material, QuadElement, ShellModel, ShellResults, SolverOptions, SHORT_EDGE_RATIO,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh, MeshError};
 use crate::kernels::geometry::quality::{mesh_quality, MeshQuality};
@@ -353,7 +354,7 @@ impl NodeType for FeAnalysis {
         let fibres = face_von_mises(&r.elements, &element_face, mesh.face_count());
         let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
         let thickness = p.number("thickness_m")?;
-        let recovered = vertex_resultants(&nodes, &element_tris, &element_quads, &r);
+        let recovered = recover_from_results(&nodes, &element_tris, &element_quads, &r);
         let vertex_fibres: Vec<[f64; 3]> = recovered
             .iter()
             .map(|v| v.von_mises_pa(thickness))
@@ -479,85 +480,12 @@ fn fe_error(e: FeError) -> NodeError {
 /// and membrane stiffness then depend on the direction of the split more than on the surface.
 const POOR_ASPECT_RATIO: f64 = 5.0;
 
-/// Per analysed node, whether it is in a support zone: held (`held`) or within `radius_m` of a
-/// held vertex (along the mesh, as a pad is found).
-fn support_zone(
-    nodes: &[[f64; 3]],
-    triangles: &[[u32; 3]],
-    held: &[bool],
-    radius_m: f64,
-) -> Vec<bool> {
-    let centres: Vec<u32> = (0..held.len() as u32)
-        .filter(|&v| held[v as usize])
-        .collect();
-    nearest_centre_within(nodes, triangles, &centres, radius_m)
-        .iter()
-        .map(|z| z.is_some())
-        .collect()
-}
-
-/// The largest of `face_max` over the faces none of whose analysed vertices is in a support
-/// zone (`zone`), and its face; `None` if every face is in a zone.
-fn max_outside_support_zones(
-    triangles: &[[u32; 3]],
-    face_of: &[u32],
-    zone: &[bool],
-    face_max: &[f64],
-) -> Option<(f64, usize)> {
-    let mut in_zone = vec![false; face_max.len()];
-    for (t, &f) in triangles.iter().zip(face_of) {
-        in_zone[f as usize] |= t.iter().any(|&v| zone[v as usize]);
-    }
-    face_max
-        .iter()
-        .enumerate()
-        .filter(|&(f, _)| !in_zone[f])
-        .map(|(f, &s)| (s, f))
-        .reduce(|a, b| if b.0 > a.0 { b } else { a })
-}
-
-/// The largest of `vertex_max` over the vertices in an element (`sampled`) and outside the
-/// support zones (`zone`), and its vertex; `None` if there is none.
-fn max_outside_at_vertices(
-    zone: &[bool],
-    sampled: &[bool],
-    vertex_max: &[f64],
-) -> Option<(f64, usize)> {
-    vertex_max
-        .iter()
-        .enumerate()
-        .filter(|&(v, _)| sampled[v] && !zone[v])
-        .map(|(v, &s)| (s, v))
-        .reduce(|a, b| if b.0 > a.0 { b } else { a })
-}
-
 /// The mean of a face's vertices.
 fn face_centre(mesh: &Mesh, face: usize) -> [f64; 3] {
     let f = mesh.face(face);
     std::array::from_fn(|k| {
         f.iter().map(|&v| mesh.vertices[v as usize][k]).sum::<f64>() / f.len() as f64
     })
-}
-
-/// The membrane forces and moments recovered at every analysed node from the element centres
-/// (the elements of the results: triangles, then quads); a needle triangle merged away is left
-/// out.
-fn vertex_resultants(
-    nodes: &[[f64; 3]],
-    triangles: &[[u32; 3]],
-    quads: &[[u32; 4]],
-    r: &ShellResults,
-) -> Vec<VertexResultant> {
-    let elements: Vec<&[u32]> = triangles
-        .iter()
-        .map(|t| &t[..])
-        .chain(quads.iter().map(|q| &q[..]))
-        .collect();
-    let mut samples = centre_samples(nodes, &elements, &r.elements);
-    for c in &r.collapsed_triangles {
-        samples[c.triangle as usize].clear();
-    }
-    recover_vertex_resultants(nodes, &elements, &samples)
 }
 
 /// What makes this analysis's numbers depend on the mesh (see the `notes` output); `held`: per
@@ -679,8 +607,7 @@ fn recovered_fields(mut out: Mesh, fibres: &[[f64; 3]], vmax: &[f64]) -> Result<
 
 #[cfg(test)]
 mod tests {
-    use super::{max_outside_at_vertices, max_outside_support_zones, quad4_elements, support_zone};
-    use crate::kernels::analysis::fe::models::grid;
+    use super::quad4_elements;
     use crate::kernels::geometry::mesh::Mesh;
 
     #[test]
@@ -722,52 +649,5 @@ mod tests {
         let e = quad4_elements(&mesh, &triangles, &face_of);
         assert_eq!((e.quads, e.split_quads), (vec![[0, 1, 4, 3]], vec![1]));
         assert_eq!(e.triangles.len(), 2);
-    }
-
-    #[test]
-    fn the_stress_outside_the_support_zones_leaves_out_the_faces_at_held_vertices() {
-        // 3 x 3 unit quads, two triangles each (face = quad); vertex 0 (corner) held.
-        let (nodes, tris) = grid(3, 3, false, |i, j| [i as f64, j as f64, 0.0]);
-        let face_of: Vec<u32> = (0..tris.len() as u32).map(|t| t / 2).collect();
-        let mut held = vec![false; nodes.len()];
-        held[0] = true;
-        // The largest stress is in the corner quad, the second in quad 1 (next to it), then quad 8.
-        let mut face_max = vec![1.0; 9];
-        face_max[0] = 100.0;
-        face_max[1] = 50.0;
-        face_max[8] = 10.0;
-        let outside = |r| {
-            let zone = support_zone(&nodes, &tris, &held, r);
-            max_outside_support_zones(&tris, &face_of, &zone, &face_max)
-        };
-        assert_eq!(outside(0.0), Some((50.0, 1)));
-        // Within 1.5 of the corner: vertices (1, 0), (0, 1), (1, 1), so quads 0, 1, 3 and 4.
-        assert_eq!(outside(1.5), Some((10.0, 8)));
-        assert_eq!(outside(10.0), None);
-    }
-
-    #[test]
-    fn the_stress_outside_the_support_zones_at_vertices_leaves_out_the_zone_and_unused_vertices() {
-        // 3 x 3 unit quads as triangles, vertex 0 (corner) held. The largest vertex stress is at
-        // the held vertex, then 50 at (1, 0), 20 at (2, 0); vertex 10 is in no element (as a
-        // vertex no element uses) and carries 1000.
-        let (nodes, tris) = grid(3, 3, false, |i, j| [i as f64, j as f64, 0.0]);
-        let mut held = vec![false; nodes.len()];
-        held[0] = true;
-        let mut vertex_max = vec![1.0; nodes.len()];
-        vertex_max[0] = 100.0;
-        vertex_max[1] = 50.0;
-        vertex_max[2] = 20.0;
-        vertex_max[10] = 1000.0;
-        let mut sampled = vec![true; nodes.len()];
-        sampled[10] = false;
-        let outside = |r| {
-            let zone = support_zone(&nodes, &tris, &held, r);
-            max_outside_at_vertices(&zone, &sampled, &vertex_max)
-        };
-        assert_eq!(outside(0.0), Some((50.0, 1)));
-        // Within 1.5 of the corner: (1, 0), (0, 1), (1, 1); (2, 0) is 2 away.
-        assert_eq!(outside(1.5), Some((20.0, 2)));
-        assert_eq!(outside(10.0), None);
     }
 }

@@ -135,6 +135,58 @@ pub fn support_pads(
     }
 }
 
+/// Per analysed node, whether it is in a support zone: held (`held`) or within `radius_m` of a
+/// held vertex (along the mesh, as a pad is found).
+pub fn support_zone(
+    nodes: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    held: &[bool],
+    radius_m: f64,
+) -> Vec<bool> {
+    let centres: Vec<u32> = (0..held.len() as u32)
+        .filter(|&v| held[v as usize])
+        .collect();
+    nearest_centre_within(nodes, triangles, &centres, radius_m)
+        .iter()
+        .map(|z| z.is_some())
+        .collect()
+}
+
+/// The largest of `face_max` over the faces none of whose analysed vertices is in a support
+/// zone (`zone`), and its face; `None` if every face is in a zone.
+pub fn max_outside_support_zones(
+    triangles: &[[u32; 3]],
+    face_of: &[u32],
+    zone: &[bool],
+    face_max: &[f64],
+) -> Option<(f64, usize)> {
+    let mut in_zone = vec![false; face_max.len()];
+    for (t, &f) in triangles.iter().zip(face_of) {
+        in_zone[f as usize] |= t.iter().any(|&v| zone[v as usize]);
+    }
+    face_max
+        .iter()
+        .enumerate()
+        .filter(|&(f, _)| !in_zone[f])
+        .map(|(f, &s)| (s, f))
+        .reduce(|a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// The largest of `vertex_max` over the vertices in an element (`sampled`) and outside the
+/// support zones (`zone`), and its vertex; `None` if there is none.
+pub fn max_outside_at_vertices(
+    zone: &[bool],
+    sampled: &[bool],
+    vertex_max: &[f64],
+) -> Option<(f64, usize)> {
+    vertex_max
+        .iter()
+        .enumerate()
+        .filter(|&(v, _)| sampled[v] && !zone[v])
+        .map(|(v, &s)| (s, v))
+        .reduce(|a, b| if b.0 > a.0 { b } else { a })
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::models::{doubly_curved_shell, grid};
@@ -362,5 +414,52 @@ mod tests {
             analyze_shell(&bad, &SolverOptions::default()),
             Err(FeError::RigidFooting { vertex: 5, .. })
         ));
+    }
+
+    #[test]
+    fn the_stress_outside_the_support_zones_leaves_out_the_faces_at_held_vertices() {
+        // 3 x 3 unit quads, two triangles each (face = quad); vertex 0 (corner) held.
+        let (nodes, tris) = grid(3, 3, false, |i, j| [i as f64, j as f64, 0.0]);
+        let face_of: Vec<u32> = (0..tris.len() as u32).map(|t| t / 2).collect();
+        let mut held = vec![false; nodes.len()];
+        held[0] = true;
+        // The largest stress is in the corner quad, the second in quad 1 (next to it), then quad 8.
+        let mut face_max = vec![1.0; 9];
+        face_max[0] = 100.0;
+        face_max[1] = 50.0;
+        face_max[8] = 10.0;
+        let outside = |r| {
+            let zone = support_zone(&nodes, &tris, &held, r);
+            max_outside_support_zones(&tris, &face_of, &zone, &face_max)
+        };
+        assert_eq!(outside(0.0), Some((50.0, 1)));
+        // Within 1.5 of the corner: vertices (1, 0), (0, 1), (1, 1), so quads 0, 1, 3 and 4.
+        assert_eq!(outside(1.5), Some((10.0, 8)));
+        assert_eq!(outside(10.0), None);
+    }
+
+    #[test]
+    fn the_stress_outside_the_support_zones_at_vertices_leaves_out_the_zone_and_unused_vertices() {
+        // 3 x 3 unit quads as triangles, vertex 0 (corner) held. The largest vertex stress is at
+        // the held vertex, then 50 at (1, 0), 20 at (2, 0); vertex 10 is in no element (as a
+        // vertex no element uses) and carries 1000.
+        let (nodes, tris) = grid(3, 3, false, |i, j| [i as f64, j as f64, 0.0]);
+        let mut held = vec![false; nodes.len()];
+        held[0] = true;
+        let mut vertex_max = vec![1.0; nodes.len()];
+        vertex_max[0] = 100.0;
+        vertex_max[1] = 50.0;
+        vertex_max[2] = 20.0;
+        vertex_max[10] = 1000.0;
+        let mut sampled = vec![true; nodes.len()];
+        sampled[10] = false;
+        let outside = |r| {
+            let zone = support_zone(&nodes, &tris, &held, r);
+            max_outside_at_vertices(&zone, &sampled, &vertex_max)
+        };
+        assert_eq!(outside(0.0), Some((50.0, 1)));
+        // Within 1.5 of the corner: (1, 0), (0, 1), (1, 1); (2, 0) is 2 away.
+        assert_eq!(outside(1.5), Some((20.0, 2)));
+        assert_eq!(outside(10.0), None);
     }
 }

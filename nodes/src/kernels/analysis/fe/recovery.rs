@@ -14,7 +14,7 @@
 //! Tensors: `[xx, yy, xy]` components in a frame `[e1, e2, e3]` (rows); a moment changes sign
 //! with the frame's normal (it is taken about the mid-surface towards `+e3`).
 
-use super::model::ElementResult;
+use super::model::{ElementResult, ShellResults};
 use super::post::fibre_von_mises;
 use nalgebra::{Matrix3, SMatrix, SymmetricEigen, Vector3};
 use rayon::prelude::*;
@@ -360,6 +360,27 @@ pub fn recover_vertex_resultants(
             }
         })
         .collect()
+}
+
+/// The membrane forces and moments recovered at every analysed node from the element centres
+/// (the elements of the results: triangles, then quads); a needle triangle merged away is left
+/// out.
+pub fn recover_from_results(
+    nodes: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    quads: &[[u32; 4]],
+    r: &ShellResults,
+) -> Vec<VertexResultant> {
+    let elements: Vec<&[u32]> = triangles
+        .iter()
+        .map(|t| &t[..])
+        .chain(quads.iter().map(|q| &q[..]))
+        .collect();
+    let mut samples = centre_samples(nodes, &elements, &r.elements);
+    for c in &r.collapsed_triangles {
+        samples[c.triangle as usize].clear();
+    }
+    recover_vertex_resultants(nodes, &elements, &samples)
 }
 
 #[cfg(test)]
