@@ -178,7 +178,7 @@ impl NodeType for Relax {
             start,
         };
         ctx.check_cancelled()?;
-        let result: RelaxResult = match p.choice("method")? {
+        let mut result: RelaxResult = match p.choice("method")? {
             Method::ForceDensity => force_density(&net, &opts),
             Method::DynamicRelaxation => dynamic_relaxation(&net, &opts),
             Method::Newton => newton_relaxation(&net, &opts),
@@ -200,7 +200,6 @@ impl NodeType for Relax {
                 opts.tolerance
             )));
         }
-        let mut result = result;
         if start.is_some() {
             result.notes.push("started from this node's last equilibrium (an interactive session's warm start: the same shape to the tolerance)".into());
         }

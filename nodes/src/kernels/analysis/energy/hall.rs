@@ -21,7 +21,7 @@ use crate::kernels::analysis::enclosure::{
 };
 use crate::kernels::climate::epw::{EpwError, Timestamps, Weather};
 use crate::kernels::climate::sky::{WeatherSky, WeatherSkyError};
-use crate::kernels::geometry::mesh::Mesh;
+use crate::kernels::geometry::mesh::{newell, Mesh};
 
 /// Hemispherical emissivity of uncoated soda-lime glass (EN 673).
 pub const GLASS_EMISSIVITY: f64 = 0.837;
@@ -344,18 +344,22 @@ pub fn floor_loss(
     })
 }
 
+/// The hourly wind at `height_m` (at least [`WIND_HEIGHT_MIN_M`]) over [`SITE_TERRAIN`], from
+/// the weather station's hourly wind.
+fn local_wind(station_m_s: &[f64], height_m: f64) -> Result<Vec<f64>, EnergyError> {
+    let height = height_m.max(WIND_HEIGHT_MIN_M);
+    station_m_s
+        .iter()
+        .map(|&v| wind_speed_at_height_m_s(v, height, SITE_TERRAIN))
+        .collect()
+}
+
 /// The shell's area-weighted centroid height above the ground, m.
 fn roof_mean_height_m(shell: &Mesh, ground_z_m: f64) -> f64 {
     let (mut moment, mut area) = (0.0, 0.0);
     for [a, b, c] in shell.triangles() {
         let [pa, pb, pc] = [a, b, c].map(|i| shell.vertices[i as usize]);
-        let u = [pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]];
-        let v = [pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]];
-        let n = [
-            u[1] * v[2] - u[2] * v[1],
-            u[2] * v[0] - u[0] * v[2],
-            u[0] * v[1] - u[1] * v[0],
-        ];
+        let n = newell([pa, pb, pc].into_iter());
         let da = 0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
         moment += da * ((pa[2] + pb[2] + pc[2]) / 3.0 - ground_z_m);
         area += da;
@@ -425,16 +429,10 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
     let wind: Option<Vec<f64>> = match c.glazing_film {
         GlazingFilm::Standard => None,
         GlazingFilm::Wind => Some(r.wind_speed_m_s.require("wind speed")?.to_vec()),
-        GlazingFilm::LocalWind => {
-            let height = walls_mean_height_m(&space).max(WIND_HEIGHT_MIN_M);
-            Some(
-                r.wind_speed_m_s
-                    .require("wind speed")?
-                    .iter()
-                    .map(|&v| wind_speed_at_height_m_s(v, height, SITE_TERRAIN))
-                    .collect::<Result<_, _>>()?,
-            )
-        }
+        GlazingFilm::LocalWind => Some(local_wind(
+            r.wind_speed_m_s.require("wind speed")?,
+            walls_mean_height_m(&space),
+        )?),
     };
     let r_se_hourly: Option<Vec<f64>> = match &wind {
         None => None,
@@ -648,11 +646,12 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
     .map_err(|e| HallError::RoofIrradiance(e.to_string()))?;
     let mut roof_solar = roof_solar;
     if c.roof_film == RoofFilm::LocalWind {
-        let height = roof_mean_height_m(input.shell, input.ground_z_m).max(WIND_HEIGHT_MIN_M);
-        let station = r.wind_speed_m_s.require("wind speed")?;
-        for (h, flow) in roof_solar.iter_mut().enumerate() {
-            let v = wind_speed_at_height_m_s(station[h], height, SITE_TERRAIN)?;
-            let r_se = exterior_film_resistance_m2k_w(v, temperature[h], c.opaque_emissivity)?;
+        let wind = local_wind(
+            r.wind_speed_m_s.require("wind speed")?,
+            roof_mean_height_m(input.shell, input.ground_z_m),
+        )?;
+        for ((flow, &v), &t) in roof_solar.iter_mut().zip(&wind).zip(temperature) {
+            let r_se = exterior_film_resistance_m2k_w(v, t, c.opaque_emissivity)?;
             *flow *= exterior_film_share_factor(zone.roof_u_w_m2k, r_se)?;
         }
     }

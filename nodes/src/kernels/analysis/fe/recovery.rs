@@ -16,6 +16,7 @@
 
 use super::model::{ElementResult, ShellResults};
 use super::post::fibre_von_mises;
+use crate::kernels::geometry::mesh::newell;
 use nalgebra::{Matrix3, SMatrix, SymmetricEigen, Vector3};
 use rayon::prelude::*;
 
@@ -104,14 +105,7 @@ fn mean(points: impl Iterator<Item = Vector3<f64>>) -> Vector3<f64> {
 
 /// Area of a (possibly warped) polygon: half the norm of its vector area.
 fn polygon_area(nodes: &[[f64; 3]], vs: &[u32]) -> f64 {
-    let c = mean(vs.iter().map(|&v| v3(nodes[v as usize])));
-    let mut a = Vector3::zeros();
-    for k in 0..vs.len() {
-        let p = v3(nodes[vs[k] as usize]) - c;
-        let q = v3(nodes[vs[(k + 1) % vs.len()] as usize]) - c;
-        a += p.cross(&q);
-    }
-    0.5 * a.norm()
+    0.5 * v3(newell(vs.iter().map(|&v| nodes[v as usize]))).norm()
 }
 
 /// Six resultant components `[Nx, Ny, Nxy, Mx, My, Mxy]`.
