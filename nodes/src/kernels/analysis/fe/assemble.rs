@@ -13,9 +13,6 @@ use super::restraint::check_rigid_body_restraint;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-/// Elements per rayon chunk: bounds the transient memory of element matrices.
-const CHUNK: usize = 2048;
-
 /// Assembled, not yet factorised system (exposed so callers and benches can time the phases).
 pub struct AssembledSystem {
     pub(super) n_nodes: usize,
@@ -25,6 +22,10 @@ pub struct AssembledSystem {
     /// Quads with merged vertices, and their geometry.
     pub(super) quads: Vec<[u32; 4]>,
     pub(super) quad_geoms: Vec<LocalQuad>,
+    /// The element matrices (global, unlinked) as assembled, in `geoms` / `quad_geoms` order:
+    /// the result passes' internal forces `K u` reuse them.
+    pub(super) triangle_k: Vec<K18>,
+    pub(super) quad_k: Vec<K24>,
     pub(super) e: f64,
     pub(super) nu: f64,
     pub(super) t: f64,
@@ -53,7 +54,7 @@ pub struct AssembledSystem {
 
 /// Memory of an assembled system (bytes): the upper-triangle pattern and values (16 bytes per
 /// entry), column pointers, the dof map and load vector (6 per node), the element geometry and
-/// one chunk of element matrices.
+/// the element matrices.
 pub(super) fn system_bytes(
     nonzeros: usize,
     free_dofs: usize,
@@ -61,20 +62,14 @@ pub(super) fn system_bytes(
     triangles: usize,
     quads: usize,
 ) -> f64 {
-    let geometry = std::mem::size_of::<LocalTriangle>() + 12;
-    let quad_geometry = std::mem::size_of::<LocalQuad>() + 16;
-    let chunk = if quads > 0 {
-        std::mem::size_of::<K24>()
-    } else {
-        std::mem::size_of::<K18>()
-    };
+    let geometry = std::mem::size_of::<LocalTriangle>() + 12 + std::mem::size_of::<K18>();
+    let quad_geometry = std::mem::size_of::<LocalQuad>() + 16 + std::mem::size_of::<K24>();
     (16 * nonzeros
         + 8 * free_dofs
         + 6 * 16 * nodes
         + 2 * 24 * nodes
         + geometry * triangles
         + quad_geometry * quads) as f64
-        + (CHUNK * chunk) as f64
 }
 
 impl AssembledSystem {
@@ -619,26 +614,22 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             }
         }
     };
-    // Element matrices in parallel chunks, scattered in element order (deterministic).
-    for (ci, chunk) in geo.chunks(CHUNK).enumerate() {
-        let kes: Vec<K18> = chunk
-            .par_iter()
-            .map(|g| shell_k_global(g, e, nu, t, alpha))
-            .collect();
-        for (li, ke) in kes.iter().enumerate() {
-            if !is_collapsed[ci * CHUNK + li] {
-                scatter(ke.as_slice(), 18, &tris[ci * CHUNK + li]);
-            }
+    // Element matrices in parallel, scattered in element order (deterministic).
+    let triangle_k: Vec<K18> = geo
+        .par_iter()
+        .map(|g| shell_k_global(g, e, nu, t, alpha))
+        .collect();
+    for (i, ke) in triangle_k.iter().enumerate() {
+        if !is_collapsed[i] {
+            scatter(ke.as_slice(), 18, &tris[i]);
         }
     }
-    for (ci, chunk) in quad_geo.chunks(CHUNK).enumerate() {
-        let kes: Vec<K24> = chunk
-            .par_iter()
-            .map(|g| quad_k_global(g, e, nu, t, alpha))
-            .collect();
-        for (li, ke) in kes.iter().enumerate() {
-            scatter(ke.as_slice(), 24, &quads[ci * CHUNK + li]);
-        }
+    let quad_k: Vec<K24> = quad_geo
+        .par_iter()
+        .map(|g| quad_k_global(g, e, nu, t, alpha))
+        .collect();
+    for (ke, quad) in quad_k.iter().zip(&quads) {
+        scatter(ke.as_slice(), 24, quad);
     }
     // Load vector (full).
     let mut f = vec![0.0f64; n_nodes * 6];
@@ -673,6 +664,8 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         geoms: geo,
         quads,
         quad_geoms: quad_geo,
+        triangle_k,
+        quad_k,
         e,
         nu,
         t,

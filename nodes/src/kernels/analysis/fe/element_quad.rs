@@ -371,10 +371,29 @@ pub(crate) fn quad_k_local(q: &LocalQuad, e: f64, nu: f64, t: f64) -> K24 {
         }
     }
     if q.z.iter().any(|&z| z != 0.0) {
-        let w = warping(q);
-        k = w.transpose() * k * w;
+        warp(&mut k, q);
     }
     k
+}
+
+/// `k = Wᵀ k W` with W = `warping(q)`, by its eight off-diagonal entries instead of two dense
+/// products: each adds one row (of `Wᵀ k`), then one column, times the corner's offset, in the
+/// dense products' order, so every entry is rounded as theirs.
+fn warp(k: &mut K24, q: &LocalQuad) {
+    for i in 0..4 {
+        let z = q.z[i];
+        for b in 0..24 {
+            k[(6 * i + 4, b)] += -z * k[(6 * i, b)];
+            k[(6 * i + 3, b)] += z * k[(6 * i + 1, b)];
+        }
+    }
+    for i in 0..4 {
+        let z = q.z[i];
+        for a in 0..24 {
+            k[(a, 6 * i + 4)] += -z * k[(a, 6 * i)];
+            k[(a, 6 * i + 3)] += z * k[(a, 6 * i + 1)];
+        }
+    }
 }
 
 /// Global stiffness: the curved element's, or the flat one's `Tᵀ K_local T`, T = blockdiag(R)
@@ -403,22 +422,24 @@ pub(crate) fn quad_load_areas(q: &LocalQuad) -> [f64; 4] {
     a
 }
 
-/// The internal forces `K u` (global), the frame of the results at the centre and the membrane
-/// forces N (N/m) and moments M (N·m/m) in it, from the quad's global displacements.
-pub(crate) fn quad_forces_and_resultants(
+/// The frame of the results at the centre and the membrane forces N (N/m) and moments M
+/// (N·m/m) in it, from the quad's global displacements.
+pub(crate) fn quad_resultants(
     q: &LocalQuad,
     ue: &U24,
     e: f64,
     nu: f64,
     t: f64,
     alpha: f64,
-) -> (U24, Frame, Vector3<f64>, Vector3<f64>) {
+) -> (Frame, Vector3<f64>, Vector3<f64>) {
     match &q.curved {
-        Some(c) => curved_forces_and_resultants(c, ue, e, nu, t, alpha),
+        Some(c) => {
+            let (_, frame, nf, m) = curved_forces_and_resultants(c, ue, e, nu, t, alpha);
+            (frame, nf, m)
+        }
         None => {
-            let fe = quad_k_global(q, e, nu, t, alpha) * ue;
             let (nf, m) = quad_centre_resultants(q, &to_local(&q.frame, ue), e, nu, t);
-            (fe, q.frame, nf, m)
+            (q.frame, nf, m)
         }
     }
 }
@@ -558,6 +579,22 @@ pub(super) mod tests {
             }
             let s = shear_b(&q, xi, eta) * u;
             assert!(s.norm() < 1e-15, "shear {s}");
+        }
+    }
+
+    #[test]
+    fn the_warping_by_entries_is_the_dense_product_bit_for_bit() {
+        let q = local_quad(warped_tilted(0.15)).unwrap();
+        assert!(q.z.iter().all(|&z| z != 0.0));
+        // A full, unsymmetric matrix of mixed magnitudes, so every entry's rounding shows.
+        let mut k = K24::from_fn(|i, j| {
+            ((i * 31 + j * 17) as f64 * 0.37).sin() * 10f64.powi((i % 7) as i32 - 3)
+        });
+        let w = warping(&q);
+        let dense = w.transpose() * k * w;
+        warp(&mut k, &q);
+        for (a, b) in dense.iter().zip(k.iter()) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{a} against {b}");
         }
     }
 

@@ -1,8 +1,8 @@
 //! Result recovery: element forces, stresses, strain energy, reactions and load sums.
 
 use super::assemble::AssembledSystem;
-use super::element::{centroid_resultants, shell_k_global, to_local, v3, Frame, U18};
-use super::element_quad::{quad_forces_and_resultants, U24};
+use super::element::{centroid_resultants, to_local, v3, Frame, U18};
+use super::element_quad::{quad_resultants, U24};
 use super::model::{ElementResult, FeError, ShellResults};
 use nalgebra::{SMatrix, Vector3};
 use rayon::prelude::*;
@@ -59,68 +59,91 @@ fn element_result(frame: &Frame, nf: Vector3<f64>, m: Vector3<f64>, t: f64) -> E
     }
 }
 
-pub(super) type ElementPass = (Vec<f64>, f64, Vec<ElementResult>);
-
-/// Internal forces (global, full), strain energy and element results for displacements `u`.
-pub(super) fn element_pass(sys: &AssembledSystem, u: &[f64]) -> ElementPass {
-    let (e, nu, t, alpha) = (sys.e, sys.nu, sys.t, sys.alpha);
-    // Per element: internal force vector (global), energy, resultants.
-    // A collapsed triangle is evaluated on its own vertices (which carry the merged
-    // displacements) and adds no force: it is not in the stiffness.
+/// Triangles as evaluated: a collapsed triangle on its own vertices (which carry the merged
+/// displacements), adding no force since it is not in the stiffness.
+fn evaluated_triangles(sys: &AssembledSystem) -> (Vec<[u32; 3]>, Vec<bool>) {
     let mut vertices = sys.triangles.clone();
     let mut in_stiffness = vec![true; vertices.len()];
     for c in &sys.collapsed {
         vertices[c.triangle as usize] = c.vertices;
         in_stiffness[c.triangle as usize] = false;
     }
-    let per_elem: Vec<(U18, f64, ElementResult)> = sys
-        .geoms
-        .par_iter()
-        .zip(vertices.par_iter())
-        .zip(in_stiffness.par_iter())
-        .map(|((g, tri), &stiff)| {
-            let ue: U18 = element_deformation(&sys.nodes, tri, u);
-            let ke = shell_k_global(g, e, nu, t, alpha);
-            let fe = if stiff { ke * ue } else { U18::zeros() };
-            let en = 0.5 * ue.dot(&fe);
-            let ul = to_local(&g.frame, &ue);
-            let (nf, m) = centroid_resultants(g, &ul, e, nu, t);
-            (fe, en, element_result(&g.frame, nf, m, t))
+    (vertices, in_stiffness)
+}
+
+/// Internal forces (global, full, condensed onto the rigid links' references) and strain
+/// energy for displacements `u`, from the element matrices as assembled.
+pub(super) fn element_forces(sys: &AssembledSystem, u: &[f64]) -> (Vec<f64>, f64) {
+    let (vertices, in_stiffness) = evaluated_triangles(sys);
+    let per_triangle: Vec<(U18, f64)> = (0..vertices.len())
+        .into_par_iter()
+        .map(|i| {
+            let ue: U18 = element_deformation(&sys.nodes, &vertices[i], u);
+            let fe = if in_stiffness[i] {
+                sys.triangle_k[i] * ue
+            } else {
+                U18::zeros()
+            };
+            (fe, 0.5 * ue.dot(&fe))
         })
         .collect();
-    let per_quad: Vec<(U24, f64, ElementResult)> = sys
-        .quad_geoms
+    let per_quad: Vec<(U24, f64)> = sys
+        .quad_k
         .par_iter()
         .zip(sys.quads.par_iter())
-        .map(|(g, quad)| {
+        .map(|(ke, quad)| {
             let ue: U24 = element_deformation(&sys.nodes, quad, u);
-            let (fe, frame, nf, m) = quad_forces_and_resultants(g, &ue, e, nu, t, alpha);
-            let en = 0.5 * ue.dot(&fe);
-            (fe, en, element_result(&frame, nf, m, t))
+            let fe = ke * ue;
+            (fe, 0.5 * ue.dot(&fe))
         })
         .collect();
     let mut fint = vec![0.0f64; sys.n_nodes * 6];
     let mut energy = 0.0;
-    let mut elements = Vec::with_capacity(per_elem.len() + per_quad.len());
-    let tri_parts = per_elem
+    let tri_parts = per_triangle
         .iter()
         .zip(&sys.triangles)
-        .map(|((fe, en, er), t)| (fe.as_slice(), en, er, t.as_slice()));
+        .map(|((fe, en), t)| (fe.as_slice(), en, t.as_slice()));
     let quad_parts = per_quad
         .iter()
         .zip(&sys.quads)
-        .map(|((fe, en, er), q)| (fe.as_slice(), en, er, q.as_slice()));
-    for (fe, en, er, verts) in tri_parts.chain(quad_parts) {
+        .map(|((fe, en), q)| (fe.as_slice(), en, q.as_slice()));
+    for (fe, en, verts) in tri_parts.chain(quad_parts) {
         for (p, &v) in verts.iter().enumerate() {
             for k in 0..6 {
                 fint[v as usize * 6 + k] += fe[p * 6 + k];
             }
         }
         energy += en;
-        elements.push(er.clone());
     }
     super::assemble::condense(&sys.rigid, &mut fint);
-    (fint, energy, elements)
+    (fint, energy)
+}
+
+/// Resultants and stresses at each element's centre for displacements `u`, triangles first.
+pub(super) fn element_results(sys: &AssembledSystem, u: &[f64]) -> Vec<ElementResult> {
+    let (e, nu, t, alpha) = (sys.e, sys.nu, sys.t, sys.alpha);
+    let (vertices, _) = evaluated_triangles(sys);
+    let mut elements: Vec<ElementResult> = sys
+        .geoms
+        .par_iter()
+        .zip(vertices.par_iter())
+        .map(|(g, tri)| {
+            let ue: U18 = element_deformation(&sys.nodes, tri, u);
+            let (nf, m) = centroid_resultants(g, &to_local(&g.frame, &ue), e, nu, t);
+            element_result(&g.frame, nf, m, t)
+        })
+        .collect();
+    elements.par_extend(
+        sys.quad_geoms
+            .par_iter()
+            .zip(sys.quads.par_iter())
+            .map(|(g, quad)| {
+                let ue: U24 = element_deformation(&sys.nodes, quad, u);
+                let (frame, nf, m) = quad_resultants(g, &ue, e, nu, t, alpha);
+                element_result(&frame, nf, m, t)
+            }),
+    );
+    elements
 }
 
 /// The smallest and largest von Mises stress over elements and fibres, with the element.
@@ -155,9 +178,9 @@ pub(super) fn largest_translation(displacements: &[[f64; 6]]) -> (f64, u32) {
 pub(super) fn postprocess(
     sys: &AssembledSystem,
     u: &[f64],
-    pass: ElementPass,
+    (fint, energy): (Vec<f64>, f64),
 ) -> Result<ShellResults, FeError> {
-    let (fint, energy, elements) = pass;
+    let elements = element_results(sys, u);
     let (vmin, vmax) = von_mises_range(&elements);
     let mut reactions = Vec::with_capacity(sys.supports.len());
     for &(node, flags) in &sys.supports {

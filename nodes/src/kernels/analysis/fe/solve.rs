@@ -2,7 +2,7 @@
 
 use super::assemble::AssembledSystem;
 use super::model::{check_memory, FeError, ShellResults};
-use super::post::{element_pass, postprocess};
+use super::post::{element_forces, postprocess};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
@@ -128,17 +128,17 @@ pub fn solve_assembled(sys: &AssembledSystem) -> Result<ShellResults, FeError> {
         let fsum: f64 = rhs.iter().map(|v| v.abs()).sum();
         for _ in 0..2 {
             let u = expand(sys, &u_free);
-            let pass = element_pass(sys, &u);
+            let forces = element_forces(sys, &u);
             let mut r = vec![0.0f64; n];
             for g in 0..sys.n_nodes * 6 {
                 let d = sys.dof_map[g];
                 if d != usize::MAX {
-                    r[d] = sys.f[g] - pass.0[g];
+                    r[d] = sys.f[g] - forces.0[g];
                 }
             }
             let rmax = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if rmax.is_nan() || rmax <= 1e-14 * fsum {
-                return postprocess(sys, &u, pass);
+                return postprocess(sys, &u, forces);
             }
             llt.solve_in_place_with_conj(
                 Conj::No,
@@ -152,8 +152,8 @@ pub fn solve_assembled(sys: &AssembledSystem) -> Result<ShellResults, FeError> {
         }
     }
     let u = expand(sys, &u_free);
-    let pass = element_pass(sys, &u);
-    postprocess(sys, &u, pass)
+    let forces = element_forces(sys, &u);
+    postprocess(sys, &u, forces)
 }
 
 fn expand(sys: &AssembledSystem, u_free: &[f64]) -> Vec<f64> {
