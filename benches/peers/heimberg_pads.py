@@ -43,14 +43,22 @@ def run(graph, out, sets=()):
             if isinstance(v, (int, float, list))}
 
 
-def boundary_vertices(faces):
-    """Vertices on an edge of one face only."""
+def boundary_edges(faces):
+    """Edges of one face only."""
     count = {}
     for f in faces:
         for a, b in zip(f, f[1:] + f[:1]):
             key = (min(a, b), max(a, b))
             count[key] = count.get(key, 0) + 1
-    return {v for e, c in count.items() if c == 1 for v in e}
+    return [e for e, c in count.items() if c == 1]
+
+
+def to_segment(p, a, b):
+    """Distance from point p to the segment a-b."""
+    d = [b[c] - a[c] for c in range(3)]
+    dd = sum(x * x for x in d)
+    s = 0.0 if dd == 0 else max(0.0, min(1.0, sum((p[c] - a[c]) * d[c] for c in range(3)) / dd))
+    return sum((p[c] - a[c] - s * d[c]) ** 2 for c in range(3)) ** 0.5
 
 
 def read_obj(path):
@@ -65,8 +73,11 @@ def read_obj(path):
 
 
 def refine(verts, faces, k):
-    """Each quad into k x k quads on its bilinear patch; shared edge points made once."""
+    """Each quad into k x k quads on its bilinear patch; shared edge points made once. Also per
+    new vertex where it lies on the form mesh: ("v", i) its vertex i, ("e", a, b) on its edge a-b,
+    ("f", n) inside its face n."""
     out = [list(v) for v in verts]
+    origin = [("v", i) for i in range(len(verts))]
     index = {}
 
     def point(f, i, j):
@@ -88,13 +99,17 @@ def refine(verts, faces, k):
             else:
                 a, b, u = f[0], f[3], j
             key = (a, b, u) if a < b else (b, a, k - u)
+            where = ("e", min(a, b), max(a, b))
         else:
             key = (id(f), i, j)
+            where = ("f", faces_index[id(f)])
         if key not in index:
             index[key] = len(out)
             out.append(p)
+            origin.append(where)
         return index[key]
 
+    faces_index = {id(f): n for n, f in enumerate(faces)}
     new_faces = []
     for f in faces:
         if len(f) != 4:
@@ -102,7 +117,30 @@ def refine(verts, faces, k):
         for j in range(k):
             for i in range(k):
                 new_faces.append([point(f, i, j), point(f, i + 1, j), point(f, i + 1, j + 1), point(f, i, j + 1)])
-    return out, new_faces
+    return out, new_faces, origin
+
+
+def held_region(faces, held, origin):
+    """The new vertices in the region the form mesh's `held` vertices hold: those vertices, the
+    points of edges between two of them and of faces all of whose corners they are (what the
+    form mesh's elements hold there, since their displacement is fixed along a held edge)."""
+    held = set(held)
+    def inside(o):
+        if o[0] == "v":
+            return o[1] in held
+        if o[0] == "e":
+            return o[1] in held and o[2] in held
+        return all(v in held for v in faces[o[1]])
+    return [i for i, o in enumerate(origin) if inside(o)]
+
+
+def per_pad_counts(verts, centres, held):
+    """The held vertices per support (each with its nearest support), as min-max."""
+    count = {c: 0 for c in centres}
+    for i in held:
+        c = min(centres, key=lambda c: sum((verts[i][x] - verts[c][x]) ** 2 for x in range(3)))
+        count[c] += 1
+    return f"{min(count.values())}-{max(count.values())}"
 
 
 def write_obj(path, verts, faces):
@@ -125,6 +163,11 @@ def main():
     ap.add_argument("--levels", default="1,2,4", help="quad splits k (k x k per quad of the form)")
     ap.add_argument("--stress-sampling", default="recovered_vertices",
                     choices=["face_centres", "recovered_vertices"], help="FEAnalysis stress_sampling")
+    ap.add_argument("--quad-element", default="flat", choices=["flat", "curved"], help="FEAnalysis quad_element")
+    ap.add_argument("--hold-first-pads", action="store_true",
+                    help="hold at every level the region the first level's pads hold (its pad vertices, the edges "
+                         "and faces between them) as point supports, so the held region is the same at every mesh: "
+                         "the element's convergence without the pads' discretisation")
     ap.add_argument("--out", default="/tmp/heimberg_pads")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -155,21 +198,33 @@ def main():
     fe_params["engine"] = a.engine
     fe_params["quad_split"] = a.quad_split
     fe_params["stress_sampling"] = a.stress_sampling
+    fe_params["quad_element"] = a.quad_element
     print(f"engine {a.engine}; form found at {a.form_edge} m; pads of radius {a.radius} m, {a.hold}; "
-          f"stress outside {a.exclusion} m of the pads, sampled at {a.stress_sampling}; {a.quad_split}")
-    print("| mesh edge | vertices | pad vertices | max displacement | change | max von Mises | "
+          f"stress outside {a.exclusion} m of the pads, sampled at {a.stress_sampling}; {a.quad_split}, "
+          f"{a.quad_element} quad{'; the first level pads held at every level' if a.hold_first_pads else ''}")
+    print("| mesh edge | vertices | pad vertices | per pad | max displacement | change | max von Mises | "
           "max von Mises outside the support zones | change | where: from a support in plan | on the free edge |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     previous = None
+    first_pads = None
     for k in [int(x) for x in a.levels.split(",")]:
-        v, f = refine(verts, faces, k)
+        v, f, origin = refine(verts, faces, k)
+        if a.hold_first_pads and first_pads is not None:
+            region = held_region(faces, first_pads, origin)
+            graph_supports = {"type": "Supports", "params": {"rules": [{"fix": "pinned", "select": {"indices": region}}]}}
+            # the region as given (no pads); the stress zones then reach `--radius + --exclusion` from it
+            level_params = dict(fe_params, support_pad_radius_m=0.0,
+                                stress_exclusion_radius_m=a.radius + a.exclusion)
+        else:
+            graph_supports = supports
+            level_params = fe_params
         write_obj(os.path.join(a.out, f"mesh{k}.obj"), v, f)
         graph = {
             "heliform": 1,
             "nodes": {
                 "import": {"type": "MeshImport", "params": {"path": f"mesh{k}.obj"}},
-                "supports": supports,
-                "fe": {"type": "FEAnalysis", "params": fe_params},
+                "supports": graph_supports,
+                "fe": {"type": "FEAnalysis", "params": level_params},
             },
             "links": [["import.mesh", "supports.mesh"], ["import.mesh", "fe.mesh"],
                       ["supports.supports", "fe.supports"]],
@@ -183,15 +238,23 @@ def main():
             if len(at) != 3:
                 return "- | -"
             plan = min(((at[0] - v[i][0]) ** 2 + (at[1] - v[i][1]) ** 2) ** 0.5 for i in held)
-            edge = boundary_vertices(f)
-            near = min(sum((at[c] - v[i][c]) ** 2 for c in range(3)) ** 0.5 for i in edge)
-            # a vertex on the edge, or a face centre in a face on it
+            near = min(to_segment(at, v[e[0]], v[e[1]]) for e in boundary_edges(f))
+            # a point on the edge (a vertex or where an edge leaves a zone), or a face centre in a face on it
             tol = 1e-3 if a.stress_sampling == "recovered_vertices" else 0.75 * h
             return f"{plan:.2f} m | {'yes' if near < tol else 'no'}"
 
+        pads = {}
+        for x in r.get("fe.reactions") or []:
+            if isinstance(x, dict):
+                pads[x["vertex"]] = x
+        if a.hold_first_pads and first_pads is None:
+            if k != 1:
+                raise SystemExit("--hold-first-pads needs the first level 1 (the form mesh itself)")
+            first_pads = list(pads)
+        per_pad = per_pad_counts(v, held, list(pads)) if graph_supports is supports else "-"
         d, s, so = r["fe.max_displacement_m"], r["fe.max_von_mises_pa"], r["fe.max_von_mises_outside_supports_pa"]
         change = lambda x, y: "" if previous is None else f"{100 * (x / y - 1):+.2f} %"
-        print(f"| {a.form_edge / k:g} m | {len(v)} | {r['fe.pad_vertices']:.0f} | {d:.5f} m | "
+        print(f"| {a.form_edge / k:g} m | {len(v)} | {r['fe.pad_vertices']:.0f} | {per_pad} | {d:.5f} m | "
               f"{change(d, previous[0]) if previous else ''} | {s / 1e6:.2f} MPa | {so / 1e6:.2f} MPa | "
               f"{change(so, previous[1]) if previous else ''} | {where(r, v, f, a.form_edge / k)} |")
         previous = (d, so)

@@ -6,7 +6,7 @@ use serde_json::json;
 
 use crate::kernels::analysis::fe::calculix::{analyze_shell_calculix, CalculixError};
 use crate::kernels::analysis::fe::pads::{
-    max_outside_at_vertices, max_outside_support_zones, support_pads, support_zone, PadHold,
+    max_outside_support_zones, max_outside_zones, support_pads, support_zones, PadHold,
 };
 use crate::kernels::analysis::fe::quad_is_analysable;
 use crate::kernels::analysis::fe::recovery::{recover_from_results, RecoveryMethod};
@@ -209,7 +209,7 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::choice("quad_split", QuadSplit::Quad4).doc("How a quad face is analysed: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4` (default): no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane, a non-convex or degenerate quad face kept as its two triangles with a note; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md); triangle faces stay DKT + Allman triangles; `engine = calculix` takes the quads as CalculiX S4 shells when every face is a quad the element takes, else every face as S6 triangles (quads split along the shorter diagonal, with a note). Results stay per vertex and face of the mesh."))
         .param(ParamDecl::number("support_pad_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("Gives each support a physical size: the pad of analysed vertices within this distance (straight-line, reached along the mesh without leaving that distance, each in the pad of its nearest support) is held as `support_pad` says. A point support is a singularity (displacement next to it grows as the mesh is refined, stress without bound); a footing's radius makes both converge. Meant for point supports: around a line of supports it holds a band. 0: each support holds its own vertex only (a point support)."))
         .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`)."))
-        .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zone that `max_von_mises_outside_supports_pa` leaves out: the vertices held by a support or pad or within this distance of one (with `stress_sampling = face_centres`: the faces with such a vertex). 0: only the held vertices (the faces touching them), so with pads the stress is taken at the pad's edge."))
+        .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zones that `max_von_mises_outside_supports_pa` leaves out: around each support vertex the shell within `support_pad_radius_m` plus this distance (straight-line, reached along the mesh as a pad is). With `recovered_vertices` the maximum is over the vertices outside the zones and the points where the mesh's edges leave a zone (the vertex values interpolated along the edge), so it does not move with where the first vertex past the zone's edge falls; with `face_centres` over the faces none of whose vertices is in a zone. 0 (and no pads): only the support vertices are left out (with `face_centres` the faces touching them); 0 with pads: the stress at the pads' edges."))
         .param(ParamDecl::choice("stress_sampling", StressSampling::RecoveredVertices).doc("Where `min_von_mises_pa`, `max_von_mises_pa` and `max_von_mises_outside_supports_pa` are taken. `recovered_vertices` (default): at the vertices, from the membrane forces and moments recovered there by superconvergent patch recovery (Zienkiewicz and Zhu 1992: per vertex a linear least-squares fit to the element-centre resultants of its elements in its tangent frame; a boundary vertex from its interior neighbours' fits), so a stress rising towards a free edge or a support is taken at the edge, not a third of an element inside it; on a simply supported plate nearer Navier's maximum than the face centres at every mesh (see docs/structure.md). `face_centres`: the element centres, each face's largest. The per-face fields and `von_mises_pa` stay at the centres, the per-vertex ones are the recovered values."))
         .param(ParamDecl::number("max_memory_gb", 0.0).range(0.0, 1e6).unit("GB").doc("Largest memory the assembly and the sparse factorisation may take, checked against an estimate before either allocates; 0: 80 % of the memory available when the analysis starts."))
         .param(ParamDecl::number("drilling_alpha", 1e-3).range(1e-8, 1.0).doc("Drilling stabilisation (x G t A); results change by <0.1% over 1e-5 to 1e-1."))
@@ -220,8 +220,8 @@ impl NodeType for FeAnalysis {
         .output("max_displacement_vertex", PortType::Number, "Where it is.")
         .output("min_von_mises_pa", PortType::Number, "Smallest von Mises stress over faces and fibres.")
         .output("max_von_mises_pa", PortType::Number, "Largest von Mises stress over all faces and fibres, the support zones included (next to a point support it grows without bound as the mesh is refined).")
-        .output("max_von_mises_outside_supports_pa", PortType::Number, "Largest von Mises stress over the vertices (or faces: `stress_sampling`) and fibres outside the support zones (see `stress_exclusion_radius_m`: with pads and 0, at the pads' edges); 0 if everything is in a zone (a note says so).")
-        .output("max_von_mises_outside_supports_at", PortType::Numbers, "Where that stress is, m: the vertex, or with `face_centres` the mean of its face's vertices; empty if everything is in a zone.")
+        .output("max_von_mises_outside_supports_pa", PortType::Number, "Largest von Mises stress over the fibres outside the support zones (see `stress_exclusion_radius_m`: with pads and 0, at the pads' edges): the recovered vertex field, linear along the mesh's edges, over the vertices outside the zones and the points where edges leave a zone (or with `face_centres` over the faces); 0 if everything is in a zone (a note says so).")
+        .output("max_von_mises_outside_supports_at", PortType::Numbers, "Where that stress is, m: the vertex or the point on an edge at a zone's boundary, or with `face_centres` the mean of its face's vertices; empty if everything is in a zone.")
         .output("pad_vertices", PortType::Number, "Vertices held by the supports and their pads.")
         .output("displacement_m", PortType::Numbers, "Translation magnitude per vertex.")
         .output("von_mises_pa", PortType::Numbers, "Largest fibre von Mises stress per face (element centres).")
@@ -299,13 +299,8 @@ impl NodeType for FeAnalysis {
         if engine == Engine::Calculix && hold == PadHold::RigidFooting {
             return Err(NodeError::param("support_pad", "engine = calculix does not take rigid footings: use `support_pad = each_vertex` or engine heliform"));
         }
-        let padded = support_pads(
-            &nodes,
-            &triangles,
-            &fixity,
-            p.number("support_pad_radius_m")?,
-            hold,
-        );
+        let pad_radius = p.number("support_pad_radius_m")?;
+        let padded = support_pads(&nodes, &triangles, &fixity, pad_radius, hold);
         let model = ShellModel {
             nodes: &nodes,
             triangles: &element_tris,
@@ -363,17 +358,19 @@ impl NodeType for FeAnalysis {
             .iter()
             .map(|f| f[0].max(f[1]).max(f[2]))
             .collect();
-        let zone = support_zone(
+        let centres: Vec<u32> = fixity.iter().map(|s| s.0).collect();
+        let zones = support_zones(
             &nodes,
             &triangles,
-            &held,
-            p.number("stress_exclusion_radius_m")?,
+            &centres,
+            pad_radius + p.number("stress_exclusion_radius_m")?,
         );
         let sampling: StressSampling = p.choice("stress_sampling")?;
         let (outside, (vmin, vmax)) = match sampling {
             StressSampling::FaceCentres => {
-                let outside = max_outside_support_zones(&triangles, &face_of, &zone, &face_max)
-                    .map(|(s, f)| (s, face_centre(mesh, f)));
+                let outside =
+                    max_outside_support_zones(&triangles, &face_of, &zones.in_zone(), &face_max)
+                        .map(|(s, f)| (s, face_centre(mesh, f)));
                 (outside, (r.von_mises_min_pa.0, r.von_mises_max_pa.0))
             }
             StressSampling::RecoveredVertices => {
@@ -381,8 +378,8 @@ impl NodeType for FeAnalysis {
                     .iter()
                     .map(|v| v.method != RecoveryMethod::Unused)
                     .collect();
-                let outside = max_outside_at_vertices(&zone, &sampled, &vertex_max)
-                    .map(|(s, v)| (s, nodes[v]));
+                let outside = max_outside_zones(&nodes, &triangles, &zones, &sampled, &vertex_max)
+                    .map(|m| (m.value, m.point));
                 let range = vertex_fibres
                     .iter()
                     .zip(&sampled)
@@ -395,7 +392,7 @@ impl NodeType for FeAnalysis {
             }
         };
         if outside.is_none() {
-            notes.push("everything is in a support zone (held vertices and those within `stress_exclusion_radius_m` of one): max_von_mises_outside_supports_pa is 0; lower `stress_exclusion_radius_m` or the pads".into());
+            notes.push("everything is in a support zone (within `support_pad_radius_m` + `stress_exclusion_radius_m` of a support vertex): max_von_mises_outside_supports_pa is 0; lower `stress_exclusion_radius_m` or the pads".into());
         }
         // The mesh's vertices only (quad centres, if any, come after them).
         let magnitude: Vec<f64> = r.displacements[..mesh.vertex_count()]

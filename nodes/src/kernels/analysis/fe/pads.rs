@@ -34,16 +34,17 @@ pub struct PaddedSupports {
     pub pad_of: Vec<Option<u32>>,
 }
 
-/// Per node, the nearest of `centres` (its index there) and its distance, among the centres
-/// within `radius_m` (Euclidean) that reach the node along triangle edges without leaving the
-/// ball of that radius around the centre: the patch of surface around each centre, not a part
-/// of the shell that merely passes near it. Ties: the lower centre index.
-pub fn nearest_centre_within(
+/// Calls `reach(vertex, centre index, distance)` for every node within `radius_m` (Euclidean)
+/// of one of `centres` that reaches it along triangle edges without leaving the ball of that
+/// radius around the centre (the centre itself always): the patch of surface around each
+/// centre, not a part of the shell that merely passes near it.
+fn walk_balls(
     nodes: &[[f64; 3]],
     triangles: &[[u32; 3]],
     centres: &[u32],
     radius_m: f64,
-) -> Vec<Option<(usize, f64)>> {
+    mut reach: impl FnMut(usize, usize, f64),
+) {
     let n = nodes.len();
     let mut adjacency: Vec<Vec<u32>> = vec![Vec::new(); n];
     for t in triangles {
@@ -55,24 +56,20 @@ pub fn nearest_centre_within(
             }
         }
     }
-    let mut best: Vec<Option<(usize, f64)>> = vec![None; n];
     let mut stamp = vec![usize::MAX; n];
     let mut stack = Vec::new();
     for (ci, &c) in centres.iter().enumerate() {
-        let Some(x) = nodes.get(c as usize) else {
+        let Some(&x) = nodes.get(c as usize) else {
             continue;
         };
         stamp[c as usize] = ci;
         stack.push(c);
         while let Some(v) = stack.pop() {
-            let p = nodes[v as usize];
-            let d = ((p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2) + (p[2] - x[2]).powi(2)).sqrt();
+            let d = distance(nodes[v as usize], x);
             if d > radius_m && v != c {
                 continue;
             }
-            if best[v as usize].is_none_or(|(_, bd)| d < bd) {
-                best[v as usize] = Some((ci, d));
-            }
+            reach(v as usize, ci, d);
             for &w in &adjacency[v as usize] {
                 if stamp[w as usize] != ci {
                     stamp[w as usize] = ci;
@@ -81,6 +78,26 @@ pub fn nearest_centre_within(
             }
         }
     }
+}
+
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Per node, the nearest of `centres` (its index there) and its distance, among the centres
+/// that reach it as [`walk_balls`] says. Ties: the lower centre index.
+pub fn nearest_centre_within(
+    nodes: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    centres: &[u32],
+    radius_m: f64,
+) -> Vec<Option<(usize, f64)>> {
+    let mut best: Vec<Option<(usize, f64)>> = vec![None; nodes.len()];
+    walk_balls(nodes, triangles, centres, radius_m, |v, ci, d| {
+        if best[v].is_none_or(|(_, bd)| d < bd) {
+            best[v] = Some((ci, d));
+        }
+    });
     best
 }
 
@@ -135,21 +152,45 @@ pub fn support_pads(
     }
 }
 
-/// Per analysed node, whether it is in a support zone: held (`held`) or within `radius_m` of a
-/// held vertex (along the mesh, as a pad is found).
-pub fn support_zone(
+/// The support zones: the balls of `radius_m` around the support vertices, each reaching the
+/// shell along the mesh as a pad does ([`walk_balls`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SupportZones {
+    /// The support vertices' positions.
+    pub centres: Vec<[f64; 3]>,
+    pub radius_m: f64,
+    /// Per node, the zones (indices into `centres`) it is in.
+    pub zones_of: Vec<Vec<u32>>,
+}
+
+impl SupportZones {
+    /// Whether node `v` is in a zone.
+    pub fn contains(&self, v: usize) -> bool {
+        !self.zones_of[v].is_empty()
+    }
+
+    /// Per node, whether it is in a zone.
+    pub fn in_zone(&self) -> Vec<bool> {
+        self.zones_of.iter().map(|z| !z.is_empty()).collect()
+    }
+}
+
+/// The zones of `radius_m` around the support vertices `centres`.
+pub fn support_zones(
     nodes: &[[f64; 3]],
     triangles: &[[u32; 3]],
-    held: &[bool],
+    centres: &[u32],
     radius_m: f64,
-) -> Vec<bool> {
-    let centres: Vec<u32> = (0..held.len() as u32)
-        .filter(|&v| held[v as usize])
-        .collect();
-    nearest_centre_within(nodes, triangles, &centres, radius_m)
-        .iter()
-        .map(|z| z.is_some())
-        .collect()
+) -> SupportZones {
+    let mut zones_of = vec![Vec::new(); nodes.len()];
+    walk_balls(nodes, triangles, centres, radius_m, |v, ci, _| {
+        zones_of[v].push(ci as u32)
+    });
+    SupportZones {
+        centres: centres.iter().map(|&c| nodes[c as usize]).collect(),
+        radius_m,
+        zones_of,
+    }
 }
 
 /// The largest of `face_max` over the faces none of whose analysed vertices is in a support
@@ -172,19 +213,108 @@ pub fn max_outside_support_zones(
         .reduce(|a, b| if b.0 > a.0 { b } else { a })
 }
 
-/// The largest of `vertex_max` over the vertices in an element (`sampled`) and outside the
-/// support zones (`zone`), and its vertex; `None` if there is none.
-pub fn max_outside_at_vertices(
-    zone: &[bool],
+/// The largest value of a vertex field outside the support zones.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutsideMaximum {
+    pub value: f64,
+    /// Where it is, m.
+    pub point: [f64; 3],
+    /// The vertex it is at; `None` where an edge crosses a zone's boundary.
+    pub vertex: Option<usize>,
+}
+
+/// The largest of `field` (per vertex, linear along each triangle edge) over the part of the
+/// shell outside the support zones: the vertices in an element (`sampled`) outside every zone,
+/// and the points where an edge with an end in a zone leaves the zones' union (the ends'
+/// values interpolated there). For a field linear on each triangle, or any convex function of
+/// such a field (von Mises of linearly varying resultants), this is the maximum over the
+/// triangles' parts outside the zones: inside a triangle no point of a zone's spherical
+/// boundary can be a maximum, since a tangent step either way stays outside that zone. Left
+/// out: where two zones' boundaries meet inside a triangle, and a zone dipping into an edge
+/// neither of whose ends it reaches (both at most the field's change along the edge).
+/// Zones of radius 0 are their vertices only, with no boundary to interpolate to.
+pub fn max_outside_zones(
+    nodes: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    zones: &SupportZones,
     sampled: &[bool],
-    vertex_max: &[f64],
-) -> Option<(f64, usize)> {
-    vertex_max
+    field: &[f64],
+) -> Option<OutsideMaximum> {
+    let mut best: Option<OutsideMaximum> = None;
+    let mut offer = |m: OutsideMaximum| {
+        if best.is_none_or(|b| m.value > b.value) {
+            best = Some(m);
+        }
+    };
+    for v in 0..field.len() {
+        if sampled[v] && !zones.contains(v) {
+            offer(OutsideMaximum {
+                value: field[v],
+                point: nodes[v],
+                vertex: Some(v),
+            });
+        }
+    }
+    if zones.radius_m <= 0.0 {
+        return best;
+    }
+    let mut spans: Vec<[f64; 2]> = Vec::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            if !(sampled[a] && sampled[b]) || !(zones.contains(a) || zones.contains(b)) {
+                continue;
+            }
+            let (pa, pb) = (nodes[a], nodes[b]);
+            spans.clear();
+            for &z in zones.zones_of[a].iter().chain(&zones.zones_of[b]) {
+                spans.extend(ball_span(pa, pb, zones.centres[z as usize], zones.radius_m));
+            }
+            for s in leaving_points(&mut spans) {
+                offer(OutsideMaximum {
+                    value: (1.0 - s) * field[a] + s * field[b],
+                    point: std::array::from_fn(|i| (1.0 - s) * pa[i] + s * pb[i]),
+                    vertex: None,
+                });
+            }
+        }
+    }
+    best
+}
+
+/// The part `[s0, s1]` of the segment `a + s (b - a)`, `0 <= s <= 1`, inside the ball of `radius`
+/// around `centre`, if any.
+fn ball_span(a: [f64; 3], b: [f64; 3], centre: [f64; 3], radius: f64) -> Option<[f64; 2]> {
+    let d: [f64; 3] = std::array::from_fn(|i| b[i] - a[i]);
+    let r: [f64; 3] = std::array::from_fn(|i| a[i] - centre[i]);
+    let dd: f64 = d.iter().map(|x| x * x).sum();
+    let rd: f64 = (0..3).map(|i| r[i] * d[i]).sum();
+    let rr: f64 = r.iter().map(|x| x * x).sum();
+    let disc = rd * rd - dd * (rr - radius * radius);
+    if dd <= 0.0 || disc < 0.0 {
+        return None;
+    }
+    let root = disc.sqrt();
+    let (s0, s1) = ((-rd - root) / dd, (-rd + root) / dd);
+    (s1 >= 0.0 && s0 <= 1.0).then_some([s0.max(0.0), s1.min(1.0)])
+}
+
+/// Where the segment `0 <= s <= 1` passes from the union of `spans` to outside it or back,
+/// strictly between its ends.
+fn leaving_points(spans: &mut [[f64; 2]]) -> Vec<f64> {
+    spans.sort_by(|x, y| x[0].total_cmp(&y[0]));
+    let mut merged: Vec<[f64; 2]> = Vec::new();
+    for &s in spans.iter() {
+        match merged.last_mut() {
+            Some(m) if s[0] <= m[1] => m[1] = m[1].max(s[1]),
+            _ => merged.push(s),
+        }
+    }
+    merged
         .iter()
-        .enumerate()
-        .filter(|&(v, _)| sampled[v] && !zone[v])
-        .map(|(v, &s)| (s, v))
-        .reduce(|a, b| if b.0 > a.0 { b } else { a })
+        .flat_map(|m| [m[0], m[1]])
+        .filter(|&s| s > 0.0 && s < 1.0)
+        .collect()
 }
 
 #[cfg(test)]
@@ -421,15 +551,13 @@ mod tests {
         // 3 x 3 unit quads, two triangles each (face = quad); vertex 0 (corner) held.
         let (nodes, tris) = grid(3, 3, false, |i, j| [i as f64, j as f64, 0.0]);
         let face_of: Vec<u32> = (0..tris.len() as u32).map(|t| t / 2).collect();
-        let mut held = vec![false; nodes.len()];
-        held[0] = true;
         // The largest stress is in the corner quad, the second in quad 1 (next to it), then quad 8.
         let mut face_max = vec![1.0; 9];
         face_max[0] = 100.0;
         face_max[1] = 50.0;
         face_max[8] = 10.0;
         let outside = |r| {
-            let zone = support_zone(&nodes, &tris, &held, r);
+            let zone = support_zones(&nodes, &tris, &[0], r).in_zone();
             max_outside_support_zones(&tris, &face_of, &zone, &face_max)
         };
         assert_eq!(outside(0.0), Some((50.0, 1)));
@@ -439,27 +567,106 @@ mod tests {
     }
 
     #[test]
-    fn the_stress_outside_the_support_zones_at_vertices_leaves_out_the_zone_and_unused_vertices() {
-        // 3 x 3 unit quads as triangles, vertex 0 (corner) held. The largest vertex stress is at
-        // the held vertex, then 50 at (1, 0), 20 at (2, 0); vertex 10 is in no element (as a
-        // vertex no element uses) and carries 1000.
+    fn the_stress_outside_the_support_zones_is_taken_where_the_edges_leave_the_zone() {
+        // 3 x 3 unit quads as triangles, vertex 0 (corner) the support. The largest vertex value
+        // is at the support, then 50 at (1, 0), 20 at (2, 0); vertex 10 is in no element and
+        // carries 1000.
         let (nodes, tris) = grid(3, 3, false, |i, j| [i as f64, j as f64, 0.0]);
-        let mut held = vec![false; nodes.len()];
-        held[0] = true;
-        let mut vertex_max = vec![1.0; nodes.len()];
-        vertex_max[0] = 100.0;
-        vertex_max[1] = 50.0;
-        vertex_max[2] = 20.0;
-        vertex_max[10] = 1000.0;
+        let mut field = vec![1.0; nodes.len()];
+        field[0] = 100.0;
+        field[1] = 50.0;
+        field[2] = 20.0;
+        field[10] = 1000.0;
         let mut sampled = vec![true; nodes.len()];
         sampled[10] = false;
         let outside = |r| {
-            let zone = support_zone(&nodes, &tris, &held, r);
-            max_outside_at_vertices(&zone, &sampled, &vertex_max)
+            max_outside_zones(
+                &nodes,
+                &tris,
+                &support_zones(&nodes, &tris, &[0], r),
+                &sampled,
+                &field,
+            )
         };
-        assert_eq!(outside(0.0), Some((50.0, 1)));
-        // Within 1.5 of the corner: (1, 0), (0, 1), (1, 1); (2, 0) is 2 away.
-        assert_eq!(outside(1.5), Some((20.0, 2)));
+        // Radius 0: the support vertex alone is left out.
+        let at = outside(0.0).unwrap();
+        assert_eq!((at.value, at.vertex), (50.0, Some(1)));
+        // Radius 1.5: (1, 0), (0, 1), (1, 1) are in the zone; the edge (1, 0)-(2, 0) leaves it
+        // at x = 1.5, halfway, where the field is (50 + 20) / 2; the other edges leaving it run
+        // from 50 or 1 to 1 (by hand: the diagonal from (1, 0) leaves at 0.435 of its length,
+        // 28.7), and (2, 0) itself has 20.
+        let at = outside(1.5).unwrap();
+        assert!((at.value - 35.0).abs() < 1e-12, "{at:?}");
+        assert_eq!(at.vertex, None);
+        assert!(distance(at.point, [1.5, 0.0, 0.0]) < 1e-12, "{at:?}");
         assert_eq!(outside(10.0), None);
+    }
+
+    /// A field linear over a tilted plane, z = 0.4 x + 0.2 y, on a 6 x 6 grid of unit cells
+    /// whose interior vertices are moved off the grid; the zone is the ball of R = 2.3 around
+    /// the corner (6, 6). Outside it, f = x + y / 2 is largest on the edge x = 6 where it
+    /// leaves the ball: there |(0, dy, 0.2 dy)| = R, so y = 6 - R / sqrt(1.04), and
+    /// f = 6 + y / 2 (on the arc inside the square f falls from that end, on y = 6 it is at
+    /// most 9 - R / sqrt(1.16)). The vertices alone give 7.5, at (6, 3).
+    #[test]
+    fn the_maximum_of_a_linear_field_outside_a_zone_is_found_where_the_zone_cuts_the_mesh() {
+        let n = 6;
+        let (nodes, tris) = grid(n, n, false, |i, j| {
+            let interior = i > 0 && j > 0 && i < n && j < n;
+            // A fixed scatter of up to 0.2 in each direction.
+            let (dx, dy) = if interior {
+                (
+                    0.2 * ((i * 7 + j * 3) % 5) as f64 / 4.0 - 0.1,
+                    0.2 * ((i * 2 + j * 5) % 7) as f64 / 6.0 - 0.1,
+                )
+            } else {
+                (0.0, 0.0)
+            };
+            let (x, y) = (i as f64 + dx, j as f64 + dy);
+            [x, y, 0.4 * x + 0.2 * y]
+        });
+        let field: Vec<f64> = nodes.iter().map(|p| p[0] + 0.5 * p[1]).collect();
+        let corner = (n * (n + 1) + n) as u32;
+        let radius = 2.3;
+        let zones = support_zones(&nodes, &tris, &[corner], radius);
+        let sampled = vec![true; nodes.len()];
+        let at = max_outside_zones(&nodes, &tris, &zones, &sampled, &field).unwrap();
+        let y = 6.0 - radius / 1.04f64.sqrt();
+        let expected = 6.0 + 0.5 * y;
+        assert!(
+            (at.value - expected).abs() < 1e-12,
+            "{at:?}, expected {expected}"
+        );
+        assert!(
+            distance(at.point, [6.0, y, 2.4 + 0.2 * y]) < 1e-12,
+            "{at:?}"
+        );
+        assert_eq!(at.vertex, None);
+        let vertices_only = (0..nodes.len())
+            .filter(|&v| !zones.contains(v))
+            .map(|v| field[v])
+            .fold(f64::MIN, f64::max);
+        assert!((vertices_only - 7.5).abs() < 1e-12);
+    }
+
+    /// Two zones of R = 4 around the ends (0, 0) and (10, 0) of a 10 x 1 strip of unit cells:
+    /// f = x outside both is largest on the top edge where it enters the second, at
+    /// x = 10 - sqrt(R^2 - 1) = 10 - sqrt 15; the vertices alone give 6.
+    #[test]
+    fn between_two_zones_the_maximum_is_where_the_edge_enters_the_second() {
+        let (nodes, tris) = grid(10, 1, false, |i, j| [i as f64, j as f64, 0.0]);
+        let field: Vec<f64> = nodes.iter().map(|p| p[0]).collect();
+        let zones = support_zones(&nodes, &tris, &[0, 10], 4.0);
+        let sampled = vec![true; nodes.len()];
+        let at = max_outside_zones(&nodes, &tris, &zones, &sampled, &field).unwrap();
+        let x = 10.0 - 15f64.sqrt();
+        assert!((at.value - x).abs() < 1e-12, "{at:?}");
+        assert!(distance(at.point, [x, 1.0, 0.0]) < 1e-12, "{at:?}");
+        // An edge with each end in another zone and its middle outside, and overlapping zones.
+        assert_eq!(
+            leaving_points(&mut [[0.6, 1.0], [0.0, 0.3]]),
+            vec![0.3, 0.6]
+        );
+        assert_eq!(leaving_points(&mut [[0.0, 0.5], [0.4, 0.7]]), vec![0.7]);
     }
 }
