@@ -15,11 +15,21 @@ example's fe_base params on its 10 supports (the example's, pinned) with pads of
 `--engine calculix` solves each mesh with CalculiX instead (S6 shells on the same triangles; S4 on the
 quads with `--quad-split quad4`);
 `--quad-split quad4` with MITC4 quads instead of two triangles per quad.
-`--stress-sampling face_centres | recovered_vertices` (FEAnalysis `stress_sampling`).
-Printed per mesh: vertices, pad vertices, max displacement, max von Mises and max von Mises outside
-the support zones (vertices, or faces with a vertex, in a pad or within --exclusion of one), the change
-from the previous mesh, and where that stress is: its distance in plan from the nearest support and
-whether it is on the free edge (a boundary vertex; a face centre within 0.75 of the mesh edge of one).
+`--stress-sampling face_centres | recovered_vertices` (FEAnalysis `stress_sampling`);
+`--quad-element flat | curved` (FEAnalysis `quad_element`).
+Printed per mesh: vertices, pad vertices (and per pad, min-max), max displacement, max von Mises and
+max von Mises outside the support zones (the shell within --radius + --exclusion of a support: the
+recovered vertex field at the vertices outside and where the edges leave a zone, or the faces with
+no vertex in a zone), the change from the previous mesh, and where that stress is: its distance in
+plan from the nearest support and whether it is on the free edge (on a boundary edge; a face centre
+within 0.75 of the mesh edge of one).
+
+Experiments on the pads' discretisation (the held vertices given to FEAnalysis as point supports,
+the stress outside the same zones then taken by this script from the exported recovered field on
+the quads' edges): `--hold-first-pads` holds at every level the region the first (form) mesh's pads
+hold, so the held region is the same at every mesh; `--pad-rule faces` holds every vertex of the
+faces whose centre is within --radius; `--snap-pads` moves the vertex nearest each pad circle's
+crossing of an edge onto the circle before the analysis.
 """
 import argparse
 import json
@@ -143,6 +153,90 @@ def per_pad_counts(verts, centres, held):
     return f"{min(count.values())}-{max(count.values())}"
 
 
+def within(verts, face, centres, radius):
+    """Whether the face's centre (its corners' mean) is within `radius` of one of `centres`."""
+    m = [sum(verts[i][x] for i in face) / len(face) for x in range(3)]
+    return any(sum((m[x] - verts[c][x]) ** 2 for x in range(3)) <= radius ** 2 for c in centres)
+
+
+def zone_max(verts, faces, field, centres, radius):
+    """With --hold-first-pads: the largest of the vertex field outside the balls of `radius` around
+    the form's supports, at the vertices and where the faces' edges leave a ball (interpolated),
+    as FEAnalysis takes it around its own supports (here on the quads' edges, not their diagonals),
+    so that every level's zone is the same."""
+    def inside(p):
+        return [c for c in centres if sum((p[x] - verts[c][x]) ** 2 for x in range(3)) <= radius ** 2]
+    zone = [inside(p) for p in verts]
+    best = max(field[i] for i in range(len(verts)) if not zone[i])
+    for e in {(min(a, b), max(a, b)) for f in faces for a, b in zip(f, f[1:] + f[:1])}:
+        a, b = e
+        if bool(zone[a]) == bool(zone[b]):
+            continue
+        pa, pb = verts[a], verts[b]
+        d = [pb[x] - pa[x] for x in range(3)]
+        for c in set(zone[a]) | set(zone[b]):
+            r = [pa[x] - verts[c][x] for x in range(3)]
+            dd, rd, rr = sum(x * x for x in d), sum(r[x] * d[x] for x in range(3)), sum(x * x for x in r)
+            disc = rd * rd - dd * (rr - radius * radius)
+            for s in ((-rd - disc ** 0.5) / dd, (-rd + disc ** 0.5) / dd) if disc >= 0 else ():
+                q = [pa[x] + s * d[x] for x in range(3)]
+                if 0 < s < 1 and not inside([q[x] + 1e-9 * (d[x] if zone[a] else -d[x]) for x in range(3)]):
+                    best = max(best, (1 - s) * field[a] + s * field[b])
+    return best
+
+
+def ply_vertex_field(path, name):
+    """One double vertex property of a binary little-endian PLY as MeshExport writes it."""
+    import struct
+    data = open(path, "rb").read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    props, count, in_vertex = [], 0, False
+    for line in data[:end].decode().splitlines():
+        w = line.split()
+        if w[:2] == ["element", "vertex"]:
+            count, in_vertex = int(w[2]), True
+        elif w[:1] == ["element"]:
+            in_vertex = False
+        elif in_vertex and w[:2] == ["property", "double"]:
+            props.append(w[2])
+    k, n = props.index(name), len(props)
+    values = struct.unpack_from(f"<{count * n}d", data, end)
+    return [values[i * n + k] for i in range(count)]
+
+
+def snap_pads(verts, faces, centres, radius):
+    """The mesh with the pads' outlines resolved: where an edge crosses a pad's circle (sphere of
+    `radius` around a support), its end nearer the crossing is moved onto it (along the edge, so it
+    stays on the faceted surface; each vertex once, the shortest moves first), so the held vertices'
+    outline lies on the circle at every mesh."""
+    out = [list(p) for p in verts]
+    r = radius * (1 - 1e-9)
+    moves = []
+    for a, b in {(min(a, b), max(a, b)) for f in faces for a, b in zip(f, f[1:] + f[:1])}:
+        for c in centres:
+            da = sum((verts[a][x] - verts[c][x]) ** 2 for x in range(3)) ** 0.5
+            db = sum((verts[b][x] - verts[c][x]) ** 2 for x in range(3)) ** 0.5
+            if (da <= radius) == (db <= radius):
+                continue
+            pa, pb = verts[a], verts[b]
+            d = [pb[x] - pa[x] for x in range(3)]
+            q = [pa[x] - verts[c][x] for x in range(3)]
+            dd, qd, qq = sum(x * x for x in d), sum(q[x] * d[x] for x in range(3)), sum(x * x for x in q)
+            root = max(qd * qd - dd * (qq - r * r), 0.0) ** 0.5
+            t = [t for t in ((-qd - root) / dd, (-qd + root) / dd) if 0 <= t <= 1]
+            if not t:
+                continue
+            point = [pa[x] + t[0] * d[x] for x in range(3)]
+            v, length = (a, t[0]) if t[0] < 0.5 else (b, 1 - t[0])
+            moves.append((length * dd ** 0.5, v, point))
+    moved = set()
+    for _, v, point in sorted(moves):
+        if v not in moved and v not in centres:
+            out[v] = point
+            moved.add(v)
+    return out
+
+
 def write_obj(path, verts, faces):
     with open(path, "w") as o:
         for v in verts:
@@ -168,6 +262,11 @@ def main():
                     help="hold at every level the region the first level's pads hold (its pad vertices, the edges "
                          "and faces between them) as point supports, so the held region is the same at every mesh: "
                          "the element's convergence without the pads' discretisation")
+    ap.add_argument("--pad-rule", default="vertices", choices=["vertices", "faces"],
+                    help="vertices: FEAnalysis's pads (the vertices within --radius); faces: every vertex of the "
+                         "faces whose centre is within --radius of a support, held as point supports")
+    ap.add_argument("--snap-pads", action="store_true",
+                    help="move the vertices nearest each pad's circle onto it (snap_pads) before the analysis")
     ap.add_argument("--out", default="/tmp/heimberg_pads")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -209,7 +308,14 @@ def main():
     first_pads = None
     for k in [int(x) for x in a.levels.split(",")]:
         v, f, origin = refine(verts, faces, k)
-        if a.hold_first_pads and first_pads is not None:
+        if a.snap_pads:
+            v = snap_pads(v, f, held, a.radius)
+        if a.pad_rule == "faces":
+            region = sorted(set(held) | {i for q in f if within(v, q, held, a.radius) for i in q})
+            graph_supports = {"type": "Supports", "params": {"rules": [{"fix": "pinned", "select": {"indices": region}}]}}
+            level_params = dict(fe_params, support_pad_radius_m=0.0,
+                                stress_exclusion_radius_m=a.radius + a.exclusion)
+        elif a.hold_first_pads and first_pads is not None:
             region = held_region(faces, first_pads, origin)
             graph_supports = {"type": "Supports", "params": {"rules": [{"fix": "pinned", "select": {"indices": region}}]}}
             # the region as given (no pads); the stress zones then reach `--radius + --exclusion` from it
@@ -229,6 +335,10 @@ def main():
             "links": [["import.mesh", "supports.mesh"], ["import.mesh", "fe.mesh"],
                       ["supports.supports", "fe.supports"]],
         }
+        explicit = a.hold_first_pads or a.pad_rule == "faces"
+        if explicit:
+            graph["nodes"]["export"] = {"type": "MeshExport", "params": {"path": f"fe{k}.ply"}}
+            graph["links"].append(["fe.mesh", "export.mesh"])
         path = os.path.join(a.out, f"fe{k}.json")
         json.dump(graph, open(path, "w"))
         r = run(path, a.out)
@@ -251,8 +361,11 @@ def main():
             if k != 1:
                 raise SystemExit("--hold-first-pads needs the first level 1 (the form mesh itself)")
             first_pads = list(pads)
-        per_pad = per_pad_counts(v, held, list(pads)) if graph_supports is supports else "-"
+        per_pad = per_pad_counts(v, held, list(pads)) if graph_supports is supports or a.pad_rule == "faces" else "-"
         d, s, so = r["fe.max_displacement_m"], r["fe.max_von_mises_pa"], r["fe.max_von_mises_outside_supports_pa"]
+        if explicit:
+            field = ply_vertex_field(os.path.join(a.out, f"fe{k}.ply"), "recovered_von_mises_max_pa")
+            so = zone_max(v, f, field, held, a.radius + a.exclusion)
         change = lambda x, y: "" if previous is None else f"{100 * (x / y - 1):+.2f} %"
         print(f"| {a.form_edge / k:g} m | {len(v)} | {r['fe.pad_vertices']:.0f} | {per_pad} | {d:.5f} m | "
               f"{change(d, previous[0]) if previous else ''} | {s / 1e6:.2f} MPa | {so / 1e6:.2f} MPa | "

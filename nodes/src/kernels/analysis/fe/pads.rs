@@ -230,8 +230,9 @@ pub struct OutsideMaximum {
 /// such a field (von Mises of linearly varying resultants), this is the maximum over the
 /// triangles' parts outside the zones: inside a triangle no point of a zone's spherical
 /// boundary can be a maximum, since a tangent step either way stays outside that zone. Left
-/// out: where two zones' boundaries meet inside a triangle, and a zone dipping into an edge
-/// neither of whose ends it reaches (both at most the field's change along the edge).
+/// out: where two zones' boundaries meet inside a triangle (the maximum found is then low by at
+/// most the field's change across that triangle), and a zone dipping into an edge neither of
+/// whose ends it reaches (which cannot raise the maximum of a field linear along the edge).
 /// Zones of radius 0 are their vertices only, with no boundary to interpolate to.
 pub fn max_outside_zones(
     nodes: &[[f64; 3]],
