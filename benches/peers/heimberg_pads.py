@@ -15,11 +15,21 @@ example's fe_base params on its 10 supports (the example's, pinned) with pads of
 `--engine calculix` solves each mesh with CalculiX instead (S6 shells on the same triangles; S4 on the
 quads with `--quad-split quad4`);
 `--quad-split quad4` with MITC4 quads instead of two triangles per quad.
-`--stress-sampling face_centres | recovered_vertices` (FEAnalysis `stress_sampling`).
-Printed per mesh: vertices, pad vertices, max displacement, max von Mises and max von Mises outside
-the support zones (vertices, or faces with a vertex, in a pad or within --exclusion of one), the change
-from the previous mesh, and where that stress is: its distance in plan from the nearest support and
-whether it is on the free edge (a boundary vertex; a face centre within 0.75 of the mesh edge of one).
+`--stress-sampling face_centres | recovered_vertices` (FEAnalysis `stress_sampling`);
+`--quad-element flat | curved` (FEAnalysis `quad_element`).
+Printed per mesh: vertices, pad vertices (and per pad, min-max), max displacement, max von Mises and
+max von Mises outside the support zones (the shell within --radius + --exclusion of a support: the
+recovered vertex field at the vertices outside and where the edges leave a zone, or the faces with
+no vertex in a zone), the change from the previous mesh, and where that stress is: its distance in
+plan from the nearest support and whether it is on the free edge (on a boundary edge; a face centre
+within 0.75 of the mesh edge of one).
+
+Experiments on the pads' discretisation (the held vertices given to FEAnalysis as point supports,
+the stress outside the same zones then taken by this script from the exported recovered field on
+the quads' edges): `--hold-first-pads` holds at every level the region the first (form) mesh's pads
+hold, so the held region is the same at every mesh; `--pad-rule faces` holds every vertex of the
+faces whose centre is within --radius; `--snap-pads` moves the vertex nearest each pad circle's
+crossing of an edge onto the circle before the analysis.
 """
 import argparse
 import json
@@ -43,14 +53,22 @@ def run(graph, out, sets=()):
             if isinstance(v, (int, float, list))}
 
 
-def boundary_vertices(faces):
-    """Vertices on an edge of one face only."""
+def boundary_edges(faces):
+    """Edges of one face only."""
     count = {}
     for f in faces:
         for a, b in zip(f, f[1:] + f[:1]):
             key = (min(a, b), max(a, b))
             count[key] = count.get(key, 0) + 1
-    return {v for e, c in count.items() if c == 1 for v in e}
+    return [e for e, c in count.items() if c == 1]
+
+
+def to_segment(p, a, b):
+    """Distance from point p to the segment a-b."""
+    d = [b[c] - a[c] for c in range(3)]
+    dd = sum(x * x for x in d)
+    s = 0.0 if dd == 0 else max(0.0, min(1.0, sum((p[c] - a[c]) * d[c] for c in range(3)) / dd))
+    return sum((p[c] - a[c] - s * d[c]) ** 2 for c in range(3)) ** 0.5
 
 
 def read_obj(path):
@@ -65,8 +83,11 @@ def read_obj(path):
 
 
 def refine(verts, faces, k):
-    """Each quad into k x k quads on its bilinear patch; shared edge points made once."""
+    """Each quad into k x k quads on its bilinear patch; shared edge points made once. Also per
+    new vertex where it lies on the form mesh: ("v", i) its vertex i, ("e", a, b) on its edge a-b,
+    ("f", n) inside its face n."""
     out = [list(v) for v in verts]
+    origin = [("v", i) for i in range(len(verts))]
     index = {}
 
     def point(f, i, j):
@@ -88,13 +109,17 @@ def refine(verts, faces, k):
             else:
                 a, b, u = f[0], f[3], j
             key = (a, b, u) if a < b else (b, a, k - u)
+            where = ("e", min(a, b), max(a, b))
         else:
             key = (id(f), i, j)
+            where = ("f", faces_index[id(f)])
         if key not in index:
             index[key] = len(out)
             out.append(p)
+            origin.append(where)
         return index[key]
 
+    faces_index = {id(f): n for n, f in enumerate(faces)}
     new_faces = []
     for f in faces:
         if len(f) != 4:
@@ -102,7 +127,114 @@ def refine(verts, faces, k):
         for j in range(k):
             for i in range(k):
                 new_faces.append([point(f, i, j), point(f, i + 1, j), point(f, i + 1, j + 1), point(f, i, j + 1)])
-    return out, new_faces
+    return out, new_faces, origin
+
+
+def held_region(faces, held, origin):
+    """The new vertices in the region the form mesh's `held` vertices hold: those vertices, the
+    points of edges between two of them and of faces all of whose corners they are (what the
+    form mesh's elements hold there, since their displacement is fixed along a held edge)."""
+    held = set(held)
+    def inside(o):
+        if o[0] == "v":
+            return o[1] in held
+        if o[0] == "e":
+            return o[1] in held and o[2] in held
+        return all(v in held for v in faces[o[1]])
+    return [i for i, o in enumerate(origin) if inside(o)]
+
+
+def per_pad_counts(verts, centres, held):
+    """The held vertices per support (each with its nearest support), as min-max."""
+    count = {c: 0 for c in centres}
+    for i in held:
+        c = min(centres, key=lambda c: sum((verts[i][x] - verts[c][x]) ** 2 for x in range(3)))
+        count[c] += 1
+    return f"{min(count.values())}-{max(count.values())}"
+
+
+def within(verts, face, centres, radius):
+    """Whether the face's centre (its corners' mean) is within `radius` of one of `centres`."""
+    m = [sum(verts[i][x] for i in face) / len(face) for x in range(3)]
+    return any(sum((m[x] - verts[c][x]) ** 2 for x in range(3)) <= radius ** 2 for c in centres)
+
+
+def zone_max(verts, faces, field, centres, radius):
+    """With --hold-first-pads: the largest of the vertex field outside the balls of `radius` around
+    the form's supports, at the vertices and where the faces' edges leave a ball (interpolated),
+    as FEAnalysis takes it around its own supports (here on the quads' edges, not their diagonals),
+    so that every level's zone is the same."""
+    def inside(p):
+        return [c for c in centres if sum((p[x] - verts[c][x]) ** 2 for x in range(3)) <= radius ** 2]
+    zone = [inside(p) for p in verts]
+    best = max(field[i] for i in range(len(verts)) if not zone[i])
+    for e in {(min(a, b), max(a, b)) for f in faces for a, b in zip(f, f[1:] + f[:1])}:
+        a, b = e
+        if bool(zone[a]) == bool(zone[b]):
+            continue
+        pa, pb = verts[a], verts[b]
+        d = [pb[x] - pa[x] for x in range(3)]
+        for c in set(zone[a]) | set(zone[b]):
+            r = [pa[x] - verts[c][x] for x in range(3)]
+            dd, rd, rr = sum(x * x for x in d), sum(r[x] * d[x] for x in range(3)), sum(x * x for x in r)
+            disc = rd * rd - dd * (rr - radius * radius)
+            for s in ((-rd - disc ** 0.5) / dd, (-rd + disc ** 0.5) / dd) if disc >= 0 else ():
+                q = [pa[x] + s * d[x] for x in range(3)]
+                if 0 < s < 1 and not inside([q[x] + 1e-9 * (d[x] if zone[a] else -d[x]) for x in range(3)]):
+                    best = max(best, (1 - s) * field[a] + s * field[b])
+    return best
+
+
+def ply_vertex_field(path, name):
+    """One double vertex property of a binary little-endian PLY as MeshExport writes it."""
+    import struct
+    data = open(path, "rb").read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    props, count, in_vertex = [], 0, False
+    for line in data[:end].decode().splitlines():
+        w = line.split()
+        if w[:2] == ["element", "vertex"]:
+            count, in_vertex = int(w[2]), True
+        elif w[:1] == ["element"]:
+            in_vertex = False
+        elif in_vertex and w[:2] == ["property", "double"]:
+            props.append(w[2])
+    k, n = props.index(name), len(props)
+    values = struct.unpack_from(f"<{count * n}d", data, end)
+    return [values[i * n + k] for i in range(count)]
+
+
+def snap_pads(verts, faces, centres, radius):
+    """The mesh with the pads' outlines resolved: where an edge crosses a pad's circle (sphere of
+    `radius` around a support), its end nearer the crossing is moved onto it (along the edge, so it
+    stays on the faceted surface; each vertex once, the shortest moves first), so the held vertices'
+    outline lies on the circle at every mesh."""
+    out = [list(p) for p in verts]
+    r = radius * (1 - 1e-9)
+    moves = []
+    for a, b in {(min(a, b), max(a, b)) for f in faces for a, b in zip(f, f[1:] + f[:1])}:
+        for c in centres:
+            da = sum((verts[a][x] - verts[c][x]) ** 2 for x in range(3)) ** 0.5
+            db = sum((verts[b][x] - verts[c][x]) ** 2 for x in range(3)) ** 0.5
+            if (da <= radius) == (db <= radius):
+                continue
+            pa, pb = verts[a], verts[b]
+            d = [pb[x] - pa[x] for x in range(3)]
+            q = [pa[x] - verts[c][x] for x in range(3)]
+            dd, qd, qq = sum(x * x for x in d), sum(q[x] * d[x] for x in range(3)), sum(x * x for x in q)
+            root = max(qd * qd - dd * (qq - r * r), 0.0) ** 0.5
+            t = [t for t in ((-qd - root) / dd, (-qd + root) / dd) if 0 <= t <= 1]
+            if not t:
+                continue
+            point = [pa[x] + t[0] * d[x] for x in range(3)]
+            v, length = (a, t[0]) if t[0] < 0.5 else (b, 1 - t[0])
+            moves.append((length * dd ** 0.5, v, point))
+    moved = set()
+    for _, v, point in sorted(moves):
+        if v not in moved and v not in centres:
+            out[v] = point
+            moved.add(v)
+    return out
 
 
 def write_obj(path, verts, faces):
@@ -125,6 +257,16 @@ def main():
     ap.add_argument("--levels", default="1,2,4", help="quad splits k (k x k per quad of the form)")
     ap.add_argument("--stress-sampling", default="recovered_vertices",
                     choices=["face_centres", "recovered_vertices"], help="FEAnalysis stress_sampling")
+    ap.add_argument("--quad-element", default="flat", choices=["flat", "curved"], help="FEAnalysis quad_element")
+    ap.add_argument("--hold-first-pads", action="store_true",
+                    help="hold at every level the region the first level's pads hold (its pad vertices, the edges "
+                         "and faces between them) as point supports, so the held region is the same at every mesh: "
+                         "the element's convergence without the pads' discretisation")
+    ap.add_argument("--pad-rule", default="vertices", choices=["vertices", "faces"],
+                    help="vertices: FEAnalysis's pads (the vertices within --radius); faces: every vertex of the "
+                         "faces whose centre is within --radius of a support, held as point supports")
+    ap.add_argument("--snap-pads", action="store_true",
+                    help="move the vertices nearest each pad's circle onto it (snap_pads) before the analysis")
     ap.add_argument("--out", default="/tmp/heimberg_pads")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -155,25 +297,48 @@ def main():
     fe_params["engine"] = a.engine
     fe_params["quad_split"] = a.quad_split
     fe_params["stress_sampling"] = a.stress_sampling
+    fe_params["quad_element"] = a.quad_element
     print(f"engine {a.engine}; form found at {a.form_edge} m; pads of radius {a.radius} m, {a.hold}; "
-          f"stress outside {a.exclusion} m of the pads, sampled at {a.stress_sampling}; {a.quad_split}")
-    print("| mesh edge | vertices | pad vertices | max displacement | change | max von Mises | "
+          f"stress outside {a.exclusion} m of the pads, sampled at {a.stress_sampling}; {a.quad_split}, "
+          f"{a.quad_element} quad{'; the first level pads held at every level' if a.hold_first_pads else ''}")
+    print("| mesh edge | vertices | pad vertices | per pad | max displacement | change | max von Mises | "
           "max von Mises outside the support zones | change | where: from a support in plan | on the free edge |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     previous = None
+    first_pads = None
     for k in [int(x) for x in a.levels.split(",")]:
-        v, f = refine(verts, faces, k)
+        v, f, origin = refine(verts, faces, k)
+        if a.snap_pads:
+            v = snap_pads(v, f, held, a.radius)
+        if a.pad_rule == "faces":
+            region = sorted(set(held) | {i for q in f if within(v, q, held, a.radius) for i in q})
+            graph_supports = {"type": "Supports", "params": {"rules": [{"fix": "pinned", "select": {"indices": region}}]}}
+            level_params = dict(fe_params, support_pad_radius_m=0.0,
+                                stress_exclusion_radius_m=a.radius + a.exclusion)
+        elif a.hold_first_pads and first_pads is not None:
+            region = held_region(faces, first_pads, origin)
+            graph_supports = {"type": "Supports", "params": {"rules": [{"fix": "pinned", "select": {"indices": region}}]}}
+            # the region as given (no pads); the stress zones then reach `--radius + --exclusion` from it
+            level_params = dict(fe_params, support_pad_radius_m=0.0,
+                                stress_exclusion_radius_m=a.radius + a.exclusion)
+        else:
+            graph_supports = supports
+            level_params = fe_params
         write_obj(os.path.join(a.out, f"mesh{k}.obj"), v, f)
         graph = {
             "heliform": 1,
             "nodes": {
                 "import": {"type": "MeshImport", "params": {"path": f"mesh{k}.obj"}},
-                "supports": supports,
-                "fe": {"type": "FEAnalysis", "params": fe_params},
+                "supports": graph_supports,
+                "fe": {"type": "FEAnalysis", "params": level_params},
             },
             "links": [["import.mesh", "supports.mesh"], ["import.mesh", "fe.mesh"],
                       ["supports.supports", "fe.supports"]],
         }
+        explicit = a.hold_first_pads or a.pad_rule == "faces"
+        if explicit:
+            graph["nodes"]["export"] = {"type": "MeshExport", "params": {"path": f"fe{k}.ply"}}
+            graph["links"].append(["fe.mesh", "export.mesh"])
         path = os.path.join(a.out, f"fe{k}.json")
         json.dump(graph, open(path, "w"))
         r = run(path, a.out)
@@ -183,15 +348,26 @@ def main():
             if len(at) != 3:
                 return "- | -"
             plan = min(((at[0] - v[i][0]) ** 2 + (at[1] - v[i][1]) ** 2) ** 0.5 for i in held)
-            edge = boundary_vertices(f)
-            near = min(sum((at[c] - v[i][c]) ** 2 for c in range(3)) ** 0.5 for i in edge)
-            # a vertex on the edge, or a face centre in a face on it
+            near = min(to_segment(at, v[e[0]], v[e[1]]) for e in boundary_edges(f))
+            # a point on the edge (a vertex or where an edge leaves a zone), or a face centre in a face on it
             tol = 1e-3 if a.stress_sampling == "recovered_vertices" else 0.75 * h
             return f"{plan:.2f} m | {'yes' if near < tol else 'no'}"
 
+        pads = {}
+        for x in r.get("fe.reactions") or []:
+            if isinstance(x, dict):
+                pads[x["vertex"]] = x
+        if a.hold_first_pads and first_pads is None:
+            if k != 1:
+                raise SystemExit("--hold-first-pads needs the first level 1 (the form mesh itself)")
+            first_pads = list(pads)
+        per_pad = per_pad_counts(v, held, list(pads)) if graph_supports is supports or a.pad_rule == "faces" else "-"
         d, s, so = r["fe.max_displacement_m"], r["fe.max_von_mises_pa"], r["fe.max_von_mises_outside_supports_pa"]
+        if explicit:
+            field = ply_vertex_field(os.path.join(a.out, f"fe{k}.ply"), "recovered_von_mises_max_pa")
+            so = zone_max(v, f, field, held, a.radius + a.exclusion)
         change = lambda x, y: "" if previous is None else f"{100 * (x / y - 1):+.2f} %"
-        print(f"| {a.form_edge / k:g} m | {len(v)} | {r['fe.pad_vertices']:.0f} | {d:.5f} m | "
+        print(f"| {a.form_edge / k:g} m | {len(v)} | {r['fe.pad_vertices']:.0f} | {per_pad} | {d:.5f} m | "
               f"{change(d, previous[0]) if previous else ''} | {s / 1e6:.2f} MPa | {so / 1e6:.2f} MPa | "
               f"{change(so, previous[1]) if previous else ''} | {where(r, v, f, a.form_edge / k)} |")
         previous = (d, so)
