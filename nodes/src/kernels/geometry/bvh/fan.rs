@@ -193,12 +193,12 @@ impl Seen {
 fn sweep(fan: &RayFan, bvh: &Bvh, origin: [f64; 3], mut visit: impl FnMut(usize, &Seen, usize)) {
     let n = fan.n;
     for (k, tri) in bvh.tris.iter().enumerate() {
+        let slack = hit_slack(tri, origin);
         // A ray going up meets nothing below its origin: skip the triangles wholly below (or
         // above, for rays going down) by more than a hit's slack.
         if fan.all_up || fan.all_down {
             let z0 = tri.v0.z - origin[2];
             let z = [z0, z0 + tri.e1.z, z0 + tri.e2.z];
-            let slack = hit_slack(tri, origin);
             if (fan.all_up && z.iter().all(|&z| z < -slack))
                 || (fan.all_down && z.iter().all(|&z| z > slack))
             {
@@ -206,7 +206,7 @@ fn sweep(fan: &RayFan, bvh: &Bvh, origin: [f64; 3], mut visit: impl FnMut(usize,
             }
         }
         let mut seen: Option<Seen> = None;
-        triangle_rects(tri, origin, n, |r| {
+        triangle_rects(tri, origin, slack, n, |r| {
             if !fan.face_used[r.face as usize] {
                 return;
             }

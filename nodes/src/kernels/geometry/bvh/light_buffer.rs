@@ -71,9 +71,16 @@ fn face_frame(face: u8) -> (usize, f64, usize, usize) {
 #[inline]
 fn inner_face(v: [f64; 3], slack: f64) -> Option<u8> {
     let (a, s) = face_of(v)?;
-    let w = s * v[a];
-    let side = v[(a + 1) % 3].abs().max(v[(a + 2) % 3].abs());
-    (w * (1.0 - FRUSTUM_WIDEN) - 2.0 * slack >= side).then_some(2 * a as u8 + u8::from(s < 0.0))
+    let face = 2 * a as u8 + u8::from(s < 0.0);
+    in_inner_frustum(v, slack, face).then_some(face)
+}
+
+/// Whether `v` lies in the frustum of `face` narrowed as in [`inner_face`].
+#[inline]
+fn in_inner_frustum(v: [f64; 3], slack: f64, face: u8) -> bool {
+    let (a, s, b, c) = face_frame(face);
+    let side = v[b].abs().max(v[c].abs());
+    s * v[a] * (1.0 - FRUSTUM_WIDEN) - 2.0 * slack >= side
 }
 
 impl<'a> LightBuffer<'a> {
@@ -101,7 +108,8 @@ impl<'a> LightBuffer<'a> {
         self.rects.clear();
         let rects = &mut self.rects;
         for (k, tri) in self.bvh.tris.iter().enumerate() {
-            triangle_rects(tri, origin, n, |r| rects.push((k as u32, r)));
+            let slack = hit_slack(tri, origin);
+            triangle_rects(tri, origin, slack, n, |r| rects.push((k as u32, r)));
         }
         let cell = move |f: u8, i: u16, j: u16| (f as usize * n + j as usize) * n + i as usize;
         let rects = &self.rects;
@@ -196,11 +204,13 @@ pub(super) fn hit_slack(tri: &Tri, origin: [f64; 3]) -> f64 {
 }
 
 /// The cell rectangles, one per cube face it is seen through, of `n x n` cells per face that
-/// hold every direction from `origin` in which the exact test can hit `tri`.
+/// hold every direction from `origin` in which the exact test can hit `tri` (`slack` its
+/// [`hit_slack`]).
 #[inline]
 pub(super) fn triangle_rects(
     tri: &Tri,
     origin: [f64; 3],
+    slack: f64,
     n: usize,
     mut push: impl FnMut(CellRect),
 ) {
@@ -214,12 +224,13 @@ pub(super) fn triangle_rects(
         [v0[0] + tri.e1.x, v0[1] + tri.e1.y, v0[2] + tri.e1.z],
         [v0[0] + tri.e2.x, v0[1] + tri.e2.y, v0[2] + tri.e2.z],
     ];
-    let slack = hit_slack(tri, origin);
     // Most triangles lie well inside one face's frustum (it is convex, so their
-    // corners' face is theirs) and need no clipping.
-    let faces = q.map(|v| inner_face(v, slack));
-    match faces {
-        [Some(f), Some(g), Some(h)] if f == g && g == h => push(projected_rect(&q, slack, f, n)),
+    // corners' face is theirs) and need no clipping. A point inside a face's narrowed frustum
+    // has that face's axis as its largest, so the first corner's face is the only candidate.
+    match inner_face(q[0], slack) {
+        Some(f) if q[1..].iter().all(|&v| in_inner_frustum(v, slack, f)) => {
+            push(projected_rect(&q, slack, f, n))
+        }
         _ => {
             for face in 0..6u8 {
                 if let Some(r) = cell_rect(&q, slack, face, n) {
@@ -300,8 +311,10 @@ fn projected_rect(poly: &[[f64; 3]], slack: f64, face: u8, n: usize) -> CellRect
         f64::NEG_INFINITY,
     );
     for v in poly {
-        let w = s * v[a];
-        let (u, t) = (v[b] / w, v[c] / w);
+        // The product by the reciprocal rounds differently from the quotients, by far less
+        // than the padding's 1e-6.
+        let r = 1.0 / (s * v[a]);
+        let (u, t) = (v[b] * r, v[c] * r);
         u0 = u0.min(u);
         u1 = u1.max(u);
         v0 = v0.min(t);
@@ -497,6 +510,32 @@ pub(super) mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_point_in_a_faces_narrowed_frustum_has_that_face() {
+        // The rectangles take the first corner's face and test the others against its
+        // frustum alone: the same as each corner's own face, on cube edges and diagonals
+        // (ties between axes), a hair off them and at random.
+        let mut rnd = lcg(31);
+        let mut inside = 0;
+        for i in 0..20_000 {
+            let pick = |x: f64| match (x * 5.0) as u32 {
+                0 => 1.0,
+                1 => -1.0,
+                2 => 1.0 + 1e-7,
+                _ => x * 4.0 - 2.0,
+            };
+            let v = [pick(rnd()), pick(rnd()), pick(rnd())].map(|x| x * 10f64.powi(i % 7 - 3));
+            let slack = [0.0, 1e-12, 1e-3 * rnd()][i as usize % 3];
+            for face in 0..6u8 {
+                if in_inner_frustum(v, slack, face) {
+                    assert_eq!(inner_face(v, slack), Some(face), "{v:?} {slack}");
+                    inside += 1;
+                }
+            }
+        }
+        assert!(inside > 5_000, "{inside}");
     }
 
     #[test]
