@@ -167,6 +167,17 @@ pub enum Conditioning {
     Unconditioned,
 }
 
+impl Conditioning {
+    /// The most heating and cooling power (magnitude), W.
+    pub fn power_limits_w(self) -> (f64, f64) {
+        match self {
+            Conditioning::HeatingAndCooling => (f64::INFINITY, f64::INFINITY),
+            Conditioning::HeatingOnly => (f64::INFINITY, 0.0),
+            Conditioning::Unconditioned => (0.0, 0.0),
+        }
+    }
+}
+
 /// How the hall is used and conditioned.
 #[derive(Debug, Clone)]
 pub struct Operation {
@@ -346,7 +357,7 @@ pub fn floor_loss(
 
 /// The hourly wind at `height_m` (at least [`WIND_HEIGHT_MIN_M`]) over [`SITE_TERRAIN`], from
 /// the weather station's hourly wind.
-fn local_wind(station_m_s: &[f64], height_m: f64) -> Result<Vec<f64>, EnergyError> {
+pub(crate) fn local_wind(station_m_s: &[f64], height_m: f64) -> Result<Vec<f64>, EnergyError> {
     let height = height_m.max(WIND_HEIGHT_MIN_M);
     station_m_s
         .iter()
@@ -404,8 +415,38 @@ fn hourly(
     Ok(series)
 }
 
-/// The hall's annual heating and cooling by the ISO 13790 simple hourly method.
-pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
+/// What both hourly models take from the hall's weather and enclosure, hour by hour.
+pub(crate) struct HallDrivers<'a> {
+    pub space: Enclosure,
+    pub temperature: &'a [f64],
+    /// The wind on the glazing (`glazing_film`); none: the rated film.
+    pub glazing_wind: Option<Vec<f64>>,
+    /// The outdoor air less the sky from the weather's infrared; none: the constant difference.
+    pub sky_difference: Option<Vec<f64>>,
+    /// The walls' areas (one for the given mean series, else one per wall).
+    pub wall_areas: Vec<f64>,
+    /// Their area-weighted mean irradiance, W/m2.
+    pub wall_mean: Vec<f64>,
+    /// The solar transmitted through the glazing, W.
+    pub glazing_solar: Vec<f64>,
+    /// The internal gains, W.
+    pub gains: Vec<f64>,
+    pub roof_irradiance: &'a [f64],
+}
+
+/// The hourly wind at the roof's area-weighted mean height over [`SITE_TERRAIN`].
+pub(crate) fn roof_local_wind(input: &HallInputs) -> Result<Vec<f64>, HallError> {
+    Ok(local_wind(
+        input.climate.weather.records.wind_speed_m_s.require("wind speed")?,
+        roof_mean_height_m(input.shell, input.ground_z_m),
+    )?)
+}
+
+/// The hall's hourly drivers, `model` naming the model in the error of a sub-hourly file.
+pub(crate) fn hall_drivers<'a>(
+    input: &HallInputs<'a>,
+    model: &str,
+) -> Result<HallDrivers<'a>, HallError> {
     let (c, op, climate) = (&input.construction, &input.operation, &input.climate);
     let w = climate.weather;
     let r = &w.records;
@@ -418,15 +459,14 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         .global_horizontal_wh_m2
         .require("global horizontal irradiation")?;
     if w.records_per_hour != 1 {
-        return Err(HallError::Weather(
-            "the 5R1C model steps hourly: give an hourly weather file".into(),
-        ));
+        return Err(HallError::Weather(format!(
+            "the {model} model steps hourly: give an hourly weather file"
+        )));
     }
     let n = temperature.len();
-    // The glazing's external film resistance and U each hour.
     let space = hall_enclosure(input)?;
     // The wind on the glazing each hour: the station's, or at the walls' mean height.
-    let wind: Option<Vec<f64>> = match c.glazing_film {
+    let glazing_wind: Option<Vec<f64>> = match c.glazing_film {
         GlazingFilm::Standard => None,
         GlazingFilm::Wind => Some(r.wind_speed_m_s.require("wind speed")?.to_vec()),
         GlazingFilm::LocalWind => Some(local_wind(
@@ -434,6 +474,116 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
             walls_mean_height_m(&space),
         )?),
     };
+    // The outdoor air less the sky each hour, from the weather's horizontal infrared.
+    let sky_difference: Option<Vec<f64>> = match climate.sky_temperature {
+        SkyTemperature::Constant => None,
+        SkyTemperature::Weather => {
+            let ir = r
+                .horizontal_infrared_wh_m2
+                .require("horizontal infrared radiation")
+                .map_err(|e| {
+                    HallError::Weather(format!(
+                        "{e}: `sky_temperature: weather` takes the sky from it; choose `sky_temperature: constant` for ISO 13790's constant difference"
+                    ))
+                })?;
+            Some(
+                ir.iter()
+                    .zip(temperature)
+                    .map(|(&ir, &t)| sky_temperature_c(ir).map(|sky| t - sky))
+                    .collect::<Result<_, _>>()?,
+            )
+        }
+    };
+
+    // Given: one mean irradiance over all the glazing; else one series per wall, unshaded.
+    let (areas, irradiance): (Vec<f64>, Vec<Vec<f64>>) = match climate.wall_irradiance_w_m2 {
+        Some(series) => (
+            vec![space.wall_area_m2()],
+            vec![hourly(series, n, HallError::WallIrradiance)?.to_vec()],
+        ),
+        None => {
+            // The sun at each hour's middle, at the weather file's location.
+            let sun = WeatherSky::from_weather(w, climate.timestamps)?.sun_dirs;
+            let rho = climate.ground_reflectance;
+            space
+                .walls
+                .iter()
+                .map(|wall| {
+                    let series = (0..n)
+                        .map(|h| {
+                            vertical_irradiance_isotropic(
+                                wall.normal,
+                                sun[h],
+                                dni[h],
+                                dhi[h],
+                                ghi[h],
+                                rho,
+                            )
+                        })
+                        .collect();
+                    (wall.area_m2, series)
+                })
+                .unzip()
+        }
+    };
+    let facades: Vec<GlazedFacade> = areas
+        .iter()
+        .zip(&irradiance)
+        .map(|(area, i)| GlazedFacade {
+            irradiance_w_m2: i,
+            glazing_area_m2: area * c.glazing_fraction,
+        })
+        .collect();
+
+    let calendar = Calendar::of(&r.year, &r.month, &r.day);
+    let gains = op
+        .program
+        .hourly_internal_gains_on_w(space.floor_area_m2, n, &calendar)?;
+    let glazing_solar =
+        solar_gains_from_irradiance(&facades, c.glazing_g, F_W_NON_SCATTERING, n)?;
+    let roof_irradiance = match climate.roof_irradiance_w_m2 {
+        Some(series) => hourly(series, n, HallError::RoofIrradiance)?,
+        None => ghi,
+    };
+    let total_area: f64 = areas.iter().sum();
+    let wall_mean: Vec<f64> = (0..n)
+        .map(|h| {
+            let s: f64 = areas.iter().zip(&irradiance).map(|(a, i)| a * i[h]).sum();
+            if total_area > 0.0 {
+                s / total_area
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    Ok(HallDrivers {
+        space,
+        temperature,
+        glazing_wind,
+        sky_difference,
+        wall_areas: areas,
+        wall_mean,
+        glazing_solar,
+        gains,
+        roof_irradiance,
+    })
+}
+
+/// The hall's annual heating and cooling by the ISO 13790 simple hourly method.
+pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
+    let (c, op, climate) = (&input.construction, &input.operation, &input.climate);
+    let HallDrivers {
+        space,
+        temperature,
+        glazing_wind: wind,
+        sky_difference,
+        wall_areas: areas,
+        wall_mean,
+        glazing_solar,
+        gains,
+        roof_irradiance,
+    } = hall_drivers(input, "5R1C")?;
+    let r = &climate.weather.records;
     let r_se_hourly: Option<Vec<f64>> = match &wind {
         None => None,
         Some(wind) => Some(
@@ -474,27 +624,6 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
                 .collect::<Result<_, _>>()?,
         ),
     };
-    // The outdoor air less the sky each hour, from the weather's horizontal infrared.
-    let sky_difference: Option<Vec<f64>> = match climate.sky_temperature {
-        SkyTemperature::Constant => None,
-        SkyTemperature::Weather => {
-            let ir = r
-                .horizontal_infrared_wh_m2
-                .require("horizontal infrared radiation")
-                .map_err(|e| {
-                    HallError::Weather(format!(
-                        "{e}: `sky_temperature: weather` takes the sky from it; choose `sky_temperature: constant` for ISO 13790's constant difference"
-                    ))
-                })?;
-            Some(
-                ir.iter()
-                    .zip(temperature)
-                    .map(|(&ir, &t)| sky_temperature_c(ir).map(|sky| t - sky))
-                    .collect::<Result<_, _>>()?,
-            )
-        }
-    };
-
     let wall_area = space.wall_area_m2();
     let mut other_opaque = vec![OpaqueElement {
         area_m2: wall_area * (1.0 - c.glazing_fraction),
@@ -554,11 +683,7 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
             (Some(mass), Some(a_t))
         }
     };
-    let (max_heating_w, max_cooling_w) = match op.conditioning {
-        Conditioning::HeatingAndCooling => (f64::INFINITY, f64::INFINITY),
-        Conditioning::HeatingOnly => (f64::INFINITY, 0.0),
-        Conditioning::Unconditioned => (0.0, 0.0),
-    };
+    let (max_heating_w, max_cooling_w) = op.conditioning.power_limits_w();
     let zone = Zone {
         floor_area_m2: space.floor_area_m2,
         volume_m3: space.volume_m3,
@@ -581,56 +706,6 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         max_cooling_w,
     };
 
-    // Given: one mean irradiance over all the glazing; else one series per wall, unshaded.
-    let (areas, irradiance): (Vec<f64>, Vec<Vec<f64>>) = match climate.wall_irradiance_w_m2 {
-        Some(series) => (
-            vec![wall_area],
-            vec![hourly(series, n, HallError::WallIrradiance)?.to_vec()],
-        ),
-        None => {
-            // The sun at each hour's middle, at the weather file's location.
-            let sun = WeatherSky::from_weather(w, climate.timestamps)?.sun_dirs;
-            let rho = climate.ground_reflectance;
-            space
-                .walls
-                .iter()
-                .map(|wall| {
-                    let series = (0..n)
-                        .map(|h| {
-                            vertical_irradiance_isotropic(
-                                wall.normal,
-                                sun[h],
-                                dni[h],
-                                dhi[h],
-                                ghi[h],
-                                rho,
-                            )
-                        })
-                        .collect();
-                    (wall.area_m2, series)
-                })
-                .unzip()
-        }
-    };
-    let facades: Vec<GlazedFacade> = areas
-        .iter()
-        .zip(&irradiance)
-        .map(|(area, i)| GlazedFacade {
-            irradiance_w_m2: i,
-            glazing_area_m2: area * c.glazing_fraction,
-        })
-        .collect();
-
-    let calendar = Calendar::of(&r.year, &r.month, &r.day);
-    let gains = op
-        .program
-        .hourly_internal_gains_on_w(space.floor_area_m2, n, &calendar)?;
-    let glazing_solar =
-        solar_gains_from_irradiance(&facades, zone.glazing_g_value, F_W_NON_SCATTERING, n)?;
-    let roof_irradiance = match climate.roof_irradiance_w_m2 {
-        Some(series) => hourly(series, n, HallError::RoofIrradiance)?,
-        None => ghi,
-    };
     let roof_solar = opaque_solar_gains_under_sky_w(
         &OpaqueSolar {
             area_m2: space.roof_area_m2,
@@ -659,16 +734,6 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
     // opaque part's long-wave loss to the sky, and the solar the opaque part absorbs, on the
     // walls' area-weighted mean irradiance.
     let total_area: f64 = areas.iter().sum();
-    let wall_mean: Vec<f64> = (0..n)
-        .map(|h| {
-            let s: f64 = areas.iter().zip(&irradiance).map(|(a, i)| a * i[h]).sum();
-            if total_area > 0.0 {
-                s / total_area
-            } else {
-                0.0
-            }
-        })
-        .collect();
     let wall_flow = |area_m2, u_w_m2k, absorptance, emissivity| {
         opaque_solar_gains_under_sky_w(
             &OpaqueSolar {
@@ -708,7 +773,7 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         .zip(&opaque_wall)
         .map(|(a, b)| a + b)
         .collect();
-    let opaque_solar: Vec<f64> = (0..n).map(|h| roof_solar[h] + wall_solar[h]).collect();
+    let opaque_solar: Vec<f64> = (0..temperature.len()).map(|h| roof_solar[h] + wall_solar[h]).collect();
     let solar_distribution = match c.solar_split {
         SolarSplit::Area => SolarDistribution::AreaWeighted,
         SolarSplit::Floor => SolarDistribution::Floor {

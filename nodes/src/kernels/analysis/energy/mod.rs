@@ -111,6 +111,7 @@
 pub mod energyplus;
 pub mod ground;
 pub mod hall;
+pub mod iso52016;
 pub mod programs;
 
 #[cfg(test)]
@@ -159,9 +160,23 @@ pub fn exterior_film_resistance_m2k_w(
         });
     }
     check_emissivity(emissivity)?;
+    Ok(1.0
+        / (exterior_convective_coefficient_w_m2k(wind_speed_m_s)
+            + exterior_radiative_coefficient_w_m2k(outdoor_temperature_c, emissivity)))
+}
+
+/// External convective surface coefficient in the hour's wind, W/(m2 K) (EN ISO 6946:2017 Annex
+/// C.3: `h_ce = 4 + 4 v`).
+pub fn exterior_convective_coefficient_w_m2k(wind_speed_m_s: f64) -> f64 {
+    4.0 + 4.0 * wind_speed_m_s
+}
+
+/// External radiative surface coefficient, W/(m2 K) (EN ISO 6946:2017 Annex C.3: `h_re = eps
+/// 4 sigma T^3` at the outdoor temperature; 4.14 for eps 0.9 at 0 °C, EN ISO 13789's and ISO
+/// 52016-1's conventional value).
+pub fn exterior_radiative_coefficient_w_m2k(outdoor_temperature_c: f64, emissivity: f64) -> f64 {
     let t = outdoor_temperature_c + 273.15;
-    let h_r0 = 4.0 * STEFAN_BOLTZMANN_W_M2K4 * t * t * t;
-    Ok(1.0 / (4.0 + 4.0 * wind_speed_m_s + emissivity * h_r0))
+    emissivity * 4.0 * STEFAN_BOLTZMANN_W_M2K4 * t * t * t
 }
 
 /// An element's share of the solar it absorbs on its outer face, and of its long-wave loss to the
@@ -337,7 +352,7 @@ pub fn glazing_u_with_inside_convection(
 }
 
 /// Hours per month of a non-leap year.
-const DAYS_PER_MONTH: [usize; 12] = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
+pub(crate) const DAYS_PER_MONTH: [usize; 12] = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
 
 /// Errors of the energy kernel; each names the parameter and what fixes it.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -380,6 +395,9 @@ pub enum EnergyError {
     /// A glazed facade of the irradiance input is invalid.
     #[error("facade {index}: {what}")]
     InvalidFacade { index: usize, what: String },
+    /// The ISO 52016-1 network's hourly matrix cannot be solved.
+    #[error("the ISO 52016-1 network of hour {hour} is singular: every node needs a path to the outdoor air, the ground or a capacity (check the element areas and layers)")]
+    SingularNetwork { hour: usize },
 }
 
 /// ISO 13790:2008 Table 12 thermal mass classes.
@@ -1144,7 +1162,7 @@ impl Stepper {
     }
 }
 
-fn month_of_hour(hour_of_year: usize) -> usize {
+pub(crate) fn month_of_hour(hour_of_year: usize) -> usize {
     let mut day = (hour_of_year % 8760) / 24;
     for (m, &d) in DAYS_PER_MONTH.iter().enumerate() {
         if day < d {

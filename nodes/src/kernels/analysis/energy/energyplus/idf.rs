@@ -27,16 +27,16 @@ pub struct RoofLayers {
 pub const CONCRETE_DENSITY_KG_M3: f64 = 2400.0;
 pub const CONCRETE_HEAT_CAPACITY_J_KGK: f64 = 1000.0;
 /// Expanded polystyrene (EN ISO 10456 Table 3: about 20 kg/m3, 1450 J/kgK).
-const EPS_DENSITY_KG_M3: f64 = 20.0;
-const EPS_HEAT_CAPACITY_J_KGK: f64 = 1450.0;
+pub const EPS_DENSITY_KG_M3: f64 = 20.0;
+pub const EPS_HEAT_CAPACITY_J_KGK: f64 = 1450.0;
 /// The floor slab, whose mass EnergyPlus sees (the 5R1C has its mass class instead).
 pub const FLOOR_SLAB_M: f64 = 0.2;
 /// The terrain of the `Building` object: EnergyPlus brings the weather's wind to each surface's
 /// height over it (and the 5R1C's `glazing_film: local_wind` does the same).
 pub const SITE_TERRAIN: Terrain = Terrain::Suburbs;
-const FLOOR_SLAB_CONDUCTIVITY_W_MK: f64 = 2.0;
+pub const FLOOR_SLAB_CONDUCTIVITY_W_MK: f64 = 2.0;
 /// EnergyPlus's least resistance of a no-mass layer, m2K/W.
-const MIN_NO_MASS_R: f64 = 0.001;
+pub const MIN_NO_MASS_R: f64 = 0.001;
 /// Glazing at most this share of a wall's area: EnergyPlus needs a base wall around a window.
 const MAX_WINDOW_SHARE: f64 = 0.998;
 /// Wall panels and roof facets smaller than this are left out (EnergyPlus refuses degenerate
@@ -47,7 +47,7 @@ const MIN_WINDOW_WALL_M2: f64 = 0.05;
 /// Convective and radiative film of the floor's outer side (1 / R_se), W/m2K.
 const FLOOR_OUTSIDE_FILM_W_M2K: f64 = 1.0 / R_SE;
 /// Share of the internal gains given off as radiation (ISO 13790 puts half on the air node).
-const GAINS_RADIANT_FRACTION: f64 = 0.5;
+pub const GAINS_RADIANT_FRACTION: f64 = 0.5;
 
 /// The IDF and what it holds.
 #[derive(Debug, Clone)]
@@ -83,7 +83,7 @@ pub(super) fn polygon_area_normal(pts: &[[f64; 3]]) -> (f64, Vector3<f64>) {
 }
 
 /// A no-mass layer's resistance for a whole-element U with surface resistances `r_films`.
-fn no_mass_r(u_w_m2k: f64, r_films: f64, r_others: f64) -> f64 {
+pub fn no_mass_r(u_w_m2k: f64, r_films: f64, r_others: f64) -> f64 {
     (1.0 / u_w_m2k.max(1e-6) - r_films - r_others).max(MIN_NO_MASS_R)
 }
 

@@ -1,0 +1,176 @@
+//! The hour's matrix and right-hand side (EN ISO 52016-1:2017 6.5.6.2, 6.5.7): implicit Euler,
+//! `(C / dt + K) theta_t = C / dt theta_(t-1) + q_t`, one row per node.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::super::{exterior_convective_coefficient_w_m2k, exterior_radiative_coefficient_w_m2k};
+use super::model::{Exterior, Network, Outside, SolarTarget, Zone, H_CE_W_M2K, H_RE_REFERENCE_C};
+
+/// The hourly series the zone is driven by, one value per hour each.
+#[derive(Debug, Clone, Copy)]
+pub struct Climate<'a> {
+    /// Outdoor air temperature, °C.
+    pub outdoor_c: &'a [f64],
+    /// Outdoor air less the sky temperature, K.
+    pub sky_difference_k: &'a [f64],
+    /// Solar transmitted through the glazing into the zone, W.
+    pub transmitted_solar_w: &'a [f64],
+    /// Internal gains, W.
+    pub internal_gains_w: &'a [f64],
+}
+
+/// The time step, s.
+pub const STEP_S: f64 = 3600.0;
+
+/// One element's outer face in the hour: a conductance to its boundary, W/K, the share of it
+/// whose boundary temperature is the zone's air (the b factor's `1 - b`), and the heat flow the
+/// boundary gives the outer node at zero node temperature, W.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Boundary {
+    pub conductance_w_k: f64,
+    pub air_share: f64,
+    pub source_w: f64,
+}
+
+/// The external convective and radiative coefficients of a face in hour `h`, W/(m2 K).
+pub fn exterior_coefficients(x: &Exterior, h: usize, outdoor_c: f64) -> (f64, f64) {
+    match x.wind_m_s {
+        Some(wind) => (
+            exterior_convective_coefficient_w_m2k(wind[h]),
+            exterior_radiative_coefficient_w_m2k(outdoor_c, x.emissivity),
+        ),
+        None => (
+            H_CE_W_M2K,
+            exterior_radiative_coefficient_w_m2k(H_RE_REFERENCE_C, x.emissivity),
+        ),
+    }
+}
+
+/// Each noded element's outer boundary in hour `h` (6.5.7.2: `(h_ce + h_re) A (theta_e -
+/// theta_s) + alpha I A - F_sky h_re A dtheta_er` for a face under the sky).
+pub fn boundaries(zone: &Zone, net: &Network, climate: &Climate, h: usize) -> Vec<Boundary> {
+    let t_e = climate.outdoor_c[h];
+    net.elements
+        .iter()
+        .map(|en| {
+            let a = en.area_m2;
+            match zone.elements[en.element].outside {
+                Outside::Air(x) => {
+                    let (h_ce, h_re) = exterior_coefficients(&x, h, t_e);
+                    let sun = x.irradiance_w_m2.map_or(0.0, |i| i[h]);
+                    Boundary {
+                        conductance_w_k: (h_ce + h_re) * a,
+                        air_share: 0.0,
+                        source_w: (h_ce + h_re) * a * t_e + x.solar_absorptance * sun * a
+                            - x.sky_view_factor * h_re * a * climate.sky_difference_k[h],
+                    }
+                }
+                Outside::Adjusted {
+                    conductance_w_m2k,
+                    b_factor,
+                } => Boundary {
+                    conductance_w_k: conductance_w_m2k * a,
+                    air_share: 1.0 - b_factor,
+                    source_w: conductance_w_m2k * a * b_factor * t_e,
+                },
+                Outside::Ground {
+                    conductance_w_m2k,
+                    temperature_c,
+                } => Boundary {
+                    conductance_w_k: conductance_w_m2k * a,
+                    air_share: 0.0,
+                    source_w: conductance_w_m2k * a * temperature_c,
+                },
+                Outside::Adiabatic => Boundary {
+                    conductance_w_k: 0.0,
+                    air_share: 0.0,
+                    source_w: 0.0,
+                },
+            }
+        })
+        .collect()
+}
+
+/// The hour's matrix `C / dt + K` with the boundaries' conductances.
+pub fn matrix(zone: &Zone, net: &Network, bounds: &[Boundary]) -> DMatrix<f64> {
+    let n = net.capacity_j_k.len();
+    let mut m = DMatrix::zeros(n, n);
+    for (i, c) in net.capacity_j_k.iter().enumerate() {
+        m[(i, i)] = c / STEP_S;
+    }
+    for &(i, j, g) in &net.links {
+        m[(i, i)] += g;
+        m[(j, j)] += g;
+        m[(i, j)] -= g;
+        m[(j, i)] -= g;
+    }
+    for (en, b) in net.elements.iter().zip(bounds) {
+        m[(en.outer, en.outer)] += b.conductance_w_k;
+        m[(en.outer, net.air)] -= b.air_share * b.conductance_w_k;
+    }
+    m[(net.air, net.air)] += zone.ventilation_w_k;
+    m
+}
+
+/// The shares of a radiant gain each noded element's inside face takes (sum 1 when the zone
+/// has inside faces), and of the transmitted solar.
+pub fn radiant_shares(zone: &Zone, net: &Network) -> (Vec<f64>, Vec<f64>) {
+    let by_area: Vec<f64> = net
+        .elements
+        .iter()
+        .map(|e| e.area_m2 / net.inside_area_m2)
+        .collect();
+    let solar = match zone.solar {
+        SolarTarget::Area => by_area.clone(),
+        SolarTarget::Floor {
+            element,
+            absorptance,
+        } => match net.elements.iter().position(|e| e.element == element) {
+            Some(floor) => by_area
+                .iter()
+                .enumerate()
+                .map(|(k, s)| (1.0 - absorptance) * s + if k == floor { absorptance } else { 0.0 })
+                .collect(),
+            None => by_area.clone(),
+        },
+    };
+    (by_area, solar)
+}
+
+/// The hour's right-hand side, `C / dt theta_(t-1) + q_t` without heating or cooling.
+#[allow(clippy::too_many_arguments)]
+pub fn rhs(
+    zone: &Zone,
+    net: &Network,
+    bounds: &[Boundary],
+    shares: &(Vec<f64>, Vec<f64>),
+    climate: &Climate,
+    h: usize,
+    previous: &DVector<f64>,
+) -> DVector<f64> {
+    let mut b = DVector::from_iterator(
+        previous.len(),
+        net.capacity_j_k
+            .iter()
+            .zip(previous.iter())
+            .map(|(c, t)| c / STEP_S * t),
+    );
+    for (en, bd) in net.elements.iter().zip(bounds) {
+        b[en.outer] += bd.source_w;
+    }
+    b[net.air] += zone.ventilation_w_k * climate.outdoor_c[h];
+    let gains = climate.internal_gains_w[h];
+    let solar = climate.transmitted_solar_w[h];
+    let convective = zone.gains_convective_fraction * gains;
+    if net.elements.is_empty() {
+        // No inside faces: everything warms the air.
+        b[net.air] += gains + solar;
+    } else {
+        b[net.air] += convective;
+        let radiant = gains - convective;
+        for ((en, by_area), to_solar) in net.elements.iter().zip(&shares.0).zip(&shares.1) {
+            b[en.inner] += by_area * radiant + to_solar * solar;
+        }
+    }
+    b
+}

@@ -1,0 +1,198 @@
+//! The hall under a shell as one EN ISO 52016-1 zone: the same enclosure, weather, solar and
+//! gains as the 5R1C's ([`hall_drivers`]), with the roof's and the floor slab's layers as the
+//! EnergyPlus engine writes them.
+
+use super::super::energyplus::{
+    no_mass_r, RoofLayers, CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK,
+    EPS_DENSITY_KG_M3, EPS_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_CONDUCTIVITY_W_MK, FLOOR_SLAB_M,
+    GAINS_RADIANT_FRACTION,
+};
+use super::super::hall::{
+    floor_loss, hall_drivers, roof_local_wind, FloorLoss, HallError, HallInputs, RoofFilm,
+    SolarSplit, FLOOR_B_FACTOR, GLASS_EMISSIVITY,
+};
+use super::super::{R_SE, R_SI_DOWNWARD, RHO_C_AIR_J_M3K};
+use super::assemble::Climate;
+use super::model::{Body, Element, Exterior, HeatFlow, Layer, Outside, SolarTarget, Zone};
+use super::solve::{simulate, Options, Year};
+use crate::kernels::analysis::enclosure::Enclosure;
+
+/// The thickest sub-layer of the roof's and the slab's layers, m: the 200 mm slab in ten, the
+/// roof's 100 mm concrete in five (the step response's test shows what the spacing costs).
+pub const NODE_SPACING_M: f64 = 0.02;
+
+/// The vertical walls' view factor to the sky.
+const WALL_SKY_VIEW_FACTOR: f64 = 0.5;
+
+/// The index of the floor among the hall's elements.
+const FLOOR: usize = 3;
+
+/// The hall's year by the hourly method.
+#[derive(Debug, Clone)]
+pub struct HallYear {
+    pub year: Year,
+    pub enclosure: Enclosure,
+    pub glazing_area_m2: f64,
+    /// The solar transmitted through the glazing, kWh.
+    pub glazing_solar_kwh: f64,
+    /// R_se U times the solar the roof's and the opaque walls' outer faces absorb, kWh (the
+    /// EnergyPlus engine's measure; the network's own flows are in its nodes).
+    pub roof_solar_kwh: f64,
+    pub wall_solar_kwh: f64,
+    pub floor_u_w_m2k: f64,
+}
+
+/// The hall's annual heating and cooling by EN ISO 52016-1's hourly method.
+///
+/// From the 5R1C's inputs: the roof's layers from `roof` (EPS outside, concrete inside), the
+/// floor the EnergyPlus engine's 200 mm slab, the glazing and the opaque walls light elements of
+/// their U. `glazing_film` and `roof_film` give the faces' films in the wind; the 5R1C's
+/// `mass_class`, `mass` and `glazing_inside_film` do not apply (the layers and the standard's
+/// inside coefficients stand for them).
+pub fn hall_energy_iso52016(
+    input: &HallInputs,
+    roof: &RoofLayers,
+) -> Result<HallYear, HallError> {
+    let (c, op) = (&input.construction, &input.operation);
+    let d = hall_drivers(input, "ISO 52016-1")?;
+    let n = d.temperature.len();
+    let space = &d.space;
+    let wall_area = space.wall_area_m2();
+    let glazing_area = wall_area * c.glazing_fraction;
+    let sky_difference = d
+        .sky_difference
+        .clone()
+        .unwrap_or_else(|| vec![input.climate.sky_temperature_difference_k; n]);
+    let roof_wind = match c.roof_film {
+        RoofFilm::Standard => None,
+        RoofFilm::LocalWind => Some(roof_local_wind(input)?),
+    };
+    let floor = floor_loss(c, input.shell, space.floor_area_m2, d.temperature)?;
+    let slab_r = FLOOR_SLAB_M / FLOOR_SLAB_CONDUCTIVITY_W_MK;
+    let below = |u: f64| 1.0 / (no_mass_r(u, R_SI_DOWNWARD + R_SE, slab_r) + R_SE);
+    let (floor_outside, floor_u_w_m2k) = match floor {
+        FloorLoss::Adiabatic => (Outside::Adiabatic, 0.0),
+        FloorLoss::HalfToOutdoor { u_w_m2k } => (
+            Outside::Adjusted {
+                conductance_w_m2k: below(u_w_m2k),
+                b_factor: FLOOR_B_FACTOR,
+            },
+            u_w_m2k,
+        ),
+        FloorLoss::Ground {
+            u_w_m2k,
+            temperature_c,
+        } => (
+            Outside::Ground {
+                conductance_w_m2k: below(u_w_m2k),
+                temperature_c,
+            },
+            u_w_m2k,
+        ),
+    };
+    let concrete = |thickness_m: f64, conductivity_w_mk: f64| Layer {
+        thickness_m,
+        conductivity_w_mk,
+        density_kg_m3: CONCRETE_DENSITY_KG_M3,
+        heat_capacity_j_kgk: CONCRETE_HEAT_CAPACITY_J_KGK,
+    };
+    let glazing_wind = d.glazing_wind.as_deref();
+    let elements = vec![
+        Element {
+            area_m2: space.roof_area_m2,
+            inside: HeatFlow::Upward,
+            body: Body::Layers(vec![
+                Layer {
+                    thickness_m: roof.insulation_thickness_m,
+                    conductivity_w_mk: roof.insulation_conductivity_w_mk,
+                    density_kg_m3: EPS_DENSITY_KG_M3,
+                    heat_capacity_j_kgk: EPS_HEAT_CAPACITY_J_KGK,
+                },
+                concrete(roof.concrete_thickness_m, roof.concrete_conductivity_w_mk),
+            ]),
+            outside: Outside::Air(Exterior {
+                solar_absorptance: c.roof_absorptance,
+                emissivity: c.opaque_emissivity,
+                sky_view_factor: space.roof_sky_form_factor,
+                irradiance_w_m2: Some(d.roof_irradiance),
+                wind_m_s: roof_wind.as_deref(),
+            }),
+        },
+        Element {
+            area_m2: glazing_area,
+            inside: HeatFlow::Horizontal,
+            body: Body::Light {
+                u_w_m2k: c.glazing_u_w_m2k,
+            },
+            outside: Outside::Air(Exterior {
+                solar_absorptance: 0.0,
+                emissivity: GLASS_EMISSIVITY,
+                sky_view_factor: WALL_SKY_VIEW_FACTOR,
+                irradiance_w_m2: None,
+                wind_m_s: glazing_wind,
+            }),
+        },
+        Element {
+            area_m2: wall_area - glazing_area,
+            inside: HeatFlow::Horizontal,
+            body: Body::Light {
+                u_w_m2k: c.wall_u_w_m2k,
+            },
+            outside: Outside::Air(Exterior {
+                solar_absorptance: c.wall_absorptance,
+                emissivity: c.opaque_emissivity,
+                sky_view_factor: WALL_SKY_VIEW_FACTOR,
+                irradiance_w_m2: Some(&d.wall_mean),
+                wind_m_s: glazing_wind,
+            }),
+        },
+        Element {
+            area_m2: space.floor_area_m2,
+            inside: HeatFlow::Downward,
+            body: Body::Layers(vec![concrete(FLOOR_SLAB_M, FLOOR_SLAB_CONDUCTIVITY_W_MK)]),
+            outside: floor_outside,
+        },
+    ];
+    let (max_heating_w, max_cooling_w) = op.conditioning.power_limits_w();
+    let air_changes = op.infiltration_ach + op.ventilation_ach * (1.0 - op.heat_recovery);
+    let zone = Zone {
+        elements,
+        air_heat_capacity_j_k: RHO_C_AIR_J_M3K * space.volume_m3,
+        ventilation_w_k: RHO_C_AIR_J_M3K * space.volume_m3 * air_changes / 3600.0,
+        heating_setpoint_c: op.heating_setpoint_c,
+        cooling_setpoint_c: op.cooling_setpoint_c,
+        max_heating_w,
+        max_cooling_w,
+        gains_convective_fraction: 1.0 - GAINS_RADIANT_FRACTION,
+        solar: match c.solar_split {
+            SolarSplit::Area => SolarTarget::Area,
+            SolarSplit::Floor => SolarTarget::Floor {
+                element: FLOOR,
+                absorptance: c.floor_solar_absorptance,
+            },
+        },
+        node_spacing_m: NODE_SPACING_M,
+    };
+    let year = simulate(
+        &zone,
+        &Climate {
+            outdoor_c: d.temperature,
+            sky_difference_k: &sky_difference,
+            transmitted_solar_w: &d.glazing_solar,
+            internal_gains_w: &d.gains,
+        },
+        &Options::default(),
+    )?;
+    let kwh = |series: &[f64]| series.iter().sum::<f64>() / 1000.0;
+    let roof_absorbed = c.roof_absorptance * space.roof_area_m2 * kwh(d.roof_irradiance);
+    let wall_absorbed = c.wall_absorptance * (wall_area - glazing_area) * kwh(&d.wall_mean);
+    Ok(HallYear {
+        glazing_solar_kwh: kwh(&d.glazing_solar),
+        roof_solar_kwh: R_SE * c.roof_u_w_m2k * roof_absorbed,
+        wall_solar_kwh: R_SE * c.wall_u_w_m2k * wall_absorbed,
+        floor_u_w_m2k,
+        glazing_area_m2: glazing_area,
+        enclosure: d.space,
+        year,
+    })
+}

@@ -1,0 +1,451 @@
+//! Tests of the EN ISO 52016-1 hourly kernel against analytic solutions (steady state of the
+//! network, transient conduction in a plane wall) and its own energy balance.
+
+use super::model::{H_CE_W_M2K, H_RI_W_M2K};
+use super::*;
+use crate::kernels::analysis::energy::{EnergyError, RHO_C_AIR_J_M3K};
+
+const CONCRETE: Layer = Layer {
+    thickness_m: 0.2,
+    conductivity_w_mk: 2.0,
+    density_kg_m3: 2400.0,
+    heat_capacity_j_kgk: 1000.0,
+};
+
+/// A face under the sky with neither sun nor long-wave exchange: only the convective film.
+const BARE: Exterior<'static> = Exterior {
+    solar_absorptance: 0.0,
+    emissivity: 0.0,
+    sky_view_factor: 0.0,
+    irradiance_w_m2: None,
+    wind_m_s: None,
+};
+
+fn zone(elements: Vec<Element>) -> Zone {
+    Zone {
+        elements,
+        air_heat_capacity_j_k: 0.0,
+        ventilation_w_k: 0.0,
+        heating_setpoint_c: 20.0,
+        cooling_setpoint_c: 26.0,
+        max_heating_w: f64::INFINITY,
+        max_cooling_w: f64::INFINITY,
+        gains_convective_fraction: 0.5,
+        solar: SolarTarget::Area,
+        node_spacing_m: 0.02,
+    }
+}
+
+fn constant(n: usize, v: f64) -> Vec<f64> {
+    vec![v; n]
+}
+
+#[test]
+fn steady_state_equals_the_series_conductances() {
+    // A layered wall (0.2 m concrete, R 0.1 m2K/W) and a light panel whose U leaves the same
+    // R_c = 0.1 between its faces, both vertical, bare outside (h_ce 20, no long-wave): both
+    // inside faces see the same series from the air to outdoors, so they share one temperature,
+    // exchange no radiation, and the air held at 20 °C in a constant 0 °C loses, analytically,
+    // sum(A) dT / (1/h_ci + R_c + 1/h_ce) + H_ve dT, with H_ve = rho c n V / 3600 (0.5 ACH of
+    // 500 m3). U with the standard's films for the panel: 1 / (1/(2.5 + 5.13) + 0.1 + 1/20).
+    let r_si = 1.0 / (2.5 + H_RI_W_M2K);
+    let u_panel = 1.0 / (r_si + 0.1 + 1.0 / H_CE_W_M2K);
+    let mut z = zone(vec![
+        Element {
+            area_m2: 50.0,
+            inside: HeatFlow::Horizontal,
+            body: Body::Layers(vec![CONCRETE]),
+            outside: Outside::Air(BARE),
+        },
+        Element {
+            area_m2: 30.0,
+            inside: HeatFlow::Horizontal,
+            body: Body::Light { u_w_m2k: u_panel },
+            outside: Outside::Air(BARE),
+        },
+    ]);
+    let h_ve = RHO_C_AIR_J_M3K * 0.5 * 500.0 / 3600.0;
+    z.ventilation_w_k = h_ve;
+    z.air_heat_capacity_j_k = RHO_C_AIR_J_M3K * 500.0;
+    let n = 24 * 60;
+    let (te, zero) = (constant(n, 0.0), constant(n, 0.0));
+    let year = simulate(
+        &z,
+        &Climate {
+            outdoor_c: &te,
+            sky_difference_k: &zero,
+            transmitted_solar_w: &zero,
+            internal_gains_w: &zero,
+        },
+        &Options::default(),
+    )
+    .unwrap();
+    let expected = 80.0 * 20.0 / (1.0 / 2.5 + 0.1 + 1.0 / H_CE_W_M2K) + h_ve * 20.0;
+    let got = *year.heating_w.last().unwrap();
+    assert!(
+        (got - expected).abs() <= 1e-6 * expected,
+        "{got} W against {expected} W"
+    );
+    assert!((year.air_temperature_c[n - 1] - 20.0).abs() < 1e-9);
+}
+
+/// The roots of `zeta tan zeta = bi`, one in each `((k - 1) pi, (k - 1) pi + pi / 2)`.
+fn plane_wall_eigenvalues(bi: f64, terms: usize) -> Vec<f64> {
+    use std::f64::consts::PI;
+    (0..terms)
+        .map(|k| {
+            let (mut lo, mut hi) = (k as f64 * PI, k as f64 * PI + 0.5 * PI - 1e-12);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid * mid.tan() < bi {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        })
+        .collect()
+}
+
+#[test]
+fn a_slab_after_a_step_outdoors_follows_the_series_solution() {
+    // A 0.3 m concrete slab (k 2.0, rho c 2.4e6), bare outside face (h 20 W/m2K, Bi = h L / k
+    // = 3), adiabatic inside (no air capacity, no ventilation, one face: the air node follows
+    // it), at 0 °C when the outdoor air steps to 10 °C. Incropera and DeWitt, Fundamentals of
+    // Heat and Mass Transfer, eqs. 5.39 to 5.42: at the adiabatic face
+    // theta* = sum C_n exp(-zeta_n^2 Fo), C_n = 4 sin zeta_n / (2 zeta_n + sin 2 zeta_n),
+    // zeta_n tan zeta_n = Bi, Fo = alpha t / L^2.
+    //
+    // Tolerance, before the run: implicit Euler's error on the slowest mode, of decay x =
+    // zeta_1^2 alpha dt / L^2 = 0.047 per hour, is at most x C_1 / (2e) = 1.1 % of the step; the
+    // second mode's (x = 0.48) is under 0.2 % from 12 h; 15 sub-layers of 0.02 m move the
+    // eigenvalues by (zeta dx / L)^2 / 12, under 0.1 %. So 1.5 % of the step (0.15 K) from 12 h.
+    let (l, k, rho_c, h) = (0.3, 2.0, 2.4e6, 20.0);
+    let mut z = zone(vec![Element {
+        area_m2: 1.0,
+        inside: HeatFlow::Horizontal,
+        body: Body::Layers(vec![Layer {
+            thickness_m: l,
+            conductivity_w_mk: k,
+            density_kg_m3: 2400.0,
+            heat_capacity_j_kgk: 1000.0,
+        }]),
+        outside: Outside::Air(BARE),
+    }]);
+    z.max_heating_w = 0.0;
+    z.max_cooling_w = 0.0;
+    let n = 240;
+    let (te, zero) = (constant(n, 10.0), constant(n, 0.0));
+    let year = simulate(
+        &z,
+        &Climate {
+            outdoor_c: &te,
+            sky_difference_k: &zero,
+            transmitted_solar_w: &zero,
+            internal_gains_w: &zero,
+        },
+        &Options {
+            initial_temperature_c: Some(0.0),
+            warmup_days: 0,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let zetas = plane_wall_eigenvalues(h * l / k, 40);
+    let alpha = k / rho_c;
+    let mut worst: f64 = 0.0;
+    for (i, &t) in year.air_temperature_c.iter().enumerate() {
+        let time_s = (i + 1) as f64 * 3600.0;
+        let fo = alpha * time_s / (l * l);
+        let theta_star: f64 = zetas
+            .iter()
+            .map(|&z| 4.0 * z.sin() / (2.0 * z + (2.0 * z).sin()) * (-z * z * fo).exp())
+            .sum();
+        let exact = 10.0 - 10.0 * theta_star;
+        if i + 1 >= 12 {
+            worst = worst.max((t - exact).abs());
+        }
+    }
+    eprintln!("step response: worst {worst} K");
+    assert!(worst <= 0.15, "worst difference {worst} K");
+}
+
+/// The film coefficients the test writes down itself: EN ISO 6946 Annex C.3 in the wind, else
+/// the standard's 20 + eps 4 sigma (273.15 K)^3.
+fn films(x: &Exterior, h: usize, t_e: f64) -> (f64, f64) {
+    let sigma = 5.670_374_419e-8;
+    match x.wind_m_s {
+        Some(v) => (
+            4.0 + 4.0 * v[h],
+            x.emissivity * 4.0 * sigma * (t_e + 273.15).powi(3),
+        ),
+        None => (20.0, x.emissivity * 4.0 * sigma * 273.15f64.powi(3)),
+    }
+}
+
+#[test]
+fn every_hour_the_flows_in_equal_the_heat_stored() {
+    // A zone with every kind of boundary: a sunny roof in the wind with its sky loss, a window,
+    // a slab with ISO 13790's b = 0.5 below, a wall to the ground, gains, solar on the floor,
+    // ventilation, heating and cooling. Each hour the heat the boundaries, the gains, the sun
+    // and the plant bring, from the node temperatures, must equal sum C dtheta / dt.
+    let n = 24 * 14;
+    let te: Vec<f64> = (0..n)
+        .map(|h| 8.0 + 9.0 * (h as f64 * 0.2618).sin())
+        .collect();
+    let sun: Vec<f64> = (0..n)
+        .map(|h| 700.0 * (h as f64 * 0.2618).sin().max(0.0))
+        .collect();
+    let wind: Vec<f64> = (0..n)
+        .map(|h| 1.0 + (h as f64 * 0.7).cos().abs() * 3.0)
+        .collect();
+    let sky: Vec<f64> = (0..n)
+        .map(|h| 12.0 + 3.0 * (h as f64 * 0.1).cos())
+        .collect();
+    let transmitted: Vec<f64> = sun.iter().map(|s| 20.0 * s).collect();
+    let gains: Vec<f64> = (0..n)
+        .map(|h| if h % 24 > 8 { 3000.0 } else { 0.0 })
+        .collect();
+    let roof_x = Exterior {
+        solar_absorptance: 0.7,
+        emissivity: 0.9,
+        sky_view_factor: 1.0,
+        irradiance_w_m2: Some(&sun),
+        wind_m_s: Some(&wind),
+    };
+    let window_x = Exterior {
+        solar_absorptance: 0.0,
+        emissivity: 0.837,
+        sky_view_factor: 0.5,
+        irradiance_w_m2: None,
+        wind_m_s: None,
+    };
+    let mut z = zone(vec![
+        Element {
+            area_m2: 100.0,
+            inside: HeatFlow::Upward,
+            body: Body::Layers(vec![
+                Layer {
+                    thickness_m: 0.05,
+                    conductivity_w_mk: 0.038,
+                    density_kg_m3: 20.0,
+                    heat_capacity_j_kgk: 1450.0,
+                },
+                CONCRETE,
+            ]),
+            outside: Outside::Air(roof_x),
+        },
+        Element {
+            area_m2: 40.0,
+            inside: HeatFlow::Horizontal,
+            body: Body::Light { u_w_m2k: 5.8 },
+            outside: Outside::Air(window_x),
+        },
+        Element {
+            area_m2: 100.0,
+            inside: HeatFlow::Downward,
+            body: Body::Layers(vec![CONCRETE]),
+            outside: Outside::Adjusted {
+                conductance_w_m2k: 2.0,
+                b_factor: 0.5,
+            },
+        },
+        Element {
+            area_m2: 30.0,
+            inside: HeatFlow::Horizontal,
+            body: Body::Layers(vec![CONCRETE]),
+            outside: Outside::Ground {
+                conductance_w_m2k: 1.5,
+                temperature_c: 11.0,
+            },
+        },
+    ]);
+    z.air_heat_capacity_j_k = RHO_C_AIR_J_M3K * 400.0;
+    z.ventilation_w_k = 60.0;
+    z.cooling_setpoint_c = 21.0;
+    z.solar = SolarTarget::Floor {
+        element: 2,
+        absorptance: 0.7,
+    };
+    let year = simulate(
+        &z,
+        &Climate {
+            outdoor_c: &te,
+            sky_difference_k: &sky,
+            transmitted_solar_w: &transmitted,
+            internal_gains_w: &gains,
+        },
+        &Options {
+            keep_nodes: true,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        year.heating_kwh > 0.0 && year.cooling_kwh > 0.0,
+        "{} / {}",
+        year.heating_kwh,
+        year.cooling_kwh
+    );
+    let nodes = year.node_temperatures_c.as_ref().unwrap();
+    let net = &year.network;
+    for h in 1..n {
+        let (now, before) = (&nodes[h], &nodes[h - 1]);
+        let stored: f64 = net
+            .capacity_j_k
+            .iter()
+            .zip(now.iter().zip(before))
+            .map(|(c, (a, b))| c * (a - b) / 3600.0)
+            .sum();
+        let t_air = now[net.air];
+        let mut terms = vec![
+            z.ventilation_w_k * (te[h] - t_air),
+            gains[h],
+            transmitted[h],
+            year.heating_w[h],
+            -year.cooling_w[h],
+        ];
+        for en in &net.elements {
+            let a = en.area_m2;
+            let t_s = now[en.outer];
+            terms.push(match z.elements[en.element].outside {
+                Outside::Air(x) => {
+                    let (h_ce, h_re) = films(&x, h, te[h]);
+                    (h_ce + h_re) * a * (te[h] - t_s)
+                        + x.solar_absorptance * x.irradiance_w_m2.map_or(0.0, |i| i[h]) * a
+                        - x.sky_view_factor * h_re * a * sky[h]
+                }
+                Outside::Adjusted {
+                    conductance_w_m2k,
+                    b_factor,
+                } => conductance_w_m2k * a * (b_factor * te[h] + (1.0 - b_factor) * t_air - t_s),
+                Outside::Ground {
+                    conductance_w_m2k,
+                    temperature_c,
+                } => conductance_w_m2k * a * (temperature_c - t_s),
+                Outside::Adiabatic => 0.0,
+            });
+        }
+        let inflow: f64 = terms.iter().sum();
+        let scale: f64 = terms.iter().map(|t| t.abs()).sum::<f64>() + stored.abs();
+        assert!(
+            (inflow - stored).abs() <= 1e-9 * scale,
+            "hour {h}: in {inflow} W, stored {stored} W"
+        );
+    }
+}
+
+#[test]
+fn zero_areas_zero_gains_and_heating_only_give_finite_years() {
+    // A window of no area, no sun, no gains, heated only: the element without area has no
+    // nodes, the year is finite, never cooled, and the air sits at the set point whenever
+    // heated (the unit response's power is exact in the linear network).
+    let n = 24 * 30;
+    let te: Vec<f64> = (0..n)
+        .map(|h| 15.0 + 12.0 * (h as f64 * 0.2618).sin())
+        .collect();
+    let zero = constant(n, 0.0);
+    let mut z = zone(vec![
+        Element {
+            area_m2: 0.0,
+            inside: HeatFlow::Horizontal,
+            body: Body::Light { u_w_m2k: 5.8 },
+            outside: Outside::Air(BARE),
+        },
+        Element {
+            area_m2: 80.0,
+            inside: HeatFlow::Upward,
+            body: Body::Layers(vec![CONCRETE]),
+            outside: Outside::Air(BARE),
+        },
+        Element {
+            area_m2: 80.0,
+            inside: HeatFlow::Downward,
+            body: Body::Layers(vec![CONCRETE]),
+            outside: Outside::Adiabatic,
+        },
+    ]);
+    z.max_cooling_w = 0.0;
+    z.air_heat_capacity_j_k = RHO_C_AIR_J_M3K * 300.0;
+    let year = simulate(
+        &z,
+        &Climate {
+            outdoor_c: &te,
+            sky_difference_k: &zero,
+            transmitted_solar_w: &zero,
+            internal_gains_w: &zero,
+        },
+        &Options::default(),
+    )
+    .unwrap();
+    assert_eq!(year.network.elements.len(), 2);
+    assert_eq!(year.cooling_kwh, 0.0);
+    assert!(year.heating_kwh > 0.0);
+    for (h, (&p, &t)) in year.heating_w.iter().zip(&year.air_temperature_c).enumerate() {
+        assert!(p.is_finite() && t.is_finite(), "hour {h}");
+        assert!(t > 20.0 - 1e-9, "hour {h}: {t} °C");
+        if p > 0.0 {
+            assert!((t - 20.0).abs() < 1e-9, "hour {h}: heated to {t} °C");
+        }
+    }
+    assert!(year.operative_temperature_c.iter().all(|t| t.is_finite()));
+    // No elements at all: the air alone, ventilated.
+    let mut bare = zone(vec![]);
+    bare.ventilation_w_k = 10.0;
+    bare.air_heat_capacity_j_k = 1000.0;
+    let alone = simulate(
+        &bare,
+        &Climate {
+            outdoor_c: &te,
+            sky_difference_k: &zero,
+            transmitted_solar_w: &zero,
+            internal_gains_w: &zero,
+        },
+        &Options::default(),
+    )
+    .unwrap();
+    assert!(alone.heating_w.iter().all(|p| p.is_finite()));
+}
+
+#[test]
+fn a_zone_with_no_path_outdoors_is_refused_by_name() {
+    // Air and an adiabatic light panel, no ventilation, no capacity: no node is held by
+    // anything, so the hour cannot be solved.
+    let z = zone(vec![Element {
+        area_m2: 10.0,
+        inside: HeatFlow::Horizontal,
+        body: Body::Light { u_w_m2k: 1.0 },
+        outside: Outside::Adiabatic,
+    }]);
+    let zero = constant(24, 0.0);
+    let r = simulate(
+        &z,
+        &Climate {
+            outdoor_c: &zero,
+            sky_difference_k: &zero,
+            transmitted_solar_w: &zero,
+            internal_gains_w: &zero,
+        },
+        &Options::default(),
+    );
+    assert!(matches!(r, Err(EnergyError::SingularNetwork { .. })), "{r:?}");
+    let short = constant(3, 0.0);
+    let r = simulate(
+        &zone(vec![]),
+        &Climate {
+            outdoor_c: &zero,
+            sky_difference_k: &short,
+            transmitted_solar_w: &zero,
+            internal_gains_w: &zero,
+        },
+        &Options::default(),
+    );
+    assert!(matches!(
+        r,
+        Err(EnergyError::LengthMismatch {
+            name: "sky_difference_k",
+            ..
+        })
+    ));
+}
