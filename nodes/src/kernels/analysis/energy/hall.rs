@@ -437,7 +437,12 @@ pub(crate) struct HallDrivers<'a> {
 /// The hourly wind at the roof's area-weighted mean height over [`SITE_TERRAIN`].
 pub(crate) fn roof_local_wind(input: &HallInputs) -> Result<Vec<f64>, HallError> {
     Ok(local_wind(
-        input.climate.weather.records.wind_speed_m_s.require("wind speed")?,
+        input
+            .climate
+            .weather
+            .records
+            .wind_speed_m_s
+            .require("wind speed")?,
         roof_mean_height_m(input.shell, input.ground_z_m),
     )?)
 }
@@ -539,8 +544,7 @@ pub(crate) fn hall_drivers<'a>(
     let gains = op
         .program
         .hourly_internal_gains_on_w(space.floor_area_m2, n, &calendar)?;
-    let glazing_solar =
-        solar_gains_from_irradiance(&facades, c.glazing_g, F_W_NON_SCATTERING, n)?;
+    let glazing_solar = solar_gains_from_irradiance(&facades, c.glazing_g, F_W_NON_SCATTERING, n)?;
     let roof_irradiance = match climate.roof_irradiance_w_m2 {
         Some(series) => hourly(series, n, HallError::RoofIrradiance)?,
         None => ghi,
@@ -773,7 +777,9 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
         .zip(&opaque_wall)
         .map(|(a, b)| a + b)
         .collect();
-    let opaque_solar: Vec<f64> = (0..temperature.len()).map(|h| roof_solar[h] + wall_solar[h]).collect();
+    let opaque_solar: Vec<f64> = (0..temperature.len())
+        .map(|h| roof_solar[h] + wall_solar[h])
+        .collect();
     let solar_distribution = match c.solar_split {
         SolarSplit::Area => SolarDistribution::AreaWeighted,
         SolarSplit::Floor => SolarDistribution::Floor {
@@ -812,12 +818,12 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::kernels::analysis::energy::programs::sports_hall;
     use crate::kernels::test_support::{shipped_weather, tent};
 
-    fn inputs<'a>(shell: &'a Mesh, weather: &'a Weather) -> HallInputs<'a> {
+    pub(crate) fn inputs<'a>(shell: &'a Mesh, weather: &'a Weather) -> HallInputs<'a> {
         HallInputs {
             shell,
             ground_z_m: 0.0,

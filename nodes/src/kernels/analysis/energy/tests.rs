@@ -791,9 +791,15 @@ fn print_element_flows(r: &SimResult, zone: &Zone, te: &[f64], u_glazing: &[f64]
     );
 }
 
-#[test]
-#[ignore = "prints the EnergyPlus comparison table; run with --ignored --nocapture"]
-fn eplus_box_hall_comparison() {
+/// The box comparison's weather: hourly dry bulb, wind, horizontal infrared and (day of year,
+/// hour, GHI, DNI, DHI) from the shipped EPW (or `HELIFORM_EPW`); none when it is missing.
+#[allow(clippy::type_complexity)]
+fn box_weather() -> Option<(
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<(usize, usize, f64, f64, f64)>,
+)> {
     let path = std::env::var("HELIFORM_EPW").unwrap_or_else(|_| {
         concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -803,7 +809,7 @@ fn eplus_box_hall_comparison() {
     });
     let Ok(text) = std::fs::read_to_string(&path) else {
         eprintln!("weather file {path} not found; skipping");
-        return;
+        return None;
     };
     const CUM: [usize; 12] = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334];
     let mut te = Vec::new();
@@ -825,6 +831,15 @@ fn eplus_box_hall_comparison() {
         rows.push((CUM[month - 1] + day, hour, p(13), p(14), p(15)));
     }
     assert_eq!(te.len(), 8760);
+    Some((te, wind, infrared, rows))
+}
+
+#[test]
+#[ignore = "prints the EnergyPlus comparison table; run with --ignored --nocapture"]
+fn eplus_box_hall_comparison() {
+    let Some((te, wind, infrared, rows)) = box_weather() else {
+        return;
+    };
     let (lx, ly, h) = (72.0, 48.0, 10.0);
     let h_roof_m = h;
     // Same window areas as the EnergyPlus model (10 mm inset).
@@ -1866,4 +1881,150 @@ fn the_wind_at_a_height_follows_the_power_law() {
     assert!((v - 0.35673).abs() < 1e-4, "{v}");
     assert!(wind_speed_at_height_m_s(1.0, 0.0, Terrain::City).is_err());
     assert!(wind_speed_at_height_m_s(-1.0, 5.0, Terrain::City).is_err());
+}
+
+/// The glazed box of `eplus_box_hall_comparison` by EN ISO 52016-1's hourly method: the roof's
+/// 50 mm EPS on 100 mm concrete, the adiabatic 200 mm slab, the four single-glazed walls (the
+/// 10 mm frame strips, 5.6 m2, left out), 0.5 ACH, sports-hall gains, 20 / 26 C, the sky from
+/// the infrared as EnergyPlus takes it; the transmitted solar as the 5R1C's (isotropic, F_w g).
+#[test]
+#[ignore = "prints the ISO 52016-1 side of the EnergyPlus comparison; run with --ignored --nocapture"]
+fn eplus_box_hall_iso52016() {
+    use super::iso52016::{
+        simulate as simulate_52016, Body, Climate as Climate52016, Element, Exterior, HeatFlow,
+        Layer, Options as Options52016, Outside, SolarTarget, Zone as Zone52016,
+    };
+    let Some((te, wind, infrared, rows)) = box_weather() else {
+        return;
+    };
+    let (lx, ly, h) = (72.0, 48.0, 10.0);
+    let (a_s, a_e) = ((lx - 0.02) * (h - 0.02), (ly - 0.02) * (h - 0.02));
+    let irradiance = [(0.0, -1.0), (0.0, 1.0), (1.0, 0.0), (-1.0, 0.0)]
+        .map(|normal| vertical_irradiance(&rows, 45.0, 8.0, normal));
+    let facades: Vec<GlazedFacade> = irradiance
+        .iter()
+        .zip([a_s, a_s, a_e, a_e])
+        .map(|(i, a)| GlazedFacade {
+            irradiance_w_m2: i,
+            glazing_area_m2: a,
+        })
+        .collect();
+    let transmitted =
+        solar_gains_from_irradiance(&facades, 0.85, F_W_NON_SCATTERING, 8760).unwrap();
+    let a_f = lx * ly;
+    let gains = sports_hall().hourly_internal_gains_w(a_f, 8760, 0).unwrap();
+    let ghi: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    let sky: Vec<f64> = (0..8760)
+        .map(|h| te[h] - sky_temperature_c(infrared[h]).unwrap())
+        .collect();
+    // EnergyPlus's terrain in the script is `City`; the walls' mean height 5 m, the roof 10 m.
+    let at = |z: f64| -> Vec<f64> {
+        wind.iter()
+            .map(|&v| wind_speed_at_height_m_s(v, z, Terrain::City).unwrap())
+            .collect()
+    };
+    let (wind_walls, wind_roof) = (at(5.0), at(10.0));
+    let concrete = |d: f64| Layer {
+        thickness_m: d,
+        conductivity_w_mk: 2.0,
+        density_kg_m3: 2400.0,
+        heat_capacity_j_kgk: 1000.0,
+    };
+    let run = |label: &str, roof_absorptance: f64, local: bool, floor: bool| {
+        let elements = vec![
+            Element {
+                area_m2: a_f,
+                inside: HeatFlow::Upward,
+                body: Body::Layers(vec![
+                    Layer {
+                        thickness_m: 0.05,
+                        conductivity_w_mk: 0.038,
+                        density_kg_m3: 20.0,
+                        heat_capacity_j_kgk: 1450.0,
+                    },
+                    concrete(0.1),
+                ]),
+                outside: Outside::Air(Exterior {
+                    solar_absorptance: roof_absorptance,
+                    emissivity: 0.9,
+                    sky_view_factor: 1.0,
+                    irradiance_w_m2: Some(&ghi),
+                    wind_m_s: local.then_some(wind_roof.as_slice()),
+                }),
+            },
+            Element {
+                area_m2: 2.0 * (a_s + a_e),
+                inside: HeatFlow::Horizontal,
+                body: Body::Light { u_w_m2k: 5.8 },
+                outside: Outside::Air(Exterior {
+                    solar_absorptance: 0.0,
+                    emissivity: 0.837,
+                    sky_view_factor: 0.5,
+                    irradiance_w_m2: None,
+                    wind_m_s: local.then_some(wind_walls.as_slice()),
+                }),
+            },
+            Element {
+                area_m2: a_f,
+                inside: HeatFlow::Downward,
+                body: Body::Layers(vec![concrete(0.2)]),
+                outside: Outside::Adiabatic,
+            },
+        ];
+        let zone = Zone52016 {
+            elements,
+            air_heat_capacity_j_k: RHO_C_AIR_J_M3K * a_f * h,
+            ventilation_w_k: RHO_C_AIR_J_M3K * a_f * h * 0.5 / 3600.0,
+            heating_setpoint_c: 20.0,
+            cooling_setpoint_c: 26.0,
+            max_heating_w: f64::INFINITY,
+            max_cooling_w: f64::INFINITY,
+            gains_convective_fraction: 0.5,
+            solar: if floor {
+                SolarTarget::Floor {
+                    element: 2,
+                    absorptance: 0.7,
+                }
+            } else {
+                SolarTarget::Area
+            },
+            node_spacing_m: 0.02,
+        };
+        let climate = Climate52016 {
+            outdoor_c: &te,
+            sky_difference_k: &sky,
+            transmitted_solar_w: &transmitted,
+            internal_gains_w: &gains,
+        };
+        let start = std::time::Instant::now();
+        let y = simulate_52016(&zone, &climate, &Options52016::default()).unwrap();
+        let ms = start.elapsed().as_secs_f64() * 1000.0;
+        println!(
+            "| {label} | {:.0} | {:.0} | {} nodes, {ms:.1} ms |",
+            y.heating_kwh,
+            y.cooling_kwh,
+            y.network.capacity_j_k.len()
+        );
+    };
+    println!(
+        "transmitted solar: {:.0} kWh/a",
+        transmitted.iter().sum::<f64>() / 1000.0
+    );
+    println!("| ISO 52016-1 variant | heating kWh | cooling kWh | |");
+    run("standard films, solar on the floor", 0.7, false, true);
+    run("standard films, solar by area", 0.7, false, false);
+    run(
+        "films in the local wind, solar on the floor",
+        0.7,
+        true,
+        true,
+    );
+    run("films in the local wind, solar by area", 0.7, true, false);
+    run("roof dark (0.01), standard films, floor", 0.01, false, true);
+    run(
+        "roof dark (0.01), films in the local wind, floor",
+        0.01,
+        true,
+        true,
+    );
 }

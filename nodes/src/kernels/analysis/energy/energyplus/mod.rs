@@ -58,12 +58,12 @@ use super::R_SE;
 use crate::kernels::analysis::enclosure::Enclosure;
 use crate::kernels::monitor::Monitor;
 
+pub use idf::no_mass_r;
 pub use idf::{
     RoofLayers, CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK, EPS_DENSITY_KG_M3,
     EPS_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_CONDUCTIVITY_W_MK, FLOOR_SLAB_M, GAINS_RADIANT_FRACTION,
     MAX_ROOF_SURFACES, MIN_NO_MASS_R, SITE_TERRAIN,
 };
-pub use idf::no_mass_r;
 pub use run::{find_energyplus, ENERGYPLUS_ENV};
 
 /// Errors of the EnergyPlus engine.

@@ -3,15 +3,14 @@
 //! EnergyPlus engine writes them.
 
 use super::super::energyplus::{
-    no_mass_r, RoofLayers, CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK,
-    EPS_DENSITY_KG_M3, EPS_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_CONDUCTIVITY_W_MK, FLOOR_SLAB_M,
-    GAINS_RADIANT_FRACTION,
+    no_mass_r, RoofLayers, CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK, EPS_DENSITY_KG_M3,
+    EPS_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_CONDUCTIVITY_W_MK, FLOOR_SLAB_M, GAINS_RADIANT_FRACTION,
 };
 use super::super::hall::{
     floor_loss, hall_drivers, roof_local_wind, FloorLoss, HallError, HallInputs, RoofFilm,
     SolarSplit, FLOOR_B_FACTOR, GLASS_EMISSIVITY,
 };
-use super::super::{R_SE, R_SI_DOWNWARD, RHO_C_AIR_J_M3K};
+use super::super::{RHO_C_AIR_J_M3K, R_SE, R_SI_DOWNWARD};
 use super::assemble::Climate;
 use super::model::{Body, Element, Exterior, HeatFlow, Layer, Outside, SolarTarget, Zone};
 use super::solve::{simulate, Options, Year};
@@ -49,10 +48,7 @@ pub struct HallYear {
 /// their U. `glazing_film` and `roof_film` give the faces' films in the wind; the 5R1C's
 /// `mass_class`, `mass` and `glazing_inside_film` do not apply (the layers and the standard's
 /// inside coefficients stand for them).
-pub fn hall_energy_iso52016(
-    input: &HallInputs,
-    roof: &RoofLayers,
-) -> Result<HallYear, HallError> {
+pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<HallYear, HallError> {
     let (c, op) = (&input.construction, &input.operation);
     let d = hall_drivers(input, "ISO 52016-1")?;
     let n = d.temperature.len();

@@ -219,7 +219,11 @@ pub fn network(zone: &Zone) -> Result<Network, EnergyError> {
         ("max_cooling_w", zone.max_cooling_w),
     ] {
         if v.is_nan() || v < 0.0 {
-            return Err(invalid(name, v, "must be >= 0 (f64::INFINITY for unlimited)"));
+            return Err(invalid(
+                name,
+                v,
+                "must be >= 0 (f64::INFINITY for unlimited)",
+            ));
         }
     }
     if let SolarTarget::Floor {
@@ -258,7 +262,11 @@ pub fn network(zone: &Zone) -> Result<Network, EnergyError> {
         let (outer, inner) = match &e.body {
             Body::Light { u_w_m2k } => {
                 if !(u_w_m2k.is_finite() && *u_w_m2k > 0.0) {
-                    return Err(invalid("element u_w_m2k", *u_w_m2k, "must be finite and > 0"));
+                    return Err(invalid(
+                        "element u_w_m2k",
+                        *u_w_m2k,
+                        "must be finite and > 0",
+                    ));
                 }
                 let emissivity = match e.outside {
                     Outside::Air(x) => x.emissivity,

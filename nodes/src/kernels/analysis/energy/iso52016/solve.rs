@@ -167,36 +167,36 @@ pub fn simulate(zone: &Zone, climate: &Climate, options: &Options) -> Result<Yea
     let (t_h, t_c) = (zone.heating_setpoint_c, zone.cooling_setpoint_c);
     let mut factored: Option<Factored> = None;
     // One hour from `previous`: the node temperatures and the power to the air (+ heating).
-    let mut step = |h: usize, previous: &DVector<f64>| -> Result<(DVector<f64>, f64), EnergyError> {
-        let bounds = boundaries(zone, &net, climate, h);
-        // Only the conductances enter the matrix; the sources differ every hour.
-        let same_matrix = factored.as_ref().is_some_and(|f| {
-            f.bounds.iter().zip(&bounds).all(|(a, b)| {
-                a.conductance_w_k == b.conductance_w_k && a.air_share == b.air_share
-            })
-        });
-        if !same_matrix {
-            factored = Some(factor(zone, &net, bounds.clone(), h)?);
-        }
-        let f = factored.as_ref().expect("factored above");
-        let b = rhs(zone, &net, &bounds, &shares, climate, h, previous);
-        let free = f
-            .lu
-            .solve(&b)
-            .filter(|x| x.iter().all(|v| v.is_finite()))
-            .ok_or(EnergyError::SingularNetwork { hour: h })?;
-        let t_air = free[net.air];
-        let set = if t_air < t_h {
-            t_h
-        } else if t_air > t_c {
-            t_c
-        } else {
-            return Ok((free, 0.0));
+    let mut step =
+        |h: usize, previous: &DVector<f64>| -> Result<(DVector<f64>, f64), EnergyError> {
+            let bounds = boundaries(zone, &net, climate, h);
+            // Only the conductances enter the matrix; the sources differ every hour.
+            let same_matrix = factored.as_ref().is_some_and(|f| {
+                f.bounds.iter().zip(&bounds).all(|(a, b)| {
+                    a.conductance_w_k == b.conductance_w_k && a.air_share == b.air_share
+                })
+            });
+            if !same_matrix {
+                factored = Some(factor(zone, &net, bounds.clone(), h)?);
+            }
+            let f = factored.as_ref().expect("factored above");
+            let b = rhs(zone, &net, &bounds, &shares, climate, h, previous);
+            let free =
+                f.lu.solve(&b)
+                    .filter(|x| x.iter().all(|v| v.is_finite()))
+                    .ok_or(EnergyError::SingularNetwork { hour: h })?;
+            let t_air = free[net.air];
+            let set = if t_air < t_h {
+                t_h
+            } else if t_air > t_c {
+                t_c
+            } else {
+                return Ok((free, 0.0));
+            };
+            let power =
+                ((set - t_air) / f.unit[net.air]).clamp(-zone.max_cooling_w, zone.max_heating_w);
+            Ok((free + &f.unit * power, power))
         };
-        let power =
-            ((set - t_air) / f.unit[net.air]).clamp(-zone.max_cooling_w, zone.max_heating_w);
-        Ok((free + &f.unit * power, power))
-    };
 
     let nodes = net.capacity_j_k.len();
     let mut state = DVector::from_element(nodes, t0);

@@ -382,7 +382,12 @@ fn zero_areas_zero_gains_and_heating_only_give_finite_years() {
     assert_eq!(year.network.elements.len(), 2);
     assert_eq!(year.cooling_kwh, 0.0);
     assert!(year.heating_kwh > 0.0);
-    for (h, (&p, &t)) in year.heating_w.iter().zip(&year.air_temperature_c).enumerate() {
+    for (h, (&p, &t)) in year
+        .heating_w
+        .iter()
+        .zip(&year.air_temperature_c)
+        .enumerate()
+    {
         assert!(p.is_finite() && t.is_finite(), "hour {h}");
         assert!(t > 20.0 - 1e-9, "hour {h}: {t} °C");
         if p > 0.0 {
@@ -429,7 +434,10 @@ fn a_zone_with_no_path_outdoors_is_refused_by_name() {
         },
         &Options::default(),
     );
-    assert!(matches!(r, Err(EnergyError::SingularNetwork { .. })), "{r:?}");
+    assert!(
+        matches!(r, Err(EnergyError::SingularNetwork { .. })),
+        "{r:?}"
+    );
     let short = constant(3, 0.0);
     let r = simulate(
         &zone(vec![]),
@@ -448,4 +456,57 @@ fn a_zone_with_no_path_outdoors_is_refused_by_name() {
             ..
         })
     ));
+}
+
+mod hall {
+    use super::super::hall_energy_iso52016;
+    use crate::kernels::analysis::energy::energyplus::RoofLayers;
+    use crate::kernels::analysis::energy::hall::tests::inputs;
+    use crate::kernels::analysis::energy::hall::{Conditioning, GlazingFilm, RoofFilm};
+    use crate::kernels::test_support::{shipped_weather, tent};
+
+    const ROOF: RoofLayers = RoofLayers {
+        concrete_thickness_m: 0.1,
+        concrete_conductivity_w_mk: 2.0,
+        insulation_thickness_m: 0.05,
+        insulation_conductivity_w_mk: 0.038,
+    };
+
+    #[test]
+    fn the_tent_hall_by_the_hourly_method() {
+        // The tent of the 5R1C's hall tests (400 m2 floor, 192 m2 of glazing) under the shipped
+        // weather: the same enclosure and transmitted solar as the 5R1C's, a finite year with
+        // both loads; heated only, never cooled and never below the set point; all glazed or
+        // all opaque walls (an element of no area) give finite years too.
+        let weather = shipped_weather();
+        let shell = tent();
+        let both = hall_energy_iso52016(&inputs(&shell, &weather), &ROOF).unwrap();
+        let plain =
+            crate::kernels::analysis::energy::hall::hall_energy(&inputs(&shell, &weather)).unwrap();
+        assert!((both.enclosure.floor_area_m2 - 400.0).abs() < 1e-9);
+        assert!((both.glazing_area_m2 - 192.0).abs() < 1e-9);
+        assert_eq!(both.glazing_solar_kwh, plain.glazing_solar_kwh);
+        assert!(both.year.heating_kwh > 0.0 && both.year.cooling_kwh > 0.0);
+        let mut heated = inputs(&shell, &weather);
+        heated.operation.conditioning = Conditioning::HeatingOnly;
+        let heated = hall_energy_iso52016(&heated, &ROOF).unwrap();
+        assert_eq!(heated.year.cooling_kwh, 0.0);
+        assert!(heated
+            .year
+            .air_temperature_c
+            .iter()
+            .all(|t| *t > 18.0 - 1e-9));
+        for fraction in [0.0, 1.0] {
+            let mut walls = inputs(&shell, &weather);
+            walls.construction.glazing_fraction = fraction;
+            walls.construction.glazing_film = GlazingFilm::LocalWind;
+            walls.construction.roof_film = RoofFilm::LocalWind;
+            let y = hall_energy_iso52016(&walls, &ROOF).unwrap().year;
+            assert!(y.heating_kwh.is_finite() && y.cooling_kwh.is_finite());
+            assert!(y.operative_temperature_c.iter().all(|t| t.is_finite()));
+        }
+        // The same inputs, the same bits.
+        let again = hall_energy_iso52016(&inputs(&shell, &weather), &ROOF).unwrap();
+        assert_eq!(again.year.heating_w, both.year.heating_w);
+    }
 }
