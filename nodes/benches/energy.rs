@@ -1,4 +1,5 @@
 //! Criterion benchmark: one year (8760 h) of the ISO 13790 5R1C kernel for the 48 x 72 m glass sports hall.
+//! And a year of the Heimberg hall by the 5R1C and by EN ISO 52016-1 through the Energy node.
 //! Target: < 1 ms per year (RC_BuildingSimulator in Python: ~0.26 s, EnergyPlus: ~1.6 s for the same box).
 use criterion::{criterion_group, criterion_main, Criterion};
 use heliform_nodes::kernels::analysis::energy::{
@@ -85,5 +86,49 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// A year of the Heimberg hall's Energy node (`examples/heimberg_environment.json`, `energy_base`,
+/// the Radiation node's wall and roof irradiance linked and cached), the heating set point
+/// alternating between 20 and 20.01 °C so only the node recomputes: the 5R1C and EN ISO
+/// 52016-1's hourly method (the roof's and the slab's layers, 25 nodes), with the standard's
+/// films (one factorisation a year) and in the local wind (one an hour).
+fn heimberg(c: &mut Criterion) {
+    use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Request, Session};
+    use serde_json::json;
+    use std::path::Path;
+    use std::sync::Arc;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(&dir));
+    let text = std::fs::read_to_string(dir.join("heimberg_environment.json")).unwrap();
+    let base = Graph::from_file(&GraphFile::parse(&text).unwrap(), &session.registry).unwrap();
+    let mut g = c.benchmark_group("energy_heimberg_year");
+    g.sample_size(20);
+    let cases = [
+        ("iso13790", "standard"),
+        ("iso52016", "standard"),
+        ("iso52016", "local_wind"),
+    ];
+    for (engine, film) in cases {
+        let mut graph = base.clone();
+        let set = |graph: &mut Graph, param: &str, value: serde_json::Value| {
+            graph.set_param("energy_base", param, Some(value)).unwrap();
+        };
+        set(&mut graph, "engine", json!(engine));
+        set(&mut graph, "glazing_film", json!(film));
+        set(&mut graph, "roof_film", json!(film));
+        let request = Request::outputs(&graph, ["energy_base.heating_kwh"]).unwrap();
+        let mut evaluator = Evaluator::new();
+        assert!(evaluator.evaluate(&graph, &request, &session).succeeded());
+        let mut turn = 0;
+        g.bench_function(format!("{engine}_films_{film}"), |b| {
+            b.iter(|| {
+                turn = 1 - turn;
+                set(&mut graph, "heating_setpoint_c", json!([20.0, 20.01][turn]));
+                evaluator.evaluate(&graph, &request, &session)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, heimberg);
 criterion_main!(benches);

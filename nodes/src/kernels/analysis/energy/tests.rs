@@ -1930,7 +1930,8 @@ fn eplus_box_hall_iso52016() {
         density_kg_m3: 2400.0,
         heat_capacity_j_kgk: 1000.0,
     };
-    let run = |label: &str, roof_absorptance: f64, local: bool, floor: bool| {
+    let (no_sun, no_sky) = (vec![0.0; 8760], vec![0.0; 8760]);
+    let run_with = |label: &str, roof_absorptance: f64, local: bool, floor: bool, sun: bool| {
         let elements = vec![
             Element {
                 area_m2: a_f,
@@ -1992,8 +1993,8 @@ fn eplus_box_hall_iso52016() {
         };
         let climate = Climate52016 {
             outdoor_c: &te,
-            sky_difference_k: &sky,
-            transmitted_solar_w: &transmitted,
+            sky_difference_k: if sun { &sky } else { &no_sky },
+            transmitted_solar_w: if sun { &transmitted } else { &no_sun },
             internal_gains_w: &gains,
         };
         let start = std::time::Instant::now();
@@ -2005,6 +2006,59 @@ fn eplus_box_hall_iso52016() {
             y.cooling_kwh,
             y.network.capacity_j_k.len()
         );
+        // As the EnergyPlus script prints its own: each element's inside-face conduction (into
+        // the element at its inside face: the face node's storage and its link into the body)
+        // over the heating hours, and over their sum of T_air - T_out, W/K.
+        let kept = simulate_52016(
+            &zone,
+            &climate,
+            &Options52016 {
+                keep_nodes: true,
+                ..Options52016::default()
+            },
+        )
+        .unwrap();
+        let nodes = kept.node_temperatures_c.as_ref().unwrap();
+        let net = &kept.network;
+        let hours: Vec<usize> = (1..8760).filter(|&h| kept.heating_w[h] > 0.0).collect();
+        let dt: f64 = hours.iter().map(|&h| nodes[h][net.air] - te[h]).sum();
+        for (name, en) in ["roof", "glazing", "floor"].iter().zip(&net.elements) {
+            let body = net
+                .links
+                .iter()
+                .find(|(i, j, _)| {
+                    (*j == en.inner && (en.outer..en.inner).contains(i))
+                        || (*i == en.inner && (en.outer..en.inner).contains(j))
+                })
+                .map(|&(i, j, g)| (if i == en.inner { j } else { i }, g))
+                .unwrap();
+            let wh: f64 = hours
+                .iter()
+                .map(|&h| {
+                    let (now, before) = (&nodes[h], &nodes[h - 1]);
+                    net.capacity_j_k[en.inner] * (now[en.inner] - before[en.inner]) / 3600.0
+                        + body.1 * (now[en.inner] - now[body.0])
+                })
+                .sum();
+            println!(
+                "    {name}: {:.0} kWh, {:.0} W/K over {} heating hours",
+                wh / 1000.0,
+                wh / dt,
+                hours.len()
+            );
+        }
+        let air: f64 = hours
+            .iter()
+            .map(|&h| zone.ventilation_w_k * (nodes[h][net.air] - te[h]))
+            .sum();
+        println!(
+            "    infiltration: {:.0} kWh, {:.0} W/K",
+            air / 1000.0,
+            air / dt
+        );
+    };
+    let run = |label: &str, roof_absorptance: f64, local: bool, floor: bool| {
+        run_with(label, roof_absorptance, local, floor, true)
     };
     println!(
         "transmitted solar: {:.0} kWh/a",
@@ -2026,5 +2080,21 @@ fn eplus_box_hall_iso52016() {
         0.01,
         true,
         true,
+    );
+    run(
+        "roof dark (0.01), films in the local wind, by area",
+        0.01,
+        true,
+        false,
+    );
+    // EnergyPlus's EPLUS_SHGC=0.01 EPLUS_SKY=air EPLUS_ROOF_ABS=0.01: no sun on or through any
+    // face, no sky.
+    run_with("no sun, no sky, standard films", 0.01, false, true, false);
+    run_with(
+        "no sun, no sky, films in the local wind",
+        0.01,
+        true,
+        true,
+        false,
     );
 }
