@@ -97,15 +97,22 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
         Element {
             area_m2: space.roof_area_m2,
             inside: HeatFlow::Upward,
-            body: Body::Layers(vec![
-                Layer {
-                    thickness_m: roof.insulation_thickness_m,
-                    conductivity_w_mk: roof.insulation_conductivity_w_mk,
-                    density_kg_m3: EPS_DENSITY_KG_M3,
-                    heat_capacity_j_kgk: EPS_HEAT_CAPACITY_J_KGK,
-                },
-                concrete(roof.concrete_thickness_m, roof.concrete_conductivity_w_mk),
-            ]),
+            // A roof of no thickness is its films alone.
+            body: if roof.insulation_thickness_m + roof.concrete_thickness_m > 0.0 {
+                Body::Layers(vec![
+                    Layer {
+                        thickness_m: roof.insulation_thickness_m,
+                        conductivity_w_mk: roof.insulation_conductivity_w_mk,
+                        density_kg_m3: EPS_DENSITY_KG_M3,
+                        heat_capacity_j_kgk: EPS_HEAT_CAPACITY_J_KGK,
+                    },
+                    concrete(roof.concrete_thickness_m, roof.concrete_conductivity_w_mk),
+                ])
+            } else {
+                Body::Light {
+                    u_w_m2k: c.roof_u_w_m2k,
+                }
+            },
             outside: Outside::Air(Exterior {
                 solar_absorptance: c.roof_absorptance,
                 emissivity: c.opaque_emissivity,

@@ -66,6 +66,9 @@ pub enum Body {
 /// U of 5.8 leaves about nothing once the standard's films are taken off).
 pub const MIN_RESISTANCE_M2K_W: f64 = 0.001;
 
+/// The most sub-layers one layer is cut into (the hourly matrix is dense).
+const MAX_SUB_LAYERS: f64 = 1000.0;
+
 /// An outer face under the sky.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Exterior<'a> {
@@ -298,7 +301,15 @@ pub fn network(zone: &Zone) -> Result<Network, EnergyError> {
                     if l.thickness_m == 0.0 {
                         continue;
                     }
-                    let parts = (l.thickness_m / zone.node_spacing_m).ceil().max(1.0) as usize;
+                    let parts = (l.thickness_m / zone.node_spacing_m).ceil().max(1.0);
+                    if parts > MAX_SUB_LAYERS {
+                        return Err(invalid(
+                            "node_spacing_m",
+                            zone.node_spacing_m,
+                            "cuts a layer into more than 1000 sub-layers: give a spacing of at least the thickest layer / 1000",
+                        ));
+                    }
+                    let parts = parts as usize;
                     let dx = l.thickness_m / parts as f64;
                     let half_c = 0.5 * l.density_kg_m3 * l.heat_capacity_j_kgk * dx * e.area_m2;
                     for _ in 0..parts {
