@@ -90,7 +90,7 @@ fn bench(c: &mut Criterion) {
 /// the Radiation node's wall and roof irradiance linked and cached), the heating set point
 /// alternating between 20 and 20.01 °C so only the node recomputes: the 5R1C and EN ISO
 /// 52016-1's hourly method (the roof's and the slab's layers, 25 nodes), with the standard's
-/// films (one factorisation a year) and in the local wind (one an hour).
+/// films (one factorisation a year) and in the local wind (its low-rank update each hour).
 fn heimberg(c: &mut Criterion) {
     use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Request, Session};
     use serde_json::json;

@@ -4,8 +4,8 @@
 //! cooling) set point, the power at the air node that brings it to the set point is found from
 //! the network's response to a unit power, clamped to the most heating or cooling, and added.
 //! The standard's second run with 10 W/m2 and its linear interpolation give the same power:
-//! the network is linear, so two solves determine it. The matrix is factored once (dense LU)
-//! and again only in an hour whose external films differ.
+//! the network is linear, so two solves determine it. The matrix is factored once (dense LU);
+//! an hour whose external films differ is solved by a low-rank update of it (`HourUpdate`).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -25,6 +25,9 @@ pub struct Options {
     pub start_hour_of_year: usize,
     /// Keep every node's temperature each hour (for the energy balance).
     pub keep_nodes: bool,
+    /// Factor each hour's matrix afresh when its films change, in place of the low-rank update
+    /// of the first hour's factorisation (the plain path the update is tested against).
+    pub factor_every_hour: bool,
 }
 
 impl Default for Options {
@@ -34,6 +37,7 @@ impl Default for Options {
             warmup_days: 7,
             start_hour_of_year: 0,
             keep_nodes: false,
+            factor_every_hour: false,
         }
     }
 }
@@ -118,11 +122,13 @@ fn check_inputs(zone: &Zone, climate: &Climate) -> Result<usize, EnergyError> {
     Ok(n)
 }
 
-/// The factored hour's matrix and the network's response to 1 W at the air node.
+/// The factored matrix of a reference hour, the network's response to 1 W at the air node in
+/// it, and, built when first needed, its response to 1 W at each element's outer node.
 struct Factored {
     lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     unit: DVector<f64>,
     bounds: Vec<Boundary>,
+    outer_responses: Vec<Option<DVector<f64>>>,
 }
 
 fn factor(
@@ -139,7 +145,83 @@ fn factor(
         .solve(&e)
         .filter(|u| u.iter().all(|x| x.is_finite()) && u[net.air] > 0.0)
         .ok_or(EnergyError::SingularNetwork { hour })?;
-    Ok(Factored { lu, unit, bounds })
+    Ok(Factored {
+        lu,
+        unit,
+        outer_responses: vec![None; bounds.len()],
+        bounds,
+    })
+}
+
+/// The hour's films differ from the reference hour's only on the diagonal at the outer nodes
+/// (`M = M_0 + U D U^T`, `U` the outer nodes' unit vectors, `D` the conductances' changes), so
+/// `M^-1 v = y - Z (I + D U^T Z)^-1 D U^T y` with `y = M_0^-1 v`, `Z = M_0^-1 U` (the Woodbury
+/// identity in the form that allows a zero change): a few solves with the one factorisation in
+/// place of a factorisation an hour.
+struct HourUpdate {
+    /// The changed elements (index in the network's elements), their outer node and change, W/K.
+    changed: Vec<(usize, usize, f64)>,
+    small: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+}
+
+impl Factored {
+    /// The update to hour `bounds`, or none when it cannot be one (a changed air share).
+    fn update(
+        &mut self,
+        net: &Network,
+        bounds: &[Boundary],
+    ) -> Option<Result<Option<HourUpdate>, ()>> {
+        let mut changed = Vec::new();
+        for (k, (a, b)) in self.bounds.iter().zip(bounds).enumerate() {
+            if a.conductance_w_k == b.conductance_w_k {
+                continue;
+            }
+            if a.air_share != 0.0 || b.air_share != 0.0 {
+                return None;
+            }
+            changed.push((
+                k,
+                net.elements[k].outer,
+                b.conductance_w_k - a.conductance_w_k,
+            ));
+        }
+        if changed.is_empty() {
+            return Some(Ok(None));
+        }
+        for &(k, outer, _) in &changed {
+            if self.outer_responses[k].is_none() {
+                let mut e = DVector::zeros(net.capacity_j_k.len());
+                e[outer] = 1.0;
+                match self.lu.solve(&e) {
+                    Some(z) if z.iter().all(|v| v.is_finite()) => self.outer_responses[k] = Some(z),
+                    _ => return Some(Err(())),
+                }
+            }
+        }
+        let m = changed.len();
+        let small = DMatrix::from_fn(m, m, |i, j| {
+            let (_, outer_i, d_i) = changed[i];
+            let z_j = self.outer_responses[changed[j].0]
+                .as_ref()
+                .expect("solved above");
+            f64::from(u8::from(i == j)) + d_i * z_j[outer_i]
+        })
+        .lu();
+        Some(Ok(Some(HourUpdate { changed, small })))
+    }
+
+    /// `M^-1 v` for the hour from `y = M_0^-1 v`.
+    fn corrected(&self, update: &HourUpdate, mut y: DVector<f64>) -> Option<DVector<f64>> {
+        let rhs = DVector::from_iterator(
+            update.changed.len(),
+            update.changed.iter().map(|&(_, outer, d)| d * y[outer]),
+        );
+        let c = update.small.solve(&rhs)?;
+        for (&(k, _, _), c_k) in update.changed.iter().zip(c.iter()) {
+            y.axpy(-c_k, self.outer_responses[k].as_ref()?, 1.0);
+        }
+        Some(y)
+    }
 }
 
 /// Simulate the zone hour by hour (EN ISO 52016-1:2017 6.5) and return its heating and cooling.
@@ -167,36 +249,57 @@ pub fn simulate(zone: &Zone, climate: &Climate, options: &Options) -> Result<Yea
     let (t_h, t_c) = (zone.heating_setpoint_c, zone.cooling_setpoint_c);
     let mut factored: Option<Factored> = None;
     // One hour from `previous`: the node temperatures and the power to the air (+ heating).
-    let mut step =
-        |h: usize, previous: &DVector<f64>| -> Result<(DVector<f64>, f64), EnergyError> {
-            let bounds = boundaries(zone, &net, climate, h);
-            // Only the conductances enter the matrix; the sources differ every hour.
-            let same_matrix = factored.as_ref().is_some_and(|f| {
-                f.bounds.iter().zip(&bounds).all(|(a, b)| {
-                    a.conductance_w_k == b.conductance_w_k && a.air_share == b.air_share
-                })
-            });
-            if !same_matrix {
-                factored = Some(factor(zone, &net, bounds.clone(), h)?);
-            }
-            let f = factored.as_ref().expect("factored above");
-            let b = rhs(zone, &net, &bounds, &shares, climate, h, previous);
-            let free =
-                f.lu.solve(&b)
-                    .filter(|x| x.iter().all(|v| v.is_finite()))
-                    .ok_or(EnergyError::SingularNetwork { hour: h })?;
-            let t_air = free[net.air];
-            let set = if t_air < t_h {
-                t_h
-            } else if t_air > t_c {
-                t_c
-            } else {
-                return Ok((free, 0.0));
-            };
-            let power =
-                ((set - t_air) / f.unit[net.air]).clamp(-zone.max_cooling_w, zone.max_heating_w);
-            Ok((free + &f.unit * power, power))
+    let mut step = |h: usize,
+                    previous: &DVector<f64>|
+     -> Result<(DVector<f64>, f64), EnergyError> {
+        let bounds = boundaries(zone, &net, climate, h);
+        let singular = EnergyError::SingularNetwork { hour: h };
+        // Only the conductances enter the matrix; the sources differ every hour.
+        let update = match factored.as_mut() {
+            Some(f) if !options.factor_every_hour => f.update(&net, &bounds),
+            Some(f) => f
+                .bounds
+                .iter()
+                .zip(&bounds)
+                .all(|(a, b)| a.conductance_w_k == b.conductance_w_k && a.air_share == b.air_share)
+                .then_some(Ok(None)),
+            None => None,
         };
+        let update = match update {
+            Some(Ok(u)) => u,
+            Some(Err(())) => return Err(singular),
+            None => {
+                factored = Some(factor(zone, &net, bounds.clone(), h)?);
+                None
+            }
+        };
+        let f = factored.as_ref().expect("factored above");
+        let b = rhs(zone, &net, &bounds, &shares, climate, h, previous);
+        let (free, unit) = match &update {
+            None => (f.lu.solve(&b), Some(f.unit.clone())),
+            Some(u) => (
+                f.lu.solve(&b).and_then(|y| f.corrected(u, y)),
+                f.corrected(u, f.unit.clone()),
+            ),
+        };
+        let finite = |x: &DVector<f64>| x.iter().all(|v| v.is_finite());
+        let (Some(free), Some(unit)) = (free.filter(finite), unit.filter(finite)) else {
+            return Err(singular);
+        };
+        if unit[net.air] <= 0.0 {
+            return Err(singular);
+        }
+        let t_air = free[net.air];
+        let set = if t_air < t_h {
+            t_h
+        } else if t_air > t_c {
+            t_c
+        } else {
+            return Ok((free, 0.0));
+        };
+        let power = ((set - t_air) / unit[net.air]).clamp(-zone.max_cooling_w, zone.max_heating_w);
+        Ok((free + unit * power, power))
+    };
 
     let nodes = net.capacity_j_k.len();
     let mut state = DVector::from_element(nodes, t0);

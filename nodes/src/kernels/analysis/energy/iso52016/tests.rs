@@ -282,6 +282,37 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         },
     )
     .unwrap();
+    // The low-rank update of the films against factoring every hour's matrix afresh.
+    let plain = simulate(
+        &z,
+        &Climate {
+            outdoor_c: &te,
+            sky_difference_k: &sky,
+            transmitted_solar_w: &transmitted,
+            internal_gains_w: &gains,
+        },
+        &Options {
+            factor_every_hour: true,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    for h in 0..n {
+        for (a, b) in [
+            (year.heating_w[h], plain.heating_w[h]),
+            (year.cooling_w[h], plain.cooling_w[h]),
+            (year.air_temperature_c[h], plain.air_temperature_c[h]),
+            (
+                year.mean_radiant_temperature_c[h],
+                plain.mean_radiant_temperature_c[h],
+            ),
+        ] {
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+                "hour {h}: {a} against {b}"
+            );
+        }
+    }
     assert!(
         year.heating_kwh > 0.0 && year.cooling_kwh > 0.0,
         "{} / {}",
