@@ -40,6 +40,21 @@ fn constant(n: usize, v: f64) -> Vec<f64> {
     vec![v; n]
 }
 
+/// The zone's year in outdoor temperatures `te` with no sky loss, no sun and no gains.
+fn in_still_air(z: &Zone, te: &[f64], options: &Options) -> Result<Year, EnergyError> {
+    let zero = constant(te.len(), 0.0);
+    simulate(
+        z,
+        &Climate {
+            outdoor_c: te,
+            sky_difference_k: &zero,
+            transmitted_solar_w: &zero,
+            internal_gains_w: &zero,
+        },
+        options,
+    )
+}
+
 #[test]
 fn steady_state_equals_the_series_conductances() {
     // A layered wall (0.2 m concrete, R 0.1 m2K/W) and a light panel whose U leaves the same
@@ -68,18 +83,8 @@ fn steady_state_equals_the_series_conductances() {
     z.ventilation_w_k = h_ve;
     z.air_heat_capacity_j_k = RHO_C_AIR_J_M3K * 500.0;
     let n = 24 * 60;
-    let (te, zero) = (constant(n, 0.0), constant(n, 0.0));
-    let year = simulate(
-        &z,
-        &Climate {
-            outdoor_c: &te,
-            sky_difference_k: &zero,
-            transmitted_solar_w: &zero,
-            internal_gains_w: &zero,
-        },
-        &Options::default(),
-    )
-    .unwrap();
+    let te = constant(n, 0.0);
+    let year = in_still_air(&z, &te, &Options::default()).unwrap();
     let expected = 80.0 * 20.0 / (1.0 / 2.5 + 0.1 + 1.0 / H_CE_W_M2K) + h_ve * 20.0;
     let got = *year.heating_w.last().unwrap();
     assert!(
@@ -136,15 +141,10 @@ fn a_slab_after_a_step_outdoors_follows_the_series_solution() {
     z.max_heating_w = 0.0;
     z.max_cooling_w = 0.0;
     let n = 240;
-    let (te, zero) = (constant(n, 10.0), constant(n, 0.0));
-    let year = simulate(
+    let te = constant(n, 10.0);
+    let year = in_still_air(
         &z,
-        &Climate {
-            outdoor_c: &te,
-            sky_difference_k: &zero,
-            transmitted_solar_w: &zero,
-            internal_gains_w: &zero,
-        },
+        &te,
         &Options {
             initial_temperature_c: Some(0.0),
             warmup_days: 0,
@@ -376,7 +376,6 @@ fn zero_areas_zero_gains_and_heating_only_give_finite_years() {
     let te: Vec<f64> = (0..n)
         .map(|h| 15.0 + 12.0 * (h as f64 * 0.2618).sin())
         .collect();
-    let zero = constant(n, 0.0);
     let mut z = zone(vec![
         Element {
             area_m2: 0.0,
@@ -399,17 +398,7 @@ fn zero_areas_zero_gains_and_heating_only_give_finite_years() {
     ]);
     z.max_cooling_w = 0.0;
     z.air_heat_capacity_j_k = RHO_C_AIR_J_M3K * 300.0;
-    let year = simulate(
-        &z,
-        &Climate {
-            outdoor_c: &te,
-            sky_difference_k: &zero,
-            transmitted_solar_w: &zero,
-            internal_gains_w: &zero,
-        },
-        &Options::default(),
-    )
-    .unwrap();
+    let year = in_still_air(&z, &te, &Options::default()).unwrap();
     assert_eq!(year.network.elements.len(), 2);
     assert_eq!(year.cooling_kwh, 0.0);
     assert!(year.heating_kwh > 0.0);
@@ -430,17 +419,7 @@ fn zero_areas_zero_gains_and_heating_only_give_finite_years() {
     let mut bare = zone(vec![]);
     bare.ventilation_w_k = 10.0;
     bare.air_heat_capacity_j_k = 1000.0;
-    let alone = simulate(
-        &bare,
-        &Climate {
-            outdoor_c: &te,
-            sky_difference_k: &zero,
-            transmitted_solar_w: &zero,
-            internal_gains_w: &zero,
-        },
-        &Options::default(),
-    )
-    .unwrap();
+    let alone = in_still_air(&bare, &te, &Options::default()).unwrap();
     assert!(alone.heating_w.iter().all(|p| p.is_finite()));
 }
 
@@ -455,16 +434,7 @@ fn a_zone_with_no_path_outdoors_is_refused_by_name() {
         outside: Outside::Adiabatic,
     }]);
     let zero = constant(24, 0.0);
-    let r = simulate(
-        &z,
-        &Climate {
-            outdoor_c: &zero,
-            sky_difference_k: &zero,
-            transmitted_solar_w: &zero,
-            internal_gains_w: &zero,
-        },
-        &Options::default(),
-    );
+    let r = in_still_air(&z, &zero, &Options::default());
     assert!(
         matches!(r, Err(EnergyError::SingularNetwork { .. })),
         "{r:?}"
