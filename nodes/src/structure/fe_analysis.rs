@@ -310,6 +310,7 @@ impl NodeType for FeAnalysis {
             material: material(p)?,
             loads: &loads,
             rigid_footings: &padded.rigid_footings,
+            bearings: &[],
         };
         ctx.check_cancelled()?;
         let options = SolverOptions {

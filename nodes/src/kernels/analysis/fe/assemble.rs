@@ -1,5 +1,6 @@
 //! Dof numbering, sparsity pattern and assembly of the stiffness matrix and load vector.
 
+use super::bearing::BearingPad;
 use super::element::{local_triangle, shell_k_global, v3, LocalTriangle, K18};
 use super::element_quad::{
     local_quad, quad_k_global, quad_load_areas, LocalQuad, QuadElement, K24,
@@ -47,6 +48,8 @@ pub struct AssembledSystem {
     pub(super) merged_nodes: Vec<(u32, u32)>,
     /// Rigid-footing links: a node with no dofs of its own moving with its footing's reference.
     pub(super) rigid: Vec<RigidLink>,
+    /// The bearings, on the merged nodes.
+    pub(super) bearings: Vec<BearingPad>,
     /// Estimated memory of this system (bytes), see [`system_bytes`].
     pub(super) assembled_bytes: f64,
     pub(super) memory_limit_bytes: Option<f64>,
@@ -435,12 +438,18 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             }
         })
         .collect();
+    let merged_bearings: Vec<BearingPad> = model
+        .bearings
+        .iter()
+        .map(|b| merged_bearing(b, &rep))
+        .collect();
     let merged_model = ShellModel {
         triangles: &kept,
         quads: &quads,
         supports: &merged_supports,
         loads: &merged_loads,
         rigid_footings: &merged_footings,
+        bearings: &merged_bearings,
         ..*model
     };
     let rigid = rigid_links(&merged_model)?;
@@ -631,6 +640,23 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
     for (ke, quad) in quad_k.iter().zip(&quads) {
         scatter(ke.as_slice(), 24, quad);
     }
+    // Bearings: k_s m_ab on each direction's dofs of a and b (a pair of one element, so in the
+    // pattern; the upper entry stands for both).
+    for b in &merged_bearings {
+        for &([na, nb], m) in &b.area_matrix {
+            for (d, _) in b.directions.iter().enumerate().filter(|x| *x.1) {
+                let (ra, rb) = (dof_map[na as usize * 6 + d], dof_map[nb as usize * 6 + d]);
+                if ra == usize::MAX || rb == usize::MAX {
+                    continue;
+                }
+                let (r, c) = (ra.min(rb), ra.max(rb));
+                let (s, eidx) = (col_ptr[c], col_ptr[c + 1]);
+                if let Ok(pos) = row_idx[s..eidx].binary_search(&r) {
+                    values[s + pos] += b.stiffness_n_m3 * m;
+                }
+            }
+        }
+    }
     // Load vector (full).
     let mut f = vec![0.0f64; n_nodes * 6];
     let q_area = model.vertical_load_pa();
@@ -681,6 +707,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         collapsed,
         merged_nodes,
         rigid,
+        bearings: merged_bearings,
         assembled_bytes,
         memory_limit_bytes: options.memory_limit_bytes,
     })
@@ -716,6 +743,46 @@ pub(super) fn dual_cell_areas(g: &LocalTriangle) -> [f64; 3] {
         let (j, k) = ((i + 1) % 3, (i + 2) % 3);
         (len2(i, j) * cot[k] + len2(i, k) * cot[j]) / 8.0
     })
+}
+
+/// A bearing on the merged nodes `rep`: a pair merged into one node adds both its entries to
+/// that node's diagonal.
+fn merged_bearing(b: &BearingPad, rep: &[u32]) -> BearingPad {
+    let area_matrix = b
+        .area_matrix
+        .iter()
+        .map(|&([a, c], m)| {
+            let (ra, rc) = (rep[a as usize], rep[c as usize]);
+            let m = if a != c && ra == rc { 2.0 * m } else { m };
+            ([ra.min(rc), ra.max(rc)], m)
+        })
+        .collect();
+    BearingPad {
+        support: rep[b.support as usize],
+        area_matrix,
+        ..b.clone()
+    }
+}
+
+/// The forces `K_b u` of the bearings (global, full) and their energy `½ uᵀ K_b u`.
+pub(super) fn bearing_forces(bearings: &[BearingPad], u: &[f64], f: &mut [f64]) -> f64 {
+    let mut energy = 0.0;
+    for b in bearings {
+        for &([na, nb], m) in &b.area_matrix {
+            let km = b.stiffness_n_m3 * m;
+            for (d, _) in b.directions.iter().enumerate().filter(|x| *x.1) {
+                let (ga, gb) = (na as usize * 6 + d, nb as usize * 6 + d);
+                f[ga] += km * u[gb];
+                if na != nb {
+                    f[gb] += km * u[ga];
+                    energy += km * u[ga] * u[gb];
+                } else {
+                    energy += 0.5 * km * u[ga] * u[ga];
+                }
+            }
+        }
+    }
+    energy
 }
 
 /// Which nodes carry dofs and which dofs are fixed, checked for point loads on unused nodes and
@@ -781,7 +848,24 @@ pub(super) fn supported_model(model: &ShellModel) -> Result<SupportedModel, FeEr
                 .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]),
         )
         .collect();
-    check_rigid_body_restraint(model.nodes, &connected, &links, &used, &fixed)?;
+    // A bearing restrains the rigid motions that move a vertex it bears on in its directions
+    // (its energy k_s ∫ |u_d|² dA is then positive), as holding those vertices would.
+    let restrained = if model.bearings.is_empty() {
+        std::borrow::Cow::Borrowed(&fixed)
+    } else {
+        let mut r = fixed.clone();
+        for b in model.bearings {
+            for &([a, c], m) in &b.area_matrix {
+                if a == c && m > 0.0 {
+                    for (d, _) in b.directions.iter().enumerate().filter(|x| *x.1) {
+                        r[a as usize * 6 + d] = true;
+                    }
+                }
+            }
+        }
+        std::borrow::Cow::Owned(r)
+    };
+    check_rigid_body_restraint(model.nodes, &connected, &links, &used, &restrained)?;
     Ok(SupportedModel {
         used,
         unused_nodes,

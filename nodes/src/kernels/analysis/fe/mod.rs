@@ -93,6 +93,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod assemble;
+pub mod bearing;
 pub mod calculix;
 mod element;
 mod element_quad;
@@ -110,6 +111,7 @@ mod tests;
 mod tests_quad;
 
 pub use assemble::{assemble, AssembledSystem, SHORT_EDGE_RATIO};
+pub use bearing::{bearing_pads, BearingError, BearingPad};
 pub use element_quad::{quad_is_analysable, QuadElement};
 pub use model::{
     available_memory_bytes, CollapsedTriangle, ElementResult, FeError, LoadLumping, Loads,

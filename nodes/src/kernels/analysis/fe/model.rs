@@ -1,5 +1,6 @@
 //! Model and result types of the shell kernel, its errors, and the input checks.
 
+use super::bearing::BearingPad;
 use super::element_quad::QuadElement;
 
 /// Standard gravity (m/s²) used for self-weight.
@@ -64,6 +65,9 @@ pub struct ShellModel<'a> {
     pub loads: &'a Loads,
     /// Groups of nodes that move with a reference node as one rigid body (see [`RigidFooting`]).
     pub rigid_footings: &'a [RigidFooting],
+    /// Elastic bearings (Winkler foundations) under supports, see [`BearingPad`]; their
+    /// reactions are summed at their support vertex.
+    pub bearings: &'a [BearingPad],
 }
 
 /// A rigid footing: `vertices` move with `reference` as one rigid body (translation
@@ -228,6 +232,8 @@ pub enum FeError {
         vertex: u32,
         reason: &'static str,
     },
+    #[error("bearings[{index}]: {reason}")]
+    Bearing { index: usize, reason: String },
     #[error("loads.point_loads[{index}] refers to node {node}, which {reason}: move the load to a node of the mesh")]
     PointLoadNode {
         index: usize,
@@ -350,6 +356,31 @@ pub(super) fn check_inputs(m: &ShellModel, o: &SolverOptions) -> Result<(), FeEr
                 vertex: v,
                 reason: "does not exist: use node indices of the mesh",
             });
+        }
+    }
+    for (i, b) in m.bearings.iter().enumerate() {
+        let err = |reason: String| Err(FeError::Bearing { index: i, reason });
+        if !(b.stiffness_n_m3.is_finite() && b.stiffness_n_m3 > 0.0) {
+            return err(format!(
+                "stiffness {} N/m3 is invalid: give a finite value > 0",
+                b.stiffness_n_m3
+            ));
+        }
+        if let Some(&v) = std::iter::once(&b.support)
+            .chain(b.area_matrix.iter().flat_map(|e| &e.0))
+            .find(|&&v| v as usize >= n)
+        {
+            return err(format!(
+                "vertex {v} does not exist: use node indices of the mesh"
+            ));
+        }
+        if let Some(e) = b.area_matrix.iter().find(|e| !e.1.is_finite()) {
+            return err(format!("area entry {:?} = {} is not finite", e.0, e.1));
+        }
+        if !m.rigid_footings.is_empty() {
+            return err(
+                "bearings and rigid footings cannot be combined: give one kind of pad".into(),
+            );
         }
     }
     if !m.loads.area_load_pa.is_finite() {

@@ -30,6 +30,7 @@ impl MeshData {
             material,
             loads,
             rigid_footings: &[],
+            bearings: &[],
         }
     }
 

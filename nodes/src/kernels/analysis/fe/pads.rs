@@ -420,6 +420,7 @@ mod tests {
             },
             loads: &loads,
             rigid_footings: std::slice::from_ref(&footing),
+            bearings: &[],
         };
         let r = analyze_shell(&model, &SolverOptions::default()).unwrap();
         let ei = e * b * t.powi(3) / 12.0;
@@ -475,6 +476,7 @@ mod tests {
                 material: Material::c30_37(),
                 loads: &loads,
                 rigid_footings: &pads.rigid_footings,
+                bearings: &[],
             };
             (
                 pads.clone(),
@@ -525,6 +527,7 @@ mod tests {
             material: Material::c30_37(),
             loads: &loads,
             rigid_footings: std::slice::from_ref(&footing),
+            bearings: &[],
         };
         match analyze_shell(&model, &SolverOptions::default()) {
             Err(FeError::Mechanism { directions, .. }) => {

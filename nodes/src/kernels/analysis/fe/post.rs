@@ -115,6 +115,7 @@ pub(super) fn element_forces(sys: &AssembledSystem, u: &[f64]) -> (Vec<f64>, f64
         }
         energy += en;
     }
+    energy += super::assemble::bearing_forces(&sys.bearings, u, &mut fint);
     super::assemble::condense(&sys.rigid, &mut fint);
     (fint, energy)
 }
@@ -192,6 +193,29 @@ pub(super) fn postprocess(
             }
         }
         reactions.push((node, r));
+    }
+    // A bearing's reaction: its forces on the shell, −K_b u, summed at its support vertex
+    // (the moment about that vertex), added to the vertex's own if it is held too.
+    for b in &sys.bearings {
+        let mut own = vec![0.0; sys.n_nodes * 6];
+        super::assemble::bearing_forces(std::slice::from_ref(b), u, &mut own);
+        let x0 = v3(sys.nodes[b.support as usize]);
+        let mut r = [0.0; 6];
+        for i in 0..sys.n_nodes {
+            let f = -Vector3::new(own[i * 6], own[i * 6 + 1], own[i * 6 + 2]);
+            if f == Vector3::zeros() {
+                continue;
+            }
+            let m = (v3(sys.nodes[i]) - x0).cross(&f);
+            for k in 0..3 {
+                r[k] += f[k];
+                r[3 + k] += m[k];
+            }
+        }
+        match reactions.iter_mut().find(|(v, _)| *v == b.support) {
+            Some((_, held)) => (0..6).for_each(|k| held[k] += r[k]),
+            None => reactions.push((b.support, r)),
+        }
     }
     let displacements: Vec<[f64; 6]> = (0..sys.n_nodes)
         .map(|i| std::array::from_fn(|k| u[i * 6 + k]))

@@ -149,6 +149,7 @@ mod tests {
             material: Material::c30_37(),
             loads: &loads,
             rigid_footings: &[],
+            bearings: &[],
         };
         analyze_shell(&model, &SolverOptions::default()).map(|r| r.max_displacement_m)
     }

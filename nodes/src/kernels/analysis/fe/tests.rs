@@ -316,6 +316,7 @@ pub(super) fn run_quads(
         material,
         loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     let options = SolverOptions {
         drilling_alpha: alpha,
@@ -627,6 +628,7 @@ fn single_triangle_pinned_at_corners() {
         material: m,
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     let r = analyze_shell(&model, &SolverOptions::default()).unwrap();
     assert!(r.max_displacement_m == 0.0);
@@ -656,6 +658,7 @@ fn mechanism_is_reported_with_directions_and_vertices() {
         material: mat(1e9, 0.3),
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     match analyze_shell(&model, &SolverOptions::default()) {
         Err(FeError::Mechanism {
@@ -689,6 +692,7 @@ fn mechanism_is_reported_with_directions_and_vertices() {
         material: mat(1e9, 0.3),
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     match analyze_shell(&model, &SolverOptions::default()) {
         Err(FeError::Mechanism { vertices, .. }) => assert_eq!(vertices, vec![25, 26, 27]),
@@ -709,6 +713,7 @@ fn bad_inputs_give_errors_not_nan() {
         material: mat(1e9, 0.3),
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     let o = SolverOptions::default();
     assert!(matches!(

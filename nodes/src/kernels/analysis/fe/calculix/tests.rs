@@ -67,6 +67,7 @@ fn strip_model<'a>(
         },
         loads,
         rigid_footings: &[],
+        bearings: &[],
     }
 }
 
@@ -283,6 +284,7 @@ fn a_missing_tool_is_a_clear_error() {
         material: Material::c30_37(),
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     let missing = std::path::PathBuf::from("/nonexistent/ccx");
     let e = analyze_shell_calculix(
