@@ -16,7 +16,9 @@ example's fe_base params on its 10 supports (the example's, pinned) with pads of
 quads with `--quad-split quad4`);
 `--quad-split quad4` with MITC4 quads instead of two triangles per quad.
 `--stress-sampling face_centres | recovered_vertices` (FEAnalysis `stress_sampling`);
-`--quad-element flat | curved` (FEAnalysis `quad_element`).
+`--quad-element flat | curved` (FEAnalysis `quad_element`);
+`--hold each_vertex | rigid_footing | bearing` (FEAnalysis `support_pad`), `--bearing-stiffness`
+(`pad_bearing_stiffness_n_m3`, N/m3).
 Printed per mesh: vertices, pad vertices (and per pad, min-max), max displacement, max von Mises and
 max von Mises outside the support zones (the shell within --radius + --exclusion of a support: the
 recovered vertex field at the vertices outside and where the edges leave a zone, or the faces with
@@ -250,7 +252,10 @@ def main():
     ap.add_argument("--form-edge", type=float, default=1.0)
     ap.add_argument("--radius", type=float, default=1.5)
     ap.add_argument("--exclusion", type=float, default=0.0, help="stress_exclusion_radius_m")
-    ap.add_argument("--hold", default="each_vertex", choices=["each_vertex", "rigid_footing"])
+    ap.add_argument("--hold", default="each_vertex", choices=["each_vertex", "rigid_footing", "bearing"],
+                    help="FEAnalysis support_pad")
+    ap.add_argument("--bearing-stiffness", type=float, default=None,
+                    help="pad_bearing_stiffness_n_m3 with --hold bearing (default: FEAnalysis's)")
     ap.add_argument("--engine", default="heliform", choices=["heliform", "calculix"])
     ap.add_argument("--quad-split", default="shorter_diagonal", choices=["shorter_diagonal", "centre", "quad4"],
                     help="FEAnalysis quad_split (quad4: MITC4 quads; with --engine calculix, S4 quads)")
@@ -293,12 +298,15 @@ def main():
     fe_params = dict(example["fe_base"]["params"])
     fe_params["support_pad_radius_m"] = a.radius
     fe_params["support_pad"] = a.hold
+    if a.bearing_stiffness is not None:
+        fe_params["pad_bearing_stiffness_n_m3"] = a.bearing_stiffness
     fe_params["stress_exclusion_radius_m"] = a.exclusion
     fe_params["engine"] = a.engine
     fe_params["quad_split"] = a.quad_split
     fe_params["stress_sampling"] = a.stress_sampling
     fe_params["quad_element"] = a.quad_element
-    print(f"engine {a.engine}; form found at {a.form_edge} m; pads of radius {a.radius} m, {a.hold}; "
+    print(f"engine {a.engine}; form found at {a.form_edge} m; pads of radius {a.radius} m, {a.hold}"
+          f"{f' (k_s {a.bearing_stiffness:g} N/m3)' if a.bearing_stiffness else ''}; "
           f"stress outside {a.exclusion} m of the pads, sampled at {a.stress_sampling}; {a.quad_split}, "
           f"{a.quad_element} quad{'; the first level pads held at every level' if a.hold_first_pads else ''}")
     print("| mesh edge | vertices | pad vertices | per pad | max displacement | change | max von Mises | "

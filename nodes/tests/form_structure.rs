@@ -580,3 +580,47 @@ fn corner_footings_on_a_hanging_form_are_not_a_mechanism() {
     let difference = (curved / flat - 1.0).abs();
     assert!(difference > 1e-6 && difference < 0.15, "{curved} vs {flat}");
 }
+
+/// Bearings under the four corners of the square plate (1 m radius, a quarter disc each):
+/// the bearings carry the whole load (reactions balance to 1e-9, triangles and quads),
+/// and CalculiX is refused with the fix named.
+#[test]
+fn bearing_pads_carry_the_plate_and_balance_its_load() {
+    let mut doc = plate("simple");
+    doc["nodes"]["s"]["params"]["rules"] = json!([{ "select": "corners", "fix": "pinned" }]);
+    for split in ["shorter_diagonal", "quad4"] {
+        let p = &mut doc["nodes"]["fe"]["params"];
+        p["quad_split"] = json!(split);
+        p["support_pad"] = json!("bearing");
+        p["support_pad_radius_m"] = json!(1.0);
+        p["pad_bearing_stiffness_n_m3"] = json!(1e9);
+        let e = run(doc.clone());
+        let applied = e
+            .output("fe.applied_load_n")
+            .unwrap()
+            .as_numbers()
+            .unwrap()
+            .to_vec();
+        let reactions = e
+            .output("fe.reaction_sum_n")
+            .unwrap()
+            .as_numbers()
+            .unwrap()
+            .to_vec();
+        assert!((applied[2] + 100_000.0).abs() < 1e-6);
+        for k in 0..3 {
+            assert!(
+                (applied[k] + reactions[k]).abs() <= 1e-9 * 100_000.0,
+                "{split}: {k}"
+            );
+        }
+        assert!(number(&e, "fe.max_displacement_m").is_finite());
+    }
+    doc["nodes"]["fe"]["params"]["engine"] = json!("calculix");
+    let e = run(doc);
+    assert!(
+        error_of(&e, "fe").contains("does not take bearings"),
+        "{}",
+        error_of(&e, "fe")
+    );
+}

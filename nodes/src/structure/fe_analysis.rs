@@ -11,8 +11,9 @@ use crate::kernels::analysis::fe::pads::{
 use crate::kernels::analysis::fe::quad_is_analysable;
 use crate::kernels::analysis::fe::recovery::{recover_from_results, RecoveryMethod};
 use crate::kernels::analysis::fe::{
-    analyze_shell, available_memory_bytes, face_von_mises, CollapsedTriangle, FeError, LoadLumping,
-    Loads, Material, QuadElement, ShellModel, ShellResults, SolverOptions, SHORT_EDGE_RATIO,
+    analyze_shell, available_memory_bytes, bearing_pads, face_von_mises, BearingError,
+    CollapsedTriangle, FeError, LoadLumping, Loads, Material, QuadElement, ShellModel,
+    ShellResults, SolverOptions, SHORT_EDGE_RATIO,
 };
 use crate::kernels::geometry::mesh::{Field, Mesh, MeshError};
 use crate::kernels::geometry::quality::{mesh_quality, MeshQuality};
@@ -208,7 +209,8 @@ impl NodeType for FeAnalysis {
         .param(ParamDecl::choice("load_lumping", LoadLumping::ThirdArea).doc("How a triangle's area load (self-weight, area load) is shared among its vertices: `third_area`: a third each (the consistent load of linear shape functions); `dual_cell`: by the vertices' dual (mixed Voronoi) cells (Meyer et al. 2003), the share a flat-facet membrane carries at a vertex of any valence. On union-jack meshes (vertices with 8 triangles) `dual_cell` is much closer at the irregular vertices; on right-triangle grids it moves load off the domain's corners (see docs/structure.md)."))
         .param(ParamDecl::choice("quad_split", QuadSplit::Quad4).doc("How a quad face is analysed: `shorter_diagonal`: two along the shorter diagonal; `centre`: four around a node at the mean of its corners (twice the nodes; on a shallow dome meshed from a square grid and on the Scordelis-Lo roof closer to the converged value than either diagonal at every density from 16 divisions, best with `load_lumping = dual_cell`; see docs/structure.md). `quad4` (default): no split, each quad face is one MITC4 shell quad (Dvorkin and Bathe 1984, with an Allman-type membrane with drilling rotations, warped quads on their mean plane, a non-convex or degenerate quad face kept as its two triangles with a note; on the dome as close as CalculiX S4 from 16 divisions, see docs/structure.md); triangle faces stay DKT + Allman triangles; `engine = calculix` takes the quads as CalculiX S4 shells when every face is a quad the element takes, else every face as S6 triangles (quads split along the shorter diagonal, with a note). Results stay per vertex and face of the mesh."))
         .param(ParamDecl::number("support_pad_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("Gives each support a physical size: the pad of analysed vertices within this distance (straight-line, reached along the mesh without leaving that distance, each in the pad of its nearest support) is held as `support_pad` says. A point support is a singularity (displacement next to it grows as the mesh is refined, stress without bound); a footing's radius makes both converge. Meant for point supports: around a line of supports it holds a band. 0: each support holds its own vertex only (a point support)."))
-        .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`)."))
+        .param(ParamDecl::choice("support_pad", PadHold::EachVertex).doc("How a support's pad is held: `each_vertex`: every pad vertex fixed in its support's directions (the shell cast into a footing that does not move); `rigid_footing`: the pad moves with the support vertex as one rigid body, fixed in the support's directions there (on a pinned support the footing turns on its bearing; the reactions are the footing's, at the support vertex; not for `engine = calculix`); `bearing`: an elastic bearing (Winkler foundation of modulus `pad_bearing_stiffness_n_m3`) under the part of the shell inside the pad's ball, in the support's fixed translations, integrated over the elements' own shape functions so that it bears on the same region at every mesh; the support vertex is not held itself; the reactions are the bearing's, summed at the support vertex; pads must not overlap; not for `engine = calculix`."))
+        .param(ParamDecl::number("pad_bearing_stiffness_n_m3", 1.0e8).range(1.0, 1e16).unit("N/m3").doc("Subgrade modulus k_s of `support_pad = bearing`: the pressure per metre of settlement under the footing, in every fixed translation. Typical values (Bowles, Foundation Analysis and Design, 5th ed., Table 9-1): loose sand 4.8-16 MN/m3, medium dense sand 9.6-80, dense sand 64-128, clayey soil 12-48 (over 48 above 800 kPa); the default 1e8 is dense sand. A footing block of concrete on rock is about its E over its depth (33 GPa / 1 m = 3.3e10). As k_s grows the bearing holds every vertex of every element it touches (a mesh-dependent region again), so keep it a footing's, not a wall's."))
         .param(ParamDecl::number("stress_exclusion_radius_m", 0.0).range(0.0, 1e4).unit("m").doc("The support zones that `max_von_mises_outside_supports_pa` leaves out: around each support vertex the shell within `support_pad_radius_m` plus this distance (straight-line, reached along the mesh as a pad is). With `recovered_vertices` the maximum is over the vertices outside the zones and the points where the mesh's edges leave a zone (the vertex values interpolated along the edge), so it does not move with where the first vertex past the zone's edge falls; with `face_centres` over the faces none of whose vertices is in a zone. 0 (and no pads): only the support vertices are left out (with `face_centres` the faces touching them); 0 with pads: the stress at the pads' edges."))
         .param(ParamDecl::choice("stress_sampling", StressSampling::RecoveredVertices).doc("Where `min_von_mises_pa`, `max_von_mises_pa` and `max_von_mises_outside_supports_pa` are taken. `recovered_vertices` (default): at the vertices, from the membrane forces and moments recovered there by superconvergent patch recovery (Zienkiewicz and Zhu 1992: per vertex a linear least-squares fit to the element-centre resultants of its elements in its tangent frame; a boundary vertex from its interior neighbours' fits), so a stress rising towards a free edge or a support is taken at the edge, not a third of an element inside it; on a simply supported plate nearer Navier's maximum than the face centres at every mesh (see docs/structure.md). `face_centres`: the element centres, each face's largest. The per-face fields and `von_mises_pa` stay at the centres, the per-vertex ones are the recovered values."))
         .param(ParamDecl::number("max_memory_gb", 0.0).range(0.0, 1e6).unit("GB").doc("Largest memory the assembly and the sparse factorisation may take, checked against an estimate before either allocates; 0: 80 % of the memory available when the analysis starts."))
@@ -296,11 +298,31 @@ impl NodeType for FeAnalysis {
             return Err(NodeError::failed(format!("support vertex {v} is not a vertex of the mesh ({} vertices): choose the supports on this mesh", mesh.vertex_count())));
         }
         let hold: PadHold = p.choice("support_pad")?;
+        if engine == Engine::Calculix && hold == PadHold::Bearing {
+            return Err(NodeError::param("support_pad", "engine = calculix does not take bearings: use `support_pad = each_vertex` or engine heliform"));
+        }
         if engine == Engine::Calculix && hold == PadHold::RigidFooting {
             return Err(NodeError::param("support_pad", "engine = calculix does not take rigid footings: use `support_pad = each_vertex` or engine heliform"));
         }
         let pad_radius = p.number("support_pad_radius_m")?;
         let padded = support_pads(&nodes, &triangles, &fixity, pad_radius, hold);
+        let bearings = if hold == PadHold::Bearing {
+            bearing_pads(
+                &nodes,
+                &triangles,
+                &element_tris,
+                &element_quads,
+                &fixity,
+                pad_radius,
+                p.number("pad_bearing_stiffness_n_m3")?,
+            )
+            .map_err(|e| match e {
+                BearingError::Stiffness { .. } => NodeError::param("pad_bearing_stiffness_n_m3", e),
+                e => NodeError::param("support_pad_radius_m", e),
+            })?
+        } else {
+            Vec::new()
+        };
         let model = ShellModel {
             nodes: &nodes,
             triangles: &element_tris,
@@ -310,7 +332,7 @@ impl NodeType for FeAnalysis {
             material: material(p)?,
             loads: &loads,
             rigid_footings: &padded.rigid_footings,
-            bearings: &[],
+            bearings: &bearings,
         };
         ctx.check_cancelled()?;
         let options = SolverOptions {

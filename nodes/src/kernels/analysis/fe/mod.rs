@@ -59,7 +59,11 @@
 //! * Nodes referenced by no triangle carry no dofs: they are listed in
 //!   [`ShellResults::unused_nodes`] with zero displacement.
 //!
-//! Files: `model.rs` (types, checks), `assemble.rs`, `solve.rs`, `post.rs` (results),
+//! * **Bearings** ([`ShellModel::bearings`], `bearing.rs`): Winkler foundations under the
+//!   supports, `k_s ∫ Nᵀ N dA` over the shell inside each support's ball, added to the
+//!   stiffness of the translations they act in; their reactions summed at the support vertex.
+//!
+//! Files: `model.rs` (types, checks), `assemble.rs`, `bearing.rs`, `solve.rs`, `post.rs` (results),
 //! `restraint.rs` (support sufficiency), `element.rs` (DKT + Allman), `element_quad.rs` (MITC4),
 //! `element_quad_curved.rs` (curved MITC4),
 //! `models.rs` (benchmarks);

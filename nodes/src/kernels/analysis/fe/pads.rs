@@ -20,13 +20,18 @@ pub enum PadHold {
     /// directions at the support node (a rigid footing on the support's bearing: on a pinned
     /// support it may rotate).
     RigidFooting,
+    /// An elastic bearing (Winkler foundation, [`super::bearing`]) under the part of the shell
+    /// inside the pad's ball, in the support's fixed translations; the support vertex is not
+    /// held in them itself (its fixed rotations, if any, stay).
+    Bearing,
 }
 
 /// Supports enlarged to pads.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PaddedSupports {
     /// The supports of the analysis: for `EachVertex` every pad node with its support's
-    /// directions (sorted by node), for `RigidFooting` the input supports.
+    /// directions (sorted by node), for `RigidFooting` the input supports, for `Bearing` the
+    /// input supports' fixed rotations (the bearing takes their translations).
     pub supports: Vec<(u32, [bool; 6])>,
     /// For `RigidFooting`: one per support whose pad has nodes besides its own.
     pub rigid_footings: Vec<RigidFooting>,
@@ -149,6 +154,15 @@ pub fn support_pads(
                 pad_of,
             }
         }
+        PadHold::Bearing => PaddedSupports {
+            supports: supports
+                .iter()
+                .map(|&(v, f)| (v, [false, false, false, f[3], f[4], f[5]]))
+                .filter(|s| s.1.iter().any(|&f| f))
+                .collect(),
+            rigid_footings: Vec::new(),
+            pad_of,
+        },
     }
 }
 
