@@ -201,6 +201,19 @@ fn an_unsupported_part_is_a_mechanism_error() {
     );
 }
 
+/// The plate's load, 1 kN/m2 on 100 m2, and the reactions balancing it to 1e-9.
+fn assert_plate_balanced(e: &Evaluation, case: &str) {
+    let numbers = |port: &str| e.output(port).unwrap().as_numbers().unwrap().to_vec();
+    let (applied, reactions) = (numbers("fe.applied_load_n"), numbers("fe.reaction_sum_n"));
+    assert!((applied[2] + 100_000.0).abs() < 1e-6, "{case}");
+    for k in 0..3 {
+        assert!(
+            (applied[k] + reactions[k]).abs() <= 1e-9 * 100_000.0,
+            "{case}: component {k}"
+        );
+    }
+}
+
 /// A simply supported square plate (side 10 m, t = 0.1 m, E = 30 GPa, nu = 0.3) under 1 kN/m2.
 fn plate(fix: &str) -> Json {
     json!({ "heliform": 1, "nodes": {
@@ -241,26 +254,7 @@ fn fe_reproduces_timoshenkos_square_plates_and_balances_its_reactions() {
             "{fix}: {w} vs {}",
             coefficient * qa4_d
         );
-        let applied = e
-            .output("fe.applied_load_n")
-            .unwrap()
-            .as_numbers()
-            .unwrap()
-            .to_vec();
-        let reactions = e
-            .output("fe.reaction_sum_n")
-            .unwrap()
-            .as_numbers()
-            .unwrap()
-            .to_vec();
-        // 1 kN/m2 on 100 m2.
-        assert!((applied[2] + 100_000.0).abs() < 1e-6);
-        for k in 0..3 {
-            assert!(
-                (applied[k] + reactions[k]).abs() <= 1e-9 * 100_000.0,
-                "{fix}: component {k}"
-            );
-        }
+        assert_plate_balanced(&e, &fix);
         let shell = mesh(&e, "fe.mesh");
         assert_eq!(shell.vertex_fields["displacement_m"].components, 3);
         assert_eq!(
@@ -595,25 +589,7 @@ fn bearing_pads_carry_the_plate_and_balance_its_load() {
         p["support_pad_radius_m"] = json!(1.0);
         p["pad_bearing_stiffness_n_m3"] = json!(1e9);
         let e = run(doc.clone());
-        let applied = e
-            .output("fe.applied_load_n")
-            .unwrap()
-            .as_numbers()
-            .unwrap()
-            .to_vec();
-        let reactions = e
-            .output("fe.reaction_sum_n")
-            .unwrap()
-            .as_numbers()
-            .unwrap()
-            .to_vec();
-        assert!((applied[2] + 100_000.0).abs() < 1e-6);
-        for k in 0..3 {
-            assert!(
-                (applied[k] + reactions[k]).abs() <= 1e-9 * 100_000.0,
-                "{split}: {k}"
-            );
-        }
+        assert_plate_balanced(&e, split);
         assert!(number(&e, "fe.max_displacement_m").is_finite());
     }
     doc["nodes"]["fe"]["params"]["engine"] = json!("calculix");

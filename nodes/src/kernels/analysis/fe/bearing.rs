@@ -20,6 +20,7 @@
 //! cell edge whose both ends are outside while its middle dips into the ball (at most
 //! `L³ / (8 r)` per such cell).
 
+use super::element::v3;
 use super::pads::support_zones;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -136,22 +137,15 @@ impl Element {
                 (d(0), d(1))
             }
         };
-        norm(cross(dxi, deta))
+        v3(dxi).cross(&v3(deta)).norm()
     }
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    (v3(a) - v3(b)).into()
 }
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (v3(a) - v3(b)).norm()
 }
 
 /// The ball the bearing acts in.
@@ -164,8 +158,7 @@ struct Ball {
 impl Ball {
     /// Negative inside, positive outside.
     fn level(&self, x: [f64; 3]) -> f64 {
-        let d = sub(x, self.centre);
-        d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - self.radius * self.radius
+        (v3(x) - v3(self.centre)).norm_squared() - self.radius * self.radius
     }
 }
 
@@ -267,13 +260,13 @@ fn integrate_cell(
     let centroid: [f64; 3] = std::array::from_fn(|i| mapped.iter().map(|x| x[i]).sum::<f64>() / k);
     let reach = mapped
         .iter()
-        .map(|&x| norm(sub(x, centroid)))
+        .map(|&x| distance(x, centroid))
         .fold(0.0, f64::max);
-    if norm(sub(centroid, ball.centre)) > ball.radius + reach {
+    if distance(centroid, ball.centre) > ball.radius + reach {
         return;
     }
     let size = (0..mapped.len())
-        .map(|i| norm(sub(mapped[i], mapped[(i + 1) % mapped.len()])))
+        .map(|i| distance(mapped[i], mapped[(i + 1) % mapped.len()]))
         .fold(0.0, f64::max);
     if size <= CELL_FRACTION * ball.radius || depth >= MAX_DEPTH {
         // Clip at the edges' crossings (Sutherland-Hodgman against the ball).
@@ -372,7 +365,7 @@ pub fn bearing_pads(
         .collect();
     for (i, a) in borne.iter().enumerate() {
         for b in &borne[i + 1..] {
-            let d = norm(sub(nodes[a.0 as usize], nodes[b.0 as usize]));
+            let d = distance(nodes[a.0 as usize], nodes[b.0 as usize]);
             if a.0 != b.0 && d < 2.0 * radius_m {
                 return Err(BearingError::Overlap {
                     first: a.0,
