@@ -358,15 +358,18 @@ pub fn bearing_pads(
             value: stiffness_n_m3,
         });
     }
-    let borne: Vec<(u32, [bool; 3])> = supports
-        .iter()
-        .filter(|s| s.1[..3].iter().any(|&f| f))
-        .map(|s| (s.0, [s.1[0], s.1[1], s.1[2]]))
-        .collect();
+    // One bearing per support vertex (repeated supports OR-ed, as the supports are).
+    let mut borne: Vec<(u32, [bool; 3])> = Vec::new();
+    for &(v, f) in supports.iter().filter(|s| s.1[..3].iter().any(|&f| f)) {
+        match borne.iter_mut().find(|b| b.0 == v) {
+            Some(b) => (0..3).for_each(|k| b.1[k] |= f[k]),
+            None => borne.push((v, [f[0], f[1], f[2]])),
+        }
+    }
     for (i, a) in borne.iter().enumerate() {
         for b in &borne[i + 1..] {
             let d = distance(nodes[a.0 as usize], nodes[b.0 as usize]);
-            if a.0 != b.0 && d < 2.0 * radius_m {
+            if d < 2.0 * radius_m {
                 return Err(BearingError::Overlap {
                     first: a.0,
                     second: b.0,
@@ -729,6 +732,14 @@ mod tests {
             bearing_pads(&nodes, &tris, &tris, &[], &s, 0.0, 1e9),
             Err(BearingError::Radius { .. })
         ));
+        // A vertex supported twice (uz, then ux uy) has one bearing, in the three directions.
+        let twice = [
+            (0u32, [false, false, true, false, false, false]),
+            (0, [true, true, false, false, false, false]),
+        ];
+        let pads = bearing_pads(&nodes, &tris, &tris, &[], &twice, 0.5, 1e9).unwrap();
+        assert_eq!(pads.len(), 1);
+        assert_eq!(pads[0].directions, [true; 3]);
         assert!(matches!(
             bearing_pads(&nodes, &tris, &tris, &[], &s, 0.5, -1.0),
             Err(BearingError::Stiffness { .. })

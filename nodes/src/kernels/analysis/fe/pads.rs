@@ -364,6 +364,14 @@ mod tests {
             assert_eq!(pads.supports, supports);
             assert!(pads.rigid_footings.is_empty());
         }
+        // A bearing takes the supports' translations; a clamp keeps its rotations held.
+        let pads = support_pads(&nodes, &tris, &supports, 1.5, PadHold::Bearing);
+        assert_eq!(
+            pads.supports,
+            vec![(id(3, 3), [false, false, false, true, true, true])]
+        );
+        // The pads' vertices as ever: two 3 x 3 blocks sharing (2, 2).
+        assert_eq!(pads.pad_of.iter().filter(|p| p.is_some()).count(), 17);
         // Two centres 2 apart, radius 1.5: (2, 3) is 1 from (1, 3) and 1 from (3, 3): the
         // lower index; (2, 4) is sqrt 2 from both, the same; (3, 4) only near the second.
         let near = nearest_centre_within(&nodes, &tris, &[id(1, 3), id(3, 3)], 1.5);
