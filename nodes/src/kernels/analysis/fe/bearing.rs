@@ -455,14 +455,12 @@ mod tests {
     /// 4e-5, with room for the cells that are not cut along a whole circle.
     const AREA_TOL: f64 = 1e-4;
 
+    /// Nodes, triangles and quads of a plate.
+    type Plate = (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<[u32; 4]>);
+
     /// An `n x m` grid of spacing `h` (triangles, and the same cells as quads), its interior
     /// vertices moved off the grid by up to `jitter` of `h` in a fixed pattern.
-    fn plate(
-        n: usize,
-        m: usize,
-        h: f64,
-        jitter: f64,
-    ) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<[u32; 4]>) {
+    fn plate(n: usize, m: usize, h: f64, jitter: f64) -> Plate {
         let (nodes, tris) = grid(n, m, false, |i, j| {
             let interior = i > 0 && j > 0 && i < n && j < m;
             let (dx, dy) = if interior {
