@@ -369,7 +369,7 @@ def main():
             if k != 1:
                 raise SystemExit("--hold-first-pads needs the first level 1 (the form mesh itself)")
             first_pads = list(pads)
-        per_pad = per_pad_counts(v, held, list(pads)) if graph_supports is supports or a.pad_rule == "faces" else "-"
+        per_pad = per_pad_counts(v, held, list(pads)) if (graph_supports is supports or a.pad_rule == "faces") and a.hold != "bearing" else "-"
         d, s, so = r["fe.max_displacement_m"], r["fe.max_von_mises_pa"], r["fe.max_von_mises_outside_supports_pa"]
         if explicit:
             field = ply_vertex_field(os.path.join(a.out, f"fe{k}.ply"), "recovered_von_mises_max_pa")

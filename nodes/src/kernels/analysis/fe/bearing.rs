@@ -447,6 +447,7 @@ pub fn bearing_pads(
 #[cfg(test)]
 mod tests {
     use super::super::models::{grid, grid_quads};
+    use super::super::tests::on_one_and_two_threads;
     use super::super::{analyze_shell, Loads, Material, ShellModel, ShellResults, SolverOptions};
     use super::*;
 
@@ -701,15 +702,7 @@ mod tests {
             .unwrap();
             (pads, r)
         };
-        let p1 = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let p2 = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        let (a, b) = (p1.install(go), p2.install(go));
+        let (a, b) = on_one_and_two_threads(go);
         assert_eq!(a.0, b.0);
         assert_eq!(a.1, b.1);
     }

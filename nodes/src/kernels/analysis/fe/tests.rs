@@ -887,17 +887,8 @@ fn deterministic_across_thread_counts() {
         (quads, QuadElement::Curved),
     ];
     for (mesh, qe) in cases {
-        let go = || run_quads(&mesh, 0.08, Material::c30_37(), &loads, 1e-3, qe);
-        let p1 = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let p2 = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        let a = p1.install(go);
-        let b = p2.install(go);
+        let (a, b) =
+            on_one_and_two_threads(|| run_quads(&mesh, 0.08, Material::c30_37(), &loads, 1e-3, qe));
         assert_eq!(a, b);
         assert_equilibrium(&a, &mesh.nodes);
     }
@@ -1092,4 +1083,15 @@ fn centre_split_dome_is_ahead_of_calculix_s4_on_the_same_quads() {
         eprintln!("shorter diagonal, n {n}: apex valence {valence}");
         assert_ne!(valence, 6);
     }
+}
+
+/// `go` run on one thread and on two.
+pub(super) fn on_one_and_two_threads<T: Send>(go: impl Fn() -> T + Send + Sync) -> (T, T) {
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    (pool(1).install(&go), pool(2).install(&go))
 }
