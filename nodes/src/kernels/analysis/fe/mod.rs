@@ -59,7 +59,11 @@
 //! * Nodes referenced by no triangle carry no dofs: they are listed in
 //!   [`ShellResults::unused_nodes`] with zero displacement.
 //!
-//! Files: `model.rs` (types, checks), `assemble.rs`, `solve.rs`, `post.rs` (results),
+//! * **Bearings** ([`ShellModel::bearings`], `bearing.rs`): Winkler foundations under the
+//!   supports, `k_s ∫ Nᵀ N dA` over the shell inside each support's ball, added to the
+//!   stiffness of the translations they act in; their reactions summed at the support vertex.
+//!
+//! Files: `model.rs` (types, checks), `assemble.rs`, `bearing.rs`, `solve.rs`, `post.rs` (results),
 //! `restraint.rs` (support sufficiency), `element.rs` (DKT + Allman), `element_quad.rs` (MITC4),
 //! `element_quad_curved.rs` (curved MITC4),
 //! `models.rs` (benchmarks);
@@ -93,6 +97,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod assemble;
+pub mod bearing;
 pub mod calculix;
 mod element;
 mod element_quad;
@@ -110,6 +115,7 @@ mod tests;
 mod tests_quad;
 
 pub use assemble::{assemble, AssembledSystem, SHORT_EDGE_RATIO};
+pub use bearing::{bearing_pads, BearingError, BearingPad};
 pub use element_quad::{quad_is_analysable, QuadElement};
 pub use model::{
     available_memory_bytes, CollapsedTriangle, ElementResult, FeError, LoadLumping, Loads,

@@ -20,13 +20,18 @@ pub enum PadHold {
     /// directions at the support node (a rigid footing on the support's bearing: on a pinned
     /// support it may rotate).
     RigidFooting,
+    /// An elastic bearing (Winkler foundation, [`super::bearing`]) under the part of the shell
+    /// inside the pad's ball, in the support's fixed translations; the support vertex is not
+    /// held in them itself (its fixed rotations, if any, stay).
+    Bearing,
 }
 
 /// Supports enlarged to pads.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PaddedSupports {
     /// The supports of the analysis: for `EachVertex` every pad node with its support's
-    /// directions (sorted by node), for `RigidFooting` the input supports.
+    /// directions (sorted by node), for `RigidFooting` the input supports, for `Bearing` the
+    /// input supports' fixed rotations (the bearing takes their translations).
     pub supports: Vec<(u32, [bool; 6])>,
     /// For `RigidFooting`: one per support whose pad has nodes besides its own.
     pub rigid_footings: Vec<RigidFooting>,
@@ -149,6 +154,15 @@ pub fn support_pads(
                 pad_of,
             }
         }
+        PadHold::Bearing => PaddedSupports {
+            supports: supports
+                .iter()
+                .map(|&(v, f)| (v, [false, false, false, f[3], f[4], f[5]]))
+                .filter(|s| s.1.iter().any(|&f| f))
+                .collect(),
+            rigid_footings: Vec::new(),
+            pad_of,
+        },
     }
 }
 
@@ -350,6 +364,14 @@ mod tests {
             assert_eq!(pads.supports, supports);
             assert!(pads.rigid_footings.is_empty());
         }
+        // A bearing takes the supports' translations; a clamp keeps its rotations held.
+        let pads = support_pads(&nodes, &tris, &supports, 1.5, PadHold::Bearing);
+        assert_eq!(
+            pads.supports,
+            vec![(id(3, 3), [false, false, false, true, true, true])]
+        );
+        // The pads' vertices as ever: two 3 x 3 blocks sharing (2, 2).
+        assert_eq!(pads.pad_of.iter().filter(|p| p.is_some()).count(), 17);
         // Two centres 2 apart, radius 1.5: (2, 3) is 1 from (1, 3) and 1 from (3, 3): the
         // lower index; (2, 4) is sqrt 2 from both, the same; (3, 4) only near the second.
         let near = nearest_centre_within(&nodes, &tris, &[id(1, 3), id(3, 3)], 1.5);
@@ -420,6 +442,7 @@ mod tests {
             },
             loads: &loads,
             rigid_footings: std::slice::from_ref(&footing),
+            bearings: &[],
         };
         let r = analyze_shell(&model, &SolverOptions::default()).unwrap();
         let ei = e * b * t.powi(3) / 12.0;
@@ -475,6 +498,7 @@ mod tests {
                 material: Material::c30_37(),
                 loads: &loads,
                 rigid_footings: &pads.rigid_footings,
+                bearings: &[],
             };
             (
                 pads.clone(),
@@ -525,6 +549,7 @@ mod tests {
             material: Material::c30_37(),
             loads: &loads,
             rigid_footings: std::slice::from_ref(&footing),
+            bearings: &[],
         };
         match analyze_shell(&model, &SolverOptions::default()) {
             Err(FeError::Mechanism { directions, .. }) => {

@@ -316,6 +316,7 @@ pub(super) fn run_quads(
         material,
         loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     let options = SolverOptions {
         drilling_alpha: alpha,
@@ -627,6 +628,7 @@ fn single_triangle_pinned_at_corners() {
         material: m,
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     let r = analyze_shell(&model, &SolverOptions::default()).unwrap();
     assert!(r.max_displacement_m == 0.0);
@@ -656,6 +658,7 @@ fn mechanism_is_reported_with_directions_and_vertices() {
         material: mat(1e9, 0.3),
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     match analyze_shell(&model, &SolverOptions::default()) {
         Err(FeError::Mechanism {
@@ -689,6 +692,7 @@ fn mechanism_is_reported_with_directions_and_vertices() {
         material: mat(1e9, 0.3),
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     match analyze_shell(&model, &SolverOptions::default()) {
         Err(FeError::Mechanism { vertices, .. }) => assert_eq!(vertices, vec![25, 26, 27]),
@@ -709,6 +713,7 @@ fn bad_inputs_give_errors_not_nan() {
         material: mat(1e9, 0.3),
         loads: &loads,
         rigid_footings: &[],
+        bearings: &[],
     };
     let o = SolverOptions::default();
     assert!(matches!(
@@ -882,17 +887,8 @@ fn deterministic_across_thread_counts() {
         (quads, QuadElement::Curved),
     ];
     for (mesh, qe) in cases {
-        let go = || run_quads(&mesh, 0.08, Material::c30_37(), &loads, 1e-3, qe);
-        let p1 = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let p2 = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        let a = p1.install(go);
-        let b = p2.install(go);
+        let (a, b) =
+            on_one_and_two_threads(|| run_quads(&mesh, 0.08, Material::c30_37(), &loads, 1e-3, qe));
         assert_eq!(a, b);
         assert_equilibrium(&a, &mesh.nodes);
     }
@@ -1087,4 +1083,15 @@ fn centre_split_dome_is_ahead_of_calculix_s4_on_the_same_quads() {
         eprintln!("shorter diagonal, n {n}: apex valence {valence}");
         assert_ne!(valence, 6);
     }
+}
+
+/// `go` run on one thread and on two.
+pub(super) fn on_one_and_two_threads<T: Send>(go: impl Fn() -> T + Send + Sync) -> (T, T) {
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    (pool(1).install(&go), pool(2).install(&go))
 }
