@@ -600,3 +600,107 @@ fn bearing_pads_carry_the_plate_and_balance_its_load() {
         error_of(&e, "fe")
     );
 }
+
+/// The zones `max_von_mises_outside_supports_pa` leaves out reach `support_pad_radius_m +
+/// stress_exclusion_radius_m` from each support vertex: on a flat plate pinned at its corners
+/// (where straight-line and along-the-mesh distances agree) the node's maximum and its place
+/// equal the largest of the exported recovered field over the vertices beyond that distance and
+/// the points where an edge crosses it (the field linear along the edge), found here directly;
+/// the zones are wide enough to take in the free edges' midpoints, where the plate's stress
+/// peaks, so a zone of the pad alone or of the exclusion alone gives another maximum.
+#[test]
+fn the_stress_outside_the_support_zones_leaves_out_pad_plus_exclusion() {
+    let mut doc = plate("simple");
+    doc["nodes"]["s"]["params"]["rules"] = json!([{ "select": "corners", "fix": "pinned" }]);
+    let (pad, exclusion) = (1.0, 4.6);
+    let p = &mut doc["nodes"]["fe"]["params"];
+    p["support_pad_radius_m"] = json!(pad);
+    p["stress_exclusion_radius_m"] = json!(exclusion);
+    let e = run(doc);
+    let m = mesh(&e, "fe.mesh");
+    let field = &m.vertex_fields["recovered_von_mises_max_pa"].values;
+    let (lo, hi) = m
+        .vertices
+        .iter()
+        .fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), v| {
+            (
+                [lo[0].min(v[0]), lo[1].min(v[1])],
+                [hi[0].max(v[0]), hi[1].max(v[1])],
+            )
+        });
+    let corners = [
+        [lo[0], lo[1]],
+        [hi[0], lo[1]],
+        [hi[0], hi[1]],
+        [lo[0], hi[1]],
+    ];
+    let near = |p: [f64; 2]| {
+        corners
+            .iter()
+            .map(|c| ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt())
+            .fold(f64::MAX, f64::min)
+    };
+    let expected = |radius: f64| {
+        let mut best = (f64::MIN, [0.0; 2]);
+        for (i, v) in m.vertices.iter().enumerate() {
+            if near([v[0], v[1]]) > radius && field[i] > best.0 {
+                best = (field[i], [v[0], v[1]]);
+            }
+        }
+        for f in m.faces() {
+            for k in 0..f.len() {
+                let (a, b) = (f[k] as usize, f[(k + 1) % f.len()] as usize);
+                let (pa, pb) = (m.vertices[a], m.vertices[b]);
+                let at = |s: f64| [pa[0] + s * (pb[0] - pa[0]), pa[1] + s * (pb[1] - pa[1])];
+                // where the edge crosses the circle about each corner, by bisection
+                for c in &corners {
+                    let d = |s: f64| {
+                        let x = at(s);
+                        ((x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2)).sqrt() - radius
+                    };
+                    if d(0.0).signum() == d(1.0).signum() {
+                        continue;
+                    }
+                    let (mut s0, mut s1) = (0.0, 1.0);
+                    for _ in 0..80 {
+                        let s = 0.5 * (s0 + s1);
+                        if d(s).signum() == d(0.0).signum() {
+                            s0 = s
+                        } else {
+                            s1 = s
+                        }
+                    }
+                    let s = 0.5 * (s0 + s1);
+                    let value = (1.0 - s) * field[a] + s * field[b];
+                    if near(at(s)) >= radius * (1.0 - 1e-9) && value > best.0 {
+                        best = (value, at(s));
+                    }
+                }
+            }
+        }
+        best
+    };
+    let best = expected(pad + exclusion);
+    let node = number(&e, "fe.max_von_mises_outside_supports_pa");
+    assert!(
+        (node - best.0).abs() <= 1e-9 * best.0,
+        "{node} against {}",
+        best.0
+    );
+    let at = e
+        .output("fe.max_von_mises_outside_supports_at")
+        .unwrap()
+        .as_numbers()
+        .unwrap()
+        .to_vec();
+    let gap = ((at[0] - best.1[0]).powi(2) + (at[1] - best.1[1]).powi(2)).sqrt();
+    assert!(gap < 1e-6, "at {at:?}, expected {:?}", best.1);
+    for other in [pad, exclusion] {
+        let o = expected(other).0;
+        assert!(
+            o > 1.01 * best.0,
+            "a zone of {other} m gives {o}, not above {}",
+            best.0
+        );
+    }
+}

@@ -74,6 +74,8 @@ pub enum CalculixError {
     NoSurfaceFrame { vertex: u32, fixed: String },
     #[error("rigid footings are not written to CalculiX decks: hold the pads vertex by vertex (`support_pad = each_vertex`) or use engine heliform")]
     RigidFootings,
+    #[error("bearings are not written to CalculiX decks: hold the pads vertex by vertex (`support_pad = each_vertex`) or use engine heliform")]
+    Bearings,
     #[error("triangles and quads in one CalculiX deck would join S6 and S4 shells along edges where only the S6 has a mid-side node: give quads only (S4) or triangles only (S6), or use engine heliform")]
     MixedElements,
     #[error("CalculiX could not be run in a temporary folder: {0}")]
@@ -106,6 +108,9 @@ pub fn analyze_shell_calculix(
     check_inputs(model, options)?;
     if !model.rigid_footings.is_empty() {
         return Err(CalculixError::RigidFootings);
+    }
+    if !model.bearings.is_empty() {
+        return Err(CalculixError::Bearings);
     }
     let tool = match tool {
         Some(t) => t,

@@ -304,3 +304,47 @@ fn fortran_numbers_with_three_digit_exponents_are_read() {
     assert_eq!(super::parse::number("-1.234567-105"), Some(-1.234567e-105));
     assert_eq!(super::parse::number("abc"), None);
 }
+
+#[test]
+fn pads_a_deck_cannot_hold_are_refused_before_calculix_runs() {
+    // No tool is needed: the model is refused before one is looked for or run.
+    let (nodes, tris, supports, loads) = strip(2, 1.0, 0.2, 1.0);
+    let bearing = super::super::BearingPad {
+        support: supports[0].0,
+        directions: [true; 3],
+        stiffness_n_m3: 1e8,
+        area_matrix: vec![([supports[0].0, supports[0].0], 0.01)],
+    };
+    let footing = super::super::RigidFooting {
+        reference: supports[0].0,
+        vertices: vec![supports[1].0],
+    };
+    let base = ShellModel {
+        nodes: &nodes,
+        triangles: &tris,
+        quads: &[],
+        supports: &supports,
+        thickness_m: 0.01,
+        material: Material::c30_37(),
+        loads: &loads,
+        rigid_footings: &[],
+        bearings: &[],
+    };
+    let missing = || Some(std::path::PathBuf::from("/nonexistent/ccx"));
+    let options = SolverOptions::default();
+    let bearings = [bearing];
+    let with_bearing = ShellModel {
+        bearings: &bearings,
+        ..base
+    };
+    let e = analyze_shell_calculix(&with_bearing, &options, missing(), &Unmonitored).unwrap_err();
+    assert!(matches!(e, CalculixError::Bearings), "{e}");
+    assert!(e.to_string().contains("support_pad = each_vertex"), "{e}");
+    let footings = [footing];
+    let with_footing = ShellModel {
+        rigid_footings: &footings,
+        ..base
+    };
+    let e = analyze_shell_calculix(&with_footing, &options, missing(), &Unmonitored).unwrap_err();
+    assert!(matches!(e, CalculixError::RigidFootings), "{e}");
+}
