@@ -102,6 +102,7 @@ pub mod calculix;
 mod element;
 mod element_quad;
 mod element_quad_curved;
+pub mod mesh_analysis;
 mod model;
 pub mod models;
 pub mod pads;
