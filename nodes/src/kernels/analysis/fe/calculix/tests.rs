@@ -272,20 +272,30 @@ fn a_calculix_error_is_reported_with_its_own_message() {
     }
 }
 
+/// The strip of [`strip`] as a 10 mm C30/37 shell with no pads.
+fn strip_shell<'a>(
+    nodes: &'a [[f64; 3]],
+    triangles: &'a [[u32; 3]],
+    supports: &'a [(u32, [bool; 6])],
+    loads: &'a Loads,
+) -> ShellModel<'a> {
+    ShellModel {
+        nodes,
+        triangles,
+        quads: &[],
+        supports,
+        thickness_m: 0.01,
+        material: Material::c30_37(),
+        loads,
+        rigid_footings: &[],
+        bearings: &[],
+    }
+}
+
 #[test]
 fn a_missing_tool_is_a_clear_error() {
     let (nodes, tris, supports, loads) = strip(2, 1.0, 0.2, 1.0);
-    let model = ShellModel {
-        nodes: &nodes,
-        triangles: &tris,
-        quads: &[],
-        supports: &supports,
-        thickness_m: 0.01,
-        material: Material::c30_37(),
-        loads: &loads,
-        rigid_footings: &[],
-        bearings: &[],
-    };
+    let model = strip_shell(&nodes, &tris, &supports, &loads);
     let missing = std::path::PathBuf::from("/nonexistent/ccx");
     let e = analyze_shell_calculix(
         &model,
@@ -319,17 +329,7 @@ fn pads_a_deck_cannot_hold_are_refused_before_calculix_runs() {
         reference: supports[0].0,
         vertices: vec![supports[1].0],
     };
-    let base = ShellModel {
-        nodes: &nodes,
-        triangles: &tris,
-        quads: &[],
-        supports: &supports,
-        thickness_m: 0.01,
-        material: Material::c30_37(),
-        loads: &loads,
-        rigid_footings: &[],
-        bearings: &[],
-    };
+    let base = strip_shell(&nodes, &tris, &supports, &loads);
     let missing = || Some(std::path::PathBuf::from("/nonexistent/ccx"));
     let options = SolverOptions::default();
     let bearings = [bearing];
