@@ -272,6 +272,8 @@ def main():
                          "faces whose centre is within --radius of a support, held as point supports")
     ap.add_argument("--snap-pads", action="store_true",
                     help="move the vertices nearest each pad's circle onto it (snap_pads) before the analysis")
+    ap.add_argument("--fe-param", action="append", default=[], metavar="NAME=JSON",
+                    help="any other FEAnalysis param, e.g. drilling_alpha=0.1 (repeatable)")
     ap.add_argument("--out", default="/tmp/heimberg_pads")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -305,6 +307,9 @@ def main():
     fe_params["quad_split"] = a.quad_split
     fe_params["stress_sampling"] = a.stress_sampling
     fe_params["quad_element"] = a.quad_element
+    for item in a.fe_param:
+        name, _, value = item.partition("=")
+        fe_params[name] = json.loads(value)
     print(f"engine {a.engine}; form found at {a.form_edge} m; pads of radius {a.radius} m, {a.hold}"
           f"{f' (k_s {a.bearing_stiffness:g} N/m3)' if a.bearing_stiffness else ''}; "
           f"stress outside {a.exclusion} m of the pads, sampled at {a.stress_sampling}; {a.quad_split}, "
