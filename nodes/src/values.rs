@@ -3,7 +3,10 @@
 use heliform_graph::{Data, Hasher};
 use serde_json::{json, Value as Json};
 
+use std::sync::{Arc, Mutex, PoisonError};
+
 use crate::kernels::climate::epw::{Timestamps, Weather};
+use crate::kernels::climate::sky::{DiffuseSkies, SkySubdivision, WeatherSky};
 use crate::kernels::climate::time::format_iso8601_utc;
 use crate::kernels::form::relax::{Behaviour, EdgeLift, SunAttraction, SunRays};
 use crate::kernels::geometry::mesh::{Field, Mesh};
@@ -166,6 +169,75 @@ pub struct WeatherData {
     pub timestamps: Timestamps,
     /// The file's name, for messages.
     pub source: String,
+    /// The hourly skies derived from the weather, computed by the first analysis that needs
+    /// them; not part of the value's content (see [`WeatherSkies`]).
+    pub skies: WeatherSkies,
+}
+
+/// The weather's hourly sun and Perez diffuse skies (by subdivision and Perez samples), each
+/// computed by the first node that asks and then kept with the weather value, so they live as
+/// long as the engine keeps the Weather node's output: every Radiation reading the same weather,
+/// in one run and in every alternative of a design loop, shares one computation. They are
+/// derived from the value's content alone (the records, the location, `timestamps`), so the
+/// value's hash leaves them out; a reader waits while another computes the same entry.
+#[derive(Debug, Default)]
+pub struct WeatherSkies {
+    sun: Slot<WeatherSky>,
+    diffuse: Mutex<Vec<((SkySubdivision, usize), Arc<Slot<DiffuseSkies>>)>>,
+}
+
+/// One derived value, computed once (a failed or cancelled computation leaves it empty).
+#[derive(Debug)]
+struct Slot<T>(Mutex<Option<Arc<T>>>);
+
+impl<T> Default for Slot<T> {
+    fn default() -> Self {
+        Slot(Mutex::new(None))
+    }
+}
+
+impl<T> Slot<T> {
+    fn get_or_compute<E>(&self, compute: impl FnOnce() -> Result<T, E>) -> Result<Arc<T>, E> {
+        let mut slot = self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(v) = slot.as_ref() {
+            return Ok(v.clone());
+        }
+        let v = Arc::new(compute()?);
+        *slot = Some(v.clone());
+        Ok(v)
+    }
+}
+
+impl WeatherSkies {
+    /// The hourly sun and irradiation columns, from `compute` the first time.
+    pub fn sun<E>(
+        &self,
+        compute: impl FnOnce() -> Result<WeatherSky, E>,
+    ) -> Result<Arc<WeatherSky>, E> {
+        self.sun.get_or_compute(compute)
+    }
+
+    /// The diffuse skies of `subdivision` with `perez_samples`, from `compute` the first time.
+    pub fn diffuse<E>(
+        &self,
+        subdivision: SkySubdivision,
+        perez_samples: usize,
+        compute: impl FnOnce() -> Result<DiffuseSkies, E>,
+    ) -> Result<Arc<DiffuseSkies>, E> {
+        let slot = {
+            let mut entries = self.diffuse.lock().unwrap_or_else(PoisonError::into_inner);
+            let key = (subdivision, perez_samples);
+            match entries.iter().find(|(k, _)| *k == key) {
+                Some((_, s)) => s.clone(),
+                None => {
+                    let s = Arc::new(Slot::default());
+                    entries.push((key, s.clone()));
+                    s
+                }
+            }
+        };
+        slot.get_or_compute(compute)
+    }
 }
 
 impl WeatherData {
@@ -483,5 +555,37 @@ impl Data for EdgeLift {
             Some(i) => Err(format!("target height {i} is not finite")),
             None => Ok(()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::Cell;
+
+    #[test]
+    fn the_weathers_skies_are_computed_once_per_discretisation() {
+        // The second reader of an entry gets the first one's value without computing; another
+        // subdivision or sample count is an entry of its own; a failed computation stores
+        // nothing, so the next reader computes.
+        let skies = WeatherSkies::default();
+        let calls = Cell::new(0);
+        let compute = |sub: SkySubdivision, samples: usize| {
+            calls.set(calls.get() + 1);
+            Ok::<_, ()>(DiffuseSkies::empty_for_tests(sub, samples))
+        };
+        let t = SkySubdivision::Tregenza;
+        let r = SkySubdivision::Reinhart { mf: 2 };
+        let a = skies.diffuse(t, 3, || compute(t, 3)).unwrap();
+        let b = skies.diffuse(t, 3, || compute(t, 3)).unwrap();
+        assert!(Arc::ptr_eq(&a, &b));
+        assert_eq!(calls.get(), 1);
+        let c = skies.diffuse(r, 3, || compute(r, 3)).unwrap();
+        let d = skies.diffuse(t, 1, || compute(t, 1)).unwrap();
+        assert_eq!(calls.get(), 3);
+        assert_eq!((c.subdivision, d.perez_samples), (r, 1));
+        assert!(skies.diffuse(r, 2, || Err::<DiffuseSkies, _>(())).is_err());
+        let e = skies.diffuse(r, 2, || compute(r, 2)).unwrap();
+        assert_eq!((e.subdivision, e.perez_samples, calls.get()), (r, 2, 4));
     }
 }

@@ -156,6 +156,54 @@ fn curtain_wall_irradiance_of_an_unshaded_square_hall_matches_pvlib() {
 }
 
 #[test]
+fn radiations_sharing_a_weather_give_what_each_gives_alone() {
+    // The weather value keeps its hourly skies for every reader (per subdivision): a Radiation
+    // whose skies another computed (another direct mode, on one thread or two) gives what it
+    // gives with a weather of its own, every output to the last bit.
+    let dir = tent_folder();
+    let radiation = |sky: &str, direct: &str| json!({ "type": "Radiation", "params": { "sky": sky, "direct": direct, "grid_m": 2.0, "height_m": 1.0 } });
+    let weather =
+        json!({ "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } });
+    let mesh = json!({ "type": "MeshImport", "params": { "path": "tent.obj" } });
+    let shared = json!({ "heliform": 1, "nodes": {
+        "m": mesh, "w": weather,
+        "first": radiation("tregenza", "sun"), "t": radiation("tregenza", "patches"),
+        "r": radiation("reinhart", "sun") },
+        "links": [["m.mesh", "first.mesh"], ["m.mesh", "t.mesh"], ["m.mesh", "r.mesh"],
+                  ["w.weather", "first.weather"], ["w.weather", "t.weather"], ["w.weather", "r.weather"]] });
+    let alone = |id: &str, node: serde_json::Value| {
+        json!({ "heliform": 1, "nodes": { "m": mesh, "w": weather, id: node },
+            "links": [["m.mesh", format!("{id}.mesh")], ["w.weather", format!("{id}.weather")]] })
+    };
+    let hashes = |e: &heliform_graph::Evaluation, id: &str| {
+        let n = e.node(id).unwrap();
+        assert_eq!(n.status, Status::Computed, "{id}: {:?}", n.error);
+        n.outputs
+            .iter()
+            .map(|o| o.as_ref().map(|v| v.content_hash()))
+            .collect::<Vec<_>>()
+    };
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let both = pool.install(|| run_in(&dir, shared.clone()));
+        for (id, node) in [
+            ("t", radiation("tregenza", "patches")),
+            ("r", radiation("reinhart", "sun")),
+        ] {
+            let single = pool.install(|| run_in(&dir, alone(id, node)));
+            assert_eq!(
+                hashes(&both, id),
+                hashes(&single, id),
+                "{id}, {threads} threads"
+            );
+        }
+    }
+}
+
+#[test]
 fn a_canopy_shades_the_curtain_walls_and_lowers_the_cooling() {
     // The same hall with a 2 m canopy all round at the roof's height: the canopy hides the upper
     // sky from the walls (for a 4 m wall, sin(atan(h / 2)) averaged over its height is 0.74 of

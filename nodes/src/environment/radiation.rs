@@ -14,7 +14,9 @@ use crate::kernels::analysis::radiation::shell::{
     analyse, ShellRadiationError, ShellRadiationOptions,
 };
 use crate::kernels::analysis::radiation::{GridLayout, RayOptions};
-use crate::kernels::climate::sky::{DirectMode, SkyOptions, WeatherSky};
+use crate::kernels::climate::sky::{
+    diffuse_skies, DirectMode, HourlyInput, SkyError, SkyOptions, WeatherSky,
+};
 use crate::kernels::geometry::mesh::{Field, Mesh};
 use crate::values::{WeatherData, MESH, WEATHER};
 
@@ -170,7 +172,9 @@ impl NodeType for Radiation {
         };
         let p = ctx.params();
         let w: &WeatherData = ctx.data("weather")?;
-        let hours = WeatherSky::from_weather(&w.weather, w.timestamps)
+        let hours = w
+            .skies
+            .sun(|| WeatherSky::from_weather(&w.weather, w.timestamps))
             .map_err(|e| NodeError::input("weather", e))?;
         let direct = match p.choice("direct")? {
             Direct::Sun => DirectMode::Sun,
@@ -198,14 +202,31 @@ impl NodeType for Radiation {
         let scene = scene(ctx)?;
         let radiance = radiance_run(ctx)?;
         let r = match &radiance {
-            None => analyse(&scene, mesh, &hours.input(), &options, ctx).map_err(|e| match e {
-                ShellRadiationError::Mesh(m) => NodeError::input("mesh", m),
-                ShellRadiationError::Grid(g) => grid_error(g),
-                ShellRadiationError::RayBudget(b) => NodeError::param("grid_m", b),
-                ShellRadiationError::Weather(m) => NodeError::input("weather", m),
-                ShellRadiationError::Model(m) => NodeError::failed(m),
-                ShellRadiationError::Cancelled(_) => NodeError::Cancelled,
-            })?,
+            None => {
+                // The year's diffuse skies depend on the weather and the sky's discretisation
+                // only: kept with the weather value, shared by every reader of it.
+                let diffuse = w
+                    .skies
+                    .diffuse(options.sky.subdivision, options.sky.perez_samples, || {
+                        diffuse_skies(&hours.input(), &options.sky, ctx)
+                    })
+                    .map_err(|e| match e {
+                        SkyError::Cancelled(_) => NodeError::Cancelled,
+                        e => NodeError::input("weather", e),
+                    })?;
+                let input = HourlyInput {
+                    diffuse: Some(&diffuse),
+                    ..hours.input()
+                };
+                analyse(&scene, mesh, &input, &options, ctx).map_err(|e| match e {
+                    ShellRadiationError::Mesh(m) => NodeError::input("mesh", m),
+                    ShellRadiationError::Grid(g) => grid_error(g),
+                    ShellRadiationError::RayBudget(b) => NodeError::param("grid_m", b),
+                    ShellRadiationError::Weather(m) => NodeError::input("weather", m),
+                    ShellRadiationError::Model(m) => NodeError::failed(m),
+                    ShellRadiationError::Cancelled(_) => NodeError::Cancelled,
+                })?
+            }
             Some((tools, run)) => radiance::shell_radiation(
                 &scene,
                 mesh,

@@ -81,6 +81,7 @@ impl NodeType for Weather {
             timestamps,
             source,
             weather,
+            skies: Default::default(),
         };
         let sum = |c: &crate::kernels::climate::epw::Column| {
             Value::number(WeatherData::sum_kwh_m2(&c.values))

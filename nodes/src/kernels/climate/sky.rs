@@ -163,6 +163,8 @@ pub enum SkyError {
         value: f64,
         hint: &'static str,
     },
+    #[error("the precomputed diffuse skies are for {given}, the analysis asks for {wanted}; compute them with the analysis' sky options")]
+    DiffuseMismatch { given: String, wanted: String },
 }
 
 /// All patches of a subdivision, ordered row by row from the horizon, cap last.
@@ -263,6 +265,10 @@ pub struct HourlyInput<'a> {
     pub day_of_year: &'a [u32],
     /// Solar zenith angle, deg (used for the Perez eps/delta/air mass).
     pub zenith_deg: &'a [f64],
+    /// These hours' Perez diffuse skies computed before ([`diffuse_skies`]), used instead of
+    /// evaluating them again; they must be for the same hours and the analysis' subdivision and
+    /// Perez samples. `None`: evaluated hour by hour.
+    pub diffuse: Option<&'a DiffuseSkies>,
 }
 
 /// Why a weather file's hourly sky could not be built.
@@ -345,6 +351,7 @@ impl WeatherSky {
             ghi_wh_m2: &self.ghi_wh_m2,
             day_of_year: &self.day_of_year,
             zenith_deg: &self.zenith_deg,
+            diffuse: None,
         }
     }
 }
@@ -710,6 +717,160 @@ impl SkyPoints {
     }
 }
 
+/// The Perez diffuse part of a year's hourly skies, per patch: each hour's relative radiance
+/// normalised to the hour's diffuse horizontal value (Wh/m2 of radiance x solid angle). It
+/// depends on the weather and the discretisation (`subdivision`, `perez_samples`) only, not on
+/// the direct mode, the ground or any geometry, so one computation serves every analysis of
+/// the same weather and sky ([`HourlyInput::diffuse`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiffuseSkies {
+    pub subdivision: SkySubdivision,
+    pub perez_samples: usize,
+    /// Hours of the year it was computed for.
+    pub hours: usize,
+    /// Per hour, its row in `values`, or `u32::MAX` for an hour without diffuse (DHI 0).
+    row: Vec<u32>,
+    /// `patches` values per row.
+    values: Vec<f64>,
+    patches: usize,
+}
+
+impl DiffuseSkies {
+    /// Whether these skies are the ones `opts` asks for over `hours` hours.
+    pub fn matches(&self, opts: &SkyOptions, hours: usize) -> bool {
+        self.subdivision == opts.subdivision
+            && self.perez_samples == opts.perez_samples
+            && self.hours == hours
+    }
+
+    /// Skies of no hours, for tests of what holds them.
+    #[cfg(test)]
+    pub(crate) fn empty_for_tests(subdivision: SkySubdivision, perez_samples: usize) -> Self {
+        DiffuseSkies {
+            subdivision,
+            perez_samples,
+            hours: 0,
+            row: Vec::new(),
+            values: Vec::new(),
+            patches: 0,
+        }
+    }
+
+    /// Hour `h`'s diffuse values per patch, `None` for an hour without diffuse.
+    fn hour(&self, h: usize) -> Option<&[f64]> {
+        let r = *self.row.get(h)?;
+        (r != u32::MAX).then(|| {
+            let r = r as usize;
+            &self.values[r * self.patches..(r + 1) * self.patches]
+        })
+    }
+}
+
+/// Computes the [`DiffuseSkies`] of `input`'s hours for `opts`' subdivision and Perez samples
+/// (the other options are not used but checked as by [`sky_hours`]).
+pub fn diffuse_skies(
+    input: &HourlyInput,
+    opts: &SkyOptions,
+    monitor: &dyn Monitor,
+) -> Result<DiffuseSkies, SkyError> {
+    check_hourly(input, opts)?;
+    let patches = sky_patches(opts.subdivision)?;
+    let mut perez = PerezDiffuse::new(&patches, opts.perez_samples);
+    let n = input.sun_dirs.len();
+    let lit = input.dhi_wh_m2.iter().filter(|v| **v > 0.0).count();
+    let mut out = DiffuseSkies {
+        subdivision: opts.subdivision,
+        perez_samples: opts.perez_samples,
+        hours: n,
+        row: vec![u32::MAX; n],
+        values: vec![0.0; lit * patches.len()],
+        patches: patches.len(),
+    };
+    let mut next = 0usize;
+    for h in 0..n {
+        if h % 24 == 0 {
+            monitor.checkpoint()?;
+        }
+        if input.dhi_wh_m2[h] > 0.0 {
+            let row = &mut out.values[next * patches.len()..(next + 1) * patches.len()];
+            perez.hour(input, h, PerezIntegration::Rings, row);
+            out.row[h] = next as u32;
+            next += 1;
+        }
+    }
+    Ok(out)
+}
+
+/// The per-hour Perez evaluation over a subdivision's patches, with its scratch.
+struct PerezDiffuse<'p> {
+    patches: &'p [SkyPatch],
+    points: SkyPoints,
+    gradation: Vec<f64>,
+    mean_cos: Vec<f64>,
+    rel: Vec<f64>,
+}
+
+impl<'p> PerezDiffuse<'p> {
+    fn new(patches: &'p [SkyPatch], samples: usize) -> Self {
+        let points = SkyPoints::new(patches, samples);
+        PerezDiffuse {
+            gradation: vec![0.0; points.ring_cz.len()],
+            points,
+            mean_cos: patches.iter().map(|p| p.mean_cos_z()).collect(),
+            rel: vec![0.0; patches.len()],
+            patches,
+        }
+    }
+
+    /// Hour `h`'s diffuse sky (its DHI > 0) into `out`, one value per patch.
+    fn hour(
+        &mut self,
+        input: &HourlyInput,
+        h: usize,
+        integration: PerezIntegration,
+        out: &mut [f64],
+    ) {
+        let dni = input.dni_wh_m2[h];
+        let dhi = input.dhi_wh_m2[h];
+        let s = input.sun_dirs[h];
+        let z = input.zenith_deg[h]
+            .to_radians()
+            .clamp(3f64.to_radians(), PI / 2.0);
+        let (eps, delta) = perez_clearness_brightness(dni, dhi, z, input.day_of_year[h]);
+        let p = perez_parameters(z, eps, delta);
+        // Model sun: the real azimuth at the clamped zenith.
+        let hz = (s[0] * s[0] + s[1] * s[1]).sqrt();
+        let (sx, sy) = if hz > 1e-12 {
+            (s[0] / hz, s[1] / hz)
+        } else {
+            (0.0, 1.0)
+        };
+        let ms = [z.sin() * sx, z.sin() * sy, z.cos()];
+        let rel = &mut self.rel;
+        match integration {
+            PerezIntegration::Rings => self.points.relative_rings(&p, ms, &mut self.gradation, rel),
+            #[cfg(test)]
+            PerezIntegration::Plain => self.points.relative_plain(&p, ms, rel),
+        }
+        let mut horiz = 0.0;
+        for (i, r) in rel.iter_mut().enumerate() {
+            *r *= self.patches[i].solid_angle_sr;
+            horiz += *r * self.mean_cos[i];
+        }
+        if horiz <= 1e-300 {
+            // Degenerate distribution: fall back to a uniform sky (as gendaymtx).
+            for (i, pt) in self.patches.iter().enumerate() {
+                rel[i] = pt.solid_angle_sr;
+            }
+            horiz = PI;
+        }
+        let k = dhi / horiz;
+        for (o, r) in out.iter_mut().zip(rel.iter()) {
+            *o = r * k;
+        }
+    }
+}
+
 fn sky_hours_by(
     input: &HourlyInput,
     opts: &SkyOptions,
@@ -720,11 +881,27 @@ fn sky_hours_by(
     check_hourly(input, opts)?;
     let n = input.sun_dirs.len();
     let patches = sky_patches(opts.subdivision)?;
-    let points = SkyPoints::new(&patches, opts.perez_samples);
-    let mut gradation = vec![0.0; points.ring_cz.len()];
-    let mean_cos: Vec<f64> = patches.iter().map(|p| p.mean_cos_z()).collect();
+    let diffuse = match input.diffuse {
+        Some(d) if d.matches(opts, n) => Some(d),
+        Some(d) => {
+            return Err(SkyError::DiffuseMismatch {
+                given: format!(
+                    "{:?}, {} Perez samples, {} hours",
+                    d.subdivision, d.perez_samples, d.hours
+                ),
+                wanted: format!(
+                    "{:?}, {} Perez samples, {} hours",
+                    opts.subdivision, opts.perez_samples, n
+                ),
+            })
+        }
+        None => None,
+    };
+    // Without precomputed skies, each hour's diffuse by the same evaluation here.
+    let mut perez = diffuse
+        .is_none()
+        .then(|| PerezDiffuse::new(&patches, opts.perez_samples));
     let mut acc = vec![0.0; patches.len()];
-    let mut rel = vec![0.0; patches.len()];
     for h in 0..n {
         // A poll a day: a year of hours takes most of a second.
         if h % 24 == 0 {
@@ -737,39 +914,14 @@ fn sky_hours_by(
         let dhi = input.dhi_wh_m2[h];
         let s = input.sun_dirs[h];
         if dhi > 0.0 {
-            let z = input.zenith_deg[h]
-                .to_radians()
-                .clamp(3f64.to_radians(), PI / 2.0);
-            let (eps, delta) = perez_clearness_brightness(dni, dhi, z, input.day_of_year[h]);
-            let p = perez_parameters(z, eps, delta);
-            // Model sun: the real azimuth at the clamped zenith.
-            let hz = (s[0] * s[0] + s[1] * s[1]).sqrt();
-            let (sx, sy) = if hz > 1e-12 {
-                (s[0] / hz, s[1] / hz)
-            } else {
-                (0.0, 1.0)
-            };
-            let ms = [z.sin() * sx, z.sin() * sy, z.cos()];
-            match integration {
-                PerezIntegration::Rings => points.relative_rings(&p, ms, &mut gradation, &mut rel),
-                #[cfg(test)]
-                PerezIntegration::Plain => points.relative_plain(&p, ms, &mut rel),
-            }
-            let mut horiz = 0.0;
-            for (i, r) in rel.iter_mut().enumerate() {
-                *r *= patches[i].solid_angle_sr;
-                horiz += *r * mean_cos[i];
-            }
-            if horiz <= 1e-300 {
-                // Degenerate distribution: fall back to a uniform sky (as gendaymtx).
-                for (i, pt) in patches.iter().enumerate() {
-                    rel[i] = pt.solid_angle_sr;
+            match (&mut perez, diffuse) {
+                (Some(p), _) => p.hour(input, h, integration, &mut acc),
+                (None, Some(d)) => {
+                    if let Some(v) = d.hour(h) {
+                        acc.copy_from_slice(v);
+                    }
                 }
-                horiz = PI;
-            }
-            let k = dhi / horiz;
-            for i in 0..acc.len() {
-                acc[i] = rel[i] * k;
+                (None, None) => unreachable!("one of the two is set above"),
             }
         }
         if dni > 0.0 {
@@ -968,6 +1120,75 @@ mod tests {
             }
             // about half the year has daylight: the comparison is not over empty hours
             assert!(lit > 4000, "{lit}");
+        }
+    }
+
+    #[test]
+    fn precomputed_diffuse_skies_give_the_same_hours_bit_for_bit() {
+        // The hours from the skies computed before (what a Radiation reading a weather value
+        // shares) against the hours evaluated in the loop, on the shipped year: the same numbers
+        // to the last bit, the direct part added either way; skies of another discretisation
+        // are refused.
+        use crate::kernels::climate::epw::{parse_epw, Timestamps};
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"
+        );
+        let w = parse_epw(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let sky = WeatherSky::from_weather(&w, Timestamps::Utc).unwrap();
+        let plain = sky.input();
+        for (subdivision, direct, samples) in [
+            (
+                SkySubdivision::Tregenza,
+                DirectMode::Patches { nearest: 1 },
+                3,
+            ),
+            (
+                SkySubdivision::Tregenza,
+                DirectMode::Patches { nearest: 4 },
+                1,
+            ),
+            (SkySubdivision::Reinhart { mf: 2 }, DirectMode::Sun, 3),
+        ] {
+            let opts = SkyOptions {
+                subdivision,
+                direct,
+                perez_samples: samples,
+                ..SkyOptions::default()
+            };
+            let diffuse = diffuse_skies(&plain, &opts, &Unmonitored).unwrap();
+            let shared = HourlyInput {
+                diffuse: Some(&diffuse),
+                ..plain
+            };
+            let run = |input: &HourlyInput| {
+                let mut hours: Vec<(Vec<u64>, Option<SunRay>, u64)> = Vec::new();
+                sky_hours(
+                    input,
+                    &opts,
+                    |h| {
+                        hours.push((
+                            h.patch_wh_m2.iter().map(|v| v.to_bits()).collect(),
+                            h.sun,
+                            h.dropped_direct_wh_m2.to_bits(),
+                        ))
+                    },
+                    &Unmonitored,
+                )
+                .unwrap();
+                hours
+            };
+            let (a, b) = (run(&plain), run(&shared));
+            assert_eq!(a.len(), 8760);
+            let lit = a.iter().filter(|h| h.0.iter().any(|&v| v != 0)).count();
+            assert!(lit > 4000, "{lit}");
+            assert!(a == b, "{subdivision:?} {direct:?}: the hours differ");
+            let other = SkyOptions {
+                perez_samples: samples + 1,
+                ..opts
+            };
+            let e = sky_hours(&shared, &other, |_| {}, &Unmonitored).unwrap_err();
+            assert!(matches!(e, SkyError::DiffuseMismatch { .. }), "{e}");
         }
     }
 
