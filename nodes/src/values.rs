@@ -183,8 +183,11 @@ pub struct WeatherData {
 #[derive(Debug, Default)]
 pub struct WeatherSkies {
     sun: Slot<WeatherSky>,
-    diffuse: Mutex<Vec<((SkySubdivision, usize), Arc<Slot<DiffuseSkies>>)>>,
+    diffuse: Mutex<Vec<DiffuseEntry>>,
 }
+
+/// One discretisation's diffuse skies: (subdivision, Perez samples) and its slot.
+type DiffuseEntry = ((SkySubdivision, usize), Arc<Slot<DiffuseSkies>>);
 
 /// One derived value, computed once (a failed or cancelled computation leaves it empty).
 #[derive(Debug)]

@@ -79,7 +79,7 @@ impl NodeType for Radiation {
         .param(ParamDecl::bool("interreflection", true).doc("Add the light the shell's underside reflects onto the grid (off: the direct sky only, through the walls)."))
         .param(ParamDecl::number("floor_reflectance", 0.2).range(0.0, 0.99).doc("Solar reflectance of the floor for the interreflection (0.2: the floor value of the ASHRAE/IES Advanced Energy Design Guides, the low end of the 0.2 to 0.4 range EN 12464-1 4.2.2 recommends)."))
         .param(ParamDecl::number("underside_reflectance", 0.5).range(0.0, 0.99).doc("Reflectance of the shell's underside for the interreflection (light unpainted concrete about 0.5, as Daylight's `shell_reflectance`)."))
-        .param(ParamDecl::choice("reflection_directions", GatherDirections::Standard).doc("How finely the interreflection's gather directions sample the sphere, the one accuracy knob of its cost: `coarse` (592 per hemisphere, about 4x faster), `standard` (2,320) or `fine` (9,232, about 4x slower); the error of each on the Heimberg hall is in docs/environment.md."));
+        .param(ParamDecl::choice("reflection_directions", GatherDirections::Coarse).doc("How finely the interreflection's gather directions sample the sphere, the accuracy knob of its cost: `coarse` (592 per hemisphere), `standard` (2,320) or `fine` (9,232). On the Heimberg shells against `standard`: `coarse` moves every mean and total by under 0.5 % (the reflected part 0.45 %, the below-shell mean 0.1 %) and single grid points by up to 4.5 %, for about 20 % of the node's time; `fine` costs about 1.7x. The table is in docs/environment.md."));
         for g in grid_params().into_iter().chain(radiance_params(ENGINE_DOC)) {
             d = d.param(g);
         }

@@ -53,11 +53,12 @@ pub struct Reflection {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GatherDirections {
-    /// MF:1, 592 directions (cells of about 6 degrees).
+    /// MF:1, 592 directions (cells of about 6 degrees): the default, within 0.5 % of
+    /// `Standard` in every mean and total on the Heimberg shells (docs/environment.md).
+    #[default]
     Coarse,
     /// MF:2, 2,320 directions (cells of about 3 degrees, so a lit floor cell's edge is resolved
     /// to a few per cent of its view factor).
-    #[default]
     Standard,
     /// MF:4, 9,232 directions (cells of about 1.5 degrees).
     Fine,
