@@ -7,9 +7,11 @@ use heliform_nodes::kernels::analysis::radiation::interreflection::{
 use heliform_nodes::kernels::analysis::radiation::{grid_irradiation, RayOptions};
 use heliform_nodes::kernels::climate::epw::{parse_epw, Timestamps};
 use heliform_nodes::kernels::climate::sky::{
-    cumulative_sky, sky_patches, CumulativeSky, DirectMode, SkyOptions, SkySubdivision, WeatherSky,
+    cumulative_sky, diffuse_skies, sky_patches, CumulativeSky, DirectMode, HourlyInput, SkyOptions,
+    SkySubdivision, WeatherSky,
 };
 use heliform_nodes::kernels::geometry::bvh::{Bvh, FanTracer, OriginRays, ParallelRays, RayFan};
+use heliform_nodes::kernels::monitor::Unmonitored;
 use std::hint::black_box;
 
 #[path = "common/vault.rs"]
@@ -247,6 +249,32 @@ fn benches(c: &mut Criterion) {
             )
         })
     });
+    // The same with the year's diffuse skies computed before (what every Radiation after the
+    // first reading one weather value does): the direct part and the sums only.
+    for (name, subdivision) in [
+        ("tregenza", SkySubdivision::Tregenza),
+        ("reinhart2", SkySubdivision::Reinhart { mf: 2 }),
+    ] {
+        let opts = SkyOptions {
+            subdivision,
+            direct: DirectMode::Patches { nearest: 1 },
+            ground_reflectance: 0.2,
+            perez_samples: 3,
+            sun_merge_deg: 0.0,
+        };
+        let diffuse = diffuse_skies(&w.input(), &opts, &Unmonitored).unwrap();
+        let input = HourlyInput {
+            diffuse: Some(&diffuse),
+            ..w.input()
+        };
+        c.bench_function(&format!("cumulative_sky_{name}_8760h_perez"), |b| {
+            b.iter(|| cumulative_sky(&w.input(), &opts).unwrap())
+        });
+        c.bench_function(
+            &format!("cumulative_sky_{name}_8760h_shared_diffuse"),
+            |b| b.iter(|| cumulative_sky(&input, &opts).unwrap()),
+        );
+    }
 }
 
 /// The upper half of the gather directions.
