@@ -1129,13 +1129,9 @@ mod tests {
         // shares) against the hours evaluated in the loop, on the shipped year: the same numbers
         // to the last bit, the direct part added either way; skies of another discretisation
         // are refused.
-        use crate::kernels::climate::epw::{parse_epw, Timestamps};
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../examples/weather/tmy_45.000_8.000_2005_2023.epw"
-        );
-        let w = parse_epw(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let sky = WeatherSky::from_weather(&w, Timestamps::Utc).unwrap();
+        let w = crate::kernels::test_support::shipped_weather();
+        let sky =
+            WeatherSky::from_weather(&w, crate::kernels::climate::epw::Timestamps::Utc).unwrap();
         let plain = sky.input();
         for (subdivision, direct, samples) in [
             (
