@@ -179,7 +179,8 @@ pub struct WeatherData {
 /// long as the engine keeps the Weather node's output: every Radiation reading the same weather,
 /// in one run and in every alternative of a design loop, shares one computation. They are
 /// derived from the value's content alone (the records, the location, `timestamps`), so the
-/// value's hash leaves them out; a reader waits while another computes the same entry.
+/// value's hash leaves them out. Readers that arrive while an entry is still being computed
+/// compute it too (the same numbers); the first stored is kept.
 #[derive(Debug, Default)]
 pub struct WeatherSkies {
     sun: Slot<WeatherSky>,
@@ -201,13 +202,16 @@ impl<T> Default for Slot<T> {
 
 impl<T> Slot<T> {
     fn get_or_compute<E>(&self, compute: impl FnOnce() -> Result<T, E>) -> Result<Arc<T>, E> {
-        let mut slot = self.0.lock().unwrap_or_else(PoisonError::into_inner);
-        if let Some(v) = slot.as_ref() {
+        let lock = || self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(v) = lock().as_ref() {
             return Ok(v.clone());
         }
+        // Computed without the lock held: the computation may run rayon jobs, and a thread
+        // waiting for them may take up another reader of this slot, which would wait for a
+        // lock its own thread holds. Readers arriving together may each compute; the first
+        // stored is kept (the numbers are the same).
         let v = Arc::new(compute()?);
-        *slot = Some(v.clone());
-        Ok(v)
+        Ok(lock().get_or_insert(v).clone())
     }
 }
 
@@ -590,5 +594,19 @@ mod tests {
         assert!(skies.diffuse(r, 2, || Err::<DiffuseSkies, _>(())).is_err());
         let e = skies.diffuse(r, 2, || compute(r, 2)).unwrap();
         assert_eq!((e.subdivision, e.perez_samples, calls.get()), (r, 2, 4));
+        // A reader of an entry inside that entry's own computation (what a rayon worker
+        // waiting for the computation's jobs may run) computes it too instead of waiting for
+        // itself; the first stored is kept.
+        let m = SkySubdivision::Reinhart { mf: 4 };
+        let outer = skies
+            .diffuse(m, 3, || {
+                let inner = skies.diffuse(m, 3, || compute(m, 3)).unwrap();
+                assert_eq!(inner.subdivision, m);
+                compute(m, 3)
+            })
+            .unwrap();
+        let again = skies.diffuse(m, 3, || compute(m, 3)).unwrap();
+        assert!(Arc::ptr_eq(&outer, &again));
+        assert_eq!(calls.get(), 6);
     }
 }
