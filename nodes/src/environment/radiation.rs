@@ -14,7 +14,9 @@ use crate::kernels::analysis::radiation::shell::{
     analyse, ShellRadiationError, ShellRadiationOptions,
 };
 use crate::kernels::analysis::radiation::{GridLayout, RayOptions};
-use crate::kernels::climate::sky::{DirectMode, SkyOptions, WeatherSky};
+use crate::kernels::climate::sky::{
+    diffuse_skies, DirectMode, HourlyInput, SkyError, SkyOptions, WeatherSky,
+};
 use crate::kernels::geometry::mesh::{Field, Mesh};
 use crate::values::{WeatherData, MESH, WEATHER};
 
@@ -77,7 +79,7 @@ impl NodeType for Radiation {
         .param(ParamDecl::bool("interreflection", true).doc("Add the light the shell's underside reflects onto the grid (off: the direct sky only, through the walls)."))
         .param(ParamDecl::number("floor_reflectance", 0.2).range(0.0, 0.99).doc("Solar reflectance of the floor for the interreflection (0.2: the floor value of the ASHRAE/IES Advanced Energy Design Guides, the low end of the 0.2 to 0.4 range EN 12464-1 4.2.2 recommends)."))
         .param(ParamDecl::number("underside_reflectance", 0.5).range(0.0, 0.99).doc("Reflectance of the shell's underside for the interreflection (light unpainted concrete about 0.5, as Daylight's `shell_reflectance`)."))
-        .param(ParamDecl::choice("reflection_directions", GatherDirections::Standard).doc("How finely the interreflection's gather directions sample the sphere, the one accuracy knob of its cost: `coarse` (592 per hemisphere, about 4x faster), `standard` (2,320) or `fine` (9,232, about 4x slower); the error of each on the Heimberg hall is in docs/environment.md."));
+        .param(ParamDecl::choice("reflection_directions", GatherDirections::Coarse).doc("How finely the interreflection's gather directions sample the sphere, the accuracy knob of its cost: `coarse` (592 per hemisphere), `standard` (2,320) or `fine` (9,232). On the Heimberg shells against `standard`: `coarse` moves every mean and total by under 0.5 % (the reflected part 0.45 %, the below-shell mean 0.1 %) and single grid points by up to 4.5 %, for about 20 % of the node's time; `fine` costs about 1.7x. The table is in docs/environment.md."));
         for g in grid_params().into_iter().chain(radiance_params(ENGINE_DOC)) {
             d = d.param(g);
         }
@@ -170,7 +172,9 @@ impl NodeType for Radiation {
         };
         let p = ctx.params();
         let w: &WeatherData = ctx.data("weather")?;
-        let hours = WeatherSky::from_weather(&w.weather, w.timestamps)
+        let hours = w
+            .skies
+            .sun(|| WeatherSky::from_weather(&w.weather, w.timestamps))
             .map_err(|e| NodeError::input("weather", e))?;
         let direct = match p.choice("direct")? {
             Direct::Sun => DirectMode::Sun,
@@ -198,14 +202,31 @@ impl NodeType for Radiation {
         let scene = scene(ctx)?;
         let radiance = radiance_run(ctx)?;
         let r = match &radiance {
-            None => analyse(&scene, mesh, &hours.input(), &options, ctx).map_err(|e| match e {
-                ShellRadiationError::Mesh(m) => NodeError::input("mesh", m),
-                ShellRadiationError::Grid(g) => grid_error(g),
-                ShellRadiationError::RayBudget(b) => NodeError::param("grid_m", b),
-                ShellRadiationError::Weather(m) => NodeError::input("weather", m),
-                ShellRadiationError::Model(m) => NodeError::failed(m),
-                ShellRadiationError::Cancelled(_) => NodeError::Cancelled,
-            })?,
+            None => {
+                // The year's diffuse skies depend on the weather and the sky's discretisation
+                // only: kept with the weather value, shared by every reader of it.
+                let diffuse = w
+                    .skies
+                    .diffuse(options.sky.subdivision, options.sky.perez_samples, || {
+                        diffuse_skies(&hours.input(), &options.sky, ctx)
+                    })
+                    .map_err(|e| match e {
+                        SkyError::Cancelled(_) => NodeError::Cancelled,
+                        e => NodeError::input("weather", e),
+                    })?;
+                let input = HourlyInput {
+                    diffuse: Some(&diffuse),
+                    ..hours.input()
+                };
+                analyse(&scene, mesh, &input, &options, ctx).map_err(|e| match e {
+                    ShellRadiationError::Mesh(m) => NodeError::input("mesh", m),
+                    ShellRadiationError::Grid(g) => grid_error(g),
+                    ShellRadiationError::RayBudget(b) => NodeError::param("grid_m", b),
+                    ShellRadiationError::Weather(m) => NodeError::input("weather", m),
+                    ShellRadiationError::Model(m) => NodeError::failed(m),
+                    ShellRadiationError::Cancelled(_) => NodeError::Cancelled,
+                })?
+            }
             Some((tools, run)) => radiance::shell_radiation(
                 &scene,
                 mesh,
