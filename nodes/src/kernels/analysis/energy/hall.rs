@@ -57,6 +57,8 @@ pub struct Construction {
     pub glazing_inside_film: GlazingInsideFilm,
     /// The roof's external film in its solar and sky flows (ISO 13790 11.4.6).
     pub roof_film: RoofFilm,
+    /// The ISO 52016-1 engine's inside convection on every inside face.
+    pub inside_convection: InsideConvectionModel,
     /// U of the curtain walls' opaque part.
     pub wall_u_w_m2k: f64,
     /// Solar absorptance of the curtain walls' opaque part.
@@ -141,6 +143,20 @@ pub enum GlazingInsideFilm {
     /// ([`glazing_u_with_inside_convection`]), with the indoor air at the heating set point (at
     /// the cooling set point when the outdoor air is above it).
     NaturalConvection,
+}
+
+/// The inside faces' convection to the air in the ISO 52016-1 engine (each face has its own
+/// film there; the 5R1C lumps them into the U values and the mass node).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InsideConvectionModel {
+    /// The standard's constant coefficients by the direction of the heat flow (EN ISO
+    /// 13789:2017 Table 8: 5.0 up, 2.5 horizontal, 0.7 down), the glazing's by
+    /// `glazing_inside_film`.
+    Standard,
+    /// Walton's TARP natural convection on every inside face, each hour by its surface-to-air
+    /// temperature difference and position (EnergyPlus's default inside algorithm).
+    Natural,
 }
 
 /// Where the sky temperature of the long-wave loss (ISO 13790 11.4.6) comes from.
@@ -836,6 +852,7 @@ pub(crate) mod tests {
                 glazing_g: 0.85,
                 glazing_film: GlazingFilm::Standard,
                 glazing_inside_film: GlazingInsideFilm::Rated,
+                inside_convection: InsideConvectionModel::Standard,
                 roof_film: RoofFilm::Standard,
                 roof_concrete_thickness_m: 0.1,
                 roof_insulation_thickness_m: 0.05,

@@ -1892,7 +1892,8 @@ fn the_wind_at_a_height_follows_the_power_law() {
 fn eplus_box_hall_iso52016() {
     use super::iso52016::{
         simulate as simulate_52016, Body, Climate as Climate52016, Element, Exterior, HeatFlow,
-        Layer, Options as Options52016, Outside, SolarTarget, Zone as Zone52016,
+        InsideConvection, InsideFilmUpdate, Layer, Options as Options52016, Outside, SolarTarget,
+        Zone as Zone52016,
     };
     let Some((te, wind, infrared, rows)) = box_weather() else {
         return;
@@ -1931,11 +1932,33 @@ fn eplus_box_hall_iso52016() {
         heat_capacity_j_kgk: 1000.0,
     };
     let (no_sun, no_sky) = (vec![0.0; 8760], vec![0.0; 8760]);
-    let run_with = |label: &str, roof_absorptance: f64, local: bool, floor: bool, sun: bool| {
+    // Which inside faces take TARP's natural convection, and how its films follow the hour.
+    #[derive(Clone, Copy, PartialEq)]
+    enum Inside {
+        Standard,
+        Glazing(InsideFilmUpdate),
+        All(InsideFilmUpdate),
+    }
+    let run_inside = |label: &str,
+                      roof_absorptance: f64,
+                      local: bool,
+                      floor: bool,
+                      sun: bool,
+                      inside: Inside| {
+        let convection = |glazing: bool| match inside {
+            Inside::All(_) => InsideConvection::Natural,
+            Inside::Glazing(_) if glazing => InsideConvection::Natural,
+            _ => InsideConvection::Standard,
+        };
+        let update = match inside {
+            Inside::Glazing(u) | Inside::All(u) => u,
+            Inside::Standard => InsideFilmUpdate::PreviousHour,
+        };
         let elements = vec![
             Element {
                 area_m2: a_f,
                 inside: HeatFlow::Upward,
+                inside_convection: convection(false),
                 body: Body::Layers(vec![
                     Layer {
                         thickness_m: 0.05,
@@ -1956,6 +1979,7 @@ fn eplus_box_hall_iso52016() {
             Element {
                 area_m2: 2.0 * (a_s + a_e),
                 inside: HeatFlow::Horizontal,
+                inside_convection: convection(true),
                 body: Body::Light { u_w_m2k: 5.8 },
                 outside: Outside::Air(Exterior {
                     solar_absorptance: 0.0,
@@ -1968,6 +1992,7 @@ fn eplus_box_hall_iso52016() {
             Element {
                 area_m2: a_f,
                 inside: HeatFlow::Downward,
+                inside_convection: convection(false),
                 body: Body::Layers(vec![concrete(0.2)]),
                 outside: Outside::Adiabatic,
             },
@@ -1998,7 +2023,11 @@ fn eplus_box_hall_iso52016() {
             internal_gains_w: &gains,
         };
         let start = std::time::Instant::now();
-        let y = simulate_52016(&zone, &climate, &Options52016::default()).unwrap();
+        let options = Options52016 {
+            inside_films: update,
+            ..Options52016::default()
+        };
+        let y = simulate_52016(&zone, &climate, &options).unwrap();
         let ms = start.elapsed().as_secs_f64() * 1000.0;
         println!(
             "| {label} | {:.0} | {:.0} | {} nodes, {ms:.1} ms |",
@@ -2014,7 +2043,7 @@ fn eplus_box_hall_iso52016() {
             &climate,
             &Options52016 {
                 keep_nodes: true,
-                ..Options52016::default()
+                ..options
             },
         )
         .unwrap();
@@ -2057,6 +2086,9 @@ fn eplus_box_hall_iso52016() {
             air / dt
         );
     };
+    let run_with = |label: &str, roof_absorptance: f64, local: bool, floor: bool, sun: bool| {
+        run_inside(label, roof_absorptance, local, floor, sun, Inside::Standard)
+    };
     let run = |label: &str, roof_absorptance: f64, local: bool, floor: bool| {
         run_with(label, roof_absorptance, local, floor, true)
     };
@@ -2097,4 +2129,24 @@ fn eplus_box_hall_iso52016() {
         true,
         false,
     );
+    // The glazing's inside convection by TARP (`glazing_inside_film: natural_convection`), and
+    // as a diagnostic every inside face's.
+    let lag = InsideFilmUpdate::PreviousHour;
+    let iterated = InsideFilmUpdate::Iterated;
+    for (name, inside) in [
+        ("glazing TARP, lagged", Inside::Glazing(lag)),
+        ("glazing TARP, iterated", Inside::Glazing(iterated)),
+        ("all faces TARP, lagged", Inside::All(lag)),
+        ("all faces TARP, iterated", Inside::All(iterated)),
+    ] {
+        for (what, roof, local, floor, sun) in [
+            ("local wind, floor", 0.7, true, true, true),
+            ("local wind, by area", 0.7, true, false, true),
+            ("standard films, floor", 0.7, false, true, true),
+            ("roof dark, local wind, floor", 0.01, true, true, true),
+            ("no sun, no sky, local wind", 0.01, true, true, false),
+        ] {
+            run_inside(&format!("{name}, {what}"), roof, local, floor, sun, inside);
+        }
+    }
 }

@@ -4,7 +4,7 @@
 
 use super::super::hall::{
     hall_energy, Climate, Conditioning, Construction, GlazingFilm, GlazingInsideFilm, HallInputs,
-    MassModel, Operation, RoofFilm, SkyTemperature, SolarSplit,
+    InsideConvectionModel, MassModel, Operation, RoofFilm, SkyTemperature, SolarSplit,
 };
 use super::super::programs::{sports_hall, Calendar, UsageProgram};
 use super::super::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
@@ -126,6 +126,7 @@ fn inputs<'a>(shell: &'a Mesh, weather: &'a Weather, infiltration_ach: f64) -> H
             glazing_g: 0.85,
             glazing_film: GlazingFilm::Standard,
             glazing_inside_film: GlazingInsideFilm::Rated,
+            inside_convection: InsideConvectionModel::Standard,
             roof_film: RoofFilm::Standard,
             roof_concrete_thickness_m: ROOF.concrete_thickness_m,
             roof_insulation_thickness_m: ROOF.insulation_thickness_m,

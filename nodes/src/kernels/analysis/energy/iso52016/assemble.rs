@@ -4,7 +4,10 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::super::{exterior_convective_coefficient_w_m2k, exterior_radiative_coefficient_w_m2k};
-use super::model::{Exterior, Network, Outside, SolarTarget, Zone, H_CE_W_M2K, H_RE_REFERENCE_C};
+use super::model::{
+    tarp_natural_convection_w_m2k, Exterior, Network, Outside, SolarTarget, Zone, H_CE_W_M2K,
+    H_RE_REFERENCE_C,
+};
 
 /// The hourly series the zone is driven by, one value per hour each.
 #[derive(Debug, Clone, Copy)]
@@ -91,14 +94,33 @@ pub fn boundaries(zone: &Zone, net: &Network, climate: &Climate, h: usize) -> Ve
         .collect()
 }
 
-/// The hour's matrix `C / dt + K` with the boundaries' conductances.
-pub fn matrix(zone: &Zone, net: &Network, bounds: &[Boundary]) -> DMatrix<f64> {
+/// The inside films to the air of the elements with natural convection ([`Network::natural`]),
+/// W/K, at the node temperatures `state`.
+pub fn natural_films(zone: &Zone, net: &Network, state: &DVector<f64>) -> Vec<f64> {
+    net.natural
+        .iter()
+        .map(|&k| {
+            let en = &net.elements[k];
+            let cos_up = zone.elements[en.element].inside.inside_normal_cos_up();
+            tarp_natural_convection_w_m2k(state[en.inner] - state[net.air], cos_up) * en.area_m2
+        })
+        .collect()
+}
+
+/// The hour's matrix `C / dt + K` with the boundaries' conductances and the natural inside
+/// films (`films`, one per [`Network::natural`]).
+pub fn matrix(zone: &Zone, net: &Network, bounds: &[Boundary], films: &[f64]) -> DMatrix<f64> {
     let n = net.capacity_j_k.len();
     let mut m = DMatrix::zeros(n, n);
     for (i, c) in net.capacity_j_k.iter().enumerate() {
         m[(i, i)] = c / STEP_S;
     }
-    for &(i, j, g) in &net.links {
+    let natural = net
+        .natural
+        .iter()
+        .zip(films)
+        .map(|(&k, &g)| (net.elements[k].inner, net.air, g));
+    for (i, j, g) in net.links.iter().copied().chain(natural) {
         m[(i, i)] += g;
         m[(j, j)] += g;
         m[(i, j)] -= g;

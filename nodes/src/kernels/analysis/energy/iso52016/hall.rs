@@ -7,12 +7,14 @@ use super::super::energyplus::{
     EPS_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_CONDUCTIVITY_W_MK, FLOOR_SLAB_M, GAINS_RADIANT_FRACTION,
 };
 use super::super::hall::{
-    floor_loss, hall_drivers, roof_local_wind, FloorLoss, HallError, HallInputs, RoofFilm,
-    SolarSplit, FLOOR_B_FACTOR, GLASS_EMISSIVITY,
+    floor_loss, hall_drivers, roof_local_wind, FloorLoss, GlazingInsideFilm, HallError, HallInputs,
+    InsideConvectionModel, RoofFilm, SolarSplit, FLOOR_B_FACTOR, GLASS_EMISSIVITY,
 };
 use super::super::{RHO_C_AIR_J_M3K, R_SE, R_SI_DOWNWARD};
 use super::assemble::Climate;
-use super::model::{Body, Element, Exterior, HeatFlow, Layer, Outside, SolarTarget, Zone};
+use super::model::{
+    Body, Element, Exterior, HeatFlow, InsideConvection, Layer, Outside, SolarTarget, Zone,
+};
 use super::solve::{simulate, Options, Year};
 use crate::kernels::analysis::enclosure::Enclosure;
 
@@ -45,9 +47,11 @@ pub struct HallYear {
 ///
 /// From the 5R1C's inputs: the roof's layers from `roof` (EPS outside, concrete inside), the
 /// floor the EnergyPlus engine's 200 mm slab, the glazing and the opaque walls light elements of
-/// their U. `glazing_film` and `roof_film` give the faces' films in the wind; the 5R1C's
-/// `mass_class`, `mass` and `glazing_inside_film` do not apply (the layers and the standard's
-/// inside coefficients stand for them).
+/// their U. `glazing_film` and `roof_film` give the faces' films in the wind;
+/// `glazing_inside_film: natural_convection` the glazing's inside convection by TARP
+/// ([`InsideConvection::Natural`], the vertical form the 5R1C's choice uses),
+/// `inside_convection: natural` every inside face's, each hour from the previous hour's
+/// temperatures; the 5R1C's `mass_class` and `mass` do not apply (the layers stand for them).
 pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<HallYear, HallError> {
     let (c, op) = (&input.construction, &input.operation);
     let d = hall_drivers(input, "ISO 52016-1")?;
@@ -93,10 +97,15 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
         heat_capacity_j_kgk: CONCRETE_HEAT_CAPACITY_J_KGK,
     };
     let glazing_wind = d.glazing_wind.as_deref();
+    let others = match c.inside_convection {
+        InsideConvectionModel::Standard => InsideConvection::Standard,
+        InsideConvectionModel::Natural => InsideConvection::Natural,
+    };
     let elements = vec![
         Element {
             area_m2: space.roof_area_m2,
             inside: HeatFlow::Upward,
+            inside_convection: others,
             // A roof of no thickness is its films alone.
             body: if roof.insulation_thickness_m + roof.concrete_thickness_m > 0.0 {
                 Body::Layers(vec![
@@ -124,6 +133,12 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
         Element {
             area_m2: glazing_area,
             inside: HeatFlow::Horizontal,
+            inside_convection: match (c.inside_convection, c.glazing_inside_film) {
+                (InsideConvectionModel::Standard, GlazingInsideFilm::Rated) => {
+                    InsideConvection::Standard
+                }
+                _ => InsideConvection::Natural,
+            },
             body: Body::Light {
                 u_w_m2k: c.glazing_u_w_m2k,
             },
@@ -138,6 +153,7 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
         Element {
             area_m2: wall_area - glazing_area,
             inside: HeatFlow::Horizontal,
+            inside_convection: others,
             body: Body::Light {
                 u_w_m2k: c.wall_u_w_m2k,
             },
@@ -152,6 +168,7 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
         Element {
             area_m2: space.floor_area_m2,
             inside: HeatFlow::Downward,
+            inside_convection: others,
             body: Body::Layers(vec![concrete(FLOOR_SLAB_M, FLOOR_SLAB_CONDUCTIVITY_W_MK)]),
             outside: floor_outside,
         },

@@ -28,5 +28,8 @@ mod tests;
 
 pub use assemble::Climate;
 pub use hall::{hall_energy_iso52016, HallYear};
-pub use model::{Body, Element, Exterior, HeatFlow, Layer, Outside, SolarTarget, Zone};
-pub use solve::{simulate, Options, Year};
+pub use model::{
+    tarp_natural_convection_w_m2k, Body, Element, Exterior, HeatFlow, InsideConvection, Layer,
+    Outside, SolarTarget, Zone,
+};
+pub use solve::{simulate, InsideFilmUpdate, Options, Year};

@@ -50,6 +50,60 @@ impl HeatFlow {
             HeatFlow::Downward => H_CI_DOWNWARD_W_M2K,
         }
     }
+
+    /// The cosine of the angle between the inside face's normal (into the room) and the
+    /// upward vertical: a roof's faces down (-1), a wall's sideways (0), a floor's up (+1).
+    pub fn inside_normal_cos_up(self) -> f64 {
+        match self {
+            HeatFlow::Upward => -1.0,
+            HeatFlow::Horizontal => 0.0,
+            HeatFlow::Downward => 1.0,
+        }
+    }
+}
+
+/// How an element's inside face exchanges heat with the air by convection.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InsideConvection {
+    /// The standard's constant coefficient by the direction of the heat flow
+    /// ([`HeatFlow::h_ci_w_m2k`]).
+    Standard,
+    /// Natural convection by the surface-to-air temperature difference, Walton's TARP
+    /// correlations ([`tarp_natural_convection_w_m2k`]), the face's position from its
+    /// [`HeatFlow`]. The network then depends on its own temperatures: each hour's coefficient
+    /// is taken from the temperatures of the previous hour or iterated (see
+    /// [`super::solve::InsideFilmUpdate`]).
+    Natural,
+}
+
+/// The least natural-convection coefficient, W/(m2 K): EnergyPlus's lower limit of an inside
+/// face's convection coefficient (0.1, its `LowHConvLimit`); it also keeps a face with no
+/// temperature difference coupled to the air.
+pub const MIN_NATURAL_CONVECTION_W_M2K: f64 = 0.1;
+
+/// Natural convection at a face `surface_less_air_k` warmer than the air, W/(m2 K), by Walton's
+/// TARP (Walton 1983, NBSIR 83-2655; ASHRAE Handbook of Fundamentals; EnergyPlus Engineering
+/// Reference, "TARP" inside convection algorithm), with `cos_up` the cosine between the face's
+/// normal into the air and the upward vertical:
+///
+/// * vertical (`cos_up` 0): `1.31 |dT|^(1/3)`;
+/// * unstable, the heat flowing against the buoyancy's stratification (a face warmer than the
+///   air facing up, or colder facing down: `dT cos_up > 0`): `9.482 |dT|^(1/3) / (7.238 -
+///   |cos_up|)`;
+/// * stable (a warm face facing down, a cold one facing up): `1.810 |dT|^(1/3) / (1.382 +
+///   |cos_up|)`;
+///
+/// at least [`MIN_NATURAL_CONVECTION_W_M2K`].
+pub fn tarp_natural_convection_w_m2k(surface_less_air_k: f64, cos_up: f64) -> f64 {
+    let cube = surface_less_air_k.abs().cbrt();
+    let h = if cos_up == 0.0 {
+        super::super::vertical_natural_convection_w_m2k(surface_less_air_k)
+    } else if surface_less_air_k * cos_up > 0.0 {
+        9.482 * cube / (7.238 - cos_up.abs())
+    } else {
+        1.810 * cube / (1.382 + cos_up.abs())
+    };
+    h.max(MIN_NATURAL_CONVECTION_W_M2K)
 }
 
 /// What is between an element's outer and inner surface.
@@ -110,6 +164,7 @@ pub enum Outside<'a> {
 pub struct Element<'a> {
     pub area_m2: f64,
     pub inside: HeatFlow,
+    pub inside_convection: InsideConvection,
     pub body: Body,
     pub outside: Outside<'a>,
 }
@@ -160,9 +215,12 @@ pub struct ElementNodes {
 pub struct Network {
     /// Heat capacity of each node, J/K.
     pub capacity_j_k: Vec<f64>,
-    /// Constant conductances between two nodes, W/K: conduction, inside convection and the
-    /// inside faces' radiation.
+    /// Constant conductances between two nodes, W/K: conduction, the standard's inside
+    /// convection and the inside faces' radiation.
     pub links: Vec<(usize, usize, f64)>,
+    /// The elements (index in `elements`) whose inside convection is natural: their film to the
+    /// air is the hour's, not in `links`.
+    pub natural: Vec<usize>,
     pub air: usize,
     /// Elements with area (the others have no nodes).
     pub elements: Vec<ElementNodes>,
@@ -378,9 +436,15 @@ pub fn network(zone: &Zone) -> Result<Network, EnergyError> {
     // the inside faces: `h_ri A_i (theta_i - sum_j A_j theta_j / A_T)`, that is a conductance
     // `h_ri A_i A_j / A_T` between each pair (6.5.6.3, the standard's simplification).
     let inside_area_m2: f64 = elements.iter().map(|e| e.area_m2).sum();
+    let mut natural = Vec::new();
     for (i, a) in elements.iter().enumerate() {
-        let h_ci = zone.elements[a.element].inside.h_ci_w_m2k();
-        links.push((a.inner, air, h_ci * a.area_m2));
+        let e = &zone.elements[a.element];
+        match e.inside_convection {
+            InsideConvection::Standard => {
+                links.push((a.inner, air, e.inside.h_ci_w_m2k() * a.area_m2))
+            }
+            InsideConvection::Natural => natural.push(i),
+        }
         for b in &elements[i + 1..] {
             links.push((
                 a.inner,
@@ -392,6 +456,7 @@ pub fn network(zone: &Zone) -> Result<Network, EnergyError> {
     Ok(Network {
         capacity_j_k: capacity,
         links,
+        natural,
         air,
         elements,
         inside_area_m2,

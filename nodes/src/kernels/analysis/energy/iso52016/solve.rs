@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::super::hall::Comfort;
 use super::super::{check_series, month_of_hour, EnergyError};
-use super::assemble::{boundaries, matrix, radiant_shares, rhs, Boundary, Climate};
+use super::assemble::{boundaries, matrix, natural_films, radiant_shares, rhs, Boundary, Climate};
 use super::model::{network, Network, Outside, Zone};
 
 /// Run options of [`simulate`].
@@ -28,7 +28,25 @@ pub struct Options {
     /// Factor each hour's matrix afresh when its films change, in place of the low-rank update
     /// of the first hour's factorisation (the plain path the update is tested against).
     pub factor_every_hour: bool,
+    /// How the natural inside films ([`super::model::InsideConvection::Natural`]) follow the
+    /// temperatures they depend on.
+    pub inside_films: InsideFilmUpdate,
 }
+
+/// How each hour's natural inside films are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InsideFilmUpdate {
+    /// From the previous hour's face and air temperatures: one solve an hour.
+    PreviousHour,
+    /// Solved again with the films of the hour's own temperatures until every film changes by
+    /// less than [`FILM_TOLERANCE`] of itself (at most [`FILM_ITERATIONS`] solves).
+    Iterated,
+}
+
+/// The relative change of the films at which [`InsideFilmUpdate::Iterated`] stops.
+pub const FILM_TOLERANCE: f64 = 1e-9;
+/// The most solves of one hour with [`InsideFilmUpdate::Iterated`].
+pub const FILM_ITERATIONS: usize = 100;
 
 impl Default for Options {
     fn default() -> Self {
@@ -38,6 +56,7 @@ impl Default for Options {
             start_hour_of_year: 0,
             keep_nodes: false,
             factor_every_hour: false,
+            inside_films: InsideFilmUpdate::PreviousHour,
         }
     }
 }
@@ -122,22 +141,24 @@ fn check_inputs(zone: &Zone, climate: &Climate) -> Result<usize, EnergyError> {
     Ok(n)
 }
 
+/// The hour's films: the outer boundaries and the natural inside films to the air, W/K.
+#[derive(Debug, Clone, PartialEq)]
+struct Films {
+    bounds: Vec<Boundary>,
+    inside: Vec<f64>,
+}
+
 /// The factored matrix of a reference hour, the network's response to 1 W at the air node in
-/// it, and, built when first needed, its response to 1 W at each element's outer node.
+/// it, and, built when first needed, its response to each film's change vector (`Change`).
 struct Factored {
     lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     unit: DVector<f64>,
-    bounds: Vec<Boundary>,
-    outer_responses: Vec<Option<DVector<f64>>>,
+    films: Films,
+    responses: Vec<Option<DVector<f64>>>,
 }
 
-fn factor(
-    zone: &Zone,
-    net: &Network,
-    bounds: Vec<Boundary>,
-    hour: usize,
-) -> Result<Factored, EnergyError> {
-    let m: DMatrix<f64> = matrix(zone, net, &bounds);
+fn factor(zone: &Zone, net: &Network, films: Films, hour: usize) -> Result<Factored, EnergyError> {
+    let m: DMatrix<f64> = matrix(zone, net, &films.bounds, &films.inside);
     let lu = m.lu();
     let mut e = DVector::zeros(net.capacity_j_k.len());
     e[net.air] = 1.0;
@@ -148,63 +169,90 @@ fn factor(
     Ok(Factored {
         lu,
         unit,
-        outer_responses: vec![None; bounds.len()],
-        bounds,
+        responses: vec![None; films.bounds.len() + films.inside.len()],
+        films,
     })
 }
 
-/// The hour's films differ from the reference hour's only on the diagonal at the outer nodes
-/// (`M = M_0 + U D U^T`, `U` the outer nodes' unit vectors, `D` the conductances' changes), so
-/// `M^-1 v = y - Z (I + D U^T Z)^-1 D U^T y` with `y = M_0^-1 v`, `Z = M_0^-1 U` (the Woodbury
-/// identity in the form that allows a zero change): a few solves with the one factorisation in
-/// place of a factorisation an hour.
+/// One film's change from the reference hour: `d u u^T` added to the matrix, with `u` the unit
+/// vector of node `a` (an outer film, to a fixed temperature) or `e_a - e_b` (an inside film
+/// between the face `a` and the air `b`).
+#[derive(Debug, Clone, Copy)]
+struct Change {
+    /// Index of the film's response in [`Factored::responses`].
+    key: usize,
+    a: usize,
+    b: Option<usize>,
+    d: f64,
+}
+
+impl Change {
+    fn dot(&self, v: &DVector<f64>) -> f64 {
+        v[self.a] - self.b.map_or(0.0, |b| v[b])
+    }
+}
+
+/// The hour's films differ from the reference hour's by a few rank-1 terms (`M = M_0 + U D
+/// U^T`, the columns of `U` the changes' vectors, `D` their conductances' changes), so `M^-1 v
+/// = y - Z (I + D U^T Z)^-1 D U^T y` with `y = M_0^-1 v`, `Z = M_0^-1 U` (the Woodbury identity
+/// in the form that allows a zero change): a few solves with the one factorisation in place of
+/// a factorisation an hour.
 struct HourUpdate {
-    /// The changed elements (index in the network's elements), their outer node and change, W/K.
-    changed: Vec<(usize, usize, f64)>,
+    changed: Vec<Change>,
     small: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
 }
 
 impl Factored {
-    /// The update to hour `bounds`, or none when it cannot be one (a changed air share).
-    fn update(
-        &mut self,
-        net: &Network,
-        bounds: &[Boundary],
-    ) -> Option<Result<Option<HourUpdate>, ()>> {
+    /// The update to the hour's `films`, or none when it cannot be one (a changed air share).
+    fn update(&mut self, net: &Network, films: &Films) -> Option<Result<Option<HourUpdate>, ()>> {
         let mut changed = Vec::new();
-        for (k, (a, b)) in self.bounds.iter().zip(bounds).enumerate() {
+        for (k, (a, b)) in self.films.bounds.iter().zip(&films.bounds).enumerate() {
             if a.conductance_w_k == b.conductance_w_k {
                 continue;
             }
             if a.air_share != 0.0 || b.air_share != 0.0 {
                 return None;
             }
-            changed.push((
-                k,
-                net.elements[k].outer,
-                b.conductance_w_k - a.conductance_w_k,
-            ));
+            changed.push(Change {
+                key: k,
+                a: net.elements[k].outer,
+                b: None,
+                d: b.conductance_w_k - a.conductance_w_k,
+            });
+        }
+        let n_bounds = self.films.bounds.len();
+        for (i, (&g0, &g)) in self.films.inside.iter().zip(&films.inside).enumerate() {
+            if g0 != g {
+                changed.push(Change {
+                    key: n_bounds + i,
+                    a: net.elements[net.natural[i]].inner,
+                    b: Some(net.air),
+                    d: g - g0,
+                });
+            }
         }
         if changed.is_empty() {
             return Some(Ok(None));
         }
-        for &(k, outer, _) in &changed {
-            if self.outer_responses[k].is_none() {
+        for c in &changed {
+            if self.responses[c.key].is_none() {
                 let mut e = DVector::zeros(net.capacity_j_k.len());
-                e[outer] = 1.0;
+                e[c.a] = 1.0;
+                if let Some(b) = c.b {
+                    e[b] = -1.0;
+                }
                 match self.lu.solve(&e) {
-                    Some(z) if z.iter().all(|v| v.is_finite()) => self.outer_responses[k] = Some(z),
+                    Some(z) if z.iter().all(|v| v.is_finite()) => self.responses[c.key] = Some(z),
                     _ => return Some(Err(())),
                 }
             }
         }
         let m = changed.len();
         let small = DMatrix::from_fn(m, m, |i, j| {
-            let (_, outer_i, d_i) = changed[i];
-            let z_j = self.outer_responses[changed[j].0]
+            let z_j = self.responses[changed[j].key]
                 .as_ref()
                 .expect("solved above");
-            f64::from(u8::from(i == j)) + d_i * z_j[outer_i]
+            f64::from(u8::from(i == j)) + changed[i].d * changed[i].dot(z_j)
         })
         .lu();
         Some(Ok(Some(HourUpdate { changed, small })))
@@ -214,11 +262,11 @@ impl Factored {
     fn corrected(&self, update: &HourUpdate, mut y: DVector<f64>) -> Option<DVector<f64>> {
         let rhs = DVector::from_iterator(
             update.changed.len(),
-            update.changed.iter().map(|&(_, outer, d)| d * y[outer]),
+            update.changed.iter().map(|c| c.d * c.dot(&y)),
         );
         let c = update.small.solve(&rhs)?;
-        for (&(k, _, _), c_k) in update.changed.iter().zip(c.iter()) {
-            y.axpy(-c_k, self.outer_responses[k].as_ref()?, 1.0);
+        for (change, c_k) in update.changed.iter().zip(c.iter()) {
+            y.axpy(-c_k, self.responses[change.key].as_ref()?, 1.0);
         }
         Some(y)
     }
@@ -248,33 +296,33 @@ pub fn simulate(zone: &Zone, climate: &Climate, options: &Options) -> Result<Yea
     let shares = radiant_shares(zone, &net);
     let (t_h, t_c) = (zone.heating_setpoint_c, zone.cooling_setpoint_c);
     let mut factored: Option<Factored> = None;
-    // One hour from `previous`: the node temperatures and the power to the air (+ heating).
-    let mut step = |h: usize,
-                    previous: &DVector<f64>|
+    // One hour from `previous` with the natural inside films at the temperatures `film_state`:
+    // the node temperatures and the power to the air (+ heating).
+    let mut solve_hour = |h: usize,
+                          previous: &DVector<f64>,
+                          film_state: &DVector<f64>|
      -> Result<(DVector<f64>, f64), EnergyError> {
-        let bounds = boundaries(zone, &net, climate, h);
+        let films = Films {
+            bounds: boundaries(zone, &net, climate, h),
+            inside: natural_films(zone, &net, film_state),
+        };
         let singular = EnergyError::SingularNetwork { hour: h };
         // Only the conductances enter the matrix; the sources differ every hour.
         let update = match factored.as_mut() {
-            Some(f) if !options.factor_every_hour => f.update(&net, &bounds),
-            Some(f) => f
-                .bounds
-                .iter()
-                .zip(&bounds)
-                .all(|(a, b)| a.conductance_w_k == b.conductance_w_k && a.air_share == b.air_share)
-                .then_some(Ok(None)),
+            Some(f) if !options.factor_every_hour => f.update(&net, &films),
+            Some(f) => (f.films == films).then_some(Ok(None)),
             None => None,
         };
         let update = match update {
             Some(Ok(u)) => u,
             Some(Err(())) => return Err(singular),
             None => {
-                factored = Some(factor(zone, &net, bounds.clone(), h)?);
+                factored = Some(factor(zone, &net, films.clone(), h)?);
                 None
             }
         };
         let f = factored.as_ref().expect("factored above");
-        let b = rhs(zone, &net, &bounds, &shares, climate, h, previous);
+        let b = rhs(zone, &net, &films.bounds, &shares, climate, h, previous);
         let (free, unit) = match &update {
             None => (f.lu.solve(&b), Some(f.unit.clone())),
             Some(u) => (
@@ -299,6 +347,30 @@ pub fn simulate(zone: &Zone, climate: &Climate, options: &Options) -> Result<Yea
         };
         let power = ((set - t_air) / unit[net.air]).clamp(-zone.max_cooling_w, zone.max_heating_w);
         Ok((free + unit * power, power))
+    };
+    let iterate = options.inside_films == InsideFilmUpdate::Iterated && !net.natural.is_empty();
+    let mut step = |h: usize, previous: &DVector<f64>| {
+        let mut now = solve_hour(h, previous, previous)?;
+        if !iterate {
+            return Ok(now);
+        }
+        let mut films = natural_films(zone, &net, previous);
+        for _ in 0..FILM_ITERATIONS {
+            let next = natural_films(zone, &net, &now.0);
+            let settled = films
+                .iter()
+                .zip(&next)
+                .all(|(a, b)| (a - b).abs() <= FILM_TOLERANCE * b.abs());
+            if settled {
+                return Ok(now);
+            }
+            now = solve_hour(h, previous, &now.0)?;
+            films = next;
+        }
+        Err(EnergyError::FilmsNotConverged {
+            hour: h,
+            iterations: FILM_ITERATIONS,
+        })
     };
 
     let nodes = net.capacity_j_k.len();

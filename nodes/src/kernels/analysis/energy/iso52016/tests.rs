@@ -1,7 +1,7 @@
 //! Tests of the EN ISO 52016-1 hourly kernel against analytic solutions (steady state of the
 //! network, transient conduction in a plane wall) and its own energy balance.
 
-use super::model::{H_CE_W_M2K, H_RI_W_M2K};
+use super::model::{H_CE_W_M2K, H_RI_W_M2K, MIN_NATURAL_CONVECTION_W_M2K};
 use super::*;
 use crate::kernels::analysis::energy::{EnergyError, RHO_C_AIR_J_M3K};
 
@@ -69,12 +69,14 @@ fn steady_state_equals_the_series_conductances() {
         Element {
             area_m2: 50.0,
             inside: HeatFlow::Horizontal,
+            inside_convection: InsideConvection::Standard,
             body: Body::Layers(vec![CONCRETE]),
             outside: Outside::Air(BARE),
         },
         Element {
             area_m2: 30.0,
             inside: HeatFlow::Horizontal,
+            inside_convection: InsideConvection::Standard,
             body: Body::Light { u_w_m2k: u_panel },
             outside: Outside::Air(BARE),
         },
@@ -92,6 +94,100 @@ fn steady_state_equals_the_series_conductances() {
         "{got} W against {expected} W"
     );
     assert!((year.air_temperature_c[n - 1] - 20.0).abs() < 1e-9);
+}
+
+#[test]
+fn the_tarp_coefficients_by_hand() {
+    // Walton's TARP as the EnergyPlus Engineering Reference gives it, worked by hand: vertical
+    // 1.31 |dT|^(1/3); unstable 9.482 |dT|^(1/3) / (7.238 - |cos|); stable 1.810 |dT|^(1/3) /
+    // (1.382 + |cos|). 8^(1/3) = 2, 27^(1/3) = 3.
+    let cases = [
+        // A wall 8 K warmer or colder than the air: 1.31 x 2.
+        (8.0, 0.0, 2.62),
+        (-8.0, 0.0, 2.62),
+        // A floor (facing up) 8 K warmer: unstable, 18.964 / 6.238.
+        (8.0, 1.0, 3.040_077),
+        // The same floor 8 K colder: stable, 3.62 / 2.382.
+        (-8.0, 1.0, 1.519_731),
+        // A ceiling (facing down) 27 K colder: unstable, 28.446 / 6.238.
+        (-27.0, -1.0, 4.560_115),
+        // A ceiling 1 K warmer: stable, 1.810 / 2.382.
+        (1.0, -1.0, 0.759_866),
+        // EnergyPlus's own unit test of the unstable form: dT 1, cos 1 gives 1.520.
+        (1.0, 1.0, 1.520_038),
+        // A 45 degree face up, 1 K warmer: 9.482 / (7.238 - 0.707107).
+        (1.0, std::f64::consts::FRAC_1_SQRT_2, 1.451_869),
+    ];
+    for (dt, cos_up, expected) in cases {
+        let got = tarp_natural_convection_w_m2k(dt, cos_up);
+        assert!(
+            (got - expected).abs() < 2e-6,
+            "dT {dt}, cos {cos_up}: {got} against {expected}"
+        );
+    }
+    // No temperature difference: the floor of 0.1 W/m2K.
+    assert_eq!(tarp_natural_convection_w_m2k(0.0, 0.0), 0.1);
+    assert_eq!(MIN_NATURAL_CONVECTION_W_M2K, 0.1);
+    // The element's position gives the face's normal.
+    assert_eq!(HeatFlow::Upward.inside_normal_cos_up(), -1.0);
+    assert_eq!(HeatFlow::Horizontal.inside_normal_cos_up(), 0.0);
+    assert_eq!(HeatFlow::Downward.inside_normal_cos_up(), 1.0);
+}
+
+#[test]
+fn steady_state_with_natural_convection_equals_the_one_pane_balance() {
+    // One vertical pane, the zone's only face (so no inside radiation: a single face exchanges
+    // none with itself), bare outside (h_ce 20, no long-wave), R_c between its faces, the air
+    // held at 20 °C in a constant 0 °C (and at 26 °C in a constant 46 °C). Steady state: the
+    // heating is A U (20 - 0), U from the inside balance h_c(T_g) (T_i - T_g) = (T_g - T_e) /
+    // (R_c + 1/20), h_c = 1.31 |T_g - T_i|^(1/3). The 5R1C kernel's
+    // `glazing_u_with_inside_convection` solves that balance on its own (bisection), given a
+    // rated U whose films leave the same R_c + 1/20 outside the inside film, and emissivity 0
+    // for no radiative part.
+    //
+    // Tolerance, before the run: the bisection is exact to 1e-15 K; the hourly lag converges
+    // by a factor under 1/3 an hour (d ln h_c / d ln h_c' = -(1/3) R_out / (1/h_c + R_out)),
+    // so after 60 days it is at the fixed point; 1e-9 relative.
+    use crate::kernels::analysis::energy::glazing_u_with_inside_convection;
+    let r_c = 0.1;
+    let r_si = 1.0 / (2.5 + H_RI_W_M2K);
+    let u_52016 = 1.0 / (r_si + r_c + 1.0 / H_CE_W_M2K);
+    // The 5R1C kernel's rated U holds EN 673's inside film 1/8 and R_se 0.04; with the outside
+    // film given as 1/20 it leaves R_out = 1/U - 1/8 - 0.04 + 1/20 = r_c + 1/20.
+    let u_rated = 1.0 / (1.0 / 8.0 + 0.04 + r_c);
+    for update in [InsideFilmUpdate::PreviousHour, InsideFilmUpdate::Iterated] {
+        for (t_e, t_i, heating) in [(0.0, 20.0, true), (46.0, 26.0, false)] {
+            let mut z = zone(vec![Element {
+                area_m2: 40.0,
+                inside: HeatFlow::Horizontal,
+                inside_convection: InsideConvection::Natural,
+                body: Body::Light { u_w_m2k: u_52016 },
+                outside: Outside::Air(BARE),
+            }]);
+            z.air_heat_capacity_j_k = RHO_C_AIR_J_M3K * 200.0;
+            let n = 24 * 60;
+            let te = constant(n, t_e);
+            let options = Options {
+                inside_films: update,
+                ..Options::default()
+            };
+            let year = in_still_air(&z, &te, &options).unwrap();
+            let (u, _) =
+                glazing_u_with_inside_convection(u_rated, Some(1.0 / H_CE_W_M2K), t_i, t_e, 0.0)
+                    .unwrap();
+            let expected = 40.0 * u * (t_i - t_e).abs();
+            let got = if heating {
+                *year.heating_w.last().unwrap()
+            } else {
+                *year.cooling_w.last().unwrap()
+            };
+            assert!(
+                (got - expected).abs() <= 1e-9 * expected,
+                "{update:?}, {t_e} °C outdoors: {got} W against {expected} W"
+            );
+            assert!((year.air_temperature_c[n - 1] - t_i).abs() < 1e-9);
+        }
+    }
 }
 
 /// The roots of `zeta tan zeta = bi`, one in each `((k - 1) pi, (k - 1) pi + pi / 2)`.
@@ -130,6 +226,7 @@ fn a_slab_after_a_step_outdoors_follows_the_series_solution() {
     let mut z = zone(vec![Element {
         area_m2: 1.0,
         inside: HeatFlow::Horizontal,
+        inside_convection: InsideConvection::Standard,
         body: Body::Layers(vec![Layer {
             thickness_m: l,
             conductivity_w_mk: k,
@@ -188,8 +285,11 @@ fn films(x: &Exterior, h: usize, t_e: f64) -> (f64, f64) {
 fn every_hour_the_flows_in_equal_the_heat_stored() {
     // A zone with every kind of boundary: a sunny roof in the wind with its sky loss, a window,
     // a slab with ISO 13790's b = 0.5 below, a wall to the ground, gains, solar on the floor,
-    // ventilation, heating and cooling. Each hour the heat the boundaries, the gains, the sun
-    // and the plant bring, from the node temperatures, must equal sum C dtheta / dt.
+    // ventilation, heating and cooling; the window's and the slab's inside convection natural
+    // (TARP, the hour's films from the previous hour's temperatures). Each hour the heat the
+    // boundaries, the gains, the sun and the plant bring, from the node temperatures, must
+    // equal sum C dtheta / dt; and the air node's own balance, with the inside films written
+    // down here from the previous hour's temperatures, must hold.
     let n = 24 * 14;
     let te: Vec<f64> = (0..n)
         .map(|h| 8.0 + 9.0 * (h as f64 * 0.2618).sin())
@@ -225,6 +325,7 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         Element {
             area_m2: 100.0,
             inside: HeatFlow::Upward,
+            inside_convection: InsideConvection::Standard,
             body: Body::Layers(vec![
                 Layer {
                     thickness_m: 0.05,
@@ -239,12 +340,14 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         Element {
             area_m2: 40.0,
             inside: HeatFlow::Horizontal,
+            inside_convection: InsideConvection::Natural,
             body: Body::Light { u_w_m2k: 5.8 },
             outside: Outside::Air(window_x),
         },
         Element {
             area_m2: 100.0,
             inside: HeatFlow::Downward,
+            inside_convection: InsideConvection::Natural,
             body: Body::Layers(vec![CONCRETE]),
             outside: Outside::Adjusted {
                 conductance_w_m2k: 2.0,
@@ -254,6 +357,7 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         Element {
             area_m2: 30.0,
             inside: HeatFlow::Horizontal,
+            inside_convection: InsideConvection::Standard,
             body: Body::Layers(vec![CONCRETE]),
             outside: Outside::Ground {
                 conductance_w_m2k: 1.5,
@@ -365,6 +469,66 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
             "hour {h}: in {inflow} W, stored {stored} W"
         );
     }
+    // The air node's balance: C_air dtheta_air / dt = sum h_c A (theta_s - theta_air) + H_ve
+    // (theta_e - theta_air) + the convective gains + heating - cooling, the roof's and the
+    // ground wall's h_c the standard's 5.0 and 2.5, the window's (vertical) and the slab's
+    // (facing up) TARP written down here, from the previous hour's temperatures, or with the
+    // films iterated from the hour's own (to 1e-9 of each film: 1e-8 of the flows).
+    let tarp = |dt: f64, facing_up: bool| -> f64 {
+        let c = dt.abs().cbrt();
+        let h = match (facing_up, dt > 0.0) {
+            (false, _) => 1.31 * c,
+            (true, true) => 9.482 * c / (7.238 - 1.0),
+            (true, false) => 1.810 * c / (1.382 + 1.0),
+        };
+        h.max(0.1)
+    };
+    let iterated = simulate(
+        &z,
+        &Climate {
+            outdoor_c: &te,
+            sky_difference_k: &sky,
+            transmitted_solar_w: &transmitted,
+            internal_gains_w: &gains,
+        },
+        &Options {
+            keep_nodes: true,
+            inside_films: InsideFilmUpdate::Iterated,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    for (run, lagged, tolerance) in [(&year, true, 1e-9), (&iterated, false, 1e-8)] {
+        let nodes = run.node_temperatures_c.as_ref().unwrap();
+        for h in 1..n {
+            let (now, before) = (&nodes[h], &nodes[h - 1]);
+            let films_at = if lagged { before } else { now };
+            let t_air = now[net.air];
+            let mut terms = vec![
+                z.ventilation_w_k * (te[h] - t_air),
+                z.gains_convective_fraction * gains[h],
+                run.heating_w[h],
+                -run.cooling_w[h],
+            ];
+            for en in &net.elements {
+                let d = films_at[en.inner] - films_at[net.air];
+                let h_c = match en.element {
+                    0 => 5.0,
+                    1 => tarp(d, false),
+                    2 => tarp(d, true),
+                    _ => 2.5,
+                };
+                terms.push(h_c * en.area_m2 * (now[en.inner] - t_air));
+            }
+            let stored = z.air_heat_capacity_j_k * (now[net.air] - before[net.air]) / 3600.0;
+            let inflow: f64 = terms.iter().sum();
+            let scale: f64 = terms.iter().map(|t| t.abs()).sum::<f64>() + stored.abs();
+            assert!(
+                (inflow - stored).abs() <= tolerance * scale,
+                "lagged {lagged}, hour {h}: air in {inflow} W, stored {stored} W"
+            );
+        }
+    }
 }
 
 #[test]
@@ -380,18 +544,21 @@ fn zero_areas_zero_gains_and_heating_only_give_finite_years() {
         Element {
             area_m2: 0.0,
             inside: HeatFlow::Horizontal,
+            inside_convection: InsideConvection::Standard,
             body: Body::Light { u_w_m2k: 5.8 },
             outside: Outside::Air(BARE),
         },
         Element {
             area_m2: 80.0,
             inside: HeatFlow::Upward,
+            inside_convection: InsideConvection::Standard,
             body: Body::Layers(vec![CONCRETE]),
             outside: Outside::Air(BARE),
         },
         Element {
             area_m2: 80.0,
             inside: HeatFlow::Downward,
+            inside_convection: InsideConvection::Standard,
             body: Body::Layers(vec![CONCRETE]),
             outside: Outside::Adiabatic,
         },
@@ -430,6 +597,7 @@ fn a_zone_with_no_path_outdoors_is_refused_by_name() {
     let z = zone(vec![Element {
         area_m2: 10.0,
         inside: HeatFlow::Horizontal,
+        inside_convection: InsideConvection::Standard,
         body: Body::Light { u_w_m2k: 1.0 },
         outside: Outside::Adiabatic,
     }]);
@@ -463,7 +631,9 @@ mod hall {
     use super::super::hall_energy_iso52016;
     use crate::kernels::analysis::energy::energyplus::RoofLayers;
     use crate::kernels::analysis::energy::hall::tests::inputs;
-    use crate::kernels::analysis::energy::hall::{Conditioning, GlazingFilm, RoofFilm};
+    use crate::kernels::analysis::energy::hall::{
+        Conditioning, GlazingFilm, GlazingInsideFilm, RoofFilm,
+    };
     use crate::kernels::test_support::{shipped_weather, tent};
 
     const ROOF: RoofLayers = RoofLayers {
@@ -509,5 +679,17 @@ mod hall {
         // The same inputs, the same bits.
         let again = hall_energy_iso52016(&inputs(&shell, &weather), &ROOF).unwrap();
         assert_eq!(again.year.heating_w, both.year.heating_w);
+        // The glazing's inside film by natural convection: its film now follows the hour, the
+        // year is finite and repeats to the bit.
+        let mut natural = inputs(&shell, &weather);
+        natural.construction.glazing_inside_film = GlazingInsideFilm::NaturalConvection;
+        natural.construction.glazing_film = GlazingFilm::LocalWind;
+        let first = hall_energy_iso52016(&natural, &ROOF).unwrap().year;
+        assert_eq!(first.network.natural.len(), 1);
+        assert!(first.heating_kwh.is_finite() && first.cooling_kwh.is_finite());
+        assert_ne!(first.heating_w, both.year.heating_w);
+        let second = hall_energy_iso52016(&natural, &ROOF).unwrap().year;
+        assert_eq!(first.heating_w, second.heating_w);
+        assert_eq!(first.cooling_w, second.cooling_w);
     }
 }
