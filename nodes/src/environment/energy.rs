@@ -12,8 +12,8 @@ use crate::kernels::analysis::energy::energyplus::{
 use crate::kernels::analysis::energy::ground::{GroundSlab, GROUND_CONDUCTIVITY_W_MK};
 use crate::kernels::analysis::energy::hall::{
     hall_energy, Climate, Comfort, Conditioning, Construction, GlazingFilm, GlazingInsideFilm,
-    HallError, HallInputs, InsideConvectionModel, MassModel, Operation, RoofFilm, SkyTemperature,
-    SolarSplit,
+    HallError, HallInputs, InsideConvectionModel, MassModel, Operation, OutsideConvectionModel,
+    RoofFilm, SkyTemperature, SolarSplit,
 };
 use crate::kernels::analysis::energy::iso52016::hall_energy_iso52016;
 use crate::kernels::analysis::energy::programs::{office, school, sports_hall, UsageProgram};
@@ -164,6 +164,7 @@ impl NodeType for Energy {
         .param(ParamDecl::choice("roof_film", RoofFilm::Standard).doc("The roof's external surface film in its solar and sky flows (ISO 13790 11.4.6: R_se U A times the absorbed solar less the long-wave loss to the sky). `standard`: EN ISO 6946's R_se = 0.04 m2K/W every hour. `local_wind`: each hour EN ISO 6946:2017 Annex C.3's R_se = 1 / (4 + 4 v + eps 4 sigma T^3) with the wind v at the shell's mean height over suburban terrain (as `glazing_film: local_wind`) and the roof's U with that film, so the roof passes more of its absorbed sun, and of its loss to the sky, to the room in a light wind (about twice the standard's on the shipped weather); the roof's conduction keeps its rated U. EnergyPlus computes its own films (see docs/environment.md)."))
         .param(ParamDecl::choice("glazing_inside_film", GlazingInsideFilm::Rated).doc("The glazing's inside surface film. `rated`: the rated `glazing_u_w_m2k`'s, EN 673's 8.0 W/m2K (3.6 convective) every hour. `natural_convection`: each hour natural convection on the vertical glass, 1.31 |dT|^(1/3) W/m2K (ASHRAE; EnergyPlus's TARP) at the glass's inside surface temperature from a steady balance, plus EN 673's radiative 4.4, with the indoor air at the heating set point (the cooling set point when the outdoor air is above it); needs a `glazing_u_w_m2k` below 6.06 W/m2K (which holds EN 673's films)."))
         .param(ParamDecl::choice("inside_convection", InsideConvectionModel::Standard).doc("The inside faces' convection to the air with `engine: iso52016` (the 5R1C lumps the faces into its U values and mass node; EnergyPlus uses its own TARP). `standard`: EN ISO 13789:2017 Table 8's constant coefficients (5.0 up, 2.5 horizontal, 0.7 down W/m2K), the glazing's by `glazing_inside_film`. `natural`: Walton's TARP natural convection on every inside face (EnergyPlus's default inside algorithm): each hour by the face's temperature less the air's from the previous hour, 1.31 |dT|^(1/3) on the walls and the glazing, on the roof's and the floor's faces 9.482 |dT|^(1/3) / 6.238 when the flow is unstable (a face colder than the air facing down, warmer facing up) and 1.810 |dT|^(1/3) / 2.382 when stable, at least 0.1 W/m2K."))
+        .param(ParamDecl::choice("outside_convection", OutsideConvectionModel::Iso6946).doc("The outer faces' convection in the hour's wind with `engine: iso52016`, for the faces whose film follows the wind (`glazing_film` / `roof_film` `wind` or `local_wind`). `iso6946`: EN ISO 6946:2017 Annex C.3's 4 + 4 v W/m2K. `doe2`: the DOE-2 model of the EnergyPlus Engineering Reference (EnergyPlus's default outside algorithm): h_n + R_f (sqrt(h_n^2 + (a v^b)^2) - h_n), h_n TARP natural convection at the face's outer temperature of the previous hour (as `inside_convection: natural`), a v^b MoWiTT's smooth-surface forced convection (Yazdanian and Klems 1994: windward 3.26 v^0.89, leeward 3.55 v^0.617), R_f the roughness multiplier of the EnergyPlus engine's outer layers (glass 1.0, the roof's EPS smooth 1.11, the opaque wall medium rough 1.52); the curtain walls half windward and half leeward (one element for all orientations), the roof windward (horizontal, as EnergyPlus takes it), at least 0.1 W/m2K."))
         .param(ParamDecl::number("glazing_g", 0.85).range(0.0, 1.0).doc("Glazing total solar energy transmittance (single clear glazing about 0.85)."))
         .param(ParamDecl::number("wall_u_w_m2k", 0.5).range(0.0, 10.0).unit("W/m2K").doc("U of the opaque part of the curtain walls."))
         .param(ParamDecl::choice("conditioning", Conditioning::HeatingAndCooling).doc("`heating_and_cooling` to both set points, `heating_only`, or `unconditioned` (free-running: no energy; see the hours outside the set points)."))
@@ -242,6 +243,7 @@ impl NodeType for Energy {
                 glazing_inside_film: p.choice("glazing_inside_film")?,
                 roof_film: p.choice("roof_film")?,
                 inside_convection: p.choice("inside_convection")?,
+                outside_convection: p.choice("outside_convection")?,
                 wall_u_w_m2k: p.number("wall_u_w_m2k")?,
                 wall_absorptance: p.number("wall_absorptance")?,
                 floor_solar_absorptance: p.number("floor_solar_absorptance")?,

@@ -59,6 +59,9 @@ pub struct Construction {
     pub roof_film: RoofFilm,
     /// The ISO 52016-1 engine's inside convection on every inside face.
     pub inside_convection: InsideConvectionModel,
+    /// The ISO 52016-1 engine's outside convection in the wind (with `glazing_film` /
+    /// `roof_film` in the wind).
+    pub outside_convection: OutsideConvectionModel,
     /// U of the curtain walls' opaque part.
     pub wall_u_w_m2k: f64,
     /// Solar absorptance of the curtain walls' opaque part.
@@ -157,6 +160,18 @@ pub enum InsideConvectionModel {
     /// Walton's TARP natural convection on every inside face, each hour by its surface-to-air
     /// temperature difference and position (EnergyPlus's default inside algorithm).
     Natural,
+}
+
+/// The outer faces' convection in the wind in the ISO 52016-1 engine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutsideConvectionModel {
+    /// EN ISO 6946:2017 Annex C.3's `h_ce = 4 + 4 v`.
+    Iso6946,
+    /// The DOE-2 model (EnergyPlus's default outside algorithm): TARP natural convection at
+    /// the face's temperature combined with MoWiTT's smooth-surface forced convection, windward
+    /// and leeward, times the surface's roughness.
+    Doe2,
 }
 
 /// Where the sky temperature of the long-wave loss (ISO 13790 11.4.6) comes from.
@@ -853,6 +868,7 @@ pub(crate) mod tests {
                 glazing_film: GlazingFilm::Standard,
                 glazing_inside_film: GlazingInsideFilm::Rated,
                 inside_convection: InsideConvectionModel::Standard,
+                outside_convection: OutsideConvectionModel::Iso6946,
                 roof_film: RoofFilm::Standard,
                 roof_concrete_thickness_m: 0.1,
                 roof_insulation_thickness_m: 0.05,

@@ -399,7 +399,7 @@ pub enum EnergyError {
     #[error("the ISO 52016-1 network of hour {hour} is singular: every node needs a path to the outdoor air, the ground or a capacity (check the element areas and layers)")]
     SingularNetwork { hour: usize },
     /// The ISO 52016-1 hour's natural inside films do not settle when iterated.
-    #[error("the ISO 52016-1 inside films of hour {hour} do not converge in {iterations} iterations: take them from the previous hour's temperatures (`InsideFilmUpdate::PreviousHour`)")]
+    #[error("the ISO 52016-1 inside films of hour {hour} do not converge in {iterations} iterations: take them from the previous hour's temperatures (`FilmUpdate::PreviousHour`)")]
     FilmsNotConverged { hour: usize, iterations: usize },
 }
 

@@ -1891,9 +1891,9 @@ fn the_wind_at_a_height_follows_the_power_law() {
 #[ignore = "prints the ISO 52016-1 side of the EnergyPlus comparison; run with --ignored --nocapture"]
 fn eplus_box_hall_iso52016() {
     use super::iso52016::{
-        simulate as simulate_52016, Body, Climate as Climate52016, Element, Exterior, HeatFlow,
-        InsideConvection, InsideFilmUpdate, Layer, Options as Options52016, Outside, SolarTarget,
-        Zone as Zone52016,
+        simulate as simulate_52016, Body, Climate as Climate52016, Element, Exterior, FilmUpdate,
+        HeatFlow, InsideConvection, Layer, Options as Options52016, Outside, SolarTarget,
+        WindConvection, Zone as Zone52016,
     };
     let Some((te, wind, infrared, rows)) = box_weather() else {
         return;
@@ -1932,12 +1932,28 @@ fn eplus_box_hall_iso52016() {
         heat_capacity_j_kgk: 1000.0,
     };
     let (no_sun, no_sky) = (vec![0.0; 8760], vec![0.0; 8760]);
+    // The outer films in the wind: EN ISO 6946's, or DOE-2 (with `doe2` set) with the
+    // EnergyPlus engine's roughness: the roof's EPS smooth (1.11, windward: horizontal), the
+    // glass very smooth (1.0, the walls half windward).
+    let doe2 = std::cell::Cell::new(false);
+    const ROOF_SMOOTH: (f64, f64) = (1.11, 1.0);
+    const GLASS: (f64, f64) = (1.0, 0.5);
+    let outside = |(roughness_multiplier, windward_share): (f64, f64)| {
+        if doe2.get() {
+            WindConvection::Doe2 {
+                roughness_multiplier,
+                windward_share,
+            }
+        } else {
+            WindConvection::Iso6946
+        }
+    };
     // Which inside faces take TARP's natural convection, and how its films follow the hour.
     #[derive(Clone, Copy, PartialEq)]
     enum Inside {
         Standard,
-        Glazing(InsideFilmUpdate),
-        All(InsideFilmUpdate),
+        Glazing(FilmUpdate),
+        All(FilmUpdate),
     }
     let run_inside = |label: &str,
                       roof_absorptance: f64,
@@ -1952,7 +1968,7 @@ fn eplus_box_hall_iso52016() {
         };
         let update = match inside {
             Inside::Glazing(u) | Inside::All(u) => u,
-            Inside::Standard => InsideFilmUpdate::PreviousHour,
+            Inside::Standard => FilmUpdate::PreviousHour,
         };
         let elements = vec![
             Element {
@@ -1974,6 +1990,7 @@ fn eplus_box_hall_iso52016() {
                     sky_view_factor: 1.0,
                     irradiance_w_m2: Some(&ghi),
                     wind_m_s: local.then_some(wind_roof.as_slice()),
+                    wind_convection: outside(ROOF_SMOOTH),
                 }),
             },
             Element {
@@ -1987,6 +2004,7 @@ fn eplus_box_hall_iso52016() {
                     sky_view_factor: 0.5,
                     irradiance_w_m2: None,
                     wind_m_s: local.then_some(wind_walls.as_slice()),
+                    wind_convection: outside(GLASS),
                 }),
             },
             Element {
@@ -2024,7 +2042,7 @@ fn eplus_box_hall_iso52016() {
         };
         let start = std::time::Instant::now();
         let options = Options52016 {
-            inside_films: update,
+            films: update,
             ..Options52016::default()
         };
         let y = simulate_52016(&zone, &climate, &options).unwrap();
@@ -2131,14 +2149,26 @@ fn eplus_box_hall_iso52016() {
     );
     // The glazing's inside convection by TARP (`glazing_inside_film: natural_convection`), and
     // as a diagnostic every inside face's.
-    let lag = InsideFilmUpdate::PreviousHour;
-    let iterated = InsideFilmUpdate::Iterated;
+    let lag = FilmUpdate::PreviousHour;
+    let iterated = FilmUpdate::Iterated;
     for (name, inside) in [
         ("glazing TARP, lagged", Inside::Glazing(lag)),
         ("glazing TARP, iterated", Inside::Glazing(iterated)),
         ("all faces TARP, lagged", Inside::All(lag)),
         ("all faces TARP, iterated", Inside::All(iterated)),
+        ("DOE-2 outside, all faces TARP, lagged", Inside::All(lag)),
+        (
+            "DOE-2 outside, all faces TARP, iterated",
+            Inside::All(iterated),
+        ),
+        (
+            "DOE-2 outside, all faces TARP, corrected",
+            Inside::All(FilmUpdate::Corrected),
+        ),
+        ("DOE-2 outside, glazing TARP, lagged", Inside::Glazing(lag)),
+        ("DOE-2 outside, standard inside", Inside::Standard),
     ] {
+        doe2.set(name.starts_with("DOE-2"));
         for (what, roof, local, floor, sun) in [
             ("local wind, floor", 0.7, true, true, true),
             ("local wind, by area", 0.7, true, false, true),

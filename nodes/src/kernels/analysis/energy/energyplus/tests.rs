@@ -4,7 +4,8 @@
 
 use super::super::hall::{
     hall_energy, Climate, Conditioning, Construction, GlazingFilm, GlazingInsideFilm, HallInputs,
-    InsideConvectionModel, MassModel, Operation, RoofFilm, SkyTemperature, SolarSplit,
+    InsideConvectionModel, MassModel, Operation, OutsideConvectionModel, RoofFilm, SkyTemperature,
+    SolarSplit,
 };
 use super::super::programs::{sports_hall, Calendar, UsageProgram};
 use super::super::{u_value_from_layers, MassClass, R_SE, R_SI_UPWARD};
@@ -127,6 +128,7 @@ fn inputs<'a>(shell: &'a Mesh, weather: &'a Weather, infiltration_ach: f64) -> H
             glazing_film: GlazingFilm::Standard,
             glazing_inside_film: GlazingInsideFilm::Rated,
             inside_convection: InsideConvectionModel::Standard,
+            outside_convection: OutsideConvectionModel::Iso6946,
             roof_film: RoofFilm::Standard,
             roof_concrete_thickness_m: ROOF.concrete_thickness_m,
             roof_insulation_thickness_m: ROOF.insulation_thickness_m,

@@ -5,8 +5,8 @@ use nalgebra::{DMatrix, DVector};
 
 use super::super::{exterior_convective_coefficient_w_m2k, exterior_radiative_coefficient_w_m2k};
 use super::model::{
-    tarp_natural_convection_w_m2k, Exterior, Network, Outside, SolarTarget, Zone, H_CE_W_M2K,
-    H_RE_REFERENCE_C,
+    doe2_convection_w_m2k, tarp_natural_convection_w_m2k, Exterior, Network, Outside, SolarTarget,
+    WindConvection, Zone, H_CE_W_M2K, H_RE_REFERENCE_C,
 };
 
 /// The hourly series the zone is driven by, one value per hour each.
@@ -35,11 +35,31 @@ pub struct Boundary {
     pub source_w: f64,
 }
 
-/// The external convective and radiative coefficients of a face in hour `h`, W/(m2 K).
-pub fn exterior_coefficients(x: &Exterior, h: usize, outdoor_c: f64) -> (f64, f64) {
+/// The external convective and radiative coefficients of a face in hour `h`, W/(m2 K), its
+/// outer face `surface_c` (for DOE-2's natural part), its outward normal at `cos_up` to the
+/// upward vertical.
+pub fn exterior_coefficients(
+    x: &Exterior,
+    h: usize,
+    outdoor_c: f64,
+    surface_c: f64,
+    cos_up: f64,
+) -> (f64, f64) {
     match x.wind_m_s {
         Some(wind) => (
-            exterior_convective_coefficient_w_m2k(wind[h]),
+            match x.wind_convection {
+                WindConvection::Iso6946 => exterior_convective_coefficient_w_m2k(wind[h]),
+                WindConvection::Doe2 {
+                    roughness_multiplier,
+                    windward_share,
+                } => doe2_convection_w_m2k(
+                    surface_c - outdoor_c,
+                    cos_up,
+                    wind[h],
+                    roughness_multiplier,
+                    windward_share,
+                ),
+            },
             exterior_radiative_coefficient_w_m2k(outdoor_c, x.emissivity),
         ),
         None => (
@@ -50,16 +70,25 @@ pub fn exterior_coefficients(x: &Exterior, h: usize, outdoor_c: f64) -> (f64, f6
 }
 
 /// Each noded element's outer boundary in hour `h` (6.5.7.2: `(h_ce + h_re) A (theta_e -
-/// theta_s) + alpha I A - F_sky h_re A dtheta_er` for a face under the sky).
-pub fn boundaries(zone: &Zone, net: &Network, climate: &Climate, h: usize) -> Vec<Boundary> {
+/// theta_s) + alpha I A - F_sky h_re A dtheta_er` for a face under the sky), the films that
+/// depend on the face's temperature at the node temperatures `state`.
+pub fn boundaries(
+    zone: &Zone,
+    net: &Network,
+    climate: &Climate,
+    h: usize,
+    state: &DVector<f64>,
+) -> Vec<Boundary> {
     let t_e = climate.outdoor_c[h];
     net.elements
         .iter()
         .map(|en| {
             let a = en.area_m2;
-            match zone.elements[en.element].outside {
+            let element = &zone.elements[en.element];
+            match element.outside {
                 Outside::Air(x) => {
-                    let (h_ce, h_re) = exterior_coefficients(&x, h, t_e);
+                    let cos_up = -element.inside.inside_normal_cos_up();
+                    let (h_ce, h_re) = exterior_coefficients(&x, h, t_e, state[en.outer], cos_up);
                     let sun = x.irradiance_w_m2.map_or(0.0, |i| i[h]);
                     Boundary {
                         conductance_w_k: (h_ce + h_re) * a,

@@ -8,12 +8,14 @@ use super::super::energyplus::{
 };
 use super::super::hall::{
     floor_loss, hall_drivers, roof_local_wind, FloorLoss, GlazingInsideFilm, HallError, HallInputs,
-    InsideConvectionModel, RoofFilm, SolarSplit, FLOOR_B_FACTOR, GLASS_EMISSIVITY,
+    InsideConvectionModel, OutsideConvectionModel, RoofFilm, SolarSplit, FLOOR_B_FACTOR,
+    GLASS_EMISSIVITY,
 };
 use super::super::{RHO_C_AIR_J_M3K, R_SE, R_SI_DOWNWARD};
 use super::assemble::Climate;
 use super::model::{
-    Body, Element, Exterior, HeatFlow, InsideConvection, Layer, Outside, SolarTarget, Zone,
+    Body, Element, Exterior, HeatFlow, InsideConvection, Layer, Outside, SolarTarget,
+    WindConvection, Zone,
 };
 use super::solve::{simulate, Options, Year};
 use crate::kernels::analysis::enclosure::Enclosure;
@@ -97,6 +99,16 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
         heat_capacity_j_kgk: CONCRETE_HEAT_CAPACITY_J_KGK,
     };
     let glazing_wind = d.glazing_wind.as_deref();
+    // The outer faces' convection in the wind: DOE-2 with the EnergyPlus engine's outer layers'
+    // roughness (glass very smooth, the roof's EPS smooth, the opaque wall medium rough).
+    let wind_convection =
+        |roughness_multiplier: f64, windward_share: f64| match c.outside_convection {
+            OutsideConvectionModel::Iso6946 => WindConvection::Iso6946,
+            OutsideConvectionModel::Doe2 => WindConvection::Doe2 {
+                roughness_multiplier,
+                windward_share,
+            },
+        };
     let others = match c.inside_convection {
         InsideConvectionModel::Standard => InsideConvection::Standard,
         InsideConvectionModel::Natural => InsideConvection::Natural,
@@ -128,6 +140,7 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
                 sky_view_factor: space.roof_sky_form_factor,
                 irradiance_w_m2: Some(d.roof_irradiance),
                 wind_m_s: roof_wind.as_deref(),
+                wind_convection: wind_convection(1.11, 1.0),
             }),
         },
         Element {
@@ -148,6 +161,7 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
                 sky_view_factor: WALL_SKY_VIEW_FACTOR,
                 irradiance_w_m2: None,
                 wind_m_s: glazing_wind,
+                wind_convection: wind_convection(1.0, 0.5),
             }),
         },
         Element {
@@ -163,6 +177,7 @@ pub fn hall_energy_iso52016(input: &HallInputs, roof: &RoofLayers) -> Result<Hal
                 sky_view_factor: WALL_SKY_VIEW_FACTOR,
                 irradiance_w_m2: Some(&d.wall_mean),
                 wind_m_s: glazing_wind,
+                wind_convection: wind_convection(1.52, 0.5),
             }),
         },
         Element {

@@ -29,7 +29,7 @@ mod tests;
 pub use assemble::Climate;
 pub use hall::{hall_energy_iso52016, HallYear};
 pub use model::{
-    tarp_natural_convection_w_m2k, Body, Element, Exterior, HeatFlow, InsideConvection, Layer,
-    Outside, SolarTarget, Zone,
+    doe2_convection_w_m2k, tarp_natural_convection_w_m2k, Body, Element, Exterior, HeatFlow,
+    InsideConvection, Layer, Outside, SolarTarget, WindConvection, Zone,
 };
-pub use solve::{simulate, InsideFilmUpdate, Options, Year};
+pub use solve::{simulate, FilmUpdate, Options, Year};

@@ -72,7 +72,7 @@ pub enum InsideConvection {
     /// correlations ([`tarp_natural_convection_w_m2k`]), the face's position from its
     /// [`HeatFlow`]. The network then depends on its own temperatures: each hour's coefficient
     /// is taken from the temperatures of the previous hour or iterated (see
-    /// [`super::solve::InsideFilmUpdate`]).
+    /// [`super::solve::FilmUpdate`]).
     Natural,
 }
 
@@ -95,15 +95,18 @@ pub const MIN_NATURAL_CONVECTION_W_M2K: f64 = 0.1;
 ///
 /// at least [`MIN_NATURAL_CONVECTION_W_M2K`].
 pub fn tarp_natural_convection_w_m2k(surface_less_air_k: f64, cos_up: f64) -> f64 {
+    tarp_without_floor(surface_less_air_k, cos_up).max(MIN_NATURAL_CONVECTION_W_M2K)
+}
+
+fn tarp_without_floor(surface_less_air_k: f64, cos_up: f64) -> f64 {
     let cube = surface_less_air_k.abs().cbrt();
-    let h = if cos_up == 0.0 {
+    if cos_up == 0.0 {
         super::super::vertical_natural_convection_w_m2k(surface_less_air_k)
     } else if surface_less_air_k * cos_up > 0.0 {
         9.482 * cube / (7.238 - cos_up.abs())
     } else {
         1.810 * cube / (1.382 + cos_up.abs())
-    };
-    h.max(MIN_NATURAL_CONVECTION_W_M2K)
+    }
 }
 
 /// What is between an element's outer and inner surface.
@@ -134,9 +137,53 @@ pub struct Exterior<'a> {
     pub sky_view_factor: f64,
     /// Irradiance on the outer face each hour, W/m2; none: no sun.
     pub irradiance_w_m2: Option<&'a [f64]>,
-    /// The wind at the face each hour, m/s, for EN ISO 6946:2017 Annex C.3's film; none: the
+    /// The wind at the face each hour, m/s, for the film of `wind_convection`; none: the
     /// standard's [`H_CE_W_M2K`] and `h_re` at [`H_RE_REFERENCE_C`].
     pub wind_m_s: Option<&'a [f64]>,
+    /// The convective film in the wind.
+    pub wind_convection: WindConvection,
+}
+
+/// The external convective coefficient of a face in the hour's wind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WindConvection {
+    /// EN ISO 6946:2017 Annex C.3: `h_ce = 4 + 4 v`.
+    Iso6946,
+    /// The DOE-2 model (EnergyPlus Engineering Reference, "DOE-2 Model" of the outside
+    /// convection; Yazdanian and Klems 1994 for the smooth-surface forced part):
+    /// `h_c = h_n + R_f (sqrt(h_n^2 + (a v^b)^2) - h_n)`, `h_n` TARP natural convection at the
+    /// face's outer temperature ([`tarp_natural_convection_w_m2k`] without its floor, from the
+    /// same hour's temperatures as the inside films), `a v^b` MoWiTT's windward (3.26 v^0.89)
+    /// or leeward (3.55 v^0.617) form, `R_f` the surface's roughness multiplier; at least
+    /// [`MIN_NATURAL_CONVECTION_W_M2K`], which keeps a still face coupled to the air.
+    Doe2 {
+        /// 1.0 glass (very smooth), 1.11 smooth, 1.13 medium smooth, 1.52 medium rough, 1.67
+        /// rough, 2.17 very rough.
+        roughness_multiplier: f64,
+        /// The share of the face's area that is windward (the rest leeward): a horizontal face
+        /// 1 (EnergyPlus takes it windward), the walls of a closed hall 0.5 (over the wind's
+        /// directions, half of a convex enclosure's walls face it).
+        windward_share: f64,
+    },
+}
+
+/// DOE-2's outside convective coefficient, W/(m2 K), of a face `surface_less_air_k` warmer than
+/// the outdoor air, its outward normal at `cos_up` to the upward vertical, in a wind `wind_m_s`
+/// at the face ([`WindConvection::Doe2`]).
+pub fn doe2_convection_w_m2k(
+    surface_less_air_k: f64,
+    cos_up: f64,
+    wind_m_s: f64,
+    roughness_multiplier: f64,
+    windward_share: f64,
+) -> f64 {
+    let h_n = tarp_without_floor(surface_less_air_k, cos_up);
+    let forced = |a: f64, b: f64| {
+        let smooth = (h_n * h_n + (a * wind_m_s.powf(b)).powi(2)).sqrt();
+        h_n + roughness_multiplier * (smooth - h_n)
+    };
+    (windward_share * forced(3.26, 0.89) + (1.0 - windward_share) * forced(3.55, 0.617))
+        .max(MIN_NATURAL_CONVECTION_W_M2K)
 }
 
 /// What an element's outer face sees.
@@ -391,6 +438,26 @@ pub fn network(zone: &Zone) -> Result<Network, EnergyError> {
         match e.outside {
             Outside::Air(x) => {
                 check_emissivity(x.emissivity)?;
+                if let WindConvection::Doe2 {
+                    roughness_multiplier,
+                    windward_share,
+                } = x.wind_convection
+                {
+                    if !(roughness_multiplier.is_finite() && roughness_multiplier >= 1.0) {
+                        return Err(invalid(
+                            "roughness_multiplier",
+                            roughness_multiplier,
+                            "must be finite and >= 1 (1.0 glass to 2.17 very rough)",
+                        ));
+                    }
+                    if !(0.0..=1.0).contains(&windward_share) {
+                        return Err(invalid(
+                            "windward_share",
+                            windward_share,
+                            "must be within 0..=1",
+                        ));
+                    }
+                }
                 for (name, v) in [
                     ("solar_absorptance", x.solar_absorptance),
                     ("sky_view_factor", x.sky_view_factor),

@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use super::super::hall::Comfort;
 use super::super::{check_series, month_of_hour, EnergyError};
 use super::assemble::{boundaries, matrix, natural_films, radiant_shares, rhs, Boundary, Climate};
-use super::model::{network, Network, Outside, Zone};
+use super::model::{network, Exterior, Network, Outside, WindConvection, Zone};
 
 /// Run options of [`simulate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,24 +28,28 @@ pub struct Options {
     /// Factor each hour's matrix afresh when its films change, in place of the low-rank update
     /// of the first hour's factorisation (the plain path the update is tested against).
     pub factor_every_hour: bool,
-    /// How the natural inside films ([`super::model::InsideConvection::Natural`]) follow the
-    /// temperatures they depend on.
-    pub inside_films: InsideFilmUpdate,
+    /// How the films that depend on the temperatures (the natural inside films,
+    /// [`super::model::InsideConvection::Natural`], and DOE-2's outside,
+    /// [`super::model::WindConvection::Doe2`]) follow them.
+    pub films: FilmUpdate,
 }
 
-/// How each hour's natural inside films are found.
+/// How each hour's temperature-dependent films are found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum InsideFilmUpdate {
+pub enum FilmUpdate {
     /// From the previous hour's face and air temperatures: one solve an hour.
     PreviousHour,
+    /// The hour solved with the previous hour's films, then once more with the films of that
+    /// solution (a predictor-corrector step): two solves an hour.
+    Corrected,
     /// Solved again with the films of the hour's own temperatures until every film changes by
     /// less than [`FILM_TOLERANCE`] of itself (at most [`FILM_ITERATIONS`] solves).
     Iterated,
 }
 
-/// The relative change of the films at which [`InsideFilmUpdate::Iterated`] stops.
+/// The relative change of the films at which [`FilmUpdate::Iterated`] stops.
 pub const FILM_TOLERANCE: f64 = 1e-9;
-/// The most solves of one hour with [`InsideFilmUpdate::Iterated`].
+/// The most solves of one hour with [`FilmUpdate::Iterated`].
 pub const FILM_ITERATIONS: usize = 100;
 
 impl Default for Options {
@@ -56,7 +60,7 @@ impl Default for Options {
             start_hour_of_year: 0,
             keep_nodes: false,
             factor_every_hour: false,
-            inside_films: InsideFilmUpdate::PreviousHour,
+            films: FilmUpdate::Corrected,
         }
     }
 }
@@ -295,6 +299,10 @@ pub fn simulate(zone: &Zone, climate: &Climate, options: &Options) -> Result<Yea
     }
     let shares = radiant_shares(zone, &net);
     let (t_h, t_c) = (zone.heating_setpoint_c, zone.cooling_setpoint_c);
+    let films_at = |h: usize, state: &DVector<f64>| Films {
+        bounds: boundaries(zone, &net, climate, h, state),
+        inside: natural_films(zone, &net, state),
+    };
     let mut factored: Option<Factored> = None;
     // One hour from `previous` with the natural inside films at the temperatures `film_state`:
     // the node temperatures and the power to the air (+ heating).
@@ -302,10 +310,7 @@ pub fn simulate(zone: &Zone, climate: &Climate, options: &Options) -> Result<Yea
                           previous: &DVector<f64>,
                           film_state: &DVector<f64>|
      -> Result<(DVector<f64>, f64), EnergyError> {
-        let films = Films {
-            bounds: boundaries(zone, &net, climate, h),
-            inside: natural_films(zone, &net, film_state),
-        };
+        let films = films_at(h, film_state);
         let singular = EnergyError::SingularNetwork { hour: h };
         // Only the conductances enter the matrix; the sources differ every hour.
         let update = match factored.as_mut() {
@@ -348,15 +353,42 @@ pub fn simulate(zone: &Zone, climate: &Climate, options: &Options) -> Result<Yea
         let power = ((set - t_air) / unit[net.air]).clamp(-zone.max_cooling_w, zone.max_heating_w);
         Ok((free + unit * power, power))
     };
-    let iterate = options.inside_films == InsideFilmUpdate::Iterated && !net.natural.is_empty();
+    // The films that follow the temperatures: the natural inside films, DOE-2's outside.
+    let follows = !net.natural.is_empty()
+        || zone.elements.iter().any(|e| {
+            matches!(
+                e.outside,
+                Outside::Air(Exterior {
+                    wind_m_s: Some(_),
+                    wind_convection: WindConvection::Doe2 { .. },
+                    ..
+                })
+            )
+        });
+    let (correct, iterate) = match options.films {
+        _ if !follows => (false, false),
+        FilmUpdate::PreviousHour => (false, false),
+        FilmUpdate::Corrected => (true, false),
+        FilmUpdate::Iterated => (false, true),
+    };
+    let conductances = |f: &Films| -> Vec<f64> {
+        f.bounds
+            .iter()
+            .map(|b| b.conductance_w_k)
+            .chain(f.inside.iter().copied())
+            .collect()
+    };
     let mut step = |h: usize, previous: &DVector<f64>| {
         let mut now = solve_hour(h, previous, previous)?;
+        if correct {
+            return solve_hour(h, previous, &now.0);
+        }
         if !iterate {
             return Ok(now);
         }
-        let mut films = natural_films(zone, &net, previous);
+        let mut films = conductances(&films_at(h, previous));
         for _ in 0..FILM_ITERATIONS {
-            let next = natural_films(zone, &net, &now.0);
+            let next = conductances(&films_at(h, &now.0));
             let settled = films
                 .iter()
                 .zip(&next)

@@ -19,6 +19,7 @@ const BARE: Exterior<'static> = Exterior {
     sky_view_factor: 0.0,
     irradiance_w_m2: None,
     wind_m_s: None,
+    wind_convection: WindConvection::Iso6946,
 };
 
 fn zone(elements: Vec<Element>) -> Zone {
@@ -135,6 +136,26 @@ fn the_tarp_coefficients_by_hand() {
 }
 
 #[test]
+fn the_doe2_coefficients_by_hand() {
+    // The EnergyPlus Engineering Reference's DOE-2 model worked by hand: h_n + R_f (sqrt(h_n^2 +
+    // (a v^b)^2) - h_n), a v^b = 3.26 v^0.89 windward, 3.55 v^0.617 leeward.
+    // Glass (R_f 1) on a wall 8 K above the outdoor air (h_n 2.62) in 2 m/s, half windward:
+    // 3.26 x 2^0.89 = 6.04147, 3.55 x 2^0.617 = 5.44467; (6.58501 + 6.04217) / 2.
+    let got = doe2_convection_w_m2k(8.0, 0.0, 2.0, 1.0, 0.5);
+    assert!((got - 6.313_589).abs() < 2e-6, "{got}");
+    // A smooth roof (R_f 1.11, facing up, windward) 8 K above the air (unstable, h_n
+    // 3.040077) in 1 m/s: 3.040077 + 1.11 (sqrt(3.040077^2 + 3.26^2) - 3.040077).
+    let got = doe2_convection_w_m2k(8.0, 1.0, 1.0, 1.11, 1.0);
+    assert!((got - 4.613_462).abs() < 2e-6, "{got}");
+    // A medium rough roof (1.52) 8 K below the air (stable, h_n 3.62 / 2.382) in 3 m/s,
+    // leeward: 3.55 x 3^0.617.
+    let got = doe2_convection_w_m2k(-8.0, 1.0, 3.0, 1.52, 0.0);
+    assert!((got - 10.085_981).abs() < 2e-6, "{got}");
+    // Still air at the air's temperature: the floor of 0.1.
+    assert_eq!(doe2_convection_w_m2k(0.0, 0.0, 0.0, 1.0, 0.5), 0.1);
+}
+
+#[test]
 fn steady_state_with_natural_convection_equals_the_one_pane_balance() {
     // One vertical pane, the zone's only face (so no inside radiation: a single face exchanges
     // none with itself), bare outside (h_ce 20, no long-wave), R_c between its faces, the air
@@ -155,7 +176,7 @@ fn steady_state_with_natural_convection_equals_the_one_pane_balance() {
     // The 5R1C kernel's rated U holds EN 673's inside film 1/8 and R_se 0.04; with the outside
     // film given as 1/20 it leaves R_out = 1/U - 1/8 - 0.04 + 1/20 = r_c + 1/20.
     let u_rated = 1.0 / (1.0 / 8.0 + 0.04 + r_c);
-    for update in [InsideFilmUpdate::PreviousHour, InsideFilmUpdate::Iterated] {
+    for update in [FilmUpdate::PreviousHour, FilmUpdate::Iterated] {
         for (t_e, t_i, heating) in [(0.0, 20.0, true), (46.0, 26.0, false)] {
             let mut z = zone(vec![Element {
                 area_m2: 40.0,
@@ -168,7 +189,7 @@ fn steady_state_with_natural_convection_equals_the_one_pane_balance() {
             let n = 24 * 60;
             let te = constant(n, t_e);
             let options = Options {
-                inside_films: update,
+                films: update,
                 ..Options::default()
             };
             let year = in_still_air(&z, &te, &options).unwrap();
@@ -268,16 +289,30 @@ fn a_slab_after_a_step_outdoors_follows_the_series_solution() {
     assert!(worst <= 0.15, "worst difference {worst} K");
 }
 
-/// The film coefficients the test writes down itself: EN ISO 6946 Annex C.3 in the wind, else
-/// the standard's 20 + eps 4 sigma (273.15 K)^3.
-fn films(x: &Exterior, h: usize, t_e: f64) -> (f64, f64) {
+/// The film coefficients the test writes down itself: EN ISO 6946 Annex C.3 in the wind, or
+/// DOE-2 on a vertical face (`sqrt(h_n^2 + (a v^b)^2)` on glass, h_n = 1.31 |dT|^(1/3) at the
+/// outer face's temperature `t_s`, windward 3.26 v^0.89 and leeward 3.55 v^0.617 by their
+/// shares), else the standard's 20 + eps 4 sigma (273.15 K)^3.
+fn films(x: &Exterior, h: usize, t_e: f64, t_s: f64) -> (f64, f64) {
     let sigma = 5.670_374_419e-8;
-    match x.wind_m_s {
-        Some(v) => (
-            4.0 + 4.0 * v[h],
-            x.emissivity * 4.0 * sigma * (t_e + 273.15).powi(3),
-        ),
-        None => (20.0, x.emissivity * 4.0 * sigma * 273.15f64.powi(3)),
+    let h_re = x.emissivity * 4.0 * sigma * (t_e + 273.15).powi(3);
+    match (x.wind_m_s, x.wind_convection) {
+        (Some(v), WindConvection::Iso6946) => (4.0 + 4.0 * v[h], h_re),
+        (
+            Some(v),
+            WindConvection::Doe2 {
+                roughness_multiplier,
+                windward_share,
+            },
+        ) => {
+            assert_eq!(roughness_multiplier, 1.0, "the test's DOE-2 is glass's");
+            let h_n = 1.31 * (t_s - t_e).abs().cbrt();
+            let windward = (h_n.powi(2) + (3.26 * v[h].powf(0.89)).powi(2)).sqrt();
+            let leeward = (h_n.powi(2) + (3.55 * v[h].powf(0.617)).powi(2)).sqrt();
+            let h_c = windward_share * windward + (1.0 - windward_share) * leeward;
+            (h_c.max(0.1), h_re)
+        }
+        (None, _) => (20.0, x.emissivity * 4.0 * sigma * 273.15f64.powi(3)),
     }
 }
 
@@ -286,7 +321,8 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
     // A zone with every kind of boundary: a sunny roof in the wind with its sky loss, a window,
     // a slab with ISO 13790's b = 0.5 below, a wall to the ground, gains, solar on the floor,
     // ventilation, heating and cooling; the window's and the slab's inside convection natural
-    // (TARP, the hour's films from the previous hour's temperatures). Each hour the heat the
+    // (TARP), the window's outside DOE-2's, the hour's films from the previous hour's
+    // temperatures. Each hour the heat the
     // boundaries, the gains, the sun and the plant bring, from the node temperatures, must
     // equal sum C dtheta / dt; and the air node's own balance, with the inside films written
     // down here from the previous hour's temperatures, must hold.
@@ -313,13 +349,18 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         sky_view_factor: 1.0,
         irradiance_w_m2: Some(&sun),
         wind_m_s: Some(&wind),
+        wind_convection: WindConvection::Iso6946,
     };
     let window_x = Exterior {
         solar_absorptance: 0.0,
         emissivity: 0.837,
         sky_view_factor: 0.5,
         irradiance_w_m2: None,
-        wind_m_s: None,
+        wind_m_s: Some(&wind),
+        wind_convection: WindConvection::Doe2 {
+            roughness_multiplier: 1.0,
+            windward_share: 0.5,
+        },
     };
     let mut z = zone(vec![
         Element {
@@ -382,6 +423,7 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         },
         &Options {
             keep_nodes: true,
+            films: FilmUpdate::PreviousHour,
             ..Options::default()
         },
     )
@@ -397,6 +439,7 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         },
         &Options {
             factor_every_hour: true,
+            films: FilmUpdate::PreviousHour,
             ..Options::default()
         },
     )
@@ -446,7 +489,7 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
             let t_s = now[en.outer];
             terms.push(match z.elements[en.element].outside {
                 Outside::Air(x) => {
-                    let (h_ce, h_re) = films(&x, h, te[h]);
+                    let (h_ce, h_re) = films(&x, h, te[h], before[en.outer]);
                     (h_ce + h_re) * a * (te[h] - t_s)
                         + x.solar_absorptance * x.irradiance_w_m2.map_or(0.0, |i| i[h]) * a
                         - x.sky_view_factor * h_re * a * sky[h]
@@ -493,7 +536,7 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         },
         &Options {
             keep_nodes: true,
-            inside_films: InsideFilmUpdate::Iterated,
+            films: FilmUpdate::Iterated,
             ..Options::default()
         },
     )
