@@ -90,7 +90,8 @@ fn bench(c: &mut Criterion) {
 /// the Radiation node's wall and roof irradiance linked and cached), the heating set point
 /// alternating between 20 and 20.01 °C so only the node recomputes: the 5R1C and EN ISO
 /// 52016-1's hourly method (the roof's and the slab's layers, 25 nodes), with the standard's
-/// films (one factorisation a year) and in the local wind (its low-rank update each hour).
+/// films (one factorisation a year), in the local wind (its low-rank update each hour), and with
+/// TARP inside and DOE-2 outside (the update twice an hour).
 fn heimberg(c: &mut Criterion) {
     use heliform_graph::{Evaluator, FilePolicy, Graph, GraphFile, Request, Session};
     use serde_json::json;
@@ -102,12 +103,15 @@ fn heimberg(c: &mut Criterion) {
     let base = Graph::from_file(&GraphFile::parse(&text).unwrap(), &session.registry).unwrap();
     let mut g = c.benchmark_group("energy_heimberg_year");
     g.sample_size(20);
+    // The engine, the outer films, and the films that follow the temperatures (TARP inside,
+    // DOE-2 outside: two solves an hour).
     let cases = [
-        ("iso13790", "standard"),
-        ("iso52016", "standard"),
-        ("iso52016", "local_wind"),
+        ("iso13790", "standard", false),
+        ("iso52016", "standard", false),
+        ("iso52016", "local_wind", false),
+        ("iso52016", "local_wind", true),
     ];
-    for (engine, film) in cases {
+    for (engine, film, natural) in cases {
         let mut graph = base.clone();
         let set = |graph: &mut Graph, param: &str, value: serde_json::Value| {
             graph.set_param("energy_base", param, Some(value)).unwrap();
@@ -115,11 +119,20 @@ fn heimberg(c: &mut Criterion) {
         set(&mut graph, "engine", json!(engine));
         set(&mut graph, "glazing_film", json!(film));
         set(&mut graph, "roof_film", json!(film));
+        if natural {
+            set(&mut graph, "inside_convection", json!("natural"));
+            set(&mut graph, "outside_convection", json!("doe2"));
+        }
         let request = Request::outputs(&graph, ["energy_base.heating_kwh"]).unwrap();
         let mut evaluator = Evaluator::new();
         assert!(evaluator.evaluate(&graph, &request, &session).succeeded());
         let mut turn = 0;
-        g.bench_function(format!("{engine}_films_{film}"), |b| {
+        let name = if natural {
+            format!("{engine}_films_{film}_tarp_doe2")
+        } else {
+            format!("{engine}_films_{film}")
+        };
+        g.bench_function(name, |b| {
             b.iter(|| {
                 turn = 1 - turn;
                 set(&mut graph, "heating_setpoint_c", json!([20.0, 20.01][turn]));

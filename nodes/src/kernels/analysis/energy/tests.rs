@@ -2087,8 +2087,14 @@ fn eplus_box_hall_iso52016() {
                         + body.1 * (now[en.inner] - now[body.0])
                 })
                 .sum();
+            // The inside face's mean difference to the air over the heating hours.
+            let below_air = hours
+                .iter()
+                .map(|&h| nodes[h][net.air] - nodes[h][en.inner])
+                .sum::<f64>()
+                / hours.len() as f64;
             println!(
-                "    {name}: {:.0} kWh, {:.0} W/K over {} heating hours",
+                "    {name}: {:.0} kWh, {:.0} W/K over {} heating hours, its inside face {below_air:.2} K below the air",
                 wh / 1000.0,
                 wh / dt,
                 hours.len()
