@@ -413,14 +413,15 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
         element: 2,
         absorptance: 0.7,
     };
+    let climate = Climate {
+        outdoor_c: &te,
+        sky_difference_k: &sky,
+        transmitted_solar_w: &transmitted,
+        internal_gains_w: &gains,
+    };
     let year = simulate(
         &z,
-        &Climate {
-            outdoor_c: &te,
-            sky_difference_k: &sky,
-            transmitted_solar_w: &transmitted,
-            internal_gains_w: &gains,
-        },
+        &climate,
         &Options {
             keep_nodes: true,
             films: FilmUpdate::PreviousHour,
@@ -431,12 +432,7 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
     // The low-rank update of the films against factoring every hour's matrix afresh.
     let plain = simulate(
         &z,
-        &Climate {
-            outdoor_c: &te,
-            sky_difference_k: &sky,
-            transmitted_solar_w: &transmitted,
-            internal_gains_w: &gains,
-        },
+        &climate,
         &Options {
             factor_every_hour: true,
             films: FilmUpdate::PreviousHour,
@@ -528,12 +524,7 @@ fn every_hour_the_flows_in_equal_the_heat_stored() {
     };
     let iterated = simulate(
         &z,
-        &Climate {
-            outdoor_c: &te,
-            sky_difference_k: &sky,
-            transmitted_solar_w: &transmitted,
-            internal_gains_w: &gains,
-        },
+        &climate,
         &Options {
             keep_nodes: true,
             films: FilmUpdate::Iterated,
