@@ -141,7 +141,9 @@ impl NodeType for Energy {
              +21 % and -4.5 % adding `solar_split: floor`, +7.1 % and +10.2 % adding `glazing_inside_film: \
              natural_convection`, `glazing_film: local_wind` and `sky_temperature: weather` (on the Heimberg hall +15.6 % \
              and -10.8 %); `roof_film: local_wind` as well: +7.1 % and +18.3 % (Heimberg +16.7 % and +3.8 %): use it \
-             to compare alternatives, not for absolute demand.",
+             to compare alternatives, not for absolute demand. `engine: iso52016` with `solar_split: floor`, the \
+             films in the local wind, `sky_temperature: weather`, `inside_convection: natural` and \
+             `outside_convection: doe2`: +7.0 % and +7.5 % on the box, +13.8 % and -8.1 % on Heimberg.",
         )
         .input("mesh", PortType::Data(MESH), "The standing shell; the ground is the plane of its lowest boundary vertex (its supports).")
         .input("weather", PortType::Data(WEATHER), "Hourly dry bulb and irradiation.")

@@ -6,12 +6,15 @@
 //!   (see [`model`]), in place of Annex B's five nodes per mass class: the hall's layers are
 //!   known, and the slab's and the roof's heat given back at night is what the model is for.
 //! * Inside faces: convection to the air by the direction of the heat flow (EN ISO 13789:2017
-//!   Table 8: 5.0 up, 2.5 horizontal, 0.7 down) and radiation to the area-weighted mean of all
-//!   the inside faces' temperatures (`h_ri` = 5.13 W/m2K), the standard's simplification of the
-//!   view factors.
-//! * Outside faces: `h_ce + h_re` to the outdoor air (the standard's 20 + eps 4.6, or EN ISO
-//!   6946 Annex C.3 in the hour's wind), the absorbed sun, and the long-wave loss to the sky
-//!   `F_sky h_re (theta_e - theta_sky)`.
+//!   Table 8: 5.0 up, 2.5 horizontal, 0.7 down), or per element natural convection by the hour's
+//!   surface-to-air difference (Walton's TARP, [`InsideConvection::Natural`]); radiation to the
+//!   area-weighted mean of all the inside faces' temperatures (`h_ri` = 5.13 W/m2K), the
+//!   standard's simplification of the view factors.
+//! * Outside faces: `h_ce + h_re` to the outdoor air (the standard's 20 + eps 4.6, or in the
+//!   hour's wind EN ISO 6946 Annex C.3's or DOE-2's convection, [`WindConvection`]), the
+//!   absorbed sun, and the long-wave loss to the sky `F_sky h_re (theta_e - theta_sky)`.
+//! * The films that depend on the node temperatures (TARP, DOE-2's natural part) are the
+//!   previous hour's, corrected once or iterated ([`FilmUpdate`]).
 //! * Windows: two nodes, no mass; their g holds the solar they absorb, so the outer face absorbs
 //!   none and the transmitted solar lands on the inside faces (by area, or on the floor).
 //! * Internal gains: a convective share on the air, the rest on the inside faces by area.

@@ -661,6 +661,37 @@ fn a_zone_with_no_path_outdoors_is_refused_by_name() {
     ));
 }
 
+#[test]
+fn doe2_films_out_of_range_are_refused_by_name() {
+    // A roughness multiplier below glass's 1.0 or a windward share outside 0..=1.
+    let wind = constant(24, 2.0);
+    for (roughness_multiplier, windward_share, name) in [
+        (0.5, 0.5, "roughness_multiplier"),
+        (f64::NAN, 0.5, "roughness_multiplier"),
+        (1.0, 1.5, "windward_share"),
+    ] {
+        let z = zone(vec![Element {
+            area_m2: 10.0,
+            inside: HeatFlow::Horizontal,
+            inside_convection: InsideConvection::Standard,
+            body: Body::Light { u_w_m2k: 5.8 },
+            outside: Outside::Air(Exterior {
+                wind_m_s: Some(&wind),
+                wind_convection: WindConvection::Doe2 {
+                    roughness_multiplier,
+                    windward_share,
+                },
+                ..BARE
+            }),
+        }]);
+        let r = in_still_air(&z, &constant(24, 0.0), &Options::default());
+        assert!(
+            matches!(r, Err(EnergyError::InvalidParameter { name: n, .. }) if n == name),
+            "{r:?}"
+        );
+    }
+}
+
 mod hall {
     use super::super::hall_energy_iso52016;
     use crate::kernels::analysis::energy::energyplus::RoofLayers;
