@@ -1891,8 +1891,9 @@ fn the_wind_at_a_height_follows_the_power_law() {
 #[ignore = "prints the ISO 52016-1 side of the EnergyPlus comparison; run with --ignored --nocapture"]
 fn eplus_box_hall_iso52016() {
     use super::iso52016::{
-        simulate as simulate_52016, Body, Climate as Climate52016, Element, Exterior, HeatFlow,
-        Layer, Options as Options52016, Outside, SolarTarget, Zone as Zone52016,
+        simulate as simulate_52016, Body, Climate as Climate52016, Element, Exterior, FilmUpdate,
+        HeatFlow, InsideConvection, Layer, Options as Options52016, Outside, SolarTarget,
+        WindConvection, Zone as Zone52016,
     };
     let Some((te, wind, infrared, rows)) = box_weather() else {
         return;
@@ -1931,11 +1932,49 @@ fn eplus_box_hall_iso52016() {
         heat_capacity_j_kgk: 1000.0,
     };
     let (no_sun, no_sky) = (vec![0.0; 8760], vec![0.0; 8760]);
-    let run_with = |label: &str, roof_absorptance: f64, local: bool, floor: bool, sun: bool| {
+    // The outer films in the wind: EN ISO 6946's, or DOE-2 (with `doe2` set) with the
+    // EnergyPlus engine's roughness: the roof's EPS smooth (1.11, windward: horizontal), the
+    // glass very smooth (1.0, the walls half windward).
+    let doe2 = std::cell::Cell::new(false);
+    const ROOF_SMOOTH: (f64, f64) = (1.11, 1.0);
+    const GLASS: (f64, f64) = (1.0, 0.5);
+    let outside = |(roughness_multiplier, windward_share): (f64, f64)| {
+        if doe2.get() {
+            WindConvection::Doe2 {
+                roughness_multiplier,
+                windward_share,
+            }
+        } else {
+            WindConvection::Iso6946
+        }
+    };
+    // Which inside faces take TARP's natural convection, and how its films follow the hour.
+    #[derive(Clone, Copy, PartialEq)]
+    enum Inside {
+        Standard,
+        Glazing(FilmUpdate),
+        All(FilmUpdate),
+    }
+    let run_inside = |label: &str,
+                      roof_absorptance: f64,
+                      local: bool,
+                      floor: bool,
+                      sun: bool,
+                      inside: Inside| {
+        let convection = |glazing: bool| match inside {
+            Inside::All(_) => InsideConvection::Natural,
+            Inside::Glazing(_) if glazing => InsideConvection::Natural,
+            _ => InsideConvection::Standard,
+        };
+        let update = match inside {
+            Inside::Glazing(u) | Inside::All(u) => u,
+            Inside::Standard => FilmUpdate::PreviousHour,
+        };
         let elements = vec![
             Element {
                 area_m2: a_f,
                 inside: HeatFlow::Upward,
+                inside_convection: convection(false),
                 body: Body::Layers(vec![
                     Layer {
                         thickness_m: 0.05,
@@ -1951,11 +1990,13 @@ fn eplus_box_hall_iso52016() {
                     sky_view_factor: 1.0,
                     irradiance_w_m2: Some(&ghi),
                     wind_m_s: local.then_some(wind_roof.as_slice()),
+                    wind_convection: outside(ROOF_SMOOTH),
                 }),
             },
             Element {
                 area_m2: 2.0 * (a_s + a_e),
                 inside: HeatFlow::Horizontal,
+                inside_convection: convection(true),
                 body: Body::Light { u_w_m2k: 5.8 },
                 outside: Outside::Air(Exterior {
                     solar_absorptance: 0.0,
@@ -1963,11 +2004,13 @@ fn eplus_box_hall_iso52016() {
                     sky_view_factor: 0.5,
                     irradiance_w_m2: None,
                     wind_m_s: local.then_some(wind_walls.as_slice()),
+                    wind_convection: outside(GLASS),
                 }),
             },
             Element {
                 area_m2: a_f,
                 inside: HeatFlow::Downward,
+                inside_convection: convection(false),
                 body: Body::Layers(vec![concrete(0.2)]),
                 outside: Outside::Adiabatic,
             },
@@ -1998,7 +2041,11 @@ fn eplus_box_hall_iso52016() {
             internal_gains_w: &gains,
         };
         let start = std::time::Instant::now();
-        let y = simulate_52016(&zone, &climate, &Options52016::default()).unwrap();
+        let options = Options52016 {
+            films: update,
+            ..Options52016::default()
+        };
+        let y = simulate_52016(&zone, &climate, &options).unwrap();
         let ms = start.elapsed().as_secs_f64() * 1000.0;
         println!(
             "| {label} | {:.0} | {:.0} | {} nodes, {ms:.1} ms |",
@@ -2014,7 +2061,7 @@ fn eplus_box_hall_iso52016() {
             &climate,
             &Options52016 {
                 keep_nodes: true,
-                ..Options52016::default()
+                ..options
             },
         )
         .unwrap();
@@ -2040,8 +2087,14 @@ fn eplus_box_hall_iso52016() {
                         + body.1 * (now[en.inner] - now[body.0])
                 })
                 .sum();
+            // The inside face's mean difference to the air over the heating hours.
+            let below_air = hours
+                .iter()
+                .map(|&h| nodes[h][net.air] - nodes[h][en.inner])
+                .sum::<f64>()
+                / hours.len() as f64;
             println!(
-                "    {name}: {:.0} kWh, {:.0} W/K over {} heating hours",
+                "    {name}: {:.0} kWh, {:.0} W/K over {} heating hours, its inside face {below_air:.2} K below the air",
                 wh / 1000.0,
                 wh / dt,
                 hours.len()
@@ -2056,6 +2109,9 @@ fn eplus_box_hall_iso52016() {
             air / 1000.0,
             air / dt
         );
+    };
+    let run_with = |label: &str, roof_absorptance: f64, local: bool, floor: bool, sun: bool| {
+        run_inside(label, roof_absorptance, local, floor, sun, Inside::Standard)
     };
     let run = |label: &str, roof_absorptance: f64, local: bool, floor: bool| {
         run_with(label, roof_absorptance, local, floor, true)
@@ -2097,4 +2153,36 @@ fn eplus_box_hall_iso52016() {
         true,
         false,
     );
+    // The glazing's inside convection by TARP (`glazing_inside_film: natural_convection`), and
+    // as a diagnostic every inside face's.
+    let lag = FilmUpdate::PreviousHour;
+    let iterated = FilmUpdate::Iterated;
+    for (name, inside) in [
+        ("glazing TARP, lagged", Inside::Glazing(lag)),
+        ("glazing TARP, iterated", Inside::Glazing(iterated)),
+        ("all faces TARP, lagged", Inside::All(lag)),
+        ("all faces TARP, iterated", Inside::All(iterated)),
+        ("DOE-2 outside, all faces TARP, lagged", Inside::All(lag)),
+        (
+            "DOE-2 outside, all faces TARP, iterated",
+            Inside::All(iterated),
+        ),
+        (
+            "DOE-2 outside, all faces TARP, corrected",
+            Inside::All(FilmUpdate::Corrected),
+        ),
+        ("DOE-2 outside, glazing TARP, lagged", Inside::Glazing(lag)),
+        ("DOE-2 outside, standard inside", Inside::Standard),
+    ] {
+        doe2.set(name.starts_with("DOE-2"));
+        for (what, roof, local, floor, sun) in [
+            ("local wind, floor", 0.7, true, true, true),
+            ("local wind, by area", 0.7, true, false, true),
+            ("standard films, floor", 0.7, false, true, true),
+            ("roof dark, local wind, floor", 0.01, true, true, true),
+            ("no sun, no sky, local wind", 0.01, true, true, false),
+        ] {
+            run_inside(&format!("{name}, {what}"), roof, local, floor, sun, inside);
+        }
+    }
 }

@@ -4,7 +4,10 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::super::{exterior_convective_coefficient_w_m2k, exterior_radiative_coefficient_w_m2k};
-use super::model::{Exterior, Network, Outside, SolarTarget, Zone, H_CE_W_M2K, H_RE_REFERENCE_C};
+use super::model::{
+    doe2_convection_w_m2k, tarp_natural_convection_w_m2k, Exterior, Network, Outside, SolarTarget,
+    WindConvection, Zone, H_CE_W_M2K, H_RE_REFERENCE_C,
+};
 
 /// The hourly series the zone is driven by, one value per hour each.
 #[derive(Debug, Clone, Copy)]
@@ -32,11 +35,31 @@ pub struct Boundary {
     pub source_w: f64,
 }
 
-/// The external convective and radiative coefficients of a face in hour `h`, W/(m2 K).
-pub fn exterior_coefficients(x: &Exterior, h: usize, outdoor_c: f64) -> (f64, f64) {
+/// The external convective and radiative coefficients of a face in hour `h`, W/(m2 K), its
+/// outer face `surface_c` (for DOE-2's natural part), its outward normal at `cos_up` to the
+/// upward vertical.
+pub fn exterior_coefficients(
+    x: &Exterior,
+    h: usize,
+    outdoor_c: f64,
+    surface_c: f64,
+    cos_up: f64,
+) -> (f64, f64) {
     match x.wind_m_s {
         Some(wind) => (
-            exterior_convective_coefficient_w_m2k(wind[h]),
+            match x.wind_convection {
+                WindConvection::Iso6946 => exterior_convective_coefficient_w_m2k(wind[h]),
+                WindConvection::Doe2 {
+                    roughness_multiplier,
+                    windward_share,
+                } => doe2_convection_w_m2k(
+                    surface_c - outdoor_c,
+                    cos_up,
+                    wind[h],
+                    roughness_multiplier,
+                    windward_share,
+                ),
+            },
             exterior_radiative_coefficient_w_m2k(outdoor_c, x.emissivity),
         ),
         None => (
@@ -47,16 +70,25 @@ pub fn exterior_coefficients(x: &Exterior, h: usize, outdoor_c: f64) -> (f64, f6
 }
 
 /// Each noded element's outer boundary in hour `h` (6.5.7.2: `(h_ce + h_re) A (theta_e -
-/// theta_s) + alpha I A - F_sky h_re A dtheta_er` for a face under the sky).
-pub fn boundaries(zone: &Zone, net: &Network, climate: &Climate, h: usize) -> Vec<Boundary> {
+/// theta_s) + alpha I A - F_sky h_re A dtheta_er` for a face under the sky), the films that
+/// depend on the face's temperature at the node temperatures `state`.
+pub fn boundaries(
+    zone: &Zone,
+    net: &Network,
+    climate: &Climate,
+    h: usize,
+    state: &DVector<f64>,
+) -> Vec<Boundary> {
     let t_e = climate.outdoor_c[h];
     net.elements
         .iter()
         .map(|en| {
             let a = en.area_m2;
-            match zone.elements[en.element].outside {
+            let element = &zone.elements[en.element];
+            match element.outside {
                 Outside::Air(x) => {
-                    let (h_ce, h_re) = exterior_coefficients(&x, h, t_e);
+                    let cos_up = -element.inside.inside_normal_cos_up();
+                    let (h_ce, h_re) = exterior_coefficients(&x, h, t_e, state[en.outer], cos_up);
                     let sun = x.irradiance_w_m2.map_or(0.0, |i| i[h]);
                     Boundary {
                         conductance_w_k: (h_ce + h_re) * a,
@@ -91,14 +123,33 @@ pub fn boundaries(zone: &Zone, net: &Network, climate: &Climate, h: usize) -> Ve
         .collect()
 }
 
-/// The hour's matrix `C / dt + K` with the boundaries' conductances.
-pub fn matrix(zone: &Zone, net: &Network, bounds: &[Boundary]) -> DMatrix<f64> {
+/// The inside films to the air of the elements with natural convection ([`Network::natural`]),
+/// W/K, at the node temperatures `state`.
+pub fn natural_films(zone: &Zone, net: &Network, state: &DVector<f64>) -> Vec<f64> {
+    net.natural
+        .iter()
+        .map(|&k| {
+            let en = &net.elements[k];
+            let cos_up = zone.elements[en.element].inside.inside_normal_cos_up();
+            tarp_natural_convection_w_m2k(state[en.inner] - state[net.air], cos_up) * en.area_m2
+        })
+        .collect()
+}
+
+/// The hour's matrix `C / dt + K` with the boundaries' conductances and the natural inside
+/// films (`films`, one per [`Network::natural`]).
+pub fn matrix(zone: &Zone, net: &Network, bounds: &[Boundary], films: &[f64]) -> DMatrix<f64> {
     let n = net.capacity_j_k.len();
     let mut m = DMatrix::zeros(n, n);
     for (i, c) in net.capacity_j_k.iter().enumerate() {
         m[(i, i)] = c / STEP_S;
     }
-    for &(i, j, g) in &net.links {
+    let natural = net
+        .natural
+        .iter()
+        .zip(films)
+        .map(|(&k, &g)| (net.elements[k].inner, net.air, g));
+    for (i, j, g) in net.links.iter().copied().chain(natural) {
         m[(i, i)] += g;
         m[(j, j)] += g;
         m[(i, j)] -= g;
