@@ -1779,12 +1779,8 @@ fn the_day_of_week_follows_the_dates_past_a_left_out_29_february() {
     assert!(o.gains_w_m2(12, false) > o.gains_w_m2(12, true));
     // A typical year whose February (2016, 28 days) and March (2011) come from different years
     // counts its days on.
-    for h in 59 * 24..year.len() {
-        year[h] = 2011;
-    }
-    for h in 0..59 * 24 {
-        year[h] = 2016;
-    }
+    year[59 * 24..].fill(2011);
+    year[..59 * 24].fill(2016);
     let tmy = Calendar::of(&year, &month, &day);
     assert_eq!(tmy.leap_day_left_out_at_hour, None);
     assert_eq!(tmy.weekday_of_hour(59 * 24), (tmy.first_weekday + 59) % 7);

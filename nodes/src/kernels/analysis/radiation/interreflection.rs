@@ -99,6 +99,8 @@ pub struct Underside<'a> {
     /// Plan outline (counter-clockwise) and the ground plane, m.
     pub outline: &'a [[f64; 2]],
     pub ground_z: f64,
+    /// The floor cells' size, m (the work plane's grid spacing).
+    pub floor_cell_m: f64,
 }
 
 /// What the underside reflects.
@@ -126,14 +128,13 @@ pub fn ray_count(
 }
 
 /// Irradiation reflected by the underside onto upward-facing `points` (see the module doc), the
-/// sky seen through `sides`, the floor cells on `grid_m`.
+/// sky seen through `sides`, the floor in cells of `shell.floor_cell_m`.
 pub fn reflected_on_points(
     shell: &Underside,
     points: &[[f64; 3]],
     sky: &CumulativeSky,
     opts: &RayOptions,
     sides: &Enclosure,
-    grid_m: f64,
     reflectance: Reflection,
     monitor: &dyn Monitor,
 ) -> Result<Reflected, RadiationError> {
@@ -152,7 +153,7 @@ pub fn reflected_on_points(
     let rays = sky_rays(sky, opts.rays_per_patch_axis)?;
     let off = opts.offset_m;
     let up = [0.0, 0.0, 1.0];
-    let (layout, cells) = grid_cells(shell.outline, shell.ground_z, grid_m)?;
+    let (layout, cells) = grid_cells(shell.outline, shell.ground_z, shell.floor_cell_m)?;
     let floor_origins: Vec<[f64; 3]> = cells
         .iter()
         .map(|(_, q)| [q[0], q[1], q[2] + off])
@@ -434,6 +435,7 @@ mod tests {
             sample_of: &[0, 1],
             outline: &[[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]],
             ground_z: 0.0,
+            floor_cell_m: 1.0,
         };
         let dirs = sphere_directions(GatherDirections::Standard);
         let e = gather_from_underside(
@@ -488,6 +490,7 @@ mod tests {
             sample_of: &[0, 1],
             outline: &[[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]],
             ground_z: 0.0,
+            floor_cell_m: 1.0,
         };
         let sides = Enclosure {
             footprint: shell.outline.to_vec(),

@@ -242,6 +242,7 @@ pub fn analyse(
                 sample_of: &face_of,
                 outline: &scene.outline,
                 ground_z: scene.ground_z,
+                floor_cell_m: options.grid_m,
             };
             let r = reflected_on_points(
                 &underside,
@@ -249,7 +250,6 @@ pub fn analyse(
                 &cumulative,
                 rays,
                 &sides,
-                options.grid_m,
                 reflectance,
                 monitor,
             )?;

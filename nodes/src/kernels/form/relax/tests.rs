@@ -1099,7 +1099,7 @@ fn a_watcher_sees_the_standing_shape_while_both_solvers_iterate() {
     let asked = Cell::new(0usize);
     let due = || {
         asked.set(asked.get() + 1);
-        asked.get() % 2 == 0
+        asked.get().is_multiple_of(2)
     };
     let lowest = RefCell::new(Vec::<f64>::new());
     let show = |x: &[[f64; 3]]| {
