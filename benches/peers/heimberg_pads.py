@@ -132,6 +132,85 @@ def refine(verts, faces, k):
     return out, new_faces, origin
 
 
+def spline_second_derivatives(y):
+    """Second derivatives of the not-a-knot cubic spline through y at the knots 0, 1, ..., n - 1
+    (de Boor 2001, ch. IV): the third derivative continuous at the second and the last but one knot.
+    With unit spacing those rows reduce to 6 M_1 = r_1 and 6 M_(n-2) = r_(n-2), and the rest is the
+    tridiagonal M_(i-1) + 4 M_i + M_(i+1) = r_i, r_i = 6 (y_(i+1) - 2 y_i + y_(i-1))."""
+    n = len(y)
+    if n < 4:
+        raise SystemExit("the spline surface needs at least 4 vertices along each grid line")
+    r = [0.0] + [6.0 * (y[i + 1] - 2.0 * y[i] + y[i - 1]) for i in range(1, n - 1)] + [0.0]
+    m = [0.0] * n
+    m[1], m[n - 2] = r[1] / 6.0, r[n - 2] / 6.0
+    # the interior rows 2 .. n-3 by the Thomas algorithm, M_1 and M_(n-2) known
+    lo, hi = 2, n - 3
+    if lo <= hi:
+        rhs = [r[i] for i in range(lo, hi + 1)]
+        rhs[0] -= m[1]
+        rhs[-1] -= m[n - 2]
+        c, d = [0.0] * len(rhs), [0.0] * len(rhs)
+        for i, b in enumerate(rhs):
+            denom = 4.0 - (c[i - 1] if i else 0.0)
+            c[i] = 1.0 / denom
+            d[i] = (b - (d[i - 1] if i else 0.0)) / denom
+        for i in range(len(rhs) - 1, -1, -1):
+            m[lo + i] = d[i] - (c[i] * m[lo + i + 1] if i < len(rhs) - 1 else 0.0)
+    m[0] = 2.0 * m[1] - m[2]
+    m[n - 1] = 2.0 * m[n - 2] - m[n - 3]
+    return m
+
+
+def spline_samples(y, k):
+    """The spline through y (unit knots) at the parameters a / k, a = 0 .. (n - 1) k."""
+    m = spline_second_derivatives(y)
+    out = []
+    for a in range((len(y) - 1) * k + 1):
+        i, s = min(a // k, len(y) - 2), (a - min(a // k, len(y) - 2) * k) / k
+        out.append((1 - s) * y[i] + s * y[i + 1]
+                   + ((1 - s) ** 3 - (1 - s)) * m[i] / 6.0 + (s ** 3 - s) * m[i + 1] / 6.0)
+    return out
+
+
+def grid_columns(verts, faces):
+    """The vertices per grid row of a structured quad grid numbered row by row (Topology's quad
+    pattern on a rectangle), checked on every face."""
+    nx = faces[0][3] - faces[0][0]
+    if nx < 2 or len(verts) % nx:
+        raise SystemExit("--surface spline needs the form mesh as a structured grid")
+    for f in faces:
+        a = f[0]
+        if len(f) != 4 or f[1] != a + 1 or f[2] != a + nx + 1 or f[3] != a + nx:
+            raise SystemExit("--surface spline needs the form mesh as a structured grid")
+    return nx
+
+
+def onto_spline(verts, faces, k, new_verts, new_faces):
+    """The refined mesh's vertices moved onto the bicubic (tensor-product not-a-knot) spline surface
+    through the form mesh's vertices: a smooth shell through the form, the same at every k, where the
+    bilinear patches keep the form's kinks at its edges. The form's own vertices do not move."""
+    nx = grid_columns(verts, faces)
+    ny = len(verts) // nx
+    # along the rows, then along the columns of the fine lattice
+    rows = [[spline_samples([verts[j * nx + i][c] for i in range(nx)], k) for c in range(3)] for j in range(ny)]
+    fine_nx = (nx - 1) * k + 1
+    lattice = {}
+    for a in range(fine_nx):
+        cols = [spline_samples([rows[j][c][a] for j in range(ny)], k) for c in range(3)]
+        for b in range((ny - 1) * k + 1):
+            lattice[(a, b)] = [cols[c][b] for c in range(3)]
+    out = [list(p) for p in new_verts]
+    # each refined face is cell (i, j) of its form face's k x k split, in refine's order
+    for n, f in enumerate(faces):
+        a0, b0 = (f[0] % nx) * k, (f[0] // nx) * k
+        for j in range(k):
+            for i in range(k):
+                q = new_faces[n * k * k + j * k + i]
+                for (di, dj), vert in zip(((0, 0), (1, 0), (1, 1), (0, 1)), q):
+                    out[vert] = lattice[(a0 + i + di, b0 + j + dj)]
+    return out
+
+
 def held_region(faces, held, origin):
     """The new vertices in the region the form mesh's `held` vertices hold: those vertices, the
     points of edges between two of them and of faces all of whose corners they are (what the
@@ -274,6 +353,10 @@ def main():
                     help="move the vertices nearest each pad's circle onto it (snap_pads) before the analysis")
     ap.add_argument("--fe-param", action="append", default=[], metavar="NAME=JSON",
                     help="any other FEAnalysis param, e.g. drilling_alpha=0.1 (repeatable)")
+    ap.add_argument("--surface", default="bilinear", choices=["bilinear", "spline"],
+                    help="the refined meshes' points on each form quad's bilinear patch (the faceted form, its "
+                         "kinks kept at every mesh) or on the bicubic spline surface through the form's vertices "
+                         "(a smooth shell through the same points)")
     ap.add_argument("--out", default="/tmp/heimberg_pads")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -313,7 +396,7 @@ def main():
     print(f"engine {a.engine}; form found at {a.form_edge} m; pads of radius {a.radius} m, {a.hold}"
           f"{f' (k_s {a.bearing_stiffness:g} N/m3)' if a.bearing_stiffness else ''}; "
           f"stress outside {a.exclusion} m of the pads, sampled at {a.stress_sampling}; {a.quad_split}, "
-          f"{a.quad_element} quad{'; the first level pads held at every level' if a.hold_first_pads else ''}")
+          f"{a.quad_element} quad; {a.surface} surface{'; the first level pads held at every level' if a.hold_first_pads else ''}")
     print("| mesh edge | vertices | pad vertices | per pad | max displacement | change | max von Mises | "
           "max von Mises outside the support zones | change | where: from a support in plan | on the free edge |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -321,6 +404,8 @@ def main():
     first_pads = None
     for k in [int(x) for x in a.levels.split(",")]:
         v, f, origin = refine(verts, faces, k)
+        if a.surface == "spline":
+            v = onto_spline(verts, faces, k, v, f)
         if a.snap_pads:
             v = snap_pads(v, f, held, a.radius)
         if a.pad_rule == "faces":
