@@ -8,13 +8,15 @@ use super::energyplus::{
     CONCRETE_DENSITY_KG_M3, CONCRETE_HEAT_CAPACITY_J_KGK, FLOOR_SLAB_M, SITE_TERRAIN,
 };
 use super::ground::{slab_u_value, GroundSlab};
+use super::iso52016::hall::window_height_m;
 use super::programs::{Calendar, UsageProgram};
 use super::{
     exterior_film_resistance_m2k_w, exterior_film_share_factor, glazing_u_in_wind,
     glazing_u_with_inside_convection, internal_mass, opaque_solar_gains_under_sky_w, simulate,
     sky_temperature_c, solar_gains_from_irradiance, wind_speed_at_height_m_s, EnergyError,
-    GlazedFacade, GroundCoupling, MassClass, MassElement, OpaqueElement, OpaqueSolar, SimOptions,
-    SimResult, SolarDistribution, SolarInput, Zone, F_W_NON_SCATTERING, R_SE,
+    GlassConvection, GlazedFacade, GroundCoupling, MassClass, MassElement, OpaqueElement,
+    OpaqueSolar, SimOptions, SimResult, SolarDistribution, SolarInput, Zone, F_W_NON_SCATTERING,
+    R_SE,
 };
 use crate::kernels::analysis::enclosure::{
     enclosure, plan_outline, vertical_irradiance_isotropic, Enclosure,
@@ -148,6 +150,11 @@ pub enum GlazingInsideFilm {
     /// ([`glazing_u_with_inside_convection`]), with the indoor air at the heating set point (at
     /// the cooling set point when the outdoor air is above it).
     NaturalConvection,
+    /// As `NaturalConvection` with ISO 15099:2003 8.3.2.2's natural convection on a vertical
+    /// window of the curtain walls' area-weighted window height
+    /// ([`super::iso52016::hall::window_height_m`]) in place of TARP's: EnergyPlus's default inside
+    /// algorithm for windows.
+    NaturalIso15099,
 }
 
 /// The inside faces' convection to the air in the ISO 52016-1 engine (each face has its own
@@ -687,7 +694,13 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
                 .map(|(&v, &t)| glazing_u_in_wind(c.glazing_u_w_m2k, v, t, GLASS_EMISSIVITY))
                 .collect::<Result<_, _>>()?,
         ),
-        (GlazingInsideFilm::NaturalConvection, _) => Some(
+        (GlazingInsideFilm::NaturalConvection | GlazingInsideFilm::NaturalIso15099, _) => Some({
+            let convection = match c.glazing_inside_film {
+                GlazingInsideFilm::NaturalIso15099 => GlassConvection::Iso15099 {
+                    height_m: window_height_m(&space, c.glazing_fraction),
+                },
+                _ => GlassConvection::Tarp,
+            };
             temperature
                 .iter()
                 .enumerate()
@@ -704,11 +717,12 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
                         indoor,
                         t,
                         GLASS_EMISSIVITY,
+                        convection,
                     )
                     .map(|(u, _)| u)
                 })
-                .collect::<Result<_, _>>()?,
-        ),
+                .collect::<Result<_, _>>()?
+        }),
     };
     let wall_area = space.wall_area_m2();
     let mut other_opaque = vec![OpaqueElement {

@@ -286,11 +286,32 @@ pub fn vertical_natural_convection_w_m2k(temperature_difference_k: f64) -> f64 {
     1.31 * temperature_difference_k.abs().cbrt()
 }
 
+/// The natural convection on the glazing's inside face in [`glazing_u_with_inside_convection`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GlassConvection {
+    /// ASHRAE's turbulent vertical-wall correlation, TARP's: [`vertical_natural_convection_w_m2k`].
+    Tarp,
+    /// ISO 15099:2003 8.3.2.2 on a vertical window of this height, m (EnergyPlus's windows):
+    /// [`iso52016::model::iso15099_window_convection_w_m2k`].
+    Iso15099 { height_m: f64 },
+}
+
+impl GlassConvection {
+    fn coefficient_w_m2k(self, surface_c: f64, air_c: f64) -> f64 {
+        match self {
+            Self::Tarp => vertical_natural_convection_w_m2k(surface_c - air_c),
+            Self::Iso15099 { height_m } => {
+                iso52016::model::iso15099_window_convection_w_m2k(surface_c, air_c, 90.0, height_m)
+            }
+        }
+    }
+}
+
 /// The glazing's U with its inside film from natural convection, W/(m2 K), and its inside surface
 /// temperature, °C, for indoor air `indoor_c` and outdoor air `outdoor_c`.
 ///
 /// The rated U's inside film [`GLAZING_RATED_INSIDE_FILM_W_M2K`] is replaced by `h_c + h_r` with
-/// `h_c` of [`vertical_natural_convection_w_m2k`] at the glass's inside surface temperature and
+/// `h_c` of `convection` at the glass's inside surface temperature and
 /// EN 673's `h_r = 4.4 eps / 0.837` to room surfaces at the air temperature. The glass's inside
 /// surface temperature comes from the steady balance `(h_c + h_r) (T_i - T_g) = (T_g - T_e) /
 /// R_out` (ISO 15099:2003 8.3's iteration of the indoor film), `R_out = 1/U - 1/h_i,rated` the
@@ -302,6 +323,7 @@ pub fn glazing_u_with_inside_convection(
     indoor_c: f64,
     outdoor_c: f64,
     emissivity: f64,
+    convection: GlassConvection,
 ) -> Result<(f64, f64), EnergyError> {
     let r_inside_rated = 1.0 / GLAZING_RATED_INSIDE_FILM_W_M2K;
     if !(u_rated_w_m2k.is_finite()
@@ -333,7 +355,7 @@ pub fn glazing_u_with_inside_convection(
     };
     let r_out = 1.0 / u_rated_w_m2k - r_inside_rated - R_SE + r_se;
     let h_r = 4.4 * emissivity / 0.837;
-    let h_i = |t_g: f64| vertical_natural_convection_w_m2k(t_g - indoor_c) + h_r;
+    let h_i = |t_g: f64| convection.coefficient_w_m2k(t_g, indoor_c) + h_r;
     // Inside flow less outside flow: positive at the lower of the two air temperatures,
     // negative at the higher, and falling in T_g between them.
     let residual = |t_g: f64| h_i(t_g) * (indoor_c - t_g) - (t_g - outdoor_c) / r_out;

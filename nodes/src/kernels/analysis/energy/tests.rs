@@ -1185,9 +1185,15 @@ fn eplus_box_hall_comparison() {
             .map(|h| {
                 let r_se = exterior_film_resistance_m2k_w(wind[h], te[h], 0.837).unwrap();
                 let indoor = if te[h] > 26.0 { 26.0 } else { 20.0 };
-                let (u, _) =
-                    glazing_u_with_inside_convection(5.8, Some(r_se), indoor, te[h], 0.837)
-                        .unwrap();
+                let (u, _) = glazing_u_with_inside_convection(
+                    5.8,
+                    Some(r_se),
+                    indoor,
+                    te[h],
+                    0.837,
+                    GlassConvection::Tarp,
+                )
+                .unwrap();
                 (r_se, u)
             })
             .unzip()
@@ -1315,6 +1321,35 @@ fn eplus_box_hall_comparison() {
         0.5,
         true,
     );
+    // `glazing_inside_film: natural_iso15099`: ISO 15099's film on the windows' 9.98 m height in
+    // place of TARP's (EnergyPlus's own inside algorithm for windows).
+    let u_local_iso15099: Vec<f64> = (0..8760)
+        .map(|hour| {
+            let indoor = if te[hour] > 26.0 { 26.0 } else { 20.0 };
+            glazing_u_with_inside_convection(
+                5.8,
+                Some(r_se_local[hour]),
+                indoor,
+                te[hour],
+                0.837,
+                GlassConvection::Iso15099 { height_m: h - 0.02 },
+            )
+            .unwrap()
+            .0
+        })
+        .collect();
+    println!(
+        "glazing U, local wind and ISO 15099 natural convection: mean {:.2} W/m2K",
+        u_local_iso15099.iter().sum::<f64>() / 8760.0
+    );
+    run_with(
+        "+ both, wind at 5 m in a city, ISO 15099 on the windows",
+        &r_se_local,
+        &u_local_iso15099,
+        Some(&sky_difference),
+        0.5,
+        true,
+    );
     run_with(
         "+ both, wind at 5 m in a city, glazing sky share 0.354 (diagnostic)",
         &r_se_local,
@@ -1371,9 +1406,16 @@ fn eplus_box_hall_comparison() {
         .map(|h| {
             let indoor = if te[h] > 26.0 { 26.0 } else { 20.0 };
             let eps = 0.837 * (1.0 - glass_share);
-            glazing_u_with_inside_convection(5.8, Some(r_se_local[h]), indoor, te[h], eps)
-                .unwrap()
-                .0
+            glazing_u_with_inside_convection(
+                5.8,
+                Some(r_se_local[h]),
+                indoor,
+                te[h],
+                eps,
+                GlassConvection::Tarp,
+            )
+            .unwrap()
+            .0
         })
         .collect();
     println!(
@@ -1820,29 +1862,77 @@ fn the_inside_film_by_natural_convection_has_its_analytic_balance() {
     // 1/U_rated = 0.125 + R_out. The U in these conditions is q / 20 K = 2.808 W/m2K.
     let r_out = 12.0 / 56.16;
     let u_rated = 1.0 / (0.125 + r_out);
-    let (u, t_g) = glazing_u_with_inside_convection(u_rated, None, 20.0, 0.0, 0.837).unwrap();
+    let (u, t_g) =
+        glazing_u_with_inside_convection(u_rated, None, 20.0, 0.0, 0.837, GlassConvection::Tarp)
+            .unwrap();
     assert!((u - 2.808).abs() < 1e-9, "{u}");
     assert!((t_g - 12.0).abs() < 1e-9, "{t_g}");
     // The same glass warmed from outside (46 °C out, 26 °C in): the glass at 34 °C, the same U.
-    let (u, t_g) = glazing_u_with_inside_convection(u_rated, None, 26.0, 46.0, 0.837).unwrap();
+    let (u, t_g) =
+        glazing_u_with_inside_convection(u_rated, None, 26.0, 46.0, 0.837, GlassConvection::Tarp)
+            .unwrap();
     assert!((u - 2.808).abs() < 1e-9, "{u}");
     assert!((t_g - 34.0).abs() < 1e-9, "{t_g}");
     // The outside film given as the rated one is the rated case; a stiller one lowers U.
-    let (u, _) = glazing_u_with_inside_convection(u_rated, Some(R_SE), 20.0, 0.0, 0.837).unwrap();
+    let (u, _) = glazing_u_with_inside_convection(
+        u_rated,
+        Some(R_SE),
+        20.0,
+        0.0,
+        0.837,
+        GlassConvection::Tarp,
+    )
+    .unwrap();
     assert!((u - 2.808).abs() < 1e-9, "{u}");
     // No temperature difference: convection vanishes, radiation alone, 1/U = 1/4.4 + R_out.
-    let (u, _) = glazing_u_with_inside_convection(u_rated, None, 20.0, 20.0, 0.837).unwrap();
+    let (u, _) =
+        glazing_u_with_inside_convection(u_rated, None, 20.0, 20.0, 0.837, GlassConvection::Tarp)
+            .unwrap();
     assert!((u - 1.0 / (1.0 / 4.4 + r_out)).abs() < 1e-9, "{u}");
     // Single glazing 5.8 holds EN 673's films; above 1 / (0.125 + 0.04) it cannot.
-    assert!(glazing_u_with_inside_convection(5.8, None, 20.0, 0.0, 0.837).is_ok());
+    assert!(
+        glazing_u_with_inside_convection(5.8, None, 20.0, 0.0, 0.837, GlassConvection::Tarp)
+            .is_ok()
+    );
     assert!(matches!(
-        glazing_u_with_inside_convection(6.5, None, 20.0, 0.0, 0.837),
+        glazing_u_with_inside_convection(6.5, None, 20.0, 0.0, 0.837, GlassConvection::Tarp),
         Err(EnergyError::InvalidParameter {
             name: "glazing_u_w_m2k",
             ..
         })
     ));
-    assert!(glazing_u_with_inside_convection(5.8, None, f64::NAN, 0.0, 0.837).is_err());
+    assert!(glazing_u_with_inside_convection(
+        5.8,
+        None,
+        f64::NAN,
+        0.0,
+        0.837,
+        GlassConvection::Tarp
+    )
+    .is_err());
+}
+
+#[test]
+fn the_inside_film_by_iso_15099_has_its_analytic_balance() {
+    // As the TARP case above, with ISO 15099:2003 8.3.2.2's film on a 2.82 m pane: 7 K between the
+    // room air (20 °C) and the glass (13 °C) gives h_c = 1.824114 W/m2K (the standard's
+    // equations worked by hand in iso52016/tests.rs: Ra 1.6876e10, laminar, Nu 0.56 Ra^(1/4)) and,
+    // with EN 673's h_r = 4.4, q = 6.224114 x 7 W/m2; the glass and its outside film carry it to
+    // 0 °C with R_out = 13 / q; the rated U holds EN 673's 1/8.0 in place of 1/6.224114.
+    let q = (1.824114 + 4.4) * 7.0;
+    let r_out = 13.0 / q;
+    let u_rated = 1.0 / (0.125 + r_out);
+    let iso = GlassConvection::Iso15099 { height_m: 2.82 };
+    let (u, t_g) = glazing_u_with_inside_convection(u_rated, None, 20.0, 0.0, 0.837, iso).unwrap();
+    // The hand value's six decimals bound the agreement.
+    assert!((u / (q / 20.0) - 1.0).abs() < 1e-6, "{u}");
+    assert!((t_g - 13.0).abs() < 1e-5, "{t_g}");
+    // The same pane under TARP's 1.31 x 7^(1/3) = 2.5058 W/m2K (turbulent, height-free) would run
+    // warmer and lose more: ISO 15099's laminar film on a 2.82 m pane is the smaller.
+    let (u_tarp, _) =
+        glazing_u_with_inside_convection(u_rated, None, 20.0, 0.0, 0.837, GlassConvection::Tarp)
+            .unwrap();
+    assert!(u_tarp > u, "{u_tarp} {u}");
 }
 
 #[test]

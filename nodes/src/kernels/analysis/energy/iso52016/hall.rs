@@ -183,7 +183,8 @@ pub fn hall_energy_iso52016_with(
             area_m2: glazing_area,
             inside: HeatFlow::Horizontal,
             inside_convection: match (c.inside_convection, c.glazing_inside_film) {
-                (InsideConvectionModel::NaturalIso15099, _) => InsideConvection::Iso15099Window {
+                (InsideConvectionModel::NaturalIso15099, _)
+                | (_, GlazingInsideFilm::NaturalIso15099) => InsideConvection::Iso15099Window {
                     height_m: window_height_m(space, c.glazing_fraction),
                 },
                 (InsideConvectionModel::Standard, GlazingInsideFilm::Rated) => {

@@ -3,7 +3,7 @@
 
 use super::model::{H_CE_W_M2K, H_RI_W_M2K, MIN_NATURAL_CONVECTION_W_M2K};
 use super::*;
-use crate::kernels::analysis::energy::{EnergyError, RHO_C_AIR_J_M3K};
+use crate::kernels::analysis::energy::{EnergyError, GlassConvection, RHO_C_AIR_J_M3K};
 
 const CONCRETE: Layer = Layer {
     thickness_m: 0.2,
@@ -193,9 +193,15 @@ fn steady_state_with_natural_convection_equals_the_one_pane_balance() {
                 ..Options::default()
             };
             let year = in_still_air(&z, &te, &options).unwrap();
-            let (u, _) =
-                glazing_u_with_inside_convection(u_rated, Some(1.0 / H_CE_W_M2K), t_i, t_e, 0.0)
-                    .unwrap();
+            let (u, _) = glazing_u_with_inside_convection(
+                u_rated,
+                Some(1.0 / H_CE_W_M2K),
+                t_i,
+                t_e,
+                0.0,
+                GlassConvection::Tarp,
+            )
+            .unwrap();
             let expected = 40.0 * u * (t_i - t_e).abs();
             let got = if heating {
                 *year.heating_w.last().unwrap()
