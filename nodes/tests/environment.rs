@@ -542,6 +542,72 @@ fn energy_per_area_and_the_operation_modes_through_the_graph() {
 }
 
 #[test]
+fn a_custom_program_through_the_graph() {
+    let dir = tent_folder();
+    let graph = |params: serde_json::Value| {
+        json!({ "heliform": 1, "nodes": {
+            "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
+            "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+            "e": { "type": "Energy", "params": params } },
+            "links": [["m.mesh", "e.mesh"], ["w.weather", "e.weather"]] })
+    };
+    let get = |e: &heliform_graph::Evaluation, o: &str| e.output(o).unwrap().as_number().unwrap();
+    // The sports hall's program written out (programs.rs: 6 W/m2 of people on TEASER's gym
+    // profile every day, 10.5 W/m2 of light while occupied) is the sports hall's year, to the bit.
+    let occupancy = [
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.4, 0.8, 1.0, 1.0, 0.8, 0.0, 0.8, 1.0, 1.0, 0.8, 0.5,
+        0.8, 0.8, 0.8, 0.5, 0.5, 0.0,
+    ];
+    let lighting = occupancy.map(|o| if o > 0.0 { 1.0 } else { 0.0 });
+    let custom = json!({ "program": "custom", "custom_program": {
+        "occupancy_w_m2": 6.0, "lighting_w_m2": 10.5,
+        "weekday": { "occupancy": occupancy, "lighting": lighting } } });
+    let custom = run_in(&dir, graph(custom));
+    let sports = run_in(&dir, graph(json!({ "program": "sports_hall" })));
+    for o in ["e.heating_kwh", "e.cooling_kwh"] {
+        assert_eq!(get(&custom, o), get(&sports, o), "{o}");
+    }
+    // Without gains the hall needs more heating and less cooling.
+    let empty = json!({ "program": "custom", "custom_program": { "weekday": {} } });
+    let empty = run_in(&dir, graph(empty));
+    assert!(get(&empty, "e.heating_kwh") > get(&sports, "e.heating_kwh"));
+    assert!(get(&empty, "e.cooling_kwh") < get(&sports, "e.cooling_kwh"));
+    // Faults name the node's param and say what to do.
+    for (params, says) in [
+        (
+            json!({ "program": "custom" }),
+            "is needed with `program: custom`",
+        ),
+        (
+            json!({ "custom_program": { "weekday": {} } }),
+            "set `program` to `custom`",
+        ),
+        (
+            json!({ "program": "custom", "custom_program": {
+                "lighting_w_m2": 10.0, "weekday": { "lighting": [1.0, 1.0] } } }),
+            "24 hourly fractions",
+        ),
+    ] {
+        // Refused when the graph is built (the node's validation) or when it runs.
+        let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(&dir));
+        let file = GraphFile::parse(&graph(params).to_string()).unwrap();
+        let msg = match Graph::from_file(&file, &session.registry) {
+            Err(e) => e.to_string(),
+            Ok(g) => {
+                let e = Evaluator::new().evaluate(&g, &Request::All, &session);
+                let s = e.node("e").unwrap();
+                assert_eq!(s.status, Status::Failed);
+                s.error.as_ref().unwrap().to_string()
+            }
+        };
+        assert!(
+            msg.contains("custom_program") && msg.contains(says),
+            "{msg}"
+        );
+    }
+}
+
+#[test]
 fn the_energyplus_engine_through_the_graph() {
     // The tent hall on a slab on the ground, simulated by EnergyPlus: the same floor U as the
     // 5R1C (ISO 13370, 0.4728 W/m2K), the year's hours and months adding up to the annual sums,

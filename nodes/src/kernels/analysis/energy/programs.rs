@@ -46,6 +46,139 @@ pub struct UsageProgram {
     pub source: &'static str,
 }
 
+/// A program given by the user (the Energy node's `custom_program`): peak sensible gains, W/m2
+/// of floor, with their hourly fractions on weekdays and at weekends.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CustomProgram {
+    #[serde(default)]
+    pub occupancy_w_m2: f64,
+    #[serde(default)]
+    pub lighting_w_m2: f64,
+    #[serde(default)]
+    pub equipment_w_m2: f64,
+    pub weekday: DayProfiles,
+    /// Saturday and Sunday; the weekdays' when absent.
+    #[serde(default)]
+    pub weekend: Option<DayProfiles>,
+}
+
+/// One kind of day's hourly fractions (0 to 1) of each gain, hour 0 the clock's 00:00 to 01:00.
+/// A gain whose peak is 0 needs no profile.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DayProfiles {
+    #[serde(default)]
+    pub occupancy: Option<Vec<f64>>,
+    #[serde(default)]
+    pub lighting: Option<Vec<f64>>,
+    #[serde(default)]
+    pub equipment: Option<Vec<f64>>,
+}
+
+/// A peak gain above this, W/m2 of floor, is taken for a unit slip (a crowded sports floor is
+/// about 30 W/m2 of people; a data hall's equipment a few hundred).
+const MAX_PEAK_GAIN_W_M2: f64 = 1000.0;
+
+impl CustomProgram {
+    /// The program as a [`UsageProgram`], checked: peaks finite within 0 to 1000 W/m2, each
+    /// profile 24 fractions within 0 to 1, a profile wherever its peak is above 0. The set points
+    /// are the Energy node's own (a custom program carries none).
+    pub fn usage(
+        &self,
+        heating_setpoint_c: f64,
+        cooling_setpoint_c: f64,
+    ) -> Result<UsageProgram, EnergyError> {
+        let peaks = [
+            ("custom_program.occupancy_w_m2", self.occupancy_w_m2),
+            ("custom_program.lighting_w_m2", self.lighting_w_m2),
+            ("custom_program.equipment_w_m2", self.equipment_w_m2),
+        ];
+        for (name, v) in peaks {
+            if !(v.is_finite() && (0.0..=MAX_PEAK_GAIN_W_M2).contains(&v)) {
+                return Err(EnergyError::InvalidParameter {
+                    name,
+                    value: v,
+                    expected: "must be a peak gain in W/m2 of floor within 0 to 1000",
+                });
+            }
+        }
+        let weekend = self.weekend.as_ref().unwrap_or(&self.weekday);
+        let profile = |given: &Option<Vec<f64>>, peak: f64, name: &'static str| {
+            let Some(v) = given else {
+                return if peak > 0.0 {
+                    Err(EnergyError::InvalidParameter {
+                        name,
+                        value: peak,
+                        expected: "is missing: give 24 hourly fractions (0 to 1) for a gain whose peak is above 0",
+                    })
+                } else {
+                    Ok([0.0; 24])
+                };
+            };
+            if v.len() != 24 {
+                return Err(EnergyError::InvalidParameter {
+                    name,
+                    value: v.len() as f64,
+                    expected: "must have 24 hourly fractions, 00:00 to 23:00",
+                });
+            }
+            let mut out = [0.0; 24];
+            for (h, &f) in v.iter().enumerate() {
+                if !(f.is_finite() && (0.0..=1.0).contains(&f)) {
+                    return Err(EnergyError::InvalidHourlyValue {
+                        name,
+                        index: h,
+                        value: f,
+                        expected: "must be a fraction of the peak within 0 to 1",
+                    });
+                }
+                out[h] = f;
+            }
+            Ok(out)
+        };
+        Ok(UsageProgram {
+            name: "custom",
+            occupancy_w_m2: self.occupancy_w_m2,
+            lighting_w_m2: self.lighting_w_m2,
+            equipment_w_m2: self.equipment_w_m2,
+            weekday_occupancy: profile(
+                &self.weekday.occupancy,
+                self.occupancy_w_m2,
+                "custom_program.weekday.occupancy",
+            )?,
+            weekday_lighting: profile(
+                &self.weekday.lighting,
+                self.lighting_w_m2,
+                "custom_program.weekday.lighting",
+            )?,
+            weekday_equipment: profile(
+                &self.weekday.equipment,
+                self.equipment_w_m2,
+                "custom_program.weekday.equipment",
+            )?,
+            weekend_occupancy: profile(
+                &weekend.occupancy,
+                self.occupancy_w_m2,
+                "custom_program.weekend.occupancy",
+            )?,
+            weekend_lighting: profile(
+                &weekend.lighting,
+                self.lighting_w_m2,
+                "custom_program.weekend.lighting",
+            )?,
+            weekend_equipment: profile(
+                &weekend.equipment,
+                self.equipment_w_m2,
+                "custom_program.weekend.equipment",
+            )?,
+            heating_setpoint_c,
+            cooling_setpoint_c,
+            source: "the Energy node's custom_program",
+        })
+    }
+}
+
 /// Day of week of the first hour (0 = Monday ... 6 = Sunday).
 pub type Weekday = usize;
 

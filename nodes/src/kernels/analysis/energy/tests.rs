@@ -485,6 +485,73 @@ fn programs_weekend_and_totals() {
     assert!((s[10] - (0.8 * 70.0 / 3.0 + 14.0 + 0.8 * 4.0)).abs() < 1e-12);
     assert!(office().hourly_internal_gains_w(1.0, 24, 7).is_err());
 }
+#[test]
+fn a_custom_program_gives_its_hours_and_is_checked() {
+    use super::programs::{CustomProgram, DayProfiles};
+    // 8 W/m2 of people 08:00 to 17:00 on weekdays at 0.5, lights 12 W/m2 at full power in the same
+    // hours, equipment 2 W/m2 round the clock; at weekends only the equipment, at 0.25.
+    let hours = |from: usize, to: usize, f: f64| {
+        (0..24)
+            .map(|h| if (from..to).contains(&h) { f } else { 0.0 })
+            .collect::<Vec<_>>()
+    };
+    let program = CustomProgram {
+        occupancy_w_m2: 8.0,
+        lighting_w_m2: 12.0,
+        equipment_w_m2: 2.0,
+        weekday: DayProfiles {
+            occupancy: Some(hours(8, 17, 0.5)),
+            lighting: Some(hours(8, 17, 1.0)),
+            equipment: Some(vec![1.0; 24]),
+        },
+        weekend: Some(DayProfiles {
+            occupancy: Some(vec![0.0; 24]),
+            lighting: Some(vec![0.0; 24]),
+            equipment: Some(vec![0.25; 24]),
+        }),
+    };
+    // A week from Monday on 10 m2: per weekday 9 h x (4 + 12) + 24 h x 2 = 192 W h/m2, per
+    // weekend day 24 h x 0.5 = 12, so 10 x (5 x 192 + 2 x 12) = 9,840 W h.
+    let g = program
+        .usage(20.0, 26.0)
+        .unwrap()
+        .hourly_internal_gains_w(10.0, 24 * 7, 0)
+        .unwrap();
+    assert!((g.iter().sum::<f64>() - 9840.0).abs() < 1e-9);
+    assert!((g[9] - 10.0 * (4.0 + 12.0 + 2.0)).abs() < 1e-12);
+    assert!((g[5 * 24 + 9] - 5.0).abs() < 1e-12);
+    // The weekdays' profiles serve the weekend when it is not given.
+    let every_day = CustomProgram {
+        weekend: None,
+        ..program.clone()
+    };
+    let g = every_day
+        .usage(20.0, 26.0)
+        .unwrap()
+        .hourly_internal_gains_w(10.0, 24 * 7, 0)
+        .unwrap();
+    assert!((g.iter().sum::<f64>() - 7.0 * 1920.0).abs() < 1e-9);
+    // Each fault names its place: a short day, a fraction above 1, a peak without its profile,
+    // a negative peak.
+    let mut short = program.clone();
+    short.weekday.lighting = Some(vec![1.0; 23]);
+    let mut over = program.clone();
+    over.weekday.occupancy.as_mut().unwrap()[9] = 1.5;
+    let mut missing = program.clone();
+    missing.weekend.as_mut().unwrap().occupancy = None;
+    let mut negative = program.clone();
+    negative.equipment_w_m2 = -1.0;
+    let name = |p: &CustomProgram| match p.usage(20.0, 26.0) {
+        Err(EnergyError::InvalidParameter { name, .. })
+        | Err(EnergyError::InvalidHourlyValue { name, .. }) => name,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(name(&short), "custom_program.weekday.lighting");
+    assert_eq!(name(&over), "custom_program.weekday.occupancy");
+    assert_eq!(name(&missing), "custom_program.weekend.occupancy");
+    assert_eq!(name(&negative), "custom_program.equipment_w_m2");
+}
+
 const RC_HEATING_W: [f64; 72] = [
     8579.536495823382,
     10284.708516427308,
