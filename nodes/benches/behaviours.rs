@@ -2,7 +2,8 @@
 //! `rise_scaling: base_form`): Relax alone, for each behaviour of the study graph
 //! (`examples/heimberg_sun_study.json`), the upstream nodes cached. And the paper's photophilic
 //! Relax of `examples/heimberg_form.json` (45 morning attractors, target rise 8 m, all loads
-//! scaled), the case of the design loop, by dynamic relaxation and by Newton's method.
+//! scaled), the case of the design loop, by dynamic relaxation and by Newton's method, started
+//! from the pure form as the example links it, and by Newton's method cold.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -19,9 +20,21 @@ fn bench_relax_after(
     label: &str,
     session: &Session,
     graph: &mut Graph,
+    step: (&str, &str, [f64; 2]),
+) {
+    bench_port_after(g, label, session, graph, "form.mesh", step);
+}
+
+/// [`bench_relax_after`] for the node of `port`.
+fn bench_port_after(
+    g: &mut BenchmarkGroup<WallTime>,
+    label: &str,
+    session: &Session,
+    graph: &mut Graph,
+    port: &str,
     (node, param, values): (&str, &str, [f64; 2]),
 ) {
-    let request = Request::outputs(graph, ["form.mesh"]).unwrap();
+    let request = Request::outputs(graph, [port]).unwrap();
     let mut evaluator = Evaluator::new();
     assert!(evaluator.evaluate(graph, &request, session).succeeded());
     let mut turn = 0;
@@ -63,7 +76,10 @@ fn bench(c: &mut Criterion) {
     let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(&dir));
     let mut g = c.benchmark_group("heimberg_photophilic_relax");
     g.sample_size(10);
+    // As the example links it: started from the pure form `form_base` (cached, as in a search
+    // of alternatives), then cold, from the flat mesh.
     let mut graph = load(&dir, "heimberg_form.json", &session);
+    let start = ("form_base.mesh", "form.start");
     for method in ["dynamic_relaxation", "newton"] {
         graph
             .set_param("form", "method", Some(json!(method)))
@@ -75,8 +91,26 @@ fn bench(c: &mut Criterion) {
             &mut graph,
         );
     }
+    assert!(graph.disconnect(start.0, start.1).unwrap());
+    bench_relax(
+        &mut g,
+        "attractors_45_rise_8m_newton_cold",
+        &session,
+        &mut graph,
+    );
+    // the pure form's own Relax (computed once per search)
+    let rise = ("form_base", "target_rise_m", [8.0, 8.01]);
+    bench_port_after(
+        &mut g,
+        "pure_form_rise_8m_newton",
+        &session,
+        &mut graph,
+        "form_base.mesh",
+        rise,
+    );
     g.finish();
 
+    // from the flat mesh or the last equilibrium (not the pure form), as before `start`
     let mut g = c.benchmark_group("heimberg_photophilic_weight_step");
     g.sample_size(10);
     let mut warm = session.clone();

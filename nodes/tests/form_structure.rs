@@ -171,6 +171,104 @@ fn sun_behaviours_pull_or_push_and_weight_zero_is_the_pure_form() {
 }
 
 #[test]
+fn a_photophilic_relax_started_from_the_pure_form_finds_the_cold_shape() {
+    // The sun case of the test above by Newton's method at a target rise, once started from
+    // the pure form (`base.mesh` linked to `start`) and once cold. Both stop at the same two
+    // tests (equilibrium to 1e-9 of the load, rise to 1e-9 of the target), which on this light
+    // net leave far less than 1e-6 m between the shapes.
+    let case = |start: bool| {
+        let mut doc = sun_case("Photophilic", 1.0);
+        for id in ["r", "base"] {
+            let p = doc["nodes"][id]["params"].as_object_mut().unwrap();
+            p.insert("method".into(), json!("newton"));
+            p.insert("target_rise_m".into(), json!(3.0));
+            p.insert("tolerance".into(), json!(1e-9));
+        }
+        if start {
+            let links = doc["links"].as_array_mut().unwrap();
+            links.push(json!(["base.mesh", "r.start"]));
+        }
+        run(doc)
+    };
+    let (warm, cold) = (case(true), case(false));
+    let (a, b) = (
+        &mesh(&warm, "r.mesh").vertices,
+        &mesh(&cold, "r.mesh").vertices,
+    );
+    let gap = a
+        .iter()
+        .zip(b.iter())
+        .flat_map(|(p, q)| (0..3).map(move |c| (p[c] - q[c]).abs()))
+        .fold(0.0, f64::max);
+    assert!(
+        gap < 1e-6,
+        "started from the pure form and cold differ by {gap} m"
+    );
+    for port in ["r.rise_m", "r.load_factor"] {
+        let (w, c) = (number(&warm, port), number(&cold, port));
+        assert!((w - c).abs() < 1e-6 * c, "{port}: {w} against {c}");
+    }
+    assert!((number(&warm, "r.rise_m") - 3.0).abs() <= 1e-9 * 3.0);
+    let notes = warm
+        .output("r.notes")
+        .unwrap()
+        .as_text()
+        .unwrap()
+        .to_string();
+    assert!(notes.contains("started from the input `start`"), "{notes}");
+}
+
+#[test]
+fn a_start_of_another_mesh_or_other_supports_is_an_error_naming_it() {
+    // `start` from a 10 x 10 net on the 12 x 12 one; from the triangle pattern (the same
+    // vertices, other faces); from the net hung from its corners only (its boundary moved).
+    let mut doc = square_net(12, "dynamic_relaxation", json!({}));
+    let nodes = doc["nodes"].as_object_mut().unwrap();
+    nodes.insert(
+        "t10".into(),
+        json!({ "type": "Topology", "params": { "divisions": { "span": 10, "length": 10 } } }),
+    );
+    nodes.insert("tri".into(), json!({ "type": "Topology", "params": { "pattern": "triangle", "divisions": { "span": 12, "length": 12 } } }));
+    nodes.insert("corners".into(), json!({ "type": "Supports", "params": { "rules": [{ "select": "corners", "fix": "pinned" }] } }));
+    nodes.insert("hung".into(), nodes["r"].clone());
+    for id in ["small", "other_faces", "moved"] {
+        nodes.insert(id.into(), nodes["r"].clone());
+    }
+    let links = doc["links"].as_array_mut().unwrap();
+    for l in [
+        ["f.footprint", "t10.footprint"],
+        ["f.footprint", "tri.footprint"],
+        ["t.mesh", "corners.mesh"],
+        ["t.mesh", "hung.mesh"],
+        ["corners.supports", "hung.supports"],
+        ["t10.mesh", "small.start"],
+        ["tri.mesh", "other_faces.start"],
+        ["hung.mesh", "moved.start"],
+    ] {
+        links.push(json!(l));
+    }
+    for id in ["small", "other_faces", "moved"] {
+        links.push(json!(["t.mesh", format!("{id}.mesh")]));
+        links.push(json!(["s.supports", format!("{id}.supports")]));
+    }
+    let e = run(doc);
+    for (id, what) in [
+        ("small", "has 121 vertices, the mesh 169"),
+        ("other_faces", "has other faces than the mesh"),
+        ("moved", "has support vertex"),
+    ] {
+        let err = error_of(&e, id);
+        assert!(
+            err.contains("input `start`")
+                && err.contains(what)
+                && err.contains("start from a shape of this mesh"),
+            "{id}: {err}"
+        );
+    }
+    assert_eq!(e.node("hung").unwrap().status, Status::Computed);
+}
+
+#[test]
 fn an_unsupported_part_is_a_mechanism_error() {
     let doc = json!({ "heliform": 1, "nodes": {
         "f": { "type": "Footprint", "params": { "rectangle": { "span": 10, "length": 10 } } },

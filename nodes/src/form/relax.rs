@@ -3,8 +3,8 @@ use heliform_graph::{
 };
 
 use crate::kernels::form::relax::{
-    dynamic_relaxation, force_density, newton_relaxation, tributary_areas, AreaLoad, Behaviour,
-    Cancel, Gravity, Network, NodalLoad, Observe, RelaxError, RelaxOptions, RelaxResult,
+    check_start, dynamic_relaxation, force_density, newton_relaxation, tributary_areas, AreaLoad,
+    Behaviour, Cancel, Gravity, Network, NodalLoad, Observe, RelaxError, RelaxOptions, RelaxResult,
     RiseScaling, ShapeGuard, Springs, StartFrom, DEFAULT_MAX_VERTEX_ITERATIONS,
 };
 use std::time::{Duration, Instant};
@@ -89,6 +89,7 @@ impl NodeType for Relax {
         .input("mesh", PortType::Data(MESH), "The initial mesh (the agents and their connections).")
         .input("supports", PortType::Data(SUPPORTS), "The support vertices, held in place.")
         .many_input("behaviours", PortType::Data(BEHAVIOUR), "Extra behaviours (sun attraction or repulsion).")
+        .optional_input("start", PortType::Data(MESH), "A shape of this mesh to start the agents from (the same vertices and faces, the supports where they are), such as the pure form's Relax of the same mesh and supports: a sun-steered form is a perturbation of it, so the first solve needs fewer steps. The springs, loads and supports still come from `mesh`; the result is the same equilibrium to the tolerance. Unlinked: the agents start at `mesh`.")
         .param(ParamDecl::choice("method", Method::DynamicRelaxation).doc("Solver."))
         .param(ParamDecl::number("stiffness_kn_m", 100.0).range(1e-12, 1e15).unit("kN/m").doc("Spring stiffness per metre of extension (the tension control)."))
         .param(ParamDecl::number("rest_length_factor", 0.0).range(0.0, 10.0).doc("Rest length as a fraction of the initial edge length."))
@@ -143,7 +144,13 @@ impl NodeType for Relax {
             fixed: &fixed,
             behaviours: &behaviours,
         };
+        let given = given_start(ctx, mesh, &fixed)?;
         let start = previous_equilibrium(ctx, mesh);
+        let from_input = start.is_none() && given.is_some();
+        let start = start.or(given.map(|shape| StartFrom {
+            positions: &shape.vertices,
+            load_factor: None,
+        }));
         let cancelled = || ctx.check_cancelled().is_err();
         // The shape while it relaxes, for a live view: at most every PREVIEW_INTERVAL.
         let shown = std::cell::Cell::new(Instant::now());
@@ -200,7 +207,11 @@ impl NodeType for Relax {
                 opts.tolerance
             )));
         }
-        if start.is_some() {
+        if from_input {
+            result.notes.push(
+                "started from the input `start` (the same equilibrium to the tolerance)".into(),
+            );
+        } else if start.is_some() {
             result.notes.push("started from this node's last equilibrium (an interactive session's warm start: the same shape to the tolerance)".into());
         }
         outputs(mesh, result)
@@ -217,8 +228,34 @@ fn previous_equilibrium<'a>(ctx: &EvalContext<'a>, mesh: &Mesh) -> Option<StartF
         && shape.face_indices() == mesh.face_indices();
     same.then_some(StartFrom {
         positions: &shape.vertices,
-        load_factor,
+        load_factor: Some(load_factor),
     })
+}
+
+/// The shape linked to `start`, checked against `mesh` and its held vertices `fixed`.
+fn given_start<'c>(
+    ctx: &'c EvalContext,
+    mesh: &Mesh,
+    fixed: &[bool],
+) -> Result<Option<&'c Mesh>, NodeError> {
+    if ctx.input("start")?.is_none() {
+        return Ok(None);
+    }
+    let shape: &Mesh = ctx.data("start")?;
+    let faces_differ =
+        shape.face_offsets() != mesh.face_offsets() || shape.face_indices() != mesh.face_indices();
+    check_start(&mesh.vertices, fixed, &shape.vertices)
+        .and_then(|()| {
+            if faces_differ {
+                Err(RelaxError::StartMismatch {
+                    reason: "has other faces than the mesh".into(),
+                })
+            } else {
+                Ok(())
+            }
+        })
+        .map_err(|e| NodeError::input("start", e))?;
+    Ok(Some(shape))
 }
 
 /// The springs along the edges and the self-weight and area load on the initial mesh's

@@ -238,6 +238,12 @@ pub enum RelaxError {
         /// the behaviours acting, with their weights
         behaviours: String,
     },
+    /// A start shape that does not fit the network.
+    #[error("the start shape {reason}; start from a shape of this mesh (the same vertices and faces, the supports where they are), such as the pure form's Relax of the same mesh and supports")]
+    StartMismatch {
+        /// what does not fit
+        reason: String,
+    },
     /// `target_rise_m` cannot be reached.
     #[error("target_rise_m = {target_m} cannot be reached: {reason}")]
     RiseUnreachable {
@@ -418,15 +424,18 @@ pub struct RelaxOptions<'a> {
     pub start: Option<StartFrom<'a>>,
 }
 
-/// An earlier equilibrium of a network like this one, to start the solve (and the rise search)
-/// from: after a small change of a weight or a load it is near the new one. The result is the
-/// same equilibrium to the tolerance as from a cold start, found in fewer iterations.
+/// A shape near the equilibrium to start the solve (and the rise search) from: an earlier
+/// equilibrium of this network after a small change of a weight or a load, or that of a
+/// network like it (the pure form, of which a sun-steered form is a perturbation). The result
+/// is the same equilibrium to the tolerance as from a cold start, found in fewer iterations.
 #[derive(Clone, Copy, Debug)]
 pub struct StartFrom<'a> {
     /// The shape as a solve returned it (mirrored when `invert`), one position per vertex.
     pub positions: &'a [[f64; 3]],
-    /// The load factor it was found at ([`RelaxResult::load_factor`]).
-    pub load_factor: f64,
+    /// The load factor it was found at ([`RelaxResult::load_factor`]); `None` when it is not
+    /// known (another network's shape): the rise search then starts at the factor that
+    /// balances the shape best ([`balancing_factor`]).
+    pub load_factor: Option<f64>,
 }
 
 impl Default for RelaxOptions<'_> {
@@ -1037,14 +1046,13 @@ pub(crate) fn drive_search<S: SearchSolver>(
 }
 
 /// The hanging shape and load factor to start from, when `opts.start` fits the network: one
-/// finite position per vertex and a finite positive factor. The held vertices are put back at
-/// their own positions (the supports may have changed since).
-fn start_shape(prep: &Prepared, opts: &RelaxOptions) -> Option<(Vec<[f64; 3]>, f64)> {
+/// finite position per vertex and, when given, a finite positive factor. The held vertices are
+/// put back at their own positions (the supports may have changed since).
+fn start_shape(prep: &Prepared, opts: &RelaxOptions) -> Option<(Vec<[f64; 3]>, Option<f64>)> {
     let st = opts.start?;
     let initial = prep.net.positions;
     let fits = st.positions.len() == initial.len()
-        && st.load_factor.is_finite()
-        && st.load_factor > 0.0
+        && st.load_factor.is_none_or(|s| s.is_finite() && s > 0.0)
         && st.positions.iter().flatten().all(|c| c.is_finite());
     if !fits {
         return None;
@@ -1061,6 +1069,37 @@ fn start_shape(prep: &Prepared, opts: &RelaxOptions) -> Option<(Vec<[f64; 3]>, f
     Some((x, st.load_factor))
 }
 
+/// Checks a start shape given for the network of `initial` positions with the held vertices
+/// `fixed`: one finite position per vertex, the held ones where they are (to 1e-9 of the
+/// mesh's size: a shape found with other supports is not an equilibrium of this network).
+pub fn check_start(
+    initial: &[[f64; 3]],
+    fixed: &[bool],
+    start: &[[f64; 3]],
+) -> Result<(), RelaxError> {
+    let mismatch = |reason: String| Err(RelaxError::StartMismatch { reason });
+    if start.len() != initial.len() {
+        return mismatch(format!(
+            "has {} vertices, the mesh {}",
+            start.len(),
+            initial.len()
+        ));
+    }
+    if let Some(i) = start.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+        return mismatch(format!("has a NaN or infinite position at vertex {i}"));
+    }
+    let size = initial.iter().flatten().fold(1.0f64, |m, c| m.max(c.abs()));
+    for (i, ((p, q), &held)) in start.iter().zip(initial).zip(fixed).enumerate() {
+        let off = (0..3).map(|c| (p[c] - q[c]).abs()).fold(0.0, f64::max);
+        if held && off > 1e-9 * size {
+            return mismatch(format!(
+                "has support vertex {i} at {p:?}, {off:.3e} m from the mesh's {q:?}"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Keeps the notes of a solve (each once).
 fn keep(notes: &mut Vec<String>, res: &mut RelaxResult) {
     for n in res.notes.drain(..) {
@@ -1071,7 +1110,7 @@ fn keep(notes: &mut Vec<String>, res: &mut RelaxResult) {
 }
 
 /// The secant search on the load factor for `target` (m), one solve per step, from load factor
-/// 1 and the initial mesh or from `start` (a shape and its factor). A solve that does not
+/// 1 and the initial mesh or from `start` (a shape and its factor, if known). A solve that does not
 /// converge ends it: that result is returned (`converged = false`) with a note in `notes`.
 #[allow(clippy::too_many_arguments)]
 fn secant<S: SearchSolver>(
@@ -1082,11 +1121,15 @@ fn secant<S: SearchSolver>(
     target: f64,
     factors: &dyn Fn(f64) -> LoadFactors,
     scaling: RiseScaling,
-    start: Option<(&[[f64; 3]], f64)>,
+    start: Option<(&[[f64; 3]], Option<f64>)>,
     notes: &mut Vec<String>,
 ) -> Result<RelaxResult, RelaxError> {
     let z_s = prep.support_z_m;
-    let s_start = start.map_or(1.0, |(_, s)| s);
+    let s_start = match start {
+        Some((_, Some(s))) => s,
+        Some((x, None)) => balancing_factor(prep, x, factors).unwrap_or(1.0),
+        None => 1.0,
+    };
     let mut res = solver.solve(factors(s_start), start.map(|(x, _)| x))?;
     keep(notes, &mut res);
     res.rise_m = rise(&res.positions, z_s);
@@ -1201,6 +1244,34 @@ fn secant<S: SearchSolver>(
         });
     }
     Ok(res)
+}
+
+/// The search's factor `s` at which the (hanging) shape `x` is nearest equilibrium: the
+/// residual is affine in it, `R(s) = R(0) + s (R(1) - R(0))` (the loads at `factors(s)`, the
+/// springs not scaled), and `s` minimises its squared norm over the free vertices. For an
+/// equilibrium of this network it is the factor it was found at. `None` when the loads do not
+/// act on the free vertices or the factor is not finite and positive.
+pub(crate) fn balancing_factor(
+    prep: &Prepared,
+    x: &[[f64; 3]],
+    factors: &dyn Fn(f64) -> LoadFactors,
+) -> Option<f64> {
+    let n = x.len();
+    let (mut r0, mut r1, mut tmp) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
+    prep.total_force(x, factors(0.0), &mut r0, &mut tmp);
+    prep.total_force(x, factors(1.0), &mut r1, &mut tmp);
+    let (mut along, mut norm) = (0.0, 0.0);
+    for ((a, b), &held) in r0.iter().zip(&r1).zip(&prep.fixed) {
+        if !held {
+            for c in 0..3 {
+                let d = b[c] - a[c];
+                along += a[c] * d;
+                norm += d * d;
+            }
+        }
+    }
+    let s = -along / norm;
+    (s.is_finite() && s > 0.0).then_some(s)
 }
 
 /// The rise search's second factor from `s0`: Newton's `newton` when it steps the same way as

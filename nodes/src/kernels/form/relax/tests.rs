@@ -1590,7 +1590,7 @@ fn a_start_from_another_weights_equilibrium_finds_the_cold_started_shape() {
     fn from(r: &RelaxResult) -> StartFrom<'_> {
         StartFrom {
             positions: &r.positions,
-            load_factor: r.load_factor,
+            load_factor: Some(r.load_factor),
         }
     }
     for (name, solver) in solvers {
@@ -1621,10 +1621,10 @@ fn a_start_from_another_weights_equilibrium_finds_the_cold_started_shape() {
             // A start that does not fit (another vertex count, a factor of 0) is not used.
             let short = StartFrom {
                 positions: &before.positions[1..],
-                load_factor: before.load_factor,
+                load_factor: Some(before.load_factor),
             };
             let zero = StartFrom {
-                load_factor: 0.0,
+                load_factor: Some(0.0),
                 ..from(&before)
             };
             for bad in [short, zero] {
@@ -1632,6 +1632,125 @@ fn a_start_from_another_weights_equilibrium_finds_the_cold_started_shape() {
             }
         }
     }
+}
+
+#[test]
+fn a_start_from_the_pure_form_finds_the_cold_started_shape() {
+    // The sun-steered shell started from the pure form (the same net without the sun, its
+    // load factor not given) against a cold start. Both stop at the same two tests
+    // (equilibrium to 1e-9 of the load, rise to 1e-9 of the target), so the shapes differ by
+    // what those leave: 1e-6 m and 1e-6 of the factor, as in the tests above.
+    type Solver = fn(&Network, &RelaxOptions) -> Result<RelaxResult, RelaxError>;
+    let solvers: [(&str, Solver); 2] = [("dr", dynamic_relaxation), ("newton", newton_relaxation)];
+    for (name, solver) in solvers {
+        let pure = attracted_shell_from(solver, true, RiseScaling::AllLoads, 0.0, None);
+        assert!(pure.converged, "{name}");
+        let start = StartFrom {
+            positions: &pure.positions,
+            load_factor: None,
+        };
+        for scaling in [
+            RiseScaling::AllLoads,
+            RiseScaling::FormLoads,
+            RiseScaling::BaseForm,
+        ] {
+            let cold = attracted_shell_from(solver, true, scaling, 1.0, None);
+            let warm = attracted_shell_from(solver, true, scaling, 1.0, Some(start));
+            assert!(cold.converged && warm.converged, "{name} {scaling:?}");
+            assert_same_equilibrium(&warm, &cold, &format!("{name} {scaling:?}"));
+            if scaling == RiseScaling::BaseForm {
+                // the rise is the sun's: the same shape's, to the gap above
+                assert!((warm.rise_m - cold.rise_m).abs() < 1e-6, "{name}");
+            } else {
+                assert!(
+                    (warm.rise_m - 3.0).abs() <= 1e-9 * 3.0,
+                    "{name} {scaling:?}"
+                );
+            }
+        }
+        // The pure form started from itself: the same shape, at once for Newton (at most 2
+        // steps, as a start from the same weight's equilibrium above). Not asserted for
+        // dynamic relaxation (bound 2 written first, 8 measured): the least-squares factor
+        // differs from the start's by its residual, which leaves the largest residual just
+        // above the tolerance, and kinetic damping takes a few steps to remove that.
+        let again = attracted_shell_from(solver, true, RiseScaling::AllLoads, 0.0, Some(start));
+        assert!(
+            largest_gap(&again.positions, &pure.positions) < 1e-6,
+            "{name}"
+        );
+        if name == "newton" {
+            assert!(again.iterations <= 2, "{} iterations", again.iterations);
+        }
+    }
+}
+
+/// The factor that balances a shape best, by hand: a free vertex at (1, 0, -h) on two
+/// zero-rest-length springs of stiffness k to supports at (0, 0, 0) and (2, 0, 0) is pulled up
+/// by 2 k h and loaded by s P downward, so it is in equilibrium at s = 2 k h / P (10 kN/m,
+/// 0.5 m, 4 kN: 2.5); with a sideways load too, the least-squares factor of the residual
+/// (2 k h - s P, -s Q) is s = 2 k h P / (P^2 + Q^2).
+#[test]
+fn the_balancing_factor_of_a_hanging_vertex() {
+    let pos = [[0.0, 0.0, 0.0], [1.0, 0.0, -0.5], [2.0, 0.0, 0.0]];
+    let edges = [[0, 1], [1, 2]];
+    let fixed = [true, false, true];
+    let springs = Springs::force_densities(&edges, &[10.0]).unwrap();
+    let factor = |load: [f64; 3]| {
+        let load = NodalLoad::new("load", vec![[0.0; 3], load, [0.0; 3]]);
+        let bs: Vec<&dyn Behaviour> = vec![&springs, &load];
+        let net = Network {
+            positions: &pos,
+            edges: &edges,
+            fixed: &fixed,
+            behaviours: &bs,
+        };
+        let prep = Prepared::new(net, &RelaxOptions::default()).unwrap();
+        balancing_factor(&prep, &pos, &LoadFactors::uniform)
+    };
+    for (q, expected) in [(0.0, 2.5), (3.0, 10.0 * 4.0 / 25.0)] {
+        let s = factor([q, 0.0, -4.0]).unwrap();
+        assert!((s - expected).abs() < 1e-12, "{s} against {expected}");
+    }
+    // the load pulls the vertex up, as the springs do: no positive factor balances it
+    assert_eq!(factor([0.0, 0.0, 4.0]), None);
+}
+
+/// A start shape given by the caller is checked: one finite position per vertex, the supports
+/// where they are.
+#[test]
+fn a_start_that_does_not_fit_is_an_error_naming_what() {
+    let (pos, _, fixed) = grid(3);
+    let mut moved = pos.clone();
+    for (p, &f) in moved.iter_mut().zip(&fixed) {
+        if !f {
+            p[2] = -1.0;
+        }
+    }
+    assert_eq!(check_start(&pos, &fixed, &moved), Ok(()));
+    let err = |start: &[[f64; 3]]| match check_start(&pos, &fixed, start) {
+        Err(RelaxError::StartMismatch { reason }) => reason,
+        other => panic!("{other:?}"),
+    };
+    assert!(err(&moved[1..]).contains("15 vertices, the mesh 16"));
+    let mut nan = moved.clone();
+    nan[5][1] = f64::NAN;
+    assert!(err(&nan).contains("vertex 5"));
+    let mut support = moved.clone();
+    support[0][2] = 0.01;
+    assert!(err(&support).contains("support vertex 0"));
+}
+
+/// Two results of a rise search that stop at the same two tests (equilibrium to 1e-9 of the
+/// load, rise to 1e-9 of the target): the shapes within 1e-6 m, the load factors within 1e-6.
+fn assert_same_equilibrium(a: &RelaxResult, b: &RelaxResult, case: &str) {
+    let gap = largest_gap(&a.positions, &b.positions);
+    assert!(gap < 1e-6, "{case}: shapes differ by {gap} m");
+    assert!(
+        (a.load_factor - b.load_factor).abs() < 1e-6 * b.load_factor,
+        "{case}: load factors {} and {}",
+        a.load_factor,
+        b.load_factor
+    );
 }
 
 fn largest_gap(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
@@ -1729,14 +1848,7 @@ fn newtons_rise_search_finds_the_dynamic_relaxation_shape_for_each_scaling() {
         let newton = attracted_shell_scaled(newton_relaxation, true, scaling);
         let dr = attracted_shell_scaled(dynamic_relaxation, true, scaling);
         assert!(newton.converged && dr.converged, "{scaling:?}");
-        let gap = largest_gap(&dr.positions, &newton.positions);
-        assert!(gap < 1e-6, "{scaling:?}: DR and Newton differ by {gap} m");
-        assert!(
-            (newton.load_factor - dr.load_factor).abs() < 1e-6 * dr.load_factor,
-            "{scaling:?}: load factors {} and {}",
-            newton.load_factor,
-            dr.load_factor
-        );
+        assert_same_equilibrium(&newton, &dr, &format!("{scaling:?}: Newton against DR"));
         if scaling != RiseScaling::BaseForm {
             assert!(
                 (newton.rise_m - 3.0).abs() <= 1e-9 * 3.0,
@@ -1789,17 +1901,7 @@ fn newtons_rise_search_by_the_shapes_rate_finds_the_plain_searchs_shape() {
                 "{:?}",
                 by_rate.notes
             );
-            let gap = largest_gap(&by_rate.positions, &plain.positions);
-            assert!(
-                gap < 1e-6,
-                "{scaling:?} {warm_start}: shapes differ by {gap} m"
-            );
-            assert!(
-                (by_rate.load_factor - plain.load_factor).abs() < 1e-6 * plain.load_factor,
-                "{scaling:?} {warm_start}: load factors {} and {}",
-                by_rate.load_factor,
-                plain.load_factor
-            );
+            assert_same_equilibrium(&by_rate, &plain, &format!("{scaling:?} {warm_start}"));
         }
     }
 }
