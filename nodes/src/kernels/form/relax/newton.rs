@@ -1,7 +1,8 @@
 //! Newton's method on the equilibrium equations, with a sparse Cholesky factorisation of the
 //! tangent stiffness and a backtracking line search on the residual norm. A factorisation is
 //! reused for chord steps (also into the next solve of a rise search) while they cut the residual
-//! norm by 30 %: a chord step costs a solve with the factors, a Newton step a factorisation.
+//! norm by 30 % and, at their rate, would reach the tolerance within about the cost of a
+//! factorisation: a chord step costs a solve with the factors, a Newton step a factorisation.
 //! In a rise search the factors also give the rate of the solved shape in the load factor
 //! ([`super::SearchSolver::rate`]), from which the search steps and starts.
 
@@ -25,6 +26,11 @@ const MAX_NEWTON_STEPS: usize = 100;
 /// A chord step (the last factorisation reused) is kept when it multiplies the squared
 /// residual norm by at most this (a factorisation costs several chord steps).
 const CHORD_DROP: f64 = 0.5;
+/// Chord steps still needed (at the last chord step's rate) beyond which the tangent is
+/// factorised again: a factorisation costs about 5 chord steps (on the Heimberg net 1.4 ms
+/// against 0.18 ms for a solve with the factors and 0.1 ms for the forces), and from there
+/// Newton's quadratic steps need about 2 more.
+const CHORD_STEPS_WORTH_A_FACTORISATION: f64 = 7.0;
 /// Step halvings of the line search before the step is given up.
 const MAX_HALVINGS: usize = 12;
 
@@ -396,6 +402,8 @@ impl Tangent {
         // The last Newton step was shortened by the line search: its tangent did not model
         // the residual over the step, so a chord step with it is not tried.
         let mut damped = false;
+        // The last chord step contracted the residual too slowly to be worth repeating.
+        let mut slow = false;
         while !converged && iterations < steps {
             if opts.cancel.requested() {
                 return Err(RelaxError::Cancelled {
@@ -404,7 +412,7 @@ impl Tangent {
             }
             opts.observe.offer(prep, opts.invert, &x);
             iterations += 1;
-            if self.factored && !damped {
+            if self.factored && !damped && !slow {
                 // A chord step with the last factorisation (of an earlier step, or of the last
                 // solve of a rise search): kept when it cuts the residual norm by 30 %, else
                 // the tangent is assembled and factorised again here.
@@ -420,10 +428,14 @@ impl Tangent {
                     let m = self.merit(&trial);
                     if m.is_finite() && m <= CHORD_DROP * merit {
                         std::mem::swap(&mut force, &mut trial);
+                        // the norm's contraction, and the chord steps at that rate to go
+                        let rate = (m / merit).sqrt();
                         merit = m;
                         residual = prep.max_free(&force);
                         record(&mut history, residual);
                         converged = residual <= tol_abs;
+                        slow = (tol_abs / residual).ln() / rate.ln()
+                            > CHORD_STEPS_WORTH_A_FACTORISATION;
                         continue;
                     }
                     x.copy_from_slice(&x0);
@@ -459,6 +471,7 @@ impl Tangent {
                 alpha *= 0.5;
             }
             damped = alpha < 1.0;
+            slow = false;
             if !accepted {
                 x.copy_from_slice(&x0);
                 prep.total_force(&x, lf, &mut force, &mut tmp);
