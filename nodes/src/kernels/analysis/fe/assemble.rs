@@ -3,9 +3,9 @@
 use super::bearing::BearingPad;
 use super::element::{local_triangle, shell_k_global, v3, LocalTriangle, K18};
 use super::element_quad::{
-    local_quad, quad_k_global, quad_load_areas, LocalQuad, QuadElement, K24,
+    local_quad, quad_k_and_modes, quad_load_areas, LocalQuad, QuadElement, K24,
 };
-use super::element_quad_curved::curved_quad;
+use super::element_quad_curved::{curved_quad, CurvedModes};
 use super::model::{
     check_inputs, check_memory, CollapsedTriangle, FeError, LoadLumping, RigidFooting, ShellModel,
     SolverOptions,
@@ -27,6 +27,9 @@ pub struct AssembledSystem {
     /// the result passes' internal forces `K u` reuse them.
     pub(super) triangle_k: Vec<K18>,
     pub(super) quad_k: Vec<K24>,
+    /// Per quad, the curved element's incompatible modes as its stiffness formed them (the
+    /// results' resultants need them); `None` for the flat element.
+    pub(super) quad_modes: Vec<Option<CurvedModes>>,
     pub(super) e: f64,
     pub(super) nu: f64,
     pub(super) t: f64,
@@ -66,7 +69,10 @@ pub(super) fn system_bytes(
     quads: usize,
 ) -> f64 {
     let geometry = std::mem::size_of::<LocalTriangle>() + 12 + std::mem::size_of::<K18>();
-    let quad_geometry = std::mem::size_of::<LocalQuad>() + 16 + std::mem::size_of::<K24>();
+    let quad_geometry = std::mem::size_of::<LocalQuad>()
+        + 16
+        + std::mem::size_of::<K24>()
+        + std::mem::size_of::<Option<CurvedModes>>();
     (16 * nonzeros
         + 8 * free_dofs
         + 6 * 16 * nodes
@@ -633,10 +639,10 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             scatter(ke.as_slice(), 18, &tris[i]);
         }
     }
-    let quad_k: Vec<K24> = quad_geo
+    let (quad_k, quad_modes): (Vec<K24>, Vec<Option<CurvedModes>>) = quad_geo
         .par_iter()
-        .map(|g| quad_k_global(g, e, nu, t, alpha))
-        .collect();
+        .map(|g| quad_k_and_modes(g, e, nu, t, alpha))
+        .unzip();
     for (ke, quad) in quad_k.iter().zip(&quads) {
         scatter(ke.as_slice(), 24, quad);
     }
@@ -692,6 +698,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         quad_geoms: quad_geo,
         triangle_k,
         quad_k,
+        quad_modes,
         e,
         nu,
         t,

@@ -21,7 +21,7 @@
 use super::assemble::SHORT_EDGE_RATIO;
 use super::element::{plane_stress, to_global, to_local, v3, Frame};
 use super::element_quad_curved::{
-    curved_forces_and_resultants, curved_k_global, curved_load_areas, CurvedQuad,
+    curved_k_and_recovery, curved_load_areas, curved_resultants, CurvedModes, CurvedQuad,
 };
 use nalgebra::{Matrix2, Matrix3, SMatrix, Vector3};
 
@@ -398,10 +398,26 @@ fn warp(k: &mut K24, q: &LocalQuad) {
 
 /// Global stiffness: the curved element's, or the flat one's `Tᵀ K_local T`, T = blockdiag(R)
 /// (eight 3x3 blocks). `alpha`: the curved element's drilling penalty.
+#[cfg(test)]
 pub(crate) fn quad_k_global(q: &LocalQuad, e: f64, nu: f64, t: f64, alpha: f64) -> K24 {
+    quad_k_and_modes(q, e, nu, t, alpha).0
+}
+
+/// The global stiffness ([`quad_k_global`]) and, for the curved element, what its results
+/// need of the incompatible modes ([`quad_resultants`]).
+pub(crate) fn quad_k_and_modes(
+    q: &LocalQuad,
+    e: f64,
+    nu: f64,
+    t: f64,
+    alpha: f64,
+) -> (K24, Option<CurvedModes>) {
     match &q.curved {
-        Some(c) => curved_k_global(c, e, nu, t, alpha),
-        None => to_global(&quad_k_local(q, e, nu, t), &q.frame),
+        Some(c) => {
+            let (k, modes) = curved_k_and_recovery(c, e, nu, t, alpha);
+            (k, Some(modes))
+        }
+        None => (to_global(&quad_k_local(q, e, nu, t), &q.frame), None),
     }
 }
 
@@ -423,19 +439,25 @@ pub(crate) fn quad_load_areas(q: &LocalQuad) -> [f64; 4] {
 }
 
 /// The frame of the results at the centre and the membrane forces N (N/m) and moments M
-/// (N·m/m) in it, from the quad's global displacements.
+/// (N·m/m) in it, from the quad's global displacements; a curved quad's with the modes its
+/// stiffness kept ([`quad_k_and_modes`]), formed again if not given.
 pub(crate) fn quad_resultants(
     q: &LocalQuad,
+    modes: Option<&CurvedModes>,
     ue: &U24,
-    e: f64,
-    nu: f64,
-    t: f64,
-    alpha: f64,
+    (e, nu, t, alpha): (f64, f64, f64, f64),
 ) -> (Frame, Vector3<f64>, Vector3<f64>) {
     match &q.curved {
         Some(c) => {
-            let (_, frame, nf, m) = curved_forces_and_resultants(c, ue, e, nu, t, alpha);
-            (frame, nf, m)
+            let formed;
+            let modes = match modes {
+                Some(m) => m,
+                None => {
+                    formed = curved_k_and_recovery(c, e, nu, t, alpha).1;
+                    &formed
+                }
+            };
+            curved_resultants(c, modes, ue, e, nu, t)
         }
         None => {
             let (nf, m) = quad_centre_resultants(q, &to_local(&q.frame, ue), e, nu, t);

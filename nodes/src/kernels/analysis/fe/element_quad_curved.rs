@@ -408,25 +408,35 @@ pub(crate) fn curved_area(q: &CurvedQuad) -> f64 {
     curved_load_areas(q).iter().sum()
 }
 
-/// Global stiffness (24 x 24, dofs `[u, θ]` per node), drilling penalty `alpha`.
-pub(crate) fn curved_k_global(q: &CurvedQuad, e: f64, nu: f64, t: f64, alpha: f64) -> K24 {
-    curved_k_and_recovery(&Element::new(q, t), e, nu, t, alpha).0
+/// What the results take from the stiffness's formation besides the displacements: the map
+/// from the element dofs to the incompatible modes' amplitudes (`a = R u`) and the modes' mean
+/// strain. Kept per element by the assembly, so the results pass forms no element matrix.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CurvedModes {
+    recover: SMatrix<f64, 4, 24>,
+    mean: Bi,
 }
 
-/// The global stiffness, the map from the element dofs to the incompatible modes and the
-/// modes' mean strain.
-fn curved_k_and_recovery(
-    el: &Element,
+/// Global stiffness (24 x 24, dofs `[u, θ]` per node), drilling penalty `alpha`.
+#[cfg(test)]
+pub(crate) fn curved_k_global(q: &CurvedQuad, e: f64, nu: f64, t: f64, alpha: f64) -> K24 {
+    curved_k_and_recovery(q, e, nu, t, alpha).0
+}
+
+/// The global stiffness and what the results need of its incompatible modes.
+pub(crate) fn curved_k_and_recovery(
+    q: &CurvedQuad,
     e: f64,
     nu: f64,
     t: f64,
     alpha: f64,
-) -> (K24, SMatrix<f64, 4, 24>, Bi) {
-    let (mut k, recover, mean) = condensed_k(el, e, nu);
+) -> (K24, CurvedModes) {
+    let el = Element::new(q, t);
+    let (mut k, recover, mean) = condensed_k(&el, e, nu);
     let gmod = e / (2.0 * (1.0 + nu));
-    let kd = alpha * gmod * t * curved_area(el.q) / 4.0;
+    let kd = alpha * gmod * t * curved_area(q) / 4.0;
     for (i, [r, s]) in CORNERS.iter().enumerate() {
-        let (n, mut w) = field_rotation(el.q, *r, *s);
+        let (n, mut w) = field_rotation(q, *r, *s);
         w = -w;
         for k3 in 0..3 {
             w[6 * i + 3 + k3] += n[k3];
@@ -434,23 +444,21 @@ fn curved_k_and_recovery(
         add_upper(&mut k, kd, &w.transpose(), &w);
     }
     mirror_upper(&mut k);
-    (k, recover, mean)
+    (k, CurvedModes { recover, mean })
 }
 
-/// The internal forces `K u` (global), the results' frame, N (N/m) and M (N·m/m) at the
-/// centre, from the global element displacements, the element matrix built once.
-pub(crate) fn curved_forces_and_resultants(
+/// The results' frame, N (N/m) and M (N·m/m) at the centre, from the global element
+/// displacements and the modes kept from the stiffness ([`curved_k_and_recovery`]).
+pub(crate) fn curved_resultants(
     q: &CurvedQuad,
+    modes: &CurvedModes,
     ue: &U24,
     e: f64,
     nu: f64,
     t: f64,
-    alpha: f64,
-) -> (U24, Frame, Vector3<f64>, Vector3<f64>) {
+) -> (Frame, Vector3<f64>, Vector3<f64>) {
     let el = Element::new(q, t);
-    let (k, recover, mean) = curved_k_and_recovery(&el, e, nu, t, alpha);
-    let (frame, nf, m) = centre_resultants(&el, ue, &(recover * ue), &mean, e, nu, t);
-    (k * ue, frame, nf, m)
+    centre_resultants(&el, ue, &(modes.recover * ue), &modes.mean, e, nu, t)
 }
 
 /// Consistent shares of a uniform area load, `∫ Nᵢ dA` over the mid-surface (m²).
@@ -500,8 +508,8 @@ pub(super) fn curved_k_and_modes(
     t: f64,
     alpha: f64,
 ) -> (K24, SMatrix<f64, 4, 24>) {
-    let (k, recover, _) = curved_k_and_recovery(&Element::new(q, t), e, nu, t, alpha);
-    (k, recover)
+    let (k, modes) = curved_k_and_recovery(q, e, nu, t, alpha);
+    (k, modes.recover)
 }
 
 /// Local strains (5 x 24) at (r, s, ζ), the lamina frame and the volume Jacobian there.

@@ -137,10 +137,11 @@ pub(super) fn element_results(sys: &AssembledSystem, u: &[f64]) -> Vec<ElementRe
     elements.par_extend(
         sys.quad_geoms
             .par_iter()
+            .zip(sys.quad_modes.par_iter())
             .zip(sys.quads.par_iter())
-            .map(|(g, quad)| {
+            .map(|((g, modes), quad)| {
                 let ue: U24 = element_deformation(&sys.nodes, quad, u);
-                let (frame, nf, m) = quad_resultants(g, &ue, e, nu, t, alpha);
+                let (frame, nf, m) = quad_resultants(g, modes.as_ref(), &ue, (e, nu, t, alpha));
                 element_result(&frame, nf, m, t)
             }),
     );

@@ -701,3 +701,48 @@ fn curved_quad_matrices_equal_the_plain_formation() {
     );
     assert!(worst[0] < 1e-12 && worst[1] < 1e-12, "{worst:?}");
 }
+
+#[test]
+fn curved_quad_results_from_the_kept_modes_equal_those_formed_again() {
+    // The results pass takes each curved quad's incompatible modes as its assembly formed them
+    // instead of forming the element again: on the dome at 8 divisions every quad's centre
+    // membrane forces and moments equal those of the element formed again from the solved
+    // displacements, within 1e-9 of the largest over the mesh (the results remove each
+    // element's rigid motion first, this check does not: round-off of that order), and the
+    // same frame to 1e-15.
+    let (mesh, _) = shallow_dome(8);
+    let mesh = mesh.with_grid_quads(8, 8);
+    let loads = self_weight();
+    let model = mesh.model(SHALLOW_DOME_THICKNESS_M, SHALLOW_DOME_MATERIAL, &loads);
+    let options = SolverOptions {
+        quad_element: QuadElement::Curved,
+        ..Default::default()
+    };
+    let sys = assemble(&model, &options).unwrap();
+    let r = solve_assembled(&sys).unwrap();
+    let quads = &r.elements[sys.triangles.len()..];
+    assert_eq!(quads.len(), 64);
+    let largest = |f: fn(&ElementResult) -> [f64; 3]| {
+        quads
+            .iter()
+            .flat_map(|e| f(e).map(f64::abs))
+            .fold(0.0f64, f64::max)
+    };
+    let (n_max, m_max) = (
+        largest(|e| e.membrane_forces_n_per_m),
+        largest(|e| e.moments_nm_per_m),
+    );
+    let material = (sys.e, sys.nu, sys.t, sys.alpha);
+    for ((g, quad), got) in sys.quad_geoms.iter().zip(&sys.quads).zip(quads) {
+        assert!(g.curved.is_some());
+        let ue = element_quad::U24::from_fn(|j, _| r.displacements[quad[j / 6] as usize][j % 6]);
+        let (frame, nf, m) = element_quad::quad_resultants(g, None, &ue, material);
+        for k in 0..3 {
+            assert!((got.membrane_forces_n_per_m[k] - nf[k]).abs() <= 1e-9 * n_max);
+            assert!((got.moments_nm_per_m[k] - m[k]).abs() <= 1e-9 * m_max);
+            for c in 0..3 {
+                assert!((got.frame[k][c] - frame[(k, c)]).abs() <= 1e-15);
+            }
+        }
+    }
+}
