@@ -618,13 +618,25 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
             }
             let (s, eidx) = (col_ptr[cj], col_ptr[cj + 1]);
             let rows = &row_idx[s..eidx];
-            for (p, &ri) in dofs[..d].iter().enumerate() {
-                if ri == usize::MAX || ri > cj {
-                    continue;
-                }
-                // pattern built from the same adjacency: the entry exists
-                if let Ok(pos) = rows.binary_search(&ri) {
-                    values[s + pos] += ke[q * d + p];
+            let column = &ke[q * d..(q + 1) * d];
+            // A node's free dofs are consecutive rows of the column (the pattern lists each
+            // neighbour's free dofs in order): one search per node, then the next entries.
+            for (block, node_dofs) in dofs[..d].chunks_exact(6).enumerate() {
+                let mut pos = None;
+                for (k, &ri) in node_dofs.iter().enumerate() {
+                    if ri == usize::MAX || ri > cj {
+                        continue;
+                    }
+                    let at = match pos {
+                        Some(p) if rows.get(p) == Some(&ri) => p,
+                        // pattern built from the same adjacency: the entry exists
+                        _ => match rows.binary_search(&ri) {
+                            Ok(p) => p,
+                            Err(_) => continue,
+                        },
+                    };
+                    values[s + at] += column[block * 6 + k];
+                    pos = Some(at + 1);
                 }
             }
         }

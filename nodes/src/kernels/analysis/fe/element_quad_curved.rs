@@ -36,9 +36,10 @@
 //! are written per node from the covariant base, and the modes are condensed by a 4 x 4
 //! Cholesky. Everything is fixed-size, on the stack.
 
-use super::element::{plane_stress, symmetrise, v3, Frame};
+use super::element::{plane_stress, v3, Frame};
 use super::element_quad::{bilinear, gauss2, CORNERS, G, K24, U24};
 use nalgebra::{Matrix3, SMatrix, Vector3};
+use std::ops::SubAssign;
 
 type Row = SMatrix<f64, 1, 24>;
 /// The covariant strain rows `[e_rr, e_ss, e_ζζ, 2e_rs, 2e_rζ, 2e_sζ]` on the element dofs.
@@ -47,6 +48,8 @@ type Covariant = SMatrix<f64, 6, 24>;
 type B5 = SMatrix<f64, 5, 24>;
 /// Local strains of the four incompatible modes.
 type Bi = SMatrix<f64, 5, 4>;
+/// Local strains (of `N` dofs or modes) at the eight integration points, five rows each.
+type Stacked<const N: usize> = SMatrix<f64, 40, N>;
 
 /// The surface geometry of a curved quad: corners and unit directors (m, global).
 #[derive(Clone, Copy, Debug)]
@@ -250,13 +253,12 @@ struct Element<'a> {
     f0: Frame,
 }
 
-/// One integration point: the local strains of the element dofs and of the incompatible
-/// modes (not yet less their mean), the lamina frame and the volume Jacobian.
+/// One point of the results: the local strains of the element dofs and of the incompatible
+/// modes (not yet less their mean) and the lamina frame.
 struct Point {
     b: B5,
     bi: Bi,
     frame: Frame,
-    det: f64,
 }
 
 impl<'a> Element<'a> {
@@ -275,42 +277,38 @@ impl<'a> Element<'a> {
 
     fn point_on(&self, sf: &Surface, (r, s, z): (f64, f64, f64)) -> Point {
         let g = sf.base(self.h, z);
-        let (map, frame, det) = lamina_map(&g, &self.reference);
+        let (map, frame, _) = lamina_map(&g, &self.reference);
         let e = covariant_rows(self.q, self.h, sf, &g, &self.ty, (r, s, z));
         Point {
             b: map * e,
             bi: map * incompatible_covariant(&g, &self.f0, r, s),
             frame,
-            det,
         }
     }
 
-    /// The 2 x 2 x 2 points, in the order of [`gauss_points`], each surface point's geometry
-    /// formed once for its two thickness points.
-    fn gauss(&self) -> [Point; 8] {
-        let mut out = [(); 8].map(|_| Point {
-            b: B5::zeros(),
-            bi: Bi::zeros(),
-            frame: Frame::zeros(),
-            det: 0.0,
-        });
+    /// The local strains of the element dofs and of the incompatible modes (not yet less
+    /// their mean) at the 2 x 2 x 2 points in the order of [`gauss_points`], stacked five rows
+    /// per point so that each sum over the points is one product, and the volume Jacobians;
+    /// each surface point's geometry formed once for its two thickness points.
+    fn stacked_points(&self) -> (Stacked<24>, Stacked<4>, [f64; 8]) {
+        let mut b = Stacked::<24>::zeros();
+        let mut bi = Stacked::<4>::zeros();
+        let mut det = [0.0; 8];
         for (k, (r, s)) in gauss2().into_iter().enumerate() {
             let sf = surface(self.q, self.h, r, s);
-            out[2 * k] = self.point_on(&sf, (r, s, -G));
-            out[2 * k + 1] = self.point_on(&sf, (r, s, G));
+            for (m, z) in [-G, G].into_iter().enumerate() {
+                let p = 2 * k + m;
+                let g = sf.base(self.h, z);
+                let (map, _, d) = lamina_map(&g, &self.reference);
+                let e = covariant_rows(self.q, self.h, &sf, &g, &self.ty, (r, s, z));
+                b.fixed_rows_mut::<5>(5 * p).gemm(1.0, &map, &e, 0.0);
+                let modes = incompatible_covariant(&g, &self.f0, r, s);
+                bi.fixed_rows_mut::<5>(5 * p).gemm(1.0, &map, &modes, 0.0);
+                det[p] = d;
+            }
         }
-        out
+        (b, bi, det)
     }
-}
-
-/// The volume mean of the incompatible modes' strains, which is taken out of them so that they
-/// carry no constant strain and the patch tests hold on any shape (the role of Taylor,
-/// Beresford & Wilson's 1976 correction).
-fn incompatible_mean(points: &[Point; 8]) -> Bi {
-    let (sum, vol) = points.iter().fold((Bi::zeros(), 0.0), |(m, v), p| {
-        (m + p.bi * p.det, v + p.det)
-    });
-    sum / vol
 }
 
 /// The 2 x 2 x 2 points `(r, s, ζ)`, weights 1.
@@ -325,18 +323,35 @@ pub(super) fn gauss_points() -> impl Iterator<Item = (f64, f64, f64)> {
 /// element dofs to the modes' amplitudes (`a = R u`) and the modes' mean strain.
 fn condensed_k(el: &Element, e: f64, nu: f64) -> (K24, SMatrix<f64, 4, 24>, Bi) {
     let c = lamina_law(e, nu);
-    let mut k = K24::zeros();
-    let mut kaa = SMatrix::<f64, 4, 4>::zeros();
-    let mut kau = SMatrix::<f64, 4, 24>::zeros();
-    let points = el.gauss();
-    let mean = incompatible_mean(&points);
-    for p in &points {
-        let bit = (p.bi - mean).transpose();
-        let cb = c * p.b * p.det;
-        add_upper(&mut k, 1.0, &p.b.transpose(), &cb);
-        kau.gemm(1.0, &bit, &cb, 1.0);
-        kaa.gemm(p.det, &bit, &(c * bit.transpose()), 1.0);
+    let (b, mut bi, det) = el.stacked_points();
+    // The modes' strains less their volume mean, so that they carry no constant strain and
+    // the patch tests hold on any shape (the role of Taylor, Beresford & Wilson's 1976
+    // correction).
+    let mut mean = Bi::zeros();
+    for (p, d) in det.iter().enumerate() {
+        mean += bi.fixed_rows::<5>(5 * p) * *d;
     }
+    mean /= det.iter().sum::<f64>();
+    // C times the strains, weighted by the volume Jacobian; C is the plane-stress block and
+    // the two shears' diagonal ([`lamina_law`]).
+    let (cp, gs) = (c.fixed_view::<3, 3>(0, 0).into_owned(), c[(3, 3)]);
+    let mut cb = Stacked::<24>::zeros();
+    let mut cbi = Stacked::<4>::zeros();
+    for (p, d) in det.iter().enumerate() {
+        bi.fixed_rows_mut::<5>(5 * p).sub_assign(&mean);
+        cb.fixed_rows_mut::<3>(5 * p)
+            .gemm(*d, &cp, &b.fixed_rows::<3>(5 * p), 0.0);
+        cb.fixed_rows_mut::<2>(5 * p + 3)
+            .copy_from(&(b.fixed_rows::<2>(5 * p + 3) * (*d * gs)));
+        cbi.fixed_rows_mut::<3>(5 * p)
+            .gemm(*d, &cp, &bi.fixed_rows::<3>(5 * p), 0.0);
+        cbi.fixed_rows_mut::<2>(5 * p + 3)
+            .copy_from(&(bi.fixed_rows::<2>(5 * p + 3) * (*d * gs)));
+    }
+    let mut k = K24::zeros();
+    add_upper(&mut k, 1.0, &b, &cb);
+    let kau = bi.tr_mul(&cb);
+    let kaa = bi.tr_mul(&cbi);
     // K_aa is positive definite for any element the quad check admits (four independent
     // in-plane modes); a failed factorisation would mean a degenerate element, which is
     // refused before, so it condenses nothing rather than panic.
@@ -344,40 +359,33 @@ fn condensed_k(el: &Element, e: f64, nu: f64) -> (K24, SMatrix<f64, 4, 24>, Bi) 
         .cholesky()
         .map(|ch| -ch.solve(&kau))
         .unwrap_or_else(SMatrix::zeros);
-    add_upper(&mut k, 1.0, &kau.transpose(), &recover);
+    add_upper(&mut k, 1.0, &kau, &recover);
     (k, recover, mean)
 }
 
-/// `K += α Aᵀ B` for a symmetric result: only the node blocks on and above the diagonal (the
-/// rest is [`mirror_upper`]'s), each a fixed-size product.
+/// `K += α Aᵀ B` for a symmetric result: only the entries on and above the diagonal (the
+/// rest is [`mirror_upper`]'s), each a dot product of a column of `A` with one of `B`.
 fn add_upper<const N: usize>(
     k: &mut K24,
     alpha: f64,
-    at: &SMatrix<f64, 24, N>,
+    a: &SMatrix<f64, N, 24>,
     b: &SMatrix<f64, N, 24>,
 ) {
-    for i in 0..4 {
-        for j in i..4 {
-            k.fixed_view_mut::<6, 6>(6 * i, 6 * j).gemm(
-                alpha,
-                &at.fixed_view::<6, N>(6 * i, 0),
-                &b.fixed_view::<N, 6>(0, 6 * j),
-                1.0,
-            );
+    for j in 0..24 {
+        let bj = b.column(j);
+        for i in 0..=j {
+            k[(i, j)] += alpha * a.column(i).dot(&bj);
         }
     }
 }
 
-/// Fills the node blocks below the diagonal from those above ([`add_upper`]) and makes the
-/// diagonal blocks symmetric.
+/// Fills the entries below the diagonal from those above ([`add_upper`]).
 fn mirror_upper(k: &mut K24) {
-    for i in 0..4 {
-        for j in 0..i {
-            let upper = k.fixed_view::<6, 6>(6 * j, 6 * i).transpose();
-            k.fixed_view_mut::<6, 6>(6 * i, 6 * j).copy_from(&upper);
+    for j in 0..24 {
+        for i in 0..j {
+            k[(j, i)] = k[(i, j)];
         }
     }
-    symmetrise(k);
 }
 
 /// The surface normal and the in-plane rotation row `ω = ½(t₂·u,t₁ − t₁·u,t₂)` at (r, s) on
@@ -435,14 +443,16 @@ pub(crate) fn curved_k_and_recovery(
     let (mut k, recover, mean) = condensed_k(&el, e, nu);
     let gmod = e / (2.0 * (1.0 + nu));
     let kd = alpha * gmod * t * curved_area(q) / 4.0;
+    // The four corners' penalty rows `θᵢ·nᵢ − ωᵢ`.
+    let mut w = SMatrix::<f64, 4, 24>::zeros();
     for (i, [r, s]) in CORNERS.iter().enumerate() {
-        let (n, mut w) = field_rotation(q, *r, *s);
-        w = -w;
+        let (n, wi) = field_rotation(q, *r, *s);
+        w.set_row(i, &(-wi));
         for k3 in 0..3 {
-            w[6 * i + 3 + k3] += n[k3];
+            w[(i, 6 * i + 3 + k3)] += n[k3];
         }
-        add_upper(&mut k, kd, &w.transpose(), &w);
     }
+    add_upper(&mut k, kd, &w, &w);
     mirror_upper(&mut k);
     (k, CurvedModes { recover, mean })
 }
@@ -516,8 +526,9 @@ pub(super) fn curved_k_and_modes(
 #[cfg(test)]
 fn local_b(q: &CurvedQuad, t: f64, r: f64, s: f64, z: f64) -> (B5, Frame, f64) {
     let el = Element::new(q, t);
-    let p = el.point_on(&surface(q, el.h, r, s), (r, s, z));
-    (p.b, p.frame, p.det)
+    let sf = surface(q, el.h, r, s);
+    let p = el.point_on(&sf, (r, s, z));
+    (p.b, p.frame, lamina_map(&sf.base(el.h, z), &el.reference).2)
 }
 
 /// A curved quad from corners and directors.

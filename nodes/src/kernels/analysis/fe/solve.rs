@@ -5,6 +5,8 @@ use super::model::{check_memory, FeError, ShellResults};
 use super::post::{element_forces, postprocess};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
+use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
 };
@@ -14,6 +16,20 @@ use faer::{Conj, MatMut, Par, Side};
 const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
 /// Fixed parallelism of the factorisation so the bits do not depend on the pool size.
 const FACTOR_THREADS: usize = 2;
+/// Below this many free dofs the factorisation runs on one thread: there the tasks are too
+/// small to gain from a second one (5,598 dofs, the Heimberg example's shell: 15 ms on one
+/// thread, 23 ms split in two, with one or two threads in the pool, 2 shared cores).
+const SEQUENTIAL_FACTOR_DOFS: usize = 20_000;
+
+/// The factorisation's and solves' parallelism: a function of the system's size only, so the
+/// bits do not depend on the pool.
+fn factor_parallelism(free_dofs: usize) -> Par {
+    if free_dofs < SEQUENTIAL_FACTOR_DOFS {
+        Par::Seq
+    } else {
+        Par::rayon(FACTOR_THREADS)
+    }
+}
 
 /// y += A x for the symmetric matrix stored as its upper triangle.
 fn sym_upper_matvec(col_ptr: &[usize], row_idx: &[usize], vals: &[f64], x: &[f64], y: &mut [f64]) {
@@ -31,6 +47,76 @@ fn sym_upper_matvec(col_ptr: &[usize], row_idx: &[usize], vals: &[f64], x: &[f64
     }
 }
 
+/// The fill-reducing ordering of the free dofs (`(forward, inverse)`, forward: new position
+/// to dof): approximate minimum degree (Amestoy, Davis & Duff 1996) on the graph of the nodes,
+/// each node's free dofs kept together in their order. The dofs of a node couple to the same
+/// neighbours, so this is the ordering AMD looks for on the dofs' graph (where it merges them
+/// as indistinguishable), found on a graph with about 36 times fewer entries.
+fn node_ordering(sys: &AssembledSystem) -> Result<(Vec<usize>, Vec<usize>), FeError> {
+    let n = sys.n_free;
+    // Free dofs are numbered node by node (assemble.rs): each node's are consecutive.
+    let mut node_of = vec![0usize; n];
+    let mut start: Vec<usize> = Vec::new();
+    let mut last_node = usize::MAX;
+    for (g, &d) in sys.dof_map.iter().enumerate() {
+        if d == usize::MAX {
+            continue;
+        }
+        if g / 6 != last_node {
+            last_node = g / 6;
+            start.push(d);
+        }
+        node_of[d] = start.len() - 1;
+    }
+    let nodes = start.len();
+    start.push(n);
+    // The nodes' upper pattern: column c holds the nodes (<= c) any of its dofs' columns reach.
+    let mut col_ptr = Vec::with_capacity(nodes + 1);
+    col_ptr.push(0usize);
+    let mut row_idx: Vec<usize> = Vec::new();
+    for c in 0..nodes {
+        let first = row_idx.len();
+        for j in start[c]..start[c + 1] {
+            row_idx.extend(
+                sys.row_idx[sys.col_ptr[j]..sys.col_ptr[j + 1]]
+                    .iter()
+                    .map(|&r| node_of[r]),
+            );
+        }
+        row_idx[first..].sort_unstable();
+        let mut kept = first;
+        for i in first..row_idx.len() {
+            if i == first || row_idx[i] != row_idx[kept - 1] {
+                row_idx[kept] = row_idx[i];
+                kept += 1;
+            }
+        }
+        row_idx.truncate(kept);
+        col_ptr.push(row_idx.len());
+    }
+    let graph = SymbolicSparseColMatRef::new_checked(nodes, nodes, &col_ptr, None, &row_idx);
+    let (mut node_fwd, mut node_inv) = (vec![0usize; nodes], vec![0usize; nodes]);
+    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(nodes, row_idx.len()))
+        .map_err(|e| FeError::Solver(format!("{e:?}")))?;
+    amd::order(
+        &mut node_fwd,
+        &mut node_inv,
+        graph,
+        amd::Control::default(),
+        MemStack::new(&mut mem),
+    )
+    .map_err(|e| FeError::Solver(format!("{e:?}")))?;
+    let fwd: Vec<usize> = node_fwd
+        .iter()
+        .flat_map(|&c| start[c]..start[c + 1])
+        .collect();
+    let mut inv = vec![0usize; n];
+    for (new, &old) in fwd.iter().enumerate() {
+        inv[old] = new;
+    }
+    Ok((fwd, inv))
+}
+
 /// Factorises and solves an assembled system and recovers all results.
 pub fn solve_assembled(sys: &AssembledSystem) -> Result<ShellResults, FeError> {
     let n = sys.n_free;
@@ -38,14 +124,15 @@ pub fn solve_assembled(sys: &AssembledSystem) -> Result<ShellResults, FeError> {
     if n > 0 {
         let a_sym = SymbolicSparseColMatRef::new_checked(n, n, &sys.col_ptr, None, &sys.row_idx);
         let a = SparseColMatRef::new(a_sym, &sys.values);
+        let (fwd, inv) = node_ordering(sys)?;
         let symbolic: SymbolicCholesky<usize> = factorize_symbolic_cholesky(
             a_sym,
             Side::Upper,
-            SymmetricOrdering::Amd,
+            SymmetricOrdering::Custom(PermRef::new_checked(&fwd, &inv, n)),
             Default::default(),
         )
         .map_err(|e| FeError::Solver(format!("{e:?}")))?;
-        let par = Par::rayon(FACTOR_THREADS);
+        let par = factor_parallelism(n);
         let scratch = symbolic
             .factorize_numeric_llt_scratch::<f64>(par, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, par));
