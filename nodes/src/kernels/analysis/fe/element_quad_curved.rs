@@ -31,10 +31,11 @@
 //! 0.8 %).
 //!
 //! Cost: every quantity that does not depend on the integration point is formed once per
-//! element (the tying points' strains, linear in ζ, as two rows each; the lamina reference;
-//! the incompatible modes' strains at the eight points, kept for their mean), the strain rows
-//! are written per node from the covariant base, and the modes are condensed by a 4 x 4
-//! Cholesky. Everything is fixed-size, on the stack.
+//! element (the tying points' strains, linear in ζ, as two rows each; the lamina reference),
+//! the strain rows are written per node from the covariant base, the eight points' strains are
+//! stacked so that each sum over the points is one product (the stiffness only on and above
+//! its diagonal), and the modes are condensed by a 4 x 4 Cholesky; the results take the modes'
+//! map as the stiffness formed it ([`CurvedModes`]). Everything is fixed-size, on the stack.
 
 use super::element::{plane_stress, v3, Frame};
 use super::element_quad::{bilinear, gauss2, CORNERS, G, K24, U24};

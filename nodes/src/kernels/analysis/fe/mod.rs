@@ -44,8 +44,9 @@
 //! * **Assembly**: element matrices are computed in parallel with rayon in fixed-size chunks and
 //!   scattered into a precomputed CSC pattern (upper triangle of the free dofs) in element
 //!   order, so the result is bit-identical for any thread count.
-//! * **Solve**: faer 0.24 sparse supernodal Cholesky (LLᵀ) with AMD fill-reducing ordering, a
-//!   fixed 2-way parallelism (deterministic), plus one step of iterative refinement.
+//! * **Solve**: faer 0.24 sparse supernodal Cholesky (LLᵀ) with AMD fill-reducing ordering on
+//!   the nodes' graph (each node's dofs together), one thread below 20,000 free dofs and a
+//!   fixed 2-way parallelism above (deterministic either way), plus iterative refinement.
 //! * **Singularity**: before factorising, each connected part of the mesh is checked for
 //!   support sufficiency against its six rigid-body motions; an unrestrained motion is reported
 //!   by direction and with the part's vertices ([`FeError::Mechanism`]). A non-positive pivot

@@ -447,12 +447,8 @@ fn curved_quad_results_do_not_depend_on_the_drilling_penalty() {
     }
 }
 
-#[test]
-fn curved_directors_are_shared_and_follow_the_sphere() {
-    // On the dome (a sphere of R = 20 m centred on the axis), each director of an interior
-    // vertex is the same in every quad around it and within 0.5° of the sphere's normal at
-    // 16 divisions (the area-weighted mean of the chordal faces' normals).
-    let n = 16;
+/// The shallow dome's `n x n` grid quads under self-weight, assembled as curved quads.
+fn curved_dome_system(n: usize) -> (MeshData, AssembledSystem) {
     let (mesh, _) = shallow_dome(n);
     let mesh = mesh.with_grid_quads(n, n);
     let loads = self_weight();
@@ -462,6 +458,15 @@ fn curved_directors_are_shared_and_follow_the_sphere() {
         ..Default::default()
     };
     let sys = assemble(&model, &options).unwrap();
+    (mesh, sys)
+}
+
+#[test]
+fn curved_directors_are_shared_and_follow_the_sphere() {
+    // On the dome (a sphere of R = 20 m centred on the axis), each director of an interior
+    // vertex is the same in every quad around it and within 0.5° of the sphere's normal at
+    // 16 divisions (the area-weighted mean of the chordal faces' normals).
+    let (mesh, sys) = curved_dome_system(16);
     let centre = nalgebra::Vector3::new(0.0, 0.0, -20.0 * 20f64.to_radians().cos());
     let mut seen: Vec<Option<nalgebra::Vector3<f64>>> = vec![None; mesh.nodes.len()];
     for (q, g) in sys.quads.iter().zip(&sys.quad_geoms) {
@@ -710,15 +715,7 @@ fn curved_quad_results_from_the_kept_modes_equal_those_formed_again() {
     // displacements, within 1e-9 of the largest over the mesh (the results remove each
     // element's rigid motion first, this check does not: round-off of that order), and the
     // same frame to 1e-15.
-    let (mesh, _) = shallow_dome(8);
-    let mesh = mesh.with_grid_quads(8, 8);
-    let loads = self_weight();
-    let model = mesh.model(SHALLOW_DOME_THICKNESS_M, SHALLOW_DOME_MATERIAL, &loads);
-    let options = SolverOptions {
-        quad_element: QuadElement::Curved,
-        ..Default::default()
-    };
-    let sys = assemble(&model, &options).unwrap();
+    let (_, sys) = curved_dome_system(8);
     let r = solve_assembled(&sys).unwrap();
     let quads = &r.elements[sys.triangles.len()..];
     assert_eq!(quads.len(), 64);
