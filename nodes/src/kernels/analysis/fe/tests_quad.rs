@@ -447,12 +447,8 @@ fn curved_quad_results_do_not_depend_on_the_drilling_penalty() {
     }
 }
 
-#[test]
-fn curved_directors_are_shared_and_follow_the_sphere() {
-    // On the dome (a sphere of R = 20 m centred on the axis), each director of an interior
-    // vertex is the same in every quad around it and within 0.5° of the sphere's normal at
-    // 16 divisions (the area-weighted mean of the chordal faces' normals).
-    let n = 16;
+/// The shallow dome's `n x n` grid quads under self-weight, assembled as curved quads.
+fn curved_dome_system(n: usize) -> (MeshData, AssembledSystem) {
     let (mesh, _) = shallow_dome(n);
     let mesh = mesh.with_grid_quads(n, n);
     let loads = self_weight();
@@ -462,6 +458,15 @@ fn curved_directors_are_shared_and_follow_the_sphere() {
         ..Default::default()
     };
     let sys = assemble(&model, &options).unwrap();
+    (mesh, sys)
+}
+
+#[test]
+fn curved_directors_are_shared_and_follow_the_sphere() {
+    // On the dome (a sphere of R = 20 m centred on the axis), each director of an interior
+    // vertex is the same in every quad around it and within 0.5° of the sphere's normal at
+    // 16 divisions (the area-weighted mean of the chordal faces' normals).
+    let (mesh, sys) = curved_dome_system(16);
     let centre = nalgebra::Vector3::new(0.0, 0.0, -20.0 * 20f64.to_radians().cos());
     let mut seen: Vec<Option<nalgebra::Vector3<f64>>> = vec![None; mesh.nodes.len()];
     for (q, g) in sys.quads.iter().zip(&sys.quad_geoms) {
@@ -700,4 +705,41 @@ fn curved_quad_matrices_equal_the_plain_formation() {
         worst[0], worst[1]
     );
     assert!(worst[0] < 1e-12 && worst[1] < 1e-12, "{worst:?}");
+}
+
+#[test]
+fn curved_quad_results_from_the_kept_modes_equal_those_formed_again() {
+    // The results pass takes each curved quad's incompatible modes as its assembly formed them
+    // instead of forming the element again: on the dome at 8 divisions every quad's centre
+    // membrane forces and moments equal those of the element formed again from the solved
+    // displacements, within 1e-9 of the largest over the mesh (the results remove each
+    // element's rigid motion first, this check does not: round-off of that order), and the
+    // same frame to 1e-15.
+    let (_, sys) = curved_dome_system(8);
+    let r = solve_assembled(&sys).unwrap();
+    let quads = &r.elements[sys.triangles.len()..];
+    assert_eq!(quads.len(), 64);
+    let largest = |f: fn(&ElementResult) -> [f64; 3]| {
+        quads
+            .iter()
+            .flat_map(|e| f(e).map(f64::abs))
+            .fold(0.0f64, f64::max)
+    };
+    let (n_max, m_max) = (
+        largest(|e| e.membrane_forces_n_per_m),
+        largest(|e| e.moments_nm_per_m),
+    );
+    let material = (sys.e, sys.nu, sys.t, sys.alpha);
+    for ((g, quad), got) in sys.quad_geoms.iter().zip(&sys.quads).zip(quads) {
+        assert!(g.curved.is_some());
+        let ue = element_quad::U24::from_fn(|j, _| r.displacements[quad[j / 6] as usize][j % 6]);
+        let (frame, nf, m) = element_quad::quad_resultants(g, None, &ue, material);
+        for k in 0..3 {
+            assert!((got.membrane_forces_n_per_m[k] - nf[k]).abs() <= 1e-9 * n_max);
+            assert!((got.moments_nm_per_m[k] - m[k]).abs() <= 1e-9 * m_max);
+            for c in 0..3 {
+                assert!((got.frame[k][c] - frame[(k, c)]).abs() <= 1e-15);
+            }
+        }
+    }
 }
