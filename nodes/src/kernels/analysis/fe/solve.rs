@@ -6,7 +6,6 @@ use super::post::{element_forces, postprocess};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::PermRef;
-use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
 };
@@ -94,18 +93,8 @@ fn node_ordering(sys: &AssembledSystem) -> Result<(Vec<usize>, Vec<usize>), FeEr
         row_idx.truncate(kept);
         col_ptr.push(row_idx.len());
     }
-    let graph = SymbolicSparseColMatRef::new_checked(nodes, nodes, &col_ptr, None, &row_idx);
-    let (mut node_fwd, mut node_inv) = (vec![0usize; nodes], vec![0usize; nodes]);
-    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(nodes, row_idx.len()))
-        .map_err(|e| FeError::Solver(format!("{e:?}")))?;
-    amd::order(
-        &mut node_fwd,
-        &mut node_inv,
-        graph,
-        amd::Control::default(),
-        MemStack::new(&mut mem),
-    )
-    .map_err(|e| FeError::Solver(format!("{e:?}")))?;
+    let node_fwd =
+        crate::kernels::sparse::amd_order(nodes, &col_ptr, &row_idx).map_err(FeError::Solver)?;
     let fwd: Vec<usize> = node_fwd
         .iter()
         .flat_map(|&c| start[c]..start[c + 1])

@@ -13,7 +13,6 @@ use super::{
 };
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
@@ -544,20 +543,7 @@ fn vertex_ordering(upper: &[Vec<usize>]) -> Result<Vec<usize>, RelaxError> {
         row_idx.extend_from_slice(up);
         col_ptr.push(row_idx.len());
     }
-    let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-    let (mut perm, mut inverse) = (vec![0usize; n], vec![0usize; n]);
-    let fail = |e: faer::sparse::FaerError| RelaxError::Factorization(format!("{e:?}"));
-    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(n, row_idx.len()))
-        .map_err(|e| RelaxError::Factorization(format!("{e:?}")))?;
-    amd::order(
-        &mut perm,
-        &mut inverse,
-        pattern,
-        amd::Control::default(),
-        MemStack::new(&mut mem),
-    )
-    .map_err(fail)?;
-    Ok(perm)
+    crate::kernels::sparse::amd_order(n, &col_ptr, &row_idx).map_err(RelaxError::Factorization)
 }
 
 #[cfg(test)]
