@@ -486,17 +486,25 @@ fn the_per_side_means_split_the_grid_by_the_side_it_is_nearest() {
     assert!(number("r.below_core_kwh_m2") > number("direct.below_core_kwh_m2"));
 }
 
+/// The tent with the shipped weather and an Energy node of these params.
+fn tent_energy(params: serde_json::Value) -> serde_json::Value {
+    json!({ "heliform": 1, "nodes": {
+        "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
+        "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+        "e": { "type": "Energy", "params": params } },
+        "links": [["m.mesh", "e.mesh"], ["w.weather", "e.weather"]] })
+}
+
+/// A number output of an evaluation.
+fn number(e: &heliform_graph::Evaluation, output: &str) -> f64 {
+    e.output(output).unwrap().as_number().unwrap()
+}
+
 #[test]
 fn energy_per_area_and_the_operation_modes_through_the_graph() {
     let dir = tent_folder();
-    let graph = |params: serde_json::Value| {
-        json!({ "heliform": 1, "nodes": {
-            "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
-            "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
-            "e": { "type": "Energy", "params": params } },
-            "links": [["m.mesh", "e.mesh"], ["w.weather", "e.weather"]] })
-    };
-    let get = |e: &heliform_graph::Evaluation, o: &str| e.output(o).unwrap().as_number().unwrap();
+    let graph = tent_energy;
+    let get = number;
     let both = run_in(&dir, graph(json!({})));
     let total = get(&both, "e.total_kwh");
     assert!(
@@ -544,14 +552,8 @@ fn energy_per_area_and_the_operation_modes_through_the_graph() {
 #[test]
 fn a_custom_program_through_the_graph() {
     let dir = tent_folder();
-    let graph = |params: serde_json::Value| {
-        json!({ "heliform": 1, "nodes": {
-            "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
-            "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
-            "e": { "type": "Energy", "params": params } },
-            "links": [["m.mesh", "e.mesh"], ["w.weather", "e.weather"]] })
-    };
-    let get = |e: &heliform_graph::Evaluation, o: &str| e.output(o).unwrap().as_number().unwrap();
+    let graph = tent_energy;
+    let get = number;
     // The sports hall's program written out (programs.rs: 6 W/m2 of people on TEASER's gym
     // profile every day, 10.5 W/m2 of light while occupied) is the sports hall's year, to the bit.
     let occupancy = [
