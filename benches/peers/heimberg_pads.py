@@ -166,7 +166,8 @@ def spline_samples(y, k):
     m = spline_second_derivatives(y)
     out = []
     for a in range((len(y) - 1) * k + 1):
-        i, s = min(a // k, len(y) - 2), (a - min(a // k, len(y) - 2) * k) / k
+        i = min(a // k, len(y) - 2)
+        s = (a - i * k) / k
         out.append((1 - s) * y[i] + s * y[i + 1]
                    + ((1 - s) ** 3 - (1 - s)) * m[i] / 6.0 + (s ** 3 - s) * m[i + 1] / 6.0)
     return out

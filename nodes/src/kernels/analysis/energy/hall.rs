@@ -686,21 +686,23 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
                 .collect::<Result<_, _>>()?,
         ),
     };
-    let u_hourly: Option<Vec<f64>> = match (c.glazing_inside_film, &wind) {
-        (GlazingInsideFilm::Rated, None) => None,
-        (GlazingInsideFilm::Rated, Some(wind)) => Some(
+    // The glazing's inside convection when its film follows the hour's temperatures.
+    let glass_convection = match c.glazing_inside_film {
+        GlazingInsideFilm::Rated => None,
+        GlazingInsideFilm::NaturalConvection => Some(GlassConvection::Tarp),
+        GlazingInsideFilm::NaturalIso15099 => Some(GlassConvection::Iso15099 {
+            height_m: window_height_m(&space, c.glazing_fraction),
+        }),
+    };
+    let u_hourly: Option<Vec<f64>> = match (glass_convection, &wind) {
+        (None, None) => None,
+        (None, Some(wind)) => Some(
             wind.iter()
                 .zip(temperature)
                 .map(|(&v, &t)| glazing_u_in_wind(c.glazing_u_w_m2k, v, t, GLASS_EMISSIVITY))
                 .collect::<Result<_, _>>()?,
         ),
-        (GlazingInsideFilm::NaturalConvection | GlazingInsideFilm::NaturalIso15099, _) => Some({
-            let convection = match c.glazing_inside_film {
-                GlazingInsideFilm::NaturalIso15099 => GlassConvection::Iso15099 {
-                    height_m: window_height_m(&space, c.glazing_fraction),
-                },
-                _ => GlassConvection::Tarp,
-            };
+        (Some(convection), _) => Some(
             temperature
                 .iter()
                 .enumerate()
@@ -721,8 +723,8 @@ pub fn hall_energy(input: &HallInputs) -> Result<HallEnergy, HallError> {
                     )
                     .map(|(u, _)| u)
                 })
-                .collect::<Result<_, _>>()?
-        }),
+                .collect::<Result<_, _>>()?,
+        ),
     };
     let wall_area = space.wall_area_m2();
     let mut other_opaque = vec![OpaqueElement {

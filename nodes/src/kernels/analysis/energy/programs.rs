@@ -137,41 +137,42 @@ impl CustomProgram {
             }
             Ok(out)
         };
+        // One kind of day's occupancy, lighting and equipment, each fault named by its place.
+        let day =
+            |p: &DayProfiles, names: [&'static str; 3]| -> Result<[[f64; 24]; 3], EnergyError> {
+                Ok([
+                    profile(&p.occupancy, self.occupancy_w_m2, names[0])?,
+                    profile(&p.lighting, self.lighting_w_m2, names[1])?,
+                    profile(&p.equipment, self.equipment_w_m2, names[2])?,
+                ])
+            };
+        let [weekday_occupancy, weekday_lighting, weekday_equipment] = day(
+            &self.weekday,
+            [
+                "custom_program.weekday.occupancy",
+                "custom_program.weekday.lighting",
+                "custom_program.weekday.equipment",
+            ],
+        )?;
+        let [weekend_occupancy, weekend_lighting, weekend_equipment] = day(
+            weekend,
+            [
+                "custom_program.weekend.occupancy",
+                "custom_program.weekend.lighting",
+                "custom_program.weekend.equipment",
+            ],
+        )?;
         Ok(UsageProgram {
             name: "custom",
             occupancy_w_m2: self.occupancy_w_m2,
             lighting_w_m2: self.lighting_w_m2,
             equipment_w_m2: self.equipment_w_m2,
-            weekday_occupancy: profile(
-                &self.weekday.occupancy,
-                self.occupancy_w_m2,
-                "custom_program.weekday.occupancy",
-            )?,
-            weekday_lighting: profile(
-                &self.weekday.lighting,
-                self.lighting_w_m2,
-                "custom_program.weekday.lighting",
-            )?,
-            weekday_equipment: profile(
-                &self.weekday.equipment,
-                self.equipment_w_m2,
-                "custom_program.weekday.equipment",
-            )?,
-            weekend_occupancy: profile(
-                &weekend.occupancy,
-                self.occupancy_w_m2,
-                "custom_program.weekend.occupancy",
-            )?,
-            weekend_lighting: profile(
-                &weekend.lighting,
-                self.lighting_w_m2,
-                "custom_program.weekend.lighting",
-            )?,
-            weekend_equipment: profile(
-                &weekend.equipment,
-                self.equipment_w_m2,
-                "custom_program.weekend.equipment",
-            )?,
+            weekday_occupancy,
+            weekday_lighting,
+            weekday_equipment,
+            weekend_occupancy,
+            weekend_lighting,
+            weekend_equipment,
             heating_setpoint_c,
             cooling_setpoint_c,
             source: "the Energy node's custom_program",
