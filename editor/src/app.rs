@@ -507,11 +507,12 @@ impl EditorApp {
                     .map(|p| p.clone())
                     .unwrap_or_default();
                 let mut text = format!("evaluating… {} done", p.finished);
-                if let Some(n) = &p.node {
-                    text.push_str(&format!(", running `{n}`"));
+                if !p.running.is_empty() {
+                    let names: Vec<String> = p.running.iter().map(|n| format!("`{n}`")).collect();
+                    text.push_str(&format!(", running {}", names.join(", ")));
                 }
-                if let Some(f) = p.fraction {
-                    text.push_str(&format!(" {:.0}% {}", f * 100.0, p.message));
+                if let (Some(n), Some(f)) = (&p.node, p.fraction) {
+                    text.push_str(&format!("; `{n}` {:.0}% {}", f * 100.0, p.message));
                 }
                 ui.label(text);
             } else if let Some(e) = &model.evaluation.last {

@@ -989,6 +989,7 @@ fn stop_while_running(h: &mut Harness<'_, EditorApp>, id: &str) -> Duration {
     let start = Instant::now();
     loop {
         h.step();
+        // Independent nodes compute at the same time: `id` is one of those running.
         let running = h
             .state()
             .editor
@@ -998,9 +999,9 @@ fn stop_while_running(h: &mut Harness<'_, EditorApp>, id: &str) -> Duration {
             .progress
             .lock()
             .unwrap()
-            .node
-            .clone();
-        if running.as_deref() == Some(id) {
+            .running
+            .contains(&id.to_string());
+        if running {
             break;
         }
         assert!(

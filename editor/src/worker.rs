@@ -34,7 +34,10 @@ pub struct Done {
 /// What the running evaluation last reported.
 #[derive(Clone, Debug, Default)]
 pub struct ProgressState {
+    /// The node that reported last (independent nodes run at the same time).
     pub node: Option<String>,
+    /// The nodes computing now, in the order they started.
+    pub running: Vec<String>,
     pub fraction: Option<f32>,
     pub message: String,
     /// Nodes finished computing in this run (cached nodes are not counted).
@@ -184,6 +187,7 @@ fn run(
             if let Ok(mut s) = p.lock() {
                 match ev {
                     Progress::Started { node } => {
+                        s.running.push(node.to_string());
                         s.node = Some(node.to_string());
                         s.fraction = None;
                         s.message.clear();
@@ -197,7 +201,15 @@ fn run(
                         s.fraction = Some(*fraction);
                         s.message = message.to_string();
                     }
-                    Progress::Finished { .. } => s.finished += 1,
+                    Progress::Finished { node, .. } => {
+                        s.finished += 1;
+                        s.running.retain(|n| n != node);
+                        if s.node.as_deref() == Some(*node) {
+                            s.node = s.running.last().cloned();
+                            s.fraction = None;
+                            s.message.clear();
+                        }
+                    }
                     Progress::Preview { node, value, .. } => {
                         if let Some(m) = value.downcast_arc::<Mesh>() {
                             s.preview = Some((node.to_string(), m, value.content_hash()));
