@@ -695,3 +695,50 @@ fn the_radiance_engine_through_the_graph() {
         assert!(get(&rad, o) > 0.0, "{o}");
     }
 }
+
+#[test]
+fn radiation_traces_the_grid_only_for_the_outputs_that_read_it() {
+    // Asked for the curtain walls' series and the roof's total alone (what Energy reads),
+    // Radiation traces nothing under the shell: the grid's outputs are absent, the others are
+    // the full run's to the last bit. Asked next for the light under the shell, the same
+    // evaluator computes the node again (nothing stale from the cache) and gives the full run's.
+    let dir = tent_folder();
+    let doc = json!({ "heliform": 1, "nodes": {
+        "m": { "type": "MeshImport", "params": { "path": "tent.obj" } },
+        "w": { "type": "Weather", "params": { "path": "weather.epw", "timestamps": "utc" } },
+        "r": { "type": "Radiation", "params": { "grid_m": 2.0, "height_m": 1.0 } } },
+        "links": [["m.mesh", "r.mesh"], ["w.weather", "r.weather"]] });
+    let full = run_in(&dir, doc.clone());
+    let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(&dir));
+    let graph = Graph::from_file(
+        &GraphFile::parse(&doc.to_string()).unwrap(),
+        &session.registry,
+    )
+    .unwrap();
+    let mut evaluator = Evaluator::new();
+    let on_shell = ["r.wall_irradiance_w_m2", "r.on_shell_kwh"];
+    let request = Request::outputs(&graph, on_shell).unwrap();
+    let e = evaluator.evaluate(&graph, &request, &session);
+    let hash = |e: &heliform_graph::Evaluation, port: &str| e.output(port).map(|v| v.content_hash());
+    for port in on_shell {
+        assert!(hash(&e, port).is_some(), "{port}");
+        assert_eq!(hash(&e, port), hash(&full, port), "{port}");
+    }
+    for port in [
+        "r.below_shell_kwh_m2",
+        "r.below_reflected_kwh_m2",
+        "r.below_grid_kwh_m2",
+        "r.below_core_kwh_m2",
+    ] {
+        assert!(e.output(port).is_none(), "{port} was computed");
+        assert!(full.output(port).is_some(), "{port}");
+    }
+    let under = ["r.below_shell_kwh_m2", "r.below_reflected_kwh_m2", "r.below_grid_kwh_m2"];
+    let request = Request::outputs(&graph, under).unwrap();
+    let again = evaluator.evaluate(&graph, &request, &session);
+    assert_eq!(again.node("r").unwrap().status, Status::Computed);
+    for port in under {
+        assert_eq!(hash(&again, port), hash(&full, port), "{port}");
+    }
+    assert!(number(&full, "r.below_reflected_kwh_m2") > 0.0);
+}

@@ -26,6 +26,17 @@ pub struct Radiation;
 /// The `engine` param's doc.
 const ENGINE_DOC: &str = "Who traces the light. `heliform`: the ray caster above, for searches. `radiance`: Radiance on the same scene, the reference check (its programs from the folder the environment variable HELIFORM_RADIANCE names, else `rtrace`'s folder on PATH, else the `pyradiance` Python wheel's (`pip install pyradiance`); never from the graph file), in a temporary folder with the time limit `radiance_time_limit_s`: the shell's triangles, the floor inside the outline and the `context` as grey Lambertian surfaces, the curtain walls (for the grid) as glazing of `side_transmittance` at every angle; the year's hourly sky by `gendaymtx` (Perez, the sun spread to its nearest patches, `sky`'s patches, the ground of `ground_reflectance`) from the weather, times `rcontrib`'s daylight coefficients at the triangles' centroids, the grid points and the wall samples. Without `interreflection`, `-ab 1` (the sky and ground seen directly); with it, `ambient_bounces` with every surface reflecting (the shell both sides `underside_reflectance`, the floor `floor_reflectance`, the context `ground_reflectance`), on and under the shell, and `below_reflected_kwh_m2` the difference to a direct run. `direct`, `rays_per_patch` and `reflection_directions` are the heliform engine's. See docs/environment.md for the calibration of the heliform engine against it.";
 
+/// The outputs that read the grid's irradiation (with the per-side ones): the grid is traced
+/// only when one of them is wanted. The notes name the per-side means left unset.
+const UNDER_SHELL: [&str; 6] = [
+    "below_shell_kwh",
+    "below_shell_kwh_m2",
+    "below_reflected_kwh_m2",
+    "below_grid_kwh_m2",
+    "grid_mesh",
+    "notes",
+];
+
 /// The per-side outputs of the grid under the shell.
 const BELOW_BY_SIDE: [&str; 5] = [
     "below_north_kwh_m2",
@@ -196,6 +207,10 @@ impl NodeType for Radiation {
             side_transmittance: p.number("side_transmittance")?,
             wall_series: ctx.wants("wall_irradiance_w_m2") || ctx.wants("wall_kwh_m2"),
             roof_series: ctx.wants("roof_irradiance_w_m2"),
+            under_shell: UNDER_SHELL
+                .iter()
+                .chain(&BELOW_BY_SIDE)
+                .any(|o| ctx.wants(o)),
             interreflection,
         };
         let mesh: &Mesh = ctx.data("mesh")?;
@@ -260,36 +275,37 @@ impl NodeType for Radiation {
         if radiance.is_some() && direct == DirectMode::Sun {
             notes.push("Radiation: engine radiance puts the sun into gendaymtx's sky patches; `direct: sun` is the heliform engine's".into());
         }
-        let reflected = r
-            .reflected_kwh_m2
-            .as_ref()
-            .map_or(0.0, |v| v.iter().sum::<f64>() / v.len() as f64);
         let mut out = Outputs::new()
             .with("on_shell_kwh", Value::number(r.on_shell_kwh))
             .with(
                 "on_shell_kwh_m2",
                 Value::number(r.on_shell_kwh / r.shell_area_m2.max(f64::MIN_POSITIVE)),
             )
-            .with(
-                "below_shell_kwh",
-                Value::number(r.mean_below_kwh_m2 * r.covered_area_m2),
-            )
-            .with("below_shell_kwh_m2", Value::number(r.mean_below_kwh_m2))
-            .with("below_reflected_kwh_m2", Value::number(reflected))
             .with("below_area_m2", Value::number(r.covered_area_m2))
-            .with("uncovered_points", Value::number(r.uncovered_points as f64));
-        notes.extend(set_zone_outputs(
-            ctx,
-            &mut out,
-            &scene,
-            &r.grid_points,
-            &r.grid_kwh_m2,
-            BELOW_BY_SIDE,
-        )?);
-        let mut out = out
-            .with("notes", Value::text(notes.join("\n")))
-            .with("below_grid_kwh_m2", Value::numbers(r.grid_kwh_m2.clone()))
+            .with("uncovered_points", Value::number(r.uncovered_points as f64))
             .with("mesh", Value::data(shaded));
+        if let Some(under) = &r.under {
+            let reflected = under
+                .reflected_kwh_m2
+                .as_ref()
+                .map_or(0.0, |v| v.iter().sum::<f64>() / v.len() as f64);
+            out.set(
+                "below_shell_kwh",
+                Value::number(under.mean_below_kwh_m2 * r.covered_area_m2),
+            );
+            out.set("below_shell_kwh_m2", Value::number(under.mean_below_kwh_m2));
+            out.set("below_reflected_kwh_m2", Value::number(reflected));
+            notes.extend(set_zone_outputs(
+                ctx,
+                &mut out,
+                &scene,
+                &r.grid_points,
+                &under.grid_kwh_m2,
+                BELOW_BY_SIDE,
+            )?);
+            out.set("notes", Value::text(notes.join("\n")));
+            out.set("below_grid_kwh_m2", Value::numbers(under.grid_kwh_m2.clone()));
+        }
         if let Some(hourly) = r.wall_irradiance_w_m2 {
             out.set(
                 "wall_kwh_m2",
@@ -300,7 +316,7 @@ impl NodeType for Radiation {
         if let Some(hourly) = r.roof_irradiance_w_m2 {
             out.set("roof_irradiance_w_m2", Value::numbers(hourly));
         }
-        if ctx.wants("grid_mesh") {
+        if let (true, Some(under)) = (ctx.wants("grid_mesh"), &r.under) {
             let grid_m = ctx.params().number("grid_m")?;
             let cell_m = GridLayout::new(&scene.outline, grid_m)
                 .map_err(|e| NodeError::param("grid_m", e))?
@@ -311,7 +327,7 @@ impl NodeType for Radiation {
                 &r.grid_points,
                 cell_m,
                 ("below_grid_kwh_m2", "kWh/m2"),
-                &r.grid_kwh_m2,
+                &under.grid_kwh_m2,
             )?;
         }
         if ctx.wants("below_grid_points") {

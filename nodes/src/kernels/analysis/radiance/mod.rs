@@ -54,7 +54,9 @@ pub use scene::{CurtainWalls, Surfaces};
 
 use super::daylight::DaylightParams;
 use super::enclosure::enclosure;
-use super::radiation::shell::{wall_sample_points, PerFace, ShellRadiation, ShellRadiationOptions};
+use super::radiation::shell::{
+    wall_sample_points, PerFace, ShellRadiation, ShellRadiationOptions, UnderShell,
+};
 use super::radiation::{face_samples, RayOptions};
 use super::scene::{GridError, Scene};
 use crate::kernels::climate::epw::{Timestamps, Weather};
@@ -363,26 +365,32 @@ pub fn shell_radiation(
     let tris = samples.centroids.len();
     let on_tris: Vec<f64> = outer[..tris].iter().map(|dc| dot(dc)).collect();
     monitor.progress(0.5, "Radiance: daylight coefficients under the shell");
-    let below = coefficients(
-        "walled.oct",
-        bounces,
-        "grid.pts",
-        "grid.dc",
-        grid.points.len(),
-    )?;
-    let grid_kwh_m2: Vec<f64> = below.iter().map(|dc| dot(dc) / 1000.0).collect();
-    let reflected_kwh_m2 = match reflect {
-        Some(_) => {
-            let direct = coefficients("walled.oct", 1, "grid.pts", "direct.dc", grid.points.len())?;
-            Some(
-                direct
-                    .iter()
-                    .zip(&grid_kwh_m2)
-                    .map(|(dc, e)| e - dot(dc) / 1000.0)
-                    .collect::<Vec<f64>>(),
-            )
-        }
-        None => None,
+    let under = if options.under_shell {
+        let below = coefficients(
+            "walled.oct",
+            bounces,
+            "grid.pts",
+            "grid.dc",
+            grid.points.len(),
+        )?;
+        let grid_kwh_m2: Vec<f64> = below.iter().map(|dc| dot(dc) / 1000.0).collect();
+        let reflected_kwh_m2 = match reflect {
+            Some(_) => {
+                let direct =
+                    coefficients("walled.oct", 1, "grid.pts", "direct.dc", grid.points.len())?;
+                Some(
+                    direct
+                        .iter()
+                        .zip(&grid_kwh_m2)
+                        .map(|(dc, e)| e - dot(dc) / 1000.0)
+                        .collect::<Vec<f64>>(),
+                )
+            }
+            None => None,
+        };
+        Some(UnderShell::new(grid_kwh_m2, reflected_kwh_m2))
+    } else {
+        None
     };
     // An hourly series of weighted samples: the weighted coefficients times each hour's sky.
     let hourly = |rows: &[Vec<f64>], weights: &[f64]| -> Vec<f64> {
@@ -413,16 +421,13 @@ pub fn shell_radiation(
             hourly(&outer[tris..], &w.weights)
         }
     });
-    let mean_below_kwh_m2 = grid_kwh_m2.iter().sum::<f64>() / grid_kwh_m2.len() as f64;
     Ok(ShellRadiation {
         face_kwh_m2: faces.kwh_m2,
         on_shell_kwh: faces.on_shell_kwh,
         shell_area_m2: faces.area_m2,
         covered_area_m2: grid.points.len() as f64 * grid.cell_area_m2,
         grid_points: grid.points,
-        grid_kwh_m2,
-        reflected_kwh_m2,
-        mean_below_kwh_m2,
+        under,
         uncovered_points: grid.uncovered,
         wall_irradiance_w_m2,
         roof_irradiance_w_m2,

@@ -122,6 +122,7 @@ fn options(interreflection: Option<Reflection>) -> ShellRadiationOptions {
         side_transmittance: 0.8,
         wall_series: true,
         roof_series: true,
+        under_shell: true,
         interreflection,
     }
 }
@@ -155,7 +156,7 @@ fn radiance_and_the_fast_model_agree_without_interreflection_on_the_tent() {
     eprintln!(
         "fast 1 ray: on {:.1} below {:.1}",
         fast1.on_shell_kwh / fast1.shell_area_m2,
-        fast1.mean_below_kwh_m2
+        fast1.under.as_ref().unwrap().mean_below_kwh_m2
     );
     let rad = shell_radiation(&scene, &shell, &epw, ts, &o, &run(), &tools, &Unmonitored).unwrap();
     let wall =
@@ -170,8 +171,8 @@ fn radiance_and_the_fast_model_agree_without_interreflection_on_the_tent() {
         ),
         (
             "under the shell, kWh/m2",
-            fast.mean_below_kwh_m2,
-            rad.mean_below_kwh_m2,
+            fast.under.as_ref().unwrap().mean_below_kwh_m2,
+            rad.under.as_ref().unwrap().mean_below_kwh_m2,
         ),
         ("curtain walls, kWh/m2", wall(&fast), wall(&rad)),
     ] {
@@ -182,7 +183,7 @@ fn radiance_and_the_fast_model_agree_without_interreflection_on_the_tent() {
         assert!((f / r - 1.0).abs() < 0.03, "{what}: {f} vs {r}");
     }
     assert_eq!(rad.grid_points, fast.grid_points);
-    assert!(rad.reflected_kwh_m2.is_none());
+    assert!(rad.under.as_ref().unwrap().reflected_kwh_m2.is_none());
     // The roof's hourly series sums to its annual irradiation (the same coefficients).
     let annual = rad.on_shell_kwh / rad.shell_area_m2;
     assert!(
@@ -209,14 +210,14 @@ fn interreflection_adds_light_under_the_tent() {
     let fast = analyse(&scene, &shell, &sky.input(), &o, &Unmonitored).unwrap();
     let rad = shell_radiation(&scene, &shell, &epw, ts, &o, &run(), &tools, &Unmonitored).unwrap();
     let (fr, rr) = (
-        mean(fast.reflected_kwh_m2.as_ref().unwrap()),
-        mean(rad.reflected_kwh_m2.as_ref().unwrap()),
+        mean(fast.under.as_ref().unwrap().reflected_kwh_m2.as_ref().unwrap()),
+        mean(rad.under.as_ref().unwrap().reflected_kwh_m2.as_ref().unwrap()),
     );
     eprintln!(
         "under the tent: fast {:.1} kWh/m2 of which reflected {fr:.1}; Radiance {:.1} of which reflected {rr:.1}",
-        fast.mean_below_kwh_m2, rad.mean_below_kwh_m2
+        fast.under.as_ref().unwrap().mean_below_kwh_m2, rad.under.as_ref().unwrap().mean_below_kwh_m2
     );
-    assert!(rr > 0.0 && rr < rad.mean_below_kwh_m2 - rr, "{rr}");
+    assert!(rr > 0.0 && rr < rad.under.as_ref().unwrap().mean_below_kwh_m2 - rr, "{rr}");
 }
 
 #[test]

@@ -11,7 +11,9 @@ use super::{
 };
 use crate::kernels::analysis::enclosure::{enclosure, faces_up};
 use crate::kernels::analysis::scene::{check_ray_budget, GridError, RayBudgetError, Scene};
-use crate::kernels::climate::sky::{cumulative_sky_visiting, HourlyInput, SkyError, SkyOptions};
+use crate::kernels::climate::sky::{
+    cumulative_sky_visiting, CumulativeSky, HourlyInput, SkyError, SkyOptions,
+};
 use crate::kernels::geometry::mesh::Mesh;
 use crate::kernels::monitor::{Cancelled, Monitor};
 
@@ -30,6 +32,9 @@ pub struct ShellRadiationOptions {
     pub wall_series: bool,
     /// Compute the hourly series on the roof.
     pub roof_series: bool,
+    /// Compute the irradiation of the grid under the shell (off: the grid's layout only, its
+    /// points and the uncovered count, and no ray traced for it or for the reflection).
+    pub under_shell: bool,
     /// Add the light the shell's underside reflects onto the grid (`None`: direct only).
     pub interreflection: Option<Reflection>,
 }
@@ -44,12 +49,8 @@ pub struct ShellRadiation {
     pub shell_area_m2: f64,
     /// The grid points with the shell above them, m.
     pub grid_points: Vec<[f64; 3]>,
-    /// Per grid point, kWh/m2: direct plus, with interreflection, reflected.
-    pub grid_kwh_m2: Vec<f64>,
-    /// Per grid point, the part the underside reflects, kWh/m2 (with interreflection).
-    pub reflected_kwh_m2: Option<Vec<f64>>,
-    /// Mean over the grid, kWh/m2.
-    pub mean_below_kwh_m2: f64,
+    /// Their irradiation, when [`ShellRadiationOptions::under_shell`] asks for it.
+    pub under: Option<UnderShell>,
     /// The plan area the grid points stand for (their cells), m2.
     pub covered_area_m2: f64,
     /// Grid points inside the outline without the shell above them, left out.
@@ -58,6 +59,29 @@ pub struct ShellRadiation {
     pub wall_irradiance_w_m2: Option<Vec<f64>>,
     /// Hourly area-weighted irradiance on the roof, W/m2.
     pub roof_irradiance_w_m2: Option<Vec<f64>>,
+}
+
+/// The year's irradiation on the grid under the shell.
+#[derive(Debug, Clone)]
+pub struct UnderShell {
+    /// Per grid point, kWh/m2: direct plus, with interreflection, reflected.
+    pub grid_kwh_m2: Vec<f64>,
+    /// Per grid point, the part the underside reflects, kWh/m2 (with interreflection).
+    pub reflected_kwh_m2: Option<Vec<f64>>,
+    /// Mean over the grid, kWh/m2.
+    pub mean_below_kwh_m2: f64,
+}
+
+impl UnderShell {
+    /// From the grid's irradiation and (with interreflection) its reflected part, kWh/m2.
+    pub fn new(grid_kwh_m2: Vec<f64>, reflected_kwh_m2: Option<Vec<f64>>) -> UnderShell {
+        let mean_below_kwh_m2 = grid_kwh_m2.iter().sum::<f64>() / grid_kwh_m2.len() as f64;
+        UnderShell {
+            grid_kwh_m2,
+            reflected_kwh_m2,
+            mean_below_kwh_m2,
+        }
+    }
 }
 
 /// Why the analysis could not run, by what fixes it.
@@ -121,7 +145,8 @@ pub fn analyse(
     // The reflected part, in grid points' worth of sky rays: the floor cells (about the grid's
     // points) and the triangles trace the sky again, the triangles and points the gather rays.
     let sky_rays_per_point = (patches * rays.rays_per_patch_axis.pow(2)).max(1);
-    let reflected_points = if let Some(reflection) = &options.interreflection {
+    let under_points = if options.under_shell { points.len() } else { 0 };
+    let reflected_points = if let (true, Some(reflection)) = (options.under_shell, &options.interreflection) {
         let floor_cells = points.len() + grid.uncovered;
         let casts = ray_count(
             points.len(),
@@ -137,7 +162,7 @@ pub fn analyse(
         0
     };
     check_ray_budget(
-        points.len() + tris.len() + roof_points + reflected_points,
+        under_points + tris.len() + roof_points + reflected_points,
         patches,
         rays.rays_per_patch_axis,
     )?;
@@ -218,13 +243,54 @@ pub fn analyse(
     monitor.checkpoint()?;
     let faces = PerFace::of(shell.face_count(), &face_of, &on_tris, &samples.areas_m2);
 
+    let under = if options.under_shell {
+        Some(under_shell(scene, shell, &face_of, &points, &cumulative, options, monitor)?)
+    } else {
+        None
+    };
+    let wall_irradiance_w_m2 = if walls.is_some() {
+        monitor.progress(0.9, "curtain walls, hour by hour");
+        monitor.checkpoint()?;
+        // No walls (no free edge above the ground): nothing on them.
+        Some(match wall_hours {
+            Some(acc) => acc.finish(monitor)?,
+            None => vec![0.0; input.ghi_wh_m2.len()],
+        })
+    } else {
+        None
+    };
+    Ok(ShellRadiation {
+        face_kwh_m2: faces.kwh_m2,
+        on_shell_kwh: faces.on_shell_kwh,
+        shell_area_m2: faces.area_m2,
+        covered_area_m2: points.len() as f64 * grid.cell_area_m2,
+        grid_points: points,
+        under,
+        uncovered_points: grid.uncovered,
+        wall_irradiance_w_m2,
+        roof_irradiance_w_m2: roof_hours.map(|acc| acc.finish(monitor)).transpose()?,
+    })
+}
+
+/// The irradiation of the grid `points` under the shell: the sky through the curtain walls and,
+/// with interreflection, the light the underside reflects.
+fn under_shell(
+    scene: &Scene,
+    shell: &Mesh,
+    face_of: &[u32],
+    points: &[[f64; 3]],
+    cumulative: &CumulativeSky,
+    options: &ShellRadiationOptions,
+    monitor: &dyn Monitor,
+) -> Result<UnderShell, ShellRadiationError> {
+    let rays = &options.rays;
     let up = vec![[0.0, 0.0, 1.0]; points.len()];
     let sides = Enclosure::from_shell(&scene.outline, &shell.vertices, options.side_transmittance);
     let below = irradiation_at_monitored(
-        &points,
+        points,
         &up,
         Some(&scene.bvh),
-        &cumulative,
+        cumulative,
         rays,
         Some(&sides),
         monitor,
@@ -233,21 +299,21 @@ pub fn analyse(
         Some(reflectance) => {
             monitor.progress(0.7, "light reflected by the underside");
             monitor.checkpoint()?;
-            let faces = face_centres(shell, &scene.vertices, &scene.triangles, &face_of);
+            let faces = face_centres(shell, &scene.vertices, &scene.triangles, face_of);
             let underside = Underside {
                 bvh: &scene.bvh,
                 shell_triangles: scene.shell_triangles,
                 centroids: &faces.0,
                 outward_normals: &faces.1,
-                sample_of: &face_of,
+                sample_of: face_of,
                 outline: &scene.outline,
                 ground_z: scene.ground_z,
                 floor_cell_m: options.grid_m,
             };
             let r = reflected_on_points(
                 &underside,
-                &points,
-                &cumulative,
+                points,
+                cumulative,
                 rays,
                 &sides,
                 reflectance,
@@ -266,31 +332,7 @@ pub fn analyse(
         Some(r) => below.iter().zip(r).map(|(e, r)| e / 1000.0 + r).collect(),
         None => below.iter().map(|e| e / 1000.0).collect(),
     };
-    let mean_below_kwh_m2 = grid_kwh_m2.iter().sum::<f64>() / grid_kwh_m2.len() as f64;
-    let wall_irradiance_w_m2 = if walls.is_some() {
-        monitor.progress(0.9, "curtain walls, hour by hour");
-        monitor.checkpoint()?;
-        // No walls (no free edge above the ground): nothing on them.
-        Some(match wall_hours {
-            Some(acc) => acc.finish(monitor)?,
-            None => vec![0.0; input.ghi_wh_m2.len()],
-        })
-    } else {
-        None
-    };
-    Ok(ShellRadiation {
-        face_kwh_m2: faces.kwh_m2,
-        on_shell_kwh: faces.on_shell_kwh,
-        shell_area_m2: faces.area_m2,
-        covered_area_m2: points.len() as f64 * grid.cell_area_m2,
-        grid_points: points,
-        grid_kwh_m2,
-        reflected_kwh_m2,
-        mean_below_kwh_m2,
-        uncovered_points: grid.uncovered,
-        wall_irradiance_w_m2,
-        roof_irradiance_w_m2: roof_hours.map(|acc| acc.finish(monitor)).transpose()?,
-    })
+    Ok(UnderShell::new(grid_kwh_m2, reflected_kwh_m2))
 }
 
 /// The triangles' irradiation gathered per face.
@@ -471,6 +513,7 @@ mod tests {
             side_transmittance: 0.8,
             wall_series: true,
             roof_series: true,
+            under_shell: true,
             interreflection: None,
         }
     }
@@ -491,7 +534,7 @@ mod tests {
                 (annual - hourly).abs() < 1e-9 * annual,
                 "{annual} vs {hourly}"
             );
-            assert_eq!(r.grid_kwh_m2.len(), r.grid_points.len());
+            assert_eq!(r.under.unwrap().grid_kwh_m2.len(), r.grid_points.len());
             // The tent's 4 m roof covers the whole 20 x 20 m floor at 1 m.
             assert!((r.covered_area_m2 - 400.0).abs() < 1e-9);
             assert_eq!(r.uncovered_points, 0);
@@ -523,6 +566,7 @@ mod tests {
         };
         let (a, b) = (run(1), run(2));
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (a, b) = (a.under.unwrap(), b.under.unwrap());
         let (ra, rb) = (a.reflected_kwh_m2.unwrap(), b.reflected_kwh_m2.unwrap());
         assert!(ra.iter().any(|r| *r > 0.0));
         assert_eq!(bits(&ra), bits(&rb));
