@@ -254,6 +254,13 @@ fn cell_rect(q: &[[f64; 3]; 3], slack: f64, face: u8, n: usize) -> Option<CellRe
     if planes.iter().any(|&p| q.iter().all(|v| g(v, p) < 0.0)) {
         return None;
     }
+    // In front of the face's plane, the triangle projects onto it as a triangle that holds the
+    // projection of its clipped part: the corners' rectangle, clamped to the face, holds that
+    // part's cells, without the clipping (the common case of a triangle across a face's edge).
+    // Its nearest corner is no farther than the clipped part's, so the padding is no smaller.
+    if q.iter().all(|v| s * v[a] > 0.0) {
+        return Some(projected_rect(q, slack, face, n));
+    }
     let mut poly = [[0.0; 3]; 8];
     let mut len = 3;
     poly[..3].copy_from_slice(q);
