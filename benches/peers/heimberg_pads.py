@@ -15,7 +15,7 @@ example's fe_base params on its 10 supports (the example's, pinned) with pads of
 `--engine calculix` solves each mesh with CalculiX instead (S6 shells on the same triangles; S4 on the
 quads with `--quad-split quad4`);
 `--quad-split quad4` with MITC4 quads instead of two triangles per quad.
-`--stress-sampling face_centres | recovered_vertices` (FEAnalysis `stress_sampling`);
+`--stress-sampling face_centres | recovered_vertices | recovered_gauss_points` (FEAnalysis `stress_sampling`);
 `--quad-element flat | curved` (FEAnalysis `quad_element`);
 `--hold each_vertex | rigid_footing | bearing` (FEAnalysis `support_pad`), `--bearing-stiffness`
 (`pad_bearing_stiffness_n_m3`, N/m3).
@@ -41,12 +41,14 @@ import subprocess
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 HELIFORM = os.path.join(ROOT, "target", "release", "heliform")
+# The binary run, `--binary` or the build's (a list so that main can set it).
+BINARY = [HELIFORM]
 
 
 def run(graph, out, sets=()):
     """The scalar and short list outputs of the graph's nodes, as `node.port`."""
     report = os.path.join(out, "report.json")
-    args = [HELIFORM, "run", graph, "--out", out, "--report", report, "-q"]
+    args = [BINARY[0], "run", graph, "--out", out, "--report", report, "-q"]
     for s in sets:
         args += ["--set", s]
     subprocess.run(args, check=True, capture_output=True, text=True)
@@ -341,7 +343,8 @@ def main():
                     help="FEAnalysis quad_split (quad4: MITC4 quads; with --engine calculix, S4 quads)")
     ap.add_argument("--levels", default="1,2,4", help="quad splits k (k x k per quad of the form)")
     ap.add_argument("--stress-sampling", default="recovered_vertices",
-                    choices=["face_centres", "recovered_vertices"], help="FEAnalysis stress_sampling")
+                    choices=["face_centres", "recovered_vertices", "recovered_gauss_points"],
+                    help="FEAnalysis stress_sampling")
     ap.add_argument("--quad-element", default="flat", choices=["flat", "curved"], help="FEAnalysis quad_element")
     ap.add_argument("--hold-first-pads", action="store_true",
                     help="hold at every level the region the first level's pads hold (its pad vertices, the edges "
@@ -358,8 +361,11 @@ def main():
                     help="the refined meshes' points on each form quad's bilinear patch (the faceted form, its "
                          "kinks kept at every mesh) or on the bicubic spline surface through the form's vertices "
                          "(a smooth shell through the same points)")
+    ap.add_argument("--binary", default=HELIFORM,
+                    help="the heliform binary to run (a copy of an earlier build, to compare two)")
     ap.add_argument("--out", default="/tmp/heimberg_pads")
     a = ap.parse_args()
+    BINARY[0] = os.path.abspath(a.binary)
     os.makedirs(a.out, exist_ok=True)
     example = json.load(open(os.path.join(ROOT, "examples", "heimberg_fe.json")))["nodes"]
     form = {
@@ -449,7 +455,7 @@ def main():
             plan = min(((at[0] - v[i][0]) ** 2 + (at[1] - v[i][1]) ** 2) ** 0.5 for i in held)
             near = min(to_segment(at, v[e[0]], v[e[1]]) for e in boundary_edges(f))
             # a point on the edge (a vertex or where an edge leaves a zone), or a face centre in a face on it
-            tol = 1e-3 if a.stress_sampling == "recovered_vertices" else 0.75 * h
+            tol = 0.75 * h if a.stress_sampling == "face_centres" else 1e-3
             return f"{plan:.2f} m | {'yes' if near < tol else 'no'}"
 
         pads = {}

@@ -441,12 +441,24 @@ pub(crate) fn quad_load_areas(q: &LocalQuad) -> [f64; 4] {
 /// The frame of the results at the centre and the membrane forces N (N/m) and moments M
 /// (N·m/m) in it, from the quad's global displacements; a curved quad's with the modes its
 /// stiffness kept ([`quad_k_and_modes`]), formed again if not given.
+#[cfg(test)]
 pub(crate) fn quad_resultants(
     q: &LocalQuad,
     modes: Option<&CurvedModes>,
     ue: &U24,
-    (e, nu, t, alpha): (f64, f64, f64, f64),
+    material: (f64, f64, f64, f64),
 ) -> (Frame, Vector3<f64>, Vector3<f64>) {
+    quad_resultants_at(q, modes, ue, material, [(0.0, 0.0)])[0]
+}
+
+/// As [`quad_resultants`], at each of the natural points `(ξ, η)` of `points`.
+pub(crate) fn quad_resultants_at<const P: usize>(
+    q: &LocalQuad,
+    modes: Option<&CurvedModes>,
+    ue: &U24,
+    (e, nu, t, alpha): (f64, f64, f64, f64),
+    points: [(f64, f64); P],
+) -> [(Frame, Vector3<f64>, Vector3<f64>); P] {
     match &q.curved {
         Some(c) => {
             let formed;
@@ -457,28 +469,31 @@ pub(crate) fn quad_resultants(
                     &formed
                 }
             };
-            curved_resultants(c, modes, ue, e, nu, t)
+            curved_resultants(c, modes, ue, e, nu, t, points)
         }
         None => {
-            let (nf, m) = quad_centre_resultants(q, &to_local(&q.frame, ue), e, nu, t);
-            (q.frame, nf, m)
+            let uf = warping(q) * to_local(&q.frame, ue);
+            points.map(|(xi, eta)| {
+                let (nf, m) = flat_resultants(q, &uf, (xi, eta), e, nu, t);
+                (q.frame, nf, m)
+            })
         }
     }
 }
 
-/// Membrane forces N (N/m) and moments M (N·m/m) at the centre, local frame, from the quad's
-/// local (frame-rotated, not yet warping-corrected) displacements.
-fn quad_centre_resultants(
+/// Membrane forces N (N/m) and moments M (N·m/m) at `(ξ, η)`, local frame, from the flat
+/// element's dofs (local, warping-corrected).
+fn flat_resultants(
     q: &LocalQuad,
-    ul: &U24,
+    uf: &U24,
+    (xi, eta): (f64, f64),
     e: f64,
     nu: f64,
     t: f64,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let uf = warping(q) * ul;
     let c = plane_stress(e, nu);
-    let (bm, _, _) = membrane_b(q, 0.0, 0.0);
-    let (bb, _) = bending_b(q, 0.0, 0.0);
+    let (bm, _, _) = membrane_b(q, xi, eta);
+    let (bb, _) = bending_b(q, xi, eta);
     let um = SMatrix::<f64, 12, 1>::from_fn(|j, _| uf[6 * (j / 3) + MEMB[j % 3]]);
     let up = SMatrix::<f64, 12, 1>::from_fn(|j, _| uf[6 * (j / 3) + PLATE[j % 3]]);
     (c * (bm * um) * t, c * (bb * up) * (t * t * t / 12.0))

@@ -458,18 +458,21 @@ pub(crate) fn curved_k_and_recovery(
     (k, CurvedModes { recover, mean })
 }
 
-/// The results' frame, N (N/m) and M (N·m/m) at the centre, from the global element
-/// displacements and the modes kept from the stiffness ([`curved_k_and_recovery`]).
-pub(crate) fn curved_resultants(
+/// The results' frame, N (N/m) and M (N·m/m) at each natural point `(r, s)` of `points`, from
+/// the global element displacements and the modes kept from the stiffness
+/// ([`curved_k_and_recovery`]).
+pub(crate) fn curved_resultants<const P: usize>(
     q: &CurvedQuad,
     modes: &CurvedModes,
     ue: &U24,
     e: f64,
     nu: f64,
     t: f64,
-) -> (Frame, Vector3<f64>, Vector3<f64>) {
+    points: [(f64, f64); P],
+) -> [(Frame, Vector3<f64>, Vector3<f64>); P] {
     let el = Element::new(q, t);
-    centre_resultants(&el, ue, &(modes.recover * ue), &modes.mean, e, nu, t)
+    let amplitudes = modes.recover * ue;
+    points.map(|rs| point_resultants(&el, ue, &amplitudes, &modes.mean, rs, (e, nu, t)))
 }
 
 /// Consistent shares of a uniform area load, `∫ Nᵢ dA` over the mid-surface (m²).
@@ -485,22 +488,22 @@ pub(crate) fn curved_load_areas(q: &CurvedQuad) -> [f64; 4] {
     a
 }
 
-/// Membrane forces N (N/m) and moments M (N·m/m) at the centre, in the lamina frame there
-/// (returned), from the global element displacements and the incompatible modes' amplitudes:
-/// `M` from the strains' gradient through the thickness between the two Gauss points.
-fn centre_resultants(
+/// Membrane forces N (N/m) and moments M (N·m/m) at `(r, s)` on the mid-surface, in the
+/// lamina frame there (returned), from the global element displacements and the incompatible
+/// modes' amplitudes: `M` from the strains' gradient through the thickness between the two
+/// Gauss points.
+fn point_resultants(
     el: &Element,
     ue: &U24,
     modes: &SMatrix<f64, 4, 1>,
     mean: &Bi,
-    e: f64,
-    nu: f64,
-    t: f64,
+    (r, s): (f64, f64),
+    (e, nu, t): (f64, f64, f64),
 ) -> (Frame, Vector3<f64>, Vector3<f64>) {
     let c = plane_stress(e, nu);
-    let sf = surface(el.q, el.h, 0.0, 0.0);
+    let sf = surface(el.q, el.h, r, s);
     let strain = |z: f64| {
-        let p = el.point_on(&sf, (0.0, 0.0, z));
+        let p = el.point_on(&sf, (r, s, z));
         (p.b * ue + (p.bi - mean) * modes, p.frame)
     };
     let ((ep, frame), (em, _)) = (strain(G), strain(-G));

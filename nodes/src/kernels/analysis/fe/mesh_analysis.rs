@@ -11,7 +11,7 @@ use super::pads::{
     max_outside_support_zones, max_outside_zones, padded_supports, support_pads, support_zones,
     PadHold,
 };
-use super::recovery::{recover_from_results, RecoveryMethod};
+use super::recovery::{recover_from_results, QuadSampling, RecoveryMethod};
 use super::{
     analyze_shell, bearing_pads, face_von_mises, quad_is_analysable, BearingError,
     CollapsedTriangle, FeError, Loads, Material, ShellModel, ShellResults, SolverOptions,
@@ -51,6 +51,9 @@ pub enum StressSampling {
     FaceCentres,
     /// The vertices, from the patch recovery of the element centres' resultants.
     RecoveredVertices,
+    /// The vertices, from the patch recovery with the quads sampled at their 2 x 2 Gauss
+    /// points (`QuadSampling::GaussPoints`).
+    RecoveredGaussPoints,
 }
 
 /// What the analysis of a mesh is asked for, beside the mesh, its supports and its loads.
@@ -341,7 +344,11 @@ pub fn analyse_mesh(
     }
     let fibres = face_von_mises(&r.elements, &element_face, mesh.face_count());
     let face_max: Vec<f64> = fibres.iter().map(|f| f[0].max(f[1]).max(f[2])).collect();
-    let recovered = recover_from_results(&nodes, &element_tris, &element_quads, &r);
+    let quad_sampling = match o.stress_sampling {
+        StressSampling::RecoveredGaussPoints => QuadSampling::GaussPoints,
+        StressSampling::FaceCentres | StressSampling::RecoveredVertices => QuadSampling::Centre,
+    };
+    let recovered = recover_from_results(&nodes, &element_tris, &element_quads, &r, quad_sampling);
     let vertex_fibres: Vec<[f64; 3]> = recovered
         .iter()
         .map(|v| v.von_mises_pa(o.thickness_m))
@@ -363,7 +370,7 @@ pub fn analyse_mesh(
                     .map(|(s, f)| (s, face_centre(mesh, f)));
             (outside, (r.von_mises_min_pa.0, r.von_mises_max_pa.0))
         }
-        StressSampling::RecoveredVertices => {
+        StressSampling::RecoveredVertices | StressSampling::RecoveredGaussPoints => {
             let sampled: Vec<bool> = recovered
                 .iter()
                 .map(|v| v.method != RecoveryMethod::Unused)

@@ -2,6 +2,7 @@
 
 use super::bearing::BearingPad;
 use super::element_quad::QuadElement;
+use super::recovery::ResultantSample;
 
 /// Standard gravity (m/s²) used for self-weight.
 pub const GRAVITY_M_S2: f64 = 9.81;
@@ -170,6 +171,9 @@ pub struct ShellResults {
     pub max_displacement_node: u32,
     /// Per element: the triangles in input order, then the quads (results at the quad's centre).
     pub elements: Vec<ElementResult>,
+    /// Per quad, in input order: its resultants at the 2 x 2 Gauss points, the samples the
+    /// stress recovery takes for it; empty from an engine that gives none (CalculiX).
+    pub quad_gauss_samples: Vec<[ResultantSample; 4]>,
     /// Smallest / largest von Mises stress over all elements and fibres (Pa), with the element.
     pub von_mises_min_pa: (f64, u32),
     pub von_mises_max_pa: (f64, u32),

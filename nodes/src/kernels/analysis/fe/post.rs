@@ -2,8 +2,9 @@
 
 use super::assemble::AssembledSystem;
 use super::element::{centroid_resultants, to_local, v3, Frame, U18};
-use super::element_quad::{quad_resultants, U24};
+use super::element_quad::{bilinear, gauss2, quad_resultants_at, U24};
 use super::model::{ElementResult, FeError, ShellResults};
+use super::recovery::ResultantSample;
 use nalgebra::{SMatrix, Vector3};
 use rayon::prelude::*;
 use std::ops::SubAssign;
@@ -120,8 +121,12 @@ pub(super) fn element_forces(sys: &AssembledSystem, u: &[f64]) -> (Vec<f64>, f64
     (fint, energy)
 }
 
-/// Resultants and stresses at each element's centre for displacements `u`, triangles first.
-pub(super) fn element_results(sys: &AssembledSystem, u: &[f64]) -> Vec<ElementResult> {
+/// Resultants and stresses at each element's centre for displacements `u`, triangles first,
+/// and each quad's resultants at its 2 x 2 Gauss points.
+pub(super) fn element_results(
+    sys: &AssembledSystem,
+    u: &[f64],
+) -> (Vec<ElementResult>, Vec<[ResultantSample; 4]>) {
     let (e, nu, t, alpha) = (sys.e, sys.nu, sys.t, sys.alpha);
     let (vertices, _) = evaluated_triangles(sys);
     let mut elements: Vec<ElementResult> = sys
@@ -134,18 +139,40 @@ pub(super) fn element_results(sys: &AssembledSystem, u: &[f64]) -> Vec<ElementRe
             element_result(&g.frame, nf, m, t)
         })
         .collect();
-    elements.par_extend(
-        sys.quad_geoms
-            .par_iter()
-            .zip(sys.quad_modes.par_iter())
-            .zip(sys.quads.par_iter())
-            .map(|((g, modes), quad)| {
-                let ue: U24 = element_deformation(&sys.nodes, quad, u);
-                let (frame, nf, m) = quad_resultants(g, modes.as_ref(), &ue, (e, nu, t, alpha));
-                element_result(&frame, nf, m, t)
-            }),
-    );
-    elements
+    let (quad_elements, gauss): (Vec<ElementResult>, Vec<[ResultantSample; 4]>) = sys
+        .quad_geoms
+        .par_iter()
+        .zip(sys.quad_modes.par_iter())
+        .zip(sys.quads.par_iter())
+        .map(|((g, modes), quad)| {
+            let ue: U24 = element_deformation(&sys.nodes, quad, u);
+            let [g0, g1, g2, g3] = gauss2();
+            let [centre, at @ ..] = quad_resultants_at(
+                g,
+                modes.as_ref(),
+                &ue,
+                (e, nu, t, alpha),
+                [(0.0, 0.0), g0, g1, g2, g3],
+            );
+            let samples = std::array::from_fn(|k| {
+                let (frame, nf, m) = at[k];
+                let (n, _) = bilinear(gauss2()[k].0, gauss2()[k].1);
+                let point = (0..4).fold(Vector3::zeros(), |p, i| {
+                    p + v3(sys.nodes[quad[i] as usize]) * n[i]
+                });
+                ResultantSample {
+                    point: point.into(),
+                    frame: std::array::from_fn(|r| std::array::from_fn(|c| frame[(r, c)])),
+                    membrane_forces_n_per_m: nf.into(),
+                    moments_nm_per_m: m.into(),
+                }
+            });
+            let (frame, nf, m) = centre;
+            (element_result(&frame, nf, m, t), samples)
+        })
+        .unzip();
+    elements.extend(quad_elements);
+    (elements, gauss)
 }
 
 /// The smallest and largest von Mises stress over elements and fibres, with the element.
@@ -182,7 +209,7 @@ pub(super) fn postprocess(
     u: &[f64],
     (fint, energy): (Vec<f64>, f64),
 ) -> Result<ShellResults, FeError> {
-    let elements = element_results(sys, u);
+    let (elements, quad_gauss_samples) = element_results(sys, u);
     let (vmin, vmax) = von_mises_range(&elements);
     let mut reactions = Vec::with_capacity(sys.supports.len());
     for &(node, flags) in &sys.supports {
@@ -230,6 +257,7 @@ pub(super) fn postprocess(
         max_displacement_m: umax.0,
         max_displacement_node: umax.1,
         elements,
+        quad_gauss_samples,
         von_mises_min_pa: vmin,
         von_mises_max_pa: vmax,
         reactions,

@@ -9,7 +9,9 @@
 //! full rank, else the mean of its patch's other vertices' fits (a corner in one triangle),
 //! else the area-weighted mean of its elements' values. The samples are the
 //! element centres (the values [`super::ElementResult`] holds): the superconvergent point of
-//! a constant-stress triangle, and of the bilinear quad's reduced (one-point) stress.
+//! a constant-stress triangle, and of the bilinear quad's reduced (one-point) stress. As a
+//! choice ([`QuadSampling::GaussPoints`]) the quads are sampled at their 2 x 2 Gauss points
+//! and a boundary vertex takes its own fit first ([`BoundaryFit::OwnPatch`]).
 //!
 //! Tensors: `[xx, yy, xy]` components in a frame `[e1, e2, e3]` (rows); a moment changes sign
 //! with the frame's normal (it is taken about the mid-surface towards `+e3`).
@@ -214,12 +216,23 @@ fn fit(origin: Vector3<f64>, frame: &Matrix3<f64>, samples: &[Sample]) -> Option
     })
 }
 
+/// Where a boundary vertex's value comes from first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundaryFit {
+    /// The mean of the fits of the interior vertices whose patches hold it (ZZ's rule), then
+    /// its own fit.
+    InteriorPatches,
+    /// Its own patch's fit where that is of full rank, then the interior vertices' fits.
+    OwnPatch,
+}
+
 /// Recovered resultants at every node: `elements[i]` the vertices of element `i`, `samples[i]`
 /// its sampling points (none: the element is left out, as a needle merged away is).
 pub fn recover_vertex_resultants(
     nodes: &[[f64; 3]],
     elements: &[&[u32]],
     samples: &[Vec<ResultantSample>],
+    boundary_fit: BoundaryFit,
 ) -> Vec<VertexResultant> {
     let n = nodes.len();
     let used: Vec<usize> = (0..elements.len().min(samples.len()))
@@ -325,7 +338,8 @@ pub fn recover_vertex_resultants(
                     });
                     (!neighbours.is_empty()).then(|| sum / neighbours.len() as f64)
                 };
-                let interior = if boundary[v] {
+                let own_first = boundary_fit == BoundaryFit::OwnPatch && fits[v].is_some();
+                let interior = if boundary[v] && !own_first {
                     neighbour_fits(&|w| !boundary[w])
                 } else {
                     None
@@ -356,25 +370,65 @@ pub fn recover_vertex_resultants(
         .collect()
 }
 
-/// The membrane forces and moments recovered at every analysed node from the element centres
-/// (the elements of the results: triangles, then quads); a needle triangle merged away is left
-/// out.
+/// Which points of a quad the recovery samples (a triangle: its centroid).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadSampling {
+    /// The centre, the value [`ElementResult`] holds: the bilinear element's superconvergent
+    /// point (Barlow 1976), ZZ's sampling point for it. A boundary vertex from its interior
+    /// neighbours' fits ([`BoundaryFit::InteriorPatches`]).
+    Centre,
+    /// The 2 x 2 Gauss points ([`ShellResults::quad_gauss_samples`]), the centre where the
+    /// results hold none. A boundary vertex from its own fit ([`BoundaryFit::OwnPatch`]): two
+    /// quads on a free edge give eight points, a fit of full rank. Not superconvergent for
+    /// the bilinear quads: a curvature is constant along its own direction in the element, so
+    /// the points carry the centre's value ±h/(2√3) away from it (see the cantilever test).
+    GaussPoints,
+}
+
+/// The sampling points of the results' elements (`elements`: the triangles, then the quads):
+/// the centres, or a quad's Gauss points ([`QuadSampling`]); none for a needle triangle merged
+/// away.
+pub fn result_samples(
+    nodes: &[[f64; 3]],
+    elements: &[&[u32]],
+    triangle_count: usize,
+    r: &ShellResults,
+    sampling: QuadSampling,
+) -> Vec<Vec<ResultantSample>> {
+    let mut samples = centre_samples(nodes, elements, &r.elements);
+    let quads = &mut samples[triangle_count..];
+    if sampling == QuadSampling::GaussPoints && r.quad_gauss_samples.len() == quads.len() {
+        for (s, g) in quads.iter_mut().zip(&r.quad_gauss_samples) {
+            *s = g.to_vec();
+        }
+    }
+    for c in &r.collapsed_triangles {
+        samples[c.triangle as usize].clear();
+    }
+    samples
+}
+
+/// The membrane forces and moments recovered at every analysed node (the elements of the
+/// results: triangles, then quads), the quads sampled as `sampling` says; a needle triangle
+/// merged away is left out.
 pub fn recover_from_results(
     nodes: &[[f64; 3]],
     triangles: &[[u32; 3]],
     quads: &[[u32; 4]],
     r: &ShellResults,
+    sampling: QuadSampling,
 ) -> Vec<VertexResultant> {
     let elements: Vec<&[u32]> = triangles
         .iter()
         .map(|t| &t[..])
         .chain(quads.iter().map(|q| &q[..]))
         .collect();
-    let mut samples = centre_samples(nodes, &elements, &r.elements);
-    for c in &r.collapsed_triangles {
-        samples[c.triangle as usize].clear();
-    }
-    recover_vertex_resultants(nodes, &elements, &samples)
+    let samples = result_samples(nodes, &elements, triangles.len(), r, sampling);
+    let boundary_fit = match sampling {
+        QuadSampling::Centre => BoundaryFit::InteriorPatches,
+        QuadSampling::GaussPoints => BoundaryFit::OwnPatch,
+    };
+    recover_vertex_resultants(nodes, &elements, &samples, boundary_fit)
 }
 
 #[cfg(test)]
@@ -392,7 +446,12 @@ mod tests {
     fn recovered(mesh: &MeshData, r: &ShellResults) -> Vec<VertexResultant> {
         let elements = element_lists(mesh);
         let samples = centre_samples(&mesh.nodes, &elements, &r.elements);
-        recover_vertex_resultants(&mesh.nodes, &elements, &samples)
+        recover_vertex_resultants(
+            &mesh.nodes,
+            &elements,
+            &samples,
+            BoundaryFit::InteriorPatches,
+        )
     }
 
     /// The 3-D tensor `xx e1e1 + yy e2e2 + xy (e1e2 + e2e1)` of components in `frame`.
@@ -481,7 +540,7 @@ mod tests {
             })
             .collect();
         let lists: Vec<&[u32]> = elements.iter().map(|e| &e[..]).collect();
-        let out = recover_vertex_resultants(&nodes, &lists, &samples);
+        let out = recover_vertex_resultants(&nodes, &lists, &samples, BoundaryFit::InteriorPatches);
         let mut methods = Vec::new();
         for (v, r) in out.iter().enumerate() {
             let f = field(v3(nodes[v]));
@@ -527,7 +586,8 @@ mod tests {
             }]
         };
         let samples = vec![sample(3.0), sample(6.0)];
-        let out = recover_vertex_resultants(&nodes, &elements, &samples);
+        let out =
+            recover_vertex_resultants(&nodes, &elements, &samples, BoundaryFit::InteriorPatches);
         // Areas 0.5 and 1.5: the mean at vertices 0 and 2 is (0.5 * 3 + 1.5 * 6) / 2 = 5.25.
         let expected = [5.25, 3.0, 5.25, 6.0];
         for (v, r) in out.iter().enumerate() {
@@ -540,6 +600,11 @@ mod tests {
     /// A cantilever plate strip `l x b` along x, clamped at x = 0, with a total tip force `p`
     /// (N, -z) shared along the free end as a linear edge's consistent load, ν = 0.
     fn cantilever(quads: bool) -> (MeshData, ShellResults, f64, f64, f64) {
+        cantilever_of(quads.then_some(QuadElement::Flat))
+    }
+
+    /// [`cantilever`] with its cells as triangles (`None`) or quads solved as `quad_element`.
+    fn cantilever_of(quad_element: Option<QuadElement>) -> (MeshData, ShellResults, f64, f64, f64) {
         let (l, b, p, nx, ny) = (10.0, 1.0, 1000.0, 20, 2);
         let (nodes, triangles) = grid(nx, ny, false, |i, j| {
             [l * i as f64 / nx as f64, b * j as f64 / ny as f64, 0.0]
@@ -552,7 +617,7 @@ mod tests {
             quads: Vec::new(),
             supports,
         };
-        let mesh = if quads {
+        let mesh = if quad_element.is_some() {
             mesh.with_grid_quads(nx, ny)
         } else {
             mesh
@@ -571,12 +636,55 @@ mod tests {
             poisson_ratio: 0.0,
             density_kg_m3: 0.0,
         };
-        let r = analyze_shell(
-            &mesh.model(0.1, material, &loads),
-            &SolverOptions::default(),
-        )
-        .unwrap();
+        let options = SolverOptions {
+            quad_element: quad_element.unwrap_or_default(),
+            ..Default::default()
+        };
+        let r = analyze_shell(&mesh.model(0.1, material, &loads), &options).unwrap();
         (mesh, r, l, b, p)
+    }
+
+    #[test]
+    fn on_a_cantilever_strip_the_quad_centres_recover_the_linear_moment_and_the_gauss_points_do_not(
+    ) {
+        // Beam theory (ν = 0): Mx = P (L - x) / b, zero at the free tip. Both quads' centre
+        // moments are exact, so the centre sampling recovers Mx exactly at the clamped root and
+        // at the free tip (1e-9 of P L / b). At the Gauss points a quad's curvature κx = βx,x
+        // is that of its centre (bilinear rotations: constant along x on a rectangle), so the
+        // points carry the centre's moment h/(2√3) away from it. A free vertex's own patch is
+        // one element deep along x: its fit has no slope in x and gives the moment at the
+        // elements' centre line, h/2 inside: -P h/(2b) at the root (P (L - h/2) / b, -2.5 %
+        // with h = 0.5 m, L = 10 m) and P h/(2b) at the tip, where Mx is zero.
+        for quad_element in [QuadElement::Flat, QuadElement::Curved] {
+            let (mesh, r, l, b, p) = cantilever_of(Some(quad_element));
+            let h = l / 20.0;
+            for (sampling, root, tip) in [
+                (QuadSampling::Centre, p * l / b, 0.0),
+                (
+                    QuadSampling::GaussPoints,
+                    p * (l - h / 2.0) / b,
+                    p * h / (2.0 * b),
+                ),
+            ] {
+                let out = recover_from_results(&mesh.nodes, &[], &mesh.quads, &r, sampling);
+                for (v, x) in mesh.nodes.iter().enumerate() {
+                    let expected = if x[0] == 0.0 {
+                        root
+                    } else if x[0] == l {
+                        tip
+                    } else {
+                        continue;
+                    };
+                    assert!((r_x(&out[v]) - 1.0).abs() < 1e-12);
+                    let mx = out[v].moments_nm_per_m[0].abs();
+                    assert!(
+                        (mx - expected).abs() < 1e-9 * p * l / b,
+                        "{quad_element:?} {sampling:?} vertex {v} at x = {}: {mx} vs {expected}",
+                        x[0]
+                    );
+                }
+            }
+        }
     }
 
     #[test]
@@ -733,7 +841,10 @@ mod tests {
                 ..Default::default()
             };
             let r = analyze_shell(&mesh.model(0.08, Material::c30_37(), &loads), &options).unwrap();
-            let go = || recovered(&mesh, &r);
+            let go = || {
+                [QuadSampling::Centre, QuadSampling::GaussPoints]
+                    .map(|s| recover_from_results(&mesh.nodes, &mesh.triangles, &mesh.quads, &r, s))
+            };
             let pool = |k| {
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(k)
@@ -744,6 +855,7 @@ mod tests {
             assert_eq!(a, b);
             assert!(a
                 .iter()
+                .flatten()
                 .all(|v| v.moments_nm_per_m.iter().all(|m| m.is_finite())));
         }
     }

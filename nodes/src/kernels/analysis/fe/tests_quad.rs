@@ -743,3 +743,60 @@ fn curved_quad_results_from_the_kept_modes_equal_those_formed_again() {
         }
     }
 }
+
+#[test]
+fn quad_gauss_point_resultants_reproduce_in_plane_pure_bending() {
+    // A 2 x 1.2 m rectangle, tilted in space, in pure in-plane bending (ν = 0): u = κ x y,
+    // v = −κ x²/2 in its plane, the drilling rotation θ = ½(v,x − u,y) = −κ x; the exact
+    // membrane force Nx = E t κ y, Ny = Nxy = 0, no moment. Both quads hold this field (the
+    // flat one's drilling membrane interpolates it exactly, the curved one's incompatible modes
+    // take up its strain), so their resultants at the 2 x 2 Gauss points are it, to 1e-9 of
+    // the largest.
+    let (e, t, kappa, (a, b)) = (30e9, 0.1, 1e-4, (2.0, 1.2));
+    let tilt = nalgebra::Rotation3::from_euler_angles(0.3, -0.5, 0.8);
+    let (g1, g2, g3) = (
+        tilt * nalgebra::Vector3::x(),
+        tilt * nalgebra::Vector3::y(),
+        tilt * nalgebra::Vector3::z(),
+    );
+    let origin = nalgebra::Vector3::new(1.0, -2.0, 0.5);
+    // Corners counter-clockwise about g3, the plane coordinates off the origin.
+    let (x0, y0) = (0.4, -0.3);
+    let plane = [[x0, y0], [x0 + a, y0], [x0 + a, y0 + b], [x0, y0 + b]];
+    let corners = plane.map(|[x, y]| (origin + g1 * x + g2 * y).into());
+    let mut ue = element_quad::U24::zeros();
+    for (i, [x, y]) in plane.iter().enumerate() {
+        let d = g1 * (kappa * x * y) - g2 * (kappa * x * x / 2.0);
+        let th = g3 * (-kappa * x);
+        for k in 0..3 {
+            ue[6 * i + k] = d[k];
+            ue[6 * i + 3 + k] = th[k];
+        }
+    }
+    let flat = element_quad::local_quad(corners).unwrap();
+    let curved = element_quad::LocalQuad {
+        curved: Some(element_quad_curved::curved_quad(corners, [g3; 4])),
+        ..flat
+    };
+    let largest = e * t * kappa * (y0 + b).abs().max(y0.abs());
+    for q in [flat, curved] {
+        let points = element_quad::gauss2();
+        let at = element_quad::quad_resultants_at(&q, None, &ue, (e, 0.0, t, 1e-3), points);
+        for ((xi, eta), (frame, nf, m)) in points.into_iter().zip(at) {
+            let y = y0 + b * (1.0 + eta) / 2.0;
+            assert!(xi.abs() > 0.5);
+            // The tensor N in global coordinates against E t κ y g1 g1ᵀ.
+            let (e1, e2) = (frame.row(0).transpose(), frame.row(1).transpose());
+            let n = e1 * e1.transpose() * nf[0]
+                + e2 * e2.transpose() * nf[1]
+                + (e1 * e2.transpose() + e2 * e1.transpose()) * nf[2];
+            let exact = g1 * g1.transpose() * (e * t * kappa * y);
+            let curved = q.curved.is_some();
+            assert!(
+                (n - exact).norm() < 1e-9 * largest,
+                "curved {curved} at ({xi}, {eta}): {n} vs {exact}"
+            );
+            assert!(m.norm() < 1e-9 * largest * t, "curved {curved}: M {m}");
+        }
+    }
+}

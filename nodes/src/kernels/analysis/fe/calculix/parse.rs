@@ -269,6 +269,7 @@ pub(super) fn results(
         max_displacement_m: umax.0,
         max_displacement_node: umax.1,
         elements,
+        quad_gauss_samples: Vec::new(),
         von_mises_min_pa: vmin,
         von_mises_max_pa: vmax,
         reactions,
