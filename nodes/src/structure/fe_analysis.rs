@@ -167,6 +167,7 @@ impl NodeType for FeAnalysis {
                 memory_limit_bytes: memory_limit(p.number("max_memory_gb")?),
                 load_lumping: p.choice("load_lumping")?,
                 quad_element: p.choice("quad_element")?,
+                ..Default::default()
             },
         };
         let a = analyse_mesh(mesh, &fixity, &loads, &options, ctx).map_err(node_error)?;

@@ -56,6 +56,8 @@ pub struct AssembledSystem {
     /// Estimated memory of this system (bytes), see [`system_bytes`].
     pub(super) assembled_bytes: f64,
     pub(super) memory_limit_bytes: Option<f64>,
+    /// Whether the results hold the quads' Gauss-point resultants ([`SolverOptions`]).
+    pub(super) quad_gauss_samples: bool,
 }
 
 /// Memory of an assembled system (bytes): the upper-triangle pattern and values (16 bytes per
@@ -729,6 +731,7 @@ pub fn assemble(model: &ShellModel, options: &SolverOptions) -> Result<Assembled
         bearings: merged_bearings,
         assembled_bytes,
         memory_limit_bytes: options.memory_limit_bytes,
+        quad_gauss_samples: options.quad_gauss_samples,
     })
 }
 

@@ -304,8 +304,12 @@ pub fn analyse_mesh(
     monitor
         .checkpoint()
         .map_err(|_| MeshAnalysisError::Cancelled)?;
+    let solver = SolverOptions {
+        quad_gauss_samples: o.stress_sampling == StressSampling::RecoveredGaussPoints,
+        ..o.solver
+    };
     let r = match o.engine {
-        Engine::Heliform => analyze_shell(&model, &o.solver).map_err(|e| match e {
+        Engine::Heliform => analyze_shell(&model, &solver).map_err(|e| match e {
             FeError::DegenerateQuad { quad, nodes } => MeshAnalysisError::NotConvexQuad {
                 face: element_face[element_tris.len() + quad],
                 nodes,

@@ -107,6 +107,10 @@ pub struct SolverOptions {
     pub load_lumping: LoadLumping,
     /// Which shell quad solves the mesh's quads (triangles are DKT + Allman whatever this is).
     pub quad_element: QuadElement,
+    /// Whether the results hold each quad's resultants at its 2 x 2 Gauss points
+    /// ([`ShellResults::quad_gauss_samples`]); off by default, since with the curved quad
+    /// they cost about four times the centres' (the results pass).
+    pub quad_gauss_samples: bool,
 }
 
 /// Sharing of a triangle's area load among its three vertices (forces only).
@@ -127,6 +131,7 @@ impl Default for SolverOptions {
             memory_limit_bytes: None,
             load_lumping: LoadLumping::ThirdArea,
             quad_element: QuadElement::default(),
+            quad_gauss_samples: false,
         }
     }
 }
@@ -172,7 +177,8 @@ pub struct ShellResults {
     /// Per element: the triangles in input order, then the quads (results at the quad's centre).
     pub elements: Vec<ElementResult>,
     /// Per quad, in input order: its resultants at the 2 x 2 Gauss points, the samples the
-    /// stress recovery takes for it; empty from an engine that gives none (CalculiX).
+    /// stress recovery can take for it; empty unless [`SolverOptions::quad_gauss_samples`]
+    /// asks for them, and from an engine that gives none (CalculiX).
     pub quad_gauss_samples: Vec<[ResultantSample; 4]>,
     /// Smallest / largest von Mises stress over all elements and fibres (Pa), with the element.
     pub von_mises_min_pa: (f64, u32),

@@ -2,7 +2,8 @@
 
 use super::assemble::AssembledSystem;
 use super::element::{centroid_resultants, to_local, v3, Frame, U18};
-use super::element_quad::{bilinear, gauss2, quad_resultants_at, U24};
+use super::element_quad::{bilinear, gauss2, quad_resultants_at, LocalQuad, U24};
+use super::element_quad_curved::CurvedModes;
 use super::model::{ElementResult, FeError, ShellResults};
 use super::recovery::ResultantSample;
 use nalgebra::{SMatrix, Vector3};
@@ -122,7 +123,7 @@ pub(super) fn element_forces(sys: &AssembledSystem, u: &[f64]) -> (Vec<f64>, f64
 }
 
 /// Resultants and stresses at each element's centre for displacements `u`, triangles first,
-/// and each quad's resultants at its 2 x 2 Gauss points.
+/// and, if the system asks for them, each quad's resultants at its 2 x 2 Gauss points.
 pub(super) fn element_results(
     sys: &AssembledSystem,
     u: &[f64],
@@ -139,24 +140,29 @@ pub(super) fn element_results(
             element_result(&g.frame, nf, m, t)
         })
         .collect();
-    let (quad_elements, gauss): (Vec<ElementResult>, Vec<[ResultantSample; 4]>) = sys
+    let quads = sys
         .quad_geoms
         .par_iter()
         .zip(sys.quad_modes.par_iter())
-        .zip(sys.quads.par_iter())
+        .zip(sys.quads.par_iter());
+    let material = (e, nu, t, alpha);
+    let centre = |((g, modes), quad): ((&LocalQuad, &Option<CurvedModes>), &[u32; 4])| {
+        let ue: U24 = element_deformation(&sys.nodes, quad, u);
+        let [(frame, nf, m)] = quad_resultants_at(g, modes.as_ref(), &ue, material, [(0.0, 0.0)]);
+        element_result(&frame, nf, m, t)
+    };
+    if !sys.quad_gauss_samples {
+        elements.par_extend(quads.map(centre));
+        return (elements, Vec::new());
+    }
+    let (quad_elements, gauss): (Vec<ElementResult>, Vec<[ResultantSample; 4]>) = quads
         .map(|((g, modes), quad)| {
+            let points = gauss2();
             let ue: U24 = element_deformation(&sys.nodes, quad, u);
-            let [g0, g1, g2, g3] = gauss2();
-            let [centre, at @ ..] = quad_resultants_at(
-                g,
-                modes.as_ref(),
-                &ue,
-                (e, nu, t, alpha),
-                [(0.0, 0.0), g0, g1, g2, g3],
-            );
+            let at = quad_resultants_at(g, modes.as_ref(), &ue, material, points);
             let samples = std::array::from_fn(|k| {
                 let (frame, nf, m) = at[k];
-                let (n, _) = bilinear(gauss2()[k].0, gauss2()[k].1);
+                let (n, _) = bilinear(points[k].0, points[k].1);
                 let point = (0..4).fold(Vector3::zeros(), |p, i| {
                     p + v3(sys.nodes[quad[i] as usize]) * n[i]
                 });
@@ -167,8 +173,7 @@ pub(super) fn element_results(
                     moments_nm_per_m: m.into(),
                 }
             });
-            let (frame, nf, m) = centre;
-            (element_result(&frame, nf, m, t), samples)
+            (centre(((g, modes), quad)), samples)
         })
         .unzip();
     elements.extend(quad_elements);

@@ -638,6 +638,7 @@ mod tests {
         };
         let options = SolverOptions {
             quad_element: quad_element.unwrap_or_default(),
+            quad_gauss_samples: true,
             ..Default::default()
         };
         let r = analyze_shell(&mesh.model(0.1, material, &loads), &options).unwrap();
@@ -666,6 +667,7 @@ mod tests {
                     p * h / (2.0 * b),
                 ),
             ] {
+                assert_eq!(r.quad_gauss_samples.len(), mesh.quads.len());
                 let out = recover_from_results(&mesh.nodes, &[], &mesh.quads, &r, sampling);
                 for (v, x) in mesh.nodes.iter().enumerate() {
                     let expected = if x[0] == 0.0 {
@@ -838,6 +840,7 @@ mod tests {
         ] {
             let options = SolverOptions {
                 quad_element,
+                quad_gauss_samples: true,
                 ..Default::default()
             };
             let r = analyze_shell(&mesh.model(0.08, Material::c30_37(), &loads), &options).unwrap();

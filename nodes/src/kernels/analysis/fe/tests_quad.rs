@@ -800,3 +800,32 @@ fn quad_gauss_point_resultants_reproduce_in_plane_pure_bending() {
         }
     }
 }
+
+#[test]
+fn asking_for_the_gauss_point_samples_leaves_every_other_result_as_it_was() {
+    // The shallow dome at 8 divisions on flat and curved quads: with `quad_gauss_samples` the
+    // results are the same bits (centre resultants, displacements, reactions) and hold four
+    // samples per quad; without, none.
+    let (mesh, _) = shallow_dome(8);
+    let mesh = mesh.with_grid_quads(8, 8);
+    let loads = self_weight();
+    let model = mesh.model(SHALLOW_DOME_THICKNESS_M, SHALLOW_DOME_MATERIAL, &loads);
+    for quad_element in [QuadElement::Flat, QuadElement::Curved] {
+        let run = |quad_gauss_samples| {
+            let options = SolverOptions {
+                quad_element,
+                quad_gauss_samples,
+                ..Default::default()
+            };
+            analyze_shell(&model, &options).unwrap()
+        };
+        let (plain, sampled) = (run(false), run(true));
+        assert!(plain.quad_gauss_samples.is_empty());
+        assert_eq!(sampled.quad_gauss_samples.len(), mesh.quads.len());
+        let without = ShellResults {
+            quad_gauss_samples: Vec::new(),
+            ..sampled
+        };
+        assert_eq!(plain, without, "{quad_element:?}");
+    }
+}
