@@ -97,13 +97,19 @@ fn write_whole(path: &Path, bytes: &[u8]) {
     std::fs::rename(&tmp, path).unwrap();
 }
 
-fn run_in(dir: &Path, doc: serde_json::Value) -> heliform_graph::Evaluation {
+/// A session on folder `dir` and the graph of `doc` in it.
+fn graph_in(dir: &Path, doc: &serde_json::Value) -> (Session, Graph) {
     let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(dir));
     let graph = Graph::from_file(
         &GraphFile::parse(&doc.to_string()).unwrap(),
         &session.registry,
     )
     .unwrap();
+    (session, graph)
+}
+
+fn run_in(dir: &Path, doc: serde_json::Value) -> heliform_graph::Evaluation {
+    let (session, graph) = graph_in(dir, &doc);
     Evaluator::new().evaluate(&graph, &Request::All, &session)
 }
 
@@ -709,12 +715,7 @@ fn radiation_traces_the_grid_only_for_the_outputs_that_read_it() {
         "r": { "type": "Radiation", "params": { "grid_m": 2.0, "height_m": 1.0 } } },
         "links": [["m.mesh", "r.mesh"], ["w.weather", "r.weather"]] });
     let full = run_in(&dir, doc.clone());
-    let session = Session::new(Arc::new(heliform_nodes::registry()), FilePolicy::new(&dir));
-    let graph = Graph::from_file(
-        &GraphFile::parse(&doc.to_string()).unwrap(),
-        &session.registry,
-    )
-    .unwrap();
+    let (session, graph) = graph_in(&dir, &doc);
     let mut evaluator = Evaluator::new();
     let on_shell = ["r.wall_irradiance_w_m2", "r.on_shell_kwh"];
     let request = Request::outputs(&graph, on_shell).unwrap();
