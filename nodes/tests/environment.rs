@@ -720,7 +720,8 @@ fn radiation_traces_the_grid_only_for_the_outputs_that_read_it() {
     let on_shell = ["r.wall_irradiance_w_m2", "r.on_shell_kwh"];
     let request = Request::outputs(&graph, on_shell).unwrap();
     let e = evaluator.evaluate(&graph, &request, &session);
-    let hash = |e: &heliform_graph::Evaluation, port: &str| e.output(port).map(|v| v.content_hash());
+    let hash =
+        |e: &heliform_graph::Evaluation, port: &str| e.output(port).map(|v| v.content_hash());
     for port in on_shell {
         assert!(hash(&e, port).is_some(), "{port}");
         assert_eq!(hash(&e, port), hash(&full, port), "{port}");
@@ -734,7 +735,11 @@ fn radiation_traces_the_grid_only_for_the_outputs_that_read_it() {
         assert!(e.output(port).is_none(), "{port} was computed");
         assert!(full.output(port).is_some(), "{port}");
     }
-    let under = ["r.below_shell_kwh_m2", "r.below_reflected_kwh_m2", "r.below_grid_kwh_m2"];
+    let under = [
+        "r.below_shell_kwh_m2",
+        "r.below_reflected_kwh_m2",
+        "r.below_grid_kwh_m2",
+    ];
     let request = Request::outputs(&graph, under).unwrap();
     let again = evaluator.evaluate(&graph, &request, &session);
     assert_eq!(again.node("r").unwrap().status, Status::Computed);

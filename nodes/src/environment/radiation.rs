@@ -304,7 +304,10 @@ impl NodeType for Radiation {
                 BELOW_BY_SIDE,
             )?);
             out.set("notes", Value::text(notes.join("\n")));
-            out.set("below_grid_kwh_m2", Value::numbers(under.grid_kwh_m2.clone()));
+            out.set(
+                "below_grid_kwh_m2",
+                Value::numbers(under.grid_kwh_m2.clone()),
+            );
         }
         if let Some(hourly) = r.wall_irradiance_w_m2 {
             out.set(

@@ -210,14 +210,31 @@ fn interreflection_adds_light_under_the_tent() {
     let fast = analyse(&scene, &shell, &sky.input(), &o, &Unmonitored).unwrap();
     let rad = shell_radiation(&scene, &shell, &epw, ts, &o, &run(), &tools, &Unmonitored).unwrap();
     let (fr, rr) = (
-        mean(fast.under.as_ref().unwrap().reflected_kwh_m2.as_ref().unwrap()),
-        mean(rad.under.as_ref().unwrap().reflected_kwh_m2.as_ref().unwrap()),
+        mean(
+            fast.under
+                .as_ref()
+                .unwrap()
+                .reflected_kwh_m2
+                .as_ref()
+                .unwrap(),
+        ),
+        mean(
+            rad.under
+                .as_ref()
+                .unwrap()
+                .reflected_kwh_m2
+                .as_ref()
+                .unwrap(),
+        ),
     );
     eprintln!(
         "under the tent: fast {:.1} kWh/m2 of which reflected {fr:.1}; Radiance {:.1} of which reflected {rr:.1}",
         fast.under.as_ref().unwrap().mean_below_kwh_m2, rad.under.as_ref().unwrap().mean_below_kwh_m2
     );
-    assert!(rr > 0.0 && rr < rad.under.as_ref().unwrap().mean_below_kwh_m2 - rr, "{rr}");
+    assert!(
+        rr > 0.0 && rr < rad.under.as_ref().unwrap().mean_below_kwh_m2 - rr,
+        "{rr}"
+    );
 }
 
 #[test]

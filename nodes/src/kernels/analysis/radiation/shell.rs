@@ -146,21 +146,22 @@ pub fn analyse(
     // points) and the triangles trace the sky again, the triangles and points the gather rays.
     let sky_rays_per_point = (patches * rays.rays_per_patch_axis.pow(2)).max(1);
     let under_points = if options.under_shell { points.len() } else { 0 };
-    let reflected_points = if let (true, Some(reflection)) = (options.under_shell, &options.interreflection) {
-        let floor_cells = points.len() + grid.uncovered;
-        let casts = ray_count(
-            points.len(),
-            floor_cells,
-            tris.len(),
-            sky_rays_per_point,
-            reflection.directions,
-        );
-        (casts / sky_rays_per_point as f64)
-            .ceil()
-            .min(usize::MAX as f64) as usize
-    } else {
-        0
-    };
+    let reflected_points =
+        if let (true, Some(reflection)) = (options.under_shell, &options.interreflection) {
+            let floor_cells = points.len() + grid.uncovered;
+            let casts = ray_count(
+                points.len(),
+                floor_cells,
+                tris.len(),
+                sky_rays_per_point,
+                reflection.directions,
+            );
+            (casts / sky_rays_per_point as f64)
+                .ceil()
+                .min(usize::MAX as f64) as usize
+        } else {
+            0
+        };
     check_ray_budget(
         under_points + tris.len() + roof_points + reflected_points,
         patches,
@@ -244,7 +245,15 @@ pub fn analyse(
     let faces = PerFace::of(shell.face_count(), &face_of, &on_tris, &samples.areas_m2);
 
     let under = if options.under_shell {
-        Some(under_shell(scene, shell, &face_of, &points, &cumulative, options, monitor)?)
+        Some(under_shell(
+            scene,
+            shell,
+            &face_of,
+            &points,
+            &cumulative,
+            options,
+            monitor,
+        )?)
     } else {
         None
     };
