@@ -265,16 +265,6 @@ impl NodeType for Radiation {
                 },
             )
             .map_err(NodeError::failed)?;
-        let mut notes = grid_notes(
-            ctx,
-            "Radiation",
-            &scene,
-            r.uncovered_points,
-            r.grid_points.len(),
-        )?;
-        if radiance.is_some() && direct == DirectMode::Sun {
-            notes.push("Radiation: engine radiance puts the sun into gendaymtx's sky patches; `direct: sun` is the heliform engine's".into());
-        }
         let mut out = Outputs::new()
             .with("on_shell_kwh", Value::number(r.on_shell_kwh))
             .with(
@@ -295,6 +285,17 @@ impl NodeType for Radiation {
             );
             out.set("below_shell_kwh_m2", Value::number(under.mean_below_kwh_m2));
             out.set("below_reflected_kwh_m2", Value::number(reflected));
+            // The notes speak of the grid: made with its outputs (`notes` is among them).
+            let mut notes = grid_notes(
+                ctx,
+                "Radiation",
+                &scene,
+                r.uncovered_points,
+                r.grid_points.len(),
+            )?;
+            if radiance.is_some() && direct == DirectMode::Sun {
+                notes.push("Radiation: engine radiance puts the sun into gendaymtx's sky patches; `direct: sun` is the heliform engine's".into());
+            }
             notes.extend(set_zone_outputs(
                 ctx,
                 &mut out,

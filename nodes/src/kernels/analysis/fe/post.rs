@@ -146,13 +146,16 @@ pub(super) fn element_results(
         .zip(sys.quad_modes.par_iter())
         .zip(sys.quads.par_iter());
     let material = (e, nu, t, alpha);
-    let centre = |((g, modes), quad): ((&LocalQuad, &Option<CurvedModes>), &[u32; 4])| {
-        let ue: U24 = element_deformation(&sys.nodes, quad, u);
-        let [(frame, nf, m)] = quad_resultants_at(g, modes.as_ref(), &ue, material, [(0.0, 0.0)]);
+    let centre = |g: &LocalQuad, modes: &Option<CurvedModes>, ue: &U24| {
+        let [(frame, nf, m)] = quad_resultants_at(g, modes.as_ref(), ue, material, [(0.0, 0.0)]);
         element_result(&frame, nf, m, t)
     };
     if !sys.quad_gauss_samples {
-        elements.par_extend(quads.map(centre));
+        elements.par_extend(
+            quads.map(|((g, modes), quad)| {
+                centre(g, modes, &element_deformation(&sys.nodes, quad, u))
+            }),
+        );
         return (elements, Vec::new());
     }
     let (quad_elements, gauss): (Vec<ElementResult>, Vec<[ResultantSample; 4]>) = quads
@@ -173,7 +176,7 @@ pub(super) fn element_results(
                     moments_nm_per_m: m.into(),
                 }
             });
-            (centre(((g, modes), quad)), samples)
+            (centre(g, modes, &ue), samples)
         })
         .unzip();
     elements.extend(quad_elements);
