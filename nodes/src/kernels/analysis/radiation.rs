@@ -55,7 +55,8 @@ use crate::kernels::climate::sky::{
 };
 use crate::kernels::geometry::buckets::Buckets;
 use crate::kernels::geometry::bvh::{
-    many_rays_per_origin, Bundle, Bvh, FanTracer, OriginRays, ParallelRays, RayFan,
+    many_rays_per_origin, Bundle, Bvh, FanTracer, OriginRays, ParallelRays, RayFan, RingTracer,
+    SkyRings,
 };
 use crate::kernels::monitor::{par_map_polled, Cancelled, Monitor, Unmonitored};
 use crate::kernels::site::footprint::point_in_polygon;
@@ -442,12 +443,14 @@ pub fn irradiation_at_monitored(
 }
 
 /// How one set of rays, one set of directions cast from each of a set of origins, is traced:
-/// a few rays per origin through the tree, many as a [`RayFan`] from each origin, or, from many
-/// origins, each direction as parallel rays ([`ParallelRays`]) answered into a table first; the
-/// same answers every way.
+/// a few rays per origin through the tree, many as a [`RayFan`] from each origin, a sky's rays
+/// on rings of altitude by counting the layers between silhouettes ([`SkyRings`]), or, from
+/// many origins, each direction as parallel rays ([`ParallelRays`]) answered into a table
+/// first; the same answers every way.
 pub(crate) enum SightPlan {
     Tree,
     Fan(RayFan),
+    Rings(SkyRings),
     Table(HitTable),
 }
 
@@ -507,6 +510,24 @@ impl SightPlan {
         Ok(SightPlan::Table(HitTable { rows }))
     }
 
+    /// For sky rays along `dirs` from `origins`, each traced to infinity or not at all
+    /// (`t_max(j, p)` is `None` or infinite): as rings when there are many and they lie on
+    /// rings, else as [`SightPlan::any_hits`] plans them.
+    pub(crate) fn sky_hits(
+        bvh: &Bvh,
+        dirs: &[[f64; 3]],
+        origins: &[[f64; 3]],
+        t_max: impl Fn(usize, usize) -> Option<f64> + Sync,
+        monitor: &dyn Monitor,
+    ) -> Result<SightPlan, Cancelled> {
+        if many_rays_per_origin(bvh, dirs.len()) {
+            if let Some(rings) = SkyRings::new(bvh, dirs) {
+                return Ok(SightPlan::Rings(rings));
+            }
+        }
+        SightPlan::any_hits(bvh, dirs, origins, t_max, monitor)
+    }
+
     /// For closest-hit rays along `dirs` (from origin after origin): a fan when there are
     /// many, else the tree. Parallel rays beat the fan on the bench vault's gather but not in
     /// the Heimberg graph (docs/benchmarks.md), whose fan skips the triangles below its origins.
@@ -528,8 +549,13 @@ pub(crate) enum Sightlines<'a> {
         /// Per ray of the fan, its closest hit from the current origin.
         closest: Vec<Option<(f64, usize)>>,
     },
-    /// A table of any-hit answers (closest hits, not planned this way, are traced through
-    /// the tree).
+    /// Any-hit answers counted along rings (closest hits, not planned this way, are traced
+    /// through the tree).
+    Rings {
+        tracer: RingTracer<'a>,
+        bvh: &'a Bvh,
+    },
+    /// A table of any-hit answers (closest hits, as for rings, through the tree).
     Table(&'a HitTable, &'a Bvh),
 }
 
@@ -542,6 +568,10 @@ impl<'a> Sightlines<'a> {
                 closest: Vec::new(),
             },
             SightPlan::Tree => Sightlines::Tree(OriginRays::through_tree(bvh)),
+            SightPlan::Rings(r) => Sightlines::Rings {
+                tracer: RingTracer::new(r, bvh),
+                bvh,
+            },
             SightPlan::Table(t) => Sightlines::Table(t, bvh),
         }
     }
@@ -559,7 +589,8 @@ impl<'a> Sightlines<'a> {
                 false => tracer.any_hits(o, t_max, hit),
             },
             Sightlines::Tree(rays) => rays.aim(o),
-            Sightlines::Table(..) => {}
+            Sightlines::Rings { tracer, .. } if !closest_hits => tracer.aim(o, t_max),
+            Sightlines::Rings { .. } | Sightlines::Table(..) => {}
         }
     }
 
@@ -576,6 +607,7 @@ impl<'a> Sightlines<'a> {
         move |i, d| match self {
             Sightlines::Tree(rays) => t_max(i).is_some_and(|t| rays.any_hit(d, t)),
             Sightlines::Fan { hit, .. } => hit[i],
+            Sightlines::Rings { tracer, .. } => t_max(i).is_some_and(|t| tracer.blocked(i, t)),
             Sightlines::Table(table, _) => table.get(i, p),
         }
     }
@@ -591,7 +623,9 @@ impl<'a> Sightlines<'a> {
         move |i, d| match self {
             Sightlines::Tree(rays) => t_max(i).and_then(|t| rays.closest_hit(d, t)),
             Sightlines::Fan { closest, .. } => closest[i],
-            Sightlines::Table(_, bvh) => t_max(i).and_then(|t| bvh.closest_hit(o, d, t)),
+            Sightlines::Rings { bvh, .. } | Sightlines::Table(_, bvh) => {
+                t_max(i).and_then(|t| bvh.closest_hit(o, d, t))
+            }
         }
     }
 }
@@ -612,7 +646,7 @@ pub(crate) fn sky_plan(
     monitor: &dyn Monitor,
 ) -> Result<SightPlan, Cancelled> {
     let dirs: Vec<[f64; 3]> = rays.iter().map(|r| r.0).collect();
-    SightPlan::any_hits(
+    SightPlan::sky_hits(
         bvh,
         &dirs,
         origins,

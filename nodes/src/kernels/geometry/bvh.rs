@@ -19,9 +19,11 @@ use thiserror::Error;
 mod bundle;
 mod fan;
 mod light_buffer;
+mod rings;
 pub use bundle::{Bundle, ParallelRays};
 pub use fan::{FanTracer, RayFan};
 pub use light_buffer::{many_rays_per_origin, LightBuffer, OriginRays};
+pub use rings::{RingTracer, SkyRings};
 
 /// Smallest accepted hit distance, m (rejects the origin's own surface at exactly t = 0).
 pub const T_MIN_M: f64 = 1e-9;
@@ -74,6 +76,10 @@ pub struct Bvh {
     tris: Vec<Tri>,
     /// Original triangle index of each entry of `tris`.
     order: Vec<u32>,
+    /// The vertices as given, and each entry of `tris`'s three indices into them: which
+    /// triangles share an edge ([`SkyRings`] counts the layers between their silhouettes).
+    vertices: Vec<[f64; 3]>,
+    corners: Vec<[u32; 3]>,
 }
 
 #[derive(Clone, Copy)]
@@ -159,10 +165,10 @@ impl Bvh {
             build_rec(&mut prims, 0, &mut nodes, 0);
         }
         let order: Vec<u32> = prims.iter().map(|p| p.idx).collect();
-        let tris = order
+        let corners: Vec<[u32; 3]> = order.iter().map(|&t| triangles[t as usize]).collect();
+        let tris = corners
             .iter()
-            .map(|&t| {
-                let [a, b, c] = triangles[t as usize];
+            .map(|&[a, b, c]| {
                 let v0 = Vector3::from(vertices[a as usize]);
                 Tri {
                     v0,
@@ -171,7 +177,13 @@ impl Bvh {
                 }
             })
             .collect();
-        Ok(Bvh { nodes, tris, order })
+        Ok(Bvh {
+            nodes,
+            tris,
+            order,
+            vertices: vertices.to_vec(),
+            corners,
+        })
     }
 
     /// Number of triangles.
@@ -225,11 +237,41 @@ impl Bvh {
         d: [f64; 3],
         t_max: f64,
         any: bool,
-        hint: Option<&mut u32>,
+        mut hint: Option<&mut u32>,
     ) -> Option<(f64, usize)> {
+        let mut best_t = t_max;
+        let mut best: Option<usize> = None;
+        self.leaves(o, d, t_max, |ni, tris| {
+            for k in tris {
+                if let Some(t) = intersect(&self.tris[k], o, d, best_t) {
+                    best_t = t;
+                    best = Some(k);
+                    if any {
+                        if let Some(h) = hint.as_deref_mut() {
+                            *h = ni as u32;
+                        }
+                        return None;
+                    }
+                }
+            }
+            Some(best_t)
+        });
+        best.map(|k| (best_t, k))
+    }
+
+    /// Visits the leaves whose boxes the ray `o + t d` enters before `t_max`, the nearer child
+    /// first: `leaf(node, its triangles)` returns the bound for the boxes still to visit
+    /// (`None` stops).
+    pub(super) fn leaves(
+        &self,
+        o: [f64; 3],
+        d: [f64; 3],
+        t_max: f64,
+        mut leaf: impl FnMut(usize, std::ops::Range<usize>) -> Option<f64>,
+    ) {
         if self.nodes.is_empty() || t_max.partial_cmp(&T_MIN_M) != Some(std::cmp::Ordering::Greater)
         {
-            return None;
+            return;
         }
         let inv = [
             (1.0 / d[0]) as f32,
@@ -237,11 +279,12 @@ impl Bvh {
             (1.0 / d[2]) as f32,
         ];
         let o32 = [o[0] as f32, o[1] as f32, o[2] as f32];
-        let mut best_t = t_max;
-        let mut best: Option<usize> = None;
-        // f32 bound of best_t, rounded up so culling stays conservative.
+        // f32 bound of the distance, rounded up so culling stays conservative.
         let cull = |t: f64| (t * (1.0 + 1e-6)) as f32;
-        slab(&self.nodes[0], o32, inv, cull(best_t))?;
+        let mut bound = cull(t_max);
+        if slab(&self.nodes[0], o32, inv, bound).is_none() {
+            return;
+        }
         let mut stack = [0u32; STACK];
         let mut sp = 0usize;
         let mut ni = 0usize;
@@ -249,23 +292,15 @@ impl Bvh {
             let n = &self.nodes[ni];
             if n.count > 0 {
                 let s = n.first_or_right as usize;
-                for k in s..s + n.count as usize {
-                    if let Some(t) = intersect(&self.tris[k], o, d, best_t) {
-                        best_t = t;
-                        best = Some(k);
-                        if any {
-                            if let Some(h) = hint {
-                                *h = ni as u32;
-                            }
-                            return best.map(|k| (t, k));
-                        }
-                    }
+                match leaf(ni, s..s + n.count as usize) {
+                    Some(t) => bound = cull(t),
+                    None => return,
                 }
             } else {
                 // Ordered traversal: descend into the nearer child, defer the farther one.
                 let (l, r) = (ni + 1, n.first_or_right as usize);
-                let tl = slab(&self.nodes[l], o32, inv, cull(best_t));
-                let tr = slab(&self.nodes[r], o32, inv, cull(best_t));
+                let tl = slab(&self.nodes[l], o32, inv, bound);
+                let tr = slab(&self.nodes[r], o32, inv, bound);
                 match (tl, tr) {
                     (Some(a), Some(b)) => {
                         let (near, far) = if a <= b { (l, r) } else { (r, l) };
@@ -294,7 +329,6 @@ impl Bvh {
             sp -= 1;
             ni = stack[sp] as usize;
         }
-        best.map(|k| (best_t, k))
     }
 }
 

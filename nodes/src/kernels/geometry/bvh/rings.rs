@@ -1,0 +1,940 @@
+//! Sky rays from one origin after another, answered by counting the scene's layers along rings
+//! of equal altitude.
+//!
+//! A sky's rays lie on a few rings of one altitude each (a row of patches split into sub-rows).
+//! From an origin, the number of triangles the ray along `d` passes through changes only where
+//! `d` crosses the central projection of a silhouette edge: an edge of one triangle (a boundary),
+//! or one whose triangles are both seen from the same side (a fold). Where two triangles meet
+//! seen from opposite sides, the ray leaves one as it enters the other. Seen from under a shell
+//! that is its free edges: a hundred or so, against thousands of triangles and rays.
+//!
+//! So per origin:
+//! 1. each triangle's orientation as seen from the origin (the sign of the triple product of its
+//!    corners), and from those the silhouette edges and how many layers each adds on its side;
+//! 2. where each silhouette crosses each ring (a great-circle arc against a circle of altitude,
+//!    solved in closed form), in azimuth;
+//! 3. one reference ray counted exactly, carried down a meridian to every ring by the
+//!    silhouettes crossing the meridian;
+//! 4. a walk round each ring, adding the layers at each crossing: a ray is blocked where the
+//!    count is above zero.
+//!
+//! Every decision has a margin. A ray within [`NEAR_RAD`] of a silhouette (or near where a ring
+//! touches one) is traced through the tree, and an origin where a decision is too close to call
+//! (a triangle seen edge-on, an origin almost on a triangle, no clear meridian) is traced as a
+//! fan. Outside those margins the count's answer is the tree's: a ray that far from every
+//! silhouette is that far inside or outside the union of the triangles, while the tree's test
+//! widens each triangle by a relative 1e-10 only. The answers are therefore the tree's
+//! (`answers_as_the_tree_does` checks them on shells, folds and soups).
+
+use std::collections::{BTreeMap, HashMap};
+use std::f64::consts::{PI, TAU};
+
+use nalgebra::Vector3;
+
+use super::{Bvh, FanTracer, RayFan};
+
+/// Angular distance, rad, within which a ray is traced through the tree instead of counted: a
+/// thousand times the tree test's widening of a triangle that fills the sky.
+const NEAR_RAD: f64 = 1e-7;
+/// Difference of altitude sines within which a ring is taken to touch a silhouette's end or
+/// highest point, where the two run side by side and crossings are ill-conditioned.
+const TOUCH: f64 = 1e-4;
+/// An origin closer than this to a triangle's plane is traced as a fan, m.
+const PLANE_GAP_M: f64 = 1e-6;
+/// Barycentric margin of the reference ray's exact count.
+const REFERENCE_MARGIN: f64 = 1e-9;
+/// Azimuths (rad) of the meridians tried in turn to carry the reference count to the rings.
+const MERIDIANS: [f64; 6] = [0.3183, 2.1071, 4.2259, 1.1447, 3.3069, 5.4413];
+/// Fewest rays on a ring; rays on smaller rings are traced through the tree.
+const MIN_RING: usize = 4;
+
+/// The scene's triangles as a surface: shared corners welded, and per edge the triangles on it.
+#[derive(Clone, Debug)]
+struct Edges {
+    points: Vec<Vector3<f64>>,
+    /// Per triangle of the tree (its order), the welded corners.
+    tris: Vec<[u32; 3]>,
+    /// Per triangle, `(p1 - p0) x (p2 - p0)` of its welded corners, its length (twice the
+    /// area, m2) and the product of its edges' 1-norms (for the rounding bound).
+    normal: Vec<Vector3<f64>>,
+    double_area: Vec<f64>,
+    edge_l1: Vec<f64>,
+    /// Per edge, its corners (ascending), and two triangles on it, each with the sign that
+    /// turns the triangle's orientation into the side of the edge it lies on (0 for none: a
+    /// boundary edge). An edge of more than two triangles is listed once per two.
+    ends: Vec<[u32; 2]>,
+    sides: Vec<[(u32, i8); 2]>,
+}
+
+impl Edges {
+    /// `None` for a scene with a degenerate triangle (two corners at one point, or no area):
+    /// its edges do not bound it, so its rays stay with the fan.
+    fn new(bvh: &Bvh) -> Option<Edges> {
+        let mut welded = vec![u32::MAX; bvh.vertices.len()];
+        let mut by_bits: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut points = Vec::new();
+        let mut id = |i: u32| -> u32 {
+            let i = i as usize;
+            if welded[i] == u32::MAX {
+                // + 0.0 makes -0 and 0 one point.
+                let v = bvh.vertices[i].map(|x| x + 0.0);
+                welded[i] = *by_bits.entry(v.map(f64::to_bits)).or_insert_with(|| {
+                    points.push(Vector3::from(v));
+                    (points.len() - 1) as u32
+                });
+            }
+            welded[i]
+        };
+        let tris: Vec<[u32; 3]> = bvh.corners.iter().map(|c| c.map(&mut id)).collect();
+        let mut normal = Vec::with_capacity(tris.len());
+        let mut double_area = Vec::with_capacity(tris.len());
+        let mut edge_l1 = Vec::with_capacity(tris.len());
+        let mut entries: Vec<([u32; 2], u32, i8)> = Vec::with_capacity(3 * tris.len());
+        for (k, &[a, b, c]) in tris.iter().enumerate() {
+            if a == b || b == c || c == a {
+                return None;
+            }
+            let (pa, pb, pc) = (points[a as usize], points[b as usize], points[c as usize]);
+            let n = (pb - pa).cross(&(pc - pa));
+            let area2 = n.norm();
+            if !(area2 > 0.0) {
+                return None;
+            }
+            let l1 = |v: Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
+            normal.push(n);
+            double_area.push(area2);
+            edge_l1.push(l1(pb - pa) * l1(pc - pa));
+            for (x, y) in [(a, b), (b, c), (c, a)] {
+                let parity = if x < y { 1 } else { -1 };
+                entries.push(([x.min(y), x.max(y)], k as u32, parity));
+            }
+        }
+        entries.sort_unstable();
+        let (mut ends, mut sides) = (Vec::new(), Vec::new());
+        for &(key, k, parity) in &entries {
+            let open = sides.last().is_some_and(|s: &[(u32, i8); 2]| s[1].1 == 0);
+            match ends.last() == Some(&key) && open {
+                true => sides.last_mut().expect("listed")[1] = (k, parity),
+                false => {
+                    ends.push(key);
+                    sides.push([(k, parity), (0, 0)]);
+                }
+            }
+        }
+        Some(Edges {
+            points,
+            tris,
+            normal,
+            double_area,
+            edge_l1,
+            ends,
+            sides,
+        })
+    }
+}
+
+/// A set of sky directions grouped in rings of one altitude, with the scene's edges: the plan
+/// of [`RingTracer`].
+#[derive(Clone, Debug)]
+pub struct SkyRings {
+    dirs: Vec<[f64; 3]>,
+    /// Per ring (ascending altitude): its altitude's sine, cosine and range in `members`.
+    rings: Vec<Ring>,
+    /// The rays on rings, ring by ring, each ring's by azimuth: (azimuth, direction index).
+    members: Vec<(f64, u32)>,
+    /// Per direction, its position in `members` (`u32::MAX`: on no ring, traced through the
+    /// tree).
+    position: Vec<u32>,
+    edges: Edges,
+    /// For the origins where the count is not certain.
+    fan: RayFan,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Ring {
+    z: f64,
+    cos: f64,
+    start: usize,
+    end: usize,
+}
+
+impl SkyRings {
+    /// The plan for `dirs` against `bvh`, when most directions are unit vectors above the
+    /// horizon on rings of at least [`MIN_RING`] and the scene has no degenerate triangle
+    /// (else `None`: trace a [`RayFan`]).
+    pub fn new(bvh: &Bvh, dirs: &[[f64; 3]]) -> Option<SkyRings> {
+        let mut by_z: BTreeMap<u64, Vec<u32>> = BTreeMap::new();
+        let mut loose = Vec::new();
+        for (i, d) in dirs.iter().enumerate() {
+            let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            // Off the zenith by more than 0.08 degrees, so every ray's azimuth is well defined.
+            if (norm - 1.0).abs() <= 1e-12 && d[2] > 0.0 && d[2] < 1.0 - 1e-6 {
+                by_z.entry(d[2].to_bits()).or_default().push(i as u32);
+            } else {
+                loose.push(i as u32);
+            }
+        }
+        let (mut rings, mut members) = (Vec::new(), Vec::new());
+        for (z, ids) in by_z {
+            if ids.len() < MIN_RING {
+                loose.extend(ids);
+                continue;
+            }
+            let z = f64::from_bits(z);
+            let start = members.len();
+            members.extend(ids.iter().map(|&i| {
+                let d = dirs[i as usize];
+                (d[1].atan2(d[0]), i)
+            }));
+            members[start..].sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            rings.push(Ring {
+                z,
+                cos: (1.0 - z * z).sqrt(),
+                start,
+                end: members.len(),
+            });
+        }
+        if rings.is_empty() || 20 * loose.len() > dirs.len() {
+            return None;
+        }
+        let mut position = vec![u32::MAX; dirs.len()];
+        for (q, m) in members.iter().enumerate() {
+            position[m.1 as usize] = q as u32;
+        }
+        Some(SkyRings {
+            dirs: dirs.to_vec(),
+            rings,
+            members,
+            position,
+            edges: Edges::new(bvh)?,
+            fan: RayFan::new(dirs),
+        })
+    }
+
+    /// How many directions were given.
+    pub fn len(&self) -> usize {
+        self.dirs.len()
+    }
+
+    /// True when no directions were given.
+    pub fn is_empty(&self) -> bool {
+        self.dirs.is_empty()
+    }
+
+    /// The index of the first ring whose altitude sine is at least `z`.
+    fn ring_at(&self, z: f64) -> usize {
+        self.rings.partition_point(|r| r.z < z)
+    }
+}
+
+/// A silhouette edge seen from the origin: its arc on the sphere of directions.
+///
+/// A point of the arc is `c u + s e` with `(c, s) = (cos a, sin a)`, `0 <= a <= arc`; its
+/// altitude sine is `c u_z + s e_z`. Everything below works on such pairs, without angles.
+#[derive(Clone, Copy, Debug)]
+struct Silhouette {
+    /// Layers added on the side of `u x e` (the arc's normal).
+    layers: i32,
+    /// Unit direction to the first end, and the unit vector normal to it in the arc's plane
+    /// towards the second end.
+    u: Vector3<f64>,
+    e: Vector3<f64>,
+    /// `(cos arc, sin arc)`: the second end.
+    end: (f64, f64),
+    /// Altitude sines of the two ends.
+    z_u: f64,
+    z_v: f64,
+    /// The ends as seen from the origin (not normalised), for the meridian.
+    w_u: Vector3<f64>,
+    w_v: Vector3<f64>,
+}
+
+impl Silhouette {
+    fn at(&self, (c, s): (f64, f64)) -> Vector3<f64> {
+        c * self.u + s * self.e
+    }
+
+    /// Whether `(c, s)` lies on the arc strictly between its ends.
+    fn inside(&self, (c, s): (f64, f64)) -> bool {
+        s > 0.0 && self.end.0 * s - self.end.1 * c < 0.0
+    }
+
+    /// `(c, s)`, or the nearer end when it is off the arc (by rounding).
+    fn clamp(&self, (c, s): (f64, f64)) -> (f64, f64) {
+        if self.inside((c, s)) {
+            (c, s)
+        } else if c >= c * self.end.0 + s * self.end.1 {
+            (1.0, 0.0)
+        } else {
+            self.end
+        }
+    }
+}
+
+/// A decision too close to call: the origin is traced as a fan.
+struct Unsure;
+
+/// Traces a [`SkyRings`] plan from one origin after another (one per thread: it holds the
+/// per-origin state).
+pub struct RingTracer<'a> {
+    plan: &'a SkyRings,
+    bvh: &'a Bvh,
+    fan: FanTracer<'a>,
+    /// Per point, from the origin: the vector to it and its 1-norm.
+    w: Vec<Vector3<f64>>,
+    l1: Vec<f64>,
+    /// Per triangle, its orientation seen from the origin.
+    sign: Vec<i8>,
+    silhouettes: Vec<Silhouette>,
+    /// Per ring: the silhouettes' crossings `(azimuth, layers added going east)` and the
+    /// windows `(azimuth, half width)` whose rays are traced through the tree.
+    events: Vec<Vec<(f64, i32)>>,
+    windows: Vec<Vec<(f64, f64)>>,
+    /// The silhouettes' crossings of the meridian: `(altitude sine, layers added going down)`.
+    meridian: Vec<(f64, i32)>,
+    /// Per member: blocked by the count, and whether to trace it through the tree instead.
+    blocked: Vec<bool>,
+    near: Vec<bool>,
+    /// The origin aimed at, whether it was traced as a fan and the fan's answers.
+    origin: [f64; 3],
+    as_fan: bool,
+    fan_hit: Vec<bool>,
+    /// Origins traced so far, and how many of them as a fan.
+    pub origins: usize,
+    pub fanned: usize,
+}
+
+impl<'a> RingTracer<'a> {
+    pub fn new(plan: &'a SkyRings, bvh: &'a Bvh) -> RingTracer<'a> {
+        RingTracer {
+            plan,
+            bvh,
+            fan: FanTracer::new(&plan.fan, bvh),
+            w: Vec::new(),
+            l1: Vec::new(),
+            sign: Vec::new(),
+            silhouettes: Vec::new(),
+            events: vec![Vec::new(); plan.rings.len()],
+            windows: vec![Vec::new(); plan.rings.len()],
+            meridian: Vec::new(),
+            blocked: vec![false; plan.members.len()],
+            near: vec![false; plan.members.len()],
+            origin: [f64::NAN; 3],
+            as_fan: false,
+            fan_hit: Vec::new(),
+            origins: 0,
+            fanned: 0,
+        }
+    }
+
+    /// Aims at `origin`: counts the layers along the rings, or, where a decision is too close
+    /// to call, traces the fan with the rays' length limits `t_max(i)` (`None`: not traced).
+    pub fn aim(&mut self, origin: [f64; 3], t_max: impl Fn(usize) -> Option<f64>) {
+        self.origins += 1;
+        self.origin = origin;
+        self.as_fan = self.count(origin).is_err();
+        if self.as_fan {
+            self.fanned += 1;
+            self.fan.any_hits(origin, t_max, &mut self.fan_hit);
+        }
+    }
+
+    /// Whether ray `i` from the origin aimed at hits a triangle before `t_max` (the limit given
+    /// to [`RingTracer::aim`]): the answer of [`Bvh::any_hit`]. Rays of finite `t_max`, on no
+    /// ring or near a silhouette are traced through the tree.
+    #[inline]
+    pub fn blocked(&self, i: usize, t_max: f64) -> bool {
+        if self.as_fan {
+            return self.fan_hit[i];
+        }
+        let q = self.plan.position[i] as usize;
+        match q == u32::MAX as usize || self.near[q] || t_max.is_finite() {
+            true => self.bvh.any_hit(self.origin, self.plan.dirs[i], t_max),
+            false => self.blocked[q],
+        }
+    }
+
+    /// `hit[i]`: whether the ray `origin + t d_i`, `T_MIN_M < t < t_max(i)`, hits a triangle
+    /// (the answer of [`Bvh::any_hit`]); false where `t_max(i)` is `None`.
+    pub fn any_hits(
+        &mut self,
+        origin: [f64; 3],
+        t_max: impl Fn(usize) -> Option<f64>,
+        hit: &mut Vec<bool>,
+    ) {
+        self.aim(origin, &t_max);
+        hit.clear();
+        hit.extend((0..self.plan.len()).map(|i| t_max(i).is_some_and(|t| self.blocked(i, t))));
+    }
+
+    /// Counts the layers along every ring from `o` into `blocked`, marking in `near` the rays
+    /// too close to a silhouette to be decided by it.
+    fn count(&mut self, o: [f64; 3]) -> Result<(), Unsure> {
+        self.silhouettes_from(o)?;
+        self.crossings();
+        let (meridian, base) = self.meridian_counts(o)?;
+        self.walk(meridian, &base)
+    }
+
+    /// Step 1: the triangles' orientations from `o` and the edges where they do not cancel.
+    fn silhouettes_from(&mut self, o: [f64; 3]) -> Result<(), Unsure> {
+        let edges = &self.plan.edges;
+        let o = Vector3::from(o);
+        self.w.clear();
+        self.w.extend(edges.points.iter().map(|p| p - o));
+        self.l1.clear();
+        self.l1
+            .extend(self.w.iter().map(|v| v.x.abs() + v.y.abs() + v.z.abs()));
+        self.sign.resize(edges.tris.len(), 0);
+        let mut clear = true;
+        for (k, (t, sign)) in edges.tris.iter().zip(&mut self.sign).enumerate() {
+            // The triple product of the corners seen from the origin, `(p0 - o) . n`: its
+            // rounding (and the normal's) is below 12 eps |p0 - o|_1 |e1|_1 |e2|_1, and it is
+            // twice the area times the distance to the plane.
+            let a = t[0] as usize;
+            let det = self.w[a].dot(&edges.normal[k]);
+            let bound =
+                (1e-14 * self.l1[a] * edges.edge_l1[k]).max(PLANE_GAP_M * edges.double_area[k]);
+            clear &= det.abs() > bound;
+            *sign = if det > 0.0 { 1 } else { -1 };
+        }
+        if !clear {
+            return Err(Unsure);
+        }
+        self.silhouettes.clear();
+        for (&[a, b], &[(k, p), (l, q)]) in edges.ends.iter().zip(&edges.sides) {
+            let layers = i32::from(p * self.sign[k as usize] + q * self.sign[l as usize]);
+            if layers == 0 {
+                continue;
+            }
+            let (w_u, w_v) = (self.w[a as usize], self.w[b as usize]);
+            let (u, v) = (w_u / w_u.norm(), w_v / w_v.norm());
+            let x = v - u.dot(&v) * u;
+            let sx = x.norm();
+            if !(sx > 1e-12) {
+                return Err(Unsure);
+            }
+            self.silhouettes.push(Silhouette {
+                layers,
+                u,
+                e: x / sx,
+                end: (u.dot(&v), sx),
+                z_u: u.z,
+                z_v: v.z,
+                w_u,
+                w_v,
+            });
+        }
+        Ok(())
+    }
+
+    /// Step 2: where each silhouette crosses each ring, and the windows round the crossings and
+    /// round the points where a ring touches a silhouette.
+    fn crossings(&mut self) {
+        let plan = self.plan;
+        for r in 0..plan.rings.len() {
+            self.events[r].clear();
+            self.windows[r].clear();
+        }
+        for s in &self.silhouettes {
+            // The altitude sine along the arc, `c a + s b`, peaks at `(a, b) / amplitude`.
+            let (a, b) = (s.u.z, s.e.z);
+            let r2 = a * a + b * b;
+            let amplitude = r2.sqrt();
+            let top = (a / amplitude, b / amplitude);
+            let has_top = amplitude > 0.0 && s.inside(top);
+            let has_bottom = amplitude > 0.0 && s.inside((-top.0, -top.1));
+            let (lo, hi) = match (has_top, has_bottom) {
+                (true, _) => (s.z_u.min(s.z_v), amplitude),
+                (_, true) => (-amplitude, s.z_u.max(s.z_v)),
+                _ => (s.z_u.min(s.z_v), s.z_u.max(s.z_v)),
+            };
+            for r in plan.ring_at(lo - TOUCH)..plan.ring_at(hi + TOUCH) {
+                let ring = plan.rings[r];
+                let z = ring.z;
+                let azimuth = |p: Vector3<f64>| p.y.atan2(p.x);
+                let touch_width = |dz: f64| 2.0 * (2.0 * (dz + NEAR_RAD)).sqrt() / ring.cos;
+                let touches = [(s.z_u, (1.0, 0.0)), (s.z_v, s.end), (amplitude, top)];
+                for (zt, at) in touches.into_iter().take(2 + usize::from(has_top)) {
+                    let dz = (zt - z).abs();
+                    if dz < TOUCH {
+                        let w = touch_width(dz) + NEAR_RAD;
+                        self.windows[r].push((azimuth(s.at(at)), w));
+                    }
+                }
+                // The two points of the great circle at altitude sine z, where the altitude
+                // rises and falls along the arc; the slope there is `h` either way.
+                let h = (r2 - z * z).max(0.0).sqrt();
+                let ascending = ((z * a + b * h) / r2, (z * b - a * h) / r2);
+                let descending = ((z * a - b * h) / r2, (z * b + a * h) / r2);
+                let mut cross = |at: (f64, f64), up: bool| {
+                    let phi = azimuth(s.at(s.clamp(at)));
+                    // Going east across an ascending arc leaves the side its normal points to.
+                    self.events[r].push((phi, if up { -s.layers } else { s.layers }));
+                    self.windows[r].push((phi, NEAR_RAD / h.max(1e-300) + NEAR_RAD));
+                };
+                match (has_top, has_bottom) {
+                    (true, _) => {
+                        if s.z_u < z && z < amplitude {
+                            cross(ascending, true);
+                        }
+                        if s.z_v < z && z < amplitude {
+                            cross(descending, false);
+                        }
+                    }
+                    (_, true) => {
+                        if z < s.z_u {
+                            cross(descending, false);
+                        }
+                        if z < s.z_v {
+                            cross(ascending, true);
+                        }
+                    }
+                    _ => {
+                        if s.z_u < z && z < s.z_v {
+                            cross(ascending, true);
+                        } else if s.z_v < z && z < s.z_u {
+                            cross(descending, false);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Step 3: a meridian clear of every window, the exact count of a reference ray on it above
+    /// the highest ring, and from it the count where the meridian meets each ring.
+    fn meridian_counts(&mut self, o: [f64; 3]) -> Result<(f64, Vec<i32>), Unsure> {
+        let plan = self.plan;
+        let top = plan.rings[plan.rings.len() - 1].z;
+        let z_ref = 0.5 * (top + 1.0);
+        'meridians: for &phi0 in &MERIDIANS {
+            let clear = self.windows.iter().flatten().all(|&(phi, w)| {
+                let d = ((phi - phi0 + PI).rem_euclid(TAU) - PI).abs();
+                d > w + NEAR_RAD
+            });
+            if !clear {
+                continue;
+            }
+            let (sin0, cos0) = phi0.sin_cos();
+            let c = (1.0 - z_ref * z_ref).sqrt();
+            let reference = [c * cos0, c * sin0, z_ref];
+            let Some(count) = self.reference_count(o, reference) else {
+                continue;
+            };
+            let across = Vector3::new(-sin0, cos0, 0.0);
+            let along = Vector3::new(cos0, sin0, 0.0);
+            self.meridian.clear();
+            for s in &self.silhouettes {
+                let (su, sv) = (s.w_u.dot(&across), s.w_v.dot(&across));
+                let l1 = |v: &Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
+                if su.abs() <= 1e-12 * l1(&s.w_u) || sv.abs() <= 1e-12 * l1(&s.w_v) {
+                    continue 'meridians;
+                }
+                if (su > 0.0) == (sv > 0.0) {
+                    continue;
+                }
+                let p = s.w_u + su / (su - sv) * (s.w_v - s.w_u);
+                let (x, n) = (p.dot(&along), p.norm());
+                if x.abs() <= 1e-9 * n {
+                    continue 'meridians;
+                }
+                if x < 0.0 {
+                    continue;
+                }
+                let z = p.z / n;
+                if (z - z_ref).abs() <= 1e-9 {
+                    continue 'meridians;
+                }
+                if z > z_ref {
+                    continue;
+                }
+                let r = plan.ring_at(z);
+                let near_ring =
+                    |r: usize| plan.rings.get(r).is_some_and(|g| (g.z - z).abs() <= 1e-9);
+                if near_ring(r) || (r > 0 && near_ring(r - 1)) {
+                    continue 'meridians;
+                }
+                let down = Vector3::new(z * cos0, z * sin0, -(1.0 - z * z).max(0.0).sqrt());
+                let side = down.dot(&s.u.cross(&s.e));
+                if side.abs() <= 1e-9 {
+                    continue 'meridians;
+                }
+                self.meridian
+                    .push((z, if side > 0.0 { s.layers } else { -s.layers }));
+            }
+            self.meridian.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let mut base = vec![0; plan.rings.len()];
+            let (mut layers, mut next) = (count, 0);
+            for r in (0..plan.rings.len()).rev() {
+                while next < self.meridian.len() && self.meridian[next].0 > plan.rings[r].z {
+                    layers += self.meridian[next].1;
+                    next += 1;
+                }
+                base[r] = layers;
+            }
+            return Ok((phi0, base));
+        }
+        Err(Unsure)
+    }
+
+    /// The number of triangles the ray from `o` along the unit `d` passes through, when no
+    /// triangle is near enough to its edge or to parallel to the ray to be in doubt.
+    fn reference_count(&self, o: [f64; 3], d: [f64; 3]) -> Option<i32> {
+        let (o3, d3) = (Vector3::from(o), Vector3::from(d));
+        let double_area = &self.plan.edges.double_area;
+        let m = REFERENCE_MARGIN;
+        let mut count = Some(0);
+        // The leaves the ray passes through: the boxes are padded far beyond the margin.
+        self.bvh.leaves(o, d, f64::INFINITY, |_, tris| {
+            for k in tris {
+                let tri = &self.bvh.tris[k];
+                let p = d3.cross(&tri.e2);
+                let det = tri.e1.dot(&p);
+                // The ray within 1e-9 rad of the triangle's plane.
+                if !(det.abs() > 1e-9 * double_area[k]) {
+                    count = None;
+                    return None;
+                }
+                let s = o3 - tri.v0;
+                let u = s.dot(&p) / det;
+                if u < -m || u > 1.0 + m {
+                    continue;
+                }
+                let q = s.cross(&tri.e1);
+                let v = d3.dot(&q) / det;
+                if v < -m || u + v > 1.0 + m {
+                    continue;
+                }
+                // The origin is more than PLANE_GAP_M off every plane, so t's sign is certain.
+                if tri.e2.dot(&q) / det < 0.0 {
+                    continue;
+                }
+                if u > m && v > m && u + v < 1.0 - m {
+                    count = count.map(|c| c + 1);
+                } else {
+                    count = None;
+                    return None;
+                }
+            }
+            Some(f64::INFINITY)
+        });
+        count
+    }
+
+    /// Step 4: round each ring from the meridian, the count changing at each crossing.
+    fn walk(&mut self, meridian: f64, base: &[i32]) -> Result<(), Unsure> {
+        let plan = self.plan;
+        // The meridian as an azimuth in (-pi, pi], as the members' and the events' are, and
+        // an azimuth's angle east of it in [0, 2 pi).
+        let start = (meridian + PI).rem_euclid(TAU) - PI;
+        let rel = |phi: f64| {
+            let a = phi - start;
+            if a < 0.0 {
+                a + TAU
+            } else {
+                a
+            }
+        };
+        for (r, ring) in plan.rings.iter().enumerate() {
+            let members = &plan.members[ring.start..ring.end];
+            let near = &mut self.near[ring.start..ring.end];
+            near.fill(false);
+            for &(phi, w) in &self.windows[r] {
+                if w >= PI {
+                    near.fill(true);
+                    break;
+                }
+                // The members within `w` of `phi`, the range wrapped round at +-pi.
+                let mut mark = |lo: f64, hi: f64| {
+                    let a = members.partition_point(|m| m.0 < lo);
+                    let b = members.partition_point(|m| m.0 <= hi);
+                    near[a..b.max(a)].fill(true);
+                };
+                mark(phi - w, phi + w);
+                if phi + w > PI {
+                    mark(phi - w - TAU, phi + w - TAU);
+                }
+                if phi - w < -PI {
+                    mark(phi - w + TAU, phi + w + TAU);
+                }
+            }
+            let events = &mut self.events[r];
+            events.sort_by(|a, b| rel(a.0).total_cmp(&rel(b.0)));
+            // Members east of the meridian first, then those west of it: position `j` of the
+            // walk is member `(first + j) % n`, its angle east of the meridian ascending.
+            let n = members.len();
+            let first = members.partition_point(|m| m.0 < start);
+            // The walk's position of the first member at or east of `phi` (the members sorted
+            // by azimuth from -pi, the walk from the meridian).
+            let position = |phi: f64| match phi >= start {
+                true => members[first..].partition_point(|m| m.0 < phi),
+                false => n - first + members[..first].partition_point(|m| m.0 < phi),
+            };
+            let blocked = &mut self.blocked[ring.start..ring.end];
+            let mut fill = |from: usize, to: usize, value: bool| {
+                let (a, b) = ((first + from) % n, (first + to) % n);
+                if from == to {
+                } else if a < b {
+                    blocked[a..b].fill(value);
+                } else {
+                    blocked[a..].fill(value);
+                    blocked[..b].fill(value);
+                }
+            };
+            // Between two crossings the count holds: a run of members.
+            let (mut count, mut from) = (base[r], 0);
+            for &(at, layers) in events.iter() {
+                let lo = position(at).max(from);
+                if lo > from && count < 0 {
+                    return Err(Unsure);
+                }
+                fill(from, lo, count > 0);
+                from = lo;
+                count += layers;
+            }
+            if from < n && count < 0 {
+                return Err(Unsure);
+            }
+            fill(from, n, count > 0);
+            // Round the ring the layers come back to the meridian's.
+            if count != base[r] {
+                return Err(Unsure);
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels::climate::sky::{sky_patches, SkySubdivision};
+    use crate::kernels::test_support::lcg;
+
+    /// A sky's cell directions: Reinhart MF:2 patches split `k x k`, or Tregenza's.
+    fn sky(subdivision: SkySubdivision, k: usize) -> Vec<[f64; 3]> {
+        sky_patches(subdivision)
+            .unwrap()
+            .iter()
+            .flat_map(|p| p.cells(k))
+            .map(|c| c.0)
+            .collect()
+    }
+
+    /// A vault over `[0, 48] x [0, 72]` on `n x m` quads split into triangles, rising from
+    /// `z0` at its edges by `rise`, and its vertices.
+    fn vault(n: usize, m: usize, z0: f64, rise: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let mut v = Vec::new();
+        for j in 0..=m {
+            for i in 0..=n {
+                let (x, y) = (i as f64 / n as f64, j as f64 / m as f64);
+                let z = z0 + rise * 16.0 * x * (1.0 - x) * y * (1.0 - y);
+                v.push([48.0 * x, 72.0 * y, z]);
+            }
+        }
+        let mut t = Vec::new();
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        for j in 0..m {
+            for i in 0..n {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                if (i + j) % 2 == 0 {
+                    t.extend([[a, b, c], [a, c, d]]);
+                } else {
+                    t.extend([[a, b, d], [b, c, d]]);
+                }
+            }
+        }
+        (v, t)
+    }
+
+    /// Appends `(v, t)` to `(vs, ts)`.
+    fn append(
+        vs: &mut Vec<[f64; 3]>,
+        ts: &mut Vec<[u32; 3]>,
+        (v, t): (Vec<[f64; 3]>, Vec<[u32; 3]>),
+    ) {
+        let o = vs.len() as u32;
+        vs.extend(v);
+        ts.extend(t.iter().map(|t| t.map(|i| i + o)));
+    }
+
+    /// A closed box `[lo, hi]`, its faces wound outwards.
+    fn cuboid(lo: [f64; 3], hi: [f64; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let v: Vec<[f64; 3]> = (0..8)
+            .map(|i| {
+                [
+                    if i & 1 == 0 { lo[0] } else { hi[0] },
+                    if i & 2 == 0 { lo[1] } else { hi[1] },
+                    if i & 4 == 0 { lo[2] } else { hi[2] },
+                ]
+            })
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let t = quads
+            .iter()
+            .flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]])
+            .collect();
+        (v, t)
+    }
+
+    /// Traces `dirs` from each of `origins` with the rings and through the tree, some rays
+    /// not traced or of finite length; returns how many origins were traced as a fan.
+    fn check(bvh: &Bvh, dirs: &[[f64; 3]], origins: &[[f64; 3]]) -> usize {
+        let plan = SkyRings::new(bvh, dirs).expect("rings apply");
+        let mut tracer = RingTracer::new(&plan, bvh);
+        let limit = |i: usize| match i % 23 {
+            0 => None,
+            1 => Some(7.0),
+            _ => Some(f64::INFINITY),
+        };
+        let mut hit = Vec::new();
+        let mut blocked = 0;
+        for &o in origins {
+            tracer.any_hits(o, limit, &mut hit);
+            for (i, &d) in dirs.iter().enumerate() {
+                let expected = limit(i).is_some_and(|t| bvh.any_hit(o, d, t));
+                assert_eq!(hit[i], expected, "origin {o:?}, direction {i} {d:?}");
+                blocked += usize::from(expected);
+            }
+        }
+        assert!(blocked > 0 && blocked < dirs.len() * origins.len());
+        assert_eq!(tracer.origins, origins.len());
+        eprintln!(
+            "DEBUG fanned {} of {} near {}",
+            tracer.fanned,
+            origins.len(),
+            tracer.near.iter().filter(|x| **x).count()
+        );
+        tracer.fanned
+    }
+
+    #[test]
+    fn answers_as_the_tree_does_under_over_and_on_a_shell_with_a_block_beside_it() {
+        let (mut v, mut t) = vault(24, 36, 0.5, 8.0);
+        append(
+            &mut v,
+            &mut t,
+            cuboid([60.0, 10.0, 0.0], [70.0, 50.0, 15.0]),
+        );
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut rnd = lcg(5);
+        let mut origins = Vec::new();
+        // A grid under the shell at 1 m, points just under and over its faces, and at random.
+        for j in 0..9 {
+            for i in 0..6 {
+                origins.push([4.0 + 8.0 * i as f64, 4.0 + 8.0 * j as f64, 1.0]);
+            }
+        }
+        for k in (0..t.len()).step_by(97) {
+            let [a, b, c] = t[k].map(|i| Vector3::from(v[i as usize]));
+            let n = (b - a).cross(&(c - a)).normalize();
+            let m = (a + b + c) / 3.0;
+            for off in [-0.01, 0.01] {
+                origins.push((m + off * n).into());
+            }
+        }
+        for _ in 0..30 {
+            origins.push([rnd() * 90.0 - 10.0, rnd() * 90.0 - 10.0, rnd() * 12.0]);
+        }
+        for (subdivision, k) in [
+            (SkySubdivision::Reinhart { mf: 2 }, 4),
+            (SkySubdivision::Tregenza, 2),
+        ] {
+            let dirs = sky(subdivision, k);
+            let fanned = check(&bvh, &dirs, &origins);
+            // The count, not the fan, answers almost every origin.
+            assert!(
+                fanned * 20 <= origins.len(),
+                "{fanned} of {}",
+                origins.len()
+            );
+        }
+    }
+
+    #[test]
+    fn answers_as_the_tree_does_between_folds_and_layers() {
+        // Two vaults, one over the other, and a folded sheet: every edge of the fold is a
+        // silhouette from somewhere, and counts of two and three layers occur.
+        let (mut v, mut t) = vault(12, 18, 3.0, 6.0);
+        append(&mut v, &mut t, vault(10, 14, 6.0, 8.0));
+        let n = 20;
+        let mut fold = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let (x, y) = (i as f64 / n as f64, j as f64 / n as f64);
+                // x goes out and back: the sheet folds over itself.
+                let xs = 30.0 * (std::f64::consts::PI * x).sin() + 5.0 * x;
+                fold.push([xs, 60.0 * y, 12.0 + 6.0 * x + 0.3 * (5.0 * y).sin()]);
+            }
+        }
+        let mut ft = Vec::new();
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        for j in 0..n {
+            for i in 0..n {
+                ft.extend([
+                    [id(i, j), id(i + 1, j), id(i + 1, j + 1)],
+                    [id(i, j), id(i + 1, j + 1), id(i, j + 1)],
+                ]);
+            }
+        }
+        append(&mut v, &mut t, (fold, ft));
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut rnd = lcg(11);
+        let origins: Vec<[f64; 3]> = (0..80)
+            .map(|_| [rnd() * 60.0 - 5.0, rnd() * 80.0 - 5.0, rnd() * 20.0])
+            .collect();
+        let fanned = check(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
+        assert!(fanned * 10 <= origins.len(), "{fanned} of 80");
+    }
+
+    #[test]
+    fn answers_as_the_tree_does_in_a_soup() {
+        // Separate triangles at random, of every size: each edge is a silhouette.
+        let mut rnd = lcg(3);
+        let mut v = Vec::new();
+        let mut t = Vec::new();
+        for i in 0..600u32 {
+            let size = if i % 40 == 0 { 25.0 } else { 2.0 };
+            let c = [rnd() * 20.0, rnd() * 20.0, rnd() * 20.0];
+            for _ in 0..3 {
+                v.push([
+                    c[0] + size * (rnd() - 0.5),
+                    c[1] + size * (rnd() - 0.5),
+                    c[2] + size * (rnd() - 0.5),
+                ]);
+            }
+            t.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let origins: Vec<[f64; 3]> = (0..40)
+            .map(|_| [rnd() * 20.0, rnd() * 20.0, rnd() * 20.0])
+            .collect();
+        check(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
+    }
+
+    #[test]
+    fn a_degenerate_triangle_or_directions_off_rings_leave_the_rays_to_the_fan() {
+        let (mut v, mut t) = vault(4, 4, 1.0, 2.0);
+        let dirs = sky(SkySubdivision::Tregenza, 2);
+        assert!(SkyRings::new(&Bvh::build(&v, &t).unwrap(), &dirs).is_some());
+        let mut rnd = lcg(2);
+        let scattered: Vec<[f64; 3]> = (0..500)
+            .map(|_| {
+                let d = Vector3::new(rnd() - 0.5, rnd() - 0.5, rnd() + 0.01).normalize();
+                [d.x, d.y, d.z]
+            })
+            .collect();
+        assert!(SkyRings::new(&Bvh::build(&v, &t).unwrap(), &scattered).is_none());
+        v.push(v[0]);
+        t.push([0, 1, v.len() as u32 - 1]);
+        assert!(SkyRings::new(&Bvh::build(&v, &t).unwrap(), &dirs).is_none());
+    }
+}
