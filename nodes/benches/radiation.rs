@@ -10,7 +10,9 @@ use heliform_nodes::kernels::climate::sky::{
     cumulative_sky, diffuse_skies, sky_patches, CumulativeSky, DirectMode, HourlyInput, SkyOptions,
     SkySubdivision, WeatherSky,
 };
-use heliform_nodes::kernels::geometry::bvh::{Bvh, FanTracer, OriginRays, ParallelRays, RayFan};
+use heliform_nodes::kernels::geometry::bvh::{
+    Bvh, FanTracer, OriginRays, ParallelRays, RayFan, RingTracer, SkyRings,
+};
 use heliform_nodes::kernels::monitor::Unmonitored;
 use std::hint::black_box;
 
@@ -157,6 +159,22 @@ fn benches(c: &mut Criterion) {
                 hits
             })
         });
+        if name.ends_with("any_hit") {
+            // The same rays counted along their rings of altitude.
+            let rings = SkyRings::new(&shell, &up).expect("the gather's directions lie on rings");
+            g.bench_function(format!("{name}_rings"), |b| {
+                b.iter(|| {
+                    let mut tracer = RingTracer::new(&rings, &shell);
+                    let mut hit = Vec::new();
+                    let mut hits = 0usize;
+                    for &o in &origins {
+                        tracer.any_hits(o, |_| Some(f64::INFINITY), &mut hit);
+                        hits += hit.iter().filter(|h| **h).count();
+                    }
+                    hits
+                })
+            });
+        }
     }
     g.finish();
     // One set of directions from each of 700 points 1 m above the floor of the same vault (the
