@@ -142,6 +142,21 @@ fn plate(z: f64, h: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
 }
 
 #[test]
+fn a_skys_many_rays_are_counted_along_rings_and_a_few_go_to_the_table() {
+    // The plan the sky's rays get: Daylight's 9,232 rays a point as rings (their answers are
+    // the tree's: `bvh::rings`'s tests, and the plate's view factor below), Tregenza's 145 as
+    // parallel rays.
+    let (v, t) = plate(5.0, 5.0);
+    let b = Bvh::build(&v, &t).unwrap();
+    for (sub, k, rings) in [(R2, 4, true), (SkySubdivision::Tregenza, 1, false)] {
+        let sky = uniform_sky(sub, 1.0).unwrap();
+        let rays = sky_rays(&sky, k).unwrap();
+        let plan = sky_plan(&b, &rays, &[[0.0; 3]], |_| [0.0, 0.0, 1.0], &Unmonitored).unwrap();
+        assert_eq!(matches!(plan, SightPlan::Rings(_)), rings, "{sub:?} x {k}");
+    }
+}
+
+#[test]
 fn point_under_plate_sees_one_minus_view_factor() {
     // Analytic: view factor from a horizontal differential area to a parallel coaxial square
     // (side 2a at distance c): F = (2/pi) [ X/sqrt(1+X^2) atan(Y/sqrt(1+X^2)) + (same with X<->Y) ]
