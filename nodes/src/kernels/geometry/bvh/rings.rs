@@ -636,6 +636,7 @@ impl<'a> RingTracer<'a> {
                 a
             }
         };
+        let mut traced = 0;
         for (r, ring) in plan.rings.iter().enumerate() {
             let members = &plan.members[ring.start..ring.end];
             let near = &mut self.near[ring.start..ring.end];
@@ -658,6 +659,11 @@ impl<'a> RingTracer<'a> {
                 if phi - w < -PI {
                     mark(phi - w + TAU, phi + w + TAU);
                 }
+            }
+            // Rays through the tree cost several times a fan's: past an eighth, trace the fan.
+            traced += near.iter().filter(|x| **x).count();
+            if 8 * traced > plan.members.len() {
+                return Err(Unsure);
             }
             let events = &mut self.events[r];
             events.sort_by(|a, b| rel(a.0).total_cmp(&rel(b.0)));
