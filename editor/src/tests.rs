@@ -1095,15 +1095,18 @@ fn stop_ends_radiation_and_daylight_while_they_cast_rays() {
     // The Heimberg environment: Radiation and Daylight each cast rays for seconds.
     let mut h = open_example("heimberg_environment.json");
     stop_while_running(&mut h, "radiation");
-    h.state_mut()
-        .editor
-        .model
-        .set_param(
-            "daylight",
-            "floor_reflectance",
-            Some(serde_json::json!(0.25)),
-        )
-        .unwrap();
+    // Daylight at its defaults ends within the test's 200 ms: a finer grid and the finest rays
+    // keep it casting for seconds.
+    for (param, value) in [
+        ("grid_m", serde_json::json!(1.0)),
+        ("rays_per_patch", serde_json::json!(16)),
+    ] {
+        h.state_mut()
+            .editor
+            .model
+            .set_param("daylight", param, Some(value))
+            .unwrap();
+    }
     stop_while_running(&mut h, "daylight");
 }
 
