@@ -450,7 +450,7 @@ pub fn irradiation_at_monitored(
 pub(crate) enum SightPlan {
     Tree,
     Fan(RayFan),
-    Rings(SkyRings),
+    Rings(Box<SkyRings>),
     Table(HitTable),
 }
 
@@ -522,7 +522,7 @@ impl SightPlan {
     ) -> Result<SightPlan, Cancelled> {
         if many_rays_per_origin(bvh, dirs.len()) {
             if let Some(rings) = SkyRings::new(bvh, dirs) {
-                return Ok(SightPlan::Rings(rings));
+                return Ok(SightPlan::Rings(Box::new(rings)));
             }
         }
         SightPlan::any_hits(bvh, dirs, origins, t_max, monitor)
@@ -552,7 +552,7 @@ pub(crate) enum Sightlines<'a> {
     /// Any-hit answers counted along rings (closest hits, not planned this way, are traced
     /// through the tree).
     Rings {
-        tracer: RingTracer<'a>,
+        tracer: Box<RingTracer<'a>>,
         bvh: &'a Bvh,
     },
     /// A table of any-hit answers (closest hits, as for rings, through the tree).
@@ -569,7 +569,7 @@ impl<'a> Sightlines<'a> {
             },
             SightPlan::Tree => Sightlines::Tree(OriginRays::through_tree(bvh)),
             SightPlan::Rings(r) => Sightlines::Rings {
-                tracer: RingTracer::new(r, bvh),
+                tracer: Box::new(RingTracer::new(r, bvh)),
                 bvh,
             },
             SightPlan::Table(t) => Sightlines::Table(t, bvh),

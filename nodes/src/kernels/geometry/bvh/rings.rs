@@ -44,7 +44,7 @@ const PLANE_GAP_M: f64 = 1e-6;
 /// Barycentric margin of the reference ray's exact count.
 const REFERENCE_MARGIN: f64 = 1e-9;
 /// Azimuths (rad) of the meridians tried in turn to carry the reference count to the rings.
-const MERIDIANS: [f64; 6] = [0.3183, 2.1071, 4.2259, 1.1447, 3.3069, 5.4413];
+const MERIDIANS: [f64; 6] = [0.3217, 2.1071, 4.2259, 1.1447, 3.3069, 5.4413];
 /// Fewest rays on a ring; rays on smaller rings are traced through the tree.
 const MIN_RING: usize = 4;
 
@@ -97,7 +97,7 @@ impl Edges {
             let (pa, pb, pc) = (points[a as usize], points[b as usize], points[c as usize]);
             let n = (pb - pa).cross(&(pc - pa));
             let area2 = n.norm();
-            if !(area2 > 0.0) {
+            if area2.is_nan() || area2 <= 0.0 {
                 return None;
             }
             let l1 = |v: Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
@@ -305,7 +305,9 @@ pub struct RingTracer<'a> {
 }
 
 impl<'a> RingTracer<'a> {
+    /// A tracer of `plan` against `bvh`, the tree the plan was made for.
     pub fn new(plan: &'a SkyRings, bvh: &'a Bvh) -> RingTracer<'a> {
+        debug_assert_eq!(plan.edges.tris.len(), bvh.len(), "the plan's own tree");
         RingTracer {
             plan,
             bvh,
@@ -411,7 +413,7 @@ impl<'a> RingTracer<'a> {
             let (u, v) = (w_u / w_u.norm(), w_v / w_v.norm());
             let x = v - u.dot(&v) * u;
             let sx = x.norm();
-            if !(sx > 1e-12) {
+            if sx.is_nan() || sx <= 1e-12 {
                 return Err(Unsure);
             }
             self.silhouettes.push(Silhouette {
@@ -592,7 +594,7 @@ impl<'a> RingTracer<'a> {
                 let p = d3.cross(&tri.e2);
                 let det = tri.e1.dot(&p);
                 // The ray within 1e-9 rad of the triangle's plane.
-                if !(det.abs() > 1e-9 * double_area[k]) {
+                if det.is_nan() || det.abs() <= 1e-9 * double_area[k] {
                     count = None;
                     return None;
                 }
