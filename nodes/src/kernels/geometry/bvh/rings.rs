@@ -18,12 +18,13 @@
 //! 4. a walk round each ring, adding the layers at each crossing: a ray is blocked where the
 //!    count is above zero.
 //!
-//! Every decision has a margin. A ray within [`NEAR_RAD`] of a silhouette (or near where a ring
-//! touches one) is traced through the tree, and an origin where a decision is too close to call
-//! (a triangle seen edge-on, an origin almost on a triangle, no clear meridian) is traced as a
-//! fan. Outside those margins the count's answer is the tree's: a ray that far from every
-//! silhouette is that far inside or outside the union of the triangles, while the tree's test
-//! widens each triangle by a relative 1e-10 only. The answers are therefore the tree's
+//! Every decision has a margin. A ray near a silhouette (or near where a ring touches one) is
+//! traced through the tree, and an origin where a decision is too close to call (a triangle seen
+//! edge-on, an origin almost on a triangle, no clear meridian) is traced as a fan. The margin
+//! round a silhouette is [`NEAR_RAD`], grown by its triangles' size over its distance from the
+//! origin: the tree's test widens each triangle by 1e-10 of its size, an angle that grows as
+//! the edge comes nearer. Outside those margins the count's answer is the tree's: a ray that far
+//! from every silhouette is that far inside or outside the union of the triangles. The answers are therefore the tree's
 //! (`answers_as_the_tree_does` checks them on shells, folds and soups).
 
 use std::collections::{BTreeMap, HashMap};
@@ -33,8 +34,10 @@ use nalgebra::Vector3;
 
 use super::{Bvh, FanTracer, RayFan};
 
-/// Angular distance, rad, within which a ray is traced through the tree instead of counted: a
-/// thousand times the tree test's widening of a triangle that fills the sky.
+/// Angular distance, rad, within which a ray is traced through the tree instead of counted, for
+/// a silhouette no nearer the origin than its triangles' size: a thousand times the tree test's
+/// widening of a triangle (1e-10 of its size) seen from as far as it is large. A nearer
+/// silhouette's margin grows as its size over its distance.
 const NEAR_RAD: f64 = 1e-7;
 /// Difference of altitude sines within which a ring is taken to touch a silhouette's end or
 /// highest point, where the two run side by side and crossings are ill-conditioned.
@@ -64,6 +67,9 @@ struct Edges {
     /// boundary edge). An edge of more than two triangles is listed once per two.
     ends: Vec<[u32; 2]>,
     sides: Vec<[(u32, i8); 2]>,
+    /// Per edge, its length and the longest edge of its triangles, m.
+    length: Vec<f64>,
+    size: Vec<f64>,
 }
 
 impl Edges {
@@ -89,6 +95,7 @@ impl Edges {
         let mut normal = Vec::with_capacity(tris.len());
         let mut double_area = Vec::with_capacity(tris.len());
         let mut edge_l1 = Vec::with_capacity(tris.len());
+        let mut longest = Vec::with_capacity(tris.len());
         let mut entries: Vec<([u32; 2], u32, i8)> = Vec::with_capacity(3 * tris.len());
         for (k, &[a, b, c]) in tris.iter().enumerate() {
             if a == b || b == c || c == a {
@@ -101,6 +108,7 @@ impl Edges {
                 return None;
             }
             let l1 = |v: Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
+            longest.push((pb - pa).norm().max((pc - pb).norm()).max((pa - pc).norm()));
             normal.push(n);
             double_area.push(area2);
             edge_l1.push(l1(pb - pa) * l1(pc - pa));
@@ -110,17 +118,26 @@ impl Edges {
             }
         }
         entries.sort_unstable();
-        let (mut ends, mut sides) = (Vec::new(), Vec::new());
+        let (mut ends, mut sides, mut size) = (Vec::new(), Vec::new(), Vec::<f64>::new());
         for &(key, k, parity) in &entries {
             let open = sides.last().is_some_and(|s: &[(u32, i8); 2]| s[1].1 == 0);
             match ends.last() == Some(&key) && open {
-                true => sides.last_mut().expect("listed")[1] = (k, parity),
+                true => {
+                    sides.last_mut().expect("listed")[1] = (k, parity);
+                    let last = size.last_mut().expect("listed");
+                    *last = last.max(longest[k as usize]);
+                }
                 false => {
                     ends.push(key);
                     sides.push([(k, parity), (0, 0)]);
+                    size.push(longest[k as usize]);
                 }
             }
         }
+        let length = ends
+            .iter()
+            .map(|&[a, b]| (points[b as usize] - points[a as usize]).norm())
+            .collect();
         Some(Edges {
             points,
             tris,
@@ -129,6 +146,8 @@ impl Edges {
             edge_l1,
             ends,
             sides,
+            length,
+            size,
         })
     }
 }
@@ -241,6 +260,9 @@ struct Silhouette {
     e: Vector3<f64>,
     /// `(cos arc, sin arc)`: the second end.
     end: (f64, f64),
+    /// The angular margin round the arc within which the tree's widening of its triangles may
+    /// reach, rad.
+    near: f64,
     /// Altitude sines of the two ends.
     z_u: f64,
     z_v: f64,
@@ -404,7 +426,7 @@ impl<'a> RingTracer<'a> {
             return Err(Unsure);
         }
         self.silhouettes.clear();
-        for (&[a, b], &[(k, p), (l, q)]) in edges.ends.iter().zip(&edges.sides) {
+        for (e, (&[a, b], &[(k, p), (l, q)])) in edges.ends.iter().zip(&edges.sides).enumerate() {
             let layers = i32::from(p * self.sign[k as usize] + q * self.sign[l as usize]);
             if layers == 0 {
                 continue;
@@ -416,11 +438,14 @@ impl<'a> RingTracer<'a> {
             if sx.is_nan() || sx <= 1e-12 {
                 return Err(Unsure);
             }
+            // The origin's distance to the edge's line: |w_u x w_v| / length.
+            let distance = w_u.norm() * w_v.norm() * sx / edges.length[e];
             self.silhouettes.push(Silhouette {
                 layers,
                 u,
                 e: x / sx,
                 end: (u.dot(&v), sx),
+                near: NEAR_RAD * (edges.size[e] / distance).max(1.0),
                 z_u: u.z,
                 z_v: v.z,
                 w_u,
@@ -451,16 +476,17 @@ impl<'a> RingTracer<'a> {
                 (_, true) => (-amplitude, s.z_u.max(s.z_v)),
                 _ => (s.z_u.min(s.z_v), s.z_u.max(s.z_v)),
             };
-            for r in plan.ring_at(lo - TOUCH)..plan.ring_at(hi + TOUCH) {
+            let touch = TOUCH.max(s.near);
+            for r in plan.ring_at(lo - touch)..plan.ring_at(hi + touch) {
                 let ring = plan.rings[r];
                 let z = ring.z;
                 let azimuth = |p: Vector3<f64>| p.y.atan2(p.x);
-                let touch_width = |dz: f64| 2.0 * (2.0 * (dz + NEAR_RAD)).sqrt() / ring.cos;
+                let touch_width = |dz: f64| 2.0 * (2.0 * (dz + s.near)).sqrt() / ring.cos;
                 let touches = [(s.z_u, (1.0, 0.0)), (s.z_v, s.end), (amplitude, top)];
                 for (zt, at) in touches.into_iter().take(2 + usize::from(has_top)) {
                     let dz = (zt - z).abs();
-                    if dz < TOUCH {
-                        let w = touch_width(dz) + NEAR_RAD;
+                    if dz < touch {
+                        let w = touch_width(dz) + s.near;
                         self.windows[r].push((azimuth(s.at(at)), w));
                     }
                 }
@@ -473,7 +499,7 @@ impl<'a> RingTracer<'a> {
                     let phi = azimuth(s.at(s.clamp(at)));
                     // Going east across an ascending arc leaves the side its normal points to.
                     self.events[r].push((phi, if up { -s.layers } else { s.layers }));
-                    self.windows[r].push((phi, NEAR_RAD / h.max(1e-300) + NEAR_RAD));
+                    self.windows[r].push((phi, s.near / h.max(1e-300) + s.near));
                 };
                 match (has_top, has_bottom) {
                     (true, _) => {
