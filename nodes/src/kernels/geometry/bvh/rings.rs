@@ -943,4 +943,305 @@ mod tests {
         t.push([0, 1, v.len() as u32 - 1]);
         assert!(SkyRings::new(&Bvh::build(&v, &t).unwrap(), &dirs).is_none());
     }
+
+    /// Every ray from every origin against the tree, with no assumption on how many are
+    /// blocked: (origins traced as a fan, rays blocked, rays compared).
+    fn compare(bvh: &Bvh, dirs: &[[f64; 3]], origins: &[[f64; 3]]) -> (usize, usize, usize) {
+        let plan = SkyRings::new(bvh, dirs).expect("rings apply");
+        let mut tracer = RingTracer::new(&plan, bvh);
+        let limit = |i: usize| match i % 23 {
+            0 => None,
+            1 => Some(7.0),
+            _ => Some(f64::INFINITY),
+        };
+        let (mut hit, mut blocked, mut wrong) = (Vec::new(), 0, Vec::new());
+        for &o in origins {
+            tracer.any_hits(o, limit, &mut hit);
+            for (i, &d) in dirs.iter().enumerate() {
+                let expected = limit(i).is_some_and(|t| bvh.any_hit(o, d, t));
+                if hit[i] != expected {
+                    wrong.push((o, i, d, expected));
+                }
+                blocked += usize::from(expected);
+            }
+        }
+        assert_eq!(tracer.origins, origins.len());
+        assert!(
+            wrong.is_empty(),
+            "{} rays differ from the tree's, the first (origin, ray, direction, tree's): {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(4)]
+        );
+        (tracer.fanned, blocked, dirs.len() * origins.len())
+    }
+
+    /// A flat grid of `n x n` squares of `size` m at height `z`, corner `(x0, y0)`, split into
+    /// triangles along alternating diagonals.
+    fn grid(n: usize, size: f64, x0: f64, y0: f64, z: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let mut v = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                v.push([x0 + size * i as f64, y0 + size * j as f64, z]);
+            }
+        }
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        let mut t = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                if (i + j) % 2 == 0 {
+                    t.extend([[a, b, c], [a, c, d]]);
+                } else {
+                    t.extend([[a, b, d], [b, c, d]]);
+                }
+            }
+        }
+        (v, t)
+    }
+
+    #[test]
+    #[ignore = "bug: the tree widens a triangle by 1e-10 of its size, which from an origin near \
+                its edge is far more than NEAR_RAD; the count answers 'clear' where the tree hits"]
+    fn a_ray_through_the_trees_widening_of_a_large_triangle_near_the_origin() {
+        // One roof triangle of 10 km legs at z = 1, its edge on x = 0: the tree's test takes
+        // x >= -1e-10 * 1e4 m = -1e-6 m as inside. A ray that meets the plane at x = -5e-7 m,
+        // 0.2 m from the origin, passes some 2e-6 rad off the edge's arc, twenty NEAR_RADs.
+        let l = 1e4;
+        let v = vec![[0.0, 0.0, 1.0], [l, 0.0, 1.0], [0.0, l, 1.0]];
+        let t = vec![[0, 1, 2]];
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let dirs = sky(SkySubdivision::Tregenza, 2);
+        let plan = SkyRings::new(&bvh, &dirs).unwrap();
+        let i = (0..dirs.len())
+            .filter(|&i| i % 23 > 1 && plan.position[i] != u32::MAX)
+            .min_by(|&a, &b| {
+                let f = |d: [f64; 3]| (d[2] - 0.5).abs() + (d[1]).abs();
+                f(dirs[a]).total_cmp(&f(dirs[b]))
+            })
+            .unwrap();
+        let d = dirs[i];
+        let (p, s) = ([-5e-7, 10.0, 1.0], 0.2);
+        let o = [p[0] - s * d[0], p[1] - s * d[1], p[2] - s * d[2]];
+        assert!(bvh.any_hit(o, d, f64::INFINITY), "the tree's widening takes the ray");
+        let mut tracer = RingTracer::new(&plan, &bvh);
+        tracer.aim(o, |_| Some(f64::INFINITY));
+        assert_eq!(tracer.fanned, 0, "counted, not fanned");
+        assert!(
+            tracer.blocked(i, f64::INFINITY),
+            "ray {i} {d:?} from {o:?}: the count says clear, the tree hits"
+        );
+    }
+
+    #[test]
+    #[ignore = "bug: as above, on a 10 m grid with points 1e-5 m under its vertices and edges"]
+    fn grid_points_just_under_a_roof_grid_near_its_edges() {
+        // A 10 m grid roof, points at grid positions under its vertices and edge midpoints at
+        // 1e-5 m: the tree widens the boundary triangles by 1e-9 m, 1e-4 rad from there.
+        let (v, t) = grid(4, 10.0, 0.0, 0.0, 3.0);
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for j in 0..=8 {
+            for i in 0..=8 {
+                origins.push([5.0 * i as f64, 5.0 * j as f64, 3.0 - 1e-5]);
+            }
+        }
+        // And at random along the free edge x = 0, within 2e-5 m of it across.
+        let mut rnd = lcg(17);
+        for _ in 0..40 {
+            origins.push([4e-5 * (rnd() - 0.5), 40.0 * rnd(), 3.0 - 1e-5]);
+        }
+        let (fanned, ..) = compare(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 4), &origins);
+        assert!(fanned * 4 < origins.len(), "{fanned} of {} fanned", origins.len());
+    }
+
+    #[test]
+    fn grid_points_under_and_at_the_altitude_of_a_grid_roof() {
+        // A Heimberg-like grid: a 1 m grid roof at z = 3 and points at grid positions, under
+        // its vertices and edges at 1e-2 .. 1 m, level with it outside, and in its plane far
+        // away (a decision the count must leave to the fan).
+        let (mut v, mut t) = grid(12, 1.0, 0.0, 0.0, 3.0);
+        append(&mut v, &mut t, grid(2, 1.0, 30.0, 0.0, 3.0));
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for dz in [1e-2, 1e-1, 1.0] {
+            for j in 0..=12 {
+                for i in (0..=12).step_by(3) {
+                    origins.push([i as f64 + 0.5 * (j % 2) as f64, j as f64, 3.0 - dz]);
+                }
+            }
+        }
+        let under = origins.len();
+        for k in 0..10 {
+            origins.push([-5.0 - k as f64, 6.0, 3.0]);
+            origins.push([20.0, 0.5 * k as f64, 3.0 + 1e-9 * k as f64]);
+        }
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let plan = SkyRings::new(&bvh, &dirs).unwrap();
+        let mut tracer = RingTracer::new(&plan, &bvh);
+        for &o in &origins[..under] {
+            tracer.aim(o, |_| Some(f64::INFINITY));
+        }
+        let fanned_under = tracer.fanned;
+        let (fanned, ..) = compare(&bvh, &dirs, &origins);
+        eprintln!("grid roof: fanned {fanned} of {}, under it {fanned_under} of {under}", origins.len());
+        // Points under the free edge x = 0 (a silhouette on a meridian) fall back to the fan.
+        assert!(fanned_under * 2 <= under, "{fanned_under} of {under}");
+    }
+
+    #[test]
+    fn a_vault_at_lv95_coordinates() {
+        // The vault and block moved to x = 2.6e6 m, y = 1.2e6 m, z = 500 m: every coordinate's
+        // ulp is some 5e-10 m.
+        let (mut v, mut t) = vault(24, 36, 0.5, 8.0);
+        append(&mut v, &mut t, cuboid([60.0, 10.0, 0.0], [70.0, 50.0, 15.0]));
+        let shift = [2.6e6, 1.2e6, 500.0];
+        for p in &mut v {
+            for k in 0..3 {
+                p[k] += shift[k];
+            }
+        }
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut rnd = lcg(23);
+        let origins: Vec<[f64; 3]> = (0..40)
+            .map(|_| {
+                [
+                    shift[0] + rnd() * 90.0 - 10.0,
+                    shift[1] + rnd() * 90.0 - 10.0,
+                    shift[2] + rnd() * 12.0,
+                ]
+            })
+            .collect();
+        let (fanned, blocked, total) = compare(&bvh, &sky(SkySubdivision::Tregenza, 4), &origins);
+        eprintln!("LV95: fanned {fanned} of {}, blocked {blocked} of {total}", origins.len());
+        assert!(fanned * 10 <= origins.len() && blocked > 0 && blocked < total);
+    }
+
+    #[test]
+    fn closed_boxes_round_and_beside_the_origin() {
+        // Inside a closed box every ray is blocked; inside a box inside a box, by two layers;
+        // beside a thin wall and under a sliver.
+        let (mut v, mut t) = cuboid([0.0, 0.0, 0.0], [10.0, 8.0, 6.0]);
+        append(&mut v, &mut t, cuboid([2.0, 2.0, 1.0], [6.0, 5.0, 4.0]));
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut rnd = lcg(29);
+        let origins: Vec<[f64; 3]> = (0..30)
+            .map(|_| [rnd() * 10.0, rnd() * 8.0, rnd() * 6.0])
+            .collect();
+        let (fanned, blocked, total) = compare(&bvh, &sky(SkySubdivision::Tregenza, 2), &origins);
+        eprintln!("boxes: fanned {fanned} of 30, blocked {blocked} of {total}");
+        assert!(fanned * 10 <= origins.len());
+        // Every ray of no length limit is blocked (7 m may end inside the outer box).
+        let dirs = sky(SkySubdivision::Tregenza, 2);
+        let unlimited = (0..dirs.len()).filter(|i| i % 23 > 1).count();
+        let limited = (0..dirs.len()).filter(|i| i % 23 == 1).count();
+        assert!(blocked >= unlimited * origins.len());
+        assert!(blocked <= (unlimited + limited) * origins.len());
+
+        // A wall 1e-3 m thick and 20 m high, a needle 1e-4 m wide and 30 m long over it.
+        let (mut v, mut t) = cuboid([0.0, 0.0, 0.0], [20.0, 1e-3, 20.0]);
+        let o = v.len() as u32;
+        v.extend([[0.0, 3.0, 25.0], [30.0, 3.0, 25.0], [30.0, 3.0001, 25.0]]);
+        t.push([o, o + 1, o + 2]);
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let origins: Vec<[f64; 3]> = (0..40)
+            .map(|_| [rnd() * 30.0 - 5.0, rnd() * 10.0 - 5.0, rnd() * 24.0])
+            .collect();
+        let (fanned, ..) = compare(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
+        eprintln!("wall and needle: fanned {fanned} of 40");
+        assert!(fanned * 4 <= origins.len());
+    }
+
+    #[test]
+    fn non_manifold_edges_duplicated_vertices_and_mixed_winding() {
+        // Fins round one edge (three and four triangles on it), a grid whose vertices are
+        // duplicated per triangle, and one whose triangles are wound at random.
+        let mut v = vec![[10.0, 0.0, 8.0], [10.0, 20.0, 8.0]];
+        let mut t = Vec::new();
+        for (k, a) in [0.3f64, 1.4, 2.5, 4.0].iter().enumerate() {
+            v.push([10.0 + 6.0 * a.cos(), 10.0, 8.0 + 6.0 * a.sin()]);
+            if k < 3 {
+                t.push([0, 1, 2 + k as u32]);
+            }
+        }
+        let (gv, gt) = grid(6, 2.0, 20.0, 0.0, 5.0);
+        // Duplicated vertices: each triangle its own three (same positions).
+        let o = v.len() as u32;
+        for (k, tri) in gt.iter().enumerate() {
+            v.extend(tri.map(|i| gv[i as usize]));
+            let b = o + 3 * k as u32;
+            t.push([b, b + 1, b + 2]);
+        }
+        // A second grid with shared vertices, every third triangle wound the other way.
+        let (hv, ht) = grid(6, 2.0, 0.0, 25.0, 6.0);
+        let flipped: Vec<[u32; 3]> = ht
+            .iter()
+            .enumerate()
+            .map(|(k, &[a, b, c])| if k % 3 == 0 { [a, c, b] } else { [a, b, c] })
+            .collect();
+        append(&mut v, &mut t, (hv, flipped));
+        let mut rnd = lcg(31);
+        let origins: Vec<[f64; 3]> = (0..60)
+            .map(|_| [rnd() * 40.0 - 2.0, rnd() * 40.0 - 2.0, rnd() * 10.0])
+            .collect();
+        for fins in [3, 4] {
+            let mut t = t.clone();
+            if fins == 4 {
+                t.push([1, 0, 5]);
+            }
+            let bvh = Bvh::build(&v, &t).unwrap();
+            let (fanned, ..) =
+                compare(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
+            eprintln!("{fins} fins: fanned {fanned} of 60");
+            assert!(fanned * 10 <= origins.len());
+        }
+    }
+
+    #[test]
+    fn origins_very_close_to_a_face() {
+        // Origins 1e-7, 1e-6 (fanned: within PLANE_GAP_M) and 1e-5, 1e-4 m under a vault's
+        // faces, at each face's centroid.
+        let (v, t) = vault(12, 18, 3.0, 6.0);
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for off in [1e-7, 1e-6, 1e-5, 1e-4] {
+            for k in (0..t.len()).step_by(37) {
+                let [a, b, c] = t[k].map(|i| Vector3::from(v[i as usize]));
+                let n = (b - a).cross(&(c - a)).normalize();
+                let m = (a + b + c) / 3.0;
+                origins.push((m - off * n.z.signum() * n).into());
+            }
+        }
+        let (fanned, ..) = compare(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
+        eprintln!("close to faces: fanned {fanned} of {}", origins.len());
+    }
+
+    #[test]
+    fn every_sky_tregenza_and_reinhart_mf1_to_4_split_1_to_4() {
+        let (mut v, mut t) = vault(12, 18, 0.5, 8.0);
+        append(&mut v, &mut t, cuboid([55.0, 10.0, 0.0], [62.0, 50.0, 15.0]));
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut rnd = lcg(37);
+        let origins: Vec<[f64; 3]> = (0..12)
+            .map(|_| [rnd() * 70.0 - 5.0, rnd() * 80.0 - 5.0, rnd() * 10.0])
+            .collect();
+        let mut skies = vec![SkySubdivision::Tregenza];
+        skies.extend((1..=4).map(|mf| SkySubdivision::Reinhart { mf }));
+        for subdivision in skies {
+            for k in 1..=4 {
+                let dirs = sky(subdivision, k);
+                let Some(plan) = SkyRings::new(&bvh, &dirs) else {
+                    eprintln!("{subdivision:?} k {k}: no rings");
+                    continue;
+                };
+                let small = plan.rings.iter().filter(|r| r.end - r.start <= 8).count();
+                let (fanned, blocked, total) = compare(&bvh, &dirs, &origins);
+                eprintln!(
+                    "{subdivision:?} k {k}: {} rays, {} rings ({small} of <= 8), fanned {fanned} \
+                     of 12, blocked {blocked} of {total}",
+                    dirs.len(),
+                    plan.rings.len()
+                );
+            }
+        }
+    }
 }
