@@ -1023,7 +1023,10 @@ mod tests {
         let d = dirs[i];
         let (p, s) = ([-5e-7, 10.0, 1.0], 0.2);
         let o = [p[0] - s * d[0], p[1] - s * d[1], p[2] - s * d[2]];
-        assert!(bvh.any_hit(o, d, f64::INFINITY), "the tree's widening takes the ray");
+        assert!(
+            bvh.any_hit(o, d, f64::INFINITY),
+            "the tree's widening takes the ray"
+        );
         let mut tracer = RingTracer::new(&plan, &bvh);
         tracer.aim(o, |_| Some(f64::INFINITY));
         eprintln!("widening: fanned {}", tracer.fanned);
@@ -1084,7 +1087,10 @@ mod tests {
         }
         let fanned_under = tracer.fanned;
         let (fanned, ..) = compare(&bvh, &dirs, &origins);
-        eprintln!("grid roof: fanned {fanned} of {}, under it {fanned_under} of {under}", origins.len());
+        eprintln!(
+            "grid roof: fanned {fanned} of {}, under it {fanned_under} of {under}",
+            origins.len()
+        );
         // Points under the free edge x = 0 (a silhouette on a meridian) fall back to the fan.
         assert!(fanned_under * 2 <= under, "{fanned_under} of {under}");
     }
@@ -1094,7 +1100,11 @@ mod tests {
         // The vault and block moved to x = 2.6e6 m, y = 1.2e6 m, z = 500 m: every coordinate's
         // ulp is some 5e-10 m.
         let (mut v, mut t) = vault(24, 36, 0.5, 8.0);
-        append(&mut v, &mut t, cuboid([60.0, 10.0, 0.0], [70.0, 50.0, 15.0]));
+        append(
+            &mut v,
+            &mut t,
+            cuboid([60.0, 10.0, 0.0], [70.0, 50.0, 15.0]),
+        );
         let shift = [2.6e6, 1.2e6, 500.0];
         for p in &mut v {
             for k in 0..3 {
@@ -1113,7 +1123,10 @@ mod tests {
             })
             .collect();
         let (fanned, blocked, total) = compare(&bvh, &sky(SkySubdivision::Tregenza, 4), &origins);
-        eprintln!("LV95: fanned {fanned} of {}, blocked {blocked} of {total}", origins.len());
+        eprintln!(
+            "LV95: fanned {fanned} of {}, blocked {blocked} of {total}",
+            origins.len()
+        );
         assert!(fanned * 10 <= origins.len() && blocked > 0 && blocked < total);
     }
 
@@ -1190,8 +1203,7 @@ mod tests {
                 t.push([1, 0, 5]);
             }
             let bvh = Bvh::build(&v, &t).unwrap();
-            let (fanned, ..) =
-                compare(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
+            let (fanned, ..) = compare(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
             eprintln!("{fins} fins: fanned {fanned} of 60");
             assert!(fanned * 10 <= origins.len());
         }
@@ -1219,7 +1231,11 @@ mod tests {
     #[test]
     fn every_sky_tregenza_and_reinhart_mf1_to_4_split_1_to_4() {
         let (mut v, mut t) = vault(12, 18, 0.5, 8.0);
-        append(&mut v, &mut t, cuboid([55.0, 10.0, 0.0], [62.0, 50.0, 15.0]));
+        append(
+            &mut v,
+            &mut t,
+            cuboid([55.0, 10.0, 0.0], [62.0, 50.0, 15.0]),
+        );
         let bvh = Bvh::build(&v, &t).unwrap();
         let mut rnd = lcg(37);
         let origins: Vec<[f64; 3]> = (0..12)
@@ -1244,5 +1260,28 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    #[ignore = "bug: a ring at exactly the altitude of a silhouette's inner vertex gets no \
+                crossing from either arc (strict inequalities at both ends); two such misses \
+                of opposite sign cancel round the ring and the count is off between them"]
+    fn a_ring_through_silhouette_vertices_at_its_exact_altitude() {
+        // A 1 m grid roof at z = 3; from (3, 5, -2) its free edge x = 0 has the vertices
+        // (0, 1, 3) and (0, 9, 3) at 5 m across and 5 m up: 45 degrees, a ring of MF:2 split 2.
+        let (v, t) = grid(12, 1.0, 0.0, 0.0, 3.0);
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for (a, b, c) in [(3.0, 4.0, 5.0), (4.0, 3.0, 5.0)] {
+            for y in 4..=8 {
+                origins.push([a, y as f64, 3.0 - c]);
+            }
+        }
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let (fanned, ..) = compare(&bvh, &dirs, &origins);
+        eprintln!(
+            "ring through vertices: fanned {fanned} of {}",
+            origins.len()
+        );
     }
 }
