@@ -1272,7 +1272,9 @@ mod tests {
         let (v, t) = grid(12, 1.0, 0.0, 0.0, 3.0);
         let bvh = Bvh::build(&v, &t).unwrap();
         let mut origins = Vec::new();
-        for (a, b, c) in [(3.0, 4.0, 5.0), (4.0, 3.0, 5.0)] {
+        // (a, b, c) with a^2 + b^2 = c^2: from (a, y, 3 - c) the vertices (0, y +- b, 3) are at
+        // 45 degrees; for b = 4, y = 4 .. 8 keeps both on the edge.
+        for (a, c) in [(3.0, 5.0), (4.0, 5.0)] {
             for y in 4..=8 {
                 origins.push([a, y as f64, 3.0 - c]);
             }
