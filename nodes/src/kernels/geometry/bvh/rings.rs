@@ -978,23 +978,11 @@ mod tests {
     /// A flat grid of `n x n` squares of `size` m at height `z`, corner `(x0, y0)`, split into
     /// triangles along alternating diagonals.
     fn grid(n: usize, size: f64, x0: f64, y0: f64, z: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-        let mut v = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                v.push([x0 + size * i as f64, y0 + size * j as f64, z]);
-            }
-        }
-        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-        let mut t = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-                if (i + j) % 2 == 0 {
-                    t.extend([[a, b, c], [a, c, d]]);
-                } else {
-                    t.extend([[a, b, d], [b, c, d]]);
-                }
-            }
+        // The vault's triangulation, its vertices moved onto the flat grid.
+        let (mut v, t) = vault(n, n, z, 0.0);
+        for (k, p) in v.iter_mut().enumerate() {
+            let (i, j) = (k % (n + 1), k / (n + 1));
+            *p = [x0 + size * i as f64, y0 + size * j as f64, z];
         }
         (v, t)
     }
