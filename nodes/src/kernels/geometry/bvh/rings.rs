@@ -67,7 +67,8 @@ struct Edges {
     /// boundary edge). An edge of more than two triangles is listed once per two.
     ends: Vec<[u32; 2]>,
     sides: Vec<[(u32, i8); 2]>,
-    /// Per edge, its length and the longest edge of its triangles, m.
+    /// Per edge, its length and the longest edge of the triangles on it and round its two
+    /// corners (the tree's widening of any of them may reach past the edge), m.
     length: Vec<f64>,
     size: Vec<f64>,
 }
@@ -133,6 +134,15 @@ impl Edges {
                     size.push(longest[k as usize]);
                 }
             }
+        }
+        let mut at_point = vec![0.0f64; points.len()];
+        for (t, &l) in tris.iter().zip(&longest) {
+            for &p in t {
+                at_point[p as usize] = at_point[p as usize].max(l);
+            }
+        }
+        for (s, &[a, b]) in size.iter_mut().zip(&ends) {
+            *s = s.max(at_point[a as usize]).max(at_point[b as usize]);
         }
         let length = ends
             .iter()
@@ -432,14 +442,15 @@ impl<'a> RingTracer<'a> {
                 continue;
             }
             let (w_u, w_v) = (self.w[a as usize], self.w[b as usize]);
-            let (u, v) = (w_u / w_u.norm(), w_v / w_v.norm());
+            let (n_u, n_v) = (w_u.norm(), w_v.norm());
+            let (u, v) = (w_u / n_u, w_v / n_v);
             let x = v - u.dot(&v) * u;
             let sx = x.norm();
             if sx.is_nan() || sx <= 1e-12 {
                 return Err(Unsure);
             }
             // The origin's distance to the edge's line: |w_u x w_v| / length.
-            let distance = w_u.norm() * w_v.norm() * sx / edges.length[e];
+            let distance = n_u * n_v * sx / edges.length[e];
             self.silhouettes.push(Silhouette {
                 layers,
                 u,
@@ -502,11 +513,13 @@ impl<'a> RingTracer<'a> {
                     self.windows[r].push((phi, s.near / h.max(1e-300) + s.near));
                 };
                 match (has_top, has_bottom) {
+                    // An end at exactly z counts as below it, so that of two arcs meeting there
+                    // exactly one crosses.
                     (true, _) => {
-                        if s.z_u < z && z < amplitude {
+                        if s.z_u <= z && z < amplitude {
                             cross(ascending, true);
                         }
-                        if s.z_v < z && z < amplitude {
+                        if s.z_v <= z && z < amplitude {
                             cross(descending, false);
                         }
                     }
@@ -519,9 +532,9 @@ impl<'a> RingTracer<'a> {
                         }
                     }
                     _ => {
-                        if s.z_u < z && z < s.z_v {
+                        if s.z_u <= z && z < s.z_v {
                             cross(ascending, true);
-                        } else if s.z_v < z && z < s.z_u {
+                        } else if s.z_v <= z && z < s.z_u {
                             cross(descending, false);
                         }
                     }
@@ -556,8 +569,20 @@ impl<'a> RingTracer<'a> {
             for s in &self.silhouettes {
                 let (su, sv) = (s.w_u.dot(&across), s.w_v.dot(&across));
                 let l1 = |v: &Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
-                if su.abs() <= 1e-12 * l1(&s.w_u) || sv.abs() <= 1e-12 * l1(&s.w_v) {
-                    continue 'meridians;
+                let (on_u, on_v) = (
+                    su.abs() <= 1e-12 * l1(&s.w_u),
+                    sv.abs() <= 1e-12 * l1(&s.w_v),
+                );
+                if on_u || on_v {
+                    // An end straight overhead is on every meridian, far above the reference
+                    // ray: the arc meets this meridian there only, unless it runs down it.
+                    let overhead =
+                        |v: &Vector3<f64>| v.x.abs() + v.y.abs() <= 1e-12 * l1(v) && v.z > 0.0;
+                    match (overhead(&s.w_u), overhead(&s.w_v)) {
+                        (true, _) if !on_v => continue,
+                        (_, true) if !on_u => continue,
+                        _ => continue 'meridians,
+                    }
                 }
                 if (su > 0.0) == (sv > 0.0) {
                     continue;
@@ -841,23 +866,20 @@ mod tests {
         }
         assert!(blocked > 0 && blocked < dirs.len() * origins.len());
         assert_eq!(tracer.origins, origins.len());
-        eprintln!(
-            "DEBUG fanned {} of {} near {}",
-            tracer.fanned,
-            origins.len(),
-            tracer.near.iter().filter(|x| **x).count()
-        );
         tracer.fanned
+    }
+
+    /// The vault on `n x m` quads with a block of `block_x` in x beside it, and its vertices.
+    fn vault_and_block(n: usize, m: usize, block_x: [f64; 2]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let (mut v, mut t) = vault(n, m, 0.5, 8.0);
+        let block = cuboid([block_x[0], 10.0, 0.0], [block_x[1], 50.0, 15.0]);
+        append(&mut v, &mut t, block);
+        (v, t)
     }
 
     #[test]
     fn answers_as_the_tree_does_under_over_and_on_a_shell_with_a_block_beside_it() {
-        let (mut v, mut t) = vault(24, 36, 0.5, 8.0);
-        append(
-            &mut v,
-            &mut t,
-            cuboid([60.0, 10.0, 0.0], [70.0, 50.0, 15.0]),
-        );
+        let (v, t) = vault_and_block(24, 36, [60.0, 70.0]);
         let bvh = Bvh::build(&v, &t).unwrap();
         let mut rnd = lcg(5);
         let mut origins = Vec::new();
@@ -1016,9 +1038,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "bug: the tree widens a triangle by 1e-10 of its size, which from an origin near \
-                its edge is far more than NEAR_RAD; the count answers 'clear' where the tree hits (fix: fan \
-                an origin nearer a silhouette edge than its reach / NEAR_RAD)"]
     fn a_ray_through_the_trees_widening_of_a_large_triangle_near_the_origin() {
         // One roof triangle of 10 km legs at z = 1, its edge on x = 0: the tree's test takes
         // x >= -1e-10 * 1e4 m = -1e-6 m as inside. A ray that meets the plane at x = -5e-7 m,
@@ -1053,7 +1072,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "bug: as above, on a 10 m grid with points 1e-5 m under its vertices and edges"]
     fn grid_points_just_under_a_roof_grid_near_its_edges() {
         // A 10 m grid roof, points at grid positions under its vertices and edge midpoints at
         // 1e-5 m: the tree widens the boundary triangles by 1e-9 m, 1e-4 rad from there.
@@ -1115,12 +1133,7 @@ mod tests {
     fn a_vault_at_lv95_coordinates() {
         // The vault and block moved to x = 2.6e6 m, y = 1.2e6 m, z = 500 m: every coordinate's
         // ulp is some 5e-10 m.
-        let (mut v, mut t) = vault(24, 36, 0.5, 8.0);
-        append(
-            &mut v,
-            &mut t,
-            cuboid([60.0, 10.0, 0.0], [70.0, 50.0, 15.0]),
-        );
+        let (mut v, t) = vault_and_block(24, 36, [60.0, 70.0]);
         let shift = [2.6e6, 1.2e6, 500.0];
         for p in &mut v {
             for k in 0..3 {
@@ -1246,12 +1259,7 @@ mod tests {
 
     #[test]
     fn every_sky_tregenza_and_reinhart_mf1_to_4_split_1_to_4() {
-        let (mut v, mut t) = vault(12, 18, 0.5, 8.0);
-        append(
-            &mut v,
-            &mut t,
-            cuboid([55.0, 10.0, 0.0], [62.0, 50.0, 15.0]),
-        );
+        let (v, t) = vault_and_block(12, 18, [55.0, 62.0]);
         let bvh = Bvh::build(&v, &t).unwrap();
         let mut rnd = lcg(37);
         let origins: Vec<[f64; 3]> = (0..12)
@@ -1279,9 +1287,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "bug: a ring at exactly the altitude of a silhouette's inner vertex gets no \
-                crossing from either arc (strict inequalities at both ends); two such misses \
-                of opposite sign cancel round the ring and the count is off between them"]
     fn a_ring_through_silhouette_vertices_at_its_exact_altitude() {
         // A 1 m grid roof at z = 3; from (3, 5, -2) its free edge x = 0 has the vertices
         // (0, 1, 3) and (0, 9, 3) at 5 m across and 5 m up: 45 degrees, a ring of MF:2 split 2.
