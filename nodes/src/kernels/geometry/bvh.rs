@@ -332,6 +332,12 @@ impl Bvh {
     }
 }
 
+/// `|x| + |y| + |z|`: the rounding bounds of the triple products are in 1-norms.
+#[inline]
+fn l1(v: &Vector3<f64>) -> f64 {
+    v.x.abs() + v.y.abs() + v.z.abs()
+}
+
 /// Outward padding covering f32 rounding of box corners and of ray origins (|x| 2^-17 + 1e-6 m).
 fn pad_lo(x: f64) -> f32 {
     (x - x.abs() * 7.6e-6 - 1e-6) as f32

@@ -20,7 +20,7 @@
 
 use nalgebra::Vector3;
 
-use super::{intersect, Bvh, EDGE_TOL};
+use super::{intersect, l1, Bvh, EDGE_TOL};
 use crate::kernels::geometry::buckets::Buckets;
 
 /// Per triangle, what binning needs in every direction.
@@ -55,7 +55,6 @@ const MAX_CELLS_AXIS: usize = 2048;
 impl<'a> ParallelRays<'a> {
     /// For rays from `origins` (finite; a non-finite origin's rays hit nothing) into `bvh`.
     pub fn new(bvh: &'a Bvh, origins: Vec<[f64; 3]>) -> ParallelRays<'a> {
-        let l1 = |v: &Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
         let o_l1 = origins
             .iter()
             .filter(|o| o.iter().all(|x| x.is_finite()))

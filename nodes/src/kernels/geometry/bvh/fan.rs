@@ -18,7 +18,7 @@
 use nalgebra::Vector3;
 
 use super::light_buffer::{direction_cell, hit_slack, triangle_rects};
-use super::{intersect, Bvh, Tri, EDGE_TOL, T_MIN_M};
+use super::{intersect, l1, Bvh, Tri, EDGE_TOL, T_MIN_M};
 use crate::kernels::geometry::buckets::Buckets;
 
 /// Cube-face cells per direction of a [`RayFan::new`] (the answers do not depend on it).
@@ -137,7 +137,6 @@ impl Seen {
         // As in the test, so that `q` and `t_num` are its own numbers.
         let s = Vector3::from(origin) - tri.v0;
         let q = s.cross(&tri.e1);
-        let l1 = |v: &Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
         let (ls, l1e, l2e) = (l1(&s), l1(&tri.e1), l1(&tri.e2));
         Seen {
             normal: tri.e2.cross(&tri.e1),

@@ -419,10 +419,22 @@ pub(super) mod tests {
     /// A random soup, with some triangles right next to the origins, some huge and some
     /// degenerate.
     pub(in super::super) fn soup(rnd: &mut impl FnMut() -> f64) -> Bvh {
+        soup_of(rnd, 1500, (50, 30.0), 1.0, Some(97))
+    }
+
+    /// `count` separate triangles of `small` m about random centres in a 20 m cube, every
+    /// `big.0`-th of `big.1` m, every `degenerate`-th with two corners at one point.
+    pub(in super::super) fn soup_of(
+        rnd: &mut impl FnMut() -> f64,
+        count: u32,
+        big: (u32, f64),
+        small: f64,
+        degenerate: Option<u32>,
+    ) -> Bvh {
         let mut v = Vec::new();
         let mut t = Vec::new();
-        for i in 0..1500u32 {
-            let size = if i % 50 == 0 { 30.0 } else { 1.0 };
+        for i in 0..count {
+            let size = if i % big.0 == 0 { big.1 } else { small };
             let c = [rnd() * 20.0, rnd() * 20.0, rnd() * 20.0];
             for _ in 0..3 {
                 v.push([
@@ -431,7 +443,7 @@ pub(super) mod tests {
                     c[2] + size * (rnd() - 0.5),
                 ]);
             }
-            if i % 97 == 0 {
+            if degenerate.is_some_and(|k| i % k == 0) {
                 let l = v.len();
                 v[l - 1] = v[l - 2];
             }

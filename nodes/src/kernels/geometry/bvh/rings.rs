@@ -32,7 +32,7 @@ use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector3;
 
-use super::{Bvh, FanTracer, RayFan};
+use super::{l1, Bvh, FanTracer, RayFan};
 
 /// Angular distance, rad, within which a ray is traced through the tree instead of counted, for
 /// a silhouette no nearer the origin than its triangles' size: a thousand times the tree test's
@@ -108,30 +108,24 @@ impl Edges {
             if area2.is_nan() || area2 <= 0.0 {
                 return None;
             }
-            let l1 = |v: Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
             longest.push((pb - pa).norm().max((pc - pb).norm()).max((pa - pc).norm()));
             normal.push(n);
             double_area.push(area2);
-            edge_l1.push(l1(pb - pa) * l1(pc - pa));
+            edge_l1.push(l1(&(pb - pa)) * l1(&(pc - pa)));
             for (x, y) in [(a, b), (b, c), (c, a)] {
                 let parity = if x < y { 1 } else { -1 };
                 entries.push(([x.min(y), x.max(y)], k as u32, parity));
             }
         }
         entries.sort_unstable();
-        let (mut ends, mut sides, mut size) = (Vec::new(), Vec::new(), Vec::<f64>::new());
+        let (mut ends, mut sides) = (Vec::new(), Vec::new());
         for &(key, k, parity) in &entries {
             let open = sides.last().is_some_and(|s: &[(u32, i8); 2]| s[1].1 == 0);
             match ends.last() == Some(&key) && open {
-                true => {
-                    sides.last_mut().expect("listed")[1] = (k, parity);
-                    let last = size.last_mut().expect("listed");
-                    *last = last.max(longest[k as usize]);
-                }
+                true => sides.last_mut().expect("listed")[1] = (k, parity),
                 false => {
                     ends.push(key);
                     sides.push([(k, parity), (0, 0)]);
-                    size.push(longest[k as usize]);
                 }
             }
         }
@@ -141,9 +135,11 @@ impl Edges {
                 at_point[p as usize] = at_point[p as usize].max(l);
             }
         }
-        for (s, &[a, b]) in size.iter_mut().zip(&ends) {
-            *s = s.max(at_point[a as usize]).max(at_point[b as usize]);
-        }
+        // The triangles round the two corners include those on the edge.
+        let size = ends
+            .iter()
+            .map(|&[a, b]| at_point[a as usize].max(at_point[b as usize]))
+            .collect();
         let length = ends
             .iter()
             .map(|&[a, b]| (points[b as usize] - points[a as usize]).norm())
@@ -322,8 +318,10 @@ pub struct RingTracer<'a> {
     /// windows `(azimuth, half width)` whose rays are traced through the tree.
     events: Vec<Vec<(f64, i32)>>,
     windows: Vec<Vec<(f64, f64)>>,
-    /// The silhouettes' crossings of the meridian: `(altitude sine, layers added going down)`.
+    /// The silhouettes' crossings of the meridian: `(altitude sine, layers added going down)`,
+    /// and per ring the count where the meridian meets it.
     meridian: Vec<(f64, i32)>,
+    base: Vec<i32>,
     /// Per member: blocked by the count, and whether to trace it through the tree instead.
     blocked: Vec<bool>,
     near: Vec<bool>,
@@ -351,6 +349,7 @@ impl<'a> RingTracer<'a> {
             events: vec![Vec::new(); plan.rings.len()],
             windows: vec![Vec::new(); plan.rings.len()],
             meridian: Vec::new(),
+            base: vec![0; plan.rings.len()],
             blocked: vec![false; plan.members.len()],
             near: vec![false; plan.members.len()],
             origin: [f64::NAN; 3],
@@ -406,8 +405,8 @@ impl<'a> RingTracer<'a> {
     fn count(&mut self, o: [f64; 3]) -> Result<(), Unsure> {
         self.silhouettes_from(o)?;
         self.crossings();
-        let (meridian, base) = self.meridian_counts(o)?;
-        self.walk(meridian, &base)
+        let meridian = self.meridian_counts(o)?;
+        self.walk(meridian)
     }
 
     /// Step 1: the triangles' orientations from `o` and the edges where they do not cancel.
@@ -417,8 +416,7 @@ impl<'a> RingTracer<'a> {
         self.w.clear();
         self.w.extend(edges.points.iter().map(|p| p - o));
         self.l1.clear();
-        self.l1
-            .extend(self.w.iter().map(|v| v.x.abs() + v.y.abs() + v.z.abs()));
+        self.l1.extend(self.w.iter().map(l1));
         self.sign.resize(edges.tris.len(), 0);
         let mut clear = true;
         for (k, (t, sign)) in edges.tris.iter().zip(&mut self.sign).enumerate() {
@@ -544,8 +542,9 @@ impl<'a> RingTracer<'a> {
     }
 
     /// Step 3: a meridian clear of every window, the exact count of a reference ray on it above
-    /// the highest ring, and from it the count where the meridian meets each ring.
-    fn meridian_counts(&mut self, o: [f64; 3]) -> Result<(f64, Vec<i32>), Unsure> {
+    /// the highest ring, and from it the count where the meridian meets each ring (`base`);
+    /// returns the meridian's azimuth.
+    fn meridian_counts(&mut self, o: [f64; 3]) -> Result<f64, Unsure> {
         let plan = self.plan;
         let top = plan.rings[plan.rings.len() - 1].z;
         let z_ref = 0.5 * (top + 1.0);
@@ -568,7 +567,6 @@ impl<'a> RingTracer<'a> {
             self.meridian.clear();
             for s in &self.silhouettes {
                 let (su, sv) = (s.w_u.dot(&across), s.w_v.dot(&across));
-                let l1 = |v: &Vector3<f64>| v.x.abs() + v.y.abs() + v.z.abs();
                 let (on_u, on_v) = (
                     su.abs() <= 1e-12 * l1(&s.w_u),
                     sv.abs() <= 1e-12 * l1(&s.w_v),
@@ -617,16 +615,15 @@ impl<'a> RingTracer<'a> {
                     .push((z, if side > 0.0 { s.layers } else { -s.layers }));
             }
             self.meridian.sort_by(|a, b| b.0.total_cmp(&a.0));
-            let mut base = vec![0; plan.rings.len()];
             let (mut layers, mut next) = (count, 0);
             for r in (0..plan.rings.len()).rev() {
                 while next < self.meridian.len() && self.meridian[next].0 > plan.rings[r].z {
                     layers += self.meridian[next].1;
                     next += 1;
                 }
-                base[r] = layers;
+                self.base[r] = layers;
             }
-            return Ok((phi0, base));
+            return Ok(phi0);
         }
         Err(Unsure)
     }
@@ -676,7 +673,7 @@ impl<'a> RingTracer<'a> {
     }
 
     /// Step 4: round each ring from the meridian, the count changing at each crossing.
-    fn walk(&mut self, meridian: f64, base: &[i32]) -> Result<(), Unsure> {
+    fn walk(&mut self, meridian: f64) -> Result<(), Unsure> {
         let plan = self.plan;
         // The meridian as an azimuth in (-pi, pi], as the members' and the events' are, and
         // an azimuth's angle east of it in [0, 2 pi).
@@ -733,16 +730,15 @@ impl<'a> RingTracer<'a> {
             let blocked = &mut self.blocked[ring.start..ring.end];
             let mut fill = |from: usize, to: usize, value: bool| {
                 let (a, b) = ((first + from) % n, (first + to) % n);
-                if from == to {
-                } else if a < b {
+                if from < to && a < b {
                     blocked[a..b].fill(value);
-                } else {
+                } else if from < to {
                     blocked[a..].fill(value);
                     blocked[..b].fill(value);
                 }
             };
             // Between two crossings the count holds: a run of members.
-            let (mut count, mut from) = (base[r], 0);
+            let (mut count, mut from) = (self.base[r], 0);
             for &(at, layers) in events.iter() {
                 let lo = position(at).max(from);
                 if lo > from && count < 0 {
@@ -757,7 +753,7 @@ impl<'a> RingTracer<'a> {
             }
             fill(from, n, count > 0);
             // Round the ring the layers come back to the meridian's.
-            if count != base[r] {
+            if count != self.base[r] {
                 return Err(Unsure);
             }
         }
@@ -767,6 +763,7 @@ impl<'a> RingTracer<'a> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::light_buffer::tests::soup_of;
     use super::*;
     use crate::kernels::climate::sky::{sky_patches, SkySubdivision};
     use crate::kernels::test_support::lcg;
@@ -844,29 +841,12 @@ mod tests {
         (v, t)
     }
 
-    /// Traces `dirs` from each of `origins` with the rings and through the tree, some rays
-    /// not traced or of finite length; returns how many origins were traced as a fan.
+    /// [`compare`], where some rays are blocked and some are not; returns how many origins were
+    /// traced as a fan.
     fn check(bvh: &Bvh, dirs: &[[f64; 3]], origins: &[[f64; 3]]) -> usize {
-        let plan = SkyRings::new(bvh, dirs).expect("rings apply");
-        let mut tracer = RingTracer::new(&plan, bvh);
-        let limit = |i: usize| match i % 23 {
-            0 => None,
-            1 => Some(7.0),
-            _ => Some(f64::INFINITY),
-        };
-        let mut hit = Vec::new();
-        let mut blocked = 0;
-        for &o in origins {
-            tracer.any_hits(o, limit, &mut hit);
-            for (i, &d) in dirs.iter().enumerate() {
-                let expected = limit(i).is_some_and(|t| bvh.any_hit(o, d, t));
-                assert_eq!(hit[i], expected, "origin {o:?}, direction {i} {d:?}");
-                blocked += usize::from(expected);
-            }
-        }
-        assert!(blocked > 0 && blocked < dirs.len() * origins.len());
-        assert_eq!(tracer.origins, origins.len());
-        tracer.fanned
+        let (fanned, blocked, total) = compare(bvh, dirs, origins);
+        assert!(blocked > 0 && blocked < total);
+        fanned
     }
 
     /// The vault on `n x m` quads with a block of `block_x` in x beside it, and its vertices.
@@ -955,21 +935,7 @@ mod tests {
     fn answers_as_the_tree_does_in_a_soup() {
         // Separate triangles at random, of every size: each edge is a silhouette.
         let mut rnd = lcg(3);
-        let mut v = Vec::new();
-        let mut t = Vec::new();
-        for i in 0..600u32 {
-            let size = if i % 40 == 0 { 25.0 } else { 2.0 };
-            let c = [rnd() * 20.0, rnd() * 20.0, rnd() * 20.0];
-            for _ in 0..3 {
-                v.push([
-                    c[0] + size * (rnd() - 0.5),
-                    c[1] + size * (rnd() - 0.5),
-                    c[2] + size * (rnd() - 0.5),
-                ]);
-            }
-            t.push([3 * i, 3 * i + 1, 3 * i + 2]);
-        }
-        let bvh = Bvh::build(&v, &t).unwrap();
+        let bvh = soup_of(&mut rnd, 600, (40, 25.0), 2.0, None);
         let origins: Vec<[f64; 3]> = (0..40)
             .map(|_| [rnd() * 20.0, rnd() * 20.0, rnd() * 20.0])
             .collect();
