@@ -443,8 +443,8 @@ pub fn irradiation_at_monitored(
 }
 
 /// How one set of rays, one set of directions cast from each of a set of origins, is traced:
-/// a few rays per origin through the tree, many as a [`RayFan`] from each origin, a sky's rays
-/// on rings of altitude by counting the layers between silhouettes ([`SkyRings`]), or, from
+/// a few rays per origin through the tree, many as a [`RayFan`] from each origin, rays on rings
+/// of altitude by counting the layers between silhouettes ([`SkyRings`]), or, from
 /// many origins, each direction as parallel rays ([`ParallelRays`]) answered into a table
 /// first; the same answers every way.
 pub(crate) enum SightPlan {
@@ -487,7 +487,7 @@ impl SightPlan {
         monitor: &dyn Monitor,
     ) -> Result<SightPlan, Cancelled> {
         if many_rays_per_origin(bvh, dirs.len()) {
-            return Ok(SightPlan::Fan(RayFan::new(dirs)));
+            return Ok(SightPlan::many_rays(bvh, dirs));
         }
         if !parallel_rays_pay(bvh, dirs.len(), origins.len()) {
             return Ok(SightPlan::Tree);
@@ -510,31 +510,23 @@ impl SightPlan {
         Ok(SightPlan::Table(HitTable { rows }))
     }
 
-    /// For sky rays along `dirs` from `origins`, each traced to infinity or not at all
-    /// (`t_max(j, p)` is `None` or infinite): as rings when there are many and they lie on
-    /// rings, else as [`SightPlan::any_hits`] plans them.
-    pub(crate) fn sky_hits(
-        bvh: &Bvh,
-        dirs: &[[f64; 3]],
-        origins: &[[f64; 3]],
-        t_max: impl Fn(usize, usize) -> Option<f64> + Sync,
-        monitor: &dyn Monitor,
-    ) -> Result<SightPlan, Cancelled> {
-        if many_rays_per_origin(bvh, dirs.len()) {
-            if let Some(rings) = SkyRings::new(bvh, dirs) {
-                return Ok(SightPlan::Rings(Box::new(rings)));
-            }
-        }
-        SightPlan::any_hits(bvh, dirs, origins, t_max, monitor)
-    }
-
-    /// For closest-hit rays along `dirs` (from origin after origin): a fan when there are
-    /// many, else the tree. Parallel rays beat the fan on the bench vault's gather but not in
-    /// the Heimberg graph (docs/benchmarks.md), whose fan skips the triangles below its origins.
+    /// For closest-hit rays along `dirs` (from origin after origin): as for
+    /// [`SightPlan::any_hits`] when there are many, else the tree. Parallel rays beat the fan
+    /// on the bench vault's gather but not in the Heimberg graph (docs/benchmarks.md), whose
+    /// fan skips the triangles below its origins.
     pub(crate) fn closest_hits(bvh: &Bvh, dirs: &[[f64; 3]]) -> SightPlan {
         match many_rays_per_origin(bvh, dirs.len()) {
-            true => SightPlan::Fan(RayFan::new(dirs)),
+            true => SightPlan::many_rays(bvh, dirs),
             false => SightPlan::Tree,
+        }
+    }
+
+    /// Many rays from each origin: counted along rings when they lie on rings of altitude
+    /// (a sky's, or its mirror image below the horizon), else a fan.
+    fn many_rays(bvh: &Bvh, dirs: &[[f64; 3]]) -> SightPlan {
+        match SkyRings::new(bvh, dirs) {
+            Some(rings) => SightPlan::Rings(Box::new(rings)),
+            None => SightPlan::Fan(RayFan::new(dirs)),
         }
     }
 }
@@ -549,11 +541,11 @@ pub(crate) enum Sightlines<'a> {
         /// Per ray of the fan, its closest hit from the current origin.
         closest: Vec<Option<(f64, usize)>>,
     },
-    /// Any-hit answers counted along rings (closest hits, not planned this way, are traced
-    /// through the tree).
+    /// Answers counted along rings.
     Rings {
         tracer: Box<RingTracer<'a>>,
-        bvh: &'a Bvh,
+        /// Per ray, its closest hit from the current origin.
+        closest: Vec<Option<(f64, usize)>>,
     },
     /// A table of any-hit answers (closest hits, as for rings, through the tree).
     Table(&'a HitTable, &'a Bvh),
@@ -570,7 +562,7 @@ impl<'a> Sightlines<'a> {
             SightPlan::Tree => Sightlines::Tree(OriginRays::through_tree(bvh)),
             SightPlan::Rings(r) => Sightlines::Rings {
                 tracer: Box::new(RingTracer::new(r, bvh)),
-                bvh,
+                closest: Vec::new(),
             },
             SightPlan::Table(t) => Sightlines::Table(t, bvh),
         }
@@ -589,8 +581,11 @@ impl<'a> Sightlines<'a> {
                 false => tracer.any_hits(o, t_max, hit),
             },
             Sightlines::Tree(rays) => rays.aim(o),
-            Sightlines::Rings { tracer, .. } if !closest_hits => tracer.aim(o, t_max),
-            Sightlines::Rings { .. } | Sightlines::Table(..) => {}
+            Sightlines::Rings { tracer, closest } => match closest_hits {
+                true => tracer.closest_hits(o, t_max, closest),
+                false => tracer.aim(o, t_max),
+            },
+            Sightlines::Table(..) => {}
         }
     }
 
@@ -622,10 +617,8 @@ impl<'a> Sightlines<'a> {
         self.aim(o, &t_max, true);
         move |i, d| match self {
             Sightlines::Tree(rays) => t_max(i).and_then(|t| rays.closest_hit(d, t)),
-            Sightlines::Fan { closest, .. } => closest[i],
-            Sightlines::Rings { bvh, .. } | Sightlines::Table(_, bvh) => {
-                t_max(i).and_then(|t| bvh.closest_hit(o, d, t))
-            }
+            Sightlines::Fan { closest, .. } | Sightlines::Rings { closest, .. } => closest[i],
+            Sightlines::Table(_, bvh) => t_max(i).and_then(|t| bvh.closest_hit(o, d, t)),
         }
     }
 }
@@ -646,7 +639,7 @@ pub(crate) fn sky_plan(
     monitor: &dyn Monitor,
 ) -> Result<SightPlan, Cancelled> {
     let dirs: Vec<[f64; 3]> = rays.iter().map(|r| r.0).collect();
-    SightPlan::sky_hits(
+    SightPlan::any_hits(
         bvh,
         &dirs,
         origins,

@@ -18,6 +18,13 @@
 //! 4. a walk round each ring, adding the layers at each crossing: a ray is blocked where the
 //!    count is above zero.
 //!
+//! A ray through no layer meets nothing at any length, so the count also answers rays of a
+//! finite length (the tree checks only those it finds blocked). A ray through exactly one layer
+//! has that layer's triangle as its closest hit: it is found by walking across the triangles,
+//! edge by edge, from the triangle of the ray before it on its ring, and the tree's own test of
+//! that triangle gives the distance. Rays below the horizon (an underside's view of the floor)
+//! are counted on the scene mirrored in the horizontal plane, where they are above it.
+//!
 //! Every decision has a margin. A ray near a silhouette (or near where a ring touches one) is
 //! traced through the tree, and an origin where a decision is too close to call (a triangle seen
 //! edge-on, an origin almost on a triangle, no clear meridian) is traced as a fan. The margin
@@ -32,7 +39,7 @@ use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector3;
 
-use super::{l1, Bvh, FanTracer, RayFan};
+use super::{intersect, l1, Bvh, FanTracer, RayFan};
 
 /// Angular distance, rad, within which a ray is traced through the tree instead of counted, for
 /// a silhouette no nearer the origin than its triangles' size: a thousand times the tree test's
@@ -50,6 +57,13 @@ const REFERENCE_MARGIN: f64 = 1e-9;
 const MERIDIANS: [f64; 6] = [0.3217, 2.1071, 4.2259, 1.1447, 3.3069, 5.4413];
 /// Fewest rays on a ring; rays on smaller rings are traced through the tree.
 const MIN_RING: usize = 4;
+/// Most steps of the walk across the triangles to a ray's one layer (past it, the tree).
+const WALK_STEPS: usize = 64;
+/// Barycentric margin within which a ray's one layer is left to the tree: a ray that near an
+/// edge of its triangle may be hit by the tree's widening of the triangle across the edge.
+const WALK_MARGIN: f64 = 1e-7;
+/// No neighbour across an edge: a boundary, or an edge of more than two triangles.
+const NO_TRIANGLE: u32 = u32::MAX;
 
 /// The scene's triangles as a surface: shared corners welded, and per edge the triangles on it.
 #[derive(Clone, Debug)]
@@ -67,6 +81,9 @@ struct Edges {
     /// boundary edge). An edge of more than two triangles is listed once per two.
     ends: Vec<[u32; 2]>,
     sides: Vec<[(u32, i8); 2]>,
+    /// Per triangle, the triangle across each of its edges `(c0, c1)`, `(c1, c2)`, `(c2, c0)`
+    /// ([`NO_TRIANGLE`] for none or for more than one).
+    neighbours: Vec<[u32; 3]>,
     /// Per edge, its length and the longest edge of the triangles on it and round its two
     /// corners (the tree's widening of any of them may reach past the edge), m.
     length: Vec<f64>,
@@ -75,8 +92,9 @@ struct Edges {
 
 impl Edges {
     /// `None` for a scene with a degenerate triangle (two corners at one point, or no area):
-    /// its edges do not bound it, so its rays stay with the fan.
-    fn new(bvh: &Bvh) -> Option<Edges> {
+    /// its edges do not bound it, so its rays stay with the fan. With `mirror` the scene is
+    /// taken mirrored in the horizontal plane (z to -z), for rays below the horizon.
+    fn new(bvh: &Bvh, mirror: bool) -> Option<Edges> {
         let mut welded = vec![u32::MAX; bvh.vertices.len()];
         let mut by_bits: HashMap<[u64; 3], u32> = HashMap::new();
         let mut points = Vec::new();
@@ -84,7 +102,7 @@ impl Edges {
             let i = i as usize;
             if welded[i] == u32::MAX {
                 // + 0.0 makes -0 and 0 one point.
-                let v = bvh.vertices[i].map(|x| x + 0.0);
+                let v = framed(bvh.vertices[i], mirror).map(|x| x + 0.0);
                 welded[i] = *by_bits.entry(v.map(f64::to_bits)).or_insert_with(|| {
                     points.push(Vector3::from(v));
                     (points.len() - 1) as u32
@@ -129,6 +147,21 @@ impl Edges {
                 }
             }
         }
+        let mut neighbours = vec![[NO_TRIANGLE; 3]; tris.len()];
+        for group in entries.chunk_by(|x, y| x.0 == y.0) {
+            if let [(key, k, _), (_, l, _)] = *group {
+                for (from, to) in [(k, l), (l, k)] {
+                    let t = tris[from as usize];
+                    let at = (0..3)
+                        .find(|&j| {
+                            let (x, y) = (t[j], t[(j + 1) % 3]);
+                            [x.min(y), x.max(y)] == key
+                        })
+                        .expect("the edge is the triangle's");
+                    neighbours[from as usize][at] = to;
+                }
+            }
+        }
         let mut at_point = vec![0.0f64; points.len()];
         for (t, &l) in tris.iter().zip(&longest) {
             for &p in t {
@@ -152,17 +185,30 @@ impl Edges {
             edge_l1,
             ends,
             sides,
+            neighbours,
             length,
             size,
         })
     }
 }
 
-/// A set of sky directions grouped in rings of one altitude, with the scene's edges: the plan
-/// of [`RingTracer`].
+/// `v`, mirrored in the horizontal plane when `mirror`.
+#[inline]
+fn framed(v: [f64; 3], mirror: bool) -> [f64; 3] {
+    match mirror {
+        true => [v[0], v[1], -v[2]],
+        false => v,
+    }
+}
+
+/// A set of directions grouped in rings of one altitude, with the scene's edges: the plan of
+/// [`RingTracer`]. The rings lie above the horizon (a sky's) or, mirrored, below it.
 #[derive(Clone, Debug)]
 pub struct SkyRings {
     dirs: Vec<[f64; 3]>,
+    /// The rings are below the horizon: the counting works on the scene and the directions
+    /// mirrored in the horizontal plane (`z` to `-z`), where they are above it.
+    mirror: bool,
     /// Per ring (ascending altitude): its altitude's sine, cosine and range in `members`.
     rings: Vec<Ring>,
     /// The rays on rings, ring by ring, each ring's by azimuth: (azimuth, direction index).
@@ -184,13 +230,16 @@ struct Ring {
 }
 
 impl SkyRings {
-    /// The plan for `dirs` against `bvh`, when most directions are unit vectors above the
-    /// horizon on rings of at least [`MIN_RING`] and the scene has no degenerate triangle
-    /// (else `None`: trace a [`RayFan`]).
+    /// The plan for `dirs` against `bvh`, when most directions are unit vectors on one side of
+    /// the horizon (the side most of them are on) on rings of at least [`MIN_RING`] and the
+    /// scene has no degenerate triangle (else `None`: trace a [`RayFan`]).
     pub fn new(bvh: &Bvh, dirs: &[[f64; 3]]) -> Option<SkyRings> {
+        let below = dirs.iter().filter(|d| d[2] < 0.0).count();
+        let mirror = 2 * below > dirs.len();
         let mut by_z: BTreeMap<u64, Vec<u32>> = BTreeMap::new();
         let mut loose = Vec::new();
         for (i, d) in dirs.iter().enumerate() {
+            let d = framed(*d, mirror);
             let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             // Off the zenith by more than 0.08 degrees, so every ray's azimuth is well defined.
             if (norm - 1.0).abs() <= 1e-12 && d[2] > 0.0 && d[2] < 1.0 - 1e-6 {
@@ -208,7 +257,7 @@ impl SkyRings {
             let z = f64::from_bits(z);
             let start = members.len();
             members.extend(ids.iter().map(|&i| {
-                let d = dirs[i as usize];
+                let d = framed(dirs[i as usize], mirror);
                 (d[1].atan2(d[0]), i)
             }));
             members[start..].sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -228,10 +277,11 @@ impl SkyRings {
         }
         Some(SkyRings {
             dirs: dirs.to_vec(),
+            mirror,
             rings,
             members,
             position,
-            edges: Edges::new(bvh)?,
+            edges: Edges::new(bvh, mirror)?,
             fan: RayFan::new(dirs),
         })
     }
@@ -322,13 +372,17 @@ pub struct RingTracer<'a> {
     /// and per ring the count where the meridian meets it.
     meridian: Vec<(f64, i32)>,
     base: Vec<i32>,
-    /// Per member: blocked by the count, and whether to trace it through the tree instead.
-    blocked: Vec<bool>,
+    /// Per member: the layers its ray passes through (0, 1, or 2 for two or more), and whether
+    /// to trace it through the tree instead.
+    layers: Vec<u8>,
     near: Vec<bool>,
     /// The origin aimed at, whether it was traced as a fan and the fan's answers.
     origin: [f64; 3],
     as_fan: bool,
     fan_hit: Vec<bool>,
+    /// Rays whose one layer the walk found, and those left to the tree.
+    pub walked: usize,
+    pub walks_failed: usize,
     /// Origins traced so far, and how many of them as a fan.
     pub origins: usize,
     pub fanned: usize,
@@ -350,11 +404,13 @@ impl<'a> RingTracer<'a> {
             windows: vec![Vec::new(); plan.rings.len()],
             meridian: Vec::new(),
             base: vec![0; plan.rings.len()],
-            blocked: vec![false; plan.members.len()],
+            layers: vec![0; plan.members.len()],
             near: vec![false; plan.members.len()],
             origin: [f64::NAN; 3],
             as_fan: false,
             fan_hit: Vec::new(),
+            walked: 0,
+            walks_failed: 0,
             origins: 0,
             fanned: 0,
         }
@@ -373,18 +429,143 @@ impl<'a> RingTracer<'a> {
     }
 
     /// Whether ray `i` from the origin aimed at hits a triangle before `t_max` (the limit given
-    /// to [`RingTracer::aim`]): the answer of [`Bvh::any_hit`]. Rays of finite `t_max`, on no
-    /// ring or near a silhouette are traced through the tree.
+    /// to [`RingTracer::aim`]): the answer of [`Bvh::any_hit`]. A ray through no layer meets
+    /// nothing at any length; rays on no ring, near a silhouette, or through a layer that may
+    /// lie beyond a finite `t_max` are traced through the tree.
     #[inline]
     pub fn blocked(&self, i: usize, t_max: f64) -> bool {
         if self.as_fan {
             return self.fan_hit[i];
         }
         let q = self.plan.position[i] as usize;
-        match q == u32::MAX as usize || self.near[q] || t_max.is_finite() {
-            true => self.bvh.any_hit(self.origin, self.plan.dirs[i], t_max),
-            false => self.blocked[q],
+        if q == u32::MAX as usize || self.near[q] {
+            return self.bvh.any_hit(self.origin, self.plan.dirs[i], t_max);
         }
+        match self.layers[q] {
+            0 => false,
+            _ if t_max.is_infinite() => true,
+            _ => self.bvh.any_hit(self.origin, self.plan.dirs[i], t_max),
+        }
+    }
+
+    /// `hits[i]`: the closest hit `(t, original triangle index)` of the ray from `origin` along
+    /// `d_i` with `T_MIN_M < t < t_max(i)`, the answer of [`Bvh::closest_hit`]; `None` where
+    /// `t_max(i)` is. A ray through no layer has none; the triangle of a ray through one layer
+    /// is found by walking across the triangles from the last ray's, the rays taken round each
+    /// ring in turn; the others go through the tree.
+    pub fn closest_hits(
+        &mut self,
+        origin: [f64; 3],
+        t_max: impl Fn(usize) -> Option<f64>,
+        hits: &mut Vec<Option<(f64, usize)>>,
+    ) {
+        self.origins += 1;
+        self.origin = origin;
+        self.as_fan = self.count(origin).is_err();
+        if self.as_fan {
+            self.fanned += 1;
+            self.fan.closest_hits(origin, t_max, hits);
+            return;
+        }
+        let plan = self.plan;
+        hits.clear();
+        hits.resize(plan.len(), None);
+        let tree = |i: usize, t: f64| self.bvh.traverse(origin, plan.dirs[i], t, false, None);
+        for (i, &q) in plan.position.iter().enumerate() {
+            if q == u32::MAX {
+                hits[i] = t_max(i)
+                    .and_then(|t| tree(i, t))
+                    .map(|(t, k)| (t, self.bvh.order[k] as usize));
+            }
+        }
+        // The triangle the last ray's walk ended on (tree order), and the first of each ring:
+        // where a ray's walk starts when its own from the last origin is not known.
+        let (mut last, mut ring_first) = (None, None);
+        for ring in &plan.rings {
+            last = ring_first.or(last);
+            ring_first = None;
+            for q in ring.start..ring.end {
+                let i = plan.members[q].1 as usize;
+                let Some(limit) = t_max(i) else {
+                    continue;
+                };
+                let hit = match (self.near[q], self.layers[q]) {
+                    (false, 0) => None,
+                    // The one layer is the closest hit if it lies before the limit (its
+                    // distance by the tree's own test of the triangle, the same bits).
+                    (false, 1) => match last.and_then(|k| self.one_layer(k, i)) {
+                        Some(hit) => {
+                            self.walked += 1;
+                            Some(hit).filter(|&(t, _)| t < limit)
+                        }
+                        None => {
+                            self.walks_failed += 1;
+                            tree(i, limit)
+                        }
+                    },
+                    _ => tree(i, limit),
+                };
+                if let Some((_, k)) = hit {
+                    last = Some(k);
+                    ring_first = ring_first.or(last);
+                }
+                hits[i] = hit.map(|(t, k)| (t, self.bvh.order[k] as usize));
+            }
+        }
+    }
+
+    /// The distance to the one triangle the ray along direction `i` passes through and the
+    /// triangle (tree order), found by walking from triangle `k` across the edges the ray lies
+    /// beyond; `None` where the walk is left to the tree (a boundary on the way, too many
+    /// steps, the ray near an edge).
+    fn one_layer(&self, mut k: usize, i: usize) -> Option<(f64, usize)> {
+        let edges = &self.plan.edges;
+        let d = Vector3::from(framed(self.plan.dirs[i], self.plan.mirror));
+        for _ in 0..WALK_STEPS {
+            let t = edges.tris[k];
+            let s = f64::from(self.sign[k]);
+            let [a, b, c] = t.map(|p| &self.w[p as usize]);
+            // The ray is beyond edge j where the cone over the edge turns it out: the triple
+            // product of the edge's ends and the ray, with the triangle's orientation.
+            let beyond = [
+                s * a.cross(b).dot(&d),
+                s * b.cross(c).dot(&d),
+                s * c.cross(a).dot(&d),
+            ];
+            let (j, least) = beyond
+                .iter()
+                .copied()
+                .enumerate()
+                .min_by(|x, y| x.1.total_cmp(&y.1))
+                .expect("three edges");
+            if least > 0.0 {
+                return self.hit_inside(k, i);
+            }
+            let next = edges.neighbours[k][j];
+            if next == NO_TRIANGLE {
+                return None;
+            }
+            k = next as usize;
+        }
+        None
+    }
+
+    /// The tree's hit of ray `i` on triangle `k` (tree order), when the ray lies inside it by
+    /// more than [`WALK_MARGIN`] of its barycentric coordinates.
+    fn hit_inside(&self, k: usize, i: usize) -> Option<(f64, usize)> {
+        let (o, d) = (self.origin, self.plan.dirs[i]);
+        let tri = &self.bvh.tris[k];
+        let (o3, d3) = (Vector3::from(o), Vector3::from(d));
+        let p = d3.cross(&tri.e2);
+        let det = tri.e1.dot(&p);
+        let s = o3 - tri.v0;
+        let u = s.dot(&p) / det;
+        let v = d3.dot(&s.cross(&tri.e1)) / det;
+        let m = WALK_MARGIN;
+        if !(u > m && v > m && u + v < 1.0 - m) {
+            return None;
+        }
+        intersect(tri, o, d, f64::INFINITY).map(|t| (t, k))
     }
 
     /// `hit[i]`: whether the ray `origin + t d_i`, `T_MIN_M < t < t_max(i)`, hits a triangle
@@ -412,7 +593,7 @@ impl<'a> RingTracer<'a> {
     /// Step 1: the triangles' orientations from `o` and the edges where they do not cancel.
     fn silhouettes_from(&mut self, o: [f64; 3]) -> Result<(), Unsure> {
         let edges = &self.plan.edges;
-        let o = Vector3::from(o);
+        let o = Vector3::from(framed(o, self.plan.mirror));
         self.w.clear();
         self.w.extend(edges.points.iter().map(|p| p - o));
         self.l1.clear();
@@ -558,7 +739,7 @@ impl<'a> RingTracer<'a> {
             }
             let (sin0, cos0) = phi0.sin_cos();
             let c = (1.0 - z_ref * z_ref).sqrt();
-            let reference = [c * cos0, c * sin0, z_ref];
+            let reference = framed([c * cos0, c * sin0, z_ref], plan.mirror);
             let Some(count) = self.reference_count(o, reference) else {
                 continue;
             };
@@ -727,14 +908,15 @@ impl<'a> RingTracer<'a> {
                 true => members[first..].partition_point(|m| m.0 < phi),
                 false => n - first + members[..first].partition_point(|m| m.0 < phi),
             };
-            let blocked = &mut self.blocked[ring.start..ring.end];
-            let mut fill = |from: usize, to: usize, value: bool| {
+            let layers = &mut self.layers[ring.start..ring.end];
+            let mut fill = |from: usize, to: usize, count: i32| {
+                let value = count.clamp(0, 2) as u8;
                 let (a, b) = ((first + from) % n, (first + to) % n);
                 if from < to && a < b {
-                    blocked[a..b].fill(value);
+                    layers[a..b].fill(value);
                 } else if from < to {
-                    blocked[a..].fill(value);
-                    blocked[..b].fill(value);
+                    layers[a..].fill(value);
+                    layers[..b].fill(value);
                 }
             };
             // Between two crossings the count holds: a run of members.
@@ -744,14 +926,14 @@ impl<'a> RingTracer<'a> {
                 if lo > from && count < 0 {
                     return Err(Unsure);
                 }
-                fill(from, lo, count > 0);
+                fill(from, lo, count);
                 from = lo;
                 count += layers;
             }
             if from < n && count < 0 {
                 return Err(Unsure);
             }
-            fill(from, n, count > 0);
+            fill(from, n, count);
             // Round the ring the layers come back to the meridian's.
             if count != self.base[r] {
                 return Err(Unsure);
@@ -896,6 +1078,42 @@ mod tests {
     }
 
     #[test]
+    fn closest_hits_under_a_shell_are_found_by_walking_across_its_triangles() {
+        // The gather of the underside's light: rays up from a grid under the vault, most
+        // meeting one layer; the walk, not the tree, finds almost all of those (the tree takes
+        // a ring's first, and where the rays pass from the vault to the block beside it).
+        let (v, t) = vault_and_block(24, 36, [60.0, 70.0]);
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let dirs = sky(SkySubdivision::Tregenza, 2);
+        let plan = SkyRings::new(&bvh, &dirs).unwrap();
+        let mut tracer = RingTracer::new(&plan, &bvh);
+        let mut closest = Vec::new();
+        let mut hits = 0;
+        for j in 0..18 {
+            for i in 0..12 {
+                let o = [2.0 + 4.0 * i as f64, 2.0 + 4.0 * j as f64, 1.0];
+                tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
+                for (k, &d) in dirs.iter().enumerate() {
+                    assert_eq!(
+                        closest[k],
+                        bvh.closest_hit(o, d, f64::INFINITY),
+                        "{o:?} {k}"
+                    );
+                    hits += usize::from(closest[k].is_some());
+                }
+            }
+        }
+        assert!(tracer.fanned * 5 <= 216, "{}", tracer.fanned);
+        assert!(hits > dirs.len() * 216 / 2, "{hits}");
+        assert!(
+            10 * tracer.walks_failed < tracer.walked,
+            "walked {}, left to the tree {}",
+            tracer.walked,
+            tracer.walks_failed
+        );
+    }
+
+    #[test]
     fn answers_as_the_tree_does_between_folds_and_layers() {
         // Two vaults, one over the other, and a folded sheet: every edge of the fold is a
         // silhouette from somewhere, and counts of two and three layers occur.
@@ -960,35 +1178,54 @@ mod tests {
         assert!(SkyRings::new(&Bvh::build(&v, &t).unwrap(), &dirs).is_none());
     }
 
-    /// Every ray from every origin against the tree, with no assumption on how many are
-    /// blocked: (origins traced as a fan, rays blocked, rays compared).
+    /// Every ray from every origin against the tree, any hit and closest hit, along `dirs` and
+    /// along their mirror images below the horizon, with no assumption on how many are
+    /// blocked: (origins traced as a fan by the any-hit rays along `dirs`, rays blocked, rays
+    /// compared).
     fn compare(bvh: &Bvh, dirs: &[[f64; 3]], origins: &[[f64; 3]]) -> (usize, usize, usize) {
-        let plan = SkyRings::new(bvh, dirs).expect("rings apply");
-        let mut tracer = RingTracer::new(&plan, bvh);
+        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
         let limit = |i: usize| match i % 23 {
             0 => None,
             1 => Some(7.0),
             _ => Some(f64::INFINITY),
         };
-        let (mut hit, mut blocked, mut wrong) = (Vec::new(), 0, Vec::new());
-        for &o in origins {
-            tracer.any_hits(o, limit, &mut hit);
-            for (i, &d) in dirs.iter().enumerate() {
-                let expected = limit(i).is_some_and(|t| bvh.any_hit(o, d, t));
-                if hit[i] != expected {
-                    wrong.push((o, i, d, expected));
+        let mut counts = None;
+        for (dirs, mirror) in [(dirs, false), (&below[..], true)] {
+            let plan = SkyRings::new(bvh, dirs).expect("rings apply");
+            assert_eq!(plan.mirror, mirror);
+            let mut tracer = RingTracer::new(&plan, bvh);
+            let (mut hit, mut closest) = (Vec::new(), Vec::new());
+            let (mut blocked, mut wrong) = (0, Vec::new());
+            for &o in origins {
+                tracer.any_hits(o, limit, &mut hit);
+                for (i, &d) in dirs.iter().enumerate() {
+                    let expected = limit(i).is_some_and(|t| bvh.any_hit(o, d, t));
+                    if hit[i] != expected {
+                        wrong.push((o, i, d, "any hit"));
+                    }
+                    blocked += usize::from(expected);
                 }
-                blocked += usize::from(expected);
             }
+            assert_eq!(tracer.origins, origins.len());
+            let fanned = tracer.fanned;
+            for &o in origins {
+                tracer.closest_hits(o, limit, &mut closest);
+                for (i, &d) in dirs.iter().enumerate() {
+                    if closest[i] != limit(i).and_then(|t| bvh.closest_hit(o, d, t)) {
+                        wrong.push((o, i, d, "closest hit"));
+                    }
+                }
+            }
+            assert!(
+                wrong.is_empty(),
+                "{} rays differ from the tree's (mirrored: {mirror}), the first (origin, ray, \
+                 direction, which): {:?}",
+                wrong.len(),
+                &wrong[..wrong.len().min(4)]
+            );
+            counts.get_or_insert((fanned, blocked, dirs.len() * origins.len()));
         }
-        assert_eq!(tracer.origins, origins.len());
-        assert!(
-            wrong.is_empty(),
-            "{} rays differ from the tree's, the first (origin, ray, direction, tree's): {:?}",
-            wrong.len(),
-            &wrong[..wrong.len().min(4)]
-        );
-        (tracer.fanned, blocked, dirs.len() * origins.len())
+        counts.expect("two sets")
     }
 
     /// A flat grid of `n x n` squares of `size` m at height `z`, corner `(x0, y0)`, split into
