@@ -87,6 +87,8 @@ pub enum RadiationError {
     GridTooLarge { n: usize, max: usize },
     #[error("sky has {values} patch values for {patches} patches")]
     BadSky { values: usize, patches: usize },
+    #[error("a sky's visibility traced for other samples or patches was read (an internal error; please report it)")]
+    SightMismatch,
     #[error(transparent)]
     Sky(#[from] SkyError),
     #[error(transparent)]
@@ -319,13 +321,7 @@ pub fn sky_rays(
             patches: sky.patches.len(),
         });
     }
-    if !(1..=16).contains(&rays_per_patch_axis) {
-        return Err(RadiationError::BadOption {
-            name: "rays_per_patch_axis",
-            value: rays_per_patch_axis as f64,
-            hint: "use 1..=16",
-        });
-    }
+    check_rays_per_patch(rays_per_patch_axis)?;
     let mut rays = Vec::new();
     for (p, &v) in sky.patches.iter().zip(&sky.patch_wh_m2) {
         if v > 0.0 {
@@ -411,6 +407,46 @@ pub fn irradiation_at_monitored(
     enclosure: Option<&Enclosure>,
     monitor: &dyn Monitor,
 ) -> Result<Vec<f64>, RadiationError> {
+    irradiation(
+        points, normals, occluders, sky, opts, enclosure, None, monitor,
+    )
+}
+
+/// [`irradiation_at_monitored`] of the samples `sight` was traced from, the sky's patch rays
+/// read from it (the suns' traced); the same numbers.
+pub(crate) fn irradiation_seen(
+    points: &[[f64; 3]],
+    normals: &[[f64; 3]],
+    occluders: &Bvh,
+    sky: &CumulativeSky,
+    opts: &RayOptions,
+    sight: SkySight,
+    monitor: &dyn Monitor,
+) -> Result<Vec<f64>, RadiationError> {
+    let sight = Some(sight);
+    irradiation(
+        points,
+        normals,
+        Some(occluders),
+        sky,
+        opts,
+        None,
+        sight,
+        monitor,
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn irradiation(
+    points: &[[f64; 3]],
+    normals: &[[f64; 3]],
+    occluders: Option<&Bvh>,
+    sky: &CumulativeSky,
+    opts: &RayOptions,
+    enclosure: Option<&Enclosure>,
+    sight: Option<SkySight>,
+    monitor: &dyn Monitor,
+) -> Result<Vec<f64>, RadiationError> {
     check_offset(opts)?;
     check_samples(points, normals)?;
     if let Some(e) = enclosure {
@@ -423,9 +459,12 @@ pub fn irradiation_at_monitored(
         .zip(normals)
         .map(|(p, n)| [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]])
         .collect();
-    let plan = occluders
-        .map(|b| sky_plan(b, &rays, &origins, |p| normals[p], monitor))
-        .transpose()?;
+    let plan = match sight {
+        Some(sight) => Some(sight.plan_of(sky, opts.rays_per_patch_axis, points.len())?),
+        None => occluders
+            .map(|b| sky_plan(b, &rays, &origins, |p| normals[p], monitor))
+            .transpose()?,
+    };
     Ok(par_map_polled(
         points.len(),
         rays.len(),
@@ -442,6 +481,104 @@ pub fn irradiation_at_monitored(
     )?)
 }
 
+/// Which of the rays along the cells of a sky's patches each of a set of samples sees: traced
+/// once, read by the samples' irradiation ([`irradiation_seen`]) and their patch responses
+/// ([`patch_response_seen`]).
+pub(crate) struct SkySight {
+    /// Per cell (the patches' cells in order), a row of bits per sample: blocked.
+    table: HitTable,
+    /// Per patch, its first cell.
+    first_cell: Vec<usize>,
+}
+
+impl SkySight {
+    /// The rays from `samples` along the cells of `patches` (`opts.rays_per_patch_axis` a
+    /// side), each traced to infinity where it leaves the sample's front side.
+    pub(crate) fn new(
+        samples: &WeightedSamples,
+        occluders: &Bvh,
+        patches: &[SkyPatch],
+        opts: &RayOptions,
+        monitor: &dyn Monitor,
+    ) -> Result<SkySight, RadiationError> {
+        samples.check(opts)?;
+        check_rays_per_patch(opts.rays_per_patch_axis)?;
+        let (mut dirs, mut first_cell) = (Vec::new(), Vec::with_capacity(patches.len()));
+        for p in patches {
+            first_cell.push(dirs.len());
+            dirs.extend(p.cells(opts.rays_per_patch_axis).into_iter().map(|c| c.0));
+        }
+        let origins: Vec<[f64; 3]> = (0..samples.points.len())
+            .map(|i| samples.origin(i, opts.offset_m))
+            .collect();
+        let normals = samples.normals;
+        let facing = |j: usize, p: usize| facing(normals[p], dirs[j]);
+        let table = match SightPlan::any_hits(occluders, &dirs, &origins, facing, monitor)? {
+            SightPlan::Table(table) => table,
+            plan => {
+                // Answered origin by origin: gathered into rows per direction.
+                let per_origin = par_map_polled(
+                    origins.len(),
+                    dirs.len(),
+                    monitor,
+                    || Sightlines::new(occluders, &plan),
+                    |sightlines, p| {
+                        let mut blocked = sightlines.from(p, origins[p], |j| facing(j, p));
+                        let seen: Vec<bool> = (0..dirs.len())
+                            .map(|j| facing(j, p).is_some() && blocked(j, dirs[j]))
+                            .collect();
+                        seen
+                    },
+                )?;
+                let mut rows = vec![vec![0u64; origins.len().div_ceil(64)]; dirs.len()];
+                for (p, seen) in per_origin.iter().enumerate() {
+                    for (row, _) in rows.iter_mut().zip(seen).filter(|(_, b)| **b) {
+                        row[p / 64] |= 1 << (p % 64);
+                    }
+                }
+                HitTable { rows }
+            }
+        };
+        Ok(SkySight { table, first_cell })
+    }
+
+    /// Traced for `patches` patches and `points` samples, as asked (else an error: a caller's
+    /// mistake, not the user's).
+    fn check(&self, patches: usize, points: usize) -> Result<(), RadiationError> {
+        let words = self.table.rows.first().map_or(0, Vec::len);
+        match patches == self.first_cell.len() && points.div_ceil(64) == words {
+            true => Ok(()),
+            false => Err(RadiationError::SightMismatch),
+        }
+    }
+
+    /// The plan that reads the rays of `sky_rays(sky, rays_per_patch_axis)` from `points`
+    /// samples from this sight: a patch's cells from its rows, the suns through the tree.
+    fn plan_of(
+        self,
+        sky: &CumulativeSky,
+        rays_per_patch_axis: usize,
+        points: usize,
+    ) -> Result<SightPlan, RadiationError> {
+        self.check(sky.patches.len(), points)?;
+        let mut rows = Vec::new();
+        for ((p, &v), &first) in sky
+            .patches
+            .iter()
+            .zip(&sky.patch_wh_m2)
+            .zip(&self.first_cell)
+        {
+            if v > 0.0 {
+                let cells = p.cells(rays_per_patch_axis).len();
+                rows.extend((first..first + cells).map(|c| c as u32));
+            }
+        }
+        let suns = sky.suns.iter().filter(|s| s.dni_wh_m2 > 0.0).count();
+        rows.extend(std::iter::repeat_n(u32::MAX, suns));
+        Ok(SightPlan::Rows(self.table, rows))
+    }
+}
+
 /// How one set of rays, one set of directions cast from each of a set of origins, is traced:
 /// a few rays per origin through the tree, many as a [`RayFan`] from each origin, rays on rings
 /// of altitude by counting the layers between silhouettes ([`SkyRings`]), or, from
@@ -452,6 +589,8 @@ pub(crate) enum SightPlan {
     Fan(RayFan),
     Rings(Box<SkyRings>),
     Table(HitTable),
+    /// Ray `i` read from row `rows[i]` of a table (`u32::MAX`: through the tree).
+    Rows(HitTable, Vec<u32>),
 }
 
 /// Per direction and origin, whether the ray hits an occluder: a row of bits per direction.
@@ -547,8 +686,10 @@ pub(crate) enum Sightlines<'a> {
         /// Per ray, its closest hit from the current origin.
         closest: Vec<Option<(f64, usize)>>,
     },
-    /// A table of any-hit answers (closest hits, as for rings, through the tree).
+    /// A table of any-hit answers (closest hits through the tree).
     Table(&'a HitTable, &'a Bvh),
+    /// The same, ray `i` in row `rows[i]` (`u32::MAX`: through the tree).
+    Rows(&'a HitTable, &'a [u32], &'a Bvh),
 }
 
 impl<'a> Sightlines<'a> {
@@ -565,6 +706,7 @@ impl<'a> Sightlines<'a> {
                 closest: Vec::new(),
             },
             SightPlan::Table(t) => Sightlines::Table(t, bvh),
+            SightPlan::Rows(t, rows) => Sightlines::Rows(t, rows, bvh),
         }
     }
 
@@ -585,7 +727,7 @@ impl<'a> Sightlines<'a> {
                 true => tracer.closest_hits(o, t_max, closest),
                 false => tracer.aim(o, t_max),
             },
-            Sightlines::Table(..) => {}
+            Sightlines::Table(..) | Sightlines::Rows(..) => {}
         }
     }
 
@@ -604,6 +746,10 @@ impl<'a> Sightlines<'a> {
             Sightlines::Fan { hit, .. } => hit[i],
             Sightlines::Rings { tracer, .. } => t_max(i).is_some_and(|t| tracer.blocked(i, t)),
             Sightlines::Table(table, _) => table.get(i, p),
+            Sightlines::Rows(table, rows, bvh) => match rows[i] {
+                u32::MAX => t_max(i).is_some_and(|t| bvh.any_hit(o, d, t)),
+                row => table.get(row as usize, p),
+            },
         }
     }
 
@@ -618,7 +764,9 @@ impl<'a> Sightlines<'a> {
         move |i, d| match self {
             Sightlines::Tree(rays) => t_max(i).and_then(|t| rays.closest_hit(d, t)),
             Sightlines::Fan { closest, .. } | Sightlines::Rings { closest, .. } => closest[i],
-            Sightlines::Table(_, bvh) => t_max(i).and_then(|t| bvh.closest_hit(o, d, t)),
+            Sightlines::Table(_, bvh) | Sightlines::Rows(_, _, bvh) => {
+                t_max(i).and_then(|t| bvh.closest_hit(o, d, t))
+            }
         }
     }
 }
@@ -934,27 +1082,35 @@ impl<'a> WeightedSamples<'a> {
 
     /// `sum_i w_i max(0, n_i.d) V(p_i, d)`: the weighted response to a unit beam along `d`.
     fn beam_response(&self, d: [f64; 3], occluders: &mut Beam, off: f64) -> f64 {
-        let mut r = 0.0;
         let mut hint = 0u32;
-        let cos = |i: usize| {
-            let n = self.normals[i];
-            n[0] * d[0] + n[1] * d[1] + n[2] * d[2]
-        };
         if let Beam::Parallel(b, hit) = occluders {
-            let lit = |i: usize| (cos(i) > 0.0 && self.weights[i] != 0.0).then_some(f64::INFINITY);
+            let lit = |i: usize| {
+                (self.cos(i, d) > 0.0 && self.weights[i] != 0.0).then_some(f64::INFINITY)
+            };
             b.any_hits(d, lit, hit);
         }
+        self.response_to(d, |i| match occluders {
+            Beam::Open => false,
+            Beam::Tree(b) => b.any_hit_hint(self.origin(i, off), d, f64::INFINITY, &mut hint),
+            Beam::Parallel(_, hit) => hit[i],
+        })
+    }
+
+    fn cos(&self, i: usize, d: [f64; 3]) -> f64 {
+        let n = self.normals[i];
+        n[0] * d[0] + n[1] * d[1] + n[2] * d[2]
+    }
+
+    /// [`WeightedSamples::beam_response`] with `blocked(i)` the occlusion of sample `i`'s ray,
+    /// asked only where the sample faces the beam and weighs.
+    fn response_to(&self, d: [f64; 3], mut blocked: impl FnMut(usize) -> bool) -> f64 {
+        let mut r = 0.0;
         for (i, w) in self.weights.iter().enumerate() {
-            let c = cos(i);
+            let c = self.cos(i, d);
             if c <= 0.0 || *w == 0.0 {
                 continue;
             }
-            let blocked = match occluders {
-                Beam::Open => false,
-                Beam::Tree(b) => b.any_hit_hint(self.origin(i, off), d, f64::INFINITY, &mut hint),
-                Beam::Parallel(_, hit) => hit[i],
-            };
-            if !blocked {
+            if !blocked(i) {
                 r += w * c;
             }
         }
@@ -997,13 +1153,7 @@ pub fn patch_response(
     monitor: &dyn Monitor,
 ) -> Result<Vec<f64>, RadiationError> {
     samples.check(opts)?;
-    if !(1..=16).contains(&opts.rays_per_patch_axis) {
-        return Err(RadiationError::BadOption {
-            name: "rays_per_patch_axis",
-            value: opts.rays_per_patch_axis as f64,
-            hint: "use 1..=16",
-        });
-    }
+    check_rays_per_patch(opts.rays_per_patch_axis)?;
     // Parallel over patches, each a fixed-order sum: bit-identical for any thread count.
     let rays_per_patch = opts.rays_per_patch_axis.pow(2) * samples.points.len();
     let beams = samples.beams(occluders, opts.offset_m);
@@ -1013,13 +1163,49 @@ pub fn patch_response(
         monitor,
         || beams.beam(),
         |beam, i| {
-            let p = &patches[i];
-            p.cells(opts.rays_per_patch_axis)
-                .into_iter()
-                .map(|(d, o)| o / p.solid_angle_sr * samples.beam_response(d, beam, opts.offset_m))
-                .sum()
+            patch_sum(&patches[i], opts.rays_per_patch_axis, |_, d| {
+                samples.beam_response(d, beam, opts.offset_m)
+            })
         },
     )?)
+}
+
+/// [`patch_response`] of the samples `sight` was traced from, read from it; the same numbers.
+pub(crate) fn patch_response_seen(
+    samples: &WeightedSamples,
+    patches: &[SkyPatch],
+    opts: &RayOptions,
+    sight: &SkySight,
+) -> Vec<f64> {
+    patches
+        .iter()
+        .zip(&sight.first_cell)
+        .map(|(p, &first)| {
+            patch_sum(p, opts.rays_per_patch_axis, |c, d| {
+                samples.response_to(d, |i| sight.table.get(first + c, i))
+            })
+        })
+        .collect()
+}
+
+/// `sum_cells (omega_c / Omega_p) R(c, d_c)` over the cells of patch `p`, in their order.
+fn patch_sum(p: &SkyPatch, k: usize, mut response: impl FnMut(usize, [f64; 3]) -> f64) -> f64 {
+    p.cells(k)
+        .into_iter()
+        .enumerate()
+        .map(|(c, (d, o))| o / p.solid_angle_sr * response(c, d))
+        .sum()
+}
+
+fn check_rays_per_patch(rays_per_patch_axis: usize) -> Result<(), RadiationError> {
+    match (1..=16).contains(&rays_per_patch_axis) {
+        true => Ok(()),
+        false => Err(RadiationError::BadOption {
+            name: "rays_per_patch_axis",
+            value: rays_per_patch_axis as f64,
+            hint: "use 1..=16",
+        }),
+    }
 }
 
 /// Hour-by-hour weighted irradiance of samples, fed one [`SkyHour`] at a time (from
@@ -1048,13 +1234,45 @@ impl<'a> HourlyAccumulator<'a> {
         samples.check(opts)?;
         let patches = sky_patches(sky.subdivision)?;
         let response = patch_response(&samples, occluders, &patches, opts, monitor)?;
+        Ok(Self::with_response(samples, occluders, sky, opts, response))
+    }
+
+    /// [`HourlyAccumulator::new`] of the samples `sight` was traced from along the patches of
+    /// `sky`'s subdivision, their responses read from it; the same numbers.
+    pub(crate) fn seen(
+        samples: WeightedSamples<'a>,
+        occluders: &'a Bvh,
+        sky: &SkyOptions,
+        opts: &RayOptions,
+        sight: &SkySight,
+    ) -> Result<Self, RadiationError> {
+        samples.check(opts)?;
+        let patches = sky_patches(sky.subdivision)?;
+        sight.check(patches.len(), samples.points.len())?;
+        let response = patch_response_seen(&samples, &patches, opts, sight);
+        Ok(Self::with_response(
+            samples,
+            Some(occluders),
+            sky,
+            opts,
+            response,
+        ))
+    }
+
+    fn with_response(
+        samples: WeightedSamples<'a>,
+        occluders: Option<&'a Bvh>,
+        sky: &SkyOptions,
+        opts: &RayOptions,
+        response: Vec<f64>,
+    ) -> Self {
         let ground_view = samples
             .normals
             .iter()
             .zip(samples.weights)
             .map(|(n, w)| w * 0.5 * (1.0 - n[2].clamp(-1.0, 1.0)))
             .sum();
-        Ok(HourlyAccumulator {
+        HourlyAccumulator {
             samples,
             occluders,
             offset_m: opts.offset_m,
@@ -1063,7 +1281,7 @@ impl<'a> HourlyAccumulator<'a> {
             ground_view,
             hourly: Vec::new(),
             suns: Vec::new(),
-        })
+        }
     }
 
     /// Adds the diffuse (and patch-direct) and ground parts of one hour; the hour's sun is kept

@@ -6,13 +6,13 @@ use thiserror::Error;
 
 use super::interreflection::{ray_count, reflected_on_points, Reflection, Underside};
 use super::{
-    face_samples, irradiation_at_monitored, Enclosure, HourlyAccumulator, RadiationError,
-    RayOptions, WeightedSamples,
+    face_samples, irradiation_at_monitored, irradiation_seen, Enclosure, HourlyAccumulator,
+    RadiationError, RayOptions, SkySight, WeightedSamples,
 };
 use crate::kernels::analysis::enclosure::{enclosure, faces_up};
 use crate::kernels::analysis::scene::{check_ray_budget, GridError, RayBudgetError, Scene};
 use crate::kernels::climate::sky::{
-    cumulative_sky_visiting, CumulativeSky, HourlyInput, SkyError, SkyOptions,
+    cumulative_sky_visiting, sky_patches, CumulativeSky, HourlyInput, SkyError, SkyOptions,
 };
 use crate::kernels::geometry::mesh::Mesh;
 use crate::kernels::monitor::{Cancelled, Monitor};
@@ -197,22 +197,28 @@ pub fn analyse(
         .iter()
         .map(|a| a / roof_area.max(f64::MIN_POSITIVE))
         .collect();
-    let mut roof_hours = if options.roof_series {
-        let roof = WeightedSamples {
-            points: &samples.centroids,
-            normals: &samples.normals,
-            weights: &roof_weights,
-        };
-        Some(HourlyAccumulator::new(
-            roof,
-            Some(&scene.bvh),
-            &options.sky,
+    let roof = WeightedSamples {
+        points: &samples.centroids,
+        normals: &samples.normals,
+        weights: &roof_weights,
+    };
+    // The roof's hourly series and the triangles' irradiation trace the same rays from the
+    // same points: once.
+    let sky_patches = sky_patches(options.sky.subdivision).map_err(RadiationError::from)?;
+    let roof_sight = match options.roof_series {
+        true => Some(SkySight::new(
+            &roof,
+            &scene.bvh,
+            &sky_patches,
             rays,
             monitor,
-        )?)
-    } else {
-        None
+        )?),
+        false => None,
     };
+    let mut roof_hours = roof_sight
+        .as_ref()
+        .map(|sight| HourlyAccumulator::seen(roof, &scene.bvh, &options.sky, rays, sight))
+        .transpose()?;
     let cumulative = cumulative_sky_visiting(
         input,
         &options.sky,
@@ -231,15 +237,27 @@ pub fn analyse(
         e => ShellRadiationError::Weather(e),
     })?;
     monitor.checkpoint()?;
-    let on_tris = irradiation_at_monitored(
-        &samples.centroids,
-        &samples.normals,
-        Some(&scene.bvh),
-        &cumulative,
-        rays,
-        None,
-        monitor,
-    )?;
+    let (centroids, normals) = (&samples.centroids, &samples.normals);
+    let on_tris = match roof_sight {
+        Some(sight) => irradiation_seen(
+            centroids,
+            normals,
+            &scene.bvh,
+            &cumulative,
+            rays,
+            sight,
+            monitor,
+        )?,
+        None => irradiation_at_monitored(
+            centroids,
+            normals,
+            Some(&scene.bvh),
+            &cumulative,
+            rays,
+            None,
+            monitor,
+        )?,
+    };
     monitor.progress(0.5, "grid under the shell");
     monitor.checkpoint()?;
     let faces = PerFace::of(shell.face_count(), &face_of, &on_tris, &samples.areas_m2);

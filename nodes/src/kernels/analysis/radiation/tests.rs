@@ -723,3 +723,103 @@ fn the_walls_seen_from_a_point_give_the_plain_factor() {
         "{attenuated} of {rays}"
     );
 }
+
+#[test]
+fn a_sky_traced_once_for_the_roof_gives_the_plain_irradiation_and_patch_responses() {
+    // The fast path against the plain one it replaces, bit for bit: a wavy roof whose crests
+    // shade its troughs, a block beside it, its triangles' centroids as the samples, the patch
+    // sky alone and with the suns: 580 rays a sample are counted along rings, 145 from a few
+    // samples go through the tree, from all of them as parallel rays.
+    let n = 12;
+    let mut v = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (2.0 * i as f64, 2.0 * j as f64);
+            v.push([x, y, 4.0 + 1.5 * (x / 2.5).sin() * (y / 4.0).cos()]);
+        }
+    }
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut t = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    let roof = t.len();
+    let o = v.len() as u32;
+    v.extend([
+        [26.0, 4.0, 0.0],
+        [30.0, 4.0, 0.0],
+        [30.0, 20.0, 12.0],
+        [26.0, 20.0, 12.0],
+    ]);
+    t.extend([[o, o + 1, o + 2], [o, o + 2, o + 3]]);
+    let bvh = Bvh::build(&v, &t).unwrap();
+    let samples = face_samples(&v, &t[..roof]).unwrap();
+    let area: f64 = samples.areas_m2.iter().sum();
+    let weights: Vec<f64> = samples.areas_m2.iter().map(|a| a / area).collect();
+    let w = weather();
+    for (direct, k, few) in [
+        (DirectMode::Patches { nearest: 3 }, 2, 7),
+        (DirectMode::Sun, 2, 7),
+        (DirectMode::Patches { nearest: 1 }, 1, 7),
+    ] {
+        let options = sky_options(SkySubdivision::Tregenza, direct);
+        let cumulative = cumulative_sky(&w.input(), &options).unwrap();
+        let opts = RayOptions {
+            rays_per_patch_axis: k,
+            offset_m: 1e-3,
+        };
+        for count in [few, samples.centroids.len()] {
+            let (points, normals) = (&samples.centroids[..count], &samples.normals[..count]);
+            let s = WeightedSamples {
+                points,
+                normals,
+                weights: &weights[..count],
+            };
+            let sight = SkySight::new(&s, &bvh, &cumulative.patches, &opts, &Unmonitored).unwrap();
+            let plain = patch_response(&s, Some(&bvh), &cumulative.patches, &opts, &Unmonitored);
+            let seen = patch_response_seen(&s, &cumulative.patches, &opts, &sight);
+            assert_eq!(plain.unwrap(), seen, "{direct:?} x {k}, {count} samples");
+            let open = patch_response(&s, None, &cumulative.patches, &opts, &Unmonitored).unwrap();
+            assert!(
+                seen.iter().zip(&open).any(|(a, b)| a < b),
+                "some rays blocked"
+            );
+            let plain = irradiation_at(points, normals, Some(&bvh), &cumulative, &opts, None);
+            let seen = irradiation_seen(
+                points,
+                normals,
+                &bvh,
+                &cumulative,
+                &opts,
+                sight,
+                &Unmonitored,
+            );
+            assert_eq!(
+                plain.unwrap(),
+                seen.unwrap(),
+                "{direct:?} x {k}, {count} samples"
+            );
+        }
+        // A sight traced for other samples is refused, not read.
+        let s = WeightedSamples {
+            points: &samples.centroids[..3],
+            normals: &samples.normals[..3],
+            weights: &weights[..3],
+        };
+        let sight = SkySight::new(&s, &bvh, &cumulative.patches, &opts, &Unmonitored).unwrap();
+        let (points, normals) = (&samples.centroids[..100], &samples.normals[..100]);
+        let wrong = irradiation_seen(
+            points,
+            normals,
+            &bvh,
+            &cumulative,
+            &opts,
+            sight,
+            &Unmonitored,
+        );
+        assert_eq!(wrong, Err(RadiationError::SightMismatch));
+    }
+}
