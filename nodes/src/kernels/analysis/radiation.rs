@@ -493,20 +493,24 @@ pub(crate) struct SkySight {
 
 impl SkySight {
     /// The rays from `samples` along the cells of `patches` (`opts.rays_per_patch_axis` a
-    /// side), each traced to infinity where it leaves the sample's front side.
+    /// side), each traced to infinity where it leaves the sample's front side; `None` when
+    /// their table would pass [`MAX_TABLE_BITS`] (then trace them where they are read).
     pub(crate) fn new(
         samples: &WeightedSamples,
         occluders: &Bvh,
         patches: &[SkyPatch],
         opts: &RayOptions,
         monitor: &dyn Monitor,
-    ) -> Result<SkySight, RadiationError> {
+    ) -> Result<Option<SkySight>, RadiationError> {
         samples.check(opts)?;
         check_rays_per_patch(opts.rays_per_patch_axis)?;
         let (mut dirs, mut first_cell) = (Vec::new(), Vec::with_capacity(patches.len()));
         for p in patches {
             first_cell.push(dirs.len());
             dirs.extend(p.cells(opts.rays_per_patch_axis).into_iter().map(|c| c.0));
+        }
+        if dirs.len().saturating_mul(samples.points.len()) > MAX_TABLE_BITS {
+            return Ok(None);
         }
         let origins: Vec<[f64; 3]> = (0..samples.points.len())
             .map(|i| samples.origin(i, opts.offset_m))
@@ -516,7 +520,8 @@ impl SkySight {
         let table = match SightPlan::any_hits(occluders, &dirs, &origins, facing, monitor)? {
             SightPlan::Table(table) => table,
             plan => {
-                // Answered origin by origin: gathered into rows per direction.
+                // Answered origin by origin, a bit per direction: gathered into rows per
+                // direction.
                 let per_origin = par_map_polled(
                     origins.len(),
                     dirs.len(),
@@ -524,22 +529,25 @@ impl SkySight {
                     || Sightlines::new(occluders, &plan),
                     |sightlines, p| {
                         let mut blocked = sightlines.from(p, origins[p], |j| facing(j, p));
-                        let seen: Vec<bool> = (0..dirs.len())
-                            .map(|j| facing(j, p).is_some() && blocked(j, dirs[j]))
-                            .collect();
-                        seen
+                        let mut bits = vec![0u64; dirs.len().div_ceil(64)];
+                        for (j, &d) in dirs.iter().enumerate() {
+                            if facing(j, p).is_some() && blocked(j, d) {
+                                bits[j / 64] |= 1 << (j % 64);
+                            }
+                        }
+                        bits
                     },
                 )?;
                 let mut rows = vec![vec![0u64; origins.len().div_ceil(64)]; dirs.len()];
-                for (p, seen) in per_origin.iter().enumerate() {
-                    for (row, _) in rows.iter_mut().zip(seen).filter(|(_, b)| **b) {
-                        row[p / 64] |= 1 << (p % 64);
+                for (p, bits) in per_origin.iter().enumerate() {
+                    for (j, row) in rows.iter_mut().enumerate() {
+                        row[p / 64] |= (bits[j / 64] >> (j % 64) & 1) << (p % 64);
                     }
                 }
                 HitTable { rows }
             }
         };
-        Ok(SkySight { table, first_cell })
+        Ok(Some(SkySight { table, first_cell }))
     }
 
     /// Traced for `patches` patches and `points` samples, as asked (else an error: a caller's

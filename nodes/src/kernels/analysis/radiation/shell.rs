@@ -206,19 +206,26 @@ pub fn analyse(
     // same points: once.
     let sky_patches = sky_patches(options.sky.subdivision).map_err(RadiationError::from)?;
     let roof_sight = match options.roof_series {
-        true => Some(SkySight::new(
-            &roof,
+        true => SkySight::new(&roof, &scene.bvh, &sky_patches, rays, monitor)?,
+        false => None,
+    };
+    let mut roof_hours = match (options.roof_series, &roof_sight) {
+        (true, Some(sight)) => Some(HourlyAccumulator::seen(
+            roof,
             &scene.bvh,
-            &sky_patches,
+            &options.sky,
+            rays,
+            sight,
+        )?),
+        (true, None) => Some(HourlyAccumulator::new(
+            roof,
+            Some(&scene.bvh),
+            &options.sky,
             rays,
             monitor,
         )?),
-        false => None,
+        (false, _) => None,
     };
-    let mut roof_hours = roof_sight
-        .as_ref()
-        .map(|sight| HourlyAccumulator::seen(roof, &scene.bvh, &options.sky, rays, sight))
-        .transpose()?;
     let cumulative = cumulative_sky_visiting(
         input,
         &options.sky,

@@ -778,7 +778,9 @@ fn a_sky_traced_once_for_the_roof_gives_the_plain_irradiation_and_patch_response
                 normals,
                 weights: &weights[..count],
             };
-            let sight = SkySight::new(&s, &bvh, &cumulative.patches, &opts, &Unmonitored).unwrap();
+            let sight = SkySight::new(&s, &bvh, &cumulative.patches, &opts, &Unmonitored)
+                .unwrap()
+                .expect("a small table");
             let plain = patch_response(&s, Some(&bvh), &cumulative.patches, &opts, &Unmonitored);
             let seen = patch_response_seen(&s, &cumulative.patches, &opts, &sight);
             assert_eq!(plain.unwrap(), seen, "{direct:?} x {k}, {count} samples");
@@ -809,7 +811,9 @@ fn a_sky_traced_once_for_the_roof_gives_the_plain_irradiation_and_patch_response
             normals: &samples.normals[..3],
             weights: &weights[..3],
         };
-        let sight = SkySight::new(&s, &bvh, &cumulative.patches, &opts, &Unmonitored).unwrap();
+        let sight = SkySight::new(&s, &bvh, &cumulative.patches, &opts, &Unmonitored)
+            .unwrap()
+            .expect("a small table");
         let (points, normals) = (&samples.centroids[..100], &samples.normals[..100]);
         let wrong = irradiation_seen(
             points,
