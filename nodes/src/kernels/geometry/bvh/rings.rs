@@ -39,7 +39,7 @@ use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector3;
 
-use super::{intersect, l1, Bvh, FanTracer, RayFan};
+use super::{l1, Bvh, FanTracer, RayFan, T_MIN_M};
 
 /// Angular distance, rad, within which a ray is traced through the tree instead of counted, for
 /// a silhouette no nearer the origin than its triangles' size: a thousand times the tree test's
@@ -551,7 +551,8 @@ impl<'a> RingTracer<'a> {
     }
 
     /// The tree's hit of ray `i` on triangle `k` (tree order), when the ray lies inside it by
-    /// more than [`WALK_MARGIN`] of its barycentric coordinates.
+    /// more than [`WALK_MARGIN`] of its barycentric coordinates (the tree's test, `intersect`,
+    /// then accepts it at this distance).
     fn hit_inside(&self, k: usize, i: usize) -> Option<(f64, usize)> {
         let (o, d) = (self.origin, self.plan.dirs[i]);
         let tri = &self.bvh.tris[k];
@@ -559,13 +560,15 @@ impl<'a> RingTracer<'a> {
         let p = d3.cross(&tri.e2);
         let det = tri.e1.dot(&p);
         let s = o3 - tri.v0;
-        let u = s.dot(&p) / det;
-        let v = d3.dot(&s.cross(&tri.e1)) / det;
+        let q = s.cross(&tri.e1);
+        let (u, v) = (s.dot(&p) / det, d3.dot(&q) / det);
         let m = WALK_MARGIN;
         if !(u > m && v > m && u + v < 1.0 - m) {
             return None;
         }
-        intersect(tri, o, d, f64::INFINITY).map(|t| (t, k))
+        // The distance as the tree's test computes it, to the same bits.
+        let t = tri.e2.dot(&q) * (1.0 / det);
+        (t > T_MIN_M).then_some((t, k))
     }
 
     /// `hit[i]`: whether the ray `origin + t d_i`, `T_MIN_M < t < t_max(i)`, hits a triangle
