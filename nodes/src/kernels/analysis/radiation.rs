@@ -423,17 +423,8 @@ pub(crate) fn irradiation_seen(
     sight: SkySight,
     monitor: &dyn Monitor,
 ) -> Result<Vec<f64>, RadiationError> {
-    let sight = Some(sight);
-    irradiation(
-        points,
-        normals,
-        Some(occluders),
-        sky,
-        opts,
-        None,
-        sight,
-        monitor,
-    )
+    let (occluders, sight) = (Some(occluders), Some(sight));
+    irradiation(points, normals, occluders, sky, opts, None, sight, monitor)
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -478,8 +478,8 @@ impl<'a> RingTracer<'a> {
                     .map(|(t, k)| (t, self.bvh.order[k] as usize));
             }
         }
-        // The triangle the last ray's walk ended on (tree order), and the first of each ring:
-        // where a ray's walk starts when its own from the last origin is not known.
+        // Where the next ray's walk starts: the triangle (tree order) of the last ray's hit on
+        // this ring, or, for a ring's first ray, that of the ring below's first.
         let (mut last, mut ring_first) = (None, None);
         for ring in &plan.rings {
             last = ring_first.or(last);
