@@ -1510,4 +1510,56 @@ mod tests {
             origins.len()
         );
     }
+
+    /// The ring direction nearest altitude sine `z` and azimuth `phi` among those of no length
+    /// limit in [`compare`] (`i % 23 > 1`) on a ring of `plan`.
+    fn ring_ray(plan: &SkyRings, dirs: &[[f64; 3]], z: f64, phi: f64) -> usize {
+        (0..dirs.len())
+            .filter(|&i| i % 23 > 1 && plan.position[i] != u32::MAX)
+            .min_by(|&a, &b| {
+                let f = |d: [f64; 3]| (d[2].abs() - z).abs() + (d[1].atan2(d[0]) - phi).abs();
+                f(dirs[a]).total_cmp(&f(dirs[b]))
+            })
+            .expect("a ray on a ring")
+    }
+
+    #[test]
+    #[ignore = "the walk takes the sliver, the tree its large neighbour: WALK_MARGIN is relative to the sliver's own size"]
+    fn a_ray_just_inside_a_sliver_within_its_large_neighbours_widening() {
+        // A sliver 1e-3 m wide and 100 m long on the edge y = 5 of a 55 m triangle tilted up
+        // away from it. The tree widens the large triangle across the shared edge by 1e-10 of
+        // its 55 m height, 5.5e-9 m; a ray through the sliver 5e-10 m inside that edge (5e-7 of
+        // the sliver's own width, past the walk's barycentric margin) meets the large
+        // triangle's plane first, 4.5e-11 m lower: the tree's closest hit is the large one.
+        let (e1, e2) = ([-50.0, 5.0, 3.0], [50.0, 5.0, 3.0]);
+        let (s, q, r) = ([0.0, 5.0 + 1e-3, 3.0], [0.0, -50.0, 8.0], [0.0, 60.0, 3.0]);
+        let mut v = vec![e1, e2, s, q, r];
+        let t = vec![[0, 1, 3], [0, 1, 2], [0, 2, 4], [2, 1, 4]];
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let p = [-20.0, 5.0 + 5e-10, 3.0];
+        for mirrored in [false, true] {
+            if mirrored {
+                for x in &mut v {
+                    x[2] = 6.0 - x[2];
+                }
+            }
+            let bvh = Bvh::build(&v, &t).unwrap();
+            let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+            let dirs = if mirrored { &below } else { &dirs };
+            let plan = SkyRings::new(&bvh, dirs).unwrap();
+            let i = ring_ray(&plan, dirs, 0.6, 1.2);
+            let d = dirs[i];
+            let o = [p[0] - 4.0 * d[0], p[1] - 4.0 * d[1], p[2] - 4.0 * d[2]];
+            let tree = bvh.closest_hit(o, d, f64::INFINITY);
+            assert_eq!(tree.map(|h| h.1), Some(0), "the tree takes the large triangle");
+            let mut tracer = RingTracer::new(&plan, &bvh);
+            let mut closest = Vec::new();
+            tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
+            eprintln!(
+                "sliver (mirrored {mirrored}): fanned {}, walked {}, ray {i} {:?} tree {tree:?}",
+                tracer.fanned, tracer.walked, closest[i]
+            );
+            assert_eq!(closest[i], tree, "ray {i} {d:?} from {o:?}, mirrored {mirrored}");
+        }
+    }
 }
