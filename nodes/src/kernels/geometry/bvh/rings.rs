@@ -60,7 +60,8 @@ const MIN_RING: usize = 4;
 /// Most steps of the walk across the triangles to a ray's one layer (past it, the tree).
 const WALK_STEPS: usize = 64;
 /// Barycentric margin within which a ray's one layer is left to the tree: a ray that near an
-/// edge of its triangle may be hit by the tree's widening of the triangle across the edge.
+/// edge of its triangle may be missed by the tree's test of it. (The neighbours' widening
+/// across its edges is kept off by an angular margin, as round a silhouette.)
 const WALK_MARGIN: f64 = 1e-7;
 /// No neighbour across an edge: a boundary, or an edge of more than two triangles.
 const NO_TRIANGLE: u32 = u32::MAX;
@@ -88,6 +89,9 @@ struct Edges {
     /// corners (the tree's widening of any of them may reach past the edge), m.
     length: Vec<f64>,
     size: Vec<f64>,
+    /// Per triangle, the longest edge of the triangles round its three corners, m: those whose
+    /// widening may reach across its edges.
+    reach: Vec<f64>,
 }
 
 impl Edges {
@@ -177,6 +181,10 @@ impl Edges {
             .iter()
             .map(|&[a, b]| (points[b as usize] - points[a as usize]).norm())
             .collect();
+        let reach = tris
+            .iter()
+            .map(|t| t.iter().map(|&p| at_point[p as usize]).fold(0.0, f64::max))
+            .collect();
         Some(Edges {
             points,
             tris,
@@ -188,6 +196,7 @@ impl Edges {
             neighbours,
             length,
             size,
+            reach,
         })
     }
 }
@@ -527,11 +536,8 @@ impl<'a> RingTracer<'a> {
             let [a, b, c] = t.map(|p| &self.w[p as usize]);
             // The ray is beyond edge j where the cone over the edge turns it out: the triple
             // product of the edge's ends and the ray, with the triangle's orientation.
-            let beyond = [
-                s * a.cross(b).dot(&d),
-                s * b.cross(c).dot(&d),
-                s * c.cross(a).dot(&d),
-            ];
+            let cones = [a.cross(b), b.cross(c), c.cross(a)];
+            let beyond = cones.map(|n| s * n.dot(&d));
             let (j, least) = beyond
                 .iter()
                 .copied()
@@ -539,7 +545,18 @@ impl<'a> RingTracer<'a> {
                 .min_by(|x, y| x.1.total_cmp(&y.1))
                 .expect("three edges");
             if least > 0.0 {
-                return self.hit_inside(k, i);
+                // The tree's widening of a triangle round a corner reaches across the edges:
+                // the ray must be as far from each as from a silhouette ([`NEAR_RAD`], grown
+                // by their size over the edge's distance). `beyond / |n|` is the sine of the
+                // ray's angle to the edge's plane through the origin, `|n| / length` that
+                // distance.
+                let ends = [(a, b), (b, c), (c, a)];
+                let clear = (0..3).all(|j| {
+                    let length = (ends[j].1 - ends[j].0).norm();
+                    let n = cones[j].norm();
+                    beyond[j] > NEAR_RAD * (edges.reach[k] * length).max(n)
+                });
+                return clear.then(|| self.hit_inside(k, i)).flatten();
             }
             let next = edges.neighbours[k][j];
             if next == NO_TRIANGLE {
@@ -1524,7 +1541,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "the walk takes the sliver, the tree its large neighbour: WALK_MARGIN is relative to the sliver's own size"]
     fn a_ray_just_inside_a_sliver_within_its_large_neighbours_widening() {
         // A sliver 1e-3 m wide and 100 m long on the edge y = 5 of a 55 m triangle tilted up
         // away from it. The tree widens the large triangle across the shared edge by 1e-10 of
