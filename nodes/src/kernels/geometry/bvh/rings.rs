@@ -1567,7 +1567,11 @@ mod tests {
             let d = dirs[i];
             let o = [p[0] - 4.0 * d[0], p[1] - 4.0 * d[1], p[2] - 4.0 * d[2]];
             let tree = bvh.closest_hit(o, d, f64::INFINITY);
-            assert_eq!(tree.map(|h| h.1), Some(0), "the tree takes the large triangle");
+            assert_eq!(
+                tree.map(|h| h.1),
+                Some(0),
+                "the tree takes the large triangle"
+            );
             let mut tracer = RingTracer::new(&plan, &bvh);
             let mut closest = Vec::new();
             tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
@@ -1575,7 +1579,203 @@ mod tests {
                 "sliver (mirrored {mirrored}): fanned {}, walked {}, ray {i} {:?} tree {tree:?}",
                 tracer.fanned, tracer.walked, closest[i]
             );
-            assert_eq!(closest[i], tree, "ray {i} {d:?} from {o:?}, mirrored {mirrored}");
+            assert_eq!(
+                closest[i], tree,
+                "ray {i} {d:?} from {o:?}, mirrored {mirrored}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_double_skinned_vault_over_a_floor_from_between_and_beside_its_skins() {
+        // Two skins 1e-3 m apart (counts of 2 where rounding might say 1) over a floor, and
+        // origins between the skins, 1e-3 m under the inner one and over the outer one: rays
+        // up and (mirrored) down to the floor, any and closest hits.
+        let (mut v, mut t) = vault(12, 18, 3.0, 6.0);
+        append(&mut v, &mut t, vault(12, 18, 3.0 + 1e-3, 6.0));
+        append(&mut v, &mut t, grid(6, 10.0, -6.0, -6.0, 0.0));
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let n = 12 * 18 * 2;
+        let mut origins = Vec::new();
+        for k in (0..n).step_by(29) {
+            let [a, b, c] = t[k].map(|i| Vector3::from(v[i as usize]));
+            let m = (a + b + c) / 3.0;
+            for dz in [-1e-3, 5e-4, 2e-3] {
+                origins.push([m.x, m.y, m.z + dz]);
+            }
+        }
+        let (fanned, blocked, total) = compare(&bvh, &sky(SkySubdivision::Tregenza, 2), &origins);
+        eprintln!(
+            "double skin: fanned {fanned} of {}, blocked {blocked} of {total}",
+            origins.len()
+        );
+    }
+
+    #[test]
+    fn a_heimberg_like_shell_at_lv95_from_just_inside_looking_down() {
+        // A curved shell at LV95 coordinates over a floor, origins 1e-3 m inside its
+        // underside at its faces' centroids: the underside's view of the floor (rays down,
+        // the mirrored scene) and of the shell (rays up).
+        let (mut v, mut t) = vault(16, 24, 0.5, 8.0);
+        append(&mut v, &mut t, grid(8, 8.0, -8.0, -8.0, 0.0));
+        let shift = [2.6e6, 1.2e6, 560.0];
+        for p in &mut v {
+            for k in 0..3 {
+                p[k] += shift[k];
+            }
+        }
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for k in (0..16 * 24 * 2).step_by(17) {
+            let [a, b, c] = t[k].map(|i| Vector3::from(v[i as usize]));
+            let n = (b - a).cross(&(c - a)).normalize();
+            let m = (a + b + c) / 3.0;
+            origins.push((m - 1e-3 * n.z.signum() * n).into());
+        }
+        let (fanned, blocked, total) =
+            compare(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
+        eprintln!(
+            "Heimberg-like at LV95: fanned {fanned} of {}, blocked {blocked} of {total}",
+            origins.len()
+        );
+    }
+
+    #[test]
+    fn a_mirrored_ring_through_silhouette_vertices_at_its_exact_altitude() {
+        // The grid roof seen from above: from (a, y, 3 + c) with a^2 + b^2 = c^2 the free
+        // edge's vertices (0, y +- b, 3) lie exactly 45 degrees below, on a ring of the
+        // mirrored MF:2 sky split 2.
+        let (v, t) = grid(12, 1.0, 0.0, 0.0, 3.0);
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for (a, c) in [(3.0, 5.0), (4.0, 5.0)] {
+            for y in 4..=8 {
+                origins.push([a, y as f64, 3.0 + c]);
+            }
+        }
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+        assert!(below.iter().any(|d| (d[2] + 0.5f64.sqrt()).abs() < 1e-15));
+        let (fanned, ..) = compare(&bvh, &dirs, &origins);
+        eprintln!(
+            "mirrored ring through vertices: fanned {fanned} of {}",
+            origins.len()
+        );
+    }
+
+    #[test]
+    fn mixed_winding_from_just_under_and_over_its_faces() {
+        // A vault whose every other triangle is wound the other way, origins 1e-5 m and
+        // 1e-2 m under and over its faces: closest hits walk across edges whose triangles'
+        // orientations disagree.
+        let (v, t) = vault(12, 18, 3.0, 6.0);
+        let t: Vec<[u32; 3]> = t
+            .iter()
+            .enumerate()
+            .map(|(k, &[a, b, c])| if k % 2 == 0 { [a, c, b] } else { [a, b, c] })
+            .collect();
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for k in (0..t.len()).step_by(23) {
+            let [a, b, c] = t[k].map(|i| Vector3::from(v[i as usize]));
+            let m = (a + b + c) / 3.0;
+            for dz in [-1e-2, -1e-5, 1e-5, 1e-2] {
+                origins.push([m.x, m.y, m.z + dz]);
+            }
+        }
+        let (fanned, ..) = compare(&bvh, &sky(SkySubdivision::Tregenza, 2), &origins);
+        eprintln!("mixed winding: fanned {fanned} of {}", origins.len());
+    }
+
+    #[test]
+    fn closest_and_any_hits_limited_exactly_at_the_one_layer() {
+        // Each ray's limit at its own closest hit (the tree: no hit, t < t_max is strict) or
+        // one ulp past it (the hit), up under a vault and down over a floor.
+        let (mut v, mut t) = vault(12, 18, 3.0, 6.0);
+        append(&mut v, &mut t, grid(6, 10.0, -6.0, -6.0, 0.0));
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let dirs = sky(SkySubdivision::Tregenza, 2);
+        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+        let mut rnd = lcg(41);
+        let origins: Vec<[f64; 3]> = (0..12)
+            .map(|_| [rnd() * 48.0, rnd() * 72.0, 0.5 + rnd() * 2.0])
+            .collect();
+        let (mut hits, mut closest, mut any) = (0, Vec::new(), Vec::new());
+        for dirs in [&dirs, &below] {
+            let plan = SkyRings::new(&bvh, dirs).unwrap();
+            let mut tracer = RingTracer::new(&plan, &bvh);
+            for &o in &origins {
+                let at: Vec<Option<f64>> = dirs
+                    .iter()
+                    .map(|&d| bvh.closest_hit(o, d, f64::INFINITY).map(|h| h.0))
+                    .collect();
+                for past in [false, true] {
+                    let limit = |i: usize| match (at[i], past) {
+                        (Some(t), true) => Some(f64::from_bits(t.to_bits() + 1)),
+                        (Some(t), false) => Some(t),
+                        (None, _) => Some(1.0 + i as f64 % 7.0),
+                    };
+                    tracer.closest_hits(o, limit, &mut closest);
+                    tracer.any_hits(o, limit, &mut any);
+                    for (i, &d) in dirs.iter().enumerate() {
+                        let t_max = limit(i).unwrap();
+                        let tree = bvh.closest_hit(o, d, t_max);
+                        assert_eq!(closest[i], tree, "{o:?} {i} past {past}");
+                        assert_eq!(any[i], bvh.any_hit(o, d, t_max), "{o:?} {i} past {past}");
+                        hits += usize::from(tree.is_some());
+                    }
+                }
+            }
+            assert!(tracer.walked > 0);
+        }
+        assert!(hits > 0);
+    }
+
+    #[test]
+    fn rays_exactly_through_an_inner_vertex_and_along_an_inner_edge() {
+        // Rays aimed at a grid roof's inner vertices and edge midpoints from 1 .. 4 m below
+        // and (mirrored) above: the walk meets a ray on its triangles' edges.
+        let (v, t) = grid(12, 1.0, 0.0, 0.0, 3.0);
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+        for (dirs, side) in [(&dirs, -1.0), (&below, 1.0)] {
+            let plan = SkyRings::new(&bvh, dirs).unwrap();
+            let mut tracer = RingTracer::new(&plan, &bvh);
+            let mut closest = Vec::new();
+            let mut checked = 0;
+            for (k, &(phi, z)) in [(0.4, 0.5), (1.9, 0.7), (3.3, 0.3), (5.0, 0.85)]
+                .iter()
+                .enumerate()
+            {
+                let i = ring_ray(&plan, dirs, z, phi - PI);
+                let d = dirs[i];
+                for p in [
+                    [6.0, 6.0, 3.0],
+                    [5.5, 7.0, 3.0],
+                    [4.0, 4.5, 3.0],
+                    [7.5, 7.5, 3.0],
+                ] {
+                    let s = (1.0 + k as f64) / d[2].abs();
+                    let o = [p[0] - s * d[0], p[1] - s * d[1], p[2] - s * d[2]];
+                    assert!((o[2] - 3.0) * side > 0.0);
+                    tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
+                    for (j, &e) in dirs.iter().enumerate() {
+                        assert_eq!(
+                            closest[j],
+                            bvh.closest_hit(o, e, f64::INFINITY),
+                            "{o:?} {j}"
+                        );
+                    }
+                    assert!(closest[i].is_some());
+                    checked += 1;
+                }
+            }
+            eprintln!(
+                "through vertices and edges: {checked} origins, fanned {}, walked {}, left to \
+                 the tree {}",
+                tracer.fanned, tracer.walked, tracer.walks_failed
+            );
         }
     }
 }
