@@ -1778,4 +1778,46 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn rays_aimed_inside_slivers_of_every_width_beside_folded_large_triangles() {
+        // The sliver of the test above at widths 1e-2 .. 1e-5 m beside a neighbour 55 m high
+        // folded by 0.1 .. 0.5 up and down, its mirror image, and rays aimed 1e-11 .. 5e-9 m
+        // inside the shared edge (in and past the neighbour's widening, 5.5e-9 m) at points
+        // along it: every ray from those origins against the tree.
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+        let mut origins_total = 0;
+        for width in [1e-2, 1e-4, 1e-5] {
+            for slope in [-0.5, 0.1, 0.5] {
+                for mirrored in [false, true] {
+                    let z = |z: f64| if mirrored { 6.0 - z } else { z };
+                    let v = vec![
+                        [-50.0, 5.0, z(3.0)],
+                        [50.0, 5.0, z(3.0)],
+                        [0.0, 5.0 + width, z(3.0)],
+                        [0.0, -50.0, z(3.0 + 55.0 * slope)],
+                        [0.0, 60.0, z(3.0)],
+                    ];
+                    let t = vec![[0, 1, 3], [0, 1, 2], [0, 2, 4], [2, 1, 4]];
+                    let bvh = Bvh::build(&v, &t).unwrap();
+                    let rays = if mirrored { &below } else { &dirs };
+                    let plan = SkyRings::new(&bvh, rays).unwrap();
+                    let mut origins = Vec::new();
+                    for (k, &(zr, phi)) in [(0.3, -2.0), (0.6, 1.2), (0.9, 0.4)].iter().enumerate()
+                    {
+                        let d = rays[ring_ray(&plan, rays, zr, phi)];
+                        for delta in [1e-11, 1e-10, 1e-9, 5e-9] {
+                            let x = -30.0 + 20.0 * k as f64;
+                            let p = [x, 5.0 + delta, z(3.0)];
+                            origins.push([p[0] - 4.0 * d[0], p[1] - 4.0 * d[1], p[2] - 4.0 * d[2]]);
+                        }
+                    }
+                    origins_total += origins.len();
+                    compare(&bvh, &dirs, &origins);
+                }
+            }
+        }
+        assert_eq!(origins_total, 3 * 3 * 2 * 12);
+    }
 }
