@@ -1094,6 +1094,25 @@ mod tests {
         }
     }
 
+    /// The tracer's closest hits of every ray of no length limit from `o`, into `closest`,
+    /// checked against the tree's.
+    fn closest_as_the_tree(
+        tracer: &mut RingTracer,
+        bvh: &Bvh,
+        dirs: &[[f64; 3]],
+        o: [f64; 3],
+        closest: &mut Vec<Option<(f64, usize)>>,
+    ) {
+        tracer.closest_hits(o, |_| Some(f64::INFINITY), closest);
+        for (k, &d) in dirs.iter().enumerate() {
+            assert_eq!(
+                closest[k],
+                bvh.closest_hit(o, d, f64::INFINITY),
+                "{o:?} {k}"
+            );
+        }
+    }
+
     #[test]
     fn closest_hits_under_a_shell_are_found_by_walking_across_its_triangles() {
         // The gather of the underside's light: rays up from a grid under the vault, most
@@ -1109,15 +1128,8 @@ mod tests {
         for j in 0..18 {
             for i in 0..12 {
                 let o = [2.0 + 4.0 * i as f64, 2.0 + 4.0 * j as f64, 1.0];
-                tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
-                for (k, &d) in dirs.iter().enumerate() {
-                    assert_eq!(
-                        closest[k],
-                        bvh.closest_hit(o, d, f64::INFINITY),
-                        "{o:?} {k}"
-                    );
-                    hits += usize::from(closest[k].is_some());
-                }
+                closest_as_the_tree(&mut tracer, &bvh, &dirs, o, &mut closest);
+                hits += closest.iter().filter(|h| h.is_some()).count();
             }
         }
         assert!(tracer.fanned * 5 <= 216, "{}", tracer.fanned);
@@ -1514,13 +1526,16 @@ mod tests {
         let bvh = Bvh::build(&v, &t).unwrap();
         let mut origins = Vec::new();
         // (a, b, c) with a^2 + b^2 = c^2: from (a, y, 3 - c) the vertices (0, y +- b, 3) are at
-        // 45 degrees; for b = 4, y = 4 .. 8 keeps both on the edge.
+        // 45 degrees; for b = 4, y = 4 .. 8 keeps both on the edge. From (a, y, 3 + c) they are
+        // 45 degrees below, on a ring of the mirrored sky.
         for (a, c) in [(3.0, 5.0), (4.0, 5.0)] {
             for y in 4..=8 {
                 origins.push([a, y as f64, 3.0 - c]);
+                origins.push([a, y as f64, 3.0 + c]);
             }
         }
         let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        assert!(dirs.iter().any(|d| (d[2] - 0.5f64.sqrt()).abs() < 1e-15));
         let (fanned, ..) = compare(&bvh, &dirs, &origins);
         eprintln!(
             "ring through vertices: fanned {fanned} of {}",
@@ -1641,29 +1656,6 @@ mod tests {
     }
 
     #[test]
-    fn a_mirrored_ring_through_silhouette_vertices_at_its_exact_altitude() {
-        // The grid roof seen from above: from (a, y, 3 + c) with a^2 + b^2 = c^2 the free
-        // edge's vertices (0, y +- b, 3) lie exactly 45 degrees below, on a ring of the
-        // mirrored MF:2 sky split 2.
-        let (v, t) = grid(12, 1.0, 0.0, 0.0, 3.0);
-        let bvh = Bvh::build(&v, &t).unwrap();
-        let mut origins = Vec::new();
-        for (a, c) in [(3.0, 5.0), (4.0, 5.0)] {
-            for y in 4..=8 {
-                origins.push([a, y as f64, 3.0 + c]);
-            }
-        }
-        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
-        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
-        assert!(below.iter().any(|d| (d[2] + 0.5f64.sqrt()).abs() < 1e-15));
-        let (fanned, ..) = compare(&bvh, &dirs, &origins);
-        eprintln!(
-            "mirrored ring through vertices: fanned {fanned} of {}",
-            origins.len()
-        );
-    }
-
-    #[test]
     fn mixed_winding_from_just_under_and_over_its_faces() {
         // A vault whose every other triangle is wound the other way, origins 1e-5 m and
         // 1e-2 m under and over its faces: closest hits walk across edges whose triangles'
@@ -1759,14 +1751,7 @@ mod tests {
                     let s = (1.0 + k as f64) / d[2].abs();
                     let o = [p[0] - s * d[0], p[1] - s * d[1], p[2] - s * d[2]];
                     assert!((o[2] - 3.0) * side > 0.0);
-                    tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
-                    for (j, &e) in dirs.iter().enumerate() {
-                        assert_eq!(
-                            closest[j],
-                            bvh.closest_hit(o, e, f64::INFINITY),
-                            "{o:?} {j}"
-                        );
-                    }
+                    closest_as_the_tree(&mut tracer, &bvh, dirs, o, &mut closest);
                     assert!(closest[i].is_some());
                     checked += 1;
                 }
