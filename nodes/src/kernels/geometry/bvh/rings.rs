@@ -549,12 +549,14 @@ impl<'a> RingTracer<'a> {
                 // the ray must be as far from each as from a silhouette ([`NEAR_RAD`], grown
                 // by their size over the edge's distance). `beyond / |n|` is the sine of the
                 // ray's angle to the edge's plane through the origin, `|n| / length` that
-                // distance.
+                // distance; past the triple product's rounding, below 12 eps of its 1-norms.
                 let ends = [(a, b), (b, c), (c, a)];
+                let l1 = t.map(|p| self.l1[p as usize]);
                 let clear = (0..3).all(|j| {
                     let length = (ends[j].1 - ends[j].0).norm();
                     let n = cones[j].norm();
-                    beyond[j] > NEAR_RAD * (edges.reach[k] * length).max(n)
+                    let rounding = 1e-14 * l1[j] * l1[(j + 1) % 3];
+                    beyond[j] > NEAR_RAD * (edges.reach[k] * length).max(n) + rounding
                 });
                 return clear.then(|| self.hit_inside(k, i)).flatten();
             }
