@@ -60,7 +60,8 @@ const MIN_RING: usize = 4;
 /// Most steps of the walk across the triangles to a ray's one layer (past it, the tree).
 const WALK_STEPS: usize = 64;
 /// Barycentric margin within which a ray's one layer is left to the tree: a ray that near an
-/// edge of its triangle may be hit by the tree's widening of the triangle across the edge.
+/// edge of its triangle may be missed by the tree's test of it. (The neighbours' widening
+/// across its edges is kept off by an angular margin, as round a silhouette.)
 const WALK_MARGIN: f64 = 1e-7;
 /// No neighbour across an edge: a boundary, or an edge of more than two triangles.
 const NO_TRIANGLE: u32 = u32::MAX;
@@ -88,6 +89,9 @@ struct Edges {
     /// corners (the tree's widening of any of them may reach past the edge), m.
     length: Vec<f64>,
     size: Vec<f64>,
+    /// Per triangle, the longest edge of the triangles round its three corners, m: those whose
+    /// widening may reach across its edges.
+    reach: Vec<f64>,
 }
 
 impl Edges {
@@ -177,6 +181,10 @@ impl Edges {
             .iter()
             .map(|&[a, b]| (points[b as usize] - points[a as usize]).norm())
             .collect();
+        let reach = tris
+            .iter()
+            .map(|t| t.iter().map(|&p| at_point[p as usize]).fold(0.0, f64::max))
+            .collect();
         Some(Edges {
             points,
             tris,
@@ -188,6 +196,7 @@ impl Edges {
             neighbours,
             length,
             size,
+            reach,
         })
     }
 }
@@ -527,11 +536,8 @@ impl<'a> RingTracer<'a> {
             let [a, b, c] = t.map(|p| &self.w[p as usize]);
             // The ray is beyond edge j where the cone over the edge turns it out: the triple
             // product of the edge's ends and the ray, with the triangle's orientation.
-            let beyond = [
-                s * a.cross(b).dot(&d),
-                s * b.cross(c).dot(&d),
-                s * c.cross(a).dot(&d),
-            ];
+            let cones = [a.cross(b), b.cross(c), c.cross(a)];
+            let beyond = cones.map(|n| s * n.dot(&d));
             let (j, least) = beyond
                 .iter()
                 .copied()
@@ -539,7 +545,20 @@ impl<'a> RingTracer<'a> {
                 .min_by(|x, y| x.1.total_cmp(&y.1))
                 .expect("three edges");
             if least > 0.0 {
-                return self.hit_inside(k, i);
+                // The tree's widening of a triangle round a corner reaches across the edges:
+                // the ray must be as far from each as from a silhouette ([`NEAR_RAD`], grown
+                // by their size over the edge's distance). `beyond / |n|` is the sine of the
+                // ray's angle to the edge's plane through the origin, `|n| / length` that
+                // distance; past the triple product's rounding, below 12 eps of its 1-norms.
+                let ends = [(a, b), (b, c), (c, a)];
+                let l1 = t.map(|p| self.l1[p as usize]);
+                let clear = (0..3).all(|j| {
+                    let length = (ends[j].1 - ends[j].0).norm();
+                    let n = cones[j].norm();
+                    let rounding = 1e-14 * l1[j] * l1[(j + 1) % 3];
+                    beyond[j] > NEAR_RAD * (edges.reach[k] * length).max(n) + rounding
+                });
+                return clear.then(|| self.hit_inside(k, i)).flatten();
             }
             let next = edges.neighbours[k][j];
             if next == NO_TRIANGLE {
@@ -1080,6 +1099,25 @@ mod tests {
         }
     }
 
+    /// The tracer's closest hits of every ray of no length limit from `o`, into `closest`,
+    /// checked against the tree's.
+    fn closest_as_the_tree(
+        tracer: &mut RingTracer,
+        bvh: &Bvh,
+        dirs: &[[f64; 3]],
+        o: [f64; 3],
+        closest: &mut Vec<Option<(f64, usize)>>,
+    ) {
+        tracer.closest_hits(o, |_| Some(f64::INFINITY), closest);
+        for (k, &d) in dirs.iter().enumerate() {
+            assert_eq!(
+                closest[k],
+                bvh.closest_hit(o, d, f64::INFINITY),
+                "{o:?} {k}"
+            );
+        }
+    }
+
     #[test]
     fn closest_hits_under_a_shell_are_found_by_walking_across_its_triangles() {
         // The gather of the underside's light: rays up from a grid under the vault, most
@@ -1095,15 +1133,8 @@ mod tests {
         for j in 0..18 {
             for i in 0..12 {
                 let o = [2.0 + 4.0 * i as f64, 2.0 + 4.0 * j as f64, 1.0];
-                tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
-                for (k, &d) in dirs.iter().enumerate() {
-                    assert_eq!(
-                        closest[k],
-                        bvh.closest_hit(o, d, f64::INFINITY),
-                        "{o:?} {k}"
-                    );
-                    hits += usize::from(closest[k].is_some());
-                }
+                closest_as_the_tree(&mut tracer, &bvh, &dirs, o, &mut closest);
+                hits += closest.iter().filter(|h| h.is_some()).count();
             }
         }
         assert!(tracer.fanned * 5 <= 216, "{}", tracer.fanned);
@@ -1500,17 +1531,283 @@ mod tests {
         let bvh = Bvh::build(&v, &t).unwrap();
         let mut origins = Vec::new();
         // (a, b, c) with a^2 + b^2 = c^2: from (a, y, 3 - c) the vertices (0, y +- b, 3) are at
-        // 45 degrees; for b = 4, y = 4 .. 8 keeps both on the edge.
+        // 45 degrees; for b = 4, y = 4 .. 8 keeps both on the edge. From (a, y, 3 + c) they are
+        // 45 degrees below, on a ring of the mirrored sky.
         for (a, c) in [(3.0, 5.0), (4.0, 5.0)] {
             for y in 4..=8 {
                 origins.push([a, y as f64, 3.0 - c]);
+                origins.push([a, y as f64, 3.0 + c]);
             }
         }
         let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        assert!(dirs.iter().any(|d| (d[2] - 0.5f64.sqrt()).abs() < 1e-15));
         let (fanned, ..) = compare(&bvh, &dirs, &origins);
         eprintln!(
             "ring through vertices: fanned {fanned} of {}",
             origins.len()
         );
+    }
+
+    /// The ring direction nearest altitude sine `z` and azimuth `phi` among those of no length
+    /// limit in [`compare`] (`i % 23 > 1`) on a ring of `plan`.
+    fn ring_ray(plan: &SkyRings, dirs: &[[f64; 3]], z: f64, phi: f64) -> usize {
+        (0..dirs.len())
+            .filter(|&i| i % 23 > 1 && plan.position[i] != u32::MAX)
+            .min_by(|&a, &b| {
+                let f = |d: [f64; 3]| (d[2].abs() - z).abs() + (d[1].atan2(d[0]) - phi).abs();
+                f(dirs[a]).total_cmp(&f(dirs[b]))
+            })
+            .expect("a ray on a ring")
+    }
+
+    #[test]
+    fn a_ray_just_inside_a_sliver_within_its_large_neighbours_widening() {
+        // A sliver 1e-3 m wide and 100 m long on the edge y = 5 of a 55 m triangle tilted up
+        // away from it. The tree widens the large triangle across the shared edge by 1e-10 of
+        // its 55 m height, 5.5e-9 m; a ray through the sliver 5e-10 m inside that edge (5e-7 of
+        // the sliver's own width, past the walk's barycentric margin) meets the large
+        // triangle's plane first, 4.5e-11 m lower: the tree's closest hit is the large one.
+        let (e1, e2) = ([-50.0, 5.0, 3.0], [50.0, 5.0, 3.0]);
+        let (s, q, r) = ([0.0, 5.0 + 1e-3, 3.0], [0.0, -50.0, 8.0], [0.0, 60.0, 3.0]);
+        let mut v = vec![e1, e2, s, q, r];
+        let t = vec![[0, 1, 3], [0, 1, 2], [0, 2, 4], [2, 1, 4]];
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let p = [-20.0, 5.0 + 5e-10, 3.0];
+        for mirrored in [false, true] {
+            if mirrored {
+                for x in &mut v {
+                    x[2] = 6.0 - x[2];
+                }
+            }
+            let bvh = Bvh::build(&v, &t).unwrap();
+            let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+            let dirs = if mirrored { &below } else { &dirs };
+            let plan = SkyRings::new(&bvh, dirs).unwrap();
+            let i = ring_ray(&plan, dirs, 0.6, 1.2);
+            let d = dirs[i];
+            let o = [p[0] - 4.0 * d[0], p[1] - 4.0 * d[1], p[2] - 4.0 * d[2]];
+            let tree = bvh.closest_hit(o, d, f64::INFINITY);
+            assert_eq!(
+                tree.map(|h| h.1),
+                Some(0),
+                "the tree takes the large triangle"
+            );
+            let mut tracer = RingTracer::new(&plan, &bvh);
+            let mut closest = Vec::new();
+            tracer.closest_hits(o, |_| Some(f64::INFINITY), &mut closest);
+            eprintln!(
+                "sliver (mirrored {mirrored}): fanned {}, walked {}, ray {i} {:?} tree {tree:?}",
+                tracer.fanned, tracer.walked, closest[i]
+            );
+            assert_eq!(
+                closest[i], tree,
+                "ray {i} {d:?} from {o:?}, mirrored {mirrored}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_double_skinned_vault_over_a_floor_from_between_and_beside_its_skins() {
+        // Two skins 1e-3 m apart (counts of 2 where rounding might say 1) over a floor, and
+        // origins between the skins, 1e-3 m under the inner one and over the outer one: rays
+        // up and (mirrored) down to the floor, any and closest hits.
+        let (mut v, mut t) = vault(12, 18, 3.0, 6.0);
+        append(&mut v, &mut t, vault(12, 18, 3.0 + 1e-3, 6.0));
+        append(&mut v, &mut t, grid(6, 10.0, -6.0, -6.0, 0.0));
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let n = 12 * 18 * 2;
+        let mut origins = Vec::new();
+        for k in (0..n).step_by(29) {
+            let [a, b, c] = t[k].map(|i| Vector3::from(v[i as usize]));
+            let m = (a + b + c) / 3.0;
+            for dz in [-1e-3, 5e-4, 2e-3] {
+                origins.push([m.x, m.y, m.z + dz]);
+            }
+        }
+        let (fanned, blocked, total) = compare(&bvh, &sky(SkySubdivision::Tregenza, 2), &origins);
+        eprintln!(
+            "double skin: fanned {fanned} of {}, blocked {blocked} of {total}",
+            origins.len()
+        );
+    }
+
+    #[test]
+    fn a_heimberg_like_shell_at_lv95_from_just_inside_looking_down() {
+        // A curved shell at LV95 coordinates over a floor, origins 1e-3 m inside its
+        // underside at its faces' centroids: the underside's view of the floor (rays down,
+        // the mirrored scene) and of the shell (rays up).
+        let (mut v, mut t) = vault(16, 24, 0.5, 8.0);
+        append(&mut v, &mut t, grid(8, 8.0, -8.0, -8.0, 0.0));
+        let shift = [2.6e6, 1.2e6, 560.0];
+        for p in &mut v {
+            for k in 0..3 {
+                p[k] += shift[k];
+            }
+        }
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for k in (0..16 * 24 * 2).step_by(17) {
+            let [a, b, c] = t[k].map(|i| Vector3::from(v[i as usize]));
+            let n = (b - a).cross(&(c - a)).normalize();
+            let m = (a + b + c) / 3.0;
+            origins.push((m - 1e-3 * n.z.signum() * n).into());
+        }
+        let (fanned, blocked, total) =
+            compare(&bvh, &sky(SkySubdivision::Reinhart { mf: 2 }, 2), &origins);
+        eprintln!(
+            "Heimberg-like at LV95: fanned {fanned} of {}, blocked {blocked} of {total}",
+            origins.len()
+        );
+    }
+
+    #[test]
+    fn mixed_winding_from_just_under_and_over_its_faces() {
+        // A vault whose every other triangle is wound the other way, origins 1e-5 m and
+        // 1e-2 m under and over its faces: closest hits walk across edges whose triangles'
+        // orientations disagree.
+        let (v, t) = vault(12, 18, 3.0, 6.0);
+        let t: Vec<[u32; 3]> = t
+            .iter()
+            .enumerate()
+            .map(|(k, &[a, b, c])| if k % 2 == 0 { [a, c, b] } else { [a, b, c] })
+            .collect();
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let mut origins = Vec::new();
+        for k in (0..t.len()).step_by(23) {
+            let [a, b, c] = t[k].map(|i| Vector3::from(v[i as usize]));
+            let m = (a + b + c) / 3.0;
+            for dz in [-1e-2, -1e-5, 1e-5, 1e-2] {
+                origins.push([m.x, m.y, m.z + dz]);
+            }
+        }
+        let (fanned, ..) = compare(&bvh, &sky(SkySubdivision::Tregenza, 2), &origins);
+        eprintln!("mixed winding: fanned {fanned} of {}", origins.len());
+    }
+
+    #[test]
+    fn closest_and_any_hits_limited_exactly_at_the_one_layer() {
+        // Each ray's limit at its own closest hit (the tree: no hit, t < t_max is strict) or
+        // one ulp past it (the hit), up under a vault and down over a floor.
+        let (mut v, mut t) = vault(12, 18, 3.0, 6.0);
+        append(&mut v, &mut t, grid(6, 10.0, -6.0, -6.0, 0.0));
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let dirs = sky(SkySubdivision::Tregenza, 2);
+        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+        let mut rnd = lcg(41);
+        let origins: Vec<[f64; 3]> = (0..12)
+            .map(|_| [rnd() * 48.0, rnd() * 72.0, 0.5 + rnd() * 2.0])
+            .collect();
+        let (mut hits, mut closest, mut any) = (0, Vec::new(), Vec::new());
+        for dirs in [&dirs, &below] {
+            let plan = SkyRings::new(&bvh, dirs).unwrap();
+            let mut tracer = RingTracer::new(&plan, &bvh);
+            for &o in &origins {
+                let at: Vec<Option<f64>> = dirs
+                    .iter()
+                    .map(|&d| bvh.closest_hit(o, d, f64::INFINITY).map(|h| h.0))
+                    .collect();
+                for past in [false, true] {
+                    let limit = |i: usize| match (at[i], past) {
+                        (Some(t), true) => Some(f64::from_bits(t.to_bits() + 1)),
+                        (Some(t), false) => Some(t),
+                        (None, _) => Some(1.0 + i as f64 % 7.0),
+                    };
+                    tracer.closest_hits(o, limit, &mut closest);
+                    tracer.any_hits(o, limit, &mut any);
+                    for (i, &d) in dirs.iter().enumerate() {
+                        let t_max = limit(i).unwrap();
+                        let tree = bvh.closest_hit(o, d, t_max);
+                        assert_eq!(closest[i], tree, "{o:?} {i} past {past}");
+                        assert_eq!(any[i], bvh.any_hit(o, d, t_max), "{o:?} {i} past {past}");
+                        hits += usize::from(tree.is_some());
+                    }
+                }
+            }
+            assert!(tracer.walked > 0);
+        }
+        assert!(hits > 0);
+    }
+
+    #[test]
+    fn rays_exactly_through_an_inner_vertex_and_along_an_inner_edge() {
+        // Rays aimed at a grid roof's inner vertices and edge midpoints from 1 .. 4 m below
+        // and (mirrored) above: the walk meets a ray on its triangles' edges.
+        let (v, t) = grid(12, 1.0, 0.0, 0.0, 3.0);
+        let bvh = Bvh::build(&v, &t).unwrap();
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+        for (dirs, side) in [(&dirs, -1.0), (&below, 1.0)] {
+            let plan = SkyRings::new(&bvh, dirs).unwrap();
+            let mut tracer = RingTracer::new(&plan, &bvh);
+            let mut closest = Vec::new();
+            let mut checked = 0;
+            for (k, &(phi, z)) in [(0.4, 0.5), (1.9, 0.7), (3.3, 0.3), (5.0, 0.85)]
+                .iter()
+                .enumerate()
+            {
+                let i = ring_ray(&plan, dirs, z, phi - PI);
+                let d = dirs[i];
+                for p in [
+                    [6.0, 6.0, 3.0],
+                    [5.5, 7.0, 3.0],
+                    [4.0, 4.5, 3.0],
+                    [7.5, 7.5, 3.0],
+                ] {
+                    let s = (1.0 + k as f64) / d[2].abs();
+                    let o = [p[0] - s * d[0], p[1] - s * d[1], p[2] - s * d[2]];
+                    assert!((o[2] - 3.0) * side > 0.0);
+                    closest_as_the_tree(&mut tracer, &bvh, dirs, o, &mut closest);
+                    assert!(closest[i].is_some());
+                    checked += 1;
+                }
+            }
+            eprintln!(
+                "through vertices and edges: {checked} origins, fanned {}, walked {}, left to \
+                 the tree {}",
+                tracer.fanned, tracer.walked, tracer.walks_failed
+            );
+        }
+    }
+
+    #[test]
+    fn rays_aimed_inside_slivers_of_every_width_beside_folded_large_triangles() {
+        // The sliver of the test above at widths 1e-2 .. 1e-5 m beside a neighbour 55 m high
+        // folded by 0.1 .. 0.5 up and down, its mirror image, and rays aimed 1e-11 .. 5e-9 m
+        // inside the shared edge (in and past the neighbour's widening, 5.5e-9 m) at points
+        // along it: every ray from those origins against the tree.
+        let dirs = sky(SkySubdivision::Reinhart { mf: 2 }, 2);
+        let below: Vec<[f64; 3]> = dirs.iter().map(|d| [d[0], d[1], -d[2]]).collect();
+        let mut origins_total = 0;
+        for width in [1e-2, 1e-4, 1e-5] {
+            for slope in [-0.5, 0.1, 0.5] {
+                for mirrored in [false, true] {
+                    let z = |z: f64| if mirrored { 6.0 - z } else { z };
+                    let v = vec![
+                        [-50.0, 5.0, z(3.0)],
+                        [50.0, 5.0, z(3.0)],
+                        [0.0, 5.0 + width, z(3.0)],
+                        [0.0, -50.0, z(3.0 + 55.0 * slope)],
+                        [0.0, 60.0, z(3.0)],
+                    ];
+                    let t = vec![[0, 1, 3], [0, 1, 2], [0, 2, 4], [2, 1, 4]];
+                    let bvh = Bvh::build(&v, &t).unwrap();
+                    let rays = if mirrored { &below } else { &dirs };
+                    let plan = SkyRings::new(&bvh, rays).unwrap();
+                    let mut origins = Vec::new();
+                    for (k, &(zr, phi)) in [(0.3, -2.0), (0.6, 1.2), (0.9, 0.4)].iter().enumerate()
+                    {
+                        let d = rays[ring_ray(&plan, rays, zr, phi)];
+                        for delta in [1e-11, 1e-10, 1e-9, 5e-9] {
+                            let x = -30.0 + 20.0 * k as f64;
+                            let p = [x, 5.0 + delta, z(3.0)];
+                            origins.push([p[0] - 4.0 * d[0], p[1] - 4.0 * d[1], p[2] - 4.0 * d[2]]);
+                        }
+                    }
+                    origins_total += origins.len();
+                    compare(&bvh, &dirs, &origins);
+                }
+            }
+        }
+        assert_eq!(origins_total, 3 * 3 * 2 * 12);
     }
 }
