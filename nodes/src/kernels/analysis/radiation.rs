@@ -315,6 +315,29 @@ pub fn sky_rays(
     sky: &CumulativeSky,
     rays_per_patch_axis: usize,
 ) -> Result<Vec<([f64; 3], f64)>, RadiationError> {
+    let rays = sourced_sky_rays(sky, rays_per_patch_axis)?;
+    Ok(rays.into_iter().map(|(ray, _)| ray).collect())
+}
+
+/// Where a ray of [`sky_rays`] comes from.
+#[derive(Clone, Copy, Debug)]
+enum RaySource {
+    /// Cell `cell` (of [`SkyPatch::cells`]) of patch `patch`.
+    Cell {
+        patch: usize,
+        cell: usize,
+    },
+    Sun,
+}
+
+/// A ray of a sky: direction and weight (Wh/m2 at normal incidence).
+type SkyRay = ([f64; 3], f64);
+
+/// [`sky_rays`], each ray with where it comes from.
+fn sourced_sky_rays(
+    sky: &CumulativeSky,
+    rays_per_patch_axis: usize,
+) -> Result<Vec<(SkyRay, RaySource)>, RadiationError> {
     if sky.patch_wh_m2.len() != sky.patches.len() {
         return Err(RadiationError::BadSky {
             values: sky.patch_wh_m2.len(),
@@ -323,16 +346,19 @@ pub fn sky_rays(
     }
     check_rays_per_patch(rays_per_patch_axis)?;
     let mut rays = Vec::new();
-    for (p, &v) in sky.patches.iter().zip(&sky.patch_wh_m2) {
+    for (patch, (p, &v)) in sky.patches.iter().zip(&sky.patch_wh_m2).enumerate() {
         if v > 0.0 {
-            for (d, o) in p.cells(rays_per_patch_axis) {
-                rays.push((d, v * o / p.solid_angle_sr));
+            for (cell, (d, o)) in p.cells(rays_per_patch_axis).into_iter().enumerate() {
+                rays.push((
+                    (d, v * o / p.solid_angle_sr),
+                    RaySource::Cell { patch, cell },
+                ));
             }
         }
     }
     for s in &sky.suns {
         if s.dni_wh_m2 > 0.0 {
-            rays.push((s.dir, s.dni_wh_m2));
+            rays.push(((s.dir, s.dni_wh_m2), RaySource::Sun));
         }
     }
     Ok(rays)
@@ -443,7 +469,8 @@ fn irradiation(
     if let Some(e) = enclosure {
         e.validate()?;
     }
-    let rays = sky_rays(sky, opts.rays_per_patch_axis)?;
+    let sourced = sourced_sky_rays(sky, opts.rays_per_patch_axis)?;
+    let rays: Vec<SkyRay> = sourced.iter().map(|(ray, _)| *ray).collect();
     let off = opts.offset_m;
     let origins: Vec<[f64; 3]> = points
         .iter()
@@ -451,7 +478,10 @@ fn irradiation(
         .map(|(p, n)| [p[0] + off * n[0], p[1] + off * n[1], p[2] + off * n[2]])
         .collect();
     let plan = match sight {
-        Some(sight) => Some(sight.plan_of(sky, opts.rays_per_patch_axis, points.len())?),
+        Some(sight) => {
+            sight.check(sky.patches.len(), points.len(), opts.rays_per_patch_axis)?;
+            Some(sight.plan_of(sourced.iter().map(|(_, source)| *source)))
+        }
         None => occluders
             .map(|b| sky_plan(b, &rays, &origins, |p| normals[p], monitor))
             .transpose()?,
@@ -480,6 +510,9 @@ pub(crate) struct SkySight {
     table: HitTable,
     /// Per patch, its first cell.
     first_cell: Vec<usize>,
+    /// What it was traced for: the samples and the cells a patch axis.
+    samples: usize,
+    rays_per_patch_axis: usize,
 }
 
 impl SkySight {
@@ -538,43 +571,44 @@ impl SkySight {
                 HitTable { rows }
             }
         };
-        Ok(Some(SkySight { table, first_cell }))
+        Ok(Some(SkySight {
+            table,
+            first_cell,
+            samples: samples.points.len(),
+            rays_per_patch_axis: opts.rays_per_patch_axis,
+        }))
     }
 
-    /// Traced for `patches` patches and `points` samples, as asked (else an error: a caller's
-    /// mistake, not the user's).
-    fn check(&self, patches: usize, points: usize) -> Result<(), RadiationError> {
-        let words = self.table.rows.first().map_or(0, Vec::len);
-        match patches == self.first_cell.len() && points.div_ceil(64) == words {
+    /// Traced for `patches` patches, `points` samples and `rays_per_patch_axis` cells a patch
+    /// axis, as asked (else an error: a caller's mistake, not the user's).
+    fn check(
+        &self,
+        patches: usize,
+        points: usize,
+        rays_per_patch_axis: usize,
+    ) -> Result<(), RadiationError> {
+        let asked = (patches, points, rays_per_patch_axis);
+        match asked
+            == (
+                self.first_cell.len(),
+                self.samples,
+                self.rays_per_patch_axis,
+            ) {
             true => Ok(()),
             false => Err(RadiationError::SightMismatch),
         }
     }
 
-    /// The plan that reads the rays of `sky_rays(sky, rays_per_patch_axis)` from `points`
-    /// samples from this sight: a patch's cells from its rows, the suns through the tree.
-    fn plan_of(
-        self,
-        sky: &CumulativeSky,
-        rays_per_patch_axis: usize,
-        points: usize,
-    ) -> Result<SightPlan, RadiationError> {
-        self.check(sky.patches.len(), points)?;
-        let mut rows = Vec::new();
-        for ((p, &v), &first) in sky
-            .patches
-            .iter()
-            .zip(&sky.patch_wh_m2)
-            .zip(&self.first_cell)
-        {
-            if v > 0.0 {
-                let cells = p.cells(rays_per_patch_axis).len();
-                rows.extend((first..first + cells).map(|c| c as u32));
-            }
-        }
-        let suns = sky.suns.iter().filter(|s| s.dni_wh_m2 > 0.0).count();
-        rows.extend(std::iter::repeat_n(u32::MAX, suns));
-        Ok(SightPlan::Rows(self.table, rows))
+    /// The plan that reads rays from these samples, coming from `sources` in turn
+    /// ([`sourced_sky_rays`]): a patch's cell from its row, a sun through the tree.
+    fn plan_of(self, sources: impl Iterator<Item = RaySource>) -> SightPlan {
+        let rows = sources
+            .map(|source| match source {
+                RaySource::Cell { patch, cell } => (self.first_cell[patch] + cell) as u32,
+                RaySource::Sun => u32::MAX,
+            })
+            .collect();
+        SightPlan::Rows(self.table, rows)
     }
 }
 
@@ -1247,7 +1281,11 @@ impl<'a> HourlyAccumulator<'a> {
     ) -> Result<Self, RadiationError> {
         samples.check(opts)?;
         let patches = sky_patches(sky.subdivision)?;
-        sight.check(patches.len(), samples.points.len())?;
+        sight.check(
+            patches.len(),
+            samples.points.len(),
+            opts.rays_per_patch_axis,
+        )?;
         let response = patch_response_seen(&samples, &patches, opts, sight);
         Ok(Self::with_response(
             samples,

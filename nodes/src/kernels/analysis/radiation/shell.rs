@@ -204,27 +204,29 @@ pub fn analyse(
     };
     // The roof's hourly series and the triangles' irradiation trace the same rays from the
     // same points: once.
-    let sky_patches = sky_patches(options.sky.subdivision).map_err(RadiationError::from)?;
     let roof_sight = match options.roof_series {
-        true => SkySight::new(&roof, &scene.bvh, &sky_patches, rays, monitor)?,
+        true => {
+            let patches = sky_patches(options.sky.subdivision).map_err(RadiationError::from)?;
+            SkySight::new(&roof, &scene.bvh, &patches, rays, monitor)?
+        }
         false => None,
     };
-    let mut roof_hours = match (options.roof_series, &roof_sight) {
-        (true, Some(sight)) => Some(HourlyAccumulator::seen(
+    let mut roof_hours = match (&roof_sight, options.roof_series) {
+        (Some(sight), _) => Some(HourlyAccumulator::seen(
             roof,
             &scene.bvh,
             &options.sky,
             rays,
             sight,
         )?),
-        (true, None) => Some(HourlyAccumulator::new(
+        (None, true) => Some(HourlyAccumulator::new(
             roof,
             Some(&scene.bvh),
             &options.sky,
             rays,
             monitor,
         )?),
-        (false, _) => None,
+        (None, false) => None,
     };
     let cumulative = cumulative_sky_visiting(
         input,

@@ -825,5 +825,24 @@ fn a_sky_traced_once_for_the_roof_gives_the_plain_irradiation_and_patch_response
             &Unmonitored,
         );
         assert_eq!(wrong, Err(RadiationError::SightMismatch));
+        // And one traced at another number of cells a patch.
+        let sight = SkySight::new(&s, &bvh, &cumulative.patches, &opts, &Unmonitored)
+            .unwrap()
+            .expect("a small table");
+        let other = RayOptions {
+            rays_per_patch_axis: k + 1,
+            ..opts
+        };
+        let (points, normals) = (&samples.centroids[..3], &samples.normals[..3]);
+        let wrong = irradiation_seen(
+            points,
+            normals,
+            &bvh,
+            &cumulative,
+            &other,
+            sight,
+            &Unmonitored,
+        );
+        assert_eq!(wrong, Err(RadiationError::SightMismatch));
     }
 }

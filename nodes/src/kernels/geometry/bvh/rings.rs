@@ -428,13 +428,20 @@ impl<'a> RingTracer<'a> {
     /// Aims at `origin`: counts the layers along the rings, or, where a decision is too close
     /// to call, traces the fan with the rays' length limits `t_max(i)` (`None`: not traced).
     pub fn aim(&mut self, origin: [f64; 3], t_max: impl Fn(usize) -> Option<f64>) {
-        self.origins += 1;
-        self.origin = origin;
-        self.as_fan = self.count(origin).is_err();
-        if self.as_fan {
-            self.fanned += 1;
+        if self.counted_from(origin).is_err() {
             self.fan.any_hits(origin, t_max, &mut self.fan_hit);
         }
+    }
+
+    /// Counts the layers from `origin`, the origin aimed at from now on; an error where the
+    /// origin is to be traced as a fan instead.
+    fn counted_from(&mut self, origin: [f64; 3]) -> Result<(), Unsure> {
+        self.origins += 1;
+        self.origin = origin;
+        let counted = self.count(origin);
+        self.as_fan = counted.is_err();
+        self.fanned += usize::from(self.as_fan);
+        counted
     }
 
     /// Whether ray `i` from the origin aimed at hits a triangle before `t_max` (the limit given
@@ -468,11 +475,7 @@ impl<'a> RingTracer<'a> {
         t_max: impl Fn(usize) -> Option<f64>,
         hits: &mut Vec<Option<(f64, usize)>>,
     ) {
-        self.origins += 1;
-        self.origin = origin;
-        self.as_fan = self.count(origin).is_err();
-        if self.as_fan {
-            self.fanned += 1;
+        if self.counted_from(origin).is_err() {
             self.fan.closest_hits(origin, t_max, hits);
             return;
         }
